@@ -1,0 +1,156 @@
+"""Results the paper does not give: T* in closed form, the validity conditions of the analytic
+solution, the energy margins the hybrid simulator checks, and the deadbeat torque u0*(T_set)."""
+from __future__ import annotations
+
+import dataclasses
+import functools
+
+import sympy as sp
+
+from derivations.algebra import stable_form
+from derivations.analytic import F, F_coefficients, steady_velocity_printed_shape, torque_phase_state
+from derivations.model import impact_posture, linearised_state_space
+from derivations.passive import potential_linear, potential_nonlinear, slope_domain
+from derivations.stance import eta, state_transition, steady_post_impact_state, steady_pre_impact_state
+from derivations.symbols import M, T_star, alpha, g, l, omega, phi, t, t_set, theta, thd, thd_minus, u0
+
+
+@functools.cache
+def hyperbolic_coordinate() -> sp.Matrix:
+    """The left eigenvector w of A for the eigenvalue +ω: w x(t) = e^{ωt} w x(0) on passive flow."""
+    A, _ = linearised_state_space()
+    for value, _, vectors in A.T.eigenvects():
+        if sp.simplify(value - omega) == 0:
+            w = vectors[0].T / vectors[0][1]
+            if sp.simplify(w * state_transition() - sp.exp(omega * t) * w) != sp.zeros(1, 2):
+                raise RuntimeError("left eigenvector does not diagonalise e^{At}")
+            return sp.simplify(w)
+    raise RuntimeError("A has no eigenvalue +ω")
+
+
+@functools.cache
+def period_growth_factor() -> tuple[sp.Expr, sp.Expr]:
+    """(w x⁻_eq, w x'_eq): along e^{At}, w x grows as e^{ωt}, so e^{ωT*} is their ratio."""
+    w = hyperbolic_coordinate()
+    x_prime = steady_post_impact_state() + eta()
+    return (w * steady_pre_impact_state())[0], (w * x_prime)[0]
+
+
+@functools.cache
+def linear_period() -> sp.Expr:
+    """T*: the time the virtual passive flow (22) takes from x'_eq = x⁺_eq + η to x⁻_eq.
+
+    T* = log(w x⁻_eq / w x'_eq)/ω, exact (no series), valid while w x'_eq > 0.
+    """
+    pre, post = period_growth_factor()
+    return sp.log(pre / post) / omega
+
+
+@dataclasses.dataclass(frozen=True)
+class Condition:
+    """A validity condition: valid iff `expression` `relation` 0. Checked in list order."""
+
+    name: str
+    expression: sp.Expr
+    relation: str          # ">" or ">="
+    scope: str             # "parameters": every function; "gait": functions of a steady gait
+    message: str
+    equation: str
+
+
+@functools.cache
+def steady_velocity_positive_part() -> sp.Expr:
+    """The numerator of (41), u0 cos α sinh(ωT_set) + √F; θ̇⁻_eq > 0 iff it is positive."""
+    offset, _ = steady_velocity_printed_shape()
+    return offset + sp.sqrt(F())
+
+
+@functools.cache
+def validity_conditions() -> tuple[Condition, ...]:
+    """Every condition under which the analytic solution describes a real linearised gait.
+
+    Parameters: the domain the paper assumes ((12) for φ). Gait, in the order a step fails:
+    F ≥ 0 so that (41) is real; θ̇⁻_eq > 0 (a forward gait); no reversal in the torque phase
+    (in (14) θ̇ = a cosh + b sinh has at most one zero, so θ̇*(T_set) > 0 suffices); the barrier
+    at θ = 0 is passed after the torque phase (w x'_eq = ωθ*(T_set) + θ̇*(T_set) > 0, the
+    hyperbolic coordinate of passive flow); and the settling-time condition T* > T_set.
+    """
+    lower, upper = slope_domain()
+    theta_T, thd_T = torque_phase_state()
+    w = hyperbolic_coordinate()
+    return (
+        Condition("mass_positive", M, ">", "parameters", "mass M must be positive", ""),
+        Condition("length_positive", l, ">", "parameters", "leg length l must be positive", ""),
+        Condition("gravity_positive", g, ">", "parameters", "gravity g must be positive", ""),
+        Condition("alpha_positive", alpha, ">", "parameters", "inter-leg angle alpha must be positive", ""),
+        Condition("alpha_at_most_right_angle", sp.pi / 2 - alpha, ">=", "parameters",
+                  "inter-leg angle alpha must be at most pi/2", ""),
+        Condition("slope_above_barrier_bound", phi - lower, ">", "parameters",
+                  "slope phi must exceed alpha/2 tan^2(alpha/2) (Eq. 12)", "12"),
+        Condition("slope_below_half_alpha", upper - phi, ">", "parameters",
+                  "slope phi must be below alpha/2 (Eq. 12)", "12"),
+        Condition("t_set_nonnegative", t_set, ">=", "parameters", "settling time T_set must be >= 0", "16"),
+        Condition("F_nonnegative", F(), ">=", "gait", "F(u0, T_set) >= 0: no real steady velocity", "42"),
+        Condition("forward_velocity", steady_velocity_positive_part(), ">", "gait",
+                  "steady pre-impact velocity must be positive", "41"),
+        Condition("no_reversal_torque_phase", thd_T, ">", "gait",
+                  "walker falls back during the torque phase: velocity at T_set <= 0", "35"),
+        Condition("barrier_after_torque", sp.expand((w * sp.Matrix([theta_T, thd_T]))[0]), ">", "gait",
+                  "walker cannot pass the potential barrier after the torque phase", "10"),
+        Condition("settling_time", linear_period() - t_set, ">", "gait",
+                  "settling-time condition T* > T_set violated", "16"),
+    )
+
+
+@functools.cache
+def passive_barrier_margin(model: str) -> sp.Expr:
+    """Energy above the highest potential still ahead on passive flow, per unit M l².
+
+    E = θ̇²/2 + P(θ)/(Ml²) is conserved when u = 0. Between θ and the impact posture θ⁻_eq > 0
+    the potential (nonlinear cos θ, or its quadratic (5)) peaks at max(θ, 0), so the walker
+    reaches θ⁻_eq without reversing iff this margin is positive.
+    """
+    potential = {"nonlinear": potential_nonlinear(), "linear": potential_linear()}[model]
+    V = potential / (M * l**2)
+    return sp.Rational(1, 2) * thd**2 + V - V.subs(theta, sp.Max(theta, 0))
+
+
+@functools.cache
+def deadbeat_quadratic() -> tuple[sp.Expr, sp.Expr, sp.Expr]:
+    """Q̄ = 0 in (47): u0 sinh(ωT) = -cos α √F. Squared: (cos²α C2 - sinh²) u0² + cos²α C1 u0
+    + cos²α C0 = 0. Returns its coefficients (a, b, c)."""
+    C2, C1, C0 = F_coefficients()
+    S = sp.sinh(omega * t_set)
+    ca2 = sp.cos(alpha) ** 2
+    return ca2 * C2 - S**2, ca2 * C1, ca2 * C0
+
+
+@functools.cache
+def deadbeat_u0() -> sp.Expr:
+    """u0*(T_set): the root of the squared deadbeat condition that satisfies the unsquared one.
+
+    Unsquared, u0 sinh(ωT) = -cos α √F ≤ 0 needs u0 ≤ 0 (T_set > 0). The leading coefficient a is
+    negative (a = 4 sinh²(ωT/2) sin²α (cos²α - cosh²(ωT/2)(1 + cos²α)) after the stable rewrite) and
+    c = cos²α C0 > 0, so the roots have opposite signs: the physical root is the negative one,
+    (-b + √(b² - 4ac))/(2a). With b ≤ 0 on (12) the numerator adds two non-negative terms, so the
+    form does not cancel.
+    """
+    a, b, c = (stable_form(k) for k in deadbeat_quadratic())
+    a = sp.factor(a.subs(sp.cosh(omega * t_set / 2) ** 2, 1 + sp.sinh(omega * t_set / 2) ** 2))
+    return (-b + sp.sqrt(b**2 - 4 * a * c)) / (2 * a)
+
+
+@functools.cache
+def steady_velocity_stable() -> sp.Expr:
+    """(41) in a form without cancellation for either sign of u0.
+
+    For u0 < 0 the numerator u0 cos α S + √F cancels; multiplying by its conjugate gives
+    (F - u0² cos²α S²)/(√F - u0 cos α S), whose numerator is a sum of non-negative terms on (12).
+    """
+    offset, denominator = (stable_form(k) for k in steady_velocity_printed_shape())
+    F_stable = stable_form(F())
+    conjugate_numerator = sp.expand(F_stable - offset**2)
+    return sp.Piecewise(
+        ((offset + sp.sqrt(F_stable)) / denominator, u0 >= 0),
+        (conjugate_numerator / ((sp.sqrt(F_stable) - offset) * denominator), True),
+    )

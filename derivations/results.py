@@ -1,0 +1,150 @@
+"""The registry of derived results: what `make derive` writes, in a fixed order.
+
+Each Result pairs the exact derived expression (shown in the report, compared with the paper)
+with the form the generated code evaluates (the same function, rewritten to avoid cancellation in
+double precision), and names the other results its free symbols are bound to.
+"""
+from __future__ import annotations
+
+import dataclasses
+import functools
+
+import sympy as sp
+
+from derivations import analytic, beyond, model, passive, stance
+from derivations.algebra import stable_form
+from derivations.symbols import omega, u0
+
+
+@dataclasses.dataclass(frozen=True)
+class Result:
+    name: str
+    equation: str          # paper equation label ("" where the paper has none)
+    description: str
+    lhs_latex: str         # what the left-hand side is called in the report
+    exact: object          # sp.Expr, tuple of sp.Expr or sp.Matrix
+    numeric: object = None  # the form for generated code; defaults to `exact`
+    bindings: tuple[tuple[str, str], ...] = ()  # (symbol name, result name)
+    paper_key: str = ""    # key in derivations.paper.PRINTED ("" = not in the paper)
+    display: object = None  # a shorter, equal form for the report (e.g. with F kept as a symbol)
+
+    @property
+    def numeric_form(self) -> object:
+        return self.exact if self.numeric is None else self.numeric
+
+
+def _stable(x):
+    if isinstance(x, tuple):
+        return tuple(_stable(e) for e in x)
+    if isinstance(x, sp.MatrixBase):
+        return x.applyfunc(stable_form)
+    return stable_form(x)
+
+
+THD = (("thd_minus", "steady_velocity"),)
+F_SYMBOL = sp.Symbol("F", nonnegative=True)
+
+
+@functools.cache
+def results() -> tuple[Result, ...]:
+    A, B = model.linearised_state_space()
+    theta_T, thd_T = analytic.torque_phase_state()
+    C2, C1, C0 = analytic.F_coefficients()
+    growth_pre, growth_post = beyond.period_growth_factor()
+    stable_period = sp.log(stable_form(growth_pre) / stable_form(growth_post)) / omega
+    return (
+        Result("stance_acceleration_nonlinear", "13", "stance dynamics with ankle torque",
+               r"\ddot\theta", model.stance_acceleration_nonlinear(), paper_key="13"),
+        Result("stance_acceleration_linear", "14", "linearised stance dynamics",
+               r"\ddot\theta", model.stance_acceleration_linear()),
+        Result("state_space", "14", "A and B of the linearised dynamics",
+               r"(\boldsymbol{A}, \boldsymbol{B})", (A, B), paper_key="14"),
+        Result("impact_posture", "III.B", "pre-/post-impact stance angles (theta+, theta-)",
+               r"(\theta^+, \theta^-)", model.impact_posture(), paper_key="III.B posture"),
+        Result("impact_velocity_ratio", "III.B", "post/pre-impact angular velocity ratio",
+               r"\dot\theta^+/\dot\theta^-", model.impact_velocity_ratio(), paper_key="III.B impact"),
+        Result("normal_reaction", "", "slope-normal ground reaction, nonlinear model",
+               r"N", model.normal_reaction()),
+        Result("energy_loss_coefficient", "2", "kinetic energy ratio at impact",
+               r"\varepsilon", passive.energy_loss_coefficient(), paper_key="2"),
+        Result("restored_energy_nonlinear", "4", "energy restored by gravity per step, nonlinear",
+               r"\Delta E", passive.restored_energy_nonlinear(), paper_key="4"),
+        Result("potential_linear", "5", "linearised potential", r"P",
+               passive.potential_linear(), paper_key="5"),
+        Result("restored_energy_linear", "7", "energy restored by gravity per step, linearised",
+               r"\Delta E", passive.restored_energy_linear(), paper_key="7"),
+        Result("steady_kinetic_energy_linear", "8", "passive steady pre-impact kinetic energy",
+               r"K^-_{\mathrm{eq}}", passive.steady_kinetic_energy_linear(), paper_key="8"),
+        Result("barrier_margin", "10", "energy above the potential barrier, passive",
+               r"E_{\mathrm{eq}} - P_{\max}", passive.barrier_margin(), paper_key="10"),
+        Result("barrier_bounds", "11", "slopes between which (10) is positive",
+               r"(\phi_{\min}, \phi_{\max})", passive.barrier_bounds(), paper_key="11"),
+        Result("slope_domain", "12", "slopes of a passive gait over the barrier",
+               r"(\phi_{\min}, \phi_{\max})", passive.slope_domain(), paper_key="12"),
+        Result("state_transition", "15", "matrix exponential of the linearised dynamics",
+               r"e^{\boldsymbol{A}t}", stance.state_transition()),
+        Result("eta", "17", "torque impulse vector", r"\boldsymbol{\eta}",
+               stance.eta(), numeric=_stable(stance.eta()), paper_key="17"),
+        Result("error_transition_matrix", "29", "first-order state-error map of the stance phase",
+               r"\boldsymbol{Q}", stance.error_transition_matrix(), paper_key="29"),
+        Result("qbar_period_form", "31", "scalar transition function via T*", r"\bar Q",
+               stance.qbar_period_form(), bindings=THD + (("T_star", "linear_period"),), paper_key="31"),
+        Result("qbar_velocity_ratio", "33", "scalar transition function as a velocity ratio",
+               r"\dot\theta'_{\mathrm{eq}}/\dot\theta^-_{\mathrm{eq}}", stance.qbar_velocity_ratio(),
+               bindings=THD + (("T_star", "linear_period"),), paper_key="33"),
+        Result("qbar_eta_form", "34", "scalar transition function via eta", r"\bar Q",
+               stance.qbar_eta_form(), bindings=THD, paper_key="34"),
+        Result("theta_star_tset", "36", "stance angle at the end of the torque phase",
+               r"\theta^*(T_{\mathrm{set}})", theta_T, numeric=stable_form(theta_T), bindings=THD,
+               paper_key="36"),
+        Result("thd_star_tset", "35", "stance velocity at the end of the torque phase",
+               r"\dot\theta^*(T_{\mathrm{set}})", thd_T, numeric=stable_form(thd_T), bindings=THD),
+        Result("restored_energy_steady", "39", "energy restored per steady step",
+               r"\Delta E^*", analytic.restored_energy_steady(), bindings=THD, paper_key="39"),
+        Result("steady_velocity", "41", "steady pre-impact angular velocity",
+               r"\dot\theta^-_{\mathrm{eq}}", analytic.steady_velocity(),
+               numeric=beyond.steady_velocity_stable(), paper_key="41",
+               display=analytic.steady_velocity().subs(analytic.F(), F_SYMBOL)),
+        Result("F", "42", "discriminant of the energy balance", r"F(u_0, T_{\mathrm{set}})",
+               analytic.F(), numeric=stable_form(analytic.F()), paper_key="42",
+               display=sp.Symbol("C_2") * u0**2 + sp.Symbol("C_1") * u0 + sp.Symbol("C_0")),
+        Result("F_C2", "42", "quadratic coefficient of F", r"C_2", C2, numeric=stable_form(C2),
+               paper_key="42 C2"),
+        Result("F_C1", "42", "linear coefficient of F", r"C_1", C1, numeric=stable_form(C1),
+               paper_key="42 C1"),
+        Result("F_C0", "42", "constant coefficient of F", r"C_0", C0, paper_key="42 C0"),
+        Result("F_min", "43", "minimum of F over u0", r"F_{\min}(T_{\mathrm{set}})",
+               analytic.F_min(), numeric=stable_form(analytic.F_min()), paper_key="43"),
+        Result("G", "44", "sign-determining factor of F_min", r"G(T_{\mathrm{set}})",
+               analytic.G(), numeric=stable_form(analytic.G()), paper_key="44"),
+        Result("dG_dtset", "45", "derivative of G", r"\partial G/\partial T_{\mathrm{set}}",
+               analytic.dG_dtset(), paper_key="45"),
+        Result("dG_positive_bounds", "46", "slopes between which (45) is positive",
+               r"(\phi_{\min}, \phi_{\max})", analytic.dG_positive_bounds(), paper_key="46"),
+        Result("qbar", "47", "analytic transition function of the velocity error",
+               r"\bar Q(u_0, T_{\mathrm{set}})", analytic.qbar(), paper_key="47",
+               display=analytic.qbar_in_F()),
+        Result("qbar_limits", "47", "Q-bar at u0 = 0 and at T_set = 0",
+               r"(\bar Q(0, T_{\mathrm{set}}), \bar Q(u_0, 0))", analytic.qbar_limits(),
+               paper_key="47 limits"),
+        Result("qbar_slope_tset_at_zero", "48", "dQbar/dT_set at T_set = 0",
+               r"\nabla\bar Q_{T_{\mathrm{set}}}(u_0, 0)", analytic.qbar_slope_tset_at_zero(), paper_key="48"),
+        Result("qbar_slope_u0_at_zero", "49", "dQbar/du0 at u0 = 0",
+               r"\nabla\bar Q_{u_0}(0, T_{\mathrm{set}})", analytic.qbar_slope_u0_at_zero(), paper_key="49"),
+        Result("linear_period", "", "steady step period of the linearised model",
+               r"T^*", beyond.linear_period(), numeric=stable_period, bindings=THD),
+        Result("passive_fixed_point_nonlinear", "", "nonlinear passive gait (pre, post)",
+               r"(\dot\theta^{-*}, \dot\theta^{+*})", passive.passive_fixed_point_nonlinear()),
+        Result("passive_multipliers_nonlinear", "", "nonlinear passive stance and return-map multipliers",
+               r"(\bar Q, \bar Q \bar R)", passive.passive_multipliers_nonlinear()),
+        Result("passive_barrier_margin_linear", "", "energy margin over the barrier ahead, linear",
+               r"E - V_{\max}", beyond.passive_barrier_margin("linear")),
+        Result("passive_barrier_margin_nonlinear", "", "energy margin over the barrier ahead, nonlinear",
+               r"E - V_{\max}", beyond.passive_barrier_margin("nonlinear")),
+        Result("deadbeat_u0", "", "torque with Qbar = 0 (deadbeat gait)",
+               r"u_0^*(T_{\mathrm{set}})", beyond.deadbeat_u0()),
+    )
+
+
+def by_name() -> dict[str, Result]:
+    return {r.name: r for r in results()}

@@ -1,0 +1,52 @@
+"""The symbols of the paper, spelled the same way from SymPy through the C struct to the report.
+
+Every derivation builds its expressions from these objects only, so a result's input list is
+always a subset of the names below, in the order given by `ordered_inputs`.
+"""
+from __future__ import annotations
+
+import sympy as sp
+
+# Model parameters (run-time inputs of every generated function).
+M = sp.Symbol("M", positive=True)          # total mass M = m_b + 2m [kg]
+l = sp.Symbol("l", positive=True)          # leg length [m]
+g = sp.Symbol("g", positive=True)          # gravity [m/s^2]
+alpha = sp.Symbol("alpha", positive=True)  # inter-leg angle [rad]
+phi = sp.Symbol("phi", positive=True)      # slope [rad]
+
+# Control inputs of Eq. (16).
+u0 = sp.Symbol("u0", real=True)            # feed-forward torque [N m]
+t_set = sp.Symbol("t_set", nonnegative=True)  # settling time [s]
+
+# Gait quantities used as intermediate symbols (bound to other results in derived.json).
+thd_minus = sp.Symbol("thd_minus", positive=True)  # steady pre-impact velocity  θ̇⁻_eq
+T_star = sp.Symbol("T_star", positive=True)        # steady step period T*
+
+# Stance state and torque, for the dynamics exported to the hybrid simulator.
+theta = sp.Symbol("theta", real=True)
+thd = sp.Symbol("thd", real=True)
+u = sp.Symbol("u", real=True)
+t = sp.Symbol("t", nonnegative=True)
+s = sp.Symbol("s", nonnegative=True)
+
+# ω := sqrt(g/l). Derivations work with ω and substitute it out before writing derived.json,
+# so the generated functions take g and l, not ω.
+omega = sp.Symbol("omega", positive=True)
+OMEGA_VALUE = sp.sqrt(g / l)
+
+PARAMETERS = (M, l, g, alpha, phi)
+INPUT_ORDER = (M, l, g, alpha, phi, u0, t_set, thd_minus, T_star, theta, thd, u, t)
+
+
+def ordered_inputs(expr: sp.Basic) -> list[sp.Symbol]:
+    """The free symbols of `expr` in the fixed project order (never set order)."""
+    free = expr.free_symbols
+    unknown = sorted(str(x) for x in free if x not in INPUT_ORDER)
+    if unknown:
+        raise ValueError(f"expression has symbols outside the project's alphabet: {unknown}")
+    return [x for x in INPUT_ORDER if x in free]
+
+
+def eliminate_omega(expr: sp.Basic) -> sp.Basic:
+    """Replace ω by sqrt(g/l) so that a result depends on the physical parameters only."""
+    return expr.subs(omega, OMEGA_VALUE)

@@ -1,0 +1,168 @@
+"""Derived expressions against independent numeric routes (SciPy), at seeded random points."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+import sympy as sp
+from scipy.integrate import quad, solve_ivp
+from scipy.linalg import expm
+from scipy.optimize import brentq
+
+from derivations.results import by_name
+from derivations.symbols import (M, T_star, alpha, eliminate_omega, g, l, phi, t_set, thd_minus,
+                                 u0)
+
+PARAMS = (M, l, g, alpha, phi, u0, t_set)
+
+
+def _f(name: str, *extra):
+    exprs = [eliminate_omega(e) for e in _flat(by_name()[name].exact)]
+    fn = sp.lambdify(PARAMS + extra, exprs, "math")
+    return lambda *args: fn(*args)
+
+
+def _flat(x):
+    from derivations.errata import flatten
+    return flatten(x)
+
+
+def _points(rng, n=12):
+    out = []
+    while len(out) < n:
+        a = rng.uniform(0.4, math.pi / 2)
+        lo = a / 2 * math.tan(a / 2) ** 2
+        p = dict(M=rng.uniform(0.5, 2), l=rng.uniform(0.5, 1.5), g=rng.uniform(5, 15), alpha=a,
+                 phi=rng.uniform(lo + 0.2 * (a / 2 - lo), a / 2 - 0.1 * (a / 2 - lo)),
+                 u0=rng.uniform(-0.3, 1.0), t_set=rng.uniform(0.01, 0.12))
+        out.append(p)
+    return out
+
+
+def _args(p):
+    return (p["M"], p["l"], p["g"], p["alpha"], p["phi"], p["u0"], p["t_set"])
+
+
+def _linear(p):
+    w2 = p["g"] / p["l"]
+    A = np.array([[0.0, 1.0], [w2, 0.0]])
+    B = np.array([0.0, 1.0 / (p["M"] * p["l"] ** 2)])
+    return A, B
+
+
+def _torque_phase(p, x_plus):
+    """x(T_set) by expm and quadrature: e^{AT} x⁺ + ∫ e^{A(T-s)} B u0 ds."""
+    A, B = _linear(p)
+    T = p["t_set"]
+    forced = np.array([quad(lambda s, i=i: (expm(A * (T - s)) @ B)[i] * p["u0"], 0, T, epsabs=1e-15, epsrel=1e-13)[0]
+                       for i in range(2)])
+    return expm(A * T) @ x_plus + forced
+
+
+def test_eta_against_quadrature(rng):
+    eta = _f("eta")
+    for p in _points(rng):
+        A, B = _linear(p)
+        num = [quad(lambda s, i=i: (expm(-A * s) @ B)[i] * p["u0"], 0, p["t_set"], epsabs=1e-15, epsrel=1e-13)[0]
+               for i in range(2)]
+        np.testing.assert_allclose(eta(*_args(p)), num, rtol=1e-10, atol=1e-14)
+
+
+def test_steady_velocity_against_energy_recurrence(rng):
+    """(41) against iterating (37), K_{i+1} = ε K_i + ΔE_i, with ΔE_i from expm/quadrature."""
+    velocity = _f("steady_velocity")
+    for p in _points(rng, n=8):
+        theta_plus = p["phi"] - p["alpha"] / 2
+        w = 1.0   # initial pre-impact velocity guess
+        for _ in range(200):
+            x_plus = np.array([theta_plus, math.cos(p["alpha"]) * w])
+            theta_T = _torque_phase(p, x_plus)[0]
+            K_minus = 0.5 * p["M"] * p["l"] ** 2 * w**2
+            dE = p["u0"] * (theta_T - theta_plus) + p["M"] * p["g"] * p["l"] * p["alpha"] * p["phi"]
+            K_next = math.cos(p["alpha"]) ** 2 * K_minus + dE
+            w_next = math.sqrt(2 * K_next / (p["M"] * p["l"] ** 2))
+            if abs(w_next - w) < 1e-14:
+                break
+            w = w_next
+        assert velocity(*_args(p))[0] == pytest.approx(w, rel=1e-11)
+
+
+def _linear_step_thd_minus(p, thd_plus):
+    """One linear stance phase from θ̇⁺: θ⁻ reached by brentq on the expm flow after T_set."""
+    A, _ = _linear(p)
+    theta_minus = p["phi"] + p["alpha"] / 2
+    x_T = _torque_phase(p, np.array([p["phi"] - p["alpha"] / 2, thd_plus]))
+    tau = brentq(lambda s: (expm(A * s) @ x_T)[0] - theta_minus, 0.0, 5.0, xtol=1e-15, rtol=1e-15)
+    return (expm(A * tau) @ x_T)[1], p["t_set"] + tau
+
+
+def test_period_against_linear_stance(rng):
+    period = _f("linear_period", thd_minus)
+    velocity = _f("steady_velocity")
+    for p in _points(rng, n=8):
+        v = velocity(*_args(p))[0]
+        _, T = _linear_step_thd_minus(p, math.cos(p["alpha"]) * v)
+        assert period(*_args(p), v)[0] == pytest.approx(T, rel=1e-10)
+
+
+def test_period_against_solve_ivp_event(rng):
+    """T* against integrating (14) with an event at the impact posture."""
+    period = _f("linear_period", thd_minus)
+    velocity = _f("steady_velocity")
+    for p in _points(rng, n=4):
+        v = velocity(*_args(p))[0]
+        w2 = p["g"] / p["l"]
+        c = p["u0"] / (p["M"] * p["l"] ** 2)
+        rhs = lambda t, x: [x[1], w2 * x[0] + (c if t < p["t_set"] else 0.0)]
+        first = solve_ivp(rhs, (0, p["t_set"]), [p["phi"] - p["alpha"] / 2, math.cos(p["alpha"]) * v],
+                          rtol=1e-12, atol=1e-14, method="DOP853")
+        hit = lambda t, x: x[0] - (p["phi"] + p["alpha"] / 2)
+        hit.terminal = True
+        second = solve_ivp(rhs, (p["t_set"], 10), first.y[:, -1], rtol=1e-12, atol=1e-14, method="DOP853", events=hit)
+        assert period(*_args(p), v)[0] == pytest.approx(second.t_events[0][0], rel=1e-9)
+        assert second.y_events[0][0][1] == pytest.approx(v, rel=1e-9)
+
+
+def test_Q_against_finite_difference_jacobian(rng):
+    """(31) and (47) against a central finite difference of the linear step map."""
+    qbar = _f("qbar")
+    qbar31 = _f("qbar_period_form", thd_minus, T_star)
+    period = _f("linear_period", thd_minus)
+    velocity = _f("steady_velocity")
+    for p in _points(rng, n=6):
+        v = velocity(*_args(p))[0]
+        v_plus = math.cos(p["alpha"]) * v
+        h = 1e-5
+        up, _ = _linear_step_thd_minus(p, v_plus + h)
+        down, _ = _linear_step_thd_minus(p, v_plus - h)
+        fd = (up - down) / (2 * h)
+        assert qbar(*_args(p))[0] == pytest.approx(fd, rel=1e-7, abs=1e-8)
+        assert qbar31(*_args(p), v, period(*_args(p), v)[0])[0] == pytest.approx(fd, rel=1e-7, abs=1e-8)
+
+
+def test_numeric_forms_equal_exact_forms(rng):
+    """The cancellation-free forms written for codegen equal the exact ones (30 digits)."""
+    from derivations.errata import DIGITS, random_points
+    pts = random_points(n=6, seed=7)
+    for r in by_name().values():
+        if r.numeric is None:
+            continue
+        for e, n in zip(_flat(r.exact), _flat(r.numeric)):
+            for pt in pts:
+                ve, vn = sp.N(eliminate_omega(e).subs(pt), DIGITS), sp.N(eliminate_omega(n).subs(pt), DIGITS)
+                assert abs(ve - vn) <= 1e-25 * max(1, abs(ve)), (r.name, pt)
+
+
+def test_deadbeat_root_zeroes_qbar():
+    """u0*(T_set) makes (47) vanish; the leading coefficient of the quadratic is negative."""
+    from derivations.beyond import deadbeat_quadratic
+    from derivations.errata import random_points
+    qbar = eliminate_omega(by_name()["qbar"].exact)
+    u_star = eliminate_omega(by_name()["deadbeat_u0"].exact)
+    a = eliminate_omega(deadbeat_quadratic()[0])
+    for pt in random_points(n=8, seed=11):
+        us = sp.N(u_star.subs(pt), 30)
+        assert us < 0
+        assert sp.N(a.subs(pt), 30) < 0
+        assert abs(sp.N(qbar.subs({**pt, u0: us}), 30)) < 1e-25

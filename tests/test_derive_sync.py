@@ -1,0 +1,23 @@
+"""`make derive` output is byte-identical to the committed generated/ files, on any hash seed."""
+from __future__ import annotations
+
+import difflib
+import os
+import subprocess
+import sys
+
+DERIVED_FILES = ("derived.json", "equations.tex", "errata.json")
+
+
+def test_derive_is_reproducible_and_in_sync(root, tmp_path):
+    env = {**os.environ, "PYTHONHASHSEED": "12345"}
+    subprocess.run([sys.executable, "-m", "derivations", str(tmp_path)], cwd=root, env=env, check=True,
+                   capture_output=True)
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(DERIVED_FILES)
+    for name in DERIVED_FILES:
+        committed = (root / "generated" / name).read_text()
+        fresh = (tmp_path / name).read_text()
+        if committed != fresh:
+            diff = "".join(difflib.unified_diff(committed.splitlines(True), fresh.splitlines(True),
+                                                f"generated/{name}", f"fresh/{name}", n=1))
+            raise AssertionError(f"generated/{name} is stale; run `make regen`:\n{diff[:4000]}")
