@@ -21,7 +21,8 @@ $(STAMP): requirements.lock pyproject.toml
 	@$(PYTHON) -m venv --help >/dev/null 2>&1 || { echo "python3 -m venv is missing: apt-get install python3-venv"; exit 1; }
 	$(PYTHON) -m venv $(VENV)
 	$(VENV)/bin/pip install --quiet --disable-pip-version-check -r requirements.lock
-	$(VENV)/bin/pip install --quiet --disable-pip-version-check --no-deps --no-build-isolation -e .
+	@# What an editable install does, without needing `wheel`: put the repository on sys.path.
+	$(PY) -c 'import site, pathlib; pathlib.Path(site.getsitepackages()[0], "rimless-repo.pth").write_text(str(pathlib.Path.cwd()) + "\n")'
 	@touch $@
 
 # ---- 1. derive (SymPy) -------------------------------------------------------------------------
@@ -30,15 +31,33 @@ $(DERIVED) &: $(DERIVE_SRC) | $(STAMP)
 
 derive: $(DERIVED)  ## derive every equation with SymPy → generated/{derived.json,equations.tex,errata.json}
 
+# ---- 2. codegen (CasADi) -----------------------------------------------------------------------
+CODEGEN_SRC := $(wildcard codegen/*.py codegen/templates/*)
+CODEGEN_STAMP := generated/c/manifest.json
+$(CODEGEN_STAMP): generated/derived.json $(CODEGEN_SRC) | $(STAMP)
+	$(PY) -m codegen.generate generated
+
+codegen: $(CODEGEN_STAMP)  ## generate the C library and .casadi files → generated/{c,casadi}/
+
+LIB := build/librimless.so
+$(LIB): $(CODEGEN_STAMP) $(wildcard generated/c/*.c generated/c/*.h) rimless/_library.py | $(STAMP)
+	$(PY) -c 'from rimless._library import build; print("built", build())'
+
+lib: $(LIB)  ## compile build/librimless.so (gcc -std=c99 -O2 -Wall -Wextra -Werror -pedantic)
+
+build/qbar: examples/c/qbar.c $(LIB)
+	$(CC) -std=c99 -O2 -Wall -Wextra -Werror -pedantic -Igenerated/c -o $@ $< -Lbuild -lrimless -Wl,-rpath,'$$ORIGIN' -lm
+
 # ---- stages still to come -----------------------------------------------------------------------
-codegen lib verify figures report bench:
+verify figures report bench:
 	@echo "make $@: this stage does not exist yet"; exit 1
 
-test: $(DERIVED) | $(STAMP)  ## run the test suite
+test: $(DERIVED) $(LIB) | $(STAMP)  ## run the test suite
 	$(PY) -m pytest -n 2 -q
 
 regen: | $(STAMP)  ## rewrite every generated file from scratch
 	$(PY) -m derivations generated
+	$(PY) -m codegen.generate generated
 
 clean:  ## remove build outputs (keeps the committed generated/ and .venv)
 	rm -rf build report/build .pytest_cache

@@ -11,6 +11,7 @@ from pathlib import Path
 import sympy as sp
 
 from derivations import beyond
+from derivations.algebra import stable_form
 from derivations.errata import comparisons, errata, flatten
 from derivations.results import Result, results
 from derivations.symbols import INPUT_ORDER, eliminate_omega, ordered_inputs
@@ -77,7 +78,8 @@ def condition_records() -> list[dict]:
             "name": c.name, "code": code, "relation": c.relation, "scope": c.scope,
             "message": c.message, "equation": c.equation,
             "inputs": [str(s) for s in ordered_inputs(expr)], "bindings": bindings,
-            "srepr": sp.srepr(expr), "latex": to_latex(c.expression) + " " + {">": ">", ">=": r"\geq"}[c.relation] + " 0",
+            "srepr": sp.srepr(expr), "srepr_numeric": sp.srepr(eliminate_omega(stable_form(c.expression))),
+            "latex": to_latex(c.expression) + " " + {">": ">", ">=": r"\geq"}[c.relation] + " 0",
         })
     return out
 

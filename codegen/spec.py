@@ -1,0 +1,64 @@
+"""Which CasADi Functions to build from generated/derived.json: wiring only, no formulas.
+
+Each spec names the derived results a function outputs, its scalar inputs after the parameters,
+the scope of validity conditions its status reports, and any input bound to another result.
+"""
+from __future__ import annotations
+
+import dataclasses
+
+PARAMETER_NAMES = ("M", "l", "g", "alpha", "phi")
+
+
+@dataclasses.dataclass(frozen=True)
+class FunctionSpec:
+    name: str
+    outputs: tuple[str, ...]            # derived results, concatenated into the value output
+    inputs: tuple[str, ...]             # scalar inputs after the parameters
+    scope: str                          # "parameters" or "gait": which conditions set the status
+    doc: str
+    gradient_of: str = ""               # value = ∂(this result)/∂(inputs), by CasADi AD
+    bind: tuple[tuple[str, str], ...] = ()  # extra input bindings (symbol -> result)
+    value_names: tuple[str, ...] = ()   # names of the value components (defaults to outputs)
+
+
+ANALYTIC = (
+    FunctionSpec("eta", ("eta",), ("u0", "t_set"), "parameters", "torque impulse vector eta, Eq. (17)",
+                 value_names=("eta1", "eta2")),
+    FunctionSpec("theta_star_tset", ("theta_star_tset",), ("u0", "t_set"), "gait",
+                 "stance angle at the end of the torque phase, Eq. (36) [rad]"),
+    FunctionSpec("steady_velocity", ("steady_velocity",), ("u0", "t_set"), "gait",
+                 "steady pre-impact angular velocity, Eq. (41) [rad/s]"),
+    FunctionSpec("F_coefficients", ("F_C2", "F_C1", "F_C0"), ("t_set",), "parameters",
+                 "coefficients (C2, C1, C0) of F, Eq. (42)", value_names=("C2", "C1", "C0")),
+    FunctionSpec("F", ("F",), ("u0", "t_set"), "parameters", "discriminant F(u0, T_set), Eq. (42)"),
+    FunctionSpec("F_min", ("F_min",), ("t_set",), "parameters", "minimum of F over u0, Eq. (43)"),
+    FunctionSpec("G", ("G",), ("t_set",), "parameters", "sign-determining factor G(T_set), Eq. (44)"),
+    FunctionSpec("dG_dtset", ("dG_dtset",), ("t_set",), "parameters", "dG/dT_set, Eq. (45)"),
+    FunctionSpec("qbar", ("qbar_eta_form",), ("u0", "t_set"), "gait",
+                 "analytic transition function Qbar(u0, T_set), Eq. (47)", value_names=("qbar",)),
+    FunctionSpec("qbar_gradient", ("qbar_eta_form",), ("u0", "t_set"), "gait",
+                 "(dQbar/du0, dQbar/dT_set) by CasADi AD of Eq. (47)", gradient_of="qbar_eta_form",
+                 value_names=("dqbar_du0", "dqbar_dtset")),
+    FunctionSpec("linear_period", ("linear_period",), ("u0", "t_set"), "gait",
+                 "steady step period T* of the linearised model [s]"),
+    FunctionSpec("barrier_bounds", ("slope_domain",), (), "parameters",
+                 "slope range of Eq. (12): (alpha/2 tan^2(alpha/2), alpha/2) [rad]",
+                 value_names=("phi_min", "phi_max")),
+    FunctionSpec("validity", (), ("u0", "t_set"), "gait",
+                 "status of every validity condition; out[0] = the status code as a number"),
+    FunctionSpec("deadbeat_u0", ("deadbeat_u0",), ("t_set",), "gait",
+                 "torque u0* with Qbar(u0*, T_set) = 0 (deadbeat gait) [N m]",
+                 bind=(("u0", "deadbeat_u0"),)),
+)
+
+# Dynamics handed to rimless.hybrid as serialised CasADi Functions (state, torque, parameters).
+DYNAMICS = (
+    ("stance_acceleration_nonlinear", ("theta", "thd", "u")),
+    ("stance_acceleration_linear", ("theta", "thd", "u")),
+    ("normal_reaction", ("theta", "thd", "u")),
+    ("passive_barrier_margin_nonlinear", ("theta", "thd")),
+    ("passive_barrier_margin_linear", ("theta", "thd")),
+    ("impact_posture", ()),
+    ("impact_velocity_ratio", ()),
+)

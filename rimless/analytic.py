@@ -1,0 +1,223 @@
+"""The analytic solution, evaluated by the generated C library (generated/c/, via ctypes).
+
+Every function broadcasts like NumPy over u0 and t_set:
+  * all-scalar arguments return a float, or raise GaitError naming the violated condition;
+  * array arguments make one C call and return arrays with NaN where the input is invalid;
+    `check` gives the reason for every point.
+"""
+from __future__ import annotations
+
+import ctypes
+import math
+
+import numpy as np
+
+from rimless import _library
+from rimless.errors import GaitError
+
+_DOUBLE_P = ctypes.POINTER(ctypes.c_double)
+_INT_P = ctypes.POINTER(ctypes.c_int)
+
+
+class _CParams(ctypes.Structure):
+    _fields_ = [(name, ctypes.c_double) for name in _library.manifest()["parameters"]]
+
+
+_STATUS_NAMES = {0: "OK", **{s["code"]: s["name"] for s in _library.manifest()["statuses"]}}
+_STATUS_MESSAGES = {0: "ok", **{s["code"]: s["message"] for s in _library.manifest()["statuses"]}}
+_SPECS = {f["name"]: f for f in _library.manifest()["functions"]}
+
+
+class _Bound:
+    """One generated function: its scalar and batch C entry points."""
+
+    def __init__(self, spec: dict):
+        lib = _library.load()
+        self.spec = spec
+        self.n_inputs = len(spec["inputs"])
+        self.n_value = spec["n_value"]
+        self.scalar = getattr(lib, f"rimless_{spec['name']}")
+        self.scalar.argtypes = [ctypes.POINTER(_CParams)] + [ctypes.c_double] * self.n_inputs + [_DOUBLE_P]
+        self.scalar.restype = ctypes.c_int
+        if self.n_inputs:
+            self.batch = getattr(lib, f"rimless_{spec['name']}_batch")
+            self.batch.argtypes = ([ctypes.POINTER(_CParams)] + [_DOUBLE_P] * self.n_inputs
+                                   + [ctypes.c_size_t, _DOUBLE_P, _INT_P])
+            self.batch.restype = ctypes.c_int
+        self.out = (ctypes.c_double * self.n_value)()
+
+
+_BOUND: dict[str, _Bound] = {}
+
+
+def _bound(name: str) -> _Bound:
+    b = _BOUND.get(name)
+    if b is None:
+        b = _BOUND[name] = _Bound(_SPECS[name])
+    return b
+
+
+def _cparams(params) -> ctypes.POINTER(_CParams):
+    # Params is frozen, so its C struct is built once and cached on the instance.
+    cached = params.__dict__.get("_cparams")
+    if cached is None:
+        struct = _CParams(*(getattr(params, n) for n in _library.manifest()["parameters"]))
+        cached = (struct, ctypes.pointer(struct))
+        object.__setattr__(params, "_cparams", cached)
+    return cached[1]
+
+
+def _default_params():
+    from rimless.params import Params
+    global _DEFAULT
+    if _DEFAULT is None:
+        _DEFAULT = Params()
+    return _DEFAULT
+
+
+_DEFAULT = None
+
+
+def _error(status: int, name: str, args: tuple, params) -> GaitError:
+    reason = _STATUS_NAMES.get(status, "UNKNOWN")
+    values = ", ".join(f"{k}={v:.6g}" for k, v in zip(_SPECS[name]["inputs"], args))
+    where = f" at {values}" if values else ""
+    return GaitError(reason, f"{_STATUS_MESSAGES.get(status, 'unknown status')}{where} "
+                             f"[{reason}] ({_describe(params)})")
+
+
+def _describe(params) -> str:
+    return f"M={params.M:g}, l={params.l:g}, g={params.g:g}, alpha={params.alpha:.6g}, phi={params.phi:.6g}"
+
+
+def _is_scalar(a) -> bool:
+    return type(a) is float or type(a) is int or np.ndim(a) == 0
+
+
+def _call(name: str, args: tuple, params, vector: bool = False):
+    b = _BOUND.get(name) or _bound(name)
+    if params is None:
+        params = _DEFAULT or _default_params()
+    cparams = params.__dict__.get("_cparams")
+    cparams = cparams[1] if cparams is not None else _cparams(params)
+    if all(map(_is_scalar, args)):
+        # Scalar fast path: one ctypes call, no NumPy.
+        status = b.scalar(cparams, *args, b.out)
+        if status:
+            raise _error(status, name, tuple(float(a) for a in args), params)
+        if b.n_value == 1 and not vector:
+            return b.out[0]
+        return tuple(b.out[k] for k in range(b.n_value))
+    arrays = np.broadcast_arrays(*(np.asarray(a, dtype=float) for a in args))
+    shape = arrays[0].shape
+    flat = [np.ascontiguousarray(a.ravel()) for a in arrays]
+    n = flat[0].size
+    out = np.empty((n, b.n_value))
+    codes = np.empty(n, dtype=np.intc)
+    b.batch(cparams, *(a.ctypes.data_as(_DOUBLE_P) for a in flat), n,
+            out.ctypes.data_as(_DOUBLE_P), codes.ctypes.data_as(_INT_P))
+    if b.n_value == 1 and not vector:
+        return out[:, 0].reshape(shape)
+    return tuple(out[:, k].reshape(shape) for k in range(b.n_value))
+
+
+def _check_params(params) -> None:
+    """Raise GaitError if the parameters violate a parameter-scope condition (used by Params)."""
+    b = _bound("barrier_bounds")
+    status = b.scalar(_cparams(params), b.out)
+    if status:
+        raise GaitError(_STATUS_NAMES.get(status, "UNKNOWN"),
+                        f"{_STATUS_MESSAGES.get(status, 'unknown status')} ({_describe(params)})")
+
+
+def eta(u0, t_set, params=None):
+    """η = ∫_0^{T_set} e^{-As} B u0 ds, Eq. (17): returns (η1, η2)."""
+    return _call("eta", (u0, t_set), params)
+
+
+def theta_star_tset(u0, t_set, params=None):
+    """θ*(T_set), the steady stance angle when the torque ends, Eq. (36) (corrected) [rad]."""
+    return _call("theta_star_tset", (u0, t_set), params)
+
+
+def steady_velocity(u0, t_set, params=None):
+    """θ̇⁻_eq, the steady pre-impact angular velocity of the linearised gait, Eq. (41) [rad/s]."""
+    return _call("steady_velocity", (u0, t_set), params)
+
+
+def F(u0, t_set, params=None):
+    """F(u0, T_set) = C2 u0² + C1 u0 + C0, Eq. (42). Its sign is not checked: F < 0 is a value here."""
+    return _call("F", (u0, t_set), params)
+
+
+def F_coefficients(t_set, params=None):
+    """(C2, C1, C0) of Eq. (42). They depend on T_set only."""
+    return _call("F_coefficients", (t_set,), params)
+
+
+def F_min(t_set, params=None):
+    """min over u0 of F, Eq. (43)."""
+    return _call("F_min", (t_set,), params)
+
+
+def G(t_set, params=None):
+    """G(T_set), Eq. (44): F_min has its sign."""
+    return _call("G", (t_set,), params)
+
+
+def dG_dtset(t_set, params=None):
+    """∂G/∂T_set, Eq. (45) (corrected)."""
+    return _call("dG_dtset", (t_set,), params)
+
+
+def qbar(u0, t_set, params=None):
+    """The analytic transition function Q̄(u0, T_set) of the velocity error, Eq. (47)."""
+    return _call("qbar", (u0, t_set), params)
+
+
+def qbar_gradient(u0, t_set, params=None):
+    """(∂Q̄/∂u0, ∂Q̄/∂T_set) of Eq. (47), by CasADi's AD in the generated code."""
+    return _call("qbar_gradient", (u0, t_set), params)
+
+
+def linear_period(u0, t_set, params=None):
+    """T*, the steady step period of the linearised model, in closed form [s]."""
+    return _call("linear_period", (u0, t_set), params)
+
+
+def barrier_bounds(params=None):
+    """(φ_min, φ_max) of Eq. (12): the slopes over which the passive gait passes the barrier."""
+    return _call("barrier_bounds", (), params, vector=True)
+
+
+def deadbeat_u0(t_set, params=None):
+    """u0*(T_set): the torque for which Q̄(u0*, T_set) = 0, a deadbeat gait [N m].
+
+    Raises GaitError (or gives NaN) where that torque violates a validity condition.
+    """
+    return _call("deadbeat_u0", (t_set,), params)
+
+
+def status(u0, t_set, params=None):
+    """The status code of every point (0 = valid); see `check` for names."""
+    params = _default_params() if params is None else params
+    b = _bound("validity")
+    arrays = np.broadcast_arrays(np.asarray(u0, dtype=float), np.asarray(t_set, dtype=float))
+    flat = [np.ascontiguousarray(a.ravel()) for a in arrays]
+    out = np.empty(flat[0].size)
+    codes = np.empty(flat[0].size, dtype=np.intc)
+    b.batch(_cparams(params), *(a.ctypes.data_as(_DOUBLE_P) for a in flat), flat[0].size,
+            out.ctypes.data_as(_DOUBLE_P), codes.ctypes.data_as(_INT_P))
+    return codes.reshape(arrays[0].shape)
+
+
+def check(u0, t_set, params=None):
+    """The reason each (u0, t_set) is invalid ("OK" where it is valid): a str, or an array of str."""
+    codes = status(u0, t_set, params)
+    names = np.vectorize(lambda c: _STATUS_NAMES.get(int(c), "UNKNOWN"), otypes=[object])(codes)
+    return names.item() if names.ndim == 0 else names
+
+
+def status_message(code: int) -> str:
+    """The sentence for a status code."""
+    return _STATUS_MESSAGES.get(int(code), "unknown status")

@@ -1,0 +1,103 @@
+"""Model parameters: validated on construction, loaded strictly from TOML."""
+from __future__ import annotations
+
+import dataclasses
+import math
+import tomllib
+from pathlib import Path
+
+from rimless.errors import GaitError
+
+DEFAULT_PARAMS_FILE = Path(__file__).resolve().parent.parent / "params" / "paper.toml"
+# The paper's numbers live in params/paper.toml only; Params() defaults are read from it.
+_PAPER_MODEL = tomllib.loads(DEFAULT_PARAMS_FILE.read_text())["model"]
+
+
+@dataclasses.dataclass(frozen=True)
+class Params:
+    """The rimless wheel: mass M [kg], leg length l [m], gravity g [m/s²], inter-leg angle
+    alpha [rad] and slope phi [rad]. Defaults are the paper's (params/paper.toml).
+
+    Construction checks every condition the analytic solution assumes (finite values,
+    M, l, g > 0, alpha in (0, pi/2], phi inside Eq. (12)) and raises GaitError otherwise.
+    """
+
+    M: float = float(_PAPER_MODEL["M"])
+    l: float = float(_PAPER_MODEL["l"])
+    g: float = float(_PAPER_MODEL["g"])
+    alpha: float = 2 * math.pi / _PAPER_MODEL["legs"]
+    phi: float = float(_PAPER_MODEL["phi"])
+
+    def __post_init__(self) -> None:
+        for name in ("M", "l", "g", "alpha", "phi"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, (int, float)):
+                raise GaitError("NONFINITE_INPUT", f"Params.{name} must be a real number, got {value!r}")
+            object.__setattr__(self, name, float(value))
+        # The conditions live in the generated library (derived, never typed here).
+        from rimless.analytic import _check_params
+        _check_params(self)
+
+    @property
+    def omega(self) -> float:
+        """ω = sqrt(g/l) [rad/s]."""
+        return math.sqrt(self.g / self.l)
+
+
+@dataclasses.dataclass(frozen=True)
+class Experiment:
+    """Everything a params TOML file holds: the model, the control and the Eq. (51) experiment."""
+
+    params: Params
+    u0: float
+    t_set: float
+    initial_error: float
+    steps: int
+
+
+_SCHEMA = {
+    "model": {"M": float, "l": float, "g": float, "legs": int, "phi": float},
+    "control": {"u0": float, "t_set": float},
+    "experiment": {"initial_error": float, "steps": int},
+}
+
+
+def load_experiment(path: Path = DEFAULT_PARAMS_FILE) -> Experiment:
+    """Read a params TOML file; an unknown key, a wrong type or a bad value is a GaitError naming it."""
+    try:
+        data = tomllib.loads(Path(path).read_text())
+    except tomllib.TOMLDecodeError as exc:
+        raise GaitError("PARAMS_FILE", f"{path}: not valid TOML: {exc}") from None
+    for section in data:
+        if section not in _SCHEMA:
+            raise GaitError("PARAMS_FILE", f"{path}: unknown section [{section}]")
+    values = {}
+    for section, keys in _SCHEMA.items():
+        given = data.get(section, {})
+        for key in given:
+            if key not in keys:
+                raise GaitError("PARAMS_FILE", f"{path}: unknown key {section}.{key}")
+        for key, kind in keys.items():
+            if key not in given:
+                raise GaitError("PARAMS_FILE", f"{path}: missing key {section}.{key}")
+            value = given[key]
+            ok = isinstance(value, int) and not isinstance(value, bool) if kind is int else (
+                isinstance(value, (int, float)) and not isinstance(value, bool))
+            if not ok:
+                raise GaitError("PARAMS_FILE", f"{path}: {section}.{key} must be {kind.__name__}, got {value!r}")
+            if not math.isfinite(value):
+                raise GaitError("PARAMS_FILE", f"{path}: {section}.{key} must be finite, got {value!r}")
+            values[key] = value
+    if values["legs"] < 4:
+        raise GaitError("PARAMS_FILE", f"{path}: model.legs must be >= 4 (alpha = 2 pi/legs <= pi/2), got {values['legs']}")
+    if values["steps"] < 1:
+        raise GaitError("PARAMS_FILE", f"{path}: experiment.steps must be >= 1, got {values['steps']}")
+    try:
+        params = Params(M=values["M"], l=values["l"], g=values["g"], alpha=2 * math.pi / values["legs"],
+                        phi=values["phi"])
+    except GaitError as exc:
+        raise GaitError(exc.reason, f"{path}: {exc}") from None
+    if values["t_set"] < 0:
+        raise GaitError("T_SET_NONNEGATIVE", f"{path}: control.t_set must be >= 0, got {values['t_set']}")
+    return Experiment(params, float(values["u0"]), float(values["t_set"]),
+                      float(values["initial_error"]), int(values["steps"]))

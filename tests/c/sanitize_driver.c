@@ -1,0 +1,51 @@
+/* Calls every generated function, scalar and batch, on edge inputs; run under ASan/UBSan. */
+#include <math.h>
+#include <stdio.h>
+
+#include "rimless.h"
+
+#define N 13
+
+int main(void) {
+  const double values[N] = {0.0, -0.0, 1e-300, 1e-8, 0.1, 1.0, -2.0, 1e300, -1e300, NAN, INFINITY, -INFINITY, 0.7};
+  rimless_params params[4] = {
+    {1.0, 1.0, 9.81, 0.7853981633974483, 0.1},
+    {NAN, 1.0, 9.81, 0.7853981633974483, 0.1},
+    {1.0, -1.0, 9.81, 0.7853981633974483, 0.1},
+    {1.0, 1.0, 9.81, 3.0, 0.1},
+  };
+  double out[3 * N * N], u0[N * N], t_set[N * N], single[3];
+  int status[N * N], i, j, k, failures = 0;
+  for (i = 0; i < N; ++i)
+    for (j = 0; j < N; ++j) {
+      u0[i * N + j] = values[i];
+      t_set[i * N + j] = values[j];
+    }
+  for (k = 0; k < 4; ++k) {
+    const rimless_params *p = &params[k];
+    for (i = 0; i < N * N; ++i) {
+      failures += rimless_eta(p, u0[i], t_set[i], single) != 0;
+      failures += rimless_theta_star_tset(p, u0[i], t_set[i], single) != 0;
+      failures += rimless_steady_velocity(p, u0[i], t_set[i], single) != 0;
+      failures += rimless_F(p, u0[i], t_set[i], single) != 0;
+      failures += rimless_qbar(p, u0[i], t_set[i], single) != 0;
+      failures += rimless_qbar_gradient(p, u0[i], t_set[i], single) != 0;
+      failures += rimless_linear_period(p, u0[i], t_set[i], single) != 0;
+      failures += rimless_validity(p, u0[i], t_set[i], single) != 0;
+      failures += rimless_F_coefficients(p, t_set[i], single) != 0;
+      failures += rimless_F_min(p, t_set[i], single) != 0;
+      failures += rimless_G(p, t_set[i], single) != 0;
+      failures += rimless_dG_dtset(p, t_set[i], single) != 0;
+      failures += rimless_deadbeat_u0(p, t_set[i], single) != 0;
+    }
+    failures += rimless_barrier_bounds(p, single) != 0;
+    rimless_qbar_batch(p, u0, t_set, N * N, out, status);
+    rimless_qbar_gradient_batch(p, u0, t_set, N * N, out, status);
+    rimless_F_coefficients_batch(p, t_set, N * N, out, status);
+    rimless_deadbeat_u0_batch(p, t_set, N * N, out, status);
+  }
+  failures += rimless_qbar(NULL, 1.0, 0.1, single) != RIMLESS_ERR_NULL_POINTER;
+  printf("calls with a non-zero status: %d\n", failures);
+  (void)rimless_status_message(12345);
+  return 0;
+}

@@ -1,0 +1,117 @@
+"""The generated C library: strict compilation, the C example, sanitizers, status codes, edges."""
+from __future__ import annotations
+
+import math
+import subprocess
+
+import numpy as np
+import pytest
+
+import rimless
+from rimless import _library, analytic
+
+STRICT = ("-std=c99", "-pedantic", "-Wall", "-Wextra", "-Werror")
+
+
+def test_library_compiles_strictly_at_O3(tmp_path):
+    _library.build(tmp_path / "librimless_o3.so", extra_flags=("-O3",))
+    assert set(STRICT) <= set(_library.CFLAGS)
+
+
+def test_c_example_prints_paper_qbar(root, paper_params):
+    subprocess.run(["make", "-s", "build/qbar"], cwd=root, check=True, capture_output=True)
+    m, c = paper_params["model"], paper_params["control"]
+    args = [m["M"], m["l"], m["g"], 2 * math.pi / m["legs"], m["phi"], c["u0"], c["t_set"]]
+    proc = subprocess.run([str(root / "build" / "qbar"), *map(repr, args)], capture_output=True, text=True, check=True)
+    values = dict(line.split() for line in proc.stdout.splitlines())
+    assert float(values["qbar"]) == analytic.qbar(c["u0"], c["t_set"])
+    assert float(values["linear_period"]) == analytic.linear_period(c["u0"], c["t_set"])
+    bad = subprocess.run([str(root / "build" / "qbar"), "1", "1", "9.81", "0.785", "0.1", "-2", "0.15"],
+                         capture_output=True, text=True)
+    assert bad.returncode == 1 and "potential barrier" in bad.stderr
+
+
+def test_sanitizers_find_nothing(root, tmp_path):
+    flags = ["-fsanitize=address,undefined", "-fno-sanitize-recover=all", "-g", "-O1"]
+    exe = tmp_path / "driver"
+    src = [str(_library.C_DIR / s) for s in _library.SOURCES]
+    subprocess.run(["gcc", *STRICT, *flags, "-I", str(_library.C_DIR), "-o", str(exe),
+                    str(root / "tests" / "c" / "sanitize_driver.c"), *src, "-lm"], check=True)
+    proc = subprocess.run([str(exe)], capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr
+    assert "runtime error" not in proc.stderr and "AddressSanitizer" not in proc.stderr
+    assert "calls with a non-zero status" in proc.stdout
+
+
+@pytest.mark.parametrize("u0, t_set, reason", [
+    (math.nan, 0.1, "NONFINITE_INPUT"), (1.0, math.inf, "NONFINITE_INPUT"),
+    (1.0, -0.1, "T_SET_NONNEGATIVE"), (-2.0, 0.15, "BARRIER_AFTER_TORQUE"),
+    (1.0, 0.7, "SETTLING_TIME"), (-30.0, 0.1, "NO_REVERSAL_TORQUE_PHASE"),
+])
+def test_invalid_gaits_raise_named_conditions(u0, t_set, reason):
+    with pytest.raises(rimless.GaitError) as err:
+        analytic.qbar(u0, t_set)
+    assert err.value.reason == reason
+    assert analytic.check(u0, t_set) == reason
+    assert math.isnan(analytic.qbar(np.array([u0]), t_set)[0])
+
+
+def test_F_negative_is_reported():
+    """F < 0 needs a slope where G < 0 (outside (46)), but the domain (12) lies inside (46),
+    so on valid parameters F_min > 0: the F_NEGATIVE check can only fire through overflow."""
+    for t in (1e-6, 0.1, 0.5, 2.0):
+        assert analytic.F_min(t) > 0
+    with pytest.raises(rimless.GaitError) as err:
+        analytic.qbar(1.0, 400.0)        # cosh overflows: F = inf - inf
+    assert err.value.reason in ("F_NONNEGATIVE", "NONFINITE_RESULT", "SETTLING_TIME")
+
+
+@pytest.mark.parametrize("kwargs, reason", [
+    (dict(M=0.0), "MASS_POSITIVE"), (dict(l=-1.0), "LENGTH_POSITIVE"), (dict(g=0.0), "GRAVITY_POSITIVE"),
+    (dict(alpha=2.0), "ALPHA_AT_MOST_RIGHT_ANGLE"), (dict(alpha=-0.1), "ALPHA_POSITIVE"),
+    (dict(phi=0.5), "SLOPE_BELOW_HALF_ALPHA"), (dict(phi=0.01), "SLOPE_ABOVE_BARRIER_BOUND"),
+    (dict(M=math.nan), "NONFINITE_INPUT"), (dict(phi=math.inf), "NONFINITE_INPUT"),
+])
+def test_invalid_parameters_are_rejected_on_construction(kwargs, reason):
+    with pytest.raises(rimless.GaitError) as err:
+        rimless.Params(**kwargs)
+    assert err.value.reason == reason
+    assert isinstance(err.value, ValueError)
+
+
+def test_limits_u0_and_tset_to_zero_are_passive():
+    cos_a = math.cos(rimless.Params().alpha)
+    for t in (0.0, 1e-8, 0.1):
+        assert analytic.qbar(0.0, t) == pytest.approx(cos_a, abs=1e-15)
+    for u in (-1.0, 1e-12, 1.0, 3.0):
+        assert analytic.qbar(u, 0.0) == pytest.approx(cos_a, abs=1e-15)
+    # The slopes (48) and (49) from the C gradient at the limits.
+    d_du0, d_dt = analytic.qbar_gradient(1.0, 0.0)
+    p = rimless.Params()
+    assert d_dt == pytest.approx(p.omega * math.sin(p.alpha) / (math.sqrt(2 * p.alpha * p.phi) * p.M * p.g * p.l), rel=1e-13)
+    assert d_du0 == pytest.approx(0.0, abs=1e-15)
+
+
+def test_batch_equals_scalar_and_broadcasts(rng):
+    u = rng.uniform(-1, 2, size=(7, 3))
+    t = rng.uniform(0, 0.3, size=(1, 3))
+    batch = analytic.qbar(u, t)
+    assert batch.shape == (7, 3)
+    for i in range(7):
+        for j in range(3):
+            try:
+                assert batch[i, j] == analytic.qbar(float(u[i, j]), float(t[0, j]))
+            except rimless.GaitError:
+                assert math.isnan(batch[i, j])
+    g0, g1 = analytic.qbar_gradient(u, t)
+    assert g0.shape == g1.shape == (7, 3)
+    reasons = analytic.check(u, t)
+    assert reasons.shape == (7, 3) and set(reasons.ravel()) <= set(analytic._STATUS_NAMES.values())
+
+
+def test_qbar_is_monotone_in_u0_and_tset_at_the_paper_point():
+    u = np.linspace(-0.5, 2.0, 201)
+    q = analytic.qbar(u, 0.1)
+    assert np.all(np.diff(q) > 0)
+    t = np.linspace(0.0, 0.25, 201)
+    assert np.all(np.diff(analytic.qbar(1.0, t)) > 0)

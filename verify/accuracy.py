@@ -1,0 +1,129 @@
+"""Generated C against the exact SymPy expressions of generated/derived.json, at 50 digits.
+
+Each C function is compared with an independent reference: the exact srepr of the result it
+implements (not the rewritten form the C was generated from), parsed by SymPy and evaluated by
+mpmath at 50 significant digits. Qbar is compared with the printed shape (47), the gradient with
+SymPy's symbolic derivative of (47).
+"""
+from __future__ import annotations
+
+import functools
+import json
+import math
+from pathlib import Path
+
+import mpmath
+import numpy as np
+import sympy as sp
+
+import rimless
+from rimless import analytic
+
+ROOT = Path(__file__).resolve().parent.parent
+DIGITS = 50
+TOLERANCE = 1e-13  # relative where |value| >= 1, absolute below
+
+# C function -> (reference results, concatenated), as named in derived.json.
+REFERENCES = {
+    "eta": ("eta",), "theta_star_tset": ("theta_star_tset",), "steady_velocity": ("steady_velocity",),
+    "F_coefficients": ("F_C2", "F_C1", "F_C0"), "F": ("F",), "F_min": ("F_min",), "G": ("G",),
+    "dG_dtset": ("dG_dtset",), "qbar": ("qbar",), "linear_period": ("linear_period",),
+    "barrier_bounds": ("slope_domain",), "deadbeat_u0": ("deadbeat_u0",),
+}
+PARAMETERS = ("M", "l", "g", "alpha", "phi")
+# The paper's wheel, a six-legged wheel on a steep slope and a heavy ten-legged one on a shallow one.
+PARAMETER_SETS = (rimless.Params(), rimless.Params(alpha=math.pi / 3, phi=0.3),
+                  rimless.Params(M=2.0, l=0.7, g=3.7, alpha=2 * math.pi / 10, phi=0.06))
+
+
+@functools.cache
+def _derived() -> dict:
+    return {r["name"]: r for r in json.loads((ROOT / "generated" / "derived.json").read_text())["results"]}
+
+
+@functools.cache
+def _symbols() -> dict[str, sp.Symbol]:
+    from derivations import symbols as S
+    return {str(s): s for s in S.INPUT_ORDER}
+
+
+def _exact(name: str) -> list[sp.Expr]:
+    """A result with its bindings substituted, exactly (srepr parsed by SymPy)."""
+    rec = _derived()[name]
+    exprs = [sp.sympify(e) for e in rec["srepr"]]
+    subs = {}
+    for sym, target in rec["bindings"].items():
+        (value,) = _exact(target)
+        subs[_symbols()[sym]] = value
+    return [e.subs(subs) for e in exprs]
+
+
+@functools.cache
+def reference(name: str):
+    """An mpmath function of (params..., inputs...) returning the list of exact values."""
+    if name == "qbar_gradient":
+        (q,) = _exact("qbar")
+        exprs = [sp.diff(q, _symbols()["u0"]), sp.diff(q, _symbols()["t_set"])]
+    else:
+        exprs = [e for r in REFERENCES[name] for e in _exact(r)]
+    spec = analytic._SPECS[name]
+    args = [_symbols()[n] for n in PARAMETERS + tuple(spec["inputs"])]
+    return sp.lambdify(args, exprs, modules="mpmath")
+
+
+def exact_values(name: str, params: rimless.Params, inputs: tuple[float, ...]) -> list:
+    with mpmath.workdps(DIGITS):
+        vals = reference(name)(*(mpmath.mpf(getattr(params, p)) for p in PARAMETERS),
+                               *(mpmath.mpf(x) for x in inputs))
+        return [mpmath.mpf(v) for v in vals]
+
+
+def error(computed: float, exact) -> float:
+    """|computed - exact|, relative where |exact| >= 1."""
+    scale = max(1, abs(exact))
+    return float(abs(mpmath.mpf(computed) - exact) / scale)
+
+
+def grid(params: rimless.Params) -> list[tuple[float, float]]:
+    """(u0, t_set) over the valid domain and its edges: u0 → 0 and T_set from 1e-8 s to near T*."""
+    u0s = [-1.0, -0.5, -0.1, -1e-3, -1e-8, -1e-14, 0.0, 1e-14, 1e-8, 1e-3, 0.1, 0.5, 1.0, 2.0, 4.0]
+    t_sets = [0.0, 1e-8, 1e-6, 1e-4, 1e-3, 0.01, 0.03, 0.1, 0.2]
+    points = [(u, t) for u in u0s for t in t_sets]
+    # Near the settling-time boundary: T_set = 0.98 T*(u0, T_set), found by fixed-point iteration.
+    for u in (0.0, 0.5, 1.0, 2.0):
+        t = 0.1
+        for _ in range(60):
+            try:
+                t = 0.98 * analytic.linear_period(u, t, params)
+            except rimless.GaitError:
+                break
+        points.append((u, t))
+    return points
+
+
+def accuracy_table(params_list=None) -> dict[str, dict]:
+    """Max error per function over the grid (valid points only), with the worst point."""
+    params_list = params_list or PARAMETER_SETS
+    table = {}
+    for name in [*REFERENCES, "qbar_gradient"]:
+        spec = analytic._SPECS[name]
+        worst, worst_rel, at, count = 0.0, 0.0, None, 0
+        for params in params_list:
+            pts = [()] if not spec["inputs"] else (
+                [(t,) for t in sorted({t for _, t in grid(params)})] if spec["inputs"] == ["t_set"] else grid(params))
+            for inputs in pts:
+                try:
+                    got = analytic._call(name, inputs, params, vector=True)
+                except rimless.GaitError:
+                    continue
+                got = got if isinstance(got, tuple) else (got,)
+                for g_val, e_val in zip(got, exact_values(name, params, inputs)):
+                    err = error(g_val, e_val)
+                    count += 1
+                    if e_val != 0:
+                        worst_rel = max(worst_rel, float(abs(mpmath.mpf(g_val) - e_val) / abs(e_val)))
+                    if err > worst:
+                        worst, at = err, {"params": [getattr(params, p) for p in PARAMETERS],
+                                          "inputs": list(inputs), "value": float(e_val)}
+        table[name] = {"max_error": worst, "max_relative_error": worst_rel, "points": count, "worst": at}
+    return table
