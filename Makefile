@@ -48,8 +48,15 @@ lib: $(LIB)  ## compile build/librimless.so (gcc -std=c99 -O2 -Wall -Wextra -Wer
 build/qbar: examples/c/qbar.c $(LIB)
 	$(CC) -std=c99 -O2 -Wall -Wextra -Werror -pedantic -Igenerated/c -o $@ $< -Lbuild -lrimless -Wl,-rpath,'$$ORIGIN' -lm
 
+# ---- 3. verify (CasADi integrator of the hybrid walker) ----------------------------------------
+VERIFY_OUT := report/build/verification.json report/build/sweeps.json
+$(VERIFY_OUT) &: $(LIB) $(wildcard rimless/*.py verify/*.py) generated/casadi/MANIFEST.json $(PARAMS) | $(STAMP)
+	$(PY) -m verify report/build --params $(PARAMS)
+
+verify: $(VERIFY_OUT)  ## verify C against mpmath and the hybrid simulator against the closed forms
+
 # ---- stages still to come -----------------------------------------------------------------------
-verify figures report bench:
+figures report bench:
 	@echo "make $@: this stage does not exist yet"; exit 1
 
 test: $(DERIVED) $(LIB) | $(STAMP)  ## run the test suite

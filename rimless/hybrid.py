@@ -1,0 +1,389 @@
+"""The impacting walker as a hybrid system, integrated by CasADi.
+
+Stance dynamics (13) or (14), torque (16), guard θ = φ + α/2 while moving forward, reset
+θ̇⁺ = cos α θ̇⁻. The dynamics are the derivation's own, loaded from generated/casadi/*.casadi;
+this module writes no formula of the model.
+
+Each stance phase is integrated in two pieces by CVODES:
+  1. the torque phase, time-scaled to [0, 1] with duration T_set;
+  2. the passive phase, time-scaled with the unknown duration τ, where τ solves
+     θ(τ) = θ⁻ by CasADi's Newton rootfinder.
+Derivatives through the rootfinder follow from the implicit-function theorem, so the AD
+derivative of θ̇⁻ includes the event-time correction exactly. The Newton iteration is started
+from a second CVODES integration with θ as the independent variable (valid while θ̇ > 0, which
+the energy check guarantees before it runs); it gives τ to integrator accuracy, and its samples
+of θ̇(θ) serve the flight check.
+
+This is the one place in rimless that integrates.
+"""
+from __future__ import annotations
+
+import dataclasses
+import functools
+import math
+from pathlib import Path
+
+import casadi as ca
+import numpy as np
+
+from rimless.errors import GaitError
+from rimless.params import Params
+
+CASADI_DIR = Path(__file__).resolve().parent.parent / "generated" / "casadi"
+MODELS = ("nonlinear", "linear")
+# CVODES settings. The stance flow is smooth and not stiff, so Adams (orders up to 12) with
+# functional iteration beats the default BDF/Newton at tight tolerances: measured 3x faster, and
+# the linear model's fixed point and Floquet multiplier agree with the closed forms to 1.1e-12
+# (BDF: 1.4e-11; tolerance 1e-13: 1.4e-10), a hundred times inside the 1e-10 asked for.
+INTEGRATOR_OPTIONS = {"abstol": 1e-14, "reltol": 1e-14, "max_num_steps": 100000,
+                      "linear_multistep_method": "adams", "nonlinear_solver_iteration": "functional"}
+ROOTFINDER_OPTIONS = {"abstol": 1e-14, "max_iter": 30, "error_on_fail": True}
+TORQUE_SAMPLES = 8      # states sampled in the torque phase (flight check, trajectories)
+PASSIVE_SAMPLES = 16    # states sampled along θ in the passive phase
+
+
+def _load(name: str) -> ca.Function:
+    return ca.Function.load(str(CASADI_DIR / f"{name}.casadi"))
+
+
+def _param_vector(params: Params) -> list[float]:
+    return [params.M, params.l, params.g, params.alpha, params.phi]
+
+
+def _check_model(model: str) -> None:
+    if model not in MODELS:
+        raise ValueError(f"model must be one of {MODELS}, got {model!r}")
+
+
+@functools.cache
+def _machinery(model: str) -> dict:
+    """CasADi integrators and rootfinders for one model, built once."""
+    accel = _load(f"stance_acceleration_{model}")
+    posture = _load("impact_posture")
+    ratio = _load("impact_velocity_ratio")
+    x = ca.SX.sym("x", 2)
+    p = ca.SX.sym("p", 5)
+    duration, torque = ca.SX.sym("duration"), ca.SX.sym("u")
+    theta_dot = ca.vertcat(x[1], accel(x[0], x[1], torque, *ca.vertsplit(p)))
+
+    # Time-scaled stance flow: d/ds x = duration · f(x, u), s ∈ [0, 1].
+    dae = {"x": x, "p": ca.vertcat(duration, torque, p), "ode": duration * theta_dot}
+    flow = ca.integrator("stance_flow", "cvodes", dae, 0, 1, INTEGRATOR_OPTIONS)
+    grid = np.linspace(0, 1, TORQUE_SAMPLES + 1)[1:].tolist()
+    flow_grid = ca.integrator("stance_flow_grid", "cvodes", dae, 0, grid, INTEGRATOR_OPTIONS)
+
+    # θ as independent variable (passive): states (t, θ̇), θ = θ_a + s (θ⁻ - θ_a).
+    z = ca.SX.sym("z", 2)
+    theta_a = ca.SX.sym("theta_a")
+    theta_m = posture(*ca.vertsplit(p))[1]
+    s = ca.SX.sym("s")
+    th = theta_a + s * (theta_m - theta_a)
+    span = theta_m - theta_a
+    rhs = span * ca.vertcat(1 / z[1], accel(th, z[1], 0, *ca.vertsplit(p)) / z[1])
+    theta_grid = np.linspace(0, 1, PASSIVE_SAMPLES + 1)[1:].tolist()
+    by_angle = ca.integrator("passive_by_angle", "cvodes",
+                             {"x": z, "t": s, "p": ca.vertcat(theta_a, p), "ode": rhs}, 0, theta_grid,
+                             INTEGRATOR_OPTIONS)
+
+    # Impact time τ: θ(τ) - θ⁻ = 0 along the passive flow from x1.
+    tau = ca.MX.sym("tau")
+    x1 = ca.MX.sym("x1", 2)
+    pm = ca.MX.sym("p", 5)
+    end = flow(x0=x1, p=ca.vertcat(tau, 0, pm))["xf"]
+    impact_residual = ca.Function("impact_residual", [tau, ca.vertcat(x1, pm)],
+                                  [end[0] - posture(*ca.vertsplit(pm))[1]])
+    impact_time = ca.rootfinder("impact_time", "newton", impact_residual, ROOTFINDER_OPTIONS)
+
+    # One step as a differentiable Function of the post-impact velocity.
+    v, tau_guess, u0, t_set = (ca.MX.sym(n) for n in ("thd_plus", "tau_guess", "u0", "t_set"))
+    th_plus, th_minus = ca.vertsplit(posture(*ca.vertsplit(pm)))
+    x_T = flow(x0=ca.vertcat(th_plus, v), p=ca.vertcat(t_set, u0, pm))["xf"]
+    tau_star = impact_time(tau_guess, ca.vertcat(x_T, pm))
+    x_minus = flow(x0=x_T, p=ca.vertcat(tau_star, 0, pm))["xf"]
+    names_in = ["thd_plus", "tau_guess", "u0", "t_set", "p"]
+    step = ca.Function("step", [v, tau_guess, u0, t_set, pm], [x_minus[1], t_set + tau_star],
+                       names_in, ["thd_minus", "period"])
+    step_sensitivity = ca.Function("step_sensitivity", [v, tau_guess, u0, t_set, pm],
+                                   [x_minus[1], t_set + tau_star, ca.jacobian(x_minus[1], v)],
+                                   names_in, ["thd_minus", "period", "dthd_minus_dthd_plus"])
+
+    # Fixed point: unknowns (θ̇⁺, τ), residuals (θ(τ) - θ⁻, cos α θ̇⁻ - θ̇⁺).
+    w = ca.MX.sym("w", 2)
+    xw_T = flow(x0=ca.vertcat(th_plus, w[0]), p=ca.vertcat(t_set, u0, pm))["xf"]
+    xw_m = flow(x0=xw_T, p=ca.vertcat(w[1], 0, pm))["xf"]
+    fp_residual = ca.Function("fixed_point_residual", [w, ca.vertcat(u0, t_set, pm)],
+                              [ca.vertcat(xw_m[0] - th_minus, ratio(*ca.vertsplit(pm)) * xw_m[1] - w[0])])
+    fixed_point_solver = ca.rootfinder("fixed_point", "newton", fp_residual, ROOTFINDER_OPTIONS)
+
+    return {
+        "flow_grid": flow_grid, "by_angle": by_angle, "step": step, "step_sensitivity": step_sensitivity,
+        "fixed_point": fixed_point_solver,
+        "posture": posture, "ratio": ratio, "margin": _load(f"passive_barrier_margin_{model}"),
+        "normal": _load("normal_reaction"),
+    }
+
+
+@dataclasses.dataclass(frozen=True)
+class Step:
+    """One stance phase and its impact."""
+
+    thd_minus: float      # pre-impact velocity θ̇⁻ [rad/s]
+    thd_plus: float       # post-impact velocity θ̇⁺ = cos α θ̇⁻ [rad/s]
+    period: float         # step period T [s]
+    multiplier: float     # dθ̇⁻/dθ̇⁺ of this step (CasADi AD through the impact); NaN unless asked
+
+
+@dataclasses.dataclass
+class _Phase:
+    x_T: np.ndarray                 # state at the end of the torque phase
+    torque_states: np.ndarray       # (2, TORQUE_SAMPLES) states in the torque phase
+    tau_guess: float
+    passive_states: np.ndarray      # (2, PASSIVE_SAMPLES) (θ, θ̇) along the passive phase
+
+
+def _fail(reason: str, message: str, u0: float, t_set: float, params: Params, model: str) -> GaitError:
+    return GaitError(reason, f"{message} (u0={u0:g}, t_set={t_set:g}, {model} model, "
+                             f"alpha={params.alpha:.6g}, phi={params.phi:.6g})")
+
+
+def _validate_inputs(thd_plus: float, u0: float, t_set: float) -> None:
+    for name, value in (("thd_plus", thd_plus), ("u0", u0), ("t_set", t_set)):
+        if not math.isfinite(value):
+            raise GaitError("NONFINITE_INPUT", f"{name} must be finite, got {value}")
+    if t_set < 0:
+        raise GaitError("T_SET_NONNEGATIVE", f"settling time T_set must be >= 0, got {t_set}")
+    if thd_plus <= 0:
+        raise GaitError("FALLS_BACK", f"post-impact velocity must be positive to walk forward, got {thd_plus}")
+
+
+def _phases(thd_plus: float, u0: float, t_set: float, params: Params, model: str) -> _Phase:
+    """Integrate the torque phase, check every failure mode, and start the impact search."""
+    m = _machinery(model)
+    p = _param_vector(params)
+    th_plus, th_minus = (float(v) for v in ca.vertsplit(m["posture"](*p)))
+    states = np.array(m["flow_grid"](x0=[th_plus, thd_plus], p=[t_set, u0, *p])["xf"])
+    x_T = states[:, -1]
+    if not np.all(np.isfinite(states)):
+        raise _fail("NONFINITE_RESULT", "torque phase did not integrate", u0, t_set, params, model)
+    # (14)/(13) with |θ| < π/2: the potential is concave, θ̇ vanishes at most once, so θ̇(T_set) > 0
+    # rules out a reversal anywhere in the torque phase.
+    if x_T[1] <= 0:
+        raise _fail("FALLS_BACK", f"walker falls back during the torque phase (velocity {x_T[1]:.3g} rad/s "
+                    "at T_set)", u0, t_set, params, model)
+    if x_T[0] >= th_minus:
+        raise _fail("SETTLING_TIME", f"impact before T_set: the stance leg reaches the impact posture "
+                    f"{th_minus:.4g} rad during the torque phase", u0, t_set, params, model)
+    margin = float(m["margin"](x_T[0], x_T[1], *p))
+    if margin <= 0:
+        raise _fail("FALLS_BACK", f"walker cannot pass the potential barrier after the torque phase "
+                    f"(energy margin {margin:.3g})", u0, t_set, params, model)
+    along = np.array(m["by_angle"](x0=[0.0, x_T[1]], p=[x_T[0], *p])["xf"])
+    theta_samples = x_T[0] + np.linspace(0, 1, PASSIVE_SAMPLES + 1)[1:] * (th_minus - x_T[0])
+    passive = np.vstack([theta_samples, along[1]])
+    if model == "nonlinear":
+        _check_flight(np.hstack([np.array([[th_plus], [thd_plus]]), states]), u0,
+                      passive, p, u0, t_set, params, model)
+    return _Phase(x_T, states, float(along[0, -1]), passive)
+
+
+def _check_flight(torque_states, torque, passive_states, p, u0, t_set, params, model) -> None:
+    """Slope-normal reaction N ≥ 0 at every sampled state of the stance (nonlinear model)."""
+    m = _machinery(model)
+    normal = m["normal"].map(torque_states.shape[1] + passive_states.shape[1])
+    th = np.hstack([torque_states[0], passive_states[0]])
+    thd = np.hstack([torque_states[1], passive_states[1]])
+    u = np.hstack([np.full(torque_states.shape[1], torque), np.zeros(passive_states.shape[1])])
+    n = np.array(normal(th, thd, u, *p)).ravel()
+    if np.min(n) < 0:
+        k = int(np.argmin(n))
+        raise _fail("FLIGHT", f"the stance leg would leave the ground: normal reaction {n[k]:.3g} N at "
+                    f"theta={th[k]:.4g} rad, thd={thd[k]:.4g} rad/s", u0, t_set, params, model)
+
+
+def step(thd_plus: float, u0: float, t_set: float, params: Params | None = None,
+         model: str = "nonlinear", multiplier: bool = False) -> Step:
+    """One stance phase from the post-impact velocity θ̇⁺, and the impact that ends it.
+
+    With multiplier=True the result also carries dθ̇⁻/dθ̇⁺ from CasADi's forward sensitivities.
+    """
+    _check_model(model)
+    params = params or Params()
+    thd_plus, u0, t_set = float(thd_plus), float(u0), float(t_set)
+    _validate_inputs(thd_plus, u0, t_set)
+    phase = _phases(thd_plus, u0, t_set, params, model)
+    m = _machinery(model)
+    fn = m["step_sensitivity"] if multiplier else m["step"]
+    try:
+        out = fn(thd_plus, phase.tau_guess, u0, t_set, _param_vector(params))
+    except RuntimeError as exc:
+        raise _fail("NONFINITE_RESULT", f"impact time not found: {str(exc).splitlines()[0]}",
+                    u0, t_set, params, model) from None
+    thd_minus, period = float(out[0]), float(out[1])
+    slope = float(out[2]) if multiplier else math.nan
+    ratio = float(m["ratio"](*_param_vector(params)))
+    return Step(thd_minus, ratio * thd_minus, period, slope)
+
+
+@dataclasses.dataclass(frozen=True)
+class Simulation:
+    """Per-step results: entry i is step i (θ̇⁺_i → θ̇⁻_{i+1})."""
+
+    thd_plus: np.ndarray       # θ̇⁺_0 … θ̇⁺_{n}: after each impact (index 0 is the initial state)
+    thd_minus: np.ndarray      # θ̇⁻_1 … θ̇⁻_n: before each impact
+    period: np.ndarray         # T_0 … T_{n-1}
+    t: np.ndarray | None = None        # dense trajectory (trajectory=True)
+    theta: np.ndarray | None = None
+    thd: np.ndarray | None = None
+
+
+def simulate(thd0_plus: float, u0: float, t_set: float, steps: int, params: Params | None = None,
+             model: str = "nonlinear", trajectory: bool = False) -> Simulation:
+    """Walk `steps` steps from θ̇⁺_0. u0 = 0 or t_set = 0 is the passive walker."""
+    _check_model(model)
+    if int(steps) != steps or steps < 1:
+        raise ValueError(f"steps must be a positive integer, got {steps}")
+    params = params or Params()
+    v = float(thd0_plus)
+    plus, minus, periods = [v], [], []
+    ts, ths, thds, t0 = [], [], [], 0.0
+    for _ in range(int(steps)):
+        s = step(v, u0, t_set, params, model)
+        if trajectory:
+            tt, th, thd = _dense(v, u0, t_set, s.period, params, model)
+            ts.append(t0 + tt), ths.append(th), thds.append(thd)
+            t0 += s.period
+        minus.append(s.thd_minus), periods.append(s.period), plus.append(s.thd_plus)
+        v = s.thd_plus
+    if trajectory:
+        return Simulation(np.array(plus), np.array(minus), np.array(periods),
+                          np.concatenate(ts), np.concatenate(ths), np.concatenate(thds))
+    return Simulation(np.array(plus), np.array(minus), np.array(periods))
+
+
+def _dense(thd_plus, u0, t_set, period, params, model, samples=40):
+    """States on a fine time grid through one step (for plots)."""
+    m = _machinery(model)
+    p = _param_vector(params)
+    th_plus = float(m["posture"](*p)[0])
+    flow = ca.integrator("dense", "cvodes", {"x": (x := ca.SX.sym("x", 2)),
+                         "p": (q := ca.SX.sym("q", 7)),
+                         "ode": q[0] * ca.vertcat(x[1], _load(f"stance_acceleration_{model}")(
+                             x[0], x[1], q[1], *ca.vertsplit(q[2:])))},
+                         0, np.linspace(0, 1, samples + 1)[1:].tolist(), INTEGRATOR_OPTIONS)
+    a = np.array(flow(x0=[th_plus, thd_plus], p=[t_set, u0, *p])["xf"])
+    b = np.array(flow(x0=a[:, -1], p=[period - t_set, 0.0, *p])["xf"])
+    grid = np.linspace(0, 1, samples + 1)[1:]
+    t = np.concatenate([[0.0], grid * t_set, t_set + grid * (period - t_set)])
+    theta = np.concatenate([[th_plus], a[0], b[0]])
+    thd = np.concatenate([[thd_plus], a[1], b[1]])
+    return t, theta, thd
+
+
+@dataclasses.dataclass(frozen=True)
+class FixedPoint:
+    thd_minus: float
+    thd_plus: float
+    period: float
+    multiplier: float     # dθ̇⁻_{i+1}/dθ̇⁺_i at the fixed point: the exact Floquet Q̄
+
+
+def _initial_guess(u0, t_set, params, model) -> tuple[float, float | None]:
+    """(θ̇⁺, τ) to start Newton from: the analytic linear gait where it exists, else a scan.
+
+    The guess only starts the iteration; the answer is the hybrid map's own fixed point.
+    """
+    from rimless import analytic
+    try:
+        ratio = float(_machinery(model)["ratio"](*_param_vector(params)))
+        v = ratio * analytic.steady_velocity(u0, t_set, params)
+        return v, analytic.linear_period(u0, t_set, params) - t_set
+    except GaitError:
+        return _scan_guess(u0, t_set, params, model), None
+
+
+def _scan_guess(u0, t_set, params, model, samples: int = 33, max_steps: int = 300) -> float:
+    """Find a fixed point of P(θ̇⁺) = cos α θ̇⁻(θ̇⁺) without the analytic solution.
+
+    Sample P on a geometric grid of post-impact velocities. A sign change of P(v) - v brackets a
+    fixed point. Otherwise walk: from the defined sample nearest to where P pushes the gait,
+    iterate v ← P(v), as the walker itself would, until it settles (a fixed point: returned as
+    the Newton guess) or a step fails (that failure, raised as GaitError, is the verdict).
+    """
+    candidates = params.omega * np.geomspace(1e-3, 10.0, samples)
+    values: list[tuple[float, float]] = []
+    failures: list[str] = []
+    prev = None
+    for v in candidates:
+        try:
+            h = step(v, u0, t_set, params, model).thd_plus - v
+        except GaitError as exc:
+            failures.append(exc.reason)
+            prev = None
+            continue
+        if prev is not None and np.sign(h) != np.sign(prev[1]):
+            v0, h0 = prev
+            return float(v0 - h0 * (v - v0) / (h - h0))
+        prev = (v, h)
+        values.append((v, h))
+    if not values:
+        reason = max(set(failures), key=failures.count)
+        raise _fail(reason, "no fixed point: no post-impact velocity gives a complete step",
+                    u0, t_set, params, model)
+    v = values[-1][0] if values[-1][1] > 0 else values[0][0]
+    for _ in range(max_steps):
+        try:
+            nxt = step(v, u0, t_set, params, model).thd_plus
+        except GaitError as exc:
+            raise _fail(exc.reason, f"no fixed point: walking from the defined velocities, the gait "
+                        f"reaches a failed step at thd_plus={v:.4g} rad/s ({exc})", u0, t_set, params, model) from None
+        if abs(nxt - v) < 1e-9 * max(1.0, v):
+            return float(nxt)
+        v = nxt
+    raise _fail("NO_FIXED_POINT", f"no fixed point: the step map did not settle in {max_steps} steps",
+                u0, t_set, params, model)
+
+
+def fixed_point(u0: float, t_set: float, params: Params | None = None, model: str = "nonlinear",
+                guess: float | None = None) -> FixedPoint:
+    """The steady gait, by CasADi's Newton rootfinder on (θ̇⁺, τ) with exact derivatives.
+
+    The result is re-simulated with `step`, so every failure mode is checked at the fixed point.
+    """
+    _check_model(model)
+    params = params or Params()
+    u0, t_set = float(u0), float(t_set)
+    v0, tau0 = _initial_guess(u0, t_set, params, model) if guess is None else (float(guess), None)
+    if tau0 is None:
+        tau0 = _phases(v0, u0, t_set, params, model).tau_guess
+    m = _machinery(model)
+    try:
+        sol = np.array(m["fixed_point"]([v0, tau0], [u0, t_set, *_param_vector(params)])).ravel()
+    except RuntimeError as exc:
+        raise _fail("NO_FIXED_POINT", f"Newton on the step map failed: {str(exc).splitlines()[0]}",
+                    u0, t_set, params, model) from None
+    s = step(sol[0], u0, t_set, params, model, multiplier=True)
+    if abs(s.thd_plus - sol[0]) > 1e-9 * max(1.0, sol[0]):
+        raise _fail("NO_FIXED_POINT", f"Newton converged to a point that is not a fixed point "
+                    f"(residual {s.thd_plus - sol[0]:.3g})", u0, t_set, params, model)
+    return FixedPoint(s.thd_minus, float(sol[0]), s.period, s.multiplier)
+
+
+def floquet_qbar(u0: float, t_set: float, params: Params | None = None, model: str = "nonlinear") -> float:
+    """dθ̇⁻_{i+1}/dθ̇⁺_i at the fixed point: CasADi sensitivities through the impact (no finite
+    differences), including the event-time correction via the rootfinder's implicit derivative."""
+    return fixed_point(u0, t_set, params, model).multiplier
+
+
+def paper_qbar(u0: float, t_set: float, params: Params | None = None, model: str = "nonlinear",
+               d0: float = 0.2, steps: int = 5) -> tuple[float, np.ndarray]:
+    """Eq. (51): the mean of Q̄_i (50) over the first `steps` steps from θ̇⁺_0 = θ̇⁺_eq + d0.
+
+    Errors are taken about the model's own fixed point. Returns (mean, per-step Q̄_i).
+    """
+    params = params or Params()
+    if d0 == 0 or not math.isfinite(d0):
+        raise GaitError("NONFINITE_INPUT", f"initial error d0 must be finite and non-zero, got {d0}")
+    fp = fixed_point(u0, t_set, params, model)
+    sim = simulate(fp.thd_plus + d0, u0, t_set, steps, params, model)
+    q_i = (sim.thd_minus - fp.thd_minus) / (sim.thd_plus[:-1] - fp.thd_plus)
+    return float(np.mean(q_i)), q_i

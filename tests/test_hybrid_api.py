@@ -1,0 +1,117 @@
+"""rimless.hybrid: its API, its failure modes, and the CasADi behaviour it relies on."""
+from __future__ import annotations
+
+import math
+
+import casadi as ca
+import numpy as np
+import pytest
+
+import rimless
+from rimless import analytic, hybrid
+
+
+def test_step_returns_consistent_velocities():
+    s = hybrid.step(1.3, 1.0, 0.1)
+    assert s.thd_plus == pytest.approx(math.cos(math.pi / 4) * s.thd_minus, rel=1e-15)
+    assert 0.1 < s.period < 2.0 and math.isnan(s.multiplier)
+    assert not math.isnan(hybrid.step(1.3, 1.0, 0.1, multiplier=True).multiplier)
+
+
+def test_simulation_converges_to_the_fixed_point_for_both_models():
+    for model in hybrid.MODELS:
+        fp = hybrid.fixed_point(1.0, 0.1, model=model)
+        sim = hybrid.simulate(fp.thd_plus + 0.2, 1.0, 0.1, 40, model=model)
+        assert sim.thd_minus.shape == (40,) and sim.thd_plus.shape == (41,) and sim.period.shape == (40,)
+        assert abs(sim.thd_minus[-1] - fp.thd_minus) < 1e-8
+
+
+def test_passive_walker_is_u0_or_tset_zero():
+    a = hybrid.simulate(1.2, 0.0, 0.3, 3)
+    b = hybrid.simulate(1.2, 2.0, 0.0, 3)
+    np.testing.assert_allclose(a.thd_minus, b.thd_minus, rtol=1e-12)
+
+
+def test_dense_trajectory_ends_at_each_impact():
+    sim = hybrid.simulate(1.3, 1.0, 0.1, 2, trajectory=True)
+    assert sim.t.shape == sim.theta.shape == sim.thd.shape and np.all(np.diff(sim.t) >= 0)
+    p = rimless.Params()
+    assert np.max(sim.theta) == pytest.approx(p.phi + p.alpha / 2, abs=1e-9)
+    assert sim.t[-1] == pytest.approx(sim.period.sum(), rel=1e-12)
+
+
+def test_linear_fixed_point_matches_closed_form():
+    fp = hybrid.fixed_point(0.5, 0.05, model="linear")
+    assert fp.thd_minus == pytest.approx(analytic.steady_velocity(0.5, 0.05), abs=1e-10)
+    assert fp.multiplier == pytest.approx(analytic.qbar(0.5, 0.05), abs=1e-10)
+
+
+def test_falls_back_during_torque_phase():
+    with pytest.raises(rimless.GaitError) as err:
+        hybrid.step(1.0, -30.0, 0.1)
+    assert err.value.reason == "FALLS_BACK" and "torque phase" in str(err.value)
+
+
+def test_falls_back_over_the_barrier():
+    """The issue's example: u0 = -2 N m, T_set = 0.15 s on the paper's parameters."""
+    for model in hybrid.MODELS:
+        with pytest.raises(rimless.GaitError) as err:
+            hybrid.fixed_point(-2.0, 0.15, model=model)
+        assert err.value.reason == "FALLS_BACK"
+    with pytest.raises(rimless.GaitError) as err:
+        hybrid.step(0.9, -2.0, 0.15)
+    assert err.value.reason == "FALLS_BACK"
+
+
+def test_impact_before_tset_is_the_settling_time_condition():
+    with pytest.raises(rimless.GaitError) as err:
+        hybrid.step(1.3, 1.0, 0.7)
+    assert err.value.reason == "SETTLING_TIME"
+    with pytest.raises(rimless.GaitError) as err:
+        hybrid.fixed_point(1.0, 0.7, model="linear")
+    assert err.value.reason == "SETTLING_TIME"
+
+
+def test_flight_in_the_nonlinear_model():
+    p = rimless.Params(alpha=math.pi / 3, phi=0.3)
+    with pytest.raises(rimless.GaitError) as err:
+        hybrid.fixed_point(0.0, 0.0, p, "nonlinear")
+    assert err.value.reason == "FLIGHT" and "normal reaction" in str(err.value)
+    # The linear model has no ground reaction and walks there.
+    assert hybrid.fixed_point(0.0, 0.0, p, "linear").thd_plus > 0
+
+
+@pytest.mark.parametrize("args, reason", [
+    ((math.nan, 1.0, 0.1), "NONFINITE_INPUT"), ((1.3, 1.0, -0.1), "T_SET_NONNEGATIVE"),
+    ((-1.0, 1.0, 0.1), "FALLS_BACK"),
+])
+def test_bad_step_inputs(args, reason):
+    with pytest.raises(rimless.GaitError) as err:
+        hybrid.step(*args)
+    assert err.value.reason == reason
+
+
+def test_unknown_model_is_an_error():
+    with pytest.raises(ValueError, match="model must be one of"):
+        hybrid.step(1.3, 1.0, 0.1, model="quadratic")
+
+
+def test_paper_qbar_returns_five_step_values():
+    mean, per_step = hybrid.paper_qbar(1.0, 0.1, model="linear")
+    assert per_step.shape == (5,) and mean == pytest.approx(per_step.mean())
+    assert mean > analytic.qbar(1.0, 0.1)
+
+
+def test_casadi_rootfinder_derivative_is_the_event_time_correction():
+    """What hybrid relies on: d/dv of the rootfinder's τ(v) is -(∂θ/∂v)/θ̇ at the event."""
+    m = hybrid._machinery("linear")
+    p = hybrid._param_vector(rimless.Params())
+    v = ca.MX.sym("v")
+    out = m["step"](v, 0.45, 1.0, 0.1, p)
+    period = ca.Function("period", [v], [out[1]])
+    dperiod = ca.Function("dperiod", [v], [ca.jacobian(out[1], v)])
+    v0, h = 1.3, 1e-6
+    fd = (float(period(v0 + h)) - float(period(v0 - h))) / (2 * h)
+    assert float(dperiod(v0)) == pytest.approx(fd, rel=1e-6)
+    # and the same derivative is negative: a faster start reaches the impact sooner
+    assert float(dperiod(v0)) < 0

@@ -1,0 +1,83 @@
+"""`python -m verify [OUT_DIR] [--params FILE]`: every verification check → verification.json.
+
+Also writes sweeps.json, the Fig. 5 and Fig. 6 data the paper's claims were checked on, so the
+report plots exactly what was verified. Exits 1 when any check is out of tolerance.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+from tqdm import tqdm
+
+import rimless
+from verify import hybrid_checks as hc
+from verify.accuracy import TOLERANCE, accuracy_table
+
+
+def fig_sweeps(experiment: rimless.Experiment) -> tuple[dict, dict]:
+    """Q̄ against T_set at the experiment's u0 (Fig. 5) and against u0 at its T_set (Fig. 6)."""
+    p = experiment.params
+    from rimless import analytic
+    # Span what the validity conditions allow: scan outwards until the analytic solution fails.
+    t_max = analytic.linear_period(experiment.u0, 0.0, p)
+    t_values = np.linspace(0.0, 1.05 * t_max, 43)
+    u_values = np.linspace(-2.0, 2.0, 41) * abs(experiment.u0 or 1.0)
+    with tqdm(total=2, desc="Fig. 5/6 sweeps", file=sys.stderr, leave=False) as bar:
+        fig5 = hc.sweep(t_values, "t_set", experiment.u0, d0=experiment.initial_error, steps=experiment.steps,
+                        params=p)
+        bar.update()
+        fig6 = hc.sweep(u_values, "u0", experiment.t_set, d0=experiment.initial_error, steps=experiment.steps,
+                        params=p)
+        bar.update()
+    return fig5, fig6
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument("out", nargs="?", default="report/build")
+    ap.add_argument("--params", default=str(rimless.params.DEFAULT_PARAMS_FILE))
+    args = ap.parse_args(argv)
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    experiment = rimless.load_experiment(Path(args.params))
+    started = time.perf_counter()
+    checks: list[dict] = []
+    steps = [("accuracy", None), ("linear", hc.check_linear_model), ("passive", hc.check_passive_nonlinear),
+             ("routes", hc.check_three_routes), ("sweeps", None), ("consistency", None)]
+    disagreements = []
+    fig5 = fig6 = None
+    for name, fn in tqdm(steps, desc="verify", file=sys.stderr):
+        if name == "accuracy":
+            table = accuracy_table()
+            for fname, row in table.items():
+                checks.append(hc.record(f"C vs mpmath (50 digits): {fname}", row["max_error"], TOLERANCE,
+                                        f"{row['points']} values"))
+        elif name == "sweeps":
+            fig5, fig6 = fig_sweeps(experiment)
+            checks += hc.check_paper_claims(fig5, fig6)
+        elif name == "consistency":
+            recs, disagreements = hc.check_consistency()
+            checks += recs
+        else:
+            checks += fn()
+    result = {"checks": checks, "consistency_cases": disagreements,
+              "all_passed": all(c["passed"] for c in checks),
+              "seconds": time.perf_counter() - started}
+    (out / "verification.json").write_text(json.dumps(result, indent=1) + "\n")
+    (out / "sweeps.json").write_text(json.dumps({"fig5": fig5, "fig6": fig6,
+                                                  "u0": experiment.u0, "t_set": experiment.t_set}, indent=1) + "\n")
+    for c in checks:
+        mark = "ok  " if c["passed"] else "FAIL"
+        print(f"{mark} {c['name']}: {c['value']:.3g} (tolerance {c['tolerance']:.3g}) {c['detail']}")
+    print(f"verification: {sum(c['passed'] for c in checks)}/{len(checks)} checks passed "
+          f"in {result['seconds']:.1f} s → {out / 'verification.json'}")
+    return 0 if result["all_passed"] else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
