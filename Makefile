@@ -55,8 +55,16 @@ $(VERIFY_OUT) &: $(LIB) $(wildcard rimless/*.py verify/*.py) generated/casadi/MA
 
 verify: $(VERIFY_OUT)  ## verify C against mpmath and the hybrid simulator against the closed forms
 
+# ---- benchmarks ---------------------------------------------------------------------------------
+BENCH_OUT := report/build/bench.json
+$(BENCH_OUT): $(LIB) $(wildcard bench/*.py bench/*.c rimless/*.py) | $(STAMP)
+	$(PY) -m bench report/build
+
+bench:  ## side-by-side benchmarks → report/build/bench.json (always re-measured)
+	$(PY) -m bench report/build
+
 # ---- stages still to come -----------------------------------------------------------------------
-figures report bench:
+figures report:
 	@echo "make $@: this stage does not exist yet"; exit 1
 
 test: $(DERIVED) $(LIB) | $(STAMP)  ## run the test suite

@@ -18,7 +18,7 @@ import casadi as ca
 import jinja2
 
 from codegen.spec import ANALYTIC, DYNAMICS, PARAMETER_NAMES, FunctionSpec
-from codegen.translate import translate
+from codegen.translate import Hoister, translate
 
 ROOT = Path(__file__).resolve().parent.parent
 CG_PREFIX = "rimless_cg_"
@@ -38,49 +38,87 @@ class Derived:
         self.conditions = data["conditions"]
         self.symbols = {name: ca.SX.sym(name) for name in data["input_order"]}
 
-    def _env(self, bindings: dict[str, str], overrides: dict[str, ca.SX]) -> dict[str, ca.SX]:
+    def _env(self, bindings: dict[str, str], overrides: dict[str, ca.SX], hoist: Hoister | None) -> dict[str, ca.SX]:
         env = {**self.symbols, **overrides}
         for symbol, target in bindings.items():
             if symbol not in overrides:
-                env[symbol] = self.result(target, overrides)
+                env[symbol] = self.result(target, overrides, hoist)
         return env
 
-    def result(self, name: str, overrides: dict[str, ca.SX] | None = None) -> ca.SX:
+    def result(self, name: str, overrides: dict[str, ca.SX] | None = None, hoist: Hoister | None = None) -> ca.SX:
         overrides = overrides or {}
         rec = self.results[name]
-        env = self._env(rec["bindings"], overrides)
+        env = self._env(rec["bindings"], overrides, hoist)
         exprs = rec.get("srepr_numeric", rec["srepr"])
-        return ca.vertcat(*(translate(e, env) for e in exprs))
+        return ca.vertcat(*(translate(e, env, hoist) for e in exprs))
 
-    def status(self, scope: str, overrides: dict[str, ca.SX], available: set[str]) -> ca.SX:
+    def status(self, scope: str, overrides: dict[str, ca.SX], available: set[str],
+               hoist: Hoister | None = None) -> ca.SX:
         """Status: 0, or the code of the first violated condition (NaN counts as violated).
 
         Conditions on inputs a function does not take (T_set ≥ 0 for barrier_bounds) are skipped.
         """
-        status = ca.SX(0)
         active = [c for c in self.conditions if (scope == "gait" or c["scope"] == "parameters")
                   and set(c["inputs"]) - set(c["bindings"]) <= available]
-        for c in reversed(active):
-            value = translate(c.get("srepr_numeric", c["srepr"]), self._env(c["bindings"], overrides))
-            holds = value > 0 if c["relation"] == ">" else value >= 0
-            status = ca.if_else(holds, status, c["code"])
+        parameter_only = [c for c in active if set(c["inputs"]) <= set(PARAMETER_NAMES)]
+        per_point = [c for c in active if c not in parameter_only]
+
+        def chain(conditions, status, hoister):
+            for c in reversed(conditions):
+                value = translate(c.get("srepr_numeric", c["srepr"]), self._env(c["bindings"], overrides, hoister),
+                                  hoister)
+                holds = value > 0 if c["relation"] == ">" else value >= 0
+                status = ca.if_else(holds, status, c["code"])
+            return status
+
+        # The conditions on the parameters alone come first in the list, so their combined status
+        # is the first violated one among them, or else the first violated per-point condition.
+        # With a Hoister that combined parameter status is a single value computed once per batch.
+        if parameter_only and active.index(parameter_only[-1]) != len(parameter_only) - 1:
+            raise RuntimeError("parameter-only conditions must precede the others")
+        params_status = chain(parameter_only, ca.SX(0), None)
+        if hoist is not None:
+            params_status = hoist.symbol("parameter status", params_status)
+        point_status = chain(per_point, ca.SX(0), hoist)
+        status = ca.if_else(params_status == 0, point_status, params_status)
         return status
 
 
-def build_function(derived: Derived, spec: FunctionSpec) -> ca.Function:
-    params = [derived.symbols[n] for n in PARAMETER_NAMES]
+def _outputs(derived: Derived, spec: FunctionSpec, hoist: Hoister | None) -> tuple[ca.SX, ca.SX]:
     inputs = [derived.symbols[n] for n in spec.inputs]
-    overrides = {sym: derived.result(target) for sym, target in spec.bind}
+    overrides = {sym: derived.result(target, hoist=hoist) for sym, target in spec.bind}
     available = set(PARAMETER_NAMES) | set(spec.inputs) | {sym for sym, _ in spec.bind}
-    status = derived.status(spec.scope, overrides, available)
+    status = derived.status(spec.scope, overrides, available, hoist)
     if spec.name == "validity":
         value = status  # the status as a number, so that a C caller can read it from out[0]
     elif spec.gradient_of:
-        value = ca.jacobian(derived.result(spec.gradient_of, overrides), ca.vertcat(*inputs)).T
+        value = ca.jacobian(derived.result(spec.gradient_of, overrides, hoist), ca.vertcat(*inputs)).T
     else:
-        value = ca.vertcat(*(derived.result(o, overrides) for o in spec.outputs))
+        value = ca.vertcat(*(derived.result(o, overrides, hoist) for o in spec.outputs))
+    return value, status
+
+
+def build_function(derived: Derived, spec: FunctionSpec) -> ca.Function:
+    """The whole quantity and its status as one Function of (parameters, inputs)."""
+    params = [derived.symbols[n] for n in PARAMETER_NAMES]
+    inputs = [derived.symbols[n] for n in spec.inputs]
+    value, status = _outputs(derived, spec, None)
     return ca.Function(CG_PREFIX + spec.name, params + inputs, [value, status],
                        list(PARAMETER_NAMES) + list(spec.inputs), ["value", "status"], {"cse": True})
+
+
+def build_batch_pair(derived: Derived, spec: FunctionSpec) -> tuple[ca.Function, ca.Function]:
+    """The same quantity split for batches: pre(parameters) → k, once; pt(k, inputs), per point."""
+    params = [derived.symbols[n] for n in PARAMETER_NAMES]
+    inputs = [derived.symbols[n] for n in spec.inputs]
+    hoist = Hoister(set(PARAMETER_NAMES))
+    value, status = _outputs(derived, spec, hoist)
+    k = ca.vertcat(*hoist.symbols)
+    pre = ca.Function(CG_PREFIX + spec.name + "_pre", params, [ca.vertcat(*hoist.values)],
+                      list(PARAMETER_NAMES), ["k"], {"cse": True})
+    pt = ca.Function(CG_PREFIX + spec.name + "_pt", [k] + inputs, [value, status],
+                     ["k"] + list(spec.inputs), ["value", "status"], {"cse": True})
+    return pre, pt
 
 
 def build_dynamics(derived: Derived, name: str, state: tuple[str, ...]) -> ca.Function:
@@ -111,13 +149,16 @@ def generate(output_dir: Path, derived_path: Path = ROOT / "generated" / "derive
         d.mkdir(parents=True)
 
     functions = [(spec, build_function(derived, spec)) for spec in ANALYTIC]
+    batch_pairs = {spec.name: build_batch_pair(derived, spec) for spec in ANALYTIC if spec.inputs}
     dynamics = [build_dynamics(derived, name, state) for name, state in DYNAMICS]
 
     # CasADi's code generator writes into a scratch folder; the header line is prepended after.
     with tempfile.TemporaryDirectory() as scratch:
         cg = ca.CodeGenerator("rimless_casadi.c", {"with_header": True, "prefix": "rimless_casadi_"})
-        for _, f in functions:
+        for spec, f in functions:
             cg.add(f)
+            for g in batch_pairs.get(spec.name, ()):
+                cg.add(g)
         cg.generate(scratch + "/")
         for name in ("rimless_casadi.c", "rimless_casadi.h"):
             text = (Path(scratch) / name).read_text()
@@ -140,6 +181,7 @@ def generate(output_dir: Path, derived_path: Path = ROOT / "generated" / "derive
             "name": spec.name, "cg_name": f.name(), "inputs": list(spec.inputs),
             "n_value": int(f.size1_out(0)), "value_names": list(spec.value_names or spec.outputs),
             "scope": spec.scope, "doc": spec.doc,
+            "n_k": int(batch_pairs[spec.name][0].size1_out(0)) if spec.name in batch_pairs else 0,
         })
     context = {"header": header, "functions": manifest_functions, "statuses": statuses,
                "parameters": PARAMETER_NAMES}

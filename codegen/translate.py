@@ -28,6 +28,45 @@ class TranslationError(ValueError):
     pass
 
 
+class Hoister:
+    """Collects the parameter-only subexpressions of a translation as symbols k_0, k_1, ...
+
+    A batch call evaluates them once (Function `pre`) instead of once per point: cos α, √(g/l),
+    the bounds of (12) and every product of them. Equal subtrees share one symbol.
+    """
+
+    def __init__(self, parameters: set[str]):
+        self.parameters = parameters
+        self.symbols: list[ca.SX] = []
+        self.values: list[ca.SX] = []
+        self._by_key: dict[str, ca.SX] = {}
+        # id(node) -> (node, names). The node is kept so that its id cannot be reused by a node
+        # of a later tree while the entry exists.
+        self._names: dict[int, tuple[ast.AST, frozenset[str]]] = {}
+
+    def names(self, node: ast.AST) -> frozenset[str]:
+        entry = self._names.get(id(node))
+        if entry is None or entry[0] is not node:
+            found = set()
+            for sub in ast.walk(node):
+                if isinstance(sub, ast.Call) and isinstance(sub.func, ast.Name) and sub.func.id == "Symbol":
+                    found.add(_const(sub.args[0]))
+            entry = self._names[id(node)] = (node, frozenset(found))
+        return entry[1]
+
+    def hoistable(self, node: ast.AST) -> bool:
+        names = self.names(node)
+        return bool(names) and names <= self.parameters
+
+    def symbol(self, key: str, value: ca.SX) -> ca.SX:
+        if key not in self._by_key:
+            k = ca.SX.sym(f"k_{len(self.symbols)}")
+            self.symbols.append(k)
+            self.values.append(value)
+            self._by_key[key] = k
+        return self._by_key[key]
+
+
 def _const(node: ast.AST):
     if isinstance(node, ast.UnaryOp) and isinstance(node.op, ast.USub):
         return -_const(node.operand)
@@ -56,7 +95,9 @@ def _power(base: ca.SX, exponent: ast.AST, env) -> ca.SX:
     return ca.power(base, _walk(exponent, env))
 
 
-def _walk(node: ast.AST, env: Mapping[str, ca.SX]):
+def _walk(node: ast.AST, env: Mapping[str, ca.SX], hoist: Hoister | None = None):
+    if hoist is not None and hoist.hoistable(node):
+        return hoist.symbol(ast.dump(node), _walk(node, env, None))
     if isinstance(node, ast.Name):
         if node.id == "pi":
             return ca.SX(math.pi)
@@ -80,47 +121,60 @@ def _walk(node: ast.AST, env: Mapping[str, ca.SX]):
         return ca.SX(p / q)
     if head == "Float":
         return ca.SX(float(_const(args[0])))
-    if head == "Add":
-        out = _walk(args[0], env)
-        for a in args[1:]:
-            out = out + _walk(a, env)
-        return out
-    if head == "Mul":
-        out = _walk(args[0], env)
-        for a in args[1:]:
-            out = out * _walk(a, env)
+    if head in ("Add", "Mul"):
+        combine = (lambda a, b: a + b) if head == "Add" else (lambda a, b: a * b)
+        terms = list(args)
+        if hoist is not None:
+            # Group the parameter-only terms of a sum or product into one hoisted value.
+            fixed = [a for a in terms if hoist.hoistable(a)]
+            if len(fixed) > 1:
+                value = _walk(fixed[0], env)
+                for a in fixed[1:]:
+                    value = combine(value, _walk(a, env))
+                grouped = hoist.symbol(head + ":" + "|".join(ast.dump(a) for a in fixed), value)
+                terms = [a for a in terms if not hoist.hoistable(a)]
+                out = grouped
+                for a in terms:
+                    out = combine(out, _walk(a, env, hoist))
+                return out
+        out = _walk(terms[0], env, hoist)
+        for a in terms[1:]:
+            out = combine(out, _walk(a, env, hoist))
         return out
     if head == "Pow":
-        return _power(_walk(args[0], env), args[1], env)
+        return _power(_walk(args[0], env, hoist), args[1], env)
     if head in _UNARY:
         (a,) = args
-        return _UNARY[head](_walk(a, env))
+        return _UNARY[head](_walk(a, env, hoist))
     if head in ("Max", "Min"):
         fold = ca.fmax if head == "Max" else ca.fmin
-        out = _walk(args[0], env)
+        out = _walk(args[0], env, hoist)
         for a in args[1:]:
-            out = fold(out, _walk(a, env))
+            out = fold(out, _walk(a, env, hoist))
         return out
     if head in _RELATIONS:
-        return _RELATIONS[head](_walk(args[0], env), _walk(args[1], env))
+        return _RELATIONS[head](_walk(args[0], env, hoist), _walk(args[1], env, hoist))
     if head == "Piecewise":
         # Piecewise((e1, c1), (e2, c2), ..., (en, True)) → nested if_else from the last piece.
         pieces = [(p.args[0], p.args[1]) for p in args]
         out = None
         for expr, cond in reversed(pieces):
-            value = _walk(expr, env)
+            value = _walk(expr, env, hoist)
             is_true = isinstance(cond, ast.Name) and cond.id == "true"
             if out is None:
                 if not is_true:
                     raise TranslationError("Piecewise without a final True piece")
                 out = value
             else:
-                out = ca.if_else(_walk(cond, env), value, out)
+                out = ca.if_else(_walk(cond, env, hoist), value, out)
         return out
     raise TranslationError(f"no CasADi translation for {head}")
 
 
-def translate(srepr: str, env: Mapping[str, ca.SX]) -> ca.SX:
-    """The CasADi SX expression of a SymPy srepr, with symbols looked up by name in `env`."""
+def translate(srepr: str, env: Mapping[str, ca.SX], hoist: Hoister | None = None) -> ca.SX:
+    """The CasADi SX expression of a SymPy srepr, with symbols looked up by name in `env`.
+
+    With a Hoister, parameter-only subexpressions become its symbols (see Hoister).
+    """
     tree = ast.parse(srepr, mode="eval")
-    return _walk(tree.body, env)
+    return _walk(tree.body, env, hoist)

@@ -26,11 +26,19 @@ def hyper_reduce(expr: sp.Expr, x: sp.Expr) -> sp.Expr:
 
 
 def stable_form(expr: sp.Expr) -> sp.Expr:
-    """Rewrite cosh(x) as 1 + 2 sinh²(x/2) and expand, so that 1 - cosh(x) cancels exactly.
+    """The form the generated code evaluates: every hyperbolic function of x = ω T_set in terms of
+    sh = sinh(x/2) alone, expanded.
 
-    In double precision cosh(x) - 1 loses all digits for x ≲ 1e-8; the rewritten form keeps them.
+    cosh x = 1 + 2 sh² makes 1 - cosh x cancel exactly (in double precision cosh x - 1 loses all
+    digits for x ≲ 1e-8); sinh x = 2 sh ch, e^x = (ch + sh)² and ch = cosh(x/2) = √(1 + sh²)
+    (exact to an ulp, ch ≥ 1) leave one transcendental call and square roots per point.
     """
-    replaced = expr.replace(sp.cosh, lambda arg: 1 + 2 * sp.sinh(arg / 2) ** 2)
+    from derivations.symbols import omega, t_set
+
+    x = omega * t_set
+    sh = sp.sinh(x / 2)
+    ch = sp.sqrt(1 + sh**2)
+    replaced = expr.xreplace({sp.cosh(x): 1 + 2 * sh**2, sp.sinh(x): 2 * sh * ch, sp.exp(x): (ch + sh) ** 2})
     return sp.expand(replaced)
 
 

@@ -56,6 +56,7 @@ class Condition:
     scope: str             # "parameters": every function; "gait": functions of a steady gait
     message: str
     equation: str
+    numeric: sp.Expr | None = None  # an expression of the same sign, cheaper or stabler to evaluate
 
 
 @functools.cache
@@ -97,8 +98,11 @@ def validity_conditions() -> tuple[Condition, ...]:
                   "walker falls back during the torque phase: velocity at T_set <= 0", "35"),
         Condition("barrier_after_torque", sp.expand((w * sp.Matrix([theta_T, thd_T]))[0]), ">", "gait",
                   "walker cannot pass the potential barrier after the torque phase", "10"),
+        # T* > T_set ⟺ e^{ωT*} = w x⁻/w x' > e^{ωT_set}: log is increasing, and w x' > 0 is
+        # guaranteed by the condition before. The generated code compares without the log.
         Condition("settling_time", linear_period() - t_set, ">", "gait",
-                  "settling-time condition T* > T_set violated", "16"),
+                  "settling-time condition T* > T_set violated", "16",
+                  numeric=period_growth_factor()[0] / period_growth_factor()[1] - sp.exp(omega * t_set)),
     )
 
 
@@ -136,7 +140,7 @@ def deadbeat_u0() -> sp.Expr:
     form does not cancel.
     """
     a, b, c = (stable_form(k) for k in deadbeat_quadratic())
-    a = sp.factor(a.subs(sp.cosh(omega * t_set / 2) ** 2, 1 + sp.sinh(omega * t_set / 2) ** 2))
+    a = sp.factor(a)
     return (-b + sp.sqrt(b**2 - 4 * a * c)) / (2 * a)
 
 

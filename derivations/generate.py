@@ -78,7 +78,8 @@ def condition_records() -> list[dict]:
             "name": c.name, "code": code, "relation": c.relation, "scope": c.scope,
             "message": c.message, "equation": c.equation,
             "inputs": [str(s) for s in ordered_inputs(expr)], "bindings": bindings,
-            "srepr": sp.srepr(expr), "srepr_numeric": sp.srepr(eliminate_omega(stable_form(c.expression))),
+            "srepr": sp.srepr(expr), "srepr_numeric": sp.srepr(eliminate_omega(stable_form(
+                c.numeric if c.numeric is not None else c.expression))),
             "latex": to_latex(c.expression) + " " + {">": ">", ">=": r"\geq"}[c.relation] + " 0",
         })
     return out

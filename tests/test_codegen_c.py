@@ -93,6 +93,9 @@ def test_limits_u0_and_tset_to_zero_are_passive():
 
 
 def test_batch_equals_scalar_and_broadcasts(rng):
+    """The batch path evaluates the hoisted pre/pt pair, the scalar path the whole function: the
+    same expression in a different operation order, so they may differ in the last bits (both are
+    checked against mpmath separately). Here: within 2 ulps, and NaN exactly where scalar raises."""
     u = rng.uniform(-1, 2, size=(7, 3))
     t = rng.uniform(0, 0.3, size=(1, 3))
     batch = analytic.qbar(u, t)
@@ -100,7 +103,8 @@ def test_batch_equals_scalar_and_broadcasts(rng):
     for i in range(7):
         for j in range(3):
             try:
-                assert batch[i, j] == analytic.qbar(float(u[i, j]), float(t[0, j]))
+                scalar = analytic.qbar(float(u[i, j]), float(t[0, j]))
+                assert abs(batch[i, j] - scalar) <= 2 * np.spacing(abs(scalar))
             except rimless.GaitError:
                 assert math.isnan(batch[i, j])
     g0, g1 = analytic.qbar_gradient(u, t)

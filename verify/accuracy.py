@@ -111,13 +111,23 @@ def accuracy_table(params_list=None) -> dict[str, dict]:
         for params in params_list:
             pts = [()] if not spec["inputs"] else (
                 [(t,) for t in sorted({t for _, t in grid(params)})] if spec["inputs"] == ["t_set"] else grid(params))
-            for inputs in pts:
+            batch = None
+            if spec["inputs"]:
+                # The batch path (hoisted pre/pt code) over the same points, checked alike.
+                cols = list(zip(*pts))
+                batch = analytic._call(name, tuple(np.array(c) for c in cols), params, vector=True)
+            for idx, inputs in enumerate(pts):
                 try:
                     got = analytic._call(name, inputs, params, vector=True)
                 except rimless.GaitError:
+                    if batch is not None and not all(np.isnan(b[idx]) for b in batch):
+                        raise AssertionError(f"{name}{inputs}: batch returned a number where scalar raised")
                     continue
                 got = got if isinstance(got, tuple) else (got,)
-                for g_val, e_val in zip(got, exact_values(name, params, inputs)):
+                if batch is not None:
+                    got = got + tuple(float(b[idx]) for b in batch)
+                exact = exact_values(name, params, inputs)
+                for g_val, e_val in zip(got, exact + exact):
                     err = error(g_val, e_val)
                     count += 1
                     if e_val != 0:

@@ -100,20 +100,55 @@ int rimless_eta(const rimless_params *p, double u0, double t_set, double *out) {
   return eval_eta(p, u0, t_set, out, arg, res, iw, w);
 }
 
+/* Batch: the parameter-only part (pre, k[4]) once, then the per-point part (pt). */
 int rimless_eta_batch(const rimless_params *p, const double *u0, const double *t_set, size_t n,
     double *out, int *status) {
-  const casadi_real *arg[rimless_cg_eta_SZ_ARG + 1];
-  casadi_real *res[rimless_cg_eta_SZ_RES + 1];
-  casadi_int iw[rimless_cg_eta_SZ_IW + 1];
-  casadi_real w[rimless_cg_eta_SZ_W + 1];
+  const casadi_real *arg[rimless_cg_eta_pt_SZ_ARG + rimless_cg_eta_pre_SZ_ARG + 1];
+  casadi_real *res[rimless_cg_eta_pt_SZ_RES + rimless_cg_eta_pre_SZ_RES + 1];
+  casadi_int iw[rimless_cg_eta_pt_SZ_IW + rimless_cg_eta_pre_SZ_IW + 1];
+  casadi_real w[rimless_cg_eta_pt_SZ_W + rimless_cg_eta_pre_SZ_W + 1];
+  casadi_real k[4 + 1];
+  casadi_real point_status;
   size_t j;
-  int failed = 0;
+  int c, failed = 0;
   if (p == NULL || out == NULL || status == NULL || u0 == NULL || t_set == NULL) {
     return -RIMLESS_ERR_NULL_POINTER;
   }
+  if (!params_finite(p)) {
+    for (j = 0; j < n; ++j) {
+      fill_nan(out + 2 * j, 2);
+      status[j] = RIMLESS_ERR_NONFINITE_INPUT;
+    }
+    return (int)n;
+  }
+  arg[0] = &p->M;
+  arg[1] = &p->l;
+  arg[2] = &p->g;
+  arg[3] = &p->alpha;
+  arg[4] = &p->phi;
+  res[0] = k;
+  rimless_cg_eta_pre(arg, res, iw, w, 0);
   for (j = 0; j < n; ++j) {
-    status[j] = eval_eta(p, u0[j], t_set[j], out + 2 * j, arg, res, iw, w);
-    failed += status[j] != RIMLESS_OK;
+    double *o = out + 2 * j;
+    status[j] = RIMLESS_OK;
+    if (!isfinite(u0[j]) || !isfinite(t_set[j])) {
+      status[j] = RIMLESS_ERR_NONFINITE_INPUT;
+    } else {
+      arg[0] = k;
+      arg[1] = &u0[j];
+      arg[2] = &t_set[j];
+      res[0] = o;
+      res[1] = &point_status;
+      rimless_cg_eta_pt(arg, res, iw, w, 0);
+      status[j] = (int)point_status;
+      for (c = 0; status[j] == RIMLESS_OK && c < 2; ++c) {
+        if (!isfinite(o[c])) status[j] = RIMLESS_ERR_NONFINITE_RESULT;
+      }
+    }
+    if (status[j] != RIMLESS_OK) {
+      fill_nan(o, 2);
+      ++failed;
+    }
   }
   return failed;
 }
@@ -159,20 +194,55 @@ int rimless_theta_star_tset(const rimless_params *p, double u0, double t_set, do
   return eval_theta_star_tset(p, u0, t_set, out, arg, res, iw, w);
 }
 
+/* Batch: the parameter-only part (pre, k[19]) once, then the per-point part (pt). */
 int rimless_theta_star_tset_batch(const rimless_params *p, const double *u0, const double *t_set, size_t n,
     double *out, int *status) {
-  const casadi_real *arg[rimless_cg_theta_star_tset_SZ_ARG + 1];
-  casadi_real *res[rimless_cg_theta_star_tset_SZ_RES + 1];
-  casadi_int iw[rimless_cg_theta_star_tset_SZ_IW + 1];
-  casadi_real w[rimless_cg_theta_star_tset_SZ_W + 1];
+  const casadi_real *arg[rimless_cg_theta_star_tset_pt_SZ_ARG + rimless_cg_theta_star_tset_pre_SZ_ARG + 1];
+  casadi_real *res[rimless_cg_theta_star_tset_pt_SZ_RES + rimless_cg_theta_star_tset_pre_SZ_RES + 1];
+  casadi_int iw[rimless_cg_theta_star_tset_pt_SZ_IW + rimless_cg_theta_star_tset_pre_SZ_IW + 1];
+  casadi_real w[rimless_cg_theta_star_tset_pt_SZ_W + rimless_cg_theta_star_tset_pre_SZ_W + 1];
+  casadi_real k[19 + 1];
+  casadi_real point_status;
   size_t j;
-  int failed = 0;
+  int c, failed = 0;
   if (p == NULL || out == NULL || status == NULL || u0 == NULL || t_set == NULL) {
     return -RIMLESS_ERR_NULL_POINTER;
   }
+  if (!params_finite(p)) {
+    for (j = 0; j < n; ++j) {
+      fill_nan(out + 1 * j, 1);
+      status[j] = RIMLESS_ERR_NONFINITE_INPUT;
+    }
+    return (int)n;
+  }
+  arg[0] = &p->M;
+  arg[1] = &p->l;
+  arg[2] = &p->g;
+  arg[3] = &p->alpha;
+  arg[4] = &p->phi;
+  res[0] = k;
+  rimless_cg_theta_star_tset_pre(arg, res, iw, w, 0);
   for (j = 0; j < n; ++j) {
-    status[j] = eval_theta_star_tset(p, u0[j], t_set[j], out + 1 * j, arg, res, iw, w);
-    failed += status[j] != RIMLESS_OK;
+    double *o = out + 1 * j;
+    status[j] = RIMLESS_OK;
+    if (!isfinite(u0[j]) || !isfinite(t_set[j])) {
+      status[j] = RIMLESS_ERR_NONFINITE_INPUT;
+    } else {
+      arg[0] = k;
+      arg[1] = &u0[j];
+      arg[2] = &t_set[j];
+      res[0] = o;
+      res[1] = &point_status;
+      rimless_cg_theta_star_tset_pt(arg, res, iw, w, 0);
+      status[j] = (int)point_status;
+      for (c = 0; status[j] == RIMLESS_OK && c < 1; ++c) {
+        if (!isfinite(o[c])) status[j] = RIMLESS_ERR_NONFINITE_RESULT;
+      }
+    }
+    if (status[j] != RIMLESS_OK) {
+      fill_nan(o, 1);
+      ++failed;
+    }
   }
   return failed;
 }
@@ -218,20 +288,55 @@ int rimless_steady_velocity(const rimless_params *p, double u0, double t_set, do
   return eval_steady_velocity(p, u0, t_set, out, arg, res, iw, w);
 }
 
+/* Batch: the parameter-only part (pre, k[14]) once, then the per-point part (pt). */
 int rimless_steady_velocity_batch(const rimless_params *p, const double *u0, const double *t_set, size_t n,
     double *out, int *status) {
-  const casadi_real *arg[rimless_cg_steady_velocity_SZ_ARG + 1];
-  casadi_real *res[rimless_cg_steady_velocity_SZ_RES + 1];
-  casadi_int iw[rimless_cg_steady_velocity_SZ_IW + 1];
-  casadi_real w[rimless_cg_steady_velocity_SZ_W + 1];
+  const casadi_real *arg[rimless_cg_steady_velocity_pt_SZ_ARG + rimless_cg_steady_velocity_pre_SZ_ARG + 1];
+  casadi_real *res[rimless_cg_steady_velocity_pt_SZ_RES + rimless_cg_steady_velocity_pre_SZ_RES + 1];
+  casadi_int iw[rimless_cg_steady_velocity_pt_SZ_IW + rimless_cg_steady_velocity_pre_SZ_IW + 1];
+  casadi_real w[rimless_cg_steady_velocity_pt_SZ_W + rimless_cg_steady_velocity_pre_SZ_W + 1];
+  casadi_real k[14 + 1];
+  casadi_real point_status;
   size_t j;
-  int failed = 0;
+  int c, failed = 0;
   if (p == NULL || out == NULL || status == NULL || u0 == NULL || t_set == NULL) {
     return -RIMLESS_ERR_NULL_POINTER;
   }
+  if (!params_finite(p)) {
+    for (j = 0; j < n; ++j) {
+      fill_nan(out + 1 * j, 1);
+      status[j] = RIMLESS_ERR_NONFINITE_INPUT;
+    }
+    return (int)n;
+  }
+  arg[0] = &p->M;
+  arg[1] = &p->l;
+  arg[2] = &p->g;
+  arg[3] = &p->alpha;
+  arg[4] = &p->phi;
+  res[0] = k;
+  rimless_cg_steady_velocity_pre(arg, res, iw, w, 0);
   for (j = 0; j < n; ++j) {
-    status[j] = eval_steady_velocity(p, u0[j], t_set[j], out + 1 * j, arg, res, iw, w);
-    failed += status[j] != RIMLESS_OK;
+    double *o = out + 1 * j;
+    status[j] = RIMLESS_OK;
+    if (!isfinite(u0[j]) || !isfinite(t_set[j])) {
+      status[j] = RIMLESS_ERR_NONFINITE_INPUT;
+    } else {
+      arg[0] = k;
+      arg[1] = &u0[j];
+      arg[2] = &t_set[j];
+      res[0] = o;
+      res[1] = &point_status;
+      rimless_cg_steady_velocity_pt(arg, res, iw, w, 0);
+      status[j] = (int)point_status;
+      for (c = 0; status[j] == RIMLESS_OK && c < 1; ++c) {
+        if (!isfinite(o[c])) status[j] = RIMLESS_ERR_NONFINITE_RESULT;
+      }
+    }
+    if (status[j] != RIMLESS_OK) {
+      fill_nan(o, 1);
+      ++failed;
+    }
   }
   return failed;
 }
@@ -276,20 +381,54 @@ int rimless_F_coefficients(const rimless_params *p, double t_set, double *out) {
   return eval_F_coefficients(p, t_set, out, arg, res, iw, w);
 }
 
+/* Batch: the parameter-only part (pre, k[7]) once, then the per-point part (pt). */
 int rimless_F_coefficients_batch(const rimless_params *p, const double *t_set, size_t n,
     double *out, int *status) {
-  const casadi_real *arg[rimless_cg_F_coefficients_SZ_ARG + 1];
-  casadi_real *res[rimless_cg_F_coefficients_SZ_RES + 1];
-  casadi_int iw[rimless_cg_F_coefficients_SZ_IW + 1];
-  casadi_real w[rimless_cg_F_coefficients_SZ_W + 1];
+  const casadi_real *arg[rimless_cg_F_coefficients_pt_SZ_ARG + rimless_cg_F_coefficients_pre_SZ_ARG + 1];
+  casadi_real *res[rimless_cg_F_coefficients_pt_SZ_RES + rimless_cg_F_coefficients_pre_SZ_RES + 1];
+  casadi_int iw[rimless_cg_F_coefficients_pt_SZ_IW + rimless_cg_F_coefficients_pre_SZ_IW + 1];
+  casadi_real w[rimless_cg_F_coefficients_pt_SZ_W + rimless_cg_F_coefficients_pre_SZ_W + 1];
+  casadi_real k[7 + 1];
+  casadi_real point_status;
   size_t j;
-  int failed = 0;
+  int c, failed = 0;
   if (p == NULL || out == NULL || status == NULL || t_set == NULL) {
     return -RIMLESS_ERR_NULL_POINTER;
   }
+  if (!params_finite(p)) {
+    for (j = 0; j < n; ++j) {
+      fill_nan(out + 3 * j, 3);
+      status[j] = RIMLESS_ERR_NONFINITE_INPUT;
+    }
+    return (int)n;
+  }
+  arg[0] = &p->M;
+  arg[1] = &p->l;
+  arg[2] = &p->g;
+  arg[3] = &p->alpha;
+  arg[4] = &p->phi;
+  res[0] = k;
+  rimless_cg_F_coefficients_pre(arg, res, iw, w, 0);
   for (j = 0; j < n; ++j) {
-    status[j] = eval_F_coefficients(p, t_set[j], out + 3 * j, arg, res, iw, w);
-    failed += status[j] != RIMLESS_OK;
+    double *o = out + 3 * j;
+    status[j] = RIMLESS_OK;
+    if (!isfinite(t_set[j])) {
+      status[j] = RIMLESS_ERR_NONFINITE_INPUT;
+    } else {
+      arg[0] = k;
+      arg[1] = &t_set[j];
+      res[0] = o;
+      res[1] = &point_status;
+      rimless_cg_F_coefficients_pt(arg, res, iw, w, 0);
+      status[j] = (int)point_status;
+      for (c = 0; status[j] == RIMLESS_OK && c < 3; ++c) {
+        if (!isfinite(o[c])) status[j] = RIMLESS_ERR_NONFINITE_RESULT;
+      }
+    }
+    if (status[j] != RIMLESS_OK) {
+      fill_nan(o, 3);
+      ++failed;
+    }
   }
   return failed;
 }
@@ -335,20 +474,55 @@ int rimless_F(const rimless_params *p, double u0, double t_set, double *out) {
   return eval_F(p, u0, t_set, out, arg, res, iw, w);
 }
 
+/* Batch: the parameter-only part (pre, k[7]) once, then the per-point part (pt). */
 int rimless_F_batch(const rimless_params *p, const double *u0, const double *t_set, size_t n,
     double *out, int *status) {
-  const casadi_real *arg[rimless_cg_F_SZ_ARG + 1];
-  casadi_real *res[rimless_cg_F_SZ_RES + 1];
-  casadi_int iw[rimless_cg_F_SZ_IW + 1];
-  casadi_real w[rimless_cg_F_SZ_W + 1];
+  const casadi_real *arg[rimless_cg_F_pt_SZ_ARG + rimless_cg_F_pre_SZ_ARG + 1];
+  casadi_real *res[rimless_cg_F_pt_SZ_RES + rimless_cg_F_pre_SZ_RES + 1];
+  casadi_int iw[rimless_cg_F_pt_SZ_IW + rimless_cg_F_pre_SZ_IW + 1];
+  casadi_real w[rimless_cg_F_pt_SZ_W + rimless_cg_F_pre_SZ_W + 1];
+  casadi_real k[7 + 1];
+  casadi_real point_status;
   size_t j;
-  int failed = 0;
+  int c, failed = 0;
   if (p == NULL || out == NULL || status == NULL || u0 == NULL || t_set == NULL) {
     return -RIMLESS_ERR_NULL_POINTER;
   }
+  if (!params_finite(p)) {
+    for (j = 0; j < n; ++j) {
+      fill_nan(out + 1 * j, 1);
+      status[j] = RIMLESS_ERR_NONFINITE_INPUT;
+    }
+    return (int)n;
+  }
+  arg[0] = &p->M;
+  arg[1] = &p->l;
+  arg[2] = &p->g;
+  arg[3] = &p->alpha;
+  arg[4] = &p->phi;
+  res[0] = k;
+  rimless_cg_F_pre(arg, res, iw, w, 0);
   for (j = 0; j < n; ++j) {
-    status[j] = eval_F(p, u0[j], t_set[j], out + 1 * j, arg, res, iw, w);
-    failed += status[j] != RIMLESS_OK;
+    double *o = out + 1 * j;
+    status[j] = RIMLESS_OK;
+    if (!isfinite(u0[j]) || !isfinite(t_set[j])) {
+      status[j] = RIMLESS_ERR_NONFINITE_INPUT;
+    } else {
+      arg[0] = k;
+      arg[1] = &u0[j];
+      arg[2] = &t_set[j];
+      res[0] = o;
+      res[1] = &point_status;
+      rimless_cg_F_pt(arg, res, iw, w, 0);
+      status[j] = (int)point_status;
+      for (c = 0; status[j] == RIMLESS_OK && c < 1; ++c) {
+        if (!isfinite(o[c])) status[j] = RIMLESS_ERR_NONFINITE_RESULT;
+      }
+    }
+    if (status[j] != RIMLESS_OK) {
+      fill_nan(o, 1);
+      ++failed;
+    }
   }
   return failed;
 }
@@ -393,20 +567,54 @@ int rimless_F_min(const rimless_params *p, double t_set, double *out) {
   return eval_F_min(p, t_set, out, arg, res, iw, w);
 }
 
+/* Batch: the parameter-only part (pre, k[12]) once, then the per-point part (pt). */
 int rimless_F_min_batch(const rimless_params *p, const double *t_set, size_t n,
     double *out, int *status) {
-  const casadi_real *arg[rimless_cg_F_min_SZ_ARG + 1];
-  casadi_real *res[rimless_cg_F_min_SZ_RES + 1];
-  casadi_int iw[rimless_cg_F_min_SZ_IW + 1];
-  casadi_real w[rimless_cg_F_min_SZ_W + 1];
+  const casadi_real *arg[rimless_cg_F_min_pt_SZ_ARG + rimless_cg_F_min_pre_SZ_ARG + 1];
+  casadi_real *res[rimless_cg_F_min_pt_SZ_RES + rimless_cg_F_min_pre_SZ_RES + 1];
+  casadi_int iw[rimless_cg_F_min_pt_SZ_IW + rimless_cg_F_min_pre_SZ_IW + 1];
+  casadi_real w[rimless_cg_F_min_pt_SZ_W + rimless_cg_F_min_pre_SZ_W + 1];
+  casadi_real k[12 + 1];
+  casadi_real point_status;
   size_t j;
-  int failed = 0;
+  int c, failed = 0;
   if (p == NULL || out == NULL || status == NULL || t_set == NULL) {
     return -RIMLESS_ERR_NULL_POINTER;
   }
+  if (!params_finite(p)) {
+    for (j = 0; j < n; ++j) {
+      fill_nan(out + 1 * j, 1);
+      status[j] = RIMLESS_ERR_NONFINITE_INPUT;
+    }
+    return (int)n;
+  }
+  arg[0] = &p->M;
+  arg[1] = &p->l;
+  arg[2] = &p->g;
+  arg[3] = &p->alpha;
+  arg[4] = &p->phi;
+  res[0] = k;
+  rimless_cg_F_min_pre(arg, res, iw, w, 0);
   for (j = 0; j < n; ++j) {
-    status[j] = eval_F_min(p, t_set[j], out + 1 * j, arg, res, iw, w);
-    failed += status[j] != RIMLESS_OK;
+    double *o = out + 1 * j;
+    status[j] = RIMLESS_OK;
+    if (!isfinite(t_set[j])) {
+      status[j] = RIMLESS_ERR_NONFINITE_INPUT;
+    } else {
+      arg[0] = k;
+      arg[1] = &t_set[j];
+      res[0] = o;
+      res[1] = &point_status;
+      rimless_cg_F_min_pt(arg, res, iw, w, 0);
+      status[j] = (int)point_status;
+      for (c = 0; status[j] == RIMLESS_OK && c < 1; ++c) {
+        if (!isfinite(o[c])) status[j] = RIMLESS_ERR_NONFINITE_RESULT;
+      }
+    }
+    if (status[j] != RIMLESS_OK) {
+      fill_nan(o, 1);
+      ++failed;
+    }
   }
   return failed;
 }
@@ -451,20 +659,54 @@ int rimless_G(const rimless_params *p, double t_set, double *out) {
   return eval_G(p, t_set, out, arg, res, iw, w);
 }
 
+/* Batch: the parameter-only part (pre, k[7]) once, then the per-point part (pt). */
 int rimless_G_batch(const rimless_params *p, const double *t_set, size_t n,
     double *out, int *status) {
-  const casadi_real *arg[rimless_cg_G_SZ_ARG + 1];
-  casadi_real *res[rimless_cg_G_SZ_RES + 1];
-  casadi_int iw[rimless_cg_G_SZ_IW + 1];
-  casadi_real w[rimless_cg_G_SZ_W + 1];
+  const casadi_real *arg[rimless_cg_G_pt_SZ_ARG + rimless_cg_G_pre_SZ_ARG + 1];
+  casadi_real *res[rimless_cg_G_pt_SZ_RES + rimless_cg_G_pre_SZ_RES + 1];
+  casadi_int iw[rimless_cg_G_pt_SZ_IW + rimless_cg_G_pre_SZ_IW + 1];
+  casadi_real w[rimless_cg_G_pt_SZ_W + rimless_cg_G_pre_SZ_W + 1];
+  casadi_real k[7 + 1];
+  casadi_real point_status;
   size_t j;
-  int failed = 0;
+  int c, failed = 0;
   if (p == NULL || out == NULL || status == NULL || t_set == NULL) {
     return -RIMLESS_ERR_NULL_POINTER;
   }
+  if (!params_finite(p)) {
+    for (j = 0; j < n; ++j) {
+      fill_nan(out + 1 * j, 1);
+      status[j] = RIMLESS_ERR_NONFINITE_INPUT;
+    }
+    return (int)n;
+  }
+  arg[0] = &p->M;
+  arg[1] = &p->l;
+  arg[2] = &p->g;
+  arg[3] = &p->alpha;
+  arg[4] = &p->phi;
+  res[0] = k;
+  rimless_cg_G_pre(arg, res, iw, w, 0);
   for (j = 0; j < n; ++j) {
-    status[j] = eval_G(p, t_set[j], out + 1 * j, arg, res, iw, w);
-    failed += status[j] != RIMLESS_OK;
+    double *o = out + 1 * j;
+    status[j] = RIMLESS_OK;
+    if (!isfinite(t_set[j])) {
+      status[j] = RIMLESS_ERR_NONFINITE_INPUT;
+    } else {
+      arg[0] = k;
+      arg[1] = &t_set[j];
+      res[0] = o;
+      res[1] = &point_status;
+      rimless_cg_G_pt(arg, res, iw, w, 0);
+      status[j] = (int)point_status;
+      for (c = 0; status[j] == RIMLESS_OK && c < 1; ++c) {
+        if (!isfinite(o[c])) status[j] = RIMLESS_ERR_NONFINITE_RESULT;
+      }
+    }
+    if (status[j] != RIMLESS_OK) {
+      fill_nan(o, 1);
+      ++failed;
+    }
   }
   return failed;
 }
@@ -509,20 +751,54 @@ int rimless_dG_dtset(const rimless_params *p, double t_set, double *out) {
   return eval_dG_dtset(p, t_set, out, arg, res, iw, w);
 }
 
+/* Batch: the parameter-only part (pre, k[3]) once, then the per-point part (pt). */
 int rimless_dG_dtset_batch(const rimless_params *p, const double *t_set, size_t n,
     double *out, int *status) {
-  const casadi_real *arg[rimless_cg_dG_dtset_SZ_ARG + 1];
-  casadi_real *res[rimless_cg_dG_dtset_SZ_RES + 1];
-  casadi_int iw[rimless_cg_dG_dtset_SZ_IW + 1];
-  casadi_real w[rimless_cg_dG_dtset_SZ_W + 1];
+  const casadi_real *arg[rimless_cg_dG_dtset_pt_SZ_ARG + rimless_cg_dG_dtset_pre_SZ_ARG + 1];
+  casadi_real *res[rimless_cg_dG_dtset_pt_SZ_RES + rimless_cg_dG_dtset_pre_SZ_RES + 1];
+  casadi_int iw[rimless_cg_dG_dtset_pt_SZ_IW + rimless_cg_dG_dtset_pre_SZ_IW + 1];
+  casadi_real w[rimless_cg_dG_dtset_pt_SZ_W + rimless_cg_dG_dtset_pre_SZ_W + 1];
+  casadi_real k[3 + 1];
+  casadi_real point_status;
   size_t j;
-  int failed = 0;
+  int c, failed = 0;
   if (p == NULL || out == NULL || status == NULL || t_set == NULL) {
     return -RIMLESS_ERR_NULL_POINTER;
   }
+  if (!params_finite(p)) {
+    for (j = 0; j < n; ++j) {
+      fill_nan(out + 1 * j, 1);
+      status[j] = RIMLESS_ERR_NONFINITE_INPUT;
+    }
+    return (int)n;
+  }
+  arg[0] = &p->M;
+  arg[1] = &p->l;
+  arg[2] = &p->g;
+  arg[3] = &p->alpha;
+  arg[4] = &p->phi;
+  res[0] = k;
+  rimless_cg_dG_dtset_pre(arg, res, iw, w, 0);
   for (j = 0; j < n; ++j) {
-    status[j] = eval_dG_dtset(p, t_set[j], out + 1 * j, arg, res, iw, w);
-    failed += status[j] != RIMLESS_OK;
+    double *o = out + 1 * j;
+    status[j] = RIMLESS_OK;
+    if (!isfinite(t_set[j])) {
+      status[j] = RIMLESS_ERR_NONFINITE_INPUT;
+    } else {
+      arg[0] = k;
+      arg[1] = &t_set[j];
+      res[0] = o;
+      res[1] = &point_status;
+      rimless_cg_dG_dtset_pt(arg, res, iw, w, 0);
+      status[j] = (int)point_status;
+      for (c = 0; status[j] == RIMLESS_OK && c < 1; ++c) {
+        if (!isfinite(o[c])) status[j] = RIMLESS_ERR_NONFINITE_RESULT;
+      }
+    }
+    if (status[j] != RIMLESS_OK) {
+      fill_nan(o, 1);
+      ++failed;
+    }
   }
   return failed;
 }
@@ -568,20 +844,55 @@ int rimless_qbar(const rimless_params *p, double u0, double t_set, double *out) 
   return eval_qbar(p, u0, t_set, out, arg, res, iw, w);
 }
 
+/* Batch: the parameter-only part (pre, k[14]) once, then the per-point part (pt). */
 int rimless_qbar_batch(const rimless_params *p, const double *u0, const double *t_set, size_t n,
     double *out, int *status) {
-  const casadi_real *arg[rimless_cg_qbar_SZ_ARG + 1];
-  casadi_real *res[rimless_cg_qbar_SZ_RES + 1];
-  casadi_int iw[rimless_cg_qbar_SZ_IW + 1];
-  casadi_real w[rimless_cg_qbar_SZ_W + 1];
+  const casadi_real *arg[rimless_cg_qbar_pt_SZ_ARG + rimless_cg_qbar_pre_SZ_ARG + 1];
+  casadi_real *res[rimless_cg_qbar_pt_SZ_RES + rimless_cg_qbar_pre_SZ_RES + 1];
+  casadi_int iw[rimless_cg_qbar_pt_SZ_IW + rimless_cg_qbar_pre_SZ_IW + 1];
+  casadi_real w[rimless_cg_qbar_pt_SZ_W + rimless_cg_qbar_pre_SZ_W + 1];
+  casadi_real k[14 + 1];
+  casadi_real point_status;
   size_t j;
-  int failed = 0;
+  int c, failed = 0;
   if (p == NULL || out == NULL || status == NULL || u0 == NULL || t_set == NULL) {
     return -RIMLESS_ERR_NULL_POINTER;
   }
+  if (!params_finite(p)) {
+    for (j = 0; j < n; ++j) {
+      fill_nan(out + 1 * j, 1);
+      status[j] = RIMLESS_ERR_NONFINITE_INPUT;
+    }
+    return (int)n;
+  }
+  arg[0] = &p->M;
+  arg[1] = &p->l;
+  arg[2] = &p->g;
+  arg[3] = &p->alpha;
+  arg[4] = &p->phi;
+  res[0] = k;
+  rimless_cg_qbar_pre(arg, res, iw, w, 0);
   for (j = 0; j < n; ++j) {
-    status[j] = eval_qbar(p, u0[j], t_set[j], out + 1 * j, arg, res, iw, w);
-    failed += status[j] != RIMLESS_OK;
+    double *o = out + 1 * j;
+    status[j] = RIMLESS_OK;
+    if (!isfinite(u0[j]) || !isfinite(t_set[j])) {
+      status[j] = RIMLESS_ERR_NONFINITE_INPUT;
+    } else {
+      arg[0] = k;
+      arg[1] = &u0[j];
+      arg[2] = &t_set[j];
+      res[0] = o;
+      res[1] = &point_status;
+      rimless_cg_qbar_pt(arg, res, iw, w, 0);
+      status[j] = (int)point_status;
+      for (c = 0; status[j] == RIMLESS_OK && c < 1; ++c) {
+        if (!isfinite(o[c])) status[j] = RIMLESS_ERR_NONFINITE_RESULT;
+      }
+    }
+    if (status[j] != RIMLESS_OK) {
+      fill_nan(o, 1);
+      ++failed;
+    }
   }
   return failed;
 }
@@ -627,20 +938,55 @@ int rimless_qbar_gradient(const rimless_params *p, double u0, double t_set, doub
   return eval_qbar_gradient(p, u0, t_set, out, arg, res, iw, w);
 }
 
+/* Batch: the parameter-only part (pre, k[14]) once, then the per-point part (pt). */
 int rimless_qbar_gradient_batch(const rimless_params *p, const double *u0, const double *t_set, size_t n,
     double *out, int *status) {
-  const casadi_real *arg[rimless_cg_qbar_gradient_SZ_ARG + 1];
-  casadi_real *res[rimless_cg_qbar_gradient_SZ_RES + 1];
-  casadi_int iw[rimless_cg_qbar_gradient_SZ_IW + 1];
-  casadi_real w[rimless_cg_qbar_gradient_SZ_W + 1];
+  const casadi_real *arg[rimless_cg_qbar_gradient_pt_SZ_ARG + rimless_cg_qbar_gradient_pre_SZ_ARG + 1];
+  casadi_real *res[rimless_cg_qbar_gradient_pt_SZ_RES + rimless_cg_qbar_gradient_pre_SZ_RES + 1];
+  casadi_int iw[rimless_cg_qbar_gradient_pt_SZ_IW + rimless_cg_qbar_gradient_pre_SZ_IW + 1];
+  casadi_real w[rimless_cg_qbar_gradient_pt_SZ_W + rimless_cg_qbar_gradient_pre_SZ_W + 1];
+  casadi_real k[14 + 1];
+  casadi_real point_status;
   size_t j;
-  int failed = 0;
+  int c, failed = 0;
   if (p == NULL || out == NULL || status == NULL || u0 == NULL || t_set == NULL) {
     return -RIMLESS_ERR_NULL_POINTER;
   }
+  if (!params_finite(p)) {
+    for (j = 0; j < n; ++j) {
+      fill_nan(out + 2 * j, 2);
+      status[j] = RIMLESS_ERR_NONFINITE_INPUT;
+    }
+    return (int)n;
+  }
+  arg[0] = &p->M;
+  arg[1] = &p->l;
+  arg[2] = &p->g;
+  arg[3] = &p->alpha;
+  arg[4] = &p->phi;
+  res[0] = k;
+  rimless_cg_qbar_gradient_pre(arg, res, iw, w, 0);
   for (j = 0; j < n; ++j) {
-    status[j] = eval_qbar_gradient(p, u0[j], t_set[j], out + 2 * j, arg, res, iw, w);
-    failed += status[j] != RIMLESS_OK;
+    double *o = out + 2 * j;
+    status[j] = RIMLESS_OK;
+    if (!isfinite(u0[j]) || !isfinite(t_set[j])) {
+      status[j] = RIMLESS_ERR_NONFINITE_INPUT;
+    } else {
+      arg[0] = k;
+      arg[1] = &u0[j];
+      arg[2] = &t_set[j];
+      res[0] = o;
+      res[1] = &point_status;
+      rimless_cg_qbar_gradient_pt(arg, res, iw, w, 0);
+      status[j] = (int)point_status;
+      for (c = 0; status[j] == RIMLESS_OK && c < 2; ++c) {
+        if (!isfinite(o[c])) status[j] = RIMLESS_ERR_NONFINITE_RESULT;
+      }
+    }
+    if (status[j] != RIMLESS_OK) {
+      fill_nan(o, 2);
+      ++failed;
+    }
   }
   return failed;
 }
@@ -686,20 +1032,55 @@ int rimless_linear_period(const rimless_params *p, double u0, double t_set, doub
   return eval_linear_period(p, u0, t_set, out, arg, res, iw, w);
 }
 
+/* Batch: the parameter-only part (pre, k[16]) once, then the per-point part (pt). */
 int rimless_linear_period_batch(const rimless_params *p, const double *u0, const double *t_set, size_t n,
     double *out, int *status) {
-  const casadi_real *arg[rimless_cg_linear_period_SZ_ARG + 1];
-  casadi_real *res[rimless_cg_linear_period_SZ_RES + 1];
-  casadi_int iw[rimless_cg_linear_period_SZ_IW + 1];
-  casadi_real w[rimless_cg_linear_period_SZ_W + 1];
+  const casadi_real *arg[rimless_cg_linear_period_pt_SZ_ARG + rimless_cg_linear_period_pre_SZ_ARG + 1];
+  casadi_real *res[rimless_cg_linear_period_pt_SZ_RES + rimless_cg_linear_period_pre_SZ_RES + 1];
+  casadi_int iw[rimless_cg_linear_period_pt_SZ_IW + rimless_cg_linear_period_pre_SZ_IW + 1];
+  casadi_real w[rimless_cg_linear_period_pt_SZ_W + rimless_cg_linear_period_pre_SZ_W + 1];
+  casadi_real k[16 + 1];
+  casadi_real point_status;
   size_t j;
-  int failed = 0;
+  int c, failed = 0;
   if (p == NULL || out == NULL || status == NULL || u0 == NULL || t_set == NULL) {
     return -RIMLESS_ERR_NULL_POINTER;
   }
+  if (!params_finite(p)) {
+    for (j = 0; j < n; ++j) {
+      fill_nan(out + 1 * j, 1);
+      status[j] = RIMLESS_ERR_NONFINITE_INPUT;
+    }
+    return (int)n;
+  }
+  arg[0] = &p->M;
+  arg[1] = &p->l;
+  arg[2] = &p->g;
+  arg[3] = &p->alpha;
+  arg[4] = &p->phi;
+  res[0] = k;
+  rimless_cg_linear_period_pre(arg, res, iw, w, 0);
   for (j = 0; j < n; ++j) {
-    status[j] = eval_linear_period(p, u0[j], t_set[j], out + 1 * j, arg, res, iw, w);
-    failed += status[j] != RIMLESS_OK;
+    double *o = out + 1 * j;
+    status[j] = RIMLESS_OK;
+    if (!isfinite(u0[j]) || !isfinite(t_set[j])) {
+      status[j] = RIMLESS_ERR_NONFINITE_INPUT;
+    } else {
+      arg[0] = k;
+      arg[1] = &u0[j];
+      arg[2] = &t_set[j];
+      res[0] = o;
+      res[1] = &point_status;
+      rimless_cg_linear_period_pt(arg, res, iw, w, 0);
+      status[j] = (int)point_status;
+      for (c = 0; status[j] == RIMLESS_OK && c < 1; ++c) {
+        if (!isfinite(o[c])) status[j] = RIMLESS_ERR_NONFINITE_RESULT;
+      }
+    }
+    if (status[j] != RIMLESS_OK) {
+      fill_nan(o, 1);
+      ++failed;
+    }
   }
   return failed;
 }
@@ -784,20 +1165,55 @@ int rimless_validity(const rimless_params *p, double u0, double t_set, double *o
   return eval_validity(p, u0, t_set, out, arg, res, iw, w);
 }
 
+/* Batch: the parameter-only part (pre, k[14]) once, then the per-point part (pt). */
 int rimless_validity_batch(const rimless_params *p, const double *u0, const double *t_set, size_t n,
     double *out, int *status) {
-  const casadi_real *arg[rimless_cg_validity_SZ_ARG + 1];
-  casadi_real *res[rimless_cg_validity_SZ_RES + 1];
-  casadi_int iw[rimless_cg_validity_SZ_IW + 1];
-  casadi_real w[rimless_cg_validity_SZ_W + 1];
+  const casadi_real *arg[rimless_cg_validity_pt_SZ_ARG + rimless_cg_validity_pre_SZ_ARG + 1];
+  casadi_real *res[rimless_cg_validity_pt_SZ_RES + rimless_cg_validity_pre_SZ_RES + 1];
+  casadi_int iw[rimless_cg_validity_pt_SZ_IW + rimless_cg_validity_pre_SZ_IW + 1];
+  casadi_real w[rimless_cg_validity_pt_SZ_W + rimless_cg_validity_pre_SZ_W + 1];
+  casadi_real k[14 + 1];
+  casadi_real point_status;
   size_t j;
-  int failed = 0;
+  int c, failed = 0;
   if (p == NULL || out == NULL || status == NULL || u0 == NULL || t_set == NULL) {
     return -RIMLESS_ERR_NULL_POINTER;
   }
+  if (!params_finite(p)) {
+    for (j = 0; j < n; ++j) {
+      fill_nan(out + 1 * j, 1);
+      status[j] = RIMLESS_ERR_NONFINITE_INPUT;
+    }
+    return (int)n;
+  }
+  arg[0] = &p->M;
+  arg[1] = &p->l;
+  arg[2] = &p->g;
+  arg[3] = &p->alpha;
+  arg[4] = &p->phi;
+  res[0] = k;
+  rimless_cg_validity_pre(arg, res, iw, w, 0);
   for (j = 0; j < n; ++j) {
-    status[j] = eval_validity(p, u0[j], t_set[j], out + 1 * j, arg, res, iw, w);
-    failed += status[j] != RIMLESS_OK;
+    double *o = out + 1 * j;
+    status[j] = RIMLESS_OK;
+    if (!isfinite(u0[j]) || !isfinite(t_set[j])) {
+      status[j] = RIMLESS_ERR_NONFINITE_INPUT;
+    } else {
+      arg[0] = k;
+      arg[1] = &u0[j];
+      arg[2] = &t_set[j];
+      res[0] = o;
+      res[1] = &point_status;
+      rimless_cg_validity_pt(arg, res, iw, w, 0);
+      status[j] = (int)point_status;
+      for (c = 0; status[j] == RIMLESS_OK && c < 1; ++c) {
+        if (!isfinite(o[c])) status[j] = RIMLESS_ERR_NONFINITE_RESULT;
+      }
+    }
+    if (status[j] != RIMLESS_OK) {
+      fill_nan(o, 1);
+      ++failed;
+    }
   }
   return failed;
 }
@@ -842,20 +1258,54 @@ int rimless_deadbeat_u0(const rimless_params *p, double t_set, double *out) {
   return eval_deadbeat_u0(p, t_set, out, arg, res, iw, w);
 }
 
+/* Batch: the parameter-only part (pre, k[19]) once, then the per-point part (pt). */
 int rimless_deadbeat_u0_batch(const rimless_params *p, const double *t_set, size_t n,
     double *out, int *status) {
-  const casadi_real *arg[rimless_cg_deadbeat_u0_SZ_ARG + 1];
-  casadi_real *res[rimless_cg_deadbeat_u0_SZ_RES + 1];
-  casadi_int iw[rimless_cg_deadbeat_u0_SZ_IW + 1];
-  casadi_real w[rimless_cg_deadbeat_u0_SZ_W + 1];
+  const casadi_real *arg[rimless_cg_deadbeat_u0_pt_SZ_ARG + rimless_cg_deadbeat_u0_pre_SZ_ARG + 1];
+  casadi_real *res[rimless_cg_deadbeat_u0_pt_SZ_RES + rimless_cg_deadbeat_u0_pre_SZ_RES + 1];
+  casadi_int iw[rimless_cg_deadbeat_u0_pt_SZ_IW + rimless_cg_deadbeat_u0_pre_SZ_IW + 1];
+  casadi_real w[rimless_cg_deadbeat_u0_pt_SZ_W + rimless_cg_deadbeat_u0_pre_SZ_W + 1];
+  casadi_real k[19 + 1];
+  casadi_real point_status;
   size_t j;
-  int failed = 0;
+  int c, failed = 0;
   if (p == NULL || out == NULL || status == NULL || t_set == NULL) {
     return -RIMLESS_ERR_NULL_POINTER;
   }
+  if (!params_finite(p)) {
+    for (j = 0; j < n; ++j) {
+      fill_nan(out + 1 * j, 1);
+      status[j] = RIMLESS_ERR_NONFINITE_INPUT;
+    }
+    return (int)n;
+  }
+  arg[0] = &p->M;
+  arg[1] = &p->l;
+  arg[2] = &p->g;
+  arg[3] = &p->alpha;
+  arg[4] = &p->phi;
+  res[0] = k;
+  rimless_cg_deadbeat_u0_pre(arg, res, iw, w, 0);
   for (j = 0; j < n; ++j) {
-    status[j] = eval_deadbeat_u0(p, t_set[j], out + 1 * j, arg, res, iw, w);
-    failed += status[j] != RIMLESS_OK;
+    double *o = out + 1 * j;
+    status[j] = RIMLESS_OK;
+    if (!isfinite(t_set[j])) {
+      status[j] = RIMLESS_ERR_NONFINITE_INPUT;
+    } else {
+      arg[0] = k;
+      arg[1] = &t_set[j];
+      res[0] = o;
+      res[1] = &point_status;
+      rimless_cg_deadbeat_u0_pt(arg, res, iw, w, 0);
+      status[j] = (int)point_status;
+      for (c = 0; status[j] == RIMLESS_OK && c < 1; ++c) {
+        if (!isfinite(o[c])) status[j] = RIMLESS_ERR_NONFINITE_RESULT;
+      }
+    }
+    if (status[j] != RIMLESS_OK) {
+      fill_nan(o, 1);
+      ++failed;
+    }
   }
   return failed;
 }

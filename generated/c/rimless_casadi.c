@@ -39,8 +39,34 @@ extern "C" {
 #define casadi_f11 CASADI_PREFIX(f11)
 #define casadi_f12 CASADI_PREFIX(f12)
 #define casadi_f13 CASADI_PREFIX(f13)
+#define casadi_f14 CASADI_PREFIX(f14)
+#define casadi_f15 CASADI_PREFIX(f15)
+#define casadi_f16 CASADI_PREFIX(f16)
+#define casadi_f17 CASADI_PREFIX(f17)
+#define casadi_f18 CASADI_PREFIX(f18)
+#define casadi_f19 CASADI_PREFIX(f19)
 #define casadi_f2 CASADI_PREFIX(f2)
+#define casadi_f20 CASADI_PREFIX(f20)
+#define casadi_f21 CASADI_PREFIX(f21)
+#define casadi_f22 CASADI_PREFIX(f22)
+#define casadi_f23 CASADI_PREFIX(f23)
+#define casadi_f24 CASADI_PREFIX(f24)
+#define casadi_f25 CASADI_PREFIX(f25)
+#define casadi_f26 CASADI_PREFIX(f26)
+#define casadi_f27 CASADI_PREFIX(f27)
+#define casadi_f28 CASADI_PREFIX(f28)
+#define casadi_f29 CASADI_PREFIX(f29)
 #define casadi_f3 CASADI_PREFIX(f3)
+#define casadi_f30 CASADI_PREFIX(f30)
+#define casadi_f31 CASADI_PREFIX(f31)
+#define casadi_f32 CASADI_PREFIX(f32)
+#define casadi_f33 CASADI_PREFIX(f33)
+#define casadi_f34 CASADI_PREFIX(f34)
+#define casadi_f35 CASADI_PREFIX(f35)
+#define casadi_f36 CASADI_PREFIX(f36)
+#define casadi_f37 CASADI_PREFIX(f37)
+#define casadi_f38 CASADI_PREFIX(f38)
+#define casadi_f39 CASADI_PREFIX(f39)
 #define casadi_f4 CASADI_PREFIX(f4)
 #define casadi_f5 CASADI_PREFIX(f5)
 #define casadi_f6 CASADI_PREFIX(f6)
@@ -50,6 +76,12 @@ extern "C" {
 #define casadi_s0 CASADI_PREFIX(s0)
 #define casadi_s1 CASADI_PREFIX(s1)
 #define casadi_s2 CASADI_PREFIX(s2)
+#define casadi_s3 CASADI_PREFIX(s3)
+#define casadi_s4 CASADI_PREFIX(s4)
+#define casadi_s5 CASADI_PREFIX(s5)
+#define casadi_s6 CASADI_PREFIX(s6)
+#define casadi_s7 CASADI_PREFIX(s7)
+#define casadi_s8 CASADI_PREFIX(s8)
 #define casadi_sq CASADI_PREFIX(sq)
 
 /* Symbol visibility in DLLs */
@@ -80,12 +112,18 @@ CASADI_SYMBOL_EXPORT int rimless_casadi__casadi_real_size(void) { return (int) s
 
 static const casadi_int casadi_s0[3] = {1, 1, 1};
 static const casadi_int casadi_s1[3] = {2, 1, 1};
-static const casadi_int casadi_s2[3] = {3, 1, 1};
+static const casadi_int casadi_s2[3] = {4, 1, 1};
+static const casadi_int casadi_s3[3] = {19, 1, 1};
+static const casadi_int casadi_s4[3] = {14, 1, 1};
+static const casadi_int casadi_s5[3] = {3, 1, 1};
+static const casadi_int casadi_s6[3] = {7, 1, 1};
+static const casadi_int casadi_s7[3] = {12, 1, 1};
+static const casadi_int casadi_s8[3] = {16, 1, 1};
 
 /* rimless_cg_eta:(M,l,g,alpha,phi,u0,t_set)->(value[2],status) */
 static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
-  casadi_real a12;
+  casadi_real a12, a13, a14;
   a00=-2.;
   a01=arg[0]? arg[0][0] : 0;
   a00=(a00/a01);
@@ -100,90 +138,93 @@ static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a07=(a05*a06);
   a08=sqrt(a03);
   a07=(a07/a08);
-  a09=arg[6]? arg[6][0] : 0;
-  a07=(a07*a09);
+  a08=arg[6]? arg[6][0] : 0;
+  a07=(a07*a08);
   a07=sinh(a07);
-  a07=casadi_sq(a07);
-  a00=(a00*a07);
+  a09=casadi_sq(a07);
+  a00=(a00*a09);
   if (res[0]!=0) res[0][0]=a00;
-  a00=(1./a01);
-  a00=(a00/a06);
-  a07=-1.5000000000000000e+00;
-  a07=pow(a03,a07);
-  a00=(a00*a07);
-  a00=(a00*a04);
-  a06=(a06/a08);
-  a06=(a06*a09);
-  a06=sinh(a06);
-  a00=(a00*a06);
-  if (res[0]!=0) res[0][1]=a00;
-  a00=0.;
-  a01=(a00<a01);
-  a03=(a00<a03);
-  a02=(a00<a02);
-  a06=arg[3]? arg[3][0] : 0;
-  a08=(a00<a06);
-  a04=1.5707963267948966e+00;
-  a04=(a04-a06);
-  a04=(a00<=a04);
-  a07=-5.0000000000000000e-01;
-  a07=(a07*a06);
-  a10=sin(a06);
-  a10=casadi_sq(a10);
-  a07=(a07/a10);
-  a11=cos(a06);
-  a12=casadi_sq(a11);
-  a12=(a07*a12);
-  a10=(a06/a10);
-  a10=(a10*a11);
-  a12=(a12+a10);
-  a12=(a12+a07);
-  a07=arg[4]? arg[4][0] : 0;
-  a12=(a12+a07);
-  a12=(a00<a12);
-  a05=(a05*a06);
-  a05=(a05-a07);
-  a05=(a00<a05);
-  a00=(a00<=a09);
-  a00=(!a00);
-  a09=8.;
-  a00=(a00?a09:0);
-  a00=(a05?a00:0);
+  a00=2.;
+  a10=(a00/a01);
+  a10=(a10/a06);
+  a06=-1.5000000000000000e+00;
+  a06=pow(a03,a06);
+  a10=(a10*a06);
+  a10=(a10*a04);
+  a04=1.;
+  a09=(a09+a04);
+  a09=sqrt(a09);
+  a10=(a10*a09);
+  a10=(a10*a07);
+  if (res[0]!=0) res[0][1]=a10;
+  a10=0.;
+  a01=(a10<a01);
+  a03=(a10<a03);
+  a02=(a10<a02);
+  a07=arg[3]? arg[3][0] : 0;
+  a09=(a10<a07);
+  a06=1.5707963267948966e+00;
+  a06=(a06-a07);
+  a06=(a10<=a06);
+  a11=-5.0000000000000000e-01;
+  a11=(a11*a07);
+  a12=sin(a07);
+  a12=casadi_sq(a12);
+  a11=(a11/a12);
+  a13=cos(a07);
+  a14=casadi_sq(a13);
+  a14=(a11*a14);
+  a12=(a07/a12);
+  a12=(a12*a13);
+  a14=(a14+a12);
+  a14=(a14+a11);
+  a11=arg[4]? arg[4][0] : 0;
+  a14=(a14+a11);
+  a14=(a10<a14);
+  a05=(a05*a07);
+  a05=(a05-a11);
+  a05=(a10<a05);
   a05=(!a05);
-  a09=7.;
-  a05=(a05?a09:0);
-  a00=(a00+a05);
-  a00=(a12?a00:0);
-  a12=(!a12);
-  a05=6.;
-  a12=(a12?a05:0);
-  a00=(a00+a12);
-  a00=(a04?a00:0);
-  a04=(!a04);
-  a12=5.;
-  a04=(a04?a12:0);
-  a00=(a00+a04);
-  a00=(a08?a00:0);
-  a08=(!a08);
-  a04=4.;
-  a08=(a08?a04:0);
-  a00=(a00+a08);
-  a00=(a02?a00:0);
+  a11=7.;
+  a05=(a05?a11:0);
+  a05=(a14?a05:0);
+  a14=(!a14);
+  a11=6.;
+  a14=(a14?a11:0);
+  a05=(a05+a14);
+  a05=(a06?a05:0);
+  a06=(!a06);
+  a14=5.;
+  a06=(a06?a14:0);
+  a05=(a05+a06);
+  a05=(a09?a05:0);
+  a09=(!a09);
+  a06=4.;
+  a09=(a09?a06:0);
+  a05=(a05+a09);
+  a05=(a02?a05:0);
   a02=(!a02);
-  a08=3.;
-  a02=(a02?a08:0);
-  a00=(a00+a02);
-  a00=(a03?a00:0);
+  a09=3.;
+  a02=(a02?a09:0);
+  a05=(a05+a02);
+  a05=(a03?a05:0);
   a03=(!a03);
-  a02=2.;
-  a03=(a03?a02:0);
-  a00=(a00+a03);
-  a00=(a01?a00:0);
+  a03=(a03?a00:0);
+  a05=(a05+a03);
+  a05=(a01?a05:0);
   a01=(!a01);
-  a03=1.;
-  a01=(a01?a03:0);
-  a00=(a00+a01);
-  if (res[1]!=0) res[1][0]=a00;
+  a01=(a01?a04:0);
+  a05=(a05+a01);
+  a01=(a05==a10);
+  a10=(a10<=a08);
+  a10=(!a10);
+  a08=8.;
+  a10=(a10?a08:0);
+  a10=(a01?a10:0);
+  a01=(!a01);
+  a01=(a01?a05:0);
+  a10=(a10+a01);
+  if (res[1]!=0) res[1][0]=a10;
   return 0;
 }
 
@@ -272,11 +313,293 @@ CASADI_SYMBOL_EXPORT int rimless_cg_eta_work_bytes(casadi_int *sz_arg, casadi_in
   return 0;
 }
 
-/* rimless_cg_theta_star_tset:(M,l,g,alpha,phi,u0,t_set)->(value,status) */
+/* rimless_cg_eta_pre:(M,l,g,alpha,phi)->(k[4]) */
 static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13;
+  a00=0.;
+  a01=arg[0]? arg[0][0] : 0;
+  a02=(a00<a01);
+  a03=arg[1]? arg[1][0] : 0;
+  a04=(a00<a03);
+  a05=arg[2]? arg[2][0] : 0;
+  a06=(a00<a05);
+  a07=arg[3]? arg[3][0] : 0;
+  a08=(a00<a07);
+  a09=1.5707963267948966e+00;
+  a09=(a09-a07);
+  a09=(a00<=a09);
+  a10=-5.0000000000000000e-01;
+  a10=(a10*a07);
+  a11=sin(a07);
+  a11=casadi_sq(a11);
+  a10=(a10/a11);
+  a12=cos(a07);
+  a13=casadi_sq(a12);
+  a13=(a10*a13);
+  a11=(a07/a11);
+  a11=(a11*a12);
+  a13=(a13+a11);
+  a13=(a13+a10);
+  a10=arg[4]? arg[4][0] : 0;
+  a13=(a13+a10);
+  a13=(a00<a13);
+  a11=5.0000000000000000e-01;
+  a11=(a11*a07);
+  a11=(a11-a10);
+  a00=(a00<a11);
+  a00=(!a00);
+  a11=7.;
+  a00=(a00?a11:0);
+  a00=(a13?a00:0);
+  a13=(!a13);
+  a11=6.;
+  a13=(a13?a11:0);
+  a00=(a00+a13);
+  a00=(a09?a00:0);
+  a09=(!a09);
+  a13=5.;
+  a09=(a09?a13:0);
+  a00=(a00+a09);
+  a00=(a08?a00:0);
+  a08=(!a08);
+  a09=4.;
+  a08=(a08?a09:0);
+  a00=(a00+a08);
+  a00=(a06?a00:0);
+  a06=(!a06);
+  a08=3.;
+  a06=(a06?a08:0);
+  a00=(a00+a06);
+  a00=(a04?a00:0);
+  a04=(!a04);
+  a06=2.;
+  a04=(a04?a06:0);
+  a00=(a00+a04);
+  a00=(a02?a00:0);
+  a02=(!a02);
+  a04=1.;
+  a02=(a02?a04:0);
+  a00=(a00+a02);
+  if (res[0]!=0) res[0][0]=a00;
+  a01=(1./a01);
+  a00=(a01/a05);
+  a00=(a00/a03);
+  if (res[0]!=0) res[0][1]=a00;
+  a05=sqrt(a05);
+  a00=sqrt(a03);
+  a00=(a05/a00);
+  if (res[0]!=0) res[0][2]=a00;
+  a01=(a01/a05);
+  a05=-1.5000000000000000e+00;
+  a03=pow(a03,a05);
+  a01=(a01*a03);
+  if (res[0]!=0) res[0][3]=a01;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_eta_pre(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f1(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_eta_pre_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_eta_pre_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_eta_pre_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_eta_pre_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int rimless_cg_eta_pre_n_in(void) { return 5;}
+
+CASADI_SYMBOL_EXPORT casadi_int rimless_cg_eta_pre_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real rimless_cg_eta_pre_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rimless_cg_eta_pre_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "M";
+    case 1: return "l";
+    case 2: return "g";
+    case 3: return "alpha";
+    case 4: return "phi";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rimless_cg_eta_pre_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "k";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rimless_cg_eta_pre_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    case 2: return casadi_s0;
+    case 3: return casadi_s0;
+    case 4: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rimless_cg_eta_pre_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s2;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_eta_pre_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 5;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_eta_pre_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 5*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* rimless_cg_eta_pt:(k[4],u0,t_set)->(value[2],status) */
+static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a0, a1, a2, a3, a4;
+  a0=arg[0]? arg[0][1] : 0;
+  a0=(-a0);
+  a0=(2.*a0);
+  a1=arg[1]? arg[1][0] : 0;
+  a0=(a0*a1);
+  a2=5.0000000000000000e-01;
+  a3=arg[0]? arg[0][2] : 0;
+  a2=(a2*a3);
+  a3=arg[2]? arg[2][0] : 0;
+  a2=(a2*a3);
+  a2=sinh(a2);
+  a4=casadi_sq(a2);
+  a0=(a0*a4);
+  if (res[0]!=0) res[0][0]=a0;
+  a0=arg[0]? arg[0][3] : 0;
+  a0=(2.*a0);
+  a0=(a0*a1);
+  a1=1.;
+  a4=(a4+a1);
+  a4=sqrt(a4);
+  a0=(a0*a4);
+  a0=(a0*a2);
+  if (res[0]!=0) res[0][1]=a0;
+  a0=arg[0]? arg[0][0] : 0;
+  a2=0.;
+  a4=(a0==a2);
+  a2=(a2<=a3);
+  a2=(!a2);
+  a3=8.;
+  a2=(a2?a3:0);
+  a2=(a4?a2:0);
+  a4=(!a4);
+  a4=(a4?a0:0);
+  a2=(a2+a4);
+  if (res[1]!=0) res[1][0]=a2;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_eta_pt(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f2(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_eta_pt_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_eta_pt_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_eta_pt_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_eta_pt_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int rimless_cg_eta_pt_n_in(void) { return 3;}
+
+CASADI_SYMBOL_EXPORT casadi_int rimless_cg_eta_pt_n_out(void) { return 2;}
+
+CASADI_SYMBOL_EXPORT casadi_real rimless_cg_eta_pt_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rimless_cg_eta_pt_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "k";
+    case 1: return "u0";
+    case 2: return "t_set";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rimless_cg_eta_pt_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "value";
+    case 1: return "status";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rimless_cg_eta_pt_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s2;
+    case 1: return casadi_s0;
+    case 2: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rimless_cg_eta_pt_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s1;
+    case 1: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_eta_pt_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 3;
+  if (sz_res) *sz_res = 2;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_eta_pt_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 3*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 2*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* rimless_cg_theta_star_tset:(M,l,g,alpha,phi,u0,t_set)->(value,status) */
+static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
-  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32;
   a00=-5.0000000000000000e-01;
   a01=arg[3]? arg[3][0] : 0;
   a00=(a00*a01);
@@ -290,241 +613,275 @@ static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a08=arg[6]? arg[6][0] : 0;
   a05=(a05*a08);
   a05=sinh(a05);
-  a05=casadi_sq(a05);
-  a09=(a01*a05);
-  a09=(a00-a09);
-  a10=arg[4]? arg[4][0] : 0;
-  a11=(2.*a10);
-  a11=(a11*a05);
-  a09=(a09+a11);
-  a09=(a09+a10);
-  a11=(a07/a04);
-  a12=0.;
-  a13=arg[5]? arg[5][0] : 0;
-  a14=(a12<=a13);
-  a15=arg[0]? arg[0][0] : 0;
-  a16=(1./a15);
-  a16=(a16/a04);
-  a17=-1.5000000000000000e+00;
-  a17=pow(a06,a17);
-  a16=(a16*a17);
-  a18=cos(a01);
-  a19=(a13*a18);
-  a20=(a04/a07);
-  a21=(a20*a08);
-  a21=sinh(a21);
-  a19=(a19*a21);
-  a22=casadi_sq(a15);
-  a22=(2.*a22);
-  a22=(a22*a01);
-  a23=casadi_sq(a03);
-  a22=(a22*a23);
-  a23=casadi_sq(a06);
-  a22=(a22*a23);
-  a22=(a22*a10);
-  a23=sin(a01);
-  a23=casadi_sq(a23);
-  a22=(a22*a23);
-  a24=-2.;
-  a25=(a24*a15);
-  a25=(a25*a01);
-  a25=(a25*a03);
-  a25=(a25*a06);
-  a25=(a25*a13);
+  a09=casadi_sq(a05);
+  a10=(a01*a09);
+  a10=(a00-a10);
+  a11=arg[4]? arg[4][0] : 0;
+  a12=(2.*a11);
+  a12=(a12*a09);
+  a10=(a10+a12);
+  a10=(a10+a11);
+  a12=2.;
+  a13=(a12/a04);
+  a13=(a13*a07);
+  a14=0.;
+  a15=arg[5]? arg[5][0] : 0;
+  a16=(a14<=a15);
+  a17=arg[0]? arg[0][0] : 0;
+  a18=(1./a17);
+  a18=(a18/a04);
+  a19=-1.5000000000000000e+00;
+  a19=pow(a06,a19);
+  a18=(a18*a19);
+  a20=(2.*a15);
+  a21=1.;
+  a22=(a09+a21);
+  a22=sqrt(a22);
+  a20=(a20*a22);
+  a23=cos(a01);
+  a20=(a20*a23);
+  a20=(a20*a05);
+  a24=casadi_sq(a17);
+  a24=(2.*a24);
+  a24=(a24*a01);
+  a25=casadi_sq(a03);
+  a24=(a24*a25);
+  a25=casadi_sq(a06);
+  a24=(a24*a25);
+  a24=(a24*a11);
+  a25=sin(a01);
+  a25=casadi_sq(a25);
+  a24=(a24*a25);
+  a26=-2.;
+  a27=(a26*a17);
+  a27=(a27*a01);
+  a27=(a27*a03);
+  a27=(a27*a06);
+  a27=(a27*a15);
+  a27=(a27*a25);
+  a27=(a27*a09);
+  a24=(a24+a27);
+  a27=4.;
+  a28=(a27*a17);
+  a28=(a28*a03);
+  a28=(a28*a06);
+  a28=(a28*a11);
+  a28=(a28*a15);
+  a28=(a28*a25);
+  a28=(a28*a09);
+  a24=(a24+a28);
+  a28=casadi_sq(a15);
+  a28=(a27*a28);
+  a29=(a28*a25);
+  a29=(a29*a09);
+  a24=(a24+a29);
+  a29=casadi_sq(a23);
+  a28=(a28*a29);
+  a30=casadi_sq(a09);
+  a30=(a28*a30);
+  a30=(a24+a30);
+  a28=(a28*a09);
+  a30=(a30+a28);
+  a28=sqrt(a30);
+  a20=(a20+a28);
+  a31=(a18*a20);
+  a31=(a31/a25);
+  a31=(a16?a31:0);
+  a16=(!a16);
+  a32=(a26*a15);
+  a32=(a32*a22);
+  a32=(a32*a23);
+  a32=(a32*a05);
+  a32=(a32+a28);
+  a18=(a18/a32);
+  a18=(a18*a24);
+  a18=(a18/a25);
+  a16=(a16?a18:0);
+  a31=(a31+a16);
+  a13=(a13*a31);
+  a13=(a13*a22);
+  a13=(a13*a23);
+  a13=(a13*a05);
+  a10=(a10+a13);
+  a13=(a12/a17);
+  a16=(a13/a03);
+  a16=(a16/a06);
+  a16=(a16*a15);
+  a16=(a16*a09);
+  a10=(a10+a16);
+  if (res[0]!=0) res[0][0]=a10;
+  a10=(a14<a17);
+  a06=(a14<a06);
+  a03=(a14<a03);
+  a16=(a14<a01);
+  a18=1.5707963267948966e+00;
+  a18=(a18-a01);
+  a18=(a14<=a18);
+  a24=(a00/a25);
+  a29=(a24*a29);
+  a25=(a01/a25);
   a25=(a25*a23);
-  a25=(a25*a05);
-  a22=(a22+a25);
-  a25=4.;
-  a26=(a25*a15);
-  a26=(a26*a03);
-  a26=(a26*a06);
-  a26=(a26*a10);
-  a26=(a26*a13);
-  a26=(a26*a23);
-  a26=(a26*a05);
-  a22=(a22+a26);
-  a26=casadi_sq(a13);
-  a27=(a25*a26);
-  a27=(a27*a23);
-  a27=(a27*a05);
-  a22=(a22+a27);
-  a27=casadi_sq(a18);
-  a26=(a26*a27);
-  a28=casadi_sq(a21);
-  a26=(a26*a28);
-  a26=(a22+a26);
-  a28=sqrt(a26);
-  a29=(a19+a28);
-  a30=(a16*a29);
-  a30=(a30/a23);
-  a30=(a14?a30:0);
-  a14=(!a14);
-  a28=(a28-a19);
-  a28=(a16/a28);
-  a28=(a28*a22);
-  a28=(a28/a23);
-  a14=(a14?a28:0);
-  a30=(a30+a14);
-  a14=(a11*a30);
-  a14=(a14*a18);
-  a14=(a14*a21);
-  a09=(a09+a14);
-  a14=2.;
-  a28=(a14/a15);
-  a22=(a28/a03);
-  a22=(a22/a06);
-  a22=(a22*a13);
-  a22=(a22*a05);
-  a09=(a09+a22);
-  if (res[0]!=0) res[0][0]=a09;
-  a09=(a12<a15);
-  a06=(a12<a06);
-  a03=(a12<a03);
-  a22=(a12<a01);
-  a19=1.5707963267948966e+00;
-  a19=(a19-a01);
-  a19=(a12<=a19);
-  a31=(a00/a23);
-  a27=(a31*a27);
-  a23=(a01/a23);
-  a23=(a23*a18);
-  a27=(a27+a23);
-  a27=(a27+a31);
-  a27=(a27+a10);
-  a27=(a12<a27);
+  a29=(a29+a25);
+  a29=(a29+a24);
+  a29=(a29+a11);
+  a29=(a14<a29);
   a02=(a02*a01);
-  a31=(a02-a10);
-  a31=(a12<a31);
-  a23=(a12<=a08);
-  a26=(a12<=a26);
-  a29=(a12<a29);
-  a00=(a00*a04);
-  a00=(a00/a07);
-  a32=(a00*a21);
-  a20=(a20*a10);
-  a33=(a20*a21);
-  a34=(a32+a33);
-  a35=(2.*a30);
-  a35=(a35*a18);
-  a35=(a35*a05);
-  a34=(a34+a35);
-  a18=(a30*a18);
-  a34=(a34+a18);
-  a16=(a16*a13);
-  a16=(a16*a21);
-  a34=(a34+a16);
-  a34=(a12<a34);
+  a02=(a02-a11);
+  a02=(a14<a02);
+  a02=(!a02);
+  a24=7.;
+  a02=(a02?a24:0);
+  a02=(a29?a02:0);
+  a29=(!a29);
+  a24=6.;
+  a29=(a29?a24:0);
+  a02=(a02+a29);
+  a02=(a18?a02:0);
+  a18=(!a18);
+  a29=5.;
+  a18=(a18?a29:0);
+  a02=(a02+a18);
+  a02=(a16?a02:0);
+  a16=(!a16);
+  a16=(a16?a27:0);
+  a02=(a02+a16);
+  a02=(a03?a02:0);
+  a03=(!a03);
+  a16=3.;
+  a03=(a03?a16:0);
+  a02=(a02+a03);
+  a02=(a06?a02:0);
+  a06=(!a06);
+  a06=(a06?a12:0);
+  a02=(a02+a06);
+  a02=(a10?a02:0);
+  a10=(!a10);
+  a10=(a10?a21:0);
+  a02=(a02+a10);
+  a10=(a02==a14);
+  a08=(a14<=a08);
+  a30=(a14<=a30);
+  a20=(a14<a20);
+  a21=(2.*a04);
+  a21=(a21/a07);
+  a21=(a21*a11);
+  a06=(a21*a22);
+  a06=(a06*a05);
   a01=(a01*a04);
   a01=(a01/a07);
-  a01=(a01*a05);
-  a32=(a32-a01);
-  a32=(a32+a00);
-  a01=(2.*a04);
-  a01=(a01/a07);
-  a01=(a01*a10);
-  a01=(a01*a05);
-  a32=(a32+a01);
-  a32=(a32+a33);
-  a32=(a32+a20);
-  a32=(a32+a35);
-  a21=(a18*a21);
-  a32=(a32+a21);
-  a32=(a32+a18);
-  a28=(a28/a04);
-  a28=(a28*a17);
-  a28=(a28*a13);
-  a28=(a28*a05);
-  a32=(a32+a28);
-  a32=(a32+a16);
-  a32=(a12<a32);
-  a02=(a02*a04);
-  a02=(a02/a07);
-  a02=(a02+a20);
-  a02=(a02+a30);
-  a02=log(a02);
-  a02=(a11*a02);
-  a02=(a02-a08);
-  a00=(a00+a20);
-  a00=(a00+a18);
-  a24=(a24/a15);
-  a24=(a24/a04);
-  a24=(a24*a17);
-  a24=(a24*a13);
-  a24=(a24*a05);
-  a00=(a00+a24);
-  a00=(a00+a16);
-  a00=(1./a00);
-  a00=log(a00);
-  a11=(a11*a00);
-  a02=(a02+a11);
-  a12=(a12<a02);
-  a12=(!a12);
-  a02=13.;
-  a12=(a12?a02:0);
-  a12=(a32?a12:0);
-  a32=(!a32);
-  a02=12.;
-  a32=(a32?a02:0);
+  a12=(a01*a22);
+  a12=(a12*a05);
+  a03=(a06-a12);
+  a16=(2.*a31);
+  a18=(a16*a23);
+  a29=(a18*a09);
+  a03=(a03+a29);
+  a24=(a31*a23);
+  a03=(a03+a24);
+  a13=(a13/a04);
+  a13=(a13*a19);
+  a13=(a13*a15);
+  a25=(a13*a22);
+  a25=(a25*a05);
+  a03=(a03+a25);
+  a03=(a14<a03);
+  a00=(a00*a04);
+  a00=(a00/a07);
+  a32=(a01*a09);
   a12=(a12+a32);
-  a12=(a34?a12:0);
-  a34=(!a34);
-  a32=11.;
-  a34=(a34?a32:0);
-  a12=(a12+a34);
-  a12=(a29?a12:0);
-  a29=(!a29);
-  a34=10.;
-  a29=(a29?a34:0);
-  a12=(a12+a29);
-  a12=(a26?a12:0);
-  a26=(!a26);
-  a29=9.;
-  a26=(a26?a29:0);
-  a12=(a12+a26);
-  a12=(a23?a12:0);
-  a23=(!a23);
-  a26=8.;
-  a23=(a23?a26:0);
-  a12=(a12+a23);
-  a12=(a31?a12:0);
-  a31=(!a31);
-  a23=7.;
-  a31=(a31?a23:0);
-  a12=(a12+a31);
-  a12=(a27?a12:0);
-  a27=(!a27);
-  a31=6.;
-  a27=(a27?a31:0);
-  a12=(a12+a27);
-  a12=(a19?a12:0);
-  a19=(!a19);
-  a27=5.;
-  a19=(a19?a27:0);
-  a12=(a12+a19);
-  a12=(a22?a12:0);
-  a22=(!a22);
-  a22=(a22?a25:0);
-  a12=(a12+a22);
-  a12=(a03?a12:0);
-  a03=(!a03);
-  a22=3.;
-  a03=(a03?a22:0);
-  a12=(a12+a03);
-  a12=(a06?a12:0);
-  a06=(!a06);
-  a06=(a06?a14:0);
+  a12=(a00-a12);
   a12=(a12+a06);
-  a12=(a09?a12:0);
-  a09=(!a09);
-  a06=1.;
-  a09=(a09?a06:0);
-  a12=(a12+a09);
-  if (res[1]!=0) res[1][0]=a12;
+  a06=(a21*a09);
+  a12=(a12+a06);
+  a07=(a04/a07);
+  a07=(a07*a11);
+  a12=(a12+a07);
+  a16=(a16*a22);
+  a16=(a16*a23);
+  a16=(a16*a05);
+  a12=(a12+a16);
+  a12=(a12+a29);
+  a12=(a12+a24);
+  a12=(a12+a25);
+  a13=(a13*a09);
+  a12=(a12+a13);
+  a12=(a14<a12);
+  a21=(a21-a01);
+  a21=(a21+a18);
+  a27=(a27/a17);
+  a27=(a27/a04);
+  a27=(a27*a19);
+  a27=(a27*a15);
+  a27=(a27*a22);
+  a27=(a27*a05);
+  a21=(a21+a27);
+  a27=-4.;
+  a27=(a27/a17);
+  a27=(a27/a04);
+  a27=(a27*a19);
+  a27=(a27*a15);
+  a27=(a27*a09);
+  a21=(a21+a27);
+  a01=(a01/a21);
+  a00=(a00+a07);
+  a00=(a00+a24);
+  a00=(a00+a25);
+  a17=(a26/a17);
+  a17=(a17/a04);
+  a17=(a17*a19);
+  a17=(a17*a15);
+  a17=(a17*a09);
+  a00=(a00+a17);
+  a07=(a07/a00);
+  a01=(a01+a07);
+  a31=(a31/a00);
+  a01=(a01+a31);
+  a22=(a26*a22);
+  a22=(a22*a05);
+  a01=(a01+a22);
+  a26=(a26*a09);
+  a01=(a01+a26);
+  a26=-1.;
+  a01=(a01+a26);
+  a14=(a14<a01);
+  a14=(!a14);
+  a01=13.;
+  a14=(a14?a01:0);
+  a14=(a12?a14:0);
+  a12=(!a12);
+  a01=12.;
+  a12=(a12?a01:0);
+  a14=(a14+a12);
+  a14=(a03?a14:0);
+  a03=(!a03);
+  a12=11.;
+  a03=(a03?a12:0);
+  a14=(a14+a03);
+  a14=(a20?a14:0);
+  a20=(!a20);
+  a03=10.;
+  a20=(a20?a03:0);
+  a14=(a14+a20);
+  a14=(a30?a14:0);
+  a30=(!a30);
+  a20=9.;
+  a30=(a30?a20:0);
+  a14=(a14+a30);
+  a14=(a08?a14:0);
+  a08=(!a08);
+  a30=8.;
+  a08=(a08?a30:0);
+  a14=(a14+a08);
+  a14=(a10?a14:0);
+  a10=(!a10);
+  a10=(a10?a02:0);
+  a14=(a14+a10);
+  if (res[1]!=0) res[1][0]=a14;
   return 0;
 }
 
 CASADI_SYMBOL_EXPORT int rimless_cg_theta_star_tset(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f1(arg, res, iw, w, mem);
+  return casadi_f3(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int rimless_cg_theta_star_tset_checkout(void) {
@@ -608,11 +965,491 @@ CASADI_SYMBOL_EXPORT int rimless_cg_theta_star_tset_work_bytes(casadi_int *sz_ar
   return 0;
 }
 
-/* rimless_cg_steady_velocity:(M,l,g,alpha,phi,u0,t_set)->(value,status) */
-static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+/* rimless_cg_theta_star_tset_pre:(M,l,g,alpha,phi)->(k[19]) */
+static int casadi_f4(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16;
+  a00=0.;
+  a01=arg[0]? arg[0][0] : 0;
+  a02=(a00<a01);
+  a03=arg[1]? arg[1][0] : 0;
+  a04=(a00<a03);
+  a05=arg[2]? arg[2][0] : 0;
+  a06=(a00<a05);
+  a07=arg[3]? arg[3][0] : 0;
+  a08=(a00<a07);
+  a09=1.5707963267948966e+00;
+  a09=(a09-a07);
+  a09=(a00<=a09);
+  a10=-5.0000000000000000e-01;
+  a10=(a10*a07);
+  a11=sin(a07);
+  a11=casadi_sq(a11);
+  a12=(a10/a11);
+  a13=cos(a07);
+  a14=casadi_sq(a13);
+  a15=(a12*a14);
+  a16=(a07/a11);
+  a16=(a16*a13);
+  a15=(a15+a16);
+  a15=(a15+a12);
+  a12=arg[4]? arg[4][0] : 0;
+  a15=(a15+a12);
+  a15=(a00<a15);
+  a16=5.0000000000000000e-01;
+  a16=(a16*a07);
+  a16=(a16-a12);
+  a00=(a00<a16);
+  a00=(!a00);
+  a16=7.;
+  a00=(a00?a16:0);
+  a00=(a15?a00:0);
+  a15=(!a15);
+  a16=6.;
+  a15=(a15?a16:0);
+  a00=(a00+a15);
+  a00=(a09?a00:0);
+  a09=(!a09);
+  a15=5.;
+  a09=(a09?a15:0);
+  a00=(a00+a09);
+  a00=(a08?a00:0);
+  a08=(!a08);
+  a09=4.;
+  a08=(a08?a09:0);
+  a00=(a00+a08);
+  a00=(a06?a00:0);
+  a06=(!a06);
+  a08=3.;
+  a06=(a06?a08:0);
+  a00=(a00+a06);
+  a00=(a04?a00:0);
+  a04=(!a04);
+  a06=2.;
+  a04=(a04?a06:0);
+  a00=(a00+a04);
+  a00=(a02?a00:0);
+  a02=(!a02);
+  a04=1.;
+  a02=(a02?a04:0);
+  a00=(a00+a02);
+  if (res[0]!=0) res[0][0]=a00;
+  a00=(1./a01);
+  a02=sqrt(a05);
+  a04=(a00/a02);
+  a06=-1.5000000000000000e+00;
+  a06=pow(a03,a06);
+  a04=(a04*a06);
+  a06=(a04/a11);
+  if (res[0]!=0) res[0][1]=a06;
+  a06=sqrt(a03);
+  a08=(a02/a06);
+  if (res[0]!=0) res[0][2]=a08;
+  if (res[0]!=0) res[0][3]=a13;
+  a09=casadi_sq(a01);
+  a09=(2.*a09);
+  a09=(a09*a07);
+  a15=casadi_sq(a05);
+  a09=(a09*a15);
+  a15=casadi_sq(a03);
+  a09=(a09*a15);
+  a09=(a09*a12);
+  a09=(a09*a11);
+  if (res[0]!=0) res[0][4]=a09;
+  a09=(a01*a07);
+  a09=(a09*a05);
+  a09=(a09*a03);
+  a09=(a09*a11);
+  if (res[0]!=0) res[0][5]=a09;
+  a01=(a01*a05);
+  a01=(a01*a03);
+  a01=(a01*a12);
+  a01=(a01*a11);
+  if (res[0]!=0) res[0][6]=a01;
+  if (res[0]!=0) res[0][7]=a11;
+  if (res[0]!=0) res[0][8]=a14;
+  a14=(a07*a02);
+  a14=(a14/a06);
+  if (res[0]!=0) res[0][9]=a14;
+  a11=(2.*a02);
+  a11=(a11/a06);
+  a11=(a11*a12);
+  a11=(a11-a14);
+  if (res[0]!=0) res[0][10]=a11;
+  if (res[0]!=0) res[0][11]=a04;
+  a08=(a08*a12);
+  if (res[0]!=0) res[0][12]=a08;
+  a04=(a10*a02);
+  a04=(a04/a06);
+  a04=(a04+a08);
+  if (res[0]!=0) res[0][13]=a04;
+  a10=(a10+a12);
+  if (res[0]!=0) res[0][14]=a10;
+  if (res[0]!=0) res[0][15]=a07;
+  if (res[0]!=0) res[0][16]=a12;
+  a06=(a06/a02);
+  a06=(a06*a13);
+  if (res[0]!=0) res[0][17]=a06;
+  a00=(a00/a05);
+  a00=(a00/a03);
+  if (res[0]!=0) res[0][18]=a00;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_theta_star_tset_pre(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f4(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_theta_star_tset_pre_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_theta_star_tset_pre_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_theta_star_tset_pre_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_theta_star_tset_pre_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int rimless_cg_theta_star_tset_pre_n_in(void) { return 5;}
+
+CASADI_SYMBOL_EXPORT casadi_int rimless_cg_theta_star_tset_pre_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real rimless_cg_theta_star_tset_pre_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rimless_cg_theta_star_tset_pre_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "M";
+    case 1: return "l";
+    case 2: return "g";
+    case 3: return "alpha";
+    case 4: return "phi";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rimless_cg_theta_star_tset_pre_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "k";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rimless_cg_theta_star_tset_pre_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    case 2: return casadi_s0;
+    case 3: return casadi_s0;
+    case 4: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rimless_cg_theta_star_tset_pre_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s3;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_theta_star_tset_pre_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 5;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_theta_star_tset_pre_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 5*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* rimless_cg_theta_star_tset_pt:(k[19],u0,t_set)->(value,status) */
+static int casadi_f5(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
-  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32;
+  casadi_real a24, a25, a26, a27, a28;
+  a00=arg[0]? arg[0][14] : 0;
+  a01=arg[0]? arg[0][15] : 0;
+  a02=5.0000000000000000e-01;
+  a03=arg[0]? arg[0][2] : 0;
+  a02=(a02*a03);
+  a03=arg[2]? arg[2][0] : 0;
+  a02=(a02*a03);
+  a02=sinh(a02);
+  a04=casadi_sq(a02);
+  a01=(a01*a04);
+  a00=(a00-a01);
+  a01=arg[0]? arg[0][16] : 0;
+  a01=(2.*a01);
+  a01=(a01*a04);
+  a00=(a00+a01);
+  a01=arg[0]? arg[0][17] : 0;
+  a01=(2.*a01);
+  a05=0.;
+  a06=arg[1]? arg[1][0] : 0;
+  a07=(a05<=a06);
+  a08=arg[0]? arg[0][1] : 0;
+  a09=(2.*a06);
+  a10=1.;
+  a10=(a04+a10);
+  a10=sqrt(a10);
+  a09=(a09*a10);
+  a11=arg[0]? arg[0][3] : 0;
+  a09=(a09*a11);
+  a09=(a09*a02);
+  a12=arg[0]? arg[0][4] : 0;
+  a13=arg[0]? arg[0][5] : 0;
+  a13=(-a13);
+  a13=(2.*a13);
+  a13=(a13*a06);
+  a13=(a13*a04);
+  a12=(a12+a13);
+  a13=4.;
+  a14=arg[0]? arg[0][6] : 0;
+  a14=(a13*a14);
+  a14=(a14*a06);
+  a14=(a14*a04);
+  a12=(a12+a14);
+  a14=casadi_sq(a06);
+  a14=(a13*a14);
+  a15=arg[0]? arg[0][7] : 0;
+  a15=(a14*a15);
+  a15=(a15*a04);
+  a12=(a12+a15);
+  a15=arg[0]? arg[0][8] : 0;
+  a14=(a14*a15);
+  a15=casadi_sq(a04);
+  a15=(a14*a15);
+  a15=(a12+a15);
+  a14=(a14*a04);
+  a15=(a15+a14);
+  a14=sqrt(a15);
+  a09=(a09+a14);
+  a16=(a08*a09);
+  a16=(a07?a16:0);
+  a07=(!a07);
+  a17=-2.;
+  a18=(a17*a06);
+  a18=(a18*a10);
+  a18=(a18*a11);
+  a18=(a18*a02);
+  a18=(a18+a14);
+  a08=(a08/a18);
+  a08=(a08*a12);
+  a07=(a07?a08:0);
+  a16=(a16+a07);
+  a01=(a01*a16);
+  a01=(a01*a10);
+  a01=(a01*a02);
+  a00=(a00+a01);
+  a01=arg[0]? arg[0][18] : 0;
+  a01=(2.*a01);
+  a01=(a01*a06);
+  a01=(a01*a04);
+  a00=(a00+a01);
+  if (res[0]!=0) res[0][0]=a00;
+  a00=arg[0]? arg[0][0] : 0;
+  a01=(a00==a05);
+  a03=(a05<=a03);
+  a15=(a05<=a15);
+  a09=(a05<a09);
+  a07=arg[0]? arg[0][12] : 0;
+  a08=(2.*a07);
+  a12=(a08*a10);
+  a12=(a12*a02);
+  a18=arg[0]? arg[0][9] : 0;
+  a14=(a18*a10);
+  a14=(a14*a02);
+  a19=(a12-a14);
+  a20=(2.*a16);
+  a21=(a20*a11);
+  a22=(a21*a04);
+  a19=(a19+a22);
+  a23=(a16*a11);
+  a19=(a19+a23);
+  a24=arg[0]? arg[0][11] : 0;
+  a25=(2.*a24);
+  a25=(a25*a06);
+  a26=(a25*a10);
+  a26=(a26*a02);
+  a19=(a19+a26);
+  a19=(a05<a19);
+  a27=arg[0]? arg[0][13] : 0;
+  a14=(a27-a14);
+  a28=(a18*a04);
+  a14=(a14-a28);
+  a14=(a14+a12);
+  a08=(a08*a04);
+  a14=(a14+a08);
+  a20=(a20*a10);
+  a20=(a20*a11);
+  a20=(a20*a02);
+  a14=(a14+a20);
+  a14=(a14+a22);
+  a14=(a14+a23);
+  a14=(a14+a26);
+  a25=(a25*a04);
+  a14=(a14+a25);
+  a14=(a05<a14);
+  a25=arg[0]? arg[0][10] : 0;
+  a25=(a25+a21);
+  a13=(a13*a24);
+  a13=(a13*a06);
+  a21=(a13*a10);
+  a21=(a21*a02);
+  a25=(a25+a21);
+  a13=(a13*a04);
+  a25=(a25-a13);
+  a18=(a18/a25);
+  a27=(a27+a23);
+  a27=(a27+a26);
+  a24=(-a24);
+  a24=(2.*a24);
+  a24=(a24*a06);
+  a24=(a24*a04);
+  a27=(a27+a24);
+  a07=(a07/a27);
+  a18=(a18+a07);
+  a16=(a16/a27);
+  a18=(a18+a16);
+  a10=(a17*a10);
+  a10=(a10*a02);
+  a18=(a18+a10);
+  a17=(a17*a04);
+  a18=(a18+a17);
+  a17=-1.;
+  a18=(a18+a17);
+  a05=(a05<a18);
+  a05=(!a05);
+  a18=13.;
+  a05=(a05?a18:0);
+  a05=(a14?a05:0);
+  a14=(!a14);
+  a18=12.;
+  a14=(a14?a18:0);
+  a05=(a05+a14);
+  a05=(a19?a05:0);
+  a19=(!a19);
+  a14=11.;
+  a19=(a19?a14:0);
+  a05=(a05+a19);
+  a05=(a09?a05:0);
+  a09=(!a09);
+  a19=10.;
+  a09=(a09?a19:0);
+  a05=(a05+a09);
+  a05=(a15?a05:0);
+  a15=(!a15);
+  a09=9.;
+  a15=(a15?a09:0);
+  a05=(a05+a15);
+  a05=(a03?a05:0);
+  a03=(!a03);
+  a15=8.;
+  a03=(a03?a15:0);
+  a05=(a05+a03);
+  a05=(a01?a05:0);
+  a01=(!a01);
+  a01=(a01?a00:0);
+  a05=(a05+a01);
+  if (res[1]!=0) res[1][0]=a05;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_theta_star_tset_pt(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f5(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_theta_star_tset_pt_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_theta_star_tset_pt_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_theta_star_tset_pt_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_theta_star_tset_pt_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int rimless_cg_theta_star_tset_pt_n_in(void) { return 3;}
+
+CASADI_SYMBOL_EXPORT casadi_int rimless_cg_theta_star_tset_pt_n_out(void) { return 2;}
+
+CASADI_SYMBOL_EXPORT casadi_real rimless_cg_theta_star_tset_pt_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rimless_cg_theta_star_tset_pt_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "k";
+    case 1: return "u0";
+    case 2: return "t_set";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rimless_cg_theta_star_tset_pt_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "value";
+    case 1: return "status";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rimless_cg_theta_star_tset_pt_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s3;
+    case 1: return casadi_s0;
+    case 2: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rimless_cg_theta_star_tset_pt_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_theta_star_tset_pt_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 3;
+  if (sz_res) *sz_res = 2;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_theta_star_tset_pt_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 3*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 2*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* rimless_cg_steady_velocity:(M,l,g,alpha,phi,u0,t_set)->(value,status) */
+static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31;
   a00=0.;
   a01=arg[5]? arg[5][0] : 0;
   a02=(a00<=a01);
@@ -625,227 +1462,258 @@ static int casadi_f2(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a08=-1.5000000000000000e+00;
   a08=pow(a07,a08);
   a04=(a04*a08);
-  a09=arg[3]? arg[3][0] : 0;
-  a10=cos(a09);
-  a11=(a01*a10);
+  a09=(2.*a01);
+  a10=5.0000000000000000e-01;
+  a11=(a10*a06);
   a12=sqrt(a07);
-  a13=(a06/a12);
-  a14=arg[6]? arg[6][0] : 0;
-  a15=(a13*a14);
-  a15=sinh(a15);
-  a11=(a11*a15);
-  a16=casadi_sq(a03);
-  a16=(2.*a16);
-  a16=(a16*a09);
-  a17=casadi_sq(a05);
-  a16=(a16*a17);
-  a17=casadi_sq(a07);
-  a16=(a16*a17);
-  a17=arg[4]? arg[4][0] : 0;
-  a16=(a16*a17);
-  a18=sin(a09);
-  a18=casadi_sq(a18);
-  a16=(a16*a18);
-  a19=-2.;
-  a20=(a19*a03);
-  a20=(a20*a09);
-  a20=(a20*a05);
-  a20=(a20*a07);
-  a20=(a20*a01);
-  a20=(a20*a18);
-  a21=5.0000000000000000e-01;
-  a22=(a21*a06);
-  a22=(a22/a12);
-  a22=(a22*a14);
-  a22=sinh(a22);
-  a22=casadi_sq(a22);
-  a20=(a20*a22);
-  a16=(a16+a20);
-  a20=4.;
-  a23=(a20*a03);
+  a11=(a11/a12);
+  a13=arg[6]? arg[6][0] : 0;
+  a11=(a11*a13);
+  a11=sinh(a11);
+  a14=casadi_sq(a11);
+  a15=1.;
+  a16=(a14+a15);
+  a16=sqrt(a16);
+  a09=(a09*a16);
+  a17=arg[3]? arg[3][0] : 0;
+  a18=cos(a17);
+  a09=(a09*a18);
+  a09=(a09*a11);
+  a19=casadi_sq(a03);
+  a19=(2.*a19);
+  a19=(a19*a17);
+  a20=casadi_sq(a05);
+  a19=(a19*a20);
+  a20=casadi_sq(a07);
+  a19=(a19*a20);
+  a20=arg[4]? arg[4][0] : 0;
+  a19=(a19*a20);
+  a21=sin(a17);
+  a21=casadi_sq(a21);
+  a19=(a19*a21);
+  a22=-2.;
+  a23=(a22*a03);
+  a23=(a23*a17);
   a23=(a23*a05);
   a23=(a23*a07);
-  a23=(a23*a17);
   a23=(a23*a01);
-  a23=(a23*a18);
-  a23=(a23*a22);
-  a16=(a16+a23);
-  a23=casadi_sq(a01);
-  a24=(a20*a23);
-  a24=(a24*a18);
-  a24=(a24*a22);
-  a16=(a16+a24);
-  a24=casadi_sq(a10);
-  a23=(a23*a24);
-  a25=casadi_sq(a15);
-  a23=(a23*a25);
-  a23=(a16+a23);
-  a25=sqrt(a23);
-  a26=(a11+a25);
-  a27=(a04*a26);
-  a27=(a27/a18);
+  a23=(a23*a21);
+  a23=(a23*a14);
+  a19=(a19+a23);
+  a23=4.;
+  a24=(a23*a03);
+  a24=(a24*a05);
+  a24=(a24*a07);
+  a24=(a24*a20);
+  a24=(a24*a01);
+  a24=(a24*a21);
+  a24=(a24*a14);
+  a19=(a19+a24);
+  a24=casadi_sq(a01);
+  a24=(a23*a24);
+  a25=(a24*a21);
+  a25=(a25*a14);
+  a19=(a19+a25);
+  a25=casadi_sq(a18);
+  a24=(a24*a25);
+  a26=casadi_sq(a14);
+  a26=(a24*a26);
+  a26=(a19+a26);
+  a24=(a24*a14);
+  a26=(a26+a24);
+  a24=sqrt(a26);
+  a09=(a09+a24);
+  a27=(a04*a09);
+  a27=(a27/a21);
   a27=(a02?a27:0);
   a02=(!a02);
-  a25=(a25-a11);
-  a25=(a04/a25);
-  a25=(a25*a16);
-  a25=(a25/a18);
-  a02=(a02?a25:0);
+  a28=(a22*a01);
+  a28=(a28*a16);
+  a28=(a28*a18);
+  a28=(a28*a11);
+  a28=(a28+a24);
+  a04=(a04/a28);
+  a04=(a04*a19);
+  a04=(a04/a21);
+  a02=(a02?a04:0);
   a27=(a27+a02);
   if (res[0]!=0) res[0][0]=a27;
   a02=(a00<a03);
   a07=(a00<a07);
   a05=(a00<a05);
-  a25=(a00<a09);
-  a16=1.5707963267948966e+00;
-  a16=(a16-a09);
-  a16=(a00<=a16);
-  a11=-5.0000000000000000e-01;
-  a11=(a11*a09);
-  a28=(a11/a18);
-  a24=(a28*a24);
-  a18=(a09/a18);
-  a18=(a18*a10);
-  a24=(a24+a18);
-  a24=(a24+a28);
-  a24=(a24+a17);
-  a24=(a00<a24);
-  a21=(a21*a09);
-  a28=(a21-a17);
-  a28=(a00<a28);
-  a18=(a00<=a14);
-  a23=(a00<=a23);
-  a26=(a00<a26);
-  a11=(a11*a06);
-  a11=(a11/a12);
-  a29=(a11*a15);
-  a13=(a13*a17);
-  a30=(a13*a15);
-  a31=(a29+a30);
-  a32=(2.*a27);
-  a32=(a32*a10);
-  a32=(a32*a22);
-  a31=(a31+a32);
-  a10=(a27*a10);
-  a31=(a31+a10);
-  a04=(a04*a01);
-  a04=(a04*a15);
-  a31=(a31+a04);
-  a31=(a00<a31);
-  a09=(a09*a06);
-  a09=(a09/a12);
-  a09=(a09*a22);
-  a29=(a29-a09);
-  a29=(a29+a11);
-  a09=(2.*a06);
-  a09=(a09/a12);
-  a09=(a09*a17);
-  a09=(a09*a22);
-  a29=(a29+a09);
-  a29=(a29+a30);
-  a29=(a29+a13);
-  a29=(a29+a32);
-  a15=(a10*a15);
-  a29=(a29+a15);
-  a29=(a29+a10);
-  a15=2.;
-  a32=(a15/a03);
-  a32=(a32/a06);
-  a32=(a32*a08);
-  a32=(a32*a01);
-  a32=(a32*a22);
-  a29=(a29+a32);
-  a29=(a29+a04);
-  a29=(a00<a29);
-  a32=(a12/a06);
-  a21=(a21*a06);
-  a21=(a21/a12);
-  a21=(a21+a13);
-  a21=(a21+a27);
-  a21=log(a21);
-  a21=(a32*a21);
-  a21=(a21-a14);
-  a11=(a11+a13);
-  a11=(a11+a10);
-  a19=(a19/a03);
-  a19=(a19/a06);
-  a19=(a19*a08);
-  a19=(a19*a01);
-  a19=(a19*a22);
-  a11=(a11+a19);
-  a11=(a11+a04);
-  a11=(1./a11);
-  a11=log(a11);
-  a32=(a32*a11);
-  a21=(a21+a32);
-  a00=(a00<a21);
+  a04=(a00<a17);
+  a19=1.5707963267948966e+00;
+  a19=(a19-a17);
+  a19=(a00<=a19);
+  a28=-5.0000000000000000e-01;
+  a28=(a28*a17);
+  a24=(a28/a21);
+  a25=(a24*a25);
+  a21=(a17/a21);
+  a21=(a21*a18);
+  a25=(a25+a21);
+  a25=(a25+a24);
+  a25=(a25+a20);
+  a25=(a00<a25);
+  a10=(a10*a17);
+  a10=(a10-a20);
+  a10=(a00<a10);
+  a10=(!a10);
+  a24=7.;
+  a10=(a10?a24:0);
+  a10=(a25?a10:0);
+  a25=(!a25);
+  a24=6.;
+  a25=(a25?a24:0);
+  a10=(a10+a25);
+  a10=(a19?a10:0);
+  a19=(!a19);
+  a25=5.;
+  a19=(a19?a25:0);
+  a10=(a10+a19);
+  a10=(a04?a10:0);
+  a04=(!a04);
+  a04=(a04?a23:0);
+  a10=(a10+a04);
+  a10=(a05?a10:0);
+  a05=(!a05);
+  a04=3.;
+  a05=(a05?a04:0);
+  a10=(a10+a05);
+  a10=(a07?a10:0);
+  a07=(!a07);
+  a05=2.;
+  a07=(a07?a05:0);
+  a10=(a10+a07);
+  a10=(a02?a10:0);
+  a02=(!a02);
+  a02=(a02?a15:0);
+  a10=(a10+a02);
+  a02=(a10==a00);
+  a13=(a00<=a13);
+  a26=(a00<=a26);
+  a09=(a00<a09);
+  a15=(2.*a06);
+  a15=(a15/a12);
+  a15=(a15*a20);
+  a07=(a15*a16);
+  a07=(a07*a11);
+  a17=(a17*a06);
+  a17=(a17/a12);
+  a04=(a17*a16);
+  a04=(a04*a11);
+  a19=(a07-a04);
+  a25=(2.*a27);
+  a24=(a25*a18);
+  a21=(a24*a14);
+  a19=(a19+a21);
+  a29=(a27*a18);
+  a19=(a19+a29);
+  a05=(a05/a03);
+  a05=(a05/a06);
+  a05=(a05*a08);
+  a05=(a05*a01);
+  a30=(a05*a16);
+  a30=(a30*a11);
+  a19=(a19+a30);
+  a19=(a00<a19);
+  a28=(a28*a06);
+  a28=(a28/a12);
+  a31=(a17*a14);
+  a04=(a04+a31);
+  a04=(a28-a04);
+  a04=(a04+a07);
+  a07=(a15*a14);
+  a04=(a04+a07);
+  a12=(a06/a12);
+  a12=(a12*a20);
+  a04=(a04+a12);
+  a25=(a25*a16);
+  a25=(a25*a18);
+  a25=(a25*a11);
+  a04=(a04+a25);
+  a04=(a04+a21);
+  a04=(a04+a29);
+  a04=(a04+a30);
+  a05=(a05*a14);
+  a04=(a04+a05);
+  a04=(a00<a04);
+  a15=(a15-a17);
+  a15=(a15+a24);
+  a23=(a23/a03);
+  a23=(a23/a06);
+  a23=(a23*a08);
+  a23=(a23*a01);
+  a23=(a23*a16);
+  a23=(a23*a11);
+  a15=(a15+a23);
+  a23=-4.;
+  a23=(a23/a03);
+  a23=(a23/a06);
+  a23=(a23*a08);
+  a23=(a23*a01);
+  a23=(a23*a14);
+  a15=(a15+a23);
+  a17=(a17/a15);
+  a28=(a28+a12);
+  a28=(a28+a29);
+  a28=(a28+a30);
+  a03=(a22/a03);
+  a03=(a03/a06);
+  a03=(a03*a08);
+  a03=(a03*a01);
+  a03=(a03*a14);
+  a28=(a28+a03);
+  a12=(a12/a28);
+  a17=(a17+a12);
+  a27=(a27/a28);
+  a17=(a17+a27);
+  a16=(a22*a16);
+  a16=(a16*a11);
+  a17=(a17+a16);
+  a22=(a22*a14);
+  a17=(a17+a22);
+  a22=-1.;
+  a17=(a17+a22);
+  a00=(a00<a17);
   a00=(!a00);
-  a21=13.;
-  a00=(a00?a21:0);
-  a00=(a29?a00:0);
-  a29=(!a29);
-  a21=12.;
-  a29=(a29?a21:0);
-  a00=(a00+a29);
-  a00=(a31?a00:0);
-  a31=(!a31);
-  a29=11.;
-  a31=(a31?a29:0);
-  a00=(a00+a31);
+  a17=13.;
+  a00=(a00?a17:0);
+  a00=(a04?a00:0);
+  a04=(!a04);
+  a17=12.;
+  a04=(a04?a17:0);
+  a00=(a00+a04);
+  a00=(a19?a00:0);
+  a19=(!a19);
+  a04=11.;
+  a19=(a19?a04:0);
+  a00=(a00+a19);
+  a00=(a09?a00:0);
+  a09=(!a09);
+  a19=10.;
+  a09=(a09?a19:0);
+  a00=(a00+a09);
   a00=(a26?a00:0);
   a26=(!a26);
-  a31=10.;
-  a26=(a26?a31:0);
+  a09=9.;
+  a26=(a26?a09:0);
   a00=(a00+a26);
-  a00=(a23?a00:0);
-  a23=(!a23);
-  a26=9.;
-  a23=(a23?a26:0);
-  a00=(a00+a23);
-  a00=(a18?a00:0);
-  a18=(!a18);
-  a23=8.;
-  a18=(a18?a23:0);
-  a00=(a00+a18);
-  a00=(a28?a00:0);
-  a28=(!a28);
-  a18=7.;
-  a28=(a28?a18:0);
-  a00=(a00+a28);
-  a00=(a24?a00:0);
-  a24=(!a24);
-  a28=6.;
-  a24=(a24?a28:0);
-  a00=(a00+a24);
-  a00=(a16?a00:0);
-  a16=(!a16);
-  a24=5.;
-  a16=(a16?a24:0);
-  a00=(a00+a16);
-  a00=(a25?a00:0);
-  a25=(!a25);
-  a25=(a25?a20:0);
-  a00=(a00+a25);
-  a00=(a05?a00:0);
-  a05=(!a05);
-  a25=3.;
-  a05=(a05?a25:0);
-  a00=(a00+a05);
-  a00=(a07?a00:0);
-  a07=(!a07);
-  a07=(a07?a15:0);
-  a00=(a00+a07);
+  a00=(a13?a00:0);
+  a13=(!a13);
+  a26=8.;
+  a13=(a13?a26:0);
+  a00=(a00+a13);
   a00=(a02?a00:0);
   a02=(!a02);
-  a07=1.;
-  a02=(a02?a07:0);
+  a02=(a02?a10:0);
   a00=(a00+a02);
   if (res[1]!=0) res[1][0]=a00;
   return 0;
 }
 
 CASADI_SYMBOL_EXPORT int rimless_cg_steady_velocity(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f2(arg, res, iw, w, mem);
+  return casadi_f6(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int rimless_cg_steady_velocity_checkout(void) {
@@ -929,8 +1797,459 @@ CASADI_SYMBOL_EXPORT int rimless_cg_steady_velocity_work_bytes(casadi_int *sz_ar
   return 0;
 }
 
+/* rimless_cg_steady_velocity_pre:(M,l,g,alpha,phi)->(k[14]) */
+static int casadi_f7(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16;
+  a00=0.;
+  a01=arg[0]? arg[0][0] : 0;
+  a02=(a00<a01);
+  a03=arg[1]? arg[1][0] : 0;
+  a04=(a00<a03);
+  a05=arg[2]? arg[2][0] : 0;
+  a06=(a00<a05);
+  a07=arg[3]? arg[3][0] : 0;
+  a08=(a00<a07);
+  a09=1.5707963267948966e+00;
+  a09=(a09-a07);
+  a09=(a00<=a09);
+  a10=-5.0000000000000000e-01;
+  a10=(a10*a07);
+  a11=sin(a07);
+  a11=casadi_sq(a11);
+  a12=(a10/a11);
+  a13=cos(a07);
+  a14=casadi_sq(a13);
+  a15=(a12*a14);
+  a16=(a07/a11);
+  a16=(a16*a13);
+  a15=(a15+a16);
+  a15=(a15+a12);
+  a12=arg[4]? arg[4][0] : 0;
+  a15=(a15+a12);
+  a15=(a00<a15);
+  a16=5.0000000000000000e-01;
+  a16=(a16*a07);
+  a16=(a16-a12);
+  a00=(a00<a16);
+  a00=(!a00);
+  a16=7.;
+  a00=(a00?a16:0);
+  a00=(a15?a00:0);
+  a15=(!a15);
+  a16=6.;
+  a15=(a15?a16:0);
+  a00=(a00+a15);
+  a00=(a09?a00:0);
+  a09=(!a09);
+  a15=5.;
+  a09=(a09?a15:0);
+  a00=(a00+a09);
+  a00=(a08?a00:0);
+  a08=(!a08);
+  a09=4.;
+  a08=(a08?a09:0);
+  a00=(a00+a08);
+  a00=(a06?a00:0);
+  a06=(!a06);
+  a08=3.;
+  a06=(a06?a08:0);
+  a00=(a00+a06);
+  a00=(a04?a00:0);
+  a04=(!a04);
+  a06=2.;
+  a04=(a04?a06:0);
+  a00=(a00+a04);
+  a00=(a02?a00:0);
+  a02=(!a02);
+  a04=1.;
+  a02=(a02?a04:0);
+  a00=(a00+a02);
+  if (res[0]!=0) res[0][0]=a00;
+  a00=(1./a01);
+  a02=sqrt(a05);
+  a00=(a00/a02);
+  a04=-1.5000000000000000e+00;
+  a04=pow(a03,a04);
+  a00=(a00*a04);
+  a04=(a00/a11);
+  if (res[0]!=0) res[0][1]=a04;
+  a04=sqrt(a03);
+  a06=(a02/a04);
+  if (res[0]!=0) res[0][2]=a06;
+  if (res[0]!=0) res[0][3]=a13;
+  a13=casadi_sq(a01);
+  a13=(2.*a13);
+  a13=(a13*a07);
+  a08=casadi_sq(a05);
+  a13=(a13*a08);
+  a08=casadi_sq(a03);
+  a13=(a13*a08);
+  a13=(a13*a12);
+  a13=(a13*a11);
+  if (res[0]!=0) res[0][4]=a13;
+  a13=(a01*a07);
+  a13=(a13*a05);
+  a13=(a13*a03);
+  a13=(a13*a11);
+  if (res[0]!=0) res[0][5]=a13;
+  a01=(a01*a05);
+  a01=(a01*a03);
+  a01=(a01*a12);
+  a01=(a01*a11);
+  if (res[0]!=0) res[0][6]=a01;
+  if (res[0]!=0) res[0][7]=a11;
+  if (res[0]!=0) res[0][8]=a14;
+  a07=(a07*a02);
+  a07=(a07/a04);
+  if (res[0]!=0) res[0][9]=a07;
+  a14=(2.*a02);
+  a14=(a14/a04);
+  a14=(a14*a12);
+  a14=(a14-a07);
+  if (res[0]!=0) res[0][10]=a14;
+  if (res[0]!=0) res[0][11]=a00;
+  a06=(a06*a12);
+  if (res[0]!=0) res[0][12]=a06;
+  a10=(a10*a02);
+  a10=(a10/a04);
+  a10=(a10+a06);
+  if (res[0]!=0) res[0][13]=a10;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_steady_velocity_pre(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f7(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_steady_velocity_pre_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_steady_velocity_pre_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_steady_velocity_pre_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_steady_velocity_pre_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int rimless_cg_steady_velocity_pre_n_in(void) { return 5;}
+
+CASADI_SYMBOL_EXPORT casadi_int rimless_cg_steady_velocity_pre_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real rimless_cg_steady_velocity_pre_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rimless_cg_steady_velocity_pre_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "M";
+    case 1: return "l";
+    case 2: return "g";
+    case 3: return "alpha";
+    case 4: return "phi";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rimless_cg_steady_velocity_pre_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "k";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rimless_cg_steady_velocity_pre_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    case 2: return casadi_s0;
+    case 3: return casadi_s0;
+    case 4: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rimless_cg_steady_velocity_pre_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s4;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_steady_velocity_pre_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 5;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_steady_velocity_pre_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 5*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* rimless_cg_steady_velocity_pt:(k[14],u0,t_set)->(value,status) */
+static int casadi_f8(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28;
+  a00=0.;
+  a01=arg[1]? arg[1][0] : 0;
+  a02=(a00<=a01);
+  a03=arg[0]? arg[0][1] : 0;
+  a04=(2.*a01);
+  a05=5.0000000000000000e-01;
+  a06=arg[0]? arg[0][2] : 0;
+  a05=(a05*a06);
+  a06=arg[2]? arg[2][0] : 0;
+  a05=(a05*a06);
+  a05=sinh(a05);
+  a07=casadi_sq(a05);
+  a08=1.;
+  a08=(a07+a08);
+  a08=sqrt(a08);
+  a04=(a04*a08);
+  a09=arg[0]? arg[0][3] : 0;
+  a04=(a04*a09);
+  a04=(a04*a05);
+  a10=arg[0]? arg[0][4] : 0;
+  a11=arg[0]? arg[0][5] : 0;
+  a11=(-a11);
+  a11=(2.*a11);
+  a11=(a11*a01);
+  a11=(a11*a07);
+  a10=(a10+a11);
+  a11=4.;
+  a12=arg[0]? arg[0][6] : 0;
+  a12=(a11*a12);
+  a12=(a12*a01);
+  a12=(a12*a07);
+  a10=(a10+a12);
+  a12=casadi_sq(a01);
+  a12=(a11*a12);
+  a13=arg[0]? arg[0][7] : 0;
+  a13=(a12*a13);
+  a13=(a13*a07);
+  a10=(a10+a13);
+  a13=arg[0]? arg[0][8] : 0;
+  a12=(a12*a13);
+  a13=casadi_sq(a07);
+  a13=(a12*a13);
+  a13=(a10+a13);
+  a12=(a12*a07);
+  a13=(a13+a12);
+  a12=sqrt(a13);
+  a04=(a04+a12);
+  a14=(a03*a04);
+  a14=(a02?a14:0);
+  a02=(!a02);
+  a15=-2.;
+  a16=(a15*a01);
+  a16=(a16*a08);
+  a16=(a16*a09);
+  a16=(a16*a05);
+  a16=(a16+a12);
+  a03=(a03/a16);
+  a03=(a03*a10);
+  a02=(a02?a03:0);
+  a14=(a14+a02);
+  if (res[0]!=0) res[0][0]=a14;
+  a02=arg[0]? arg[0][0] : 0;
+  a03=(a02==a00);
+  a06=(a00<=a06);
+  a13=(a00<=a13);
+  a04=(a00<a04);
+  a10=arg[0]? arg[0][12] : 0;
+  a16=(2.*a10);
+  a12=(a16*a08);
+  a12=(a12*a05);
+  a17=arg[0]? arg[0][9] : 0;
+  a18=(a17*a08);
+  a18=(a18*a05);
+  a19=(a12-a18);
+  a20=(2.*a14);
+  a21=(a20*a09);
+  a22=(a21*a07);
+  a19=(a19+a22);
+  a23=(a14*a09);
+  a19=(a19+a23);
+  a24=arg[0]? arg[0][11] : 0;
+  a25=(2.*a24);
+  a25=(a25*a01);
+  a26=(a25*a08);
+  a26=(a26*a05);
+  a19=(a19+a26);
+  a19=(a00<a19);
+  a27=arg[0]? arg[0][13] : 0;
+  a18=(a27-a18);
+  a28=(a17*a07);
+  a18=(a18-a28);
+  a18=(a18+a12);
+  a16=(a16*a07);
+  a18=(a18+a16);
+  a20=(a20*a08);
+  a20=(a20*a09);
+  a20=(a20*a05);
+  a18=(a18+a20);
+  a18=(a18+a22);
+  a18=(a18+a23);
+  a18=(a18+a26);
+  a25=(a25*a07);
+  a18=(a18+a25);
+  a18=(a00<a18);
+  a25=arg[0]? arg[0][10] : 0;
+  a25=(a25+a21);
+  a11=(a11*a24);
+  a11=(a11*a01);
+  a21=(a11*a08);
+  a21=(a21*a05);
+  a25=(a25+a21);
+  a11=(a11*a07);
+  a25=(a25-a11);
+  a17=(a17/a25);
+  a27=(a27+a23);
+  a27=(a27+a26);
+  a24=(-a24);
+  a24=(2.*a24);
+  a24=(a24*a01);
+  a24=(a24*a07);
+  a27=(a27+a24);
+  a10=(a10/a27);
+  a17=(a17+a10);
+  a14=(a14/a27);
+  a17=(a17+a14);
+  a08=(a15*a08);
+  a08=(a08*a05);
+  a17=(a17+a08);
+  a15=(a15*a07);
+  a17=(a17+a15);
+  a15=-1.;
+  a17=(a17+a15);
+  a00=(a00<a17);
+  a00=(!a00);
+  a17=13.;
+  a00=(a00?a17:0);
+  a00=(a18?a00:0);
+  a18=(!a18);
+  a17=12.;
+  a18=(a18?a17:0);
+  a00=(a00+a18);
+  a00=(a19?a00:0);
+  a19=(!a19);
+  a18=11.;
+  a19=(a19?a18:0);
+  a00=(a00+a19);
+  a00=(a04?a00:0);
+  a04=(!a04);
+  a19=10.;
+  a04=(a04?a19:0);
+  a00=(a00+a04);
+  a00=(a13?a00:0);
+  a13=(!a13);
+  a04=9.;
+  a13=(a13?a04:0);
+  a00=(a00+a13);
+  a00=(a06?a00:0);
+  a06=(!a06);
+  a13=8.;
+  a06=(a06?a13:0);
+  a00=(a00+a06);
+  a00=(a03?a00:0);
+  a03=(!a03);
+  a03=(a03?a02:0);
+  a00=(a00+a03);
+  if (res[1]!=0) res[1][0]=a00;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_steady_velocity_pt(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f8(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_steady_velocity_pt_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_steady_velocity_pt_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_steady_velocity_pt_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_steady_velocity_pt_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int rimless_cg_steady_velocity_pt_n_in(void) { return 3;}
+
+CASADI_SYMBOL_EXPORT casadi_int rimless_cg_steady_velocity_pt_n_out(void) { return 2;}
+
+CASADI_SYMBOL_EXPORT casadi_real rimless_cg_steady_velocity_pt_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rimless_cg_steady_velocity_pt_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "k";
+    case 1: return "u0";
+    case 2: return "t_set";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rimless_cg_steady_velocity_pt_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "value";
+    case 1: return "status";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rimless_cg_steady_velocity_pt_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s4;
+    case 1: return casadi_s0;
+    case 2: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rimless_cg_steady_velocity_pt_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_steady_velocity_pt_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 3;
+  if (sz_res) *sz_res = 2;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_steady_velocity_pt_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 3*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 2*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
 /* rimless_cg_F_coefficients:(M,l,g,alpha,phi,t_set)->(value[3],status) */
-static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f9(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14;
   a00=4.;
@@ -941,116 +2260,119 @@ static int casadi_f3(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a04=5.0000000000000000e-01;
   a05=arg[2]? arg[2][0] : 0;
   a06=sqrt(a05);
-  a07=(a04*a06);
-  a08=arg[1]? arg[1][0] : 0;
-  a09=sqrt(a08);
-  a07=(a07/a09);
-  a10=arg[5]? arg[5][0] : 0;
-  a07=(a07*a10);
-  a07=sinh(a07);
-  a07=casadi_sq(a07);
-  a03=(a03*a07);
-  a11=cos(a01);
-  a12=casadi_sq(a11);
-  a06=(a06/a09);
-  a06=(a06*a10);
+  a06=(a04*a06);
+  a07=arg[1]? arg[1][0] : 0;
+  a08=sqrt(a07);
+  a06=(a06/a08);
+  a08=arg[5]? arg[5][0] : 0;
+  a06=(a06*a08);
   a06=sinh(a06);
   a06=casadi_sq(a06);
-  a06=(a12*a06);
-  a03=(a03+a06);
+  a03=(a03*a06);
+  a09=cos(a01);
+  a10=casadi_sq(a09);
+  a11=(a00*a10);
+  a12=casadi_sq(a06);
+  a12=(a11*a12);
+  a03=(a03+a12);
+  a11=(a11*a06);
+  a03=(a03+a11);
   if (res[0]!=0) res[0][0]=a03;
   a03=-2.;
-  a06=arg[0]? arg[0][0] : 0;
-  a03=(a03*a06);
+  a11=arg[0]? arg[0][0] : 0;
+  a03=(a03*a11);
   a03=(a03*a01);
   a03=(a03*a05);
-  a03=(a03*a08);
-  a03=(a03*a02);
   a03=(a03*a07);
-  a09=(a00*a06);
-  a09=(a09*a05);
-  a09=(a09*a08);
+  a03=(a03*a02);
+  a03=(a03*a06);
+  a12=(a00*a11);
+  a12=(a12*a05);
+  a12=(a12*a07);
   a13=arg[4]? arg[4][0] : 0;
-  a09=(a09*a13);
-  a09=(a09*a02);
-  a09=(a09*a07);
-  a03=(a03+a09);
+  a12=(a12*a13);
+  a12=(a12*a02);
+  a12=(a12*a06);
+  a03=(a03+a12);
   if (res[0]!=0) res[0][1]=a03;
-  a03=casadi_sq(a06);
+  a03=casadi_sq(a11);
   a03=(2.*a03);
   a03=(a03*a01);
-  a09=casadi_sq(a05);
-  a03=(a03*a09);
-  a09=casadi_sq(a08);
-  a03=(a03*a09);
+  a12=casadi_sq(a05);
+  a03=(a03*a12);
+  a12=casadi_sq(a07);
+  a03=(a03*a12);
   a03=(a03*a13);
   a03=(a03*a02);
   if (res[0]!=0) res[0][2]=a03;
   a03=0.;
-  a06=(a03<a06);
-  a08=(a03<a08);
+  a11=(a03<a11);
+  a07=(a03<a07);
   a05=(a03<a05);
-  a09=(a03<a01);
-  a07=1.5707963267948966e+00;
-  a07=(a07-a01);
-  a07=(a03<=a07);
+  a12=(a03<a01);
+  a06=1.5707963267948966e+00;
+  a06=(a06-a01);
+  a06=(a03<=a06);
   a14=-5.0000000000000000e-01;
   a14=(a14*a01);
   a14=(a14/a02);
-  a12=(a14*a12);
+  a10=(a14*a10);
   a02=(a01/a02);
-  a02=(a02*a11);
-  a12=(a12+a02);
-  a12=(a12+a14);
-  a12=(a12+a13);
-  a12=(a03<a12);
+  a02=(a02*a09);
+  a10=(a10+a02);
+  a10=(a10+a14);
+  a10=(a10+a13);
+  a10=(a03<a10);
   a04=(a04*a01);
   a04=(a04-a13);
   a04=(a03<a04);
-  a03=(a03<=a10);
-  a03=(!a03);
-  a10=8.;
-  a03=(a03?a10:0);
-  a03=(a04?a03:0);
   a04=(!a04);
-  a10=7.;
-  a04=(a04?a10:0);
-  a03=(a03+a04);
-  a03=(a12?a03:0);
-  a12=(!a12);
-  a04=6.;
-  a12=(a12?a04:0);
-  a03=(a03+a12);
-  a03=(a07?a03:0);
-  a07=(!a07);
-  a12=5.;
-  a07=(a07?a12:0);
-  a03=(a03+a07);
-  a03=(a09?a03:0);
-  a09=(!a09);
-  a09=(a09?a00:0);
-  a03=(a03+a09);
-  a03=(a05?a03:0);
-  a05=(!a05);
-  a09=3.;
-  a05=(a05?a09:0);
-  a03=(a03+a05);
-  a03=(a08?a03:0);
-  a08=(!a08);
-  a05=2.;
-  a08=(a08?a05:0);
-  a03=(a03+a08);
-  a03=(a06?a03:0);
+  a13=7.;
+  a04=(a04?a13:0);
+  a04=(a10?a04:0);
+  a10=(!a10);
+  a13=6.;
+  a10=(a10?a13:0);
+  a04=(a04+a10);
+  a04=(a06?a04:0);
   a06=(!a06);
-  a08=1.;
-  a06=(a06?a08:0);
-  a03=(a03+a06);
+  a10=5.;
+  a06=(a06?a10:0);
+  a04=(a04+a06);
+  a04=(a12?a04:0);
+  a12=(!a12);
+  a12=(a12?a00:0);
+  a04=(a04+a12);
+  a04=(a05?a04:0);
+  a05=(!a05);
+  a12=3.;
+  a05=(a05?a12:0);
+  a04=(a04+a05);
+  a04=(a07?a04:0);
+  a07=(!a07);
+  a05=2.;
+  a07=(a07?a05:0);
+  a04=(a04+a07);
+  a04=(a11?a04:0);
+  a11=(!a11);
+  a07=1.;
+  a11=(a11?a07:0);
+  a04=(a04+a11);
+  a11=(a04==a03);
+  a03=(a03<=a08);
+  a03=(!a03);
+  a08=8.;
+  a03=(a03?a08:0);
+  a03=(a11?a03:0);
+  a11=(!a11);
+  a11=(a11?a04:0);
+  a03=(a03+a11);
   if (res[1]!=0) res[1][0]=a03;
   return 0;
 }
 
 CASADI_SYMBOL_EXPORT int rimless_cg_F_coefficients(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f3(arg, res, iw, w, mem);
+  return casadi_f9(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int rimless_cg_F_coefficients_checkout(void) {
@@ -1110,7 +2432,7 @@ CASADI_SYMBOL_EXPORT const casadi_int* rimless_cg_F_coefficients_sparsity_in(cas
 
 CASADI_SYMBOL_EXPORT const casadi_int* rimless_cg_F_coefficients_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s2;
+    case 0: return casadi_s5;
     case 1: return casadi_s0;
     default: return 0;
   }
@@ -1132,8 +2454,308 @@ CASADI_SYMBOL_EXPORT int rimless_cg_F_coefficients_work_bytes(casadi_int *sz_arg
   return 0;
 }
 
+/* rimless_cg_F_coefficients_pre:(M,l,g,alpha,phi)->(k[7]) */
+static int casadi_f10(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15;
+  a00=0.;
+  a01=arg[0]? arg[0][0] : 0;
+  a02=(a00<a01);
+  a03=arg[1]? arg[1][0] : 0;
+  a04=(a00<a03);
+  a05=arg[2]? arg[2][0] : 0;
+  a06=(a00<a05);
+  a07=arg[3]? arg[3][0] : 0;
+  a08=(a00<a07);
+  a09=1.5707963267948966e+00;
+  a09=(a09-a07);
+  a09=(a00<=a09);
+  a10=-5.0000000000000000e-01;
+  a10=(a10*a07);
+  a11=sin(a07);
+  a11=casadi_sq(a11);
+  a10=(a10/a11);
+  a12=cos(a07);
+  a13=casadi_sq(a12);
+  a14=(a10*a13);
+  a15=(a07/a11);
+  a15=(a15*a12);
+  a14=(a14+a15);
+  a14=(a14+a10);
+  a10=arg[4]? arg[4][0] : 0;
+  a14=(a14+a10);
+  a14=(a00<a14);
+  a15=5.0000000000000000e-01;
+  a15=(a15*a07);
+  a15=(a15-a10);
+  a00=(a00<a15);
+  a00=(!a00);
+  a15=7.;
+  a00=(a00?a15:0);
+  a00=(a14?a00:0);
+  a14=(!a14);
+  a15=6.;
+  a14=(a14?a15:0);
+  a00=(a00+a14);
+  a00=(a09?a00:0);
+  a09=(!a09);
+  a14=5.;
+  a09=(a09?a14:0);
+  a00=(a00+a09);
+  a00=(a08?a00:0);
+  a08=(!a08);
+  a09=4.;
+  a08=(a08?a09:0);
+  a00=(a00+a08);
+  a00=(a06?a00:0);
+  a06=(!a06);
+  a08=3.;
+  a06=(a06?a08:0);
+  a00=(a00+a06);
+  a00=(a04?a00:0);
+  a04=(!a04);
+  a06=2.;
+  a04=(a04?a06:0);
+  a00=(a00+a04);
+  a00=(a02?a00:0);
+  a02=(!a02);
+  a04=1.;
+  a02=(a02?a04:0);
+  a00=(a00+a02);
+  if (res[0]!=0) res[0][0]=a00;
+  if (res[0]!=0) res[0][1]=a11;
+  a00=sqrt(a05);
+  a02=sqrt(a03);
+  a00=(a00/a02);
+  if (res[0]!=0) res[0][2]=a00;
+  if (res[0]!=0) res[0][3]=a13;
+  a13=(a01*a07);
+  a13=(a13*a05);
+  a13=(a13*a03);
+  a13=(a13*a11);
+  if (res[0]!=0) res[0][4]=a13;
+  a13=(a01*a05);
+  a13=(a13*a03);
+  a13=(a13*a10);
+  a13=(a13*a11);
+  if (res[0]!=0) res[0][5]=a13;
+  a01=casadi_sq(a01);
+  a01=(2.*a01);
+  a01=(a01*a07);
+  a05=casadi_sq(a05);
+  a01=(a01*a05);
+  a03=casadi_sq(a03);
+  a01=(a01*a03);
+  a01=(a01*a10);
+  a01=(a01*a11);
+  if (res[0]!=0) res[0][6]=a01;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_F_coefficients_pre(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f10(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_F_coefficients_pre_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_F_coefficients_pre_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_F_coefficients_pre_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_F_coefficients_pre_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int rimless_cg_F_coefficients_pre_n_in(void) { return 5;}
+
+CASADI_SYMBOL_EXPORT casadi_int rimless_cg_F_coefficients_pre_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real rimless_cg_F_coefficients_pre_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rimless_cg_F_coefficients_pre_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "M";
+    case 1: return "l";
+    case 2: return "g";
+    case 3: return "alpha";
+    case 4: return "phi";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rimless_cg_F_coefficients_pre_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "k";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rimless_cg_F_coefficients_pre_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    case 2: return casadi_s0;
+    case 3: return casadi_s0;
+    case 4: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rimless_cg_F_coefficients_pre_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s6;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_F_coefficients_pre_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 5;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_F_coefficients_pre_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 5*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* rimless_cg_F_coefficients_pt:(k[7],t_set)->(value[3],status) */
+static int casadi_f11(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a0, a1, a2, a3, a4, a5;
+  a0=4.;
+  a1=arg[0]? arg[0][1] : 0;
+  a1=(a0*a1);
+  a2=5.0000000000000000e-01;
+  a3=arg[0]? arg[0][2] : 0;
+  a2=(a2*a3);
+  a3=arg[1]? arg[1][0] : 0;
+  a2=(a2*a3);
+  a2=sinh(a2);
+  a2=casadi_sq(a2);
+  a1=(a1*a2);
+  a4=arg[0]? arg[0][3] : 0;
+  a4=(a0*a4);
+  a5=casadi_sq(a2);
+  a5=(a4*a5);
+  a1=(a1+a5);
+  a4=(a4*a2);
+  a1=(a1+a4);
+  if (res[0]!=0) res[0][0]=a1;
+  a1=arg[0]? arg[0][4] : 0;
+  a1=(-a1);
+  a1=(2.*a1);
+  a1=(a1*a2);
+  a4=arg[0]? arg[0][5] : 0;
+  a0=(a0*a4);
+  a0=(a0*a2);
+  a1=(a1+a0);
+  if (res[0]!=0) res[0][1]=a1;
+  a1=arg[0]? arg[0][6] : 0;
+  if (res[0]!=0) res[0][2]=a1;
+  a1=arg[0]? arg[0][0] : 0;
+  a0=0.;
+  a2=(a1==a0);
+  a0=(a0<=a3);
+  a0=(!a0);
+  a3=8.;
+  a0=(a0?a3:0);
+  a0=(a2?a0:0);
+  a2=(!a2);
+  a2=(a2?a1:0);
+  a0=(a0+a2);
+  if (res[1]!=0) res[1][0]=a0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_F_coefficients_pt(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f11(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_F_coefficients_pt_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_F_coefficients_pt_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_F_coefficients_pt_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_F_coefficients_pt_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int rimless_cg_F_coefficients_pt_n_in(void) { return 2;}
+
+CASADI_SYMBOL_EXPORT casadi_int rimless_cg_F_coefficients_pt_n_out(void) { return 2;}
+
+CASADI_SYMBOL_EXPORT casadi_real rimless_cg_F_coefficients_pt_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rimless_cg_F_coefficients_pt_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "k";
+    case 1: return "t_set";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rimless_cg_F_coefficients_pt_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "value";
+    case 1: return "status";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rimless_cg_F_coefficients_pt_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s6;
+    case 1: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rimless_cg_F_coefficients_pt_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s5;
+    case 1: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_F_coefficients_pt_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 2;
+  if (sz_res) *sz_res = 2;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_F_coefficients_pt_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 2*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 2*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
 /* rimless_cg_F:(M,l,g,alpha,phi,u0,t_set)->(value,status) */
-static int casadi_f4(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f12(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14;
   a00=arg[0]? arg[0][0] : 0;
@@ -1162,36 +2784,35 @@ static int casadi_f4(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a07=(a07*a06);
   a09=5.0000000000000000e-01;
   a10=sqrt(a03);
-  a11=(a09*a10);
-  a12=sqrt(a04);
-  a11=(a11/a12);
-  a13=arg[6]? arg[6][0] : 0;
-  a11=(a11*a13);
-  a11=sinh(a11);
-  a11=casadi_sq(a11);
-  a07=(a07*a11);
-  a01=(a01+a07);
-  a07=4.;
-  a14=(a07*a00);
-  a14=(a14*a03);
-  a14=(a14*a04);
-  a14=(a14*a05);
-  a14=(a14*a08);
-  a14=(a14*a06);
-  a14=(a14*a11);
-  a01=(a01+a14);
-  a08=casadi_sq(a08);
-  a14=(a07*a08);
-  a14=(a14*a06);
-  a14=(a14*a11);
-  a01=(a01+a14);
-  a14=cos(a02);
-  a11=casadi_sq(a14);
-  a08=(a08*a11);
-  a10=(a10/a12);
-  a10=(a10*a13);
+  a10=(a09*a10);
+  a11=sqrt(a04);
+  a10=(a10/a11);
+  a11=arg[6]? arg[6][0] : 0;
+  a10=(a10*a11);
   a10=sinh(a10);
   a10=casadi_sq(a10);
+  a07=(a07*a10);
+  a01=(a01+a07);
+  a07=4.;
+  a12=(a07*a00);
+  a12=(a12*a03);
+  a12=(a12*a04);
+  a12=(a12*a05);
+  a12=(a12*a08);
+  a12=(a12*a06);
+  a12=(a12*a10);
+  a01=(a01+a12);
+  a08=casadi_sq(a08);
+  a08=(a07*a08);
+  a12=(a08*a06);
+  a12=(a12*a10);
+  a01=(a01+a12);
+  a12=cos(a02);
+  a13=casadi_sq(a12);
+  a08=(a08*a13);
+  a14=casadi_sq(a10);
+  a14=(a08*a14);
+  a01=(a01+a14);
   a08=(a08*a10);
   a01=(a01+a08);
   if (res[0]!=0) res[0][0]=a01;
@@ -1203,63 +2824,66 @@ static int casadi_f4(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a10=1.5707963267948966e+00;
   a10=(a10-a02);
   a10=(a01<=a10);
-  a12=-5.0000000000000000e-01;
-  a12=(a12*a02);
-  a12=(a12/a06);
-  a11=(a12*a11);
+  a14=-5.0000000000000000e-01;
+  a14=(a14*a02);
+  a14=(a14/a06);
+  a13=(a14*a13);
   a06=(a02/a06);
-  a06=(a06*a14);
-  a11=(a11+a06);
-  a11=(a11+a12);
-  a11=(a11+a05);
-  a11=(a01<a11);
+  a06=(a06*a12);
+  a13=(a13+a06);
+  a13=(a13+a14);
+  a13=(a13+a05);
+  a13=(a01<a13);
   a09=(a09*a02);
   a09=(a09-a05);
   a09=(a01<a09);
-  a01=(a01<=a13);
-  a01=(!a01);
-  a13=8.;
-  a01=(a01?a13:0);
-  a01=(a09?a01:0);
   a09=(!a09);
-  a13=7.;
-  a09=(a09?a13:0);
-  a01=(a01+a09);
-  a01=(a11?a01:0);
-  a11=(!a11);
-  a09=6.;
-  a11=(a11?a09:0);
-  a01=(a01+a11);
-  a01=(a10?a01:0);
+  a05=7.;
+  a09=(a09?a05:0);
+  a09=(a13?a09:0);
+  a13=(!a13);
+  a05=6.;
+  a13=(a13?a05:0);
+  a09=(a09+a13);
+  a09=(a10?a09:0);
   a10=(!a10);
-  a11=5.;
-  a10=(a10?a11:0);
-  a01=(a01+a10);
-  a01=(a08?a01:0);
+  a13=5.;
+  a10=(a10?a13:0);
+  a09=(a09+a10);
+  a09=(a08?a09:0);
   a08=(!a08);
   a08=(a08?a07:0);
-  a01=(a01+a08);
-  a01=(a03?a01:0);
+  a09=(a09+a08);
+  a09=(a03?a09:0);
   a03=(!a03);
   a08=3.;
   a03=(a03?a08:0);
-  a01=(a01+a03);
-  a01=(a04?a01:0);
+  a09=(a09+a03);
+  a09=(a04?a09:0);
   a04=(!a04);
   a03=2.;
   a04=(a04?a03:0);
-  a01=(a01+a04);
-  a01=(a00?a01:0);
+  a09=(a09+a04);
+  a09=(a00?a09:0);
   a00=(!a00);
   a04=1.;
   a00=(a00?a04:0);
+  a09=(a09+a00);
+  a00=(a09==a01);
+  a01=(a01<=a11);
+  a01=(!a01);
+  a11=8.;
+  a01=(a01?a11:0);
+  a01=(a00?a01:0);
+  a00=(!a00);
+  a00=(a00?a09:0);
   a01=(a01+a00);
   if (res[1]!=0) res[1][0]=a01;
   return 0;
 }
 
 CASADI_SYMBOL_EXPORT int rimless_cg_F(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f4(arg, res, iw, w, mem);
+  return casadi_f12(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int rimless_cg_F_checkout(void) {
@@ -1343,8 +2967,315 @@ CASADI_SYMBOL_EXPORT int rimless_cg_F_work_bytes(casadi_int *sz_arg, casadi_int*
   return 0;
 }
 
+/* rimless_cg_F_pre:(M,l,g,alpha,phi)->(k[7]) */
+static int casadi_f13(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15;
+  a00=0.;
+  a01=arg[0]? arg[0][0] : 0;
+  a02=(a00<a01);
+  a03=arg[1]? arg[1][0] : 0;
+  a04=(a00<a03);
+  a05=arg[2]? arg[2][0] : 0;
+  a06=(a00<a05);
+  a07=arg[3]? arg[3][0] : 0;
+  a08=(a00<a07);
+  a09=1.5707963267948966e+00;
+  a09=(a09-a07);
+  a09=(a00<=a09);
+  a10=-5.0000000000000000e-01;
+  a10=(a10*a07);
+  a11=sin(a07);
+  a11=casadi_sq(a11);
+  a10=(a10/a11);
+  a12=cos(a07);
+  a13=casadi_sq(a12);
+  a14=(a10*a13);
+  a15=(a07/a11);
+  a15=(a15*a12);
+  a14=(a14+a15);
+  a14=(a14+a10);
+  a10=arg[4]? arg[4][0] : 0;
+  a14=(a14+a10);
+  a14=(a00<a14);
+  a15=5.0000000000000000e-01;
+  a15=(a15*a07);
+  a15=(a15-a10);
+  a00=(a00<a15);
+  a00=(!a00);
+  a15=7.;
+  a00=(a00?a15:0);
+  a00=(a14?a00:0);
+  a14=(!a14);
+  a15=6.;
+  a14=(a14?a15:0);
+  a00=(a00+a14);
+  a00=(a09?a00:0);
+  a09=(!a09);
+  a14=5.;
+  a09=(a09?a14:0);
+  a00=(a00+a09);
+  a00=(a08?a00:0);
+  a08=(!a08);
+  a09=4.;
+  a08=(a08?a09:0);
+  a00=(a00+a08);
+  a00=(a06?a00:0);
+  a06=(!a06);
+  a08=3.;
+  a06=(a06?a08:0);
+  a00=(a00+a06);
+  a00=(a04?a00:0);
+  a04=(!a04);
+  a06=2.;
+  a04=(a04?a06:0);
+  a00=(a00+a04);
+  a00=(a02?a00:0);
+  a02=(!a02);
+  a04=1.;
+  a02=(a02?a04:0);
+  a00=(a00+a02);
+  if (res[0]!=0) res[0][0]=a00;
+  a00=casadi_sq(a01);
+  a00=(2.*a00);
+  a00=(a00*a07);
+  a02=casadi_sq(a05);
+  a00=(a00*a02);
+  a02=casadi_sq(a03);
+  a00=(a00*a02);
+  a00=(a00*a10);
+  a00=(a00*a11);
+  if (res[0]!=0) res[0][1]=a00;
+  a07=(a01*a07);
+  a07=(a07*a05);
+  a07=(a07*a03);
+  a07=(a07*a11);
+  if (res[0]!=0) res[0][2]=a07;
+  a07=sqrt(a05);
+  a00=sqrt(a03);
+  a07=(a07/a00);
+  if (res[0]!=0) res[0][3]=a07;
+  a01=(a01*a05);
+  a01=(a01*a03);
+  a01=(a01*a10);
+  a01=(a01*a11);
+  if (res[0]!=0) res[0][4]=a01;
+  if (res[0]!=0) res[0][5]=a11;
+  if (res[0]!=0) res[0][6]=a13;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_F_pre(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f13(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_F_pre_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_F_pre_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_F_pre_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_F_pre_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int rimless_cg_F_pre_n_in(void) { return 5;}
+
+CASADI_SYMBOL_EXPORT casadi_int rimless_cg_F_pre_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real rimless_cg_F_pre_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rimless_cg_F_pre_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "M";
+    case 1: return "l";
+    case 2: return "g";
+    case 3: return "alpha";
+    case 4: return "phi";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rimless_cg_F_pre_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "k";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rimless_cg_F_pre_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    case 2: return casadi_s0;
+    case 3: return casadi_s0;
+    case 4: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rimless_cg_F_pre_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s6;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_F_pre_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 5;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_F_pre_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 5*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* rimless_cg_F_pt:(k[7],u0,t_set)->(value,status) */
+static int casadi_f14(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a0, a1, a2, a3, a4, a5;
+  a0=arg[0]? arg[0][1] : 0;
+  a1=arg[0]? arg[0][2] : 0;
+  a1=(-a1);
+  a1=(2.*a1);
+  a2=arg[1]? arg[1][0] : 0;
+  a1=(a1*a2);
+  a3=5.0000000000000000e-01;
+  a4=arg[0]? arg[0][3] : 0;
+  a3=(a3*a4);
+  a4=arg[2]? arg[2][0] : 0;
+  a3=(a3*a4);
+  a3=sinh(a3);
+  a3=casadi_sq(a3);
+  a1=(a1*a3);
+  a0=(a0+a1);
+  a1=4.;
+  a5=arg[0]? arg[0][4] : 0;
+  a5=(a1*a5);
+  a5=(a5*a2);
+  a5=(a5*a3);
+  a0=(a0+a5);
+  a2=casadi_sq(a2);
+  a1=(a1*a2);
+  a2=arg[0]? arg[0][5] : 0;
+  a2=(a1*a2);
+  a2=(a2*a3);
+  a0=(a0+a2);
+  a2=arg[0]? arg[0][6] : 0;
+  a1=(a1*a2);
+  a2=casadi_sq(a3);
+  a2=(a1*a2);
+  a0=(a0+a2);
+  a1=(a1*a3);
+  a0=(a0+a1);
+  if (res[0]!=0) res[0][0]=a0;
+  a0=arg[0]? arg[0][0] : 0;
+  a1=0.;
+  a3=(a0==a1);
+  a1=(a1<=a4);
+  a1=(!a1);
+  a4=8.;
+  a1=(a1?a4:0);
+  a1=(a3?a1:0);
+  a3=(!a3);
+  a3=(a3?a0:0);
+  a1=(a1+a3);
+  if (res[1]!=0) res[1][0]=a1;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_F_pt(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f14(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_F_pt_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_F_pt_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_F_pt_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_F_pt_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int rimless_cg_F_pt_n_in(void) { return 3;}
+
+CASADI_SYMBOL_EXPORT casadi_int rimless_cg_F_pt_n_out(void) { return 2;}
+
+CASADI_SYMBOL_EXPORT casadi_real rimless_cg_F_pt_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rimless_cg_F_pt_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "k";
+    case 1: return "u0";
+    case 2: return "t_set";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rimless_cg_F_pt_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "value";
+    case 1: return "status";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rimless_cg_F_pt_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s6;
+    case 1: return casadi_s0;
+    case 2: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rimless_cg_F_pt_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_F_pt_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 3;
+  if (sz_res) *sz_res = 2;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_F_pt_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 3*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 2*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
 /* rimless_cg_F_min:(M,l,g,alpha,phi,t_set)->(value,status) */
-static int casadi_f5(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f15(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19;
   a00=-2.;
@@ -1467,49 +3398,52 @@ static int casadi_f5(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a13=(a13*a03);
   a13=(a13-a04);
   a13=(a17<a13);
-  a17=(a17<=a15);
-  a17=(!a17);
-  a17=(a17?a09:0);
-  a17=(a13?a17:0);
   a13=(!a13);
-  a09=7.;
-  a13=(a13?a09:0);
-  a17=(a17+a13);
-  a17=(a11?a17:0);
+  a04=7.;
+  a13=(a13?a04:0);
+  a13=(a11?a13:0);
   a11=(!a11);
-  a13=6.;
-  a11=(a11?a13:0);
-  a17=(a17+a11);
-  a17=(a14?a17:0);
+  a04=6.;
+  a11=(a11?a04:0);
+  a13=(a13+a11);
+  a13=(a14?a13:0);
   a14=(!a14);
   a11=5.;
   a14=(a14?a11:0);
-  a17=(a17+a14);
-  a17=(a00?a17:0);
+  a13=(a13+a14);
+  a13=(a00?a13:0);
   a00=(!a00);
   a00=(a00?a18:0);
-  a17=(a17+a00);
-  a17=(a05?a17:0);
+  a13=(a13+a00);
+  a13=(a05?a13:0);
   a05=(!a05);
   a00=3.;
   a05=(a05?a00:0);
-  a17=(a17+a05);
-  a17=(a07?a17:0);
+  a13=(a13+a05);
+  a13=(a07?a13:0);
   a07=(!a07);
   a05=2.;
   a07=(a07?a05:0);
-  a17=(a17+a07);
-  a17=(a01?a17:0);
+  a13=(a13+a07);
+  a13=(a01?a13:0);
   a01=(!a01);
   a07=1.;
   a01=(a01?a07:0);
+  a13=(a13+a01);
+  a01=(a13==a17);
+  a17=(a17<=a15);
+  a17=(!a17);
+  a17=(a17?a09:0);
+  a17=(a01?a17:0);
+  a01=(!a01);
+  a01=(a01?a13:0);
   a17=(a17+a01);
   if (res[1]!=0) res[1][0]=a17;
   return 0;
 }
 
 CASADI_SYMBOL_EXPORT int rimless_cg_F_min(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f5(arg, res, iw, w, mem);
+  return casadi_f15(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int rimless_cg_F_min_checkout(void) {
@@ -1591,8 +3525,350 @@ CASADI_SYMBOL_EXPORT int rimless_cg_F_min_work_bytes(casadi_int *sz_arg, casadi_
   return 0;
 }
 
+/* rimless_cg_F_min_pre:(M,l,g,alpha,phi)->(k[12]) */
+static int casadi_f16(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14;
+  a00=0.;
+  a01=arg[0]? arg[0][0] : 0;
+  a02=(a00<a01);
+  a03=arg[1]? arg[1][0] : 0;
+  a04=(a00<a03);
+  a05=arg[2]? arg[2][0] : 0;
+  a06=(a00<a05);
+  a07=arg[3]? arg[3][0] : 0;
+  a08=(a00<a07);
+  a09=1.5707963267948966e+00;
+  a09=(a09-a07);
+  a09=(a00<=a09);
+  a10=-5.0000000000000000e-01;
+  a10=(a10*a07);
+  a11=sin(a07);
+  a11=casadi_sq(a11);
+  a10=(a10/a11);
+  a12=cos(a07);
+  a13=casadi_sq(a12);
+  a14=(a10*a13);
+  a11=(a07/a11);
+  a11=(a11*a12);
+  a14=(a14+a11);
+  a14=(a14+a10);
+  a10=arg[4]? arg[4][0] : 0;
+  a14=(a14+a10);
+  a14=(a00<a14);
+  a11=5.0000000000000000e-01;
+  a11=(a11*a07);
+  a11=(a11-a10);
+  a00=(a00<a11);
+  a00=(!a00);
+  a11=7.;
+  a00=(a00?a11:0);
+  a00=(a14?a00:0);
+  a14=(!a14);
+  a11=6.;
+  a14=(a14?a11:0);
+  a00=(a00+a14);
+  a00=(a09?a00:0);
+  a09=(!a09);
+  a14=5.;
+  a09=(a09?a14:0);
+  a00=(a00+a09);
+  a00=(a08?a00:0);
+  a08=(!a08);
+  a09=4.;
+  a08=(a08?a09:0);
+  a00=(a00+a08);
+  a00=(a06?a00:0);
+  a06=(!a06);
+  a08=3.;
+  a06=(a06?a08:0);
+  a00=(a00+a06);
+  a00=(a04?a00:0);
+  a04=(!a04);
+  a06=2.;
+  a04=(a04?a06:0);
+  a00=(a00+a04);
+  a00=(a02?a00:0);
+  a02=(!a02);
+  a04=1.;
+  a02=(a02?a04:0);
+  a00=(a00+a02);
+  if (res[0]!=0) res[0][0]=a00;
+  a01=casadi_sq(a01);
+  a00=casadi_sq(a07);
+  a00=(a01*a00);
+  a02=casadi_sq(a05);
+  a00=(a00*a02);
+  a04=casadi_sq(a03);
+  a00=(a00*a04);
+  a06=casadi_sq(a13);
+  a08=(a00*a06);
+  if (res[0]!=0) res[0][1]=a08;
+  if (res[0]!=0) res[0][2]=a13;
+  a05=sqrt(a05);
+  a03=sqrt(a03);
+  a05=(a05/a03);
+  if (res[0]!=0) res[0][3]=a05;
+  a05=(a00*a13);
+  if (res[0]!=0) res[0][4]=a05;
+  if (res[0]!=0) res[0][5]=a00;
+  a07=(a01*a07);
+  a07=(a07*a02);
+  a07=(a07*a04);
+  a07=(a07*a10);
+  a00=(a07*a06);
+  if (res[0]!=0) res[0][6]=a00;
+  a00=(a07*a13);
+  if (res[0]!=0) res[0][7]=a00;
+  if (res[0]!=0) res[0][8]=a07;
+  a01=(a01*a02);
+  a01=(a01*a04);
+  a10=casadi_sq(a10);
+  a01=(a01*a10);
+  a06=(a01*a06);
+  if (res[0]!=0) res[0][9]=a06;
+  a13=(a01*a13);
+  if (res[0]!=0) res[0][10]=a13;
+  if (res[0]!=0) res[0][11]=a01;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_F_min_pre(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f16(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_F_min_pre_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_F_min_pre_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_F_min_pre_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_F_min_pre_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int rimless_cg_F_min_pre_n_in(void) { return 5;}
+
+CASADI_SYMBOL_EXPORT casadi_int rimless_cg_F_min_pre_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real rimless_cg_F_min_pre_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rimless_cg_F_min_pre_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "M";
+    case 1: return "l";
+    case 2: return "g";
+    case 3: return "alpha";
+    case 4: return "phi";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rimless_cg_F_min_pre_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "k";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rimless_cg_F_min_pre_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    case 2: return casadi_s0;
+    case 3: return casadi_s0;
+    case 4: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rimless_cg_F_min_pre_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s7;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_F_min_pre_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 5;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_F_min_pre_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 5*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* rimless_cg_F_min_pt:(k[12],t_set)->(value,status) */
+static int casadi_f17(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a0, a1, a2, a3, a4, a5, a6, a7;
+  a0=arg[0]? arg[0][1] : 0;
+  a0=(-a0);
+  a0=(2.*a0);
+  a1=8.;
+  a2=arg[0]? arg[0][2] : 0;
+  a2=(a1*a2);
+  a3=5.0000000000000000e-01;
+  a4=arg[0]? arg[0][3] : 0;
+  a3=(a3*a4);
+  a4=arg[1]? arg[1][0] : 0;
+  a3=(a3*a4);
+  a3=sinh(a3);
+  a3=casadi_sq(a3);
+  a2=(a2*a3);
+  a2=(a2+a1);
+  a0=(a0/a2);
+  a0=(a0*a3);
+  a5=4.;
+  a6=arg[0]? arg[0][4] : 0;
+  a5=(a5*a6);
+  a5=(a5/a2);
+  a5=(a5*a3);
+  a0=(a0+a5);
+  a5=arg[0]? arg[0][5] : 0;
+  a5=(-a5);
+  a5=(2.*a5);
+  a5=(a5/a2);
+  a5=(a5*a3);
+  a0=(a0+a5);
+  a5=arg[0]? arg[0][6] : 0;
+  a5=(a1*a5);
+  a5=(a5/a2);
+  a5=(a5*a3);
+  a0=(a0-a5);
+  a5=16.;
+  a6=arg[0]? arg[0][7] : 0;
+  a6=(a5*a6);
+  a6=(a6/a2);
+  a0=(a0-a6);
+  a6=arg[0]? arg[0][8] : 0;
+  a7=(a1*a6);
+  a7=(a7/a2);
+  a7=(a7*a3);
+  a0=(a0+a7);
+  a6=(a5*a6);
+  a6=(a6/a2);
+  a0=(a0+a6);
+  a6=arg[0]? arg[0][9] : 0;
+  a6=(a1*a6);
+  a6=(a6/a2);
+  a6=(a6*a3);
+  a0=(a0-a6);
+  a6=arg[0]? arg[0][10] : 0;
+  a5=(a5*a6);
+  a5=(a5/a2);
+  a5=(a5*a3);
+  a0=(a0+a5);
+  a5=arg[0]? arg[0][11] : 0;
+  a5=(a1*a5);
+  a5=(a5/a2);
+  a5=(a5*a3);
+  a0=(a0-a5);
+  if (res[0]!=0) res[0][0]=a0;
+  a0=arg[0]? arg[0][0] : 0;
+  a5=0.;
+  a3=(a0==a5);
+  a5=(a5<=a4);
+  a5=(!a5);
+  a5=(a5?a1:0);
+  a5=(a3?a5:0);
+  a3=(!a3);
+  a3=(a3?a0:0);
+  a5=(a5+a3);
+  if (res[1]!=0) res[1][0]=a5;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_F_min_pt(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f17(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_F_min_pt_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_F_min_pt_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_F_min_pt_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_F_min_pt_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int rimless_cg_F_min_pt_n_in(void) { return 2;}
+
+CASADI_SYMBOL_EXPORT casadi_int rimless_cg_F_min_pt_n_out(void) { return 2;}
+
+CASADI_SYMBOL_EXPORT casadi_real rimless_cg_F_min_pt_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rimless_cg_F_min_pt_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "k";
+    case 1: return "t_set";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rimless_cg_F_min_pt_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "value";
+    case 1: return "status";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rimless_cg_F_min_pt_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s7;
+    case 1: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rimless_cg_F_min_pt_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_F_min_pt_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 2;
+  if (sz_res) *sz_res = 2;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_F_min_pt_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 2*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 2*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
 /* rimless_cg_G:(M,l,g,alpha,phi,t_set)->(value,status) */
-static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f18(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13;
   a00=-4.;
@@ -1657,51 +3933,54 @@ static int casadi_f6(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a03=(a03*a01);
   a03=(a03-a10);
   a03=(a00<a03);
+  a03=(!a03);
+  a10=7.;
+  a03=(a03?a10:0);
+  a03=(a13?a03:0);
+  a13=(!a13);
+  a10=6.;
+  a13=(a13?a10:0);
+  a03=(a03+a13);
+  a03=(a09?a03:0);
+  a09=(!a09);
+  a13=5.;
+  a09=(a09?a13:0);
+  a03=(a03+a09);
+  a03=(a05?a03:0);
+  a05=(!a05);
+  a09=4.;
+  a05=(a05?a09:0);
+  a03=(a03+a05);
+  a03=(a04?a03:0);
+  a04=(!a04);
+  a05=3.;
+  a04=(a04?a05:0);
+  a03=(a03+a04);
+  a03=(a06?a03:0);
+  a06=(!a06);
+  a04=2.;
+  a06=(a06?a04:0);
+  a03=(a03+a06);
+  a03=(a08?a03:0);
+  a08=(!a08);
+  a06=1.;
+  a08=(a08?a06:0);
+  a03=(a03+a08);
+  a08=(a03==a00);
   a00=(a00<=a07);
   a00=(!a00);
   a07=8.;
   a00=(a00?a07:0);
-  a00=(a03?a00:0);
-  a03=(!a03);
-  a07=7.;
-  a03=(a03?a07:0);
-  a00=(a00+a03);
-  a00=(a13?a00:0);
-  a13=(!a13);
-  a03=6.;
-  a13=(a13?a03:0);
-  a00=(a00+a13);
-  a00=(a09?a00:0);
-  a09=(!a09);
-  a13=5.;
-  a09=(a09?a13:0);
-  a00=(a00+a09);
-  a00=(a05?a00:0);
-  a05=(!a05);
-  a09=4.;
-  a05=(a05?a09:0);
-  a00=(a00+a05);
-  a00=(a04?a00:0);
-  a04=(!a04);
-  a05=3.;
-  a04=(a04?a05:0);
-  a00=(a00+a04);
-  a00=(a06?a00:0);
-  a06=(!a06);
-  a04=2.;
-  a06=(a06?a04:0);
-  a00=(a00+a06);
   a00=(a08?a00:0);
   a08=(!a08);
-  a06=1.;
-  a08=(a08?a06:0);
+  a08=(a08?a03:0);
   a00=(a00+a08);
   if (res[1]!=0) res[1][0]=a00;
   return 0;
 }
 
 CASADI_SYMBOL_EXPORT int rimless_cg_G(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f6(arg, res, iw, w, mem);
+  return casadi_f18(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int rimless_cg_G_checkout(void) {
@@ -1783,8 +4062,298 @@ CASADI_SYMBOL_EXPORT int rimless_cg_G_work_bytes(casadi_int *sz_arg, casadi_int*
   return 0;
 }
 
+/* rimless_cg_G_pre:(M,l,g,alpha,phi)->(k[7]) */
+static int casadi_f19(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13;
+  a00=0.;
+  a01=arg[0]? arg[0][0] : 0;
+  a01=(a00<a01);
+  a02=arg[1]? arg[1][0] : 0;
+  a03=(a00<a02);
+  a04=arg[2]? arg[2][0] : 0;
+  a05=(a00<a04);
+  a06=arg[3]? arg[3][0] : 0;
+  a07=(a00<a06);
+  a08=1.5707963267948966e+00;
+  a08=(a08-a06);
+  a08=(a00<=a08);
+  a09=-5.0000000000000000e-01;
+  a09=(a09*a06);
+  a10=sin(a06);
+  a10=casadi_sq(a10);
+  a09=(a09/a10);
+  a11=cos(a06);
+  a12=casadi_sq(a11);
+  a12=(a09*a12);
+  a13=(a06/a10);
+  a13=(a13*a11);
+  a12=(a12+a13);
+  a12=(a12+a09);
+  a09=arg[4]? arg[4][0] : 0;
+  a12=(a12+a09);
+  a12=(a00<a12);
+  a13=5.0000000000000000e-01;
+  a13=(a13*a06);
+  a13=(a13-a09);
+  a00=(a00<a13);
+  a00=(!a00);
+  a13=7.;
+  a00=(a00?a13:0);
+  a00=(a12?a00:0);
+  a12=(!a12);
+  a13=6.;
+  a12=(a12?a13:0);
+  a00=(a00+a12);
+  a00=(a08?a00:0);
+  a08=(!a08);
+  a12=5.;
+  a08=(a08?a12:0);
+  a00=(a00+a08);
+  a00=(a07?a00:0);
+  a07=(!a07);
+  a08=4.;
+  a07=(a07?a08:0);
+  a00=(a00+a07);
+  a00=(a05?a00:0);
+  a05=(!a05);
+  a07=3.;
+  a05=(a05?a07:0);
+  a00=(a00+a05);
+  a00=(a03?a00:0);
+  a03=(!a03);
+  a05=2.;
+  a03=(a03?a05:0);
+  a00=(a00+a03);
+  a00=(a01?a00:0);
+  a01=(!a01);
+  a03=1.;
+  a01=(a01?a03:0);
+  a00=(a00+a01);
+  if (res[0]!=0) res[0][0]=a00;
+  a00=casadi_sq(a06);
+  a00=(a00*a10);
+  if (res[0]!=0) res[0][1]=a00;
+  a04=sqrt(a04);
+  a02=sqrt(a02);
+  a04=(a04/a02);
+  if (res[0]!=0) res[0][2]=a04;
+  a04=(a06*a09);
+  a02=(a04*a10);
+  if (res[0]!=0) res[0][3]=a02;
+  if (res[0]!=0) res[0][4]=a04;
+  a04=32.;
+  a04=(a04*a06);
+  a04=(a04*a09);
+  if (res[0]!=0) res[0][5]=a04;
+  a09=casadi_sq(a09);
+  a09=(a09*a10);
+  if (res[0]!=0) res[0][6]=a09;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_G_pre(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f19(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_G_pre_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_G_pre_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_G_pre_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_G_pre_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int rimless_cg_G_pre_n_in(void) { return 5;}
+
+CASADI_SYMBOL_EXPORT casadi_int rimless_cg_G_pre_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real rimless_cg_G_pre_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rimless_cg_G_pre_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "M";
+    case 1: return "l";
+    case 2: return "g";
+    case 3: return "alpha";
+    case 4: return "phi";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rimless_cg_G_pre_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "k";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rimless_cg_G_pre_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    case 2: return casadi_s0;
+    case 3: return casadi_s0;
+    case 4: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rimless_cg_G_pre_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s6;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_G_pre_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 5;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_G_pre_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 5*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* rimless_cg_G_pt:(k[7],t_set)->(value,status) */
+static int casadi_f20(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a0, a1, a2, a3, a4, a5;
+  a0=32.;
+  a1=arg[0]? arg[0][4] : 0;
+  a0=(a0*a1);
+  a1=5.0000000000000000e-01;
+  a2=arg[0]? arg[0][2] : 0;
+  a1=(a1*a2);
+  a2=arg[1]? arg[1][0] : 0;
+  a1=(a1*a2);
+  a1=sinh(a1);
+  a1=casadi_sq(a1);
+  a0=(a0*a1);
+  a3=4.;
+  a4=arg[0]? arg[0][1] : 0;
+  a3=(a3*a4);
+  a3=(a3*a1);
+  a4=16.;
+  a5=arg[0]? arg[0][3] : 0;
+  a5=(a4*a5);
+  a5=(a5*a1);
+  a3=(a3+a5);
+  a0=(a0-a3);
+  a3=arg[0]? arg[0][5] : 0;
+  a0=(a0+a3);
+  a3=arg[0]? arg[0][6] : 0;
+  a4=(a4*a3);
+  a4=(a4*a1);
+  a0=(a0-a4);
+  if (res[0]!=0) res[0][0]=a0;
+  a0=arg[0]? arg[0][0] : 0;
+  a4=0.;
+  a1=(a0==a4);
+  a4=(a4<=a2);
+  a4=(!a4);
+  a2=8.;
+  a4=(a4?a2:0);
+  a4=(a1?a4:0);
+  a1=(!a1);
+  a1=(a1?a0:0);
+  a4=(a4+a1);
+  if (res[1]!=0) res[1][0]=a4;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_G_pt(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f20(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_G_pt_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_G_pt_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_G_pt_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_G_pt_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int rimless_cg_G_pt_n_in(void) { return 2;}
+
+CASADI_SYMBOL_EXPORT casadi_int rimless_cg_G_pt_n_out(void) { return 2;}
+
+CASADI_SYMBOL_EXPORT casadi_real rimless_cg_G_pt_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rimless_cg_G_pt_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "k";
+    case 1: return "t_set";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rimless_cg_G_pt_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "value";
+    case 1: return "status";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rimless_cg_G_pt_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s6;
+    case 1: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rimless_cg_G_pt_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_G_pt_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 2;
+  if (sz_res) *sz_res = 2;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_G_pt_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 2*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 2*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
 /* rimless_cg_dG_dtset:(M,l,g,alpha,phi,t_set)->(value,status) */
-static int casadi_f7(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f21(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13;
   a00=-2.;
@@ -1845,50 +4414,53 @@ static int casadi_f7(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   a11=(a11*a05);
   a11=(a11-a10);
   a11=(a00<a11);
+  a11=(!a11);
+  a10=7.;
+  a11=(a11?a10:0);
+  a11=(a13?a11:0);
+  a13=(!a13);
+  a10=6.;
+  a13=(a13?a10:0);
+  a11=(a11+a13);
+  a11=(a09?a11:0);
+  a09=(!a09);
+  a13=5.;
+  a09=(a09?a13:0);
+  a11=(a11+a09);
+  a11=(a06?a11:0);
+  a06=(!a06);
+  a06=(a06?a08:0);
+  a11=(a11+a06);
+  a11=(a01?a11:0);
+  a01=(!a01);
+  a06=3.;
+  a01=(a01?a06:0);
+  a11=(a11+a01);
+  a11=(a03?a11:0);
+  a03=(!a03);
+  a01=2.;
+  a03=(a03?a01:0);
+  a11=(a11+a03);
+  a11=(a02?a11:0);
+  a02=(!a02);
+  a03=1.;
+  a02=(a02?a03:0);
+  a11=(a11+a02);
+  a02=(a11==a00);
   a00=(a00<=a04);
   a00=(!a00);
   a04=8.;
   a00=(a00?a04:0);
-  a00=(a11?a00:0);
-  a11=(!a11);
-  a04=7.;
-  a11=(a11?a04:0);
-  a00=(a00+a11);
-  a00=(a13?a00:0);
-  a13=(!a13);
-  a11=6.;
-  a13=(a13?a11:0);
-  a00=(a00+a13);
-  a00=(a09?a00:0);
-  a09=(!a09);
-  a13=5.;
-  a09=(a09?a13:0);
-  a00=(a00+a09);
-  a00=(a06?a00:0);
-  a06=(!a06);
-  a06=(a06?a08:0);
-  a00=(a00+a06);
-  a00=(a01?a00:0);
-  a01=(!a01);
-  a06=3.;
-  a01=(a01?a06:0);
-  a00=(a00+a01);
-  a00=(a03?a00:0);
-  a03=(!a03);
-  a01=2.;
-  a03=(a03?a01:0);
-  a00=(a00+a03);
   a00=(a02?a00:0);
   a02=(!a02);
-  a03=1.;
-  a02=(a02?a03:0);
+  a02=(a02?a11:0);
   a00=(a00+a02);
   if (res[1]!=0) res[1][0]=a00;
   return 0;
 }
 
 CASADI_SYMBOL_EXPORT int rimless_cg_dG_dtset(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f7(arg, res, iw, w, mem);
+  return casadi_f21(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int rimless_cg_dG_dtset_checkout(void) {
@@ -1970,248 +4542,553 @@ CASADI_SYMBOL_EXPORT int rimless_cg_dG_dtset_work_bytes(casadi_int *sz_arg, casa
   return 0;
 }
 
+/* rimless_cg_dG_dtset_pre:(M,l,g,alpha,phi)->(k[3]) */
+static int casadi_f22(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13;
+  a00=0.;
+  a01=arg[0]? arg[0][0] : 0;
+  a01=(a00<a01);
+  a02=arg[1]? arg[1][0] : 0;
+  a03=(a00<a02);
+  a04=arg[2]? arg[2][0] : 0;
+  a05=(a00<a04);
+  a06=arg[3]? arg[3][0] : 0;
+  a07=(a00<a06);
+  a08=1.5707963267948966e+00;
+  a08=(a08-a06);
+  a08=(a00<=a08);
+  a09=-5.0000000000000000e-01;
+  a09=(a09*a06);
+  a10=sin(a06);
+  a10=casadi_sq(a10);
+  a09=(a09/a10);
+  a11=cos(a06);
+  a12=casadi_sq(a11);
+  a12=(a09*a12);
+  a13=(a06/a10);
+  a13=(a13*a11);
+  a12=(a12+a13);
+  a12=(a12+a09);
+  a09=arg[4]? arg[4][0] : 0;
+  a12=(a12+a09);
+  a12=(a00<a12);
+  a13=5.0000000000000000e-01;
+  a13=(a13*a06);
+  a13=(a13-a09);
+  a00=(a00<a13);
+  a00=(!a00);
+  a13=7.;
+  a00=(a00?a13:0);
+  a00=(a12?a00:0);
+  a12=(!a12);
+  a13=6.;
+  a12=(a12?a13:0);
+  a00=(a00+a12);
+  a00=(a08?a00:0);
+  a08=(!a08);
+  a12=5.;
+  a08=(a08?a12:0);
+  a00=(a00+a08);
+  a00=(a07?a00:0);
+  a07=(!a07);
+  a08=4.;
+  a07=(a07?a08:0);
+  a00=(a00+a07);
+  a00=(a05?a00:0);
+  a05=(!a05);
+  a07=3.;
+  a05=(a05?a07:0);
+  a00=(a00+a05);
+  a00=(a03?a00:0);
+  a03=(!a03);
+  a05=2.;
+  a03=(a03?a05:0);
+  a00=(a00+a03);
+  a00=(a01?a00:0);
+  a01=(!a01);
+  a03=1.;
+  a01=(a01?a03:0);
+  a00=(a00+a01);
+  if (res[0]!=0) res[0][0]=a00;
+  a04=sqrt(a04);
+  a02=sqrt(a02);
+  a04=(a04/a02);
+  a02=casadi_sq(a06);
+  a02=(a02*a10);
+  a00=(a08*a06);
+  a00=(a00*a09);
+  a00=(a00*a10);
+  a02=(a02+a00);
+  a00=-8.;
+  a00=(a00*a06);
+  a00=(a00*a09);
+  a02=(a02+a00);
+  a09=casadi_sq(a09);
+  a08=(a08*a09);
+  a08=(a08*a10);
+  a02=(a02+a08);
+  a02=(a04*a02);
+  if (res[0]!=0) res[0][1]=a02;
+  if (res[0]!=0) res[0][2]=a04;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_dG_dtset_pre(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f22(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_dG_dtset_pre_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_dG_dtset_pre_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_dG_dtset_pre_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_dG_dtset_pre_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int rimless_cg_dG_dtset_pre_n_in(void) { return 5;}
+
+CASADI_SYMBOL_EXPORT casadi_int rimless_cg_dG_dtset_pre_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real rimless_cg_dG_dtset_pre_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rimless_cg_dG_dtset_pre_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "M";
+    case 1: return "l";
+    case 2: return "g";
+    case 3: return "alpha";
+    case 4: return "phi";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rimless_cg_dG_dtset_pre_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "k";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rimless_cg_dG_dtset_pre_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    case 2: return casadi_s0;
+    case 3: return casadi_s0;
+    case 4: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rimless_cg_dG_dtset_pre_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s5;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_dG_dtset_pre_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 5;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_dG_dtset_pre_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 5*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* rimless_cg_dG_dtset_pt:(k[3],t_set)->(value,status) */
+static int casadi_f23(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a0, a1, a2, a3;
+  a0=arg[0]? arg[0][1] : 0;
+  a0=(-a0);
+  a0=(2.*a0);
+  a1=arg[0]? arg[0][2] : 0;
+  a2=arg[1]? arg[1][0] : 0;
+  a1=(a1*a2);
+  a1=sinh(a1);
+  a0=(a0*a1);
+  if (res[0]!=0) res[0][0]=a0;
+  a0=arg[0]? arg[0][0] : 0;
+  a1=0.;
+  a3=(a0==a1);
+  a1=(a1<=a2);
+  a1=(!a1);
+  a2=8.;
+  a1=(a1?a2:0);
+  a1=(a3?a1:0);
+  a3=(!a3);
+  a3=(a3?a0:0);
+  a1=(a1+a3);
+  if (res[1]!=0) res[1][0]=a1;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_dG_dtset_pt(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f23(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_dG_dtset_pt_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_dG_dtset_pt_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_dG_dtset_pt_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_dG_dtset_pt_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int rimless_cg_dG_dtset_pt_n_in(void) { return 2;}
+
+CASADI_SYMBOL_EXPORT casadi_int rimless_cg_dG_dtset_pt_n_out(void) { return 2;}
+
+CASADI_SYMBOL_EXPORT casadi_real rimless_cg_dG_dtset_pt_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rimless_cg_dG_dtset_pt_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "k";
+    case 1: return "t_set";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rimless_cg_dG_dtset_pt_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "value";
+    case 1: return "status";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rimless_cg_dG_dtset_pt_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s5;
+    case 1: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rimless_cg_dG_dtset_pt_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_dG_dtset_pt_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 2;
+  if (sz_res) *sz_res = 2;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_dG_dtset_pt_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 2*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 2*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
 /* rimless_cg_qbar:(M,l,g,alpha,phi,u0,t_set)->(value,status) */
-static int casadi_f8(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f24(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
-  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31;
   a00=arg[3]? arg[3][0] : 0;
   a01=cos(a00);
-  a02=arg[0]? arg[0][0] : 0;
-  a03=(1./a02);
-  a04=arg[2]? arg[2][0] : 0;
-  a05=sqrt(a04);
-  a03=(a03/a05);
-  a06=arg[1]? arg[1][0] : 0;
-  a07=-1.5000000000000000e+00;
-  a07=pow(a06,a07);
-  a03=(a03*a07);
-  a08=0.;
-  a09=arg[5]? arg[5][0] : 0;
-  a10=(a08<=a09);
-  a11=(a09*a01);
-  a12=sqrt(a06);
-  a13=(a05/a12);
-  a14=arg[6]? arg[6][0] : 0;
-  a15=(a13*a14);
+  a02=2.;
+  a03=arg[0]? arg[0][0] : 0;
+  a04=(a02/a03);
+  a05=arg[2]? arg[2][0] : 0;
+  a06=sqrt(a05);
+  a04=(a04/a06);
+  a07=arg[1]? arg[1][0] : 0;
+  a08=-1.5000000000000000e+00;
+  a08=pow(a07,a08);
+  a04=(a04*a08);
+  a09=0.;
+  a10=arg[5]? arg[5][0] : 0;
+  a11=(a09<=a10);
+  a12=(1./a03);
+  a12=(a12/a06);
+  a12=(a12*a08);
+  a13=(2.*a10);
+  a14=5.0000000000000000e-01;
+  a15=(a14*a06);
+  a16=sqrt(a07);
+  a15=(a15/a16);
+  a17=arg[6]? arg[6][0] : 0;
+  a15=(a15*a17);
   a15=sinh(a15);
-  a11=(a11*a15);
-  a16=casadi_sq(a02);
-  a16=(2.*a16);
-  a16=(a16*a00);
-  a17=casadi_sq(a04);
-  a16=(a16*a17);
-  a17=casadi_sq(a06);
-  a16=(a16*a17);
-  a17=arg[4]? arg[4][0] : 0;
-  a16=(a16*a17);
-  a18=sin(a00);
-  a18=casadi_sq(a18);
-  a16=(a16*a18);
-  a19=-2.;
-  a20=(a19*a02);
-  a20=(a20*a00);
-  a20=(a20*a04);
-  a20=(a20*a06);
-  a20=(a20*a09);
-  a20=(a20*a18);
-  a21=5.0000000000000000e-01;
-  a22=(a21*a05);
-  a22=(a22/a12);
-  a22=(a22*a14);
-  a22=sinh(a22);
-  a22=casadi_sq(a22);
-  a20=(a20*a22);
-  a16=(a16+a20);
-  a20=4.;
-  a23=(a20*a02);
-  a23=(a23*a04);
-  a23=(a23*a06);
-  a23=(a23*a17);
-  a23=(a23*a09);
-  a23=(a23*a18);
-  a23=(a23*a22);
-  a16=(a16+a23);
-  a23=casadi_sq(a09);
-  a24=(a20*a23);
-  a24=(a24*a18);
-  a24=(a24*a22);
-  a16=(a16+a24);
-  a24=casadi_sq(a01);
-  a23=(a23*a24);
-  a25=casadi_sq(a15);
-  a23=(a23*a25);
-  a23=(a16+a23);
-  a25=sqrt(a23);
-  a26=(a11+a25);
-  a27=(a03*a26);
-  a27=(a27/a18);
-  a27=(a10?a27:0);
-  a10=(!a10);
-  a25=(a25-a11);
-  a25=(a03/a25);
-  a25=(a25*a16);
-  a25=(a25/a18);
-  a10=(a10?a25:0);
-  a27=(a27+a10);
-  a10=(a03/a27);
-  a10=(a10*a09);
-  a10=(a10*a15);
-  a10=(a01+a10);
-  if (res[0]!=0) res[0][0]=a10;
-  a10=(a08<a02);
-  a06=(a08<a06);
-  a04=(a08<a04);
-  a25=(a08<a00);
-  a16=1.5707963267948966e+00;
-  a16=(a16-a00);
-  a16=(a08<=a16);
-  a11=-5.0000000000000000e-01;
-  a11=(a11*a00);
-  a28=(a11/a18);
-  a24=(a28*a24);
-  a18=(a00/a18);
-  a18=(a18*a01);
-  a24=(a24+a18);
-  a24=(a24+a28);
-  a24=(a24+a17);
-  a24=(a08<a24);
+  a18=casadi_sq(a15);
+  a19=1.;
+  a20=(a18+a19);
+  a20=sqrt(a20);
+  a13=(a13*a20);
+  a13=(a13*a01);
+  a13=(a13*a15);
+  a21=casadi_sq(a03);
+  a21=(2.*a21);
   a21=(a21*a00);
-  a28=(a21-a17);
-  a28=(a08<a28);
-  a18=(a08<=a14);
-  a23=(a08<=a23);
-  a26=(a08<a26);
-  a11=(a11*a05);
-  a11=(a11/a12);
-  a29=(a11*a15);
-  a13=(a13*a17);
-  a30=(a13*a15);
-  a31=(a29+a30);
-  a32=(2.*a27);
-  a32=(a32*a01);
-  a32=(a32*a22);
-  a31=(a31+a32);
-  a01=(a27*a01);
-  a31=(a31+a01);
-  a03=(a03*a09);
-  a03=(a03*a15);
-  a31=(a31+a03);
-  a31=(a08<a31);
-  a00=(a00*a05);
-  a00=(a00/a12);
-  a00=(a00*a22);
-  a29=(a29-a00);
-  a29=(a29+a11);
-  a00=(2.*a05);
-  a00=(a00/a12);
-  a00=(a00*a17);
-  a00=(a00*a22);
-  a29=(a29+a00);
-  a29=(a29+a30);
-  a29=(a29+a13);
-  a29=(a29+a32);
-  a15=(a01*a15);
-  a29=(a29+a15);
-  a29=(a29+a01);
-  a15=2.;
-  a32=(a15/a02);
-  a32=(a32/a05);
-  a32=(a32*a07);
-  a32=(a32*a09);
-  a32=(a32*a22);
-  a29=(a29+a32);
-  a29=(a29+a03);
-  a29=(a08<a29);
-  a32=(a12/a05);
-  a21=(a21*a05);
-  a21=(a21/a12);
-  a21=(a21+a13);
+  a22=casadi_sq(a05);
+  a21=(a21*a22);
+  a22=casadi_sq(a07);
+  a21=(a21*a22);
+  a22=arg[4]? arg[4][0] : 0;
+  a21=(a21*a22);
+  a23=sin(a00);
+  a23=casadi_sq(a23);
+  a21=(a21*a23);
+  a24=-2.;
+  a25=(a24*a03);
+  a25=(a25*a00);
+  a25=(a25*a05);
+  a25=(a25*a07);
+  a25=(a25*a10);
+  a25=(a25*a23);
+  a25=(a25*a18);
+  a21=(a21+a25);
+  a25=4.;
+  a26=(a25*a03);
+  a26=(a26*a05);
+  a26=(a26*a07);
+  a26=(a26*a22);
+  a26=(a26*a10);
+  a26=(a26*a23);
+  a26=(a26*a18);
+  a21=(a21+a26);
+  a26=casadi_sq(a10);
+  a26=(a25*a26);
+  a27=(a26*a23);
+  a27=(a27*a18);
   a21=(a21+a27);
-  a21=log(a21);
-  a21=(a32*a21);
-  a21=(a21-a14);
-  a11=(a11+a13);
-  a11=(a11+a01);
-  a19=(a19/a02);
-  a19=(a19/a05);
-  a19=(a19*a07);
-  a19=(a19*a09);
+  a27=casadi_sq(a01);
+  a26=(a26*a27);
+  a28=casadi_sq(a18);
+  a28=(a26*a28);
+  a28=(a21+a28);
+  a26=(a26*a18);
+  a28=(a28+a26);
+  a26=sqrt(a28);
+  a13=(a13+a26);
+  a29=(a12*a13);
+  a29=(a29/a23);
+  a29=(a11?a29:0);
+  a11=(!a11);
+  a30=(a24*a10);
+  a30=(a30*a20);
+  a30=(a30*a01);
+  a30=(a30*a15);
+  a30=(a30+a26);
+  a12=(a12/a30);
+  a12=(a12*a21);
+  a12=(a12/a23);
+  a11=(a11?a12:0);
+  a29=(a29+a11);
+  a11=(a04/a29);
+  a11=(a11*a10);
+  a11=(a11*a20);
+  a11=(a11*a15);
+  a11=(a01+a11);
+  if (res[0]!=0) res[0][0]=a11;
+  a11=(a09<a03);
+  a07=(a09<a07);
+  a05=(a09<a05);
+  a12=(a09<a00);
+  a21=1.5707963267948966e+00;
+  a21=(a21-a00);
+  a21=(a09<=a21);
+  a30=-5.0000000000000000e-01;
+  a30=(a30*a00);
+  a26=(a30/a23);
+  a27=(a26*a27);
+  a23=(a00/a23);
+  a23=(a23*a01);
+  a27=(a27+a23);
+  a27=(a27+a26);
+  a27=(a27+a22);
+  a27=(a09<a27);
+  a14=(a14*a00);
+  a14=(a14-a22);
+  a14=(a09<a14);
+  a14=(!a14);
+  a26=7.;
+  a14=(a14?a26:0);
+  a14=(a27?a14:0);
+  a27=(!a27);
+  a26=6.;
+  a27=(a27?a26:0);
+  a14=(a14+a27);
+  a14=(a21?a14:0);
+  a21=(!a21);
+  a27=5.;
+  a21=(a21?a27:0);
+  a14=(a14+a21);
+  a14=(a12?a14:0);
+  a12=(!a12);
+  a12=(a12?a25:0);
+  a14=(a14+a12);
+  a14=(a05?a14:0);
+  a05=(!a05);
+  a12=3.;
+  a05=(a05?a12:0);
+  a14=(a14+a05);
+  a14=(a07?a14:0);
+  a07=(!a07);
+  a07=(a07?a02:0);
+  a14=(a14+a07);
+  a14=(a11?a14:0);
+  a11=(!a11);
+  a11=(a11?a19:0);
+  a14=(a14+a11);
+  a11=(a14==a09);
+  a17=(a09<=a17);
+  a28=(a09<=a28);
+  a13=(a09<a13);
+  a19=(2.*a06);
+  a19=(a19/a16);
   a19=(a19*a22);
-  a11=(a11+a19);
-  a11=(a11+a03);
-  a11=(1./a11);
-  a11=log(a11);
-  a32=(a32*a11);
-  a21=(a21+a32);
-  a08=(a08<a21);
-  a08=(!a08);
-  a21=13.;
-  a08=(a08?a21:0);
-  a08=(a29?a08:0);
-  a29=(!a29);
-  a21=12.;
-  a29=(a29?a21:0);
-  a08=(a08+a29);
-  a08=(a31?a08:0);
-  a31=(!a31);
-  a29=11.;
-  a31=(a31?a29:0);
-  a08=(a08+a31);
-  a08=(a26?a08:0);
-  a26=(!a26);
-  a31=10.;
-  a26=(a26?a31:0);
-  a08=(a08+a26);
-  a08=(a23?a08:0);
-  a23=(!a23);
-  a26=9.;
-  a23=(a23?a26:0);
-  a08=(a08+a23);
-  a08=(a18?a08:0);
-  a18=(!a18);
-  a23=8.;
-  a18=(a18?a23:0);
-  a08=(a08+a18);
-  a08=(a28?a08:0);
+  a07=(a19*a20);
+  a07=(a07*a15);
+  a00=(a00*a06);
+  a00=(a00/a16);
+  a02=(a00*a20);
+  a02=(a02*a15);
+  a05=(a07-a02);
+  a12=(2.*a29);
+  a21=(a12*a01);
+  a27=(a21*a18);
+  a05=(a05+a27);
+  a26=(a29*a01);
+  a05=(a05+a26);
+  a04=(a04*a10);
+  a23=(a04*a20);
+  a23=(a23*a15);
+  a05=(a05+a23);
+  a05=(a09<a05);
+  a30=(a30*a06);
+  a30=(a30/a16);
+  a31=(a00*a18);
+  a02=(a02+a31);
+  a02=(a30-a02);
+  a02=(a02+a07);
+  a07=(a19*a18);
+  a02=(a02+a07);
+  a16=(a06/a16);
+  a16=(a16*a22);
+  a02=(a02+a16);
+  a12=(a12*a20);
+  a12=(a12*a01);
+  a12=(a12*a15);
+  a02=(a02+a12);
+  a02=(a02+a27);
+  a02=(a02+a26);
+  a02=(a02+a23);
+  a04=(a04*a18);
+  a02=(a02+a04);
+  a02=(a09<a02);
+  a19=(a19-a00);
+  a19=(a19+a21);
+  a25=(a25/a03);
+  a25=(a25/a06);
+  a25=(a25*a08);
+  a25=(a25*a10);
+  a25=(a25*a20);
+  a25=(a25*a15);
+  a19=(a19+a25);
+  a25=-4.;
+  a25=(a25/a03);
+  a25=(a25/a06);
+  a25=(a25*a08);
+  a25=(a25*a10);
+  a25=(a25*a18);
+  a19=(a19+a25);
+  a00=(a00/a19);
+  a30=(a30+a16);
+  a30=(a30+a26);
+  a30=(a30+a23);
+  a03=(a24/a03);
+  a03=(a03/a06);
+  a03=(a03*a08);
+  a03=(a03*a10);
+  a03=(a03*a18);
+  a30=(a30+a03);
+  a16=(a16/a30);
+  a00=(a00+a16);
+  a29=(a29/a30);
+  a00=(a00+a29);
+  a20=(a24*a20);
+  a20=(a20*a15);
+  a00=(a00+a20);
+  a24=(a24*a18);
+  a00=(a00+a24);
+  a24=-1.;
+  a00=(a00+a24);
+  a09=(a09<a00);
+  a09=(!a09);
+  a00=13.;
+  a09=(a09?a00:0);
+  a09=(a02?a09:0);
+  a02=(!a02);
+  a00=12.;
+  a02=(a02?a00:0);
+  a09=(a09+a02);
+  a09=(a05?a09:0);
+  a05=(!a05);
+  a02=11.;
+  a05=(a05?a02:0);
+  a09=(a09+a05);
+  a09=(a13?a09:0);
+  a13=(!a13);
+  a05=10.;
+  a13=(a13?a05:0);
+  a09=(a09+a13);
+  a09=(a28?a09:0);
   a28=(!a28);
-  a18=7.;
-  a28=(a28?a18:0);
-  a08=(a08+a28);
-  a08=(a24?a08:0);
-  a24=(!a24);
-  a28=6.;
-  a24=(a24?a28:0);
-  a08=(a08+a24);
-  a08=(a16?a08:0);
-  a16=(!a16);
-  a24=5.;
-  a16=(a16?a24:0);
-  a08=(a08+a16);
-  a08=(a25?a08:0);
-  a25=(!a25);
-  a25=(a25?a20:0);
-  a08=(a08+a25);
-  a08=(a04?a08:0);
-  a04=(!a04);
-  a25=3.;
-  a04=(a04?a25:0);
-  a08=(a08+a04);
-  a08=(a06?a08:0);
-  a06=(!a06);
-  a06=(a06?a15:0);
-  a08=(a08+a06);
-  a08=(a10?a08:0);
-  a10=(!a10);
-  a06=1.;
-  a10=(a10?a06:0);
-  a08=(a08+a10);
-  if (res[1]!=0) res[1][0]=a08;
+  a13=9.;
+  a28=(a28?a13:0);
+  a09=(a09+a28);
+  a09=(a17?a09:0);
+  a17=(!a17);
+  a28=8.;
+  a17=(a17?a28:0);
+  a09=(a09+a17);
+  a09=(a11?a09:0);
+  a11=(!a11);
+  a11=(a11?a14:0);
+  a09=(a09+a11);
+  if (res[1]!=0) res[1][0]=a09;
   return 0;
 }
 
 CASADI_SYMBOL_EXPORT int rimless_cg_qbar(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f8(arg, res, iw, w, mem);
+  return casadi_f24(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int rimless_cg_qbar_checkout(void) {
@@ -2295,316 +5172,824 @@ CASADI_SYMBOL_EXPORT int rimless_cg_qbar_work_bytes(casadi_int *sz_arg, casadi_i
   return 0;
 }
 
+/* rimless_cg_qbar_pre:(M,l,g,alpha,phi)->(k[14]) */
+static int casadi_f25(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16;
+  a00=0.;
+  a01=arg[0]? arg[0][0] : 0;
+  a02=(a00<a01);
+  a03=arg[1]? arg[1][0] : 0;
+  a04=(a00<a03);
+  a05=arg[2]? arg[2][0] : 0;
+  a06=(a00<a05);
+  a07=arg[3]? arg[3][0] : 0;
+  a08=(a00<a07);
+  a09=1.5707963267948966e+00;
+  a09=(a09-a07);
+  a09=(a00<=a09);
+  a10=-5.0000000000000000e-01;
+  a10=(a10*a07);
+  a11=sin(a07);
+  a11=casadi_sq(a11);
+  a12=(a10/a11);
+  a13=cos(a07);
+  a14=casadi_sq(a13);
+  a15=(a12*a14);
+  a16=(a07/a11);
+  a16=(a16*a13);
+  a15=(a15+a16);
+  a15=(a15+a12);
+  a12=arg[4]? arg[4][0] : 0;
+  a15=(a15+a12);
+  a15=(a00<a15);
+  a16=5.0000000000000000e-01;
+  a16=(a16*a07);
+  a16=(a16-a12);
+  a00=(a00<a16);
+  a00=(!a00);
+  a16=7.;
+  a00=(a00?a16:0);
+  a00=(a15?a00:0);
+  a15=(!a15);
+  a16=6.;
+  a15=(a15?a16:0);
+  a00=(a00+a15);
+  a00=(a09?a00:0);
+  a09=(!a09);
+  a15=5.;
+  a09=(a09?a15:0);
+  a00=(a00+a09);
+  a00=(a08?a00:0);
+  a08=(!a08);
+  a09=4.;
+  a08=(a08?a09:0);
+  a00=(a00+a08);
+  a00=(a06?a00:0);
+  a06=(!a06);
+  a08=3.;
+  a06=(a06?a08:0);
+  a00=(a00+a06);
+  a00=(a04?a00:0);
+  a04=(!a04);
+  a06=2.;
+  a04=(a04?a06:0);
+  a00=(a00+a04);
+  a00=(a02?a00:0);
+  a02=(!a02);
+  a04=1.;
+  a02=(a02?a04:0);
+  a00=(a00+a02);
+  if (res[0]!=0) res[0][0]=a00;
+  a00=(1./a01);
+  a02=sqrt(a05);
+  a00=(a00/a02);
+  a04=-1.5000000000000000e+00;
+  a04=pow(a03,a04);
+  a00=(a00*a04);
+  a04=(a00/a11);
+  if (res[0]!=0) res[0][1]=a04;
+  a04=sqrt(a03);
+  a06=(a02/a04);
+  if (res[0]!=0) res[0][2]=a06;
+  if (res[0]!=0) res[0][3]=a13;
+  a13=casadi_sq(a01);
+  a13=(2.*a13);
+  a13=(a13*a07);
+  a08=casadi_sq(a05);
+  a13=(a13*a08);
+  a08=casadi_sq(a03);
+  a13=(a13*a08);
+  a13=(a13*a12);
+  a13=(a13*a11);
+  if (res[0]!=0) res[0][4]=a13;
+  a13=(a01*a07);
+  a13=(a13*a05);
+  a13=(a13*a03);
+  a13=(a13*a11);
+  if (res[0]!=0) res[0][5]=a13;
+  a01=(a01*a05);
+  a01=(a01*a03);
+  a01=(a01*a12);
+  a01=(a01*a11);
+  if (res[0]!=0) res[0][6]=a01;
+  if (res[0]!=0) res[0][7]=a11;
+  if (res[0]!=0) res[0][8]=a14;
+  a07=(a07*a02);
+  a07=(a07/a04);
+  if (res[0]!=0) res[0][9]=a07;
+  a14=(2.*a02);
+  a14=(a14/a04);
+  a14=(a14*a12);
+  a14=(a14-a07);
+  if (res[0]!=0) res[0][10]=a14;
+  if (res[0]!=0) res[0][11]=a00;
+  a06=(a06*a12);
+  if (res[0]!=0) res[0][12]=a06;
+  a10=(a10*a02);
+  a10=(a10/a04);
+  a10=(a10+a06);
+  if (res[0]!=0) res[0][13]=a10;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_qbar_pre(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f25(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_qbar_pre_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_qbar_pre_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_qbar_pre_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_qbar_pre_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int rimless_cg_qbar_pre_n_in(void) { return 5;}
+
+CASADI_SYMBOL_EXPORT casadi_int rimless_cg_qbar_pre_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real rimless_cg_qbar_pre_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rimless_cg_qbar_pre_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "M";
+    case 1: return "l";
+    case 2: return "g";
+    case 3: return "alpha";
+    case 4: return "phi";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rimless_cg_qbar_pre_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "k";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rimless_cg_qbar_pre_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    case 2: return casadi_s0;
+    case 3: return casadi_s0;
+    case 4: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rimless_cg_qbar_pre_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s4;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_qbar_pre_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 5;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_qbar_pre_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 5*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* rimless_cg_qbar_pt:(k[14],u0,t_set)->(value,status) */
+static int casadi_f26(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28;
+  a00=arg[0]? arg[0][3] : 0;
+  a01=arg[0]? arg[0][11] : 0;
+  a02=(2.*a01);
+  a03=0.;
+  a04=arg[1]? arg[1][0] : 0;
+  a05=(a03<=a04);
+  a06=arg[0]? arg[0][1] : 0;
+  a07=(2.*a04);
+  a08=5.0000000000000000e-01;
+  a09=arg[0]? arg[0][2] : 0;
+  a08=(a08*a09);
+  a09=arg[2]? arg[2][0] : 0;
+  a08=(a08*a09);
+  a08=sinh(a08);
+  a10=casadi_sq(a08);
+  a11=1.;
+  a11=(a10+a11);
+  a11=sqrt(a11);
+  a07=(a07*a11);
+  a07=(a07*a00);
+  a07=(a07*a08);
+  a12=arg[0]? arg[0][4] : 0;
+  a13=arg[0]? arg[0][5] : 0;
+  a13=(-a13);
+  a13=(2.*a13);
+  a13=(a13*a04);
+  a13=(a13*a10);
+  a12=(a12+a13);
+  a13=4.;
+  a14=arg[0]? arg[0][6] : 0;
+  a14=(a13*a14);
+  a14=(a14*a04);
+  a14=(a14*a10);
+  a12=(a12+a14);
+  a14=casadi_sq(a04);
+  a14=(a13*a14);
+  a15=arg[0]? arg[0][7] : 0;
+  a15=(a14*a15);
+  a15=(a15*a10);
+  a12=(a12+a15);
+  a15=arg[0]? arg[0][8] : 0;
+  a14=(a14*a15);
+  a15=casadi_sq(a10);
+  a15=(a14*a15);
+  a15=(a12+a15);
+  a14=(a14*a10);
+  a15=(a15+a14);
+  a14=sqrt(a15);
+  a07=(a07+a14);
+  a16=(a06*a07);
+  a16=(a05?a16:0);
+  a05=(!a05);
+  a17=-2.;
+  a18=(a17*a04);
+  a18=(a18*a11);
+  a18=(a18*a00);
+  a18=(a18*a08);
+  a18=(a18+a14);
+  a06=(a06/a18);
+  a06=(a06*a12);
+  a05=(a05?a06:0);
+  a16=(a16+a05);
+  a05=(a02/a16);
+  a05=(a05*a04);
+  a05=(a05*a11);
+  a05=(a05*a08);
+  a05=(a00+a05);
+  if (res[0]!=0) res[0][0]=a05;
+  a05=arg[0]? arg[0][0] : 0;
+  a06=(a05==a03);
+  a09=(a03<=a09);
+  a15=(a03<=a15);
+  a07=(a03<a07);
+  a12=arg[0]? arg[0][12] : 0;
+  a18=(2.*a12);
+  a14=(a18*a11);
+  a14=(a14*a08);
+  a19=arg[0]? arg[0][9] : 0;
+  a20=(a19*a11);
+  a20=(a20*a08);
+  a21=(a14-a20);
+  a22=(2.*a16);
+  a23=(a22*a00);
+  a24=(a23*a10);
+  a21=(a21+a24);
+  a25=(a16*a00);
+  a21=(a21+a25);
+  a02=(a02*a04);
+  a26=(a02*a11);
+  a26=(a26*a08);
+  a21=(a21+a26);
+  a21=(a03<a21);
+  a27=arg[0]? arg[0][13] : 0;
+  a20=(a27-a20);
+  a28=(a19*a10);
+  a20=(a20-a28);
+  a20=(a20+a14);
+  a18=(a18*a10);
+  a20=(a20+a18);
+  a22=(a22*a11);
+  a22=(a22*a00);
+  a22=(a22*a08);
+  a20=(a20+a22);
+  a20=(a20+a24);
+  a20=(a20+a25);
+  a20=(a20+a26);
+  a02=(a02*a10);
+  a20=(a20+a02);
+  a20=(a03<a20);
+  a02=arg[0]? arg[0][10] : 0;
+  a02=(a02+a23);
+  a13=(a13*a01);
+  a13=(a13*a04);
+  a23=(a13*a11);
+  a23=(a23*a08);
+  a02=(a02+a23);
+  a13=(a13*a10);
+  a02=(a02-a13);
+  a19=(a19/a02);
+  a27=(a27+a25);
+  a27=(a27+a26);
+  a01=(-a01);
+  a01=(2.*a01);
+  a01=(a01*a04);
+  a01=(a01*a10);
+  a27=(a27+a01);
+  a12=(a12/a27);
+  a19=(a19+a12);
+  a16=(a16/a27);
+  a19=(a19+a16);
+  a11=(a17*a11);
+  a11=(a11*a08);
+  a19=(a19+a11);
+  a17=(a17*a10);
+  a19=(a19+a17);
+  a17=-1.;
+  a19=(a19+a17);
+  a03=(a03<a19);
+  a03=(!a03);
+  a19=13.;
+  a03=(a03?a19:0);
+  a03=(a20?a03:0);
+  a20=(!a20);
+  a19=12.;
+  a20=(a20?a19:0);
+  a03=(a03+a20);
+  a03=(a21?a03:0);
+  a21=(!a21);
+  a20=11.;
+  a21=(a21?a20:0);
+  a03=(a03+a21);
+  a03=(a07?a03:0);
+  a07=(!a07);
+  a21=10.;
+  a07=(a07?a21:0);
+  a03=(a03+a07);
+  a03=(a15?a03:0);
+  a15=(!a15);
+  a07=9.;
+  a15=(a15?a07:0);
+  a03=(a03+a15);
+  a03=(a09?a03:0);
+  a09=(!a09);
+  a15=8.;
+  a09=(a09?a15:0);
+  a03=(a03+a09);
+  a03=(a06?a03:0);
+  a06=(!a06);
+  a06=(a06?a05:0);
+  a03=(a03+a06);
+  if (res[1]!=0) res[1][0]=a03;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_qbar_pt(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f26(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_qbar_pt_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_qbar_pt_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_qbar_pt_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_qbar_pt_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int rimless_cg_qbar_pt_n_in(void) { return 3;}
+
+CASADI_SYMBOL_EXPORT casadi_int rimless_cg_qbar_pt_n_out(void) { return 2;}
+
+CASADI_SYMBOL_EXPORT casadi_real rimless_cg_qbar_pt_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rimless_cg_qbar_pt_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "k";
+    case 1: return "u0";
+    case 2: return "t_set";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rimless_cg_qbar_pt_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "value";
+    case 1: return "status";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rimless_cg_qbar_pt_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s4;
+    case 1: return casadi_s0;
+    case 2: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rimless_cg_qbar_pt_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_qbar_pt_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 3;
+  if (sz_res) *sz_res = 2;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_qbar_pt_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 3*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 2*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
 /* rimless_cg_qbar_gradient:(M,l,g,alpha,phi,u0,t_set)->(value[2],status) */
-static int casadi_f9(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f27(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
   casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
-  casadi_real a36, a37, a38, a39, a40, a41, a42, a43, a44, a45;
-  a00=arg[2]? arg[2][0] : 0;
-  a01=sqrt(a00);
-  a02=arg[1]? arg[1][0] : 0;
-  a03=sqrt(a02);
-  a04=(a01/a03);
-  a05=arg[6]? arg[6][0] : 0;
-  a06=(a04*a05);
-  a07=sinh(a06);
-  a08=arg[0]? arg[0][0] : 0;
-  a09=(1./a08);
-  a09=(a09/a01);
-  a10=-1.5000000000000000e+00;
-  a10=pow(a02,a10);
-  a09=(a09*a10);
-  a11=0.;
-  a12=arg[5]? arg[5][0] : 0;
-  a13=(a11<=a12);
-  a14=arg[3]? arg[3][0] : 0;
-  a15=cos(a14);
-  a16=(a12*a15);
-  a17=(a16*a07);
-  a18=casadi_sq(a08);
-  a18=(2.*a18);
-  a18=(a18*a14);
-  a19=casadi_sq(a00);
-  a18=(a18*a19);
-  a19=casadi_sq(a02);
-  a18=(a18*a19);
-  a19=arg[4]? arg[4][0] : 0;
-  a18=(a18*a19);
-  a20=sin(a14);
-  a20=casadi_sq(a20);
-  a18=(a18*a20);
-  a21=-2.;
-  a22=(a21*a08);
-  a22=(a22*a14);
-  a22=(a22*a00);
-  a22=(a22*a02);
-  a23=(a22*a12);
-  a23=(a23*a20);
-  a24=5.0000000000000000e-01;
-  a25=(a24*a01);
-  a25=(a25/a03);
-  a26=(a25*a05);
-  a27=sinh(a26);
-  a28=casadi_sq(a27);
-  a29=(a23*a28);
-  a18=(a18+a29);
-  a29=4.;
-  a30=(a29*a08);
-  a30=(a30*a00);
-  a30=(a30*a02);
-  a30=(a30*a19);
-  a31=(a30*a12);
-  a31=(a31*a20);
-  a32=(a31*a28);
-  a18=(a18+a32);
-  a32=casadi_sq(a12);
-  a33=(a29*a32);
-  a33=(a33*a20);
-  a34=(a33*a28);
-  a18=(a18+a34);
-  a34=casadi_sq(a15);
-  a32=(a32*a34);
-  a35=casadi_sq(a07);
-  a36=(a32*a35);
-  a36=(a18+a36);
-  a37=sqrt(a36);
-  a38=(a17+a37);
-  a39=(a09*a38);
-  a39=(a39/a20);
-  a39=(a13?a39:0);
-  a40=(!a13);
-  a17=(a37-a17);
-  a41=(a09/a17);
-  a42=(a41*a18);
-  a42=(a42/a20);
-  a42=(a40?a42:0);
-  a39=(a39+a42);
-  a42=(a09/a39);
-  a43=(a42/a39);
-  a44=(a07*a15);
-  a22=(a20*a22);
-  a22=(a28*a22);
-  a30=(a20*a30);
-  a30=(a28*a30);
-  a22=(a22+a30);
-  a30=8.;
-  a45=(a30*a12);
-  a45=(a20*a45);
-  a45=(a28*a45);
-  a22=(a22+a45);
-  a45=(2.*a12);
-  a45=(a34*a45);
-  a35=(a35*a45);
-  a35=(a22+a35);
-  a37=(2.*a37);
-  a35=(a35/a37);
-  a45=(a44+a35);
-  a45=(a09*a45);
-  a45=(a45/a20);
-  a45=(a13?a45:0);
-  a22=(a41*a22);
-  a17=(a41/a17);
-  a35=(a35-a44);
-  a35=(a17*a35);
-  a35=(a18*a35);
-  a22=(a22-a35);
-  a22=(a22/a20);
-  a22=(a40?a22:0);
-  a45=(a45+a22);
-  a45=(a43*a45);
-  a45=(a12*a45);
-  a45=(a42-a45);
-  a45=(a07*a45);
-  if (res[0]!=0) res[0][0]=a45;
-  a42=(a42*a12);
-  a06=cosh(a06);
-  a06=(a06*a04);
-  a42=(a42*a06);
-  a16=(a16*a06);
-  a27=(2.*a27);
-  a26=cosh(a26);
-  a26=(a26*a25);
-  a27=(a27*a26);
-  a23=(a23*a27);
-  a31=(a31*a27);
-  a23=(a23+a31);
+  casadi_real a36, a37, a38, a39, a40, a41, a42, a43, a44, a45, a46, a47;
+  casadi_real a48, a49, a50, a51;
+  a00=5.0000000000000000e-01;
+  a01=arg[2]? arg[2][0] : 0;
+  a02=sqrt(a01);
+  a03=(a00*a02);
+  a04=arg[1]? arg[1][0] : 0;
+  a05=sqrt(a04);
+  a03=(a03/a05);
+  a06=arg[6]? arg[6][0] : 0;
+  a07=(a03*a06);
+  a08=sinh(a07);
+  a09=casadi_sq(a08);
+  a10=1.;
+  a11=(a09+a10);
+  a11=sqrt(a11);
+  a12=2.;
+  a13=arg[0]? arg[0][0] : 0;
+  a14=(a12/a13);
+  a14=(a14/a02);
+  a15=-1.5000000000000000e+00;
+  a15=pow(a04,a15);
+  a14=(a14*a15);
+  a16=0.;
+  a17=arg[5]? arg[5][0] : 0;
+  a18=(a16<=a17);
+  a19=(1./a13);
+  a19=(a19/a02);
+  a19=(a19*a15);
+  a20=(2.*a17);
+  a21=(a20*a11);
+  a22=arg[3]? arg[3][0] : 0;
+  a23=cos(a22);
+  a21=(a21*a23);
+  a24=(a21*a08);
+  a25=casadi_sq(a13);
+  a25=(2.*a25);
+  a25=(a25*a22);
+  a26=casadi_sq(a01);
+  a25=(a25*a26);
+  a26=casadi_sq(a04);
+  a25=(a25*a26);
+  a26=arg[4]? arg[4][0] : 0;
+  a25=(a25*a26);
+  a27=sin(a22);
+  a27=casadi_sq(a27);
+  a25=(a25*a27);
+  a28=-2.;
+  a29=(a28*a13);
+  a29=(a29*a22);
+  a29=(a29*a01);
+  a29=(a29*a04);
+  a30=(a29*a17);
+  a30=(a30*a27);
+  a31=(a30*a09);
+  a25=(a25+a31);
+  a31=4.;
+  a32=(a31*a13);
+  a32=(a32*a01);
+  a32=(a32*a04);
+  a32=(a32*a26);
+  a33=(a32*a17);
   a33=(a33*a27);
-  a23=(a23+a33);
-  a33=(2.*a07);
-  a33=(a33*a06);
-  a32=(a32*a33);
-  a32=(a23+a32);
-  a32=(a32/a37);
-  a37=(a16+a32);
-  a37=(a09*a37);
-  a37=(a37/a20);
-  a13=(a13?a37:0);
-  a41=(a41*a23);
-  a32=(a32-a16);
-  a17=(a17*a32);
-  a18=(a18*a17);
-  a41=(a41-a18);
-  a41=(a41/a20);
-  a40=(a40?a41:0);
-  a13=(a13+a40);
-  a43=(a43*a13);
-  a43=(a12*a43);
-  a43=(a07*a43);
-  a42=(a42-a43);
-  if (res[0]!=0) res[0][1]=a42;
-  a42=(a11<a08);
-  a02=(a11<a02);
-  a00=(a11<a00);
-  a43=(a11<a14);
-  a13=1.5707963267948966e+00;
-  a13=(a13-a14);
-  a13=(a11<=a13);
-  a40=-5.0000000000000000e-01;
-  a40=(a40*a14);
-  a41=(a40/a20);
-  a34=(a41*a34);
-  a20=(a14/a20);
-  a20=(a20*a15);
-  a34=(a34+a20);
-  a34=(a34+a41);
-  a34=(a34+a19);
-  a34=(a11<a34);
-  a24=(a24*a14);
-  a41=(a24-a19);
-  a41=(a11<a41);
-  a20=(a11<=a05);
-  a36=(a11<=a36);
-  a38=(a11<a38);
-  a40=(a40*a01);
-  a40=(a40/a03);
-  a18=(a40*a07);
-  a04=(a04*a19);
-  a17=(a04*a07);
-  a32=(a18+a17);
-  a16=(2.*a39);
-  a16=(a16*a15);
-  a16=(a16*a28);
-  a32=(a32+a16);
-  a15=(a39*a15);
-  a32=(a32+a15);
-  a09=(a09*a12);
-  a09=(a09*a07);
-  a32=(a32+a09);
-  a32=(a11<a32);
-  a14=(a14*a01);
-  a14=(a14/a03);
-  a14=(a14*a28);
-  a18=(a18-a14);
-  a18=(a18+a40);
-  a14=(2.*a01);
-  a14=(a14/a03);
-  a14=(a14*a19);
-  a14=(a14*a28);
-  a18=(a18+a14);
-  a18=(a18+a17);
-  a18=(a18+a04);
-  a18=(a18+a16);
-  a07=(a15*a07);
-  a18=(a18+a07);
-  a18=(a18+a15);
-  a07=2.;
-  a16=(a07/a08);
-  a16=(a16/a01);
-  a16=(a16*a10);
-  a16=(a16*a12);
-  a16=(a16*a28);
-  a18=(a18+a16);
-  a18=(a18+a09);
-  a18=(a11<a18);
-  a16=(a03/a01);
-  a24=(a24*a01);
-  a24=(a24/a03);
-  a24=(a24+a04);
+  a34=(a33*a09);
+  a25=(a25+a34);
+  a34=casadi_sq(a17);
+  a34=(a31*a34);
+  a35=(a34*a27);
+  a36=(a35*a09);
+  a25=(a25+a36);
+  a36=casadi_sq(a23);
+  a34=(a34*a36);
+  a37=casadi_sq(a09);
+  a38=(a34*a37);
+  a38=(a25+a38);
+  a39=(a34*a09);
+  a38=(a38+a39);
+  a39=sqrt(a38);
   a24=(a24+a39);
-  a24=log(a24);
-  a24=(a16*a24);
-  a24=(a24-a05);
-  a40=(a40+a04);
-  a40=(a40+a15);
-  a21=(a21/a08);
-  a21=(a21/a01);
-  a21=(a21*a10);
-  a21=(a21*a12);
-  a21=(a21*a28);
-  a40=(a40+a21);
-  a40=(a40+a09);
-  a40=(1./a40);
-  a40=log(a40);
-  a16=(a16*a40);
-  a24=(a24+a16);
-  a11=(a11<a24);
-  a11=(!a11);
-  a24=13.;
-  a11=(a11?a24:0);
-  a11=(a18?a11:0);
-  a18=(!a18);
-  a24=12.;
-  a18=(a18?a24:0);
-  a11=(a11+a18);
-  a11=(a32?a11:0);
-  a32=(!a32);
-  a18=11.;
-  a32=(a32?a18:0);
-  a11=(a11+a32);
-  a11=(a38?a11:0);
-  a38=(!a38);
-  a32=10.;
-  a38=(a38?a32:0);
-  a11=(a11+a38);
-  a11=(a36?a11:0);
-  a36=(!a36);
-  a38=9.;
-  a36=(a36?a38:0);
-  a11=(a11+a36);
-  a11=(a20?a11:0);
-  a20=(!a20);
-  a20=(a20?a30:0);
-  a11=(a11+a20);
-  a11=(a41?a11:0);
-  a41=(!a41);
-  a20=7.;
-  a41=(a41?a20:0);
-  a11=(a11+a41);
-  a11=(a34?a11:0);
-  a34=(!a34);
-  a41=6.;
-  a34=(a34?a41:0);
-  a11=(a11+a34);
-  a11=(a13?a11:0);
-  a13=(!a13);
-  a34=5.;
-  a13=(a13?a34:0);
-  a11=(a11+a13);
-  a11=(a43?a11:0);
-  a43=(!a43);
-  a43=(a43?a29:0);
-  a11=(a11+a43);
-  a11=(a00?a11:0);
+  a40=(a19*a24);
+  a40=(a40/a27);
+  a40=(a18?a40:0);
+  a41=(!a18);
+  a42=(a28*a17);
+  a43=(a42*a11);
+  a43=(a43*a23);
+  a44=(a43*a08);
+  a44=(a44+a39);
+  a45=(a19/a44);
+  a46=(a45*a25);
+  a46=(a46/a27);
+  a46=(a41?a46:0);
+  a40=(a40+a46);
+  a46=(a14/a40);
+  a47=(a46/a40);
+  a48=(2.*a11);
+  a49=(a23*a48);
+  a49=(a08*a49);
+  a29=(a27*a29);
+  a29=(a09*a29);
+  a32=(a27*a32);
+  a32=(a09*a32);
+  a29=(a29+a32);
+  a32=8.;
+  a50=(a32*a17);
+  a51=(a27*a50);
+  a51=(a09*a51);
+  a29=(a29+a51);
+  a50=(a36*a50);
+  a37=(a37*a50);
+  a37=(a29+a37);
+  a50=(a09*a50);
+  a37=(a37+a50);
+  a39=(2.*a39);
+  a37=(a37/a39);
+  a49=(a49+a37);
+  a49=(a19*a49);
+  a49=(a49/a27);
+  a49=(a18?a49:0);
+  a29=(a45*a29);
+  a44=(a45/a44);
+  a50=(a28*a11);
+  a51=(a23*a50);
+  a51=(a08*a51);
+  a51=(a51+a37);
+  a51=(a44*a51);
+  a51=(a25*a51);
+  a29=(a29-a51);
+  a29=(a29/a27);
+  a29=(a41?a29:0);
+  a49=(a49+a29);
+  a49=(a47*a49);
+  a49=(a17*a49);
+  a49=(a46-a49);
+  a49=(a11*a49);
+  a49=(a08*a49);
+  if (res[0]!=0) res[0][0]=a49;
+  a46=(a46*a17);
+  a49=(2.*a08);
+  a07=cosh(a07);
+  a07=(a07*a03);
+  a49=(a49*a07);
+  a48=(a49/a48);
+  a03=(a46*a48);
+  a20=(a20*a48);
+  a20=(a23*a20);
+  a20=(a08*a20);
+  a21=(a21*a07);
+  a20=(a20+a21);
+  a30=(a30*a49);
+  a33=(a33*a49);
+  a30=(a30+a33);
+  a35=(a35*a49);
+  a30=(a30+a35);
+  a35=(2.*a09);
+  a35=(a35*a49);
+  a35=(a34*a35);
+  a35=(a30+a35);
+  a34=(a34*a49);
+  a35=(a35+a34);
+  a35=(a35/a39);
+  a20=(a20+a35);
+  a19=(a19*a20);
+  a19=(a19/a27);
+  a18=(a18?a19:0);
+  a45=(a45*a30);
+  a42=(a42*a48);
+  a42=(a23*a42);
+  a42=(a08*a42);
+  a43=(a43*a07);
+  a42=(a42+a43);
+  a42=(a42+a35);
+  a44=(a44*a42);
+  a25=(a25*a44);
+  a45=(a45-a25);
+  a45=(a45/a27);
+  a41=(a41?a45:0);
+  a18=(a18+a41);
+  a47=(a47*a18);
+  a47=(a17*a47);
+  a47=(a11*a47);
+  a03=(a03-a47);
+  a03=(a08*a03);
+  a46=(a46*a11);
+  a46=(a46*a07);
+  a03=(a03+a46);
+  if (res[0]!=0) res[0][1]=a03;
+  a03=(a16<a13);
+  a04=(a16<a04);
+  a01=(a16<a01);
+  a46=(a16<a22);
+  a07=1.5707963267948966e+00;
+  a07=(a07-a22);
+  a07=(a16<=a07);
+  a47=-5.0000000000000000e-01;
+  a47=(a47*a22);
+  a18=(a47/a27);
+  a36=(a18*a36);
+  a27=(a22/a27);
+  a27=(a27*a23);
+  a36=(a36+a27);
+  a36=(a36+a18);
+  a36=(a36+a26);
+  a36=(a16<a36);
+  a00=(a00*a22);
+  a00=(a00-a26);
+  a00=(a16<a00);
   a00=(!a00);
-  a43=3.;
-  a00=(a00?a43:0);
-  a11=(a11+a00);
-  a11=(a02?a11:0);
-  a02=(!a02);
-  a02=(a02?a07:0);
-  a11=(a11+a02);
-  a11=(a42?a11:0);
-  a42=(!a42);
-  a02=1.;
-  a42=(a42?a02:0);
-  a11=(a11+a42);
-  if (res[1]!=0) res[1][0]=a11;
+  a18=7.;
+  a00=(a00?a18:0);
+  a00=(a36?a00:0);
+  a36=(!a36);
+  a18=6.;
+  a36=(a36?a18:0);
+  a00=(a00+a36);
+  a00=(a07?a00:0);
+  a07=(!a07);
+  a36=5.;
+  a07=(a07?a36:0);
+  a00=(a00+a07);
+  a00=(a46?a00:0);
+  a46=(!a46);
+  a46=(a46?a31:0);
+  a00=(a00+a46);
+  a00=(a01?a00:0);
+  a01=(!a01);
+  a46=3.;
+  a01=(a01?a46:0);
+  a00=(a00+a01);
+  a00=(a04?a00:0);
+  a04=(!a04);
+  a04=(a04?a12:0);
+  a00=(a00+a04);
+  a00=(a03?a00:0);
+  a03=(!a03);
+  a03=(a03?a10:0);
+  a00=(a00+a03);
+  a03=(a00==a16);
+  a06=(a16<=a06);
+  a38=(a16<=a38);
+  a24=(a16<a24);
+  a10=(2.*a02);
+  a10=(a10/a05);
+  a10=(a10*a26);
+  a04=(a10*a11);
+  a04=(a04*a08);
+  a22=(a22*a02);
+  a22=(a22/a05);
+  a12=(a22*a11);
+  a12=(a12*a08);
+  a01=(a04-a12);
+  a46=(2.*a40);
+  a07=(a46*a23);
+  a36=(a07*a09);
+  a01=(a01+a36);
+  a18=(a40*a23);
+  a01=(a01+a18);
+  a14=(a14*a17);
+  a27=(a14*a11);
+  a27=(a27*a08);
+  a01=(a01+a27);
+  a01=(a16<a01);
+  a47=(a47*a02);
+  a47=(a47/a05);
+  a41=(a22*a09);
+  a12=(a12+a41);
+  a12=(a47-a12);
+  a12=(a12+a04);
+  a04=(a10*a09);
+  a12=(a12+a04);
+  a05=(a02/a05);
+  a05=(a05*a26);
+  a12=(a12+a05);
+  a46=(a46*a11);
+  a46=(a46*a23);
+  a46=(a46*a08);
+  a12=(a12+a46);
+  a12=(a12+a36);
+  a12=(a12+a18);
+  a12=(a12+a27);
+  a14=(a14*a09);
+  a12=(a12+a14);
+  a12=(a16<a12);
+  a10=(a10-a22);
+  a10=(a10+a07);
+  a31=(a31/a13);
+  a31=(a31/a02);
+  a31=(a31*a15);
+  a31=(a31*a17);
+  a31=(a31*a11);
+  a31=(a31*a08);
+  a10=(a10+a31);
+  a31=-4.;
+  a31=(a31/a13);
+  a31=(a31/a02);
+  a31=(a31*a15);
+  a31=(a31*a17);
+  a31=(a31*a09);
+  a10=(a10+a31);
+  a22=(a22/a10);
+  a47=(a47+a05);
+  a47=(a47+a18);
+  a47=(a47+a27);
+  a13=(a28/a13);
+  a13=(a13/a02);
+  a13=(a13*a15);
+  a13=(a13*a17);
+  a13=(a13*a09);
+  a47=(a47+a13);
+  a05=(a05/a47);
+  a22=(a22+a05);
+  a40=(a40/a47);
+  a22=(a22+a40);
+  a50=(a50*a08);
+  a22=(a22+a50);
+  a28=(a28*a09);
+  a22=(a22+a28);
+  a28=-1.;
+  a22=(a22+a28);
+  a16=(a16<a22);
+  a16=(!a16);
+  a22=13.;
+  a16=(a16?a22:0);
+  a16=(a12?a16:0);
+  a12=(!a12);
+  a22=12.;
+  a12=(a12?a22:0);
+  a16=(a16+a12);
+  a16=(a01?a16:0);
+  a01=(!a01);
+  a12=11.;
+  a01=(a01?a12:0);
+  a16=(a16+a01);
+  a16=(a24?a16:0);
+  a24=(!a24);
+  a01=10.;
+  a24=(a24?a01:0);
+  a16=(a16+a24);
+  a16=(a38?a16:0);
+  a38=(!a38);
+  a24=9.;
+  a38=(a38?a24:0);
+  a16=(a16+a38);
+  a16=(a06?a16:0);
+  a06=(!a06);
+  a06=(a06?a32:0);
+  a16=(a16+a06);
+  a16=(a03?a16:0);
+  a03=(!a03);
+  a03=(a03?a00:0);
+  a16=(a16+a03);
+  if (res[1]!=0) res[1][0]=a16;
   return 0;
 }
 
 CASADI_SYMBOL_EXPORT int rimless_cg_qbar_gradient(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f9(arg, res, iw, w, mem);
+  return casadi_f27(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int rimless_cg_qbar_gradient_checkout(void) {
@@ -2688,11 +6073,548 @@ CASADI_SYMBOL_EXPORT int rimless_cg_qbar_gradient_work_bytes(casadi_int *sz_arg,
   return 0;
 }
 
-/* rimless_cg_linear_period:(M,l,g,alpha,phi,u0,t_set)->(value,status) */
-static int casadi_f10(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+/* rimless_cg_qbar_gradient_pre:(M,l,g,alpha,phi)->(k[14]) */
+static int casadi_f28(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16;
+  a00=0.;
+  a01=arg[0]? arg[0][0] : 0;
+  a02=(a00<a01);
+  a03=arg[1]? arg[1][0] : 0;
+  a04=(a00<a03);
+  a05=arg[2]? arg[2][0] : 0;
+  a06=(a00<a05);
+  a07=arg[3]? arg[3][0] : 0;
+  a08=(a00<a07);
+  a09=1.5707963267948966e+00;
+  a09=(a09-a07);
+  a09=(a00<=a09);
+  a10=-5.0000000000000000e-01;
+  a10=(a10*a07);
+  a11=sin(a07);
+  a11=casadi_sq(a11);
+  a12=(a10/a11);
+  a13=cos(a07);
+  a14=casadi_sq(a13);
+  a15=(a12*a14);
+  a16=(a07/a11);
+  a16=(a16*a13);
+  a15=(a15+a16);
+  a15=(a15+a12);
+  a12=arg[4]? arg[4][0] : 0;
+  a15=(a15+a12);
+  a15=(a00<a15);
+  a16=5.0000000000000000e-01;
+  a16=(a16*a07);
+  a16=(a16-a12);
+  a00=(a00<a16);
+  a00=(!a00);
+  a16=7.;
+  a00=(a00?a16:0);
+  a00=(a15?a00:0);
+  a15=(!a15);
+  a16=6.;
+  a15=(a15?a16:0);
+  a00=(a00+a15);
+  a00=(a09?a00:0);
+  a09=(!a09);
+  a15=5.;
+  a09=(a09?a15:0);
+  a00=(a00+a09);
+  a00=(a08?a00:0);
+  a08=(!a08);
+  a09=4.;
+  a08=(a08?a09:0);
+  a00=(a00+a08);
+  a00=(a06?a00:0);
+  a06=(!a06);
+  a08=3.;
+  a06=(a06?a08:0);
+  a00=(a00+a06);
+  a00=(a04?a00:0);
+  a04=(!a04);
+  a06=2.;
+  a04=(a04?a06:0);
+  a00=(a00+a04);
+  a00=(a02?a00:0);
+  a02=(!a02);
+  a04=1.;
+  a02=(a02?a04:0);
+  a00=(a00+a02);
+  if (res[0]!=0) res[0][0]=a00;
+  a00=(1./a01);
+  a02=sqrt(a05);
+  a00=(a00/a02);
+  a04=-1.5000000000000000e+00;
+  a04=pow(a03,a04);
+  a00=(a00*a04);
+  a04=(a00/a11);
+  if (res[0]!=0) res[0][1]=a04;
+  a04=sqrt(a03);
+  a06=(a02/a04);
+  if (res[0]!=0) res[0][2]=a06;
+  if (res[0]!=0) res[0][3]=a13;
+  a13=casadi_sq(a01);
+  a13=(2.*a13);
+  a13=(a13*a07);
+  a08=casadi_sq(a05);
+  a13=(a13*a08);
+  a08=casadi_sq(a03);
+  a13=(a13*a08);
+  a13=(a13*a12);
+  a13=(a13*a11);
+  if (res[0]!=0) res[0][4]=a13;
+  a13=(a01*a07);
+  a13=(a13*a05);
+  a13=(a13*a03);
+  a13=(a13*a11);
+  if (res[0]!=0) res[0][5]=a13;
+  a01=(a01*a05);
+  a01=(a01*a03);
+  a01=(a01*a12);
+  a01=(a01*a11);
+  if (res[0]!=0) res[0][6]=a01;
+  if (res[0]!=0) res[0][7]=a11;
+  if (res[0]!=0) res[0][8]=a14;
+  a07=(a07*a02);
+  a07=(a07/a04);
+  if (res[0]!=0) res[0][9]=a07;
+  a14=(2.*a02);
+  a14=(a14/a04);
+  a14=(a14*a12);
+  a14=(a14-a07);
+  if (res[0]!=0) res[0][10]=a14;
+  if (res[0]!=0) res[0][11]=a00;
+  a06=(a06*a12);
+  if (res[0]!=0) res[0][12]=a06;
+  a10=(a10*a02);
+  a10=(a10/a04);
+  a10=(a10+a06);
+  if (res[0]!=0) res[0][13]=a10;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_qbar_gradient_pre(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f28(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_qbar_gradient_pre_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_qbar_gradient_pre_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_qbar_gradient_pre_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_qbar_gradient_pre_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int rimless_cg_qbar_gradient_pre_n_in(void) { return 5;}
+
+CASADI_SYMBOL_EXPORT casadi_int rimless_cg_qbar_gradient_pre_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real rimless_cg_qbar_gradient_pre_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rimless_cg_qbar_gradient_pre_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "M";
+    case 1: return "l";
+    case 2: return "g";
+    case 3: return "alpha";
+    case 4: return "phi";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rimless_cg_qbar_gradient_pre_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "k";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rimless_cg_qbar_gradient_pre_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    case 2: return casadi_s0;
+    case 3: return casadi_s0;
+    case 4: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rimless_cg_qbar_gradient_pre_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s4;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_qbar_gradient_pre_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 5;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_qbar_gradient_pre_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 5*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* rimless_cg_qbar_gradient_pt:(k[14],u0,t_set)->(value[2],status) */
+static int casadi_f29(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
-  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
+  casadi_real a36, a37, a38, a39, a40;
+  a00=5.0000000000000000e-01;
+  a01=arg[0]? arg[0][2] : 0;
+  a00=(a00*a01);
+  a01=arg[2]? arg[2][0] : 0;
+  a02=(a00*a01);
+  a03=sinh(a02);
+  a04=casadi_sq(a03);
+  a05=1.;
+  a05=(a04+a05);
+  a05=sqrt(a05);
+  a06=arg[0]? arg[0][11] : 0;
+  a07=(2.*a06);
+  a08=0.;
+  a09=arg[1]? arg[1][0] : 0;
+  a10=(a08<=a09);
+  a11=arg[0]? arg[0][1] : 0;
+  a12=(2.*a09);
+  a13=(a12*a05);
+  a14=arg[0]? arg[0][3] : 0;
+  a13=(a13*a14);
+  a15=(a13*a03);
+  a16=arg[0]? arg[0][4] : 0;
+  a17=arg[0]? arg[0][5] : 0;
+  a17=(-a17);
+  a17=(2.*a17);
+  a18=(a17*a09);
+  a19=(a18*a04);
+  a16=(a16+a19);
+  a19=4.;
+  a20=arg[0]? arg[0][6] : 0;
+  a20=(a19*a20);
+  a21=(a20*a09);
+  a22=(a21*a04);
+  a16=(a16+a22);
+  a22=casadi_sq(a09);
+  a22=(a19*a22);
+  a23=arg[0]? arg[0][7] : 0;
+  a24=(a22*a23);
+  a25=(a24*a04);
+  a16=(a16+a25);
+  a25=arg[0]? arg[0][8] : 0;
+  a22=(a22*a25);
+  a26=casadi_sq(a04);
+  a27=(a22*a26);
+  a27=(a16+a27);
+  a28=(a22*a04);
+  a27=(a27+a28);
+  a28=sqrt(a27);
+  a15=(a15+a28);
+  a29=(a11*a15);
+  a29=(a10?a29:0);
+  a30=(!a10);
+  a31=-2.;
+  a32=(a31*a09);
+  a33=(a32*a05);
+  a33=(a33*a14);
+  a34=(a33*a03);
+  a34=(a34+a28);
+  a35=(a11/a34);
+  a36=(a35*a16);
+  a36=(a30?a36:0);
+  a29=(a29+a36);
+  a36=(a07/a29);
+  a37=(a36/a29);
+  a38=(2.*a05);
+  a39=(a14*a38);
+  a39=(a03*a39);
+  a17=(a04*a17);
+  a20=(a04*a20);
+  a17=(a17+a20);
+  a20=8.;
+  a40=(a20*a09);
+  a23=(a23*a40);
+  a23=(a04*a23);
+  a17=(a17+a23);
+  a25=(a25*a40);
+  a26=(a26*a25);
+  a26=(a17+a26);
+  a25=(a04*a25);
+  a26=(a26+a25);
+  a28=(2.*a28);
+  a26=(a26/a28);
+  a39=(a39+a26);
+  a39=(a11*a39);
+  a39=(a10?a39:0);
+  a17=(a35*a17);
+  a34=(a35/a34);
+  a25=(a31*a05);
+  a40=(a14*a25);
+  a40=(a03*a40);
+  a40=(a40+a26);
+  a40=(a34*a40);
+  a40=(a16*a40);
+  a17=(a17-a40);
+  a17=(a30?a17:0);
+  a39=(a39+a17);
+  a39=(a37*a39);
+  a39=(a09*a39);
+  a39=(a36-a39);
+  a39=(a05*a39);
+  a39=(a03*a39);
+  if (res[0]!=0) res[0][0]=a39;
+  a36=(a36*a09);
+  a39=(2.*a03);
+  a02=cosh(a02);
+  a02=(a02*a00);
+  a39=(a39*a02);
+  a38=(a39/a38);
+  a00=(a36*a38);
+  a12=(a12*a38);
+  a12=(a14*a12);
+  a12=(a03*a12);
+  a13=(a13*a02);
+  a12=(a12+a13);
+  a18=(a18*a39);
+  a21=(a21*a39);
+  a18=(a18+a21);
+  a24=(a24*a39);
+  a18=(a18+a24);
+  a24=(2.*a04);
+  a24=(a24*a39);
+  a24=(a22*a24);
+  a24=(a18+a24);
+  a22=(a22*a39);
+  a24=(a24+a22);
+  a24=(a24/a28);
+  a12=(a12+a24);
+  a11=(a11*a12);
+  a10=(a10?a11:0);
+  a35=(a35*a18);
+  a32=(a32*a38);
+  a32=(a14*a32);
+  a32=(a03*a32);
+  a33=(a33*a02);
+  a32=(a32+a33);
+  a32=(a32+a24);
+  a34=(a34*a32);
+  a16=(a16*a34);
+  a35=(a35-a16);
+  a30=(a30?a35:0);
+  a10=(a10+a30);
+  a37=(a37*a10);
+  a37=(a09*a37);
+  a37=(a05*a37);
+  a00=(a00-a37);
+  a00=(a03*a00);
+  a36=(a36*a05);
+  a36=(a36*a02);
+  a00=(a00+a36);
+  if (res[0]!=0) res[0][1]=a00;
+  a00=arg[0]? arg[0][0] : 0;
+  a36=(a00==a08);
+  a01=(a08<=a01);
+  a27=(a08<=a27);
+  a15=(a08<a15);
+  a02=arg[0]? arg[0][12] : 0;
+  a37=(2.*a02);
+  a10=(a37*a05);
+  a10=(a10*a03);
+  a30=arg[0]? arg[0][9] : 0;
+  a35=(a30*a05);
+  a35=(a35*a03);
+  a16=(a10-a35);
+  a34=(2.*a29);
+  a32=(a34*a14);
+  a24=(a32*a04);
+  a16=(a16+a24);
+  a33=(a29*a14);
+  a16=(a16+a33);
+  a07=(a07*a09);
+  a38=(a07*a05);
+  a38=(a38*a03);
+  a16=(a16+a38);
+  a16=(a08<a16);
+  a18=arg[0]? arg[0][13] : 0;
+  a35=(a18-a35);
+  a11=(a30*a04);
+  a35=(a35-a11);
+  a35=(a35+a10);
+  a37=(a37*a04);
+  a35=(a35+a37);
+  a34=(a34*a05);
+  a34=(a34*a14);
+  a34=(a34*a03);
+  a35=(a35+a34);
+  a35=(a35+a24);
+  a35=(a35+a33);
+  a35=(a35+a38);
+  a07=(a07*a04);
+  a35=(a35+a07);
+  a35=(a08<a35);
+  a07=arg[0]? arg[0][10] : 0;
+  a07=(a07+a32);
+  a19=(a19*a06);
+  a19=(a19*a09);
+  a05=(a19*a05);
+  a05=(a05*a03);
+  a07=(a07+a05);
+  a19=(a19*a04);
+  a07=(a07-a19);
+  a30=(a30/a07);
+  a18=(a18+a33);
+  a18=(a18+a38);
+  a06=(-a06);
+  a06=(2.*a06);
+  a06=(a06*a09);
+  a06=(a06*a04);
+  a18=(a18+a06);
+  a02=(a02/a18);
+  a30=(a30+a02);
+  a29=(a29/a18);
+  a30=(a30+a29);
+  a25=(a25*a03);
+  a30=(a30+a25);
+  a31=(a31*a04);
+  a30=(a30+a31);
+  a31=-1.;
+  a30=(a30+a31);
+  a08=(a08<a30);
+  a08=(!a08);
+  a30=13.;
+  a08=(a08?a30:0);
+  a08=(a35?a08:0);
+  a35=(!a35);
+  a30=12.;
+  a35=(a35?a30:0);
+  a08=(a08+a35);
+  a08=(a16?a08:0);
+  a16=(!a16);
+  a35=11.;
+  a16=(a16?a35:0);
+  a08=(a08+a16);
+  a08=(a15?a08:0);
+  a15=(!a15);
+  a16=10.;
+  a15=(a15?a16:0);
+  a08=(a08+a15);
+  a08=(a27?a08:0);
+  a27=(!a27);
+  a15=9.;
+  a27=(a27?a15:0);
+  a08=(a08+a27);
+  a08=(a01?a08:0);
+  a01=(!a01);
+  a01=(a01?a20:0);
+  a08=(a08+a01);
+  a08=(a36?a08:0);
+  a36=(!a36);
+  a36=(a36?a00:0);
+  a08=(a08+a36);
+  if (res[1]!=0) res[1][0]=a08;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_qbar_gradient_pt(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f29(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_qbar_gradient_pt_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_qbar_gradient_pt_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_qbar_gradient_pt_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_qbar_gradient_pt_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int rimless_cg_qbar_gradient_pt_n_in(void) { return 3;}
+
+CASADI_SYMBOL_EXPORT casadi_int rimless_cg_qbar_gradient_pt_n_out(void) { return 2;}
+
+CASADI_SYMBOL_EXPORT casadi_real rimless_cg_qbar_gradient_pt_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rimless_cg_qbar_gradient_pt_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "k";
+    case 1: return "u0";
+    case 2: return "t_set";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rimless_cg_qbar_gradient_pt_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "value";
+    case 1: return "status";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rimless_cg_qbar_gradient_pt_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s4;
+    case 1: return casadi_s0;
+    case 2: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rimless_cg_qbar_gradient_pt_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s1;
+    case 1: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_qbar_gradient_pt_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 3;
+  if (sz_res) *sz_res = 2;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_qbar_gradient_pt_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 3*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 2*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* rimless_cg_linear_period:(M,l,g,alpha,phi,u0,t_set)->(value,status) */
+static int casadi_f30(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34;
   a00=arg[1]? arg[1][0] : 0;
   a01=sqrt(a00);
   a02=arg[2]? arg[2][0] : 0;
@@ -2705,230 +6627,266 @@ static int casadi_f10(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a08=(a08/a01);
   a09=(a03/a01);
   a10=arg[4]? arg[4][0] : 0;
-  a11=(a09*a10);
-  a08=(a08+a11);
-  a12=0.;
-  a13=arg[5]? arg[5][0] : 0;
-  a14=(a12<=a13);
-  a15=arg[0]? arg[0][0] : 0;
-  a16=(1./a15);
-  a16=(a16/a03);
-  a17=-1.5000000000000000e+00;
-  a17=pow(a00,a17);
-  a16=(a16*a17);
-  a18=cos(a06);
-  a19=(a13*a18);
-  a20=arg[6]? arg[6][0] : 0;
-  a09=(a09*a20);
-  a09=sinh(a09);
-  a19=(a19*a09);
-  a21=casadi_sq(a15);
-  a21=(2.*a21);
-  a21=(a21*a06);
-  a22=casadi_sq(a02);
-  a21=(a21*a22);
-  a22=casadi_sq(a00);
-  a21=(a21*a22);
-  a21=(a21*a10);
-  a22=sin(a06);
-  a22=casadi_sq(a22);
-  a21=(a21*a22);
-  a23=-2.;
-  a24=(a23*a15);
-  a24=(a24*a06);
-  a24=(a24*a02);
-  a24=(a24*a00);
-  a24=(a24*a13);
-  a24=(a24*a22);
+  a09=(a09*a10);
+  a08=(a08+a09);
+  a11=0.;
+  a12=arg[5]? arg[5][0] : 0;
+  a13=(a11<=a12);
+  a14=arg[0]? arg[0][0] : 0;
+  a15=(1./a14);
+  a15=(a15/a03);
+  a16=-1.5000000000000000e+00;
+  a16=pow(a00,a16);
+  a15=(a15*a16);
+  a17=(2.*a12);
   a05=(a05*a03);
   a05=(a05/a01);
-  a05=(a05*a20);
+  a18=arg[6]? arg[6][0] : 0;
+  a05=(a05*a18);
   a05=sinh(a05);
-  a05=casadi_sq(a05);
-  a24=(a24*a05);
-  a21=(a21+a24);
-  a24=4.;
-  a25=(a24*a15);
-  a25=(a25*a02);
-  a25=(a25*a00);
-  a25=(a25*a10);
-  a25=(a25*a13);
-  a25=(a25*a22);
-  a25=(a25*a05);
-  a21=(a21+a25);
-  a25=casadi_sq(a13);
-  a26=(a24*a25);
-  a26=(a26*a22);
-  a26=(a26*a05);
-  a21=(a21+a26);
-  a26=casadi_sq(a18);
-  a25=(a25*a26);
-  a27=casadi_sq(a09);
-  a25=(a25*a27);
-  a25=(a21+a25);
-  a27=sqrt(a25);
-  a28=(a19+a27);
-  a29=(a16*a28);
-  a29=(a29/a22);
-  a29=(a14?a29:0);
-  a14=(!a14);
-  a27=(a27-a19);
-  a27=(a16/a27);
-  a27=(a27*a21);
-  a27=(a27/a22);
-  a14=(a14?a27:0);
-  a29=(a29+a14);
-  a08=(a08+a29);
-  a14=-5.0000000000000000e-01;
-  a14=(a14*a06);
-  a27=(a14*a03);
-  a27=(a27/a01);
-  a21=(a27+a11);
-  a19=(a29*a18);
-  a21=(a21+a19);
-  a23=(a23/a15);
-  a23=(a23/a03);
-  a23=(a23*a17);
-  a23=(a23*a13);
-  a23=(a23*a05);
-  a21=(a21+a23);
-  a16=(a16*a13);
-  a16=(a16*a09);
-  a21=(a21+a16);
-  a23=(a08/a21);
-  a23=log(a23);
-  a23=(a04*a23);
-  if (res[0]!=0) res[0][0]=a23;
-  a23=(a12<a15);
-  a00=(a12<a00);
-  a02=(a12<a02);
-  a30=(a12<a06);
-  a31=1.5707963267948966e+00;
-  a31=(a31-a06);
-  a31=(a12<=a31);
-  a14=(a14/a22);
-  a26=(a14*a26);
-  a22=(a06/a22);
-  a22=(a22*a18);
-  a26=(a26+a22);
-  a26=(a26+a14);
-  a26=(a26+a10);
-  a26=(a12<a26);
+  a19=casadi_sq(a05);
+  a20=1.;
+  a21=(a19+a20);
+  a21=sqrt(a21);
+  a17=(a17*a21);
+  a22=cos(a06);
+  a17=(a17*a22);
+  a17=(a17*a05);
+  a23=casadi_sq(a14);
+  a23=(2.*a23);
+  a23=(a23*a06);
+  a24=casadi_sq(a02);
+  a23=(a23*a24);
+  a24=casadi_sq(a00);
+  a23=(a23*a24);
+  a23=(a23*a10);
+  a24=sin(a06);
+  a24=casadi_sq(a24);
+  a23=(a23*a24);
+  a25=-2.;
+  a26=(a25*a14);
+  a26=(a26*a06);
+  a26=(a26*a02);
+  a26=(a26*a00);
+  a26=(a26*a12);
+  a26=(a26*a24);
+  a26=(a26*a19);
+  a23=(a23+a26);
+  a26=4.;
+  a27=(a26*a14);
+  a27=(a27*a02);
+  a27=(a27*a00);
+  a27=(a27*a10);
+  a27=(a27*a12);
+  a27=(a27*a24);
+  a27=(a27*a19);
+  a23=(a23+a27);
+  a27=casadi_sq(a12);
+  a27=(a26*a27);
+  a28=(a27*a24);
+  a28=(a28*a19);
+  a23=(a23+a28);
+  a28=casadi_sq(a22);
+  a27=(a27*a28);
+  a29=casadi_sq(a19);
+  a29=(a27*a29);
+  a29=(a23+a29);
+  a27=(a27*a19);
+  a29=(a29+a27);
+  a27=sqrt(a29);
+  a17=(a17+a27);
+  a30=(a15*a17);
+  a30=(a30/a24);
+  a30=(a13?a30:0);
+  a13=(!a13);
+  a31=(a25*a12);
+  a31=(a31*a21);
+  a31=(a31*a22);
+  a31=(a31*a05);
+  a31=(a31+a27);
+  a15=(a15/a31);
+  a15=(a15*a23);
+  a15=(a15/a24);
+  a13=(a13?a15:0);
+  a30=(a30+a13);
+  a08=(a08+a30);
+  a13=-5.0000000000000000e-01;
+  a13=(a13*a06);
+  a15=(a13*a03);
+  a15=(a15/a01);
+  a23=(a15+a09);
+  a31=(a30*a22);
+  a23=(a23+a31);
+  a27=2.;
+  a32=(a27/a14);
+  a32=(a32/a03);
+  a32=(a32*a16);
+  a32=(a32*a12);
+  a33=(a32*a21);
+  a33=(a33*a05);
+  a23=(a23+a33);
+  a34=(a25/a14);
+  a34=(a34/a03);
+  a34=(a34*a16);
+  a34=(a34*a12);
+  a34=(a34*a19);
+  a23=(a23+a34);
+  a08=(a08/a23);
+  a08=log(a08);
+  a04=(a04*a08);
+  if (res[0]!=0) res[0][0]=a04;
+  a04=(a11<a14);
+  a00=(a11<a00);
+  a02=(a11<a02);
+  a08=(a11<a06);
+  a34=1.5707963267948966e+00;
+  a34=(a34-a06);
+  a34=(a11<=a34);
+  a13=(a13/a24);
+  a28=(a13*a28);
+  a24=(a06/a24);
+  a24=(a24*a22);
+  a28=(a28+a24);
+  a28=(a28+a13);
+  a28=(a28+a10);
+  a28=(a11<a28);
   a07=(a07-a10);
-  a07=(a12<a07);
-  a14=(a12<=a20);
-  a25=(a12<=a25);
-  a28=(a12<a28);
-  a22=(a27*a09);
-  a32=(a11*a09);
-  a33=(a22+a32);
-  a29=(2.*a29);
-  a29=(a29*a18);
-  a29=(a29*a05);
-  a33=(a33+a29);
-  a33=(a33+a19);
-  a33=(a33+a16);
-  a33=(a12<a33);
+  a07=(a11<a07);
+  a07=(!a07);
+  a13=7.;
+  a07=(a07?a13:0);
+  a07=(a28?a07:0);
+  a28=(!a28);
+  a13=6.;
+  a28=(a28?a13:0);
+  a07=(a07+a28);
+  a07=(a34?a07:0);
+  a34=(!a34);
+  a28=5.;
+  a34=(a34?a28:0);
+  a07=(a07+a34);
+  a07=(a08?a07:0);
+  a08=(!a08);
+  a08=(a08?a26:0);
+  a07=(a07+a08);
+  a07=(a02?a07:0);
+  a02=(!a02);
+  a08=3.;
+  a02=(a02?a08:0);
+  a07=(a07+a02);
+  a07=(a00?a07:0);
+  a00=(!a00);
+  a00=(a00?a27:0);
+  a07=(a07+a00);
+  a07=(a04?a07:0);
+  a04=(!a04);
+  a04=(a04?a20:0);
+  a07=(a07+a04);
+  a04=(a07==a11);
+  a18=(a11<=a18);
+  a29=(a11<=a29);
+  a17=(a11<a17);
+  a20=(2.*a03);
+  a20=(a20/a01);
+  a20=(a20*a10);
+  a10=(a20*a21);
+  a10=(a10*a05);
   a06=(a06*a03);
   a06=(a06/a01);
-  a06=(a06*a05);
-  a22=(a22-a06);
-  a22=(a22+a27);
-  a27=(2.*a03);
-  a27=(a27/a01);
-  a27=(a27*a10);
+  a01=(a06*a21);
+  a01=(a01*a05);
+  a00=(a10-a01);
+  a27=(2.*a30);
+  a02=(a27*a22);
+  a08=(a02*a19);
+  a00=(a00+a08);
+  a00=(a00+a31);
+  a00=(a00+a33);
+  a00=(a11<a00);
+  a34=(a06*a19);
+  a01=(a01+a34);
+  a15=(a15-a01);
+  a15=(a15+a10);
+  a10=(a20*a19);
+  a15=(a15+a10);
+  a15=(a15+a09);
+  a27=(a27*a21);
+  a27=(a27*a22);
   a27=(a27*a05);
-  a22=(a22+a27);
-  a22=(a22+a32);
-  a22=(a22+a11);
-  a22=(a22+a29);
-  a09=(a19*a09);
-  a22=(a22+a09);
-  a22=(a22+a19);
-  a19=2.;
-  a15=(a19/a15);
-  a15=(a15/a03);
-  a15=(a15*a17);
-  a15=(a15*a13);
-  a15=(a15*a05);
-  a22=(a22+a15);
-  a22=(a22+a16);
-  a22=(a12<a22);
-  a08=log(a08);
-  a08=(a04*a08);
-  a08=(a08-a20);
-  a21=(1./a21);
-  a21=log(a21);
-  a04=(a04*a21);
-  a08=(a08+a04);
-  a12=(a12<a08);
-  a12=(!a12);
-  a08=13.;
-  a12=(a12?a08:0);
-  a12=(a22?a12:0);
-  a22=(!a22);
-  a08=12.;
-  a22=(a22?a08:0);
-  a12=(a12+a22);
-  a12=(a33?a12:0);
-  a33=(!a33);
-  a22=11.;
-  a33=(a33?a22:0);
-  a12=(a12+a33);
-  a12=(a28?a12:0);
-  a28=(!a28);
-  a33=10.;
-  a28=(a28?a33:0);
-  a12=(a12+a28);
-  a12=(a25?a12:0);
-  a25=(!a25);
-  a28=9.;
-  a25=(a25?a28:0);
-  a12=(a12+a25);
-  a12=(a14?a12:0);
-  a14=(!a14);
-  a25=8.;
-  a14=(a14?a25:0);
-  a12=(a12+a14);
-  a12=(a07?a12:0);
-  a07=(!a07);
-  a14=7.;
-  a07=(a07?a14:0);
-  a12=(a12+a07);
-  a12=(a26?a12:0);
-  a26=(!a26);
-  a07=6.;
-  a26=(a26?a07:0);
-  a12=(a12+a26);
-  a12=(a31?a12:0);
-  a31=(!a31);
-  a26=5.;
-  a31=(a31?a26:0);
-  a12=(a12+a31);
-  a12=(a30?a12:0);
-  a30=(!a30);
-  a30=(a30?a24:0);
-  a12=(a12+a30);
-  a12=(a02?a12:0);
-  a02=(!a02);
-  a30=3.;
-  a02=(a02?a30:0);
-  a12=(a12+a02);
-  a12=(a00?a12:0);
+  a15=(a15+a27);
+  a15=(a15+a08);
+  a15=(a15+a31);
+  a15=(a15+a33);
+  a32=(a32*a19);
+  a15=(a15+a32);
+  a15=(a11<a15);
+  a20=(a20-a06);
+  a20=(a20+a02);
+  a26=(a26/a14);
+  a26=(a26/a03);
+  a26=(a26*a16);
+  a26=(a26*a12);
+  a26=(a26*a21);
+  a26=(a26*a05);
+  a20=(a20+a26);
+  a26=-4.;
+  a26=(a26/a14);
+  a26=(a26/a03);
+  a26=(a26*a16);
+  a26=(a26*a12);
+  a26=(a26*a19);
+  a20=(a20+a26);
+  a06=(a06/a20);
+  a09=(a09/a23);
+  a06=(a06+a09);
+  a30=(a30/a23);
+  a06=(a06+a30);
+  a21=(a25*a21);
+  a21=(a21*a05);
+  a06=(a06+a21);
+  a25=(a25*a19);
+  a06=(a06+a25);
+  a25=-1.;
+  a06=(a06+a25);
+  a11=(a11<a06);
+  a11=(!a11);
+  a06=13.;
+  a11=(a11?a06:0);
+  a11=(a15?a11:0);
+  a15=(!a15);
+  a06=12.;
+  a15=(a15?a06:0);
+  a11=(a11+a15);
+  a11=(a00?a11:0);
   a00=(!a00);
-  a00=(a00?a19:0);
-  a12=(a12+a00);
-  a12=(a23?a12:0);
-  a23=(!a23);
-  a00=1.;
-  a23=(a23?a00:0);
-  a12=(a12+a23);
-  if (res[1]!=0) res[1][0]=a12;
+  a15=11.;
+  a00=(a00?a15:0);
+  a11=(a11+a00);
+  a11=(a17?a11:0);
+  a17=(!a17);
+  a00=10.;
+  a17=(a17?a00:0);
+  a11=(a11+a17);
+  a11=(a29?a11:0);
+  a29=(!a29);
+  a17=9.;
+  a29=(a29?a17:0);
+  a11=(a11+a29);
+  a11=(a18?a11:0);
+  a18=(!a18);
+  a29=8.;
+  a18=(a18?a29:0);
+  a11=(a11+a18);
+  a11=(a04?a11:0);
+  a04=(!a04);
+  a04=(a04?a07:0);
+  a11=(a11+a04);
+  if (res[1]!=0) res[1][0]=a11;
   return 0;
 }
 
 CASADI_SYMBOL_EXPORT int rimless_cg_linear_period(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f10(arg, res, iw, w, mem);
+  return casadi_f30(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int rimless_cg_linear_period_checkout(void) {
@@ -3012,8 +6970,471 @@ CASADI_SYMBOL_EXPORT int rimless_cg_linear_period_work_bytes(casadi_int *sz_arg,
   return 0;
 }
 
+/* rimless_cg_linear_period_pre:(M,l,g,alpha,phi)->(k[16]) */
+static int casadi_f31(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17;
+  a00=0.;
+  a01=arg[0]? arg[0][0] : 0;
+  a02=(a00<a01);
+  a03=arg[1]? arg[1][0] : 0;
+  a04=(a00<a03);
+  a05=arg[2]? arg[2][0] : 0;
+  a06=(a00<a05);
+  a07=arg[3]? arg[3][0] : 0;
+  a08=(a00<a07);
+  a09=1.5707963267948966e+00;
+  a09=(a09-a07);
+  a09=(a00<=a09);
+  a10=-5.0000000000000000e-01;
+  a10=(a10*a07);
+  a11=sin(a07);
+  a11=casadi_sq(a11);
+  a12=(a10/a11);
+  a13=cos(a07);
+  a14=casadi_sq(a13);
+  a15=(a12*a14);
+  a16=(a07/a11);
+  a16=(a16*a13);
+  a15=(a15+a16);
+  a15=(a15+a12);
+  a12=arg[4]? arg[4][0] : 0;
+  a15=(a15+a12);
+  a15=(a00<a15);
+  a16=5.0000000000000000e-01;
+  a16=(a16*a07);
+  a17=(a16-a12);
+  a00=(a00<a17);
+  a00=(!a00);
+  a17=7.;
+  a00=(a00?a17:0);
+  a00=(a15?a00:0);
+  a15=(!a15);
+  a17=6.;
+  a15=(a15?a17:0);
+  a00=(a00+a15);
+  a00=(a09?a00:0);
+  a09=(!a09);
+  a15=5.;
+  a09=(a09?a15:0);
+  a00=(a00+a09);
+  a00=(a08?a00:0);
+  a08=(!a08);
+  a09=4.;
+  a08=(a08?a09:0);
+  a00=(a00+a08);
+  a00=(a06?a00:0);
+  a06=(!a06);
+  a08=3.;
+  a06=(a06?a08:0);
+  a00=(a00+a06);
+  a00=(a04?a00:0);
+  a04=(!a04);
+  a06=2.;
+  a04=(a04?a06:0);
+  a00=(a00+a04);
+  a00=(a02?a00:0);
+  a02=(!a02);
+  a04=1.;
+  a02=(a02?a04:0);
+  a00=(a00+a02);
+  if (res[0]!=0) res[0][0]=a00;
+  a00=(1./a01);
+  a02=sqrt(a05);
+  a00=(a00/a02);
+  a04=-1.5000000000000000e+00;
+  a04=pow(a03,a04);
+  a00=(a00*a04);
+  a04=(a00/a11);
+  if (res[0]!=0) res[0][1]=a04;
+  a04=sqrt(a03);
+  a06=(a02/a04);
+  if (res[0]!=0) res[0][2]=a06;
+  if (res[0]!=0) res[0][3]=a13;
+  a13=casadi_sq(a01);
+  a13=(2.*a13);
+  a13=(a13*a07);
+  a08=casadi_sq(a05);
+  a13=(a13*a08);
+  a08=casadi_sq(a03);
+  a13=(a13*a08);
+  a13=(a13*a12);
+  a13=(a13*a11);
+  if (res[0]!=0) res[0][4]=a13;
+  a13=(a01*a07);
+  a13=(a13*a05);
+  a13=(a13*a03);
+  a13=(a13*a11);
+  if (res[0]!=0) res[0][5]=a13;
+  a01=(a01*a05);
+  a01=(a01*a03);
+  a01=(a01*a12);
+  a01=(a01*a11);
+  if (res[0]!=0) res[0][6]=a01;
+  if (res[0]!=0) res[0][7]=a11;
+  if (res[0]!=0) res[0][8]=a14;
+  a07=(a07*a02);
+  a07=(a07/a04);
+  if (res[0]!=0) res[0][9]=a07;
+  a14=(2.*a02);
+  a14=(a14/a04);
+  a14=(a14*a12);
+  a14=(a14-a07);
+  if (res[0]!=0) res[0][10]=a14;
+  if (res[0]!=0) res[0][11]=a00;
+  a06=(a06*a12);
+  if (res[0]!=0) res[0][12]=a06;
+  a10=(a10*a02);
+  a10=(a10/a04);
+  a10=(a10+a06);
+  if (res[0]!=0) res[0][13]=a10;
+  a10=(a04/a02);
+  if (res[0]!=0) res[0][14]=a10;
+  a16=(a16*a02);
+  a16=(a16/a04);
+  a16=(a16+a06);
+  if (res[0]!=0) res[0][15]=a16;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_linear_period_pre(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f31(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_linear_period_pre_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_linear_period_pre_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_linear_period_pre_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_linear_period_pre_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int rimless_cg_linear_period_pre_n_in(void) { return 5;}
+
+CASADI_SYMBOL_EXPORT casadi_int rimless_cg_linear_period_pre_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real rimless_cg_linear_period_pre_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rimless_cg_linear_period_pre_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "M";
+    case 1: return "l";
+    case 2: return "g";
+    case 3: return "alpha";
+    case 4: return "phi";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rimless_cg_linear_period_pre_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "k";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rimless_cg_linear_period_pre_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    case 2: return casadi_s0;
+    case 3: return casadi_s0;
+    case 4: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rimless_cg_linear_period_pre_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s8;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_linear_period_pre_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 5;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_linear_period_pre_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 5*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* rimless_cg_linear_period_pt:(k[16],u0,t_set)->(value,status) */
+static int casadi_f32(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28;
+  a00=arg[0]? arg[0][14] : 0;
+  a01=arg[0]? arg[0][15] : 0;
+  a02=0.;
+  a03=arg[1]? arg[1][0] : 0;
+  a04=(a02<=a03);
+  a05=arg[0]? arg[0][1] : 0;
+  a06=(2.*a03);
+  a07=5.0000000000000000e-01;
+  a08=arg[0]? arg[0][2] : 0;
+  a07=(a07*a08);
+  a08=arg[2]? arg[2][0] : 0;
+  a07=(a07*a08);
+  a07=sinh(a07);
+  a09=casadi_sq(a07);
+  a10=1.;
+  a10=(a09+a10);
+  a10=sqrt(a10);
+  a06=(a06*a10);
+  a11=arg[0]? arg[0][3] : 0;
+  a06=(a06*a11);
+  a06=(a06*a07);
+  a12=arg[0]? arg[0][4] : 0;
+  a13=arg[0]? arg[0][5] : 0;
+  a13=(-a13);
+  a13=(2.*a13);
+  a13=(a13*a03);
+  a13=(a13*a09);
+  a12=(a12+a13);
+  a13=4.;
+  a14=arg[0]? arg[0][6] : 0;
+  a14=(a13*a14);
+  a14=(a14*a03);
+  a14=(a14*a09);
+  a12=(a12+a14);
+  a14=casadi_sq(a03);
+  a14=(a13*a14);
+  a15=arg[0]? arg[0][7] : 0;
+  a15=(a14*a15);
+  a15=(a15*a09);
+  a12=(a12+a15);
+  a15=arg[0]? arg[0][8] : 0;
+  a14=(a14*a15);
+  a15=casadi_sq(a09);
+  a15=(a14*a15);
+  a15=(a12+a15);
+  a14=(a14*a09);
+  a15=(a15+a14);
+  a14=sqrt(a15);
+  a06=(a06+a14);
+  a16=(a05*a06);
+  a16=(a04?a16:0);
+  a04=(!a04);
+  a17=-2.;
+  a18=(a17*a03);
+  a18=(a18*a10);
+  a18=(a18*a11);
+  a18=(a18*a07);
+  a18=(a18+a14);
+  a05=(a05/a18);
+  a05=(a05*a12);
+  a04=(a04?a05:0);
+  a16=(a16+a04);
+  a01=(a01+a16);
+  a04=arg[0]? arg[0][13] : 0;
+  a05=(a16*a11);
+  a12=(a04+a05);
+  a18=arg[0]? arg[0][11] : 0;
+  a14=(2.*a18);
+  a14=(a14*a03);
+  a19=(a14*a10);
+  a19=(a19*a07);
+  a12=(a12+a19);
+  a20=(-a18);
+  a20=(2.*a20);
+  a20=(a20*a03);
+  a20=(a20*a09);
+  a12=(a12+a20);
+  a01=(a01/a12);
+  a01=log(a01);
+  a00=(a00*a01);
+  if (res[0]!=0) res[0][0]=a00;
+  a00=arg[0]? arg[0][0] : 0;
+  a01=(a00==a02);
+  a08=(a02<=a08);
+  a15=(a02<=a15);
+  a06=(a02<a06);
+  a20=arg[0]? arg[0][12] : 0;
+  a21=(2.*a20);
+  a22=(a21*a10);
+  a22=(a22*a07);
+  a23=arg[0]? arg[0][9] : 0;
+  a24=(a23*a10);
+  a24=(a24*a07);
+  a25=(a22-a24);
+  a26=(2.*a16);
+  a27=(a26*a11);
+  a28=(a27*a09);
+  a25=(a25+a28);
+  a25=(a25+a05);
+  a25=(a25+a19);
+  a25=(a02<a25);
+  a04=(a04-a24);
+  a24=(a23*a09);
+  a04=(a04-a24);
+  a04=(a04+a22);
+  a21=(a21*a09);
+  a04=(a04+a21);
+  a26=(a26*a10);
+  a26=(a26*a11);
+  a26=(a26*a07);
+  a04=(a04+a26);
+  a04=(a04+a28);
+  a04=(a04+a05);
+  a04=(a04+a19);
+  a14=(a14*a09);
+  a04=(a04+a14);
+  a04=(a02<a04);
+  a14=arg[0]? arg[0][10] : 0;
+  a14=(a14+a27);
+  a13=(a13*a18);
+  a13=(a13*a03);
+  a03=(a13*a10);
+  a03=(a03*a07);
+  a14=(a14+a03);
+  a13=(a13*a09);
+  a14=(a14-a13);
+  a23=(a23/a14);
+  a20=(a20/a12);
+  a23=(a23+a20);
+  a16=(a16/a12);
+  a23=(a23+a16);
+  a10=(a17*a10);
+  a10=(a10*a07);
+  a23=(a23+a10);
+  a17=(a17*a09);
+  a23=(a23+a17);
+  a17=-1.;
+  a23=(a23+a17);
+  a02=(a02<a23);
+  a02=(!a02);
+  a23=13.;
+  a02=(a02?a23:0);
+  a02=(a04?a02:0);
+  a04=(!a04);
+  a23=12.;
+  a04=(a04?a23:0);
+  a02=(a02+a04);
+  a02=(a25?a02:0);
+  a25=(!a25);
+  a04=11.;
+  a25=(a25?a04:0);
+  a02=(a02+a25);
+  a02=(a06?a02:0);
+  a06=(!a06);
+  a25=10.;
+  a06=(a06?a25:0);
+  a02=(a02+a06);
+  a02=(a15?a02:0);
+  a15=(!a15);
+  a06=9.;
+  a15=(a15?a06:0);
+  a02=(a02+a15);
+  a02=(a08?a02:0);
+  a08=(!a08);
+  a15=8.;
+  a08=(a08?a15:0);
+  a02=(a02+a08);
+  a02=(a01?a02:0);
+  a01=(!a01);
+  a01=(a01?a00:0);
+  a02=(a02+a01);
+  if (res[1]!=0) res[1][0]=a02;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_linear_period_pt(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f32(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_linear_period_pt_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_linear_period_pt_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_linear_period_pt_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_linear_period_pt_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int rimless_cg_linear_period_pt_n_in(void) { return 3;}
+
+CASADI_SYMBOL_EXPORT casadi_int rimless_cg_linear_period_pt_n_out(void) { return 2;}
+
+CASADI_SYMBOL_EXPORT casadi_real rimless_cg_linear_period_pt_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rimless_cg_linear_period_pt_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "k";
+    case 1: return "u0";
+    case 2: return "t_set";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rimless_cg_linear_period_pt_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "value";
+    case 1: return "status";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rimless_cg_linear_period_pt_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s8;
+    case 1: return casadi_s0;
+    case 2: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rimless_cg_linear_period_pt_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_linear_period_pt_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 3;
+  if (sz_res) *sz_res = 2;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_linear_period_pt_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 3*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 2*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
 /* rimless_cg_barrier_bounds:(M,l,g,alpha,phi)->(value[2],status) */
-static int casadi_f11(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f33(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   a00=5.0000000000000000e-01;
   a01=arg[3]? arg[3][0] : 0;
@@ -3052,46 +7473,49 @@ static int casadi_f11(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a11=(a11+a10);
   a11=(a03<a11);
   a00=(a00-a10);
-  a03=(a03<a00);
-  a03=(!a03);
-  a00=7.;
-  a03=(a03?a00:0);
-  a03=(a11?a03:0);
+  a00=(a03<a00);
+  a00=(!a00);
+  a10=7.;
+  a00=(a00?a10:0);
+  a00=(a11?a00:0);
   a11=(!a11);
-  a00=6.;
-  a11=(a11?a00:0);
-  a03=(a03+a11);
-  a03=(a09?a03:0);
+  a10=6.;
+  a11=(a11?a10:0);
+  a00=(a00+a11);
+  a00=(a09?a00:0);
   a09=(!a09);
   a11=5.;
   a09=(a09?a11:0);
-  a03=(a03+a09);
-  a03=(a08?a03:0);
+  a00=(a00+a09);
+  a00=(a08?a00:0);
   a08=(!a08);
   a09=4.;
   a08=(a08?a09:0);
-  a03=(a03+a08);
-  a03=(a07?a03:0);
+  a00=(a00+a08);
+  a00=(a07?a00:0);
   a07=(!a07);
   a08=3.;
   a07=(a07?a08:0);
-  a03=(a03+a07);
-  a03=(a06?a03:0);
+  a00=(a00+a07);
+  a00=(a06?a00:0);
   a06=(!a06);
   a07=2.;
   a06=(a06?a07:0);
-  a03=(a03+a06);
-  a03=(a05?a03:0);
+  a00=(a00+a06);
+  a00=(a05?a00:0);
   a05=(!a05);
   a06=1.;
   a05=(a05?a06:0);
-  a03=(a03+a05);
+  a00=(a00+a05);
+  a03=(a00==a03);
+  a03=(!a03);
+  a03=(a03?a00:0);
   if (res[1]!=0) res[1][0]=a03;
   return 0;
 }
 
 CASADI_SYMBOL_EXPORT int rimless_cg_barrier_bounds(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f11(arg, res, iw, w, mem);
+  return casadi_f33(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int rimless_cg_barrier_bounds_checkout(void) {
@@ -3172,11 +7596,10 @@ CASADI_SYMBOL_EXPORT int rimless_cg_barrier_bounds_work_bytes(casadi_int *sz_arg
 }
 
 /* rimless_cg_validity:(M,l,g,alpha,phi,u0,t_set)->(value,status) */
-static int casadi_f12(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f34(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
-  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
-  casadi_real a36, a37;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31;
   a00=0.;
   a01=arg[0]? arg[0][0] : 0;
   a02=(a00<a01);
@@ -3206,202 +7629,233 @@ static int casadi_f12(const casadi_real** arg, casadi_real** res, casadi_int* iw
   a15=(a00<a15);
   a16=5.0000000000000000e-01;
   a17=(a16*a07);
-  a18=(a17-a12);
-  a18=(a00<a18);
-  a19=arg[6]? arg[6][0] : 0;
-  a20=(a00<=a19);
-  a21=casadi_sq(a01);
-  a21=(2.*a21);
-  a21=(a21*a07);
-  a22=casadi_sq(a05);
-  a21=(a21*a22);
-  a22=casadi_sq(a03);
-  a21=(a21*a22);
-  a21=(a21*a12);
-  a21=(a21*a11);
-  a22=-2.;
-  a23=(a22*a01);
-  a23=(a23*a07);
-  a23=(a23*a05);
-  a23=(a23*a03);
-  a24=arg[5]? arg[5][0] : 0;
-  a23=(a23*a24);
-  a23=(a23*a11);
-  a25=sqrt(a05);
-  a16=(a16*a25);
-  a26=sqrt(a03);
-  a16=(a16/a26);
-  a16=(a16*a19);
-  a16=sinh(a16);
-  a16=casadi_sq(a16);
-  a23=(a23*a16);
-  a21=(a21+a23);
-  a23=4.;
-  a27=(a23*a01);
-  a27=(a27*a05);
-  a27=(a27*a03);
-  a27=(a27*a12);
-  a27=(a27*a24);
-  a27=(a27*a11);
-  a27=(a27*a16);
-  a21=(a21+a27);
-  a27=casadi_sq(a24);
-  a05=(a23*a27);
-  a05=(a05*a11);
-  a05=(a05*a16);
-  a21=(a21+a05);
-  a27=(a27*a14);
-  a14=(a25/a26);
-  a05=(a14*a19);
-  a05=sinh(a05);
-  a28=casadi_sq(a05);
-  a27=(a27*a28);
-  a27=(a21+a27);
-  a28=(a00<=a27);
-  a29=(a24*a13);
-  a29=(a29*a05);
-  a27=sqrt(a27);
-  a30=(a29+a27);
-  a31=(a00<a30);
-  a10=(a10*a25);
-  a10=(a10/a26);
-  a32=(a10*a05);
-  a14=(a14*a12);
-  a33=(a14*a05);
-  a34=(a32+a33);
-  a35=(a00<=a24);
-  a36=(1./a01);
-  a36=(a36/a25);
-  a37=-1.5000000000000000e+00;
-  a03=pow(a03,a37);
-  a36=(a36*a03);
-  a30=(a36*a30);
-  a30=(a30/a11);
-  a30=(a35?a30:0);
-  a35=(!a35);
-  a27=(a27-a29);
-  a27=(a36/a27);
-  a27=(a27*a21);
-  a27=(a27/a11);
-  a35=(a35?a27:0);
-  a30=(a30+a35);
-  a35=(2.*a30);
-  a35=(a35*a13);
-  a35=(a35*a16);
-  a34=(a34+a35);
-  a13=(a30*a13);
-  a34=(a34+a13);
-  a36=(a36*a24);
-  a36=(a36*a05);
-  a34=(a34+a36);
-  a34=(a00<a34);
-  a07=(a07*a25);
-  a07=(a07/a26);
-  a07=(a07*a16);
-  a32=(a32-a07);
-  a32=(a32+a10);
-  a07=(2.*a25);
-  a07=(a07/a26);
-  a07=(a07*a12);
-  a07=(a07*a16);
-  a32=(a32+a07);
-  a32=(a32+a33);
-  a32=(a32+a14);
-  a32=(a32+a35);
-  a05=(a13*a05);
-  a32=(a32+a05);
-  a32=(a32+a13);
-  a05=2.;
-  a35=(a05/a01);
-  a35=(a35/a25);
-  a35=(a35*a03);
-  a35=(a35*a24);
-  a35=(a35*a16);
-  a32=(a32+a35);
-  a32=(a32+a36);
-  a32=(a00<a32);
-  a35=(a26/a25);
-  a17=(a17*a25);
-  a17=(a17/a26);
-  a17=(a17+a14);
-  a17=(a17+a30);
-  a17=log(a17);
-  a17=(a35*a17);
-  a17=(a17-a19);
-  a10=(a10+a14);
-  a10=(a10+a13);
-  a22=(a22/a01);
-  a22=(a22/a25);
-  a22=(a22*a03);
-  a22=(a22*a24);
-  a22=(a22*a16);
-  a10=(a10+a22);
-  a10=(a10+a36);
-  a10=(1./a10);
-  a10=log(a10);
-  a35=(a35*a10);
-  a17=(a17+a35);
-  a00=(a00<a17);
-  a00=(!a00);
-  a17=13.;
-  a00=(a00?a17:0);
-  a00=(a32?a00:0);
-  a32=(!a32);
-  a17=12.;
-  a32=(a32?a17:0);
-  a00=(a00+a32);
-  a00=(a34?a00:0);
-  a34=(!a34);
-  a32=11.;
-  a34=(a34?a32:0);
-  a00=(a00+a34);
-  a00=(a31?a00:0);
-  a31=(!a31);
-  a34=10.;
-  a31=(a31?a34:0);
-  a00=(a00+a31);
-  a00=(a28?a00:0);
-  a28=(!a28);
-  a31=9.;
-  a28=(a28?a31:0);
-  a00=(a00+a28);
-  a00=(a20?a00:0);
-  a20=(!a20);
-  a28=8.;
-  a20=(a20?a28:0);
-  a00=(a00+a20);
-  a00=(a18?a00:0);
-  a18=(!a18);
-  a20=7.;
-  a18=(a18?a20:0);
-  a00=(a00+a18);
-  a00=(a15?a00:0);
+  a17=(a17-a12);
+  a17=(a00<a17);
+  a17=(!a17);
+  a18=7.;
+  a17=(a17?a18:0);
+  a17=(a15?a17:0);
   a15=(!a15);
   a18=6.;
   a15=(a15?a18:0);
-  a00=(a00+a15);
-  a00=(a09?a00:0);
+  a17=(a17+a15);
+  a17=(a09?a17:0);
   a09=(!a09);
   a15=5.;
   a09=(a09?a15:0);
-  a00=(a00+a09);
-  a00=(a08?a00:0);
+  a17=(a17+a09);
+  a17=(a08?a17:0);
   a08=(!a08);
-  a08=(a08?a23:0);
-  a00=(a00+a08);
-  a00=(a06?a00:0);
+  a09=4.;
+  a08=(a08?a09:0);
+  a17=(a17+a08);
+  a17=(a06?a17:0);
   a06=(!a06);
   a08=3.;
   a06=(a06?a08:0);
-  a00=(a00+a06);
-  a00=(a04?a00:0);
+  a17=(a17+a06);
+  a17=(a04?a17:0);
   a04=(!a04);
-  a04=(a04?a05:0);
-  a00=(a00+a04);
-  a00=(a02?a00:0);
+  a06=2.;
+  a04=(a04?a06:0);
+  a17=(a17+a04);
+  a17=(a02?a17:0);
   a02=(!a02);
   a04=1.;
   a02=(a02?a04:0);
+  a17=(a17+a02);
+  a02=(a17==a00);
+  a08=arg[6]? arg[6][0] : 0;
+  a15=(a00<=a08);
+  a18=casadi_sq(a01);
+  a18=(2.*a18);
+  a18=(a18*a07);
+  a19=casadi_sq(a05);
+  a18=(a18*a19);
+  a19=casadi_sq(a03);
+  a18=(a18*a19);
+  a18=(a18*a12);
+  a18=(a18*a11);
+  a19=-2.;
+  a20=(a19*a01);
+  a20=(a20*a07);
+  a20=(a20*a05);
+  a20=(a20*a03);
+  a21=arg[5]? arg[5][0] : 0;
+  a20=(a20*a21);
+  a20=(a20*a11);
+  a22=sqrt(a05);
+  a16=(a16*a22);
+  a23=sqrt(a03);
+  a16=(a16/a23);
+  a16=(a16*a08);
+  a16=sinh(a16);
+  a08=casadi_sq(a16);
+  a20=(a20*a08);
+  a18=(a18+a20);
+  a20=(a09*a01);
+  a20=(a20*a05);
+  a20=(a20*a03);
+  a20=(a20*a12);
+  a20=(a20*a21);
+  a20=(a20*a11);
+  a20=(a20*a08);
+  a18=(a18+a20);
+  a20=casadi_sq(a21);
+  a20=(a09*a20);
+  a05=(a20*a11);
+  a05=(a05*a08);
+  a18=(a18+a05);
+  a20=(a20*a14);
+  a14=casadi_sq(a08);
+  a14=(a20*a14);
+  a14=(a18+a14);
+  a20=(a20*a08);
+  a14=(a14+a20);
+  a20=(a00<=a14);
+  a05=(2.*a21);
+  a04=(a08+a04);
+  a04=sqrt(a04);
+  a05=(a05*a04);
+  a05=(a05*a13);
+  a05=(a05*a16);
+  a14=sqrt(a14);
+  a05=(a05+a14);
+  a24=(a00<a05);
+  a25=(2.*a22);
+  a25=(a25/a23);
+  a25=(a25*a12);
+  a26=(a25*a04);
+  a26=(a26*a16);
+  a07=(a07*a22);
+  a07=(a07/a23);
+  a27=(a07*a04);
+  a27=(a27*a16);
+  a28=(a26-a27);
+  a29=(a00<=a21);
+  a30=(1./a01);
+  a30=(a30/a22);
+  a31=-1.5000000000000000e+00;
+  a03=pow(a03,a31);
+  a30=(a30*a03);
+  a05=(a30*a05);
+  a05=(a05/a11);
+  a05=(a29?a05:0);
+  a29=(!a29);
+  a31=(a19*a21);
+  a31=(a31*a04);
+  a31=(a31*a13);
+  a31=(a31*a16);
+  a31=(a31+a14);
+  a30=(a30/a31);
+  a30=(a30*a18);
+  a30=(a30/a11);
+  a29=(a29?a30:0);
+  a05=(a05+a29);
+  a29=(2.*a05);
+  a30=(a29*a13);
+  a11=(a30*a08);
+  a28=(a28+a11);
+  a18=(a05*a13);
+  a28=(a28+a18);
+  a06=(a06/a01);
+  a06=(a06/a22);
+  a06=(a06*a03);
+  a06=(a06*a21);
+  a31=(a06*a04);
+  a31=(a31*a16);
+  a28=(a28+a31);
+  a28=(a00<a28);
+  a10=(a10*a22);
+  a10=(a10/a23);
+  a14=(a07*a08);
+  a27=(a27+a14);
+  a27=(a10-a27);
+  a27=(a27+a26);
+  a26=(a25*a08);
+  a27=(a27+a26);
+  a23=(a22/a23);
+  a23=(a23*a12);
+  a27=(a27+a23);
+  a29=(a29*a04);
+  a29=(a29*a13);
+  a29=(a29*a16);
+  a27=(a27+a29);
+  a27=(a27+a11);
+  a27=(a27+a18);
+  a27=(a27+a31);
+  a06=(a06*a08);
+  a27=(a27+a06);
+  a27=(a00<a27);
+  a25=(a25-a07);
+  a25=(a25+a30);
+  a09=(a09/a01);
+  a09=(a09/a22);
+  a09=(a09*a03);
+  a09=(a09*a21);
+  a09=(a09*a04);
+  a09=(a09*a16);
+  a25=(a25+a09);
+  a09=-4.;
+  a09=(a09/a01);
+  a09=(a09/a22);
+  a09=(a09*a03);
+  a09=(a09*a21);
+  a09=(a09*a08);
+  a25=(a25+a09);
+  a07=(a07/a25);
+  a10=(a10+a23);
+  a10=(a10+a18);
+  a10=(a10+a31);
+  a01=(a19/a01);
+  a01=(a01/a22);
+  a01=(a01*a03);
+  a01=(a01*a21);
+  a01=(a01*a08);
+  a10=(a10+a01);
+  a23=(a23/a10);
+  a07=(a07+a23);
+  a05=(a05/a10);
+  a07=(a07+a05);
+  a04=(a19*a04);
+  a04=(a04*a16);
+  a07=(a07+a04);
+  a19=(a19*a08);
+  a07=(a07+a19);
+  a19=-1.;
+  a07=(a07+a19);
+  a00=(a00<a07);
+  a00=(!a00);
+  a07=13.;
+  a00=(a00?a07:0);
+  a00=(a27?a00:0);
+  a27=(!a27);
+  a07=12.;
+  a27=(a27?a07:0);
+  a00=(a00+a27);
+  a00=(a28?a00:0);
+  a28=(!a28);
+  a27=11.;
+  a28=(a28?a27:0);
+  a00=(a00+a28);
+  a00=(a24?a00:0);
+  a24=(!a24);
+  a28=10.;
+  a24=(a24?a28:0);
+  a00=(a00+a24);
+  a00=(a20?a00:0);
+  a20=(!a20);
+  a24=9.;
+  a20=(a20?a24:0);
+  a00=(a00+a20);
+  a00=(a15?a00:0);
+  a15=(!a15);
+  a20=8.;
+  a15=(a15?a20:0);
+  a00=(a00+a15);
+  a00=(a02?a00:0);
+  a02=(!a02);
+  a02=(a02?a17:0);
   a00=(a00+a02);
   if (res[0]!=0) res[0][0]=a00;
   if (res[1]!=0) res[1][0]=a00;
@@ -3409,7 +7863,7 @@ static int casadi_f12(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int rimless_cg_validity(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f12(arg, res, iw, w, mem);
+  return casadi_f34(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int rimless_cg_validity_checkout(void) {
@@ -3493,298 +7947,772 @@ CASADI_SYMBOL_EXPORT int rimless_cg_validity_work_bytes(casadi_int *sz_arg, casa
   return 0;
 }
 
-/* rimless_cg_deadbeat_u0:(M,l,g,alpha,phi,t_set)->(value,status) */
-static int casadi_f13(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+/* rimless_cg_validity_pre:(M,l,g,alpha,phi)->(k[14]) */
+static int casadi_f35(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16;
+  a00=0.;
+  a01=arg[0]? arg[0][0] : 0;
+  a02=(a00<a01);
+  a03=arg[1]? arg[1][0] : 0;
+  a04=(a00<a03);
+  a05=arg[2]? arg[2][0] : 0;
+  a06=(a00<a05);
+  a07=arg[3]? arg[3][0] : 0;
+  a08=(a00<a07);
+  a09=1.5707963267948966e+00;
+  a09=(a09-a07);
+  a09=(a00<=a09);
+  a10=-5.0000000000000000e-01;
+  a10=(a10*a07);
+  a11=sin(a07);
+  a11=casadi_sq(a11);
+  a12=(a10/a11);
+  a13=cos(a07);
+  a14=casadi_sq(a13);
+  a15=(a12*a14);
+  a16=(a07/a11);
+  a16=(a16*a13);
+  a15=(a15+a16);
+  a15=(a15+a12);
+  a12=arg[4]? arg[4][0] : 0;
+  a15=(a15+a12);
+  a15=(a00<a15);
+  a16=5.0000000000000000e-01;
+  a16=(a16*a07);
+  a16=(a16-a12);
+  a00=(a00<a16);
+  a00=(!a00);
+  a16=7.;
+  a00=(a00?a16:0);
+  a00=(a15?a00:0);
+  a15=(!a15);
+  a16=6.;
+  a15=(a15?a16:0);
+  a00=(a00+a15);
+  a00=(a09?a00:0);
+  a09=(!a09);
+  a15=5.;
+  a09=(a09?a15:0);
+  a00=(a00+a09);
+  a00=(a08?a00:0);
+  a08=(!a08);
+  a09=4.;
+  a08=(a08?a09:0);
+  a00=(a00+a08);
+  a00=(a06?a00:0);
+  a06=(!a06);
+  a08=3.;
+  a06=(a06?a08:0);
+  a00=(a00+a06);
+  a00=(a04?a00:0);
+  a04=(!a04);
+  a06=2.;
+  a04=(a04?a06:0);
+  a00=(a00+a04);
+  a00=(a02?a00:0);
+  a02=(!a02);
+  a04=1.;
+  a02=(a02?a04:0);
+  a00=(a00+a02);
+  if (res[0]!=0) res[0][0]=a00;
+  a00=(1./a01);
+  a02=sqrt(a05);
+  a00=(a00/a02);
+  a04=-1.5000000000000000e+00;
+  a04=pow(a03,a04);
+  a00=(a00*a04);
+  a04=(a00/a11);
+  if (res[0]!=0) res[0][1]=a04;
+  a04=sqrt(a03);
+  a06=(a02/a04);
+  if (res[0]!=0) res[0][2]=a06;
+  if (res[0]!=0) res[0][3]=a13;
+  a13=casadi_sq(a01);
+  a13=(2.*a13);
+  a13=(a13*a07);
+  a08=casadi_sq(a05);
+  a13=(a13*a08);
+  a08=casadi_sq(a03);
+  a13=(a13*a08);
+  a13=(a13*a12);
+  a13=(a13*a11);
+  if (res[0]!=0) res[0][4]=a13;
+  a13=(a01*a07);
+  a13=(a13*a05);
+  a13=(a13*a03);
+  a13=(a13*a11);
+  if (res[0]!=0) res[0][5]=a13;
+  a01=(a01*a05);
+  a01=(a01*a03);
+  a01=(a01*a12);
+  a01=(a01*a11);
+  if (res[0]!=0) res[0][6]=a01;
+  if (res[0]!=0) res[0][7]=a11;
+  if (res[0]!=0) res[0][8]=a14;
+  a07=(a07*a02);
+  a07=(a07/a04);
+  if (res[0]!=0) res[0][9]=a07;
+  a14=(2.*a02);
+  a14=(a14/a04);
+  a14=(a14*a12);
+  a14=(a14-a07);
+  if (res[0]!=0) res[0][10]=a14;
+  if (res[0]!=0) res[0][11]=a00;
+  a06=(a06*a12);
+  if (res[0]!=0) res[0][12]=a06;
+  a10=(a10*a02);
+  a10=(a10/a04);
+  a10=(a10+a06);
+  if (res[0]!=0) res[0][13]=a10;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_validity_pre(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f35(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_validity_pre_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_validity_pre_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_validity_pre_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_validity_pre_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int rimless_cg_validity_pre_n_in(void) { return 5;}
+
+CASADI_SYMBOL_EXPORT casadi_int rimless_cg_validity_pre_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real rimless_cg_validity_pre_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rimless_cg_validity_pre_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "M";
+    case 1: return "l";
+    case 2: return "g";
+    case 3: return "alpha";
+    case 4: return "phi";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rimless_cg_validity_pre_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "k";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rimless_cg_validity_pre_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    case 2: return casadi_s0;
+    case 3: return casadi_s0;
+    case 4: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rimless_cg_validity_pre_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s4;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_validity_pre_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 5;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_validity_pre_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 5*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* rimless_cg_validity_pt:(k[14],u0,t_set)->(value,status) */
+static int casadi_f36(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
-  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
-  casadi_real a36, a37, a38;
+  casadi_real a24, a25, a26, a27, a28;
   a00=arg[0]? arg[0][0] : 0;
-  a01=(2.*a00);
-  a02=arg[3]? arg[3][0] : 0;
-  a01=(a01*a02);
+  a01=0.;
+  a02=(a00==a01);
   a03=arg[2]? arg[2][0] : 0;
-  a01=(a01*a03);
-  a04=arg[1]? arg[1][0] : 0;
-  a01=(a01*a04);
-  a05=sin(a02);
-  a05=casadi_sq(a05);
-  a01=(a01*a05);
-  a06=cos(a02);
-  a07=casadi_sq(a06);
-  a01=(a01*a07);
+  a04=(a01<=a03);
+  a05=arg[0]? arg[0][4] : 0;
+  a06=arg[0]? arg[0][5] : 0;
+  a06=(-a06);
+  a06=(2.*a06);
+  a07=arg[1]? arg[1][0] : 0;
+  a06=(a06*a07);
   a08=5.0000000000000000e-01;
-  a09=sqrt(a03);
-  a10=(a08*a09);
-  a11=sqrt(a04);
-  a10=(a10/a11);
-  a12=arg[5]? arg[5][0] : 0;
-  a10=(a10*a12);
-  a10=sinh(a10);
-  a10=casadi_sq(a10);
-  a01=(a01*a10);
-  a13=-4.;
-  a14=(a13*a00);
-  a14=(a14*a03);
-  a14=(a14*a04);
-  a15=arg[4]? arg[4][0] : 0;
-  a14=(a14*a15);
-  a14=(a14*a05);
-  a14=(a14*a07);
-  a14=(a14*a10);
-  a01=(a01+a14);
-  a14=-2.;
-  a16=casadi_sq(a00);
-  a17=(a14*a16);
-  a17=(a17*a02);
-  a18=casadi_sq(a03);
-  a17=(a17*a18);
-  a19=casadi_sq(a04);
-  a17=(a17*a19);
-  a17=(a17*a15);
-  a20=16.;
-  a20=(a20*a05);
-  a20=(a20*a07);
-  a20=(a20*a10);
-  a21=4.;
-  a22=casadi_sq(a07);
-  a23=(a21*a22);
-  a24=(a09/a11);
-  a25=(a24*a12);
-  a25=sinh(a25);
-  a26=casadi_sq(a25);
-  a23=(a23*a26);
-  a20=(a20+a23);
-  a13=(a13*a26);
-  a20=(a20+a13);
-  a17=(a17*a20);
-  a17=(a17*a05);
-  a17=(a17*a07);
-  a20=(a14*a00);
-  a20=(a20*a02);
-  a20=(a20*a03);
-  a20=(a20*a04);
-  a13=(a20*a05);
-  a13=(a13*a07);
-  a13=(a13*a10);
-  a23=(a21*a00);
-  a23=(a23*a03);
-  a23=(a23*a04);
-  a23=(a23*a15);
-  a27=(a23*a05);
-  a27=(a27*a07);
-  a27=(a27*a10);
-  a13=(a13+a27);
-  a13=casadi_sq(a13);
-  a17=(a17+a13);
-  a17=sqrt(a17);
-  a01=(a01+a17);
-  a17=8.;
-  a13=(a17*a05);
-  a13=(a13*a07);
-  a13=(a13*a10);
-  a22=(2.*a22);
-  a22=(a22*a26);
-  a13=(a13+a22);
-  a22=(a14*a26);
-  a13=(a13+a22);
-  a01=(a01/a13);
-  if (res[0]!=0) res[0][0]=a01;
-  a13=0.;
-  a22=(a13<a00);
-  a27=(a13<a04);
-  a03=(a13<a03);
-  a28=(a13<a02);
-  a29=1.5707963267948966e+00;
-  a29=(a29-a02);
-  a29=(a13<=a29);
-  a30=-5.0000000000000000e-01;
-  a30=(a30*a02);
-  a31=(a30/a05);
-  a32=(a31*a07);
-  a33=(a02/a05);
-  a33=(a33*a06);
-  a32=(a32+a33);
-  a32=(a32+a31);
-  a32=(a32+a15);
-  a32=(a13<a32);
-  a08=(a08*a02);
-  a31=(a08-a15);
-  a31=(a13<a31);
-  a33=(a13<=a12);
-  a16=(2.*a16);
-  a16=(a16*a02);
-  a16=(a16*a18);
-  a16=(a16*a19);
-  a16=(a16*a15);
-  a16=(a16*a05);
-  a20=(a20*a01);
-  a20=(a20*a05);
-  a20=(a20*a10);
-  a16=(a16+a20);
-  a23=(a23*a01);
-  a23=(a23*a05);
-  a23=(a23*a10);
-  a16=(a16+a23);
-  a23=casadi_sq(a01);
-  a20=(a21*a23);
-  a20=(a20*a05);
-  a20=(a20*a10);
-  a16=(a16+a20);
-  a23=(a23*a07);
-  a23=(a23*a26);
-  a23=(a16+a23);
-  a26=(a13<=a23);
-  a07=(a01*a06);
-  a07=(a07*a25);
-  a23=sqrt(a23);
-  a20=(a07+a23);
-  a19=(a13<a20);
-  a30=(a30*a09);
-  a30=(a30/a11);
-  a18=(a30*a25);
-  a24=(a24*a15);
-  a34=(a24*a25);
-  a35=(a18+a34);
-  a36=(a13<=a01);
-  a37=(1./a00);
-  a37=(a37/a09);
-  a38=-1.5000000000000000e+00;
-  a04=pow(a04,a38);
-  a37=(a37*a04);
-  a20=(a37*a20);
-  a20=(a20/a05);
-  a20=(a36?a20:0);
-  a36=(!a36);
-  a23=(a23-a07);
-  a23=(a37/a23);
-  a23=(a23*a16);
-  a23=(a23/a05);
-  a36=(a36?a23:0);
-  a20=(a20+a36);
-  a36=(2.*a20);
-  a36=(a36*a06);
-  a36=(a36*a10);
-  a35=(a35+a36);
-  a06=(a20*a06);
-  a35=(a35+a06);
-  a37=(a37*a01);
-  a37=(a37*a25);
-  a35=(a35+a37);
-  a35=(a13<a35);
-  a02=(a02*a09);
-  a02=(a02/a11);
-  a02=(a02*a10);
-  a18=(a18-a02);
-  a18=(a18+a30);
-  a02=(2.*a09);
-  a02=(a02/a11);
-  a02=(a02*a15);
-  a02=(a02*a10);
-  a18=(a18+a02);
-  a18=(a18+a34);
-  a18=(a18+a24);
-  a18=(a18+a36);
-  a25=(a06*a25);
-  a18=(a18+a25);
-  a18=(a18+a06);
-  a25=2.;
-  a36=(a25/a00);
-  a36=(a36/a09);
-  a36=(a36*a04);
-  a36=(a36*a01);
-  a36=(a36*a10);
-  a18=(a18+a36);
-  a18=(a18+a37);
-  a18=(a13<a18);
-  a36=(a11/a09);
+  a09=arg[0]? arg[0][2] : 0;
   a08=(a08*a09);
-  a08=(a08/a11);
-  a08=(a08+a24);
-  a08=(a08+a20);
-  a08=log(a08);
-  a08=(a36*a08);
-  a08=(a08-a12);
-  a30=(a30+a24);
-  a30=(a30+a06);
-  a14=(a14/a00);
-  a14=(a14/a09);
-  a14=(a14*a04);
-  a14=(a14*a01);
-  a14=(a14*a10);
-  a30=(a30+a14);
-  a30=(a30+a37);
-  a30=(1./a30);
-  a30=log(a30);
-  a36=(a36*a30);
-  a08=(a08+a36);
-  a13=(a13<a08);
-  a13=(!a13);
-  a08=13.;
-  a13=(a13?a08:0);
-  a13=(a18?a13:0);
-  a18=(!a18);
-  a08=12.;
-  a18=(a18?a08:0);
-  a13=(a13+a18);
-  a13=(a35?a13:0);
-  a35=(!a35);
-  a18=11.;
-  a35=(a35?a18:0);
-  a13=(a13+a35);
-  a13=(a19?a13:0);
+  a08=(a08*a03);
+  a08=sinh(a08);
+  a03=casadi_sq(a08);
+  a06=(a06*a03);
+  a05=(a05+a06);
+  a06=4.;
+  a09=arg[0]? arg[0][6] : 0;
+  a09=(a06*a09);
+  a09=(a09*a07);
+  a09=(a09*a03);
+  a05=(a05+a09);
+  a09=casadi_sq(a07);
+  a09=(a06*a09);
+  a10=arg[0]? arg[0][7] : 0;
+  a10=(a09*a10);
+  a10=(a10*a03);
+  a05=(a05+a10);
+  a10=arg[0]? arg[0][8] : 0;
+  a09=(a09*a10);
+  a10=casadi_sq(a03);
+  a10=(a09*a10);
+  a10=(a05+a10);
+  a09=(a09*a03);
+  a10=(a10+a09);
+  a09=(a01<=a10);
+  a11=(2.*a07);
+  a12=1.;
+  a12=(a03+a12);
+  a12=sqrt(a12);
+  a11=(a11*a12);
+  a13=arg[0]? arg[0][3] : 0;
+  a11=(a11*a13);
+  a11=(a11*a08);
+  a10=sqrt(a10);
+  a11=(a11+a10);
+  a14=(a01<a11);
+  a15=arg[0]? arg[0][12] : 0;
+  a16=(2.*a15);
+  a17=(a16*a12);
+  a17=(a17*a08);
+  a18=arg[0]? arg[0][9] : 0;
+  a19=(a18*a12);
+  a19=(a19*a08);
+  a20=(a17-a19);
+  a21=(a01<=a07);
+  a22=arg[0]? arg[0][1] : 0;
+  a11=(a22*a11);
+  a11=(a21?a11:0);
+  a21=(!a21);
+  a23=-2.;
+  a24=(a23*a07);
+  a24=(a24*a12);
+  a24=(a24*a13);
+  a24=(a24*a08);
+  a24=(a24+a10);
+  a22=(a22/a24);
+  a22=(a22*a05);
+  a21=(a21?a22:0);
+  a11=(a11+a21);
+  a21=(2.*a11);
+  a22=(a21*a13);
+  a05=(a22*a03);
+  a20=(a20+a05);
+  a24=(a11*a13);
+  a20=(a20+a24);
+  a10=arg[0]? arg[0][11] : 0;
+  a25=(2.*a10);
+  a25=(a25*a07);
+  a26=(a25*a12);
+  a26=(a26*a08);
+  a20=(a20+a26);
+  a20=(a01<a20);
+  a27=arg[0]? arg[0][13] : 0;
+  a19=(a27-a19);
+  a28=(a18*a03);
+  a19=(a19-a28);
+  a19=(a19+a17);
+  a16=(a16*a03);
+  a19=(a19+a16);
+  a21=(a21*a12);
+  a21=(a21*a13);
+  a21=(a21*a08);
+  a19=(a19+a21);
+  a19=(a19+a05);
+  a19=(a19+a24);
+  a19=(a19+a26);
+  a25=(a25*a03);
+  a19=(a19+a25);
+  a19=(a01<a19);
+  a25=arg[0]? arg[0][10] : 0;
+  a25=(a25+a22);
+  a06=(a06*a10);
+  a06=(a06*a07);
+  a22=(a06*a12);
+  a22=(a22*a08);
+  a25=(a25+a22);
+  a06=(a06*a03);
+  a25=(a25-a06);
+  a18=(a18/a25);
+  a27=(a27+a24);
+  a27=(a27+a26);
+  a10=(-a10);
+  a10=(2.*a10);
+  a10=(a10*a07);
+  a10=(a10*a03);
+  a27=(a27+a10);
+  a15=(a15/a27);
+  a18=(a18+a15);
+  a11=(a11/a27);
+  a18=(a18+a11);
+  a12=(a23*a12);
+  a12=(a12*a08);
+  a18=(a18+a12);
+  a23=(a23*a03);
+  a18=(a18+a23);
+  a23=-1.;
+  a18=(a18+a23);
+  a01=(a01<a18);
+  a01=(!a01);
+  a18=13.;
+  a01=(a01?a18:0);
+  a01=(a19?a01:0);
   a19=(!a19);
-  a35=10.;
-  a19=(a19?a35:0);
-  a13=(a13+a19);
-  a13=(a26?a13:0);
-  a26=(!a26);
-  a19=9.;
-  a26=(a26?a19:0);
-  a13=(a13+a26);
-  a13=(a33?a13:0);
-  a33=(!a33);
-  a33=(a33?a17:0);
-  a13=(a13+a33);
-  a13=(a31?a13:0);
+  a18=12.;
+  a19=(a19?a18:0);
+  a01=(a01+a19);
+  a01=(a20?a01:0);
+  a20=(!a20);
+  a19=11.;
+  a20=(a20?a19:0);
+  a01=(a01+a20);
+  a01=(a14?a01:0);
+  a14=(!a14);
+  a20=10.;
+  a14=(a14?a20:0);
+  a01=(a01+a14);
+  a01=(a09?a01:0);
+  a09=(!a09);
+  a14=9.;
+  a09=(a09?a14:0);
+  a01=(a01+a09);
+  a01=(a04?a01:0);
+  a04=(!a04);
+  a09=8.;
+  a04=(a04?a09:0);
+  a01=(a01+a04);
+  a01=(a02?a01:0);
+  a02=(!a02);
+  a02=(a02?a00:0);
+  a01=(a01+a02);
+  if (res[0]!=0) res[0][0]=a01;
+  if (res[1]!=0) res[1][0]=a01;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_validity_pt(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f36(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_validity_pt_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_validity_pt_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_validity_pt_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_validity_pt_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int rimless_cg_validity_pt_n_in(void) { return 3;}
+
+CASADI_SYMBOL_EXPORT casadi_int rimless_cg_validity_pt_n_out(void) { return 2;}
+
+CASADI_SYMBOL_EXPORT casadi_real rimless_cg_validity_pt_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rimless_cg_validity_pt_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "k";
+    case 1: return "u0";
+    case 2: return "t_set";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rimless_cg_validity_pt_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "value";
+    case 1: return "status";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rimless_cg_validity_pt_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s4;
+    case 1: return casadi_s0;
+    case 2: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rimless_cg_validity_pt_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_validity_pt_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 3;
+  if (sz_res) *sz_res = 2;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_validity_pt_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 3*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 2*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* rimless_cg_deadbeat_u0:(M,l,g,alpha,phi,t_set)->(value,status) */
+static int casadi_f37(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33;
+  a00=1.2500000000000000e-01;
+  a01=arg[0]? arg[0][0] : 0;
+  a02=(2.*a01);
+  a03=arg[3]? arg[3][0] : 0;
+  a02=(a02*a03);
+  a04=arg[2]? arg[2][0] : 0;
+  a02=(a02*a04);
+  a05=arg[1]? arg[1][0] : 0;
+  a02=(a02*a05);
+  a06=sin(a03);
+  a06=casadi_sq(a06);
+  a02=(a02*a06);
+  a07=cos(a03);
+  a08=casadi_sq(a07);
+  a02=(a02*a08);
+  a09=5.0000000000000000e-01;
+  a10=sqrt(a04);
+  a11=(a09*a10);
+  a12=sqrt(a05);
+  a11=(a11/a12);
+  a13=arg[5]? arg[5][0] : 0;
+  a11=(a11*a13);
+  a11=sinh(a11);
+  a14=casadi_sq(a11);
+  a02=(a02*a14);
+  a15=-4.;
+  a16=(a15*a01);
+  a16=(a16*a04);
+  a16=(a16*a05);
+  a17=arg[4]? arg[4][0] : 0;
+  a16=(a16*a17);
+  a16=(a16*a06);
+  a16=(a16*a08);
+  a16=(a16*a14);
+  a02=(a02+a16);
+  a16=-32.;
+  a18=casadi_sq(a01);
+  a16=(a16*a18);
+  a16=(a16*a03);
+  a19=casadi_sq(a04);
+  a16=(a16*a19);
+  a20=casadi_sq(a05);
+  a16=(a16*a20);
+  a16=(a16*a17);
+  a21=(a06*a08);
+  a22=casadi_sq(a08);
+  a23=(a22*a14);
+  a21=(a21+a23);
+  a21=(a21+a22);
+  a21=(a21-a14);
+  a22=-1.;
+  a21=(a21+a22);
+  a16=(a16*a21);
+  a16=(a16*a06);
+  a16=(a16*a08);
+  a16=(a16*a14);
+  a23=-2.;
+  a24=(a23*a01);
+  a24=(a24*a03);
+  a24=(a24*a04);
+  a24=(a24*a05);
+  a25=(a24*a06);
+  a25=(a25*a08);
+  a25=(a25*a14);
+  a26=4.;
+  a27=(a26*a01);
+  a27=(a27*a04);
+  a27=(a27*a05);
+  a27=(a27*a17);
+  a28=(a27*a06);
+  a28=(a28*a08);
+  a28=(a28*a14);
+  a25=(a25+a28);
+  a25=casadi_sq(a25);
+  a16=(a16+a25);
+  a16=sqrt(a16);
+  a02=(a02+a16);
+  a00=(a00*a02);
+  a00=(a00/a21);
+  a00=(a00/a14);
+  if (res[0]!=0) res[0][0]=a00;
+  a21=0.;
+  a02=(a21<a01);
+  a16=(a21<a05);
+  a04=(a21<a04);
+  a25=(a21<a03);
+  a28=1.5707963267948966e+00;
+  a28=(a28-a03);
+  a28=(a21<=a28);
+  a29=-5.0000000000000000e-01;
+  a29=(a29*a03);
+  a30=(a29/a06);
+  a31=(a30*a08);
+  a32=(a03/a06);
+  a32=(a32*a07);
+  a31=(a31+a32);
+  a31=(a31+a30);
+  a31=(a31+a17);
+  a31=(a21<a31);
+  a09=(a09*a03);
+  a09=(a09-a17);
+  a09=(a21<a09);
+  a09=(!a09);
+  a30=7.;
+  a09=(a09?a30:0);
+  a09=(a31?a09:0);
   a31=(!a31);
-  a33=7.;
-  a31=(a31?a33:0);
-  a13=(a13+a31);
-  a13=(a32?a13:0);
-  a32=(!a32);
-  a31=6.;
-  a32=(a32?a31:0);
-  a13=(a13+a32);
-  a13=(a29?a13:0);
-  a29=(!a29);
-  a32=5.;
-  a29=(a29?a32:0);
-  a13=(a13+a29);
-  a13=(a28?a13:0);
+  a30=6.;
+  a31=(a31?a30:0);
+  a09=(a09+a31);
+  a09=(a28?a09:0);
   a28=(!a28);
-  a28=(a28?a21:0);
-  a13=(a13+a28);
-  a13=(a03?a13:0);
-  a03=(!a03);
-  a28=3.;
-  a03=(a03?a28:0);
-  a13=(a13+a03);
-  a13=(a27?a13:0);
+  a31=5.;
+  a28=(a28?a31:0);
+  a09=(a09+a28);
+  a09=(a25?a09:0);
+  a25=(!a25);
+  a25=(a25?a26:0);
+  a09=(a09+a25);
+  a09=(a04?a09:0);
+  a04=(!a04);
+  a25=3.;
+  a04=(a04?a25:0);
+  a09=(a09+a04);
+  a09=(a16?a09:0);
+  a16=(!a16);
+  a04=2.;
+  a16=(a16?a04:0);
+  a09=(a09+a16);
+  a09=(a02?a09:0);
+  a02=(!a02);
+  a16=1.;
+  a02=(a02?a16:0);
+  a09=(a09+a02);
+  a02=(a09==a21);
+  a13=(a21<=a13);
+  a18=(2.*a18);
+  a18=(a18*a03);
+  a18=(a18*a19);
+  a18=(a18*a20);
+  a18=(a18*a17);
+  a18=(a18*a06);
+  a24=(a24*a00);
+  a24=(a24*a06);
+  a24=(a24*a14);
+  a18=(a18+a24);
+  a27=(a27*a00);
+  a27=(a27*a06);
+  a27=(a27*a14);
+  a18=(a18+a27);
+  a27=casadi_sq(a00);
+  a27=(a26*a27);
+  a24=(a27*a06);
+  a24=(a24*a14);
+  a18=(a18+a24);
+  a27=(a27*a08);
+  a08=casadi_sq(a14);
+  a08=(a27*a08);
+  a08=(a18+a08);
+  a27=(a27*a14);
+  a08=(a08+a27);
+  a27=(a21<=a08);
+  a24=(2.*a00);
+  a16=(a14+a16);
+  a16=sqrt(a16);
+  a24=(a24*a16);
+  a24=(a24*a07);
+  a24=(a24*a11);
+  a08=sqrt(a08);
+  a24=(a24+a08);
+  a20=(a21<a24);
+  a19=(2.*a10);
+  a19=(a19/a12);
+  a19=(a19*a17);
+  a25=(a19*a16);
+  a25=(a25*a11);
+  a03=(a03*a10);
+  a03=(a03/a12);
+  a28=(a03*a16);
+  a28=(a28*a11);
+  a31=(a25-a28);
+  a30=(a21<=a00);
+  a32=(1./a01);
+  a32=(a32/a10);
+  a33=-1.5000000000000000e+00;
+  a05=pow(a05,a33);
+  a32=(a32*a05);
+  a24=(a32*a24);
+  a24=(a24/a06);
+  a24=(a30?a24:0);
+  a30=(!a30);
+  a33=(a23*a00);
+  a33=(a33*a16);
+  a33=(a33*a07);
+  a33=(a33*a11);
+  a33=(a33+a08);
+  a32=(a32/a33);
+  a32=(a32*a18);
+  a32=(a32/a06);
+  a30=(a30?a32:0);
+  a24=(a24+a30);
+  a30=(2.*a24);
+  a32=(a30*a07);
+  a06=(a32*a14);
+  a31=(a31+a06);
+  a18=(a24*a07);
+  a31=(a31+a18);
+  a04=(a04/a01);
+  a04=(a04/a10);
+  a04=(a04*a05);
+  a04=(a04*a00);
+  a33=(a04*a16);
+  a33=(a33*a11);
+  a31=(a31+a33);
+  a31=(a21<a31);
+  a29=(a29*a10);
+  a29=(a29/a12);
+  a08=(a03*a14);
+  a28=(a28+a08);
+  a28=(a29-a28);
+  a28=(a28+a25);
+  a25=(a19*a14);
+  a28=(a28+a25);
+  a12=(a10/a12);
+  a12=(a12*a17);
+  a28=(a28+a12);
+  a30=(a30*a16);
+  a30=(a30*a07);
+  a30=(a30*a11);
+  a28=(a28+a30);
+  a28=(a28+a06);
+  a28=(a28+a18);
+  a28=(a28+a33);
+  a04=(a04*a14);
+  a28=(a28+a04);
+  a28=(a21<a28);
+  a19=(a19-a03);
+  a19=(a19+a32);
+  a26=(a26/a01);
+  a26=(a26/a10);
+  a26=(a26*a05);
+  a26=(a26*a00);
+  a26=(a26*a16);
+  a26=(a26*a11);
+  a19=(a19+a26);
+  a15=(a15/a01);
+  a15=(a15/a10);
+  a15=(a15*a05);
+  a15=(a15*a00);
+  a15=(a15*a14);
+  a19=(a19+a15);
+  a03=(a03/a19);
+  a29=(a29+a12);
+  a29=(a29+a18);
+  a29=(a29+a33);
+  a01=(a23/a01);
+  a01=(a01/a10);
+  a01=(a01*a05);
+  a01=(a01*a00);
+  a01=(a01*a14);
+  a29=(a29+a01);
+  a12=(a12/a29);
+  a03=(a03+a12);
+  a24=(a24/a29);
+  a03=(a03+a24);
+  a16=(a23*a16);
+  a16=(a16*a11);
+  a03=(a03+a16);
+  a23=(a23*a14);
+  a03=(a03+a23);
+  a03=(a03+a22);
+  a21=(a21<a03);
+  a21=(!a21);
+  a03=13.;
+  a21=(a21?a03:0);
+  a21=(a28?a21:0);
+  a28=(!a28);
+  a03=12.;
+  a28=(a28?a03:0);
+  a21=(a21+a28);
+  a21=(a31?a21:0);
+  a31=(!a31);
+  a28=11.;
+  a31=(a31?a28:0);
+  a21=(a21+a31);
+  a21=(a20?a21:0);
+  a20=(!a20);
+  a31=10.;
+  a20=(a20?a31:0);
+  a21=(a21+a20);
+  a21=(a27?a21:0);
   a27=(!a27);
-  a27=(a27?a25:0);
-  a13=(a13+a27);
-  a13=(a22?a13:0);
-  a22=(!a22);
-  a27=1.;
-  a22=(a22?a27:0);
-  a13=(a13+a22);
-  if (res[1]!=0) res[1][0]=a13;
+  a20=9.;
+  a27=(a27?a20:0);
+  a21=(a21+a27);
+  a21=(a13?a21:0);
+  a13=(!a13);
+  a27=8.;
+  a13=(a13?a27:0);
+  a21=(a21+a13);
+  a21=(a02?a21:0);
+  a02=(!a02);
+  a02=(a02?a09:0);
+  a21=(a21+a02);
+  if (res[1]!=0) res[1][0]=a21;
   return 0;
 }
 
 CASADI_SYMBOL_EXPORT int rimless_cg_deadbeat_u0(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f13(arg, res, iw, w, mem);
+  return casadi_f37(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int rimless_cg_deadbeat_u0_checkout(void) {
@@ -3860,6 +8788,501 @@ CASADI_SYMBOL_EXPORT int rimless_cg_deadbeat_u0_work(casadi_int *sz_arg, casadi_
 
 CASADI_SYMBOL_EXPORT int rimless_cg_deadbeat_u0_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
   if (sz_arg) *sz_arg = 6*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 2*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* rimless_cg_deadbeat_u0_pre:(M,l,g,alpha,phi)->(k[19]) */
+static int casadi_f38(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24;
+  a00=arg[0]? arg[0][0] : 0;
+  a01=arg[3]? arg[3][0] : 0;
+  a02=(a00*a01);
+  a03=arg[2]? arg[2][0] : 0;
+  a02=(a02*a03);
+  a04=arg[1]? arg[1][0] : 0;
+  a02=(a02*a04);
+  a05=sin(a01);
+  a05=casadi_sq(a05);
+  a02=(a02*a05);
+  a06=cos(a01);
+  a07=casadi_sq(a06);
+  a08=(a02*a07);
+  if (res[0]!=0) res[0][0]=a08;
+  a08=sqrt(a03);
+  a09=sqrt(a04);
+  a10=(a08/a09);
+  if (res[0]!=0) res[0][1]=a10;
+  a11=(a00*a03);
+  a11=(a11*a04);
+  a12=arg[4]? arg[4][0] : 0;
+  a11=(a11*a12);
+  a11=(a11*a05);
+  a13=(a11*a07);
+  if (res[0]!=0) res[0][2]=a13;
+  a13=casadi_sq(a00);
+  a14=(a13*a01);
+  a15=casadi_sq(a03);
+  a14=(a14*a15);
+  a16=casadi_sq(a04);
+  a14=(a14*a16);
+  a14=(a14*a12);
+  a14=(a14*a05);
+  a14=(a14*a07);
+  if (res[0]!=0) res[0][3]=a14;
+  a14=(a05*a07);
+  a17=casadi_sq(a07);
+  a14=(a14+a17);
+  if (res[0]!=0) res[0][4]=a14;
+  if (res[0]!=0) res[0][5]=a17;
+  a17=0.;
+  a14=(a17<a00);
+  a18=(a17<a04);
+  a03=(a17<a03);
+  a19=(a17<a01);
+  a20=1.5707963267948966e+00;
+  a20=(a20-a01);
+  a20=(a17<=a20);
+  a21=-5.0000000000000000e-01;
+  a21=(a21*a01);
+  a22=(a21/a05);
+  a23=(a22*a07);
+  a24=(a01/a05);
+  a24=(a24*a06);
+  a23=(a23+a24);
+  a23=(a23+a22);
+  a23=(a23+a12);
+  a23=(a17<a23);
+  a22=5.0000000000000000e-01;
+  a22=(a22*a01);
+  a22=(a22-a12);
+  a17=(a17<a22);
+  a17=(!a17);
+  a22=7.;
+  a17=(a17?a22:0);
+  a17=(a23?a17:0);
+  a23=(!a23);
+  a22=6.;
+  a23=(a23?a22:0);
+  a17=(a17+a23);
+  a17=(a20?a17:0);
+  a20=(!a20);
+  a23=5.;
+  a20=(a20?a23:0);
+  a17=(a17+a20);
+  a17=(a19?a17:0);
+  a19=(!a19);
+  a20=4.;
+  a19=(a19?a20:0);
+  a17=(a17+a19);
+  a17=(a03?a17:0);
+  a03=(!a03);
+  a19=3.;
+  a03=(a03?a19:0);
+  a17=(a17+a03);
+  a17=(a18?a17:0);
+  a18=(!a18);
+  a03=2.;
+  a18=(a18?a03:0);
+  a17=(a17+a18);
+  a17=(a14?a17:0);
+  a14=(!a14);
+  a18=1.;
+  a14=(a14?a18:0);
+  a17=(a17+a14);
+  if (res[0]!=0) res[0][6]=a17;
+  a00=(1./a00);
+  a00=(a00/a08);
+  a17=-1.5000000000000000e+00;
+  a04=pow(a04,a17);
+  a00=(a00*a04);
+  a04=(a00/a05);
+  if (res[0]!=0) res[0][7]=a04;
+  if (res[0]!=0) res[0][8]=a06;
+  a13=(2.*a13);
+  a13=(a13*a01);
+  a13=(a13*a15);
+  a13=(a13*a16);
+  a13=(a13*a12);
+  a13=(a13*a05);
+  if (res[0]!=0) res[0][9]=a13;
+  if (res[0]!=0) res[0][10]=a02;
+  if (res[0]!=0) res[0][11]=a11;
+  if (res[0]!=0) res[0][12]=a05;
+  if (res[0]!=0) res[0][13]=a07;
+  a01=(a01*a08);
+  a01=(a01/a09);
+  if (res[0]!=0) res[0][14]=a01;
+  a07=(2.*a08);
+  a07=(a07/a09);
+  a07=(a07*a12);
+  a07=(a07-a01);
+  if (res[0]!=0) res[0][15]=a07;
+  if (res[0]!=0) res[0][16]=a00;
+  a10=(a10*a12);
+  if (res[0]!=0) res[0][17]=a10;
+  a21=(a21*a08);
+  a21=(a21/a09);
+  a21=(a21+a10);
+  if (res[0]!=0) res[0][18]=a21;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_deadbeat_u0_pre(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f38(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_deadbeat_u0_pre_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_deadbeat_u0_pre_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_deadbeat_u0_pre_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_deadbeat_u0_pre_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int rimless_cg_deadbeat_u0_pre_n_in(void) { return 5;}
+
+CASADI_SYMBOL_EXPORT casadi_int rimless_cg_deadbeat_u0_pre_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real rimless_cg_deadbeat_u0_pre_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rimless_cg_deadbeat_u0_pre_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "M";
+    case 1: return "l";
+    case 2: return "g";
+    case 3: return "alpha";
+    case 4: return "phi";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rimless_cg_deadbeat_u0_pre_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "k";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rimless_cg_deadbeat_u0_pre_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    case 2: return casadi_s0;
+    case 3: return casadi_s0;
+    case 4: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rimless_cg_deadbeat_u0_pre_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s3;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_deadbeat_u0_pre_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 5;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_deadbeat_u0_pre_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 5*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* rimless_cg_deadbeat_u0_pt:(k[19],t_set)->(value,status) */
+static int casadi_f39(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29;
+  a00=1.2500000000000000e-01;
+  a01=arg[0]? arg[0][0] : 0;
+  a02=(2.*a01);
+  a03=5.0000000000000000e-01;
+  a04=arg[0]? arg[0][1] : 0;
+  a03=(a03*a04);
+  a04=arg[1]? arg[1][0] : 0;
+  a03=(a03*a04);
+  a03=sinh(a03);
+  a05=casadi_sq(a03);
+  a02=(a02*a05);
+  a06=4.;
+  a07=arg[0]? arg[0][2] : 0;
+  a07=(a06*a07);
+  a07=(a07*a05);
+  a02=(a02-a07);
+  a01=(-a01);
+  a01=(2.*a01);
+  a01=(a01*a05);
+  a01=(a01+a07);
+  a01=casadi_sq(a01);
+  a07=32.;
+  a08=arg[0]? arg[0][3] : 0;
+  a07=(a07*a08);
+  a08=arg[0]? arg[0][4] : 0;
+  a09=arg[0]? arg[0][5] : 0;
+  a09=(a09*a05);
+  a08=(a08+a09);
+  a08=(a08-a05);
+  a09=-1.;
+  a08=(a08+a09);
+  a07=(a07*a08);
+  a07=(a07*a05);
+  a01=(a01-a07);
+  a01=sqrt(a01);
+  a02=(a02+a01);
+  a00=(a00*a02);
+  a00=(a00/a08);
+  a00=(a00/a05);
+  if (res[0]!=0) res[0][0]=a00;
+  a08=arg[0]? arg[0][6] : 0;
+  a02=0.;
+  a01=(a08==a02);
+  a04=(a02<=a04);
+  a07=arg[0]? arg[0][9] : 0;
+  a10=arg[0]? arg[0][10] : 0;
+  a10=(-a10);
+  a10=(2.*a10);
+  a10=(a10*a00);
+  a10=(a10*a05);
+  a07=(a07+a10);
+  a10=arg[0]? arg[0][11] : 0;
+  a10=(a06*a10);
+  a10=(a10*a00);
+  a10=(a10*a05);
+  a07=(a07+a10);
+  a10=casadi_sq(a00);
+  a10=(a06*a10);
+  a11=arg[0]? arg[0][12] : 0;
+  a11=(a10*a11);
+  a11=(a11*a05);
+  a07=(a07+a11);
+  a11=arg[0]? arg[0][13] : 0;
+  a10=(a10*a11);
+  a11=casadi_sq(a05);
+  a11=(a10*a11);
+  a11=(a07+a11);
+  a10=(a10*a05);
+  a11=(a11+a10);
+  a10=(a02<=a11);
+  a12=(2.*a00);
+  a13=1.;
+  a13=(a05+a13);
+  a13=sqrt(a13);
+  a12=(a12*a13);
+  a14=arg[0]? arg[0][8] : 0;
+  a12=(a12*a14);
+  a12=(a12*a03);
+  a11=sqrt(a11);
+  a12=(a12+a11);
+  a15=(a02<a12);
+  a16=arg[0]? arg[0][17] : 0;
+  a17=(2.*a16);
+  a18=(a17*a13);
+  a18=(a18*a03);
+  a19=arg[0]? arg[0][14] : 0;
+  a20=(a19*a13);
+  a20=(a20*a03);
+  a21=(a18-a20);
+  a22=(a02<=a00);
+  a23=arg[0]? arg[0][7] : 0;
+  a12=(a23*a12);
+  a12=(a22?a12:0);
+  a22=(!a22);
+  a24=-2.;
+  a25=(a24*a00);
+  a25=(a25*a13);
+  a25=(a25*a14);
+  a25=(a25*a03);
+  a25=(a25+a11);
+  a23=(a23/a25);
+  a23=(a23*a07);
+  a22=(a22?a23:0);
+  a12=(a12+a22);
+  a22=(2.*a12);
+  a23=(a22*a14);
+  a07=(a23*a05);
+  a21=(a21+a07);
+  a25=(a12*a14);
+  a21=(a21+a25);
+  a11=arg[0]? arg[0][16] : 0;
+  a26=(2.*a11);
+  a26=(a26*a00);
+  a27=(a26*a13);
+  a27=(a27*a03);
+  a21=(a21+a27);
+  a21=(a02<a21);
+  a28=arg[0]? arg[0][18] : 0;
+  a20=(a28-a20);
+  a29=(a19*a05);
+  a20=(a20-a29);
+  a20=(a20+a18);
+  a17=(a17*a05);
+  a20=(a20+a17);
+  a22=(a22*a13);
+  a22=(a22*a14);
+  a22=(a22*a03);
+  a20=(a20+a22);
+  a20=(a20+a07);
+  a20=(a20+a25);
+  a20=(a20+a27);
+  a26=(a26*a05);
+  a20=(a20+a26);
+  a20=(a02<a20);
+  a26=arg[0]? arg[0][15] : 0;
+  a26=(a26+a23);
+  a06=(a06*a11);
+  a06=(a06*a00);
+  a23=(a06*a13);
+  a23=(a23*a03);
+  a26=(a26+a23);
+  a06=(a06*a05);
+  a26=(a26-a06);
+  a19=(a19/a26);
+  a28=(a28+a25);
+  a28=(a28+a27);
+  a11=(-a11);
+  a11=(2.*a11);
+  a11=(a11*a00);
+  a11=(a11*a05);
+  a28=(a28+a11);
+  a16=(a16/a28);
+  a19=(a19+a16);
+  a12=(a12/a28);
+  a19=(a19+a12);
+  a13=(a24*a13);
+  a13=(a13*a03);
+  a19=(a19+a13);
+  a24=(a24*a05);
+  a19=(a19+a24);
+  a19=(a19+a09);
+  a02=(a02<a19);
+  a02=(!a02);
+  a19=13.;
+  a02=(a02?a19:0);
+  a02=(a20?a02:0);
+  a20=(!a20);
+  a19=12.;
+  a20=(a20?a19:0);
+  a02=(a02+a20);
+  a02=(a21?a02:0);
+  a21=(!a21);
+  a20=11.;
+  a21=(a21?a20:0);
+  a02=(a02+a21);
+  a02=(a15?a02:0);
+  a15=(!a15);
+  a21=10.;
+  a15=(a15?a21:0);
+  a02=(a02+a15);
+  a02=(a10?a02:0);
+  a10=(!a10);
+  a15=9.;
+  a10=(a10?a15:0);
+  a02=(a02+a10);
+  a02=(a04?a02:0);
+  a04=(!a04);
+  a10=8.;
+  a04=(a04?a10:0);
+  a02=(a02+a04);
+  a02=(a01?a02:0);
+  a01=(!a01);
+  a01=(a01?a08:0);
+  a02=(a02+a01);
+  if (res[1]!=0) res[1][0]=a02;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_deadbeat_u0_pt(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f39(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_deadbeat_u0_pt_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_deadbeat_u0_pt_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_deadbeat_u0_pt_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_deadbeat_u0_pt_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int rimless_cg_deadbeat_u0_pt_n_in(void) { return 2;}
+
+CASADI_SYMBOL_EXPORT casadi_int rimless_cg_deadbeat_u0_pt_n_out(void) { return 2;}
+
+CASADI_SYMBOL_EXPORT casadi_real rimless_cg_deadbeat_u0_pt_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rimless_cg_deadbeat_u0_pt_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "k";
+    case 1: return "t_set";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rimless_cg_deadbeat_u0_pt_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "value";
+    case 1: return "status";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rimless_cg_deadbeat_u0_pt_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s3;
+    case 1: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rimless_cg_deadbeat_u0_pt_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_deadbeat_u0_pt_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 2;
+  if (sz_res) *sz_res = 2;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_deadbeat_u0_pt_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 2*sizeof(const casadi_real*);
   if (sz_res) *sz_res = 2*sizeof(casadi_real*);
   if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
   if (sz_w) *sz_w = 0*sizeof(casadi_real);

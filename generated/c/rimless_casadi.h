@@ -36,6 +36,42 @@ int rimless_cg_eta_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int
 #define rimless_cg_eta_SZ_RES 2
 #define rimless_cg_eta_SZ_IW 0
 #define rimless_cg_eta_SZ_W 0
+int rimless_cg_eta_pre(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int rimless_cg_eta_pre_checkout(void);
+void rimless_cg_eta_pre_release(int mem);
+void rimless_cg_eta_pre_incref(void);
+void rimless_cg_eta_pre_decref(void);
+casadi_int rimless_cg_eta_pre_n_in(void);
+casadi_int rimless_cg_eta_pre_n_out(void);
+casadi_real rimless_cg_eta_pre_default_in(casadi_int i);
+const char* rimless_cg_eta_pre_name_in(casadi_int i);
+const char* rimless_cg_eta_pre_name_out(casadi_int i);
+const casadi_int* rimless_cg_eta_pre_sparsity_in(casadi_int i);
+const casadi_int* rimless_cg_eta_pre_sparsity_out(casadi_int i);
+int rimless_cg_eta_pre_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int rimless_cg_eta_pre_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define rimless_cg_eta_pre_SZ_ARG 5
+#define rimless_cg_eta_pre_SZ_RES 1
+#define rimless_cg_eta_pre_SZ_IW 0
+#define rimless_cg_eta_pre_SZ_W 0
+int rimless_cg_eta_pt(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int rimless_cg_eta_pt_checkout(void);
+void rimless_cg_eta_pt_release(int mem);
+void rimless_cg_eta_pt_incref(void);
+void rimless_cg_eta_pt_decref(void);
+casadi_int rimless_cg_eta_pt_n_in(void);
+casadi_int rimless_cg_eta_pt_n_out(void);
+casadi_real rimless_cg_eta_pt_default_in(casadi_int i);
+const char* rimless_cg_eta_pt_name_in(casadi_int i);
+const char* rimless_cg_eta_pt_name_out(casadi_int i);
+const casadi_int* rimless_cg_eta_pt_sparsity_in(casadi_int i);
+const casadi_int* rimless_cg_eta_pt_sparsity_out(casadi_int i);
+int rimless_cg_eta_pt_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int rimless_cg_eta_pt_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define rimless_cg_eta_pt_SZ_ARG 3
+#define rimless_cg_eta_pt_SZ_RES 2
+#define rimless_cg_eta_pt_SZ_IW 0
+#define rimless_cg_eta_pt_SZ_W 0
 int rimless_cg_theta_star_tset(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int rimless_cg_theta_star_tset_checkout(void);
 void rimless_cg_theta_star_tset_release(int mem);
@@ -54,6 +90,42 @@ int rimless_cg_theta_star_tset_work_bytes(casadi_int *sz_arg, casadi_int* sz_res
 #define rimless_cg_theta_star_tset_SZ_RES 2
 #define rimless_cg_theta_star_tset_SZ_IW 0
 #define rimless_cg_theta_star_tset_SZ_W 0
+int rimless_cg_theta_star_tset_pre(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int rimless_cg_theta_star_tset_pre_checkout(void);
+void rimless_cg_theta_star_tset_pre_release(int mem);
+void rimless_cg_theta_star_tset_pre_incref(void);
+void rimless_cg_theta_star_tset_pre_decref(void);
+casadi_int rimless_cg_theta_star_tset_pre_n_in(void);
+casadi_int rimless_cg_theta_star_tset_pre_n_out(void);
+casadi_real rimless_cg_theta_star_tset_pre_default_in(casadi_int i);
+const char* rimless_cg_theta_star_tset_pre_name_in(casadi_int i);
+const char* rimless_cg_theta_star_tset_pre_name_out(casadi_int i);
+const casadi_int* rimless_cg_theta_star_tset_pre_sparsity_in(casadi_int i);
+const casadi_int* rimless_cg_theta_star_tset_pre_sparsity_out(casadi_int i);
+int rimless_cg_theta_star_tset_pre_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int rimless_cg_theta_star_tset_pre_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define rimless_cg_theta_star_tset_pre_SZ_ARG 5
+#define rimless_cg_theta_star_tset_pre_SZ_RES 1
+#define rimless_cg_theta_star_tset_pre_SZ_IW 0
+#define rimless_cg_theta_star_tset_pre_SZ_W 0
+int rimless_cg_theta_star_tset_pt(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int rimless_cg_theta_star_tset_pt_checkout(void);
+void rimless_cg_theta_star_tset_pt_release(int mem);
+void rimless_cg_theta_star_tset_pt_incref(void);
+void rimless_cg_theta_star_tset_pt_decref(void);
+casadi_int rimless_cg_theta_star_tset_pt_n_in(void);
+casadi_int rimless_cg_theta_star_tset_pt_n_out(void);
+casadi_real rimless_cg_theta_star_tset_pt_default_in(casadi_int i);
+const char* rimless_cg_theta_star_tset_pt_name_in(casadi_int i);
+const char* rimless_cg_theta_star_tset_pt_name_out(casadi_int i);
+const casadi_int* rimless_cg_theta_star_tset_pt_sparsity_in(casadi_int i);
+const casadi_int* rimless_cg_theta_star_tset_pt_sparsity_out(casadi_int i);
+int rimless_cg_theta_star_tset_pt_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int rimless_cg_theta_star_tset_pt_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define rimless_cg_theta_star_tset_pt_SZ_ARG 3
+#define rimless_cg_theta_star_tset_pt_SZ_RES 2
+#define rimless_cg_theta_star_tset_pt_SZ_IW 0
+#define rimless_cg_theta_star_tset_pt_SZ_W 0
 int rimless_cg_steady_velocity(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int rimless_cg_steady_velocity_checkout(void);
 void rimless_cg_steady_velocity_release(int mem);
@@ -72,6 +144,42 @@ int rimless_cg_steady_velocity_work_bytes(casadi_int *sz_arg, casadi_int* sz_res
 #define rimless_cg_steady_velocity_SZ_RES 2
 #define rimless_cg_steady_velocity_SZ_IW 0
 #define rimless_cg_steady_velocity_SZ_W 0
+int rimless_cg_steady_velocity_pre(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int rimless_cg_steady_velocity_pre_checkout(void);
+void rimless_cg_steady_velocity_pre_release(int mem);
+void rimless_cg_steady_velocity_pre_incref(void);
+void rimless_cg_steady_velocity_pre_decref(void);
+casadi_int rimless_cg_steady_velocity_pre_n_in(void);
+casadi_int rimless_cg_steady_velocity_pre_n_out(void);
+casadi_real rimless_cg_steady_velocity_pre_default_in(casadi_int i);
+const char* rimless_cg_steady_velocity_pre_name_in(casadi_int i);
+const char* rimless_cg_steady_velocity_pre_name_out(casadi_int i);
+const casadi_int* rimless_cg_steady_velocity_pre_sparsity_in(casadi_int i);
+const casadi_int* rimless_cg_steady_velocity_pre_sparsity_out(casadi_int i);
+int rimless_cg_steady_velocity_pre_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int rimless_cg_steady_velocity_pre_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define rimless_cg_steady_velocity_pre_SZ_ARG 5
+#define rimless_cg_steady_velocity_pre_SZ_RES 1
+#define rimless_cg_steady_velocity_pre_SZ_IW 0
+#define rimless_cg_steady_velocity_pre_SZ_W 0
+int rimless_cg_steady_velocity_pt(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int rimless_cg_steady_velocity_pt_checkout(void);
+void rimless_cg_steady_velocity_pt_release(int mem);
+void rimless_cg_steady_velocity_pt_incref(void);
+void rimless_cg_steady_velocity_pt_decref(void);
+casadi_int rimless_cg_steady_velocity_pt_n_in(void);
+casadi_int rimless_cg_steady_velocity_pt_n_out(void);
+casadi_real rimless_cg_steady_velocity_pt_default_in(casadi_int i);
+const char* rimless_cg_steady_velocity_pt_name_in(casadi_int i);
+const char* rimless_cg_steady_velocity_pt_name_out(casadi_int i);
+const casadi_int* rimless_cg_steady_velocity_pt_sparsity_in(casadi_int i);
+const casadi_int* rimless_cg_steady_velocity_pt_sparsity_out(casadi_int i);
+int rimless_cg_steady_velocity_pt_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int rimless_cg_steady_velocity_pt_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define rimless_cg_steady_velocity_pt_SZ_ARG 3
+#define rimless_cg_steady_velocity_pt_SZ_RES 2
+#define rimless_cg_steady_velocity_pt_SZ_IW 0
+#define rimless_cg_steady_velocity_pt_SZ_W 0
 int rimless_cg_F_coefficients(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int rimless_cg_F_coefficients_checkout(void);
 void rimless_cg_F_coefficients_release(int mem);
@@ -90,6 +198,42 @@ int rimless_cg_F_coefficients_work_bytes(casadi_int *sz_arg, casadi_int* sz_res,
 #define rimless_cg_F_coefficients_SZ_RES 2
 #define rimless_cg_F_coefficients_SZ_IW 0
 #define rimless_cg_F_coefficients_SZ_W 0
+int rimless_cg_F_coefficients_pre(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int rimless_cg_F_coefficients_pre_checkout(void);
+void rimless_cg_F_coefficients_pre_release(int mem);
+void rimless_cg_F_coefficients_pre_incref(void);
+void rimless_cg_F_coefficients_pre_decref(void);
+casadi_int rimless_cg_F_coefficients_pre_n_in(void);
+casadi_int rimless_cg_F_coefficients_pre_n_out(void);
+casadi_real rimless_cg_F_coefficients_pre_default_in(casadi_int i);
+const char* rimless_cg_F_coefficients_pre_name_in(casadi_int i);
+const char* rimless_cg_F_coefficients_pre_name_out(casadi_int i);
+const casadi_int* rimless_cg_F_coefficients_pre_sparsity_in(casadi_int i);
+const casadi_int* rimless_cg_F_coefficients_pre_sparsity_out(casadi_int i);
+int rimless_cg_F_coefficients_pre_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int rimless_cg_F_coefficients_pre_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define rimless_cg_F_coefficients_pre_SZ_ARG 5
+#define rimless_cg_F_coefficients_pre_SZ_RES 1
+#define rimless_cg_F_coefficients_pre_SZ_IW 0
+#define rimless_cg_F_coefficients_pre_SZ_W 0
+int rimless_cg_F_coefficients_pt(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int rimless_cg_F_coefficients_pt_checkout(void);
+void rimless_cg_F_coefficients_pt_release(int mem);
+void rimless_cg_F_coefficients_pt_incref(void);
+void rimless_cg_F_coefficients_pt_decref(void);
+casadi_int rimless_cg_F_coefficients_pt_n_in(void);
+casadi_int rimless_cg_F_coefficients_pt_n_out(void);
+casadi_real rimless_cg_F_coefficients_pt_default_in(casadi_int i);
+const char* rimless_cg_F_coefficients_pt_name_in(casadi_int i);
+const char* rimless_cg_F_coefficients_pt_name_out(casadi_int i);
+const casadi_int* rimless_cg_F_coefficients_pt_sparsity_in(casadi_int i);
+const casadi_int* rimless_cg_F_coefficients_pt_sparsity_out(casadi_int i);
+int rimless_cg_F_coefficients_pt_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int rimless_cg_F_coefficients_pt_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define rimless_cg_F_coefficients_pt_SZ_ARG 2
+#define rimless_cg_F_coefficients_pt_SZ_RES 2
+#define rimless_cg_F_coefficients_pt_SZ_IW 0
+#define rimless_cg_F_coefficients_pt_SZ_W 0
 int rimless_cg_F(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int rimless_cg_F_checkout(void);
 void rimless_cg_F_release(int mem);
@@ -108,6 +252,42 @@ int rimless_cg_F_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *
 #define rimless_cg_F_SZ_RES 2
 #define rimless_cg_F_SZ_IW 0
 #define rimless_cg_F_SZ_W 0
+int rimless_cg_F_pre(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int rimless_cg_F_pre_checkout(void);
+void rimless_cg_F_pre_release(int mem);
+void rimless_cg_F_pre_incref(void);
+void rimless_cg_F_pre_decref(void);
+casadi_int rimless_cg_F_pre_n_in(void);
+casadi_int rimless_cg_F_pre_n_out(void);
+casadi_real rimless_cg_F_pre_default_in(casadi_int i);
+const char* rimless_cg_F_pre_name_in(casadi_int i);
+const char* rimless_cg_F_pre_name_out(casadi_int i);
+const casadi_int* rimless_cg_F_pre_sparsity_in(casadi_int i);
+const casadi_int* rimless_cg_F_pre_sparsity_out(casadi_int i);
+int rimless_cg_F_pre_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int rimless_cg_F_pre_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define rimless_cg_F_pre_SZ_ARG 5
+#define rimless_cg_F_pre_SZ_RES 1
+#define rimless_cg_F_pre_SZ_IW 0
+#define rimless_cg_F_pre_SZ_W 0
+int rimless_cg_F_pt(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int rimless_cg_F_pt_checkout(void);
+void rimless_cg_F_pt_release(int mem);
+void rimless_cg_F_pt_incref(void);
+void rimless_cg_F_pt_decref(void);
+casadi_int rimless_cg_F_pt_n_in(void);
+casadi_int rimless_cg_F_pt_n_out(void);
+casadi_real rimless_cg_F_pt_default_in(casadi_int i);
+const char* rimless_cg_F_pt_name_in(casadi_int i);
+const char* rimless_cg_F_pt_name_out(casadi_int i);
+const casadi_int* rimless_cg_F_pt_sparsity_in(casadi_int i);
+const casadi_int* rimless_cg_F_pt_sparsity_out(casadi_int i);
+int rimless_cg_F_pt_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int rimless_cg_F_pt_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define rimless_cg_F_pt_SZ_ARG 3
+#define rimless_cg_F_pt_SZ_RES 2
+#define rimless_cg_F_pt_SZ_IW 0
+#define rimless_cg_F_pt_SZ_W 0
 int rimless_cg_F_min(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int rimless_cg_F_min_checkout(void);
 void rimless_cg_F_min_release(int mem);
@@ -126,6 +306,42 @@ int rimless_cg_F_min_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_i
 #define rimless_cg_F_min_SZ_RES 2
 #define rimless_cg_F_min_SZ_IW 0
 #define rimless_cg_F_min_SZ_W 0
+int rimless_cg_F_min_pre(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int rimless_cg_F_min_pre_checkout(void);
+void rimless_cg_F_min_pre_release(int mem);
+void rimless_cg_F_min_pre_incref(void);
+void rimless_cg_F_min_pre_decref(void);
+casadi_int rimless_cg_F_min_pre_n_in(void);
+casadi_int rimless_cg_F_min_pre_n_out(void);
+casadi_real rimless_cg_F_min_pre_default_in(casadi_int i);
+const char* rimless_cg_F_min_pre_name_in(casadi_int i);
+const char* rimless_cg_F_min_pre_name_out(casadi_int i);
+const casadi_int* rimless_cg_F_min_pre_sparsity_in(casadi_int i);
+const casadi_int* rimless_cg_F_min_pre_sparsity_out(casadi_int i);
+int rimless_cg_F_min_pre_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int rimless_cg_F_min_pre_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define rimless_cg_F_min_pre_SZ_ARG 5
+#define rimless_cg_F_min_pre_SZ_RES 1
+#define rimless_cg_F_min_pre_SZ_IW 0
+#define rimless_cg_F_min_pre_SZ_W 0
+int rimless_cg_F_min_pt(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int rimless_cg_F_min_pt_checkout(void);
+void rimless_cg_F_min_pt_release(int mem);
+void rimless_cg_F_min_pt_incref(void);
+void rimless_cg_F_min_pt_decref(void);
+casadi_int rimless_cg_F_min_pt_n_in(void);
+casadi_int rimless_cg_F_min_pt_n_out(void);
+casadi_real rimless_cg_F_min_pt_default_in(casadi_int i);
+const char* rimless_cg_F_min_pt_name_in(casadi_int i);
+const char* rimless_cg_F_min_pt_name_out(casadi_int i);
+const casadi_int* rimless_cg_F_min_pt_sparsity_in(casadi_int i);
+const casadi_int* rimless_cg_F_min_pt_sparsity_out(casadi_int i);
+int rimless_cg_F_min_pt_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int rimless_cg_F_min_pt_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define rimless_cg_F_min_pt_SZ_ARG 2
+#define rimless_cg_F_min_pt_SZ_RES 2
+#define rimless_cg_F_min_pt_SZ_IW 0
+#define rimless_cg_F_min_pt_SZ_W 0
 int rimless_cg_G(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int rimless_cg_G_checkout(void);
 void rimless_cg_G_release(int mem);
@@ -144,6 +360,42 @@ int rimless_cg_G_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *
 #define rimless_cg_G_SZ_RES 2
 #define rimless_cg_G_SZ_IW 0
 #define rimless_cg_G_SZ_W 0
+int rimless_cg_G_pre(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int rimless_cg_G_pre_checkout(void);
+void rimless_cg_G_pre_release(int mem);
+void rimless_cg_G_pre_incref(void);
+void rimless_cg_G_pre_decref(void);
+casadi_int rimless_cg_G_pre_n_in(void);
+casadi_int rimless_cg_G_pre_n_out(void);
+casadi_real rimless_cg_G_pre_default_in(casadi_int i);
+const char* rimless_cg_G_pre_name_in(casadi_int i);
+const char* rimless_cg_G_pre_name_out(casadi_int i);
+const casadi_int* rimless_cg_G_pre_sparsity_in(casadi_int i);
+const casadi_int* rimless_cg_G_pre_sparsity_out(casadi_int i);
+int rimless_cg_G_pre_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int rimless_cg_G_pre_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define rimless_cg_G_pre_SZ_ARG 5
+#define rimless_cg_G_pre_SZ_RES 1
+#define rimless_cg_G_pre_SZ_IW 0
+#define rimless_cg_G_pre_SZ_W 0
+int rimless_cg_G_pt(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int rimless_cg_G_pt_checkout(void);
+void rimless_cg_G_pt_release(int mem);
+void rimless_cg_G_pt_incref(void);
+void rimless_cg_G_pt_decref(void);
+casadi_int rimless_cg_G_pt_n_in(void);
+casadi_int rimless_cg_G_pt_n_out(void);
+casadi_real rimless_cg_G_pt_default_in(casadi_int i);
+const char* rimless_cg_G_pt_name_in(casadi_int i);
+const char* rimless_cg_G_pt_name_out(casadi_int i);
+const casadi_int* rimless_cg_G_pt_sparsity_in(casadi_int i);
+const casadi_int* rimless_cg_G_pt_sparsity_out(casadi_int i);
+int rimless_cg_G_pt_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int rimless_cg_G_pt_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define rimless_cg_G_pt_SZ_ARG 2
+#define rimless_cg_G_pt_SZ_RES 2
+#define rimless_cg_G_pt_SZ_IW 0
+#define rimless_cg_G_pt_SZ_W 0
 int rimless_cg_dG_dtset(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int rimless_cg_dG_dtset_checkout(void);
 void rimless_cg_dG_dtset_release(int mem);
@@ -162,6 +414,42 @@ int rimless_cg_dG_dtset_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casad
 #define rimless_cg_dG_dtset_SZ_RES 2
 #define rimless_cg_dG_dtset_SZ_IW 0
 #define rimless_cg_dG_dtset_SZ_W 0
+int rimless_cg_dG_dtset_pre(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int rimless_cg_dG_dtset_pre_checkout(void);
+void rimless_cg_dG_dtset_pre_release(int mem);
+void rimless_cg_dG_dtset_pre_incref(void);
+void rimless_cg_dG_dtset_pre_decref(void);
+casadi_int rimless_cg_dG_dtset_pre_n_in(void);
+casadi_int rimless_cg_dG_dtset_pre_n_out(void);
+casadi_real rimless_cg_dG_dtset_pre_default_in(casadi_int i);
+const char* rimless_cg_dG_dtset_pre_name_in(casadi_int i);
+const char* rimless_cg_dG_dtset_pre_name_out(casadi_int i);
+const casadi_int* rimless_cg_dG_dtset_pre_sparsity_in(casadi_int i);
+const casadi_int* rimless_cg_dG_dtset_pre_sparsity_out(casadi_int i);
+int rimless_cg_dG_dtset_pre_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int rimless_cg_dG_dtset_pre_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define rimless_cg_dG_dtset_pre_SZ_ARG 5
+#define rimless_cg_dG_dtset_pre_SZ_RES 1
+#define rimless_cg_dG_dtset_pre_SZ_IW 0
+#define rimless_cg_dG_dtset_pre_SZ_W 0
+int rimless_cg_dG_dtset_pt(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int rimless_cg_dG_dtset_pt_checkout(void);
+void rimless_cg_dG_dtset_pt_release(int mem);
+void rimless_cg_dG_dtset_pt_incref(void);
+void rimless_cg_dG_dtset_pt_decref(void);
+casadi_int rimless_cg_dG_dtset_pt_n_in(void);
+casadi_int rimless_cg_dG_dtset_pt_n_out(void);
+casadi_real rimless_cg_dG_dtset_pt_default_in(casadi_int i);
+const char* rimless_cg_dG_dtset_pt_name_in(casadi_int i);
+const char* rimless_cg_dG_dtset_pt_name_out(casadi_int i);
+const casadi_int* rimless_cg_dG_dtset_pt_sparsity_in(casadi_int i);
+const casadi_int* rimless_cg_dG_dtset_pt_sparsity_out(casadi_int i);
+int rimless_cg_dG_dtset_pt_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int rimless_cg_dG_dtset_pt_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define rimless_cg_dG_dtset_pt_SZ_ARG 2
+#define rimless_cg_dG_dtset_pt_SZ_RES 2
+#define rimless_cg_dG_dtset_pt_SZ_IW 0
+#define rimless_cg_dG_dtset_pt_SZ_W 0
 int rimless_cg_qbar(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int rimless_cg_qbar_checkout(void);
 void rimless_cg_qbar_release(int mem);
@@ -180,6 +468,42 @@ int rimless_cg_qbar_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_in
 #define rimless_cg_qbar_SZ_RES 2
 #define rimless_cg_qbar_SZ_IW 0
 #define rimless_cg_qbar_SZ_W 0
+int rimless_cg_qbar_pre(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int rimless_cg_qbar_pre_checkout(void);
+void rimless_cg_qbar_pre_release(int mem);
+void rimless_cg_qbar_pre_incref(void);
+void rimless_cg_qbar_pre_decref(void);
+casadi_int rimless_cg_qbar_pre_n_in(void);
+casadi_int rimless_cg_qbar_pre_n_out(void);
+casadi_real rimless_cg_qbar_pre_default_in(casadi_int i);
+const char* rimless_cg_qbar_pre_name_in(casadi_int i);
+const char* rimless_cg_qbar_pre_name_out(casadi_int i);
+const casadi_int* rimless_cg_qbar_pre_sparsity_in(casadi_int i);
+const casadi_int* rimless_cg_qbar_pre_sparsity_out(casadi_int i);
+int rimless_cg_qbar_pre_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int rimless_cg_qbar_pre_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define rimless_cg_qbar_pre_SZ_ARG 5
+#define rimless_cg_qbar_pre_SZ_RES 1
+#define rimless_cg_qbar_pre_SZ_IW 0
+#define rimless_cg_qbar_pre_SZ_W 0
+int rimless_cg_qbar_pt(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int rimless_cg_qbar_pt_checkout(void);
+void rimless_cg_qbar_pt_release(int mem);
+void rimless_cg_qbar_pt_incref(void);
+void rimless_cg_qbar_pt_decref(void);
+casadi_int rimless_cg_qbar_pt_n_in(void);
+casadi_int rimless_cg_qbar_pt_n_out(void);
+casadi_real rimless_cg_qbar_pt_default_in(casadi_int i);
+const char* rimless_cg_qbar_pt_name_in(casadi_int i);
+const char* rimless_cg_qbar_pt_name_out(casadi_int i);
+const casadi_int* rimless_cg_qbar_pt_sparsity_in(casadi_int i);
+const casadi_int* rimless_cg_qbar_pt_sparsity_out(casadi_int i);
+int rimless_cg_qbar_pt_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int rimless_cg_qbar_pt_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define rimless_cg_qbar_pt_SZ_ARG 3
+#define rimless_cg_qbar_pt_SZ_RES 2
+#define rimless_cg_qbar_pt_SZ_IW 0
+#define rimless_cg_qbar_pt_SZ_W 0
 int rimless_cg_qbar_gradient(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int rimless_cg_qbar_gradient_checkout(void);
 void rimless_cg_qbar_gradient_release(int mem);
@@ -198,6 +522,42 @@ int rimless_cg_qbar_gradient_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, 
 #define rimless_cg_qbar_gradient_SZ_RES 2
 #define rimless_cg_qbar_gradient_SZ_IW 0
 #define rimless_cg_qbar_gradient_SZ_W 0
+int rimless_cg_qbar_gradient_pre(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int rimless_cg_qbar_gradient_pre_checkout(void);
+void rimless_cg_qbar_gradient_pre_release(int mem);
+void rimless_cg_qbar_gradient_pre_incref(void);
+void rimless_cg_qbar_gradient_pre_decref(void);
+casadi_int rimless_cg_qbar_gradient_pre_n_in(void);
+casadi_int rimless_cg_qbar_gradient_pre_n_out(void);
+casadi_real rimless_cg_qbar_gradient_pre_default_in(casadi_int i);
+const char* rimless_cg_qbar_gradient_pre_name_in(casadi_int i);
+const char* rimless_cg_qbar_gradient_pre_name_out(casadi_int i);
+const casadi_int* rimless_cg_qbar_gradient_pre_sparsity_in(casadi_int i);
+const casadi_int* rimless_cg_qbar_gradient_pre_sparsity_out(casadi_int i);
+int rimless_cg_qbar_gradient_pre_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int rimless_cg_qbar_gradient_pre_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define rimless_cg_qbar_gradient_pre_SZ_ARG 5
+#define rimless_cg_qbar_gradient_pre_SZ_RES 1
+#define rimless_cg_qbar_gradient_pre_SZ_IW 0
+#define rimless_cg_qbar_gradient_pre_SZ_W 0
+int rimless_cg_qbar_gradient_pt(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int rimless_cg_qbar_gradient_pt_checkout(void);
+void rimless_cg_qbar_gradient_pt_release(int mem);
+void rimless_cg_qbar_gradient_pt_incref(void);
+void rimless_cg_qbar_gradient_pt_decref(void);
+casadi_int rimless_cg_qbar_gradient_pt_n_in(void);
+casadi_int rimless_cg_qbar_gradient_pt_n_out(void);
+casadi_real rimless_cg_qbar_gradient_pt_default_in(casadi_int i);
+const char* rimless_cg_qbar_gradient_pt_name_in(casadi_int i);
+const char* rimless_cg_qbar_gradient_pt_name_out(casadi_int i);
+const casadi_int* rimless_cg_qbar_gradient_pt_sparsity_in(casadi_int i);
+const casadi_int* rimless_cg_qbar_gradient_pt_sparsity_out(casadi_int i);
+int rimless_cg_qbar_gradient_pt_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int rimless_cg_qbar_gradient_pt_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define rimless_cg_qbar_gradient_pt_SZ_ARG 3
+#define rimless_cg_qbar_gradient_pt_SZ_RES 2
+#define rimless_cg_qbar_gradient_pt_SZ_IW 0
+#define rimless_cg_qbar_gradient_pt_SZ_W 0
 int rimless_cg_linear_period(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int rimless_cg_linear_period_checkout(void);
 void rimless_cg_linear_period_release(int mem);
@@ -216,6 +576,42 @@ int rimless_cg_linear_period_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, 
 #define rimless_cg_linear_period_SZ_RES 2
 #define rimless_cg_linear_period_SZ_IW 0
 #define rimless_cg_linear_period_SZ_W 0
+int rimless_cg_linear_period_pre(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int rimless_cg_linear_period_pre_checkout(void);
+void rimless_cg_linear_period_pre_release(int mem);
+void rimless_cg_linear_period_pre_incref(void);
+void rimless_cg_linear_period_pre_decref(void);
+casadi_int rimless_cg_linear_period_pre_n_in(void);
+casadi_int rimless_cg_linear_period_pre_n_out(void);
+casadi_real rimless_cg_linear_period_pre_default_in(casadi_int i);
+const char* rimless_cg_linear_period_pre_name_in(casadi_int i);
+const char* rimless_cg_linear_period_pre_name_out(casadi_int i);
+const casadi_int* rimless_cg_linear_period_pre_sparsity_in(casadi_int i);
+const casadi_int* rimless_cg_linear_period_pre_sparsity_out(casadi_int i);
+int rimless_cg_linear_period_pre_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int rimless_cg_linear_period_pre_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define rimless_cg_linear_period_pre_SZ_ARG 5
+#define rimless_cg_linear_period_pre_SZ_RES 1
+#define rimless_cg_linear_period_pre_SZ_IW 0
+#define rimless_cg_linear_period_pre_SZ_W 0
+int rimless_cg_linear_period_pt(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int rimless_cg_linear_period_pt_checkout(void);
+void rimless_cg_linear_period_pt_release(int mem);
+void rimless_cg_linear_period_pt_incref(void);
+void rimless_cg_linear_period_pt_decref(void);
+casadi_int rimless_cg_linear_period_pt_n_in(void);
+casadi_int rimless_cg_linear_period_pt_n_out(void);
+casadi_real rimless_cg_linear_period_pt_default_in(casadi_int i);
+const char* rimless_cg_linear_period_pt_name_in(casadi_int i);
+const char* rimless_cg_linear_period_pt_name_out(casadi_int i);
+const casadi_int* rimless_cg_linear_period_pt_sparsity_in(casadi_int i);
+const casadi_int* rimless_cg_linear_period_pt_sparsity_out(casadi_int i);
+int rimless_cg_linear_period_pt_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int rimless_cg_linear_period_pt_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define rimless_cg_linear_period_pt_SZ_ARG 3
+#define rimless_cg_linear_period_pt_SZ_RES 2
+#define rimless_cg_linear_period_pt_SZ_IW 0
+#define rimless_cg_linear_period_pt_SZ_W 0
 int rimless_cg_barrier_bounds(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int rimless_cg_barrier_bounds_checkout(void);
 void rimless_cg_barrier_bounds_release(int mem);
@@ -252,6 +648,42 @@ int rimless_cg_validity_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casad
 #define rimless_cg_validity_SZ_RES 2
 #define rimless_cg_validity_SZ_IW 0
 #define rimless_cg_validity_SZ_W 0
+int rimless_cg_validity_pre(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int rimless_cg_validity_pre_checkout(void);
+void rimless_cg_validity_pre_release(int mem);
+void rimless_cg_validity_pre_incref(void);
+void rimless_cg_validity_pre_decref(void);
+casadi_int rimless_cg_validity_pre_n_in(void);
+casadi_int rimless_cg_validity_pre_n_out(void);
+casadi_real rimless_cg_validity_pre_default_in(casadi_int i);
+const char* rimless_cg_validity_pre_name_in(casadi_int i);
+const char* rimless_cg_validity_pre_name_out(casadi_int i);
+const casadi_int* rimless_cg_validity_pre_sparsity_in(casadi_int i);
+const casadi_int* rimless_cg_validity_pre_sparsity_out(casadi_int i);
+int rimless_cg_validity_pre_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int rimless_cg_validity_pre_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define rimless_cg_validity_pre_SZ_ARG 5
+#define rimless_cg_validity_pre_SZ_RES 1
+#define rimless_cg_validity_pre_SZ_IW 0
+#define rimless_cg_validity_pre_SZ_W 0
+int rimless_cg_validity_pt(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int rimless_cg_validity_pt_checkout(void);
+void rimless_cg_validity_pt_release(int mem);
+void rimless_cg_validity_pt_incref(void);
+void rimless_cg_validity_pt_decref(void);
+casadi_int rimless_cg_validity_pt_n_in(void);
+casadi_int rimless_cg_validity_pt_n_out(void);
+casadi_real rimless_cg_validity_pt_default_in(casadi_int i);
+const char* rimless_cg_validity_pt_name_in(casadi_int i);
+const char* rimless_cg_validity_pt_name_out(casadi_int i);
+const casadi_int* rimless_cg_validity_pt_sparsity_in(casadi_int i);
+const casadi_int* rimless_cg_validity_pt_sparsity_out(casadi_int i);
+int rimless_cg_validity_pt_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int rimless_cg_validity_pt_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define rimless_cg_validity_pt_SZ_ARG 3
+#define rimless_cg_validity_pt_SZ_RES 2
+#define rimless_cg_validity_pt_SZ_IW 0
+#define rimless_cg_validity_pt_SZ_W 0
 int rimless_cg_deadbeat_u0(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int rimless_cg_deadbeat_u0_checkout(void);
 void rimless_cg_deadbeat_u0_release(int mem);
@@ -270,6 +702,42 @@ int rimless_cg_deadbeat_u0_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, ca
 #define rimless_cg_deadbeat_u0_SZ_RES 2
 #define rimless_cg_deadbeat_u0_SZ_IW 0
 #define rimless_cg_deadbeat_u0_SZ_W 0
+int rimless_cg_deadbeat_u0_pre(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int rimless_cg_deadbeat_u0_pre_checkout(void);
+void rimless_cg_deadbeat_u0_pre_release(int mem);
+void rimless_cg_deadbeat_u0_pre_incref(void);
+void rimless_cg_deadbeat_u0_pre_decref(void);
+casadi_int rimless_cg_deadbeat_u0_pre_n_in(void);
+casadi_int rimless_cg_deadbeat_u0_pre_n_out(void);
+casadi_real rimless_cg_deadbeat_u0_pre_default_in(casadi_int i);
+const char* rimless_cg_deadbeat_u0_pre_name_in(casadi_int i);
+const char* rimless_cg_deadbeat_u0_pre_name_out(casadi_int i);
+const casadi_int* rimless_cg_deadbeat_u0_pre_sparsity_in(casadi_int i);
+const casadi_int* rimless_cg_deadbeat_u0_pre_sparsity_out(casadi_int i);
+int rimless_cg_deadbeat_u0_pre_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int rimless_cg_deadbeat_u0_pre_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define rimless_cg_deadbeat_u0_pre_SZ_ARG 5
+#define rimless_cg_deadbeat_u0_pre_SZ_RES 1
+#define rimless_cg_deadbeat_u0_pre_SZ_IW 0
+#define rimless_cg_deadbeat_u0_pre_SZ_W 0
+int rimless_cg_deadbeat_u0_pt(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int rimless_cg_deadbeat_u0_pt_checkout(void);
+void rimless_cg_deadbeat_u0_pt_release(int mem);
+void rimless_cg_deadbeat_u0_pt_incref(void);
+void rimless_cg_deadbeat_u0_pt_decref(void);
+casadi_int rimless_cg_deadbeat_u0_pt_n_in(void);
+casadi_int rimless_cg_deadbeat_u0_pt_n_out(void);
+casadi_real rimless_cg_deadbeat_u0_pt_default_in(casadi_int i);
+const char* rimless_cg_deadbeat_u0_pt_name_in(casadi_int i);
+const char* rimless_cg_deadbeat_u0_pt_name_out(casadi_int i);
+const casadi_int* rimless_cg_deadbeat_u0_pt_sparsity_in(casadi_int i);
+const casadi_int* rimless_cg_deadbeat_u0_pt_sparsity_out(casadi_int i);
+int rimless_cg_deadbeat_u0_pt_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int rimless_cg_deadbeat_u0_pt_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define rimless_cg_deadbeat_u0_pt_SZ_ARG 2
+#define rimless_cg_deadbeat_u0_pt_SZ_RES 2
+#define rimless_cg_deadbeat_u0_pt_SZ_IW 0
+#define rimless_cg_deadbeat_u0_pt_SZ_W 0
 void rimless_casadi__casadi_version(int* major, int* minor, int* patch);
 int rimless_casadi__casadi_int_size(void);
 int rimless_casadi__casadi_real_size(void);
