@@ -48,9 +48,18 @@ lib: $(LIB)  ## compile build/librimless.so (gcc -std=c99 -O2 -Wall -Wextra -Wer
 build/qbar: examples/c/qbar.c $(LIB)
 	$(CC) -std=c99 -O2 -Wall -Wextra -Werror -pedantic -Igenerated/c -o $@ $< -Lbuild -lrimless -Wl,-rpath,'$$ORIGIN' -lm
 
+# ---- parameters: copied into the build only when their content changes, so that
+# `make report PARAMS=other.toml` rebuilds exactly what depends on them.
+PARAMS_COPY := report/build/params.toml
+$(PARAMS_COPY): FORCE | $(STAMP)
+	@$(PY) -m report.check_params $(PARAMS)
+	@mkdir -p $(@D); cmp -s $(PARAMS) $@ || cp $(PARAMS) $@
+.PHONY: FORCE
+FORCE:
+
 # ---- 3. verify (CasADi integrator of the hybrid walker) ----------------------------------------
 VERIFY_OUT := report/build/verification.json report/build/sweeps.json
-$(VERIFY_OUT) &: $(LIB) $(wildcard rimless/*.py verify/*.py) generated/casadi/MANIFEST.json $(PARAMS) | $(STAMP)
+$(VERIFY_OUT) &: $(LIB) $(wildcard rimless/*.py verify/*.py) generated/casadi/MANIFEST.json $(PARAMS_COPY) | $(STAMP)
 	$(PY) -m verify report/build --params $(PARAMS)
 
 verify: $(VERIFY_OUT)  ## verify C against mpmath and the hybrid simulator against the closed forms
@@ -63,9 +72,41 @@ $(BENCH_OUT): $(LIB) $(wildcard bench/*.py bench/*.c rimless/*.py) | $(STAMP)
 bench:  ## side-by-side benchmarks → report/build/bench.json (always re-measured)
 	$(PY) -m bench report/build
 
-# ---- stages still to come -----------------------------------------------------------------------
-figures report:
-	@echo "make $@: this stage does not exist yet"; exit 1
+# ---- 4. report (matplotlib figures, Jinja2 LaTeX, latexmk) --------------------------------------
+FIG_NAMES := schematic fig3 fig4 fig5 fig6
+FIGURES := $(FIG_NAMES:%=report/build/figures/%.pdf)
+REPORT_COMMON := report/cli.py report/paths.py $(LIB) $(PARAMS_COPY)
+report/build/figures/%.pdf: report/figures/%.py $(REPORT_COMMON) | $(STAMP)
+	$(PY) -m report.figures.$* $@ --params $(PARAMS)
+report/build/figures/fig5.pdf report/build/figures/fig6.pdf: report/figures/sweep_plot.py report/build/sweeps.json
+report/build/figures/fig4.pdf: rimless/hybrid.py
+
+figures: $(FIGURES)  ## draw every figure → report/build/figures/
+
+HEADLINE := report/build/headline.json
+$(HEADLINE): report/headline.py rimless/hybrid.py $(REPORT_COMMON) | $(STAMP)
+	$(PY) -m report.headline $@ --params $(PARAMS)
+
+report/build/report.tex: report/render.py $(wildcard report/templates/*.j2) $(HEADLINE) $(VERIFY_OUT) \
+		$(BENCH_OUT) generated/errata.json generated/equations.tex $(PARAMS_COPY) | $(STAMP)
+	$(PY) -m report.render $@ --params $(PARAMS)
+
+report/build/report.pdf: report/build/report.tex $(FIGURES) | tex
+	cd report/build && latexmk -pdf -interaction=nonstopmode -halt-on-error -no-shell-escape -quiet report.tex >/dev/null \
+		|| { echo "latexmk failed: see report/build/report.log"; exit 1; }
+	@echo "built report/build/report.pdf"
+
+report: report/build/report.pdf  ## build the PDF report → report/build/report.pdf (PARAMS=file.toml)
+
+TEX_PACKAGES := $(shell cat .ci/debian-packages.txt)
+.PHONY: tex
+tex:  ## check for latexmk and pdflatex; as root on Debian, install them
+	@if command -v latexmk >/dev/null 2>&1 && command -v pdflatex >/dev/null 2>&1; then :; \
+	elif [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then \
+	  echo "installing TeX Live from Debian: $(TEX_PACKAGES)"; \
+	  DEBIAN_FRONTEND=noninteractive apt-get update -qq && \
+	  DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends $(TEX_PACKAGES) >/dev/null; \
+	else echo "make report needs latexmk and pdflatex: sudo apt-get install $(TEX_PACKAGES)"; exit 1; fi
 
 test: $(DERIVED) $(LIB) | $(STAMP)  ## run the test suite
 	$(PY) -m pytest -n 2 -q

@@ -146,6 +146,13 @@ def G() -> sp.Expr:
 
 
 @functools.cache
+def F_min_in_G() -> sp.Expr:
+    """(43) for display: F_min = M²g²l² sin²α G / (8 D), with G and D symbols (both derived above)."""
+    G_sym, D_sym = sp.Symbol("G"), sp.Symbol("D")
+    return M**2 * g**2 * l**2 * sp.sin(alpha) ** 2 * G_sym / (8 * D_sym)
+
+
+@functools.cache
 def dG_dtset() -> sp.Expr:
     """Eq. (45): ∂G/∂T_set."""
     return sp.factor(sp.diff(G(), t_set))

@@ -145,6 +145,13 @@ def deadbeat_u0() -> sp.Expr:
 
 
 @functools.cache
+def deadbeat_u0_in_abc() -> sp.Expr:
+    """u0* with the quadratic's coefficients kept as symbols, for display."""
+    a, b, c = sp.symbols("a b c")
+    return (-b + sp.sqrt(b**2 - 4 * a * c)) / (2 * a)
+
+
+@functools.cache
 def steady_velocity_stable() -> sp.Expr:
     """(41) in a form without cancellation for either sign of u0.
 

@@ -209,12 +209,16 @@ def errata() -> list[dict]:
             continue
         printed = [sp.sstr(e) for e in flatten(paper.PRINTED[c.result.paper_key])]
         derived = [sp.sstr(e) for e in flatten(c.result.exact)]
+        from derivations.generate import to_latex
         out.append({
             "equation": f"({c.result.equation})",
             "result": c.result.name,
             "kind": c.kind,
             "printed": printed if len(printed) > 1 else printed[0],
             "derived": derived if len(derived) > 1 else derived[0],
+            "printed_latex": to_latex(paper.PRINTED[c.result.paper_key]),
+            "derived_latex": to_latex(c.result.exact),
+            "lhs_latex": c.result.lhs_latex,
             "counterexample": c.counterexample,
         })
     return out + text_errata()

@@ -115,7 +115,8 @@ def results() -> tuple[Result, ...]:
                paper_key="42 C1"),
         Result("F_C0", "42", "constant coefficient of F", r"C_0", C0, paper_key="42 C0"),
         Result("F_min", "43", "minimum of F over u0", r"F_{\min}(T_{\mathrm{set}})",
-               analytic.F_min(), numeric=stable_form(analytic.F_min()), paper_key="43"),
+               analytic.F_min(), numeric=stable_form(analytic.F_min()), paper_key="43",
+               display=analytic.F_min_in_G()),
         Result("G", "44", "sign-determining factor of F_min", r"G(T_{\mathrm{set}})",
                analytic.G(), numeric=stable_form(analytic.G()), paper_key="44"),
         Result("dG_dtset", "45", "derivative of G", r"\partial G/\partial T_{\mathrm{set}}",
@@ -142,8 +143,10 @@ def results() -> tuple[Result, ...]:
                r"E - V_{\max}", beyond.passive_barrier_margin("linear")),
         Result("passive_barrier_margin_nonlinear", "", "energy margin over the barrier ahead, nonlinear",
                r"E - V_{\max}", beyond.passive_barrier_margin("nonlinear")),
+        Result("deadbeat_quadratic", "", "coefficients (a, b, c) of the squared deadbeat condition",
+               r"(a, b, c)", beyond.deadbeat_quadratic()),
         Result("deadbeat_u0", "", "torque with Qbar = 0 (deadbeat gait)",
-               r"u_0^*(T_{\mathrm{set}})", beyond.deadbeat_u0()),
+               r"u_0^*(T_{\mathrm{set}})", beyond.deadbeat_u0(), display=beyond.deadbeat_u0_in_abc()),
     )
 
 

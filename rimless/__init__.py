@@ -5,8 +5,8 @@
     rimless.Params(phi=0.12)               # validated parameters
 """
 from rimless.errors import GaitError
-from rimless.params import Params, load_experiment
+from rimless.params import Experiment, Params, load_experiment
 
 from rimless import analytic  # noqa: E402  (after Params: analytic validates through it)
 
-__all__ = ["GaitError", "Params", "analytic", "load_experiment"]
+__all__ = ["Experiment", "GaitError", "Params", "analytic", "load_experiment"]

@@ -166,3 +166,27 @@ def test_deadbeat_root_zeroes_qbar():
         assert us < 0
         assert sp.N(a.subs(pt), 30) < 0
         assert abs(sp.N(qbar.subs({**pt, u0: us}), 30)) < 1e-25
+
+
+def test_display_forms_equal_exact_forms():
+    """The shorter forms shown in the report are the derived results, with named parts substituted."""
+    from derivations import analytic, beyond
+    from derivations.errata import DIGITS, random_points
+    subs_for = {
+        "F_min": {sp.Symbol("G"): by_name()["G"].exact, sp.Symbol("D"): analytic.cosh_minus_one_factor()},
+        "deadbeat_u0": dict(zip(sp.symbols("a b c"), (stable_form_of(e) for e in beyond.deadbeat_quadratic()))),
+        "steady_velocity": {sp.Symbol("F", nonnegative=True): analytic.F()},
+        "qbar": {sp.Symbol("F", nonnegative=True): analytic.F()},
+    }
+    for name, subs in subs_for.items():
+        r = by_name()[name]
+        shown = r.display.subs(subs)
+        for pt in random_points(n=4, seed=3):
+            ve = sp.N(eliminate_omega(r.exact).subs(pt), DIGITS)
+            vs = sp.N(eliminate_omega(shown).subs(pt), DIGITS)
+            assert abs(ve - vs) <= 1e-25 * max(1, abs(ve)), (name, pt)
+
+
+def stable_form_of(e):
+    from derivations.algebra import stable_form
+    return stable_form(e)

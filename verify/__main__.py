@@ -19,14 +19,28 @@ from verify import hybrid_checks as hc
 from verify.accuracy import TOLERANCE, accuracy_table
 
 
+def valid_range(values: np.ndarray, valid: np.ndarray) -> tuple[float, float]:
+    if not valid.any():
+        raise rimless.GaitError("NO_FIXED_POINT", "no valid gait anywhere on the sweep")
+    return float(values[valid].min()), float(values[valid].max())
+
+
 def fig_sweeps(experiment: rimless.Experiment) -> tuple[dict, dict]:
-    """Q̄ against T_set at the experiment's u0 (Fig. 5) and against u0 at its T_set (Fig. 6)."""
-    p = experiment.params
+    """Q̄ against T_set at the experiment's u0 (Fig. 5) and against u0 at its T_set (Fig. 6).
+
+    Each sweep spans the range the analytic validity conditions allow, found on a fine scan,
+    plus a margin on each side so that the invalid regions show.
+    """
     from rimless import analytic
-    # Span what the validity conditions allow: scan outwards until the analytic solution fails.
-    t_max = analytic.linear_period(experiment.u0, 0.0, p)
-    t_values = np.linspace(0.0, 1.05 * t_max, 43)
-    u_values = np.linspace(-2.0, 2.0, 41) * abs(experiment.u0 or 1.0)
+    p = experiment.params
+    scan_t = np.linspace(0.0, 3.0 * analytic.linear_period(0.0, 0.0, p), 601)
+    _, t_hi = valid_range(scan_t, analytic.check(experiment.u0, scan_t, p) == "OK")
+    t_values = np.linspace(0.0, 1.15 * t_hi, 41)
+    scale = p.M * p.g * p.l  # torques in units of the weight's moment arm
+    scan_u = np.linspace(-scale, scale, 801)
+    u_lo, u_hi = valid_range(scan_u, analytic.check(scan_u, experiment.t_set, p) == "OK")
+    margin = 0.1 * (u_hi - u_lo)
+    u_values = np.linspace(u_lo - margin, u_hi + margin, 41)
     with tqdm(total=2, desc="Fig. 5/6 sweeps", file=sys.stderr, leave=False) as bar:
         fig5 = hc.sweep(t_values, "t_set", experiment.u0, d0=experiment.initial_error, steps=experiment.steps,
                         params=p)

@@ -1,0 +1,14 @@
+"""Where the report stage reads and writes: the one place its paths are spelled."""
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+BUILD = ROOT / "report" / "build"
+FIGURES = BUILD / "figures"
+TEMPLATES = ROOT / "report" / "templates"
+GENERATED = ROOT / "generated"
+VERIFICATION = BUILD / "verification.json"
+SWEEPS = BUILD / "sweeps.json"
+BENCH = BUILD / "bench.json"
+HEADLINE = BUILD / "headline.json"
+DEADBEAT = BUILD / "deadbeat.json"
+DEFAULT_PARAMS = ROOT / "params" / "paper.toml"

@@ -1,0 +1,99 @@
+"""`make report` from a clean copy of the tree, and what a reader finds in the PDF."""
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import subprocess
+
+import pytest
+
+from report.render import num, tex
+
+CAPTIONS = ("Figure 1:", "Figure 3: F (u0 , Tset ) of (42)", "Figure 4:", "Figure 5:", "Figure 6:")
+
+
+@pytest.fixture(scope="module")
+def clean_build(root, tmp_path_factory):
+    """A copy of the working tree without build outputs, built with `make report`."""
+    if shutil.which("latexmk") is None or shutil.which("pdflatex") is None:
+        pytest.fail("latexmk/pdflatex missing: .ci/run installs them (.ci/debian-packages.txt)")
+    dest = tmp_path_factory.mktemp("clean") / "repo"
+    files = subprocess.run(["git", "ls-files", "-co", "--exclude-standard"], cwd=root, capture_output=True,
+                           text=True, check=True).stdout.split()
+    for f in files:
+        if (root / f).is_file():
+            (dest / f).parent.mkdir(parents=True, exist_ok=True)
+            shutil.copy2(root / f, dest / f)
+    (dest / ".venv").symlink_to(root / ".venv")
+    env = {**os.environ, "PYTHONPATH": str(dest)}  # the copy's packages, not the original's
+    proc = subprocess.run(["make", "report"], cwd=dest, env=env, capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
+    return dest
+
+
+def test_report_pdf_has_captions_and_computed_values(clean_build):
+    pdf = clean_build / "report" / "build" / "report.pdf"
+    text = subprocess.run(["pdftotext", str(pdf), "-"], capture_output=True, text=True, check=True).stdout
+    for caption in CAPTIONS:
+        assert caption in text, caption
+    headline = json.loads((clean_build / "report" / "build" / "headline.json").read_text())
+    for key in ("qbar_analytic", "eq51_linear", "eq51_nonlinear", "floquet_linear", "floquet_nonlinear",
+                "steady_velocity_nonlinear", "period_nonlinear"):
+        assert num(headline[key], 6) in text, key
+    assert "Errata" in text and "(36)" in text and "(45)" in text
+
+
+def test_every_figure_is_a_nonempty_image(clean_build, tmp_path):
+    figures = sorted((clean_build / "report" / "build" / "figures").glob("*.pdf"))
+    assert {f.stem for f in figures} >= {"schematic", "fig3", "fig4", "fig5", "fig6"}
+    import matplotlib.image
+    for f in figures:
+        png = tmp_path / f.stem
+        subprocess.run(["pdftoppm", "-png", "-r", "40", "-singlefile", str(f), str(png)], check=True)
+        pixels = matplotlib.image.imread(tmp_path / f"{f.stem}.png")[..., :3]
+        ink = (pixels.min(axis=2) < 0.9).mean()
+        assert ink > 0.02, (f, ink)   # a drawn figure, not a blank page
+
+
+def test_second_make_report_rebuilds_nothing(clean_build):
+    env = {**os.environ, "PYTHONPATH": str(clean_build)}
+    proc = subprocess.run(["make", "report"], cwd=clean_build, env=env, capture_output=True, text=True, check=True)
+    assert "python -m" not in proc.stdout and "latexmk" not in proc.stdout, proc.stdout
+
+
+@pytest.mark.parametrize("edit, message", [
+    ("bogus = 3\n", "unknown key model.bogus"),
+    ("", "missing key model.phi"),
+])
+def test_bad_params_file_is_one_clear_error(root, tmp_path, edit, message):
+    text = (root / "params" / "paper.toml").read_text()
+    if edit:
+        text = text.replace("[control]", edit + "[control]")
+    else:
+        text = "\n".join(line for line in text.splitlines() if not line.startswith("phi"))
+    bad = tmp_path / "bad.toml"
+    bad.write_text(text)
+    proc = subprocess.run([str(root / ".venv" / "bin" / "python"), "-m", "report.check_params", str(bad)],
+                          cwd=root, capture_output=True, text=True)
+    assert proc.returncode == 2
+    assert message in proc.stderr and proc.stderr.count("\n") == 1
+
+
+def test_tex_filter_escapes_everything_active():
+    nasty = r"\input{/etc/passwd} $x$ 50% #1 a_b ~ ^ & {} <> |"
+    out = tex(nasty)
+    for raw in ("\\input", "$x$", "a_b"):
+        assert raw not in out
+    import re
+    for active in "$%#_&{}":
+        assert not re.search(r"(?<!\\)" + re.escape(active), out.replace(r"\textbackslash{}", "").replace(
+            r"\textasciitilde{}", "").replace(r"\textasciicircum{}", "").replace(r"\ensuremath{<}", "").replace(
+            r"\ensuremath{>}", "").replace(r"\ensuremath{|}", "")), active
+    assert out.count(r"\textbackslash{}") == 1
+
+
+def test_num_formats_significant_digits():
+    assert num(0.7607609540296145, 4) == "0.7608"
+    assert num(1.912e-12, 3) == r"1.91\times 10^{-12}"
+    assert num(float("nan")) == "--"
