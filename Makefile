@@ -73,13 +73,19 @@ bench:  ## side-by-side benchmarks → report/build/bench.json (always re-measur
 	$(PY) -m bench report/build
 
 # ---- 4. report (matplotlib figures, Jinja2 LaTeX, latexmk) --------------------------------------
-FIG_NAMES := schematic fig3 fig4 fig5 fig6
+FIG_NAMES := schematic fig3 fig4 fig5 fig6 deadbeat_map convergence effective_range
 FIGURES := $(FIG_NAMES:%=report/build/figures/%.pdf)
 REPORT_COMMON := report/cli.py report/paths.py $(LIB) $(PARAMS_COPY)
 report/build/figures/%.pdf: report/figures/%.py $(REPORT_COMMON) | $(STAMP)
 	$(PY) -m report.figures.$* $@ --params $(PARAMS)
 report/build/figures/fig5.pdf report/build/figures/fig6.pdf: report/figures/sweep_plot.py report/build/sweeps.json
 report/build/figures/fig4.pdf: rimless/hybrid.py
+report/build/figures/deadbeat_map.pdf report/build/figures/convergence.pdf \
+	report/build/figures/effective_range.pdf: report/build/deadbeat.json
+
+DEADBEAT_DATA := report/build/deadbeat.json
+$(DEADBEAT_DATA): report/deadbeat.py rimless/hybrid.py report/build/sweeps.json $(REPORT_COMMON) | $(STAMP)
+	$(PY) -m report.deadbeat $@ --params $(PARAMS)
 
 figures: $(FIGURES)  ## draw every figure → report/build/figures/
 
@@ -87,7 +93,7 @@ HEADLINE := report/build/headline.json
 $(HEADLINE): report/headline.py rimless/hybrid.py $(REPORT_COMMON) | $(STAMP)
 	$(PY) -m report.headline $@ --params $(PARAMS)
 
-report/build/report.tex: report/render.py $(wildcard report/templates/*.j2) $(HEADLINE) $(VERIFY_OUT) \
+report/build/report.tex: report/render.py $(wildcard report/templates/*.j2) $(HEADLINE) $(VERIFY_OUT) $(DEADBEAT_DATA) \
 		$(BENCH_OUT) generated/errata.json generated/equations.tex $(PARAMS_COPY) | $(STAMP)
 	$(PY) -m report.render $@ --params $(PARAMS)
 

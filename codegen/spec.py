@@ -50,6 +50,8 @@ ANALYTIC = (
     FunctionSpec("deadbeat_u0", ("deadbeat_u0",), ("t_set",), "gait",
                  "torque u0* with Qbar(u0*, T_set) = 0 (deadbeat gait) [N m]",
                  bind=(("u0", "deadbeat_u0"),)),
+    FunctionSpec("deadbeat_u0_candidate", ("deadbeat_u0",), ("t_set",), "parameters",
+                 "the root u0* of the deadbeat quadratic, its gait not checked [N m]"),
 )
 
 # Dynamics handed to rimless.hybrid as serialised CasADi Functions (state, torque, parameters).

@@ -84,7 +84,7 @@ def context(experiment: rimless.Experiment, params_file: Path) -> dict:
         "errata": load(paths.GENERATED / "errata.json")["errata"],
         "verification": load(paths.VERIFICATION),
         "bench": bench,
-        "deadbeat": load(paths.DEADBEAT) if paths.DEADBEAT.exists() else None,
+        "deadbeat": load(paths.DEADBEAT),
         "versions": {"Python": platform.python_version(), "SymPy": derived["sympy_version"],
                      "CasADi": casadi.__version__, "NumPy": numpy.__version__,
                      "matplotlib": matplotlib.__version__, "Jinja2": jinja2.__version__},

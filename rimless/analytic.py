@@ -198,6 +198,14 @@ def deadbeat_u0(t_set, params=None):
     return _call("deadbeat_u0", (t_set,), params)
 
 
+def deadbeat_u0_candidate(t_set, params=None):
+    """The physical root of the deadbeat quadratic, whether or not its gait is valid [N m].
+
+    For starting iterations and mapping; use `deadbeat_u0` for a checked deadbeat torque.
+    """
+    return _call("deadbeat_u0_candidate", (t_set,), params)
+
+
 def status(u0, t_set, params=None):
     """The status code of every point (0 = valid); see `check` for names."""
     params = _default_params() if params is None else params

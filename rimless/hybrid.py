@@ -115,9 +115,18 @@ def _machinery(model: str) -> dict:
                               [ca.vertcat(xw_m[0] - th_minus, ratio(*ca.vertsplit(pm)) * xw_m[1] - w[0])])
     fixed_point_solver = ca.rootfinder("fixed_point", "newton", fp_residual, ROOTFINDER_OPTIONS)
 
+    # The Floquet multiplier as a function of u0 through the fixed point, and its u0-derivative by
+    # AD (second-order sensitivities through both rootfinders and CVODES): Newton for deadbeat.
+    u0_d, w_guess = ca.MX.sym("u0"), ca.MX.sym("w_guess", 2)
+    w_star = fixed_point_solver(w_guess, ca.vertcat(u0_d, t_set, pm))
+    multiplier = step_sensitivity(w_star[0], w_star[1], u0_d, t_set, pm)[2]
+    deadbeat_newton = ca.Function("deadbeat_newton", [u0_d, w_guess, t_set, pm],
+                                  [multiplier, ca.jacobian(multiplier, u0_d), w_star],
+                                  ["u0", "w_guess", "t_set", "p"], ["multiplier", "dmultiplier_du0", "w"])
+
     return {
         "flow_grid": flow_grid, "by_angle": by_angle, "step": step, "step_sensitivity": step_sensitivity,
-        "fixed_point": fixed_point_solver,
+        "fixed_point": fixed_point_solver, "deadbeat_newton": deadbeat_newton,
         "posture": posture, "ratio": ratio, "margin": _load(f"passive_barrier_margin_{model}"),
         "normal": _load("normal_reaction"),
     }
@@ -352,15 +361,30 @@ def fixed_point(u0: float, t_set: float, params: Params | None = None, model: st
     _check_model(model)
     params = params or Params()
     u0, t_set = float(u0), float(t_set)
-    v0, tau0 = _initial_guess(u0, t_set, params, model) if guess is None else (float(guess), None)
-    if tau0 is None:
-        tau0 = _phases(v0, u0, t_set, params, model).tau_guess
     m = _machinery(model)
+    if guess is None:
+        v0, _ = _initial_guess(u0, t_set, params, model)
+    else:
+        v0 = float(guess)
+
+    def newton(v_start: float) -> np.ndarray:
+        # τ is guessed from this model's own flow (by angle), never from the linear closed form:
+        # the nonlinear period can differ from T* by tens of percent near the barrier.
+        tau_start = _phases(v_start, u0, t_set, params, model).tau_guess
+        return np.array(m["fixed_point"]([v_start, tau_start], [u0, t_set, *_param_vector(params)])).ravel()
+
     try:
-        sol = np.array(m["fixed_point"]([v0, tau0], [u0, t_set, *_param_vector(params)])).ravel()
-    except RuntimeError as exc:
-        raise _fail("NO_FIXED_POINT", f"Newton on the step map failed: {str(exc).splitlines()[0]}",
-                    u0, t_set, params, model) from None
+        sol = newton(v0)
+    except (RuntimeError, GaitError) as first:
+        if guess is not None:
+            raise _fail("NO_FIXED_POINT", f"Newton on the step map failed from the given guess: "
+                        f"{str(first).splitlines()[0]}", u0, t_set, params, model) from None
+        # The linear guess can lie outside this model's basin: search the model's own step map.
+        try:
+            sol = newton(_scan_guess(u0, t_set, params, model))
+        except RuntimeError as exc:
+            raise _fail("NO_FIXED_POINT", f"Newton on the step map failed: {str(exc).splitlines()[0]}",
+                        u0, t_set, params, model) from None
     s = step(sol[0], u0, t_set, params, model, multiplier=True)
     if abs(s.thd_plus - sol[0]) > 1e-9 * max(1.0, sol[0]):
         raise _fail("NO_FIXED_POINT", f"Newton converged to a point that is not a fixed point "
@@ -387,3 +411,33 @@ def paper_qbar(u0: float, t_set: float, params: Params | None = None, model: str
     sim = simulate(fp.thd_plus + d0, u0, t_set, steps, params, model)
     q_i = (sim.thd_minus - fp.thd_minus) / (sim.thd_plus[:-1] - fp.thd_plus)
     return float(np.mean(q_i)), q_i
+
+
+def deadbeat_u0(t_set: float, params: Params | None = None, model: str = "nonlinear",
+                tol: float = 1e-12, max_iter: int = 20) -> float:
+    """The torque u0 with floquet_qbar(u0, t_set) = 0 in the simulated model.
+
+    Newton in u0 from the closed-form deadbeat torque (rimless.analytic.deadbeat_u0_candidate),
+    with dQ̄/du0 by CasADi AD through the fixed point; every iterate is a verified gait. Raises
+    GaitError where the iteration leaves the feasible gaits or does not converge.
+    """
+    from rimless import analytic
+    _check_model(model)
+    params = params or Params()
+    t_set = float(t_set)
+    if not math.isfinite(t_set) or t_set <= 0:
+        raise GaitError("T_SET_NONNEGATIVE", f"a deadbeat gait needs T_set > 0 (Q̄ = cos α at T_set = 0), got {t_set}")
+    u = analytic.deadbeat_u0_candidate(t_set, params)
+    m = _machinery(model)
+    p = _param_vector(params)
+    for _ in range(max_iter):
+        fp = fixed_point(u, t_set, params, model)            # checks every failure mode at this u0
+        q, dq, _ = m["deadbeat_newton"](u, [fp.thd_plus, fp.period - t_set], t_set, p)
+        q, dq = float(q), float(dq)
+        if abs(q) <= tol:
+            return u
+        if not math.isfinite(dq) or dq == 0:
+            raise _fail("NO_FIXED_POINT", "deadbeat Newton: zero or non-finite derivative", u, t_set, params, model)
+        u -= q / dq
+    raise _fail("NO_FIXED_POINT", f"deadbeat Newton did not converge in {max_iter} iterations (Qbar = {q:.3g})",
+                u, t_set, params, model)

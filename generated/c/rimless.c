@@ -1310,3 +1310,95 @@ int rimless_deadbeat_u0_batch(const rimless_params *p, const double *t_set, size
   return failed;
 }
 
+/* One evaluation with caller-provided work arrays, shared by the scalar and batch forms. */
+static int eval_deadbeat_u0_candidate(const rimless_params *p, double t_set, double *out,
+    const casadi_real **arg, casadi_real **res, casadi_int *iw, casadi_real *w) {
+  casadi_real status = 0;
+  int k;
+  if (!params_finite(p) || !isfinite(t_set)) {
+    fill_nan(out, 1);
+    return RIMLESS_ERR_NONFINITE_INPUT;
+  }
+  arg[0] = &p->M;
+  arg[1] = &p->l;
+  arg[2] = &p->g;
+  arg[3] = &p->alpha;
+  arg[4] = &p->phi;
+  arg[5] = &t_set;
+  res[0] = out;
+  res[1] = &status;
+  rimless_cg_deadbeat_u0_candidate(arg, res, iw, w, 0);
+  if (status != 0) {
+    fill_nan(out, 1);
+    return (int)status;
+  }
+  for (k = 0; k < 1; ++k) {
+    if (!isfinite(out[k])) {
+      fill_nan(out, 1);
+      return RIMLESS_ERR_NONFINITE_RESULT;
+    }
+  }
+  return RIMLESS_OK;
+}
+
+int rimless_deadbeat_u0_candidate(const rimless_params *p, double t_set, double *out) {
+  const casadi_real *arg[rimless_cg_deadbeat_u0_candidate_SZ_ARG + 1];
+  casadi_real *res[rimless_cg_deadbeat_u0_candidate_SZ_RES + 1];
+  casadi_int iw[rimless_cg_deadbeat_u0_candidate_SZ_IW + 1];
+  casadi_real w[rimless_cg_deadbeat_u0_candidate_SZ_W + 1];
+  if (p == NULL || out == NULL) return RIMLESS_ERR_NULL_POINTER;
+  return eval_deadbeat_u0_candidate(p, t_set, out, arg, res, iw, w);
+}
+
+/* Batch: the parameter-only part (pre, k[7]) once, then the per-point part (pt). */
+int rimless_deadbeat_u0_candidate_batch(const rimless_params *p, const double *t_set, size_t n,
+    double *out, int *status) {
+  const casadi_real *arg[rimless_cg_deadbeat_u0_candidate_pt_SZ_ARG + rimless_cg_deadbeat_u0_candidate_pre_SZ_ARG + 1];
+  casadi_real *res[rimless_cg_deadbeat_u0_candidate_pt_SZ_RES + rimless_cg_deadbeat_u0_candidate_pre_SZ_RES + 1];
+  casadi_int iw[rimless_cg_deadbeat_u0_candidate_pt_SZ_IW + rimless_cg_deadbeat_u0_candidate_pre_SZ_IW + 1];
+  casadi_real w[rimless_cg_deadbeat_u0_candidate_pt_SZ_W + rimless_cg_deadbeat_u0_candidate_pre_SZ_W + 1];
+  casadi_real k[7 + 1];
+  casadi_real point_status;
+  size_t j;
+  int c, failed = 0;
+  if (p == NULL || out == NULL || status == NULL || t_set == NULL) {
+    return -RIMLESS_ERR_NULL_POINTER;
+  }
+  if (!params_finite(p)) {
+    for (j = 0; j < n; ++j) {
+      fill_nan(out + 1 * j, 1);
+      status[j] = RIMLESS_ERR_NONFINITE_INPUT;
+    }
+    return (int)n;
+  }
+  arg[0] = &p->M;
+  arg[1] = &p->l;
+  arg[2] = &p->g;
+  arg[3] = &p->alpha;
+  arg[4] = &p->phi;
+  res[0] = k;
+  rimless_cg_deadbeat_u0_candidate_pre(arg, res, iw, w, 0);
+  for (j = 0; j < n; ++j) {
+    double *o = out + 1 * j;
+    status[j] = RIMLESS_OK;
+    if (!isfinite(t_set[j])) {
+      status[j] = RIMLESS_ERR_NONFINITE_INPUT;
+    } else {
+      arg[0] = k;
+      arg[1] = &t_set[j];
+      res[0] = o;
+      res[1] = &point_status;
+      rimless_cg_deadbeat_u0_candidate_pt(arg, res, iw, w, 0);
+      status[j] = (int)point_status;
+      for (c = 0; status[j] == RIMLESS_OK && c < 1; ++c) {
+        if (!isfinite(o[c])) status[j] = RIMLESS_ERR_NONFINITE_RESULT;
+      }
+    }
+    if (status[j] != RIMLESS_OK) {
+      fill_nan(o, 1);
+      ++failed;
+    }
+  }
+  return failed;
+}
+

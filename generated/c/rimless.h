@@ -131,6 +131,12 @@ int rimless_deadbeat_u0(const rimless_params *p, double t_set, double *out);
 int rimless_deadbeat_u0_batch(const rimless_params *p, const double *t_set, size_t n,
     double *out, int *status);
 
+/* the root u0* of the deadbeat quadratic, its gait not checked [N m].
+   out[1] = (deadbeat_u0). */
+int rimless_deadbeat_u0_candidate(const rimless_params *p, double t_set, double *out);
+int rimless_deadbeat_u0_candidate_batch(const rimless_params *p, const double *t_set, size_t n,
+    double *out, int *status);
+
 #ifdef __cplusplus
 }
 #endif

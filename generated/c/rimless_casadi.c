@@ -68,6 +68,9 @@ extern "C" {
 #define casadi_f38 CASADI_PREFIX(f38)
 #define casadi_f39 CASADI_PREFIX(f39)
 #define casadi_f4 CASADI_PREFIX(f4)
+#define casadi_f40 CASADI_PREFIX(f40)
+#define casadi_f41 CASADI_PREFIX(f41)
+#define casadi_f42 CASADI_PREFIX(f42)
 #define casadi_f5 CASADI_PREFIX(f5)
 #define casadi_f6 CASADI_PREFIX(f6)
 #define casadi_f7 CASADI_PREFIX(f7)
@@ -9282,6 +9285,555 @@ CASADI_SYMBOL_EXPORT int rimless_cg_deadbeat_u0_pt_work(casadi_int *sz_arg, casa
 }
 
 CASADI_SYMBOL_EXPORT int rimless_cg_deadbeat_u0_pt_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 2*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 2*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* rimless_cg_deadbeat_u0_candidate:(M,l,g,alpha,phi,t_set)->(value,status) */
+static int casadi_f40(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17;
+  a00=1.2500000000000000e-01;
+  a01=arg[0]? arg[0][0] : 0;
+  a02=(2.*a01);
+  a03=arg[3]? arg[3][0] : 0;
+  a02=(a02*a03);
+  a04=arg[2]? arg[2][0] : 0;
+  a02=(a02*a04);
+  a05=arg[1]? arg[1][0] : 0;
+  a02=(a02*a05);
+  a06=sin(a03);
+  a06=casadi_sq(a06);
+  a02=(a02*a06);
+  a07=cos(a03);
+  a08=casadi_sq(a07);
+  a02=(a02*a08);
+  a09=5.0000000000000000e-01;
+  a10=sqrt(a04);
+  a10=(a09*a10);
+  a11=sqrt(a05);
+  a10=(a10/a11);
+  a11=arg[5]? arg[5][0] : 0;
+  a10=(a10*a11);
+  a10=sinh(a10);
+  a10=casadi_sq(a10);
+  a02=(a02*a10);
+  a12=-4.;
+  a12=(a12*a01);
+  a12=(a12*a04);
+  a12=(a12*a05);
+  a13=arg[4]? arg[4][0] : 0;
+  a12=(a12*a13);
+  a12=(a12*a06);
+  a12=(a12*a08);
+  a12=(a12*a10);
+  a02=(a02+a12);
+  a12=-32.;
+  a14=casadi_sq(a01);
+  a12=(a12*a14);
+  a12=(a12*a03);
+  a14=casadi_sq(a04);
+  a12=(a12*a14);
+  a14=casadi_sq(a05);
+  a12=(a12*a14);
+  a12=(a12*a13);
+  a14=(a06*a08);
+  a15=casadi_sq(a08);
+  a16=(a15*a10);
+  a14=(a14+a16);
+  a14=(a14+a15);
+  a14=(a14-a10);
+  a15=-1.;
+  a14=(a14+a15);
+  a12=(a12*a14);
+  a12=(a12*a06);
+  a12=(a12*a08);
+  a12=(a12*a10);
+  a15=-2.;
+  a15=(a15*a01);
+  a15=(a15*a03);
+  a15=(a15*a04);
+  a15=(a15*a05);
+  a15=(a15*a06);
+  a15=(a15*a08);
+  a15=(a15*a10);
+  a16=4.;
+  a17=(a16*a01);
+  a17=(a17*a04);
+  a17=(a17*a05);
+  a17=(a17*a13);
+  a17=(a17*a06);
+  a17=(a17*a08);
+  a17=(a17*a10);
+  a15=(a15+a17);
+  a15=casadi_sq(a15);
+  a12=(a12+a15);
+  a12=sqrt(a12);
+  a02=(a02+a12);
+  a00=(a00*a02);
+  a00=(a00/a14);
+  a00=(a00/a10);
+  if (res[0]!=0) res[0][0]=a00;
+  a00=0.;
+  a01=(a00<a01);
+  a05=(a00<a05);
+  a04=(a00<a04);
+  a10=(a00<a03);
+  a14=1.5707963267948966e+00;
+  a14=(a14-a03);
+  a14=(a00<=a14);
+  a02=-5.0000000000000000e-01;
+  a02=(a02*a03);
+  a02=(a02/a06);
+  a08=(a02*a08);
+  a06=(a03/a06);
+  a06=(a06*a07);
+  a08=(a08+a06);
+  a08=(a08+a02);
+  a08=(a08+a13);
+  a08=(a00<a08);
+  a09=(a09*a03);
+  a09=(a09-a13);
+  a09=(a00<a09);
+  a09=(!a09);
+  a13=7.;
+  a09=(a09?a13:0);
+  a09=(a08?a09:0);
+  a08=(!a08);
+  a13=6.;
+  a08=(a08?a13:0);
+  a09=(a09+a08);
+  a09=(a14?a09:0);
+  a14=(!a14);
+  a08=5.;
+  a14=(a14?a08:0);
+  a09=(a09+a14);
+  a09=(a10?a09:0);
+  a10=(!a10);
+  a10=(a10?a16:0);
+  a09=(a09+a10);
+  a09=(a04?a09:0);
+  a04=(!a04);
+  a10=3.;
+  a04=(a04?a10:0);
+  a09=(a09+a04);
+  a09=(a05?a09:0);
+  a05=(!a05);
+  a04=2.;
+  a05=(a05?a04:0);
+  a09=(a09+a05);
+  a09=(a01?a09:0);
+  a01=(!a01);
+  a05=1.;
+  a01=(a01?a05:0);
+  a09=(a09+a01);
+  a01=(a09==a00);
+  a00=(a00<=a11);
+  a00=(!a00);
+  a11=8.;
+  a00=(a00?a11:0);
+  a00=(a01?a00:0);
+  a01=(!a01);
+  a01=(a01?a09:0);
+  a00=(a00+a01);
+  if (res[1]!=0) res[1][0]=a00;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_deadbeat_u0_candidate(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f40(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_deadbeat_u0_candidate_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_deadbeat_u0_candidate_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_deadbeat_u0_candidate_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_deadbeat_u0_candidate_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int rimless_cg_deadbeat_u0_candidate_n_in(void) { return 6;}
+
+CASADI_SYMBOL_EXPORT casadi_int rimless_cg_deadbeat_u0_candidate_n_out(void) { return 2;}
+
+CASADI_SYMBOL_EXPORT casadi_real rimless_cg_deadbeat_u0_candidate_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rimless_cg_deadbeat_u0_candidate_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "M";
+    case 1: return "l";
+    case 2: return "g";
+    case 3: return "alpha";
+    case 4: return "phi";
+    case 5: return "t_set";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rimless_cg_deadbeat_u0_candidate_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "value";
+    case 1: return "status";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rimless_cg_deadbeat_u0_candidate_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    case 2: return casadi_s0;
+    case 3: return casadi_s0;
+    case 4: return casadi_s0;
+    case 5: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rimless_cg_deadbeat_u0_candidate_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_deadbeat_u0_candidate_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 6;
+  if (sz_res) *sz_res = 2;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_deadbeat_u0_candidate_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 6*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 2*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* rimless_cg_deadbeat_u0_candidate_pre:(M,l,g,alpha,phi)->(k[7]) */
+static int casadi_f41(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15;
+  a00=0.;
+  a01=arg[0]? arg[0][0] : 0;
+  a02=(a00<a01);
+  a03=arg[1]? arg[1][0] : 0;
+  a04=(a00<a03);
+  a05=arg[2]? arg[2][0] : 0;
+  a06=(a00<a05);
+  a07=arg[3]? arg[3][0] : 0;
+  a08=(a00<a07);
+  a09=1.5707963267948966e+00;
+  a09=(a09-a07);
+  a09=(a00<=a09);
+  a10=-5.0000000000000000e-01;
+  a10=(a10*a07);
+  a11=sin(a07);
+  a11=casadi_sq(a11);
+  a10=(a10/a11);
+  a12=cos(a07);
+  a13=casadi_sq(a12);
+  a14=(a10*a13);
+  a15=(a07/a11);
+  a15=(a15*a12);
+  a14=(a14+a15);
+  a14=(a14+a10);
+  a10=arg[4]? arg[4][0] : 0;
+  a14=(a14+a10);
+  a14=(a00<a14);
+  a15=5.0000000000000000e-01;
+  a15=(a15*a07);
+  a15=(a15-a10);
+  a00=(a00<a15);
+  a00=(!a00);
+  a15=7.;
+  a00=(a00?a15:0);
+  a00=(a14?a00:0);
+  a14=(!a14);
+  a15=6.;
+  a14=(a14?a15:0);
+  a00=(a00+a14);
+  a00=(a09?a00:0);
+  a09=(!a09);
+  a14=5.;
+  a09=(a09?a14:0);
+  a00=(a00+a09);
+  a00=(a08?a00:0);
+  a08=(!a08);
+  a09=4.;
+  a08=(a08?a09:0);
+  a00=(a00+a08);
+  a00=(a06?a00:0);
+  a06=(!a06);
+  a08=3.;
+  a06=(a06?a08:0);
+  a00=(a00+a06);
+  a00=(a04?a00:0);
+  a04=(!a04);
+  a06=2.;
+  a04=(a04?a06:0);
+  a00=(a00+a04);
+  a00=(a02?a00:0);
+  a02=(!a02);
+  a04=1.;
+  a02=(a02?a04:0);
+  a00=(a00+a02);
+  if (res[0]!=0) res[0][0]=a00;
+  a00=(a01*a07);
+  a00=(a00*a05);
+  a00=(a00*a03);
+  a00=(a00*a11);
+  a00=(a00*a13);
+  if (res[0]!=0) res[0][1]=a00;
+  a00=sqrt(a05);
+  a02=sqrt(a03);
+  a00=(a00/a02);
+  if (res[0]!=0) res[0][2]=a00;
+  a00=(a01*a05);
+  a00=(a00*a03);
+  a00=(a00*a10);
+  a00=(a00*a11);
+  a00=(a00*a13);
+  if (res[0]!=0) res[0][3]=a00;
+  a01=casadi_sq(a01);
+  a01=(a01*a07);
+  a05=casadi_sq(a05);
+  a01=(a01*a05);
+  a03=casadi_sq(a03);
+  a01=(a01*a03);
+  a01=(a01*a10);
+  a01=(a01*a11);
+  a01=(a01*a13);
+  if (res[0]!=0) res[0][4]=a01;
+  a11=(a11*a13);
+  a13=casadi_sq(a13);
+  a11=(a11+a13);
+  if (res[0]!=0) res[0][5]=a11;
+  if (res[0]!=0) res[0][6]=a13;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_deadbeat_u0_candidate_pre(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f41(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_deadbeat_u0_candidate_pre_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_deadbeat_u0_candidate_pre_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_deadbeat_u0_candidate_pre_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_deadbeat_u0_candidate_pre_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int rimless_cg_deadbeat_u0_candidate_pre_n_in(void) { return 5;}
+
+CASADI_SYMBOL_EXPORT casadi_int rimless_cg_deadbeat_u0_candidate_pre_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real rimless_cg_deadbeat_u0_candidate_pre_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rimless_cg_deadbeat_u0_candidate_pre_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "M";
+    case 1: return "l";
+    case 2: return "g";
+    case 3: return "alpha";
+    case 4: return "phi";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rimless_cg_deadbeat_u0_candidate_pre_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "k";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rimless_cg_deadbeat_u0_candidate_pre_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    case 2: return casadi_s0;
+    case 3: return casadi_s0;
+    case 4: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rimless_cg_deadbeat_u0_candidate_pre_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s6;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_deadbeat_u0_candidate_pre_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 5;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_deadbeat_u0_candidate_pre_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 5*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* rimless_cg_deadbeat_u0_candidate_pt:(k[7],t_set)->(value,status) */
+static int casadi_f42(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a0, a1, a2, a3, a4, a5, a6, a7;
+  a0=1.2500000000000000e-01;
+  a1=arg[0]? arg[0][1] : 0;
+  a2=(2.*a1);
+  a3=5.0000000000000000e-01;
+  a4=arg[0]? arg[0][2] : 0;
+  a3=(a3*a4);
+  a4=arg[1]? arg[1][0] : 0;
+  a3=(a3*a4);
+  a3=sinh(a3);
+  a3=casadi_sq(a3);
+  a2=(a2*a3);
+  a5=4.;
+  a6=arg[0]? arg[0][3] : 0;
+  a5=(a5*a6);
+  a5=(a5*a3);
+  a2=(a2-a5);
+  a1=(-a1);
+  a1=(2.*a1);
+  a1=(a1*a3);
+  a1=(a1+a5);
+  a1=casadi_sq(a1);
+  a5=32.;
+  a6=arg[0]? arg[0][4] : 0;
+  a5=(a5*a6);
+  a6=arg[0]? arg[0][5] : 0;
+  a7=arg[0]? arg[0][6] : 0;
+  a7=(a7*a3);
+  a6=(a6+a7);
+  a6=(a6-a3);
+  a7=-1.;
+  a6=(a6+a7);
+  a5=(a5*a6);
+  a5=(a5*a3);
+  a1=(a1-a5);
+  a1=sqrt(a1);
+  a2=(a2+a1);
+  a0=(a0*a2);
+  a0=(a0/a6);
+  a0=(a0/a3);
+  if (res[0]!=0) res[0][0]=a0;
+  a0=arg[0]? arg[0][0] : 0;
+  a3=0.;
+  a6=(a0==a3);
+  a3=(a3<=a4);
+  a3=(!a3);
+  a4=8.;
+  a3=(a3?a4:0);
+  a3=(a6?a3:0);
+  a6=(!a6);
+  a6=(a6?a0:0);
+  a3=(a3+a6);
+  if (res[1]!=0) res[1][0]=a3;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_deadbeat_u0_candidate_pt(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f42(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_deadbeat_u0_candidate_pt_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_deadbeat_u0_candidate_pt_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_deadbeat_u0_candidate_pt_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_deadbeat_u0_candidate_pt_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int rimless_cg_deadbeat_u0_candidate_pt_n_in(void) { return 2;}
+
+CASADI_SYMBOL_EXPORT casadi_int rimless_cg_deadbeat_u0_candidate_pt_n_out(void) { return 2;}
+
+CASADI_SYMBOL_EXPORT casadi_real rimless_cg_deadbeat_u0_candidate_pt_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rimless_cg_deadbeat_u0_candidate_pt_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "k";
+    case 1: return "t_set";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rimless_cg_deadbeat_u0_candidate_pt_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "value";
+    case 1: return "status";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rimless_cg_deadbeat_u0_candidate_pt_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s6;
+    case 1: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rimless_cg_deadbeat_u0_candidate_pt_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_deadbeat_u0_candidate_pt_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 2;
+  if (sz_res) *sz_res = 2;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_deadbeat_u0_candidate_pt_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
   if (sz_arg) *sz_arg = 2*sizeof(const casadi_real*);
   if (sz_res) *sz_res = 2*sizeof(casadi_real*);
   if (sz_iw) *sz_iw = 0*sizeof(casadi_int);

@@ -1,0 +1,36 @@
+"""|Q̄_(51)(d0) - Q̄_Floquet| against d0 (log-log), and the gap of the analytic solution."""
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import matplotlib.pyplot as plt
+import numpy as np
+
+import rimless
+from report import paths
+from report.cli import run, style
+
+
+def main(out: Path, experiment: rimless.Experiment) -> None:
+    style()
+    e = json.loads(paths.DEADBEAT.read_text())["effective_range"]
+    d0 = np.array(e["d0"])
+    fig, ax = plt.subplots(figsize=(5.2, 3.3))
+    for model, colour, marker in (("linear", "C0", "s"), ("nonlinear", "C1", "o")):
+        ax.loglog(d0, e[model]["error"], marker=marker, ls="-", ms=4 if model == "linear" else 2.5, color=colour,
+                  mfc="none" if model == "linear" else colour,
+                  label=fr"$|\bar Q_{{(51)}} - \bar Q_\mathrm{{Floquet}}|$, {model}")
+    gap_nl = abs(e["analytic"] - e["nonlinear"]["floquet"])
+    ax.axhline(gap_nl, color="C3", ls="--", label=r"$|\bar Q_{(47)} - \bar Q_\mathrm{Floquet}|$, nonlinear")
+    ax.axvline(experiment.initial_error, color="k", ls=":", lw=0.8, label=fr"paper's $d_0 = {experiment.initial_error:g}$")
+    ax.set_xlabel(r"initial error $d_0$ [rad/s]")
+    ax.set_ylabel("error in $\\bar Q$")
+    ax.legend(fontsize=7)
+    ax.set_title(fr"$u_0 = {experiment.u0:g}$ N m, $T_\mathrm{{set}} = {experiment.t_set:g}$ s", fontsize=9)
+    fig.savefig(out)
+    plt.close(fig)
+
+
+if __name__ == "__main__":
+    run(main, __doc__)

@@ -1,0 +1,75 @@
+"""Deadbeat gaits: the closed form u0*(T_set), its nonlinear correction, and their convergence."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import rimless
+from rimless import analytic, hybrid
+
+T_SET = 0.9   # inside the range where the paper's slope φ = 0.1 admits a deadbeat gait
+
+
+def test_paper_slope_admits_deadbeat_only_for_long_torque_phases():
+    t = np.linspace(0.01, 1.3, 130)
+    feasible = t[np.isfinite(analytic.deadbeat_u0(t))]
+    assert feasible.size > 0 and feasible.min() > 0.5 and feasible.max() < 1.2
+    with pytest.raises(rimless.GaitError) as err:
+        analytic.deadbeat_u0(0.1)          # the paper's T_set: the walker falls back
+    assert err.value.reason == "NO_REVERSAL_TORQUE_PHASE"
+
+
+def test_closed_form_root_is_negative_and_zeroes_qbar():
+    u = analytic.deadbeat_u0(T_SET)
+    assert u < 0
+    assert abs(analytic.qbar(u, T_SET)) < 1e-12
+    assert analytic.deadbeat_u0_candidate(T_SET) == u
+
+
+def test_linear_floquet_vanishes_at_closed_form_u0():
+    u = analytic.deadbeat_u0(T_SET)
+    assert abs(hybrid.floquet_qbar(u, T_SET, model="linear")) <= 1e-9
+
+
+def test_nonlinear_correction_makes_the_nonlinear_multiplier_vanish():
+    u_lin = analytic.deadbeat_u0(T_SET)
+    residual = hybrid.floquet_qbar(u_lin, T_SET, model="nonlinear")
+    assert abs(residual) > 1e-4                     # the closed form is not deadbeat for (13)
+    u_nl = hybrid.deadbeat_u0(T_SET, model="nonlinear")
+    assert abs(hybrid.floquet_qbar(u_nl, T_SET, model="nonlinear")) <= 1e-9
+    assert u_nl != u_lin and abs(u_nl - u_lin) < 0.05
+
+
+@pytest.mark.parametrize("call, reason", [
+    (lambda: hybrid.deadbeat_u0(0.0), "T_SET_NONNEGATIVE"),
+    (lambda: hybrid.deadbeat_u0(0.1), "FALLS_BACK"),
+    (lambda: analytic.deadbeat_u0(-0.1), "T_SET_NONNEGATIVE"),
+    (lambda: analytic.deadbeat_u0(0.5, rimless.Params(phi=0.09)), "NO_REVERSAL_TORQUE_PHASE"),
+])
+def test_infeasible_deadbeat_raises(call, reason):
+    with pytest.raises(rimless.GaitError) as err:
+        call()
+    assert err.value.reason == reason
+
+
+def _errors(u0, model, d0=1e-3, steps=4):
+    fp = hybrid.fixed_point(u0, T_SET, model=model)
+    sim = hybrid.simulate(fp.thd_plus + d0, u0, T_SET, steps, model=model)
+    return np.abs(sim.thd_minus - fp.thd_minus)
+
+
+def test_linear_deadbeat_converges_quadratically():
+    e = _errors(analytic.deadbeat_u0(T_SET), "linear")
+    assert e[1] <= 1e-12, e                     # two steps from an initial error of 1e-3 rad/s
+
+
+def test_nonlinear_deadbeat_converges_faster_than_linearly():
+    e = _errors(hybrid.deadbeat_u0(T_SET, model="nonlinear"), "nonlinear")
+    d0 = 1e-3
+    # A linear contraction would keep e[i+1]/e[i] near the multiplier; here the first step already
+    # removes 99 % and the second is bounded by the square of the first (quadratic convergence).
+    assert e[0] / d0 < 0.01, e
+    assert e[1] / e[0] < e[0] / d0, e
+    assert e[1] <= 10 * e[0] ** 2, e
