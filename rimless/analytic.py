@@ -94,12 +94,28 @@ def _is_scalar(a) -> bool:
     return type(a) is float or type(a) is int or np.ndim(a) == 0
 
 
-def _call(name: str, args: tuple, params, vector: bool = False):
+def _batch(b: _Bound, args: tuple, cparams) -> tuple[np.ndarray, np.ndarray, tuple]:
+    """One batch C call over the broadcast arguments: (values (n, n_value), status codes, shape)."""
+    arrays = np.broadcast_arrays(*(np.asarray(a, dtype=float) for a in args))
+    flat = [np.ascontiguousarray(a.ravel()) for a in arrays]
+    n = flat[0].size
+    out = np.empty((n, b.n_value))
+    codes = np.empty(n, dtype=np.intc)
+    b.batch(cparams, *(a.ctypes.data_as(_DOUBLE_P) for a in flat), n,
+            out.ctypes.data_as(_DOUBLE_P), codes.ctypes.data_as(_INT_P))
+    return out, codes, arrays[0].shape
+
+
+def _resolve(name: str, params):
     b = _BOUND.get(name) or _bound(name)
     if params is None:
         params = _DEFAULT or _default_params()
     cparams = params.__dict__.get("_cparams")
-    cparams = cparams[1] if cparams is not None else _cparams(params)
+    return b, params, (cparams[1] if cparams is not None else _cparams(params))
+
+
+def _call(name: str, args: tuple, params, vector: bool = False):
+    b, params, cparams = _resolve(name, params)
     if all(map(_is_scalar, args)):
         # Scalar fast path: one ctypes call, no NumPy.
         status = b.scalar(cparams, *args, b.out)
@@ -108,14 +124,7 @@ def _call(name: str, args: tuple, params, vector: bool = False):
         if b.n_value == 1 and not vector:
             return b.out[0]
         return tuple(b.out[k] for k in range(b.n_value))
-    arrays = np.broadcast_arrays(*(np.asarray(a, dtype=float) for a in args))
-    shape = arrays[0].shape
-    flat = [np.ascontiguousarray(a.ravel()) for a in arrays]
-    n = flat[0].size
-    out = np.empty((n, b.n_value))
-    codes = np.empty(n, dtype=np.intc)
-    b.batch(cparams, *(a.ctypes.data_as(_DOUBLE_P) for a in flat), n,
-            out.ctypes.data_as(_DOUBLE_P), codes.ctypes.data_as(_INT_P))
+    out, _, shape = _batch(b, args, cparams)
     if b.n_value == 1 and not vector:
         return out[:, 0].reshape(shape)
     return tuple(out[:, k].reshape(shape) for k in range(b.n_value))
@@ -208,15 +217,9 @@ def deadbeat_u0_candidate(t_set, params=None):
 
 def status(u0, t_set, params=None):
     """The status code of every point (0 = valid); see `check` for names."""
-    params = _default_params() if params is None else params
-    b = _bound("validity")
-    arrays = np.broadcast_arrays(np.asarray(u0, dtype=float), np.asarray(t_set, dtype=float))
-    flat = [np.ascontiguousarray(a.ravel()) for a in arrays]
-    out = np.empty(flat[0].size)
-    codes = np.empty(flat[0].size, dtype=np.intc)
-    b.batch(_cparams(params), *(a.ctypes.data_as(_DOUBLE_P) for a in flat), flat[0].size,
-            out.ctypes.data_as(_DOUBLE_P), codes.ctypes.data_as(_INT_P))
-    return codes.reshape(arrays[0].shape)
+    b, _, cparams = _resolve("validity", params)
+    _, codes, shape = _batch(b, (u0, t_set), cparams)
+    return codes.reshape(shape)
 
 
 def check(u0, t_set, params=None):

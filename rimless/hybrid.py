@@ -40,6 +40,7 @@ INTEGRATOR_OPTIONS = {"abstol": 1e-14, "reltol": 1e-14, "max_num_steps": 100000,
 ROOTFINDER_OPTIONS = {"abstol": 1e-14, "max_iter": 30, "error_on_fail": True}
 TORQUE_SAMPLES = 8      # states sampled in the torque phase (flight check, trajectories)
 PASSIVE_SAMPLES = 16    # states sampled along θ in the passive phase
+DENSE_SAMPLES = 40      # states per phase in simulate(trajectory=True)
 
 
 def _load(name: str) -> ca.Function:
@@ -71,6 +72,8 @@ def _machinery(model: str) -> dict:
     flow = ca.integrator("stance_flow", "cvodes", dae, 0, 1, INTEGRATOR_OPTIONS)
     grid = np.linspace(0, 1, TORQUE_SAMPLES + 1)[1:].tolist()
     flow_grid = ca.integrator("stance_flow_grid", "cvodes", dae, 0, grid, INTEGRATOR_OPTIONS)
+    dense_grid = np.linspace(0, 1, DENSE_SAMPLES + 1)[1:].tolist()
+    flow_dense = ca.integrator("stance_flow_dense", "cvodes", dae, 0, dense_grid, INTEGRATOR_OPTIONS)
 
     # θ as independent variable (passive): states (t, θ̇), θ = θ_a + s (θ⁻ - θ_a).
     z = ca.SX.sym("z", 2)
@@ -125,7 +128,7 @@ def _machinery(model: str) -> dict:
                                   ["u0", "w_guess", "t_set", "p"], ["multiplier", "dmultiplier_du0", "w"])
 
     return {
-        "flow_grid": flow_grid, "by_angle": by_angle, "step": step, "step_sensitivity": step_sensitivity,
+        "flow_grid": flow_grid, "flow_dense": flow_dense, "by_angle": by_angle, "step": step, "step_sensitivity": step_sensitivity,
         "fixed_point": fixed_point_solver, "deadbeat_newton": deadbeat_newton,
         "posture": posture, "ratio": ratio, "margin": _load(f"passive_barrier_margin_{model}"),
         "normal": _load("normal_reaction"),
@@ -269,19 +272,14 @@ def simulate(thd0_plus: float, u0: float, t_set: float, steps: int, params: Para
     return Simulation(np.array(plus), np.array(minus), np.array(periods))
 
 
-def _dense(thd_plus, u0, t_set, period, params, model, samples=40):
+def _dense(thd_plus, u0, t_set, period, params, model):
     """States on a fine time grid through one step (for plots)."""
     m = _machinery(model)
     p = _param_vector(params)
     th_plus = float(m["posture"](*p)[0])
-    flow = ca.integrator("dense", "cvodes", {"x": (x := ca.SX.sym("x", 2)),
-                         "p": (q := ca.SX.sym("q", 7)),
-                         "ode": q[0] * ca.vertcat(x[1], _load(f"stance_acceleration_{model}")(
-                             x[0], x[1], q[1], *ca.vertsplit(q[2:])))},
-                         0, np.linspace(0, 1, samples + 1)[1:].tolist(), INTEGRATOR_OPTIONS)
-    a = np.array(flow(x0=[th_plus, thd_plus], p=[t_set, u0, *p])["xf"])
-    b = np.array(flow(x0=a[:, -1], p=[period - t_set, 0.0, *p])["xf"])
-    grid = np.linspace(0, 1, samples + 1)[1:]
+    a = np.array(m["flow_dense"](x0=[th_plus, thd_plus], p=[t_set, u0, *p])["xf"])
+    b = np.array(m["flow_dense"](x0=a[:, -1], p=[period - t_set, 0.0, *p])["xf"])
+    grid = np.linspace(0, 1, DENSE_SAMPLES + 1)[1:]
     t = np.concatenate([[0.0], grid * t_set, t_set + grid * (period - t_set)])
     theta = np.concatenate([[th_plus], a[0], b[0]])
     thd = np.concatenate([[thd_plus], a[1], b[1]])
@@ -296,18 +294,17 @@ class FixedPoint:
     multiplier: float     # dθ̇⁻_{i+1}/dθ̇⁺_i at the fixed point: the exact Floquet Q̄
 
 
-def _initial_guess(u0, t_set, params, model) -> tuple[float, float | None]:
-    """(θ̇⁺, τ) to start Newton from: the analytic linear gait where it exists, else a scan.
+def _initial_guess(u0, t_set, params, model) -> float:
+    """θ̇⁺ to start Newton from: the analytic linear gait where it exists, else a scan.
 
     The guess only starts the iteration; the answer is the hybrid map's own fixed point.
     """
     from rimless import analytic
     try:
         ratio = float(_machinery(model)["ratio"](*_param_vector(params)))
-        v = ratio * analytic.steady_velocity(u0, t_set, params)
-        return v, analytic.linear_period(u0, t_set, params) - t_set
+        return ratio * analytic.steady_velocity(u0, t_set, params)
     except GaitError:
-        return _scan_guess(u0, t_set, params, model), None
+        return _scan_guess(u0, t_set, params, model)
 
 
 def _scan_guess(u0, t_set, params, model, samples: int = 33, max_steps: int = 300) -> float:
@@ -362,10 +359,7 @@ def fixed_point(u0: float, t_set: float, params: Params | None = None, model: st
     params = params or Params()
     u0, t_set = float(u0), float(t_set)
     m = _machinery(model)
-    if guess is None:
-        v0, _ = _initial_guess(u0, t_set, params, model)
-    else:
-        v0 = float(guess)
+    v0 = _initial_guess(u0, t_set, params, model) if guess is None else float(guess)
 
     def newton(v_start: float) -> np.ndarray:
         # τ is guessed from this model's own flow (by angle), never from the linear closed form:

@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import pytest
 
-from verify.accuracy import REFERENCES, TOLERANCE, accuracy_table
+from verify.accuracy import REFERENCES, TOLERANCE, accuracy_table, conditioning_near_deadbeat
 
 
 @pytest.fixture(scope="module")
@@ -26,3 +26,10 @@ def test_generated_c_matches_mpmath(table, name):
 def test_small_tset_forms_keep_relative_accuracy(table, name):
     """The cosh - 1 = 2 sinh² rewrites keep every digit down to T_set = 1e-8 s."""
     assert table[name]["max_relative_error"] <= TOLERANCE, table[name]
+
+
+def test_qbar_near_zero_is_accurate_to_its_conditioning():
+    """Near the deadbeat torque Q̄ → 0 and relative accuracy is bounded by κ ε: within a few ulps."""
+    cond = conditioning_near_deadbeat()
+    assert cond["points"] > 50
+    assert cond["worst_error_over_kappa_eps"] <= cond["ulps_allowed"], cond

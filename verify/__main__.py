@@ -16,7 +16,7 @@ from tqdm import tqdm
 
 import rimless
 from verify import hybrid_checks as hc
-from verify.accuracy import TOLERANCE, accuracy_table
+from verify.accuracy import TOLERANCE, accuracy_table, conditioning_near_deadbeat
 
 
 def valid_range(values: np.ndarray, valid: np.ndarray) -> tuple[float, float]:
@@ -70,7 +70,12 @@ def main(argv=None) -> int:
             table = accuracy_table()
             for fname, row in table.items():
                 checks.append(hc.record(f"C vs mpmath (50 digits): {fname}", row["max_error"], TOLERANCE,
-                                        f"{row['points']} values"))
+                                        f"{row['points']} values, scalar and batch"))
+            cond = conditioning_near_deadbeat()
+            checks.append(hc.record("Qbar near its zero: relative error / (condition number x eps)",
+                                    cond["worst_error_over_kappa_eps"], cond["ulps_allowed"],
+                                    f"{cond['points']} points around the deadbeat torque; "
+                                    f"condition number {cond['kappa_at_worst']:.3g} at the worst"))
         elif name == "sweeps":
             fig5, fig6 = fig_sweeps(experiment)
             checks += hc.check_paper_claims(fig5, fig6)

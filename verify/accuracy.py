@@ -137,3 +137,45 @@ def accuracy_table(params_list=None) -> dict[str, dict]:
                                           "inputs": list(inputs), "value": float(e_val)}
         table[name] = {"max_error": worst, "max_relative_error": worst_rel, "points": count, "worst": at}
     return table
+
+
+EPS = 2.0**-52
+ULPS = 8   # "a few ulps": the measured worst case is reported beside it
+
+
+def conditioning_near_deadbeat(params_list=None) -> dict:
+    """Q̄ near its zero (the deadbeat torque), where relative accuracy is limited by conditioning.
+
+    κ = (|u0 ∂Q̄/∂u0| + |T_set ∂Q̄/∂T_set|)/|Q̄| is the relative condition number of (47), taken
+    from mpmath's exact derivatives; a backward-stable evaluation has relative error ≲ ulps·κ·ε.
+    Reports the worst ratio error/(κ ε) over points approaching u0* from both sides.
+    """
+    params_list = params_list or PARAMETER_SETS
+    (q,) = _exact("qbar")
+    S = _symbols()
+    args = [S[n] for n in PARAMETERS + ("u0", "t_set")]
+    fq = sp.lambdify(args, q, "mpmath")
+    fu = sp.lambdify(args, sp.diff(q, S["u0"]), "mpmath")
+    ft = sp.lambdify(args, sp.diff(q, S["t_set"]), "mpmath")
+    worst_ratio, worst_kappa, count = 0.0, 0.0, 0
+    for params in params_list:
+        t_grid = np.linspace(0.01, 2 * analytic.linear_period(0.0, 0.0, params), 200)
+        u_star = analytic.deadbeat_u0(t_grid, params)
+        for t, us in zip(t_grid[np.isfinite(u_star)][::10], u_star[np.isfinite(u_star)][::10]):
+            for rel in (1e-2, 1e-4, 1e-6, 1e-8, -1e-8, -1e-6, -1e-4, -1e-2):
+                u = float(us * (1 + rel))
+                try:
+                    got = analytic.qbar(u, float(t), params)
+                except rimless.GaitError:
+                    continue
+                with mpmath.workdps(DIGITS):
+                    x = [mpmath.mpf(getattr(params, p)) for p in PARAMETERS] + [mpmath.mpf(u), mpmath.mpf(float(t))]
+                    exact = fq(*x)
+                    kappa = (abs(x[5] * fu(*x)) + abs(x[6] * ft(*x))) / abs(exact)
+                    rel_err = abs(mpmath.mpf(got) - exact) / abs(exact)
+                ratio = float(rel_err / (kappa * EPS))
+                count += 1
+                if ratio > worst_ratio:
+                    worst_ratio, worst_kappa = ratio, float(kappa)
+    return {"points": count, "worst_error_over_kappa_eps": worst_ratio, "kappa_at_worst": worst_kappa,
+            "ulps_allowed": ULPS}
