@@ -60,7 +60,7 @@ def result_record(r: Result, status: dict[str, str]) -> dict:
         "srepr": [sp.srepr(e) for e in exact],
         "latex": to_latex(r.display if r.display is not None else r.exact),
         "lhs_latex": r.lhs_latex,
-        "paper_check": status.get(r.name, "not in the paper"),
+        "paper_check": status.get(r.name, "no printed closed form to compare" if r.equation else "not in the paper"),
     }
     if numeric != exact:
         record["srepr_numeric"] = [sp.srepr(e) for e in numeric]

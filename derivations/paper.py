@@ -66,6 +66,7 @@ PRINTED: dict[str, object] = {
     "12": (alpha / 2 * sp.tan(alpha / 2) ** 2, alpha / 2),
     "13": omega**2 * sp.sin(theta) + u / (M * l**2),
     "14": (sp.Matrix([[0, 1], [omega**2, 0]]), sp.Matrix([0, 1 / (M * l**2)])),
+    "14 row 2": omega**2 * theta + u / (M * l**2),                               # second row of (14)
     "III.B impact": sp.cos(alpha),                                              # θ̇⁺ = cos α θ̇⁻
     "III.B posture": (phi - alpha / 2, phi + alpha / 2),                        # θ± = φ ∓ α/2
     "17": u0 / (M * omega**2 * l**2) * sp.Matrix([1 - _C, omega * _S]),

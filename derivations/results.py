@@ -56,7 +56,7 @@ def results() -> tuple[Result, ...]:
         Result("stance_acceleration_nonlinear", "13", "stance dynamics with ankle torque",
                r"\ddot\theta", model.stance_acceleration_nonlinear(), paper_key="13"),
         Result("stance_acceleration_linear", "14", "linearised stance dynamics",
-               r"\ddot\theta", model.stance_acceleration_linear()),
+               r"\ddot\theta", model.stance_acceleration_linear(), paper_key="14 row 2"),
         Result("state_space", "14", "A and B of the linearised dynamics",
                r"(\boldsymbol{A}, \boldsymbol{B})", (A, B), paper_key="14"),
         Result("impact_posture", "III.B", "pre-/post-impact stance angles (theta+, theta-)",

@@ -130,11 +130,16 @@ def effective_range(experiment: rimless.Experiment) -> dict:
     """|Q̄_(51)(d0) - Q̄_Floquet| against d0 at the nominal point, and the gap of (47) to both."""
     p, u, t = experiment.params, experiment.u0, experiment.t_set
     d0s = np.unique(np.append(np.geomspace(1e-4, 2.0 * experiment.initial_error, 14), experiment.initial_error))
-    out = {"d0": d0s.tolist(), "analytic": analytic.qbar(u, t, p)}
+    fit_below = 1e-2
+    out = {"d0": d0s.tolist(), "analytic": analytic.qbar(u, t, p), "fit_below": fit_below}
     for model in hybrid.MODELS:
         q = hybrid.floquet_qbar(u, t, p, model)
         eq51 = [hybrid.paper_qbar(u, t, p, model, d0=float(d), steps=experiment.steps)[0] for d in d0s]
-        out[model] = {"floquet": q, "eq51": eq51, "error": [abs(e - q) for e in eq51]}
+        err = np.array([abs(e - q) for e in eq51])
+        # Order of convergence as d0 → 0: the log-log slope over the small initial errors.
+        small = d0s <= fit_below
+        slope = float(np.polyfit(np.log(d0s[small]), np.log(err[small]), 1)[0])
+        out[model] = {"floquet": q, "eq51": eq51, "error": err.tolist(), "order_in_d0": slope}
     return out
 
 
