@@ -94,15 +94,12 @@ def context(experiment: rimless.Experiment, params_file: Path) -> dict:
     }
 
 
-def main(out: Path, experiment: rimless.Experiment, params_file: Path | None = None) -> None:
-    params_file = params_file or paths.DEFAULT_PARAMS
+def main(out: Path, experiment: rimless.Experiment) -> None:
     env = environment()
-    ctx = context(experiment, params_file)
+    ctx = context(experiment, experiment.source)
     out.write_text(env.get_template("report.tex.j2").render(**ctx))
     (out.parent / "macros.tex").write_text(env.get_template("macros.tex.j2").render(**ctx))
 
 
 if __name__ == "__main__":
-    import sys
-    params = Path(sys.argv[sys.argv.index("--params") + 1]) if "--params" in sys.argv else paths.DEFAULT_PARAMS
-    run(lambda out, experiment: main(out, experiment, params), __doc__)
+    run(main, __doc__)

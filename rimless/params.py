@@ -53,6 +53,7 @@ class Experiment:
     t_set: float
     initial_error: float
     steps: int
+    source: Path = DEFAULT_PARAMS_FILE   # the file it was read from
 
 
 _SCHEMA = {
@@ -100,4 +101,4 @@ def load_experiment(path: Path = DEFAULT_PARAMS_FILE) -> Experiment:
     if values["t_set"] < 0:
         raise GaitError("T_SET_NONNEGATIVE", f"{path}: control.t_set must be >= 0, got {values['t_set']}")
     return Experiment(params, float(values["u0"]), float(values["t_set"]),
-                      float(values["initial_error"]), int(values["steps"]))
+                      float(values["initial_error"]), int(values["steps"]), Path(path))
