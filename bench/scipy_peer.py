@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
 from scipy.integrate import solve_ivp
 
 RTOL, ATOL = 1e-12, 1e-14

@@ -6,10 +6,10 @@ import functools
 import sympy as sp
 
 from derivations.algebra import hyper_reduce, on_alpha_domain
-from derivations.model import impact_posture, linearised_state_space
+from derivations.model import impact_posture
 from derivations.passive import energy_loss_coefficient, restored_energy_linear
 from derivations.stance import eta, qbar_eta_form, state_transition, steady_post_impact_state
-from derivations.symbols import M, alpha, g, l, omega, phi, s, t, t_set, thd_minus, u0
+from derivations.symbols import M, alpha, g, l, omega, phi, t, t_set, thd_minus, u0
 
 # ω² l = g: the paper writes M g l where the derivation produces M l² ω².
 TO_G = {omega: sp.sqrt(g / l)}

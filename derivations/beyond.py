@@ -9,10 +9,10 @@ import sympy as sp
 
 from derivations.algebra import stable_form
 from derivations.analytic import F, F_coefficients, steady_velocity_printed_shape, torque_phase_state
-from derivations.model import impact_posture, linearised_state_space
+from derivations.model import linearised_state_space
 from derivations.passive import potential_linear, potential_nonlinear, slope_domain
 from derivations.stance import eta, state_transition, steady_post_impact_state, steady_pre_impact_state
-from derivations.symbols import M, T_star, alpha, g, l, omega, phi, t, t_set, theta, thd, thd_minus, u0
+from derivations.symbols import M, alpha, g, l, omega, phi, t, t_set, theta, thd, u0
 
 
 @functools.cache

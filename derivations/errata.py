@@ -18,7 +18,7 @@ import sympy as sp
 
 from derivations import paper
 from derivations.results import Result, by_name, results
-from derivations.symbols import (M, T_star, alpha, eliminate_omega, g, l, omega, phi, t_set, theta,
+from derivations.symbols import (M, T_star, alpha, eliminate_omega, g, l, phi, t_set, theta,
                                  thd_minus, u, u0)
 
 DIGITS = 30

@@ -6,7 +6,7 @@ import functools
 import sympy as sp
 
 from derivations.model import impact_posture, impact_velocity_ratio, linearised_state_space
-from derivations.symbols import T_star, omega, s, t, t_set, thd_minus, u0
+from derivations.symbols import T_star, s, t, t_set, thd_minus, u0
 
 
 def _hyperbolic(expr: sp.Expr) -> sp.Expr:
@@ -84,8 +84,3 @@ def qbar_eta_form() -> sp.Expr:
     """Eq. (34): Q̄ = (θ̇⁺_eq + η2)/θ̇⁻_eq, using θ̇'_eq = θ̇⁺_eq + η2 from (20)."""
     thd_prime = steady_post_impact_state()[1] + eta()[1]
     return sp.expand(thd_prime / thd_minus)
-
-
-def omega_free(expr: sp.Expr) -> bool:
-    """True when the expression no longer mentions ω (used by the consistency checks)."""
-    return omega not in expr.free_symbols

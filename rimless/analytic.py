@@ -8,7 +8,6 @@ Every function broadcasts like NumPy over u0 and t_set:
 from __future__ import annotations
 
 import ctypes
-import math
 
 import numpy as np
 

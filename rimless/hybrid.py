@@ -145,14 +145,6 @@ class Step:
     multiplier: float     # dθ̇⁻/dθ̇⁺ of this step (CasADi AD through the impact); NaN unless asked
 
 
-@dataclasses.dataclass
-class _Phase:
-    x_T: np.ndarray                 # state at the end of the torque phase
-    torque_states: np.ndarray       # (2, TORQUE_SAMPLES) states in the torque phase
-    tau_guess: float
-    passive_states: np.ndarray      # (2, PASSIVE_SAMPLES) (θ, θ̇) along the passive phase
-
-
 def _fail(reason: str, message: str, u0: float, t_set: float, params: Params, model: str) -> GaitError:
     return GaitError(reason, f"{message} (u0={u0:g}, t_set={t_set:g}, {model} model, "
                              f"alpha={params.alpha:.6g}, phi={params.phi:.6g})")
@@ -168,8 +160,9 @@ def _validate_inputs(thd_plus: float, u0: float, t_set: float) -> None:
         raise GaitError("FALLS_BACK", f"post-impact velocity must be positive to walk forward, got {thd_plus}")
 
 
-def _phases(thd_plus: float, u0: float, t_set: float, params: Params, model: str) -> _Phase:
-    """Integrate the torque phase, check every failure mode, and start the impact search."""
+def _checked_impact_guess(thd_plus: float, u0: float, t_set: float, params: Params, model: str) -> float:
+    """Integrate the torque phase, check every failure mode, and return the passive duration τ
+    from the by-angle integration, to start the impact-time Newton iteration."""
     m = _machinery(model)
     p = _param_vector(params)
     th_plus, th_minus = (float(v) for v in ca.vertsplit(m["posture"](*p)))
@@ -193,18 +186,18 @@ def _phases(thd_plus: float, u0: float, t_set: float, params: Params, model: str
     theta_samples = x_T[0] + np.linspace(0, 1, PASSIVE_SAMPLES + 1)[1:] * (th_minus - x_T[0])
     passive = np.vstack([theta_samples, along[1]])
     if model == "nonlinear":
-        _check_flight(np.hstack([np.array([[th_plus], [thd_plus]]), states]), u0,
-                      passive, p, u0, t_set, params, model)
-    return _Phase(x_T, states, float(along[0, -1]), passive)
+        _check_flight(np.hstack([np.array([[th_plus], [thd_plus]]), states]), passive, u0, t_set, params, model)
+    return float(along[0, -1])
 
 
-def _check_flight(torque_states, torque, passive_states, p, u0, t_set, params, model) -> None:
+def _check_flight(torque_states, passive_states, u0, t_set, params, model) -> None:
     """Slope-normal reaction N ≥ 0 at every sampled state of the stance (nonlinear model)."""
     m = _machinery(model)
+    p = _param_vector(params)
     normal = m["normal"].map(torque_states.shape[1] + passive_states.shape[1])
     th = np.hstack([torque_states[0], passive_states[0]])
     thd = np.hstack([torque_states[1], passive_states[1]])
-    u = np.hstack([np.full(torque_states.shape[1], torque), np.zeros(passive_states.shape[1])])
+    u = np.hstack([np.full(torque_states.shape[1], u0), np.zeros(passive_states.shape[1])])
     n = np.array(normal(th, thd, u, *p)).ravel()
     if np.min(n) < 0:
         k = int(np.argmin(n))
@@ -222,11 +215,11 @@ def step(thd_plus: float, u0: float, t_set: float, params: Params | None = None,
     params = params or Params()
     thd_plus, u0, t_set = float(thd_plus), float(u0), float(t_set)
     _validate_inputs(thd_plus, u0, t_set)
-    phase = _phases(thd_plus, u0, t_set, params, model)
+    tau_guess = _checked_impact_guess(thd_plus, u0, t_set, params, model)
     m = _machinery(model)
     fn = m["step_sensitivity"] if multiplier else m["step"]
     try:
-        out = fn(thd_plus, phase.tau_guess, u0, t_set, _param_vector(params))
+        out = fn(thd_plus, tau_guess, u0, t_set, _param_vector(params))
     except RuntimeError as exc:
         raise _fail("NONFINITE_RESULT", f"impact time not found: {str(exc).splitlines()[0]}",
                     u0, t_set, params, model) from None
@@ -364,7 +357,7 @@ def fixed_point(u0: float, t_set: float, params: Params | None = None, model: st
     def newton(v_start: float) -> np.ndarray:
         # τ is guessed from this model's own flow (by angle), never from the linear closed form:
         # the nonlinear period can differ from T* by tens of percent near the barrier.
-        tau_start = _phases(v_start, u0, t_set, params, model).tau_guess
+        tau_start = _checked_impact_guess(v_start, u0, t_set, params, model)
         return np.array(m["fixed_point"]([v_start, tau_start], [u0, t_set, *_param_vector(params)])).ravel()
 
     try:

@@ -1,8 +1,6 @@
 """Deadbeat gaits: the closed form u0*(T_set), its nonlinear correction, and their convergence."""
 from __future__ import annotations
 
-import math
-
 import numpy as np
 import pytest
 

@@ -61,29 +61,26 @@ def main(argv=None) -> int:
     experiment = rimless.load_experiment(Path(args.params))
     started = time.perf_counter()
     checks: list[dict] = []
-    steps = [("accuracy", None), ("linear", hc.check_linear_model), ("passive", hc.check_passive_nonlinear),
-             ("routes", hc.check_three_routes), ("sweeps", None), ("consistency", None)]
-    disagreements = []
-    fig5 = fig6 = None
-    for name, fn in tqdm(steps, desc="verify", file=sys.stderr):
-        if name == "accuracy":
-            table = accuracy_table()
-            for fname, row in table.items():
-                checks.append(hc.record(f"C vs mpmath (50 digits): {fname}", row["max_error"], TOLERANCE,
-                                        f"{row['points']} values, scalar and batch"))
-            cond = conditioning_near_deadbeat()
-            checks.append(hc.record("Qbar near its zero: relative error / (condition number x eps)",
-                                    cond["worst_error_over_kappa_eps"], cond["ulps_allowed"],
-                                    f"{cond['points']} points around the deadbeat torque; "
-                                    f"condition number {cond['kappa_at_worst']:.3g} at the worst"))
-        elif name == "sweeps":
-            fig5, fig6 = fig_sweeps(experiment)
-            checks += hc.check_paper_claims(fig5, fig6)
-        elif name == "consistency":
-            recs, disagreements = hc.check_consistency()
-            checks += recs
-        else:
-            checks += fn()
+    with tqdm(total=6, desc="verify", file=sys.stderr) as bar:
+        for fname, row in accuracy_table().items():
+            checks.append(hc.record(f"C vs mpmath (50 digits): {fname}", row["max_error"], TOLERANCE,
+                                    f"{row['points']} values, scalar and batch"))
+        bar.update()
+        cond = conditioning_near_deadbeat()
+        checks.append(hc.record("Qbar near its zero: relative error / (condition number x eps)",
+                                cond["worst_error_over_kappa_eps"], cond["ulps_allowed"],
+                                f"{cond['points']} points around the deadbeat torque; "
+                                f"condition number {cond['kappa_at_worst']:.3g} at the worst"))
+        bar.update()
+        for check in (hc.check_linear_model, hc.check_passive_nonlinear, hc.check_three_routes):
+            checks += check()
+        bar.update(2)
+        fig5, fig6 = fig_sweeps(experiment)
+        checks += hc.check_paper_claims(fig5, fig6)
+        bar.update()
+        recs, disagreements = hc.check_consistency()
+        checks += recs
+        bar.update()
     result = {"checks": checks, "consistency_cases": disagreements,
               "all_passed": all(c["passed"] for c in checks),
               "seconds": time.perf_counter() - started}
