@@ -43,7 +43,7 @@ LIB := build/librimless.so
 $(LIB): $(CODEGEN_STAMP) $(wildcard generated/c/*.c generated/c/*.h) rimless/_library.py | $(STAMP)
 	$(PY) -c 'from rimless._library import build; print("built", build())'
 
-lib: $(LIB)  ## compile build/librimless.so (gcc -std=c99 -O2 -Wall -Wextra -Werror -pedantic)
+lib: $(LIB)  ## compile build/librimless.so (gcc -std=c99 -O2 -Wall -Wextra -Werror -pedantic -fPIC -pthread)
 
 build/qbar: examples/c/qbar.c $(LIB)
 	$(CC) -std=c99 -O2 -Wall -Wextra -Werror -pedantic -Igenerated/c -o $@ $< -Lbuild -lrimless -Wl,-rpath,'$$ORIGIN' -lm

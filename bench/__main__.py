@@ -75,17 +75,34 @@ def qbar_million(scratch: Path) -> dict:
     ref = analytic.qbar(u, t)
     run_hand()
     agree = float(np.nanmax(np.abs(out - ref)))
+    cores = analytic.num_threads()
+
+    def ours(threads):
+        def run():
+            analytic.set_num_threads(threads)
+            analytic.qbar(u, t)
+        return run
+
+    all_cores, one_core = f"rimless.analytic, {cores} threads", "rimless.analytic, 1 thread"
     contenders = {
-        "rimless.analytic (one C call)": lambda: analytic.qbar(u, t),
+        all_cores: ours(cores),
+        one_core: ours(1),
         "sympy.lambdify + NumPy": lambda: lambdified(*par, u, t),
         "CasADi SX Function map": lambda: mapped(*par, u[None, :], t[None, :]),
         "hand-written C loop, -O3": run_hand,
     }
-    medians = interleaved(contenders, repeats=5)
-    base = medians["rimless.analytic (one C call)"]
-    return {"points": N_POINTS, "median_seconds": medians,
-            "speedup_vs_lambdify": medians["sympy.lambdify + NumPy"] / base,
-            "ratio_to_handwritten": base / medians["hand-written C loop, -O3"],
+    try:
+        medians = interleaved(contenders, repeats=REPEATS)
+    finally:
+        analytic.set_num_threads(None)
+    lam, hand = medians["sympy.lambdify + NumPy"], medians["hand-written C loop, -O3"]
+    return {"points": N_POINTS, "threads": cores, "median_seconds": medians, "reference": all_cores,
+            # The targets are read on the default path (all cores); the one-thread figures
+            # compare like with like, the peers being single-threaded.
+            "speedup_vs_lambdify": lam / medians[all_cores],
+            "speedup_vs_lambdify_one_thread": lam / medians[one_core],
+            "ratio_to_handwritten": medians[all_cores] / hand,
+            "ratio_to_handwritten_one_thread": medians[one_core] / hand,
             "handwritten_max_abs_difference": agree,
             "targets": {"speedup_vs_lambdify": ">= 3", "ratio_to_handwritten": "<= 1.3"}}
 
@@ -150,8 +167,10 @@ def main(argv=None) -> int:
     print(f"Q̄ over {q['points']:,} points (median s):")
     for k, v in q["median_seconds"].items():
         print(f"  {k:<42} {v:8.4f}")
-    print(f"  speed-up vs lambdify {q['speedup_vs_lambdify']:.1f}x (target >= 3); "
-          f"ratio to hand-written C {q['ratio_to_handwritten']:.2f} (target <= 1.3)")
+    print(f"  speed-up vs lambdify {q['speedup_vs_lambdify']:.1f}x with {q['threads']} threads, "
+          f"{q['speedup_vs_lambdify_one_thread']:.1f}x with 1 (target >= 3)")
+    print(f"  ratio to hand-written C {q['ratio_to_handwritten']:.2f} with {q['threads']} threads, "
+          f"{q['ratio_to_handwritten_one_thread']:.2f} with 1 (target <= 1.3)")
     print(f"scalar call: Python {s['python_scalar_us']:.2f} us (target <= 3), C {s['c_scalar_ns']:.1f} ns (target <= 100)")
     print("nonlinear Floquet multiplier per point (median s):")
     for k, v in f["median_seconds_per_point"].items():

@@ -165,7 +165,14 @@ def generate(output_dir: Path, derived_path: Path = ROOT / "generated" / "derive
             if name.endswith(".c"):
                 # CasADi's calling convention passes iw, w and mem to every function whether it
                 # uses them or not. Only that warning is silenced, and only in this file.
+                # CasADi's runtime helpers (casadi_sq, ...) are external functions: in a shared
+                # library a call to one goes through the PLT and cannot be inlined. Hidden, they
+                # inline (<math.h> comes first, so that libm's functions keep their visibility);
+                # the generated Functions stay exported (CASADI_SYMBOL_EXPORT), so that
+                # CasADi's external() can still load them from the library.
                 text = ("#if defined(__GNUC__)\n#pragma GCC diagnostic ignored \"-Wunused-parameter\"\n"
+                        "#include <math.h>\n#pragma GCC visibility push(hidden)\n"
+                        "#define CASADI_SYMBOL_EXPORT __attribute__((visibility(\"default\")))\n"
                         "#endif\n" + text)
             (c_dir / name).write_text(f"/* {header} */\n{text}")
 

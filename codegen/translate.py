@@ -75,6 +75,11 @@ def _const(node: ast.AST):
     return node.value
 
 
+def _is_number(node: ast.AST) -> bool:
+    return isinstance(node, ast.Call) and isinstance(node.func, ast.Name) and node.func.id in (
+        "Integer", "Rational", "Float")
+
+
 def _power(base: ca.SX, exponent: ast.AST, env) -> ca.SX:
     """b**e, with the common exponents mapped to cheaper and exactly rounded operations."""
     if isinstance(exponent, ast.Call) and exponent.func.id in ("Integer", "Rational"):
@@ -125,18 +130,21 @@ def _walk(node: ast.AST, env: Mapping[str, ca.SX], hoist: Hoister | None = None)
         combine = (lambda a, b: a + b) if head == "Add" else (lambda a, b: a * b)
         terms = list(args)
         if hoist is not None:
-            # Group the parameter-only terms of a sum or product into one hoisted value.
-            fixed = [a for a in terms if hoist.hoistable(a)]
-            if len(fixed) > 1:
+            # The parameter-only and constant terms of a sum or product become one coefficient,
+            # hoisted when it involves a parameter, and applied last: k1·sh·ch and 2·k2·sh·ch then
+            # share sh·ch under CSE instead of computing (k1·sh)·ch and ((2·k2)·sh)·ch.
+            fixed = [a for a in terms if hoist.hoistable(a) or _is_number(a)]
+            if fixed and len(fixed) < len(terms):
                 value = _walk(fixed[0], env)
                 for a in fixed[1:]:
                     value = combine(value, _walk(a, env))
-                grouped = hoist.symbol(head + ":" + "|".join(ast.dump(a) for a in fixed), value)
-                terms = [a for a in terms if not hoist.hoistable(a)]
-                out = grouped
-                for a in terms:
+                if any(hoist.hoistable(a) for a in fixed):
+                    value = hoist.symbol(head + ":" + "|".join(ast.dump(a) for a in fixed), value)
+                terms = [a for a in terms if a not in fixed]
+                out = _walk(terms[0], env, hoist)
+                for a in terms[1:]:
                     out = combine(out, _walk(a, env, hoist))
-                return out
+                return combine(out, value)
         out = _walk(terms[0], env, hoist)
         for a in terms[1:]:
             out = combine(out, _walk(a, env, hoist))

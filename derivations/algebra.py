@@ -39,7 +39,35 @@ def stable_form(expr: sp.Expr) -> sp.Expr:
     sh = sp.sinh(x / 2)
     ch = sp.sqrt(1 + sh**2)
     replaced = expr.xreplace({sp.cosh(x): 1 + 2 * sh**2, sp.sinh(x): 2 * sh * ch, sp.exp(x): (ch + sh) ** 2})
-    return sp.expand(replaced)
+    return collect_per_point(replaced)
+
+
+def collect_per_point(expr: sp.Expr) -> sp.Expr:
+    """Expand, then gather the terms with the same per-point monomial under one parameter-only
+    coefficient: Σ_m c_m(M, l, g, α, φ) · m(u0, T_set, ...).
+
+    An expanded sum repeats each monomial once per parameter product (2Mglα u0 sh² and
+    -4Mglφ u0 sh² are two terms). Gathered, the generated batch code evaluates each c_m once per
+    call and each monomial once per point, so a sum costs one multiply-add per distinct monomial.
+    """
+    from derivations.symbols import PARAMETERS, omega
+
+    constant = set(PARAMETERS) | {omega}
+
+    def gather(total: sp.Expr) -> sp.Expr:
+        groups: dict[sp.Expr, list[sp.Expr]] = {}
+        for term in sp.Add.make_args(total):
+            factors = sp.Mul.make_args(term)
+            monomial = sp.Mul(*(f for f in factors if not f.free_symbols <= constant))
+            coefficient = sp.Mul(*(f for f in factors if f.free_symbols <= constant))
+            groups.setdefault(monomial, []).append(coefficient)
+        return sp.Add(*(monomial * sp.factor(sp.Add(*cs)) for monomial, cs in groups.items()))
+
+    # Sums under a root or a power (√F in the steady velocity) are gathered the same way, so that
+    # equal quantities have one spelling and CSE finds them.
+    expanded = sp.expand(expr).replace(lambda e: e.is_Pow and e.base.is_Add and not e.base.free_symbols <= constant,
+                                       lambda e: sp.Pow(gather(e.base), e.exp))
+    return gather(expanded)
 
 
 def on_alpha_domain(expr):

@@ -7,12 +7,12 @@ import functools
 
 import sympy as sp
 
-from derivations.algebra import stable_form
+from derivations.algebra import collect_per_point, stable_form
 from derivations.analytic import F, F_coefficients, steady_velocity_printed_shape, torque_phase_state
 from derivations.model import linearised_state_space
 from derivations.passive import potential_linear, potential_nonlinear, slope_domain
 from derivations.stance import eta, state_transition, steady_post_impact_state, steady_pre_impact_state
-from derivations.symbols import M, alpha, g, l, omega, phi, t, t_set, theta, thd, u0
+from derivations.symbols import M, alpha, g, l, omega, phi, t, t_set, theta, thd, u0, w_torque_end
 
 
 @functools.cache
@@ -67,6 +67,29 @@ def steady_velocity_positive_part() -> sp.Expr:
 
 
 @functools.cache
+def torque_end_coordinate() -> sp.Expr:
+    """w x*(T_set) = ω θ*(T_set) + θ̇*(T_set): the hyperbolic coordinate when the torque ends."""
+    return sp.expand((hyperbolic_coordinate() * sp.Matrix(torque_phase_state()))[0])
+
+
+@functools.cache
+def settling_margin() -> sp.Expr:
+    """w x⁻_eq - w x*(T_set), with w x*(T_set) as the symbol w_torque_end: positive iff T* > T_set,
+    given w x*(T_set) > 0.
+
+    T* > T_set ⟺ e^{ωT*} = w x⁻/w x' > e^{ωT_set}, log being increasing. Multiplying by w x' > 0
+    (the condition checked before this one) keeps the sign, and e^{ωT_set} w x' = w x*(T_set)
+    because the virtual passive flow (22) from x' reaches x*(T_set) at T_set. So the check is
+    that the hyperbolic coordinate has not yet passed its impact value when the torque ends:
+    no log, no division, and the generated code shares w x*(T_set) with the barrier condition.
+    """
+    pre, post = period_growth_factor()
+    if sp.simplify(stable_form(post * sp.exp(omega * t_set)) - stable_form(torque_end_coordinate())) != 0:
+        raise RuntimeError("e^{ωT_set} w x' is not w x*(T_set)")
+    return pre - w_torque_end
+
+
+@functools.cache
 def validity_conditions() -> tuple[Condition, ...]:
     """Every condition under which the analytic solution describes a real linearised gait.
 
@@ -96,13 +119,12 @@ def validity_conditions() -> tuple[Condition, ...]:
                   "steady pre-impact velocity must be positive", "41"),
         Condition("no_reversal_torque_phase", thd_T, ">", "gait",
                   "walker falls back during the torque phase: velocity at T_set <= 0", "35"),
-        Condition("barrier_after_torque", sp.expand((w * sp.Matrix([theta_T, thd_T]))[0]), ">", "gait",
-                  "walker cannot pass the potential barrier after the torque phase", "10"),
-        # T* > T_set ⟺ e^{ωT*} = w x⁻/w x' > e^{ωT_set}: log is increasing, and w x' > 0 is
-        # guaranteed by the condition before. The generated code compares without the log.
+        Condition("barrier_after_torque", torque_end_coordinate(), ">", "gait",
+                  "walker cannot pass the potential barrier after the torque phase", "10",
+                  numeric=w_torque_end),
         Condition("settling_time", linear_period() - t_set, ">", "gait",
                   "settling-time condition T* > T_set violated", "16",
-                  numeric=period_growth_factor()[0] / period_growth_factor()[1] - sp.exp(omega * t_set)),
+                  numeric=settling_margin()),
     )
 
 
@@ -157,11 +179,12 @@ def steady_velocity_stable() -> sp.Expr:
 
     For u0 < 0 the numerator u0 cos α S + √F cancels; multiplying by its conjugate gives
     (F - u0² cos²α S²)/(√F - u0 cos α S), whose numerator is a sum of non-negative terms on (12).
+    The branch picks the numerator and the denominator, so that one division serves both (generated
+    code evaluates both branches of a Piecewise).
     """
     offset, denominator = (stable_form(k) for k in steady_velocity_printed_shape())
     F_stable = stable_form(F())
-    conjugate_numerator = sp.expand(F_stable - offset**2)
-    return sp.Piecewise(
-        ((offset + sp.sqrt(F_stable)) / denominator, u0 >= 0),
-        (conjugate_numerator / ((sp.sqrt(F_stable) - offset) * denominator), True),
-    )
+    conjugate_numerator = collect_per_point(F_stable - offset**2)
+    forward = u0 >= 0
+    return (sp.Piecewise((offset + sp.sqrt(F_stable), forward), (conjugate_numerator, True))
+            / sp.Piecewise((denominator, forward), ((sp.sqrt(F_stable) - offset) * denominator, True)))

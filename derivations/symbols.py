@@ -21,6 +21,7 @@ t_set = sp.Symbol("t_set", nonnegative=True)  # settling time [s]
 # Gait quantities used as intermediate symbols (bound to other results in derived.json).
 thd_minus = sp.Symbol("thd_minus", positive=True)  # steady pre-impact velocity  θ̇⁻_eq
 T_star = sp.Symbol("T_star", positive=True)        # steady step period T*
+w_torque_end = sp.Symbol("w_torque_end", real=True)  # hyperbolic coordinate w x*(T_set)
 
 # Stance state and torque, for the dynamics exported to the hybrid simulator.
 theta = sp.Symbol("theta", real=True)
@@ -35,7 +36,7 @@ omega = sp.Symbol("omega", positive=True)
 OMEGA_VALUE = sp.sqrt(g / l)
 
 PARAMETERS = (M, l, g, alpha, phi)
-INPUT_ORDER = (M, l, g, alpha, phi, u0, t_set, thd_minus, T_star, theta, thd, u, t)
+INPUT_ORDER = (M, l, g, alpha, phi, u0, t_set, thd_minus, T_star, w_torque_end, theta, thd, u, t)
 
 
 def ordered_inputs(expr: sp.Basic) -> list[sp.Symbol]:

@@ -16,7 +16,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 C_DIR = ROOT / "generated" / "c"
 LIBRARY = ROOT / "build" / "librimless.so"
-CFLAGS = ("-std=c99", "-O2", "-Wall", "-Wextra", "-Werror", "-pedantic", "-fPIC")
+CFLAGS = ("-std=c99", "-O2", "-Wall", "-Wextra", "-Werror", "-pedantic", "-fPIC", "-pthread")
 SOURCES = ("rimless.c", "rimless_casadi.c")
 
 

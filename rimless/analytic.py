@@ -93,16 +93,20 @@ def _is_scalar(a) -> bool:
     return type(a) is float or type(a) is int or np.ndim(a) == 0
 
 
-def _batch(b: _Bound, args: tuple, cparams) -> tuple[np.ndarray, np.ndarray, tuple]:
-    """One batch C call over the broadcast arguments: (values (n, n_value), status codes, shape)."""
+def _batch(b: _Bound, args: tuple, cparams, codes: bool = True) -> tuple[np.ndarray, np.ndarray | None, tuple]:
+    """One batch C call over the broadcast arguments: (values (n, n_value), status codes, shape).
+
+    Without `codes` the C call records no status (NaN marks the invalid points), which saves
+    writing, and first touching, 4 bytes per point.
+    """
     arrays = np.broadcast_arrays(*(np.asarray(a, dtype=float) for a in args))
     flat = [np.ascontiguousarray(a.ravel()) for a in arrays]
     n = flat[0].size
     out = np.empty((n, b.n_value))
-    codes = np.empty(n, dtype=np.intc)
+    status = np.empty(n, dtype=np.intc) if codes else None
     b.batch(cparams, *(a.ctypes.data_as(_DOUBLE_P) for a in flat), n,
-            out.ctypes.data_as(_DOUBLE_P), codes.ctypes.data_as(_INT_P))
-    return out, codes, arrays[0].shape
+            out.ctypes.data_as(_DOUBLE_P), status.ctypes.data_as(_INT_P) if codes else None)
+    return out, status, arrays[0].shape
 
 
 def _resolve(name: str, params):
@@ -123,7 +127,7 @@ def _call(name: str, args: tuple, params, vector: bool = False):
         if b.n_value == 1 and not vector:
             return b.out[0]
         return tuple(b.out[k] for k in range(b.n_value))
-    out, _, shape = _batch(b, args, cparams)
+    out, _, shape = _batch(b, args, cparams, codes=False)
     if b.n_value == 1 and not vector:
         return out[:, 0].reshape(shape)
     return tuple(out[:, k].reshape(shape) for k in range(b.n_value))
@@ -231,3 +235,28 @@ def check(u0, t_set, params=None):
 def status_message(code: int) -> str:
     """The sentence for a status code."""
     return _STATUS_MESSAGES.get(int(code), "unknown status")
+
+
+def _threads_api():
+    lib = _library.load()
+    lib.rimless_set_num_threads.argtypes = [ctypes.c_int]
+    lib.rimless_set_num_threads.restype = ctypes.c_int
+    lib.rimless_get_num_threads.argtypes = []
+    lib.rimless_get_num_threads.restype = ctypes.c_int
+    return lib
+
+
+def num_threads() -> int:
+    """Threads an array call may use: the online CPUs, RIMLESS_NUM_THREADS, or `set_num_threads`.
+
+    An array call splits its points into one contiguous chunk per thread (at least 16 384 points
+    each), so small arrays run on the calling thread. Results do not depend on the thread count.
+    """
+    return _threads_api().rimless_get_num_threads()
+
+
+def set_num_threads(n: int | None) -> int:
+    """Use up to `n` threads for array calls (None or 0: the default); returns the previous value."""
+    if n is not None and (not isinstance(n, (int, np.integer)) or isinstance(n, bool) or n < 0):
+        raise ValueError(f"set_num_threads needs a non-negative integer or None, got {n!r}")
+    return _threads_api().rimless_set_num_threads(int(n or 0))

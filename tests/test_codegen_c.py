@@ -1,6 +1,7 @@
 """The generated C library: strict compilation, the C example, sanitizers, status codes, edges."""
 from __future__ import annotations
 
+import ctypes
 import math
 import subprocess
 
@@ -18,6 +19,15 @@ def test_library_compiles_strictly_at_O3(tmp_path):
     assert set(STRICT) <= set(_library.CFLAGS)
 
 
+def test_serial_build_without_threads(tmp_path):
+    """-DRIMLESS_NO_THREADS compiles strictly and reports one thread, whatever is asked."""
+    lib_path = _library.build(tmp_path / "librimless_serial.so", extra_flags=("-DRIMLESS_NO_THREADS",))
+    lib = ctypes.CDLL(str(lib_path))
+    lib.rimless_set_num_threads.argtypes = [ctypes.c_int]
+    lib.rimless_set_num_threads(4)
+    assert lib.rimless_get_num_threads() == 1
+
+
 def test_c_example_prints_paper_qbar(root, paper_params):
     subprocess.run(["make", "-s", "build/qbar"], cwd=root, check=True, capture_output=True)
     m, c = paper_params["model"], paper_params["control"]
@@ -31,16 +41,28 @@ def test_c_example_prints_paper_qbar(root, paper_params):
     assert bad.returncode == 1 and "potential barrier" in bad.stderr
 
 
-def test_sanitizers_find_nothing(root, tmp_path):
-    flags = ["-fsanitize=address,undefined", "-fno-sanitize-recover=all", "-g", "-O1"]
+def _run_driver(root, tmp_path, flags) -> subprocess.CompletedProcess:
     exe = tmp_path / "driver"
     src = [str(_library.C_DIR / s) for s in _library.SOURCES]
-    subprocess.run(["gcc", *STRICT, *flags, "-I", str(_library.C_DIR), "-o", str(exe),
+    subprocess.run(["gcc", *STRICT, *flags, "-pthread", "-I", str(_library.C_DIR), "-o", str(exe),
                     str(root / "tests" / "c" / "sanitize_driver.c"), *src, "-lm"], check=True)
-    proc = subprocess.run([str(exe)], capture_output=True, text=True)
+    return subprocess.run([str(exe)], capture_output=True, text=True)
+
+
+def test_sanitizers_find_nothing(root, tmp_path):
+    proc = _run_driver(root, tmp_path, ["-fsanitize=address,undefined", "-fno-sanitize-recover=all", "-g", "-O1"])
     assert proc.returncode == 0, proc.stderr
     assert "runtime error" not in proc.stderr and "AddressSanitizer" not in proc.stderr
     assert "calls with a non-zero status" in proc.stdout
+    assert "threaded batches match serial: 1" in proc.stdout
+
+
+def test_thread_sanitizer_finds_no_race(root, tmp_path):
+    """Three threads share one batch: ThreadSanitizer sees no data race, and the bits match a serial run."""
+    proc = _run_driver(root, tmp_path, ["-fsanitize=thread", "-g", "-O1"])
+    assert proc.returncode == 0, proc.stderr
+    assert "ThreadSanitizer" not in proc.stderr, proc.stderr
+    assert "threaded batches match serial: 1" in proc.stdout
 
 
 @pytest.mark.parametrize("u0, t_set, reason", [
@@ -119,3 +141,29 @@ def test_qbar_is_monotone_in_u0_and_tset_at_the_paper_point():
     assert np.all(np.diff(q) > 0)
     t = np.linspace(0.0, 0.25, 201)
     assert np.all(np.diff(analytic.qbar(1.0, t)) > 0)
+
+
+def test_array_results_do_not_depend_on_threads():
+    """10⁵ points, a third of them invalid for various reasons: 1 and 2 threads give the same bits."""
+    rng = np.random.default_rng(3)
+    u0, t_set = rng.uniform(-3, 3, 100_000), rng.uniform(-0.1, 1.2, 100_000)
+    u0[::1000] = np.nan
+    previous = analytic.set_num_threads(1)
+    try:
+        serial, serial_reasons = analytic.qbar_gradient(u0, t_set), analytic.check(u0, t_set)
+        analytic.set_num_threads(2)
+        assert analytic.num_threads() == 2
+        threaded, threaded_reasons = analytic.qbar_gradient(u0, t_set), analytic.check(u0, t_set)
+    finally:
+        analytic.set_num_threads(previous)
+    invalid = np.mean(serial_reasons != "OK")
+    assert 0.2 < invalid < 0.8, invalid
+    for a, b in zip(serial, threaded):
+        assert np.array_equal(a, b, equal_nan=True)
+    assert np.array_equal(serial_reasons, threaded_reasons)
+
+
+@pytest.mark.parametrize("bad", [-1, 1.5, True, "2"])
+def test_set_num_threads_rejects_non_counts(bad):
+    with pytest.raises(ValueError, match="non-negative integer"):
+        analytic.set_num_threads(bad)

@@ -190,3 +190,64 @@ def test_display_forms_equal_exact_forms():
 def stable_form_of(e):
     from derivations.algebra import stable_form
     return stable_form(e)
+
+
+def test_condition_numeric_forms_decide_like_the_exact_ones():
+    """Each condition's generated form (no log, no division, shared intermediate results) has the
+    sign of the exact condition wherever the conditions before it hold, on both sides of each
+    boundary: 500 seeded points with u0 in [-5, 3] and T_set up to 1.2 s, at 30 digits."""
+    import mpmath
+
+    from derivations.beyond import validity_conditions
+    from derivations.results import by_name
+    from derivations.symbols import w_torque_end
+
+    args = PARAMS
+    velocity = sp.lambdify(args, eliminate_omega(by_name()["steady_velocity"].exact), "mpmath")
+    coordinate = sp.lambdify(args + (thd_minus,), eliminate_omega(by_name()["torque_end_coordinate"].exact),
+                             "mpmath")
+    gait = [c for c in validity_conditions() if c.scope == "gait"]
+    extra = (thd_minus, w_torque_end)
+    exact = [sp.lambdify(args + extra, eliminate_omega(c.expression), "mpmath") for c in gait]
+    numeric = [sp.lambdify(args + extra, eliminate_omega(c.numeric if c.numeric is not None else c.expression),
+                           "mpmath") for c in gait]
+    rng = np.random.default_rng(5)
+    decided = {c.name: [0, 0] for c in gait}  # [held, violated]
+    with mpmath.workdps(30):
+        for _ in range(500):
+            _decide_one(rng, gait, velocity, coordinate, exact, numeric, decided)
+    # Each condition was decided both ways, so none is tested vacuously (seeded: 147, 6 and 154
+    # violations). F ≥ 0 and the forward velocity cannot fail on (12) (F_min > 0), so only their
+    # held side is reached; the barrier fails only in a thin band behind θ = 0.
+    assert all(held >= 50 for held, _ in decided.values()), decided
+    assert all(decided[name][1] >= 5 for name in ("no_reversal_torque_phase", "barrier_after_torque",
+                                                    "settling_time")), decided
+
+
+def _decide_one(rng, gait, velocity, coordinate, exact, numeric, decided) -> None:
+    """One random point: check the gait conditions in order until one fails."""
+    import mpmath
+
+    a = rng.uniform(0.3, math.pi / 2)
+    lo = a / 2 * math.tan(a / 2) ** 2
+    p = [mpmath.mpf(x) for x in (rng.uniform(0.5, 2), rng.uniform(0.5, 1.5), rng.uniform(5, 15), a,
+                                 rng.uniform(lo, a / 2), rng.uniform(-5, 3), rng.uniform(0, 1.2))]
+    try:
+        v = velocity(*p)
+    except (ValueError, ZeroDivisionError):
+        v = mpmath.mpf("nan")
+    v = mpmath.re(v) if isinstance(v, mpmath.mpc) else v
+    w = coordinate(*p, v) if mpmath.isfinite(v) else mpmath.mpf("nan")
+    for c, fe, fn in zip(gait, exact, numeric):
+        try:
+            e = fe(*p, v, w)
+        except (ValueError, ZeroDivisionError):
+            break  # an earlier quantity is undefined: the earlier condition has failed
+        if isinstance(e, mpmath.mpc) or not mpmath.isfinite(e):
+            break
+        n = fn(*p, v, w)
+        holds = e > 0 if c.relation == ">" else e >= 0
+        assert holds == (n > 0 if c.relation == ">" else n >= 0), (c.name, p)
+        decided[c.name][0 if holds else 1] += 1
+        if not holds:
+            break

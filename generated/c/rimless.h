@@ -4,8 +4,9 @@
  *
  * Every function takes the model parameters and returns 0 (RIMLESS_OK) or the status code of the
  * first violated validity condition; on any non-zero status the outputs are set to NaN.
- * Batch forms loop in C: out has n_value entries per point (point-major), status one per point,
- * and the return value is the number of points with a non-zero status.
+ * Batch forms loop in C: out has n_value entries per point (point-major), status one per point
+ * (or NULL, when NaN in out is all the caller needs), and the return value is the number of
+ * points with a non-zero status, or -RIMLESS_ERR_NULL_POINTER.
  */
 #ifndef RIMLESS_H
 #define RIMLESS_H
@@ -48,6 +49,13 @@ typedef enum {
 const char *rimless_status_message(int status);
 /* The condition's identifier, e.g. "SETTLING_TIME". */
 const char *rimless_status_name(int status);
+
+/* Threads a _batch call may use (it uses fewer when n is small; results do not depend on it).
+   The default is the number of online CPUs, or the environment variable RIMLESS_NUM_THREADS
+   read at first use. n <= 0 restores the default. Returns the previous value. Set it before
+   batch calls run on other threads. Compiled with -DRIMLESS_NO_THREADS, batches are serial. */
+int rimless_set_num_threads(int n);
+int rimless_get_num_threads(void);
 
 /* torque impulse vector eta, Eq. (17).
    out[2] = (eta1, eta2). */

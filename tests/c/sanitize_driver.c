@@ -1,10 +1,37 @@
-/* Calls every generated function, scalar and batch, on edge inputs; run under ASan/UBSan. */
+/* Calls every generated function, scalar and batch, on edge inputs, and compares threaded
+   batches with serial ones; run under ASan/UBSan and under ThreadSanitizer. */
 #include <math.h>
 #include <stdio.h>
+#include <string.h>
 
 #include "rimless.h"
 
 #define N 13
+/* Three chunks of RIMLESS_MIN_POINTS_PER_THREAD (16384) and a remainder. */
+#define BIG (3 * 16384 + 7)
+
+static double big_u0[BIG], big_t_set[BIG], serial[2 * BIG], threaded[2 * BIG], unrecorded[2 * BIG];
+static int serial_status[BIG], threaded_status[BIG];
+
+/* 1 if a batch on 3 threads gives the bits of a serial one, with and without status. */
+static int threaded_matches_serial(const rimless_params *p) {
+  int i, same;
+  for (i = 0; i < BIG; ++i) {
+    big_u0[i] = -3.0 + 5.0 * (double)(i % 997) / 996.0;  /* valid, falling back and beyond */
+    big_t_set[i] = (double)(i % 1009) / 1008.0;          /* up to past T* */
+  }
+  big_u0[17] = NAN;
+  big_t_set[40000] = INFINITY;
+  rimless_set_num_threads(1);
+  rimless_qbar_gradient_batch(p, big_u0, big_t_set, BIG, serial, serial_status);
+  rimless_set_num_threads(3);
+  same = rimless_get_num_threads() == 3;
+  rimless_qbar_gradient_batch(p, big_u0, big_t_set, BIG, threaded, threaded_status);
+  rimless_qbar_gradient_batch(p, big_u0, big_t_set, BIG, unrecorded, NULL);
+  rimless_set_num_threads(0);
+  same = same && memcmp(serial, threaded, sizeof serial) == 0 && memcmp(serial, unrecorded, sizeof serial) == 0;
+  return same && memcmp(serial_status, threaded_status, sizeof serial_status) == 0;
+}
 
 int main(void) {
   const double values[N] = {0.0, -0.0, 1e-300, 1e-8, 0.1, 1.0, -2.0, 1e300, -1e300, NAN, INFINITY, -INFINITY, 0.7};
@@ -46,6 +73,7 @@ int main(void) {
   }
   failures += rimless_qbar(NULL, 1.0, 0.1, single) != RIMLESS_ERR_NULL_POINTER;
   printf("calls with a non-zero status: %d\n", failures);
+  printf("threaded batches match serial: %d\n", threaded_matches_serial(&params[0]));
   (void)rimless_status_message(12345);
   return 0;
 }
