@@ -131,24 +131,29 @@ def floquet_vs_scipy() -> dict:
     args = (p.M, p.l, p.g, p.alpha, p.phi)
     guesses = {pt: math.cos(p.alpha) * analytic.steady_velocity(*pt) for pt in FLOQUET_POINTS}
     ours = {pt: hybrid.floquet_qbar(*pt) for pt in FLOQUET_POINTS}
+    reference = {pt: hybrid.floquet_qbar(*pt, integrator="cvodes") for pt in FLOQUET_POINTS}
     peer = {pt: scipy_peer.floquet_qbar(*pt, *args, guesses[pt]) for pt in FLOQUET_POINTS}
     agreement = max(abs(ours[pt] - peer[pt]) for pt in FLOQUET_POINTS)
+    fast, cvodes = "rimless.hybrid (generated RK + fast_newton)", "rimless.hybrid, integrator='cvodes'"
+    peer_name = "SciPy solve_ivp DOP853 + variational eq."
     contenders = {
-        "rimless.hybrid (CasADi cvodes + rootfinder)": lambda: [hybrid.floquet_qbar(*pt) for pt in FLOQUET_POINTS],
-        "SciPy solve_ivp DOP853 + variational eq.": lambda: [scipy_peer.floquet_qbar(*pt, *args, guesses[pt])
-                                                            for pt in FLOQUET_POINTS],
+        fast: lambda: [hybrid.floquet_qbar(*pt) for pt in FLOQUET_POINTS],
+        cvodes: lambda: [hybrid.floquet_qbar(*pt, integrator="cvodes") for pt in FLOQUET_POINTS],
+        peer_name: lambda: [scipy_peer.floquet_qbar(*pt, *args, guesses[pt]) for pt in FLOQUET_POINTS],
     }
-    medians = {k: v / len(FLOQUET_POINTS) for k, v in interleaved(contenders, repeats=5).items()}
-    ratio = medians["SciPy solve_ivp DOP853 + variational eq."] / medians["rimless.hybrid (CasADi cvodes + rootfinder)"]
+    medians = {k: v / len(FLOQUET_POINTS) for k, v in interleaved(contenders, repeats=REPEATS).items()}
     from verify.hybrid_checks import sweep
     experiment = rimless.load_experiment()
     t_values = np.linspace(0.0, 1.05 * analytic.linear_period(experiment.u0, 0.0), 43)
     t0 = time.perf_counter()
     sweep(t_values, "t_set", experiment.u0, d0=experiment.initial_error, steps=experiment.steps)
     fig5 = time.perf_counter() - t0
-    return {"median_seconds_per_point": medians, "speedup_vs_scipy": ratio,
-            "max_abs_difference_between_the_two": agreement, "points": len(FLOQUET_POINTS),
-            "fig5_sweep_seconds": fig5, "fig5_sweep_points": len(t_values),
+    return {"median_seconds_per_point": medians, "reference": fast,
+            "speedup_vs_scipy": medians[peer_name] / medians[fast],
+            "speedup_vs_scipy_cvodes_route": medians[peer_name] / medians[cvodes],
+            "max_abs_difference_between_the_two": agreement,
+            "max_abs_difference_cvodes_route_vs_scipy": max(abs(reference[pt] - peer[pt]) for pt in FLOQUET_POINTS),
+            "points": len(FLOQUET_POINTS), "fig5_sweep_seconds": fig5, "fig5_sweep_points": len(t_values),
             "targets": {"speedup_vs_scipy": ">= 20", "max_abs_difference_between_the_two": "<= 1e-9"}}
 
 
@@ -175,8 +180,8 @@ def main(argv=None) -> int:
     print("nonlinear Floquet multiplier per point (median s):")
     for k, v in f["median_seconds_per_point"].items():
         print(f"  {k:<42} {v:8.4f}")
-    print(f"  speed-up vs SciPy {f['speedup_vs_scipy']:.2f}x (target >= 20); the two agree to "
-          f"{f['max_abs_difference_between_the_two']:.1e}")
+    print(f"  speed-up vs SciPy {f['speedup_vs_scipy']:.1f}x (target >= 20; CVODES route "
+          f"{f['speedup_vs_scipy_cvodes_route']:.2f}x); the two agree to {f['max_abs_difference_between_the_two']:.1e}")
     print(f"Fig. 5 sweep ({f['fig5_sweep_points']} T_set values, 5 curves): {f['fig5_sweep_seconds']:.1f} s")
     print(f"wrote {out / 'bench.json'}")
     return 0

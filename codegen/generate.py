@@ -17,6 +17,7 @@ from pathlib import Path
 import casadi as ca
 import jinja2
 
+from codegen.hybrid import GAIT_FIELDS, fixed_point_function
 from codegen.spec import ANALYTIC, DYNAMICS, PARAMETER_NAMES, FunctionSpec
 from codegen.translate import Hoister, translate
 
@@ -127,6 +128,30 @@ def build_dynamics(derived: Derived, name: str, state: tuple[str, ...]) -> ca.Fu
                        {"cse": True})
 
 
+def _casadi_c(stem: str, functions: list[ca.Function], c_dir: Path, header: str) -> None:
+    """CasADi's C code for `functions` → c_dir/{stem}.c and .h, with the header line prepended."""
+    with tempfile.TemporaryDirectory() as scratch:
+        cg = ca.CodeGenerator(f"{stem}.c", {"with_header": True, "prefix": f"{stem}_"})
+        for f in functions:
+            cg.add(f)
+        cg.generate(scratch + "/")
+        for name in (f"{stem}.c", f"{stem}.h"):
+            text = (Path(scratch) / name).read_text()
+            if name.endswith(".c"):
+                # CasADi's calling convention passes iw, w and mem to every function whether it
+                # uses them or not. Only that warning is silenced, and only in these files.
+                # CasADi's runtime helpers (casadi_sq, ...) are external functions: in a shared
+                # library a call to one goes through the PLT and cannot be inlined. Hidden, they
+                # inline (<math.h> comes first, so that libm's functions keep their visibility);
+                # the generated Functions stay exported (CASADI_SYMBOL_EXPORT), so that
+                # CasADi's external() can still load them from the library.
+                text = ("#if defined(__GNUC__)\n#pragma GCC diagnostic ignored \"-Wunused-parameter\"\n"
+                        "#include <math.h>\n#pragma GCC visibility push(hidden)\n"
+                        "#define CASADI_SYMBOL_EXPORT __attribute__((visibility(\"default\")))\n"
+                        "#endif\n" + text)
+            (c_dir / name).write_text(f"/* {header} */\n{text}")
+
+
 def _templates() -> jinja2.Environment:
     return jinja2.Environment(
         loader=jinja2.FileSystemLoader(ROOT / "codegen" / "templates"),
@@ -153,28 +178,11 @@ def generate(output_dir: Path, derived_path: Path = ROOT / "generated" / "derive
     dynamics = [build_dynamics(derived, name, state) for name, state in DYNAMICS]
 
     # CasADi's code generator writes into a scratch folder; the header line is prepended after.
-    with tempfile.TemporaryDirectory() as scratch:
-        cg = ca.CodeGenerator("rimless_casadi.c", {"with_header": True, "prefix": "rimless_casadi_"})
-        for spec, f in functions:
-            cg.add(f)
-            for g in batch_pairs.get(spec.name, ()):
-                cg.add(g)
-        cg.generate(scratch + "/")
-        for name in ("rimless_casadi.c", "rimless_casadi.h"):
-            text = (Path(scratch) / name).read_text()
-            if name.endswith(".c"):
-                # CasADi's calling convention passes iw, w and mem to every function whether it
-                # uses them or not. Only that warning is silenced, and only in this file.
-                # CasADi's runtime helpers (casadi_sq, ...) are external functions: in a shared
-                # library a call to one goes through the PLT and cannot be inlined. Hidden, they
-                # inline (<math.h> comes first, so that libm's functions keep their visibility);
-                # the generated Functions stay exported (CASADI_SYMBOL_EXPORT), so that
-                # CasADi's external() can still load them from the library.
-                text = ("#if defined(__GNUC__)\n#pragma GCC diagnostic ignored \"-Wunused-parameter\"\n"
-                        "#include <math.h>\n#pragma GCC visibility push(hidden)\n"
-                        "#define CASADI_SYMBOL_EXPORT __attribute__((visibility(\"default\")))\n"
-                        "#endif\n" + text)
-            (c_dir / name).write_text(f"/* {header} */\n{text}")
+    analytic_code = [f for spec, f in functions for f in (f, *batch_pairs.get(spec.name, ()))]
+    by_name = {f.name(): f for f in dynamics}
+    hybrid_functions = [fixed_point_function(model, by_name) for model in ("nonlinear", "linear")]
+    for stem, members in (("rimless_casadi", analytic_code), ("rimless_hybrid", hybrid_functions)):
+        _casadi_c(stem, members, c_dir, header)
 
     statuses = [{"name": c["name"].upper(), "code": c["code"], "message": c["message"]}
                 for c in data["conditions"]]
@@ -196,7 +204,8 @@ def generate(output_dir: Path, derived_path: Path = ROOT / "generated" / "derive
     for template, out in (("rimless.h.j2", "rimless.h"), ("rimless.c.j2", "rimless.c")):
         (c_dir / out).write_text(env.get_template(template).render(**context))
     manifest = {"header": header, "parameters": list(PARAMETER_NAMES),
-                "functions": manifest_functions, "statuses": statuses}
+                "functions": manifest_functions, "statuses": statuses,
+                "hybrid": {"functions": [f.name() for f in hybrid_functions], "gait_fields": list(GAIT_FIELDS)}}
     (c_dir / "manifest.json").write_text(json.dumps(manifest, indent=1) + "\n")
 
     for f in [f for _, f in functions] + dynamics:

@@ -17,7 +17,7 @@ ROOT = Path(__file__).resolve().parent.parent
 C_DIR = ROOT / "generated" / "c"
 LIBRARY = ROOT / "build" / "librimless.so"
 CFLAGS = ("-std=c99", "-O2", "-Wall", "-Wextra", "-Werror", "-pedantic", "-fPIC", "-pthread")
-SOURCES = ("rimless.c", "rimless_casadi.c")
+SOURCES = ("rimless.c", "rimless_casadi.c", "rimless_hybrid.c")
 
 
 def compile_command(output: Path, extra_flags: tuple[str, ...] = ()) -> list[str]:
@@ -39,7 +39,7 @@ def build(output: Path = LIBRARY, extra_flags: tuple[str, ...] = ()) -> Path:
 def _stale(lib: Path) -> bool:
     if not lib.exists():
         return True
-    newest = max((C_DIR / s).stat().st_mtime for s in SOURCES + ("rimless.h", "rimless_casadi.h"))
+    newest = max((C_DIR / s).stat().st_mtime for s in SOURCES + ("rimless.h", "rimless_casadi.h", "rimless_hybrid.h"))
     return lib.stat().st_mtime < newest
 
 
@@ -49,12 +49,18 @@ def manifest() -> dict:
 
 
 @functools.cache
-def load() -> ctypes.CDLL:
-    """The library, built first if it is missing or older than generated/c/."""
+def path() -> Path:
+    """The library's path, built first if it is missing or older than generated/c/."""
     lib = Path(os.environ.get("RIMLESS_LIBRARY", LIBRARY))
     if "RIMLESS_LIBRARY" not in os.environ and _stale(lib):
         build(lib)
-    return ctypes.CDLL(str(lib))
+    return lib
+
+
+@functools.cache
+def load() -> ctypes.CDLL:
+    """The library, loaded with ctypes (rimless.analytic)."""
+    return ctypes.CDLL(str(path()))
 
 
 if __name__ == "__main__":

@@ -14,7 +14,10 @@ from a second CVODES integration with θ as the independent variable (valid whil
 the energy check guarantees before it runs); it gives τ to integrator accuracy, and its samples
 of θ̇(θ) serve the flight check.
 
-This is the one place in rimless that integrates.
+`fixed_point` and `floquet_qbar` take a faster route by default: the same fixed-point problem
+solved in one call of generated C (codegen/hybrid.py: CasADi's RK4, Richardson-extrapolated,
+and its fast_newton rootfinder), agreeing with this module's CVODES route to about 1e-11. Where
+it does not give a gait that passes every check, the CVODES route decides.
 """
 from __future__ import annotations
 
@@ -285,6 +288,7 @@ class FixedPoint:
     thd_plus: float
     period: float
     multiplier: float     # dθ̇⁻_{i+1}/dθ̇⁺_i at the fixed point: the exact Floquet Q̄
+    integrator: str = "cvodes"  # the route that found it: "rk" (generated C) or "cvodes"
 
 
 def _initial_guess(u0, t_set, params, model) -> float:
@@ -294,8 +298,7 @@ def _initial_guess(u0, t_set, params, model) -> float:
     """
     from rimless import analytic
     try:
-        ratio = float(_machinery(model)["ratio"](*_param_vector(params)))
-        return ratio * analytic.steady_velocity(u0, t_set, params)
+        return _impact_constants(params, model)[1] * analytic.steady_velocity(u0, t_set, params)
     except GaitError:
         return _scan_guess(u0, t_set, params, model)
 
@@ -342,17 +345,83 @@ def _scan_guess(u0, t_set, params, model, samples: int = 33, max_steps: int = 30
                 u0, t_set, params, model)
 
 
-def fixed_point(u0: float, t_set: float, params: Params | None = None, model: str = "nonlinear",
-                guess: float | None = None) -> FixedPoint:
-    """The steady gait, by CasADi's Newton rootfinder on (θ̇⁺, τ) with exact derivatives.
+INTEGRATORS = ("rk", "cvodes")
+# The generated route takes a fixed number of steps per phase, so its error grows with the step's
+# length in units of 1/ω, about as (ωT)⁶. Measured against CVODES over 120 random gaits: below
+# 1.3e-11 up to ωT = 2.3, 3.6e-11 at 2.9, 1.6e-10 at 3.6 (α = π/3, passive). Steps predicted longer
+# than this (by the linear T*) go to CVODES.
+RK_MAX_STEP_ANGLE = 2.5
 
-    The result is re-simulated with `step`, so every failure mode is checked at the fixed point.
+
+def fixed_point(u0: float, t_set: float, params: Params | None = None, model: str = "nonlinear",
+                guess: float | None = None, integrator: str = "rk") -> FixedPoint:
+    """The steady gait: a fixed point of the step map, found by Newton with exact derivatives.
+
+    integrator="rk" (default) solves it in one call of generated C (codegen/hybrid.py: CasADi's
+    RK4 with Richardson extrapolation and its fast_newton rootfinder, about 1e-10 from the
+    CVODES answer) and checks every failure mode at the gait found. Where that route does not
+    give a checked gait, or with integrator="cvodes", CasADi's Newton rootfinder on (θ̇⁺, τ)
+    over CVODES decides (tolerance 1e-14), and the result is re-simulated with `step`.
     """
     _check_model(model)
+    if integrator not in INTEGRATORS:
+        raise ValueError(f"integrator must be one of {INTEGRATORS}, got {integrator!r}")
     params = params or Params()
     u0, t_set = float(u0), float(t_set)
-    m = _machinery(model)
+    _validate_inputs(1.0, u0, t_set)
     v0 = _initial_guess(u0, t_set, params, model) if guess is None else float(guess)
+    if integrator == "rk":
+        found = _fixed_point_generated(u0, t_set, params, model, v0)
+        if found is not None:
+            return found
+    return _fixed_point_cvodes(u0, t_set, params, model, v0, retry=guess is None)
+
+
+@functools.cache
+def _generated(model: str) -> tuple[ca.Function, dict[str, int]]:
+    """The generated fixed-point Function of `model` (from build/librimless.so) and its fields."""
+    from rimless import _library
+    fields = {name: k for k, name in enumerate(_library.manifest()["hybrid"]["gait_fields"])}
+    return ca.external(f"rimless_hybrid_fixed_point_{model}", str(_library.path())), fields
+
+
+@functools.lru_cache(maxsize=64)
+def _impact_constants(params: Params, model: str) -> tuple[float, float]:
+    """(θ⁻, cos α) of the impact: parameter-only, so evaluated once per parameter set."""
+    m = _machinery(model)
+    p = _param_vector(params)
+    return float(m["posture"](*p)[1]), float(m["ratio"](*p))
+
+
+def _fixed_point_generated(u0: float, t_set: float, params: Params, model: str, v0: float) -> FixedPoint | None:
+    """The generated route, or None where it does not end at a gait that passes every check."""
+    from rimless import analytic
+    try:
+        period = analytic.linear_period(u0, t_set, params)
+    except GaitError:
+        return None  # no linear period to start τ from: the CVODES route searches instead
+    if params.omega * period > RK_MAX_STEP_ANGLE:
+        return None  # a long step for the fixed resolution: CVODES chooses its own steps
+    tau0 = period - t_set
+    fn, k = _generated(model)
+    gait = fn([v0, tau0], u0, t_set, _param_vector(params)).full().ravel()
+    th_minus, _ = _impact_constants(params, model)
+    v = gait[k["thd_plus"]]
+    checked = (np.all(np.isfinite(gait))
+               and max(abs(gait[k["residual_theta"]]), abs(gait[k["residual_velocity"]])) <= 1e-11 * max(1.0, v)
+               and v > 0 and gait[k["tau"]] > 0
+               and gait[k["thd_torque_end"]] > 0 and gait[k["theta_torque_end"]] < th_minus
+               and gait[k["energy_margin"]] > 0
+               and (model != "nonlinear" or gait[k["min_normal_reaction"]] >= 0))
+    if not checked:
+        return None
+    return FixedPoint(float(gait[k["thd_minus"]]), float(v), t_set + float(gait[k["tau"]]),
+                      float(gait[k["multiplier"]]), "rk")
+
+
+def _fixed_point_cvodes(u0: float, t_set: float, params: Params, model: str, v0: float,
+                        retry: bool) -> FixedPoint:
+    m = _machinery(model)
 
     def newton(v_start: float) -> np.ndarray:
         # τ is guessed from this model's own flow (by angle), never from the linear closed form:
@@ -363,7 +432,7 @@ def fixed_point(u0: float, t_set: float, params: Params | None = None, model: st
     try:
         sol = newton(v0)
     except (RuntimeError, GaitError) as first:
-        if guess is not None:
+        if not retry:
             raise _fail("NO_FIXED_POINT", f"Newton on the step map failed from the given guess: "
                         f"{str(first).splitlines()[0]}", u0, t_set, params, model) from None
         # The linear guess can lie outside this model's basin: search the model's own step map.
@@ -379,10 +448,11 @@ def fixed_point(u0: float, t_set: float, params: Params | None = None, model: st
     return FixedPoint(s.thd_minus, float(sol[0]), s.period, s.multiplier)
 
 
-def floquet_qbar(u0: float, t_set: float, params: Params | None = None, model: str = "nonlinear") -> float:
+def floquet_qbar(u0: float, t_set: float, params: Params | None = None, model: str = "nonlinear",
+                 integrator: str = "rk") -> float:
     """dθ̇⁻_{i+1}/dθ̇⁺_i at the fixed point: CasADi sensitivities through the impact (no finite
-    differences), including the event-time correction via the rootfinder's implicit derivative."""
-    return fixed_point(u0, t_set, params, model).multiplier
+    differences), including the event-time correction (see `fixed_point` for the two routes)."""
+    return fixed_point(u0, t_set, params, model, integrator=integrator).multiplier
 
 
 def paper_qbar(u0: float, t_set: float, params: Params | None = None, model: str = "nonlinear",
@@ -394,7 +464,9 @@ def paper_qbar(u0: float, t_set: float, params: Params | None = None, model: str
     params = params or Params()
     if d0 == 0 or not math.isfinite(d0):
         raise GaitError("NONFINITE_INPUT", f"initial error d0 must be finite and non-zero, got {d0}")
-    fp = fixed_point(u0, t_set, params, model)
+    # The fixed point from the same CVODES flow as the simulation, so that the errors Q̄_i divide
+    # are differences of one integrator's states.
+    fp = fixed_point(u0, t_set, params, model, integrator="cvodes")
     sim = simulate(fp.thd_plus + d0, u0, t_set, steps, params, model)
     q_i = (sim.thd_minus - fp.thd_minus) / (sim.thd_plus[:-1] - fp.thd_plus)
     return float(np.mean(q_i)), q_i

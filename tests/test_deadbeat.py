@@ -53,7 +53,9 @@ def test_infeasible_deadbeat_raises(call, reason):
 
 
 def _errors(u0, model, d0=1e-3, steps=4):
-    fp = hybrid.fixed_point(u0, T_SET, model=model)
+    # The fixed point from CVODES, the integrator `simulate` uses, so that the errors measure the
+    # walk's convergence and not the 1e-12 between the two routes to the fixed point.
+    fp = hybrid.fixed_point(u0, T_SET, model=model, integrator="cvodes")
     sim = hybrid.simulate(fp.thd_plus + d0, u0, T_SET, steps, model=model)
     return np.abs(sim.thd_minus - fp.thd_minus)
 

@@ -115,3 +115,31 @@ def test_casadi_rootfinder_derivative_is_the_event_time_correction():
     assert float(dperiod(v0)) == pytest.approx(fd, rel=1e-6)
     # and the same derivative is negative: a faster start reaches the impact sooner
     assert float(dperiod(v0)) < 0
+
+
+def test_generated_route_serves_the_paper_gait_and_matches_cvodes():
+    for model in hybrid.MODELS:
+        fast = hybrid.fixed_point(1.0, 0.1, model=model)
+        reference = hybrid.fixed_point(1.0, 0.1, model=model, integrator="cvodes")
+        assert (fast.integrator, reference.integrator) == ("rk", "cvodes")
+        assert abs(fast.multiplier - reference.multiplier) < 1e-10
+        assert abs(fast.thd_plus - reference.thd_plus) < 1e-10 and abs(fast.period - reference.period) < 1e-10
+        assert hybrid.floquet_qbar(1.0, 0.1, model=model) == fast.multiplier
+
+
+def test_long_steps_and_failures_go_to_cvodes():
+    """A step longer than RK_MAX_STEP_ANGLE/ω takes CVODES; a failing gait raises what CVODES finds."""
+    p = rimless.Params()
+    u, t = -0.5, 0.3
+    assert p.omega * analytic.linear_period(u, t) > hybrid.RK_MAX_STEP_ANGLE
+    assert hybrid.fixed_point(u, t, model="nonlinear").integrator == "cvodes"
+    for integrator in hybrid.INTEGRATORS:
+        with pytest.raises(rimless.GaitError) as err:
+            hybrid.fixed_point(-2.0, 0.15, integrator=integrator)
+        assert err.value.reason == "FALLS_BACK"
+
+
+@pytest.mark.parametrize("bad", ["rk4", "", None])
+def test_unknown_integrator_is_refused(bad):
+    with pytest.raises(ValueError, match="integrator must be one of"):
+        hybrid.fixed_point(1.0, 0.1, integrator=bad)

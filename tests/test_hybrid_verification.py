@@ -9,6 +9,7 @@ CHECKS = {
     "linear": hc.check_linear_model,
     "passive": hc.check_passive_nonlinear,
     "routes": hc.check_three_routes,
+    "integrators": hc.check_integrators_agree,
 }
 
 

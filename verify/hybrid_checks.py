@@ -33,18 +33,55 @@ def linear_grid(params: rimless.Params | None = None) -> list[tuple[float, float
 
 
 def check_linear_model() -> list[dict]:
-    """Linear hybrid: Floquet = (47), fixed point = (41) and T*."""
-    worst_q = worst_v = worst_T = 0.0
+    """Linear hybrid: Floquet = (47), fixed point = (41) and T*, on both integrators."""
+    out = []
     pts = linear_grid()
+    for integrator in hybrid.INTEGRATORS:
+        worst_q = worst_v = worst_T = 0.0
+        for u, t in pts:
+            fp = hybrid.fixed_point(u, t, model="linear", integrator=integrator)
+            worst_q = max(worst_q, abs(fp.multiplier - analytic.qbar(u, t)))
+            worst_v = max(worst_v, abs(fp.thd_minus - analytic.steady_velocity(u, t)))
+            worst_T = max(worst_T, abs(fp.period - analytic.linear_period(u, t)))
+        n = f"{len(pts)} points (u0, T_set), integrator {integrator}"
+        out += [record(f"linear Floquet multiplier vs analytic (47), {integrator}", worst_q, 1e-10, n),
+                record(f"linear fixed point vs (41), {integrator}", worst_v, 1e-10, n),
+                record(f"linear step period vs closed-form T*, {integrator}", worst_T, 1e-10, n)]
+    return out
+
+
+def check_integrators_agree() -> list[dict]:
+    """The generated RK route against the CVODES route, nonlinear model, over the Fig. 5/6 ranges."""
+    worst_q = worst_v = 0.0
+    pts = linear_grid() + [(1.5, 0.15), (-0.5, 0.3)]
+    took_rk = eligible = 0
+    omega = rimless.Params().omega
     for u, t in pts:
-        fp = hybrid.fixed_point(u, t, model="linear")
-        worst_q = max(worst_q, abs(fp.multiplier - analytic.qbar(u, t)))
-        worst_v = max(worst_v, abs(fp.thd_minus - analytic.steady_velocity(u, t)))
-        worst_T = max(worst_T, abs(fp.period - analytic.linear_period(u, t)))
-    n = f"{len(pts)} points (u0, T_set)"
-    return [record("linear Floquet multiplier vs analytic (47)", worst_q, 1e-10, n),
-            record("linear fixed point vs (41)", worst_v, 1e-10, n),
-            record("linear step period vs closed-form T*", worst_T, 1e-10, n)]
+        fast, reference = (hybrid.fixed_point(u, t, model="nonlinear", integrator=i) for i in ("rk", "cvodes"))
+        took_rk += fast.integrator == "rk"
+        eligible += omega * analytic.linear_period(u, t) <= hybrid.RK_MAX_STEP_ANGLE
+        worst_q = max(worst_q, abs(fast.multiplier - reference.multiplier))
+        worst_v = max(worst_v, abs(fast.thd_plus - reference.thd_plus), abs(fast.period - reference.period))
+    # Random parameter sets: the generated route's domain rule (ωT* ≤ RK_MAX_STEP_ANGLE) holds
+    # its error below the tolerance away from the paper's parameters too.
+    random_rk = 0
+    for p, u, t in random_cases(60, seed=7):
+        try:
+            reference = hybrid.fixed_point(u, t, p, "nonlinear", integrator="cvodes")
+        except rimless.GaitError:
+            continue
+        fast = hybrid.fixed_point(u, t, p, "nonlinear")
+        random_rk += fast.integrator == "rk"
+        worst_q = max(worst_q, abs(fast.multiplier - reference.multiplier))
+        worst_v = max(worst_v, abs(fast.thd_plus - reference.thd_plus), abs(fast.period - reference.period))
+    n = (f"{len(pts)} points (u0, T_set) and 60 random parameter sets, nonlinear model; "
+         f"{took_rk} and {random_rk} took the generated route")
+    return [record("nonlinear Floquet multiplier: generated RK vs CVODES", worst_q, 1e-10, n),
+            record("nonlinear fixed point and period: generated RK vs CVODES", worst_v, 1e-10, n),
+            # Steps longer than RK_MAX_STEP_ANGLE/ω go to CVODES by design; every other point must
+            # be served by the generated route, or it is silently slow.
+            record("points with omega T* <= RK_MAX_STEP_ANGLE that took the generated route", took_rk, eligible,
+                   f"{eligible} of {len(pts)} points are short enough", higher_is_better=True)]
 
 
 @functools.cache
@@ -64,21 +101,24 @@ PASSIVE_SETS = (rimless.Params(), rimless.Params(alpha=math.pi / 3, phi=0.2),
 def check_passive_nonlinear() -> list[dict]:
     """Passive nonlinear wheel: θ̇⁺* = cot α · 2ω √(sin(α/2) sin φ) and multiplier cos²α."""
     fp_f, mult_f = _passive_closed_form()
-    worst_v = worst_m = worst_s = 0.0
-    for p in PASSIVE_SETS:
-        args = (p.M, p.l, p.g, p.alpha, p.phi)
-        (_, v_plus), (stance, ret) = (float(x) for x in fp_f(*args)), (float(x) for x in mult_f(*args))
-        fp = hybrid.fixed_point(0.0, 0.0, p, "nonlinear")
-        worst_v = max(worst_v, abs(fp.thd_plus - v_plus))
-        worst_m = max(worst_m, abs(math.cos(p.alpha) * fp.multiplier - ret))
-        worst_s = max(worst_s, abs(fp.multiplier - stance))
-    d = f"{len(PASSIVE_SETS)} parameter sets"
-    return [record("passive nonlinear fixed point vs closed form", worst_v, 1e-10, d),
-            record("passive nonlinear return-map multiplier vs cos^2(alpha)", worst_m, 1e-10, d),
-            record("passive nonlinear stance multiplier vs cos(alpha)", worst_s, 1e-10, d)]
+    out = []
+    for integrator in hybrid.INTEGRATORS:
+        worst_v = worst_m = worst_s = 0.0
+        for p in PASSIVE_SETS:
+            args = (p.M, p.l, p.g, p.alpha, p.phi)
+            (_, v_plus), (stance, ret) = (float(x) for x in fp_f(*args)), (float(x) for x in mult_f(*args))
+            fp = hybrid.fixed_point(0.0, 0.0, p, "nonlinear", integrator=integrator)
+            worst_v = max(worst_v, abs(fp.thd_plus - v_plus))
+            worst_m = max(worst_m, abs(math.cos(p.alpha) * fp.multiplier - ret))
+            worst_s = max(worst_s, abs(fp.multiplier - stance))
+        d = f"{len(PASSIVE_SETS)} parameter sets, integrator {integrator}"
+        out += [record(f"passive nonlinear fixed point vs closed form, {integrator}", worst_v, 1e-10, d),
+                record(f"passive nonlinear return-map multiplier vs cos^2(alpha), {integrator}", worst_m, 1e-10, d),
+                record(f"passive nonlinear stance multiplier vs cos(alpha), {integrator}", worst_s, 1e-10, d)]
+    return out
 
 
-def finite_difference_multiplier(u0: float, t_set: float, model: str, h: float = 1e-5) -> float:
+def finite_difference_multiplier(u0: float, t_set: float, model: str, h: float = 1e-4) -> float:
     """Central difference of the step map at the fixed point: a test-only third route."""
     fp = hybrid.fixed_point(u0, t_set, model=model)
     up = hybrid.step(fp.thd_plus + h, u0, t_set, model=model).thd_minus
@@ -97,9 +137,12 @@ def check_three_routes() -> list[dict]:
             worst = max(worst, abs(ad - fd))
             if model == "linear":
                 worst = max(worst, abs(ad - analytic.qbar(u, t)))
-        # FD truncation error ~ h² |f'''| ≈ 1e-10 and rounding ~ 1e-14/h ≈ 1e-9: tolerance 1e-8.
+        # The CVODES step map is smooth only to about 1e-12 (its adaptive steps change with the
+        # input): a difference quotient carries that noise / h, measured up to 4.5e-8 at h = 1e-5
+        # when the base point moves by 1e-11. At h = 1e-4 noise and truncation h^2 |f'''|/6 are
+        # both below 1e-9 (measured: at most 4.5e-10 at these three points): tolerance 1e-8.
         out.append(record(f"{model}: AD vs central difference" + (" vs closed form" if model == "linear" else ""),
-                          worst, 1e-8, "3 points, h = 1e-5"))
+                          worst, 1e-8, "3 points, h = 1e-4"))
     return out
 
 

@@ -1,0 +1,113 @@
+"""The steady gait of the impacting walker as one generated C function per stance model.
+
+rimless.hybrid finds fixed points with CVODES and CasADi's Newton rootfinder, called from
+Python: accurate to 1e-13 but about 45 integrator calls per gait. For the Floquet multiplier
+this module builds the same problem from CasADi parts that its code generator supports, so that
+one native call does it all:
+
+  * the stance flow: CasADi's explicit RK4 (`simpleRK`), Richardson-extrapolated, that is
+    (16 x_{2n} - x_n)/15 from n and 2n steps, which cancels RK4's h⁴ error term. Each phase is cut into
+    SEGMENTS pieces of that scheme, so the code stays small and the states between pieces serve
+    the flight check;
+  * the fixed point: the unknowns (θ̇⁺, τ) and residuals (θ(τ) - θ⁻, cos α θ̇⁻ - θ̇⁺), as in
+    rimless.hybrid, solved by CasADi's `fast_newton` rootfinder (the one that code-generates),
+    first on a cheap plain-RK4 flow, then on the accurate one from that answer;
+  * the multiplier: from the residual's Jacobian at the solution, by CasADi AD. Along the guard
+    θ(τ; v) = θ⁻, dτ/dv = -(∂θ/∂v)/(∂θ/∂τ) by the implicit-function theorem, so
+    dθ̇⁻/dv = ∂θ̇⁻/∂v - (∂θ̇⁻/∂τ)(∂θ/∂v)/(∂θ/∂τ): the sensitivity with the event-time correction.
+
+The function also returns what rimless.hybrid needs to check every failure mode at the gait it
+found: the state when the torque ends, the energy margin there, and the smallest slope-normal
+reaction over the sampled states.
+"""
+from __future__ import annotations
+
+import casadi as ca
+
+from codegen.spec import PARAMETER_NAMES
+
+SEGMENTS = 8          # pieces per phase; their end states are the flight-check samples
+STEPS = 10            # RK4 steps of the coarse solution in each piece (the fine one takes 2·STEPS)
+PREDICTOR_STEPS = 6   # plain RK4 steps per piece of the predictor flow (within about 1e-8 of the answer)
+PREDICTOR_OPTIONS = {"abstol": 1e-8, "max_iter": 30, "error_on_fail": False}
+# From the predictor's answer one Newton step on the accurate flow leaves a residual near 1e-14;
+# rimless.hybrid checks that residual and takes the CVODES route where it is not below 1e-11.
+CORRECTOR_OPTIONS = {"abstol": 1e-13, "max_iter": 1, "error_on_fail": False}
+# One output, so that a call from Python converts one vector; its entries, in order:
+GAIT_FIELDS = ("thd_plus", "tau", "residual_theta", "residual_velocity", "multiplier", "thd_minus",
+               "theta_torque_end", "thd_torque_end", "energy_margin", "min_normal_reaction")
+
+
+def _rhs(acceleration: ca.Function) -> ca.Function:
+    x, q = ca.SX.sym("x", 2), ca.SX.sym("q", 1 + len(PARAMETER_NAMES))
+    return ca.Function("stance_rhs", [x, q], [ca.vertcat(x[1], acceleration(x[0], x[1], *ca.vertsplit(q)))])
+
+
+def predictor_piece(acceleration: ca.Function) -> ca.Function:
+    """(x0, q, h) → x(h) by PREDICTOR_STEPS plain RK4 steps, as SX: cheap, for the first iterations."""
+    return ca.simpleRK(_rhs(acceleration), PREDICTOR_STEPS, 4).expand()
+
+
+def stance_piece(acceleration: ca.Function) -> ca.Function:
+    """(x0, q = [u, M, l, g, α, φ], h) → x(h): one Richardson-extrapolated RK4 piece, as SX."""
+    rhs = _rhs(acceleration)
+    coarse, fine = ca.simpleRK(rhs, STEPS, 4), ca.simpleRK(rhs, 2 * STEPS, 4)
+    x0, qm, h = ca.MX.sym("x0", 2), ca.MX.sym("q", rhs.numel_in(1)), ca.MX.sym("h")
+    # RK4's error is c h⁴ + O(h⁵); the combination cancels c h⁴.
+    extrapolated = (16 * fine(x0, qm, h) - coarse(x0, qm, h)) / 15
+    return ca.Function("stance_piece", [x0, qm, h], [extrapolated], ["x0", "q", "h"], ["xf"]).expand()
+
+
+def _flow(piece: ca.Function, x0: ca.MX, q: ca.MX, duration: ca.MX) -> list[ca.MX]:
+    states = [x0]
+    for _ in range(SEGMENTS):
+        states.append(piece(states[-1], q, duration / SEGMENTS))
+    return states
+
+
+def fixed_point_function(model: str, dynamics: dict[str, ca.Function]) -> ca.Function:
+    """rimless_hybrid_fixed_point_<model>(w_guess, u0, t_set, p) → gait (GAIT_FIELDS)."""
+    acceleration = dynamics[f"stance_acceleration_{model}"]
+    posture, ratio = dynamics["impact_posture"], dynamics["impact_velocity_ratio"]
+    margin, normal = dynamics[f"passive_barrier_margin_{model}"], dynamics["normal_reaction"]
+    pieces = {"predictor": predictor_piece(acceleration), "corrector": stance_piece(acceleration)}
+
+    p = ca.MX.sym("p", len(PARAMETER_NAMES))
+    params = ca.vertsplit(p)
+    u0, t_set = ca.MX.sym("u0"), ca.MX.sym("t_set")
+    th_plus, th_minus = ca.vertsplit(posture(*params))
+    cos_alpha = ratio(*params)
+    control = ca.vertcat(u0, t_set, p)
+    w = ca.MX.sym("w", 2)
+
+    def phases(piece: ca.Function) -> tuple[list[ca.MX], list[ca.MX], ca.MX]:
+        torque = _flow(piece, ca.vertcat(th_plus, w[0]), ca.vertcat(u0, p), t_set)
+        passive = _flow(piece, torque[-1], ca.vertcat(0, p), w[1])
+        residual = ca.vertcat(passive[-1][0] - th_minus, cos_alpha * passive[-1][1] - w[0])
+        return torque, passive, residual
+
+    # Newton in two stages, both CasADi's fast_newton: on the cheap predictor flow from the
+    # analytic guess (3-4 iterations), then one iteration on the accurate flow.
+    w_guess = ca.MX.sym("w_guess", 2)
+    solution = w_guess
+    for stage, options in (("predictor", PREDICTOR_OPTIONS), ("corrector", CORRECTOR_OPTIONS)):
+        residual = ca.Function(f"{stage}_residual", [w, control], [phases(pieces[stage])[2]])
+        solution = ca.rootfinder(f"fixed_point_{stage}", "fast_newton", residual, options)(solution, control)
+
+    torque, passive, residual = phases(pieces["corrector"])
+    at_solution = ca.Function("at_solution", [w, control],
+                              [residual, ca.jacobian(residual, w), passive[-1][1], torque[-1],
+                               ca.vertcat(*torque), ca.vertcat(*passive[1:])])
+    r, J, thd_minus, x_T, torque_states, passive_states = at_solution(solution, control)
+    multiplier = ((J[1, 0] + 1) - J[1, 1] * J[0, 0] / J[0, 1]) / cos_alpha
+
+    def reactions(states: ca.MX, torque_value) -> list[ca.MX]:
+        return [normal(states[2 * k], states[2 * k + 1], torque_value, *params) for k in range(states.numel() // 2)]
+
+    samples = reactions(torque_states, u0) + reactions(passive_states, 0)
+    gait = ca.vertcat(solution, r, multiplier, thd_minus, x_T, margin(x_T[0], x_T[1], *params),
+                      ca.mmin(ca.vertcat(*samples)))
+    if gait.numel() != len(GAIT_FIELDS):
+        raise RuntimeError("GAIT_FIELDS does not describe the gait vector")
+    return ca.Function(f"rimless_hybrid_fixed_point_{model}", [w_guess, u0, t_set, p], [gait],
+                       ["w_guess", "u0", "t_set", "p"], ["gait"])
