@@ -26,9 +26,9 @@ import casadi as ca
 
 from codegen.spec import PARAMETER_NAMES
 
-SEGMENTS = 8          # pieces per phase; their end states are the flight-check samples
-STEPS = 10            # RK4 steps of the coarse solution in each piece (the fine one takes 2·STEPS)
-PREDICTOR_STEPS = 6   # plain RK4 steps per piece of the predictor flow (within about 1e-8 of the answer)
+SEGMENTS = 8          # corrector pieces per phase; their end states are the flight-check samples
+STEPS = 10            # RK4 steps per block: a corrector piece takes three blocks (one coarse, two fine)
+PREDICTOR_PIECES = 4  # blocks per phase of the predictor flow (within about 1e-7 of the answer)
 PREDICTOR_OPTIONS = {"abstol": 1e-8, "max_iter": 30, "error_on_fail": False}
 # From the predictor's answer one Newton step on the accurate flow leaves a residual near 1e-14;
 # rimless.hybrid checks that residual and takes the CVODES route where it is not below 1e-11.
@@ -38,30 +38,32 @@ GAIT_FIELDS = ("thd_plus", "tau", "residual_theta", "residual_velocity", "multip
                "theta_torque_end", "thd_torque_end", "energy_margin", "min_normal_reaction")
 
 
-def _rhs(acceleration: ca.Function) -> ca.Function:
+def rk4_block(acceleration: ca.Function) -> ca.Function:
+    """(x0, q = [u, M, l, g, α, φ], h) → x(h) by STEPS steps of CasADi's RK4, as straight-line SX."""
     x, q = ca.SX.sym("x", 2), ca.SX.sym("q", 1 + len(PARAMETER_NAMES))
-    return ca.Function("stance_rhs", [x, q], [ca.vertcat(x[1], acceleration(x[0], x[1], *ca.vertsplit(q)))])
+    rhs = ca.Function("stance_rhs", [x, q], [ca.vertcat(x[1], acceleration(x[0], x[1], *ca.vertsplit(q)))])
+    return ca.simpleRK(rhs, STEPS, 4).expand()
 
 
-def predictor_piece(acceleration: ca.Function) -> ca.Function:
-    """(x0, q, h) → x(h) by PREDICTOR_STEPS plain RK4 steps, as SX: cheap, for the first iterations."""
-    return ca.simpleRK(_rhs(acceleration), PREDICTOR_STEPS, 4).expand()
-
-
-def stance_piece(acceleration: ca.Function) -> ca.Function:
-    """(x0, q = [u, M, l, g, α, φ], h) → x(h): one Richardson-extrapolated RK4 piece, as SX."""
-    rhs = _rhs(acceleration)
-    coarse, fine = ca.simpleRK(rhs, STEPS, 4), ca.simpleRK(rhs, 2 * STEPS, 4)
-    x0, qm, h = ca.MX.sym("x0", 2), ca.MX.sym("q", rhs.numel_in(1)), ca.MX.sym("h")
-    # RK4's error is c h⁴ + O(h⁵); the combination cancels c h⁴.
-    extrapolated = (16 * fine(x0, qm, h) - coarse(x0, qm, h)) / 15
-    return ca.Function("stance_piece", [x0, qm, h], [extrapolated], ["x0", "q", "h"], ["xf"]).expand()
-
-
-def _flow(piece: ca.Function, x0: ca.MX, q: ca.MX, duration: ca.MX) -> list[ca.MX]:
+def _predictor_flow(block: ca.Function, x0: ca.MX, q: ca.MX, duration: ca.MX) -> list[ca.MX]:
+    """PREDICTOR_PIECES blocks of plain RK4: within about 1e-7 of the flow, for the first iterations."""
     states = [x0]
+    for _ in range(PREDICTOR_PIECES):
+        states.append(block(states[-1], q, duration / PREDICTOR_PIECES))
+    return states
+
+
+def _corrector_flow(block: ca.Function, x0: ca.MX, q: ca.MX, duration: ca.MX) -> list[ca.MX]:
+    """SEGMENTS pieces, each (16 x_fine - x_coarse)/15 from one block over the piece and two over
+    its halves. RK4's error is c h⁴ + O(h⁵); the combination cancels c h⁴. The pieces' end states
+    serve the flight check. One block of code serves every call, which keeps the library small
+    enough to stay in cache between calls."""
+    states = [x0]
+    h = duration / SEGMENTS
     for _ in range(SEGMENTS):
-        states.append(piece(states[-1], q, duration / SEGMENTS))
+        x = states[-1]
+        coarse, fine = block(x, q, h), block(block(x, q, h / 2), q, h / 2)
+        states.append((16 * fine - coarse) / 15)
     return states
 
 
@@ -70,7 +72,8 @@ def fixed_point_function(model: str, dynamics: dict[str, ca.Function]) -> ca.Fun
     acceleration = dynamics[f"stance_acceleration_{model}"]
     posture, ratio = dynamics["impact_posture"], dynamics["impact_velocity_ratio"]
     margin, normal = dynamics[f"passive_barrier_margin_{model}"], dynamics["normal_reaction"]
-    pieces = {"predictor": predictor_piece(acceleration), "corrector": stance_piece(acceleration)}
+    block = rk4_block(acceleration)
+    flows = {"predictor": _predictor_flow, "corrector": _corrector_flow}
 
     p = ca.MX.sym("p", len(PARAMETER_NAMES))
     params = ca.vertsplit(p)
@@ -80,9 +83,9 @@ def fixed_point_function(model: str, dynamics: dict[str, ca.Function]) -> ca.Fun
     control = ca.vertcat(u0, t_set, p)
     w = ca.MX.sym("w", 2)
 
-    def phases(piece: ca.Function) -> tuple[list[ca.MX], list[ca.MX], ca.MX]:
-        torque = _flow(piece, ca.vertcat(th_plus, w[0]), ca.vertcat(u0, p), t_set)
-        passive = _flow(piece, torque[-1], ca.vertcat(0, p), w[1])
+    def phases(flow) -> tuple[list[ca.MX], list[ca.MX], ca.MX]:
+        torque = flow(block, ca.vertcat(th_plus, w[0]), ca.vertcat(u0, p), t_set)
+        passive = flow(block, torque[-1], ca.vertcat(0, p), w[1])
         residual = ca.vertcat(passive[-1][0] - th_minus, cos_alpha * passive[-1][1] - w[0])
         return torque, passive, residual
 
@@ -91,10 +94,10 @@ def fixed_point_function(model: str, dynamics: dict[str, ca.Function]) -> ca.Fun
     w_guess = ca.MX.sym("w_guess", 2)
     solution = w_guess
     for stage, options in (("predictor", PREDICTOR_OPTIONS), ("corrector", CORRECTOR_OPTIONS)):
-        residual = ca.Function(f"{stage}_residual", [w, control], [phases(pieces[stage])[2]])
+        residual = ca.Function(f"{stage}_residual", [w, control], [phases(flows[stage])[2]])
         solution = ca.rootfinder(f"fixed_point_{stage}", "fast_newton", residual, options)(solution, control)
 
-    torque, passive, residual = phases(pieces["corrector"])
+    torque, passive, residual = phases(flows["corrector"])
     at_solution = ca.Function("at_solution", [w, control],
                               [residual, ca.jacobian(residual, w), passive[-1][1], torque[-1],
                                ca.vertcat(*torque), ca.vertcat(*passive[1:])])

@@ -67,10 +67,9 @@ def _cparams(params) -> ctypes.POINTER(_CParams):
 
 
 def _default_params():
-    from rimless.params import Params
+    from rimless.params import default_params
     global _DEFAULT
-    if _DEFAULT is None:
-        _DEFAULT = Params()
+    _DEFAULT = default_params()
     return _DEFAULT
 
 

@@ -30,7 +30,7 @@ import casadi as ca
 import numpy as np
 
 from rimless.errors import GaitError
-from rimless.params import Params
+from rimless.params import Params, default_params
 
 CASADI_DIR = Path(__file__).resolve().parent.parent / "generated" / "casadi"
 MODELS = ("nonlinear", "linear")
@@ -215,7 +215,7 @@ def step(thd_plus: float, u0: float, t_set: float, params: Params | None = None,
     With multiplier=True the result also carries dθ̇⁻/dθ̇⁺ from CasADi's forward sensitivities.
     """
     _check_model(model)
-    params = params or Params()
+    params = params or default_params()
     thd_plus, u0, t_set = float(thd_plus), float(u0), float(t_set)
     _validate_inputs(thd_plus, u0, t_set)
     tau_guess = _checked_impact_guess(thd_plus, u0, t_set, params, model)
@@ -250,7 +250,7 @@ def simulate(thd0_plus: float, u0: float, t_set: float, steps: int, params: Para
     _check_model(model)
     if int(steps) != steps or steps < 1:
         raise ValueError(f"steps must be a positive integer, got {steps}")
-    params = params or Params()
+    params = params or default_params()
     v = float(thd0_plus)
     plus, minus, periods = [v], [], []
     ts, ths, thds, t0 = [], [], [], 0.0
@@ -366,7 +366,7 @@ def fixed_point(u0: float, t_set: float, params: Params | None = None, model: st
     _check_model(model)
     if integrator not in INTEGRATORS:
         raise ValueError(f"integrator must be one of {INTEGRATORS}, got {integrator!r}")
-    params = params or Params()
+    params = params or default_params()
     u0, t_set = float(u0), float(t_set)
     _validate_inputs(1.0, u0, t_set)
     v0 = _initial_guess(u0, t_set, params, model) if guess is None else float(guess)
@@ -461,7 +461,7 @@ def paper_qbar(u0: float, t_set: float, params: Params | None = None, model: str
 
     Errors are taken about the model's own fixed point. Returns (mean, per-step Q̄_i).
     """
-    params = params or Params()
+    params = params or default_params()
     if d0 == 0 or not math.isfinite(d0):
         raise GaitError("NONFINITE_INPUT", f"initial error d0 must be finite and non-zero, got {d0}")
     # The fixed point from the same CVODES flow as the simulation, so that the errors Q̄_i divide
@@ -482,7 +482,7 @@ def deadbeat_u0(t_set: float, params: Params | None = None, model: str = "nonlin
     """
     from rimless import analytic
     _check_model(model)
-    params = params or Params()
+    params = params or default_params()
     t_set = float(t_set)
     if not math.isfinite(t_set) or t_set <= 0:
         raise GaitError("T_SET_NONNEGATIVE", f"a deadbeat gait needs T_set > 0 (Q̄ = cos α at T_set = 0), got {t_set}")

@@ -44,6 +44,17 @@ class Params:
         return math.sqrt(self.g / self.l)
 
 
+def default_params() -> Params:
+    """The paper's parameters, built once: Params() validates through the C library each time."""
+    global _DEFAULT_PARAMS
+    if _DEFAULT_PARAMS is None:
+        _DEFAULT_PARAMS = Params()
+    return _DEFAULT_PARAMS
+
+
+_DEFAULT_PARAMS: Params | None = None
+
+
 @dataclasses.dataclass(frozen=True)
 class Experiment:
     """Everything a params TOML file holds: the model, the control and the Eq. (51) experiment."""

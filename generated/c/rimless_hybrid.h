@@ -35,7 +35,7 @@ int rimless_hybrid_fixed_point_nonlinear_work_bytes(casadi_int *sz_arg, casadi_i
 #define rimless_hybrid_fixed_point_nonlinear_SZ_ARG 21
 #define rimless_hybrid_fixed_point_nonlinear_SZ_RES 12
 #define rimless_hybrid_fixed_point_nonlinear_SZ_IW 0
-#define rimless_hybrid_fixed_point_nonlinear_SZ_W 1546
+#define rimless_hybrid_fixed_point_nonlinear_SZ_W 745
 int rimless_hybrid_fixed_point_linear(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int rimless_hybrid_fixed_point_linear_checkout(void);
 void rimless_hybrid_fixed_point_linear_release(int mem);
@@ -53,7 +53,7 @@ int rimless_hybrid_fixed_point_linear_work_bytes(casadi_int *sz_arg, casadi_int*
 #define rimless_hybrid_fixed_point_linear_SZ_ARG 21
 #define rimless_hybrid_fixed_point_linear_SZ_RES 12
 #define rimless_hybrid_fixed_point_linear_SZ_IW 0
-#define rimless_hybrid_fixed_point_linear_SZ_W 1425
+#define rimless_hybrid_fixed_point_linear_SZ_W 705
 void rimless_hybrid__casadi_version(int* major, int* minor, int* patch);
 int rimless_hybrid__casadi_int_size(void);
 int rimless_hybrid__casadi_real_size(void);
