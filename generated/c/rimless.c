@@ -118,17 +118,38 @@ static void *run_chunk(void *arg) {
 }
 #endif
 
-/* Run job over [0, n) on up to rimless_get_num_threads() threads, the caller's among them. A
-   thread that cannot be started leaves its chunk to the caller, so the result never depends on
-   whether threads were available. */
+/* The threads a batch of n points runs on. */
+static size_t batch_thread_count(size_t n) {
+  size_t count = (size_t)rimless_get_num_threads();
+  return count < n / RIMLESS_MIN_POINTS_PER_THREAD ? count : n / RIMLESS_MIN_POINTS_PER_THREAD;
+}
+
+/* Write one byte per page of a fresh output buffer from the calling thread, before the threads
+   fill it. First-touch page faults taken by several threads at once serialize in the kernel:
+   measured on the 2-core VM, 10^6 points took 15 ms into touched memory and 26 ms into memory
+   the threads faulted in themselves; touching first costs about 0.6 ms. */
+static void first_touch(void *buffer, size_t bytes) {
+#ifndef RIMLESS_NO_THREADS
+  volatile unsigned char *b = (volatile unsigned char *)buffer;
+  long page = sysconf(_SC_PAGESIZE);
+  size_t step = page > 0 ? (size_t)page : 4096, i;
+  for (i = 0; i < bytes; i += step) b[i] = 0;
+#else
+  (void)buffer;
+  (void)bytes;
+#endif
+}
+
+/* Run job over [0, n) on batch_thread_count(n) threads, the caller's among them. A thread that
+   cannot be started leaves its chunk to the caller, so the result never depends on whether
+   threads were available. */
 static int run_batch(int (*run)(const void *, size_t, size_t), const void *job, size_t n) {
 #ifndef RIMLESS_NO_THREADS
   batch_chunk chunks[RIMLESS_MAX_THREADS];
   pthread_t threads[RIMLESS_MAX_THREADS];
   int started[RIMLESS_MAX_THREADS];
-  size_t t, count = (size_t)rimless_get_num_threads();
+  size_t t, count = batch_thread_count(n);
   int failed = 0;
-  if (count > n / RIMLESS_MIN_POINTS_PER_THREAD) count = n / RIMLESS_MIN_POINTS_PER_THREAD;
   if (count <= 1) return run(job, 0, n);
   for (t = 0; t < count; ++t) {
     chunks[t].run = run;
@@ -268,6 +289,10 @@ int rimless_eta_batch(const rimless_params *p, const double *u0, const double *t
   job.t_set = t_set;
   job.out = out;
   job.status = status;
+  if (batch_thread_count(n) > 1) {
+    first_touch(out, n * 2 * sizeof(double));
+    if (status != NULL) first_touch(status, n * sizeof(int));
+  }
   return run_batch(eta_chunk, &job, n);
 }
 
@@ -388,6 +413,10 @@ int rimless_theta_star_tset_batch(const rimless_params *p, const double *u0, con
   job.t_set = t_set;
   job.out = out;
   job.status = status;
+  if (batch_thread_count(n) > 1) {
+    first_touch(out, n * 1 * sizeof(double));
+    if (status != NULL) first_touch(status, n * sizeof(int));
+  }
   return run_batch(theta_star_tset_chunk, &job, n);
 }
 
@@ -508,6 +537,10 @@ int rimless_steady_velocity_batch(const rimless_params *p, const double *u0, con
   job.t_set = t_set;
   job.out = out;
   job.status = status;
+  if (batch_thread_count(n) > 1) {
+    first_touch(out, n * 1 * sizeof(double));
+    if (status != NULL) first_touch(status, n * sizeof(int));
+  }
   return run_batch(steady_velocity_chunk, &job, n);
 }
 
@@ -624,6 +657,10 @@ int rimless_F_coefficients_batch(const rimless_params *p, const double *t_set, s
   job.t_set = t_set;
   job.out = out;
   job.status = status;
+  if (batch_thread_count(n) > 1) {
+    first_touch(out, n * 3 * sizeof(double));
+    if (status != NULL) first_touch(status, n * sizeof(int));
+  }
   return run_batch(F_coefficients_chunk, &job, n);
 }
 
@@ -744,6 +781,10 @@ int rimless_F_batch(const rimless_params *p, const double *u0, const double *t_s
   job.t_set = t_set;
   job.out = out;
   job.status = status;
+  if (batch_thread_count(n) > 1) {
+    first_touch(out, n * 1 * sizeof(double));
+    if (status != NULL) first_touch(status, n * sizeof(int));
+  }
   return run_batch(F_chunk, &job, n);
 }
 
@@ -860,6 +901,10 @@ int rimless_F_min_batch(const rimless_params *p, const double *t_set, size_t n,
   job.t_set = t_set;
   job.out = out;
   job.status = status;
+  if (batch_thread_count(n) > 1) {
+    first_touch(out, n * 1 * sizeof(double));
+    if (status != NULL) first_touch(status, n * sizeof(int));
+  }
   return run_batch(F_min_chunk, &job, n);
 }
 
@@ -976,6 +1021,10 @@ int rimless_G_batch(const rimless_params *p, const double *t_set, size_t n,
   job.t_set = t_set;
   job.out = out;
   job.status = status;
+  if (batch_thread_count(n) > 1) {
+    first_touch(out, n * 1 * sizeof(double));
+    if (status != NULL) first_touch(status, n * sizeof(int));
+  }
   return run_batch(G_chunk, &job, n);
 }
 
@@ -1092,6 +1141,10 @@ int rimless_dG_dtset_batch(const rimless_params *p, const double *t_set, size_t 
   job.t_set = t_set;
   job.out = out;
   job.status = status;
+  if (batch_thread_count(n) > 1) {
+    first_touch(out, n * 1 * sizeof(double));
+    if (status != NULL) first_touch(status, n * sizeof(int));
+  }
   return run_batch(dG_dtset_chunk, &job, n);
 }
 
@@ -1212,6 +1265,10 @@ int rimless_qbar_batch(const rimless_params *p, const double *u0, const double *
   job.t_set = t_set;
   job.out = out;
   job.status = status;
+  if (batch_thread_count(n) > 1) {
+    first_touch(out, n * 1 * sizeof(double));
+    if (status != NULL) first_touch(status, n * sizeof(int));
+  }
   return run_batch(qbar_chunk, &job, n);
 }
 
@@ -1332,6 +1389,10 @@ int rimless_qbar_gradient_batch(const rimless_params *p, const double *u0, const
   job.t_set = t_set;
   job.out = out;
   job.status = status;
+  if (batch_thread_count(n) > 1) {
+    first_touch(out, n * 2 * sizeof(double));
+    if (status != NULL) first_touch(status, n * sizeof(int));
+  }
   return run_batch(qbar_gradient_chunk, &job, n);
 }
 
@@ -1452,6 +1513,10 @@ int rimless_linear_period_batch(const rimless_params *p, const double *u0, const
   job.t_set = t_set;
   job.out = out;
   job.status = status;
+  if (batch_thread_count(n) > 1) {
+    first_touch(out, n * 1 * sizeof(double));
+    if (status != NULL) first_touch(status, n * sizeof(int));
+  }
   return run_batch(linear_period_chunk, &job, n);
 }
 
@@ -1611,6 +1676,10 @@ int rimless_validity_batch(const rimless_params *p, const double *u0, const doub
   job.t_set = t_set;
   job.out = out;
   job.status = status;
+  if (batch_thread_count(n) > 1) {
+    first_touch(out, n * 1 * sizeof(double));
+    if (status != NULL) first_touch(status, n * sizeof(int));
+  }
   return run_batch(validity_chunk, &job, n);
 }
 
@@ -1727,6 +1796,10 @@ int rimless_deadbeat_u0_batch(const rimless_params *p, const double *t_set, size
   job.t_set = t_set;
   job.out = out;
   job.status = status;
+  if (batch_thread_count(n) > 1) {
+    first_touch(out, n * 1 * sizeof(double));
+    if (status != NULL) first_touch(status, n * sizeof(int));
+  }
   return run_batch(deadbeat_u0_chunk, &job, n);
 }
 
@@ -1843,6 +1916,10 @@ int rimless_deadbeat_u0_candidate_batch(const rimless_params *p, const double *t
   job.t_set = t_set;
   job.out = out;
   job.status = status;
+  if (batch_thread_count(n) > 1) {
+    first_touch(out, n * 1 * sizeof(double));
+    if (status != NULL) first_touch(status, n * sizeof(int));
+  }
   return run_batch(deadbeat_u0_candidate_chunk, &job, n);
 }
 
