@@ -6,9 +6,9 @@ this module builds the same problem from CasADi parts that its code generator su
 one native call does it all:
 
   * the stance flow: CasADi's explicit RK4 (`simpleRK`), Richardson-extrapolated, that is
-    (16 x_{2n} - x_n)/15 from n and 2n steps, which cancels RK4's h⁴ error term. Each phase is cut into
-    SEGMENTS pieces of that scheme, so the code stays small and the states between pieces serve
-    the flight check;
+    (16 x_{2n} - x_n)/15 from n and 2n steps, which cancels RK4's h⁴ error term. Each phase is
+    cut into SEGMENTS pieces, all built from one block of STEPS RK4 steps, so the code stays
+    small, and the states between pieces serve the flight check;
   * the fixed point: the unknowns (θ̇⁺, τ) and residuals (θ(τ) - θ⁻, cos α θ̇⁻ - θ̇⁺), as in
     rimless.hybrid, solved by CasADi's `fast_newton` rootfinder (the one that code-generates),
     first on a cheap plain-RK4 flow, then on the accurate one from that answer;
@@ -102,6 +102,8 @@ def fixed_point_function(model: str, dynamics: dict[str, ca.Function]) -> ca.Fun
                               [residual, ca.jacobian(residual, w), passive[-1][1], torque[-1],
                                ca.vertcat(*torque), ca.vertcat(*passive[1:])])
     r, J, thd_minus, x_T, torque_states, passive_states = at_solution(solution, control)
+    # J = ∂(θ(τ) - θ⁻, cos α θ̇⁻ - v)/∂(v, τ), so ∂θ/∂v = J00, ∂θ/∂τ = J01,
+    # cos α ∂θ̇⁻/∂v = J10 + 1 and cos α ∂θ̇⁻/∂τ = J11: the module docstring's formula.
     multiplier = ((J[1, 0] + 1) - J[1, 1] * J[0, 0] / J[0, 1]) / cos_alpha
 
     def reactions(states: ca.MX, torque_value) -> list[ca.MX]:
