@@ -77,8 +77,14 @@ def test_flight_in_the_nonlinear_model():
     with pytest.raises(rimless.GaitError) as err:
         hybrid.fixed_point(0.0, 0.0, p, "nonlinear")
     assert err.value.reason == "FLIGHT" and "normal reaction" in str(err.value)
+    # The generated route finds the gait but its own flight check rejects it (so CVODES decides).
+    fn, field = hybrid._generated("nonlinear")
+    guess = [hybrid._initial_guess(0.0, 0.0, p, "nonlinear"), analytic.linear_period(0.0, 0.0, p)]
+    gait = fn(guess, 0.0, 0.0, [p.M, p.l, p.g, p.alpha, p.phi]).full().ravel()
+    assert abs(gait[field["residual_theta"]]) < 1e-12 and gait[field["min_normal_reaction"]] < 0
     # The linear model has no ground reaction and walks there.
-    assert hybrid.fixed_point(0.0, 0.0, p, "linear").thd_plus > 0
+    linear = hybrid.fixed_point(0.0, 0.0, p, "linear")
+    assert linear.thd_plus > 0 and linear.integrator == "rk"
 
 
 @pytest.mark.parametrize("args, reason", [
