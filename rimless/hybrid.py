@@ -153,13 +153,15 @@ def _fail(reason: str, message: str, u0: float, t_set: float, params: Params, mo
                              f"alpha={params.alpha:.6g}, phi={params.phi:.6g})")
 
 
-def _validate_inputs(thd_plus: float, u0: float, t_set: float) -> None:
-    for name, value in (("thd_plus", thd_plus), ("u0", u0), ("t_set", t_set)):
+def _validate_inputs(u0: float, t_set: float, thd_plus: float | None = None) -> None:
+    """The control (u0, T_set), and the post-impact velocity where there is one."""
+    given = (("thd_plus", thd_plus),) if thd_plus is not None else ()
+    for name, value in given + (("u0", u0), ("t_set", t_set)):
         if not math.isfinite(value):
             raise GaitError("NONFINITE_INPUT", f"{name} must be finite, got {value}")
     if t_set < 0:
         raise GaitError("T_SET_NONNEGATIVE", f"settling time T_set must be >= 0, got {t_set}")
-    if thd_plus <= 0:
+    if thd_plus is not None and thd_plus <= 0:
         raise GaitError("FALLS_BACK", f"post-impact velocity must be positive to walk forward, got {thd_plus}")
 
 
@@ -217,7 +219,7 @@ def step(thd_plus: float, u0: float, t_set: float, params: Params | None = None,
     _check_model(model)
     params = params or default_params()
     thd_plus, u0, t_set = float(thd_plus), float(u0), float(t_set)
-    _validate_inputs(thd_plus, u0, t_set)
+    _validate_inputs(u0, t_set, thd_plus)
     tau_guess = _checked_impact_guess(thd_plus, u0, t_set, params, model)
     m = _machinery(model)
     fn = m["step_sensitivity"] if multiplier else m["step"]
@@ -358,8 +360,9 @@ def fixed_point(u0: float, t_set: float, params: Params | None = None, model: st
     """The steady gait: a fixed point of the step map, found by Newton with exact derivatives.
 
     integrator="rk" (default) solves it in one call of generated C (codegen/hybrid.py: CasADi's
-    RK4 with Richardson extrapolation and its fast_newton rootfinder, about 1e-10 from the
-    CVODES answer) and checks every failure mode at the gait found. Where that route does not
+    RK4 with Richardson extrapolation and its fast_newton rootfinder; within 2e-11 of the CVODES
+    answer in `make verify`) and checks every failure mode at the gait found. It serves steps up
+    to RK_MAX_STEP_ANGLE/ω long (FixedPoint.integrator says which route ran). Where that route does not
     give a checked gait, or with integrator="cvodes", CasADi's Newton rootfinder on (θ̇⁺, τ)
     over CVODES decides (tolerance 1e-14), and the result is re-simulated with `step`.
     """
@@ -368,7 +371,7 @@ def fixed_point(u0: float, t_set: float, params: Params | None = None, model: st
         raise ValueError(f"integrator must be one of {INTEGRATORS}, got {integrator!r}")
     params = params or default_params()
     u0, t_set = float(u0), float(t_set)
-    _validate_inputs(1.0, u0, t_set)
+    _validate_inputs(u0, t_set)
     v0 = _initial_guess(u0, t_set, params, model) if guess is None else float(guess)
     if integrator == "rk":
         found = _fixed_point_generated(u0, t_set, params, model, v0)
