@@ -13,6 +13,7 @@ import numpy as np
 
 from rimless import _library
 from rimless.errors import GaitError
+from rimless.params import default_params
 
 _DOUBLE_P = ctypes.POINTER(ctypes.c_double)
 _INT_P = ctypes.POINTER(ctypes.c_int)
@@ -66,16 +67,6 @@ def _cparams(params) -> ctypes.POINTER(_CParams):
     return cached[1]
 
 
-def _default_params():
-    from rimless.params import default_params
-    global _DEFAULT
-    _DEFAULT = default_params()
-    return _DEFAULT
-
-
-_DEFAULT = None
-
-
 def _error(status: int, name: str, args: tuple, params) -> GaitError:
     reason = _STATUS_NAMES.get(status, "UNKNOWN")
     values = ", ".join(f"{k}={v:.6g}" for k, v in zip(_SPECS[name]["inputs"], args))
@@ -111,7 +102,7 @@ def _batch(b: _Bound, args: tuple, cparams, codes: bool = True) -> tuple[np.ndar
 def _resolve(name: str, params):
     b = _BOUND.get(name) or _bound(name)
     if params is None:
-        params = _DEFAULT or _default_params()
+        params = default_params()
     cparams = params.__dict__.get("_cparams")
     return b, params, (cparams[1] if cparams is not None else _cparams(params))
 

@@ -46,6 +46,7 @@ PASSIVE_SAMPLES = 16    # states sampled along θ in the passive phase
 DENSE_SAMPLES = 40      # states per phase in simulate(trajectory=True)
 
 
+@functools.cache
 def _load(name: str) -> ca.Function:
     return ca.Function.load(str(CASADI_DIR / f"{name}.casadi"))
 
@@ -133,9 +134,18 @@ def _machinery(model: str) -> dict:
     return {
         "flow_grid": flow_grid, "flow_dense": flow_dense, "by_angle": by_angle, "step": step, "step_sensitivity": step_sensitivity,
         "fixed_point": fixed_point_solver, "deadbeat_newton": deadbeat_newton,
-        "posture": posture, "ratio": ratio, "margin": _load(f"passive_barrier_margin_{model}"),
+        "margin": _load(f"passive_barrier_margin_{model}"),
         "normal": _load("normal_reaction"),
     }
+
+
+@functools.lru_cache(maxsize=64)
+def _impact(params: Params) -> tuple[float, float, float]:
+    """(θ⁺, θ⁻, cos α) of the impact, from the derivation's Functions; parameter-only, so
+    evaluated once per parameter set (a CasADi call from Python costs about 15 µs)."""
+    p = _param_vector(params)
+    th_plus, th_minus = (float(v) for v in ca.vertsplit(_load("impact_posture")(*p)))
+    return th_plus, th_minus, float(_load("impact_velocity_ratio")(*p))
 
 
 @dataclasses.dataclass(frozen=True)
@@ -170,7 +180,7 @@ def _checked_impact_guess(thd_plus: float, u0: float, t_set: float, params: Para
     from the by-angle integration, to start the impact-time Newton iteration."""
     m = _machinery(model)
     p = _param_vector(params)
-    th_plus, th_minus = (float(v) for v in ca.vertsplit(m["posture"](*p)))
+    th_plus, th_minus, _ = _impact(params)
     states = np.array(m["flow_grid"](x0=[th_plus, thd_plus], p=[t_set, u0, *p])["xf"])
     x_T = states[:, -1]
     if not np.all(np.isfinite(states)):
@@ -230,8 +240,7 @@ def step(thd_plus: float, u0: float, t_set: float, params: Params | None = None,
                     u0, t_set, params, model) from None
     thd_minus, period = float(out[0]), float(out[1])
     slope = float(out[2]) if multiplier else math.nan
-    ratio = float(m["ratio"](*_param_vector(params)))
-    return Step(thd_minus, ratio * thd_minus, period, slope)
+    return Step(thd_minus, _impact(params)[2] * thd_minus, period, slope)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -274,7 +283,7 @@ def _dense(thd_plus, u0, t_set, period, params, model):
     """States on a fine time grid through one step (for plots)."""
     m = _machinery(model)
     p = _param_vector(params)
-    th_plus = float(m["posture"](*p)[0])
+    th_plus = _impact(params)[0]
     a = np.array(m["flow_dense"](x0=[th_plus, thd_plus], p=[t_set, u0, *p])["xf"])
     b = np.array(m["flow_dense"](x0=a[:, -1], p=[period - t_set, 0.0, *p])["xf"])
     grid = np.linspace(0, 1, DENSE_SAMPLES + 1)[1:]
@@ -300,7 +309,7 @@ def _initial_guess(u0, t_set, params, model) -> float:
     """
     from rimless import analytic
     try:
-        return _impact_constants(params, model)[1] * analytic.steady_velocity(u0, t_set, params)
+        return _impact(params)[2] * analytic.steady_velocity(u0, t_set, params)
     except GaitError:
         return _scan_guess(u0, t_set, params, model)
 
@@ -388,14 +397,6 @@ def _generated(model: str) -> tuple[ca.Function, dict[str, int]]:
     return ca.external(f"rimless_hybrid_fixed_point_{model}", str(_library.path())), fields
 
 
-@functools.lru_cache(maxsize=64)
-def _impact_constants(params: Params, model: str) -> tuple[float, float]:
-    """(θ⁻, cos α) of the impact: parameter-only, so evaluated once per parameter set."""
-    m = _machinery(model)
-    p = _param_vector(params)
-    return float(m["posture"](*p)[1]), float(m["ratio"](*p))
-
-
 def _fixed_point_generated(u0: float, t_set: float, params: Params, model: str, v0: float) -> FixedPoint | None:
     """The generated route, or None where it does not end at a gait that passes every check."""
     from rimless import analytic
@@ -408,7 +409,7 @@ def _fixed_point_generated(u0: float, t_set: float, params: Params, model: str, 
     tau0 = period - t_set
     fn, k = _generated(model)
     gait = fn([v0, tau0], u0, t_set, _param_vector(params)).full().ravel()
-    th_minus, _ = _impact_constants(params, model)
+    _, th_minus, _ = _impact(params)
     v = gait[k["thd_plus"]]
     checked = (np.all(np.isfinite(gait))
                and max(abs(gait[k["residual_theta"]]), abs(gait[k["residual_velocity"]])) <= 1e-11 * max(1.0, v)
