@@ -16,14 +16,24 @@ DERIVE_SRC := $(wildcard derivations/*.py) params/paper.toml
 help:  ## list the targets
 	@grep -E '^[a-z]+:.*## ' $(MAKEFILE_LIST) | sed 's/:.*## /\t/' | expand -t 10
 
-$(STAMP): requirements.lock pyproject.toml
-	@$(PYTHON) -c 'import sys; sys.exit(0 if sys.version_info[:2] == (3, 11) else "rimless needs Python 3.11; found " + sys.version.split()[0] + " (set PYTHON=python3.11)")'
+$(STAMP): requirements.lock
+	@$(PYTHON) -c 'import sys; sys.exit(0 if sys.version_info[:2] >= (3, 11) else "rimless needs Python 3.11 or newer; found " + sys.version.split()[0] + " (set PYTHON=python3.12, say)")'
 	@$(PYTHON) -m venv --help >/dev/null 2>&1 || { echo "python3 -m venv is missing: apt-get install python3-venv"; exit 1; }
 	$(PYTHON) -m venv $(VENV)
 	$(VENV)/bin/pip install --quiet --disable-pip-version-check -r requirements.lock
-	@# What an editable install does, without needing `wheel`: put the repository on sys.path.
-	$(PY) -c 'import site, pathlib; pathlib.Path(site.getsitepackages()[0], "rimless-repo.pth").write_text(str(pathlib.Path.cwd()) + "\n")'
 	@touch $@
+
+# The package itself, installed editable by its build backend (scikit-build-core runs
+# CMakeLists.txt): the library and the run-time data land in the package's rimless/_data/, found
+# through importlib.resources exactly as in a wheel. Python sources are read from the checkout.
+# It depends on the generated files only, not on the stages that write them, so that `make test`
+# never regenerates generated/ (the sync tests must see a stale tree).
+INSTALLED := build/.installed
+INSTALL_INPUTS := $(wildcard generated/c/* generated/casadi/*) params/paper.toml CMakeLists.txt \
+	$(wildcard cmake/*) pyproject.toml rimless/_version.py
+$(INSTALLED): $(INSTALL_INPUTS) | $(STAMP)
+	$(VENV)/bin/pip install --quiet --disable-pip-version-check --no-build-isolation --no-deps -e .
+	@mkdir -p $(@D); touch $@
 
 # ---- 1. derive (SymPy) -------------------------------------------------------------------------
 $(DERIVED) &: $(DERIVE_SRC) | $(STAMP)
@@ -39,14 +49,25 @@ $(CODEGEN_STAMP): generated/derived.json $(CODEGEN_SRC) | $(STAMP)
 
 codegen: $(CODEGEN_STAMP)  ## generate the C library and .casadi files → generated/{c,casadi}/
 
-LIB := build/librimless.so
-$(LIB): $(CODEGEN_STAMP) $(wildcard generated/c/*.c generated/c/*.h) rimless/_library.py | $(STAMP)
-	$(PY) -c 'from rimless._library import build; print("built", build())'
+# In the report's chain the library follows the code generator; make stats each generated file
+# only when it reaches $(INSTALLED), after codegen has rewritten it.
+LIB := $(CODEGEN_STAMP) $(INSTALLED)
+lib: $(LIB)  ## generate if stale, then build and install the package (editable) with its C library
 
-lib: $(LIB)  ## compile build/librimless.so (gcc -std=c99 -O2 -Wall -Wextra -Werror -pedantic -fPIC -pthread)
+C_FLAGS_STRICT := -std=c99 -O2 -Wall -Wextra -Werror -pedantic
+build/qbar: examples/c/qbar.c $(INSTALLED)
+	$(CC) $(C_FLAGS_STRICT) -I$$($(PY) -c 'import rimless; print(rimless.include_dir())') -o $@ $< \
+		-L$$($(PY) -c 'import rimless; print(rimless.library_path().parent)') -lrimless \
+		-Wl,-rpath,$$($(PY) -c 'import rimless; print(rimless.library_path().parent)') -lm
 
-build/qbar: examples/c/qbar.c $(LIB)
-	$(CC) -std=c99 -O2 -Wall -Wextra -Werror -pedantic -Igenerated/c -o $@ $< -Lbuild -lrimless -Wl,-rpath,'$$ORIGIN' -lm
+# ---- C users: the same CMakeLists.txt, installed under PREFIX -----------------------------------
+PREFIX ?= /usr/local
+CMAKE := $(VENV)/bin/cmake
+.PHONY: install
+install: | $(STAMP)  ## install the C library, headers, pkg-config file and CMake package under PREFIX
+	$(CMAKE) -S . -B build/cmake -DCMAKE_INSTALL_PREFIX="$(PREFIX)" -DCMAKE_BUILD_TYPE=Release >/dev/null
+	$(CMAKE) --build build/cmake --parallel
+	$(CMAKE) --install build/cmake
 
 # ---- parameters: copied into the build only when their content changes, so that
 # `make report PARAMS=other.toml` rebuilds exactly what depends on them.
@@ -114,7 +135,9 @@ tex:  ## check for latexmk and pdflatex; as root on Debian, install them
 	  DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends $(TEX_PACKAGES) >/dev/null; \
 	else echo "make report needs latexmk and pdflatex: sudo apt-get install $(TEX_PACKAGES)"; exit 1; fi
 
-test: $(DERIVED) $(LIB) | $(STAMP)  ## run the test suite
+test: $(INSTALLED) | $(STAMP)  ## lint, type-check and run the test suite (never regenerates generated/)
+	$(VENV)/bin/ruff check rimless
+	$(VENV)/bin/mypy rimless
 	$(PY) -m pytest -n 2 -q
 
 regen: | $(STAMP)  ## rewrite every generated file from scratch

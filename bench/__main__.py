@@ -22,7 +22,7 @@ import sympy as sp
 
 import rimless
 from bench import scipy_peer
-from rimless import _library, analytic, hybrid
+from rimless import analytic, hybrid
 
 ROOT = Path(__file__).resolve().parent.parent
 N_POINTS = 1_000_000
@@ -115,8 +115,8 @@ def scalar_calls(scratch: Path) -> dict:
         for _ in range(100_000):
             analytic.qbar(1.0, 0.1)
         runs.append((time.perf_counter() - t0) / 100_000)
-    lib_dir = str(_library.LIBRARY.parent)
-    exe = _compile("scalar_c.c", scratch / "scalar_c", ["-I", str(_library.C_DIR)],
+    lib_dir = str(rimless.library_path().parent)
+    exe = _compile("scalar_c.c", scratch / "scalar_c", ["-I", str(rimless.include_dir())],
                    ("-L", lib_dir, "-lrimless", f"-Wl,-rpath,{lib_dir}"))
     ns = float(subprocess.run([str(exe)], capture_output=True, text=True, check=True).stdout.split()[0])
     return {"python_scalar_us": statistics.median(runs) * 1e6, "c_scalar_ns": ns,

@@ -3,10 +3,15 @@
     import rimless
     rimless.analytic.qbar(1.0, 0.1)        # Eq. (47) at the paper's point
     rimless.Params(phi=0.12)               # validated parameters
+
+`rimless.include_dir()` and `rimless.library_path()` locate the C headers and the shared library
+that the package ships, for compiling C against the same build.
 """
+from rimless import analytic
+from rimless._library import include_dir, library_path
+from rimless._version import __version__
 from rimless.errors import GaitError
 from rimless.params import Experiment, Params, load_experiment
 
-from rimless import analytic  # noqa: E402  (after Params: analytic validates through it)
-
-__all__ = ["Experiment", "GaitError", "Params", "analytic", "load_experiment"]
+__all__ = ["Experiment", "GaitError", "Params", "__version__", "analytic", "include_dir", "library_path",
+           "load_experiment"]

@@ -1,68 +1,70 @@
-"""Build and load the generated C library (generated/c/ → build/librimless.so).
+"""Where the run-time files of rimless are, and the compiled library loaded from there.
 
-This module holds the one compile command of the project; `make lib` calls it, and
-rimless.analytic calls it on first use when the library is missing or older than its sources.
+CMakeLists.txt installs them into the package as rimless/_data/ (a wheel and an editable install
+alike): librimless.so, its manifest.json, the serialised CasADi Functions in casadi/, the C
+headers in include/ and the paper's parameters, paper.toml. They are found through
+importlib.resources, never through the layout of a checkout, and nothing is compiled here: the
+build belongs to CMake (`pip install .`, or `make lib` in a checkout).
 """
 from __future__ import annotations
 
 import ctypes
 import functools
+import importlib.resources
 import json
-import os
-import subprocess
-import sys
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parent.parent
-C_DIR = ROOT / "generated" / "c"
-LIBRARY = ROOT / "build" / "librimless.so"
-CFLAGS = ("-std=c99", "-O2", "-Wall", "-Wextra", "-Werror", "-pedantic", "-fPIC", "-pthread")
-SOURCES = ("rimless.c", "rimless_casadi.c", "rimless_hybrid.c")
+LIBRARY_NAME = "librimless.so"
 
 
-def compile_command(output: Path, extra_flags: tuple[str, ...] = ()) -> list[str]:
-    cc = os.environ.get("CC", "gcc")
-    return [cc, *CFLAGS, *extra_flags, "-shared", "-o", str(output),
-            *(str(C_DIR / s) for s in SOURCES), "-lm"]
+@functools.cache
+def data_dir() -> Path:
+    """The installed rimless/_data/ directory.
+
+    Raises ImportError, with what to do, when the package was not built (a bare checkout on
+    sys.path rather than an install).
+    """
+    try:
+        root = importlib.resources.files("rimless._data")
+    except ModuleNotFoundError:
+        raise ImportError(
+            "rimless's compiled part (rimless/_data/) is missing: this is a source tree, not an "
+            "installed package. Install it with `pip install .` (or `make lib` in a checkout)."
+        ) from None
+    path = Path(str(root))
+    if not (path / LIBRARY_NAME).is_file():
+        raise ImportError(f"rimless is installed without its library: {path / LIBRARY_NAME} is missing; "
+                          "reinstall the package")
+    return path
 
 
-def build(output: Path = LIBRARY, extra_flags: tuple[str, ...] = ()) -> Path:
-    """Compile the generated sources into a shared library; raise with gcc's output on failure."""
-    output.parent.mkdir(parents=True, exist_ok=True)
-    cmd = compile_command(output, extra_flags)
-    proc = subprocess.run(cmd, capture_output=True, text=True)
-    if proc.returncode != 0:
-        raise RuntimeError(f"building {output} failed:\n{' '.join(cmd)}\n{proc.stderr}")
-    return output
+def library_path() -> Path:
+    """The shared library: opened by rimless.analytic (ctypes) and rimless.hybrid (casadi.external)."""
+    return data_dir() / LIBRARY_NAME
 
 
-def _stale(lib: Path) -> bool:
-    if not lib.exists():
-        return True
-    newest = max((C_DIR / s).stat().st_mtime for s in SOURCES + ("rimless.h", "rimless_casadi.h", "rimless_hybrid.h"))
-    return lib.stat().st_mtime < newest
+def casadi_dir() -> Path:
+    """The serialised CasADi Functions of the derivation (the hybrid walker's dynamics)."""
+    return data_dir() / "casadi"
+
+
+def include_dir() -> Path:
+    """The C headers, for compiling against the library the package ships."""
+    return data_dir() / "include"
+
+
+def paper_params_file() -> Path:
+    """The paper's parameter file, params/paper.toml as installed."""
+    return data_dir() / "paper.toml"
 
 
 @functools.cache
 def manifest() -> dict:
-    return json.loads((C_DIR / "manifest.json").read_text())
-
-
-@functools.cache
-def path() -> Path:
-    """The library's path, built first if it is missing or older than generated/c/."""
-    lib = Path(os.environ.get("RIMLESS_LIBRARY", LIBRARY))
-    if "RIMLESS_LIBRARY" not in os.environ and _stale(lib):
-        build(lib)
-    return lib
+    """What the code generator recorded about the library: parameters, statuses, functions."""
+    return json.loads((data_dir() / "manifest.json").read_text(encoding="utf-8"))
 
 
 @functools.cache
 def load() -> ctypes.CDLL:
     """The library, loaded with ctypes (rimless.analytic)."""
-    return ctypes.CDLL(str(path()))
-
-
-if __name__ == "__main__":
-    path = build(Path(sys.argv[1]) if len(sys.argv) > 1 else LIBRARY)
-    print(f"built {path}")
+    return ctypes.CDLL(str(library_path()))

@@ -4,19 +4,31 @@ Every function broadcasts like NumPy over u0 and t_set:
   * all-scalar arguments return a float, or raise GaitError naming the violated condition;
   * array arguments make one C call and return arrays with NaN where the input is invalid;
     `check` gives the reason for every point.
+
+Units are SI throughout: u0 in N·m, t_set in s, angles in rad, velocities in rad/s. Every
+function is safe to call from any number of threads at once: each call has its own output
+buffer, and the C functions are reentrant.
 """
 from __future__ import annotations
 
 import ctypes
+import functools
+from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 
 from rimless import _library
 from rimless.errors import GaitError
-from rimless.params import default_params
+from rimless.params import Params, default_params
 
 _DOUBLE_P = ctypes.POINTER(ctypes.c_double)
 _INT_P = ctypes.POINTER(ctypes.c_int)
+
+#: A real scalar or an array of them; the result has the broadcast shape of the inputs.
+ArrayLike = npt.ArrayLike
+#: A float for scalar inputs, an ndarray for array inputs.
+Value = Any
 
 
 class _CParams(ctypes.Structure):
@@ -29,13 +41,16 @@ _SPECS = {f["name"]: f for f in _library.manifest()["functions"]}
 
 
 class _Bound:
-    """One generated function: its scalar and batch C entry points."""
+    """One generated function: its scalar and batch C entry points (immutable once built)."""
 
     def __init__(self, spec: dict):
         lib = _library.load()
         self.spec = spec
         self.n_inputs = len(spec["inputs"])
         self.n_value = spec["n_value"]
+        # Each call allocates its own output buffer from this type: ctypes releases the GIL during
+        # the C call, so a buffer shared between calls would be written by two threads at once.
+        self.out_type = ctypes.c_double * self.n_value
         self.scalar = getattr(lib, f"rimless_{spec['name']}")
         self.scalar.argtypes = [ctypes.POINTER(_CParams)] + [ctypes.c_double] * self.n_inputs + [_DOUBLE_P]
         self.scalar.restype = ctypes.c_int
@@ -44,21 +59,16 @@ class _Bound:
             self.batch.argtypes = ([ctypes.POINTER(_CParams)] + [_DOUBLE_P] * self.n_inputs
                                    + [ctypes.c_size_t, _DOUBLE_P, _INT_P])
             self.batch.restype = ctypes.c_int
-        self.out = (ctypes.c_double * self.n_value)()
 
 
-_BOUND: dict[str, _Bound] = {}
-
-
+@functools.cache
 def _bound(name: str) -> _Bound:
-    b = _BOUND.get(name)
-    if b is None:
-        b = _BOUND[name] = _Bound(_SPECS[name])
-    return b
+    return _Bound(_SPECS[name])
 
 
-def _cparams(params) -> ctypes.POINTER(_CParams):
-    # Params is frozen, so its C struct is built once and cached on the instance.
+def _cparams(params: Params) -> Any:
+    # Params is frozen, so its C struct is built once and cached on the instance (two threads
+    # racing here build equal structs; either one is kept).
     cached = params.__dict__.get("_cparams")
     if cached is None:
         struct = _CParams(*(getattr(params, n) for n in _library.manifest()["parameters"]))
@@ -67,7 +77,7 @@ def _cparams(params) -> ctypes.POINTER(_CParams):
     return cached[1]
 
 
-def _error(status: int, name: str, args: tuple, params) -> GaitError:
+def _error(status: int, name: str, args: tuple, params: Params) -> GaitError:
     reason = _STATUS_NAMES.get(status, "UNKNOWN")
     values = ", ".join(f"{k}={v:.6g}" for k, v in zip(_SPECS[name]["inputs"], args))
     where = f" at {values}" if values else ""
@@ -75,159 +85,202 @@ def _error(status: int, name: str, args: tuple, params) -> GaitError:
                              f"[{reason}] ({_describe(params)})")
 
 
-def _describe(params) -> str:
+def _describe(params: Params) -> str:
     return f"M={params.M:g}, l={params.l:g}, g={params.g:g}, alpha={params.alpha:.6g}, phi={params.phi:.6g}"
 
 
-def _is_scalar(a) -> bool:
+def _is_scalar(a: Any) -> bool:
     return type(a) is float or type(a) is int or np.ndim(a) == 0
 
 
-def _batch(b: _Bound, args: tuple, cparams, codes: bool = True) -> tuple[np.ndarray, np.ndarray | None, tuple]:
+def _batch(b: _Bound, args: tuple, cparams: Any, codes: bool = True) -> tuple[np.ndarray, np.ndarray, tuple]:
     """One batch C call over the broadcast arguments: (values (n, n_value), status codes, shape).
 
     Without `codes` the C call records no status (NaN marks the invalid points), which saves
-    writing, and first touching, 4 bytes per point.
+    writing, and first touching, 4 bytes per point; the status array is then empty.
     """
     arrays = np.broadcast_arrays(*(np.asarray(a, dtype=float) for a in args))
     flat = [np.ascontiguousarray(a.ravel()) for a in arrays]
     n = flat[0].size
     out = np.empty((n, b.n_value))
-    status = np.empty(n, dtype=np.intc) if codes else None
+    status = np.empty(n if codes else 0, dtype=np.intc)
     b.batch(cparams, *(a.ctypes.data_as(_DOUBLE_P) for a in flat), n,
             out.ctypes.data_as(_DOUBLE_P), status.ctypes.data_as(_INT_P) if codes else None)
     return out, status, arrays[0].shape
 
 
-def _resolve(name: str, params):
-    b = _BOUND.get(name) or _bound(name)
+def _resolve(name: str, params: Params | None) -> tuple[_Bound, Params, Any]:
+    b = _bound(name)
     if params is None:
         params = default_params()
     cparams = params.__dict__.get("_cparams")
     return b, params, (cparams[1] if cparams is not None else _cparams(params))
 
 
-def _call(name: str, args: tuple, params, vector: bool = False):
+def _call(name: str, args: tuple, params: Params | None, vector: bool = False) -> Any:
     b, params, cparams = _resolve(name, params)
     if all(map(_is_scalar, args)):
-        # Scalar fast path: one ctypes call, no NumPy.
-        status = b.scalar(cparams, *args, b.out)
+        # Scalar fast path: one ctypes call into a buffer of this call's own, no NumPy.
+        out = b.out_type()
+        status = b.scalar(cparams, *args, out)
         if status:
             raise _error(status, name, tuple(float(a) for a in args), params)
         if b.n_value == 1 and not vector:
-            return b.out[0]
-        return tuple(b.out[k] for k in range(b.n_value))
-    out, _, shape = _batch(b, args, cparams, codes=False)
+            return out[0]
+        return tuple(out)
+    values, _, shape = _batch(b, args, cparams, codes=False)
     if b.n_value == 1 and not vector:
-        return out[:, 0].reshape(shape)
-    return tuple(out[:, k].reshape(shape) for k in range(b.n_value))
+        return values[:, 0].reshape(shape)
+    return tuple(values[:, k].reshape(shape) for k in range(b.n_value))
 
 
-def _check_params(params) -> None:
+def _check_params(params: Params) -> None:
     """Raise GaitError if the parameters violate a parameter-scope condition (used by Params)."""
     b = _bound("barrier_bounds")
-    status = b.scalar(_cparams(params), b.out)
+    status = b.scalar(_cparams(params), b.out_type())
     if status:
         raise GaitError(_STATUS_NAMES.get(status, "UNKNOWN"),
                         f"{_STATUS_MESSAGES.get(status, 'unknown status')} ({_describe(params)})")
 
 
-def eta(u0, t_set, params=None):
-    """η = ∫_0^{T_set} e^{-As} B u0 ds, Eq. (17): returns (η1, η2)."""
+_ARGS = {
+    "u0": "u0 : float or array_like\n    Feed-forward ankle torque held after each impact [N·m].",
+    "t_set": "t_set : float or array_like\n    Settling time: how long the torque is held after each impact [s].",
+    "params": "params : Params, optional\n    The walker; the paper's parameters (params/paper.toml) by default.",
+}
+_RAISES = ("Raises\n------\nGaitError\n    For scalar inputs, where the point violates a validity condition; "
+           "`.reason` names it\n    (array inputs give NaN there instead).")
+
+
+def _doc(summary: str, returns: str, inputs: tuple[str, ...] = ("u0", "t_set"), raises: bool = True):
+    """A numpydoc docstring with the shared Parameters section (units from one table, _ARGS)."""
+    def decorate(fn):
+        params = "\n".join(_ARGS[i] for i in (*inputs, "params"))
+        fn.__doc__ = (f"{summary}\n\nParameters\n----------\n{params}\n\nReturns\n-------\n{returns}"
+                      + (f"\n\n{_RAISES}" if raises else ""))
+        return fn
+    return decorate
+
+
+@_doc("η = ∫_0^{T_set} e^{-As} B u0 ds, the torque impulse vector, Eq. (17).",
+      "(eta1, eta2) : tuple of float or ndarray\n    [rad] and [rad/s].")
+def eta(u0: ArrayLike, t_set: ArrayLike, params: Params | None = None) -> tuple[Value, Value]:
     return _call("eta", (u0, t_set), params)
 
 
-def theta_star_tset(u0, t_set, params=None):
-    """θ*(T_set), the steady stance angle when the torque ends, Eq. (36) (corrected) [rad]."""
+@_doc("θ*(T_set), the steady stance angle when the torque ends, Eq. (36) (corrected).",
+      "theta : float or ndarray\n    [rad].")
+def theta_star_tset(u0: ArrayLike, t_set: ArrayLike, params: Params | None = None) -> Value:
     return _call("theta_star_tset", (u0, t_set), params)
 
 
-def steady_velocity(u0, t_set, params=None):
-    """θ̇⁻_eq, the steady pre-impact angular velocity of the linearised gait, Eq. (41) [rad/s]."""
+@_doc("θ̇⁻_eq, the steady pre-impact angular velocity of the linearised gait, Eq. (41).",
+      "thd_minus : float or ndarray\n    [rad/s].")
+def steady_velocity(u0: ArrayLike, t_set: ArrayLike, params: Params | None = None) -> Value:
     return _call("steady_velocity", (u0, t_set), params)
 
 
-def F(u0, t_set, params=None):
-    """F(u0, T_set) = C2 u0² + C1 u0 + C0, Eq. (42). Its sign is not checked: F < 0 is a value here."""
+@_doc("F(u0, T_set) = C2 u0² + C1 u0 + C0, the discriminant of Eq. (42). Its sign is not checked.",
+      "F : float or ndarray\n    [rad²/s²].")
+def F(u0: ArrayLike, t_set: ArrayLike, params: Params | None = None) -> Value:
     return _call("F", (u0, t_set), params)
 
 
-def F_coefficients(t_set, params=None):
-    """(C2, C1, C0) of Eq. (42). They depend on T_set only."""
+@_doc("(C2, C1, C0) of Eq. (42); they depend on T_set only.",
+      "(C2, C1, C0) : tuple of float or ndarray\n    [rad²/(s² N² m²)], [rad²/(s² N m)], [rad²/s²].",
+      inputs=("t_set",))
+def F_coefficients(t_set: ArrayLike, params: Params | None = None) -> tuple[Value, Value, Value]:
     return _call("F_coefficients", (t_set,), params)
 
 
-def F_min(t_set, params=None):
-    """min over u0 of F, Eq. (43)."""
+@_doc("min over u0 of F, Eq. (43).", "F_min : float or ndarray\n    [rad²/s²].", inputs=("t_set",))
+def F_min(t_set: ArrayLike, params: Params | None = None) -> Value:
     return _call("F_min", (t_set,), params)
 
 
-def G(t_set, params=None):
-    """G(T_set), Eq. (44): F_min has its sign."""
+@_doc("G(T_set), Eq. (44): F_min has its sign.", "G : float or ndarray\n    [rad²/s²].", inputs=("t_set",))
+def G(t_set: ArrayLike, params: Params | None = None) -> Value:
     return _call("G", (t_set,), params)
 
 
-def dG_dtset(t_set, params=None):
-    """∂G/∂T_set, Eq. (45) (corrected)."""
+@_doc("∂G/∂T_set, Eq. (45) (corrected).", "dG_dtset : float or ndarray\n    [rad²/s³].", inputs=("t_set",))
+def dG_dtset(t_set: ArrayLike, params: Params | None = None) -> Value:
     return _call("dG_dtset", (t_set,), params)
 
 
-def qbar(u0, t_set, params=None):
-    """The analytic transition function Q̄(u0, T_set) of the velocity error, Eq. (47)."""
+@_doc("The analytic transition function Q̄(u0, T_set) of the velocity error, Eq. (47).\n\n"
+      "Exact for the linearised walker: Δθ̇⁻_{i+1} = Q̄ Δθ̇⁻_i to first order; |Q̄| < 1 is a stable gait.",
+      "qbar : float or ndarray\n    Dimensionless.")
+def qbar(u0: ArrayLike, t_set: ArrayLike, params: Params | None = None) -> Value:
     return _call("qbar", (u0, t_set), params)
 
 
-def qbar_gradient(u0, t_set, params=None):
-    """(∂Q̄/∂u0, ∂Q̄/∂T_set) of Eq. (47), by CasADi's AD in the generated code."""
+@_doc("(∂Q̄/∂u0, ∂Q̄/∂T_set) of Eq. (47), by CasADi's AD in the generated code.",
+      "(dqbar_du0, dqbar_dtset) : tuple of float or ndarray\n    [1/(N·m)] and [1/s].")
+def qbar_gradient(u0: ArrayLike, t_set: ArrayLike, params: Params | None = None) -> tuple[Value, Value]:
     return _call("qbar_gradient", (u0, t_set), params)
 
 
-def linear_period(u0, t_set, params=None):
-    """T*, the steady step period of the linearised model, in closed form [s]."""
+@_doc("T*, the steady step period of the linearised model, in closed form.", "period : float or ndarray\n    [s].")
+def linear_period(u0: ArrayLike, t_set: ArrayLike, params: Params | None = None) -> Value:
     return _call("linear_period", (u0, t_set), params)
 
 
-def barrier_bounds(params=None):
-    """(φ_min, φ_max) of Eq. (12): the slopes over which the passive gait passes the barrier."""
+@_doc("(φ_min, φ_max) of Eq. (12): the slopes over which the passive gait passes the barrier.",
+      "(phi_min, phi_max) : tuple of float\n    [rad].", inputs=())
+def barrier_bounds(params: Params | None = None) -> tuple[float, float]:
     return _call("barrier_bounds", (), params, vector=True)
 
 
-def deadbeat_u0(t_set, params=None):
-    """u0*(T_set): the torque for which Q̄(u0*, T_set) = 0, a deadbeat gait [N m].
-
-    Raises GaitError (or gives NaN) where that torque violates a validity condition.
-    """
+@_doc("u0*(T_set): the torque for which Q̄(u0*, T_set) = 0, a deadbeat gait.",
+      "u0 : float or ndarray\n    [N·m].", inputs=("t_set",))
+def deadbeat_u0(t_set: ArrayLike, params: Params | None = None) -> Value:
     return _call("deadbeat_u0", (t_set,), params)
 
 
-def deadbeat_u0_candidate(t_set, params=None):
-    """The physical root of the deadbeat quadratic, whether or not its gait is valid [N m].
-
-    For starting iterations and mapping; use `deadbeat_u0` for a checked deadbeat torque.
-    """
+@_doc("The physical root of the deadbeat quadratic, whether or not its gait is valid.\n\n"
+      "For starting iterations and mapping; use `deadbeat_u0` for a checked deadbeat torque.",
+      "u0 : float or ndarray\n    [N·m].", inputs=("t_set",))
+def deadbeat_u0_candidate(t_set: ArrayLike, params: Params | None = None) -> Value:
     return _call("deadbeat_u0_candidate", (t_set,), params)
 
 
-def status(u0, t_set, params=None):
-    """The status code of every point (0 = valid); see `check` for names."""
+@_doc("The status code of every point: 0 where the gait is valid, else the first violated condition's code.",
+      "status : int or ndarray of int\n    Codes of `rimless_status` (see `check` for their names).", raises=False)
+def status(u0: ArrayLike, t_set: ArrayLike, params: Params | None = None) -> Value:
     b, _, cparams = _resolve("validity", params)
     _, codes, shape = _batch(b, (u0, t_set), cparams)
-    return codes.reshape(shape)
+    codes = codes.reshape(shape)
+    return int(codes) if codes.ndim == 0 else codes
 
 
-def check(u0, t_set, params=None):
-    """The reason each (u0, t_set) is invalid ("OK" where it is valid): a str, or an array of str."""
-    codes = status(u0, t_set, params)
+@_doc("The reason each (u0, t_set) is invalid: \"OK\" where it is valid.",
+      "reason : str or ndarray of str\n    The condition's identifier, e.g. \"SETTLING_TIME\" (the GaitError reason).",
+      raises=False)
+def check(u0: ArrayLike, t_set: ArrayLike, params: Params | None = None) -> Value:
+    codes = np.asarray(status(u0, t_set, params))
     names = np.vectorize(lambda c: _STATUS_NAMES.get(int(c), "UNKNOWN"), otypes=[object])(codes)
     return names.item() if names.ndim == 0 else names
 
 
 def status_message(code: int) -> str:
-    """The sentence for a status code."""
+    """The sentence for a status code.
+
+    Parameters
+    ----------
+    code : int
+        A `rimless_status` code, as returned by `status`.
+
+    Returns
+    -------
+    str
+        The violated condition in words, "ok" for 0, "unknown status" for other codes.
+    """
     return _STATUS_MESSAGES.get(int(code), "unknown status")
 
 
-def _threads_api():
+@functools.cache
+def _threads_api() -> ctypes.CDLL:
     lib = _library.load()
     lib.rimless_set_num_threads.argtypes = [ctypes.c_int]
     lib.rimless_set_num_threads.restype = ctypes.c_int
@@ -241,12 +294,33 @@ def num_threads() -> int:
 
     An array call splits its points into one contiguous chunk per thread (at least 16 384 points
     each), so small arrays run on the calling thread. Results do not depend on the thread count.
+
+    Returns
+    -------
+    int
+        The thread count (1 in a build without threads).
     """
     return _threads_api().rimless_get_num_threads()
 
 
 def set_num_threads(n: int | None) -> int:
-    """Use up to `n` threads for array calls (None or 0: the default); returns the previous value."""
-    if n is not None and (not isinstance(n, (int, np.integer)) or isinstance(n, bool) or n < 0):
-        raise ValueError(f"set_num_threads needs a non-negative integer or None, got {n!r}")
+    """Use up to `n` threads for array calls.
+
+    Parameters
+    ----------
+    n : int or None
+        The count; None or 0 restores the default (the online CPUs, or RIMLESS_NUM_THREADS).
+
+    Returns
+    -------
+    int
+        The previous count.
+
+    Raises
+    ------
+    ValueError
+        If `n` is not a non-negative integer that fits a C int.
+    """
+    if n is not None and (not isinstance(n, (int, np.integer)) or isinstance(n, bool) or not 0 <= n < 2**31):
+        raise ValueError(f"set_num_threads needs a non-negative integer below 2**31 or None, got {n!r}")
     return _threads_api().rimless_set_num_threads(int(n or 0))

@@ -24,23 +24,23 @@ from __future__ import annotations
 import dataclasses
 import functools
 import math
-from pathlib import Path
+from typing import Any
 
 import casadi as ca
 import numpy as np
 
+from rimless import _library
 from rimless.errors import GaitError
 from rimless.params import Params, default_params
 
-CASADI_DIR = Path(__file__).resolve().parent.parent / "generated" / "casadi"
 MODELS = ("nonlinear", "linear")
 # CVODES settings. The stance flow is smooth and not stiff, so Adams (orders up to 12) with
 # functional iteration beats the default BDF/Newton at tight tolerances: measured 3x faster, and
 # the linear model's fixed point and Floquet multiplier agree with the closed forms to 1.1e-12
 # (BDF: 1.4e-11; tolerance 1e-13: 1.4e-10), a hundred times inside the 1e-10 asked for.
-INTEGRATOR_OPTIONS = {"abstol": 1e-14, "reltol": 1e-14, "max_num_steps": 100000,
+INTEGRATOR_OPTIONS: dict[str, Any] = {"abstol": 1e-14, "reltol": 1e-14, "max_num_steps": 100000,
                       "linear_multistep_method": "adams", "nonlinear_solver_iteration": "functional"}
-ROOTFINDER_OPTIONS = {"abstol": 1e-14, "max_iter": 30, "error_on_fail": True}
+ROOTFINDER_OPTIONS: dict[str, Any] = {"abstol": 1e-14, "max_iter": 30, "error_on_fail": True}
 TORQUE_SAMPLES = 8      # states sampled in the torque phase (flight check, trajectories)
 PASSIVE_SAMPLES = 16    # states sampled along θ in the passive phase
 DENSE_SAMPLES = 40      # states per phase in simulate(trajectory=True)
@@ -48,7 +48,7 @@ DENSE_SAMPLES = 40      # states per phase in simulate(trajectory=True)
 
 @functools.cache
 def _load(name: str) -> ca.Function:
-    return ca.Function.load(str(CASADI_DIR / f"{name}.casadi"))
+    return ca.Function.load(str(_library.casadi_dir() / f"{name}.casadi"))
 
 
 def _param_vector(params: Params) -> list[float]:
@@ -269,9 +269,13 @@ def simulate(thd0_plus: float, u0: float, t_set: float, steps: int, params: Para
         s = step(v, u0, t_set, params, model)
         if trajectory:
             tt, th, thd = _dense(v, u0, t_set, s.period, params, model)
-            ts.append(t0 + tt), ths.append(th), thds.append(thd)
+            ts.append(t0 + tt)
+            ths.append(th)
+            thds.append(thd)
             t0 += s.period
-        minus.append(s.thd_minus), periods.append(s.period), plus.append(s.thd_plus)
+        minus.append(s.thd_minus)
+        periods.append(s.period)
+        plus.append(s.thd_plus)
         v = s.thd_plus
     if trajectory:
         return Simulation(np.array(plus), np.array(minus), np.array(periods),
@@ -392,9 +396,8 @@ def fixed_point(u0: float, t_set: float, params: Params | None = None, model: st
 @functools.cache
 def _generated(model: str) -> tuple[ca.Function, dict[str, int]]:
     """The generated fixed-point Function of `model` (from build/librimless.so) and its fields."""
-    from rimless import _library
     fields = {name: k for k, name in enumerate(_library.manifest()["hybrid"]["gait_fields"])}
-    return ca.external(f"rimless_hybrid_fixed_point_{model}", str(_library.path())), fields
+    return ca.external(f"rimless_hybrid_fixed_point_{model}", str(_library.library_path())), fields
 
 
 def _fixed_point_generated(u0: float, t_set: float, params: Params, model: str, v0: float) -> FixedPoint | None:

@@ -6,11 +6,13 @@ import math
 import tomllib
 from pathlib import Path
 
+from rimless import _library
 from rimless.errors import GaitError
 
-DEFAULT_PARAMS_FILE = Path(__file__).resolve().parent.parent / "params" / "paper.toml"
-# The paper's numbers live in params/paper.toml only; Params() defaults are read from it.
-_PAPER_MODEL = tomllib.loads(DEFAULT_PARAMS_FILE.read_text())["model"]
+# The paper's numbers live in params/paper.toml only (installed with the package); Params()
+# defaults are read from it.
+DEFAULT_PARAMS_FILE = _library.paper_params_file()
+_PAPER_MODEL = tomllib.loads(DEFAULT_PARAMS_FILE.read_text(encoding="utf-8"))["model"]
 
 
 @dataclasses.dataclass(frozen=True)
@@ -67,7 +69,7 @@ class Experiment:
     source: Path = DEFAULT_PARAMS_FILE   # the file it was read from
 
 
-_SCHEMA = {
+_SCHEMA: dict[str, dict[str, type]] = {
     "model": {"M": float, "l": float, "g": float, "legs": int, "phi": float},
     "control": {"u0": float, "t_set": float},
     "experiment": {"initial_error": float, "steps": int},

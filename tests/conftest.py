@@ -1,6 +1,8 @@
 """Shared fixtures: seeded random points and the paper's parameters."""
 from __future__ import annotations
 
+import shutil
+import subprocess
 import tomllib
 from pathlib import Path
 
@@ -23,3 +25,19 @@ def paper_params() -> dict:
 @pytest.fixture
 def rng() -> np.random.Generator:
     return np.random.default_rng(20131)
+
+
+@pytest.fixture(scope="session")
+def copy_checkout():
+    """copy(root, dest): what a fresh clone would hold (tracked files, new files git does not ignore)."""
+    return _copy_checkout
+
+
+def _copy_checkout(root: Path, dest: Path) -> Path:
+    files = subprocess.run(["git", "ls-files", "-co", "--exclude-standard"], cwd=root, capture_output=True,
+                           text=True, check=True).stdout.splitlines()
+    for f in files:
+        if (root / f).is_file():
+            (dest / f).parent.mkdir(parents=True, exist_ok=True)
+            shutil.copy2(root / f, dest / f)
+    return dest

@@ -4,31 +4,43 @@ from __future__ import annotations
 import ctypes
 import math
 import subprocess
+import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
 
 import rimless
-from rimless import _library, analytic
+from rimless import analytic
 
 STRICT = ("-std=c99", "-pedantic", "-Wall", "-Wextra", "-Werror")
 
 
-def test_library_compiles_strictly_at_O3(tmp_path):
-    _library.build(tmp_path / "librimless_o3.so", extra_flags=("-O3",))
-    assert set(STRICT) <= set(_library.CFLAGS)
+def _sources(root) -> list[str]:
+    return sorted(str(s) for s in (root / "generated" / "c").glob("*.c"))
 
 
-def test_serial_build_without_threads(tmp_path):
-    """-DRIMLESS_NO_THREADS compiles strictly and reports one thread, whatever is asked."""
-    lib_path = _library.build(tmp_path / "librimless_serial.so", extra_flags=("-DRIMLESS_NO_THREADS",))
-    lib = ctypes.CDLL(str(lib_path))
+def test_library_compiles_strictly_at_O3(root, tmp_path):
+    """The generated C, every file, under the strict flags at -O3 (CMake builds it at -O2)."""
+    subprocess.run(["gcc", *STRICT, "-O3", "-fPIC", "-pthread", "-shared", "-o", str(tmp_path / "lib.so"),
+                    *_sources(root), "-lm"], check=True)
+
+
+def test_serial_build_without_threads(root, tmp_path):
+    """CMake's RIMLESS_THREADS=OFF (-DRIMLESS_NO_THREADS) builds and reports one thread, whatever is asked."""
+    build = tmp_path / "build"
+    cmake = str(Path(sys.executable).parent / "cmake")
+    subprocess.run([cmake, "-S", str(root), "-B", str(build), "-DRIMLESS_THREADS=OFF", "-DRIMLESS_STATIC=OFF"],
+                   check=True, capture_output=True)
+    subprocess.run([cmake, "--build", str(build), "--parallel", "2"], check=True, capture_output=True)
+    lib = ctypes.CDLL(str(next(build.glob("librimless.so.*.*.*"))))
     lib.rimless_set_num_threads.argtypes = [ctypes.c_int]
     lib.rimless_set_num_threads(4)
     assert lib.rimless_get_num_threads() == 1
 
 
 def test_c_example_prints_paper_qbar(root, paper_params):
+    """examples/c/qbar.c, built by make against the library the installed package ships."""
     subprocess.run(["make", "-s", "build/qbar"], cwd=root, check=True, capture_output=True)
     m, c = paper_params["model"], paper_params["control"]
     args = [m["M"], m["l"], m["g"], 2 * math.pi / m["legs"], m["phi"], c["u0"], c["t_set"]]
@@ -43,9 +55,8 @@ def test_c_example_prints_paper_qbar(root, paper_params):
 
 def _run_driver(root, tmp_path, flags) -> subprocess.CompletedProcess:
     exe = tmp_path / "driver"
-    src = [str(_library.C_DIR / s) for s in _library.SOURCES]
-    subprocess.run(["gcc", *STRICT, *flags, "-pthread", "-I", str(_library.C_DIR), "-o", str(exe),
-                    str(root / "tests" / "c" / "sanitize_driver.c"), *src, "-lm"], check=True)
+    subprocess.run(["gcc", *STRICT, *flags, "-pthread", "-I", str(root / "generated" / "c"), "-o", str(exe),
+                    str(root / "tests" / "c" / "sanitize_driver.c"), *_sources(root), "-lm"], check=True)
     return subprocess.run([str(exe)], capture_output=True, text=True)
 
 

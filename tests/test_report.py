@@ -2,7 +2,6 @@
 from __future__ import annotations
 
 import json
-import os
 import shutil
 import subprocess
 
@@ -14,20 +13,13 @@ CAPTIONS = ("Figure 1:", "Figure 3: F (u0 , Tset ) of (42)", "Figure 4:", "Figur
 
 
 @pytest.fixture(scope="module")
-def clean_build(root, tmp_path_factory):
-    """A copy of the working tree without build outputs, built with `make report`."""
+def clean_build(root, tmp_path_factory, copy_checkout):
+    """A copy of the working tree without build outputs, built with `make report`: its own .venv
+    (from pip's cache) and its own editable install, as on a fresh clone."""
     if shutil.which("latexmk") is None or shutil.which("pdflatex") is None:
         pytest.fail("latexmk/pdflatex missing: .ci/run installs them (.ci/debian-packages.txt)")
-    dest = tmp_path_factory.mktemp("clean") / "repo"
-    files = subprocess.run(["git", "ls-files", "-co", "--exclude-standard"], cwd=root, capture_output=True,
-                           text=True, check=True).stdout.split()
-    for f in files:
-        if (root / f).is_file():
-            (dest / f).parent.mkdir(parents=True, exist_ok=True)
-            shutil.copy2(root / f, dest / f)
-    (dest / ".venv").symlink_to(root / ".venv")
-    env = {**os.environ, "PYTHONPATH": str(dest)}  # the copy's packages, not the original's
-    proc = subprocess.run(["make", "report"], cwd=dest, env=env, capture_output=True, text=True)
+    dest = copy_checkout(root, tmp_path_factory.mktemp("clean") / "repo")
+    proc = subprocess.run(["make", "report"], cwd=dest, capture_output=True, text=True)
     assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
     return dest
 
@@ -57,8 +49,7 @@ def test_every_figure_is_a_nonempty_image(clean_build, tmp_path):
 
 
 def test_second_make_report_rebuilds_nothing(clean_build):
-    env = {**os.environ, "PYTHONPATH": str(clean_build)}
-    proc = subprocess.run(["make", "report"], cwd=clean_build, env=env, capture_output=True, text=True, check=True)
+    proc = subprocess.run(["make", "report"], cwd=clean_build, capture_output=True, text=True, check=True)
     assert "python -m" not in proc.stdout and "latexmk" not in proc.stdout, proc.stdout
 
 

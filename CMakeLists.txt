@@ -1,0 +1,112 @@
+# The C library of rimless, built from the generated sources in generated/c/.
+#
+# Two ways in, one build:
+#   * scikit-build-core (pip install ., python -m build) installs the shared library and the
+#     run-time data into the Python package, rimless/_data/;
+#   * C users (make install PREFIX=..., or cmake --install) get lib/librimless.so.<SOVERSION>,
+#     lib/librimless.a, include/rimless/*.h, lib/pkgconfig/rimless.pc and a CMake package
+#     (find_package(rimless) -> rimless::rimless).
+cmake_minimum_required(VERSION 3.15...3.31)
+
+# The version is written once, in rimless/_version.py.
+file(STRINGS "${CMAKE_CURRENT_SOURCE_DIR}/rimless/_version.py" _version_line REGEX "^__version__")
+string(REGEX MATCH "[0-9]+\\.[0-9]+\\.[0-9]+" RIMLESS_VERSION "${_version_line}")
+# -O2, as the benchmarks were measured (CMake's Release default is -O3); set before project()
+# so that a -DCMAKE_C_FLAGS_RELEASE=... of the user's still wins.
+set(CMAKE_C_FLAGS_RELEASE "-O2" CACHE STRING "C flags of Release builds")
+project(rimless VERSION ${RIMLESS_VERSION} DESCRIPTION "Stability of the semi-passive rimless wheel" LANGUAGES C)
+
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+find_package(Threads REQUIRED)
+
+option(RIMLESS_THREADS "Split batch calls over POSIX threads" ON)
+option(RIMLESS_STATIC "Build the static library librimless.a as well" ON)
+
+set(RIMLESS_C_DIR "${CMAKE_CURRENT_SOURCE_DIR}/generated/c")
+set(RIMLESS_SOURCES "${RIMLESS_C_DIR}/rimless.c" "${RIMLESS_C_DIR}/rimless_casadi.c" "${RIMLESS_C_DIR}/rimless_hybrid.c")
+set(RIMLESS_HEADERS "${RIMLESS_C_DIR}/rimless.h" "${RIMLESS_C_DIR}/rimless_casadi.h" "${RIMLESS_C_DIR}/rimless_hybrid.h")
+
+function(rimless_configure target)
+  set_target_properties(${target} PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF
+                                             POSITION_INDEPENDENT_CODE ON OUTPUT_NAME rimless)
+  # The generated code is held to the strictest warnings; a new warning fails the build.
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Werror -pedantic)
+  target_include_directories(${target} PUBLIC
+    $<BUILD_INTERFACE:${RIMLESS_C_DIR}>
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/rimless>)
+  if(RIMLESS_THREADS)
+    target_link_libraries(${target} PUBLIC Threads::Threads)
+  else()
+    target_compile_definitions(${target} PRIVATE RIMLESS_NO_THREADS)
+  endif()
+  find_library(RIMLESS_LIBM m)
+  if(RIMLESS_LIBM)
+    target_link_libraries(${target} PUBLIC ${RIMLESS_LIBM})
+  endif()
+endfunction()
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+add_library(rimless SHARED ${RIMLESS_SOURCES})
+rimless_configure(rimless)
+add_library(rimless::rimless ALIAS rimless)
+
+if(SKBUILD)
+  # The Python package: the library is opened by path (ctypes, casadi.external), so it carries no
+  # SONAME version and no symlinks (wheels cannot hold them); everything the run time reads sits
+  # beside it in rimless/_data/, found through importlib.resources.
+  set(RIMLESS_DATA "${SKBUILD_PLATLIB_DIR}/rimless/_data")
+  file(WRITE "${CMAKE_CURRENT_BINARY_DIR}/_data_init.py"
+       "\"\"\"Run-time data of rimless: the compiled library, its manifest, the serialised CasADi\n"
+       "Functions, the C headers and the paper's parameters (written by CMakeLists.txt).\"\"\"\n")
+  install(FILES "${CMAKE_CURRENT_BINARY_DIR}/_data_init.py" DESTINATION "${RIMLESS_DATA}" RENAME __init__.py)
+  install(TARGETS rimless LIBRARY DESTINATION "${RIMLESS_DATA}")
+  install(FILES "${RIMLESS_C_DIR}/manifest.json" "${CMAKE_CURRENT_SOURCE_DIR}/params/paper.toml"
+          DESTINATION "${RIMLESS_DATA}")
+  install(FILES ${RIMLESS_HEADERS} DESTINATION "${RIMLESS_DATA}/include")
+  install(DIRECTORY "${CMAKE_CURRENT_SOURCE_DIR}/generated/casadi/" DESTINATION "${RIMLESS_DATA}/casadi")
+  return()
+endif()
+
+# ---- C users ----------------------------------------------------------------------------------
+# 0.x releases may change the ABI in a minor release, so the SONAME carries major.minor.
+set_target_properties(rimless PROPERTIES VERSION ${PROJECT_VERSION}
+                                         SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR})
+set(RIMLESS_EXPORTED rimless)
+if(RIMLESS_STATIC)
+  add_library(rimless_static STATIC ${RIMLESS_SOURCES})
+  rimless_configure(rimless_static)
+  list(APPEND RIMLESS_EXPORTED rimless_static)
+endif()
+
+install(TARGETS ${RIMLESS_EXPORTED} EXPORT rimlessTargets
+        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/rimless)
+install(FILES ${RIMLESS_HEADERS} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/rimless)
+install(FILES LICENSE DESTINATION ${CMAKE_INSTALL_DATADIR}/licenses/rimless)
+
+install(EXPORT rimlessTargets NAMESPACE rimless:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/rimless)
+configure_package_config_file(cmake/rimlessConfig.cmake.in "${CMAKE_CURRENT_BINARY_DIR}/rimlessConfig.cmake"
+                              INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/rimless)
+write_basic_package_version_file("${CMAKE_CURRENT_BINARY_DIR}/rimlessConfigVersion.cmake"
+                                 COMPATIBILITY SameMinorVersion)
+install(FILES "${CMAKE_CURRENT_BINARY_DIR}/rimlessConfig.cmake" "${CMAKE_CURRENT_BINARY_DIR}/rimlessConfigVersion.cmake"
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/rimless)
+
+# pkg-config: paths relative to ${prefix}, so a relocated install still resolves.
+if(IS_ABSOLUTE "${CMAKE_INSTALL_LIBDIR}")
+  set(RIMLESS_PC_LIBDIR "${CMAKE_INSTALL_LIBDIR}")
+else()
+  set(RIMLESS_PC_LIBDIR "\${prefix}/${CMAKE_INSTALL_LIBDIR}")
+endif()
+if(IS_ABSOLUTE "${CMAKE_INSTALL_INCLUDEDIR}")
+  set(RIMLESS_PC_INCLUDEDIR "${CMAKE_INSTALL_INCLUDEDIR}/rimless")
+else()
+  set(RIMLESS_PC_INCLUDEDIR "\${prefix}/${CMAKE_INSTALL_INCLUDEDIR}/rimless")
+endif()
+configure_file(cmake/rimless.pc.in "${CMAKE_CURRENT_BINARY_DIR}/rimless.pc" @ONLY)
+install(FILES "${CMAKE_CURRENT_BINARY_DIR}/rimless.pc" DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
