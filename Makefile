@@ -62,12 +62,13 @@ build/qbar: examples/c/qbar.c $(INSTALLED)
 
 # ---- C users: the same CMakeLists.txt, installed under PREFIX -----------------------------------
 PREFIX ?= /usr/local
+CMAKE_BUILD ?= build/cmake
 CMAKE := $(VENV)/bin/cmake
 .PHONY: install
 install: | $(STAMP)  ## install the C library, headers, pkg-config file and CMake package under PREFIX
-	$(CMAKE) -S . -B build/cmake -DCMAKE_INSTALL_PREFIX="$(PREFIX)" -DCMAKE_BUILD_TYPE=Release >/dev/null
-	$(CMAKE) --build build/cmake --parallel
-	$(CMAKE) --install build/cmake
+	$(CMAKE) -S . -B "$(CMAKE_BUILD)" -DCMAKE_INSTALL_PREFIX="$(PREFIX)" -DCMAKE_BUILD_TYPE=Release >/dev/null
+	$(CMAKE) --build "$(CMAKE_BUILD)" --parallel
+	$(CMAKE) --install "$(CMAKE_BUILD)"
 
 # ---- parameters: copied into the build only when their content changes, so that
 # `make report PARAMS=other.toml` rebuilds exactly what depends on them.

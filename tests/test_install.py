@@ -1,0 +1,143 @@
+"""rimless installed as its users install it: the wheel in a fresh venv, and the C library under a prefix.
+
+Both build from this checkout with the project's own commands (pip's build backend, `make
+install`), install outside it, and compare what the installed copy answers with the checkout.
+"""
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import subprocess
+import sys
+import zipfile
+from pathlib import Path
+
+import pytest
+
+import rimless
+from rimless import analytic, hybrid
+
+VENV_BIN = Path(sys.executable).parent
+# The five-line CMake project of a C user (issue: "builds examples/c/qbar.c ... through CMake").
+CMAKE_PROJECT = """cmake_minimum_required(VERSION 3.15)
+project(qbar_user C)
+find_package(rimless 0.2 REQUIRED)
+add_executable(qbar qbar.c)
+target_link_libraries(qbar PRIVATE rimless::rimless)
+"""
+
+
+def _run(cmd, **kw) -> subprocess.CompletedProcess:
+    proc = subprocess.run([str(c) for c in cmd], capture_output=True, text=True, **kw)
+    assert proc.returncode == 0, f"{' '.join(map(str, cmd))}\n{proc.stdout[-2000:]}\n{proc.stderr[-3000:]}"
+    return proc
+
+
+def _qbar_example_output(exe: Path, env: dict | None = None) -> dict[str, float]:
+    p = rimless.Params()
+    proc = _run([exe, *map(repr, (p.M, p.l, p.g, p.alpha, p.phi, 1.0, 0.1))], env=env)
+    return {k: float(v) for k, v in (line.split() for line in proc.stdout.splitlines())}
+
+
+@pytest.fixture(scope="module")
+def c_prefix(root, tmp_path_factory) -> Path:
+    prefix = tmp_path_factory.mktemp("prefix")
+    # A build tree of this test's own: pytest-xdist workers may each run this fixture at once.
+    _run(["make", "-s", "install", f"PREFIX={prefix}", f"CMAKE_BUILD={tmp_path_factory.mktemp('cmake')}"], cwd=root)
+    return prefix
+
+
+def test_make_install_lays_out_a_c_library(c_prefix):
+    lib = c_prefix / "lib"
+    version = rimless.__version__
+    major_minor = ".".join(version.split(".")[:2])
+    assert (lib / "librimless.so").resolve().name == f"librimless.so.{version}"
+    assert (lib / f"librimless.so.{major_minor}").is_symlink()
+    soname = _run(["readelf", "-d", lib / "librimless.so"]).stdout
+    assert f"Library soname: [librimless.so.{major_minor}]" in soname
+    assert (lib / "librimless.a").is_file()
+    for header in ("rimless.h", "rimless_hybrid.h", "rimless_casadi.h"):
+        assert (c_prefix / "include" / "rimless" / header).is_file()
+    assert (lib / "cmake" / "rimless" / "rimlessConfig.cmake").is_file()
+    pc = (lib / "pkgconfig" / "rimless.pc").read_text()
+    assert f"Version: {version}" in pc and "-lrimless" in pc
+
+
+def test_c_example_builds_through_pkg_config(root, c_prefix, tmp_path):
+    env = {**os.environ, "PKG_CONFIG_PATH": str(c_prefix / "lib" / "pkgconfig")}
+    flags = _run(["pkg-config", "--cflags", "--libs", "rimless"], env=env).stdout.split()
+    exe = tmp_path / "qbar"
+    _run(["gcc", "-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic", "-o", exe,
+          root / "examples" / "c" / "qbar.c", *flags, "-lm"])
+    out = _qbar_example_output(exe, env={**os.environ, "LD_LIBRARY_PATH": str(c_prefix / "lib")})
+    assert out["qbar"] == analytic.qbar(1.0, 0.1)
+    assert out["steady_velocity"] == analytic.steady_velocity(1.0, 0.1)
+
+
+def test_c_example_builds_through_cmake_find_package(root, c_prefix, tmp_path):
+    src = tmp_path / "src"
+    src.mkdir()
+    (src / "CMakeLists.txt").write_text(CMAKE_PROJECT)
+    shutil.copy(root / "examples" / "c" / "qbar.c", src / "qbar.c")
+    cmake = VENV_BIN / "cmake"
+    _run([cmake, "-S", src, "-B", tmp_path / "build", f"-DCMAKE_PREFIX_PATH={c_prefix}"])
+    _run([cmake, "--build", tmp_path / "build"])
+    out = _qbar_example_output(tmp_path / "build" / "qbar")   # CMake's build RPATH finds the library
+    assert out["qbar"] == analytic.qbar(1.0, 0.1)
+    assert out["linear_period"] == analytic.linear_period(1.0, 0.1)
+
+
+SMOKE = """
+import json, rimless
+from rimless import analytic, hybrid
+print(json.dumps({
+    "file": rimless.__file__, "version": rimless.__version__,
+    "qbar": analytic.qbar(1.0, 0.1), "qbar_array": list(analytic.qbar([0.5, 1.0], 0.1)),
+    "check": analytic.check(-2.0, 0.15),
+    "floquet_nonlinear": hybrid.floquet_qbar(1.0, 0.1, model="nonlinear"),
+}))
+"""
+
+
+@pytest.mark.slow
+def test_wheel_installs_into_a_fresh_venv_and_answers_from_elsewhere(root, tmp_path):
+    """Build the wheel, install it (and only casadi and numpy, at the lock's versions) into a new
+    venv, and run a smoke analysis and the CLI from a directory outside the checkout, with no
+    compiler on PATH."""
+    dist = tmp_path / "dist"
+    _run([sys.executable, "-m", "pip", "wheel", "--quiet", "--no-build-isolation", "--no-deps", "-w", dist,
+          "-C", f"build-dir={tmp_path / 'build'}", root])
+    wheel = next(dist.glob("rimless-*.whl"))
+    names = set(zipfile.ZipFile(wheel).namelist())
+    for member in ("rimless/_data/librimless.so", "rimless/_data/manifest.json", "rimless/_data/paper.toml",
+                   "rimless/_data/include/rimless.h", "rimless/_data/include/rimless_hybrid.h",
+                   "rimless/_data/casadi/stance_acceleration_nonlinear.casadi", "rimless/_data/casadi/MANIFEST.json",
+                   "rimless/py.typed", "rimless/cli.py"):
+        assert member in names, member
+    assert any(n.endswith(".dist-info/licenses/LICENSE") for n in names)
+    assert not any(n.startswith(("derivations/", "codegen/", "tests/", "generated/")) for n in names)
+
+    venv = tmp_path / "venv"
+    _run([sys.executable, "-m", "venv", venv])
+    pip = venv / "bin" / "pip"
+    _run([pip, "install", "--quiet", "--disable-pip-version-check", "-c", root / "requirements.lock", wheel])
+    requires = [line for line in _run([pip, "show", "rimless"]).stdout.splitlines() if line.startswith("Requires:")]
+    assert requires == ["Requires: casadi, numpy"], requires
+
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    env = {"PATH": str(venv / "bin"), "HOME": str(tmp_path), "LANG": "C.UTF-8"}   # no gcc, no cc on PATH
+    got = json.loads(_run([venv / "bin" / "python", "-c", SMOKE], cwd=elsewhere, env=env).stdout)
+    assert Path(got["file"]).is_relative_to(venv), got["file"]
+    assert got["version"] == rimless.__version__
+    assert got["qbar"] == analytic.qbar(1.0, 0.1)
+    assert got["qbar_array"] == list(analytic.qbar([0.5, 1.0], 0.1))
+    assert got["check"] == analytic.check(-2.0, 0.15)
+    assert got["floquet_nonlinear"] == hybrid.floquet_qbar(1.0, 0.1, model="nonlinear")
+
+    cli = _run([venv / "bin" / "rimless", "qbar", "1", "0.1", "--json"], cwd=elsewhere, env=env)
+    assert json.loads(cli.stdout)["qbar"] == analytic.qbar(1.0, 0.1)
+    refused = subprocess.run([venv / "bin" / "rimless", "check", "-2", "0.15"], cwd=elsewhere, env=env,
+                             capture_output=True, text=True)
+    assert refused.returncode == 2 and refused.stderr.startswith("rimless: BARRIER_AFTER_TORQUE:")
