@@ -24,8 +24,10 @@ option(RIMLESS_THREADS "Split batch calls over POSIX threads" ON)
 option(RIMLESS_STATIC "Build the static library librimless.a as well" ON)
 
 set(RIMLESS_C_DIR "${CMAKE_CURRENT_SOURCE_DIR}/generated/c")
-set(RIMLESS_SOURCES "${RIMLESS_C_DIR}/rimless.c" "${RIMLESS_C_DIR}/rimless_casadi.c" "${RIMLESS_C_DIR}/rimless_hybrid.c")
-set(RIMLESS_HEADERS "${RIMLESS_C_DIR}/rimless.h" "${RIMLESS_C_DIR}/rimless_casadi.h" "${RIMLESS_C_DIR}/rimless_hybrid.h")
+set(RIMLESS_SOURCES rimless.c rimless_casadi.c rimless_hybrid.c rimless_hybrid_casadi.c)
+set(RIMLESS_HEADERS rimless.h rimless_casadi.h rimless_hybrid.h rimless_hybrid_casadi.h)
+list(TRANSFORM RIMLESS_SOURCES PREPEND "${RIMLESS_C_DIR}/")
+list(TRANSFORM RIMLESS_HEADERS PREPEND "${RIMLESS_C_DIR}/")
 
 function(rimless_configure target)
   set_target_properties(${target} PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF

@@ -16,9 +16,11 @@ one native call does it all:
     θ(τ; v) = θ⁻, dτ/dv = -(∂θ/∂v)/(∂θ/∂τ) by the implicit-function theorem, so
     dθ̇⁻/dv = ∂θ̇⁻/∂v - (∂θ̇⁻/∂τ)(∂θ/∂v)/(∂θ/∂τ): the sensitivity with the event-time correction.
 
-The function also returns what rimless.hybrid needs to check every failure mode at the gait it
-found: the state when the torque ends, the energy margin there, and the smallest slope-normal
-reaction over the sampled states.
+The function also returns what the acceptance check (rimless_hybrid_check_gait, the one check of
+the generated route, for C users and rimless.hybrid alike) needs to test every failure mode at
+the gait it found: the state when the torque ends, the margin to the impact posture and the
+energy margin there, the smallest slope-normal reaction over the sampled states, and the step
+angle ωT that bounds the route's accuracy.
 """
 from __future__ import annotations
 
@@ -33,9 +35,29 @@ PREDICTOR_OPTIONS = {"abstol": 1e-8, "max_iter": 30, "error_on_fail": False}
 # From the predictor's answer one Newton step on the accurate flow leaves a residual near 1e-14;
 # rimless.hybrid checks that residual and takes the CVODES route where it is not below 1e-11.
 CORRECTOR_OPTIONS = {"abstol": 1e-13, "max_iter": 1, "error_on_fail": False}
-# One output, so that a call from Python converts one vector; its entries, in order:
-GAIT_FIELDS = ("thd_plus", "tau", "residual_theta", "residual_velocity", "multiplier", "thd_minus",
-               "theta_torque_end", "thd_torque_end", "energy_margin", "min_normal_reaction")
+# One output, so that a call converts one vector; its entries, in order, with their units
+# (rimless_hybrid.h names them with an enum):
+GAIT_FIELDS = (
+    ("thd_plus", "rad/s", "post-impact angular velocity of the gait"),
+    ("tau", "s", "duration of the passive phase"),
+    ("residual_theta", "rad", "residual theta(tau) - theta_minus of the fixed-point equations"),
+    ("residual_velocity", "rad/s", "residual cos(alpha) thd_minus - thd_plus"),
+    ("multiplier", "1", "the Floquet multiplier d thd_minus_{i+1} / d thd_minus_i, the exact Qbar"),
+    ("thd_minus", "rad/s", "pre-impact angular velocity"),
+    ("theta_torque_end", "rad", "stance angle when the torque ends"),
+    ("thd_torque_end", "rad/s", "angular velocity when the torque ends"),
+    ("settling_margin", "rad", "impact posture minus the angle when the torque ends (> 0: impact after T_set)"),
+    ("energy_margin", "rad^2/s^2", "energy margin for passing the potential barrier after the torque"),
+    ("min_normal_reaction", "N", "smallest slope-normal contact reaction over the sampled states"),
+    ("step_angle", "rad", "omega (t_set + tau): the step's length in units of the time constant 1/omega"),
+)
+# The acceptance thresholds of the generated route, written into rimless_hybrid.h.
+# Newton's residual left after the corrector is about 1e-14; above 1e-11 (relative to
+# max(1, thd_plus)) the route has not converged and the CVODES route decides.
+RESIDUAL_TOLERANCE = 1e-11
+# RK4 with Richardson extrapolation at this fixed resolution: its error grows about as (ωT)⁶,
+# measured ≤ 1.3e-11 up to ωT = 2.3, 3.6e-11 at 2.9 and 1.6e-10 at 3.6; longer steps go to CVODES.
+MAX_STEP_ANGLE = 2.5
 
 
 def rk4_block(acceleration: ca.Function) -> ca.Function:
@@ -97,6 +119,10 @@ def fixed_point_function(model: str, dynamics: dict[str, ca.Function]) -> ca.Fun
         residual = ca.Function(f"{stage}_residual", [w, control], [phases(flows[stage])[2]])
         solution = ca.rootfinder(f"fixed_point_{stage}", "fast_newton", residual, options)(solution, control)
 
+    # ω² = ∂θ̈/∂θ of the linearised dynamics (14): the derivation's own constant, by AD.
+    theta = ca.MX.sym("theta")
+    omega_squared = ca.jacobian(dynamics["stance_acceleration_linear"](theta, 0, 0, *params), theta)
+    omega = ca.sqrt(ca.substitute(omega_squared, theta, 0))
     torque, passive, residual = phases(flows["corrector"])
     at_solution = ca.Function("at_solution", [w, control],
                               [residual, ca.jacobian(residual, w), passive[-1][1], torque[-1],
@@ -110,9 +136,9 @@ def fixed_point_function(model: str, dynamics: dict[str, ca.Function]) -> ca.Fun
         return [normal(states[2 * k], states[2 * k + 1], torque_value, *params) for k in range(states.numel() // 2)]
 
     samples = reactions(torque_states, u0) + reactions(passive_states, 0)
-    gait = ca.vertcat(solution, r, multiplier, thd_minus, x_T, margin(x_T[0], x_T[1], *params),
-                      ca.mmin(ca.vertcat(*samples)))
-    if gait.numel() != len(GAIT_FIELDS):
+    gait = ca.vertcat(solution, r, multiplier, thd_minus, x_T, th_minus - x_T[0], margin(x_T[0], x_T[1], *params),
+                      ca.mmin(ca.vertcat(*samples)), omega * (t_set + solution[1]))
+    if gait.numel() != len(GAIT_FIELDS) or ca.depends_on(gait, theta):
         raise RuntimeError("GAIT_FIELDS does not describe the gait vector")
     return ca.Function(f"rimless_hybrid_fixed_point_{model}", [w_guess, u0, t_set, p], [gait],
                        ["w_guess", "u0", "t_set", "p"], ["gait"])

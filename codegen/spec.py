@@ -7,7 +7,19 @@ from __future__ import annotations
 
 import dataclasses
 
-PARAMETER_NAMES = ("M", "l", "g", "alpha", "phi")
+# The fields of rimless_params, in order: (name, unit, meaning). The header documents them.
+PARAMETERS = (
+    ("M", "kg", "total mass of the combined rimless wheel"),
+    ("l", "m", "leg length"),
+    ("g", "m/s^2", "gravitational acceleration"),
+    ("alpha", "rad", "angle between neighbouring legs (2 pi / legs)"),
+    ("phi", "rad", "slope angle"),
+)
+PARAMETER_NAMES = tuple(name for name, _, _ in PARAMETERS)
+# Units of the scalar inputs after the parameters.
+INPUT_UNITS = {"u0": "N m", "t_set": "s", "thd_plus": "rad/s"}
+# The hybrid walker's stance models, in the order of rimless_model in rimless_hybrid.h.
+HYBRID_MODELS = ("nonlinear", "linear")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -64,3 +76,22 @@ DYNAMICS = (
     ("impact_posture", ()),
     ("impact_velocity_ratio", ()),
 )
+
+# Units of each function's value components, in the order of its value_names ("1": dimensionless).
+VALUE_UNITS = {
+    "eta": ("rad", "rad/s"),
+    "theta_star_tset": ("rad",),
+    "steady_velocity": ("rad/s",),
+    "F_coefficients": ("1", "N m", "N^2 m^2"),
+    "F": ("N^2 m^2",),
+    "F_min": ("N^2 m^2",),
+    "G": ("1",),
+    "dG_dtset": ("1/s",),
+    "qbar": ("1",),
+    "qbar_gradient": ("1/(N m)", "1/s"),
+    "linear_period": ("s",),
+    "barrier_bounds": ("rad", "rad"),
+    "validity": ("1",),
+    "deadbeat_u0": ("N m",),
+    "deadbeat_u0_candidate": ("N m",),
+}

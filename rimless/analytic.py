@@ -181,29 +181,29 @@ def steady_velocity(u0: ArrayLike, t_set: ArrayLike, params: Params | None = Non
 
 
 @_doc("F(u0, T_set) = C2 u0² + C1 u0 + C0, the discriminant of Eq. (42). Its sign is not checked.",
-      "F : float or ndarray\n    [rad²/s²].")
+      "F : float or ndarray\n    [N²·m²].")
 def F(u0: ArrayLike, t_set: ArrayLike, params: Params | None = None) -> Value:
     return _call("F", (u0, t_set), params)
 
 
 @_doc("(C2, C1, C0) of Eq. (42); they depend on T_set only.",
-      "(C2, C1, C0) : tuple of float or ndarray\n    [rad²/(s² N² m²)], [rad²/(s² N m)], [rad²/s²].",
+      "(C2, C1, C0) : tuple of float or ndarray\n    Dimensionless, [N·m] and [N²·m²].",
       inputs=("t_set",))
 def F_coefficients(t_set: ArrayLike, params: Params | None = None) -> tuple[Value, Value, Value]:
     return _call("F_coefficients", (t_set,), params)
 
 
-@_doc("min over u0 of F, Eq. (43).", "F_min : float or ndarray\n    [rad²/s²].", inputs=("t_set",))
+@_doc("min over u0 of F, Eq. (43).", "F_min : float or ndarray\n    [N²·m²].", inputs=("t_set",))
 def F_min(t_set: ArrayLike, params: Params | None = None) -> Value:
     return _call("F_min", (t_set,), params)
 
 
-@_doc("G(T_set), Eq. (44): F_min has its sign.", "G : float or ndarray\n    [rad²/s²].", inputs=("t_set",))
+@_doc("G(T_set), Eq. (44): F_min has its sign.", "G : float or ndarray\n    Dimensionless.", inputs=("t_set",))
 def G(t_set: ArrayLike, params: Params | None = None) -> Value:
     return _call("G", (t_set,), params)
 
 
-@_doc("∂G/∂T_set, Eq. (45) (corrected).", "dG_dtset : float or ndarray\n    [rad²/s³].", inputs=("t_set",))
+@_doc("∂G/∂T_set, Eq. (45) (corrected).", "dG_dtset : float or ndarray\n    [1/s].", inputs=("t_set",))
 def dG_dtset(t_set: ArrayLike, params: Params | None = None) -> Value:
     return _call("dG_dtset", (t_set,), params)
 

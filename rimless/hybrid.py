@@ -21,6 +21,7 @@ it does not give a gait that passes every check, the CVODES route decides.
 """
 from __future__ import annotations
 
+import ctypes
 import dataclasses
 import functools
 import math
@@ -362,10 +363,10 @@ def _scan_guess(u0, t_set, params, model, samples: int = 33, max_steps: int = 30
 
 INTEGRATORS = ("rk", "cvodes")
 # The generated route takes a fixed number of steps per phase, so its error grows with the step's
-# length in units of 1/ω, about as (ωT)⁶. Measured against CVODES over 120 random gaits: below
-# 1.3e-11 up to ωT = 2.3, 3.6e-11 at 2.9, 1.6e-10 at 3.6 (α = π/3, passive). Steps predicted longer
-# than this (by the linear T*) go to CVODES.
-RK_MAX_STEP_ANGLE = 2.5
+# length in units of 1/ω, about as (ωT)⁶; its bound lives in codegen/hybrid.py (MAX_STEP_ANGLE),
+# and the generated check (rimless_hybrid_check_gait) applies it to the gait found. Here it routes
+# a step predicted longer (by the linear T*) to CVODES before calling the generated route.
+RK_MAX_STEP_ANGLE: float = _library.manifest()["hybrid"]["max_step_angle"]
 
 
 def fixed_point(u0: float, t_set: float, params: Params | None = None, model: str = "nonlinear",
@@ -394,10 +395,45 @@ def fixed_point(u0: float, t_set: float, params: Params | None = None, model: st
 
 
 @functools.cache
-def _generated(model: str) -> tuple[ca.Function, dict[str, int]]:
-    """The generated fixed-point Function of `model` (from build/librimless.so) and its fields."""
-    fields = {name: k for k, name in enumerate(_library.manifest()["hybrid"]["gait_fields"])}
-    return ca.external(f"rimless_hybrid_fixed_point_{model}", str(_library.library_path())), fields
+def _generated_api() -> tuple[Any, dict[str, int]]:
+    """rimless_hybrid_fixed_point of the library (ctypes) and the gait vector's field indices."""
+    fn = _library.load().rimless_hybrid_fixed_point
+    fn.argtypes = [ctypes.c_void_p, ctypes.c_int, ctypes.c_double, ctypes.c_double,
+                   ctypes.POINTER(ctypes.c_double), ctypes.POINTER(ctypes.c_double)]
+    fn.restype = ctypes.c_int
+    return fn, {name: k for k, name in enumerate(_library.manifest()["hybrid"]["gait_fields"])}
+
+
+def generated_gait(u0: float, t_set: float, params: Params, model: str,
+                   guess: tuple[float, float]) -> tuple[int, dict[str, float]]:
+    """One call of the generated route (rimless_hybrid_fixed_point, C): its acceptance status and the
+    gait vector by field name (rimless_hybrid.h). Thread-safe: the buffers are this call's own.
+
+    Parameters
+    ----------
+    u0 : float
+        Torque [N·m].
+    t_set : float
+        Settling time [s].
+    params : Params
+        The walker.
+    model : {"nonlinear", "linear"}
+        The stance model.
+    guess : (float, float)
+        Newton's start: the post-impact velocity [rad/s] and the passive duration [s].
+
+    Returns
+    -------
+    (int, dict)
+        The status code (0: every check passed) and the gait's fields.
+    """
+    from rimless import analytic
+    fn, fields = _generated_api()
+    gait = (ctypes.c_double * len(fields))()
+    start = (ctypes.c_double * 2)(*guess)
+    status = fn(analytic._cparams(params), _library.manifest()["hybrid"]["models"].index(model),
+                u0, t_set, start, gait)
+    return status, {name: gait[k] for name, k in fields.items()}
 
 
 def _fixed_point_generated(u0: float, t_set: float, params: Params, model: str, v0: float) -> FixedPoint | None:
@@ -409,21 +445,10 @@ def _fixed_point_generated(u0: float, t_set: float, params: Params, model: str, 
         return None  # no linear period to start τ from: the CVODES route searches instead
     if params.omega * period > RK_MAX_STEP_ANGLE:
         return None  # a long step for the fixed resolution: CVODES chooses its own steps
-    tau0 = period - t_set
-    fn, k = _generated(model)
-    gait = fn([v0, tau0], u0, t_set, _param_vector(params)).full().ravel()
-    _, th_minus, _ = _impact(params)
-    v = gait[k["thd_plus"]]
-    checked = (np.all(np.isfinite(gait))
-               and max(abs(gait[k["residual_theta"]]), abs(gait[k["residual_velocity"]])) <= 1e-11 * max(1.0, v)
-               and v > 0 and gait[k["tau"]] > 0
-               and gait[k["thd_torque_end"]] > 0 and gait[k["theta_torque_end"]] < th_minus
-               and gait[k["energy_margin"]] > 0
-               and (model != "nonlinear" or gait[k["min_normal_reaction"]] >= 0))
-    if not checked:
+    status, gait = generated_gait(u0, t_set, params, model, (v0, period - t_set))
+    if status:
         return None
-    return FixedPoint(float(gait[k["thd_minus"]]), float(v), t_set + float(gait[k["tau"]]),
-                      float(gait[k["multiplier"]]), "rk")
+    return FixedPoint(gait["thd_minus"], gait["thd_plus"], t_set + gait["tau"], gait["multiplier"], "rk")
 
 
 def _fixed_point_cvodes(u0: float, t_set: float, params: Params, model: str, v0: float,

@@ -178,3 +178,70 @@ def test_array_results_do_not_depend_on_threads():
 def test_set_num_threads_rejects_non_counts(bad):
     with pytest.raises(ValueError, match="non-negative integer"):
         analytic.set_num_threads(bad)
+
+
+def _qbar_batch():
+    lib = rimless._library.load()
+    fn = lib.rimless_qbar_batch
+    dp, ip = ctypes.POINTER(ctypes.c_double), ctypes.POINTER(ctypes.c_int)
+    fn.argtypes = [ctypes.c_void_p, dp, dp, ctypes.c_size_t, dp, ip]
+    fn.restype = ctypes.c_int
+    return fn, dp, ip
+
+
+def test_batch_aliasing_rule():
+    """rimless.h: inputs may overlap each other; an output overlapping an input or the other output is
+    refused with -OVERLAPPING_BUFFERS and nothing is written."""
+    fn, dp, ip = _qbar_batch()
+    params = analytic._cparams(rimless.Params())
+    overlapping = -[c for c, n in analytic._STATUS_NAMES.items() if n == "OVERLAPPING_BUFFERS"][0]
+    x = np.linspace(0.01, 0.2, 64)
+    same = np.empty(64)
+    assert fn(params, x.ctypes.data_as(dp), x.ctypes.data_as(dp), 64, same.ctypes.data_as(dp), None) == 0
+    assert np.array_equal(same, analytic.qbar(x, x))
+    u0, t_set = np.linspace(0, 1, 64), np.full(64, 0.1)
+    before = u0.copy()
+    for out in (u0, u0[10:]):          # the input itself, and a shifted view into it
+        assert fn(params, u0.ctypes.data_as(dp), t_set.ctypes.data_as(dp), out.size, out.ctypes.data_as(dp),
+                  None) == overlapping
+        assert np.array_equal(u0, before)
+    out = np.empty(64)
+    status = out.view(np.intc)[:64]    # status inside out
+    assert fn(params, u0.ctypes.data_as(dp), t_set.ctypes.data_as(dp), 64, out.ctypes.data_as(dp),
+              status.ctypes.data_as(ip)) == overlapping
+
+
+def test_hybrid_c_route_gives_the_python_verdict():
+    """rimless_hybrid_fixed_point with its own guess (the analytic gait) accepts where rimless.hybrid's
+    generated route does, with the same bits, and names each failed check."""
+    from rimless import hybrid
+    lib = rimless._library.load()
+    fn = lib.rimless_hybrid_fixed_point
+    n = len(rimless._library.manifest()["hybrid"]["gait_fields"])
+    fields = rimless._library.manifest()["hybrid"]["gait_fields"]
+    fn.argtypes = [ctypes.c_void_p, ctypes.c_int, ctypes.c_double, ctypes.c_double, ctypes.c_void_p, ctypes.c_void_p]
+    p = rimless.Params()
+    names_of = analytic._STATUS_NAMES.__getitem__
+    for model_index, model in enumerate(rimless._library.manifest()["hybrid"]["models"]):
+        verdicts = []
+        for u0, t_set in ((1.0, 0.1), (0.5, 0.05), (-0.3, 0.1), (1.5, 0.15), (0.2, 0.02)):
+            gait = (ctypes.c_double * n)()
+            status = fn(analytic._cparams(p), model_index, u0, t_set, None, gait)
+            fp = hybrid.fixed_point(u0, t_set, p, model)
+            verdicts.append(names_of(status))
+            assert (status == 0) == (fp.integrator == "rk"), (model, u0, t_set, names_of(status))
+            if status == 0:
+                assert gait[fields.index("multiplier")] == fp.multiplier
+                assert gait[fields.index("thd_plus")] == fp.thd_plus
+            else:   # a long step (ωT > 2.5 at the gait found): CVODES decided in Python
+                assert names_of(status) == "STEP_TOO_LONG"
+                assert gait[fields.index("step_angle")] > hybrid.RK_MAX_STEP_ANGLE
+        assert verdicts.count("OK") >= 4, verdicts
+    gait = (ctypes.c_double * n)()
+    names = analytic._STATUS_NAMES
+    assert names[fn(analytic._cparams(p), 0, 1.0, 0.7, None, gait)] == "SETTLING_TIME"   # no analytic start
+    assert names[fn(analytic._cparams(p), 0, 1.0, 0.7, (ctypes.c_double * 2)(1.3, 0.5), gait)] in (
+        "SETTLING_TIME", "NO_FIXED_POINT", "NONFINITE_RESULT")
+    assert names[fn(analytic._cparams(p), 5, 1.0, 0.1, None, gait)] == "UNKNOWN_MODEL"
+    assert names[fn(analytic._cparams(p), 0, math.nan, 0.1, None, gait)] == "NONFINITE_INPUT"
+    assert all(math.isnan(v) for v in gait)

@@ -78,10 +78,10 @@ def test_flight_in_the_nonlinear_model():
         hybrid.fixed_point(0.0, 0.0, p, "nonlinear")
     assert err.value.reason == "FLIGHT" and "normal reaction" in str(err.value)
     # The generated route finds the gait but its own flight check rejects it (so CVODES decides).
-    fn, field = hybrid._generated("nonlinear")
-    guess = [hybrid._initial_guess(0.0, 0.0, p, "nonlinear"), analytic.linear_period(0.0, 0.0, p)]
-    gait = fn(guess, 0.0, 0.0, [p.M, p.l, p.g, p.alpha, p.phi]).full().ravel()
-    assert abs(gait[field["residual_theta"]]) < 1e-12 and gait[field["min_normal_reaction"]] < 0
+    guess = (hybrid._initial_guess(0.0, 0.0, p, "nonlinear"), analytic.linear_period(0.0, 0.0, p))
+    status, gait = hybrid.generated_gait(0.0, 0.0, p, "nonlinear", guess)
+    assert analytic._STATUS_NAMES[status] == "FLIGHT"
+    assert abs(gait["residual_theta"]) < 1e-12 and gait["min_normal_reaction"] < 0
     # The linear model has no ground reaction and walks there.
     linear = hybrid.fixed_point(0.0, 0.0, p, "linear")
     assert linear.thd_plus > 0 and linear.integrator == "rk"
