@@ -73,6 +73,7 @@ def test_c_example_builds_through_pkg_config(root, c_prefix, tmp_path):
     out = _qbar_example_output(exe, env={**os.environ, "LD_LIBRARY_PATH": str(c_prefix / "lib")})
     assert out["qbar"] == analytic.qbar(1.0, 0.1)
     assert out["steady_velocity"] == analytic.steady_velocity(1.0, 0.1)
+    assert out["floquet_nonlinear"] == hybrid.floquet_qbar(1.0, 0.1, model="nonlinear")
 
 
 def test_c_example_builds_through_cmake_find_package(root, c_prefix, tmp_path):
@@ -86,6 +87,7 @@ def test_c_example_builds_through_cmake_find_package(root, c_prefix, tmp_path):
     out = _qbar_example_output(tmp_path / "build" / "qbar")   # CMake's build RPATH finds the library
     assert out["qbar"] == analytic.qbar(1.0, 0.1)
     assert out["linear_period"] == analytic.linear_period(1.0, 0.1)
+    assert out["period_nonlinear"] == hybrid.fixed_point(1.0, 0.1, model="nonlinear").period
 
 
 SMOKE = """
