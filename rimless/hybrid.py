@@ -223,9 +223,32 @@ def _check_flight(torque_states, passive_states, u0, t_set, params, model) -> No
 
 def step(thd_plus: float, u0: float, t_set: float, params: Params | None = None,
          model: str = "nonlinear", multiplier: bool = False) -> Step:
-    """One stance phase from the post-impact velocity θ̇⁺, and the impact that ends it.
+    """One stance phase from the post-impact velocity θ̇⁺, and the impact that ends it (CVODES).
 
-    With multiplier=True the result also carries dθ̇⁻/dθ̇⁺ from CasADi's forward sensitivities.
+    Parameters
+    ----------
+    thd_plus : float
+        Post-impact angular velocity θ̇⁺ [rad/s].
+    u0 : float
+        Torque held after each impact [N·m].
+    t_set : float
+        Settling time: how long the torque is held [s].
+    params : Params, optional
+        The walker (default: the paper's).
+    model : {"nonlinear", "linear"}
+        The stance dynamics: (13), or its linearisation (14).
+    multiplier : bool
+        Also compute dθ̇⁻/dθ̇⁺ of this step, from CasADi's sensitivities.
+
+    Returns
+    -------
+    Step
+        θ̇⁻ and the next θ̇⁺ [rad/s], the step period [s], the multiplier (NaN unless asked).
+
+    Raises
+    ------
+    GaitError
+        Where the step fails (falls back, impact before T_set, flight, ...); `.reason` names it.
     """
     _check_model(model)
     params = params or default_params()
@@ -258,7 +281,35 @@ class Simulation:
 
 def simulate(thd0_plus: float, u0: float, t_set: float, steps: int, params: Params | None = None,
              model: str = "nonlinear", trajectory: bool = False) -> Simulation:
-    """Walk `steps` steps from θ̇⁺_0. u0 = 0 or t_set = 0 is the passive walker."""
+    """Walk `steps` steps from θ̇⁺_0 (CVODES). u0 = 0 or t_set = 0 is the passive walker.
+
+    Parameters
+    ----------
+    thd0_plus : float
+        The first post-impact velocity θ̇⁺_0 [rad/s].
+    u0 : float
+        Torque held after each impact [N·m].
+    t_set : float
+        Settling time: how long the torque is held [s].
+    params : Params, optional
+        The walker (default: the paper's).
+    model : {"nonlinear", "linear"}
+        The stance dynamics: (13), or its linearisation (14).
+    steps : int
+        Steps to walk (≥ 1).
+    trajectory : bool
+        Also return the dense states (t [s], θ [rad], θ̇ [rad/s]).
+
+    Returns
+    -------
+    Simulation
+        θ̇⁺_0…θ̇⁺_n and θ̇⁻_1…θ̇⁻_n [rad/s], the periods [s], and the trajectory if asked.
+
+    Raises
+    ------
+    GaitError
+        Where a step fails; `.reason` names the condition.
+    """
     _check_model(model)
     if int(steps) != steps or steps < 1:
         raise ValueError(f"steps must be a positive integer, got {steps}")
@@ -379,6 +430,31 @@ def fixed_point(u0: float, t_set: float, params: Params | None = None, model: st
     to RK_MAX_STEP_ANGLE/ω long (FixedPoint.integrator says which route ran). Where that route does not
     give a checked gait, or with integrator="cvodes", CasADi's Newton rootfinder on (θ̇⁺, τ)
     over CVODES decides (tolerance 1e-14), and the result is re-simulated with `step`.
+
+    Parameters
+    ----------
+    u0 : float
+        Torque held after each impact [N·m].
+    t_set : float
+        Settling time: how long the torque is held [s].
+    params : Params, optional
+        The walker (default: the paper's).
+    model : {"nonlinear", "linear"}
+        The stance dynamics: (13), or its linearisation (14).
+    guess : float, optional
+        θ̇⁺ to start Newton from [rad/s] (default: the analytic linear gait, else a scan).
+    integrator : {"rk", "cvodes"}
+        The route (see above).
+
+    Returns
+    -------
+    FixedPoint
+        θ̇⁻ and θ̇⁺ [rad/s], the period [s], the Floquet multiplier [1] and the route taken.
+
+    Raises
+    ------
+    GaitError
+        Where the walker has no gait; `.reason` names the condition.
     """
     _check_model(model)
     if integrator not in INTEGRATORS:
@@ -482,8 +558,34 @@ def _fixed_point_cvodes(u0: float, t_set: float, params: Params, model: str, v0:
 
 def floquet_qbar(u0: float, t_set: float, params: Params | None = None, model: str = "nonlinear",
                  integrator: str = "rk") -> float:
-    """dθ̇⁻_{i+1}/dθ̇⁺_i at the fixed point: CasADi sensitivities through the impact (no finite
-    differences), including the event-time correction (see `fixed_point` for the two routes)."""
+    """The exact Floquet multiplier dθ̇⁻_{i+1}/dθ̇⁺_i at the fixed point, the simulated walker's Q̄.
+
+    CasADi sensitivities through the impact (no finite differences), including the event-time
+    correction; see `fixed_point` for the two routes.
+
+    Parameters
+    ----------
+    u0 : float
+        Torque held after each impact [N·m].
+    t_set : float
+        Settling time: how long the torque is held [s].
+    params : Params, optional
+        The walker (default: the paper's).
+    model : {"nonlinear", "linear"}
+        The stance dynamics: (13), or its linearisation (14).
+    integrator : {"rk", "cvodes"}
+        "rk": the generated C route, with CVODES where it does not apply; "cvodes": CVODES only.
+
+    Returns
+    -------
+    float
+        The multiplier [1] (dimensionless); |Q̄| < 1 is a stable gait.
+
+    Raises
+    ------
+    GaitError
+        Where the walker has no gait; `.reason` names the condition.
+    """
     return fixed_point(u0, t_set, params, model, integrator=integrator).multiplier
 
 
@@ -491,7 +593,32 @@ def paper_qbar(u0: float, t_set: float, params: Params | None = None, model: str
                d0: float = 0.2, steps: int = 5) -> tuple[float, np.ndarray]:
     """Eq. (51): the mean of Q̄_i (50) over the first `steps` steps from θ̇⁺_0 = θ̇⁺_eq + d0.
 
-    Errors are taken about the model's own fixed point. Returns (mean, per-step Q̄_i).
+    Errors are taken about the model's own fixed point (CVODES, like the simulation).
+
+    Parameters
+    ----------
+    u0 : float
+        Torque held after each impact [N·m].
+    t_set : float
+        Settling time: how long the torque is held [s].
+    params : Params, optional
+        The walker (default: the paper's).
+    model : {"nonlinear", "linear"}
+        The stance dynamics: (13), or its linearisation (14).
+    d0 : float
+        Initial error of the post-impact velocity [rad/s], non-zero.
+    steps : int
+        Steps averaged.
+
+    Returns
+    -------
+    (float, ndarray)
+        The mean [1] and the per-step Q̄_i [1].
+
+    Raises
+    ------
+    GaitError
+        Where the walker has no gait or a perturbed step fails.
     """
     params = params or default_params()
     if d0 == 0 or not math.isfinite(d0):
@@ -506,11 +633,33 @@ def paper_qbar(u0: float, t_set: float, params: Params | None = None, model: str
 
 def deadbeat_u0(t_set: float, params: Params | None = None, model: str = "nonlinear",
                 tol: float = 1e-12, max_iter: int = 20) -> float:
-    """The torque u0 with floquet_qbar(u0, t_set) = 0 in the simulated model.
+    """The torque u0 with floquet_qbar(u0, t_set) = 0 in the simulated model: a deadbeat gait.
 
     Newton in u0 from the closed-form deadbeat torque (rimless.analytic.deadbeat_u0_candidate),
-    with dQ̄/du0 by CasADi AD through the fixed point; every iterate is a verified gait. Raises
-    GaitError where the iteration leaves the feasible gaits or does not converge.
+    with dQ̄/du0 by CasADi AD through the fixed point; every iterate is a verified gait.
+
+    Parameters
+    ----------
+    t_set : float
+        Settling time [s], > 0.
+    params : Params, optional
+        The walker (default: the paper's).
+    model : {"nonlinear", "linear"}
+        The stance dynamics.
+    tol : float
+        |Q̄| at which Newton stops [1].
+    max_iter : int
+        Newton iterations at most.
+
+    Returns
+    -------
+    float
+        The deadbeat torque u0 [N·m].
+
+    Raises
+    ------
+    GaitError
+        Where the iteration leaves the feasible gaits or does not converge.
     """
     from rimless import analytic
     _check_model(model)

@@ -1,0 +1,62 @@
+"""What a user of the package relies on: one version, a licence on every generated file, run-time
+imports limited to the declared dependencies, and every public function documented with units."""
+from __future__ import annotations
+
+import importlib.metadata
+import inspect
+import re
+import subprocess
+import sys
+
+import rimless
+from rimless import analytic, hybrid
+
+
+def test_version_is_written_once_and_agrees_everywhere(root):
+    assert importlib.metadata.version("rimless") == rimless.__version__
+    assert re.search(r"^version: (\S+)$", (root / "CITATION.cff").read_text(), re.M).group(1) == rimless.__version__
+    assert f"## {rimless.__version__} " in (root / "CHANGELOG.md").read_text()
+    versions = [f for f in root.rglob("*.py") if ".venv" not in f.parts
+                and re.search(r"^__version__ =", f.read_text(), re.M)]
+    assert [f.relative_to(root).as_posix() for f in versions] == ["rimless/_version.py"]
+
+
+def test_declared_dependencies_are_the_run_time_imports():
+    requires = importlib.metadata.requires("rimless")
+    assert sorted(r.split(">")[0] for r in requires if "extra ==" not in r) == ["casadi", "numpy"]
+    probe = ("import sys, rimless, rimless.hybrid, rimless.cli; "
+             "print(' '.join(sorted({m.split('.')[0] for m in sys.modules})))")
+    loaded = set(subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, check=True).stdout.split())
+    for heavy in ("sympy", "jinja2", "matplotlib", "scipy", "mpmath", "tqdm", "derivations", "codegen"):
+        assert heavy not in loaded, heavy
+
+
+def test_every_generated_file_names_the_licence(root):
+    for path in sorted((root / "generated").rglob("*")):
+        if path.is_file() and path.suffix != ".casadi":
+            assert "SPDX-License-Identifier: MIT" in path.read_text()[:600], path
+    assert "MIT License" in (root / "LICENSE").read_text()
+
+
+def _public_functions():
+    for module in (analytic, hybrid):
+        for name, fn in inspect.getmembers(module, inspect.isfunction):
+            if not name.startswith("_") and fn.__module__ == module.__name__:
+                yield f"{module.__name__}.{name}", fn
+
+
+# Functions of no physical quantity, whose docstrings have no unit to state.
+UNITLESS = {"rimless.analytic.num_threads", "rimless.analytic.set_num_threads", "rimless.analytic.status_message"}
+
+
+def test_public_functions_have_numpydoc_with_units_and_type_hints():
+    undocumented = []
+    for name, fn in _public_functions():
+        doc = inspect.getdoc(fn) or ""
+        hints = inspect.signature(fn)
+        missing_hints = [p for p, v in hints.parameters.items() if v.annotation is inspect.Parameter.empty]
+        sections = "Returns\n-------" in doc and ("Parameters\n----------" in doc or not hints.parameters)
+        units = name in UNITLESS or re.search(r"\[(N·m|s|rad|rad/s|1)\]", doc)
+        if not sections or not units or missing_hints or hints.return_annotation is inspect.Signature.empty:
+            undocumented.append(name)
+    assert undocumented == [], undocumented
