@@ -25,7 +25,9 @@ import ctypes
 import dataclasses
 import functools
 import math
-from typing import Any
+import threading
+from collections.abc import Callable
+from typing import Any, TypeVar, cast
 
 import casadi as ca
 import numpy as np
@@ -47,6 +49,24 @@ PASSIVE_SAMPLES = 16    # states sampled along θ in the passive phase
 DENSE_SAMPLES = 40      # states per phase in simulate(trajectory=True)
 
 
+# CasADi Functions keep per-call memory in the Function object, and CVODES's memory is not safe
+# to share: calls from several threads at once corrupted the heap (measured: 3 aborts in 5 runs
+# of 3 threads). Every CasADi call of this module is serialised by this lock; the generated C
+# route (generated_gait) is reentrant and runs outside it, in parallel. Re-entrant, since the
+# public functions call one another.
+_CASADI_LOCK = threading.RLock()
+_F = TypeVar("_F", bound=Callable[..., Any])
+
+
+def _serialised(fn: _F) -> _F:
+    """Run fn under _CASADI_LOCK."""
+    @functools.wraps(fn)
+    def locked(*args: Any, **kwargs: Any) -> Any:
+        with _CASADI_LOCK:
+            return fn(*args, **kwargs)
+    return cast(_F, locked)
+
+
 @functools.cache
 def _load(name: str) -> ca.Function:
     return ca.Function.load(str(_library.casadi_dir() / f"{name}.casadi"))
@@ -61,6 +81,7 @@ def _check_model(model: str) -> None:
         raise ValueError(f"model must be one of {MODELS}, got {model!r}")
 
 
+@_serialised
 @functools.cache
 def _machinery(model: str) -> dict:
     """CasADi integrators and rootfinders for one model, built once."""
@@ -140,6 +161,7 @@ def _machinery(model: str) -> dict:
     }
 
 
+@_serialised
 @functools.lru_cache(maxsize=64)
 def _impact(params: Params) -> tuple[float, float, float]:
     """(θ⁺, θ⁻, cos α) of the impact, from the derivation's Functions; parameter-only, so
@@ -176,6 +198,7 @@ def _validate_inputs(u0: float, t_set: float, thd_plus: float | None = None) -> 
         raise GaitError("FALLS_BACK", f"post-impact velocity must be positive to walk forward, got {thd_plus}")
 
 
+@_serialised
 def _checked_impact_guess(thd_plus: float, u0: float, t_set: float, params: Params, model: str) -> float:
     """Integrate the torque phase, check every failure mode, and return the passive duration τ
     from the by-angle integration, to start the impact-time Newton iteration."""
@@ -221,6 +244,7 @@ def _check_flight(torque_states, passive_states, u0, t_set, params, model) -> No
                     f"theta={th[k]:.4g} rad, thd={thd[k]:.4g} rad/s", u0, t_set, params, model)
 
 
+@_serialised
 def step(thd_plus: float, u0: float, t_set: float, params: Params | None = None,
          model: str = "nonlinear", multiplier: bool = False) -> Step:
     """One stance phase from the post-impact velocity θ̇⁺, and the impact that ends it (CVODES).
@@ -279,6 +303,7 @@ class Simulation:
     thd: np.ndarray | None = None
 
 
+@_serialised
 def simulate(thd0_plus: float, u0: float, t_set: float, steps: int, params: Params | None = None,
              model: str = "nonlinear", trajectory: bool = False) -> Simulation:
     """Walk `steps` steps from θ̇⁺_0 (CVODES). u0 = 0 or t_set = 0 is the passive walker.
@@ -335,6 +360,7 @@ def simulate(thd0_plus: float, u0: float, t_set: float, steps: int, params: Para
     return Simulation(np.array(plus), np.array(minus), np.array(periods))
 
 
+@_serialised
 def _dense(thd_plus, u0, t_set, period, params, model):
     """States on a fine time grid through one step (for plots)."""
     m = _machinery(model)
@@ -370,6 +396,7 @@ def _initial_guess(u0, t_set, params, model) -> float:
         return _scan_guess(u0, t_set, params, model)
 
 
+@_serialised
 def _scan_guess(u0, t_set, params, model, samples: int = 33, max_steps: int = 300) -> float:
     """Find a fixed point of P(θ̇⁺) = cos α θ̇⁻(θ̇⁺) without the analytic solution.
 
@@ -527,6 +554,7 @@ def _fixed_point_generated(u0: float, t_set: float, params: Params, model: str, 
     return FixedPoint(gait["thd_minus"], gait["thd_plus"], t_set + gait["tau"], gait["multiplier"], "rk")
 
 
+@_serialised
 def _fixed_point_cvodes(u0: float, t_set: float, params: Params, model: str, v0: float,
                         retry: bool) -> FixedPoint:
     m = _machinery(model)
@@ -589,6 +617,7 @@ def floquet_qbar(u0: float, t_set: float, params: Params | None = None, model: s
     return fixed_point(u0, t_set, params, model, integrator=integrator).multiplier
 
 
+@_serialised
 def paper_qbar(u0: float, t_set: float, params: Params | None = None, model: str = "nonlinear",
                d0: float = 0.2, steps: int = 5) -> tuple[float, np.ndarray]:
     """Eq. (51): the mean of Q̄_i (50) over the first `steps` steps from θ̇⁺_0 = θ̇⁺_eq + d0.
@@ -631,6 +660,7 @@ def paper_qbar(u0: float, t_set: float, params: Params | None = None, model: str
     return float(np.mean(q_i)), q_i
 
 
+@_serialised
 def deadbeat_u0(t_set: float, params: Params | None = None, model: str = "nonlinear",
                 tol: float = 1e-12, max_iter: int = 20) -> float:
     """The torque u0 with floquet_qbar(u0, t_set) = 0 in the simulated model: a deadbeat gait.
