@@ -8,6 +8,7 @@ STAMP  := $(VENV)/.installed
 PARAMS ?= params/paper.toml
 
 DERIVED  := generated/derived.json generated/equations.tex generated/errata.json
+CODEGEN_STAMP := generated/c/manifest.json
 DERIVE_SRC := $(wildcard derivations/*.py) params/paper.toml
 
 .DEFAULT_GOAL := help
@@ -29,8 +30,10 @@ $(STAMP): requirements.lock
 # It depends on the generated files only, not on the stages that write them, so that `make test`
 # never regenerates generated/ (the sync tests must see a stale tree).
 INSTALLED := build/.installed
-INSTALL_INPUTS := $(wildcard generated/c/* generated/casadi/*) params/paper.toml CMakeLists.txt \
-	$(wildcard cmake/*) pyproject.toml rimless/_version.py
+# (generated/c/manifest.json is left out: it is codegen's target, and naming it would pull codegen
+# in; codegen rewrites the C sources with it, so their times stand for it.)
+INSTALL_INPUTS := $(filter-out $(CODEGEN_STAMP),$(wildcard generated/c/* generated/casadi/*)) params/paper.toml \
+	CMakeLists.txt $(wildcard cmake/*) pyproject.toml rimless/_version.py
 $(INSTALLED): $(INSTALL_INPUTS) | $(STAMP)
 	$(VENV)/bin/pip install --quiet --disable-pip-version-check --no-build-isolation --no-deps -e .
 	@mkdir -p $(@D); touch $@
@@ -43,7 +46,6 @@ derive: $(DERIVED)  ## derive every equation with SymPy → generated/{derived.j
 
 # ---- 2. codegen (CasADi) -----------------------------------------------------------------------
 CODEGEN_SRC := $(wildcard codegen/*.py codegen/templates/*)
-CODEGEN_STAMP := generated/c/manifest.json
 $(CODEGEN_STAMP): generated/derived.json $(CODEGEN_SRC) | $(STAMP)
 	$(PY) -m codegen.generate generated
 
