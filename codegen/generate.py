@@ -36,6 +36,10 @@ WRAPPER_STATUSES = (
     ("FLIGHT", "the slope-normal contact reaction turns negative: the wheel leaves the ground"),
     ("STEP_TOO_LONG", "the step is longer than the generated route resolves (omega T above its bound)"),
     ("UNKNOWN_MODEL", "model is not one of rimless_model"),
+    # Failures only rimless.hybrid (Python, CVODES) meets; listed here so that one vocabulary,
+    # this enum, names every reason.
+    ("INTEGRATOR_FAILED", "the CVODES integration or a Newton iteration of CasADi failed"),
+    ("INITIAL_ERROR_UNRESOLVED", "the initial error d0 of Eq. (51) is below what the integrator resolves"),
 )
 
 

@@ -19,8 +19,9 @@ import numpy as np
 import numpy.typing as npt
 
 from rimless import _library
+from rimless._inputs import real, real_array
 from rimless.errors import GaitError
-from rimless.params import Params, default_params
+from rimless.params import Params, resolve_params
 
 _DOUBLE_P = ctypes.POINTER(ctypes.c_double)
 _INT_P = ctypes.POINTER(ctypes.c_int)
@@ -89,8 +90,19 @@ def _describe(params: Params) -> str:
     return f"M={params.M:g}, l={params.l:g}, g={params.g:g}, alpha={params.alpha:.6g}, phi={params.phi:.6g}"
 
 
-def _is_scalar(a: Any) -> bool:
-    return type(a) is float or type(a) is int or np.ndim(a) == 0
+def _scalars(names: list[str], args: tuple) -> tuple[float, ...] | None:
+    """The arguments as floats when every one is a scalar (rimless._inputs' rule), else None."""
+    values = []
+    for name, a in zip(names, args):
+        if type(a) is float:
+            values.append(a)
+        elif type(a) is int:
+            values.append(real(name, a))
+        elif np.ndim(a) > 0:
+            return None
+        else:
+            values.append(real(name, a))
+    return tuple(values)
 
 
 def _batch(b: _Bound, args: tuple, cparams: Any, codes: bool = True) -> tuple[np.ndarray, np.ndarray, tuple]:
@@ -99,7 +111,7 @@ def _batch(b: _Bound, args: tuple, cparams: Any, codes: bool = True) -> tuple[np
     Without `codes` the C call records no status (NaN marks the invalid points), which saves
     writing, and first touching, 4 bytes per point; the status array is then empty.
     """
-    arrays = np.broadcast_arrays(*(np.asarray(a, dtype=float) for a in args))
+    arrays = np.broadcast_arrays(*(real_array(n, a) for n, a in zip(b.spec["inputs"], args)))
     flat = [np.ascontiguousarray(a.ravel()) for a in arrays]
     n = flat[0].size
     out = np.empty((n, b.n_value))
@@ -111,20 +123,20 @@ def _batch(b: _Bound, args: tuple, cparams: Any, codes: bool = True) -> tuple[np
 
 def _resolve(name: str, params: Params | None) -> tuple[_Bound, Params, Any]:
     b = _bound(name)
-    if params is None:
-        params = default_params()
+    params = resolve_params(params)
     cparams = params.__dict__.get("_cparams")
     return b, params, (cparams[1] if cparams is not None else _cparams(params))
 
 
 def _call(name: str, args: tuple, params: Params | None, vector: bool = False) -> Any:
     b, params, cparams = _resolve(name, params)
-    if all(map(_is_scalar, args)):
+    scalars = _scalars(b.spec["inputs"], args)
+    if scalars is not None:
         # Scalar fast path: one ctypes call into a buffer of this call's own, no NumPy.
         out = b.out_type()
-        status = b.scalar(cparams, *args, out)
+        status = b.scalar(cparams, *scalars, out)
         if status:
-            raise _error(status, name, tuple(float(a) for a in args), params)
+            raise _error(status, name, scalars, params)
         if b.n_value == 1 and not vector:
             return out[0]
         return tuple(out)

@@ -33,8 +33,9 @@ import casadi as ca
 import numpy as np
 
 from rimless import _library
+from rimless._inputs import count, real
 from rimless.errors import GaitError
-from rimless.params import Params, default_params
+from rimless.params import Params, resolve_params
 
 MODELS = ("nonlinear", "linear")
 # CVODES settings. The stance flow is smooth and not stiff, so Adams (orders up to 12) with
@@ -42,7 +43,10 @@ MODELS = ("nonlinear", "linear")
 # the linear model's fixed point and Floquet multiplier agree with the closed forms to 1.1e-12
 # (BDF: 1.4e-11; tolerance 1e-13: 1.4e-10), a hundred times inside the 1e-10 asked for.
 INTEGRATOR_OPTIONS: dict[str, Any] = {"abstol": 1e-14, "reltol": 1e-14, "max_num_steps": 100000,
-                      "linear_multistep_method": "adams", "nonlinear_solver_iteration": "functional"}
+                      "linear_multistep_method": "adams", "nonlinear_solver_iteration": "functional",
+                      # A failed integration raises, and becomes a GaitError naming it; CVODES's and
+                      # CasADi's own messages on the way there would only flood stderr.
+                      "disable_internal_warnings": True, "show_eval_warnings": False}
 ROOTFINDER_OPTIONS: dict[str, Any] = {"abstol": 1e-14, "max_iter": 30, "error_on_fail": True}
 TORQUE_SAMPLES = 8      # states sampled in the torque phase (flight check, trajectories)
 PASSIVE_SAMPLES = 16    # states sampled along θ in the passive phase
@@ -63,7 +67,14 @@ def _serialised(fn: _F) -> _F:
     @functools.wraps(fn)
     def locked(*args: Any, **kwargs: Any) -> Any:
         with _CASADI_LOCK:
-            return fn(*args, **kwargs)
+            try:
+                return fn(*args, **kwargs)
+            except RuntimeError as exc:
+                # CVODES or a rootfinder gave up (too many steps, a singular Jacobian, ...): a
+                # failure of this point, said in the vocabulary every other failure uses.
+                detail = str(exc).strip().splitlines()[-1][:200] if str(exc).strip() else type(exc).__name__
+                raise GaitError("INTEGRATOR_FAILED", f"{fn.__name__.lstrip('_')}: the CasADi integrator or "
+                                f"rootfinder failed ({detail})") from None
     return cast(_F, locked)
 
 
@@ -186,16 +197,19 @@ def _fail(reason: str, message: str, u0: float, t_set: float, params: Params, mo
                              f"alpha={params.alpha:.6g}, phi={params.phi:.6g})")
 
 
-def _validate_inputs(u0: float, t_set: float, thd_plus: float | None = None) -> None:
-    """The control (u0, T_set), and the post-impact velocity where there is one."""
-    given = (("thd_plus", thd_plus),) if thd_plus is not None else ()
-    for name, value in given + (("u0", u0), ("t_set", t_set)):
-        if not math.isfinite(value):
+def _validate_inputs(u0: Any, t_set: Any, thd_plus: Any = None) -> tuple[float, float, float | None]:
+    """The control (u0, T_set), and the post-impact velocity where there is one, as floats
+    (rimless._inputs' rule), each checked."""
+    u0, t_set = real("u0", u0), real("t_set", t_set)
+    thd = None if thd_plus is None else real("thd_plus", thd_plus)
+    for name, value in (("thd_plus", thd), ("u0", u0), ("t_set", t_set)):
+        if value is not None and not math.isfinite(value):
             raise GaitError("NONFINITE_INPUT", f"{name} must be finite, got {value}")
     if t_set < 0:
         raise GaitError("T_SET_NONNEGATIVE", f"settling time T_set must be >= 0, got {t_set}")
-    if thd_plus is not None and thd_plus <= 0:
-        raise GaitError("FALLS_BACK", f"post-impact velocity must be positive to walk forward, got {thd_plus}")
+    if thd is not None and thd <= 0:
+        raise GaitError("FALLS_BACK", f"post-impact velocity must be positive to walk forward, got {thd}")
+    return u0, t_set, thd
 
 
 @_serialised
@@ -275,9 +289,9 @@ def step(thd_plus: float, u0: float, t_set: float, params: Params | None = None,
         Where the step fails (falls back, impact before T_set, flight, ...); `.reason` names it.
     """
     _check_model(model)
-    params = params or default_params()
-    thd_plus, u0, t_set = float(thd_plus), float(u0), float(t_set)
-    _validate_inputs(u0, t_set, thd_plus)
+    params = resolve_params(params)
+    thd_plus = real("thd_plus", thd_plus)
+    u0, t_set, _ = _validate_inputs(u0, t_set, thd_plus)
     tau_guess = _checked_impact_guess(thd_plus, u0, t_set, params, model)
     m = _machinery(model)
     fn = m["step_sensitivity"] if multiplier else m["step"]
@@ -336,10 +350,9 @@ def simulate(thd0_plus: float, u0: float, t_set: float, steps: int, params: Para
         Where a step fails; `.reason` names the condition.
     """
     _check_model(model)
-    if int(steps) != steps or steps < 1:
-        raise ValueError(f"steps must be a positive integer, got {steps}")
-    params = params or default_params()
-    v = float(thd0_plus)
+    steps = count("steps", steps, 1, MAX_STEPS)
+    params = resolve_params(params)
+    v = real("thd0_plus", thd0_plus)
     plus, minus, periods = [v], [], []
     ts, ths, thds, t0 = [], [], [], 0.0
     for _ in range(int(steps)):
@@ -440,6 +453,16 @@ def _scan_guess(u0, t_set, params, model, samples: int = 33, max_steps: int = 30
 
 
 INTEGRATORS = ("rk", "cvodes")
+# Steps a simulation or Eq. (51) may take: each costs milliseconds, so this bounds a call to
+# about a minute, and a typo (steps = 10**9) is refused rather than run.
+MAX_STEPS = 10_000
+# CVODES (tolerances 1e-14) resolves θ̇ to about 1e-14 rad/s: paper_qbar with d0 = 1e-14 was off
+# by 0.19 in Q̄_i. From |d0| ≥ 1e-6 max(1, θ̇⁺) that noise is at most about 1e-8 of Q̄_i.
+MIN_RELATIVE_D0 = 1e-6
+# The torque phase grows deviations as e^{ωt}: a gait with T* > T_set ≫ 1/ω starts within
+# e^{-ωT_set} of the stable manifold of the upright equilibrium, which double precision cannot
+# resolve beyond ωT_set = ln(1/ε) ≈ 36. Such T_set are refused at once (a scan over them took 50 s).
+MAX_TORQUE_ANGLE = 36.0
 # The generated route takes a fixed number of steps per phase, so its error grows with the step's
 # length in units of 1/ω, about as (ωT)⁶; its bound lives in codegen/hybrid.py (MAX_STEP_ANGLE),
 # and the generated check (rimless_hybrid_check_gait) applies it to the gait found. Here it routes
@@ -486,10 +509,13 @@ def fixed_point(u0: float, t_set: float, params: Params | None = None, model: st
     _check_model(model)
     if integrator not in INTEGRATORS:
         raise ValueError(f"integrator must be one of {INTEGRATORS}, got {integrator!r}")
-    params = params or default_params()
-    u0, t_set = float(u0), float(t_set)
-    _validate_inputs(u0, t_set)
-    v0 = _initial_guess(u0, t_set, params, model) if guess is None else float(guess)
+    params = resolve_params(params)
+    u0, t_set, _ = _validate_inputs(u0, t_set)
+    if params.omega * t_set > MAX_TORQUE_ANGLE:
+        raise GaitError("SETTLING_TIME", f"no resolvable gait holds the torque for omega T_set = {params.omega * t_set:.4g} "
+                        f"time constants (at most {MAX_TORQUE_ANGLE:g}): the step would have to start within "
+                        f"e^-{MAX_TORQUE_ANGLE:g} of the unstable equilibrium's manifold (u0={u0:g}, t_set={t_set:g})")
+    v0 = _initial_guess(u0, t_set, params, model) if guess is None else real("guess", guess)
     if integrator == "rk":
         found = _fixed_point_generated(u0, t_set, params, model, v0)
         if found is not None:
@@ -649,12 +675,18 @@ def paper_qbar(u0: float, t_set: float, params: Params | None = None, model: str
     GaitError
         Where the walker has no gait or a perturbed step fails.
     """
-    params = params or default_params()
-    if d0 == 0 or not math.isfinite(d0):
-        raise GaitError("NONFINITE_INPUT", f"initial error d0 must be finite and non-zero, got {d0}")
+    params = resolve_params(params)
+    d0 = real("d0", d0)
+    steps = count("steps", steps, 1, MAX_STEPS)
+    if not math.isfinite(d0):
+        raise GaitError("NONFINITE_INPUT", f"initial error d0 must be finite, got {d0}")
     # The fixed point from the same CVODES flow as the simulation, so that the errors Q̄_i divide
     # are differences of one integrator's states.
     fp = fixed_point(u0, t_set, params, model, integrator="cvodes")
+    if abs(d0) < MIN_RELATIVE_D0 * max(1.0, fp.thd_plus):
+        raise GaitError("INITIAL_ERROR_UNRESOLVED",
+                        f"initial error d0 = {d0:g} rad/s is below what the integrator resolves: |d0| must be at "
+                        f"least {MIN_RELATIVE_D0:g} x max(1, thd_plus = {fp.thd_plus:.6g} rad/s)")
     sim = simulate(fp.thd_plus + d0, u0, t_set, steps, params, model)
     q_i = (sim.thd_minus - fp.thd_minus) / (sim.thd_plus[:-1] - fp.thd_plus)
     return float(np.mean(q_i)), q_i
@@ -693,8 +725,12 @@ def deadbeat_u0(t_set: float, params: Params | None = None, model: str = "nonlin
     """
     from rimless import analytic
     _check_model(model)
-    params = params or default_params()
-    t_set = float(t_set)
+    params = resolve_params(params)
+    t_set = real("t_set", t_set)
+    tol = real("tol", tol)
+    max_iter = count("max_iter", max_iter, 1, 1000)
+    if not tol > 0:
+        raise ValueError(f"tol must be positive, got {tol}")
     if not math.isfinite(t_set) or t_set <= 0:
         raise GaitError("T_SET_NONNEGATIVE", f"a deadbeat gait needs T_set > 0 (Q̄ = cos α at T_set = 0), got {t_set}")
     u = analytic.deadbeat_u0_candidate(t_set, params)

@@ -7,6 +7,7 @@ import tomllib
 from pathlib import Path
 
 from rimless import _library
+from rimless._inputs import real
 from rimless.errors import GaitError
 
 # The paper's numbers live in params/paper.toml only (installed with the package); Params()
@@ -32,10 +33,7 @@ class Params:
 
     def __post_init__(self) -> None:
         for name in ("M", "l", "g", "alpha", "phi"):
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, (int, float)):
-                raise GaitError("NONFINITE_INPUT", f"Params.{name} must be a real number, got {value!r}")
-            object.__setattr__(self, name, float(value))
+            object.__setattr__(self, name, real(f"Params.{name}", getattr(self, name)))
         # The conditions live in the generated library (derived, never typed here).
         from rimless.analytic import _check_params
         _check_params(self)
@@ -55,6 +53,15 @@ def default_params() -> Params:
 
 
 _DEFAULT_PARAMS: Params | None = None
+
+
+def resolve_params(params: object) -> Params:
+    """The `params` argument of every public function: a Params, or None for the paper's."""
+    if params is None:
+        return default_params()
+    if not isinstance(params, Params):
+        raise TypeError(f"params must be a rimless.Params or None, got {type(params).__name__} {params!r:.60}")
+    return params
 
 
 @dataclasses.dataclass(frozen=True)

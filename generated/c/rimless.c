@@ -36,6 +36,8 @@ const char *rimless_status_message(int status) {
     case RIMLESS_ERR_FLIGHT: return "the slope-normal contact reaction turns negative: the wheel leaves the ground";
     case RIMLESS_ERR_STEP_TOO_LONG: return "the step is longer than the generated route resolves (omega T above its bound)";
     case RIMLESS_ERR_UNKNOWN_MODEL: return "model is not one of rimless_model";
+    case RIMLESS_ERR_INTEGRATOR_FAILED: return "the CVODES integration or a Newton iteration of CasADi failed";
+    case RIMLESS_ERR_INITIAL_ERROR_UNRESOLVED: return "the initial error d0 of Eq. (51) is below what the integrator resolves";
     default: return "unknown status";
   }
 }
@@ -64,6 +66,8 @@ const char *rimless_status_name(int status) {
     case RIMLESS_ERR_FLIGHT: return "FLIGHT";
     case RIMLESS_ERR_STEP_TOO_LONG: return "STEP_TOO_LONG";
     case RIMLESS_ERR_UNKNOWN_MODEL: return "UNKNOWN_MODEL";
+    case RIMLESS_ERR_INTEGRATOR_FAILED: return "INTEGRATOR_FAILED";
+    case RIMLESS_ERR_INITIAL_ERROR_UNRESOLVED: return "INITIAL_ERROR_UNRESOLVED";
     default: return "UNKNOWN";
   }
 }

@@ -1,0 +1,111 @@
+"""One rule for arguments everywhere (rimless._inputs): real numbers in, TypeError for other types,
+GaitError("NONFINITE_INPUT") for overflow, ValueError for bad counts; CasADi failures are GaitErrors."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import rimless
+from rimless import analytic, hybrid
+
+NOT_REAL = ["1.0", b"1", None, 1 + 2j, np.complex128(1), True, np.bool_(False), [1.0, "x"], object(), {}]
+REAL = [1, 1.0, np.float32(1.0), np.float64(1.0), np.int64(1), np.uint8(1), np.array(1.0), np.array(1)]
+
+# (callable of one argument x in the place of u0, the value it must give at x = 1)
+ANALYTIC = [
+    lambda x: analytic.qbar(x, 0.1), lambda x: analytic.eta(x, 0.1), lambda x: analytic.check(x, 0.1),
+    lambda x: analytic.status(x, 0.1), lambda x: analytic.G(x), lambda x: analytic.F_min(x),
+]
+HYBRID = [lambda x: hybrid.step(1.3, x, 0.1), lambda x: hybrid.fixed_point(x, 0.1, model="linear"),
+          lambda x: hybrid.simulate(1.3, x, 0.1, 1), lambda x: hybrid.paper_qbar(x, 0.1, steps=1)]
+
+
+@pytest.mark.parametrize("bad", NOT_REAL, ids=lambda v: type(v).__name__)
+@pytest.mark.parametrize("fn", ANALYTIC + HYBRID)
+def test_values_that_are_not_real_numbers_are_type_errors(fn, bad):
+    with pytest.raises(TypeError, match="must be a real number"):
+        fn(bad)
+
+
+@pytest.mark.parametrize("good", REAL, ids=lambda v: type(v).__name__)
+def test_every_real_scalar_type_gives_the_float_answer(good):
+    for fn in ANALYTIC:
+        assert np.array_equal(np.asarray(fn(good)), np.asarray(fn(1.0)))
+    assert rimless.Params(M=good) == rimless.Params(M=1.0)
+    assert hybrid.step(1.3, good, 0.1) == hybrid.step(1.3, 1.0, 0.1)
+
+
+@pytest.mark.parametrize("fn", ANALYTIC[:2] + ANALYTIC[4:] + HYBRID)
+def test_overflow_is_a_nonfinite_input(fn):
+    with pytest.raises(rimless.GaitError) as err:
+        fn(10**400)
+    assert err.value.reason == "NONFINITE_INPUT"
+
+
+def test_overflow_inside_an_array_is_nan_with_its_status():
+    values = analytic.qbar(np.array([10**400, 1], dtype=object), 0.1)
+    assert math.isnan(values[0]) and values[1] == analytic.qbar(1.0, 0.1)
+    assert list(analytic.check(np.array([-10**400, 1], dtype=object), 0.1)) == ["NONFINITE_INPUT", "OK"]
+
+
+@pytest.mark.parametrize("call", [
+    lambda: analytic.qbar(1.0, 0.1, params=0), lambda: hybrid.step(1.3, 1.0, 0.1, params=0),
+    lambda: hybrid.fixed_point(1.0, 0.1, params={"M": 1}), lambda: rimless.Params(phi="0.1"),
+])
+def test_params_must_be_params(call):
+    with pytest.raises(TypeError):
+        call()
+
+
+@pytest.mark.parametrize("call, match", [
+    (lambda: hybrid.deadbeat_u0(0.9, max_iter=0), "max_iter"),
+    (lambda: hybrid.deadbeat_u0(0.9, tol=0.0), "tol"),
+    (lambda: hybrid.simulate(1.3, 1.0, 0.1, 10**9), "steps"),
+    (lambda: hybrid.paper_qbar(1.0, 0.1, steps=0), "steps"),
+    (lambda: analytic.set_num_threads(2**31), "2\\*\\*31"),
+])
+def test_counts_and_tolerances_are_validated(call, match):
+    with pytest.raises(ValueError, match=match):
+        call()
+    with pytest.raises(TypeError):
+        hybrid.simulate(1.3, 1.0, 0.1, 2.5)
+
+
+@pytest.mark.parametrize("d0", [1e-14, -1e-9, 1e-300])
+def test_an_unresolvable_initial_error_is_refused(d0):
+    with pytest.raises(rimless.GaitError) as err:
+        hybrid.paper_qbar(1.0, 0.1, d0=d0)
+    assert err.value.reason == "INITIAL_ERROR_UNRESOLVED" and "resolves" in str(err.value)
+
+
+@pytest.mark.parametrize("call, reason", [
+    (lambda: hybrid.step(1.5, 1.0, 1000.0), "INTEGRATOR_FAILED"),
+    (lambda: hybrid.fixed_point(1.0, 300.0, model="linear"), "SETTLING_TIME"),
+    (lambda: hybrid.fixed_point(1.0, 1e300), "SETTLING_TIME"),
+])
+def test_casadi_failures_are_gait_errors(call, reason):
+    with pytest.raises(rimless.GaitError) as err:
+        call()
+    assert err.value.reason == reason
+
+
+def test_every_reason_is_in_the_one_vocabulary():
+    """The C enum (manifest statuses) names every reason a GaitError of rimless may carry."""
+    import re
+    from pathlib import Path
+    known = set(analytic._STATUS_NAMES.values())
+    source = "".join(p.read_text() for p in Path(rimless.__file__).parent.glob("*.py"))
+    raised = set(re.findall(r'(?:GaitError|_fail|_refuse)\("([A-Z_]+)"', source)) - {"USAGE"}
+    assert raised - known == {"FALLS_BACK", "PARAMS_FILE"}   # the two Python-only reasons still outside it
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.one_of(st.text(max_size=5), st.none(), st.complex_numbers(allow_nan=False), st.booleans()))
+def test_property_non_real_scalars_are_type_errors_everywhere(value):
+    for fn in ANALYTIC:
+        with pytest.raises(TypeError):
+            fn(value)
