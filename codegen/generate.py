@@ -16,6 +16,7 @@ import tomllib
 from pathlib import Path
 
 import casadi as ca
+import numpy as np
 import jinja2
 
 from codegen.hybrid import GAIT_FIELDS, MAX_STEP_ANGLE, RESIDUAL_TOLERANCE, fixed_point_function
@@ -40,12 +41,16 @@ WRAPPER_STATUSES = (
     # this enum, names every reason.
     ("INTEGRATOR_FAILED", "the CVODES integration or a Newton iteration of CasADi failed"),
     ("INITIAL_ERROR_UNRESOLVED", "the initial error d0 of Eq. (51) is below what the integrator resolves"),
+    ("ROOT_UNRESOLVED", "the computed torque does not make Qbar vanish to rounding: not resolvable in double precision"),
 )
 
 
 def license_line() -> str:
     """The SPDX line every generated file carries, from pyproject.toml's licence (its one place)."""
     return f"SPDX-License-Identifier: {tomllib.loads((ROOT / 'pyproject.toml').read_text())['project']['license']}"
+
+
+WRAPPER_CODE_BASE = 100  # the wrapper's codes follow the derived conditions' (1, 2, ...)
 
 
 class Derived:
@@ -113,7 +118,30 @@ def _outputs(derived: Derived, spec: FunctionSpec, hoist: Hoister | None) -> tup
         value = ca.jacobian(derived.result(spec.gradient_of, overrides, hoist), ca.vertcat(*inputs)).T
     else:
         value = ca.vertcat(*(derived.result(o, overrides, hoist) for o in spec.outputs))
+    if spec.root_of:
+        status = _root_status(derived, spec, value, status, hoist)
     return value, status
+
+
+# A root is verified when its residual is within ROOT_ROUNDING units of rounding of the residual's
+# first-order sensitivity, ε (1 + |u ∂r/∂u| + |t ∂r/∂t|). Over 3 walkers and 2 200 T_set the
+# closed-form deadbeat torque stays within 1.3 such units; where the closed form has lost every
+# digit (ωT_set near 1e-160, where u0* is -0.0 and Qbar = cos α) it is off by about 4e15.
+ROOT_ROUNDING = 64.0
+
+
+def _root_status(derived: Derived, spec: FunctionSpec, value: ca.SX, status: ca.SX, hoist: Hoister | None) -> ca.SX:
+    """The status of a function whose value is a root u of `spec.root_of` in its bound input:
+    ROOT_UNRESOLVED where the residual at u is not zero to rounding (after every other check)."""
+    (symbol, _), = spec.bind
+    root_input = derived.symbols[symbol]
+    inputs = ca.vertcat(root_input, *(derived.symbols[n] for n in spec.inputs))
+    residual = derived.result(spec.root_of, {}, hoist)
+    sensitivity = ca.sum1(ca.fabs(inputs * ca.jacobian(residual, inputs).T))
+    at_root = ca.substitute(ca.vertcat(residual, sensitivity), root_input, value[0])
+    tolerance = ROOT_ROUNDING * float(np.finfo(float).eps) * (1 + at_root[1])
+    code = next(i for i, (n, _) in enumerate(WRAPPER_STATUSES) if n == "ROOT_UNRESOLVED") + WRAPPER_CODE_BASE
+    return ca.if_else(ca.logic_and(status == 0, ca.fabs(at_root[0]) > tolerance), code, status)
 
 
 def build_function(derived: Derived, spec: FunctionSpec) -> ca.Function:
@@ -208,8 +236,8 @@ def generate(output_dir: Path, derived_path: Path = ROOT / "generated" / "derive
     statuses = [{"name": c["name"].upper(), "code": c["code"], "message": c["message"]}
                 for c in data["conditions"]]
     next_code = max(s["code"] for s in statuses) + 1
-    statuses += [{"name": n, "code": 100 + i, "message": m} for i, (n, m) in enumerate(WRAPPER_STATUSES)]
-    if next_code >= 100:
+    statuses += [{"name": n, "code": WRAPPER_CODE_BASE + i, "message": m} for i, (n, m) in enumerate(WRAPPER_STATUSES)]
+    if next_code >= WRAPPER_CODE_BASE:
         raise RuntimeError("derived condition codes collide with the wrapper's")
     manifest_functions = []
     for spec, f in functions:

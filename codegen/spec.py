@@ -32,6 +32,7 @@ class FunctionSpec:
     gradient_of: str = ""               # value = ∂(this result)/∂(inputs), by CasADi AD
     bind: tuple[tuple[str, str], ...] = ()  # extra input bindings (symbol -> result)
     value_names: tuple[str, ...] = ()   # names of the value components (defaults to outputs)
+    root_of: str = ""                   # the value is a root of this result: verified to rounding
 
 
 ANALYTIC = (
@@ -61,7 +62,7 @@ ANALYTIC = (
                  "status of every validity condition; out[0] = the status code as a number"),
     FunctionSpec("deadbeat_u0", ("deadbeat_u0",), ("t_set",), "gait",
                  "torque u0* with Qbar(u0*, T_set) = 0 (deadbeat gait) [N m]",
-                 bind=(("u0", "deadbeat_u0"),)),
+                 bind=(("u0", "deadbeat_u0"),), root_of="qbar_eta_form"),
     FunctionSpec("deadbeat_u0_candidate", ("deadbeat_u0",), ("t_set",), "parameters",
                  "the root u0* of the deadbeat quadratic, its gait not checked [N m]"),
 )

@@ -1,8 +1,12 @@
 """Deadbeat gaits: the closed form u0*(T_set), its nonlinear correction, and their convergence."""
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import rimless
 from rimless import analytic, hybrid
@@ -73,3 +77,36 @@ def test_nonlinear_deadbeat_converges_faster_than_linearly():
     assert e[0] / d0 < 0.01, e
     assert e[1] / e[0] < e[0] / d0, e
     assert e[1] <= 10 * e[0] ** 2, e
+
+
+def test_deadbeat_torque_unresolvable_in_double_is_refused():
+    """At ωT_set near 1e-160 the closed form loses every digit (u0* = -0.0, Qbar = cos α): the
+    scalar call raises ROOT_UNRESOLVED and the array call gives NaN, where Qbar would not vanish."""
+    p = rimless.Params(alpha=2 * math.pi / 16, phi=0.11866796828841492, M=0.08281134105296178,
+                       l=0.013336635887488534, g=10.843258304138939)
+    t = 1.6465961279707369e-161 / p.omega
+    with pytest.raises(rimless.GaitError) as err:
+        analytic.deadbeat_u0(t, p)
+    assert err.value.reason == "ROOT_UNRESOLVED"
+    assert math.isnan(analytic.deadbeat_u0(np.array([t]), p)[0])
+    assert analytic.qbar(analytic.deadbeat_u0_candidate(t, p), t, p) > 0.5     # what was returned before
+
+
+@settings(max_examples=300, deadline=None)
+@given(legs=st.integers(5, 19), slope=st.floats(0.01, 0.99), log_scale=st.tuples(*[st.floats(-3, 3)] * 3),
+       log_wt=st.floats(-200, 0.5))
+def test_property_every_returned_deadbeat_torque_zeroes_qbar(legs, slope, log_scale, log_wt):
+    alpha = 2 * math.pi / legs
+    lo, hi = alpha / 2 * math.tan(alpha / 2) ** 2, alpha / 2
+    M, l, g = (10.0 ** s for s in log_scale)
+    p = rimless.Params(M=M, l=l, g=g, alpha=alpha, phi=lo + (hi - lo) * slope)
+    t = 10.0 ** log_wt / p.omega
+    try:
+        u = analytic.deadbeat_u0(t, p)
+    except rimless.GaitError:
+        assert math.isnan(analytic.deadbeat_u0(np.array([t]), p)[0])
+        return
+    q = analytic.qbar(u, t, p)
+    du, dt = analytic.qbar_gradient(u, t, p)
+    assert abs(q) <= 64 * np.finfo(float).eps * (1 + abs(u * du) + abs(t * dt))
+    assert abs(analytic.deadbeat_u0(np.array([t]), p)[0] - u) <= 4 * np.spacing(abs(u))

@@ -38,6 +38,7 @@ const char *rimless_status_message(int status) {
     case RIMLESS_ERR_UNKNOWN_MODEL: return "model is not one of rimless_model";
     case RIMLESS_ERR_INTEGRATOR_FAILED: return "the CVODES integration or a Newton iteration of CasADi failed";
     case RIMLESS_ERR_INITIAL_ERROR_UNRESOLVED: return "the initial error d0 of Eq. (51) is below what the integrator resolves";
+    case RIMLESS_ERR_ROOT_UNRESOLVED: return "the computed torque does not make Qbar vanish to rounding: not resolvable in double precision";
     default: return "unknown status";
   }
 }
@@ -68,6 +69,7 @@ const char *rimless_status_name(int status) {
     case RIMLESS_ERR_UNKNOWN_MODEL: return "UNKNOWN_MODEL";
     case RIMLESS_ERR_INTEGRATOR_FAILED: return "INTEGRATOR_FAILED";
     case RIMLESS_ERR_INITIAL_ERROR_UNRESOLVED: return "INITIAL_ERROR_UNRESOLVED";
+    case RIMLESS_ERR_ROOT_UNRESOLVED: return "ROOT_UNRESOLVED";
     default: return "UNKNOWN";
   }
 }
@@ -1833,7 +1835,7 @@ int rimless_deadbeat_u0(const rimless_params *p, double t_set, double *out) {
   return eval_deadbeat_u0(p, t_set, out, arg, res, iw, w);
 }
 
-/* Batch: the parameter-only part (pre, k[21]) once, then the per-point part (pt) over
+/* Batch: the parameter-only part (pre, k[22]) once, then the per-point part (pt) over
    chunks of points. */
 typedef struct {
   const casadi_real *k;
@@ -1882,7 +1884,7 @@ int rimless_deadbeat_u0_batch(const rimless_params *p, const double *t_set, size
   casadi_real *res[rimless_cg_deadbeat_u0_pre_SZ_RES + 1];
   casadi_int iw[rimless_cg_deadbeat_u0_pre_SZ_IW + 1];
   casadi_real w[rimless_cg_deadbeat_u0_pre_SZ_W + 1];
-  casadi_real k[21 + 1];
+  casadi_real k[22 + 1];
   deadbeat_u0_job job;
   size_t j;
   if (p == NULL || out == NULL || t_set == NULL) {

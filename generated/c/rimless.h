@@ -66,7 +66,8 @@ typedef enum {
   RIMLESS_ERR_STEP_TOO_LONG = 106,  /* the step is longer than the generated route resolves (omega T above its bound) */
   RIMLESS_ERR_UNKNOWN_MODEL = 107,  /* model is not one of rimless_model */
   RIMLESS_ERR_INTEGRATOR_FAILED = 108,  /* the CVODES integration or a Newton iteration of CasADi failed */
-  RIMLESS_ERR_INITIAL_ERROR_UNRESOLVED = 109  /* the initial error d0 of Eq. (51) is below what the integrator resolves */
+  RIMLESS_ERR_INITIAL_ERROR_UNRESOLVED = 109,  /* the initial error d0 of Eq. (51) is below what the integrator resolves */
+  RIMLESS_ERR_ROOT_UNRESOLVED = 110  /* the computed torque does not make Qbar vanish to rounding: not resolvable in double precision */
 } rimless_status;
 
 /* A sentence naming the violated condition, or "ok"; "unknown status" for other codes. */
