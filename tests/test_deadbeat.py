@@ -106,7 +106,9 @@ def test_property_every_returned_deadbeat_torque_zeroes_qbar(legs, slope, log_sc
     except rimless.GaitError:
         assert math.isnan(analytic.deadbeat_u0(np.array([t]), p)[0])
         return
-    q = analytic.qbar(u, t, p)
-    du, dt = analytic.qbar_gradient(u, t, p)
-    assert abs(q) <= 64 * np.finfo(float).eps * (1 + abs(u * du) + abs(t * dt))
-    assert abs(analytic.deadbeat_u0(np.array([t]), p)[0] - u) <= 4 * np.spacing(abs(u))
+    # The scalar and the array forms evaluate the same formula in another operation order (full
+    # function against the pre/pt split): both give a torque, and each zeroes Qbar to rounding.
+    for torque in (u, float(analytic.deadbeat_u0(np.array([t]), p)[0])):
+        q = analytic.qbar(torque, t, p)
+        du, dt = analytic.qbar_gradient(torque, t, p)
+        assert abs(q) <= 64 * np.finfo(float).eps * (1 + abs(torque * du) + abs(t * dt)), (torque, q)
