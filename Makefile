@@ -76,15 +76,15 @@ install: | $(STAMP)  ## install the C library, headers, pkg-config file and CMak
 # `make report PARAMS=other.toml` rebuilds exactly what depends on them.
 PARAMS_COPY := report/build/params.toml
 $(PARAMS_COPY): FORCE | $(STAMP)
-	@$(PY) -m report.check_params $(PARAMS)
-	@mkdir -p $(@D); cmp -s $(PARAMS) $@ || cp $(PARAMS) $@
+	@$(PY) -m report.check_params "$(PARAMS)"
+	@mkdir -p $(@D); cmp -s "$(PARAMS)" $@ || cp "$(PARAMS)" $@
 .PHONY: FORCE
 FORCE:
 
 # ---- 3. verify (CasADi integrator of the hybrid walker) ----------------------------------------
 VERIFY_OUT := report/build/verification.json report/build/sweeps.json
 $(VERIFY_OUT) &: $(LIB) $(wildcard rimless/*.py verify/*.py) generated/casadi/MANIFEST.json $(PARAMS_COPY) | $(STAMP)
-	$(PY) -m verify report/build --params $(PARAMS)
+	$(PY) -m verify report/build --params "$(PARAMS)"
 
 verify: $(VERIFY_OUT)  ## verify C against mpmath and the hybrid simulator against the closed forms
 
@@ -101,7 +101,7 @@ FIG_NAMES := schematic fig3 fig4 fig5 fig6 deadbeat_map convergence effective_ra
 FIGURES := $(FIG_NAMES:%=report/build/figures/%.pdf)
 REPORT_COMMON := report/cli.py report/paths.py $(LIB) $(PARAMS_COPY)
 report/build/figures/%.pdf: report/figures/%.py $(REPORT_COMMON) | $(STAMP)
-	$(PY) -m report.figures.$* $@ --params $(PARAMS)
+	$(PY) -m report.figures.$* $@ --params "$(PARAMS)"
 report/build/figures/fig5.pdf report/build/figures/fig6.pdf: report/figures/sweep_plot.py report/build/sweeps.json
 report/build/figures/fig4.pdf: rimless/hybrid.py
 report/build/figures/deadbeat_map.pdf report/build/figures/convergence.pdf \
@@ -109,17 +109,17 @@ report/build/figures/deadbeat_map.pdf report/build/figures/convergence.pdf \
 
 DEADBEAT_DATA := report/build/deadbeat.json
 $(DEADBEAT_DATA): report/deadbeat.py rimless/hybrid.py report/build/sweeps.json $(REPORT_COMMON) | $(STAMP)
-	$(PY) -m report.deadbeat $@ --params $(PARAMS)
+	$(PY) -m report.deadbeat $@ --params "$(PARAMS)"
 
 figures: $(FIGURES)  ## draw every figure → report/build/figures/
 
 HEADLINE := report/build/headline.json
 $(HEADLINE): report/headline.py rimless/hybrid.py $(REPORT_COMMON) | $(STAMP)
-	$(PY) -m report.headline $@ --params $(PARAMS)
+	$(PY) -m report.headline $@ --params "$(PARAMS)"
 
 report/build/report.tex: report/render.py $(wildcard report/templates/*.j2) $(HEADLINE) $(VERIFY_OUT) $(DEADBEAT_DATA) \
 		$(BENCH_OUT) generated/errata.json generated/equations.tex $(PARAMS_COPY) | $(STAMP)
-	$(PY) -m report.render $@ --params $(PARAMS)
+	$(PY) -m report.render $@ --params "$(PARAMS)"
 
 report/build/report.pdf: report/build/report.tex $(FIGURES) | tex
 	cd report/build && latexmk -pdf -interaction=nonstopmode -halt-on-error -no-shell-escape -quiet report.tex >/dev/null \

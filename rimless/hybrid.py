@@ -34,6 +34,7 @@ import numpy as np
 
 from rimless import _library
 from rimless._inputs import count, real
+from rimless._limits import MAX_STEPS, MAX_TORQUE_ANGLE, MIN_RELATIVE_D0
 from rimless.errors import GaitError
 from rimless.params import Params, resolve_params
 
@@ -453,16 +454,7 @@ def _scan_guess(u0, t_set, params, model, samples: int = 33, max_steps: int = 30
 
 
 INTEGRATORS = ("rk", "cvodes")
-# Steps a simulation or Eq. (51) may take: each costs milliseconds, so this bounds a call to
-# about a minute, and a typo (steps = 10**9) is refused rather than run.
-MAX_STEPS = 10_000
-# CVODES (tolerances 1e-14) resolves θ̇ to about 1e-14 rad/s: paper_qbar with d0 = 1e-14 was off
-# by 0.19 in Q̄_i. From |d0| ≥ 1e-6 max(1, θ̇⁺) that noise is at most about 1e-8 of Q̄_i.
-MIN_RELATIVE_D0 = 1e-6
-# The torque phase grows deviations as e^{ωt}: a gait with T* > T_set ≫ 1/ω starts within
-# e^{-ωT_set} of the stable manifold of the upright equilibrium, which double precision cannot
-# resolve beyond ωT_set = ln(1/ε) ≈ 36. Such T_set are refused at once (a scan over them took 50 s).
-MAX_TORQUE_ANGLE = 36.0
+
 # The generated route takes a fixed number of steps per phase, so its error grows with the step's
 # length in units of 1/ω, about as (ωT)⁶; its bound lives in codegen/hybrid.py (MAX_STEP_ANGLE),
 # and the generated check (rimless_hybrid_check_gait) applies it to the gait found. Here it routes
@@ -680,13 +672,13 @@ def paper_qbar(u0: float, t_set: float, params: Params | None = None, model: str
     steps = count("steps", steps, 1, MAX_STEPS)
     if not math.isfinite(d0):
         raise GaitError("NONFINITE_INPUT", f"initial error d0 must be finite, got {d0}")
+    if abs(d0) < MIN_RELATIVE_D0 * params.omega:
+        raise GaitError("INITIAL_ERROR_UNRESOLVED",
+                        f"initial error d0 = {d0:g} rad/s is below what the integrator resolves: |d0| must be at "
+                        f"least {MIN_RELATIVE_D0:g} omega = {MIN_RELATIVE_D0 * params.omega:.3g} rad/s")
     # The fixed point from the same CVODES flow as the simulation, so that the errors Q̄_i divide
     # are differences of one integrator's states.
     fp = fixed_point(u0, t_set, params, model, integrator="cvodes")
-    if abs(d0) < MIN_RELATIVE_D0 * max(1.0, fp.thd_plus):
-        raise GaitError("INITIAL_ERROR_UNRESOLVED",
-                        f"initial error d0 = {d0:g} rad/s is below what the integrator resolves: |d0| must be at "
-                        f"least {MIN_RELATIVE_D0:g} x max(1, thd_plus = {fp.thd_plus:.6g} rad/s)")
     sim = simulate(fp.thd_plus + d0, u0, t_set, steps, params, model)
     q_i = (sim.thd_minus - fp.thd_minus) / (sim.thd_plus[:-1] - fp.thd_plus)
     return float(np.mean(q_i)), q_i

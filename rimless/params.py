@@ -8,6 +8,7 @@ from pathlib import Path
 
 from rimless import _library
 from rimless._inputs import real
+from rimless._limits import MAX_STEPS, MAX_TORQUE_ANGLE, MIN_RELATIVE_D0
 from rimless.errors import GaitError
 
 # The paper's numbers live in params/paper.toml only (installed with the package); Params()
@@ -86,12 +87,18 @@ _SCHEMA: dict[str, dict[str, type]] = {
 def load_experiment(path: Path = DEFAULT_PARAMS_FILE) -> Experiment:
     """Read a params TOML file; an unknown key, a wrong type or a bad value is a GaitError naming it."""
     try:
-        data = tomllib.loads(Path(path).read_text())
+        data = tomllib.loads(Path(path).read_bytes().decode("utf-8"))
+    except UnicodeDecodeError as exc:
+        raise GaitError("PARAMS_FILE", f"{path}: not UTF-8 text ({exc.reason} at byte {exc.start})") from None
     except tomllib.TOMLDecodeError as exc:
         raise GaitError("PARAMS_FILE", f"{path}: not valid TOML: {exc}") from None
-    for section in data:
+    except OSError as exc:
+        raise GaitError("PARAMS_FILE", f"{path}: cannot be read ({exc.strerror})") from None
+    for section, given in data.items():
         if section not in _SCHEMA:
             raise GaitError("PARAMS_FILE", f"{path}: unknown section [{section}]")
+        if not isinstance(given, dict):
+            raise GaitError("PARAMS_FILE", f"{path}: {section} must be a table [{section}], got {type(given).__name__}")
     values = {}
     for section, keys in _SCHEMA.items():
         given = data.get(section, {})
@@ -111,8 +118,9 @@ def load_experiment(path: Path = DEFAULT_PARAMS_FILE) -> Experiment:
             values[key] = value
     if values["legs"] < 4:
         raise GaitError("PARAMS_FILE", f"{path}: model.legs must be >= 4 (alpha = 2 pi/legs <= pi/2), got {values['legs']}")
-    if values["steps"] < 1:
-        raise GaitError("PARAMS_FILE", f"{path}: experiment.steps must be >= 1, got {values['steps']}")
+    if not 1 <= values["steps"] <= MAX_STEPS:
+        raise GaitError("PARAMS_FILE", f"{path}: experiment.steps must be between 1 and {MAX_STEPS}, "
+                                       f"got {values['steps']}")
     try:
         params = Params(M=values["M"], l=values["l"], g=values["g"], alpha=2 * math.pi / values["legs"],
                         phi=values["phi"])
@@ -120,5 +128,13 @@ def load_experiment(path: Path = DEFAULT_PARAMS_FILE) -> Experiment:
         raise GaitError(exc.reason, f"{path}: {exc}") from None
     if values["t_set"] < 0:
         raise GaitError("T_SET_NONNEGATIVE", f"{path}: control.t_set must be >= 0, got {values['t_set']}")
+    # The simulator's own limits (rimless._limits), so that what this check admits can be run.
+    if params.omega * values["t_set"] > MAX_TORQUE_ANGLE:
+        raise GaitError("SETTLING_TIME", f"{path}: control.t_set = {values['t_set']} s is {MAX_TORQUE_ANGLE:g} or more "
+                                         f"time constants 1/omega: no gait is resolvable")
+    if abs(values["initial_error"]) < MIN_RELATIVE_D0 * params.omega:
+        raise GaitError("INITIAL_ERROR_UNRESOLVED",
+                        f"{path}: experiment.initial_error = {values['initial_error']} rad/s is below what the "
+                        f"simulator resolves: |d0| >= {MIN_RELATIVE_D0:g} omega = {MIN_RELATIVE_D0 * params.omega:.3g} rad/s")
     return Experiment(params, float(values["u0"]), float(values["t_set"]),
                       float(values["initial_error"]), int(values["steps"]), Path(path))
