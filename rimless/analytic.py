@@ -19,12 +19,11 @@ import numpy as np
 import numpy.typing as npt
 
 from rimless import _library
+from rimless._binding import _DOUBLE_P, _INT_P, _SPECS, _STATUS_MESSAGES, _STATUS_NAMES, _Bound, bound, describe
+from rimless._binding import cparams as _cparams
 from rimless._inputs import real, real_array
 from rimless.errors import GaitError
 from rimless.params import Params, resolve_params
-
-_DOUBLE_P = ctypes.POINTER(ctypes.c_double)
-_INT_P = ctypes.POINTER(ctypes.c_int)
 
 #: A real scalar or an array of them; the result has the broadcast shape of the inputs.
 ArrayLike = npt.ArrayLike
@@ -32,62 +31,12 @@ ArrayLike = npt.ArrayLike
 Value = Any
 
 
-class _CParams(ctypes.Structure):
-    _fields_ = [(name, ctypes.c_double) for name in _library.manifest()["parameters"]]
-
-
-_STATUS_NAMES = {0: "OK", **{s["code"]: s["name"] for s in _library.manifest()["statuses"]}}
-_STATUS_MESSAGES = {0: "ok", **{s["code"]: s["message"] for s in _library.manifest()["statuses"]}}
-_SPECS = {f["name"]: f for f in _library.manifest()["functions"]}
-
-
-class _Bound:
-    """One generated function: its scalar and batch C entry points (immutable once built)."""
-
-    def __init__(self, spec: dict):
-        lib = _library.load()
-        self.spec = spec
-        self.n_inputs = len(spec["inputs"])
-        self.n_value = spec["n_value"]
-        # Each call allocates its own output buffer from this type: ctypes releases the GIL during
-        # the C call, so a buffer shared between calls would be written by two threads at once.
-        self.out_type = ctypes.c_double * self.n_value
-        self.scalar = getattr(lib, f"rimless_{spec['name']}")
-        self.scalar.argtypes = [ctypes.POINTER(_CParams)] + [ctypes.c_double] * self.n_inputs + [_DOUBLE_P]
-        self.scalar.restype = ctypes.c_int
-        if self.n_inputs:
-            self.batch = getattr(lib, f"rimless_{spec['name']}_batch")
-            self.batch.argtypes = ([ctypes.POINTER(_CParams)] + [_DOUBLE_P] * self.n_inputs
-                                   + [ctypes.c_size_t, _DOUBLE_P, _INT_P])
-            self.batch.restype = ctypes.c_int
-
-
-@functools.cache
-def _bound(name: str) -> _Bound:
-    return _Bound(_SPECS[name])
-
-
-def _cparams(params: Params) -> Any:
-    # Params is frozen, so its C struct is built once and cached on the instance (two threads
-    # racing here build equal structs; either one is kept).
-    cached = params.__dict__.get("_cparams")
-    if cached is None:
-        struct = _CParams(*(getattr(params, n) for n in _library.manifest()["parameters"]))
-        cached = (struct, ctypes.pointer(struct))
-        object.__setattr__(params, "_cparams", cached)
-    return cached[1]
-
-
 def _error(status: int, name: str, args: tuple, params: Params) -> GaitError:
     reason = _STATUS_NAMES.get(status, "UNKNOWN")
     values = ", ".join(f"{k}={v:.6g}" for k, v in zip(_SPECS[name]["inputs"], args))
     where = f" at {values}" if values else ""
     return GaitError(reason, f"{_STATUS_MESSAGES.get(status, 'unknown status')}{where} "
-                             f"[{reason}] ({_describe(params)})")
-
-
-def _describe(params: Params) -> str:
-    return f"M={params.M:g}, l={params.l:g}, g={params.g:g}, alpha={params.alpha:.6g}, phi={params.phi:.6g}"
+                             f"[{reason}] ({describe(params)})")
 
 
 def _scalars(names: list[str], args: tuple) -> tuple[float, ...] | None:
@@ -122,7 +71,7 @@ def _batch(b: _Bound, args: tuple, cparams: Any, codes: bool = True) -> tuple[np
 
 
 def _resolve(name: str, params: Params | None) -> tuple[_Bound, Params, Any]:
-    b = _bound(name)
+    b = bound(name)
     params = resolve_params(params)
     cparams = params.__dict__.get("_cparams")
     return b, params, (cparams[1] if cparams is not None else _cparams(params))
@@ -144,15 +93,6 @@ def _call(name: str, args: tuple, params: Params | None, vector: bool = False) -
     if b.n_value == 1 and not vector:
         return values[:, 0].reshape(shape)
     return tuple(values[:, k].reshape(shape) for k in range(b.n_value))
-
-
-def _check_params(params: Params) -> None:
-    """Raise GaitError if the parameters violate a parameter-scope condition (used by Params)."""
-    b = _bound("barrier_bounds")
-    status = b.scalar(_cparams(params), b.out_type())
-    if status:
-        raise GaitError(_STATUS_NAMES.get(status, "UNKNOWN"),
-                        f"{_STATUS_MESSAGES.get(status, 'unknown status')} ({_describe(params)})")
 
 
 _ARGS = {

@@ -7,6 +7,7 @@ import tomllib
 from pathlib import Path
 
 from rimless import _library
+from rimless._binding import check_params
 from rimless._inputs import real
 from rimless._limits import MAX_STEPS, MAX_TORQUE_ANGLE, MIN_RELATIVE_D0
 from rimless.errors import GaitError
@@ -36,8 +37,7 @@ class Params:
         for name in ("M", "l", "g", "alpha", "phi"):
             object.__setattr__(self, name, real(f"Params.{name}", getattr(self, name)))
         # The conditions live in the generated library (derived, never typed here).
-        from rimless.analytic import _check_params
-        _check_params(self)
+        check_params(self)
 
     @property
     def omega(self) -> float:

@@ -1,0 +1,78 @@
+"""The generated C library as ctypes sees it: the parameter struct, the status vocabulary and
+one bound entry point per generated function. Shared by rimless.params (which validates a walker
+through it) and rimless.analytic (which evaluates through it), so that neither imports the other.
+"""
+from __future__ import annotations
+
+import ctypes
+import functools
+from typing import TYPE_CHECKING, Any
+
+from rimless import _library
+from rimless.errors import GaitError
+
+if TYPE_CHECKING:
+    from rimless.params import Params
+
+_DOUBLE_P = ctypes.POINTER(ctypes.c_double)
+_INT_P = ctypes.POINTER(ctypes.c_int)
+
+
+class _CParams(ctypes.Structure):
+    _fields_ = [(name, ctypes.c_double) for name in _library.manifest()["parameters"]]
+
+
+_STATUS_NAMES = {0: "OK", **{s["code"]: s["name"] for s in _library.manifest()["statuses"]}}
+_STATUS_MESSAGES = {0: "ok", **{s["code"]: s["message"] for s in _library.manifest()["statuses"]}}
+_SPECS = {f["name"]: f for f in _library.manifest()["functions"]}
+
+
+class _Bound:
+    """One generated function: its scalar and batch C entry points (immutable once built)."""
+
+    def __init__(self, spec: dict):
+        lib = _library.load()
+        self.spec = spec
+        self.n_inputs = len(spec["inputs"])
+        self.n_value = spec["n_value"]
+        # Each call allocates its own output buffer from this type: ctypes releases the GIL during
+        # the C call, so a buffer shared between calls would be written by two threads at once.
+        self.out_type = ctypes.c_double * self.n_value
+        self.scalar = getattr(lib, f"rimless_{spec['name']}")
+        self.scalar.argtypes = [ctypes.POINTER(_CParams)] + [ctypes.c_double] * self.n_inputs + [_DOUBLE_P]
+        self.scalar.restype = ctypes.c_int
+        if self.n_inputs:
+            self.batch = getattr(lib, f"rimless_{spec['name']}_batch")
+            self.batch.argtypes = ([ctypes.POINTER(_CParams)] + [_DOUBLE_P] * self.n_inputs
+                                   + [ctypes.c_size_t, _DOUBLE_P, _INT_P])
+            self.batch.restype = ctypes.c_int
+
+
+@functools.cache
+def bound(name: str) -> _Bound:
+    """The bound entry points of the generated function `name` (built once)."""
+    return _Bound(_SPECS[name])
+
+
+def cparams(params: Params) -> Any:
+    # Params is frozen, so its C struct is built once and cached on the instance (two threads
+    # racing here build equal structs; either one is kept).
+    cached = params.__dict__.get("_cparams")
+    if cached is None:
+        struct = _CParams(*(getattr(params, n) for n in _library.manifest()["parameters"]))
+        cached = (struct, ctypes.pointer(struct))
+        object.__setattr__(params, "_cparams", cached)
+    return cached[1]
+
+
+def describe(params: Params) -> str:
+    return f"M={params.M:g}, l={params.l:g}, g={params.g:g}, alpha={params.alpha:.6g}, phi={params.phi:.6g}"
+
+
+def check_params(params: Params) -> None:
+    """Raise GaitError if the parameters violate a parameter-scope condition (used by Params)."""
+    b = bound("barrier_bounds")
+    status = b.scalar(cparams(params), b.out_type())
+    if status:
+        raise GaitError(_STATUS_NAMES.get(status, "UNKNOWN"),
+                        f"{_STATUS_MESSAGES.get(status, 'unknown status')} ({describe(params)})")
