@@ -23,6 +23,11 @@ from codegen.translate import Hoister, translate
 
 ROOT = Path(__file__).resolve().parent.parent
 CG_PREFIX = "rimless_cg_"
+# Newton steps for a result defined as a root (the nonlinear steady velocity, from the linear
+# (41)). From (41) the error at the paper's point is 1e-2 relative; Newton squares it each step,
+# so four steps reach rounding and two more absorb a worse start near the validity boundaries.
+# The condition `no_fixed_point` checks the residual at the answer.
+NEWTON_ITERATIONS = 6
 # Status codes after the derived conditions: input validation done by the C wrapper itself.
 WRAPPER_STATUSES = (
     ("NONFINITE_INPUT", "an input or parameter is NaN or infinite"),
@@ -39,19 +44,51 @@ class Derived:
         self.conditions = data["conditions"]
         self.symbols = {name: ca.SX.sym(name) for name in data["input_order"]}
 
-    def _env(self, bindings: dict[str, str], overrides: dict[str, ca.SX], hoist: Hoister | None) -> dict[str, ca.SX]:
-        env = {**self.symbols, **overrides}
+    def _env(self, bindings: dict[str, str], overrides: dict[str, ca.SX], hoist: Hoister | None,
+             inherited: dict[str, ca.SX] | None = None) -> dict[str, ca.SX]:
+        """Symbols → SX: overrides first, then this record's bindings, in order, then what the
+        caller's bindings already fixed (`inherited`), then the bare symbols.
+
+        Each binding is resolved with the ones before it inherited, so that a result a binding
+        uses (the amplitudes of the nonlinear end state) sees the gait velocity bound before it.
+        """
+        scope = dict(inherited or {})
+        env = {**self.symbols, **scope, **overrides}
         for symbol, target in bindings.items():
             if symbol not in overrides:
-                env[symbol] = self.result(target, overrides, hoist)
+                env[symbol] = scope[symbol] = self.result(target, overrides, hoist, scope)
         return env
 
-    def result(self, name: str, overrides: dict[str, ca.SX] | None = None, hoist: Hoister | None = None) -> ca.SX:
+    def result(self, name: str, overrides: dict[str, ca.SX] | None = None, hoist: Hoister | None = None,
+               inherited: dict[str, ca.SX] | None = None) -> ca.SX:
         overrides = overrides or {}
         rec = self.results[name]
-        env = self._env(rec["bindings"], overrides, hoist)
+        if "root" in rec:
+            return self._root(rec, overrides, hoist, inherited)
+        env = self._env(rec["bindings"], overrides, hoist, inherited)
         exprs = rec.get("srepr_numeric", rec["srepr"])
         return ca.vertcat(*(translate(e, env, hoist) for e in exprs))
+
+    def _root(self, rec: dict, overrides: dict[str, ca.SX], hoist: Hoister | None,
+              inherited: dict[str, ca.SX] | None) -> ca.SX:
+        """A result defined as the root of its expression in one unknown: NEWTON_ITERATIONS
+        unrolled Newton steps from the guess result, as straight-line SX (derivative by AD).
+
+        The unknown stays the bare symbol inside the residual and everything it binds; the
+        validity conditions check the residual at the answer."""
+        unknown_name, guess = rec["root"]["unknown"], rec["root"]["guess"]
+        unknown = self.symbols[unknown_name]
+        outer = {k: v for k, v in overrides.items() if k != unknown_name}
+        below = {k: v for k, v in (inherited or {}).items() if k != unknown_name}
+        env = self._env(rec["bindings"], outer, hoist, below)
+        env[unknown_name] = unknown
+        (expr,) = rec.get("srepr_numeric", rec["srepr"])
+        residual = translate(expr, env, hoist)
+        step = residual / ca.jacobian(residual, unknown)
+        x = self.result(guess, outer, hoist, below)
+        for _ in range(NEWTON_ITERATIONS):
+            x = x - ca.substitute(step, unknown, x)
+        return x
 
     def status(self, scope: str, overrides: dict[str, ca.SX], available: set[str],
                hoist: Hoister | None = None) -> ca.SX:
@@ -59,7 +96,7 @@ class Derived:
 
         Conditions on inputs a function does not take (T_set ≥ 0 for barrier_bounds) are skipped.
         """
-        active = [c for c in self.conditions if (scope == "gait" or c["scope"] == "parameters")
+        active = [c for c in self.conditions if c["scope"] in ("parameters", scope)
                   and set(c["inputs"]) - set(c["bindings"]) <= available]
         parameter_only = [c for c in active if set(c["inputs"]) <= set(PARAMETER_NAMES)]
         per_point = [c for c in active if c not in parameter_only]
@@ -90,7 +127,7 @@ def _outputs(derived: Derived, spec: FunctionSpec, hoist: Hoister | None) -> tup
     overrides = {sym: derived.result(target, hoist=hoist) for sym, target in spec.bind}
     available = set(PARAMETER_NAMES) | set(spec.inputs) | {sym for sym, _ in spec.bind}
     status = derived.status(spec.scope, overrides, available, hoist)
-    if spec.name == "validity":
+    if not spec.outputs and not spec.gradient_of:
         value = status  # the status as a number, so that a C caller can read it from out[0]
     elif spec.gradient_of:
         value = ca.jacobian(derived.result(spec.gradient_of, overrides, hoist), ca.vertcat(*inputs)).T
@@ -184,8 +221,13 @@ def generate(output_dir: Path, derived_path: Path = ROOT / "generated" / "derive
     for stem, members in (("rimless_casadi", analytic_code), ("rimless_hybrid", hybrid_functions)):
         _casadi_c(stem, members, c_dir, header)
 
-    statuses = [{"name": c["name"].upper(), "code": c["code"], "message": c["message"]}
-                for c in data["conditions"]]
+    # One status per condition name: the nonlinear closed form's conditions reuse the codes of
+    # the linear ones with the same meaning.
+    first = {}
+    for c in data["conditions"]:
+        first.setdefault(c["code"], c)
+    statuses = [{"name": c["name"].upper(), "code": code, "message": c["message"]}
+                for code, c in sorted(first.items())]
     next_code = max(s["code"] for s in statuses) + 1
     statuses += [{"name": n, "code": 100 + i, "message": m} for i, (n, m) in enumerate(WRAPPER_STATUSES)]
     if next_code >= 100:

@@ -15,7 +15,7 @@ class FunctionSpec:
     name: str
     outputs: tuple[str, ...]            # derived results, concatenated into the value output
     inputs: tuple[str, ...]             # scalar inputs after the parameters
-    scope: str                          # "parameters" or "gait": which conditions set the status
+    scope: str                          # "parameters", "gait" or "nonlinear_gait": which conditions set the status
     doc: str
     gradient_of: str = ""               # value = ∂(this result)/∂(inputs), by CasADi AD
     bind: tuple[tuple[str, str], ...] = ()  # extra input bindings (symbol -> result)
@@ -52,6 +52,13 @@ ANALYTIC = (
                  bind=(("u0", "deadbeat_u0"),)),
     FunctionSpec("deadbeat_u0_candidate", ("deadbeat_u0",), ("t_set",), "parameters",
                  "the root u0* of the deadbeat quadratic, its gait not checked [N m]"),
+    # The nonlinear walker's closed-form step map (derivations/nonlinear.py). Each one carries the
+    # whole perturbation series and Newton iteration, so the status of the nonlinear conditions
+    # comes with qbar_nonlinear's batch call rather than with a separate validity function.
+    FunctionSpec("steady_velocity_nonlinear", ("steady_velocity_nonlinear",), ("u0", "t_set"), "nonlinear_gait",
+                 "steady pre-impact angular velocity of the nonlinear walker, closed-form step map [rad/s]"),
+    FunctionSpec("qbar_nonlinear", ("qbar_nonlinear",), ("u0", "t_set"), "nonlinear_gait",
+                 "transition function Qbar of the nonlinear walker, closed-form step map"),
 )
 
 # Dynamics handed to rimless.hybrid as serialised CasADi Functions (state, torque, parameters).

@@ -57,6 +57,9 @@ class Condition:
     message: str
     equation: str
     numeric: sp.Expr | None = None  # an expression of the same sign, cheaper or stabler to evaluate
+    # (symbol, result) pairs for the gait symbols, in dependency order; empty: the linear gait's
+    # (generate.CONDITION_BINDINGS)
+    bindings: tuple[tuple[str, str], ...] = ()
 
 
 @functools.cache

@@ -23,6 +23,8 @@ LATEX_NAMES = {
     "M": "M", "l": "l", "g": "g", "alpha": r"\alpha", "phi": r"\phi", "u0": "u_0",
     "t_set": r"T_{\mathrm{set}}", "thd_minus": r"\dot\theta^-_{\mathrm{eq}}", "T_star": "T^*",
     "w_torque_end": r"w\,x^*(T_{\mathrm{set}})",
+    "lin_cosh": r"A_{\mathrm{lin}} + B_{\mathrm{lin}}", "lin_offset": r"C_{\mathrm{lin}}",
+    "theta_torque_end": r"\theta(T_{\mathrm{set}})", "thd_torque_end": r"\dot\theta(T_{\mathrm{set}})",
     "theta": r"\theta", "thd": r"\dot\theta", "u": "u", "t": "t", "omega": r"\omega", "s": "s",
 }
 
@@ -65,6 +67,9 @@ def result_record(r: Result, status: dict[str, str]) -> dict:
     }
     if numeric != exact:
         record["srepr_numeric"] = [sp.srepr(e) for e in numeric]
+    if r.root:
+        unknown, guess = r.root
+        record["root"] = {"unknown": unknown, "guess": guess}
     return record
 
 
@@ -72,13 +77,26 @@ def result_record(r: Result, status: dict[str, str]) -> dict:
 CONDITION_BINDINGS = {"thd_minus": "steady_velocity", "w_torque_end": "torque_end_coordinate"}
 
 
+def all_conditions() -> tuple:
+    """Every validity condition: the linear analytic solution's, then the nonlinear closed form's."""
+    from derivations.nonlinear import validity_conditions_nonlinear
+    return beyond.validity_conditions() + validity_conditions_nonlinear()
+
+
 def condition_records() -> list[dict]:
+    """One record per condition. A name has one status code: a condition of the nonlinear closed
+    form with the meaning (and name) of a linear one shares its code."""
     out = []
-    for code, c in enumerate(beyond.validity_conditions(), start=1):
+    codes: dict[str, int] = {}
+    for c in all_conditions():
+        code = codes.setdefault(c.name, len(codes) + 1)
         expr = eliminate_omega(c.expression)
         numeric = c.numeric if c.numeric is not None else c.expression
         free = {str(s) for s in (expr.free_symbols | numeric.free_symbols)}
-        bindings = {symbol: result for symbol, result in CONDITION_BINDINGS.items() if symbol in free}
+        if c.bindings:
+            bindings = {symbol: result for symbol, result in c.bindings}
+        else:
+            bindings = {symbol: result for symbol, result in CONDITION_BINDINGS.items() if symbol in free}
         out.append({
             "name": c.name, "code": code, "relation": c.relation, "scope": c.scope,
             "message": c.message, "equation": c.equation,

@@ -11,7 +11,7 @@ import functools
 
 import sympy as sp
 
-from derivations import analytic, beyond, model, passive, stance
+from derivations import analytic, beyond, model, nonlinear, passive, stance
 from derivations.algebra import stable_form
 from derivations.symbols import omega, u0
 
@@ -27,6 +27,9 @@ class Result:
     bindings: tuple[tuple[str, str], ...] = ()  # (symbol name, result name)
     paper_key: str = ""    # key in derivations.paper.PRINTED ("" = not in the paper)
     display: object = None  # a shorter, equal form for the report (e.g. with F kept as a symbol)
+    # (unknown, guess result): the result is the root in `unknown` of `exact` = 0, found by Newton
+    # in the generated code from the guess result's value ("" = an explicit expression)
+    root: tuple[str, str] | tuple[()] = ()
 
     @property
     def numeric_form(self) -> object:
@@ -150,6 +153,31 @@ def results() -> tuple[Result, ...]:
                r"(a, b, c)", beyond.deadbeat_quadratic()),
         Result("deadbeat_u0", "", "torque with Qbar = 0 (deadbeat gait)",
                r"u_0^*(T_{\mathrm{set}})", beyond.deadbeat_u0(), display=beyond.deadbeat_u0_in_abc()),
+    ) + nonlinear_results()
+
+
+@functools.cache
+def nonlinear_results() -> tuple[Result, ...]:
+    """The closed-form step map of the nonlinear walker (derivations/nonlinear.py)."""
+    even, offset, _ = nonlinear.linear_amplitude_results()
+    angle, velocity = nonlinear.torque_phase_end_series()
+    amplitudes = nonlinear.AMPLITUDE_BINDINGS
+    display = nonlinear.display_forms()
+    return (
+        Result("linear_amplitude_cosh", "35", "A + B: cosh(omega t) amplitude of the linear torque phase",
+               r"A_{\mathrm{lin}} + B_{\mathrm{lin}}", even),
+        Result("linear_amplitude_offset", "35", "C: constant of the linear torque phase",
+               r"C_{\mathrm{lin}}", offset),
+        Result("theta_star_tset_nonlinear", "", f"stance angle at T_set, nonlinear, to order eps^{nonlinear.ORDER}",
+               r"\theta(T_{\mathrm{set}})", angle, bindings=amplitudes, display=display["angle"]),
+        Result("thd_star_tset_nonlinear", "", f"stance velocity at T_set, nonlinear, to order eps^{nonlinear.ORDER}",
+               r"\dot\theta(T_{\mathrm{set}})", velocity, bindings=amplitudes, display=display["velocity"]),
+        Result("steady_velocity_nonlinear", "", "steady pre-impact velocity, nonlinear: root of the energy step map",
+               r"R(\dot\theta^-_{\mathrm{eq}})", nonlinear.steady_velocity_residual_nonlinear(),
+               bindings=nonlinear.GAIT_BINDINGS[1:], root=("thd_minus", "steady_velocity")),
+        Result("qbar_nonlinear", "", "transition function Qbar of the nonlinear closed-form step map",
+               r"\bar Q_{\mathrm{nl}}", nonlinear.qbar_nonlinear(),
+               bindings=nonlinear.GAIT_BINDINGS + amplitudes, display=display["qbar"]),
     )
 
 

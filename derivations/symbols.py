@@ -22,6 +22,12 @@ t_set = sp.Symbol("t_set", nonnegative=True)  # settling time [s]
 thd_minus = sp.Symbol("thd_minus", positive=True)  # steady pre-impact velocity  θ̇⁻_eq
 T_star = sp.Symbol("T_star", positive=True)        # steady step period T*
 w_torque_end = sp.Symbol("w_torque_end", real=True)  # hyperbolic coordinate w x*(T_set)
+# The nonlinear closed form (derivations/nonlinear.py): the linear torque-phase solution
+# θ₀(t) = lin_offset + lin_cosh cosh(ωt) + (θ̇⁺/ω) sinh(ωt), and the perturbed state at T_set.
+lin_cosh = sp.Symbol("lin_cosh", real=True)
+lin_offset = sp.Symbol("lin_offset", real=True)
+theta_torque_end = sp.Symbol("theta_torque_end", real=True)
+thd_torque_end = sp.Symbol("thd_torque_end", real=True)
 
 # Stance state and torque, for the dynamics exported to the hybrid simulator.
 theta = sp.Symbol("theta", real=True)
@@ -36,7 +42,8 @@ omega = sp.Symbol("omega", positive=True)
 OMEGA_VALUE = sp.sqrt(g / l)
 
 PARAMETERS = (M, l, g, alpha, phi)
-INPUT_ORDER = (M, l, g, alpha, phi, u0, t_set, thd_minus, T_star, w_torque_end, theta, thd, u, t)
+INPUT_ORDER = (M, l, g, alpha, phi, u0, t_set, thd_minus, T_star, w_torque_end, lin_cosh, lin_offset,
+               theta_torque_end, thd_torque_end, theta, thd, u, t)
 
 
 def ordered_inputs(expr: sp.Basic) -> list[sp.Symbol]:

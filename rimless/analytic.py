@@ -250,3 +250,111 @@ def set_num_threads(n: int | None) -> int:
     if n is not None and (not isinstance(n, (int, np.integer)) or isinstance(n, bool) or n < 0):
         raise ValueError(f"set_num_threads needs a non-negative integer or None, got {n!r}")
     return _threads_api().rimless_set_num_threads(int(n or 0))
+
+
+# ---- The nonlinear walker's closed-form step map (derivations/nonlinear.py) --------------------
+# The torque phase of (13) as a perturbation series about the linear solution (35), to order
+# ε² in sin θ = θ - θ³/3! + θ⁵/5! - …; the passive phase exact by its energy integral; the steady
+# velocity by Newton in the generated code from (41). Its own validity conditions set the status.
+
+def steady_velocity_nonlinear(u0, t_set, params=None):
+    """Steady pre-impact angular velocity θ̇⁻_eq of the nonlinear walker (13), in closed form.
+
+    The fixed point of the closed-form step map θ̇⁻_i → θ̇⁻_{i+1}: the torque phase by a
+    perturbation series about the linear solution (35), the passive phase by its energy integral.
+
+    Parameters
+    ----------
+    u0 : float or array_like
+        Feed-forward torque [N m].
+    t_set : float or array_like
+        Settling time, how long the torque is held after each impact [s].
+    params : rimless.Params, optional
+        Model parameters; the paper's by default.
+
+    Returns
+    -------
+    float or numpy.ndarray
+        θ̇⁻_eq [rad/s]. Arrays broadcast like NumPy and hold NaN where the gait is invalid
+        (`check_nonlinear` gives the reason).
+
+    Raises
+    ------
+    rimless.GaitError
+        For scalar inputs without a valid gait; `.reason` names the violated condition
+        (NO_FIXED_POINT, FORWARD_VELOCITY, NO_REVERSAL_TORQUE_PHASE, SETTLING_TIME,
+        BARRIER_AFTER_TORQUE, or a parameter condition).
+    """
+    return _call("steady_velocity_nonlinear", (u0, t_set), params)
+
+
+def qbar_nonlinear(u0, t_set, params=None):
+    """Transition function Q̄ = dθ̇⁻_{i+1}/dθ̇⁺_i of the nonlinear walker (13), in closed form.
+
+    The derivative of the closed-form step map at its fixed point (`steady_velocity_nonlinear`),
+    by the chain rule through the energy integral, so the impact-time correction is included.
+    It approximates the exact nonlinear Floquet multiplier
+    (``hybrid.floquet_qbar(u0, t_set, model="nonlinear")``) to 3e-9 at the paper's point, where
+    Eq. (47) misses by 6.6e-4 (measured errors: README).
+
+    Parameters
+    ----------
+    u0 : float or array_like
+        Feed-forward torque [N m].
+    t_set : float or array_like
+        Settling time [s].
+    params : rimless.Params, optional
+        Model parameters; the paper's by default.
+
+    Returns
+    -------
+    float or numpy.ndarray
+        Q̄ [dimensionless]; NaN in arrays where the gait is invalid.
+
+    Raises
+    ------
+    rimless.GaitError
+        For scalar inputs without a valid gait, as `steady_velocity_nonlinear`.
+    """
+    return _call("qbar_nonlinear", (u0, t_set), params)
+
+
+def status_nonlinear(u0, t_set, params=None):
+    """The status code of the nonlinear closed form at every point (0 = valid).
+
+    Parameters
+    ----------
+    u0, t_set : float or array_like
+        Torque [N m] and settling time [s], broadcast like NumPy.
+    params : rimless.Params, optional
+        Model parameters; the paper's by default.
+
+    Returns
+    -------
+    numpy.ndarray of int
+        Codes shared with `status` where a condition has the same meaning; `status_message`
+        and `check_nonlinear` name them.
+    """
+    b, _, cparams = _resolve("qbar_nonlinear", params)
+    _, codes, shape = _batch(b, (u0, t_set), cparams)
+    return codes.reshape(shape)
+
+
+def check_nonlinear(u0, t_set, params=None):
+    """Why each (u0, t_set) has no valid nonlinear closed form ("OK" where it has one).
+
+    Parameters
+    ----------
+    u0, t_set : float or array_like
+        Torque [N m] and settling time [s].
+    params : rimless.Params, optional
+        Model parameters; the paper's by default.
+
+    Returns
+    -------
+    str or numpy.ndarray of str
+        The violated condition's name (e.g. "SETTLING_TIME"), or "OK".
+    """
+    codes = status_nonlinear(u0, t_set, params)
+    names = np.vectorize(lambda c: _STATUS_NAMES.get(int(c), "UNKNOWN"), otypes=[object])(codes)
+    return names.item() if names.ndim == 0 else names

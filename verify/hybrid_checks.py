@@ -148,12 +148,14 @@ def check_three_routes() -> list[dict]:
 
 def sweep(values, key: str, fixed: float, models=("linear", "nonlinear"), d0: float = 0.2, steps: int = 5,
           params: rimless.Params | None = None) -> dict:
-    """Q̄ along a T_set or u0 sweep: analytic (47), Eq. (51) and Floquet for each model.
+    """Q̄ along a T_set or u0 sweep: analytic (47), the nonlinear closed form, Eq. (51) and Floquet
+    for each model.
 
     NaN where the analytic solution or the simulation has no valid gait; `reason_*` says why.
     """
     params = params or rimless.Params()
-    out = {"x": list(map(float, values)), "analytic": [], "reason_analytic": []}
+    out = {"x": list(map(float, values)), "analytic": [], "reason_analytic": [],
+           "closed_form_nonlinear": [], "reason_closed_form_nonlinear": []}
     for m in models:
         out[f"eq51_{m}"], out[f"floquet_{m}"], out[f"reason_{m}"] = [], [], []
     for x in values:
@@ -163,6 +165,11 @@ def sweep(values, key: str, fixed: float, models=("linear", "nonlinear"), d0: fl
             out["analytic"].append(analytic.qbar(u, t, params))
         except rimless.GaitError:
             out["analytic"].append(math.nan)
+        out["reason_closed_form_nonlinear"].append(analytic.check_nonlinear(u, t, params))
+        try:
+            out["closed_form_nonlinear"].append(analytic.qbar_nonlinear(u, t, params))
+        except rimless.GaitError:
+            out["closed_form_nonlinear"].append(math.nan)
         for m in models:
             try:
                 fp = hybrid.fixed_point(u, t, params, model=m)
@@ -262,3 +269,115 @@ def check_consistency(n: int = 500, seed: int = 51) -> tuple[list[dict], list[di
                    f"{len(explained)} cases where no velocity completes a step (both failure modes bound an "
                    "empty range) are listed as explained")]
     return recs, existence + unexplained + [{**r, "explained": True} for r in explained]
+
+
+# The nonlinear closed form (analytic.qbar_nonlinear) against the exact nonlinear Floquet multiplier.
+# Targets: 1e-6 at the paper's point, 1e-5 for T_set <= 0.3 s. Beyond 0.3 s the torque phase is long
+# (ωT_set > 0.94) and the truncated series' error grows; it is measured and reported there with the
+# looser tolerance CLOSED_FORM_LONG_TOLERANCE.
+CLOSED_FORM_TSET_LIMIT = 0.3
+CLOSED_FORM_PAPER_TOLERANCE = 1e-6
+CLOSED_FORM_TOLERANCE = 1e-5
+CLOSED_FORM_LONG_TOLERANCE = 1e-3
+CLOSED_FORM_TORQUES = (-1.0, -0.5, 0.5, 1.0, 1.5)
+# Other walkers: six legs need a steeper slope for (12) (α/2 tan²(α/2) = 0.17 at α = π/3).
+CLOSED_FORM_WALKERS = ((6, 0.2), (12, 0.1))
+
+
+def closed_form_errors(points, params: rimless.Params) -> tuple[np.ndarray, int, int]:
+    """|qbar_nonlinear - CVODES Floquet| at the points where both give a gait; (errors, both valid,
+    existence disagreements)."""
+    errors, disagree = [], 0
+    for u, t in points:
+        try:
+            closed = analytic.qbar_nonlinear(u, t, params)
+        except rimless.GaitError:
+            closed = None
+        try:
+            exact = hybrid.floquet_qbar(u, t, params, "nonlinear", integrator="cvodes")
+        except rimless.GaitError:
+            exact = None
+        if closed is not None and exact is None:
+            # The simulator's own search can miss a gait (see existence_disagreements): start
+            # Newton on its step map from the closed form's gait.
+            guess = math.cos(params.alpha) * analytic.steady_velocity_nonlinear(u, t, params)
+            try:
+                exact = hybrid.fixed_point(u, t, params, "nonlinear", guess=guess, integrator="cvodes").multiplier
+            except rimless.GaitError:
+                pass
+        if (closed is None) != (exact is None):
+            disagree += 1
+        elif closed is not None:
+            errors.append(abs(closed - exact))
+    return np.array(errors), len(errors), disagree
+
+
+def _sweep_errors(data: dict, key_values, mask) -> np.ndarray:
+    a, b = np.array(data["closed_form_nonlinear"]), np.array(data["floquet_nonlinear"])
+    ok = np.isfinite(a) & np.isfinite(b) & mask
+    return np.abs(a - b)[ok]
+
+
+def check_nonlinear_closed_form(fig5: dict, fig6: dict, experiment) -> list[dict]:
+    """analytic.qbar_nonlinear against the nonlinear Floquet multiplier (hybrid simulator)."""
+    p = experiment.params
+    out = []
+    exact = hybrid.floquet_qbar(experiment.u0, experiment.t_set, p, "nonlinear", integrator="cvodes")
+    err = abs(analytic.qbar_nonlinear(experiment.u0, experiment.t_set, p) - exact)
+    linear_err = abs(analytic.qbar(experiment.u0, experiment.t_set, p) - exact)
+    out.append(record("nonlinear closed form Qbar vs CVODES Floquet multiplier, paper's point", err,
+                      CLOSED_FORM_PAPER_TOLERANCE, f"Eq. (47) misses by {linear_err:.3g} there"))
+    t = np.array(fig5["x"])
+    for label, mask, tol in (("T_set <= 0.3 s", t <= CLOSED_FORM_TSET_LIMIT + 1e-12, CLOSED_FORM_TOLERANCE),
+                             ("T_set > 0.3 s", t > CLOSED_FORM_TSET_LIMIT + 1e-12, CLOSED_FORM_LONG_TOLERANCE)):
+        e = _sweep_errors(fig5, t, mask)
+        out.append(record(f"nonlinear closed form vs Floquet, Fig. 5 sweep, {label}", e.max() if e.size else 0.0,
+                          tol, f"{e.size} points with a gait, u0 = {experiment.u0:g} N m"))
+    e = _sweep_errors(fig6, None, np.ones(len(fig6["x"]), bool))
+    out.append(record("nonlinear closed form vs Floquet, Fig. 6 sweep", e.max(), CLOSED_FORM_TOLERANCE,
+                      f"{e.size} points with a gait, T_set = {experiment.t_set:g} s"))
+    for label, data, key in (("Fig. 5", fig5, "t_set"), ("Fig. 6", fig6, "u0")):
+        disagree, found = existence_disagreements(data, key, experiment)
+        out.append(record(f"nonlinear closed form vs simulator, {label} sweep: gait existence disagreements",
+                          len(disagree), 0, f"{len(data['x'])} points; at {len(found)} points the simulator's own "
+                          f"search found no gait but Newton on its step map from the closed form's gait did "
+                          f"(x = {', '.join(f'{x:.4g}' for x in found) or 'none'})"))
+    t_grid = np.linspace(0.0, CLOSED_FORM_TSET_LIMIT, 7)
+    pts = [(u, float(tt)) for u in CLOSED_FORM_TORQUES for tt in t_grid]
+    e, n, disagree = closed_form_errors(pts, p)
+    out.append(record("nonlinear closed form vs CVODES Floquet, u0 in {-1, -0.5, 0.5, 1, 1.5}, T_set <= 0.3 s",
+                      e.max(), CLOSED_FORM_TOLERANCE, f"{n} of {len(pts)} points with a gait; "
+                      f"{disagree} existence disagreements"))
+    for legs, slope in CLOSED_FORM_WALKERS:
+        q = rimless.Params(M=p.M, l=p.l, g=p.g, alpha=2 * math.pi / legs, phi=slope)
+        e, n, disagree = closed_form_errors(pts, q)
+        out.append(record(f"nonlinear closed form vs CVODES Floquet, {legs} legs (phi = {slope:g}), T_set <= 0.3 s",
+                          e.max() if e.size else math.inf, CLOSED_FORM_TOLERANCE,
+                          f"{n} of {len(pts)} points with a gait; {disagree} existence disagreements"))
+    return out
+
+
+def existence_disagreements(data: dict, key: str, experiment) -> tuple[list[float], list[float]]:
+    """Sweep points where the closed form and the simulator disagree on whether a gait exists.
+
+    Where the closed form has a gait and the sweep's simulator search did not find one, Newton on
+    the simulated step map is started from the closed form's gait (CVODES route): a fixed point
+    found there, and re-simulated by `hybrid.fixed_point`, is a gait, and the point agrees.
+    Returns (disagreeing x, x where only the closed form's start found the gait).
+    """
+    p = experiment.params
+    disagree, found = [], []
+    for x, closed, exact in zip(data["x"], data["closed_form_nonlinear"], data["floquet_nonlinear"]):
+        if math.isfinite(closed) == math.isfinite(exact):
+            continue
+        u, t = (experiment.u0, x) if key == "t_set" else (x, experiment.t_set)
+        if math.isfinite(closed):
+            guess = math.cos(p.alpha) * analytic.steady_velocity_nonlinear(u, t, p)
+            try:
+                hybrid.fixed_point(u, t, p, "nonlinear", guess=guess, integrator="cvodes")
+                found.append(x)
+                continue
+            except rimless.GaitError:
+                pass
+        disagree.append(x)
+    return disagree, found

@@ -27,6 +27,8 @@ const char *rimless_status_message(int status) {
     case RIMLESS_ERR_NO_REVERSAL_TORQUE_PHASE: return "walker falls back during the torque phase: velocity at T_set <= 0";
     case RIMLESS_ERR_BARRIER_AFTER_TORQUE: return "walker cannot pass the potential barrier after the torque phase";
     case RIMLESS_ERR_SETTLING_TIME: return "settling-time condition T* > T_set violated";
+    case RIMLESS_ERR_NO_FIXED_POINT: return "no steady gait of the step map: Newton from the linear gait (41) did not converge";
+    case RIMLESS_ERR_FLIGHT: return "the stance leg would leave the ground: normal reaction < 0 at a sampled stance state";
     case RIMLESS_ERR_NONFINITE_INPUT: return "an input or parameter is NaN or infinite";
     case RIMLESS_ERR_NONFINITE_RESULT: return "the result overflowed to a non-finite value";
     case RIMLESS_ERR_NULL_POINTER: return "a pointer argument is NULL";
@@ -50,6 +52,8 @@ const char *rimless_status_name(int status) {
     case RIMLESS_ERR_NO_REVERSAL_TORQUE_PHASE: return "NO_REVERSAL_TORQUE_PHASE";
     case RIMLESS_ERR_BARRIER_AFTER_TORQUE: return "BARRIER_AFTER_TORQUE";
     case RIMLESS_ERR_SETTLING_TIME: return "SETTLING_TIME";
+    case RIMLESS_ERR_NO_FIXED_POINT: return "NO_FIXED_POINT";
+    case RIMLESS_ERR_FLIGHT: return "FLIGHT";
     case RIMLESS_ERR_NONFINITE_INPUT: return "NONFINITE_INPUT";
     case RIMLESS_ERR_NONFINITE_RESULT: return "NONFINITE_RESULT";
     case RIMLESS_ERR_NULL_POINTER: return "NULL_POINTER";
@@ -1921,5 +1925,253 @@ int rimless_deadbeat_u0_candidate_batch(const rimless_params *p, const double *t
     if (status != NULL) first_touch(status, n * sizeof(int));
   }
   return run_batch(deadbeat_u0_candidate_chunk, &job, n);
+}
+
+/* One evaluation with caller-provided work arrays, shared by the scalar and batch forms. */
+static int eval_steady_velocity_nonlinear(const rimless_params *p, double u0, double t_set, double *out,
+    const casadi_real **arg, casadi_real **res, casadi_int *iw, casadi_real *w) {
+  casadi_real status = 0;
+  int k;
+  if (!params_finite(p) || !isfinite(u0) || !isfinite(t_set)) {
+    fill_nan(out, 1);
+    return RIMLESS_ERR_NONFINITE_INPUT;
+  }
+  arg[0] = &p->M;
+  arg[1] = &p->l;
+  arg[2] = &p->g;
+  arg[3] = &p->alpha;
+  arg[4] = &p->phi;
+  arg[5] = &u0;
+  arg[6] = &t_set;
+  res[0] = out;
+  res[1] = &status;
+  rimless_cg_steady_velocity_nonlinear(arg, res, iw, w, 0);
+  if (status != 0) {
+    fill_nan(out, 1);
+    return (int)status;
+  }
+  for (k = 0; k < 1; ++k) {
+    if (!isfinite(out[k])) {
+      fill_nan(out, 1);
+      return RIMLESS_ERR_NONFINITE_RESULT;
+    }
+  }
+  return RIMLESS_OK;
+}
+
+int rimless_steady_velocity_nonlinear(const rimless_params *p, double u0, double t_set, double *out) {
+  const casadi_real *arg[rimless_cg_steady_velocity_nonlinear_SZ_ARG + 1];
+  casadi_real *res[rimless_cg_steady_velocity_nonlinear_SZ_RES + 1];
+  casadi_int iw[rimless_cg_steady_velocity_nonlinear_SZ_IW + 1];
+  casadi_real w[rimless_cg_steady_velocity_nonlinear_SZ_W + 1];
+  if (p == NULL || out == NULL) return RIMLESS_ERR_NULL_POINTER;
+  return eval_steady_velocity_nonlinear(p, u0, t_set, out, arg, res, iw, w);
+}
+
+/* Batch: the parameter-only part (pre, k[425]) once, then the per-point part (pt) over
+   chunks of points. */
+typedef struct {
+  const casadi_real *k;
+  const double *u0;
+  const double *t_set;
+  double *out;
+  int *status;
+} steady_velocity_nonlinear_job;
+
+static int steady_velocity_nonlinear_chunk(const void *job, size_t begin, size_t end) {
+  const steady_velocity_nonlinear_job *b = (const steady_velocity_nonlinear_job *)job;
+  const casadi_real *arg[rimless_cg_steady_velocity_nonlinear_pt_SZ_ARG + 1];
+  casadi_real *res[rimless_cg_steady_velocity_nonlinear_pt_SZ_RES + 1];
+  casadi_int iw[rimless_cg_steady_velocity_nonlinear_pt_SZ_IW + 1];
+  casadi_real w[rimless_cg_steady_velocity_nonlinear_pt_SZ_W + 1];
+  casadi_real point_status;
+  size_t j;
+  int c, failed = 0;
+  for (j = begin; j < end; ++j) {
+    double *o = b->out + 1 * j;
+    int status = RIMLESS_OK;
+    if (!isfinite(b->u0[j]) || !isfinite(b->t_set[j])) {
+      status = RIMLESS_ERR_NONFINITE_INPUT;
+    } else {
+      arg[0] = b->k;
+      arg[1] = &b->u0[j];
+      arg[2] = &b->t_set[j];
+      res[0] = o;
+      res[1] = &point_status;
+      rimless_cg_steady_velocity_nonlinear_pt(arg, res, iw, w, 0);
+      status = (int)point_status;
+      for (c = 0; status == RIMLESS_OK && c < 1; ++c) {
+        if (!isfinite(o[c])) status = RIMLESS_ERR_NONFINITE_RESULT;
+      }
+    }
+    if (status != RIMLESS_OK) {
+      fill_nan(o, 1);
+      ++failed;
+    }
+    if (b->status != NULL) b->status[j] = status;
+  }
+  return failed;
+}
+
+int rimless_steady_velocity_nonlinear_batch(const rimless_params *p, const double *u0, const double *t_set, size_t n,
+    double *out, int *status) {
+  const casadi_real *arg[rimless_cg_steady_velocity_nonlinear_pre_SZ_ARG + 1];
+  casadi_real *res[rimless_cg_steady_velocity_nonlinear_pre_SZ_RES + 1];
+  casadi_int iw[rimless_cg_steady_velocity_nonlinear_pre_SZ_IW + 1];
+  casadi_real w[rimless_cg_steady_velocity_nonlinear_pre_SZ_W + 1];
+  casadi_real k[425 + 1];
+  steady_velocity_nonlinear_job job;
+  size_t j;
+  if (p == NULL || out == NULL || u0 == NULL || t_set == NULL) {
+    return -RIMLESS_ERR_NULL_POINTER;
+  }
+  if (!params_finite(p)) {
+    for (j = 0; j < n; ++j) {
+      fill_nan(out + 1 * j, 1);
+      if (status != NULL) status[j] = RIMLESS_ERR_NONFINITE_INPUT;
+    }
+    return (int)n;
+  }
+  arg[0] = &p->M;
+  arg[1] = &p->l;
+  arg[2] = &p->g;
+  arg[3] = &p->alpha;
+  arg[4] = &p->phi;
+  res[0] = k;
+  rimless_cg_steady_velocity_nonlinear_pre(arg, res, iw, w, 0);
+  job.k = k;
+  job.u0 = u0;
+  job.t_set = t_set;
+  job.out = out;
+  job.status = status;
+  if (batch_thread_count(n) > 1) {
+    first_touch(out, n * 1 * sizeof(double));
+    if (status != NULL) first_touch(status, n * sizeof(int));
+  }
+  return run_batch(steady_velocity_nonlinear_chunk, &job, n);
+}
+
+/* One evaluation with caller-provided work arrays, shared by the scalar and batch forms. */
+static int eval_qbar_nonlinear(const rimless_params *p, double u0, double t_set, double *out,
+    const casadi_real **arg, casadi_real **res, casadi_int *iw, casadi_real *w) {
+  casadi_real status = 0;
+  int k;
+  if (!params_finite(p) || !isfinite(u0) || !isfinite(t_set)) {
+    fill_nan(out, 1);
+    return RIMLESS_ERR_NONFINITE_INPUT;
+  }
+  arg[0] = &p->M;
+  arg[1] = &p->l;
+  arg[2] = &p->g;
+  arg[3] = &p->alpha;
+  arg[4] = &p->phi;
+  arg[5] = &u0;
+  arg[6] = &t_set;
+  res[0] = out;
+  res[1] = &status;
+  rimless_cg_qbar_nonlinear(arg, res, iw, w, 0);
+  if (status != 0) {
+    fill_nan(out, 1);
+    return (int)status;
+  }
+  for (k = 0; k < 1; ++k) {
+    if (!isfinite(out[k])) {
+      fill_nan(out, 1);
+      return RIMLESS_ERR_NONFINITE_RESULT;
+    }
+  }
+  return RIMLESS_OK;
+}
+
+int rimless_qbar_nonlinear(const rimless_params *p, double u0, double t_set, double *out) {
+  const casadi_real *arg[rimless_cg_qbar_nonlinear_SZ_ARG + 1];
+  casadi_real *res[rimless_cg_qbar_nonlinear_SZ_RES + 1];
+  casadi_int iw[rimless_cg_qbar_nonlinear_SZ_IW + 1];
+  casadi_real w[rimless_cg_qbar_nonlinear_SZ_W + 1];
+  if (p == NULL || out == NULL) return RIMLESS_ERR_NULL_POINTER;
+  return eval_qbar_nonlinear(p, u0, t_set, out, arg, res, iw, w);
+}
+
+/* Batch: the parameter-only part (pre, k[451]) once, then the per-point part (pt) over
+   chunks of points. */
+typedef struct {
+  const casadi_real *k;
+  const double *u0;
+  const double *t_set;
+  double *out;
+  int *status;
+} qbar_nonlinear_job;
+
+static int qbar_nonlinear_chunk(const void *job, size_t begin, size_t end) {
+  const qbar_nonlinear_job *b = (const qbar_nonlinear_job *)job;
+  const casadi_real *arg[rimless_cg_qbar_nonlinear_pt_SZ_ARG + 1];
+  casadi_real *res[rimless_cg_qbar_nonlinear_pt_SZ_RES + 1];
+  casadi_int iw[rimless_cg_qbar_nonlinear_pt_SZ_IW + 1];
+  casadi_real w[rimless_cg_qbar_nonlinear_pt_SZ_W + 1];
+  casadi_real point_status;
+  size_t j;
+  int c, failed = 0;
+  for (j = begin; j < end; ++j) {
+    double *o = b->out + 1 * j;
+    int status = RIMLESS_OK;
+    if (!isfinite(b->u0[j]) || !isfinite(b->t_set[j])) {
+      status = RIMLESS_ERR_NONFINITE_INPUT;
+    } else {
+      arg[0] = b->k;
+      arg[1] = &b->u0[j];
+      arg[2] = &b->t_set[j];
+      res[0] = o;
+      res[1] = &point_status;
+      rimless_cg_qbar_nonlinear_pt(arg, res, iw, w, 0);
+      status = (int)point_status;
+      for (c = 0; status == RIMLESS_OK && c < 1; ++c) {
+        if (!isfinite(o[c])) status = RIMLESS_ERR_NONFINITE_RESULT;
+      }
+    }
+    if (status != RIMLESS_OK) {
+      fill_nan(o, 1);
+      ++failed;
+    }
+    if (b->status != NULL) b->status[j] = status;
+  }
+  return failed;
+}
+
+int rimless_qbar_nonlinear_batch(const rimless_params *p, const double *u0, const double *t_set, size_t n,
+    double *out, int *status) {
+  const casadi_real *arg[rimless_cg_qbar_nonlinear_pre_SZ_ARG + 1];
+  casadi_real *res[rimless_cg_qbar_nonlinear_pre_SZ_RES + 1];
+  casadi_int iw[rimless_cg_qbar_nonlinear_pre_SZ_IW + 1];
+  casadi_real w[rimless_cg_qbar_nonlinear_pre_SZ_W + 1];
+  casadi_real k[451 + 1];
+  qbar_nonlinear_job job;
+  size_t j;
+  if (p == NULL || out == NULL || u0 == NULL || t_set == NULL) {
+    return -RIMLESS_ERR_NULL_POINTER;
+  }
+  if (!params_finite(p)) {
+    for (j = 0; j < n; ++j) {
+      fill_nan(out + 1 * j, 1);
+      if (status != NULL) status[j] = RIMLESS_ERR_NONFINITE_INPUT;
+    }
+    return (int)n;
+  }
+  arg[0] = &p->M;
+  arg[1] = &p->l;
+  arg[2] = &p->g;
+  arg[3] = &p->alpha;
+  arg[4] = &p->phi;
+  res[0] = k;
+  rimless_cg_qbar_nonlinear_pre(arg, res, iw, w, 0);
+  job.k = k;
+  job.u0 = u0;
+  job.t_set = t_set;
+  job.out = out;
+  job.status = status;
+  if (batch_thread_count(n) > 1) {
+    first_touch(out, n * 1 * sizeof(double));
+    if (status != NULL) first_touch(status, n * sizeof(int));
+  }
+  return run_batch(qbar_nonlinear_chunk, &job, n);
 }
 

@@ -40,6 +40,8 @@ typedef enum {
   RIMLESS_ERR_NO_REVERSAL_TORQUE_PHASE = 11,  /* walker falls back during the torque phase: velocity at T_set <= 0 */
   RIMLESS_ERR_BARRIER_AFTER_TORQUE = 12,  /* walker cannot pass the potential barrier after the torque phase */
   RIMLESS_ERR_SETTLING_TIME = 13,  /* settling-time condition T* > T_set violated */
+  RIMLESS_ERR_NO_FIXED_POINT = 14,  /* no steady gait of the step map: Newton from the linear gait (41) did not converge */
+  RIMLESS_ERR_FLIGHT = 15,  /* the stance leg would leave the ground: normal reaction < 0 at a sampled stance state */
   RIMLESS_ERR_NONFINITE_INPUT = 100,  /* an input or parameter is NaN or infinite */
   RIMLESS_ERR_NONFINITE_RESULT = 101,  /* the result overflowed to a non-finite value */
   RIMLESS_ERR_NULL_POINTER = 102  /* a pointer argument is NULL */
@@ -143,6 +145,18 @@ int rimless_deadbeat_u0_batch(const rimless_params *p, const double *t_set, size
    out[1] = (deadbeat_u0). */
 int rimless_deadbeat_u0_candidate(const rimless_params *p, double t_set, double *out);
 int rimless_deadbeat_u0_candidate_batch(const rimless_params *p, const double *t_set, size_t n,
+    double *out, int *status);
+
+/* steady pre-impact angular velocity of the nonlinear walker, closed-form step map [rad/s].
+   out[1] = (steady_velocity_nonlinear). */
+int rimless_steady_velocity_nonlinear(const rimless_params *p, double u0, double t_set, double *out);
+int rimless_steady_velocity_nonlinear_batch(const rimless_params *p, const double *u0, const double *t_set, size_t n,
+    double *out, int *status);
+
+/* transition function Qbar of the nonlinear walker, closed-form step map.
+   out[1] = (qbar_nonlinear). */
+int rimless_qbar_nonlinear(const rimless_params *p, double u0, double t_set, double *out);
+int rimless_qbar_nonlinear_batch(const rimless_params *p, const double *u0, const double *t_set, size_t n,
     double *out, int *status);
 
 #ifdef __cplusplus

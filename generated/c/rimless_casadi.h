@@ -792,6 +792,114 @@ int rimless_cg_deadbeat_u0_candidate_pt_work_bytes(casadi_int *sz_arg, casadi_in
 #define rimless_cg_deadbeat_u0_candidate_pt_SZ_RES 2
 #define rimless_cg_deadbeat_u0_candidate_pt_SZ_IW 0
 #define rimless_cg_deadbeat_u0_candidate_pt_SZ_W 0
+int rimless_cg_steady_velocity_nonlinear(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int rimless_cg_steady_velocity_nonlinear_checkout(void);
+void rimless_cg_steady_velocity_nonlinear_release(int mem);
+void rimless_cg_steady_velocity_nonlinear_incref(void);
+void rimless_cg_steady_velocity_nonlinear_decref(void);
+casadi_int rimless_cg_steady_velocity_nonlinear_n_in(void);
+casadi_int rimless_cg_steady_velocity_nonlinear_n_out(void);
+casadi_real rimless_cg_steady_velocity_nonlinear_default_in(casadi_int i);
+const char* rimless_cg_steady_velocity_nonlinear_name_in(casadi_int i);
+const char* rimless_cg_steady_velocity_nonlinear_name_out(casadi_int i);
+const casadi_int* rimless_cg_steady_velocity_nonlinear_sparsity_in(casadi_int i);
+const casadi_int* rimless_cg_steady_velocity_nonlinear_sparsity_out(casadi_int i);
+int rimless_cg_steady_velocity_nonlinear_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int rimless_cg_steady_velocity_nonlinear_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define rimless_cg_steady_velocity_nonlinear_SZ_ARG 7
+#define rimless_cg_steady_velocity_nonlinear_SZ_RES 2
+#define rimless_cg_steady_velocity_nonlinear_SZ_IW 0
+#define rimless_cg_steady_velocity_nonlinear_SZ_W 0
+int rimless_cg_steady_velocity_nonlinear_pre(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int rimless_cg_steady_velocity_nonlinear_pre_checkout(void);
+void rimless_cg_steady_velocity_nonlinear_pre_release(int mem);
+void rimless_cg_steady_velocity_nonlinear_pre_incref(void);
+void rimless_cg_steady_velocity_nonlinear_pre_decref(void);
+casadi_int rimless_cg_steady_velocity_nonlinear_pre_n_in(void);
+casadi_int rimless_cg_steady_velocity_nonlinear_pre_n_out(void);
+casadi_real rimless_cg_steady_velocity_nonlinear_pre_default_in(casadi_int i);
+const char* rimless_cg_steady_velocity_nonlinear_pre_name_in(casadi_int i);
+const char* rimless_cg_steady_velocity_nonlinear_pre_name_out(casadi_int i);
+const casadi_int* rimless_cg_steady_velocity_nonlinear_pre_sparsity_in(casadi_int i);
+const casadi_int* rimless_cg_steady_velocity_nonlinear_pre_sparsity_out(casadi_int i);
+int rimless_cg_steady_velocity_nonlinear_pre_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int rimless_cg_steady_velocity_nonlinear_pre_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define rimless_cg_steady_velocity_nonlinear_pre_SZ_ARG 5
+#define rimless_cg_steady_velocity_nonlinear_pre_SZ_RES 1
+#define rimless_cg_steady_velocity_nonlinear_pre_SZ_IW 0
+#define rimless_cg_steady_velocity_nonlinear_pre_SZ_W 0
+int rimless_cg_steady_velocity_nonlinear_pt(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int rimless_cg_steady_velocity_nonlinear_pt_checkout(void);
+void rimless_cg_steady_velocity_nonlinear_pt_release(int mem);
+void rimless_cg_steady_velocity_nonlinear_pt_incref(void);
+void rimless_cg_steady_velocity_nonlinear_pt_decref(void);
+casadi_int rimless_cg_steady_velocity_nonlinear_pt_n_in(void);
+casadi_int rimless_cg_steady_velocity_nonlinear_pt_n_out(void);
+casadi_real rimless_cg_steady_velocity_nonlinear_pt_default_in(casadi_int i);
+const char* rimless_cg_steady_velocity_nonlinear_pt_name_in(casadi_int i);
+const char* rimless_cg_steady_velocity_nonlinear_pt_name_out(casadi_int i);
+const casadi_int* rimless_cg_steady_velocity_nonlinear_pt_sparsity_in(casadi_int i);
+const casadi_int* rimless_cg_steady_velocity_nonlinear_pt_sparsity_out(casadi_int i);
+int rimless_cg_steady_velocity_nonlinear_pt_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int rimless_cg_steady_velocity_nonlinear_pt_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define rimless_cg_steady_velocity_nonlinear_pt_SZ_ARG 3
+#define rimless_cg_steady_velocity_nonlinear_pt_SZ_RES 2
+#define rimless_cg_steady_velocity_nonlinear_pt_SZ_IW 0
+#define rimless_cg_steady_velocity_nonlinear_pt_SZ_W 0
+int rimless_cg_qbar_nonlinear(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int rimless_cg_qbar_nonlinear_checkout(void);
+void rimless_cg_qbar_nonlinear_release(int mem);
+void rimless_cg_qbar_nonlinear_incref(void);
+void rimless_cg_qbar_nonlinear_decref(void);
+casadi_int rimless_cg_qbar_nonlinear_n_in(void);
+casadi_int rimless_cg_qbar_nonlinear_n_out(void);
+casadi_real rimless_cg_qbar_nonlinear_default_in(casadi_int i);
+const char* rimless_cg_qbar_nonlinear_name_in(casadi_int i);
+const char* rimless_cg_qbar_nonlinear_name_out(casadi_int i);
+const casadi_int* rimless_cg_qbar_nonlinear_sparsity_in(casadi_int i);
+const casadi_int* rimless_cg_qbar_nonlinear_sparsity_out(casadi_int i);
+int rimless_cg_qbar_nonlinear_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int rimless_cg_qbar_nonlinear_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define rimless_cg_qbar_nonlinear_SZ_ARG 7
+#define rimless_cg_qbar_nonlinear_SZ_RES 2
+#define rimless_cg_qbar_nonlinear_SZ_IW 0
+#define rimless_cg_qbar_nonlinear_SZ_W 0
+int rimless_cg_qbar_nonlinear_pre(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int rimless_cg_qbar_nonlinear_pre_checkout(void);
+void rimless_cg_qbar_nonlinear_pre_release(int mem);
+void rimless_cg_qbar_nonlinear_pre_incref(void);
+void rimless_cg_qbar_nonlinear_pre_decref(void);
+casadi_int rimless_cg_qbar_nonlinear_pre_n_in(void);
+casadi_int rimless_cg_qbar_nonlinear_pre_n_out(void);
+casadi_real rimless_cg_qbar_nonlinear_pre_default_in(casadi_int i);
+const char* rimless_cg_qbar_nonlinear_pre_name_in(casadi_int i);
+const char* rimless_cg_qbar_nonlinear_pre_name_out(casadi_int i);
+const casadi_int* rimless_cg_qbar_nonlinear_pre_sparsity_in(casadi_int i);
+const casadi_int* rimless_cg_qbar_nonlinear_pre_sparsity_out(casadi_int i);
+int rimless_cg_qbar_nonlinear_pre_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int rimless_cg_qbar_nonlinear_pre_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define rimless_cg_qbar_nonlinear_pre_SZ_ARG 5
+#define rimless_cg_qbar_nonlinear_pre_SZ_RES 1
+#define rimless_cg_qbar_nonlinear_pre_SZ_IW 0
+#define rimless_cg_qbar_nonlinear_pre_SZ_W 0
+int rimless_cg_qbar_nonlinear_pt(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int rimless_cg_qbar_nonlinear_pt_checkout(void);
+void rimless_cg_qbar_nonlinear_pt_release(int mem);
+void rimless_cg_qbar_nonlinear_pt_incref(void);
+void rimless_cg_qbar_nonlinear_pt_decref(void);
+casadi_int rimless_cg_qbar_nonlinear_pt_n_in(void);
+casadi_int rimless_cg_qbar_nonlinear_pt_n_out(void);
+casadi_real rimless_cg_qbar_nonlinear_pt_default_in(casadi_int i);
+const char* rimless_cg_qbar_nonlinear_pt_name_in(casadi_int i);
+const char* rimless_cg_qbar_nonlinear_pt_name_out(casadi_int i);
+const casadi_int* rimless_cg_qbar_nonlinear_pt_sparsity_in(casadi_int i);
+const casadi_int* rimless_cg_qbar_nonlinear_pt_sparsity_out(casadi_int i);
+int rimless_cg_qbar_nonlinear_pt_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int rimless_cg_qbar_nonlinear_pt_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define rimless_cg_qbar_nonlinear_pt_SZ_ARG 3
+#define rimless_cg_qbar_nonlinear_pt_SZ_RES 2
+#define rimless_cg_qbar_nonlinear_pt_SZ_IW 0
+#define rimless_cg_qbar_nonlinear_pt_SZ_W 0
 void rimless_casadi__casadi_version(int* major, int* minor, int* patch);
 int rimless_casadi__casadi_int_size(void);
 int rimless_casadi__casadi_real_size(void);

@@ -1,0 +1,177 @@
+"""The nonlinear walker's closed-form step map (derivations/nonlinear.py, analytic.qbar_nonlinear).
+
+Its accuracy is asserted against the CVODES route of the hybrid simulator (an independent
+integration of (13) with the impact), and its perturbation series against direct numerical
+integration of the stance ODE: with the nonlinearity switched off it is the linear flow, and in
+the bookkeeping parameter ε its error falls as ε^(ORDER+1).
+"""
+from __future__ import annotations
+
+import functools
+import math
+
+import numpy as np
+import pytest
+import sympy as sp
+from scipy.integrate import solve_ivp
+
+import rimless
+from rimless import analytic, hybrid
+
+
+def cvodes_floquet(u0, t_set, params=None):
+    return hybrid.fixed_point(u0, t_set, params, "nonlinear", integrator="cvodes")
+
+
+# The brief's targets: 1e-6 at the paper's point, 1e-5 for T_set <= 0.3 s (measured: 3e-9 and
+# at most 1.3e-7, README), asserted as stated.
+@pytest.mark.parametrize("u0, t_set, tolerance", [
+    (1.0, 0.1, 1e-6), (1.0, 0.3, 1e-5), (1.5, 0.3, 1e-5), (-0.5, 0.3, 1e-5), (-1.0, 0.1, 1e-5),
+    (0.5, 0.2, 1e-5), (0.25, 0.05, 1e-5),
+])
+def test_qbar_nonlinear_matches_the_cvodes_floquet_multiplier(u0, t_set, tolerance):
+    fp = cvodes_floquet(u0, t_set)
+    assert abs(analytic.qbar_nonlinear(u0, t_set) - fp.multiplier) < tolerance
+    # The same step map's fixed point: the steady velocity to the same order.
+    assert abs(analytic.steady_velocity_nonlinear(u0, t_set) - fp.thd_minus) < 10 * tolerance
+
+
+def test_closed_form_beats_eq47_by_orders_at_the_paper_point():
+    exact = cvodes_floquet(1.0, 0.1).multiplier
+    assert abs(analytic.qbar(1.0, 0.1) - exact) > 5e-4          # (47): 6.6e-4
+    assert abs(analytic.qbar_nonlinear(1.0, 0.1) - exact) < 1e-8  # measured 2.7e-9
+
+
+@pytest.mark.parametrize("legs, phi", [(6, 0.2), (12, 0.1)])
+@pytest.mark.parametrize("u0, t_set", [(0.5, 0.1), (1.0, 0.15), (-0.5, 0.2), (-0.3, 0.3)])
+def test_other_walkers(legs, phi, u0, t_set):
+    p = rimless.Params(alpha=2 * math.pi / legs, phi=phi)
+    fp = cvodes_floquet(u0, t_set, p)
+    assert abs(analytic.qbar_nonlinear(u0, t_set, p) - fp.multiplier) < 1e-5
+
+
+def test_passive_limits_are_the_nonlinear_passive_gait():
+    """T_set = 0: the passive wheel exactly (no torque phase, the energy integral is the whole
+    stance), Q̄ = cos α and θ̇⁻ from the energy balance (4). u0 = 0 with T_set > 0 is passive too,
+    but its 'torque phase' still goes through the truncated series: within its accuracy."""
+    p = rimless.Params()
+    passive = math.sqrt(2 * p.g / p.l * 2 * math.sin(p.alpha / 2) * math.sin(p.phi)) / math.sin(p.alpha)
+    for u0 in (1.0, 0.0, -1.0):
+        assert analytic.qbar_nonlinear(u0, 0.0) == pytest.approx(math.cos(p.alpha), abs=1e-14)
+        assert analytic.steady_velocity_nonlinear(u0, 0.0) == pytest.approx(passive, rel=1e-14)
+    for t_set in (0.05, 0.2):
+        assert abs(analytic.qbar_nonlinear(0.0, t_set) - math.cos(p.alpha)) < 1e-6
+        assert abs(analytic.steady_velocity_nonlinear(0.0, t_set) - passive) < 1e-6
+
+
+def test_batch_equals_scalar_with_nan_where_invalid():
+    u0 = np.array([1.0, -0.5, 1.0, -2.0, 1.5])
+    t_set = np.array([0.1, 0.3, 0.6, 0.15, 0.2])
+    batch = analytic.qbar_nonlinear(u0, t_set)
+    reasons = analytic.check_nonlinear(u0, t_set)
+    for k, (u, t) in enumerate(zip(u0, t_set)):
+        if reasons[k] == "OK":
+            # The batch path evaluates the hoisted pre/pt pair, in a different operation order
+            # (see test_codegen_c): equal to a few ulps.
+            scalar = analytic.qbar_nonlinear(u, t)
+            assert abs(batch[k] - scalar) <= 4 * np.spacing(abs(scalar))
+        else:
+            assert math.isnan(batch[k])
+            with pytest.raises(rimless.GaitError) as err:
+                analytic.qbar_nonlinear(u, t)
+            assert err.value.reason == reasons[k]
+    assert list(reasons) == ["OK", "OK", "SETTLING_TIME", "BARRIER_AFTER_TORQUE", "OK"]
+
+
+@pytest.mark.parametrize("u0, t_set, reason, simulated", [
+    (1.0, 0.6, "SETTLING_TIME", "SETTLING_TIME"),        # the impact comes before the torque ends
+    (-1.0, 0.3, "BARRIER_AFTER_TORQUE", "FALLS_BACK"),   # too slow to pass θ = 0 after the torque
+    (7.0, 0.1, "FLIGHT", "FLIGHT"),                      # so fast that the stance leg lifts off
+])
+def test_invalid_gaits_name_the_condition_the_simulator_meets(u0, t_set, reason, simulated):
+    assert analytic.check_nonlinear(u0, t_set) == reason
+    with pytest.raises(rimless.GaitError) as err:
+        analytic.steady_velocity_nonlinear(u0, t_set)
+    assert err.value.reason == reason
+    with pytest.raises(rimless.GaitError) as err:
+        cvodes_floquet(u0, t_set)
+    assert err.value.reason == simulated
+
+
+def test_status_codes_are_shared_with_the_linear_conditions():
+    """One vocabulary: a name has one code, whichever closed form reports it."""
+    assert analytic.status_nonlinear(1.0, 0.6) == analytic.status(1.0, 0.6)
+    assert analytic.status_message(int(analytic.status_nonlinear(7.0, 0.1))).startswith("the stance leg")
+
+
+def test_nonfinite_inputs():
+    for bad in (math.nan, math.inf):
+        with pytest.raises(rimless.GaitError) as err:
+            analytic.qbar_nonlinear(bad, 0.1)
+        assert err.value.reason == "NONFINITE_INPUT"
+    assert math.isnan(analytic.qbar_nonlinear(np.array([math.nan]), 0.1)[0])
+
+
+# ---- The perturbation series against numerical integration of the stance ODE -----------------
+
+@functools.cache
+def _series_functions(order: int, nonlinearity: str):
+    """Numeric θ_j(T), θ̇_j(T) of the derivation's ε-expansion, as functions of (A, B, C, ω, T)."""
+    from derivations import nonlinear as nl
+    from derivations.symbols import omega, t_set, theta
+    restoring = {"sin": None, "linear": theta}[nonlinearity]
+    series = nl.torque_phase_series(order, restoring)
+    args = (nl.AMP_A, nl.AMP_B, nl.AMP_C, omega, t_set)
+    return [(sp.lambdify(args, nl._evaluate(p, t_set)), sp.lambdify(args, nl._evaluate(nl._derivative(p), t_set)))
+            for p in series]
+
+
+def _integrate(theta0, thd0, b, omega, T, eps):
+    """θ̈ = ω² sin(√ε θ)/√ε + b by DOP853 at tight tolerances (ε = 0: the linear model)."""
+    def rhs(_, x):
+        restoring = x[0] if eps == 0 else math.sin(math.sqrt(eps) * x[0]) / math.sqrt(eps)
+        return [x[1], omega**2 * restoring + b]
+    sol = solve_ivp(rhs, (0, T), [theta0, thd0], method="DOP853", rtol=1e-13, atol=1e-15)
+    return sol.y[:, -1]
+
+
+def _amplitudes(theta0, thd0, b, omega):
+    """θ₀(t) = C + A e^{ωt} + B e^{-ωt} with θ₀(0) = θ0, θ̇₀(0) = thd0 and constant forcing b."""
+    C = -b / omega**2
+    return (theta0 - C + thd0 / omega) / 2, (theta0 - C - thd0 / omega) / 2, C
+
+
+def _series(order, nonlinearity, theta0, thd0, b, omega, T, eps):
+    A, B, C = _amplitudes(theta0, thd0, b, omega)
+    terms = [(f(A, B, C, omega, T), df(A, B, C, omega, T)) for f, df in _series_functions(order, nonlinearity)]
+    return np.array([sum(eps**j * x[0] for j, x in enumerate(terms)), sum(eps**j * x[1] for j, x in enumerate(terms))])
+
+
+@pytest.fixture
+def random_states(rng):
+    return [(rng.uniform(-0.45, 0.0), rng.uniform(0.5, 2.5), rng.uniform(-2.0, 2.0), rng.uniform(2.0, 4.0),
+             rng.uniform(0.02, 0.3)) for _ in range(6)]
+
+
+def test_series_without_the_nonlinearity_is_the_linear_flow(random_states):
+    """The restoring term θ (the linearised model (14)): the series is the linear flow, to DOP853's
+    accuracy (1e-12 here), and so is order 0 of the sin θ series."""
+    for theta0, thd0, b, omega, T in random_states:
+        linear = _integrate(theta0, thd0, b, omega, T, eps=0)
+        assert np.max(np.abs(_series(2, "linear", theta0, thd0, b, omega, T, 1.0) - linear)) < 1e-11
+        assert np.max(np.abs(_series(0, "sin", theta0, thd0, b, omega, T, 1.0) - linear)) < 1e-11
+
+
+def test_series_error_falls_as_eps_to_the_order_plus_one(random_states):
+    """θ(T; ε) for θ̈ = ω² sin(√ε θ)/√ε + b: the order-K series misses by O(ε^(K+1)), so a tenfold
+    smaller ε shrinks the error 10^(K+1)-fold (asserted: more than 10^K, i.e. the next order)."""
+    from derivations.nonlinear import ORDER
+    for theta0, thd0, b, omega, T in random_states:
+        errors = []
+        for eps in (1.0, 0.1):
+            exact = _integrate(theta0, thd0, b, omega, T, eps)
+            errors.append(np.max(np.abs(_series(ORDER, "sin", theta0, thd0, b, omega, T, eps) - exact)))
+        if errors[1] < 1e-13:   # below the integrator's accuracy: nothing to compare
+            continue
+        assert errors[0] / errors[1] > 10**ORDER * 3, errors
+        assert errors[0] < 1e-6  # ε = 1, the nonlinear model itself, on these short torque phases
