@@ -83,6 +83,14 @@ def all_conditions() -> tuple:
     return beyond.validity_conditions() + validity_conditions_nonlinear()
 
 
+def _condition_numeric(c) -> sp.Expr:
+    """The form generated code evaluates. The nonlinear closed form's conditions have no hyperbolic
+    function of ωT_set for stable_form to rewrite (its series is written in e^{kωT_set} and bound
+    through symbols), and expanding its sampled flight check would only lengthen it."""
+    numeric = c.numeric if c.numeric is not None else c.expression
+    return numeric if c.scope == "nonlinear_gait" else stable_form(numeric)
+
+
 def condition_records() -> list[dict]:
     """One record per condition. A name has one status code: a condition of the nonlinear closed
     form with the meaning (and name) of a linear one shares its code."""
@@ -101,8 +109,7 @@ def condition_records() -> list[dict]:
             "name": c.name, "code": code, "relation": c.relation, "scope": c.scope,
             "message": c.message, "equation": c.equation,
             "inputs": [str(s) for s in ordered_inputs(expr)], "bindings": bindings,
-            "srepr": sp.srepr(expr), "srepr_numeric": sp.srepr(eliminate_omega(stable_form(
-                c.numeric if c.numeric is not None else c.expression))),
+            "srepr": sp.srepr(expr), "srepr_numeric": sp.srepr(eliminate_omega(_condition_numeric(c))),
             "latex": to_latex(c.expression) + " " + {">": ">", ">=": r"\geq"}[c.relation] + " 0",
         })
     return out

@@ -214,14 +214,27 @@ def _as_velocity_polynomial(expr: sp.Expr) -> sp.Poly:
     return sp.Poly(sp.expand(expr.xreplace(amplitudes)), thd_minus)
 
 
-def _collected(poly: sp.Poly, derivative: bool = False) -> sp.Expr:
-    """Σ c_n θ̇⁻^n (or its θ̇⁻-derivative), each c_n gathered over the exponentials e^{kωT_set}."""
-    exponentials = sorted({e for e in poly.as_expr().atoms(sp.exp)}, key=sp.default_sort_key)
-    terms = []
-    for (n,), c in zip(poly.monoms(), poly.coeffs()):
-        c = sp.collect(c, exponentials)
-        terms.append(n * c * thd_minus ** (n - 1) if derivative else c * thd_minus**n)
-    return sp.Add(*terms)
+def _gather_time(coefficient: sp.Expr) -> sp.Expr:
+    """Σ over the distinct T_set-dependent factors t^m e^{kωt} of (their coefficients' sum) · factor.
+
+    What sp.collect does on these sums, without its general machinery (a single pass)."""
+    groups: dict[sp.Expr, list[sp.Expr]] = {}
+    for term in sp.Add.make_args(coefficient):
+        factors = sp.Mul.make_args(term)
+        key = sp.Mul(*(f for f in factors if t_set in f.free_symbols))
+        groups.setdefault(key, []).append(sp.Mul(*(f for f in factors if t_set not in f.free_symbols)))
+    return sp.Add(*(key * sp.Add(*rest) for key, rest in groups.items()))
+
+
+@functools.cache
+def _end_state_polynomials(order: int) -> tuple[tuple[tuple[int, sp.Expr], ...], ...]:
+    """For θ(T_set) and θ̇(T_set): the (power of θ̇⁻, gathered coefficient) pairs."""
+    total = _add(*torque_phase_series(order))
+    out = []
+    for p in (total, _derivative(total)):
+        poly = _as_velocity_polynomial(_evaluate(p, t_set))
+        out.append(tuple((n, _gather_time(c)) for (n,), c in zip(poly.monoms(), poly.coeffs())))
+    return tuple(out)
 
 
 @functools.cache
@@ -231,16 +244,15 @@ def torque_phase_end_series(order: int = ORDER) -> tuple[sp.Expr, sp.Expr]:
     Σ_j θ_j(T_set) and its time derivative, as polynomials in θ̇⁻ of degree 2·order + 1. At
     order = 0 this is the linear x*(T_set) of (35).
     """
-    total = _add(*torque_phase_series(order))
-    return tuple(_collected(_as_velocity_polynomial(_evaluate(p, t_set))) for p in (total, _derivative(total)))
+    return tuple(sp.Add(*(c * thd_minus**n for n, c in terms)) for terms in _end_state_polynomials(order))
 
 
 @functools.cache
 def torque_phase_end_sensitivity(order: int = ORDER) -> tuple[sp.Expr, sp.Expr]:
-    """(∂θ/∂θ̇⁻, ∂θ̇/∂θ̇⁻) at T_set along the steady gait's family θ̇⁺ = cos α θ̇⁻."""
-    total = _add(*torque_phase_series(order))
-    return tuple(_collected(_as_velocity_polynomial(_evaluate(p, t_set)), derivative=True)
-                 for p in (total, _derivative(total)))
+    """(∂θ/∂θ̇⁻, ∂θ̇/∂θ̇⁻) at T_set along the steady gait's family θ̇⁺ = cos α θ̇⁻: the polynomials'
+    derivatives, with the same coefficient expressions (so generated code shares them)."""
+    return tuple(sp.Add(*(n * c * thd_minus ** (n - 1) for n, c in terms if n))
+                 for terms in _end_state_polynomials(order))
 
 
 def _specific_potential() -> sp.Expr:

@@ -78,6 +78,7 @@ def main(argv=None) -> int:
         bar.update(2)
         fig5, fig6 = fig_sweeps(experiment)
         checks += hc.check_paper_claims(fig5, fig6)
+        checks += hc.check_nonlinear_closed_form(fig5, fig6, experiment)
         bar.update()
         recs, disagreements = hc.check_consistency()
         checks += recs

@@ -2092,7 +2092,7 @@ int rimless_qbar_nonlinear(const rimless_params *p, double u0, double t_set, dou
   return eval_qbar_nonlinear(p, u0, t_set, out, arg, res, iw, w);
 }
 
-/* Batch: the parameter-only part (pre, k[451]) once, then the per-point part (pt) over
+/* Batch: the parameter-only part (pre, k[484]) once, then the per-point part (pt) over
    chunks of points. */
 typedef struct {
   const casadi_real *k;
@@ -2143,7 +2143,7 @@ int rimless_qbar_nonlinear_batch(const rimless_params *p, const double *u0, cons
   casadi_real *res[rimless_cg_qbar_nonlinear_pre_SZ_RES + 1];
   casadi_int iw[rimless_cg_qbar_nonlinear_pre_SZ_IW + 1];
   casadi_real w[rimless_cg_qbar_nonlinear_pre_SZ_W + 1];
-  casadi_real k[451 + 1];
+  casadi_real k[484 + 1];
   qbar_nonlinear_job job;
   size_t j;
   if (p == NULL || out == NULL || u0 == NULL || t_set == NULL) {
