@@ -175,3 +175,59 @@ def test_series_error_falls_as_eps_to_the_order_plus_one(random_states):
             continue
         assert errors[0] / errors[1] > 10**ORDER * 3, errors
         assert errors[0] < 1e-6  # ε = 1, the nonlinear model itself, on these short torque phases
+
+
+# ---- The generated C against the derivation, at 50 digits ------------------------------------
+
+@functools.cache
+def _exact_nonlinear():
+    """mpmath functions of (M, l, g, α, φ, u0, T_set, θ̇⁻) for R and Q̄, from derived.json's exact
+    srepr with the bindings substituted (the root itself left to mpmath.findroot)."""
+    import json
+    from pathlib import Path
+
+    from derivations.symbols import INPUT_ORDER
+    derived = Path(__file__).resolve().parent.parent / "generated" / "derived.json"
+    records = {r["name"]: r for r in json.loads(derived.read_text())["results"]}
+    S = {str(s): s for s in INPUT_ORDER}
+
+    def exact(name, skip=()):
+        rec = records[name]
+        (expr,) = [sp.sympify(e) for e in rec["srepr"]]
+        subs = {S[sym]: exact(target) for sym, target in rec["bindings"].items() if sym not in skip}
+        return expr.xreplace(subs)
+
+    residual = exact("steady_velocity_nonlinear")
+    qbar = exact("qbar_nonlinear", skip=("thd_minus",))
+    args = [S[n] for n in ("M", "l", "g", "alpha", "phi", "u0", "t_set", "thd_minus")]
+    return sp.lambdify(args, residual, "mpmath"), sp.lambdify(args, qbar, "mpmath")
+
+
+@pytest.mark.parametrize("u0, t_set, params", [
+    (1.0, 0.1, rimless.Params()), (-0.7, 0.25, rimless.Params()), (2.0, 0.05, rimless.Params(alpha=math.pi / 3, phi=0.2)),
+    (0.3, 0.3, rimless.Params(M=2.0, l=0.7, g=3.7, alpha=2 * math.pi / 10, phi=0.06)),
+])
+def test_generated_newton_and_qbar_match_the_derivation_at_50_digits(u0, t_set, params):
+    """The C Newton iteration converges to the derived residual's root, and Q̄ there is the derived
+    one, to double precision (1e-13 relative: rounding in a few hundred operations)."""
+    import mpmath
+    f_residual, f_qbar = _exact_nonlinear()
+    with mpmath.workdps(50):
+        x = [mpmath.mpf(v) for v in (params.M, params.l, params.g, params.alpha, params.phi, u0, t_set)]
+        v_c = analytic.steady_velocity_nonlinear(u0, t_set, params)
+        root = mpmath.findroot(lambda v: f_residual(*x, v), mpmath.mpf(v_c))
+        assert abs(v_c - root) / root < 1e-13
+        q = f_qbar(*x, root)
+        assert abs(analytic.qbar_nonlinear(u0, t_set, params) - q) < 1e-13
+
+
+def test_verify_check_passes_on_short_sweeps():
+    """The `make verify` check (verify/hybrid_checks.check_nonlinear_closed_form) on 7-point sweeps."""
+    from verify import hybrid_checks as hc
+    experiment = rimless.load_experiment(rimless.params.DEFAULT_PARAMS_FILE)
+    fig5 = hc.sweep(np.linspace(0.0, 0.42, 7), "t_set", experiment.u0)
+    fig6 = hc.sweep(np.linspace(-1.0, 6.0, 7), "u0", experiment.t_set)
+    records = hc.check_nonlinear_closed_form(fig5, fig6, experiment)
+    assert len(records) == 9
+    for rec in records:
+        assert rec["passed"], rec

@@ -272,13 +272,12 @@ def check_consistency(n: int = 500, seed: int = 51) -> tuple[list[dict], list[di
 
 
 # The nonlinear closed form (analytic.qbar_nonlinear) against the exact nonlinear Floquet multiplier.
-# Targets: 1e-6 at the paper's point, 1e-5 for T_set <= 0.3 s. Beyond 0.3 s the torque phase is long
-# (ωT_set > 0.94) and the truncated series' error grows; it is measured and reported there with the
-# looser tolerance CLOSED_FORM_LONG_TOLERANCE.
+# Targets (issue #12): 1e-6 at the paper's point, 1e-5 for T_set <= 0.3 s. Beyond 0.3 s the torque
+# phase is long (ωT_set > 0.94) and the truncated series' error grows (measured 6e-7 up to the
+# Fig. 5 sweep's last gait, T_set = 0.42 s); it is reported separately, held to the same 1e-5.
 CLOSED_FORM_TSET_LIMIT = 0.3
 CLOSED_FORM_PAPER_TOLERANCE = 1e-6
 CLOSED_FORM_TOLERANCE = 1e-5
-CLOSED_FORM_LONG_TOLERANCE = 1e-3
 CLOSED_FORM_TORQUES = (-1.0, -0.5, 0.5, 1.0, 1.5)
 # Other walkers: six legs need a steeper slope for (12) (α/2 tan²(α/2) = 0.17 at α = π/3).
 CLOSED_FORM_WALKERS = ((6, 0.2), (12, 0.1))
@@ -312,7 +311,7 @@ def closed_form_errors(points, params: rimless.Params) -> tuple[np.ndarray, int,
     return np.array(errors), len(errors), disagree
 
 
-def _sweep_errors(data: dict, key_values, mask) -> np.ndarray:
+def _sweep_errors(data: dict, mask) -> np.ndarray:
     a, b = np.array(data["closed_form_nonlinear"]), np.array(data["floquet_nonlinear"])
     ok = np.isfinite(a) & np.isfinite(b) & mask
     return np.abs(a - b)[ok]
@@ -329,11 +328,11 @@ def check_nonlinear_closed_form(fig5: dict, fig6: dict, experiment) -> list[dict
                       CLOSED_FORM_PAPER_TOLERANCE, f"Eq. (47) misses by {linear_err:.3g} there"))
     t = np.array(fig5["x"])
     for label, mask, tol in (("T_set <= 0.3 s", t <= CLOSED_FORM_TSET_LIMIT + 1e-12, CLOSED_FORM_TOLERANCE),
-                             ("T_set > 0.3 s", t > CLOSED_FORM_TSET_LIMIT + 1e-12, CLOSED_FORM_LONG_TOLERANCE)):
-        e = _sweep_errors(fig5, t, mask)
+                             ("T_set > 0.3 s", t > CLOSED_FORM_TSET_LIMIT + 1e-12, CLOSED_FORM_TOLERANCE)):
+        e = _sweep_errors(fig5, mask)
         out.append(record(f"nonlinear closed form vs Floquet, Fig. 5 sweep, {label}", e.max() if e.size else 0.0,
                           tol, f"{e.size} points with a gait, u0 = {experiment.u0:g} N m"))
-    e = _sweep_errors(fig6, None, np.ones(len(fig6["x"]), bool))
+    e = _sweep_errors(fig6, np.ones(len(fig6["x"]), bool))
     out.append(record("nonlinear closed form vs Floquet, Fig. 6 sweep", e.max(), CLOSED_FORM_TOLERANCE,
                       f"{e.size} points with a gait, T_set = {experiment.t_set:g} s"))
     for label, data, key in (("Fig. 5", fig5, "t_set"), ("Fig. 6", fig6, "u0")):
