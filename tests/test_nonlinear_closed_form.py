@@ -13,6 +13,7 @@ import math
 import numpy as np
 import pytest
 import sympy as sp
+from hypothesis import given, settings, strategies as st
 from scipy.integrate import solve_ivp
 
 import rimless
@@ -231,3 +232,28 @@ def test_verify_check_passes_on_short_sweeps():
     assert len(records) == 9
     for rec in records:
         assert rec["passed"], rec
+
+_anything = st.one_of(st.floats(allow_nan=True, allow_infinity=True),
+                      st.floats(min_value=-10, max_value=10), st.sampled_from([0.0, -0.0, 1e-300, 1e300]))
+
+
+@settings(max_examples=200, deadline=None)
+@given(alpha=st.floats(min_value=0.2, max_value=math.pi / 2), phi_fraction=st.floats(min_value=0.0, max_value=1.0),
+       u0=_anything, t_set=_anything)
+def test_never_crashes_never_silent(alpha, phi_fraction, u0, t_set):
+    """Over the whole input space: a finite answer comes with status OK, an invalid point raises
+    with a named reason and gives NaN in the batch form."""
+    lower, upper = alpha / 2 * math.tan(alpha / 2) ** 2, alpha / 2
+    try:
+        params = rimless.Params(alpha=alpha, phi=lower + phi_fraction * (upper - lower))
+    except rimless.GaitError:
+        return
+    for name in ("qbar_nonlinear", "steady_velocity_nonlinear"):
+        try:
+            value = analytic._call(name, (u0, t_set), params)
+        except rimless.GaitError as err:
+            assert err.reason not in ("OK", "UNKNOWN")
+            assert math.isnan(analytic._call(name, (np.array([u0]), np.array([t_set])), params)[0])
+            continue
+        assert math.isfinite(value)
+        assert analytic.check_nonlinear(u0, t_set, params) == "OK"
