@@ -257,3 +257,36 @@ def test_never_crashes_never_silent(alpha, phi_fraction, u0, t_set):
             continue
         assert math.isfinite(value)
         assert analytic.check_nonlinear(u0, t_set, params) == "OK"
+
+
+@functools.cache
+def _linearised_step_map():
+    """The closed form's construction with the linearised model's ingredients: order 0 of the
+    series (the linear torque phase) and the quadratic potential (5) in the energy integral."""
+    from derivations import nonlinear as nl
+    from derivations.model import impact_posture, impact_velocity_ratio
+    from derivations.passive import potential_linear
+    from derivations.symbols import M, alpha, eliminate_omega, g, l, lin_cosh, lin_offset, phi, theta, thd_minus, u0, t_set
+    even, offset, _ = nl.linear_amplitude_results()
+    angle, velocity = (e.xreplace({lin_cosh: even, lin_offset: offset}) for e in nl.torque_phase_end_series(0))
+    V = potential_linear() / (M * l**2)
+    _, th_minus = impact_posture()
+    energy = velocity**2 + 2 * (V.subs(theta, angle) - V.subs(theta, th_minus))
+    residual = energy - thd_minus**2
+    qbar = sp.diff(energy, thd_minus) / (2 * impact_velocity_ratio() * thd_minus)
+    args = (M, l, g, alpha, phi, u0, t_set, thd_minus)
+    return [sp.lambdify(args, eliminate_omega(e)) for e in (residual, sp.diff(residual, thd_minus), qbar)]
+
+
+@pytest.mark.parametrize("u0, t_set", [(1.0, 0.1), (-0.5, 0.2), (2.0, 0.05), (0.5, 0.3)])
+def test_with_the_linear_model_the_construction_gives_eq41_and_eq47(u0, t_set):
+    """Switched to the linearised model, the step map's route (energy integral of the passive
+    phase) reproduces (41) and (47), which come from the energy balance (39)-(40) instead."""
+    f, df, q = _linearised_step_map()
+    p = rimless.Params()
+    args = (p.M, p.l, p.g, p.alpha, p.phi, u0, t_set)
+    v = 1.0
+    for _ in range(50):
+        v -= f(*args, v) / df(*args, v)
+    assert abs(v - analytic.steady_velocity(u0, t_set)) < 1e-12
+    assert abs(q(*args, v) - analytic.qbar(u0, t_set)) < 1e-12
