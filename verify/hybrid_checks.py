@@ -273,7 +273,7 @@ def check_consistency(n: int = 500, seed: int = 51) -> tuple[list[dict], list[di
 
 # The nonlinear closed form (analytic.qbar_nonlinear) against the exact nonlinear Floquet multiplier.
 # Targets (issue #12): 1e-6 at the paper's point, 1e-5 for T_set <= 0.3 s. Beyond 0.3 s the torque
-# phase is long (ωT_set > 0.94) and the truncated series' error grows (measured 6e-7 up to the
+# phase is long (ωT_set > 0.94) and the truncated series' error grows (measured 1.0e-6 up to the
 # Fig. 5 sweep's last gait, T_set = 0.42 s); it is reported separately, held to the same 1e-5.
 CLOSED_FORM_TSET_LIMIT = 0.3
 CLOSED_FORM_PAPER_TOLERANCE = 1e-6
@@ -326,21 +326,24 @@ def check_nonlinear_closed_form(fig5: dict, fig6: dict, experiment) -> list[dict
     linear_err = abs(analytic.qbar(experiment.u0, experiment.t_set, p) - exact)
     out.append(record("nonlinear closed form Qbar vs CVODES Floquet multiplier, paper's point", err,
                       CLOSED_FORM_PAPER_TOLERANCE, f"Eq. (47) misses by {linear_err:.3g} there"))
+    existence = {label: existence_disagreements(data, key, experiment)
+                 for label, data, key in (("Fig. 5", fig5, "t_set"), ("Fig. 6", fig6, "u0"))}
     t = np.array(fig5["x"])
-    for label, mask, tol in (("T_set <= 0.3 s", t <= CLOSED_FORM_TSET_LIMIT + 1e-12, CLOSED_FORM_TOLERANCE),
-                             ("T_set > 0.3 s", t > CLOSED_FORM_TSET_LIMIT + 1e-12, CLOSED_FORM_TOLERANCE)):
-        e = _sweep_errors(fig5, mask)
+    found5 = existence["Fig. 5"][1]
+    for label, keep in (("T_set <= 0.3 s", lambda x: x <= CLOSED_FORM_TSET_LIMIT + 1e-12),
+                        ("T_set > 0.3 s", lambda x: x > CLOSED_FORM_TSET_LIMIT + 1e-12)):
+        e = np.concatenate([_sweep_errors(fig5, keep(t)), [err for x, err in found5 if keep(x)]])
         out.append(record(f"nonlinear closed form vs Floquet, Fig. 5 sweep, {label}", e.max() if e.size else 0.0,
-                          tol, f"{e.size} points with a gait, u0 = {experiment.u0:g} N m"))
-    e = _sweep_errors(fig6, np.ones(len(fig6["x"]), bool))
+                          CLOSED_FORM_TOLERANCE, f"{e.size} points with a gait, u0 = {experiment.u0:g} N m"))
+    e = np.concatenate([_sweep_errors(fig6, np.ones(len(fig6["x"]), bool)), [err for _, err in existence["Fig. 6"][1]]])
     out.append(record("nonlinear closed form vs Floquet, Fig. 6 sweep", e.max(), CLOSED_FORM_TOLERANCE,
                       f"{e.size} points with a gait, T_set = {experiment.t_set:g} s"))
-    for label, data, key in (("Fig. 5", fig5, "t_set"), ("Fig. 6", fig6, "u0")):
-        disagree, found = existence_disagreements(data, key, experiment)
+    for label, (disagree, found) in existence.items():
         out.append(record(f"nonlinear closed form vs simulator, {label} sweep: gait existence disagreements",
-                          len(disagree), 0, f"{len(data['x'])} points; at {len(found)} points the simulator's own "
-                          f"search found no gait but Newton on its step map from the closed form's gait did "
-                          f"(x = {', '.join(f'{x:.4g}' for x in found) or 'none'})"))
+                          len(disagree), 0, f"{len(fig5['x'] if label == 'Fig. 5' else fig6['x'])} points; at "
+                          f"{len(found)} points the simulator's own search found no gait but Newton on its step map "
+                          f"from the closed form's gait did (x = {', '.join(f'{x:.4g}' for x, _ in found) or 'none'}; "
+                          "their errors are in the sweep's maximum above)"))
     t_grid = np.linspace(0.0, CLOSED_FORM_TSET_LIMIT, 7)
     pts = [(u, float(tt)) for u in CLOSED_FORM_TORQUES for tt in t_grid]
     e, n, disagree = closed_form_errors(pts, p)
@@ -356,13 +359,14 @@ def check_nonlinear_closed_form(fig5: dict, fig6: dict, experiment) -> list[dict
     return out
 
 
-def existence_disagreements(data: dict, key: str, experiment) -> tuple[list[float], list[float]]:
+def existence_disagreements(data: dict, key: str, experiment) -> tuple[list[float], list[tuple[float, float]]]:
     """Sweep points where the closed form and the simulator disagree on whether a gait exists.
 
     Where the closed form has a gait and the sweep's simulator search did not find one, Newton on
     the simulated step map is started from the closed form's gait (CVODES route): a fixed point
     found there, and re-simulated by `hybrid.fixed_point`, is a gait, and the point agrees.
-    Returns (disagreeing x, x where only the closed form's start found the gait).
+    Returns (disagreeing x, (x, |closed form - Floquet|) where only the closed form's start found
+    the gait).
     """
     p = experiment.params
     disagree, found = [], []
@@ -373,8 +377,8 @@ def existence_disagreements(data: dict, key: str, experiment) -> tuple[list[floa
         if math.isfinite(closed):
             guess = math.cos(p.alpha) * analytic.steady_velocity_nonlinear(u, t, p)
             try:
-                hybrid.fixed_point(u, t, p, "nonlinear", guess=guess, integrator="cvodes")
-                found.append(x)
+                fp = hybrid.fixed_point(u, t, p, "nonlinear", guess=guess, integrator="cvodes")
+                found.append((x, abs(closed - fp.multiplier)))
                 continue
             except rimless.GaitError:
                 pass
