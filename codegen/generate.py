@@ -57,9 +57,11 @@ class Derived:
                hoist: Hoister | None = None) -> ca.SX:
         """Status: 0, or the code of the first violated condition (NaN counts as violated).
 
-        Conditions on inputs a function does not take (T_set ≥ 0 for barrier_bounds) are skipped.
+        Conditions on inputs a function does not take (T_set ≥ 0 for barrier_bounds) are skipped;
+        a "gait" function checks the parameter and gait conditions, a "step" function the parameter
+        and per-step ones.
         """
-        active = [c for c in self.conditions if (scope == "gait" or c["scope"] == "parameters")
+        active = [c for c in self.conditions if c["scope"] in ("parameters", scope)
                   and set(c["inputs"]) - set(c["bindings"]) <= available]
         parameter_only = [c for c in active if set(c["inputs"]) <= set(PARAMETER_NAMES)]
         per_point = [c for c in active if c not in parameter_only]

@@ -15,7 +15,7 @@ class FunctionSpec:
     name: str
     outputs: tuple[str, ...]            # derived results, concatenated into the value output
     inputs: tuple[str, ...]             # scalar inputs after the parameters
-    scope: str                          # "parameters" or "gait": which conditions set the status
+    scope: str                          # "parameters", "gait" or "step": which conditions set the status
     doc: str
     gradient_of: str = ""               # value = ∂(this result)/∂(inputs), by CasADi AD
     bind: tuple[tuple[str, str], ...] = ()  # extra input bindings (symbol -> result)
@@ -50,6 +50,25 @@ ANALYTIC = (
     FunctionSpec("deadbeat_u0", ("deadbeat_u0",), ("t_set",), "gait",
                  "torque u0* with Qbar(u0*, T_set) = 0 (deadbeat gait) [N m]",
                  bind=(("u0", "deadbeat_u0"),)),
+    # The whole step map of the linearised walker (derivations/step_map.py): a step from any
+    # post-impact velocity thd_plus, checked by the per-step conditions (scope "step").
+    FunctionSpec("steady_post_impact_velocity", ("steady_post_impact_velocity",), ("u0", "t_set"), "gait",
+                 "steady post-impact velocity cos(alpha) thd_minus_eq, the step map's fixed point [rad/s]"),
+    FunctionSpec("step_map", ("step_map",), ("thd_plus", "u0", "t_set"), "step",
+                 "step map P(thd_plus): the next post-impact velocity of the linearised walker [rad/s]",
+                 value_names=("thd_plus_next",)),
+    FunctionSpec("pre_impact_velocity", ("pre_impact_velocity",), ("thd_plus", "u0", "t_set"), "step",
+                 "pre-impact velocity at the end of the step from thd_plus, linearised walker [rad/s]",
+                 value_names=("thd_minus_next",)),
+    FunctionSpec("step_multiplier", ("step_multiplier",), ("thd_plus", "u0", "t_set"), "step",
+                 "d thd_minus_next / d thd_plus of the step from thd_plus (the per-step Qbar)"),
+    FunctionSpec("qbar_second_order", ("qbar_second_order",), ("u0", "t_set"), "gait",
+                 "second-order coefficient R of the stance error map [s/rad]", value_names=("R",)),
+    FunctionSpec("paper_qbar_second_order", ("paper_qbar_second_order",), ("u0", "t_set", "d0", "n_steps"), "gait",
+                 "second-order estimate of Eq. (51) from Qbar and R, initial error d0 [rad/s], n_steps steps"),
+    FunctionSpec("basin", ("basin",), ("u0", "t_set"), "gait",
+                 "basin of attraction of the linearised gait in thd_plus [rad/s], and the status codes of the "
+                 "conditions that bound it", value_names=("low", "high", "low_condition", "high_condition")),
     FunctionSpec("deadbeat_u0_candidate", ("deadbeat_u0",), ("t_set",), "parameters",
                  "the root u0* of the deadbeat quadratic, its gait not checked [N m]"),
 )
@@ -61,6 +80,8 @@ DYNAMICS = (
     ("normal_reaction", ("theta", "thd", "u")),
     ("passive_barrier_margin_nonlinear", ("theta", "thd")),
     ("passive_barrier_margin_linear", ("theta", "thd")),
+    ("stance_energy_nonlinear", ("theta", "thd")),
+    ("stance_energy_linear", ("theta", "thd")),
     ("impact_posture", ()),
     ("impact_velocity_ratio", ()),
 )

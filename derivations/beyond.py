@@ -12,7 +12,7 @@ from derivations.analytic import F, F_coefficients, steady_velocity_printed_shap
 from derivations.model import linearised_state_space
 from derivations.passive import potential_linear, potential_nonlinear, slope_domain
 from derivations.stance import eta, state_transition, steady_post_impact_state, steady_pre_impact_state
-from derivations.symbols import M, alpha, g, l, omega, phi, t, t_set, theta, thd, u0, w_torque_end
+from derivations.symbols import M, alpha, g, l, omega, phi, t, t_set, theta, thd, thd_plus, u0, w_torque_end
 
 
 @functools.cache
@@ -125,6 +125,28 @@ def validity_conditions() -> tuple[Condition, ...]:
         Condition("settling_time", linear_period() - t_set, ">", "gait",
                   "settling-time condition T* > T_set violated", "16",
                   numeric=settling_margin()),
+        *step_conditions(),
+    )
+
+
+@functools.cache
+def step_conditions() -> tuple[Condition, ...]:
+    """The conditions on one step of the linearised walker from an arbitrary θ̇⁺ (scope "step",
+    see derivations.step_map), and the one that bounds the basin from below at an unstable gait
+    (scope "basin": no function's status checks it; it names that end of the basin)."""
+    from derivations import step_map
+    e = step_map.step_condition_expressions()
+    return (
+        Condition("forward_post_impact", e["forward"], ">", "step",
+                  "post-impact velocity must be positive", ""),
+        Condition("step_no_reversal_torque_phase", e["no_reversal"], ">", "step",
+                  "walker falls back during the torque phase of this step: velocity at T_set <= 0", "35"),
+        Condition("step_settling_time", e["settling"], ">", "step",
+                  "impact before T_set: the stance leg reaches the impact posture during the torque phase", "16"),
+        Condition("step_barrier_after_torque", e["barrier"], ">", "step",
+                  "walker cannot pass the potential barrier after the torque phase of this step", "10"),
+        Condition("below_unstable_gait", thd_plus - step_map.unstable_fixed_point(), ">", "basin",
+                  "post-impact velocity below the unstable gait: the walker slows step by step until it falls", ""),
     )
 
 

@@ -11,7 +11,7 @@ import functools
 
 import sympy as sp
 
-from derivations import analytic, beyond, model, passive, stance
+from derivations import analytic, beyond, model, passive, stance, step_map
 from derivations.algebra import stable_form
 from derivations.symbols import omega, u0
 
@@ -148,6 +148,34 @@ def results() -> tuple[Result, ...]:
                r"E - V_{\max}", beyond.passive_barrier_margin("nonlinear")),
         Result("deadbeat_quadratic", "", "coefficients (a, b, c) of the squared deadbeat condition",
                r"(a, b, c)", beyond.deadbeat_quadratic()),
+        Result("passive_energy_linear", "", "first integral of the passive linearised stance",
+               r"E", step_map.passive_energy_linear()),
+        Result("stance_energy_linear", "", "stance energy per unit M l^2, linearised potential",
+               r"E/(Ml^2)", step_map.stance_energy("linear")),
+        Result("stance_energy_nonlinear", "", "stance energy per unit M l^2, nonlinear potential",
+               r"E/(Ml^2)", step_map.stance_energy("nonlinear")),
+        Result("steady_post_impact_velocity", "", "steady post-impact velocity, the step map's fixed point",
+               r"\dot\theta^+_{\mathrm{eq}}", step_map.steady_post_impact_velocity(), bindings=THD),
+        Result("pre_impact_velocity", "", "pre-impact velocity of the next impact from any post-impact velocity",
+               r"\dot\theta^-_{i+1}(\dot\theta^+_i)", step_map.pre_impact_velocity(),
+               numeric=sp.sqrt(stable_form(step_map.pre_impact_velocity_squared()))),
+        Result("step_map", "", "step map of the linearised walker: the next post-impact velocity",
+               r"P(\dot\theta^+_i)", step_map.step_map(),
+               numeric=model.impact_velocity_ratio() * sp.sqrt(stable_form(step_map.pre_impact_velocity_squared()))),
+        Result("step_multiplier", "", "derivative of the pre-impact velocity by the post-impact velocity, any step",
+               r"\mathrm{d}\dot\theta^-_{i+1}/\mathrm{d}\dot\theta^+_i", step_map.step_multiplier(),
+               numeric=stable_form(step_map.step_multiplier())),
+        Result("qbar_second_order", "", "second-order coefficient R of the stance error map",
+               r"R", step_map.second_order_coefficient(),
+               numeric=stable_form(step_map.second_order_coefficient_short()), bindings=THD,
+               display=step_map.second_order_coefficient_short()),
+        Result("paper_qbar_second_order", "51", "second-order estimate of Eq. (51) from Qbar and R",
+               r"\bar Q_{(51)}", step_map.paper_qbar_second_order(),
+               numeric=stable_form(step_map.paper_qbar_second_order()), bindings=THD,
+               display=step_map.paper_qbar_second_order_in_symbols()),
+        Result("basin", "", "basin of attraction of the linearised gait: (low, high, condition codes)",
+               r"(\dot\theta^+_{\mathrm{low}}, \dot\theta^+_{\mathrm{high}})", step_map.basin(),
+               numeric=step_map.basin_numeric(), bindings=THD, display=step_map.basin_display()),
         Result("deadbeat_u0", "", "torque with Qbar = 0 (deadbeat gait)",
                r"u_0^*(T_{\mathrm{set}})", beyond.deadbeat_u0(), display=beyond.deadbeat_u0_in_abc()),
     )

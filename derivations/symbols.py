@@ -23,6 +23,12 @@ thd_minus = sp.Symbol("thd_minus", positive=True)  # steady pre-impact velocity 
 T_star = sp.Symbol("T_star", positive=True)        # steady step period T*
 w_torque_end = sp.Symbol("w_torque_end", real=True)  # hyperbolic coordinate w x*(T_set)
 
+# Inputs of the step map and of the estimate of (51): any post-impact velocity θ̇⁺_i, the initial
+# error Δθ̇⁺_0 and the number of steps averaged.
+thd_plus = sp.Symbol("thd_plus", real=True)        # post-impact velocity θ̇⁺_i [rad/s]
+d0 = sp.Symbol("d0", real=True)                    # initial velocity error Δθ̇⁺_0 [rad/s]
+n_steps = sp.Symbol("n_steps", positive=True)      # steps averaged in (51)
+
 # Stance state and torque, for the dynamics exported to the hybrid simulator.
 theta = sp.Symbol("theta", real=True)
 thd = sp.Symbol("thd", real=True)
@@ -36,7 +42,8 @@ omega = sp.Symbol("omega", positive=True)
 OMEGA_VALUE = sp.sqrt(g / l)
 
 PARAMETERS = (M, l, g, alpha, phi)
-INPUT_ORDER = (M, l, g, alpha, phi, u0, t_set, thd_minus, T_star, w_torque_end, theta, thd, u, t)
+INPUT_ORDER = (M, l, g, alpha, phi, thd_plus, u0, t_set, d0, n_steps, thd_minus, T_star, w_torque_end,
+               theta, thd, u, t)
 
 
 def ordered_inputs(expr: sp.Basic) -> list[sp.Symbol]:

@@ -250,3 +250,218 @@ def set_num_threads(n: int | None) -> int:
     if n is not None and (not isinstance(n, (int, np.integer)) or isinstance(n, bool) or n < 0):
         raise ValueError(f"set_num_threads needs a non-negative integer or None, got {n!r}")
     return _threads_api().rimless_set_num_threads(int(n or 0))
+
+
+# ---- The whole step map of the linearised walker (derivations/step_map.py) ----------------------
+# Once the torque ends the stance is conservative (θ̇² - ω²θ² is constant), so a step from any
+# post-impact velocity θ̇⁺ is a closed form of the state at T_set: no passive-phase integration
+# and no impact time. The functions below broadcast over thd_plus, u0 and t_set like the others.
+
+
+def step_map(thd_plus, u0, t_set, params=None):
+    """The step map P(θ̇⁺) of the linearised walker: the next step's post-impact velocity.
+
+    Parameters
+    ----------
+    thd_plus : float or array_like
+        Post-impact velocity θ̇⁺_i of this step [rad/s].
+    u0 : float or array_like
+        Torque of the torque phase [N m].
+    t_set : float or array_like
+        Settling time T_set [s].
+    params : rimless.Params, optional
+        Model parameters (default: the paper's).
+
+    Returns
+    -------
+    float or ndarray
+        θ̇⁺_{i+1} = cos α θ̇⁻_{i+1} [rad/s].
+
+    Raises
+    ------
+    GaitError
+        (scalar call) when the step does not complete; ``reason`` is the first violated per-step
+        condition: FORWARD_POST_IMPACT (θ̇⁺ ≤ 0), STEP_NO_REVERSAL_TORQUE_PHASE (the walker falls
+        back before T_set), STEP_SETTLING_TIME (impact before T_set), STEP_BARRIER_AFTER_TORQUE
+        (it cannot pass θ = 0 after T_set). Arrays give NaN there.
+    """
+    return _call("step_map", (thd_plus, u0, t_set), params)
+
+
+def pre_impact_velocity(thd_plus, u0, t_set, params=None):
+    """θ̇⁻_{i+1}: the velocity just before the impact that ends the step from θ̇⁺ [rad/s].
+
+    Parameters and errors as `step_map`; thd_plus in rad/s, u0 in N m, t_set in s.
+    """
+    return _call("pre_impact_velocity", (thd_plus, u0, t_set), params)
+
+
+def step_multiplier(thd_plus, u0, t_set, params=None):
+    """dθ̇⁻_{i+1}/dθ̇⁺_i of the step from θ̇⁺ (dimensionless): (θ̇⁺ + η2)/θ̇⁻_{i+1}.
+
+    At the fixed point it is Q̄ of (47) (proved in derivations/step_map.py). Parameters and errors
+    as `step_map`.
+    """
+    return _call("step_multiplier", (thd_plus, u0, t_set), params)
+
+
+def steady_post_impact_velocity(u0, t_set, params=None):
+    """θ̇⁺_eq = cos α θ̇⁻_eq, the fixed point of `step_map` [rad/s] (u0 in N m, t_set in s)."""
+    return _call("steady_post_impact_velocity", (u0, t_set), params)
+
+
+def qbar_second_order(u0, t_set, params=None):
+    """R of Δθ̇⁻_{i+1} = Q̄ Δθ̇⁺_i + R (Δθ̇⁺_i)² + …, in closed form: R = (1 - Q̄²)/(2 θ̇⁻_eq).
+
+    Parameters
+    ----------
+    u0 : float or array_like
+        Torque [N m].
+    t_set : float or array_like
+        Settling time [s].
+    params : rimless.Params, optional
+
+    Returns
+    -------
+    float or ndarray
+        R [s/rad] (Δθ̇ in rad/s).
+
+    Raises
+    ------
+    GaitError
+        Where the linearised gait does not exist (the reasons of `check`).
+    """
+    return _call("qbar_second_order", (u0, t_set), params)
+
+
+def paper_qbar(u0: float, t_set: float, params=None, d0: float = 0.2, steps: int = 5) -> tuple[float, np.ndarray]:
+    """Eq. (51) of the linearised walker, predicted exactly by iterating the closed-form step map.
+
+    The mean of Q̄_i = Δθ̇⁻_{i+1}/Δθ̇⁺_i (50) over the first `steps` steps from
+    θ̇⁺_0 = θ̇⁺_eq + d0, like `rimless.hybrid.paper_qbar(model="linear")`, which integrates the
+    same walk. Each step is one call of the generated C step map; the loop is in Python because
+    d0 and the number of steps are run-time choices (a generated function would unroll a fixed
+    number of steps).
+
+    Parameters
+    ----------
+    u0 : float
+        Torque [N m].
+    t_set : float
+        Settling time [s].
+    params : rimless.Params, optional
+    d0 : float
+        Initial error Δθ̇⁺_0 [rad/s], finite and non-zero.
+    steps : int
+        Number of steps averaged (the paper: 5).
+
+    Returns
+    -------
+    (float, ndarray)
+        The mean (dimensionless) and the per-step Q̄_i.
+
+    Raises
+    ------
+    GaitError
+        Where the gait does not exist, or a step of the walk fails (its per-step reason).
+    """
+    if int(steps) != steps or steps < 1:
+        raise ValueError(f"steps must be a positive integer, got {steps}")
+    if d0 == 0 or not np.isfinite(d0):
+        raise GaitError("NONFINITE_INPUT", f"initial error d0 must be finite and non-zero, got {d0}")
+    u0, t_set = float(u0), float(t_set)
+    v_eq = steady_post_impact_velocity(u0, t_set, params)
+    thd_minus_eq = steady_velocity(u0, t_set, params)
+    v = v_eq + float(d0)
+    q_i = np.empty(int(steps))
+    for i in range(int(steps)):
+        q_i[i] = (pre_impact_velocity(v, u0, t_set, params) - thd_minus_eq) / (v - v_eq)
+        v = step_map(v, u0, t_set, params)
+    return float(np.mean(q_i)), q_i
+
+
+def paper_qbar_second_order(u0, t_set, params=None, d0=0.2, steps=5):
+    """The second-order estimate of Eq. (51): Q̄ + R d0 (1 - λ^N)/(N(1 - λ)), λ = cos α Q̄.
+
+    The mean of Q̄_i ≈ Q̄ + R Δθ̇⁺_i over N = `steps` steps with Δθ̇⁺_i ≈ λ^i d0; its error against
+    `paper_qbar` is O(d0²).
+
+    Parameters
+    ----------
+    u0, t_set : float or array_like
+        Torque [N m] and settling time [s].
+    params : rimless.Params, optional
+    d0 : float or array_like
+        Initial error [rad/s].
+    steps : int or array_like
+        Number of steps averaged.
+
+    Returns
+    -------
+    float or ndarray
+        The estimate (dimensionless).
+    """
+    return _call("paper_qbar_second_order", (u0, t_set, d0, steps), params)
+
+
+class Basin(tuple):
+    """The basin of attraction (low, high) in θ̇⁺ [rad/s]; unpacks as ``low, high = basin``.
+
+    ``low_reason`` and ``high_reason`` name the condition that bounds each end (the status names
+    of `check`; ``BELOW_UNSTABLE_GAIT`` where the lower end is the unstable fixed point and
+    ``FLIGHT`` where the stance leg would leave the ground, nonlinear model).
+    """
+
+    def __new__(cls, low: float, high: float, low_reason: str, high_reason: str):
+        self = super().__new__(cls, (float(low), float(high)))
+        self.low_reason, self.high_reason = low_reason, high_reason
+        return self
+
+    @property
+    def low(self) -> float:
+        return self[0]
+
+    @property
+    def high(self) -> float:
+        return self[1]
+
+    def __repr__(self) -> str:
+        return f"Basin(low={self[0]!r} [{self.low_reason}], high={self[1]!r} [{self.high_reason}])"
+
+
+def basin(u0: float, t_set: float, params=None) -> Basin:
+    """The basin of attraction of the linearised gait, in closed form.
+
+    The interval of post-impact velocities θ̇⁺ from which the walk converges to the gait. Its lower
+    end is the largest of: θ̇⁺ = 0, the velocity below which the walker falls back before T_set,
+    the one below which it cannot pass the barrier after T_set, and the unstable fixed point (the
+    smaller root of (40)), if positive. Its upper end is the velocity above which the impact comes
+    before T_set. Between them the step map is increasing with one fixed point.
+
+    Parameters
+    ----------
+    u0 : float
+        Torque [N m].
+    t_set : float
+        Settling time [s], > 0 (at T_set = 0 the walker is passive and has no settling-time end:
+        the call raises NONFINITE_RESULT).
+    params : rimless.Params, optional
+
+    Returns
+    -------
+    Basin
+        (low, high) [rad/s], with ``low_reason`` and ``high_reason``.
+
+    Raises
+    ------
+    GaitError
+        Where the gait does not exist (the reasons of `check`).
+    """
+    low, high, low_code, high_code = _call("basin", (float(u0), float(t_set)), params)
+    return Basin(low, high, _STATUS_NAMES[int(low_code)], _STATUS_NAMES[int(high_code)])
+
+
+def basin_arrays(u0, t_set, params=None) -> tuple[np.ndarray, np.ndarray]:
+    """(low, high) of `basin` over arrays of u0 [N m] and t_set [s]: one C call, NaN where no gait."""
+    low, high, _, _ = _call("basin", (u0, t_set), params, vector=True)
+    return np.asarray(low), np.asarray(high)

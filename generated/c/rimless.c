@@ -27,6 +27,11 @@ const char *rimless_status_message(int status) {
     case RIMLESS_ERR_NO_REVERSAL_TORQUE_PHASE: return "walker falls back during the torque phase: velocity at T_set <= 0";
     case RIMLESS_ERR_BARRIER_AFTER_TORQUE: return "walker cannot pass the potential barrier after the torque phase";
     case RIMLESS_ERR_SETTLING_TIME: return "settling-time condition T* > T_set violated";
+    case RIMLESS_ERR_FORWARD_POST_IMPACT: return "post-impact velocity must be positive";
+    case RIMLESS_ERR_STEP_NO_REVERSAL_TORQUE_PHASE: return "walker falls back during the torque phase of this step: velocity at T_set <= 0";
+    case RIMLESS_ERR_STEP_SETTLING_TIME: return "impact before T_set: the stance leg reaches the impact posture during the torque phase";
+    case RIMLESS_ERR_STEP_BARRIER_AFTER_TORQUE: return "walker cannot pass the potential barrier after the torque phase of this step";
+    case RIMLESS_ERR_BELOW_UNSTABLE_GAIT: return "post-impact velocity below the unstable gait: the walker slows step by step until it falls";
     case RIMLESS_ERR_NONFINITE_INPUT: return "an input or parameter is NaN or infinite";
     case RIMLESS_ERR_NONFINITE_RESULT: return "the result overflowed to a non-finite value";
     case RIMLESS_ERR_NULL_POINTER: return "a pointer argument is NULL";
@@ -50,6 +55,11 @@ const char *rimless_status_name(int status) {
     case RIMLESS_ERR_NO_REVERSAL_TORQUE_PHASE: return "NO_REVERSAL_TORQUE_PHASE";
     case RIMLESS_ERR_BARRIER_AFTER_TORQUE: return "BARRIER_AFTER_TORQUE";
     case RIMLESS_ERR_SETTLING_TIME: return "SETTLING_TIME";
+    case RIMLESS_ERR_FORWARD_POST_IMPACT: return "FORWARD_POST_IMPACT";
+    case RIMLESS_ERR_STEP_NO_REVERSAL_TORQUE_PHASE: return "STEP_NO_REVERSAL_TORQUE_PHASE";
+    case RIMLESS_ERR_STEP_SETTLING_TIME: return "STEP_SETTLING_TIME";
+    case RIMLESS_ERR_STEP_BARRIER_AFTER_TORQUE: return "STEP_BARRIER_AFTER_TORQUE";
+    case RIMLESS_ERR_BELOW_UNSTABLE_GAIT: return "BELOW_UNSTABLE_GAIT";
     case RIMLESS_ERR_NONFINITE_INPUT: return "NONFINITE_INPUT";
     case RIMLESS_ERR_NONFINITE_RESULT: return "NONFINITE_RESULT";
     case RIMLESS_ERR_NULL_POINTER: return "NULL_POINTER";
@@ -1801,6 +1811,894 @@ int rimless_deadbeat_u0_batch(const rimless_params *p, const double *t_set, size
     if (status != NULL) first_touch(status, n * sizeof(int));
   }
   return run_batch(deadbeat_u0_chunk, &job, n);
+}
+
+/* One evaluation with caller-provided work arrays, shared by the scalar and batch forms. */
+static int eval_steady_post_impact_velocity(const rimless_params *p, double u0, double t_set, double *out,
+    const casadi_real **arg, casadi_real **res, casadi_int *iw, casadi_real *w) {
+  casadi_real status = 0;
+  int k;
+  if (!params_finite(p) || !isfinite(u0) || !isfinite(t_set)) {
+    fill_nan(out, 1);
+    return RIMLESS_ERR_NONFINITE_INPUT;
+  }
+  arg[0] = &p->M;
+  arg[1] = &p->l;
+  arg[2] = &p->g;
+  arg[3] = &p->alpha;
+  arg[4] = &p->phi;
+  arg[5] = &u0;
+  arg[6] = &t_set;
+  res[0] = out;
+  res[1] = &status;
+  rimless_cg_steady_post_impact_velocity(arg, res, iw, w, 0);
+  if (status != 0) {
+    fill_nan(out, 1);
+    return (int)status;
+  }
+  for (k = 0; k < 1; ++k) {
+    if (!isfinite(out[k])) {
+      fill_nan(out, 1);
+      return RIMLESS_ERR_NONFINITE_RESULT;
+    }
+  }
+  return RIMLESS_OK;
+}
+
+int rimless_steady_post_impact_velocity(const rimless_params *p, double u0, double t_set, double *out) {
+  const casadi_real *arg[rimless_cg_steady_post_impact_velocity_SZ_ARG + 1];
+  casadi_real *res[rimless_cg_steady_post_impact_velocity_SZ_RES + 1];
+  casadi_int iw[rimless_cg_steady_post_impact_velocity_SZ_IW + 1];
+  casadi_real w[rimless_cg_steady_post_impact_velocity_SZ_W + 1];
+  if (p == NULL || out == NULL) return RIMLESS_ERR_NULL_POINTER;
+  return eval_steady_post_impact_velocity(p, u0, t_set, out, arg, res, iw, w);
+}
+
+/* Batch: the parameter-only part (pre, k[16]) once, then the per-point part (pt) over
+   chunks of points. */
+typedef struct {
+  const casadi_real *k;
+  const double *u0;
+  const double *t_set;
+  double *out;
+  int *status;
+} steady_post_impact_velocity_job;
+
+static int steady_post_impact_velocity_chunk(const void *job, size_t begin, size_t end) {
+  const steady_post_impact_velocity_job *b = (const steady_post_impact_velocity_job *)job;
+  const casadi_real *arg[rimless_cg_steady_post_impact_velocity_pt_SZ_ARG + 1];
+  casadi_real *res[rimless_cg_steady_post_impact_velocity_pt_SZ_RES + 1];
+  casadi_int iw[rimless_cg_steady_post_impact_velocity_pt_SZ_IW + 1];
+  casadi_real w[rimless_cg_steady_post_impact_velocity_pt_SZ_W + 1];
+  casadi_real point_status;
+  size_t j;
+  int c, failed = 0;
+  for (j = begin; j < end; ++j) {
+    double *o = b->out + 1 * j;
+    int status = RIMLESS_OK;
+    if (!isfinite(b->u0[j]) || !isfinite(b->t_set[j])) {
+      status = RIMLESS_ERR_NONFINITE_INPUT;
+    } else {
+      arg[0] = b->k;
+      arg[1] = &b->u0[j];
+      arg[2] = &b->t_set[j];
+      res[0] = o;
+      res[1] = &point_status;
+      rimless_cg_steady_post_impact_velocity_pt(arg, res, iw, w, 0);
+      status = (int)point_status;
+      for (c = 0; status == RIMLESS_OK && c < 1; ++c) {
+        if (!isfinite(o[c])) status = RIMLESS_ERR_NONFINITE_RESULT;
+      }
+    }
+    if (status != RIMLESS_OK) {
+      fill_nan(o, 1);
+      ++failed;
+    }
+    if (b->status != NULL) b->status[j] = status;
+  }
+  return failed;
+}
+
+int rimless_steady_post_impact_velocity_batch(const rimless_params *p, const double *u0, const double *t_set, size_t n,
+    double *out, int *status) {
+  const casadi_real *arg[rimless_cg_steady_post_impact_velocity_pre_SZ_ARG + 1];
+  casadi_real *res[rimless_cg_steady_post_impact_velocity_pre_SZ_RES + 1];
+  casadi_int iw[rimless_cg_steady_post_impact_velocity_pre_SZ_IW + 1];
+  casadi_real w[rimless_cg_steady_post_impact_velocity_pre_SZ_W + 1];
+  casadi_real k[16 + 1];
+  steady_post_impact_velocity_job job;
+  size_t j;
+  if (p == NULL || out == NULL || u0 == NULL || t_set == NULL) {
+    return -RIMLESS_ERR_NULL_POINTER;
+  }
+  if (!params_finite(p)) {
+    for (j = 0; j < n; ++j) {
+      fill_nan(out + 1 * j, 1);
+      if (status != NULL) status[j] = RIMLESS_ERR_NONFINITE_INPUT;
+    }
+    return (int)n;
+  }
+  arg[0] = &p->M;
+  arg[1] = &p->l;
+  arg[2] = &p->g;
+  arg[3] = &p->alpha;
+  arg[4] = &p->phi;
+  res[0] = k;
+  rimless_cg_steady_post_impact_velocity_pre(arg, res, iw, w, 0);
+  job.k = k;
+  job.u0 = u0;
+  job.t_set = t_set;
+  job.out = out;
+  job.status = status;
+  if (batch_thread_count(n) > 1) {
+    first_touch(out, n * 1 * sizeof(double));
+    if (status != NULL) first_touch(status, n * sizeof(int));
+  }
+  return run_batch(steady_post_impact_velocity_chunk, &job, n);
+}
+
+/* One evaluation with caller-provided work arrays, shared by the scalar and batch forms. */
+static int eval_step_map(const rimless_params *p, double thd_plus, double u0, double t_set, double *out,
+    const casadi_real **arg, casadi_real **res, casadi_int *iw, casadi_real *w) {
+  casadi_real status = 0;
+  int k;
+  if (!params_finite(p) || !isfinite(thd_plus) || !isfinite(u0) || !isfinite(t_set)) {
+    fill_nan(out, 1);
+    return RIMLESS_ERR_NONFINITE_INPUT;
+  }
+  arg[0] = &p->M;
+  arg[1] = &p->l;
+  arg[2] = &p->g;
+  arg[3] = &p->alpha;
+  arg[4] = &p->phi;
+  arg[5] = &thd_plus;
+  arg[6] = &u0;
+  arg[7] = &t_set;
+  res[0] = out;
+  res[1] = &status;
+  rimless_cg_step_map(arg, res, iw, w, 0);
+  if (status != 0) {
+    fill_nan(out, 1);
+    return (int)status;
+  }
+  for (k = 0; k < 1; ++k) {
+    if (!isfinite(out[k])) {
+      fill_nan(out, 1);
+      return RIMLESS_ERR_NONFINITE_RESULT;
+    }
+  }
+  return RIMLESS_OK;
+}
+
+int rimless_step_map(const rimless_params *p, double thd_plus, double u0, double t_set, double *out) {
+  const casadi_real *arg[rimless_cg_step_map_SZ_ARG + 1];
+  casadi_real *res[rimless_cg_step_map_SZ_RES + 1];
+  casadi_int iw[rimless_cg_step_map_SZ_IW + 1];
+  casadi_real w[rimless_cg_step_map_SZ_W + 1];
+  if (p == NULL || out == NULL) return RIMLESS_ERR_NULL_POINTER;
+  return eval_step_map(p, thd_plus, u0, t_set, out, arg, res, iw, w);
+}
+
+/* Batch: the parameter-only part (pre, k[14]) once, then the per-point part (pt) over
+   chunks of points. */
+typedef struct {
+  const casadi_real *k;
+  const double *thd_plus;
+  const double *u0;
+  const double *t_set;
+  double *out;
+  int *status;
+} step_map_job;
+
+static int step_map_chunk(const void *job, size_t begin, size_t end) {
+  const step_map_job *b = (const step_map_job *)job;
+  const casadi_real *arg[rimless_cg_step_map_pt_SZ_ARG + 1];
+  casadi_real *res[rimless_cg_step_map_pt_SZ_RES + 1];
+  casadi_int iw[rimless_cg_step_map_pt_SZ_IW + 1];
+  casadi_real w[rimless_cg_step_map_pt_SZ_W + 1];
+  casadi_real point_status;
+  size_t j;
+  int c, failed = 0;
+  for (j = begin; j < end; ++j) {
+    double *o = b->out + 1 * j;
+    int status = RIMLESS_OK;
+    if (!isfinite(b->thd_plus[j]) || !isfinite(b->u0[j]) || !isfinite(b->t_set[j])) {
+      status = RIMLESS_ERR_NONFINITE_INPUT;
+    } else {
+      arg[0] = b->k;
+      arg[1] = &b->thd_plus[j];
+      arg[2] = &b->u0[j];
+      arg[3] = &b->t_set[j];
+      res[0] = o;
+      res[1] = &point_status;
+      rimless_cg_step_map_pt(arg, res, iw, w, 0);
+      status = (int)point_status;
+      for (c = 0; status == RIMLESS_OK && c < 1; ++c) {
+        if (!isfinite(o[c])) status = RIMLESS_ERR_NONFINITE_RESULT;
+      }
+    }
+    if (status != RIMLESS_OK) {
+      fill_nan(o, 1);
+      ++failed;
+    }
+    if (b->status != NULL) b->status[j] = status;
+  }
+  return failed;
+}
+
+int rimless_step_map_batch(const rimless_params *p, const double *thd_plus, const double *u0, const double *t_set, size_t n,
+    double *out, int *status) {
+  const casadi_real *arg[rimless_cg_step_map_pre_SZ_ARG + 1];
+  casadi_real *res[rimless_cg_step_map_pre_SZ_RES + 1];
+  casadi_int iw[rimless_cg_step_map_pre_SZ_IW + 1];
+  casadi_real w[rimless_cg_step_map_pre_SZ_W + 1];
+  casadi_real k[14 + 1];
+  step_map_job job;
+  size_t j;
+  if (p == NULL || out == NULL || thd_plus == NULL || u0 == NULL || t_set == NULL) {
+    return -RIMLESS_ERR_NULL_POINTER;
+  }
+  if (!params_finite(p)) {
+    for (j = 0; j < n; ++j) {
+      fill_nan(out + 1 * j, 1);
+      if (status != NULL) status[j] = RIMLESS_ERR_NONFINITE_INPUT;
+    }
+    return (int)n;
+  }
+  arg[0] = &p->M;
+  arg[1] = &p->l;
+  arg[2] = &p->g;
+  arg[3] = &p->alpha;
+  arg[4] = &p->phi;
+  res[0] = k;
+  rimless_cg_step_map_pre(arg, res, iw, w, 0);
+  job.k = k;
+  job.thd_plus = thd_plus;
+  job.u0 = u0;
+  job.t_set = t_set;
+  job.out = out;
+  job.status = status;
+  if (batch_thread_count(n) > 1) {
+    first_touch(out, n * 1 * sizeof(double));
+    if (status != NULL) first_touch(status, n * sizeof(int));
+  }
+  return run_batch(step_map_chunk, &job, n);
+}
+
+/* One evaluation with caller-provided work arrays, shared by the scalar and batch forms. */
+static int eval_pre_impact_velocity(const rimless_params *p, double thd_plus, double u0, double t_set, double *out,
+    const casadi_real **arg, casadi_real **res, casadi_int *iw, casadi_real *w) {
+  casadi_real status = 0;
+  int k;
+  if (!params_finite(p) || !isfinite(thd_plus) || !isfinite(u0) || !isfinite(t_set)) {
+    fill_nan(out, 1);
+    return RIMLESS_ERR_NONFINITE_INPUT;
+  }
+  arg[0] = &p->M;
+  arg[1] = &p->l;
+  arg[2] = &p->g;
+  arg[3] = &p->alpha;
+  arg[4] = &p->phi;
+  arg[5] = &thd_plus;
+  arg[6] = &u0;
+  arg[7] = &t_set;
+  res[0] = out;
+  res[1] = &status;
+  rimless_cg_pre_impact_velocity(arg, res, iw, w, 0);
+  if (status != 0) {
+    fill_nan(out, 1);
+    return (int)status;
+  }
+  for (k = 0; k < 1; ++k) {
+    if (!isfinite(out[k])) {
+      fill_nan(out, 1);
+      return RIMLESS_ERR_NONFINITE_RESULT;
+    }
+  }
+  return RIMLESS_OK;
+}
+
+int rimless_pre_impact_velocity(const rimless_params *p, double thd_plus, double u0, double t_set, double *out) {
+  const casadi_real *arg[rimless_cg_pre_impact_velocity_SZ_ARG + 1];
+  casadi_real *res[rimless_cg_pre_impact_velocity_SZ_RES + 1];
+  casadi_int iw[rimless_cg_pre_impact_velocity_SZ_IW + 1];
+  casadi_real w[rimless_cg_pre_impact_velocity_SZ_W + 1];
+  if (p == NULL || out == NULL) return RIMLESS_ERR_NULL_POINTER;
+  return eval_pre_impact_velocity(p, thd_plus, u0, t_set, out, arg, res, iw, w);
+}
+
+/* Batch: the parameter-only part (pre, k[13]) once, then the per-point part (pt) over
+   chunks of points. */
+typedef struct {
+  const casadi_real *k;
+  const double *thd_plus;
+  const double *u0;
+  const double *t_set;
+  double *out;
+  int *status;
+} pre_impact_velocity_job;
+
+static int pre_impact_velocity_chunk(const void *job, size_t begin, size_t end) {
+  const pre_impact_velocity_job *b = (const pre_impact_velocity_job *)job;
+  const casadi_real *arg[rimless_cg_pre_impact_velocity_pt_SZ_ARG + 1];
+  casadi_real *res[rimless_cg_pre_impact_velocity_pt_SZ_RES + 1];
+  casadi_int iw[rimless_cg_pre_impact_velocity_pt_SZ_IW + 1];
+  casadi_real w[rimless_cg_pre_impact_velocity_pt_SZ_W + 1];
+  casadi_real point_status;
+  size_t j;
+  int c, failed = 0;
+  for (j = begin; j < end; ++j) {
+    double *o = b->out + 1 * j;
+    int status = RIMLESS_OK;
+    if (!isfinite(b->thd_plus[j]) || !isfinite(b->u0[j]) || !isfinite(b->t_set[j])) {
+      status = RIMLESS_ERR_NONFINITE_INPUT;
+    } else {
+      arg[0] = b->k;
+      arg[1] = &b->thd_plus[j];
+      arg[2] = &b->u0[j];
+      arg[3] = &b->t_set[j];
+      res[0] = o;
+      res[1] = &point_status;
+      rimless_cg_pre_impact_velocity_pt(arg, res, iw, w, 0);
+      status = (int)point_status;
+      for (c = 0; status == RIMLESS_OK && c < 1; ++c) {
+        if (!isfinite(o[c])) status = RIMLESS_ERR_NONFINITE_RESULT;
+      }
+    }
+    if (status != RIMLESS_OK) {
+      fill_nan(o, 1);
+      ++failed;
+    }
+    if (b->status != NULL) b->status[j] = status;
+  }
+  return failed;
+}
+
+int rimless_pre_impact_velocity_batch(const rimless_params *p, const double *thd_plus, const double *u0, const double *t_set, size_t n,
+    double *out, int *status) {
+  const casadi_real *arg[rimless_cg_pre_impact_velocity_pre_SZ_ARG + 1];
+  casadi_real *res[rimless_cg_pre_impact_velocity_pre_SZ_RES + 1];
+  casadi_int iw[rimless_cg_pre_impact_velocity_pre_SZ_IW + 1];
+  casadi_real w[rimless_cg_pre_impact_velocity_pre_SZ_W + 1];
+  casadi_real k[13 + 1];
+  pre_impact_velocity_job job;
+  size_t j;
+  if (p == NULL || out == NULL || thd_plus == NULL || u0 == NULL || t_set == NULL) {
+    return -RIMLESS_ERR_NULL_POINTER;
+  }
+  if (!params_finite(p)) {
+    for (j = 0; j < n; ++j) {
+      fill_nan(out + 1 * j, 1);
+      if (status != NULL) status[j] = RIMLESS_ERR_NONFINITE_INPUT;
+    }
+    return (int)n;
+  }
+  arg[0] = &p->M;
+  arg[1] = &p->l;
+  arg[2] = &p->g;
+  arg[3] = &p->alpha;
+  arg[4] = &p->phi;
+  res[0] = k;
+  rimless_cg_pre_impact_velocity_pre(arg, res, iw, w, 0);
+  job.k = k;
+  job.thd_plus = thd_plus;
+  job.u0 = u0;
+  job.t_set = t_set;
+  job.out = out;
+  job.status = status;
+  if (batch_thread_count(n) > 1) {
+    first_touch(out, n * 1 * sizeof(double));
+    if (status != NULL) first_touch(status, n * sizeof(int));
+  }
+  return run_batch(pre_impact_velocity_chunk, &job, n);
+}
+
+/* One evaluation with caller-provided work arrays, shared by the scalar and batch forms. */
+static int eval_step_multiplier(const rimless_params *p, double thd_plus, double u0, double t_set, double *out,
+    const casadi_real **arg, casadi_real **res, casadi_int *iw, casadi_real *w) {
+  casadi_real status = 0;
+  int k;
+  if (!params_finite(p) || !isfinite(thd_plus) || !isfinite(u0) || !isfinite(t_set)) {
+    fill_nan(out, 1);
+    return RIMLESS_ERR_NONFINITE_INPUT;
+  }
+  arg[0] = &p->M;
+  arg[1] = &p->l;
+  arg[2] = &p->g;
+  arg[3] = &p->alpha;
+  arg[4] = &p->phi;
+  arg[5] = &thd_plus;
+  arg[6] = &u0;
+  arg[7] = &t_set;
+  res[0] = out;
+  res[1] = &status;
+  rimless_cg_step_multiplier(arg, res, iw, w, 0);
+  if (status != 0) {
+    fill_nan(out, 1);
+    return (int)status;
+  }
+  for (k = 0; k < 1; ++k) {
+    if (!isfinite(out[k])) {
+      fill_nan(out, 1);
+      return RIMLESS_ERR_NONFINITE_RESULT;
+    }
+  }
+  return RIMLESS_OK;
+}
+
+int rimless_step_multiplier(const rimless_params *p, double thd_plus, double u0, double t_set, double *out) {
+  const casadi_real *arg[rimless_cg_step_multiplier_SZ_ARG + 1];
+  casadi_real *res[rimless_cg_step_multiplier_SZ_RES + 1];
+  casadi_int iw[rimless_cg_step_multiplier_SZ_IW + 1];
+  casadi_real w[rimless_cg_step_multiplier_SZ_W + 1];
+  if (p == NULL || out == NULL) return RIMLESS_ERR_NULL_POINTER;
+  return eval_step_multiplier(p, thd_plus, u0, t_set, out, arg, res, iw, w);
+}
+
+/* Batch: the parameter-only part (pre, k[13]) once, then the per-point part (pt) over
+   chunks of points. */
+typedef struct {
+  const casadi_real *k;
+  const double *thd_plus;
+  const double *u0;
+  const double *t_set;
+  double *out;
+  int *status;
+} step_multiplier_job;
+
+static int step_multiplier_chunk(const void *job, size_t begin, size_t end) {
+  const step_multiplier_job *b = (const step_multiplier_job *)job;
+  const casadi_real *arg[rimless_cg_step_multiplier_pt_SZ_ARG + 1];
+  casadi_real *res[rimless_cg_step_multiplier_pt_SZ_RES + 1];
+  casadi_int iw[rimless_cg_step_multiplier_pt_SZ_IW + 1];
+  casadi_real w[rimless_cg_step_multiplier_pt_SZ_W + 1];
+  casadi_real point_status;
+  size_t j;
+  int c, failed = 0;
+  for (j = begin; j < end; ++j) {
+    double *o = b->out + 1 * j;
+    int status = RIMLESS_OK;
+    if (!isfinite(b->thd_plus[j]) || !isfinite(b->u0[j]) || !isfinite(b->t_set[j])) {
+      status = RIMLESS_ERR_NONFINITE_INPUT;
+    } else {
+      arg[0] = b->k;
+      arg[1] = &b->thd_plus[j];
+      arg[2] = &b->u0[j];
+      arg[3] = &b->t_set[j];
+      res[0] = o;
+      res[1] = &point_status;
+      rimless_cg_step_multiplier_pt(arg, res, iw, w, 0);
+      status = (int)point_status;
+      for (c = 0; status == RIMLESS_OK && c < 1; ++c) {
+        if (!isfinite(o[c])) status = RIMLESS_ERR_NONFINITE_RESULT;
+      }
+    }
+    if (status != RIMLESS_OK) {
+      fill_nan(o, 1);
+      ++failed;
+    }
+    if (b->status != NULL) b->status[j] = status;
+  }
+  return failed;
+}
+
+int rimless_step_multiplier_batch(const rimless_params *p, const double *thd_plus, const double *u0, const double *t_set, size_t n,
+    double *out, int *status) {
+  const casadi_real *arg[rimless_cg_step_multiplier_pre_SZ_ARG + 1];
+  casadi_real *res[rimless_cg_step_multiplier_pre_SZ_RES + 1];
+  casadi_int iw[rimless_cg_step_multiplier_pre_SZ_IW + 1];
+  casadi_real w[rimless_cg_step_multiplier_pre_SZ_W + 1];
+  casadi_real k[13 + 1];
+  step_multiplier_job job;
+  size_t j;
+  if (p == NULL || out == NULL || thd_plus == NULL || u0 == NULL || t_set == NULL) {
+    return -RIMLESS_ERR_NULL_POINTER;
+  }
+  if (!params_finite(p)) {
+    for (j = 0; j < n; ++j) {
+      fill_nan(out + 1 * j, 1);
+      if (status != NULL) status[j] = RIMLESS_ERR_NONFINITE_INPUT;
+    }
+    return (int)n;
+  }
+  arg[0] = &p->M;
+  arg[1] = &p->l;
+  arg[2] = &p->g;
+  arg[3] = &p->alpha;
+  arg[4] = &p->phi;
+  res[0] = k;
+  rimless_cg_step_multiplier_pre(arg, res, iw, w, 0);
+  job.k = k;
+  job.thd_plus = thd_plus;
+  job.u0 = u0;
+  job.t_set = t_set;
+  job.out = out;
+  job.status = status;
+  if (batch_thread_count(n) > 1) {
+    first_touch(out, n * 1 * sizeof(double));
+    if (status != NULL) first_touch(status, n * sizeof(int));
+  }
+  return run_batch(step_multiplier_chunk, &job, n);
+}
+
+/* One evaluation with caller-provided work arrays, shared by the scalar and batch forms. */
+static int eval_qbar_second_order(const rimless_params *p, double u0, double t_set, double *out,
+    const casadi_real **arg, casadi_real **res, casadi_int *iw, casadi_real *w) {
+  casadi_real status = 0;
+  int k;
+  if (!params_finite(p) || !isfinite(u0) || !isfinite(t_set)) {
+    fill_nan(out, 1);
+    return RIMLESS_ERR_NONFINITE_INPUT;
+  }
+  arg[0] = &p->M;
+  arg[1] = &p->l;
+  arg[2] = &p->g;
+  arg[3] = &p->alpha;
+  arg[4] = &p->phi;
+  arg[5] = &u0;
+  arg[6] = &t_set;
+  res[0] = out;
+  res[1] = &status;
+  rimless_cg_qbar_second_order(arg, res, iw, w, 0);
+  if (status != 0) {
+    fill_nan(out, 1);
+    return (int)status;
+  }
+  for (k = 0; k < 1; ++k) {
+    if (!isfinite(out[k])) {
+      fill_nan(out, 1);
+      return RIMLESS_ERR_NONFINITE_RESULT;
+    }
+  }
+  return RIMLESS_OK;
+}
+
+int rimless_qbar_second_order(const rimless_params *p, double u0, double t_set, double *out) {
+  const casadi_real *arg[rimless_cg_qbar_second_order_SZ_ARG + 1];
+  casadi_real *res[rimless_cg_qbar_second_order_SZ_RES + 1];
+  casadi_int iw[rimless_cg_qbar_second_order_SZ_IW + 1];
+  casadi_real w[rimless_cg_qbar_second_order_SZ_W + 1];
+  if (p == NULL || out == NULL) return RIMLESS_ERR_NULL_POINTER;
+  return eval_qbar_second_order(p, u0, t_set, out, arg, res, iw, w);
+}
+
+/* Batch: the parameter-only part (pre, k[19]) once, then the per-point part (pt) over
+   chunks of points. */
+typedef struct {
+  const casadi_real *k;
+  const double *u0;
+  const double *t_set;
+  double *out;
+  int *status;
+} qbar_second_order_job;
+
+static int qbar_second_order_chunk(const void *job, size_t begin, size_t end) {
+  const qbar_second_order_job *b = (const qbar_second_order_job *)job;
+  const casadi_real *arg[rimless_cg_qbar_second_order_pt_SZ_ARG + 1];
+  casadi_real *res[rimless_cg_qbar_second_order_pt_SZ_RES + 1];
+  casadi_int iw[rimless_cg_qbar_second_order_pt_SZ_IW + 1];
+  casadi_real w[rimless_cg_qbar_second_order_pt_SZ_W + 1];
+  casadi_real point_status;
+  size_t j;
+  int c, failed = 0;
+  for (j = begin; j < end; ++j) {
+    double *o = b->out + 1 * j;
+    int status = RIMLESS_OK;
+    if (!isfinite(b->u0[j]) || !isfinite(b->t_set[j])) {
+      status = RIMLESS_ERR_NONFINITE_INPUT;
+    } else {
+      arg[0] = b->k;
+      arg[1] = &b->u0[j];
+      arg[2] = &b->t_set[j];
+      res[0] = o;
+      res[1] = &point_status;
+      rimless_cg_qbar_second_order_pt(arg, res, iw, w, 0);
+      status = (int)point_status;
+      for (c = 0; status == RIMLESS_OK && c < 1; ++c) {
+        if (!isfinite(o[c])) status = RIMLESS_ERR_NONFINITE_RESULT;
+      }
+    }
+    if (status != RIMLESS_OK) {
+      fill_nan(o, 1);
+      ++failed;
+    }
+    if (b->status != NULL) b->status[j] = status;
+  }
+  return failed;
+}
+
+int rimless_qbar_second_order_batch(const rimless_params *p, const double *u0, const double *t_set, size_t n,
+    double *out, int *status) {
+  const casadi_real *arg[rimless_cg_qbar_second_order_pre_SZ_ARG + 1];
+  casadi_real *res[rimless_cg_qbar_second_order_pre_SZ_RES + 1];
+  casadi_int iw[rimless_cg_qbar_second_order_pre_SZ_IW + 1];
+  casadi_real w[rimless_cg_qbar_second_order_pre_SZ_W + 1];
+  casadi_real k[19 + 1];
+  qbar_second_order_job job;
+  size_t j;
+  if (p == NULL || out == NULL || u0 == NULL || t_set == NULL) {
+    return -RIMLESS_ERR_NULL_POINTER;
+  }
+  if (!params_finite(p)) {
+    for (j = 0; j < n; ++j) {
+      fill_nan(out + 1 * j, 1);
+      if (status != NULL) status[j] = RIMLESS_ERR_NONFINITE_INPUT;
+    }
+    return (int)n;
+  }
+  arg[0] = &p->M;
+  arg[1] = &p->l;
+  arg[2] = &p->g;
+  arg[3] = &p->alpha;
+  arg[4] = &p->phi;
+  res[0] = k;
+  rimless_cg_qbar_second_order_pre(arg, res, iw, w, 0);
+  job.k = k;
+  job.u0 = u0;
+  job.t_set = t_set;
+  job.out = out;
+  job.status = status;
+  if (batch_thread_count(n) > 1) {
+    first_touch(out, n * 1 * sizeof(double));
+    if (status != NULL) first_touch(status, n * sizeof(int));
+  }
+  return run_batch(qbar_second_order_chunk, &job, n);
+}
+
+/* One evaluation with caller-provided work arrays, shared by the scalar and batch forms. */
+static int eval_paper_qbar_second_order(const rimless_params *p, double u0, double t_set, double d0, double n_steps, double *out,
+    const casadi_real **arg, casadi_real **res, casadi_int *iw, casadi_real *w) {
+  casadi_real status = 0;
+  int k;
+  if (!params_finite(p) || !isfinite(u0) || !isfinite(t_set) || !isfinite(d0) || !isfinite(n_steps)) {
+    fill_nan(out, 1);
+    return RIMLESS_ERR_NONFINITE_INPUT;
+  }
+  arg[0] = &p->M;
+  arg[1] = &p->l;
+  arg[2] = &p->g;
+  arg[3] = &p->alpha;
+  arg[4] = &p->phi;
+  arg[5] = &u0;
+  arg[6] = &t_set;
+  arg[7] = &d0;
+  arg[8] = &n_steps;
+  res[0] = out;
+  res[1] = &status;
+  rimless_cg_paper_qbar_second_order(arg, res, iw, w, 0);
+  if (status != 0) {
+    fill_nan(out, 1);
+    return (int)status;
+  }
+  for (k = 0; k < 1; ++k) {
+    if (!isfinite(out[k])) {
+      fill_nan(out, 1);
+      return RIMLESS_ERR_NONFINITE_RESULT;
+    }
+  }
+  return RIMLESS_OK;
+}
+
+int rimless_paper_qbar_second_order(const rimless_params *p, double u0, double t_set, double d0, double n_steps, double *out) {
+  const casadi_real *arg[rimless_cg_paper_qbar_second_order_SZ_ARG + 1];
+  casadi_real *res[rimless_cg_paper_qbar_second_order_SZ_RES + 1];
+  casadi_int iw[rimless_cg_paper_qbar_second_order_SZ_IW + 1];
+  casadi_real w[rimless_cg_paper_qbar_second_order_SZ_W + 1];
+  if (p == NULL || out == NULL) return RIMLESS_ERR_NULL_POINTER;
+  return eval_paper_qbar_second_order(p, u0, t_set, d0, n_steps, out, arg, res, iw, w);
+}
+
+/* Batch: the parameter-only part (pre, k[26]) once, then the per-point part (pt) over
+   chunks of points. */
+typedef struct {
+  const casadi_real *k;
+  const double *u0;
+  const double *t_set;
+  const double *d0;
+  const double *n_steps;
+  double *out;
+  int *status;
+} paper_qbar_second_order_job;
+
+static int paper_qbar_second_order_chunk(const void *job, size_t begin, size_t end) {
+  const paper_qbar_second_order_job *b = (const paper_qbar_second_order_job *)job;
+  const casadi_real *arg[rimless_cg_paper_qbar_second_order_pt_SZ_ARG + 1];
+  casadi_real *res[rimless_cg_paper_qbar_second_order_pt_SZ_RES + 1];
+  casadi_int iw[rimless_cg_paper_qbar_second_order_pt_SZ_IW + 1];
+  casadi_real w[rimless_cg_paper_qbar_second_order_pt_SZ_W + 1];
+  casadi_real point_status;
+  size_t j;
+  int c, failed = 0;
+  for (j = begin; j < end; ++j) {
+    double *o = b->out + 1 * j;
+    int status = RIMLESS_OK;
+    if (!isfinite(b->u0[j]) || !isfinite(b->t_set[j]) || !isfinite(b->d0[j]) || !isfinite(b->n_steps[j])) {
+      status = RIMLESS_ERR_NONFINITE_INPUT;
+    } else {
+      arg[0] = b->k;
+      arg[1] = &b->u0[j];
+      arg[2] = &b->t_set[j];
+      arg[3] = &b->d0[j];
+      arg[4] = &b->n_steps[j];
+      res[0] = o;
+      res[1] = &point_status;
+      rimless_cg_paper_qbar_second_order_pt(arg, res, iw, w, 0);
+      status = (int)point_status;
+      for (c = 0; status == RIMLESS_OK && c < 1; ++c) {
+        if (!isfinite(o[c])) status = RIMLESS_ERR_NONFINITE_RESULT;
+      }
+    }
+    if (status != RIMLESS_OK) {
+      fill_nan(o, 1);
+      ++failed;
+    }
+    if (b->status != NULL) b->status[j] = status;
+  }
+  return failed;
+}
+
+int rimless_paper_qbar_second_order_batch(const rimless_params *p, const double *u0, const double *t_set, const double *d0, const double *n_steps, size_t n,
+    double *out, int *status) {
+  const casadi_real *arg[rimless_cg_paper_qbar_second_order_pre_SZ_ARG + 1];
+  casadi_real *res[rimless_cg_paper_qbar_second_order_pre_SZ_RES + 1];
+  casadi_int iw[rimless_cg_paper_qbar_second_order_pre_SZ_IW + 1];
+  casadi_real w[rimless_cg_paper_qbar_second_order_pre_SZ_W + 1];
+  casadi_real k[26 + 1];
+  paper_qbar_second_order_job job;
+  size_t j;
+  if (p == NULL || out == NULL || u0 == NULL || t_set == NULL || d0 == NULL || n_steps == NULL) {
+    return -RIMLESS_ERR_NULL_POINTER;
+  }
+  if (!params_finite(p)) {
+    for (j = 0; j < n; ++j) {
+      fill_nan(out + 1 * j, 1);
+      if (status != NULL) status[j] = RIMLESS_ERR_NONFINITE_INPUT;
+    }
+    return (int)n;
+  }
+  arg[0] = &p->M;
+  arg[1] = &p->l;
+  arg[2] = &p->g;
+  arg[3] = &p->alpha;
+  arg[4] = &p->phi;
+  res[0] = k;
+  rimless_cg_paper_qbar_second_order_pre(arg, res, iw, w, 0);
+  job.k = k;
+  job.u0 = u0;
+  job.t_set = t_set;
+  job.d0 = d0;
+  job.n_steps = n_steps;
+  job.out = out;
+  job.status = status;
+  if (batch_thread_count(n) > 1) {
+    first_touch(out, n * 1 * sizeof(double));
+    if (status != NULL) first_touch(status, n * sizeof(int));
+  }
+  return run_batch(paper_qbar_second_order_chunk, &job, n);
+}
+
+/* One evaluation with caller-provided work arrays, shared by the scalar and batch forms. */
+static int eval_basin(const rimless_params *p, double u0, double t_set, double *out,
+    const casadi_real **arg, casadi_real **res, casadi_int *iw, casadi_real *w) {
+  casadi_real status = 0;
+  int k;
+  if (!params_finite(p) || !isfinite(u0) || !isfinite(t_set)) {
+    fill_nan(out, 4);
+    return RIMLESS_ERR_NONFINITE_INPUT;
+  }
+  arg[0] = &p->M;
+  arg[1] = &p->l;
+  arg[2] = &p->g;
+  arg[3] = &p->alpha;
+  arg[4] = &p->phi;
+  arg[5] = &u0;
+  arg[6] = &t_set;
+  res[0] = out;
+  res[1] = &status;
+  rimless_cg_basin(arg, res, iw, w, 0);
+  if (status != 0) {
+    fill_nan(out, 4);
+    return (int)status;
+  }
+  for (k = 0; k < 4; ++k) {
+    if (!isfinite(out[k])) {
+      fill_nan(out, 4);
+      return RIMLESS_ERR_NONFINITE_RESULT;
+    }
+  }
+  return RIMLESS_OK;
+}
+
+int rimless_basin(const rimless_params *p, double u0, double t_set, double *out) {
+  const casadi_real *arg[rimless_cg_basin_SZ_ARG + 1];
+  casadi_real *res[rimless_cg_basin_SZ_RES + 1];
+  casadi_int iw[rimless_cg_basin_SZ_IW + 1];
+  casadi_real w[rimless_cg_basin_SZ_W + 1];
+  if (p == NULL || out == NULL) return RIMLESS_ERR_NULL_POINTER;
+  return eval_basin(p, u0, t_set, out, arg, res, iw, w);
+}
+
+/* Batch: the parameter-only part (pre, k[28]) once, then the per-point part (pt) over
+   chunks of points. */
+typedef struct {
+  const casadi_real *k;
+  const double *u0;
+  const double *t_set;
+  double *out;
+  int *status;
+} basin_job;
+
+static int basin_chunk(const void *job, size_t begin, size_t end) {
+  const basin_job *b = (const basin_job *)job;
+  const casadi_real *arg[rimless_cg_basin_pt_SZ_ARG + 1];
+  casadi_real *res[rimless_cg_basin_pt_SZ_RES + 1];
+  casadi_int iw[rimless_cg_basin_pt_SZ_IW + 1];
+  casadi_real w[rimless_cg_basin_pt_SZ_W + 1];
+  casadi_real point_status;
+  size_t j;
+  int c, failed = 0;
+  for (j = begin; j < end; ++j) {
+    double *o = b->out + 4 * j;
+    int status = RIMLESS_OK;
+    if (!isfinite(b->u0[j]) || !isfinite(b->t_set[j])) {
+      status = RIMLESS_ERR_NONFINITE_INPUT;
+    } else {
+      arg[0] = b->k;
+      arg[1] = &b->u0[j];
+      arg[2] = &b->t_set[j];
+      res[0] = o;
+      res[1] = &point_status;
+      rimless_cg_basin_pt(arg, res, iw, w, 0);
+      status = (int)point_status;
+      for (c = 0; status == RIMLESS_OK && c < 4; ++c) {
+        if (!isfinite(o[c])) status = RIMLESS_ERR_NONFINITE_RESULT;
+      }
+    }
+    if (status != RIMLESS_OK) {
+      fill_nan(o, 4);
+      ++failed;
+    }
+    if (b->status != NULL) b->status[j] = status;
+  }
+  return failed;
+}
+
+int rimless_basin_batch(const rimless_params *p, const double *u0, const double *t_set, size_t n,
+    double *out, int *status) {
+  const casadi_real *arg[rimless_cg_basin_pre_SZ_ARG + 1];
+  casadi_real *res[rimless_cg_basin_pre_SZ_RES + 1];
+  casadi_int iw[rimless_cg_basin_pre_SZ_IW + 1];
+  casadi_real w[rimless_cg_basin_pre_SZ_W + 1];
+  casadi_real k[28 + 1];
+  basin_job job;
+  size_t j;
+  if (p == NULL || out == NULL || u0 == NULL || t_set == NULL) {
+    return -RIMLESS_ERR_NULL_POINTER;
+  }
+  if (!params_finite(p)) {
+    for (j = 0; j < n; ++j) {
+      fill_nan(out + 4 * j, 4);
+      if (status != NULL) status[j] = RIMLESS_ERR_NONFINITE_INPUT;
+    }
+    return (int)n;
+  }
+  arg[0] = &p->M;
+  arg[1] = &p->l;
+  arg[2] = &p->g;
+  arg[3] = &p->alpha;
+  arg[4] = &p->phi;
+  res[0] = k;
+  rimless_cg_basin_pre(arg, res, iw, w, 0);
+  job.k = k;
+  job.u0 = u0;
+  job.t_set = t_set;
+  job.out = out;
+  job.status = status;
+  if (batch_thread_count(n) > 1) {
+    first_touch(out, n * 4 * sizeof(double));
+    if (status != NULL) first_touch(status, n * sizeof(int));
+  }
+  return run_batch(basin_chunk, &job, n);
 }
 
 /* One evaluation with caller-provided work arrays, shared by the scalar and batch forms. */

@@ -40,6 +40,11 @@ typedef enum {
   RIMLESS_ERR_NO_REVERSAL_TORQUE_PHASE = 11,  /* walker falls back during the torque phase: velocity at T_set <= 0 */
   RIMLESS_ERR_BARRIER_AFTER_TORQUE = 12,  /* walker cannot pass the potential barrier after the torque phase */
   RIMLESS_ERR_SETTLING_TIME = 13,  /* settling-time condition T* > T_set violated */
+  RIMLESS_ERR_FORWARD_POST_IMPACT = 14,  /* post-impact velocity must be positive */
+  RIMLESS_ERR_STEP_NO_REVERSAL_TORQUE_PHASE = 15,  /* walker falls back during the torque phase of this step: velocity at T_set <= 0 */
+  RIMLESS_ERR_STEP_SETTLING_TIME = 16,  /* impact before T_set: the stance leg reaches the impact posture during the torque phase */
+  RIMLESS_ERR_STEP_BARRIER_AFTER_TORQUE = 17,  /* walker cannot pass the potential barrier after the torque phase of this step */
+  RIMLESS_ERR_BELOW_UNSTABLE_GAIT = 18,  /* post-impact velocity below the unstable gait: the walker slows step by step until it falls */
   RIMLESS_ERR_NONFINITE_INPUT = 100,  /* an input or parameter is NaN or infinite */
   RIMLESS_ERR_NONFINITE_RESULT = 101,  /* the result overflowed to a non-finite value */
   RIMLESS_ERR_NULL_POINTER = 102  /* a pointer argument is NULL */
@@ -137,6 +142,48 @@ int rimless_validity_batch(const rimless_params *p, const double *u0, const doub
    out[1] = (deadbeat_u0). */
 int rimless_deadbeat_u0(const rimless_params *p, double t_set, double *out);
 int rimless_deadbeat_u0_batch(const rimless_params *p, const double *t_set, size_t n,
+    double *out, int *status);
+
+/* steady post-impact velocity cos(alpha) thd_minus_eq, the step map's fixed point [rad/s].
+   out[1] = (steady_post_impact_velocity). */
+int rimless_steady_post_impact_velocity(const rimless_params *p, double u0, double t_set, double *out);
+int rimless_steady_post_impact_velocity_batch(const rimless_params *p, const double *u0, const double *t_set, size_t n,
+    double *out, int *status);
+
+/* step map P(thd_plus): the next post-impact velocity of the linearised walker [rad/s].
+   out[1] = (thd_plus_next). */
+int rimless_step_map(const rimless_params *p, double thd_plus, double u0, double t_set, double *out);
+int rimless_step_map_batch(const rimless_params *p, const double *thd_plus, const double *u0, const double *t_set, size_t n,
+    double *out, int *status);
+
+/* pre-impact velocity at the end of the step from thd_plus, linearised walker [rad/s].
+   out[1] = (thd_minus_next). */
+int rimless_pre_impact_velocity(const rimless_params *p, double thd_plus, double u0, double t_set, double *out);
+int rimless_pre_impact_velocity_batch(const rimless_params *p, const double *thd_plus, const double *u0, const double *t_set, size_t n,
+    double *out, int *status);
+
+/* d thd_minus_next / d thd_plus of the step from thd_plus (the per-step Qbar).
+   out[1] = (step_multiplier). */
+int rimless_step_multiplier(const rimless_params *p, double thd_plus, double u0, double t_set, double *out);
+int rimless_step_multiplier_batch(const rimless_params *p, const double *thd_plus, const double *u0, const double *t_set, size_t n,
+    double *out, int *status);
+
+/* second-order coefficient R of the stance error map [s/rad].
+   out[1] = (R). */
+int rimless_qbar_second_order(const rimless_params *p, double u0, double t_set, double *out);
+int rimless_qbar_second_order_batch(const rimless_params *p, const double *u0, const double *t_set, size_t n,
+    double *out, int *status);
+
+/* second-order estimate of Eq. (51) from Qbar and R, initial error d0 [rad/s], n_steps steps.
+   out[1] = (paper_qbar_second_order). */
+int rimless_paper_qbar_second_order(const rimless_params *p, double u0, double t_set, double d0, double n_steps, double *out);
+int rimless_paper_qbar_second_order_batch(const rimless_params *p, const double *u0, const double *t_set, const double *d0, const double *n_steps, size_t n,
+    double *out, int *status);
+
+/* basin of attraction of the linearised gait in thd_plus [rad/s], and the status codes of the conditions that bound it.
+   out[4] = (low, high, low_condition, high_condition). */
+int rimless_basin(const rimless_params *p, double u0, double t_set, double *out);
+int rimless_basin_batch(const rimless_params *p, const double *u0, const double *t_set, size_t n,
     double *out, int *status);
 
 /* the root u0* of the deadbeat quadratic, its gait not checked [N m].

@@ -74,15 +74,42 @@ extern "C" {
 #define casadi_f40 CASADI_PREFIX(f40)
 #define casadi_f41 CASADI_PREFIX(f41)
 #define casadi_f42 CASADI_PREFIX(f42)
+#define casadi_f43 CASADI_PREFIX(f43)
+#define casadi_f44 CASADI_PREFIX(f44)
+#define casadi_f45 CASADI_PREFIX(f45)
+#define casadi_f46 CASADI_PREFIX(f46)
+#define casadi_f47 CASADI_PREFIX(f47)
+#define casadi_f48 CASADI_PREFIX(f48)
+#define casadi_f49 CASADI_PREFIX(f49)
 #define casadi_f5 CASADI_PREFIX(f5)
+#define casadi_f50 CASADI_PREFIX(f50)
+#define casadi_f51 CASADI_PREFIX(f51)
+#define casadi_f52 CASADI_PREFIX(f52)
+#define casadi_f53 CASADI_PREFIX(f53)
+#define casadi_f54 CASADI_PREFIX(f54)
+#define casadi_f55 CASADI_PREFIX(f55)
+#define casadi_f56 CASADI_PREFIX(f56)
+#define casadi_f57 CASADI_PREFIX(f57)
+#define casadi_f58 CASADI_PREFIX(f58)
+#define casadi_f59 CASADI_PREFIX(f59)
 #define casadi_f6 CASADI_PREFIX(f6)
+#define casadi_f60 CASADI_PREFIX(f60)
+#define casadi_f61 CASADI_PREFIX(f61)
+#define casadi_f62 CASADI_PREFIX(f62)
+#define casadi_f63 CASADI_PREFIX(f63)
 #define casadi_f7 CASADI_PREFIX(f7)
 #define casadi_f8 CASADI_PREFIX(f8)
 #define casadi_f9 CASADI_PREFIX(f9)
+#define casadi_fmax CASADI_PREFIX(fmax)
 #define casadi_s0 CASADI_PREFIX(s0)
 #define casadi_s1 CASADI_PREFIX(s1)
 #define casadi_s10 CASADI_PREFIX(s10)
 #define casadi_s11 CASADI_PREFIX(s11)
+#define casadi_s12 CASADI_PREFIX(s12)
+#define casadi_s13 CASADI_PREFIX(s13)
+#define casadi_s14 CASADI_PREFIX(s14)
+#define casadi_s15 CASADI_PREFIX(s15)
+#define casadi_s16 CASADI_PREFIX(s16)
 #define casadi_s2 CASADI_PREFIX(s2)
 #define casadi_s3 CASADI_PREFIX(s3)
 #define casadi_s4 CASADI_PREFIX(s4)
@@ -110,6 +137,15 @@ extern "C" {
 
 casadi_real casadi_sq(casadi_real x) { return x*x;}
 
+casadi_real casadi_fmax(casadi_real x, casadi_real y) {
+/* Pre-c99 compatibility */
+#if __STDC_VERSION__ < 199901L
+  return x>y ? x : y;
+#else
+  return fmax(x, y);
+#endif
+}
+
 /* Configuration this file was compiled with */
 CASADI_SYMBOL_EXPORT void rimless_casadi__casadi_version(int* major, int* minor, int* patch) {
   *major = 3;
@@ -130,7 +166,12 @@ static const casadi_int casadi_s7[3] = {5, 1, 1};
 static const casadi_int casadi_s8[3] = {17, 1, 1};
 static const casadi_int casadi_s9[3] = {18, 1, 1};
 static const casadi_int casadi_s10[3] = {21, 1, 1};
-static const casadi_int casadi_s11[3] = {7, 1, 1};
+static const casadi_int casadi_s11[3] = {14, 1, 1};
+static const casadi_int casadi_s12[3] = {13, 1, 1};
+static const casadi_int casadi_s13[3] = {19, 1, 1};
+static const casadi_int casadi_s14[3] = {26, 1, 1};
+static const casadi_int casadi_s15[3] = {28, 1, 1};
+static const casadi_int casadi_s16[3] = {7, 1, 1};
 
 /* rimless_cg_eta:(M,l,g,alpha,phi,u0,t_set)->(value[2],status) */
 static int casadi_f0(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
@@ -8643,8 +8684,5465 @@ CASADI_SYMBOL_EXPORT int rimless_cg_deadbeat_u0_pt_work_bytes(casadi_int *sz_arg
   return 0;
 }
 
-/* rimless_cg_deadbeat_u0_candidate:(M,l,g,alpha,phi,t_set)->(value,status) */
+/* rimless_cg_steady_post_impact_velocity:(M,l,g,alpha,phi,u0,t_set)->(value,status) */
 static int casadi_f40(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33;
+  a00=0.;
+  a01=arg[5]? arg[5][0] : 0;
+  a02=(a00<=a01);
+  a03=arg[0]? arg[0][0] : 0;
+  a04=(1./a03);
+  a05=arg[2]? arg[2][0] : 0;
+  a06=sqrt(a05);
+  a04=(a04/a06);
+  a07=arg[1]? arg[1][0] : 0;
+  a08=-1.5000000000000000e+00;
+  a08=pow(a07,a08);
+  a04=(a04*a08);
+  a09=arg[3]? arg[3][0] : 0;
+  a10=sin(a09);
+  a10=casadi_sq(a10);
+  a11=(a04/a10);
+  a11=(a02?a11:0);
+  a12=(!a02);
+  a13=-2.;
+  a14=(a13*a01);
+  a15=5.0000000000000000e-01;
+  a16=(a15*a06);
+  a17=sqrt(a07);
+  a16=(a16/a17);
+  a18=arg[6]? arg[6][0] : 0;
+  a19=(a16*a18);
+  a19=sinh(a19);
+  a20=casadi_sq(a19);
+  a21=1.;
+  a22=(a20+a21);
+  a22=sqrt(a22);
+  a14=(a14*a22);
+  a23=cos(a09);
+  a14=(a14*a23);
+  a14=(a14*a19);
+  a24=casadi_sq(a03);
+  a24=(2.*a24);
+  a24=(a24*a09);
+  a25=casadi_sq(a05);
+  a24=(a24*a25);
+  a25=casadi_sq(a07);
+  a24=(a24*a25);
+  a25=arg[4]? arg[4][0] : 0;
+  a24=(a24*a25);
+  a24=(a24*a10);
+  a26=(a13*a03);
+  a26=(a26*a05);
+  a26=(a26*a07);
+  a26=(a26*a01);
+  a27=(a13*a25);
+  a28=(a09+a27);
+  a26=(a26*a28);
+  a26=(a26*a10);
+  a26=(a26*a20);
+  a24=(a24+a26);
+  a26=4.;
+  a29=casadi_sq(a01);
+  a29=(a26*a29);
+  a30=(a29*a20);
+  a30=(a24+a30);
+  a31=casadi_sq(a23);
+  a32=(a29*a31);
+  a33=casadi_sq(a20);
+  a32=(a32*a33);
+  a30=(a30+a32);
+  a32=sqrt(a30);
+  a14=(a14+a32);
+  a04=(a04/a14);
+  a04=(a04/a10);
+  a04=(a12?a04:0);
+  a11=(a11+a04);
+  a04=(2.*a01);
+  a04=(a04*a22);
+  a04=(a04*a23);
+  a04=(a04*a19);
+  a04=(a04+a32);
+  a02=(a02?a04:0);
+  a29=(a29*a10);
+  a29=(a29*a20);
+  a24=(a24+a29);
+  a12=(a12?a24:0);
+  a02=(a02+a12);
+  a11=(a11*a02);
+  a02=(a11*a23);
+  if (res[0]!=0) res[0][0]=a02;
+  a12=(a00<a03);
+  a07=(a00<a07);
+  a05=(a00<a05);
+  a24=(a00<a09);
+  a29=-5.0000000000000000e-01;
+  a32=(2.*a09);
+  a14=-3.1415926535897931e+00;
+  a32=(a32+a14);
+  a32=(a29*a32);
+  a32=(a00<=a32);
+  a31=(a09*a31);
+  a13=(a13*a09);
+  a13=(a13*a23);
+  a31=(a31+a13);
+  a31=(a31+a09);
+  a27=(a27*a10);
+  a31=(a31+a27);
+  a31=(a29*a31);
+  a31=(a31/a10);
+  a31=(a00<a31);
+  a15=(a15*a28);
+  a15=(a00<a15);
+  a15=(!a15);
+  a10=7.;
+  a15=(a15?a10:0);
+  a15=(a31?a15:0);
+  a31=(!a31);
+  a10=6.;
+  a31=(a31?a10:0);
+  a15=(a15+a31);
+  a15=(a32?a15:0);
+  a32=(!a32);
+  a31=5.;
+  a32=(a32?a31:0);
+  a15=(a15+a32);
+  a15=(a24?a15:0);
+  a24=(!a24);
+  a24=(a24?a26:0);
+  a15=(a15+a24);
+  a15=(a05?a15:0);
+  a05=(!a05);
+  a24=3.;
+  a05=(a05?a24:0);
+  a15=(a15+a05);
+  a15=(a07?a15:0);
+  a07=(!a07);
+  a05=2.;
+  a07=(a07?a05:0);
+  a15=(a15+a07);
+  a15=(a12?a15:0);
+  a12=(!a12);
+  a12=(a12?a21:0);
+  a15=(a15+a12);
+  a12=(a15==a00);
+  a18=(a00<=a18);
+  a30=(a00<=a30);
+  a04=(a00<a04);
+  a21=(2.*a11);
+  a07=(a21*a23);
+  a07=(a07*a20);
+  a24=(a06/a17);
+  a24=(a24*a28);
+  a26=(a24*a22);
+  a26=(a26*a19);
+  a32=(a07-a26);
+  a32=(a32+a02);
+  a05=(a05/a03);
+  a05=(a05/a06);
+  a05=(a05*a08);
+  a05=(a05*a01);
+  a01=(a05*a22);
+  a01=(a01*a19);
+  a32=(a32+a01);
+  a32=(a00<a32);
+  a29=(a29*a06);
+  a29=(a29/a17);
+  a29=(a29*a28);
+  a24=(a24*a20);
+  a26=(a26+a24);
+  a29=(a29-a26);
+  a21=(a21*a22);
+  a21=(a21*a23);
+  a21=(a21*a19);
+  a29=(a29+a21);
+  a29=(a29+a07);
+  a29=(a29+a02);
+  a29=(a29+a01);
+  a05=(a05*a20);
+  a29=(a29+a05);
+  a05=(a00<a29);
+  a25=(2.*a25);
+  a09=(a09+a25);
+  a16=(a16*a09);
+  a16=(a16+a11);
+  a16=(a16-a29);
+  a00=(a00<a16);
+  a00=(!a00);
+  a16=13.;
+  a00=(a00?a16:0);
+  a00=(a05?a00:0);
+  a05=(!a05);
+  a16=12.;
+  a05=(a05?a16:0);
+  a00=(a00+a05);
+  a00=(a32?a00:0);
+  a32=(!a32);
+  a05=11.;
+  a32=(a32?a05:0);
+  a00=(a00+a32);
+  a00=(a04?a00:0);
+  a04=(!a04);
+  a32=10.;
+  a04=(a04?a32:0);
+  a00=(a00+a04);
+  a00=(a30?a00:0);
+  a30=(!a30);
+  a04=9.;
+  a30=(a30?a04:0);
+  a00=(a00+a30);
+  a00=(a18?a00:0);
+  a18=(!a18);
+  a30=8.;
+  a18=(a18?a30:0);
+  a00=(a00+a18);
+  a00=(a12?a00:0);
+  a12=(!a12);
+  a12=(a12?a15:0);
+  a00=(a00+a12);
+  if (res[1]!=0) res[1][0]=a00;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_steady_post_impact_velocity(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f40(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_steady_post_impact_velocity_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_steady_post_impact_velocity_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_steady_post_impact_velocity_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_steady_post_impact_velocity_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int rimless_cg_steady_post_impact_velocity_n_in(void) { return 7;}
+
+CASADI_SYMBOL_EXPORT casadi_int rimless_cg_steady_post_impact_velocity_n_out(void) { return 2;}
+
+CASADI_SYMBOL_EXPORT casadi_real rimless_cg_steady_post_impact_velocity_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rimless_cg_steady_post_impact_velocity_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "M";
+    case 1: return "l";
+    case 2: return "g";
+    case 3: return "alpha";
+    case 4: return "phi";
+    case 5: return "u0";
+    case 6: return "t_set";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rimless_cg_steady_post_impact_velocity_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "value";
+    case 1: return "status";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rimless_cg_steady_post_impact_velocity_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    case 2: return casadi_s0;
+    case 3: return casadi_s0;
+    case 4: return casadi_s0;
+    case 5: return casadi_s0;
+    case 6: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rimless_cg_steady_post_impact_velocity_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_steady_post_impact_velocity_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 7;
+  if (sz_res) *sz_res = 2;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_steady_post_impact_velocity_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 7*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 2*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* rimless_cg_steady_post_impact_velocity_pre:(M,l,g,alpha,phi)->(k[16]) */
+static int casadi_f41(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19;
+  a00=0.;
+  a01=arg[0]? arg[0][0] : 0;
+  a02=(a00<a01);
+  a03=arg[1]? arg[1][0] : 0;
+  a04=(a00<a03);
+  a05=arg[2]? arg[2][0] : 0;
+  a06=(a00<a05);
+  a07=arg[3]? arg[3][0] : 0;
+  a08=(a00<a07);
+  a09=-5.0000000000000000e-01;
+  a10=(2.*a07);
+  a11=-3.1415926535897931e+00;
+  a10=(a10+a11);
+  a10=(a09*a10);
+  a10=(a00<=a10);
+  a11=cos(a07);
+  a12=casadi_sq(a11);
+  a13=(a07*a12);
+  a14=-2.;
+  a15=(a14*a07);
+  a15=(a15*a11);
+  a13=(a13+a15);
+  a13=(a13+a07);
+  a15=arg[4]? arg[4][0] : 0;
+  a16=(a14*a15);
+  a17=sin(a07);
+  a17=casadi_sq(a17);
+  a18=(a16*a17);
+  a13=(a13+a18);
+  a13=(a09*a13);
+  a13=(a13/a17);
+  a13=(a00<a13);
+  a18=5.0000000000000000e-01;
+  a16=(a07+a16);
+  a19=(a18*a16);
+  a00=(a00<a19);
+  a00=(!a00);
+  a19=7.;
+  a00=(a00?a19:0);
+  a00=(a13?a00:0);
+  a13=(!a13);
+  a19=6.;
+  a13=(a13?a19:0);
+  a00=(a00+a13);
+  a00=(a10?a00:0);
+  a10=(!a10);
+  a13=5.;
+  a10=(a10?a13:0);
+  a00=(a00+a10);
+  a00=(a08?a00:0);
+  a08=(!a08);
+  a10=4.;
+  a08=(a08?a10:0);
+  a00=(a00+a08);
+  a00=(a06?a00:0);
+  a06=(!a06);
+  a08=3.;
+  a06=(a06?a08:0);
+  a00=(a00+a06);
+  a00=(a04?a00:0);
+  a04=(!a04);
+  a06=2.;
+  a04=(a04?a06:0);
+  a00=(a00+a04);
+  a00=(a02?a00:0);
+  a02=(!a02);
+  a04=1.;
+  a02=(a02?a04:0);
+  a00=(a00+a02);
+  if (res[0]!=0) res[0][0]=a00;
+  a00=(1./a01);
+  a02=sqrt(a05);
+  a00=(a00/a02);
+  a04=-1.5000000000000000e+00;
+  a04=pow(a03,a04);
+  a00=(a00*a04);
+  a00=(a00/a17);
+  if (res[0]!=0) res[0][1]=a00;
+  a08=(a14*a11);
+  if (res[0]!=0) res[0][2]=a08;
+  a18=(a18*a02);
+  a08=sqrt(a03);
+  a18=(a18/a08);
+  if (res[0]!=0) res[0][3]=a18;
+  a13=casadi_sq(a01);
+  a13=(2.*a13);
+  a13=(a13*a07);
+  a19=casadi_sq(a05);
+  a13=(a13*a19);
+  a19=casadi_sq(a03);
+  a13=(a13*a19);
+  a13=(a13*a15);
+  a13=(a13*a17);
+  if (res[0]!=0) res[0][4]=a13;
+  a14=(a14*a01);
+  a14=(a14*a05);
+  a14=(a14*a03);
+  a14=(a14*a16);
+  a14=(a14*a17);
+  if (res[0]!=0) res[0][5]=a14;
+  if (res[0]!=0) res[0][6]=a10;
+  a12=(a10*a12);
+  if (res[0]!=0) res[0][7]=a12;
+  if (res[0]!=0) res[0][8]=a00;
+  a10=(a10*a17);
+  if (res[0]!=0) res[0][9]=a10;
+  a10=(2.*a11);
+  if (res[0]!=0) res[0][10]=a10;
+  a09=(a09*a02);
+  a09=(a09/a08);
+  a09=(a09*a16);
+  if (res[0]!=0) res[0][11]=a09;
+  a08=(a02/a08);
+  a08=(a08*a16);
+  a08=(-a08);
+  if (res[0]!=0) res[0][12]=a08;
+  if (res[0]!=0) res[0][13]=a11;
+  a06=(a06/a01);
+  a06=(a06/a02);
+  a06=(a06*a04);
+  if (res[0]!=0) res[0][14]=a06;
+  a15=(2.*a15);
+  a07=(a07+a15);
+  a18=(a18*a07);
+  if (res[0]!=0) res[0][15]=a18;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_steady_post_impact_velocity_pre(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f41(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_steady_post_impact_velocity_pre_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_steady_post_impact_velocity_pre_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_steady_post_impact_velocity_pre_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_steady_post_impact_velocity_pre_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int rimless_cg_steady_post_impact_velocity_pre_n_in(void) { return 5;}
+
+CASADI_SYMBOL_EXPORT casadi_int rimless_cg_steady_post_impact_velocity_pre_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real rimless_cg_steady_post_impact_velocity_pre_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rimless_cg_steady_post_impact_velocity_pre_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "M";
+    case 1: return "l";
+    case 2: return "g";
+    case 3: return "alpha";
+    case 4: return "phi";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rimless_cg_steady_post_impact_velocity_pre_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "k";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rimless_cg_steady_post_impact_velocity_pre_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    case 2: return casadi_s0;
+    case 3: return casadi_s0;
+    case 4: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rimless_cg_steady_post_impact_velocity_pre_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s4;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_steady_post_impact_velocity_pre_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 5;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_steady_post_impact_velocity_pre_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 5*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* rimless_cg_steady_post_impact_velocity_pt:(k[16],u0,t_set)->(value,status) */
+static int casadi_f42(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18;
+  a00=0.;
+  a01=arg[1]? arg[1][0] : 0;
+  a02=(a00<=a01);
+  a03=arg[0]? arg[0][8] : 0;
+  a03=(a02?a03:0);
+  a04=(!a02);
+  a05=arg[0]? arg[0][1] : 0;
+  a06=arg[2]? arg[2][0] : 0;
+  a07=arg[0]? arg[0][3] : 0;
+  a07=(a06*a07);
+  a07=sinh(a07);
+  a08=casadi_sq(a07);
+  a09=1.;
+  a09=(a08+a09);
+  a09=sqrt(a09);
+  a10=(a01*a09);
+  a10=(a10*a07);
+  a11=arg[0]? arg[0][2] : 0;
+  a11=(a10*a11);
+  a12=(a01*a08);
+  a13=arg[0]? arg[0][5] : 0;
+  a13=(a12*a13);
+  a01=casadi_sq(a01);
+  a14=(a01*a08);
+  a15=arg[0]? arg[0][6] : 0;
+  a15=(a14*a15);
+  a15=(a13+a15);
+  a16=casadi_sq(a08);
+  a01=(a01*a16);
+  a16=arg[0]? arg[0][7] : 0;
+  a01=(a01*a16);
+  a15=(a15+a01);
+  a01=arg[0]? arg[0][4] : 0;
+  a15=(a15+a01);
+  a16=sqrt(a15);
+  a11=(a11+a16);
+  a05=(a05/a11);
+  a05=(a04?a05:0);
+  a03=(a03+a05);
+  a05=arg[0]? arg[0][10] : 0;
+  a11=(a10*a05);
+  a11=(a11+a16);
+  a02=(a02?a11:0);
+  a16=arg[0]? arg[0][9] : 0;
+  a14=(a14*a16);
+  a13=(a13+a14);
+  a13=(a13+a01);
+  a04=(a04?a13:0);
+  a02=(a02+a04);
+  a03=(a03*a02);
+  a02=arg[0]? arg[0][13] : 0;
+  a02=(a03*a02);
+  if (res[0]!=0) res[0][0]=a02;
+  a04=arg[0]? arg[0][0] : 0;
+  a13=(a04==a00);
+  a06=(a00<=a06);
+  a15=(a00<=a15);
+  a11=(a00<a11);
+  a01=(a09*a07);
+  a14=arg[0]? arg[0][12] : 0;
+  a01=(a01*a14);
+  a16=(a03*a08);
+  a16=(a16*a05);
+  a17=(a01+a16);
+  a17=(a17+a02);
+  a18=arg[0]? arg[0][14] : 0;
+  a10=(a10*a18);
+  a17=(a17+a10);
+  a17=(a00<a17);
+  a08=(a08*a14);
+  a01=(a01+a08);
+  a09=(a03*a09);
+  a09=(a09*a07);
+  a09=(a09*a05);
+  a01=(a01+a09);
+  a01=(a01+a16);
+  a01=(a01+a02);
+  a01=(a01+a10);
+  a12=(a12*a18);
+  a01=(a01+a12);
+  a12=arg[0]? arg[0][11] : 0;
+  a01=(a01+a12);
+  a12=(a00<a01);
+  a03=(a03-a01);
+  a01=arg[0]? arg[0][15] : 0;
+  a03=(a03+a01);
+  a00=(a00<a03);
+  a00=(!a00);
+  a03=13.;
+  a00=(a00?a03:0);
+  a00=(a12?a00:0);
+  a12=(!a12);
+  a03=12.;
+  a12=(a12?a03:0);
+  a00=(a00+a12);
+  a00=(a17?a00:0);
+  a17=(!a17);
+  a12=11.;
+  a17=(a17?a12:0);
+  a00=(a00+a17);
+  a00=(a11?a00:0);
+  a11=(!a11);
+  a17=10.;
+  a11=(a11?a17:0);
+  a00=(a00+a11);
+  a00=(a15?a00:0);
+  a15=(!a15);
+  a11=9.;
+  a15=(a15?a11:0);
+  a00=(a00+a15);
+  a00=(a06?a00:0);
+  a06=(!a06);
+  a15=8.;
+  a06=(a06?a15:0);
+  a00=(a00+a06);
+  a00=(a13?a00:0);
+  a13=(!a13);
+  a13=(a13?a04:0);
+  a00=(a00+a13);
+  if (res[1]!=0) res[1][0]=a00;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_steady_post_impact_velocity_pt(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f42(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_steady_post_impact_velocity_pt_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_steady_post_impact_velocity_pt_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_steady_post_impact_velocity_pt_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_steady_post_impact_velocity_pt_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int rimless_cg_steady_post_impact_velocity_pt_n_in(void) { return 3;}
+
+CASADI_SYMBOL_EXPORT casadi_int rimless_cg_steady_post_impact_velocity_pt_n_out(void) { return 2;}
+
+CASADI_SYMBOL_EXPORT casadi_real rimless_cg_steady_post_impact_velocity_pt_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rimless_cg_steady_post_impact_velocity_pt_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "k";
+    case 1: return "u0";
+    case 2: return "t_set";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rimless_cg_steady_post_impact_velocity_pt_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "value";
+    case 1: return "status";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rimless_cg_steady_post_impact_velocity_pt_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s4;
+    case 1: return casadi_s0;
+    case 2: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rimless_cg_steady_post_impact_velocity_pt_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_steady_post_impact_velocity_pt_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 3;
+  if (sz_res) *sz_res = 2;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_steady_post_impact_velocity_pt_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 3*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 2*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* rimless_cg_step_map:(M,l,g,alpha,phi,thd_plus,u0,t_set)->(value,status) */
+static int casadi_f43(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29;
+  a00=arg[3]? arg[3][0] : 0;
+  a01=(2.*a00);
+  a02=arg[2]? arg[2][0] : 0;
+  a03=(a01*a02);
+  a04=arg[1]? arg[1][0] : 0;
+  a03=(a03/a04);
+  a05=arg[4]? arg[4][0] : 0;
+  a03=(a03*a05);
+  a06=arg[5]? arg[5][0] : 0;
+  a07=casadi_sq(a06);
+  a03=(a03+a07);
+  a07=-2.;
+  a08=arg[0]? arg[0][0] : 0;
+  a09=(a07/a08);
+  a10=casadi_sq(a04);
+  a11=(a09/a10);
+  a12=arg[6]? arg[6][0] : 0;
+  a11=(a11*a12);
+  a05=(a07*a05);
+  a13=(a00+a05);
+  a11=(a11*a13);
+  a14=5.0000000000000000e-01;
+  a15=sqrt(a02);
+  a16=(a14*a15);
+  a17=sqrt(a04);
+  a16=(a16/a17);
+  a18=arg[7]? arg[7][0] : 0;
+  a16=(a16*a18);
+  a16=sinh(a16);
+  a19=casadi_sq(a16);
+  a11=(a11*a19);
+  a03=(a03+a11);
+  a11=4.;
+  a20=(a11/a08);
+  a20=(a20/a15);
+  a21=-1.5000000000000000e+00;
+  a21=pow(a04,a21);
+  a20=(a20*a21);
+  a20=(a20*a06);
+  a20=(a20*a12);
+  a22=1.;
+  a23=(a19+a22);
+  a23=sqrt(a23);
+  a20=(a20*a23);
+  a20=(a20*a16);
+  a03=(a03+a20);
+  a20=casadi_sq(a08);
+  a20=(a11/a20);
+  a20=(a20/a02);
+  a10=(a04*a10);
+  a20=(a20/a10);
+  a10=casadi_sq(a12);
+  a20=(a20*a10);
+  a20=(a20*a19);
+  a03=(a03+a20);
+  a03=sqrt(a03);
+  a20=cos(a00);
+  a03=(a03*a20);
+  if (res[0]!=0) res[0][0]=a03;
+  a03=0.;
+  a10=(a03<a08);
+  a24=(a03<a04);
+  a25=(a03<a02);
+  a26=(a03<a00);
+  a27=-5.0000000000000000e-01;
+  a28=-3.1415926535897931e+00;
+  a01=(a01+a28);
+  a01=(a27*a01);
+  a01=(a03<=a01);
+  a28=casadi_sq(a20);
+  a28=(a00*a28);
+  a29=(a07*a00);
+  a29=(a29*a20);
+  a28=(a28+a29);
+  a28=(a28+a00);
+  a29=sin(a00);
+  a29=casadi_sq(a29);
+  a05=(a05*a29);
+  a28=(a28+a05);
+  a28=(a27*a28);
+  a28=(a28/a29);
+  a28=(a03<a28);
+  a14=(a14*a13);
+  a14=(a03<a14);
+  a14=(!a14);
+  a29=7.;
+  a14=(a14?a29:0);
+  a14=(a28?a14:0);
+  a28=(!a28);
+  a29=6.;
+  a28=(a28?a29:0);
+  a14=(a14+a28);
+  a14=(a01?a14:0);
+  a01=(!a01);
+  a28=5.;
+  a01=(a01?a28:0);
+  a14=(a14+a01);
+  a14=(a26?a14:0);
+  a26=(!a26);
+  a26=(a26?a11:0);
+  a14=(a14+a26);
+  a14=(a25?a14:0);
+  a25=(!a25);
+  a26=3.;
+  a25=(a25?a26:0);
+  a14=(a14+a25);
+  a14=(a24?a14:0);
+  a24=(!a24);
+  a25=2.;
+  a24=(a24?a25:0);
+  a14=(a14+a24);
+  a14=(a10?a14:0);
+  a10=(!a10);
+  a10=(a10?a22:0);
+  a14=(a14+a10);
+  a10=(a14==a03);
+  a18=(a03<=a18);
+  a22=(a03<a06);
+  a24=(2.*a06);
+  a26=(a24*a19);
+  a11=(a15/a17);
+  a11=(a11*a13);
+  a01=(a11*a23);
+  a01=(a01*a16);
+  a28=(a26-a01);
+  a28=(a28+a06);
+  a25=(a25/a08);
+  a25=(a25/a15);
+  a25=(a25*a21);
+  a25=(a25*a12);
+  a21=(a25*a23);
+  a21=(a21*a16);
+  a28=(a28+a21);
+  a28=(a03<a28);
+  a08=(a13*a19);
+  a00=(a00+a08);
+  a07=(a07/a15);
+  a07=(a07*a17);
+  a07=(a07*a06);
+  a07=(a07*a23);
+  a07=(a07*a16);
+  a00=(a00+a07);
+  a09=(a09/a02);
+  a09=(a09/a04);
+  a09=(a09*a12);
+  a09=(a09*a19);
+  a00=(a00+a09);
+  a00=(a03<a00);
+  a27=(a27*a15);
+  a27=(a27/a17);
+  a27=(a27*a13);
+  a11=(a11*a19);
+  a01=(a01+a11);
+  a27=(a27-a01);
+  a24=(a24*a23);
+  a24=(a24*a16);
+  a27=(a27+a24);
+  a27=(a27+a26);
+  a27=(a27+a06);
+  a27=(a27+a21);
+  a25=(a25*a19);
+  a27=(a27+a25);
+  a03=(a03<a27);
+  a03=(!a03);
+  a27=17.;
+  a03=(a03?a27:0);
+  a03=(a00?a03:0);
+  a00=(!a00);
+  a27=16.;
+  a00=(a00?a27:0);
+  a03=(a03+a00);
+  a03=(a28?a03:0);
+  a28=(!a28);
+  a00=15.;
+  a28=(a28?a00:0);
+  a03=(a03+a28);
+  a03=(a22?a03:0);
+  a22=(!a22);
+  a28=14.;
+  a22=(a22?a28:0);
+  a03=(a03+a22);
+  a03=(a18?a03:0);
+  a18=(!a18);
+  a22=8.;
+  a18=(a18?a22:0);
+  a03=(a03+a18);
+  a03=(a10?a03:0);
+  a10=(!a10);
+  a10=(a10?a14:0);
+  a03=(a03+a10);
+  if (res[1]!=0) res[1][0]=a03;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_step_map(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f43(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_step_map_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_step_map_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_step_map_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_step_map_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int rimless_cg_step_map_n_in(void) { return 8;}
+
+CASADI_SYMBOL_EXPORT casadi_int rimless_cg_step_map_n_out(void) { return 2;}
+
+CASADI_SYMBOL_EXPORT casadi_real rimless_cg_step_map_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rimless_cg_step_map_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "M";
+    case 1: return "l";
+    case 2: return "g";
+    case 3: return "alpha";
+    case 4: return "phi";
+    case 5: return "thd_plus";
+    case 6: return "u0";
+    case 7: return "t_set";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rimless_cg_step_map_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "value";
+    case 1: return "status";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rimless_cg_step_map_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    case 2: return casadi_s0;
+    case 3: return casadi_s0;
+    case 4: return casadi_s0;
+    case 5: return casadi_s0;
+    case 6: return casadi_s0;
+    case 7: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rimless_cg_step_map_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_step_map_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 8;
+  if (sz_res) *sz_res = 2;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_step_map_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 8*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 2*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* rimless_cg_step_map_pre:(M,l,g,alpha,phi)->(k[14]) */
+static int casadi_f44(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18;
+  a00=0.;
+  a01=arg[0]? arg[0][0] : 0;
+  a02=(a00<a01);
+  a03=arg[1]? arg[1][0] : 0;
+  a04=(a00<a03);
+  a05=arg[2]? arg[2][0] : 0;
+  a06=(a00<a05);
+  a07=arg[3]? arg[3][0] : 0;
+  a08=(a00<a07);
+  a09=-5.0000000000000000e-01;
+  a10=(2.*a07);
+  a11=-3.1415926535897931e+00;
+  a11=(a10+a11);
+  a11=(a09*a11);
+  a11=(a00<=a11);
+  a12=cos(a07);
+  a13=casadi_sq(a12);
+  a13=(a07*a13);
+  a14=-2.;
+  a15=(a14*a07);
+  a15=(a15*a12);
+  a13=(a13+a15);
+  a13=(a13+a07);
+  a15=arg[4]? arg[4][0] : 0;
+  a16=(a14*a15);
+  a17=sin(a07);
+  a17=casadi_sq(a17);
+  a18=(a16*a17);
+  a13=(a13+a18);
+  a13=(a09*a13);
+  a13=(a13/a17);
+  a13=(a00<a13);
+  a17=5.0000000000000000e-01;
+  a16=(a07+a16);
+  a18=(a17*a16);
+  a00=(a00<a18);
+  a00=(!a00);
+  a18=7.;
+  a00=(a00?a18:0);
+  a00=(a13?a00:0);
+  a13=(!a13);
+  a18=6.;
+  a13=(a13?a18:0);
+  a00=(a00+a13);
+  a00=(a11?a00:0);
+  a11=(!a11);
+  a13=5.;
+  a11=(a11?a13:0);
+  a00=(a00+a11);
+  a00=(a08?a00:0);
+  a08=(!a08);
+  a11=4.;
+  a08=(a08?a11:0);
+  a00=(a00+a08);
+  a00=(a06?a00:0);
+  a06=(!a06);
+  a08=3.;
+  a06=(a06?a08:0);
+  a00=(a00+a06);
+  a00=(a04?a00:0);
+  a04=(!a04);
+  a06=2.;
+  a04=(a04?a06:0);
+  a00=(a00+a04);
+  a00=(a02?a00:0);
+  a02=(!a02);
+  a04=1.;
+  a02=(a02?a04:0);
+  a00=(a00+a02);
+  if (res[0]!=0) res[0][0]=a00;
+  a00=sqrt(a05);
+  a09=(a09*a00);
+  a02=sqrt(a03);
+  a09=(a09/a02);
+  a09=(a09*a16);
+  if (res[0]!=0) res[0][1]=a09;
+  a09=(a00/a02);
+  a09=(a09*a16);
+  a09=(-a09);
+  if (res[0]!=0) res[0][2]=a09;
+  a17=(a17*a00);
+  a17=(a17/a02);
+  if (res[0]!=0) res[0][3]=a17;
+  a06=(a06/a01);
+  a06=(a06/a00);
+  a17=-1.5000000000000000e+00;
+  a17=pow(a03,a17);
+  a06=(a06*a17);
+  if (res[0]!=0) res[0][4]=a06;
+  if (res[0]!=0) res[0][5]=a07;
+  if (res[0]!=0) res[0][6]=a16;
+  a07=(a14/a00);
+  a07=(a07*a02);
+  if (res[0]!=0) res[0][7]=a07;
+  a14=(a14/a01);
+  a07=(a14/a05);
+  a07=(a07/a03);
+  if (res[0]!=0) res[0][8]=a07;
+  if (res[0]!=0) res[0][9]=a12;
+  a10=(a10*a05);
+  a10=(a10/a03);
+  a10=(a10*a15);
+  if (res[0]!=0) res[0][10]=a10;
+  a10=casadi_sq(a03);
+  a14=(a14/a10);
+  a14=(a14*a16);
+  if (res[0]!=0) res[0][11]=a14;
+  a14=(a11/a01);
+  a14=(a14/a00);
+  a14=(a14*a17);
+  if (res[0]!=0) res[0][12]=a14;
+  a01=casadi_sq(a01);
+  a11=(a11/a01);
+  a11=(a11/a05);
+  a03=(a03*a10);
+  a11=(a11/a03);
+  if (res[0]!=0) res[0][13]=a11;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_step_map_pre(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f44(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_step_map_pre_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_step_map_pre_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_step_map_pre_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_step_map_pre_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int rimless_cg_step_map_pre_n_in(void) { return 5;}
+
+CASADI_SYMBOL_EXPORT casadi_int rimless_cg_step_map_pre_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real rimless_cg_step_map_pre_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rimless_cg_step_map_pre_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "M";
+    case 1: return "l";
+    case 2: return "g";
+    case 3: return "alpha";
+    case 4: return "phi";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rimless_cg_step_map_pre_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "k";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rimless_cg_step_map_pre_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    case 2: return casadi_s0;
+    case 3: return casadi_s0;
+    case 4: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rimless_cg_step_map_pre_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s11;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_step_map_pre_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 5;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_step_map_pre_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 5*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* rimless_cg_step_map_pt:(k[14],thd_plus,u0,t_set)->(value,status) */
+static int casadi_f45(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16;
+  a00=arg[1]? arg[1][0] : 0;
+  a01=casadi_sq(a00);
+  a02=arg[2]? arg[2][0] : 0;
+  a03=arg[3]? arg[3][0] : 0;
+  a04=arg[0]? arg[0][3] : 0;
+  a04=(a03*a04);
+  a04=sinh(a04);
+  a05=casadi_sq(a04);
+  a06=(a02*a05);
+  a07=arg[0]? arg[0][11] : 0;
+  a07=(a06*a07);
+  a01=(a01+a07);
+  a07=(a00*a02);
+  a08=1.;
+  a08=(a05+a08);
+  a08=sqrt(a08);
+  a07=(a07*a08);
+  a07=(a07*a04);
+  a09=arg[0]? arg[0][12] : 0;
+  a07=(a07*a09);
+  a01=(a01+a07);
+  a07=casadi_sq(a02);
+  a07=(a07*a05);
+  a09=arg[0]? arg[0][13] : 0;
+  a07=(a07*a09);
+  a01=(a01+a07);
+  a07=arg[0]? arg[0][10] : 0;
+  a01=(a01+a07);
+  a01=sqrt(a01);
+  a07=arg[0]? arg[0][9] : 0;
+  a01=(a01*a07);
+  if (res[0]!=0) res[0][0]=a01;
+  a01=arg[0]? arg[0][0] : 0;
+  a07=0.;
+  a09=(a01==a07);
+  a03=(a07<=a03);
+  a10=(a07<a00);
+  a11=(a08*a04);
+  a12=arg[0]? arg[0][2] : 0;
+  a11=(a11*a12);
+  a13=(a00*a05);
+  a13=(2.*a13);
+  a14=(a11+a13);
+  a14=(a14+a00);
+  a02=(a02*a08);
+  a02=(a02*a04);
+  a15=arg[0]? arg[0][4] : 0;
+  a02=(a02*a15);
+  a14=(a14+a02);
+  a14=(a07<a14);
+  a16=arg[0]? arg[0][6] : 0;
+  a16=(a05*a16);
+  a08=(a00*a08);
+  a08=(a08*a04);
+  a04=arg[0]? arg[0][7] : 0;
+  a04=(a08*a04);
+  a16=(a16+a04);
+  a04=arg[0]? arg[0][8] : 0;
+  a04=(a06*a04);
+  a16=(a16+a04);
+  a04=arg[0]? arg[0][5] : 0;
+  a16=(a16+a04);
+  a16=(a07<a16);
+  a05=(a05*a12);
+  a11=(a11+a05);
+  a08=(2.*a08);
+  a11=(a11+a08);
+  a11=(a11+a13);
+  a11=(a11+a00);
+  a11=(a11+a02);
+  a06=(a06*a15);
+  a11=(a11+a06);
+  a06=arg[0]? arg[0][1] : 0;
+  a11=(a11+a06);
+  a07=(a07<a11);
+  a07=(!a07);
+  a11=17.;
+  a07=(a07?a11:0);
+  a07=(a16?a07:0);
+  a16=(!a16);
+  a11=16.;
+  a16=(a16?a11:0);
+  a07=(a07+a16);
+  a07=(a14?a07:0);
+  a14=(!a14);
+  a16=15.;
+  a14=(a14?a16:0);
+  a07=(a07+a14);
+  a07=(a10?a07:0);
+  a10=(!a10);
+  a14=14.;
+  a10=(a10?a14:0);
+  a07=(a07+a10);
+  a07=(a03?a07:0);
+  a03=(!a03);
+  a10=8.;
+  a03=(a03?a10:0);
+  a07=(a07+a03);
+  a07=(a09?a07:0);
+  a09=(!a09);
+  a09=(a09?a01:0);
+  a07=(a07+a09);
+  if (res[1]!=0) res[1][0]=a07;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_step_map_pt(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f45(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_step_map_pt_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_step_map_pt_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_step_map_pt_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_step_map_pt_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int rimless_cg_step_map_pt_n_in(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_int rimless_cg_step_map_pt_n_out(void) { return 2;}
+
+CASADI_SYMBOL_EXPORT casadi_real rimless_cg_step_map_pt_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rimless_cg_step_map_pt_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "k";
+    case 1: return "thd_plus";
+    case 2: return "u0";
+    case 3: return "t_set";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rimless_cg_step_map_pt_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "value";
+    case 1: return "status";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rimless_cg_step_map_pt_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s11;
+    case 1: return casadi_s0;
+    case 2: return casadi_s0;
+    case 3: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rimless_cg_step_map_pt_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_step_map_pt_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4;
+  if (sz_res) *sz_res = 2;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_step_map_pt_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 2*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* rimless_cg_pre_impact_velocity:(M,l,g,alpha,phi,thd_plus,u0,t_set)->(value,status) */
+static int casadi_f46(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29;
+  a00=arg[3]? arg[3][0] : 0;
+  a01=(2.*a00);
+  a02=arg[2]? arg[2][0] : 0;
+  a03=(a01*a02);
+  a04=arg[1]? arg[1][0] : 0;
+  a03=(a03/a04);
+  a05=arg[4]? arg[4][0] : 0;
+  a03=(a03*a05);
+  a06=arg[5]? arg[5][0] : 0;
+  a07=casadi_sq(a06);
+  a03=(a03+a07);
+  a07=-2.;
+  a08=arg[0]? arg[0][0] : 0;
+  a09=(a07/a08);
+  a10=casadi_sq(a04);
+  a11=(a09/a10);
+  a12=arg[6]? arg[6][0] : 0;
+  a11=(a11*a12);
+  a05=(a07*a05);
+  a13=(a00+a05);
+  a11=(a11*a13);
+  a14=5.0000000000000000e-01;
+  a15=sqrt(a02);
+  a16=(a14*a15);
+  a17=sqrt(a04);
+  a16=(a16/a17);
+  a18=arg[7]? arg[7][0] : 0;
+  a16=(a16*a18);
+  a16=sinh(a16);
+  a19=casadi_sq(a16);
+  a11=(a11*a19);
+  a03=(a03+a11);
+  a11=4.;
+  a20=(a11/a08);
+  a20=(a20/a15);
+  a21=-1.5000000000000000e+00;
+  a21=pow(a04,a21);
+  a20=(a20*a21);
+  a20=(a20*a06);
+  a20=(a20*a12);
+  a22=1.;
+  a23=(a19+a22);
+  a23=sqrt(a23);
+  a20=(a20*a23);
+  a20=(a20*a16);
+  a03=(a03+a20);
+  a20=casadi_sq(a08);
+  a20=(a11/a20);
+  a20=(a20/a02);
+  a10=(a04*a10);
+  a20=(a20/a10);
+  a10=casadi_sq(a12);
+  a20=(a20*a10);
+  a20=(a20*a19);
+  a03=(a03+a20);
+  a03=sqrt(a03);
+  if (res[0]!=0) res[0][0]=a03;
+  a03=0.;
+  a20=(a03<a08);
+  a10=(a03<a04);
+  a24=(a03<a02);
+  a25=(a03<a00);
+  a26=-5.0000000000000000e-01;
+  a27=-3.1415926535897931e+00;
+  a01=(a01+a27);
+  a01=(a26*a01);
+  a01=(a03<=a01);
+  a27=cos(a00);
+  a28=casadi_sq(a27);
+  a28=(a00*a28);
+  a29=(a07*a00);
+  a29=(a29*a27);
+  a28=(a28+a29);
+  a28=(a28+a00);
+  a29=sin(a00);
+  a29=casadi_sq(a29);
+  a05=(a05*a29);
+  a28=(a28+a05);
+  a28=(a26*a28);
+  a28=(a28/a29);
+  a28=(a03<a28);
+  a14=(a14*a13);
+  a14=(a03<a14);
+  a14=(!a14);
+  a29=7.;
+  a14=(a14?a29:0);
+  a14=(a28?a14:0);
+  a28=(!a28);
+  a29=6.;
+  a28=(a28?a29:0);
+  a14=(a14+a28);
+  a14=(a01?a14:0);
+  a01=(!a01);
+  a28=5.;
+  a01=(a01?a28:0);
+  a14=(a14+a01);
+  a14=(a25?a14:0);
+  a25=(!a25);
+  a25=(a25?a11:0);
+  a14=(a14+a25);
+  a14=(a24?a14:0);
+  a24=(!a24);
+  a25=3.;
+  a24=(a24?a25:0);
+  a14=(a14+a24);
+  a14=(a10?a14:0);
+  a10=(!a10);
+  a24=2.;
+  a10=(a10?a24:0);
+  a14=(a14+a10);
+  a14=(a20?a14:0);
+  a20=(!a20);
+  a20=(a20?a22:0);
+  a14=(a14+a20);
+  a20=(a14==a03);
+  a18=(a03<=a18);
+  a22=(a03<a06);
+  a10=(2.*a06);
+  a25=(a10*a19);
+  a11=(a15/a17);
+  a11=(a11*a13);
+  a01=(a11*a23);
+  a01=(a01*a16);
+  a28=(a25-a01);
+  a28=(a28+a06);
+  a24=(a24/a08);
+  a24=(a24/a15);
+  a24=(a24*a21);
+  a24=(a24*a12);
+  a21=(a24*a23);
+  a21=(a21*a16);
+  a28=(a28+a21);
+  a28=(a03<a28);
+  a08=(a13*a19);
+  a00=(a00+a08);
+  a07=(a07/a15);
+  a07=(a07*a17);
+  a07=(a07*a06);
+  a07=(a07*a23);
+  a07=(a07*a16);
+  a00=(a00+a07);
+  a09=(a09/a02);
+  a09=(a09/a04);
+  a09=(a09*a12);
+  a09=(a09*a19);
+  a00=(a00+a09);
+  a00=(a03<a00);
+  a26=(a26*a15);
+  a26=(a26/a17);
+  a26=(a26*a13);
+  a11=(a11*a19);
+  a01=(a01+a11);
+  a26=(a26-a01);
+  a10=(a10*a23);
+  a10=(a10*a16);
+  a26=(a26+a10);
+  a26=(a26+a25);
+  a26=(a26+a06);
+  a26=(a26+a21);
+  a24=(a24*a19);
+  a26=(a26+a24);
+  a03=(a03<a26);
+  a03=(!a03);
+  a26=17.;
+  a03=(a03?a26:0);
+  a03=(a00?a03:0);
+  a00=(!a00);
+  a26=16.;
+  a00=(a00?a26:0);
+  a03=(a03+a00);
+  a03=(a28?a03:0);
+  a28=(!a28);
+  a00=15.;
+  a28=(a28?a00:0);
+  a03=(a03+a28);
+  a03=(a22?a03:0);
+  a22=(!a22);
+  a28=14.;
+  a22=(a22?a28:0);
+  a03=(a03+a22);
+  a03=(a18?a03:0);
+  a18=(!a18);
+  a22=8.;
+  a18=(a18?a22:0);
+  a03=(a03+a18);
+  a03=(a20?a03:0);
+  a20=(!a20);
+  a20=(a20?a14:0);
+  a03=(a03+a20);
+  if (res[1]!=0) res[1][0]=a03;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_pre_impact_velocity(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f46(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_pre_impact_velocity_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_pre_impact_velocity_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_pre_impact_velocity_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_pre_impact_velocity_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int rimless_cg_pre_impact_velocity_n_in(void) { return 8;}
+
+CASADI_SYMBOL_EXPORT casadi_int rimless_cg_pre_impact_velocity_n_out(void) { return 2;}
+
+CASADI_SYMBOL_EXPORT casadi_real rimless_cg_pre_impact_velocity_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rimless_cg_pre_impact_velocity_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "M";
+    case 1: return "l";
+    case 2: return "g";
+    case 3: return "alpha";
+    case 4: return "phi";
+    case 5: return "thd_plus";
+    case 6: return "u0";
+    case 7: return "t_set";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rimless_cg_pre_impact_velocity_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "value";
+    case 1: return "status";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rimless_cg_pre_impact_velocity_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    case 2: return casadi_s0;
+    case 3: return casadi_s0;
+    case 4: return casadi_s0;
+    case 5: return casadi_s0;
+    case 6: return casadi_s0;
+    case 7: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rimless_cg_pre_impact_velocity_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_pre_impact_velocity_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 8;
+  if (sz_res) *sz_res = 2;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_pre_impact_velocity_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 8*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 2*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* rimless_cg_pre_impact_velocity_pre:(M,l,g,alpha,phi)->(k[13]) */
+static int casadi_f47(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17;
+  a00=0.;
+  a01=arg[0]? arg[0][0] : 0;
+  a02=(a00<a01);
+  a03=arg[1]? arg[1][0] : 0;
+  a04=(a00<a03);
+  a05=arg[2]? arg[2][0] : 0;
+  a06=(a00<a05);
+  a07=arg[3]? arg[3][0] : 0;
+  a08=(a00<a07);
+  a09=-5.0000000000000000e-01;
+  a10=(2.*a07);
+  a11=-3.1415926535897931e+00;
+  a11=(a10+a11);
+  a11=(a09*a11);
+  a11=(a00<=a11);
+  a12=cos(a07);
+  a13=casadi_sq(a12);
+  a13=(a07*a13);
+  a14=-2.;
+  a15=(a14*a07);
+  a15=(a15*a12);
+  a13=(a13+a15);
+  a13=(a13+a07);
+  a15=arg[4]? arg[4][0] : 0;
+  a12=(a14*a15);
+  a16=sin(a07);
+  a16=casadi_sq(a16);
+  a17=(a12*a16);
+  a13=(a13+a17);
+  a13=(a09*a13);
+  a13=(a13/a16);
+  a13=(a00<a13);
+  a16=5.0000000000000000e-01;
+  a12=(a07+a12);
+  a17=(a16*a12);
+  a00=(a00<a17);
+  a00=(!a00);
+  a17=7.;
+  a00=(a00?a17:0);
+  a00=(a13?a00:0);
+  a13=(!a13);
+  a17=6.;
+  a13=(a13?a17:0);
+  a00=(a00+a13);
+  a00=(a11?a00:0);
+  a11=(!a11);
+  a13=5.;
+  a11=(a11?a13:0);
+  a00=(a00+a11);
+  a00=(a08?a00:0);
+  a08=(!a08);
+  a11=4.;
+  a08=(a08?a11:0);
+  a00=(a00+a08);
+  a00=(a06?a00:0);
+  a06=(!a06);
+  a08=3.;
+  a06=(a06?a08:0);
+  a00=(a00+a06);
+  a00=(a04?a00:0);
+  a04=(!a04);
+  a06=2.;
+  a04=(a04?a06:0);
+  a00=(a00+a04);
+  a00=(a02?a00:0);
+  a02=(!a02);
+  a04=1.;
+  a02=(a02?a04:0);
+  a00=(a00+a02);
+  if (res[0]!=0) res[0][0]=a00;
+  a00=sqrt(a05);
+  a09=(a09*a00);
+  a02=sqrt(a03);
+  a09=(a09/a02);
+  a09=(a09*a12);
+  if (res[0]!=0) res[0][1]=a09;
+  a09=(a00/a02);
+  a09=(a09*a12);
+  a09=(-a09);
+  if (res[0]!=0) res[0][2]=a09;
+  a16=(a16*a00);
+  a16=(a16/a02);
+  if (res[0]!=0) res[0][3]=a16;
+  a06=(a06/a01);
+  a06=(a06/a00);
+  a16=-1.5000000000000000e+00;
+  a16=pow(a03,a16);
+  a06=(a06*a16);
+  if (res[0]!=0) res[0][4]=a06;
+  if (res[0]!=0) res[0][5]=a07;
+  if (res[0]!=0) res[0][6]=a12;
+  a07=(a14/a00);
+  a07=(a07*a02);
+  if (res[0]!=0) res[0][7]=a07;
+  a14=(a14/a01);
+  a07=(a14/a05);
+  a07=(a07/a03);
+  if (res[0]!=0) res[0][8]=a07;
+  a10=(a10*a05);
+  a10=(a10/a03);
+  a10=(a10*a15);
+  if (res[0]!=0) res[0][9]=a10;
+  a10=casadi_sq(a03);
+  a14=(a14/a10);
+  a14=(a14*a12);
+  if (res[0]!=0) res[0][10]=a14;
+  a14=(a11/a01);
+  a14=(a14/a00);
+  a14=(a14*a16);
+  if (res[0]!=0) res[0][11]=a14;
+  a01=casadi_sq(a01);
+  a11=(a11/a01);
+  a11=(a11/a05);
+  a03=(a03*a10);
+  a11=(a11/a03);
+  if (res[0]!=0) res[0][12]=a11;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_pre_impact_velocity_pre(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f47(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_pre_impact_velocity_pre_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_pre_impact_velocity_pre_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_pre_impact_velocity_pre_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_pre_impact_velocity_pre_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int rimless_cg_pre_impact_velocity_pre_n_in(void) { return 5;}
+
+CASADI_SYMBOL_EXPORT casadi_int rimless_cg_pre_impact_velocity_pre_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real rimless_cg_pre_impact_velocity_pre_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rimless_cg_pre_impact_velocity_pre_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "M";
+    case 1: return "l";
+    case 2: return "g";
+    case 3: return "alpha";
+    case 4: return "phi";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rimless_cg_pre_impact_velocity_pre_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "k";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rimless_cg_pre_impact_velocity_pre_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    case 2: return casadi_s0;
+    case 3: return casadi_s0;
+    case 4: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rimless_cg_pre_impact_velocity_pre_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s12;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_pre_impact_velocity_pre_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 5;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_pre_impact_velocity_pre_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 5*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* rimless_cg_pre_impact_velocity_pt:(k[13],thd_plus,u0,t_set)->(value,status) */
+static int casadi_f48(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16;
+  a00=arg[1]? arg[1][0] : 0;
+  a01=casadi_sq(a00);
+  a02=arg[2]? arg[2][0] : 0;
+  a03=arg[3]? arg[3][0] : 0;
+  a04=arg[0]? arg[0][3] : 0;
+  a04=(a03*a04);
+  a04=sinh(a04);
+  a05=casadi_sq(a04);
+  a06=(a02*a05);
+  a07=arg[0]? arg[0][10] : 0;
+  a07=(a06*a07);
+  a01=(a01+a07);
+  a07=(a00*a02);
+  a08=1.;
+  a08=(a05+a08);
+  a08=sqrt(a08);
+  a07=(a07*a08);
+  a07=(a07*a04);
+  a09=arg[0]? arg[0][11] : 0;
+  a07=(a07*a09);
+  a01=(a01+a07);
+  a07=casadi_sq(a02);
+  a07=(a07*a05);
+  a09=arg[0]? arg[0][12] : 0;
+  a07=(a07*a09);
+  a01=(a01+a07);
+  a07=arg[0]? arg[0][9] : 0;
+  a01=(a01+a07);
+  a01=sqrt(a01);
+  if (res[0]!=0) res[0][0]=a01;
+  a01=arg[0]? arg[0][0] : 0;
+  a07=0.;
+  a09=(a01==a07);
+  a03=(a07<=a03);
+  a10=(a07<a00);
+  a11=(a08*a04);
+  a12=arg[0]? arg[0][2] : 0;
+  a11=(a11*a12);
+  a13=(a00*a05);
+  a13=(2.*a13);
+  a14=(a11+a13);
+  a14=(a14+a00);
+  a02=(a02*a08);
+  a02=(a02*a04);
+  a15=arg[0]? arg[0][4] : 0;
+  a02=(a02*a15);
+  a14=(a14+a02);
+  a14=(a07<a14);
+  a16=arg[0]? arg[0][6] : 0;
+  a16=(a05*a16);
+  a08=(a00*a08);
+  a08=(a08*a04);
+  a04=arg[0]? arg[0][7] : 0;
+  a04=(a08*a04);
+  a16=(a16+a04);
+  a04=arg[0]? arg[0][8] : 0;
+  a04=(a06*a04);
+  a16=(a16+a04);
+  a04=arg[0]? arg[0][5] : 0;
+  a16=(a16+a04);
+  a16=(a07<a16);
+  a05=(a05*a12);
+  a11=(a11+a05);
+  a08=(2.*a08);
+  a11=(a11+a08);
+  a11=(a11+a13);
+  a11=(a11+a00);
+  a11=(a11+a02);
+  a06=(a06*a15);
+  a11=(a11+a06);
+  a06=arg[0]? arg[0][1] : 0;
+  a11=(a11+a06);
+  a07=(a07<a11);
+  a07=(!a07);
+  a11=17.;
+  a07=(a07?a11:0);
+  a07=(a16?a07:0);
+  a16=(!a16);
+  a11=16.;
+  a16=(a16?a11:0);
+  a07=(a07+a16);
+  a07=(a14?a07:0);
+  a14=(!a14);
+  a16=15.;
+  a14=(a14?a16:0);
+  a07=(a07+a14);
+  a07=(a10?a07:0);
+  a10=(!a10);
+  a14=14.;
+  a10=(a10?a14:0);
+  a07=(a07+a10);
+  a07=(a03?a07:0);
+  a03=(!a03);
+  a10=8.;
+  a03=(a03?a10:0);
+  a07=(a07+a03);
+  a07=(a09?a07:0);
+  a09=(!a09);
+  a09=(a09?a01:0);
+  a07=(a07+a09);
+  if (res[1]!=0) res[1][0]=a07;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_pre_impact_velocity_pt(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f48(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_pre_impact_velocity_pt_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_pre_impact_velocity_pt_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_pre_impact_velocity_pt_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_pre_impact_velocity_pt_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int rimless_cg_pre_impact_velocity_pt_n_in(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_int rimless_cg_pre_impact_velocity_pt_n_out(void) { return 2;}
+
+CASADI_SYMBOL_EXPORT casadi_real rimless_cg_pre_impact_velocity_pt_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rimless_cg_pre_impact_velocity_pt_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "k";
+    case 1: return "thd_plus";
+    case 2: return "u0";
+    case 3: return "t_set";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rimless_cg_pre_impact_velocity_pt_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "value";
+    case 1: return "status";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rimless_cg_pre_impact_velocity_pt_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s12;
+    case 1: return casadi_s0;
+    case 2: return casadi_s0;
+    case 3: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rimless_cg_pre_impact_velocity_pt_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_pre_impact_velocity_pt_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4;
+  if (sz_res) *sz_res = 2;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_pre_impact_velocity_pt_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 2*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* rimless_cg_step_multiplier:(M,l,g,alpha,phi,thd_plus,u0,t_set)->(value,status) */
+static int casadi_f49(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29, a30;
+  a00=arg[5]? arg[5][0] : 0;
+  a01=arg[3]? arg[3][0] : 0;
+  a02=(2.*a01);
+  a03=arg[2]? arg[2][0] : 0;
+  a04=(a02*a03);
+  a05=arg[1]? arg[1][0] : 0;
+  a04=(a04/a05);
+  a06=arg[4]? arg[4][0] : 0;
+  a04=(a04*a06);
+  a07=casadi_sq(a00);
+  a04=(a04+a07);
+  a07=-2.;
+  a08=arg[0]? arg[0][0] : 0;
+  a09=(a07/a08);
+  a10=casadi_sq(a05);
+  a11=(a09/a10);
+  a12=arg[6]? arg[6][0] : 0;
+  a11=(a11*a12);
+  a06=(a07*a06);
+  a13=(a01+a06);
+  a11=(a11*a13);
+  a14=5.0000000000000000e-01;
+  a15=sqrt(a03);
+  a16=(a14*a15);
+  a17=sqrt(a05);
+  a16=(a16/a17);
+  a18=arg[7]? arg[7][0] : 0;
+  a16=(a16*a18);
+  a16=sinh(a16);
+  a19=casadi_sq(a16);
+  a11=(a11*a19);
+  a04=(a04+a11);
+  a11=4.;
+  a20=(a11/a08);
+  a20=(a20/a15);
+  a21=-1.5000000000000000e+00;
+  a21=pow(a05,a21);
+  a20=(a20*a21);
+  a20=(a20*a00);
+  a20=(a20*a12);
+  a22=1.;
+  a23=(a19+a22);
+  a23=sqrt(a23);
+  a20=(a20*a23);
+  a20=(a20*a16);
+  a04=(a04+a20);
+  a20=casadi_sq(a08);
+  a20=(a11/a20);
+  a20=(a20/a03);
+  a10=(a05*a10);
+  a20=(a20/a10);
+  a10=casadi_sq(a12);
+  a20=(a20*a10);
+  a20=(a20*a19);
+  a04=(a04+a20);
+  a04=sqrt(a04);
+  a20=(a00/a04);
+  a10=2.;
+  a24=(a10/a08);
+  a24=(a24/a15);
+  a24=(a24*a21);
+  a24=(a24*a12);
+  a21=(a24*a23);
+  a04=(a21/a04);
+  a04=(a04*a16);
+  a20=(a20+a04);
+  if (res[0]!=0) res[0][0]=a20;
+  a20=0.;
+  a08=(a20<a08);
+  a04=(a20<a05);
+  a25=(a20<a03);
+  a26=(a20<a01);
+  a27=-5.0000000000000000e-01;
+  a28=-3.1415926535897931e+00;
+  a02=(a02+a28);
+  a02=(a27*a02);
+  a02=(a20<=a02);
+  a28=cos(a01);
+  a29=casadi_sq(a28);
+  a29=(a01*a29);
+  a30=(a07*a01);
+  a30=(a30*a28);
+  a29=(a29+a30);
+  a29=(a29+a01);
+  a30=sin(a01);
+  a30=casadi_sq(a30);
+  a06=(a06*a30);
+  a29=(a29+a06);
+  a29=(a27*a29);
+  a29=(a29/a30);
+  a29=(a20<a29);
+  a14=(a14*a13);
+  a14=(a20<a14);
+  a14=(!a14);
+  a30=7.;
+  a14=(a14?a30:0);
+  a14=(a29?a14:0);
+  a29=(!a29);
+  a30=6.;
+  a29=(a29?a30:0);
+  a14=(a14+a29);
+  a14=(a02?a14:0);
+  a02=(!a02);
+  a29=5.;
+  a02=(a02?a29:0);
+  a14=(a14+a02);
+  a14=(a26?a14:0);
+  a26=(!a26);
+  a26=(a26?a11:0);
+  a14=(a14+a26);
+  a14=(a25?a14:0);
+  a25=(!a25);
+  a26=3.;
+  a25=(a25?a26:0);
+  a14=(a14+a25);
+  a14=(a04?a14:0);
+  a04=(!a04);
+  a04=(a04?a10:0);
+  a14=(a14+a04);
+  a14=(a08?a14:0);
+  a08=(!a08);
+  a08=(a08?a22:0);
+  a14=(a14+a08);
+  a08=(a14==a20);
+  a18=(a20<=a18);
+  a22=(a20<a00);
+  a04=(2.*a00);
+  a10=(a04*a19);
+  a25=(a15/a17);
+  a25=(a25*a13);
+  a26=(a25*a23);
+  a26=(a26*a16);
+  a11=(a10-a26);
+  a11=(a11+a00);
+  a21=(a21*a16);
+  a11=(a11+a21);
+  a11=(a20<a11);
+  a02=(a13*a19);
+  a01=(a01+a02);
+  a07=(a07/a15);
+  a07=(a07*a17);
+  a07=(a07*a00);
+  a07=(a07*a23);
+  a07=(a07*a16);
+  a01=(a01+a07);
+  a09=(a09/a03);
+  a09=(a09/a05);
+  a09=(a09*a12);
+  a09=(a09*a19);
+  a01=(a01+a09);
+  a01=(a20<a01);
+  a27=(a27*a15);
+  a27=(a27/a17);
+  a27=(a27*a13);
+  a25=(a25*a19);
+  a26=(a26+a25);
+  a27=(a27-a26);
+  a04=(a04*a23);
+  a04=(a04*a16);
+  a27=(a27+a04);
+  a27=(a27+a10);
+  a27=(a27+a00);
+  a27=(a27+a21);
+  a24=(a24*a19);
+  a27=(a27+a24);
+  a20=(a20<a27);
+  a20=(!a20);
+  a27=17.;
+  a20=(a20?a27:0);
+  a20=(a01?a20:0);
+  a01=(!a01);
+  a27=16.;
+  a01=(a01?a27:0);
+  a20=(a20+a01);
+  a20=(a11?a20:0);
+  a11=(!a11);
+  a01=15.;
+  a11=(a11?a01:0);
+  a20=(a20+a11);
+  a20=(a22?a20:0);
+  a22=(!a22);
+  a11=14.;
+  a22=(a22?a11:0);
+  a20=(a20+a22);
+  a20=(a18?a20:0);
+  a18=(!a18);
+  a22=8.;
+  a18=(a18?a22:0);
+  a20=(a20+a18);
+  a20=(a08?a20:0);
+  a08=(!a08);
+  a08=(a08?a14:0);
+  a20=(a20+a08);
+  if (res[1]!=0) res[1][0]=a20;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_step_multiplier(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f49(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_step_multiplier_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_step_multiplier_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_step_multiplier_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_step_multiplier_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int rimless_cg_step_multiplier_n_in(void) { return 8;}
+
+CASADI_SYMBOL_EXPORT casadi_int rimless_cg_step_multiplier_n_out(void) { return 2;}
+
+CASADI_SYMBOL_EXPORT casadi_real rimless_cg_step_multiplier_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rimless_cg_step_multiplier_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "M";
+    case 1: return "l";
+    case 2: return "g";
+    case 3: return "alpha";
+    case 4: return "phi";
+    case 5: return "thd_plus";
+    case 6: return "u0";
+    case 7: return "t_set";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rimless_cg_step_multiplier_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "value";
+    case 1: return "status";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rimless_cg_step_multiplier_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    case 2: return casadi_s0;
+    case 3: return casadi_s0;
+    case 4: return casadi_s0;
+    case 5: return casadi_s0;
+    case 6: return casadi_s0;
+    case 7: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rimless_cg_step_multiplier_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_step_multiplier_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 8;
+  if (sz_res) *sz_res = 2;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_step_multiplier_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 8*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 2*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* rimless_cg_step_multiplier_pre:(M,l,g,alpha,phi)->(k[13]) */
+static int casadi_f50(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17;
+  a00=0.;
+  a01=arg[0]? arg[0][0] : 0;
+  a02=(a00<a01);
+  a03=arg[1]? arg[1][0] : 0;
+  a04=(a00<a03);
+  a05=arg[2]? arg[2][0] : 0;
+  a06=(a00<a05);
+  a07=arg[3]? arg[3][0] : 0;
+  a08=(a00<a07);
+  a09=-5.0000000000000000e-01;
+  a10=(2.*a07);
+  a11=-3.1415926535897931e+00;
+  a11=(a10+a11);
+  a11=(a09*a11);
+  a11=(a00<=a11);
+  a12=cos(a07);
+  a13=casadi_sq(a12);
+  a13=(a07*a13);
+  a14=-2.;
+  a15=(a14*a07);
+  a15=(a15*a12);
+  a13=(a13+a15);
+  a13=(a13+a07);
+  a15=arg[4]? arg[4][0] : 0;
+  a12=(a14*a15);
+  a16=sin(a07);
+  a16=casadi_sq(a16);
+  a17=(a12*a16);
+  a13=(a13+a17);
+  a13=(a09*a13);
+  a13=(a13/a16);
+  a13=(a00<a13);
+  a16=5.0000000000000000e-01;
+  a12=(a07+a12);
+  a17=(a16*a12);
+  a00=(a00<a17);
+  a00=(!a00);
+  a17=7.;
+  a00=(a00?a17:0);
+  a00=(a13?a00:0);
+  a13=(!a13);
+  a17=6.;
+  a13=(a13?a17:0);
+  a00=(a00+a13);
+  a00=(a11?a00:0);
+  a11=(!a11);
+  a13=5.;
+  a11=(a11?a13:0);
+  a00=(a00+a11);
+  a00=(a08?a00:0);
+  a08=(!a08);
+  a11=4.;
+  a08=(a08?a11:0);
+  a00=(a00+a08);
+  a00=(a06?a00:0);
+  a06=(!a06);
+  a08=3.;
+  a06=(a06?a08:0);
+  a00=(a00+a06);
+  a00=(a04?a00:0);
+  a04=(!a04);
+  a06=2.;
+  a04=(a04?a06:0);
+  a00=(a00+a04);
+  a00=(a02?a00:0);
+  a02=(!a02);
+  a04=1.;
+  a02=(a02?a04:0);
+  a00=(a00+a02);
+  if (res[0]!=0) res[0][0]=a00;
+  a00=sqrt(a05);
+  a09=(a09*a00);
+  a02=sqrt(a03);
+  a09=(a09/a02);
+  a09=(a09*a12);
+  if (res[0]!=0) res[0][1]=a09;
+  a09=(a00/a02);
+  a09=(a09*a12);
+  a09=(-a09);
+  if (res[0]!=0) res[0][2]=a09;
+  a16=(a16*a00);
+  a16=(a16/a02);
+  if (res[0]!=0) res[0][3]=a16;
+  a06=(a06/a01);
+  a06=(a06/a00);
+  a16=-1.5000000000000000e+00;
+  a16=pow(a03,a16);
+  a06=(a06*a16);
+  if (res[0]!=0) res[0][4]=a06;
+  if (res[0]!=0) res[0][5]=a07;
+  if (res[0]!=0) res[0][6]=a12;
+  a07=(a14/a00);
+  a07=(a07*a02);
+  if (res[0]!=0) res[0][7]=a07;
+  a14=(a14/a01);
+  a07=(a14/a05);
+  a07=(a07/a03);
+  if (res[0]!=0) res[0][8]=a07;
+  a10=(a10*a05);
+  a10=(a10/a03);
+  a10=(a10*a15);
+  if (res[0]!=0) res[0][9]=a10;
+  a10=casadi_sq(a03);
+  a14=(a14/a10);
+  a14=(a14*a12);
+  if (res[0]!=0) res[0][10]=a14;
+  a14=(a11/a01);
+  a14=(a14/a00);
+  a14=(a14*a16);
+  if (res[0]!=0) res[0][11]=a14;
+  a01=casadi_sq(a01);
+  a11=(a11/a01);
+  a11=(a11/a05);
+  a03=(a03*a10);
+  a11=(a11/a03);
+  if (res[0]!=0) res[0][12]=a11;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_step_multiplier_pre(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f50(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_step_multiplier_pre_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_step_multiplier_pre_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_step_multiplier_pre_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_step_multiplier_pre_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int rimless_cg_step_multiplier_pre_n_in(void) { return 5;}
+
+CASADI_SYMBOL_EXPORT casadi_int rimless_cg_step_multiplier_pre_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real rimless_cg_step_multiplier_pre_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rimless_cg_step_multiplier_pre_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "M";
+    case 1: return "l";
+    case 2: return "g";
+    case 3: return "alpha";
+    case 4: return "phi";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rimless_cg_step_multiplier_pre_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "k";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rimless_cg_step_multiplier_pre_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    case 2: return casadi_s0;
+    case 3: return casadi_s0;
+    case 4: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rimless_cg_step_multiplier_pre_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s12;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_step_multiplier_pre_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 5;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_step_multiplier_pre_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 5*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* rimless_cg_step_multiplier_pt:(k[13],thd_plus,u0,t_set)->(value,status) */
+static int casadi_f51(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16;
+  a00=arg[1]? arg[1][0] : 0;
+  a01=casadi_sq(a00);
+  a02=arg[2]? arg[2][0] : 0;
+  a03=arg[3]? arg[3][0] : 0;
+  a04=arg[0]? arg[0][3] : 0;
+  a04=(a03*a04);
+  a04=sinh(a04);
+  a05=casadi_sq(a04);
+  a06=(a02*a05);
+  a07=arg[0]? arg[0][10] : 0;
+  a07=(a06*a07);
+  a01=(a01+a07);
+  a07=(a00*a02);
+  a08=1.;
+  a08=(a05+a08);
+  a08=sqrt(a08);
+  a07=(a07*a08);
+  a07=(a07*a04);
+  a09=arg[0]? arg[0][11] : 0;
+  a07=(a07*a09);
+  a01=(a01+a07);
+  a07=casadi_sq(a02);
+  a07=(a07*a05);
+  a09=arg[0]? arg[0][12] : 0;
+  a07=(a07*a09);
+  a01=(a01+a07);
+  a07=arg[0]? arg[0][9] : 0;
+  a01=(a01+a07);
+  a01=sqrt(a01);
+  a07=(a00/a01);
+  a02=(a02*a08);
+  a01=(a02/a01);
+  a01=(a01*a04);
+  a09=arg[0]? arg[0][4] : 0;
+  a01=(a01*a09);
+  a07=(a07+a01);
+  if (res[0]!=0) res[0][0]=a07;
+  a07=arg[0]? arg[0][0] : 0;
+  a01=0.;
+  a10=(a07==a01);
+  a03=(a01<=a03);
+  a11=(a01<a00);
+  a12=(a08*a04);
+  a13=arg[0]? arg[0][2] : 0;
+  a12=(a12*a13);
+  a14=(a00*a05);
+  a14=(2.*a14);
+  a15=(a12+a14);
+  a15=(a15+a00);
+  a02=(a02*a04);
+  a02=(a02*a09);
+  a15=(a15+a02);
+  a15=(a01<a15);
+  a16=arg[0]? arg[0][6] : 0;
+  a16=(a05*a16);
+  a08=(a00*a08);
+  a08=(a08*a04);
+  a04=arg[0]? arg[0][7] : 0;
+  a04=(a08*a04);
+  a16=(a16+a04);
+  a04=arg[0]? arg[0][8] : 0;
+  a04=(a06*a04);
+  a16=(a16+a04);
+  a04=arg[0]? arg[0][5] : 0;
+  a16=(a16+a04);
+  a16=(a01<a16);
+  a05=(a05*a13);
+  a12=(a12+a05);
+  a08=(2.*a08);
+  a12=(a12+a08);
+  a12=(a12+a14);
+  a12=(a12+a00);
+  a12=(a12+a02);
+  a06=(a06*a09);
+  a12=(a12+a06);
+  a06=arg[0]? arg[0][1] : 0;
+  a12=(a12+a06);
+  a01=(a01<a12);
+  a01=(!a01);
+  a12=17.;
+  a01=(a01?a12:0);
+  a01=(a16?a01:0);
+  a16=(!a16);
+  a12=16.;
+  a16=(a16?a12:0);
+  a01=(a01+a16);
+  a01=(a15?a01:0);
+  a15=(!a15);
+  a16=15.;
+  a15=(a15?a16:0);
+  a01=(a01+a15);
+  a01=(a11?a01:0);
+  a11=(!a11);
+  a15=14.;
+  a11=(a11?a15:0);
+  a01=(a01+a11);
+  a01=(a03?a01:0);
+  a03=(!a03);
+  a11=8.;
+  a03=(a03?a11:0);
+  a01=(a01+a03);
+  a01=(a10?a01:0);
+  a10=(!a10);
+  a10=(a10?a07:0);
+  a01=(a01+a10);
+  if (res[1]!=0) res[1][0]=a01;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_step_multiplier_pt(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f51(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_step_multiplier_pt_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_step_multiplier_pt_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_step_multiplier_pt_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_step_multiplier_pt_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int rimless_cg_step_multiplier_pt_n_in(void) { return 4;}
+
+CASADI_SYMBOL_EXPORT casadi_int rimless_cg_step_multiplier_pt_n_out(void) { return 2;}
+
+CASADI_SYMBOL_EXPORT casadi_real rimless_cg_step_multiplier_pt_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rimless_cg_step_multiplier_pt_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "k";
+    case 1: return "thd_plus";
+    case 2: return "u0";
+    case 3: return "t_set";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rimless_cg_step_multiplier_pt_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "value";
+    case 1: return "status";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rimless_cg_step_multiplier_pt_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s12;
+    case 1: return casadi_s0;
+    case 2: return casadi_s0;
+    case 3: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rimless_cg_step_multiplier_pt_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_step_multiplier_pt_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4;
+  if (sz_res) *sz_res = 2;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_step_multiplier_pt_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 4*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 2*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* rimless_cg_qbar_second_order:(M,l,g,alpha,phi,u0,t_set)->(value,status) */
+static int casadi_f52(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
+  casadi_real a36, a37;
+  a00=-5.0000000000000000e-01;
+  a01=0.;
+  a02=arg[5]? arg[5][0] : 0;
+  a03=(a01<=a02);
+  a04=arg[0]? arg[0][0] : 0;
+  a05=(1./a04);
+  a06=arg[2]? arg[2][0] : 0;
+  a07=sqrt(a06);
+  a05=(a05/a07);
+  a08=arg[1]? arg[1][0] : 0;
+  a09=-1.5000000000000000e+00;
+  a09=pow(a08,a09);
+  a05=(a05*a09);
+  a10=arg[3]? arg[3][0] : 0;
+  a11=sin(a10);
+  a11=casadi_sq(a11);
+  a12=(a05/a11);
+  a12=(a03?a12:0);
+  a13=(!a03);
+  a14=-2.;
+  a15=(a14*a02);
+  a16=5.0000000000000000e-01;
+  a17=(a16*a07);
+  a18=sqrt(a08);
+  a17=(a17/a18);
+  a19=arg[6]? arg[6][0] : 0;
+  a20=(a17*a19);
+  a20=sinh(a20);
+  a21=casadi_sq(a20);
+  a22=1.;
+  a23=(a21+a22);
+  a23=sqrt(a23);
+  a15=(a15*a23);
+  a24=cos(a10);
+  a15=(a15*a24);
+  a15=(a15*a20);
+  a25=casadi_sq(a04);
+  a26=(2.*a25);
+  a26=(a26*a10);
+  a27=casadi_sq(a06);
+  a26=(a26*a27);
+  a27=casadi_sq(a08);
+  a26=(a26*a27);
+  a28=arg[4]? arg[4][0] : 0;
+  a26=(a26*a28);
+  a26=(a26*a11);
+  a29=(a14*a04);
+  a29=(a29*a06);
+  a29=(a29*a08);
+  a29=(a29*a02);
+  a30=(a14*a28);
+  a31=(a10+a30);
+  a29=(a29*a31);
+  a29=(a29*a11);
+  a29=(a29*a21);
+  a26=(a26+a29);
+  a29=4.;
+  a32=casadi_sq(a02);
+  a33=(a29*a32);
+  a34=(a33*a21);
+  a34=(a26+a34);
+  a35=casadi_sq(a24);
+  a36=(a33*a35);
+  a37=casadi_sq(a21);
+  a36=(a36*a37);
+  a34=(a34+a36);
+  a36=sqrt(a34);
+  a15=(a15+a36);
+  a05=(a05/a15);
+  a05=(a05/a11);
+  a05=(a13?a05:0);
+  a12=(a12+a05);
+  a05=(2.*a02);
+  a05=(a05*a23);
+  a05=(a05*a24);
+  a05=(a05*a20);
+  a05=(a05+a36);
+  a03=(a03?a05:0);
+  a33=(a33*a11);
+  a33=(a33*a21);
+  a26=(a26+a33);
+  a13=(a13?a26:0);
+  a03=(a03+a13);
+  a12=(a12*a03);
+  a03=(a00/a12);
+  a13=-1.;
+  a13=(a24+a13);
+  a03=(a03*a13);
+  a13=(a24+a22);
+  a03=(a03*a13);
+  a13=(a14/a04);
+  a13=(a13/a07);
+  a13=(a13*a09);
+  a26=casadi_sq(a12);
+  a13=(a13/a26);
+  a13=(a13*a02);
+  a13=(a13*a23);
+  a13=(a13*a24);
+  a13=(a13*a20);
+  a03=(a03+a13);
+  a25=(a14/a25);
+  a25=(a25/a06);
+  a27=(a08*a27);
+  a25=(a25/a27);
+  a26=(a12*a26);
+  a25=(a25/a26);
+  a25=(a25*a32);
+  a37=(a25*a37);
+  a03=(a03+a37);
+  a25=(a25*a21);
+  a03=(a03+a25);
+  if (res[0]!=0) res[0][0]=a03;
+  a03=(a01<a04);
+  a08=(a01<a08);
+  a06=(a01<a06);
+  a25=(a01<a10);
+  a37=(2.*a10);
+  a32=-3.1415926535897931e+00;
+  a37=(a37+a32);
+  a37=(a00*a37);
+  a37=(a01<=a37);
+  a35=(a10*a35);
+  a14=(a14*a10);
+  a14=(a14*a24);
+  a35=(a35+a14);
+  a35=(a35+a10);
+  a30=(a30*a11);
+  a35=(a35+a30);
+  a35=(a00*a35);
+  a35=(a35/a11);
+  a35=(a01<a35);
+  a16=(a16*a31);
+  a16=(a01<a16);
+  a16=(!a16);
+  a11=7.;
+  a16=(a16?a11:0);
+  a16=(a35?a16:0);
+  a35=(!a35);
+  a11=6.;
+  a35=(a35?a11:0);
+  a16=(a16+a35);
+  a16=(a37?a16:0);
+  a37=(!a37);
+  a35=5.;
+  a37=(a37?a35:0);
+  a16=(a16+a37);
+  a16=(a25?a16:0);
+  a25=(!a25);
+  a25=(a25?a29:0);
+  a16=(a16+a25);
+  a16=(a06?a16:0);
+  a06=(!a06);
+  a25=3.;
+  a06=(a06?a25:0);
+  a16=(a16+a06);
+  a16=(a08?a16:0);
+  a08=(!a08);
+  a06=2.;
+  a08=(a08?a06:0);
+  a16=(a16+a08);
+  a16=(a03?a16:0);
+  a03=(!a03);
+  a03=(a03?a22:0);
+  a16=(a16+a03);
+  a03=(a16==a01);
+  a19=(a01<=a19);
+  a34=(a01<=a34);
+  a05=(a01<a05);
+  a22=(2.*a12);
+  a08=(a22*a24);
+  a08=(a08*a21);
+  a25=(a07/a18);
+  a25=(a25*a31);
+  a29=(a25*a23);
+  a29=(a29*a20);
+  a37=(a08-a29);
+  a35=(a12*a24);
+  a37=(a37+a35);
+  a06=(a06/a04);
+  a06=(a06/a07);
+  a06=(a06*a09);
+  a06=(a06*a02);
+  a02=(a06*a23);
+  a02=(a02*a20);
+  a37=(a37+a02);
+  a37=(a01<a37);
+  a00=(a00*a07);
+  a00=(a00/a18);
+  a00=(a00*a31);
+  a25=(a25*a21);
+  a29=(a29+a25);
+  a00=(a00-a29);
+  a22=(a22*a23);
+  a22=(a22*a24);
+  a22=(a22*a20);
+  a00=(a00+a22);
+  a00=(a00+a08);
+  a00=(a00+a35);
+  a00=(a00+a02);
+  a06=(a06*a21);
+  a00=(a00+a06);
+  a06=(a01<a00);
+  a28=(2.*a28);
+  a10=(a10+a28);
+  a17=(a17*a10);
+  a17=(a17+a12);
+  a17=(a17-a00);
+  a01=(a01<a17);
+  a01=(!a01);
+  a17=13.;
+  a01=(a01?a17:0);
+  a01=(a06?a01:0);
+  a06=(!a06);
+  a17=12.;
+  a06=(a06?a17:0);
+  a01=(a01+a06);
+  a01=(a37?a01:0);
+  a37=(!a37);
+  a06=11.;
+  a37=(a37?a06:0);
+  a01=(a01+a37);
+  a01=(a05?a01:0);
+  a05=(!a05);
+  a37=10.;
+  a05=(a05?a37:0);
+  a01=(a01+a05);
+  a01=(a34?a01:0);
+  a34=(!a34);
+  a05=9.;
+  a34=(a34?a05:0);
+  a01=(a01+a34);
+  a01=(a19?a01:0);
+  a19=(!a19);
+  a34=8.;
+  a19=(a19?a34:0);
+  a01=(a01+a19);
+  a01=(a03?a01:0);
+  a03=(!a03);
+  a03=(a03?a16:0);
+  a01=(a01+a03);
+  if (res[1]!=0) res[1][0]=a01;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_qbar_second_order(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f52(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_qbar_second_order_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_qbar_second_order_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_qbar_second_order_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_qbar_second_order_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int rimless_cg_qbar_second_order_n_in(void) { return 7;}
+
+CASADI_SYMBOL_EXPORT casadi_int rimless_cg_qbar_second_order_n_out(void) { return 2;}
+
+CASADI_SYMBOL_EXPORT casadi_real rimless_cg_qbar_second_order_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rimless_cg_qbar_second_order_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "M";
+    case 1: return "l";
+    case 2: return "g";
+    case 3: return "alpha";
+    case 4: return "phi";
+    case 5: return "u0";
+    case 6: return "t_set";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rimless_cg_qbar_second_order_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "value";
+    case 1: return "status";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rimless_cg_qbar_second_order_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    case 2: return casadi_s0;
+    case 3: return casadi_s0;
+    case 4: return casadi_s0;
+    case 5: return casadi_s0;
+    case 6: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rimless_cg_qbar_second_order_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_qbar_second_order_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 7;
+  if (sz_res) *sz_res = 2;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_qbar_second_order_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 7*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 2*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* rimless_cg_qbar_second_order_pre:(M,l,g,alpha,phi)->(k[19]) */
+static int casadi_f53(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21;
+  a00=0.;
+  a01=arg[0]? arg[0][0] : 0;
+  a02=(a00<a01);
+  a03=arg[1]? arg[1][0] : 0;
+  a04=(a00<a03);
+  a05=arg[2]? arg[2][0] : 0;
+  a06=(a00<a05);
+  a07=arg[3]? arg[3][0] : 0;
+  a08=(a00<a07);
+  a09=-5.0000000000000000e-01;
+  a10=(2.*a07);
+  a11=-3.1415926535897931e+00;
+  a10=(a10+a11);
+  a10=(a09*a10);
+  a10=(a00<=a10);
+  a11=cos(a07);
+  a12=casadi_sq(a11);
+  a13=(a07*a12);
+  a14=-2.;
+  a15=(a14*a07);
+  a15=(a15*a11);
+  a13=(a13+a15);
+  a13=(a13+a07);
+  a15=arg[4]? arg[4][0] : 0;
+  a16=(a14*a15);
+  a17=sin(a07);
+  a17=casadi_sq(a17);
+  a18=(a16*a17);
+  a13=(a13+a18);
+  a13=(a09*a13);
+  a13=(a13/a17);
+  a13=(a00<a13);
+  a18=5.0000000000000000e-01;
+  a16=(a07+a16);
+  a19=(a18*a16);
+  a00=(a00<a19);
+  a00=(!a00);
+  a19=7.;
+  a00=(a00?a19:0);
+  a00=(a13?a00:0);
+  a13=(!a13);
+  a19=6.;
+  a13=(a13?a19:0);
+  a00=(a00+a13);
+  a00=(a10?a00:0);
+  a10=(!a10);
+  a13=5.;
+  a10=(a10?a13:0);
+  a00=(a00+a10);
+  a00=(a08?a00:0);
+  a08=(!a08);
+  a10=4.;
+  a08=(a08?a10:0);
+  a00=(a00+a08);
+  a00=(a06?a00:0);
+  a06=(!a06);
+  a08=3.;
+  a06=(a06?a08:0);
+  a00=(a00+a06);
+  a00=(a04?a00:0);
+  a04=(!a04);
+  a06=2.;
+  a04=(a04?a06:0);
+  a00=(a00+a04);
+  a00=(a02?a00:0);
+  a02=(!a02);
+  a04=1.;
+  a02=(a02?a04:0);
+  a00=(a00+a02);
+  if (res[0]!=0) res[0][0]=a00;
+  a00=(1./a01);
+  a02=sqrt(a05);
+  a00=(a00/a02);
+  a08=-1.5000000000000000e+00;
+  a08=pow(a03,a08);
+  a00=(a00*a08);
+  a00=(a00/a17);
+  if (res[0]!=0) res[0][1]=a00;
+  a13=(a14*a11);
+  if (res[0]!=0) res[0][2]=a13;
+  a18=(a18*a02);
+  a13=sqrt(a03);
+  a18=(a18/a13);
+  if (res[0]!=0) res[0][3]=a18;
+  a19=casadi_sq(a01);
+  a20=(2.*a19);
+  a20=(a20*a07);
+  a21=casadi_sq(a05);
+  a20=(a20*a21);
+  a21=casadi_sq(a03);
+  a20=(a20*a21);
+  a20=(a20*a15);
+  a20=(a20*a17);
+  if (res[0]!=0) res[0][4]=a20;
+  a20=(a14*a01);
+  a20=(a20*a05);
+  a20=(a20*a03);
+  a20=(a20*a16);
+  a20=(a20*a17);
+  if (res[0]!=0) res[0][5]=a20;
+  if (res[0]!=0) res[0][6]=a10;
+  a12=(a10*a12);
+  if (res[0]!=0) res[0][7]=a12;
+  if (res[0]!=0) res[0][8]=a00;
+  a10=(a10*a17);
+  if (res[0]!=0) res[0][9]=a10;
+  a10=(2.*a11);
+  if (res[0]!=0) res[0][10]=a10;
+  a10=(a09*a02);
+  a10=(a10/a13);
+  a10=(a10*a16);
+  if (res[0]!=0) res[0][11]=a10;
+  a13=(a02/a13);
+  a13=(a13*a16);
+  a13=(-a13);
+  if (res[0]!=0) res[0][12]=a13;
+  if (res[0]!=0) res[0][13]=a11;
+  a06=(a06/a01);
+  a06=(a06/a02);
+  a06=(a06*a08);
+  if (res[0]!=0) res[0][14]=a06;
+  a15=(2.*a15);
+  a07=(a07+a15);
+  a18=(a18*a07);
+  if (res[0]!=0) res[0][15]=a18;
+  a18=-1.;
+  a18=(a11+a18);
+  a09=(a09*a18);
+  a04=(a11+a04);
+  a09=(a09*a04);
+  if (res[0]!=0) res[0][16]=a09;
+  a01=(a14/a01);
+  a01=(a01/a02);
+  a01=(a01*a08);
+  a01=(a01*a11);
+  if (res[0]!=0) res[0][17]=a01;
+  a14=(a14/a19);
+  a14=(a14/a05);
+  a03=(a03*a21);
+  a14=(a14/a03);
+  if (res[0]!=0) res[0][18]=a14;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_qbar_second_order_pre(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f53(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_qbar_second_order_pre_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_qbar_second_order_pre_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_qbar_second_order_pre_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_qbar_second_order_pre_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int rimless_cg_qbar_second_order_pre_n_in(void) { return 5;}
+
+CASADI_SYMBOL_EXPORT casadi_int rimless_cg_qbar_second_order_pre_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real rimless_cg_qbar_second_order_pre_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rimless_cg_qbar_second_order_pre_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "M";
+    case 1: return "l";
+    case 2: return "g";
+    case 3: return "alpha";
+    case 4: return "phi";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rimless_cg_qbar_second_order_pre_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "k";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rimless_cg_qbar_second_order_pre_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    case 2: return casadi_s0;
+    case 3: return casadi_s0;
+    case 4: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rimless_cg_qbar_second_order_pre_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s13;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_qbar_second_order_pre_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 5;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_qbar_second_order_pre_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 5*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* rimless_cg_qbar_second_order_pt:(k[19],u0,t_set)->(value,status) */
+static int casadi_f54(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20;
+  a00=arg[0]? arg[0][16] : 0;
+  a01=0.;
+  a02=arg[1]? arg[1][0] : 0;
+  a03=(a01<=a02);
+  a04=arg[0]? arg[0][8] : 0;
+  a04=(a03?a04:0);
+  a05=(!a03);
+  a06=arg[0]? arg[0][1] : 0;
+  a07=arg[2]? arg[2][0] : 0;
+  a08=arg[0]? arg[0][3] : 0;
+  a08=(a07*a08);
+  a08=sinh(a08);
+  a09=casadi_sq(a08);
+  a10=1.;
+  a10=(a09+a10);
+  a10=sqrt(a10);
+  a11=(a02*a10);
+  a11=(a11*a08);
+  a12=arg[0]? arg[0][2] : 0;
+  a12=(a11*a12);
+  a13=(a02*a09);
+  a14=arg[0]? arg[0][5] : 0;
+  a14=(a13*a14);
+  a15=casadi_sq(a02);
+  a16=(a15*a09);
+  a17=arg[0]? arg[0][6] : 0;
+  a17=(a16*a17);
+  a17=(a14+a17);
+  a18=casadi_sq(a09);
+  a19=(a15*a18);
+  a20=arg[0]? arg[0][7] : 0;
+  a19=(a19*a20);
+  a17=(a17+a19);
+  a19=arg[0]? arg[0][4] : 0;
+  a17=(a17+a19);
+  a20=sqrt(a17);
+  a12=(a12+a20);
+  a06=(a06/a12);
+  a06=(a05?a06:0);
+  a04=(a04+a06);
+  a06=arg[0]? arg[0][10] : 0;
+  a12=(a11*a06);
+  a12=(a12+a20);
+  a03=(a03?a12:0);
+  a20=arg[0]? arg[0][9] : 0;
+  a16=(a16*a20);
+  a14=(a14+a16);
+  a14=(a14+a19);
+  a05=(a05?a14:0);
+  a03=(a03+a05);
+  a04=(a04*a03);
+  a00=(a00/a04);
+  a03=casadi_sq(a04);
+  a02=(a02/a03);
+  a02=(a02*a10);
+  a02=(a02*a08);
+  a05=arg[0]? arg[0][17] : 0;
+  a02=(a02*a05);
+  a00=(a00+a02);
+  a03=(a04*a03);
+  a15=(a15/a03);
+  a18=(a15*a18);
+  a03=arg[0]? arg[0][18] : 0;
+  a18=(a18*a03);
+  a00=(a00+a18);
+  a15=(a15*a09);
+  a15=(a15*a03);
+  a00=(a00+a15);
+  if (res[0]!=0) res[0][0]=a00;
+  a00=arg[0]? arg[0][0] : 0;
+  a15=(a00==a01);
+  a07=(a01<=a07);
+  a17=(a01<=a17);
+  a12=(a01<a12);
+  a03=(a10*a08);
+  a18=arg[0]? arg[0][12] : 0;
+  a03=(a03*a18);
+  a02=(a04*a09);
+  a02=(a02*a06);
+  a05=(a03+a02);
+  a14=arg[0]? arg[0][13] : 0;
+  a14=(a04*a14);
+  a05=(a05+a14);
+  a19=arg[0]? arg[0][14] : 0;
+  a11=(a11*a19);
+  a05=(a05+a11);
+  a05=(a01<a05);
+  a09=(a09*a18);
+  a03=(a03+a09);
+  a10=(a04*a10);
+  a10=(a10*a08);
+  a10=(a10*a06);
+  a03=(a03+a10);
+  a03=(a03+a02);
+  a03=(a03+a14);
+  a03=(a03+a11);
+  a13=(a13*a19);
+  a03=(a03+a13);
+  a13=arg[0]? arg[0][11] : 0;
+  a03=(a03+a13);
+  a13=(a01<a03);
+  a04=(a04-a03);
+  a03=arg[0]? arg[0][15] : 0;
+  a04=(a04+a03);
+  a01=(a01<a04);
+  a01=(!a01);
+  a04=13.;
+  a01=(a01?a04:0);
+  a01=(a13?a01:0);
+  a13=(!a13);
+  a04=12.;
+  a13=(a13?a04:0);
+  a01=(a01+a13);
+  a01=(a05?a01:0);
+  a05=(!a05);
+  a13=11.;
+  a05=(a05?a13:0);
+  a01=(a01+a05);
+  a01=(a12?a01:0);
+  a12=(!a12);
+  a05=10.;
+  a12=(a12?a05:0);
+  a01=(a01+a12);
+  a01=(a17?a01:0);
+  a17=(!a17);
+  a12=9.;
+  a17=(a17?a12:0);
+  a01=(a01+a17);
+  a01=(a07?a01:0);
+  a07=(!a07);
+  a17=8.;
+  a07=(a07?a17:0);
+  a01=(a01+a07);
+  a01=(a15?a01:0);
+  a15=(!a15);
+  a15=(a15?a00:0);
+  a01=(a01+a15);
+  if (res[1]!=0) res[1][0]=a01;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_qbar_second_order_pt(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f54(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_qbar_second_order_pt_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_qbar_second_order_pt_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_qbar_second_order_pt_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_qbar_second_order_pt_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int rimless_cg_qbar_second_order_pt_n_in(void) { return 3;}
+
+CASADI_SYMBOL_EXPORT casadi_int rimless_cg_qbar_second_order_pt_n_out(void) { return 2;}
+
+CASADI_SYMBOL_EXPORT casadi_real rimless_cg_qbar_second_order_pt_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rimless_cg_qbar_second_order_pt_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "k";
+    case 1: return "u0";
+    case 2: return "t_set";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rimless_cg_qbar_second_order_pt_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "value";
+    case 1: return "status";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rimless_cg_qbar_second_order_pt_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s13;
+    case 1: return casadi_s0;
+    case 2: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rimless_cg_qbar_second_order_pt_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_qbar_second_order_pt_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 3;
+  if (sz_res) *sz_res = 2;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_qbar_second_order_pt_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 3*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 2*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* rimless_cg_paper_qbar_second_order:(M,l,g,alpha,phi,u0,t_set,d0,n_steps)->(value,status) */
+static int casadi_f55(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
+  casadi_real a36, a37, a38, a39, a40, a41, a42;
+  a00=arg[7]? arg[7][0] : 0;
+  a01=(2.*a00);
+  a02=arg[5]? arg[5][0] : 0;
+  a03=casadi_sq(a02);
+  a04=(a01*a03);
+  a05=-2.;
+  a06=arg[0]? arg[0][0] : 0;
+  a07=(a05*a06);
+  a08=arg[2]? arg[2][0] : 0;
+  a09=sqrt(a08);
+  a10=(a07*a09);
+  a11=arg[1]? arg[1][0] : 0;
+  a12=1.5000000000000000e+00;
+  a12=pow(a11,a12);
+  a10=(a10*a12);
+  a13=arg[8]? arg[8][0] : 0;
+  a10=(a10*a13);
+  a14=0.;
+  a15=(a14<=a02);
+  a16=(1./a06);
+  a16=(a16/a09);
+  a17=-1.5000000000000000e+00;
+  a17=pow(a11,a17);
+  a16=(a16*a17);
+  a18=arg[3]? arg[3][0] : 0;
+  a19=sin(a18);
+  a19=casadi_sq(a19);
+  a20=(a16/a19);
+  a20=(a15?a20:0);
+  a21=(!a15);
+  a22=(a05*a02);
+  a23=5.0000000000000000e-01;
+  a24=(a23*a09);
+  a25=sqrt(a11);
+  a24=(a24/a25);
+  a26=arg[6]? arg[6][0] : 0;
+  a27=(a24*a26);
+  a27=sinh(a27);
+  a28=casadi_sq(a27);
+  a29=1.;
+  a30=(a28+a29);
+  a30=sqrt(a30);
+  a22=(a22*a30);
+  a31=cos(a18);
+  a22=(a22*a31);
+  a22=(a22*a27);
+  a32=casadi_sq(a06);
+  a33=(2.*a32);
+  a33=(a33*a18);
+  a34=casadi_sq(a08);
+  a33=(a33*a34);
+  a34=casadi_sq(a11);
+  a33=(a33*a34);
+  a35=arg[4]? arg[4][0] : 0;
+  a33=(a33*a35);
+  a33=(a33*a19);
+  a07=(a07*a08);
+  a07=(a07*a11);
+  a07=(a07*a02);
+  a36=(a05*a35);
+  a37=(a18+a36);
+  a07=(a07*a37);
+  a07=(a07*a19);
+  a07=(a07*a28);
+  a33=(a33+a07);
+  a07=4.;
+  a38=(a07*a03);
+  a39=(a38*a28);
+  a39=(a33+a39);
+  a40=casadi_sq(a31);
+  a41=(a38*a40);
+  a42=casadi_sq(a28);
+  a41=(a41*a42);
+  a39=(a39+a41);
+  a41=sqrt(a39);
+  a22=(a22+a41);
+  a16=(a16/a22);
+  a16=(a16/a19);
+  a16=(a21?a16:0);
+  a20=(a20+a16);
+  a16=(2.*a02);
+  a16=(a16*a30);
+  a16=(a16*a31);
+  a16=(a16*a27);
+  a16=(a16+a41);
+  a15=(a15?a16:0);
+  a38=(a38*a19);
+  a38=(a38*a28);
+  a33=(a33+a38);
+  a21=(a21?a33:0);
+  a15=(a15+a21);
+  a20=(a20*a15);
+  a15=casadi_sq(a20);
+  a10=(a10*a15);
+  a10=(a10*a02);
+  a10=(a10*a30);
+  a10=(a10*a31);
+  a10=(a10*a27);
+  a32=(a32*a08);
+  a34=(a11*a34);
+  a32=(a32*a34);
+  a32=(a32*a13);
+  a34=(a20*a15);
+  a32=(a32*a34);
+  a34=-1.;
+  a34=(a31+a34);
+  a32=(a32*a34);
+  a21=(a31+a29);
+  a32=(a32*a21);
+  a10=(a10-a32);
+  a04=(a04/a10);
+  a32=2.;
+  a33=(a32/a06);
+  a33=(a33/a09);
+  a33=(a33*a17);
+  a38=(a33/a20);
+  a38=(a38*a02);
+  a38=(a38*a30);
+  a41=(a38*a31);
+  a41=(a41*a27);
+  a41=(a40+a41);
+  a41=pow(a41,a13);
+  a04=(a04*a41);
+  a22=(a04*a42);
+  a04=(a04*a28);
+  a22=(a22+a04);
+  a04=(a05*a00);
+  a03=(a04*a03);
+  a03=(a03/a10);
+  a42=(a03*a42);
+  a22=(a22+a42);
+  a03=(a03*a28);
+  a22=(a22+a03);
+  a01=(a01*a02);
+  a03=(a05*a13);
+  a03=(a03*a20);
+  a42=(a03*a02);
+  a42=(a42*a30);
+  a42=(a42*a31);
+  a42=(a42*a27);
+  a10=(a06*a09);
+  a10=(a10*a12);
+  a10=(a10*a13);
+  a10=(a10*a15);
+  a10=(a10*a34);
+  a10=(a10*a21);
+  a42=(a42-a10);
+  a01=(a01/a42);
+  a01=(a01*a41);
+  a01=(a01*a30);
+  a01=(a01*a31);
+  a01=(a01*a27);
+  a22=(a22+a01);
+  a04=(a04*a02);
+  a04=(a04/a42);
+  a04=(a04*a30);
+  a04=(a04*a31);
+  a04=(a04*a27);
+  a22=(a22+a04);
+  a03=(a03*a34);
+  a03=(a03*a21);
+  a04=-4.;
+  a04=(a04/a06);
+  a04=(a04/a09);
+  a04=(a04*a17);
+  a04=(a04*a13);
+  a04=(a04*a02);
+  a04=(a04*a30);
+  a04=(a04*a31);
+  a04=(a04*a27);
+  a03=(a03+a04);
+  a00=(a00/a03);
+  a00=(a00*a34);
+  a00=(a00*a21);
+  a41=(a00*a41);
+  a22=(a22+a41);
+  a22=(a22-a00);
+  a22=(a22+a31);
+  a38=(a38*a27);
+  a22=(a22+a38);
+  if (res[0]!=0) res[0][0]=a22;
+  a06=(a14<a06);
+  a11=(a14<a11);
+  a08=(a14<a08);
+  a22=(a14<a18);
+  a38=-5.0000000000000000e-01;
+  a00=(2.*a18);
+  a41=-3.1415926535897931e+00;
+  a00=(a00+a41);
+  a00=(a38*a00);
+  a00=(a14<=a00);
+  a40=(a18*a40);
+  a05=(a05*a18);
+  a05=(a05*a31);
+  a40=(a40+a05);
+  a40=(a40+a18);
+  a36=(a36*a19);
+  a40=(a40+a36);
+  a40=(a38*a40);
+  a40=(a40/a19);
+  a40=(a14<a40);
+  a23=(a23*a37);
+  a23=(a14<a23);
+  a23=(!a23);
+  a19=7.;
+  a23=(a23?a19:0);
+  a23=(a40?a23:0);
+  a40=(!a40);
+  a19=6.;
+  a40=(a40?a19:0);
+  a23=(a23+a40);
+  a23=(a00?a23:0);
+  a00=(!a00);
+  a40=5.;
+  a00=(a00?a40:0);
+  a23=(a23+a00);
+  a23=(a22?a23:0);
+  a22=(!a22);
+  a22=(a22?a07:0);
+  a23=(a23+a22);
+  a23=(a08?a23:0);
+  a08=(!a08);
+  a22=3.;
+  a08=(a08?a22:0);
+  a23=(a23+a08);
+  a23=(a11?a23:0);
+  a11=(!a11);
+  a11=(a11?a32:0);
+  a23=(a23+a11);
+  a23=(a06?a23:0);
+  a06=(!a06);
+  a06=(a06?a29:0);
+  a23=(a23+a06);
+  a06=(a23==a14);
+  a26=(a14<=a26);
+  a39=(a14<=a39);
+  a16=(a14<a16);
+  a29=(2.*a20);
+  a11=(a29*a31);
+  a11=(a11*a28);
+  a32=(a09/a25);
+  a32=(a32*a37);
+  a08=(a32*a30);
+  a08=(a08*a27);
+  a22=(a11-a08);
+  a07=(a20*a31);
+  a22=(a22+a07);
+  a33=(a33*a02);
+  a02=(a33*a30);
+  a02=(a02*a27);
+  a22=(a22+a02);
+  a22=(a14<a22);
+  a38=(a38*a09);
+  a38=(a38/a25);
+  a38=(a38*a37);
+  a32=(a32*a28);
+  a08=(a08+a32);
+  a38=(a38-a08);
+  a29=(a29*a30);
+  a29=(a29*a31);
+  a29=(a29*a27);
+  a38=(a38+a29);
+  a38=(a38+a11);
+  a38=(a38+a07);
+  a38=(a38+a02);
+  a33=(a33*a28);
+  a38=(a38+a33);
+  a33=(a14<a38);
+  a35=(2.*a35);
+  a18=(a18+a35);
+  a24=(a24*a18);
+  a24=(a24+a20);
+  a24=(a24-a38);
+  a14=(a14<a24);
+  a14=(!a14);
+  a24=13.;
+  a14=(a14?a24:0);
+  a14=(a33?a14:0);
+  a33=(!a33);
+  a24=12.;
+  a33=(a33?a24:0);
+  a14=(a14+a33);
+  a14=(a22?a14:0);
+  a22=(!a22);
+  a33=11.;
+  a22=(a22?a33:0);
+  a14=(a14+a22);
+  a14=(a16?a14:0);
+  a16=(!a16);
+  a22=10.;
+  a16=(a16?a22:0);
+  a14=(a14+a16);
+  a14=(a39?a14:0);
+  a39=(!a39);
+  a16=9.;
+  a39=(a39?a16:0);
+  a14=(a14+a39);
+  a14=(a26?a14:0);
+  a26=(!a26);
+  a39=8.;
+  a26=(a26?a39:0);
+  a14=(a14+a26);
+  a14=(a06?a14:0);
+  a06=(!a06);
+  a06=(a06?a23:0);
+  a14=(a14+a06);
+  if (res[1]!=0) res[1][0]=a14;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_paper_qbar_second_order(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f55(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_paper_qbar_second_order_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_paper_qbar_second_order_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_paper_qbar_second_order_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_paper_qbar_second_order_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int rimless_cg_paper_qbar_second_order_n_in(void) { return 9;}
+
+CASADI_SYMBOL_EXPORT casadi_int rimless_cg_paper_qbar_second_order_n_out(void) { return 2;}
+
+CASADI_SYMBOL_EXPORT casadi_real rimless_cg_paper_qbar_second_order_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rimless_cg_paper_qbar_second_order_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "M";
+    case 1: return "l";
+    case 2: return "g";
+    case 3: return "alpha";
+    case 4: return "phi";
+    case 5: return "u0";
+    case 6: return "t_set";
+    case 7: return "d0";
+    case 8: return "n_steps";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rimless_cg_paper_qbar_second_order_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "value";
+    case 1: return "status";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rimless_cg_paper_qbar_second_order_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    case 2: return casadi_s0;
+    case 3: return casadi_s0;
+    case 4: return casadi_s0;
+    case 5: return casadi_s0;
+    case 6: return casadi_s0;
+    case 7: return casadi_s0;
+    case 8: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rimless_cg_paper_qbar_second_order_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_paper_qbar_second_order_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 9;
+  if (sz_res) *sz_res = 2;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_paper_qbar_second_order_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 9*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 2*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* rimless_cg_paper_qbar_second_order_pre:(M,l,g,alpha,phi)->(k[26]) */
+static int casadi_f56(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22;
+  a00=0.;
+  a01=arg[0]? arg[0][0] : 0;
+  a02=(a00<a01);
+  a03=arg[1]? arg[1][0] : 0;
+  a04=(a00<a03);
+  a05=arg[2]? arg[2][0] : 0;
+  a06=(a00<a05);
+  a07=arg[3]? arg[3][0] : 0;
+  a08=(a00<a07);
+  a09=-5.0000000000000000e-01;
+  a10=(2.*a07);
+  a11=-3.1415926535897931e+00;
+  a10=(a10+a11);
+  a10=(a09*a10);
+  a10=(a00<=a10);
+  a11=cos(a07);
+  a12=casadi_sq(a11);
+  a13=(a07*a12);
+  a14=-2.;
+  a15=(a14*a07);
+  a15=(a15*a11);
+  a13=(a13+a15);
+  a13=(a13+a07);
+  a15=arg[4]? arg[4][0] : 0;
+  a16=(a14*a15);
+  a17=sin(a07);
+  a17=casadi_sq(a17);
+  a18=(a16*a17);
+  a13=(a13+a18);
+  a13=(a09*a13);
+  a13=(a13/a17);
+  a13=(a00<a13);
+  a18=5.0000000000000000e-01;
+  a16=(a07+a16);
+  a19=(a18*a16);
+  a00=(a00<a19);
+  a00=(!a00);
+  a19=7.;
+  a00=(a00?a19:0);
+  a00=(a13?a00:0);
+  a13=(!a13);
+  a19=6.;
+  a13=(a13?a19:0);
+  a00=(a00+a13);
+  a00=(a10?a00:0);
+  a10=(!a10);
+  a13=5.;
+  a10=(a10?a13:0);
+  a00=(a00+a10);
+  a00=(a08?a00:0);
+  a08=(!a08);
+  a10=4.;
+  a08=(a08?a10:0);
+  a00=(a00+a08);
+  a00=(a06?a00:0);
+  a06=(!a06);
+  a08=3.;
+  a06=(a06?a08:0);
+  a00=(a00+a06);
+  a00=(a04?a00:0);
+  a04=(!a04);
+  a06=2.;
+  a04=(a04?a06:0);
+  a00=(a00+a04);
+  a00=(a02?a00:0);
+  a02=(!a02);
+  a04=1.;
+  a02=(a02?a04:0);
+  a00=(a00+a02);
+  if (res[0]!=0) res[0][0]=a00;
+  a00=(1./a01);
+  a02=sqrt(a05);
+  a00=(a00/a02);
+  a08=-1.5000000000000000e+00;
+  a08=pow(a03,a08);
+  a00=(a00*a08);
+  a00=(a00/a17);
+  if (res[0]!=0) res[0][1]=a00;
+  a13=(a14*a11);
+  if (res[0]!=0) res[0][2]=a13;
+  a18=(a18*a02);
+  a13=sqrt(a03);
+  a18=(a18/a13);
+  if (res[0]!=0) res[0][3]=a18;
+  a19=casadi_sq(a01);
+  a20=(2.*a19);
+  a20=(a20*a07);
+  a21=casadi_sq(a05);
+  a20=(a20*a21);
+  a21=casadi_sq(a03);
+  a20=(a20*a21);
+  a20=(a20*a15);
+  a20=(a20*a17);
+  if (res[0]!=0) res[0][4]=a20;
+  a20=(a14*a01);
+  a22=(a20*a05);
+  a22=(a22*a03);
+  a22=(a22*a16);
+  a22=(a22*a17);
+  if (res[0]!=0) res[0][5]=a22;
+  if (res[0]!=0) res[0][6]=a10;
+  a22=(a10*a12);
+  if (res[0]!=0) res[0][7]=a22;
+  if (res[0]!=0) res[0][8]=a00;
+  a10=(a10*a17);
+  if (res[0]!=0) res[0][9]=a10;
+  a10=(2.*a11);
+  if (res[0]!=0) res[0][10]=a10;
+  a09=(a09*a02);
+  a09=(a09/a13);
+  a09=(a09*a16);
+  if (res[0]!=0) res[0][11]=a09;
+  a13=(a02/a13);
+  a13=(a13*a16);
+  a13=(-a13);
+  if (res[0]!=0) res[0][12]=a13;
+  if (res[0]!=0) res[0][13]=a11;
+  a06=(a06/a01);
+  a06=(a06/a02);
+  a06=(a06*a08);
+  if (res[0]!=0) res[0][14]=a06;
+  a15=(2.*a15);
+  a07=(a07+a15);
+  a18=(a18*a07);
+  if (res[0]!=0) res[0][15]=a18;
+  if (res[0]!=0) res[0][16]=a11;
+  a19=(a19*a05);
+  a21=(a03*a21);
+  a19=(a19*a21);
+  a21=-1.;
+  a21=(a11+a21);
+  a19=(a19*a21);
+  a04=(a11+a04);
+  a19=(a19*a04);
+  a19=(-a19);
+  if (res[0]!=0) res[0][17]=a19;
+  a20=(a20*a02);
+  a19=1.5000000000000000e+00;
+  a03=pow(a03,a19);
+  a20=(a20*a03);
+  a20=(a20*a11);
+  if (res[0]!=0) res[0][18]=a20;
+  if (res[0]!=0) res[0][19]=a12;
+  a06=(a06*a11);
+  if (res[0]!=0) res[0][20]=a06;
+  a06=(a01*a02);
+  a06=(a06*a03);
+  a06=(a06*a21);
+  a06=(a06*a04);
+  a06=(-a06);
+  if (res[0]!=0) res[0][21]=a06;
+  a06=(a21*a04);
+  if (res[0]!=0) res[0][22]=a06;
+  a14=(a14*a21);
+  a14=(a14*a04);
+  if (res[0]!=0) res[0][23]=a14;
+  a14=-4.;
+  a14=(a14/a01);
+  a14=(a14/a02);
+  a14=(a14*a08);
+  a14=(a14*a11);
+  if (res[0]!=0) res[0][24]=a14;
+  a06=(-a06);
+  if (res[0]!=0) res[0][25]=a06;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_paper_qbar_second_order_pre(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f56(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_paper_qbar_second_order_pre_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_paper_qbar_second_order_pre_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_paper_qbar_second_order_pre_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_paper_qbar_second_order_pre_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int rimless_cg_paper_qbar_second_order_pre_n_in(void) { return 5;}
+
+CASADI_SYMBOL_EXPORT casadi_int rimless_cg_paper_qbar_second_order_pre_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real rimless_cg_paper_qbar_second_order_pre_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rimless_cg_paper_qbar_second_order_pre_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "M";
+    case 1: return "l";
+    case 2: return "g";
+    case 3: return "alpha";
+    case 4: return "phi";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rimless_cg_paper_qbar_second_order_pre_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "k";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rimless_cg_paper_qbar_second_order_pre_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    case 2: return casadi_s0;
+    case 3: return casadi_s0;
+    case 4: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rimless_cg_paper_qbar_second_order_pre_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s14;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_paper_qbar_second_order_pre_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 5;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_paper_qbar_second_order_pre_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 5*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* rimless_cg_paper_qbar_second_order_pt:(k[26],u0,t_set,d0,n_steps)->(value,status) */
+static int casadi_f57(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22;
+  a00=arg[3]? arg[3][0] : 0;
+  a01=arg[1]? arg[1][0] : 0;
+  a02=casadi_sq(a01);
+  a03=(a00*a02);
+  a04=arg[4]? arg[4][0] : 0;
+  a05=0.;
+  a06=(a05<=a01);
+  a07=arg[0]? arg[0][8] : 0;
+  a07=(a06?a07:0);
+  a08=(!a06);
+  a09=arg[0]? arg[0][1] : 0;
+  a10=arg[2]? arg[2][0] : 0;
+  a11=arg[0]? arg[0][3] : 0;
+  a11=(a10*a11);
+  a11=sinh(a11);
+  a12=casadi_sq(a11);
+  a13=1.;
+  a13=(a12+a13);
+  a13=sqrt(a13);
+  a14=(a01*a13);
+  a14=(a14*a11);
+  a15=arg[0]? arg[0][2] : 0;
+  a16=(a14*a15);
+  a17=(a01*a12);
+  a18=arg[0]? arg[0][5] : 0;
+  a18=(a17*a18);
+  a19=(a02*a12);
+  a20=arg[0]? arg[0][6] : 0;
+  a20=(a19*a20);
+  a20=(a18+a20);
+  a21=casadi_sq(a12);
+  a02=(a02*a21);
+  a22=arg[0]? arg[0][7] : 0;
+  a02=(a02*a22);
+  a20=(a20+a02);
+  a02=arg[0]? arg[0][4] : 0;
+  a20=(a20+a02);
+  a22=sqrt(a20);
+  a16=(a16+a22);
+  a09=(a09/a16);
+  a09=(a08?a09:0);
+  a07=(a07+a09);
+  a09=arg[0]? arg[0][10] : 0;
+  a16=(a14*a09);
+  a16=(a16+a22);
+  a06=(a06?a16:0);
+  a22=arg[0]? arg[0][9] : 0;
+  a19=(a19*a22);
+  a18=(a18+a19);
+  a18=(a18+a02);
+  a08=(a08?a18:0);
+  a06=(a06+a08);
+  a07=(a07*a06);
+  a06=casadi_sq(a07);
+  a08=(a07*a06);
+  a08=(a04*a08);
+  a18=arg[0]? arg[0][17] : 0;
+  a08=(a08*a18);
+  a06=(a04*a06);
+  a18=(a06*a01);
+  a18=(a18*a13);
+  a18=(a18*a11);
+  a02=arg[0]? arg[0][18] : 0;
+  a18=(a18*a02);
+  a08=(a08+a18);
+  a03=(a03/a08);
+  a08=(a01/a07);
+  a08=(a08*a13);
+  a08=(a08*a11);
+  a18=arg[0]? arg[0][20] : 0;
+  a18=(a08*a18);
+  a02=arg[0]? arg[0][19] : 0;
+  a18=(a18+a02);
+  a18=pow(a18,a04);
+  a02=(a03*a18);
+  a19=(a02*a21);
+  a19=(2.*a19);
+  a02=(a02*a12);
+  a02=(2.*a02);
+  a19=(a19+a02);
+  a02=-2.;
+  a21=(a03*a21);
+  a21=(a02*a21);
+  a19=(a19+a21);
+  a03=(a03*a12);
+  a02=(a02*a03);
+  a19=(a19+a02);
+  a02=(a00*a01);
+  a03=arg[0]? arg[0][21] : 0;
+  a06=(a06*a03);
+  a03=(a04*a07);
+  a21=(a03*a01);
+  a21=(a21*a13);
+  a21=(a21*a11);
+  a21=(a21*a15);
+  a06=(a06+a21);
+  a02=(a02/a06);
+  a06=(a02*a18);
+  a06=(a06*a13);
+  a06=(a06*a11);
+  a06=(a06*a09);
+  a19=(a19+a06);
+  a02=(a02*a13);
+  a02=(a02*a11);
+  a02=(a02*a15);
+  a19=(a19+a02);
+  a02=arg[0]? arg[0][23] : 0;
+  a03=(a03*a02);
+  a04=(a04*a01);
+  a04=(a04*a13);
+  a04=(a04*a11);
+  a01=arg[0]? arg[0][24] : 0;
+  a04=(a04*a01);
+  a03=(a03+a04);
+  a00=(a00/a03);
+  a18=(a00*a18);
+  a03=arg[0]? arg[0][22] : 0;
+  a18=(a18*a03);
+  a19=(a19+a18);
+  a18=arg[0]? arg[0][25] : 0;
+  a00=(a00*a18);
+  a19=(a19+a00);
+  a00=arg[0]? arg[0][14] : 0;
+  a08=(a08*a00);
+  a19=(a19+a08);
+  a08=arg[0]? arg[0][16] : 0;
+  a19=(a19+a08);
+  if (res[0]!=0) res[0][0]=a19;
+  a19=arg[0]? arg[0][0] : 0;
+  a08=(a19==a05);
+  a10=(a05<=a10);
+  a20=(a05<=a20);
+  a16=(a05<a16);
+  a18=(a13*a11);
+  a03=arg[0]? arg[0][12] : 0;
+  a18=(a18*a03);
+  a04=(a07*a12);
+  a04=(a04*a09);
+  a01=(a18+a04);
+  a02=arg[0]? arg[0][13] : 0;
+  a02=(a07*a02);
+  a01=(a01+a02);
+  a14=(a14*a00);
+  a01=(a01+a14);
+  a01=(a05<a01);
+  a12=(a12*a03);
+  a18=(a18+a12);
+  a13=(a07*a13);
+  a13=(a13*a11);
+  a13=(a13*a09);
+  a18=(a18+a13);
+  a18=(a18+a04);
+  a18=(a18+a02);
+  a18=(a18+a14);
+  a17=(a17*a00);
+  a18=(a18+a17);
+  a17=arg[0]? arg[0][11] : 0;
+  a18=(a18+a17);
+  a17=(a05<a18);
+  a07=(a07-a18);
+  a18=arg[0]? arg[0][15] : 0;
+  a07=(a07+a18);
+  a05=(a05<a07);
+  a05=(!a05);
+  a07=13.;
+  a05=(a05?a07:0);
+  a05=(a17?a05:0);
+  a17=(!a17);
+  a07=12.;
+  a17=(a17?a07:0);
+  a05=(a05+a17);
+  a05=(a01?a05:0);
+  a01=(!a01);
+  a17=11.;
+  a01=(a01?a17:0);
+  a05=(a05+a01);
+  a05=(a16?a05:0);
+  a16=(!a16);
+  a01=10.;
+  a16=(a16?a01:0);
+  a05=(a05+a16);
+  a05=(a20?a05:0);
+  a20=(!a20);
+  a16=9.;
+  a20=(a20?a16:0);
+  a05=(a05+a20);
+  a05=(a10?a05:0);
+  a10=(!a10);
+  a20=8.;
+  a10=(a10?a20:0);
+  a05=(a05+a10);
+  a05=(a08?a05:0);
+  a08=(!a08);
+  a08=(a08?a19:0);
+  a05=(a05+a08);
+  if (res[1]!=0) res[1][0]=a05;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_paper_qbar_second_order_pt(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f57(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_paper_qbar_second_order_pt_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_paper_qbar_second_order_pt_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_paper_qbar_second_order_pt_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_paper_qbar_second_order_pt_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int rimless_cg_paper_qbar_second_order_pt_n_in(void) { return 5;}
+
+CASADI_SYMBOL_EXPORT casadi_int rimless_cg_paper_qbar_second_order_pt_n_out(void) { return 2;}
+
+CASADI_SYMBOL_EXPORT casadi_real rimless_cg_paper_qbar_second_order_pt_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rimless_cg_paper_qbar_second_order_pt_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "k";
+    case 1: return "u0";
+    case 2: return "t_set";
+    case 3: return "d0";
+    case 4: return "n_steps";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rimless_cg_paper_qbar_second_order_pt_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "value";
+    case 1: return "status";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rimless_cg_paper_qbar_second_order_pt_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s14;
+    case 1: return casadi_s0;
+    case 2: return casadi_s0;
+    case 3: return casadi_s0;
+    case 4: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rimless_cg_paper_qbar_second_order_pt_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_paper_qbar_second_order_pt_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 5;
+  if (sz_res) *sz_res = 2;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_paper_qbar_second_order_pt_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 5*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 2*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* rimless_cg_basin:(M,l,g,alpha,phi,u0,t_set)->(value[4],status) */
+static int casadi_f58(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  casadi_real a24, a25, a26, a27, a28, a29, a30, a31, a32, a33, a34, a35;
+  casadi_real a36, a37, a38, a39, a40;
+  a00=0.;
+  a01=-2.;
+  a02=arg[3]? arg[3][0] : 0;
+  a03=(a01*a02);
+  a04=arg[2]? arg[2][0] : 0;
+  a05=(a03*a04);
+  a06=arg[1]? arg[1][0] : 0;
+  a05=(a05/a06);
+  a07=arg[4]? arg[4][0] : 0;
+  a05=(a05*a07);
+  a08=arg[5]? arg[5][0] : 0;
+  a09=(a00<=a08);
+  a10=arg[0]? arg[0][0] : 0;
+  a11=(1./a10);
+  a12=sqrt(a04);
+  a11=(a11/a12);
+  a13=-1.5000000000000000e+00;
+  a13=pow(a06,a13);
+  a11=(a11*a13);
+  a14=sin(a02);
+  a14=casadi_sq(a14);
+  a15=(a11/a14);
+  a15=(a09?a15:0);
+  a16=(!a09);
+  a17=(a01*a08);
+  a18=5.0000000000000000e-01;
+  a19=(a18*a12);
+  a20=sqrt(a06);
+  a19=(a19/a20);
+  a21=arg[6]? arg[6][0] : 0;
+  a22=(a19*a21);
+  a22=sinh(a22);
+  a23=casadi_sq(a22);
+  a24=1.;
+  a25=(a23+a24);
+  a25=sqrt(a25);
+  a26=(a17*a25);
+  a27=cos(a02);
+  a26=(a26*a27);
+  a26=(a26*a22);
+  a28=casadi_sq(a10);
+  a29=(2.*a28);
+  a29=(a29*a02);
+  a30=casadi_sq(a04);
+  a29=(a29*a30);
+  a30=casadi_sq(a06);
+  a29=(a29*a30);
+  a29=(a29*a07);
+  a29=(a29*a14);
+  a31=(a01*a10);
+  a31=(a31*a04);
+  a31=(a31*a06);
+  a31=(a31*a08);
+  a01=(a01*a07);
+  a32=(a02+a01);
+  a31=(a31*a32);
+  a31=(a31*a14);
+  a31=(a31*a23);
+  a29=(a29+a31);
+  a31=4.;
+  a33=casadi_sq(a08);
+  a34=(a31*a33);
+  a35=(a34*a23);
+  a35=(a29+a35);
+  a36=casadi_sq(a27);
+  a37=(a34*a36);
+  a38=casadi_sq(a23);
+  a37=(a37*a38);
+  a35=(a35+a37);
+  a37=sqrt(a35);
+  a26=(a26+a37);
+  a26=(a11/a26);
+  a26=(a26/a14);
+  a26=(a16?a26:0);
+  a15=(a15+a26);
+  a26=(2.*a08);
+  a26=(a26*a25);
+  a26=(a26*a27);
+  a26=(a26*a22);
+  a26=(a26+a37);
+  a09=(a09?a26:0);
+  a34=(a34*a14);
+  a34=(a34*a23);
+  a29=(a29+a34);
+  a16=(a16?a29:0);
+  a09=(a09+a16);
+  a15=(a15*a09);
+  a05=(a05/a15);
+  a05=(a05/a14);
+  a05=(a05*a27);
+  a09=2.;
+  a16=(a09/a10);
+  a29=(a16/a30);
+  a29=(a29/a15);
+  a29=(a29*a08);
+  a29=(a29*a32);
+  a29=(a29/a14);
+  a29=(a29*a27);
+  a29=(a29*a23);
+  a05=(a05+a29);
+  a29=-4.;
+  a28=(a29/a28);
+  a28=(a28/a04);
+  a30=(a06*a30);
+  a28=(a28/a30);
+  a28=(a28/a15);
+  a28=(a28*a33);
+  a28=(a28/a14);
+  a28=(a28*a27);
+  a28=(a28*a23);
+  a05=(a05+a28);
+  a28=casadi_fmax(a00,a05);
+  a33=(a10*a04);
+  a33=(a33*a06);
+  a33=(a33*a32);
+  a30=(2.*a10);
+  a34=(a30*a12);
+  a37=1.5000000000000000e+00;
+  a37=pow(a06,a37);
+  a34=(a34*a37);
+  a38=(a34*a23);
+  a39=(a10*a12);
+  a39=(a39*a37);
+  a38=(a38+a39);
+  a39=(a33/a38);
+  a39=(a39*a25);
+  a39=(a39*a22);
+  a17=(a17/a38);
+  a17=(a17*a25);
+  a17=(a17*a22);
+  a39=(a39+a17);
+  a17=casadi_fmax(a28,a39);
+  a30=(a30*a04);
+  a30=(a30*a06);
+  a30=(a30*a32);
+  a38=(a30*a25);
+  a40=(a31*a10);
+  a40=(a40*a12);
+  a40=(a40*a37);
+  a37=(a40*a25);
+  a37=(a37*a22);
+  a40=(a40*a23);
+  a37=(a37+a40);
+  a37=(a37+a34);
+  a38=(a38/a37);
+  a38=(a38*a22);
+  a30=(a30/a37);
+  a30=(a30*a23);
+  a38=(a38+a30);
+  a33=(a33/a37);
+  a38=(a38+a33);
+  a29=(a29*a08);
+  a33=(a29*a25);
+  a33=(a33/a37);
+  a33=(a33*a22);
+  a38=(a38+a33);
+  a29=(a29/a37);
+  a29=(a29*a23);
+  a38=(a38+a29);
+  a29=casadi_fmax(a17,a38);
+  if (res[0]!=0) res[0][0]=a29;
+  a29=(a18*a02);
+  a29=(a29*a12);
+  a29=(a29/a20);
+  a29=(a29/a25);
+  a29=(a29/a22);
+  a37=(a19*a32);
+  a37=(a37/a25);
+  a37=(a37*a22);
+  a29=(a29+a37);
+  a11=(a11*a08);
+  a11=(a11/a25);
+  a11=(a11*a22);
+  a29=(a29-a11);
+  if (res[0]!=0) res[0][1]=a29;
+  a05=casadi_fmax(a05,a39);
+  a05=casadi_fmax(a05,a38);
+  a05=(a05<=a00);
+  a29=14.;
+  a29=(a05?a29:0);
+  a05=(!a05);
+  a28=casadi_fmax(a28,a38);
+  a28=(a28<=a39);
+  a39=15.;
+  a39=(a28?a39:0);
+  a28=(!a28);
+  a17=(a17<=a38);
+  a38=17.;
+  a38=(a17?a38:0);
+  a17=(!a17);
+  a11=18.;
+  a17=(a17?a11:0);
+  a38=(a38+a17);
+  a28=(a28?a38:0);
+  a39=(a39+a28);
+  a05=(a05?a39:0);
+  a29=(a29+a05);
+  if (res[0]!=0) res[0][2]=a29;
+  a29=16.;
+  if (res[0]!=0) res[0][3]=a29;
+  a10=(a00<a10);
+  a06=(a00<a06);
+  a04=(a00<a04);
+  a29=(a00<a02);
+  a05=-5.0000000000000000e-01;
+  a39=(2.*a02);
+  a28=-3.1415926535897931e+00;
+  a39=(a39+a28);
+  a39=(a05*a39);
+  a39=(a00<=a39);
+  a36=(a02*a36);
+  a03=(a03*a27);
+  a36=(a36+a03);
+  a36=(a36+a02);
+  a01=(a01*a14);
+  a36=(a36+a01);
+  a36=(a05*a36);
+  a36=(a36/a14);
+  a36=(a00<a36);
+  a18=(a18*a32);
+  a18=(a00<a18);
+  a18=(!a18);
+  a14=7.;
+  a18=(a18?a14:0);
+  a18=(a36?a18:0);
+  a36=(!a36);
+  a14=6.;
+  a36=(a36?a14:0);
+  a18=(a18+a36);
+  a18=(a39?a18:0);
+  a39=(!a39);
+  a36=5.;
+  a39=(a39?a36:0);
+  a18=(a18+a39);
+  a18=(a29?a18:0);
+  a29=(!a29);
+  a29=(a29?a31:0);
+  a18=(a18+a29);
+  a18=(a04?a18:0);
+  a04=(!a04);
+  a29=3.;
+  a04=(a04?a29:0);
+  a18=(a18+a04);
+  a18=(a06?a18:0);
+  a06=(!a06);
+  a06=(a06?a09:0);
+  a18=(a18+a06);
+  a18=(a10?a18:0);
+  a10=(!a10);
+  a10=(a10?a24:0);
+  a18=(a18+a10);
+  a10=(a18==a00);
+  a21=(a00<=a21);
+  a35=(a00<=a35);
+  a26=(a00<a26);
+  a24=(2.*a15);
+  a06=(a24*a27);
+  a06=(a06*a23);
+  a09=(a12/a20);
+  a09=(a09*a32);
+  a04=(a09*a25);
+  a04=(a04*a22);
+  a29=(a06-a04);
+  a31=(a15*a27);
+  a29=(a29+a31);
+  a16=(a16/a12);
+  a16=(a16*a13);
+  a16=(a16*a08);
+  a08=(a16*a25);
+  a08=(a08*a22);
+  a29=(a29+a08);
+  a29=(a00<a29);
+  a05=(a05*a12);
+  a05=(a05/a20);
+  a05=(a05*a32);
+  a09=(a09*a23);
+  a04=(a04+a09);
+  a05=(a05-a04);
+  a24=(a24*a25);
+  a24=(a24*a27);
+  a24=(a24*a22);
+  a05=(a05+a24);
+  a05=(a05+a06);
+  a05=(a05+a31);
+  a05=(a05+a08);
+  a16=(a16*a23);
+  a05=(a05+a16);
+  a16=(a00<a05);
+  a07=(2.*a07);
+  a02=(a02+a07);
+  a19=(a19*a02);
+  a19=(a19+a15);
+  a19=(a19-a05);
+  a00=(a00<a19);
+  a00=(!a00);
+  a19=13.;
+  a00=(a00?a19:0);
+  a00=(a16?a00:0);
+  a16=(!a16);
+  a19=12.;
+  a16=(a16?a19:0);
+  a00=(a00+a16);
+  a00=(a29?a00:0);
+  a29=(!a29);
+  a16=11.;
+  a29=(a29?a16:0);
+  a00=(a00+a29);
+  a00=(a26?a00:0);
+  a26=(!a26);
+  a29=10.;
+  a26=(a26?a29:0);
+  a00=(a00+a26);
+  a00=(a35?a00:0);
+  a35=(!a35);
+  a26=9.;
+  a35=(a35?a26:0);
+  a00=(a00+a35);
+  a00=(a21?a00:0);
+  a21=(!a21);
+  a35=8.;
+  a21=(a21?a35:0);
+  a00=(a00+a21);
+  a00=(a10?a00:0);
+  a10=(!a10);
+  a10=(a10?a18:0);
+  a00=(a00+a10);
+  if (res[1]!=0) res[1][0]=a00;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_basin(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f58(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_basin_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_basin_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_basin_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_basin_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int rimless_cg_basin_n_in(void) { return 7;}
+
+CASADI_SYMBOL_EXPORT casadi_int rimless_cg_basin_n_out(void) { return 2;}
+
+CASADI_SYMBOL_EXPORT casadi_real rimless_cg_basin_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rimless_cg_basin_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "M";
+    case 1: return "l";
+    case 2: return "g";
+    case 3: return "alpha";
+    case 4: return "phi";
+    case 5: return "u0";
+    case 6: return "t_set";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rimless_cg_basin_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "value";
+    case 1: return "status";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rimless_cg_basin_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    case 2: return casadi_s0;
+    case 3: return casadi_s0;
+    case 4: return casadi_s0;
+    case 5: return casadi_s0;
+    case 6: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rimless_cg_basin_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s2;
+    case 1: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_basin_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 7;
+  if (sz_res) *sz_res = 2;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_basin_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 7*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 2*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* rimless_cg_basin_pre:(M,l,g,alpha,phi)->(k[28]) */
+static int casadi_f59(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22, a23;
+  a00=0.;
+  a01=arg[0]? arg[0][0] : 0;
+  a02=(a00<a01);
+  a03=arg[1]? arg[1][0] : 0;
+  a04=(a00<a03);
+  a05=arg[2]? arg[2][0] : 0;
+  a06=(a00<a05);
+  a07=arg[3]? arg[3][0] : 0;
+  a08=(a00<a07);
+  a09=-5.0000000000000000e-01;
+  a10=(2.*a07);
+  a11=-3.1415926535897931e+00;
+  a10=(a10+a11);
+  a10=(a09*a10);
+  a10=(a00<=a10);
+  a11=cos(a07);
+  a12=casadi_sq(a11);
+  a13=(a07*a12);
+  a14=-2.;
+  a15=(a14*a07);
+  a16=(a15*a11);
+  a13=(a13+a16);
+  a13=(a13+a07);
+  a16=arg[4]? arg[4][0] : 0;
+  a17=(a14*a16);
+  a18=sin(a07);
+  a18=casadi_sq(a18);
+  a19=(a17*a18);
+  a13=(a13+a19);
+  a13=(a09*a13);
+  a13=(a13/a18);
+  a13=(a00<a13);
+  a19=5.0000000000000000e-01;
+  a17=(a07+a17);
+  a20=(a19*a17);
+  a00=(a00<a20);
+  a00=(!a00);
+  a20=7.;
+  a00=(a00?a20:0);
+  a00=(a13?a00:0);
+  a13=(!a13);
+  a20=6.;
+  a13=(a13?a20:0);
+  a00=(a00+a13);
+  a00=(a10?a00:0);
+  a10=(!a10);
+  a13=5.;
+  a10=(a10?a13:0);
+  a00=(a00+a10);
+  a00=(a08?a00:0);
+  a08=(!a08);
+  a10=4.;
+  a08=(a08?a10:0);
+  a00=(a00+a08);
+  a00=(a06?a00:0);
+  a06=(!a06);
+  a08=3.;
+  a06=(a06?a08:0);
+  a00=(a00+a06);
+  a00=(a04?a00:0);
+  a04=(!a04);
+  a06=2.;
+  a04=(a04?a06:0);
+  a00=(a00+a04);
+  a00=(a02?a00:0);
+  a02=(!a02);
+  a04=1.;
+  a02=(a02?a04:0);
+  a00=(a00+a02);
+  if (res[0]!=0) res[0][0]=a00;
+  a00=(1./a01);
+  a02=sqrt(a05);
+  a00=(a00/a02);
+  a04=-1.5000000000000000e+00;
+  a04=pow(a03,a04);
+  a00=(a00*a04);
+  a08=(a00/a18);
+  if (res[0]!=0) res[0][1]=a08;
+  a13=(a14*a11);
+  if (res[0]!=0) res[0][2]=a13;
+  a13=(a19*a02);
+  a20=sqrt(a03);
+  a13=(a13/a20);
+  if (res[0]!=0) res[0][3]=a13;
+  a21=casadi_sq(a01);
+  a22=(2.*a21);
+  a22=(a22*a07);
+  a23=casadi_sq(a05);
+  a22=(a22*a23);
+  a23=casadi_sq(a03);
+  a22=(a22*a23);
+  a22=(a22*a16);
+  a22=(a22*a18);
+  if (res[0]!=0) res[0][4]=a22;
+  a14=(a14*a01);
+  a14=(a14*a05);
+  a14=(a14*a03);
+  a14=(a14*a17);
+  a14=(a14*a18);
+  if (res[0]!=0) res[0][5]=a14;
+  if (res[0]!=0) res[0][6]=a10;
+  a12=(a10*a12);
+  if (res[0]!=0) res[0][7]=a12;
+  if (res[0]!=0) res[0][8]=a08;
+  a08=(a10*a18);
+  if (res[0]!=0) res[0][9]=a08;
+  a08=(2.*a11);
+  if (res[0]!=0) res[0][10]=a08;
+  a09=(a09*a02);
+  a09=(a09/a20);
+  a09=(a09*a17);
+  if (res[0]!=0) res[0][11]=a09;
+  a09=(a02/a20);
+  a09=(a09*a17);
+  a09=(-a09);
+  if (res[0]!=0) res[0][12]=a09;
+  if (res[0]!=0) res[0][13]=a11;
+  a06=(a06/a01);
+  a09=(a06/a02);
+  a09=(a09*a04);
+  if (res[0]!=0) res[0][14]=a09;
+  a09=(2.*a16);
+  a09=(a07+a09);
+  a09=(a13*a09);
+  if (res[0]!=0) res[0][15]=a09;
+  a15=(a15*a05);
+  a15=(a15/a03);
+  a15=(a15*a16);
+  a15=(a15/a18);
+  a15=(a15*a11);
+  if (res[0]!=0) res[0][16]=a15;
+  a06=(a06/a23);
+  a06=(a06*a17);
+  a06=(a06/a18);
+  a06=(a06*a11);
+  if (res[0]!=0) res[0][17]=a06;
+  a06=-4.;
+  a06=(a06/a21);
+  a06=(a06/a05);
+  a23=(a03*a23);
+  a06=(a06/a23);
+  a06=(a06/a18);
+  a06=(a06*a11);
+  if (res[0]!=0) res[0][18]=a06;
+  a06=(a01*a05);
+  a06=(a06*a03);
+  a06=(a06*a17);
+  if (res[0]!=0) res[0][19]=a06;
+  a06=(a01*a02);
+  a11=1.5000000000000000e+00;
+  a11=pow(a03,a11);
+  a06=(a06*a11);
+  if (res[0]!=0) res[0][20]=a06;
+  a06=(2.*a01);
+  a18=(a06*a02);
+  a18=(a18*a11);
+  if (res[0]!=0) res[0][21]=a18;
+  a06=(a06*a05);
+  a06=(a06*a03);
+  a06=(a06*a17);
+  if (res[0]!=0) res[0][22]=a06;
+  if (res[0]!=0) res[0][23]=a18;
+  a10=(a10*a01);
+  a10=(a10*a02);
+  a10=(a10*a11);
+  if (res[0]!=0) res[0][24]=a10;
+  a19=(a19*a07);
+  a19=(a19*a02);
+  a19=(a19/a20);
+  if (res[0]!=0) res[0][25]=a19;
+  a13=(a13*a17);
+  if (res[0]!=0) res[0][26]=a13;
+  a00=(-a00);
+  if (res[0]!=0) res[0][27]=a00;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_basin_pre(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f59(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_basin_pre_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_basin_pre_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_basin_pre_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_basin_pre_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int rimless_cg_basin_pre_n_in(void) { return 5;}
+
+CASADI_SYMBOL_EXPORT casadi_int rimless_cg_basin_pre_n_out(void) { return 1;}
+
+CASADI_SYMBOL_EXPORT casadi_real rimless_cg_basin_pre_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rimless_cg_basin_pre_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "M";
+    case 1: return "l";
+    case 2: return "g";
+    case 3: return "alpha";
+    case 4: return "phi";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rimless_cg_basin_pre_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "k";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rimless_cg_basin_pre_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s0;
+    case 1: return casadi_s0;
+    case 2: return casadi_s0;
+    case 3: return casadi_s0;
+    case 4: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rimless_cg_basin_pre_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s15;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_basin_pre_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 5;
+  if (sz_res) *sz_res = 1;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_basin_pre_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 5*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 1*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* rimless_cg_basin_pt:(k[28],u0,t_set)->(value[4],status) */
+static int casadi_f60(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+  casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
+  casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21, a22;
+  a00=0.;
+  a01=arg[0]? arg[0][16] : 0;
+  a02=arg[1]? arg[1][0] : 0;
+  a03=(a00<=a02);
+  a04=arg[0]? arg[0][8] : 0;
+  a04=(a03?a04:0);
+  a05=(!a03);
+  a06=arg[0]? arg[0][1] : 0;
+  a07=arg[2]? arg[2][0] : 0;
+  a08=arg[0]? arg[0][3] : 0;
+  a08=(a07*a08);
+  a08=sinh(a08);
+  a09=casadi_sq(a08);
+  a10=1.;
+  a10=(a09+a10);
+  a10=sqrt(a10);
+  a11=(a02*a10);
+  a12=(a11*a08);
+  a13=arg[0]? arg[0][2] : 0;
+  a13=(a12*a13);
+  a14=(a02*a09);
+  a15=arg[0]? arg[0][5] : 0;
+  a15=(a14*a15);
+  a16=casadi_sq(a02);
+  a17=(a16*a09);
+  a18=arg[0]? arg[0][6] : 0;
+  a18=(a17*a18);
+  a18=(a15+a18);
+  a19=casadi_sq(a09);
+  a19=(a16*a19);
+  a20=arg[0]? arg[0][7] : 0;
+  a19=(a19*a20);
+  a18=(a18+a19);
+  a19=arg[0]? arg[0][4] : 0;
+  a18=(a18+a19);
+  a20=sqrt(a18);
+  a13=(a13+a20);
+  a06=(a06/a13);
+  a06=(a05?a06:0);
+  a04=(a04+a06);
+  a06=arg[0]? arg[0][10] : 0;
+  a13=(a12*a06);
+  a13=(a13+a20);
+  a03=(a03?a13:0);
+  a20=arg[0]? arg[0][9] : 0;
+  a17=(a17*a20);
+  a15=(a15+a17);
+  a15=(a15+a19);
+  a05=(a05?a15:0);
+  a03=(a03+a05);
+  a04=(a04*a03);
+  a01=(a01/a04);
+  a03=(a02/a04);
+  a03=(a03*a09);
+  a05=arg[0]? arg[0][17] : 0;
+  a03=(a03*a05);
+  a01=(a01+a03);
+  a16=(a16/a04);
+  a16=(a16*a09);
+  a03=arg[0]? arg[0][18] : 0;
+  a16=(a16*a03);
+  a01=(a01+a16);
+  a16=casadi_fmax(a00,a01);
+  a03=arg[0]? arg[0][21] : 0;
+  a03=(a09*a03);
+  a05=arg[0]? arg[0][20] : 0;
+  a03=(a03+a05);
+  a05=(a10/a03);
+  a05=(a05*a08);
+  a15=arg[0]? arg[0][19] : 0;
+  a05=(a05*a15);
+  a19=-2.;
+  a03=(a02/a03);
+  a03=(a03*a10);
+  a03=(a03*a08);
+  a19=(a19*a03);
+  a05=(a05+a19);
+  a19=casadi_fmax(a16,a05);
+  a03=(a10*a08);
+  a17=arg[0]? arg[0][24] : 0;
+  a20=(a03*a17);
+  a17=(a09*a17);
+  a20=(a20+a17);
+  a17=arg[0]? arg[0][23] : 0;
+  a20=(a20+a17);
+  a17=(a10/a20);
+  a17=(a17*a08);
+  a21=arg[0]? arg[0][22] : 0;
+  a17=(a17*a21);
+  a22=(a09/a20);
+  a22=(a22*a21);
+  a17=(a17+a22);
+  a15=(a15/a20);
+  a17=(a17+a15);
+  a15=-4.;
+  a11=(a11/a20);
+  a11=(a11*a08);
+  a11=(a15*a11);
+  a17=(a17+a11);
+  a20=(a02/a20);
+  a20=(a20*a09);
+  a15=(a15*a20);
+  a17=(a17+a15);
+  a15=casadi_fmax(a19,a17);
+  if (res[0]!=0) res[0][0]=a15;
+  a15=(1./a10);
+  a15=(a15/a08);
+  a20=arg[0]? arg[0][25] : 0;
+  a15=(a15*a20);
+  a20=(a08/a10);
+  a11=arg[0]? arg[0][26] : 0;
+  a20=(a20*a11);
+  a15=(a15+a20);
+  a02=(a02/a10);
+  a02=(a02*a08);
+  a20=arg[0]? arg[0][27] : 0;
+  a02=(a02*a20);
+  a15=(a15+a02);
+  if (res[0]!=0) res[0][1]=a15;
+  a01=casadi_fmax(a01,a05);
+  a01=casadi_fmax(a01,a17);
+  a01=(a01<=a00);
+  a15=14.;
+  a15=(a01?a15:0);
+  a01=(!a01);
+  a16=casadi_fmax(a16,a17);
+  a16=(a16<=a05);
+  a05=15.;
+  a05=(a16?a05:0);
+  a16=(!a16);
+  a19=(a19<=a17);
+  a17=17.;
+  a17=(a19?a17:0);
+  a19=(!a19);
+  a02=18.;
+  a19=(a19?a02:0);
+  a17=(a17+a19);
+  a16=(a16?a17:0);
+  a05=(a05+a16);
+  a01=(a01?a05:0);
+  a15=(a15+a01);
+  if (res[0]!=0) res[0][2]=a15;
+  a15=16.;
+  if (res[0]!=0) res[0][3]=a15;
+  a15=arg[0]? arg[0][0] : 0;
+  a01=(a15==a00);
+  a07=(a00<=a07);
+  a18=(a00<=a18);
+  a13=(a00<a13);
+  a05=arg[0]? arg[0][12] : 0;
+  a03=(a03*a05);
+  a16=(a04*a09);
+  a16=(a16*a06);
+  a17=(a03+a16);
+  a19=arg[0]? arg[0][13] : 0;
+  a19=(a04*a19);
+  a17=(a17+a19);
+  a02=arg[0]? arg[0][14] : 0;
+  a12=(a12*a02);
+  a17=(a17+a12);
+  a17=(a00<a17);
+  a09=(a09*a05);
+  a03=(a03+a09);
+  a10=(a04*a10);
+  a10=(a10*a08);
+  a10=(a10*a06);
+  a03=(a03+a10);
+  a03=(a03+a16);
+  a03=(a03+a19);
+  a03=(a03+a12);
+  a14=(a14*a02);
+  a03=(a03+a14);
+  a14=arg[0]? arg[0][11] : 0;
+  a03=(a03+a14);
+  a14=(a00<a03);
+  a04=(a04-a03);
+  a03=arg[0]? arg[0][15] : 0;
+  a04=(a04+a03);
+  a00=(a00<a04);
+  a00=(!a00);
+  a04=13.;
+  a00=(a00?a04:0);
+  a00=(a14?a00:0);
+  a14=(!a14);
+  a04=12.;
+  a14=(a14?a04:0);
+  a00=(a00+a14);
+  a00=(a17?a00:0);
+  a17=(!a17);
+  a14=11.;
+  a17=(a17?a14:0);
+  a00=(a00+a17);
+  a00=(a13?a00:0);
+  a13=(!a13);
+  a17=10.;
+  a13=(a13?a17:0);
+  a00=(a00+a13);
+  a00=(a18?a00:0);
+  a18=(!a18);
+  a13=9.;
+  a18=(a18?a13:0);
+  a00=(a00+a18);
+  a00=(a07?a00:0);
+  a07=(!a07);
+  a18=8.;
+  a07=(a07?a18:0);
+  a00=(a00+a07);
+  a00=(a01?a00:0);
+  a01=(!a01);
+  a01=(a01?a15:0);
+  a00=(a00+a01);
+  if (res[1]!=0) res[1][0]=a00;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_basin_pt(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
+  return casadi_f60(arg, res, iw, w, mem);
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_basin_pt_checkout(void) {
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_basin_pt_release(int mem) {
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_basin_pt_incref(void) {
+}
+
+CASADI_SYMBOL_EXPORT void rimless_cg_basin_pt_decref(void) {
+}
+
+CASADI_SYMBOL_EXPORT casadi_int rimless_cg_basin_pt_n_in(void) { return 3;}
+
+CASADI_SYMBOL_EXPORT casadi_int rimless_cg_basin_pt_n_out(void) { return 2;}
+
+CASADI_SYMBOL_EXPORT casadi_real rimless_cg_basin_pt_default_in(casadi_int i) {
+  switch (i) {
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rimless_cg_basin_pt_name_in(casadi_int i) {
+  switch (i) {
+    case 0: return "k";
+    case 1: return "u0";
+    case 2: return "t_set";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const char* rimless_cg_basin_pt_name_out(casadi_int i) {
+  switch (i) {
+    case 0: return "value";
+    case 1: return "status";
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rimless_cg_basin_pt_sparsity_in(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s15;
+    case 1: return casadi_s0;
+    case 2: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT const casadi_int* rimless_cg_basin_pt_sparsity_out(casadi_int i) {
+  switch (i) {
+    case 0: return casadi_s2;
+    case 1: return casadi_s0;
+    default: return 0;
+  }
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_basin_pt_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 3;
+  if (sz_res) *sz_res = 2;
+  if (sz_iw) *sz_iw = 0;
+  if (sz_w) *sz_w = 0;
+  return 0;
+}
+
+CASADI_SYMBOL_EXPORT int rimless_cg_basin_pt_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {
+  if (sz_arg) *sz_arg = 3*sizeof(const casadi_real*);
+  if (sz_res) *sz_res = 2*sizeof(casadi_real*);
+  if (sz_iw) *sz_iw = 0*sizeof(casadi_int);
+  if (sz_w) *sz_w = 0*sizeof(casadi_real);
+  return 0;
+}
+
+/* rimless_cg_deadbeat_u0_candidate:(M,l,g,alpha,phi,t_set)->(value,status) */
+static int casadi_f61(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16, a17, a18, a19, a20, a21;
   a00=1.2500000000000000e-01;
@@ -8784,7 +14282,7 @@ static int casadi_f40(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int rimless_cg_deadbeat_u0_candidate(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f40(arg, res, iw, w, mem);
+  return casadi_f61(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int rimless_cg_deadbeat_u0_candidate_checkout(void) {
@@ -8867,7 +14365,7 @@ CASADI_SYMBOL_EXPORT int rimless_cg_deadbeat_u0_candidate_work_bytes(casadi_int 
 }
 
 /* rimless_cg_deadbeat_u0_candidate_pre:(M,l,g,alpha,phi)->(k[7]) */
-static int casadi_f41(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f62(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a00, a01, a02, a03, a04, a05, a06, a07, a08, a09, a10, a11;
   casadi_real a12, a13, a14, a15, a16;
   a00=0.;
@@ -8984,7 +14482,7 @@ static int casadi_f41(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int rimless_cg_deadbeat_u0_candidate_pre(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f41(arg, res, iw, w, mem);
+  return casadi_f62(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int rimless_cg_deadbeat_u0_candidate_pre_checkout(void) {
@@ -9041,7 +14539,7 @@ CASADI_SYMBOL_EXPORT const casadi_int* rimless_cg_deadbeat_u0_candidate_pre_spar
 
 CASADI_SYMBOL_EXPORT const casadi_int* rimless_cg_deadbeat_u0_candidate_pre_sparsity_out(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s11;
+    case 0: return casadi_s16;
     default: return 0;
   }
 }
@@ -9063,7 +14561,7 @@ CASADI_SYMBOL_EXPORT int rimless_cg_deadbeat_u0_candidate_pre_work_bytes(casadi_
 }
 
 /* rimless_cg_deadbeat_u0_candidate_pt:(k[7],t_set)->(value,status) */
-static int casadi_f42(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
+static int casadi_f63(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem) {
   casadi_real a0, a1, a2, a3, a4, a5, a6, a7;
   a0=1.2500000000000000e-01;
   a1=arg[1]? arg[1][0] : 0;
@@ -9107,7 +14605,7 @@ static int casadi_f42(const casadi_real** arg, casadi_real** res, casadi_int* iw
 }
 
 CASADI_SYMBOL_EXPORT int rimless_cg_deadbeat_u0_candidate_pt(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem){
-  return casadi_f42(arg, res, iw, w, mem);
+  return casadi_f63(arg, res, iw, w, mem);
 }
 
 CASADI_SYMBOL_EXPORT int rimless_cg_deadbeat_u0_candidate_pt_checkout(void) {
@@ -9151,7 +14649,7 @@ CASADI_SYMBOL_EXPORT const char* rimless_cg_deadbeat_u0_candidate_pt_name_out(ca
 
 CASADI_SYMBOL_EXPORT const casadi_int* rimless_cg_deadbeat_u0_candidate_pt_sparsity_in(casadi_int i) {
   switch (i) {
-    case 0: return casadi_s11;
+    case 0: return casadi_s16;
     case 1: return casadi_s0;
     default: return 0;
   }

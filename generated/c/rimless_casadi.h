@@ -738,6 +738,384 @@ int rimless_cg_deadbeat_u0_pt_work_bytes(casadi_int *sz_arg, casadi_int* sz_res,
 #define rimless_cg_deadbeat_u0_pt_SZ_RES 2
 #define rimless_cg_deadbeat_u0_pt_SZ_IW 0
 #define rimless_cg_deadbeat_u0_pt_SZ_W 0
+int rimless_cg_steady_post_impact_velocity(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int rimless_cg_steady_post_impact_velocity_checkout(void);
+void rimless_cg_steady_post_impact_velocity_release(int mem);
+void rimless_cg_steady_post_impact_velocity_incref(void);
+void rimless_cg_steady_post_impact_velocity_decref(void);
+casadi_int rimless_cg_steady_post_impact_velocity_n_in(void);
+casadi_int rimless_cg_steady_post_impact_velocity_n_out(void);
+casadi_real rimless_cg_steady_post_impact_velocity_default_in(casadi_int i);
+const char* rimless_cg_steady_post_impact_velocity_name_in(casadi_int i);
+const char* rimless_cg_steady_post_impact_velocity_name_out(casadi_int i);
+const casadi_int* rimless_cg_steady_post_impact_velocity_sparsity_in(casadi_int i);
+const casadi_int* rimless_cg_steady_post_impact_velocity_sparsity_out(casadi_int i);
+int rimless_cg_steady_post_impact_velocity_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int rimless_cg_steady_post_impact_velocity_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define rimless_cg_steady_post_impact_velocity_SZ_ARG 7
+#define rimless_cg_steady_post_impact_velocity_SZ_RES 2
+#define rimless_cg_steady_post_impact_velocity_SZ_IW 0
+#define rimless_cg_steady_post_impact_velocity_SZ_W 0
+int rimless_cg_steady_post_impact_velocity_pre(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int rimless_cg_steady_post_impact_velocity_pre_checkout(void);
+void rimless_cg_steady_post_impact_velocity_pre_release(int mem);
+void rimless_cg_steady_post_impact_velocity_pre_incref(void);
+void rimless_cg_steady_post_impact_velocity_pre_decref(void);
+casadi_int rimless_cg_steady_post_impact_velocity_pre_n_in(void);
+casadi_int rimless_cg_steady_post_impact_velocity_pre_n_out(void);
+casadi_real rimless_cg_steady_post_impact_velocity_pre_default_in(casadi_int i);
+const char* rimless_cg_steady_post_impact_velocity_pre_name_in(casadi_int i);
+const char* rimless_cg_steady_post_impact_velocity_pre_name_out(casadi_int i);
+const casadi_int* rimless_cg_steady_post_impact_velocity_pre_sparsity_in(casadi_int i);
+const casadi_int* rimless_cg_steady_post_impact_velocity_pre_sparsity_out(casadi_int i);
+int rimless_cg_steady_post_impact_velocity_pre_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int rimless_cg_steady_post_impact_velocity_pre_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define rimless_cg_steady_post_impact_velocity_pre_SZ_ARG 5
+#define rimless_cg_steady_post_impact_velocity_pre_SZ_RES 1
+#define rimless_cg_steady_post_impact_velocity_pre_SZ_IW 0
+#define rimless_cg_steady_post_impact_velocity_pre_SZ_W 0
+int rimless_cg_steady_post_impact_velocity_pt(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int rimless_cg_steady_post_impact_velocity_pt_checkout(void);
+void rimless_cg_steady_post_impact_velocity_pt_release(int mem);
+void rimless_cg_steady_post_impact_velocity_pt_incref(void);
+void rimless_cg_steady_post_impact_velocity_pt_decref(void);
+casadi_int rimless_cg_steady_post_impact_velocity_pt_n_in(void);
+casadi_int rimless_cg_steady_post_impact_velocity_pt_n_out(void);
+casadi_real rimless_cg_steady_post_impact_velocity_pt_default_in(casadi_int i);
+const char* rimless_cg_steady_post_impact_velocity_pt_name_in(casadi_int i);
+const char* rimless_cg_steady_post_impact_velocity_pt_name_out(casadi_int i);
+const casadi_int* rimless_cg_steady_post_impact_velocity_pt_sparsity_in(casadi_int i);
+const casadi_int* rimless_cg_steady_post_impact_velocity_pt_sparsity_out(casadi_int i);
+int rimless_cg_steady_post_impact_velocity_pt_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int rimless_cg_steady_post_impact_velocity_pt_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define rimless_cg_steady_post_impact_velocity_pt_SZ_ARG 3
+#define rimless_cg_steady_post_impact_velocity_pt_SZ_RES 2
+#define rimless_cg_steady_post_impact_velocity_pt_SZ_IW 0
+#define rimless_cg_steady_post_impact_velocity_pt_SZ_W 0
+int rimless_cg_step_map(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int rimless_cg_step_map_checkout(void);
+void rimless_cg_step_map_release(int mem);
+void rimless_cg_step_map_incref(void);
+void rimless_cg_step_map_decref(void);
+casadi_int rimless_cg_step_map_n_in(void);
+casadi_int rimless_cg_step_map_n_out(void);
+casadi_real rimless_cg_step_map_default_in(casadi_int i);
+const char* rimless_cg_step_map_name_in(casadi_int i);
+const char* rimless_cg_step_map_name_out(casadi_int i);
+const casadi_int* rimless_cg_step_map_sparsity_in(casadi_int i);
+const casadi_int* rimless_cg_step_map_sparsity_out(casadi_int i);
+int rimless_cg_step_map_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int rimless_cg_step_map_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define rimless_cg_step_map_SZ_ARG 8
+#define rimless_cg_step_map_SZ_RES 2
+#define rimless_cg_step_map_SZ_IW 0
+#define rimless_cg_step_map_SZ_W 0
+int rimless_cg_step_map_pre(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int rimless_cg_step_map_pre_checkout(void);
+void rimless_cg_step_map_pre_release(int mem);
+void rimless_cg_step_map_pre_incref(void);
+void rimless_cg_step_map_pre_decref(void);
+casadi_int rimless_cg_step_map_pre_n_in(void);
+casadi_int rimless_cg_step_map_pre_n_out(void);
+casadi_real rimless_cg_step_map_pre_default_in(casadi_int i);
+const char* rimless_cg_step_map_pre_name_in(casadi_int i);
+const char* rimless_cg_step_map_pre_name_out(casadi_int i);
+const casadi_int* rimless_cg_step_map_pre_sparsity_in(casadi_int i);
+const casadi_int* rimless_cg_step_map_pre_sparsity_out(casadi_int i);
+int rimless_cg_step_map_pre_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int rimless_cg_step_map_pre_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define rimless_cg_step_map_pre_SZ_ARG 5
+#define rimless_cg_step_map_pre_SZ_RES 1
+#define rimless_cg_step_map_pre_SZ_IW 0
+#define rimless_cg_step_map_pre_SZ_W 0
+int rimless_cg_step_map_pt(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int rimless_cg_step_map_pt_checkout(void);
+void rimless_cg_step_map_pt_release(int mem);
+void rimless_cg_step_map_pt_incref(void);
+void rimless_cg_step_map_pt_decref(void);
+casadi_int rimless_cg_step_map_pt_n_in(void);
+casadi_int rimless_cg_step_map_pt_n_out(void);
+casadi_real rimless_cg_step_map_pt_default_in(casadi_int i);
+const char* rimless_cg_step_map_pt_name_in(casadi_int i);
+const char* rimless_cg_step_map_pt_name_out(casadi_int i);
+const casadi_int* rimless_cg_step_map_pt_sparsity_in(casadi_int i);
+const casadi_int* rimless_cg_step_map_pt_sparsity_out(casadi_int i);
+int rimless_cg_step_map_pt_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int rimless_cg_step_map_pt_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define rimless_cg_step_map_pt_SZ_ARG 4
+#define rimless_cg_step_map_pt_SZ_RES 2
+#define rimless_cg_step_map_pt_SZ_IW 0
+#define rimless_cg_step_map_pt_SZ_W 0
+int rimless_cg_pre_impact_velocity(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int rimless_cg_pre_impact_velocity_checkout(void);
+void rimless_cg_pre_impact_velocity_release(int mem);
+void rimless_cg_pre_impact_velocity_incref(void);
+void rimless_cg_pre_impact_velocity_decref(void);
+casadi_int rimless_cg_pre_impact_velocity_n_in(void);
+casadi_int rimless_cg_pre_impact_velocity_n_out(void);
+casadi_real rimless_cg_pre_impact_velocity_default_in(casadi_int i);
+const char* rimless_cg_pre_impact_velocity_name_in(casadi_int i);
+const char* rimless_cg_pre_impact_velocity_name_out(casadi_int i);
+const casadi_int* rimless_cg_pre_impact_velocity_sparsity_in(casadi_int i);
+const casadi_int* rimless_cg_pre_impact_velocity_sparsity_out(casadi_int i);
+int rimless_cg_pre_impact_velocity_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int rimless_cg_pre_impact_velocity_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define rimless_cg_pre_impact_velocity_SZ_ARG 8
+#define rimless_cg_pre_impact_velocity_SZ_RES 2
+#define rimless_cg_pre_impact_velocity_SZ_IW 0
+#define rimless_cg_pre_impact_velocity_SZ_W 0
+int rimless_cg_pre_impact_velocity_pre(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int rimless_cg_pre_impact_velocity_pre_checkout(void);
+void rimless_cg_pre_impact_velocity_pre_release(int mem);
+void rimless_cg_pre_impact_velocity_pre_incref(void);
+void rimless_cg_pre_impact_velocity_pre_decref(void);
+casadi_int rimless_cg_pre_impact_velocity_pre_n_in(void);
+casadi_int rimless_cg_pre_impact_velocity_pre_n_out(void);
+casadi_real rimless_cg_pre_impact_velocity_pre_default_in(casadi_int i);
+const char* rimless_cg_pre_impact_velocity_pre_name_in(casadi_int i);
+const char* rimless_cg_pre_impact_velocity_pre_name_out(casadi_int i);
+const casadi_int* rimless_cg_pre_impact_velocity_pre_sparsity_in(casadi_int i);
+const casadi_int* rimless_cg_pre_impact_velocity_pre_sparsity_out(casadi_int i);
+int rimless_cg_pre_impact_velocity_pre_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int rimless_cg_pre_impact_velocity_pre_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define rimless_cg_pre_impact_velocity_pre_SZ_ARG 5
+#define rimless_cg_pre_impact_velocity_pre_SZ_RES 1
+#define rimless_cg_pre_impact_velocity_pre_SZ_IW 0
+#define rimless_cg_pre_impact_velocity_pre_SZ_W 0
+int rimless_cg_pre_impact_velocity_pt(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int rimless_cg_pre_impact_velocity_pt_checkout(void);
+void rimless_cg_pre_impact_velocity_pt_release(int mem);
+void rimless_cg_pre_impact_velocity_pt_incref(void);
+void rimless_cg_pre_impact_velocity_pt_decref(void);
+casadi_int rimless_cg_pre_impact_velocity_pt_n_in(void);
+casadi_int rimless_cg_pre_impact_velocity_pt_n_out(void);
+casadi_real rimless_cg_pre_impact_velocity_pt_default_in(casadi_int i);
+const char* rimless_cg_pre_impact_velocity_pt_name_in(casadi_int i);
+const char* rimless_cg_pre_impact_velocity_pt_name_out(casadi_int i);
+const casadi_int* rimless_cg_pre_impact_velocity_pt_sparsity_in(casadi_int i);
+const casadi_int* rimless_cg_pre_impact_velocity_pt_sparsity_out(casadi_int i);
+int rimless_cg_pre_impact_velocity_pt_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int rimless_cg_pre_impact_velocity_pt_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define rimless_cg_pre_impact_velocity_pt_SZ_ARG 4
+#define rimless_cg_pre_impact_velocity_pt_SZ_RES 2
+#define rimless_cg_pre_impact_velocity_pt_SZ_IW 0
+#define rimless_cg_pre_impact_velocity_pt_SZ_W 0
+int rimless_cg_step_multiplier(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int rimless_cg_step_multiplier_checkout(void);
+void rimless_cg_step_multiplier_release(int mem);
+void rimless_cg_step_multiplier_incref(void);
+void rimless_cg_step_multiplier_decref(void);
+casadi_int rimless_cg_step_multiplier_n_in(void);
+casadi_int rimless_cg_step_multiplier_n_out(void);
+casadi_real rimless_cg_step_multiplier_default_in(casadi_int i);
+const char* rimless_cg_step_multiplier_name_in(casadi_int i);
+const char* rimless_cg_step_multiplier_name_out(casadi_int i);
+const casadi_int* rimless_cg_step_multiplier_sparsity_in(casadi_int i);
+const casadi_int* rimless_cg_step_multiplier_sparsity_out(casadi_int i);
+int rimless_cg_step_multiplier_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int rimless_cg_step_multiplier_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define rimless_cg_step_multiplier_SZ_ARG 8
+#define rimless_cg_step_multiplier_SZ_RES 2
+#define rimless_cg_step_multiplier_SZ_IW 0
+#define rimless_cg_step_multiplier_SZ_W 0
+int rimless_cg_step_multiplier_pre(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int rimless_cg_step_multiplier_pre_checkout(void);
+void rimless_cg_step_multiplier_pre_release(int mem);
+void rimless_cg_step_multiplier_pre_incref(void);
+void rimless_cg_step_multiplier_pre_decref(void);
+casadi_int rimless_cg_step_multiplier_pre_n_in(void);
+casadi_int rimless_cg_step_multiplier_pre_n_out(void);
+casadi_real rimless_cg_step_multiplier_pre_default_in(casadi_int i);
+const char* rimless_cg_step_multiplier_pre_name_in(casadi_int i);
+const char* rimless_cg_step_multiplier_pre_name_out(casadi_int i);
+const casadi_int* rimless_cg_step_multiplier_pre_sparsity_in(casadi_int i);
+const casadi_int* rimless_cg_step_multiplier_pre_sparsity_out(casadi_int i);
+int rimless_cg_step_multiplier_pre_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int rimless_cg_step_multiplier_pre_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define rimless_cg_step_multiplier_pre_SZ_ARG 5
+#define rimless_cg_step_multiplier_pre_SZ_RES 1
+#define rimless_cg_step_multiplier_pre_SZ_IW 0
+#define rimless_cg_step_multiplier_pre_SZ_W 0
+int rimless_cg_step_multiplier_pt(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int rimless_cg_step_multiplier_pt_checkout(void);
+void rimless_cg_step_multiplier_pt_release(int mem);
+void rimless_cg_step_multiplier_pt_incref(void);
+void rimless_cg_step_multiplier_pt_decref(void);
+casadi_int rimless_cg_step_multiplier_pt_n_in(void);
+casadi_int rimless_cg_step_multiplier_pt_n_out(void);
+casadi_real rimless_cg_step_multiplier_pt_default_in(casadi_int i);
+const char* rimless_cg_step_multiplier_pt_name_in(casadi_int i);
+const char* rimless_cg_step_multiplier_pt_name_out(casadi_int i);
+const casadi_int* rimless_cg_step_multiplier_pt_sparsity_in(casadi_int i);
+const casadi_int* rimless_cg_step_multiplier_pt_sparsity_out(casadi_int i);
+int rimless_cg_step_multiplier_pt_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int rimless_cg_step_multiplier_pt_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define rimless_cg_step_multiplier_pt_SZ_ARG 4
+#define rimless_cg_step_multiplier_pt_SZ_RES 2
+#define rimless_cg_step_multiplier_pt_SZ_IW 0
+#define rimless_cg_step_multiplier_pt_SZ_W 0
+int rimless_cg_qbar_second_order(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int rimless_cg_qbar_second_order_checkout(void);
+void rimless_cg_qbar_second_order_release(int mem);
+void rimless_cg_qbar_second_order_incref(void);
+void rimless_cg_qbar_second_order_decref(void);
+casadi_int rimless_cg_qbar_second_order_n_in(void);
+casadi_int rimless_cg_qbar_second_order_n_out(void);
+casadi_real rimless_cg_qbar_second_order_default_in(casadi_int i);
+const char* rimless_cg_qbar_second_order_name_in(casadi_int i);
+const char* rimless_cg_qbar_second_order_name_out(casadi_int i);
+const casadi_int* rimless_cg_qbar_second_order_sparsity_in(casadi_int i);
+const casadi_int* rimless_cg_qbar_second_order_sparsity_out(casadi_int i);
+int rimless_cg_qbar_second_order_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int rimless_cg_qbar_second_order_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define rimless_cg_qbar_second_order_SZ_ARG 7
+#define rimless_cg_qbar_second_order_SZ_RES 2
+#define rimless_cg_qbar_second_order_SZ_IW 0
+#define rimless_cg_qbar_second_order_SZ_W 0
+int rimless_cg_qbar_second_order_pre(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int rimless_cg_qbar_second_order_pre_checkout(void);
+void rimless_cg_qbar_second_order_pre_release(int mem);
+void rimless_cg_qbar_second_order_pre_incref(void);
+void rimless_cg_qbar_second_order_pre_decref(void);
+casadi_int rimless_cg_qbar_second_order_pre_n_in(void);
+casadi_int rimless_cg_qbar_second_order_pre_n_out(void);
+casadi_real rimless_cg_qbar_second_order_pre_default_in(casadi_int i);
+const char* rimless_cg_qbar_second_order_pre_name_in(casadi_int i);
+const char* rimless_cg_qbar_second_order_pre_name_out(casadi_int i);
+const casadi_int* rimless_cg_qbar_second_order_pre_sparsity_in(casadi_int i);
+const casadi_int* rimless_cg_qbar_second_order_pre_sparsity_out(casadi_int i);
+int rimless_cg_qbar_second_order_pre_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int rimless_cg_qbar_second_order_pre_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define rimless_cg_qbar_second_order_pre_SZ_ARG 5
+#define rimless_cg_qbar_second_order_pre_SZ_RES 1
+#define rimless_cg_qbar_second_order_pre_SZ_IW 0
+#define rimless_cg_qbar_second_order_pre_SZ_W 0
+int rimless_cg_qbar_second_order_pt(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int rimless_cg_qbar_second_order_pt_checkout(void);
+void rimless_cg_qbar_second_order_pt_release(int mem);
+void rimless_cg_qbar_second_order_pt_incref(void);
+void rimless_cg_qbar_second_order_pt_decref(void);
+casadi_int rimless_cg_qbar_second_order_pt_n_in(void);
+casadi_int rimless_cg_qbar_second_order_pt_n_out(void);
+casadi_real rimless_cg_qbar_second_order_pt_default_in(casadi_int i);
+const char* rimless_cg_qbar_second_order_pt_name_in(casadi_int i);
+const char* rimless_cg_qbar_second_order_pt_name_out(casadi_int i);
+const casadi_int* rimless_cg_qbar_second_order_pt_sparsity_in(casadi_int i);
+const casadi_int* rimless_cg_qbar_second_order_pt_sparsity_out(casadi_int i);
+int rimless_cg_qbar_second_order_pt_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int rimless_cg_qbar_second_order_pt_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define rimless_cg_qbar_second_order_pt_SZ_ARG 3
+#define rimless_cg_qbar_second_order_pt_SZ_RES 2
+#define rimless_cg_qbar_second_order_pt_SZ_IW 0
+#define rimless_cg_qbar_second_order_pt_SZ_W 0
+int rimless_cg_paper_qbar_second_order(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int rimless_cg_paper_qbar_second_order_checkout(void);
+void rimless_cg_paper_qbar_second_order_release(int mem);
+void rimless_cg_paper_qbar_second_order_incref(void);
+void rimless_cg_paper_qbar_second_order_decref(void);
+casadi_int rimless_cg_paper_qbar_second_order_n_in(void);
+casadi_int rimless_cg_paper_qbar_second_order_n_out(void);
+casadi_real rimless_cg_paper_qbar_second_order_default_in(casadi_int i);
+const char* rimless_cg_paper_qbar_second_order_name_in(casadi_int i);
+const char* rimless_cg_paper_qbar_second_order_name_out(casadi_int i);
+const casadi_int* rimless_cg_paper_qbar_second_order_sparsity_in(casadi_int i);
+const casadi_int* rimless_cg_paper_qbar_second_order_sparsity_out(casadi_int i);
+int rimless_cg_paper_qbar_second_order_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int rimless_cg_paper_qbar_second_order_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define rimless_cg_paper_qbar_second_order_SZ_ARG 9
+#define rimless_cg_paper_qbar_second_order_SZ_RES 2
+#define rimless_cg_paper_qbar_second_order_SZ_IW 0
+#define rimless_cg_paper_qbar_second_order_SZ_W 0
+int rimless_cg_paper_qbar_second_order_pre(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int rimless_cg_paper_qbar_second_order_pre_checkout(void);
+void rimless_cg_paper_qbar_second_order_pre_release(int mem);
+void rimless_cg_paper_qbar_second_order_pre_incref(void);
+void rimless_cg_paper_qbar_second_order_pre_decref(void);
+casadi_int rimless_cg_paper_qbar_second_order_pre_n_in(void);
+casadi_int rimless_cg_paper_qbar_second_order_pre_n_out(void);
+casadi_real rimless_cg_paper_qbar_second_order_pre_default_in(casadi_int i);
+const char* rimless_cg_paper_qbar_second_order_pre_name_in(casadi_int i);
+const char* rimless_cg_paper_qbar_second_order_pre_name_out(casadi_int i);
+const casadi_int* rimless_cg_paper_qbar_second_order_pre_sparsity_in(casadi_int i);
+const casadi_int* rimless_cg_paper_qbar_second_order_pre_sparsity_out(casadi_int i);
+int rimless_cg_paper_qbar_second_order_pre_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int rimless_cg_paper_qbar_second_order_pre_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define rimless_cg_paper_qbar_second_order_pre_SZ_ARG 5
+#define rimless_cg_paper_qbar_second_order_pre_SZ_RES 1
+#define rimless_cg_paper_qbar_second_order_pre_SZ_IW 0
+#define rimless_cg_paper_qbar_second_order_pre_SZ_W 0
+int rimless_cg_paper_qbar_second_order_pt(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int rimless_cg_paper_qbar_second_order_pt_checkout(void);
+void rimless_cg_paper_qbar_second_order_pt_release(int mem);
+void rimless_cg_paper_qbar_second_order_pt_incref(void);
+void rimless_cg_paper_qbar_second_order_pt_decref(void);
+casadi_int rimless_cg_paper_qbar_second_order_pt_n_in(void);
+casadi_int rimless_cg_paper_qbar_second_order_pt_n_out(void);
+casadi_real rimless_cg_paper_qbar_second_order_pt_default_in(casadi_int i);
+const char* rimless_cg_paper_qbar_second_order_pt_name_in(casadi_int i);
+const char* rimless_cg_paper_qbar_second_order_pt_name_out(casadi_int i);
+const casadi_int* rimless_cg_paper_qbar_second_order_pt_sparsity_in(casadi_int i);
+const casadi_int* rimless_cg_paper_qbar_second_order_pt_sparsity_out(casadi_int i);
+int rimless_cg_paper_qbar_second_order_pt_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int rimless_cg_paper_qbar_second_order_pt_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define rimless_cg_paper_qbar_second_order_pt_SZ_ARG 5
+#define rimless_cg_paper_qbar_second_order_pt_SZ_RES 2
+#define rimless_cg_paper_qbar_second_order_pt_SZ_IW 0
+#define rimless_cg_paper_qbar_second_order_pt_SZ_W 0
+int rimless_cg_basin(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int rimless_cg_basin_checkout(void);
+void rimless_cg_basin_release(int mem);
+void rimless_cg_basin_incref(void);
+void rimless_cg_basin_decref(void);
+casadi_int rimless_cg_basin_n_in(void);
+casadi_int rimless_cg_basin_n_out(void);
+casadi_real rimless_cg_basin_default_in(casadi_int i);
+const char* rimless_cg_basin_name_in(casadi_int i);
+const char* rimless_cg_basin_name_out(casadi_int i);
+const casadi_int* rimless_cg_basin_sparsity_in(casadi_int i);
+const casadi_int* rimless_cg_basin_sparsity_out(casadi_int i);
+int rimless_cg_basin_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int rimless_cg_basin_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define rimless_cg_basin_SZ_ARG 7
+#define rimless_cg_basin_SZ_RES 2
+#define rimless_cg_basin_SZ_IW 0
+#define rimless_cg_basin_SZ_W 0
+int rimless_cg_basin_pre(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int rimless_cg_basin_pre_checkout(void);
+void rimless_cg_basin_pre_release(int mem);
+void rimless_cg_basin_pre_incref(void);
+void rimless_cg_basin_pre_decref(void);
+casadi_int rimless_cg_basin_pre_n_in(void);
+casadi_int rimless_cg_basin_pre_n_out(void);
+casadi_real rimless_cg_basin_pre_default_in(casadi_int i);
+const char* rimless_cg_basin_pre_name_in(casadi_int i);
+const char* rimless_cg_basin_pre_name_out(casadi_int i);
+const casadi_int* rimless_cg_basin_pre_sparsity_in(casadi_int i);
+const casadi_int* rimless_cg_basin_pre_sparsity_out(casadi_int i);
+int rimless_cg_basin_pre_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int rimless_cg_basin_pre_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define rimless_cg_basin_pre_SZ_ARG 5
+#define rimless_cg_basin_pre_SZ_RES 1
+#define rimless_cg_basin_pre_SZ_IW 0
+#define rimless_cg_basin_pre_SZ_W 0
+int rimless_cg_basin_pt(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int rimless_cg_basin_pt_checkout(void);
+void rimless_cg_basin_pt_release(int mem);
+void rimless_cg_basin_pt_incref(void);
+void rimless_cg_basin_pt_decref(void);
+casadi_int rimless_cg_basin_pt_n_in(void);
+casadi_int rimless_cg_basin_pt_n_out(void);
+casadi_real rimless_cg_basin_pt_default_in(casadi_int i);
+const char* rimless_cg_basin_pt_name_in(casadi_int i);
+const char* rimless_cg_basin_pt_name_out(casadi_int i);
+const casadi_int* rimless_cg_basin_pt_sparsity_in(casadi_int i);
+const casadi_int* rimless_cg_basin_pt_sparsity_out(casadi_int i);
+int rimless_cg_basin_pt_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int rimless_cg_basin_pt_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define rimless_cg_basin_pt_SZ_ARG 3
+#define rimless_cg_basin_pt_SZ_RES 2
+#define rimless_cg_basin_pt_SZ_IW 0
+#define rimless_cg_basin_pt_SZ_W 0
 int rimless_cg_deadbeat_u0_candidate(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int rimless_cg_deadbeat_u0_candidate_checkout(void);
 void rimless_cg_deadbeat_u0_candidate_release(int mem);
