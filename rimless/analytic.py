@@ -409,12 +409,17 @@ class Basin(tuple):
 
     ``low_reason`` and ``high_reason`` name the condition that bounds each end (the status names
     of `check`; ``BELOW_UNSTABLE_GAIT`` where the lower end is the unstable fixed point and
-    ``FLIGHT`` where the stance leg would leave the ground, nonlinear model).
+    ``FLIGHT`` where the stance leg would leave the ground, nonlinear model). ``low_step`` and
+    ``high_step`` say at which step a walk from just outside fails that way: 1 where the end bounds
+    the step itself, 2 or more where the end is a preimage of the other end (the step completes but
+    lands outside the basin, as when Q̄ < 0 makes the map decreasing).
     """
 
-    def __new__(cls, low: float, high: float, low_reason: str, high_reason: str):
+    def __new__(cls, low: float, high: float, low_reason: str, high_reason: str,
+                low_step: int = 1, high_step: int = 1):
         self = super().__new__(cls, (float(low), float(high)))
         self.low_reason, self.high_reason = low_reason, high_reason
+        self.low_step, self.high_step = int(low_step), int(high_step)
         return self
 
     @property
@@ -426,7 +431,49 @@ class Basin(tuple):
         return self[1]
 
     def __repr__(self) -> str:
-        return f"Basin(low={self[0]!r} [{self.low_reason}], high={self[1]!r} [{self.high_reason}])"
+        return (f"Basin(low={self[0]!r} [{self.low_reason}, step {self.low_step}], "
+                f"high={self[1]!r} [{self.high_reason}, step {self.high_step}])")
+
+
+# Pull-backs allowed before the basin is invariant. The map is a contraction on the valid interval
+# in every case met (|P'| < cos α there unless an unstable gait bounds it), which has no 2-cycle,
+# so the nested intervals stop shrinking after a few pull-backs; more means something is wrong.
+BASIN_MAX_PULLBACKS = 20
+BASIN_XTOL = 1e-13   # brentq tolerance on θ̇⁺ [rad/s]
+BASIN_INSIDE = 1e-6   # relative distance inside an end at which the map is evaluated (> BASIN_XTOL). At a
+#                       reversal end the simulator's barrier margin ½θ̇² + V(θ) - V(0) is lost in the
+#                       rounding of V (~ω²) until θ̇(T_set) ~ 1e-7, i.e. 1e-7 inside the end.
+
+
+def invariant_basin(first: Basin, step, v_star: float) -> Basin:
+    """The largest interval around the gait v* that the step map `step` keeps inside itself.
+
+    `first` is the interval on which a step completes (and no unstable gait lies between its lower
+    end and v*). Where the map sends an end outside the interval (P(low) > high or P(high) < low,
+    as on a decreasing branch), that end is pulled back to the preimage of the other end on its
+    side of v* (brentq on `step`), and the reason is the other end's, one step later. Repeated
+    until P(low) ≤ high and P(high) ≥ low. Used by both `basin` and `rimless.hybrid.basin`.
+    """
+    from scipy.optimize import brentq
+    lo, hi = first.low, first.high
+    lo_reason, hi_reason, lo_step, hi_step = first.low_reason, first.high_reason, first.low_step, first.high_step
+
+    def inside(v, side):
+        # A root is found to BASIN_XTOL and may lie on the failing side: evaluate just inside.
+        return v + side * BASIN_INSIDE * max(1.0, abs(v))
+
+    for _ in range(BASIN_MAX_PULLBACKS):
+        p_lo = step(inside(lo, +1))
+        p_hi = step(inside(hi, -1)) if np.isfinite(hi) else -np.inf
+        if p_lo > hi:
+            lo = brentq(lambda v: step(v) - hi, inside(lo, +1), v_star, xtol=BASIN_XTOL)
+            lo_reason, lo_step = hi_reason, hi_step + 1
+        elif np.isfinite(hi) and p_hi < lo:
+            hi = brentq(lambda v: step(v) - lo, v_star, inside(hi, -1), xtol=BASIN_XTOL)
+            hi_reason, hi_step = lo_reason, lo_step + 1
+        else:
+            return Basin(lo, hi, lo_reason, hi_reason, lo_step, hi_step)
+    raise GaitError("NO_FIXED_POINT", f"basin: no invariant interval after {BASIN_MAX_PULLBACKS} pull-backs")
 
 
 def basin(u0: float, t_set: float, params=None) -> Basin:
@@ -436,7 +483,10 @@ def basin(u0: float, t_set: float, params=None) -> Basin:
     end is the largest of: θ̇⁺ = 0, the velocity below which the walker falls back before T_set,
     the one below which it cannot pass the barrier after T_set, and the unstable fixed point (the
     smaller root of (40)), if positive. Its upper end is the velocity above which the impact comes
-    before T_set. Between them the step map is increasing with one fixed point.
+    before T_set. That interval comes from the generated C function (`rimless_basin`). Where the
+    map sends one end beyond the other (Q̄ < 0, the map decreasing), the end is replaced by the
+    preimage of the other end (`invariant_basin`, brentq on the closed-form map), so that the
+    interval is mapped into itself.
 
     Parameters
     ----------
@@ -457,11 +507,16 @@ def basin(u0: float, t_set: float, params=None) -> Basin:
     GaitError
         Where the gait does not exist (the reasons of `check`).
     """
-    low, high, low_code, high_code = _call("basin", (float(u0), float(t_set)), params)
-    return Basin(low, high, _STATUS_NAMES[int(low_code)], _STATUS_NAMES[int(high_code)])
+    u0, t_set = float(u0), float(t_set)
+    low, high, low_code, high_code = _call("basin", (u0, t_set), params)
+    first = Basin(low, high, _STATUS_NAMES[int(low_code)], _STATUS_NAMES[int(high_code)])
+    return invariant_basin(first, lambda v: step_map(v, u0, t_set, params),
+                           steady_post_impact_velocity(u0, t_set, params))
 
 
 def basin_arrays(u0, t_set, params=None) -> tuple[np.ndarray, np.ndarray]:
-    """(low, high) of `basin` over arrays of u0 [N m] and t_set [s]: one C call, NaN where no gait."""
+    """(low, high) of the C closed form over arrays of u0 [N m] and t_set [s], one C call, NaN
+    where no gait: the interval on which a step completes, before `invariant_basin` (equal to
+    `basin` wherever P maps it into itself, in particular wherever Q̄ ≥ 0 and P(low) ≤ high)."""
     low, high, _, _ = _call("basin", (u0, t_set), params, vector=True)
     return np.asarray(low), np.asarray(high)

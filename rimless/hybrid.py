@@ -504,3 +504,207 @@ def deadbeat_u0(t_set: float, params: Params | None = None, model: str = "nonlin
         u -= q / dq
     raise _fail("NO_FIXED_POINT", f"deadbeat Newton did not converge in {max_iter} iterations (Qbar = {q:.3g})",
                 u, t_set, params, model)
+
+
+# ---- The step map by the energy argument, and the basin of attraction (issue #12) -------------
+# Once the torque ends the stance is conservative, so the pre-impact velocity follows from the
+# state at T_set alone: θ̇⁻ = √(2(E(x(T_set)) - E(θ⁻, 0))), E the derivation's stance energy
+# (generated/casadi/stance_energy_*.casadi). Only the torque phase is integrated (CVODES).
+
+BASIN_SEARCH_FACTOR = 2.0      # bracket search: multiply or divide θ̇⁺ by this until a condition fails
+BASIN_SEARCH_STEPS = 40        # down to 2^-40 θ̇⁺*, up to 2^40 θ̇⁺*: beyond, the condition does not bound
+BASIN_UNSTABLE_GRID = 64       # samples of P(v) - v below the gait, to find an unstable fixed point
+BASIN_XTOL = 1e-13             # brentq tolerance on θ̇⁺ [rad/s], relative 4 eps on top
+
+
+def _torque_end(v: float, u0: float, t_set: float, params: Params, model: str) -> np.ndarray:
+    """States at the torque phase's samples (2, TORQUE_SAMPLES) from θ̇⁺ = v; the last is x(T_set)."""
+    m = _machinery(model)
+    th_plus = _impact(params)[0]
+    return np.array(m["flow_grid"](x0=[th_plus, v], p=[t_set, u0, *_param_vector(params)])["xf"])
+
+
+def _passive_by_energy(x_T: np.ndarray, params: Params, model: str) -> np.ndarray:
+    """States (θ, θ̇) at the passive phase's angle samples, θ̇ from the conserved energy."""
+    energy = _load(f"stance_energy_{model}")
+    p = _param_vector(params)
+    th_minus = _impact(params)[1]
+    theta = x_T[0] + np.linspace(0, 1, PASSIVE_SAMPLES + 1)[1:] * (th_minus - x_T[0])
+    e_T = float(energy(x_T[0], x_T[1], *p))
+    rest = np.array(energy.map(theta.size)(theta, np.zeros_like(theta), *p)).ravel()
+    return np.vstack([theta, np.sqrt(np.maximum(2 * (e_T - rest), 0.0))])
+
+
+def _min_normal_reaction(v: float, u0: float, t_set: float, params: Params, model: str) -> float:
+    """The smallest slope-normal reaction over the step's samples (those `step` checks) [N]."""
+    states = np.hstack([np.array([[_impact(params)[0]], [v]]), _torque_end(v, u0, t_set, params, model)])
+    passive = _passive_by_energy(states[:, -1], params, model)
+    th, thd = np.hstack([states[0], passive[0]]), np.hstack([states[1], passive[1]])
+    u = np.hstack([np.full(states.shape[1], u0), np.zeros(passive.shape[1])])
+    normal = _load("normal_reaction").map(th.size)
+    return float(np.min(np.array(normal(th, thd, u, *_param_vector(params)))))
+
+
+def step_map(thd_plus: float, u0: float, t_set: float, params: Params | None = None,
+             model: str = "nonlinear") -> float:
+    """P(θ̇⁺): the next post-impact velocity, by the energy argument with the torque phase integrated.
+
+    The torque phase is integrated by CVODES; the passive phase is not: the pre-impact velocity
+    follows from the stance energy conserved after T_set. The step is checked like `step` (falls
+    back, settling time, barrier, and flight in the nonlinear model).
+
+    Parameters
+    ----------
+    thd_plus : float
+        Post-impact velocity θ̇⁺_i [rad/s].
+    u0 : float
+        Torque [N m].
+    t_set : float
+        Settling time [s].
+    params : Params, optional
+    model : {"nonlinear", "linear"}
+
+    Returns
+    -------
+    float
+        θ̇⁺_{i+1} = cos α θ̇⁻_{i+1} [rad/s].
+
+    Raises
+    ------
+    GaitError
+        With the reason `step` would give (FALLS_BACK, SETTLING_TIME, FLIGHT, ...).
+    """
+    _check_model(model)
+    params = params or default_params()
+    thd_plus, u0, t_set = float(thd_plus), float(u0), float(t_set)
+    _validate_inputs(u0, t_set, thd_plus)
+    m = _machinery(model)
+    p = _param_vector(params)
+    th_plus, th_minus, ratio = _impact(params)
+    states = _torque_end(thd_plus, u0, t_set, params, model)
+    x_T = states[:, -1]
+    if not np.all(np.isfinite(states)):
+        raise _fail("NONFINITE_RESULT", "torque phase did not integrate", u0, t_set, params, model)
+    if x_T[1] <= 0:
+        raise _fail("FALLS_BACK", f"walker falls back during the torque phase (velocity {x_T[1]:.3g} rad/s "
+                    "at T_set)", u0, t_set, params, model)
+    if x_T[0] >= th_minus:
+        raise _fail("SETTLING_TIME", "impact before T_set", u0, t_set, params, model)
+    margin = float(m["margin"](x_T[0], x_T[1], *p))
+    if margin <= 0:
+        raise _fail("FALLS_BACK", f"walker cannot pass the potential barrier after the torque phase "
+                    f"(energy margin {margin:.3g})", u0, t_set, params, model)
+    passive = _passive_by_energy(x_T, params, model)
+    if model == "nonlinear":
+        _check_flight(np.hstack([np.array([[th_plus], [thd_plus]]), states]), passive, u0, t_set, params, model)
+    return ratio * float(passive[1, -1])
+
+
+def _bracket(holds, v_star: float, direction: float) -> float | None:
+    """The first v = v* · FACTOR^(±k) at which `holds(v)` is False, or None within the search."""
+    v = v_star
+    for _ in range(BASIN_SEARCH_STEPS):
+        v = v * BASIN_SEARCH_FACTOR ** direction
+        if not holds(v):
+            return v
+    return None
+
+
+def basin(u0: float, t_set: float, params: Params | None = None, model: str = "nonlinear"):
+    """The basin of attraction of the gait: the interval of θ̇⁺ from which the walk converges to it.
+
+    The same energy argument as `rimless.analytic.basin`, with the torque phase integrated
+    (CVODES) instead of in closed form. Each end is the root (SciPy's brentq on the integrated
+    flow) of the condition that bounds it:
+
+    * below: θ̇(T_set) = 0 (STEP_NO_REVERSAL_TORQUE_PHASE), the energy margin over the barrier after
+      T_set = 0 (STEP_BARRIER_AFTER_TORQUE), θ̇⁺ = 0 (FORWARD_POST_IMPACT), or an unstable fixed point
+      of `step_map` (BELOW_UNSTABLE_GAIT), whichever is largest;
+    * above: θ(T_set) = θ⁻, the impact before T_set (STEP_SETTLING_TIME), or in the nonlinear model
+      a zero of the smallest normal reaction (FLIGHT), whichever is smallest; +inf where neither
+      bounds it (T_set = 0);
+    * then, where the map sends one end beyond the other, that end is pulled back to the
+      preimage of the other (`rimless.analytic.invariant_basin`).
+
+    Parameters
+    ----------
+    u0 : float
+        Torque [N m].
+    t_set : float
+        Settling time [s].
+    params : Params, optional
+    model : {"nonlinear", "linear"}
+
+    Returns
+    -------
+    rimless.analytic.Basin
+        (low, high) [rad/s] with ``low_reason`` and ``high_reason``.
+
+    Raises
+    ------
+    GaitError
+        Where the model has no gait (the reasons of `fixed_point`).
+    """
+    from scipy.optimize import brentq
+    from rimless.analytic import Basin, invariant_basin
+    _check_model(model)
+    params = params or default_params()
+    u0, t_set = float(u0), float(t_set)
+    v_star = fixed_point(u0, t_set, params, model).thd_plus
+    m = _machinery(model)
+    p = _param_vector(params)
+    th_minus = _impact(params)[1]
+
+    def end(v):
+        return _torque_end(v, u0, t_set, params, model)[:, -1]
+
+    def root(f, a, b):
+        return brentq(f, a, b, xtol=BASIN_XTOL, rtol=4 * np.finfo(float).eps)
+
+    # Lower end. The conditions hold at the gait and are increasing in θ̇⁺.
+    low, low_reason = 0.0, "FORWARD_POST_IMPACT"
+    reversal = lambda v: float(end(v)[1])  # noqa: E731
+    below = _bracket(lambda v: reversal(v) > 0, v_star, -1)
+    if below is not None:
+        low, low_reason = root(reversal, below, v_star), "STEP_NO_REVERSAL_TORQUE_PHASE"
+
+    def barrier(v):
+        # The margin with θ̇(T_set) clipped at 0: continuous, and ≤ 0 wherever the walker reverses.
+        x = end(v)
+        return float(m["margin"](x[0], max(x[1], 0.0), *p))
+
+    # The barrier bounds the basin only if the torque phase still ends before θ = 0 at the lower
+    # end found so far (else its root lies at or below that end).
+    if end(low)[0] < 0 and barrier(low) <= 0:
+        v_bar = root(barrier, low, v_star)
+        if v_bar > low:
+            low, low_reason = v_bar, "STEP_BARRIER_AFTER_TORQUE"
+    # An unstable fixed point between the lower end and the gait: P(v) < v somewhere below v*.
+    grid = np.linspace(low, v_star, BASIN_UNSTABLE_GRID + 2)[1:-1]
+    gap = []
+    for v in grid:
+        try:
+            gap.append(step_map(v, u0, t_set, params, model) - v)
+        except GaitError:
+            gap.append(math.nan)
+    gap = np.array(gap)
+    negative = np.flatnonzero(gap < 0)
+    if negative.size:
+        k = negative[-1]
+        upper = grid[k + 1] if k + 1 < grid.size else v_star - 1e-9 * v_star
+        low = root(lambda v: step_map(v, u0, t_set, params, model) - v, grid[k], upper)
+        low_reason = "BELOW_UNSTABLE_GAIT"
+
+    # Upper end: impact before T_set, or (nonlinear) flight, whichever comes first.
+    high, high_reason = math.inf, "STEP_SETTLING_TIME"
+    settle = lambda v: th_minus - float(end(v)[0])  # noqa: E731
+    above = _bracket(lambda v: settle(v) > 0, v_star, +1)
+    if above is not None:
+        high = root(settle, v_star, above)
+    if model == "nonlinear":
+        top = high if math.isfinite(high) else v_star * BASIN_SEARCH_FACTOR ** BASIN_SEARCH_STEPS
+        flight = lambda v: _min_normal_reaction(v, u0, t_set, params, model)  # noqa: E731
+        if flight(top * (1 - 1e-12)) < 0:
+            high, high_reason = root(flight, v_star, top * (1 - 1e-12)), "FLIGHT"
+    return invariant_basin(Basin(low, high, low_reason, high_reason),
+                           lambda v: step_map(v, u0, t_set, params, model), v_star)

@@ -16,6 +16,7 @@ from tqdm import tqdm
 
 import rimless
 from verify import hybrid_checks as hc
+from verify import step_map_checks as smc
 from verify.accuracy import TOLERANCE, accuracy_table, conditioning_near_deadbeat
 
 
@@ -61,7 +62,7 @@ def main(argv=None) -> int:
     experiment = rimless.load_experiment(Path(args.params))
     started = time.perf_counter()
     checks: list[dict] = []
-    with tqdm(total=6, desc="verify", file=sys.stderr) as bar:
+    with tqdm(total=7, desc="verify", file=sys.stderr) as bar:
         for fname, row in accuracy_table().items():
             checks.append(hc.record(f"C vs mpmath (50 digits): {fname}", row["max_error"], TOLERANCE,
                                     f"{row['points']} values, scalar and batch"))
@@ -82,7 +83,14 @@ def main(argv=None) -> int:
         recs, disagreements = hc.check_consistency()
         checks += recs
         bar.update()
-    result = {"checks": checks, "consistency_cases": disagreements,
+        for check in (smc.check_map_vs_simulator, smc.check_second_order_coefficient,
+                      smc.check_paper_qbar_predicted):
+            checks += check(**({"d0": experiment.initial_error, "steps": experiment.steps}
+                               if check is smc.check_paper_qbar_predicted else {}))
+        basin_rows = smc.basin_table()
+        checks += smc.check_basin(basin_rows)
+        bar.update()
+    result = {"checks": checks, "consistency_cases": disagreements, "basin_cases": basin_rows,
               "all_passed": all(c["passed"] for c in checks),
               "seconds": time.perf_counter() - started}
     (out / "verification.json").write_text(json.dumps(result, indent=1) + "\n")

@@ -146,23 +146,37 @@ def check_three_routes() -> list[dict]:
     return out
 
 
+# The closed-form curves of the Fig. 5/6 sweeps: key -> (legend label, f(u0, t_set, params, d0, steps)).
+# report/figures/sweep_plot.py draws each one, and its difference from the exact multipliers, so a
+# further closed form is one more line here.
+CLOSED_FORMS = {
+    "analytic": ("analytic (47)", lambda u, t, p, d0, steps: analytic.qbar(u, t, p)),
+    "eq51_closed_linear": ("Eq. (51), closed-form map (linearised)",
+                           lambda u, t, p, d0, steps: analytic.paper_qbar(u, t, p, d0=d0, steps=steps)[0]),
+}
+
+
 def sweep(values, key: str, fixed: float, models=("linear", "nonlinear"), d0: float = 0.2, steps: int = 5,
           params: rimless.Params | None = None) -> dict:
-    """Q̄ along a T_set or u0 sweep: analytic (47), Eq. (51) and Floquet for each model.
+    """Q̄ along a T_set or u0 sweep: every CLOSED_FORMS curve, Eq. (51) and Floquet for each model.
 
     NaN where the analytic solution or the simulation has no valid gait; `reason_*` says why.
     """
     params = params or rimless.Params()
-    out = {"x": list(map(float, values)), "analytic": [], "reason_analytic": []}
+    out = {"x": list(map(float, values)), "reason_analytic": [],
+           "closed_forms": {k: label for k, (label, _) in CLOSED_FORMS.items()}}
+    for k in CLOSED_FORMS:
+        out[k] = []
     for m in models:
         out[f"eq51_{m}"], out[f"floquet_{m}"], out[f"reason_{m}"] = [], [], []
     for x in values:
         u, t = (fixed, float(x)) if key == "t_set" else (float(x), fixed)
         out["reason_analytic"].append(analytic.check(u, t, params))
-        try:
-            out["analytic"].append(analytic.qbar(u, t, params))
-        except rimless.GaitError:
-            out["analytic"].append(math.nan)
+        for k, (_, f) in CLOSED_FORMS.items():
+            try:
+                out[k].append(float(f(u, t, params, d0, steps)))
+            except rimless.GaitError:
+                out[k].append(math.nan)
         for m in models:
             try:
                 fp = hybrid.fixed_point(u, t, params, model=m)

@@ -1,0 +1,178 @@
+"""The closed-form step map of the linearised walker (derivations/step_map.py) against the hybrid
+simulator, step by step; R against a finite difference of the simulated map; the basin ends
+against simulation, for both models.
+
+Each check returns records like verify.hybrid_checks.record.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+import rimless
+from rimless import analytic, hybrid
+from verify.hybrid_checks import linear_grid, random_cases, record
+
+# hybrid.step's reason for the failure a basin end names (the basin uses the per-step condition
+# names of rimless.analytic; hybrid.step says FALLS_BACK for each way of falling back).
+STEP_REASON = {"FORWARD_POST_IMPACT": "FALLS_BACK", "STEP_NO_REVERSAL_TORQUE_PHASE": "FALLS_BACK",
+               "STEP_BARRIER_AFTER_TORQUE": "FALLS_BACK", "STEP_SETTLING_TIME": "SETTLING_TIME",
+               "FLIGHT": "FLIGHT"}
+WALK_STEPS = 8            # steps compared per walk
+BASIN_OFFSET = 1e-6       # relative distance inside/outside a basin end for the simulation checks
+CONVERGE_STEPS = 400      # steps allowed to come within CONVERGED of the gait from just inside
+CONVERGED = 1e-6          # [rad/s]
+
+
+def check_map_vs_simulator(n_random: int = 12, seed: int = 12) -> list[dict]:
+    """Walks of WALK_STEPS steps by the closed-form map and by CVODES (linear model), compared at
+    every step (θ̇⁺ and θ̇⁻), from the gait ± 0.2 rad/s on the Fig. 5/6 grid and from random
+    velocities inside the basin on random parameter sets."""
+    worst, walks = 0.0, 0
+    starts = []
+    for u, t in linear_grid():
+        if t == 0:
+            continue
+        v = analytic.steady_post_impact_velocity(u, t)
+        starts += [(rimless.Params(), u, t, v + d) for d in (0.2, -0.1)]
+    rng = np.random.default_rng(seed)
+    for p, u, t in random_cases(4 * n_random, seed):
+        if walks >= n_random:
+            break
+        if t == 0 or analytic.check(u, t, p) != "OK":
+            continue
+        low, high = analytic.basin(u, t, p)
+        top = min(high, 2 * analytic.steady_post_impact_velocity(u, t, p))
+        starts.append((p, u, t, low + (top - low) * rng.uniform(0.05, 0.95)))
+        walks += 1
+    for p, u, t, v in starts:
+        sim = hybrid.simulate(v, u, t, WALK_STEPS, p, "linear")
+        for i in range(WALK_STEPS):
+            worst = max(worst, abs(analytic.pre_impact_velocity(sim.thd_plus[i], u, t, p) - sim.thd_minus[i]),
+                        abs(analytic.step_map(sim.thd_plus[i], u, t, p) - sim.thd_plus[i + 1]))
+        # The closed-form walk alone, from the same start, stays on the simulated one.
+        x = v
+        for i in range(WALK_STEPS):
+            x = analytic.step_map(x, u, t, p)
+            worst = max(worst, abs(x - sim.thd_plus[i + 1]))
+    return [record("closed-form step map vs linear simulation, step by step", worst, 1e-10,
+                   f"{len(starts)} walks of {WALK_STEPS} steps (paper's grid and {walks} random parameter sets)")]
+
+
+def second_difference(f, x: float, h: float) -> float:
+    """f''(x)/2 by Richardson-extrapolated central second differences (steps h and h/2)."""
+    def d2(k):
+        return (f(x + k) - 2 * f(x) + f(x - k)) / k**2
+    return (4 * d2(h / 2) - d2(h)) / 3 / 2
+
+
+# The CVODES map is smooth to about 1e-12 (adaptive steps); divided by (h/2)^2 = 2.5e-5 that is
+# 4e-8, and the extrapolated truncation error is O(h^4 f^(6)) ~ 1e-9 at h = 0.01: tolerance 1e-6.
+R_STEP = 0.01
+R_TOLERANCE = 1e-6
+
+
+def check_second_order_coefficient() -> list[dict]:
+    """R (closed form) against a finite second difference of the simulated linear map at the gait."""
+    worst = 0.0
+    pts = [(u, t) for u, t in linear_grid()]
+    for u, t in pts:
+        v = hybrid.fixed_point(u, t, model="linear").thd_plus
+        fd = second_difference(lambda x: hybrid.step(x, u, t, model="linear").thd_minus, v, R_STEP)
+        worst = max(worst, abs(fd - analytic.qbar_second_order(u, t)))
+    return [record("R vs Richardson second difference of the simulated linear map", worst, R_TOLERANCE,
+                   f"{len(pts)} points (u0, T_set), h = {R_STEP}")]
+
+
+def check_paper_qbar_predicted(d0: float = 0.2, steps: int = 5) -> list[dict]:
+    """Eq. (51) by iterating the closed-form map vs the linear simulation's (51): the mean, and
+    every Q̄_i."""
+    worst_mean = worst_step = 0.0
+    pts = linear_grid()
+    for u, t in pts:
+        predicted = analytic.paper_qbar(u, t, d0=d0, steps=steps)
+        simulated = hybrid.paper_qbar(u, t, model="linear", d0=d0, steps=steps)
+        worst_mean = max(worst_mean, abs(predicted[0] - simulated[0]))
+        worst_step = max(worst_step, float(np.max(np.abs(predicted[1] - simulated[1]))))
+    n = f"{len(pts)} points (u0, T_set), d0 = {d0}, {steps} steps"
+    # Each simulated Q_i divides CVODES' step error (~1e-12) by Δθ̇⁺_i, down to 0.2 (cos α Q̄)^4
+    # ≈ 0.02 rad/s on this grid: per-step values agree to ~1e-10, their mean to a few 1e-11.
+    return [record("Eq. (51) predicted by the closed-form map vs linear simulation (mean)", worst_mean, 1e-10, n),
+            record("Eq. (50) per-step Q_i, closed-form map vs linear simulation", worst_step, 1e-9, n)]
+
+
+def converges(v: float, u0: float, t_set: float, model: str, v_star: float) -> bool:
+    for _ in range(CONVERGE_STEPS):
+        v = hybrid.step_map(v, u0, t_set, model=model)
+        if abs(v - v_star) < CONVERGED:
+            return True
+    return False
+
+
+def fails_as_named(v: float, u0: float, t_set: float, model: str, reason: str, at_step: int) -> bool:
+    """From just outside: step `at_step` fails with the end's reason (hybrid.step, full CVODES)
+    and the steps before it complete; below an unstable gait the walk instead slows until some
+    step fails."""
+    if reason == "BELOW_UNSTABLE_GAIT":
+        try:
+            hybrid.simulate(v, u0, t_set, CONVERGE_STEPS, model=model)
+        except rimless.GaitError:
+            return True
+        return False
+    for k in range(1, at_step + 1):
+        try:
+            v = hybrid.step(v, u0, t_set, model=model).thd_plus
+        except rimless.GaitError as exc:
+            return k == at_step and exc.reason == STEP_REASON[reason]
+    return False
+
+
+BASIN_POINTS = ((1.0, 0.1), (-0.5, 0.2), (2.0, 0.2), (-0.5, 0.9), (0.0, 0.05))
+
+
+def basin_table() -> list[dict]:
+    """The basin ends at BASIN_POINTS: closed form, and the integrated route for both models."""
+    rows = []
+    for u, t in BASIN_POINTS:
+        row = {"u0": u, "t_set": t}
+        if analytic.check(u, t) == "OK":
+            b = analytic.basin(u, t)
+            row["analytic"] = [b.low, b.high, b.low_reason, b.high_reason, b.low_step, b.high_step]
+        for model in ("linear", "nonlinear"):
+            try:
+                b = hybrid.basin(u, t, model=model)
+                row[model] = [b.low, b.high, b.low_reason, b.high_reason, b.low_step, b.high_step]
+            except rimless.GaitError as exc:
+                row[model] = exc.reason
+        rows.append(row)
+    return rows
+
+
+def check_basin(rows: list[dict]) -> list[dict]:
+    """Closed-form basin vs the integrated route (linear), and every end against simulation:
+    from BASIN_OFFSET inside the walk converges, from BASIN_OFFSET outside the step fails with the
+    end's reason."""
+    worst_ends, inside_bad, outside_bad, ends = 0.0, 0, 0, 0
+    for row in rows:
+        u, t = row["u0"], row["t_set"]
+        if "analytic" in row and isinstance(row["linear"], list):
+            worst_ends = max(worst_ends, abs(row["analytic"][0] - row["linear"][0]),
+                             abs(row["analytic"][1] - row["linear"][1]))
+        for model in ("linear", "nonlinear"):
+            if not isinstance(row[model], list):
+                continue
+            low, high, low_reason, high_reason, low_step, high_step = row[model]
+            v_star = hybrid.fixed_point(u, t, model=model).thd_plus
+            for value, reason, side, at in ((low, low_reason, -1, low_step), (high, high_reason, +1, high_step)):
+                if not math.isfinite(value):
+                    continue
+                ends += 1
+                delta = BASIN_OFFSET * max(value, v_star)
+                inside_bad += not converges(value - side * delta, u, t, model, v_star)
+                outside_bad += not fails_as_named(value + side * delta, u, t, model, reason, at)
+    n = f"{ends} basin ends at {len(rows)} points (u0, T_set), both models, offset {BASIN_OFFSET:g} relative"
+    return [record("basin ends: closed form vs integrated torque phase, linear", worst_ends, 1e-10,
+                   f"{len(rows)} points (u0, T_set)"),
+            record("basin ends: walks from just inside that do not converge", inside_bad, 0, n),
+            record("basin ends: steps from just outside that do not fail with the named reason", outside_bad, 0, n)]
