@@ -73,7 +73,7 @@ bench:  ## side-by-side benchmarks → report/build/bench.json (always re-measur
 	$(PY) -m bench report/build
 
 # ---- 4. report (matplotlib figures, Jinja2 LaTeX, latexmk) --------------------------------------
-FIG_NAMES := schematic fig3 fig4 fig5 fig6 deadbeat_map convergence effective_range
+FIG_NAMES := schematic fig3 fig4 fig5 fig6 deadbeat_map convergence effective_range return_map basin_map
 FIGURES := $(FIG_NAMES:%=report/build/figures/%.pdf)
 REPORT_COMMON := report/cli.py report/paths.py $(LIB) $(PARAMS_COPY)
 report/build/figures/%.pdf: report/figures/%.py $(REPORT_COMMON) | $(STAMP)
@@ -82,6 +82,13 @@ report/build/figures/fig5.pdf report/build/figures/fig6.pdf: report/figures/swee
 report/build/figures/fig4.pdf: rimless/hybrid.py
 report/build/figures/deadbeat_map.pdf report/build/figures/convergence.pdf \
 	report/build/figures/effective_range.pdf: report/build/deadbeat.json
+
+report/build/figures/effective_range.pdf report/build/figures/return_map.pdf \
+	report/build/figures/basin_map.pdf: report/build/step_map.json
+
+STEP_MAP_DATA := report/build/step_map.json
+$(STEP_MAP_DATA): report/step_map_data.py rimless/analytic.py rimless/hybrid.py $(REPORT_COMMON) | $(STAMP)
+	$(PY) -m report.step_map_data $@ --params $(PARAMS)
 
 DEADBEAT_DATA := report/build/deadbeat.json
 $(DEADBEAT_DATA): report/deadbeat.py rimless/hybrid.py report/build/sweeps.json $(REPORT_COMMON) | $(STAMP)
@@ -93,7 +100,7 @@ HEADLINE := report/build/headline.json
 $(HEADLINE): report/headline.py rimless/hybrid.py $(REPORT_COMMON) | $(STAMP)
 	$(PY) -m report.headline $@ --params $(PARAMS)
 
-report/build/report.tex: report/render.py $(wildcard report/templates/*.j2) $(HEADLINE) $(VERIFY_OUT) $(DEADBEAT_DATA) \
+report/build/report.tex: report/render.py $(wildcard report/templates/*.j2) $(HEADLINE) $(VERIFY_OUT) $(DEADBEAT_DATA) $(STEP_MAP_DATA) \
 		$(BENCH_OUT) generated/errata.json generated/equations.tex $(PARAMS_COPY) | $(STAMP)
 	$(PY) -m report.render $@ --params $(PARAMS)
 

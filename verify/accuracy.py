@@ -29,7 +29,16 @@ REFERENCES = {
     "F_coefficients": ("F_C2", "F_C1", "F_C0"), "F": ("F",), "F_min": ("F_min",), "G": ("G",),
     "dG_dtset": ("dG_dtset",), "qbar": ("qbar",), "linear_period": ("linear_period",),
     "barrier_bounds": ("slope_domain",), "deadbeat_u0": ("deadbeat_u0",),
+    "steady_post_impact_velocity": ("steady_post_impact_velocity",),
+    "step_map": ("step_map",), "pre_impact_velocity": ("pre_impact_velocity",),
+    "step_multiplier": ("step_multiplier",), "qbar_second_order": ("qbar_second_order",),
+    "paper_qbar_second_order": ("paper_qbar_second_order",),
 }
+# Post-impact velocities [rad/s] for the step-map functions, over each (u0, T_set) of STEP_GRID.
+STEP_VELOCITIES = (0.3, 0.9, 1.2, 1.5, 3.0, 10.0)
+STEP_GRID = ((-0.5, 0.1), (0.0, 0.0), (1e-8, 1e-8), (1.0, 0.1), (2.0, 0.2), (1.0, 1e-6))
+INITIAL_ERRORS = (1e-3, 0.2)
+STEP_COUNTS = (1.0, 5.0)
 PARAMETERS = ("M", "l", "g", "alpha", "phi")
 # The paper's wheel, a six-legged wheel on a steep slope and a heavy ten-legged one on a shallow one.
 PARAMETER_SETS = (rimless.Params(), rimless.Params(alpha=math.pi / 3, phi=0.3),
@@ -111,6 +120,10 @@ def accuracy_table(params_list=None) -> dict[str, dict]:
         for params in params_list:
             pts = [()] if not spec["inputs"] else (
                 [(t,) for t in sorted({t for _, t in grid(params)})] if spec["inputs"] == ["t_set"] else grid(params))
+            if spec["inputs"] == ["thd_plus", "u0", "t_set"]:
+                pts = [(v, u, t) for v in STEP_VELOCITIES for u, t in STEP_GRID]
+            elif spec["inputs"] == ["u0", "t_set", "d0", "n_steps"]:
+                pts = [(u, t, d, n) for u, t in STEP_GRID for d in INITIAL_ERRORS for n in STEP_COUNTS]
             batch = None
             if spec["inputs"]:
                 # The batch path (hoisted pre/pt code) over the same points, checked alike.

@@ -1,4 +1,5 @@
-"""|Q̄_(51)(d0) - Q̄_Floquet| against d0 (log-log), and the gap of the analytic solution."""
+"""|Q̄_(51)(d0) - Q̄_Floquet| against d0 (log-log), the gap of the analytic solution, and the
+second-order prediction of the linearised error with what it leaves."""
 from __future__ import annotations
 
 import json
@@ -23,10 +24,18 @@ def main(out: Path, experiment: rimless.Experiment) -> None:
                   label=fr"$|\bar Q_{{(51)}} - \bar Q_\mathrm{{Floquet}}|$, {model}")
     gap_nl = abs(e["analytic"] - e["nonlinear"]["floquet"])
     ax.axhline(gap_nl, color="C3", ls="--", label=r"$|\bar Q_{(47)} - \bar Q_\mathrm{Floquet}|$, nonlinear")
+    # The second-order prediction of the linearised error, |(51)_2nd - (47)| = R d0 Σλ^i/N, and
+    # what it leaves, |(51)_2nd - (51)| with (51) from the closed-form map (step_map.json).
+    reach = json.loads(paths.STEP_MAP.read_text())["reach"]
+    d2 = np.array(reach["d0"])
+    ax.loglog(d2, np.abs(np.array(reach["second_order"]) - reach["qbar_47"]), color="C2", lw=1.2,
+              label=r"second-order prediction $R\,d_0\sum\lambda^i/N$, linearised")
+    ax.loglog(d2, reach["error_second_order"], color="C2", ls=":", lw=1.2,
+              label=r"$|\bar Q_{(51)} - \bar Q_{(51),\,\mathrm{2nd}}|$, linearised")
     ax.axvline(experiment.initial_error, color="k", ls=":", lw=0.8, label=fr"paper's $d_0 = {experiment.initial_error:g}$")
     ax.set_xlabel(r"initial error $d_0$ [rad/s]")
     ax.set_ylabel("error in $\\bar Q$")
-    ax.legend(fontsize=7)
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0)
     ax.set_title(fr"$u_0 = {experiment.u0:g}$ N m, $T_\mathrm{{set}} = {experiment.t_set:g}$ s", fontsize=9)
     fig.savefig(out)
     plt.close(fig)

@@ -1,4 +1,9 @@
-"""Figs. 5 and 6 share one plot: five Q̄ curves along a sweep, invalid ranges shaded and labelled."""
+"""Figs. 5 and 6 share one plot: the Q̄ curves along a sweep, invalid ranges shaded and labelled,
+and below, each estimate's distance from the exact (Floquet) multipliers on a log scale.
+
+The closed-form curves come from the data (`closed_forms` in sweeps.json, filled from
+verify.hybrid_checks.CLOSED_FORMS), so a new closed form needs no change here.
+"""
 from __future__ import annotations
 
 import json
@@ -9,11 +14,13 @@ import numpy as np
 from report import paths
 from report.cli import style
 
-CURVES = (("analytic", "analytic (47)", dict(color="k", lw=1.6)),
-          ("eq51_linear", "Eq. (51), linearised", dict(color="C0", ls="--", marker="o", ms=2.5)),
-          ("eq51_nonlinear", "Eq. (51), nonlinear", dict(color="C1", ls="--", marker="s", ms=2.5)),
-          ("floquet_linear", "Floquet, linearised", dict(color="C0", lw=1)),
-          ("floquet_nonlinear", "Floquet, nonlinear", dict(color="C1", lw=1)))
+SIMULATED = (("eq51_linear", "Eq. (51) simulated, linearised", dict(color="C0", ls="--", marker="o", ms=2.5)),
+             ("eq51_nonlinear", "Eq. (51) simulated, nonlinear", dict(color="C1", ls="--", marker="s", ms=2.5)),
+             ("floquet_linear", "Floquet, linearised", dict(color="C0", lw=1)),
+             ("floquet_nonlinear", "Floquet, nonlinear", dict(color="C1", lw=1)))
+# Closed forms in their order in the data: black for (47), then these colours.
+CLOSED_STYLES = (dict(color="k", lw=1.6), dict(color="C2", lw=1.2, ls="-.", marker="^", ms=2.5),
+                 dict(color="C3", lw=1.2, ls=":", marker="v", ms=2.5), dict(color="C4", lw=1.2, ls="-."))
 LABELS = {"SETTLING_TIME": "settling time violated", "FALLS_BACK": "falls back",
           "BARRIER_AFTER_TORQUE": "falls back", "NO_REVERSAL_TORQUE_PHASE": "falls back",
           "FORWARD_VELOCITY": "no forward gait", "FLIGHT": "flight", "F_NONNEGATIVE": "F < 0"}
@@ -23,8 +30,11 @@ def plot(out, key: str, xlabel: str, title: str) -> None:
     style()
     data = json.loads(paths.SWEEPS.read_text())[key]
     x = np.array(data["x"])
-    fig, ax = plt.subplots(figsize=(5.2, 3.3))
-    for series, label, kw in CURVES:
+    fig, (ax, low) = plt.subplots(2, 1, figsize=(6.6, 4.6), sharex=True, height_ratios=(3, 2))
+    closed = list(data["closed_forms"].items())
+    for (series, label), kw in zip(closed, CLOSED_STYLES):
+        ax.plot(x, np.array(data[series], dtype=float), label=label, **kw)
+    for series, label, kw in SIMULATED:
         ax.plot(x, np.array(data[series], dtype=float), label=label, **kw)
     # Shade where the analytic solution is invalid (grey), and hatch where only a simulated model
     # has no gait, each labelled with the first violated condition.
@@ -33,7 +43,8 @@ def plot(out, key: str, xlabel: str, title: str) -> None:
     for xi, r in zip(x, data["reason_analytic"]):
         if r != "OK":
             lab = f"invalid (all): {LABELS.get(r, r.lower())}"
-            ax.axvspan(xi - dx, xi + dx, color="0.85", lw=0, label=lab if lab not in shaded else None)
+            for a in (ax, low):
+                a.axvspan(xi - dx, xi + dx, color="0.85", lw=0, label=lab if lab not in shaded and a is ax else None)
             shaded.add(lab)
     for model, colour in (("linear", "C0"), ("nonlinear", "C1")):
         for xi, ra, r in zip(x, data["reason_analytic"], data[f"reason_{model}"]):
@@ -42,9 +53,25 @@ def plot(out, key: str, xlabel: str, title: str) -> None:
                 ax.axvspan(xi - dx, xi + dx, facecolor="none", edgecolor=colour, hatch="///", lw=0,
                            label=lab if lab not in shaded else None)
                 shaded.add(lab)
-    ax.set_xlabel(xlabel)
+    # Lower panel: |estimate - exact| for each closed form against both exact multipliers, and
+    # for each simulated (51) against its own model's multiplier.
+    exact = {m: np.array(data[f"floquet_{m}"], dtype=float) for m in ("linear", "nonlinear")}
+    for (series, label), kw in zip(closed, CLOSED_STYLES):
+        y = np.array(data[series], dtype=float)
+        for m, ls in (("linear", "-"), ("nonlinear", "--")):
+            diff = np.abs(y - exact[m])
+            low.semilogy(x, np.where(diff > 0, diff, np.nan), color=kw["color"], ls=ls, lw=1,
+                         marker=kw.get("marker"), ms=2)
+    for m, colour in (("linear", "C0"), ("nonlinear", "C1")):
+        diff = np.abs(np.array(data[f"eq51_{m}"], dtype=float) - exact[m])
+        low.semilogy(x, diff, color=colour, ls="--", marker="o" if m == "linear" else "s", ms=2, lw=0.8)
+    low.plot([], [], color="0.3", ls="-", label="vs Floquet, linearised")
+    low.plot([], [], color="0.3", ls="--", label="vs Floquet, nonlinear")
+    low.set_ylabel(r"$|\bar Q - \bar Q_\mathrm{Floquet}|$")
+    low.set_xlabel(xlabel)
     ax.set_ylabel(r"$\bar Q$")
     ax.set_title(title, fontsize=9)
-    ax.legend(fontsize=7, loc="best")
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0)
+    low.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0)
     fig.savefig(out)
     plt.close(fig)
