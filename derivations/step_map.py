@@ -15,7 +15,7 @@ import functools
 import sympy as sp
 
 from derivations.algebra import hyper_reduce, stable_form
-from derivations.analytic import energy_balance_quadratic, qbar, steady_velocity, steady_velocity_printed_shape
+from derivations.analytic import F, energy_balance_quadratic, qbar, steady_velocity_printed_shape
 from derivations.model import impact_posture, impact_velocity_ratio, stance_acceleration_linear
 from derivations.passive import potential_linear
 from derivations.stance import eta, qbar_eta_form, state_transition
@@ -133,7 +133,8 @@ def fixed_point_identity() -> sp.Expr:
     """k with (θ̇⁻(cos α θ̇⁻_eq))² - (θ̇⁻_eq)² = k (a θ̇⁻_eq² + b θ̇⁻_eq + c), (a, b, c) of (40).
 
     So the fixed points of the step map are exactly the roots of the energy balance (40), and the
-    larger one is (41). Proved by polynomial reduction; k is a constant (2/(M l² sin²α)... as derived).
+    larger one is (41). Proved by polynomial reduction; k (= -2/(M l²) after cos²α - 1 = -sin²α)
+    depends on the parameters only.
     """
     a, b, c = energy_balance_quadratic()
     residual = pre_impact_velocity_squared().subs(thd_plus, impact_velocity_ratio() * thd_minus) - thd_minus**2
@@ -145,7 +146,6 @@ def fixed_point_identity() -> sp.Expr:
     offset, denominator = steady_velocity_printed_shape()
     root_F = sp.Symbol("root_F", positive=True)
     value = (offset + root_F) / denominator
-    from derivations.analytic import F
     numer = sp.numer(sp.together(a * value**2 + b * value + c))
     rem = sp.rem(sp.Poly(sp.expand(numer), root_F), sp.Poly(root_F**2 - F(), root_F)).as_expr()
     _require(_vanishes(rem), "(41) solves (40)")
@@ -163,7 +163,6 @@ def multiplier_at_fixed_point_proof() -> bool:
     fixed_point_identity()
     at_fixed = (thd_plus + eta()[1]).subs(thd_plus, impact_velocity_ratio() * thd_minus) / thd_minus
     _require(_vanishes(at_fixed - qbar_eta_form()), "step multiplier at the fixed point = (34)")
-    from derivations.analytic import F
     root_F = sp.Symbol("root_F", positive=True)
     offset, denominator = steady_velocity_printed_shape()
     printed = qbar().subs(sp.sqrt(F()), root_F)
@@ -208,7 +207,7 @@ def paper_qbar_second_order() -> sp.Expr:
     i = sp.Symbol("i", integer=True, nonnegative=True)
     qb, R, lam = sp.symbols("Qbar R lambda", real=True)
     delta = sp.Function("Delta")
-    (error,) = [sp.rsolve(delta(i + 1) - lam * delta(i), delta(i), {delta(0): d0})]
+    error = sp.rsolve(delta(i + 1) - lam * delta(i), delta(i), {delta(0): d0})
     total = sp.summation(qb + R * error, (i, 0, n_steps - 1))
     # The general branch of the geometric sum (λ ≠ 1; |λ| < 1 at every stable gait).
     total = total.replace(lambda e: isinstance(e, sp.Piecewise), lambda e: e.args[-1][0])
@@ -267,10 +266,11 @@ def unstable_fixed_point() -> sp.Expr:
     """cos α θ̇₂, with θ̇₂ the smaller root of (40): the other fixed point of the step map
     (`fixed_point_identity`). Vieta, θ̇₂ θ̇⁻_eq = c/a, gives it without cancellation."""
     a, b, c = energy_balance_quadratic()
-    r1, r2 = sp.symbols("r1 r2")
-    product = sp.expand((thd_minus - r1) * (thd_minus - r2)).coeff(thd_minus, 0)
-    _require(sp.simplify(product - r1 * r2) == 0, "Vieta")
-    return impact_velocity_ratio() * c / (a * thd_minus)
+    A, B, C, x = sp.symbols("A B C x", nonzero=True)
+    larger, smaller = (-B + sp.sqrt(B**2 - 4 * A * C)) / (2 * A), (-B - sp.sqrt(B**2 - 4 * A * C)) / (2 * A)
+    _require(all(sp.expand(A * r**2 + B * r + C) == 0 for r in (larger, smaller)), "the two roots of (40)")
+    _require(sp.simplify(larger * smaller - C / A) == 0, "Vieta: their product is c/a")
+    return impact_velocity_ratio() * (C / (A * x)).subs({A: a, C: c, x: thd_minus})
 
 
 @functools.cache

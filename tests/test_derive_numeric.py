@@ -144,7 +144,11 @@ def test_Q_against_finite_difference_jacobian(rng):
 def test_numeric_forms_equal_exact_forms(rng):
     """The cancellation-free forms written for codegen equal the exact ones (30 digits)."""
     from derivations.errata import DIGITS, random_points
-    pts = random_points(n=6, seed=7)
+    from derivations.symbols import d0, n_steps, thd_plus
+    # The step-map inputs, drawn apart so that the errata's seeded points stay as they are.
+    step_rng = np.random.default_rng(12)
+    pts = [{**pt, thd_plus: sp.Float(step_rng.uniform(0.8, 3.0), DIGITS), d0: sp.Float(step_rng.uniform(-0.2, 0.5), DIGITS),
+            n_steps: sp.Integer(int(step_rng.integers(1, 8)))} for pt in random_points(n=6, seed=7)]
     for r in by_name().values():
         if r.numeric is None:
             continue
