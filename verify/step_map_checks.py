@@ -67,8 +67,10 @@ def second_difference(f, x: float, h: float) -> float:
     return (4 * d2(h / 2) - d2(h)) / 3 / 2
 
 
-# The CVODES map is smooth to about 1e-12 (adaptive steps); divided by (h/2)^2 = 2.5e-5 that is
-# 4e-8, and the extrapolated truncation error is O(h^4 f^(6)) ~ 1e-9 at h = 0.01: tolerance 1e-6.
+# The CVODES map is smooth to about 1e-12 (its adaptive steps change with the input): a second
+# difference at h/2 = 0.005 carries 4e-12/(h/2)^2 ~ 1.6e-7 of that noise, the extrapolation
+# (4 d2(h/2) - d2(h))/3 halved about 1e-7; the extrapolated truncation error is O(h^4 f^(6)) ~ 1e-9.
+# Measured: 3.8e-8 over the grid. Tolerance 1e-6, ten times the noise bound.
 R_STEP = 0.01
 R_TOLERANCE = 1e-6
 

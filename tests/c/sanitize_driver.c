@@ -41,7 +41,7 @@ int main(void) {
     {1.0, -1.0, 9.81, 0.7853981633974483, 0.1},
     {1.0, 1.0, 9.81, 3.0, 0.1},
   };
-  double out[3 * N * N], u0[N * N], t_set[N * N], single[3];
+  double out[4 * N * N], u0[N * N], t_set[N * N], single[4];
   int status[N * N], i, j, k, failures = 0;
   for (i = 0; i < N; ++i)
     for (j = 0; j < N; ++j) {
@@ -64,12 +64,24 @@ int main(void) {
       failures += rimless_G(p, t_set[i], single) != 0;
       failures += rimless_dG_dtset(p, t_set[i], single) != 0;
       failures += rimless_deadbeat_u0(p, t_set[i], single) != 0;
+      /* The step map and its relatives: the edge values as thd_plus, and as d0 and n_steps. */
+      failures += rimless_step_map(p, u0[i], 1.0, t_set[i], single) != 0;
+      failures += rimless_step_map(p, 1.2, u0[i], t_set[i], single) != 0;
+      failures += rimless_pre_impact_velocity(p, u0[i], 1.0, t_set[i], single) != 0;
+      failures += rimless_step_multiplier(p, u0[i], 1.0, t_set[i], single) != 0;
+      failures += rimless_steady_post_impact_velocity(p, u0[i], t_set[i], single) != 0;
+      failures += rimless_qbar_second_order(p, u0[i], t_set[i], single) != 0;
+      failures += rimless_paper_qbar_second_order(p, 1.0, 0.1, u0[i], t_set[i], single) != 0;
+      failures += rimless_basin(p, u0[i], t_set[i], single) != 0;
     }
     failures += rimless_barrier_bounds(p, single) != 0;
     rimless_qbar_batch(p, u0, t_set, N * N, out, status);
     rimless_qbar_gradient_batch(p, u0, t_set, N * N, out, status);
     rimless_F_coefficients_batch(p, t_set, N * N, out, status);
     rimless_deadbeat_u0_batch(p, t_set, N * N, out, status);
+    rimless_step_map_batch(p, u0, u0, t_set, N * N, out, status);
+    rimless_paper_qbar_second_order_batch(p, u0, t_set, u0, t_set, N * N, out, NULL);
+    rimless_basin_batch(p, u0, t_set, N * N, out, status);
   }
   failures += rimless_qbar(NULL, 1.0, 0.1, single) != RIMLESS_ERR_NULL_POINTER;
   printf("calls with a non-zero status: %d\n", failures);
