@@ -104,46 +104,62 @@ def check_paper_qbar_predicted(d0: float = 0.2, steps: int = 5) -> list[dict]:
             record("Eq. (50) per-step Q_i, closed-form map vs linear simulation", worst_step, 1e-9, n)]
 
 
-def converges(v: float, u0: float, t_set: float, model: str, v_star: float) -> bool:
+def converges(v: float, u0: float, t_set: float, model: str, v_star: float,
+              params: rimless.Params | None = None) -> bool:
     for _ in range(CONVERGE_STEPS):
-        v = hybrid.step_map(v, u0, t_set, model=model)
+        v = hybrid.step_map(v, u0, t_set, params, model=model)
         if abs(v - v_star) < CONVERGED:
             return True
     return False
 
 
-def fails_as_named(v: float, u0: float, t_set: float, model: str, reason: str, at_step: int) -> bool:
+def fails_as_named(v: float, u0: float, t_set: float, model: str, reason: str, at_step: int,
+                   params: rimless.Params | None = None) -> bool:
     """From just outside: step `at_step` fails with the end's reason (hybrid.step, full CVODES)
     and the steps before it complete; below an unstable gait the walk instead slows until some
     step fails."""
     if reason == "BELOW_UNSTABLE_GAIT":
         try:
-            hybrid.simulate(v, u0, t_set, CONVERGE_STEPS, model=model)
+            hybrid.simulate(v, u0, t_set, CONVERGE_STEPS, params, model=model)
         except rimless.GaitError:
             return True
         return False
     for k in range(1, at_step + 1):
         try:
-            v = hybrid.step(v, u0, t_set, model=model).thd_plus
+            v = hybrid.step(v, u0, t_set, params, model=model).thd_plus
         except rimless.GaitError as exc:
             return k == at_step and exc.reason == STEP_REASON[reason]
     return False
 
 
 BASIN_POINTS = ((1.0, 0.1), (-0.5, 0.2), (2.0, 0.2), (-0.5, 0.9), (0.0, 0.05))
+# Two more wheels (a six-legged one on a steep slope, a heavy ten-legged one on a shallow slope
+# under weaker gravity), with torques in units of M g l and settling times in units of the passive
+# step period.
+OTHER_WHEELS = (rimless.Params(alpha=math.pi / 3, phi=0.2),
+                rimless.Params(M=2.0, l=0.7, g=3.7, alpha=2 * math.pi / 10, phi=0.06))
+OTHER_POINTS = ((0.1, 0.1), (-0.05, 0.3), (0.0, 0.2))
+
+
+def basin_cases() -> list[tuple[rimless.Params, float, float]]:
+    cases = [(rimless.Params(), u, t) for u, t in BASIN_POINTS]
+    for p in OTHER_WHEELS:
+        T0 = analytic.linear_period(0.0, 0.0, p)
+        cases += [(p, k * p.M * p.g * p.l, s * T0) for k, s in OTHER_POINTS]
+    return cases
 
 
 def basin_table() -> list[dict]:
-    """The basin ends at BASIN_POINTS: closed form, and the integrated route for both models."""
+    """The basin ends at every case: closed form, and the integrated route for both models."""
     rows = []
-    for u, t in BASIN_POINTS:
-        row = {"u0": u, "t_set": t}
-        if analytic.check(u, t) == "OK":
-            b = analytic.basin(u, t)
+    for p, u, t in basin_cases():
+        row = {"params": [p.M, p.l, p.g, p.alpha, p.phi], "u0": u, "t_set": t}
+        if analytic.check(u, t, p) == "OK":
+            b = analytic.basin(u, t, p)
             row["analytic"] = [b.low, b.high, b.low_reason, b.high_reason, b.low_step, b.high_step]
         for model in ("linear", "nonlinear"):
             try:
-                b = hybrid.basin(u, t, model=model)
+                b = hybrid.basin(u, t, p, model=model)
                 row[model] = [b.low, b.high, b.low_reason, b.high_reason, b.low_step, b.high_step]
             except rimless.GaitError as exc:
                 row[model] = exc.reason
@@ -157,6 +173,7 @@ def check_basin(rows: list[dict]) -> list[dict]:
     end's reason."""
     worst_ends, inside_bad, outside_bad, ends = 0.0, 0, 0, 0
     for row in rows:
+        p = rimless.Params(*row["params"])
         u, t = row["u0"], row["t_set"]
         if "analytic" in row and isinstance(row["linear"], list):
             worst_ends = max(worst_ends, abs(row["analytic"][0] - row["linear"][0]),
@@ -165,15 +182,16 @@ def check_basin(rows: list[dict]) -> list[dict]:
             if not isinstance(row[model], list):
                 continue
             low, high, low_reason, high_reason, low_step, high_step = row[model]
-            v_star = hybrid.fixed_point(u, t, model=model).thd_plus
+            v_star = hybrid.fixed_point(u, t, p, model=model).thd_plus
             for value, reason, side, at in ((low, low_reason, -1, low_step), (high, high_reason, +1, high_step)):
                 if not math.isfinite(value):
                     continue
                 ends += 1
                 delta = BASIN_OFFSET * max(value, v_star)
-                inside_bad += not converges(value - side * delta, u, t, model, v_star)
-                outside_bad += not fails_as_named(value + side * delta, u, t, model, reason, at)
-    n = f"{ends} basin ends at {len(rows)} points (u0, T_set), both models, offset {BASIN_OFFSET:g} relative"
+                inside_bad += not converges(value - side * delta, u, t, model, v_star, p)
+                outside_bad += not fails_as_named(value + side * delta, u, t, model, reason, at, p)
+    n = (f"{ends} basin ends at {len(rows)} points (u0, T_set) on three wheels, both models, "
+         f"offset {BASIN_OFFSET:g} relative")
     return [record("basin ends: closed form vs integrated torque phase, linear", worst_ends, 1e-10,
                    f"{len(rows)} points (u0, T_set)"),
             record("basin ends: walks from just inside that do not converge", inside_bad, 0, n),
