@@ -23,6 +23,7 @@ LATEX_NAMES = {
     "M": "M", "l": "l", "g": "g", "alpha": r"\alpha", "phi": r"\phi", "u0": "u_0",
     "t_set": r"T_{\mathrm{set}}", "thd_minus": r"\dot\theta^-_{\mathrm{eq}}", "T_star": "T^*",
     "w_torque_end": r"w\,x^*(T_{\mathrm{set}})",
+    "thd_plus": r"\dot\theta^+_i", "d0": "d_0", "n_steps": "N",
     "theta": r"\theta", "thd": r"\dot\theta", "u": "u", "t": "t", "omega": r"\omega", "s": "s",
 }
 

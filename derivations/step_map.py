@@ -337,3 +337,22 @@ def basin_display() -> tuple[sp.Expr, sp.Expr]:
     """The basin's ends with the candidates as named symbols, for the report."""
     names = [sp.Symbol(r"\dot\theta^+_{\mathrm{" + k + "}}") for k in ("rev", "bar", "unst")]
     return sp.Max(0, *names), sp.Symbol(r"\dot\theta^+_{\mathrm{settle}}")
+
+
+# ---- display forms for the report -------------------------------------------------------------
+
+_ETA1, _ETA2 = sp.symbols(r"\eta_1 \eta_2", real=True)
+_TH_PLUS, _TH_MINUS = sp.symbols(r"\theta^+ \theta^-", real=True)
+
+
+def display_substitutions() -> dict[sp.Symbol, sp.Expr]:
+    """What the named parts of the display forms stand for: η (17) and the impact posture."""
+    th_plus, th_minus = impact_posture()
+    return {_ETA1: eta()[0], _ETA2: eta()[1], _TH_PLUS: th_plus, _TH_MINUS: th_minus}
+
+
+@functools.cache
+def step_map_display() -> tuple[sp.Expr, sp.Expr, sp.Expr]:
+    """(θ̇⁻_{i+1}, P, dθ̇⁻_{i+1}/dθ̇⁺_i) with η1, η2, θ⁺, θ⁻ as named symbols, for the report."""
+    pre = sp.sqrt((thd_plus + _ETA2) ** 2 - omega**2 * (_TH_PLUS + _ETA1) ** 2 + omega**2 * _TH_MINUS**2)
+    return pre, impact_velocity_ratio() * pre, (thd_plus + _ETA2) / pre

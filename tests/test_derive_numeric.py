@@ -182,10 +182,21 @@ def test_display_forms_equal_exact_forms():
         "steady_velocity": {sp.Symbol("F", nonnegative=True): analytic.F()},
         "qbar": {sp.Symbol("F", nonnegative=True): analytic.F()},
     }
+    from derivations import step_map
+    from derivations.stance import qbar_eta_form
+    from derivations.symbols import d0, n_steps, thd_plus
+    from derivations.model import impact_velocity_ratio
+    for name in ("pre_impact_velocity", "step_map", "step_multiplier"):
+        subs_for[name] = step_map.display_substitutions()
+    qb, R, lam = sp.symbols(r"\bar{Q} R \lambda", real=True)
+    subs_for["paper_qbar_second_order"] = {qb: qbar_eta_form(), R: step_map.second_order_coefficient_short(),
+                                           lam: impact_velocity_ratio() * qbar_eta_form()}
+    subs_for["qbar_second_order"] = {}
+    step_inputs = {thd_plus: sp.Float("1.3", DIGITS), d0: sp.Float("0.2", DIGITS), n_steps: sp.Integer(5)}
     for name, subs in subs_for.items():
         r = by_name()[name]
         shown = r.display.subs(subs)
-        for pt in random_points(n=4, seed=3):
+        for pt in ({**q, **step_inputs} for q in random_points(n=4, seed=3)):
             ve = sp.N(eliminate_omega(r.exact).subs(pt), DIGITS)
             vs = sp.N(eliminate_omega(shown).subs(pt), DIGITS)
             assert abs(ve - vs) <= 1e-25 * max(1, abs(ve)), (name, pt)
