@@ -104,6 +104,7 @@ def basin_width_map(experiment: rimless.Experiment) -> dict:
     t_sets = np.linspace(t_max / WIDTH_T_SET_POINTS, t_max, WIDTH_T_SET_POINTS)
     width = np.full((WIDTH_T_SET_POINTS, WIDTH_U0_POINTS), math.nan)
     pulled = 0
+    reasons: dict[str, int] = {}
     for i, t in enumerate(t_sets):
         for j, u in enumerate(u0s):
             try:
@@ -112,10 +113,13 @@ def basin_width_map(experiment: rimless.Experiment) -> dict:
                 continue
             width[i, j] = b.high - b.low
             pulled += b.low_step > 1 or b.high_step > 1
+            for end in (f"low: {b.low_reason}", f"high: {b.high_reason}"):
+                reasons[end] = reasons.get(end, 0) + 1
     valid = np.isfinite(width)
     return {"u0": u0s.tolist(), "t_set": t_sets.tolist(),
             "width": [[None if math.isnan(x) else float(x) for x in row] for row in width],
             "valid_points": int(valid.sum()), "pulled_back_points": int(pulled),
+            "end_reasons": dict(sorted(reasons.items())),
             "width_max": float(np.nanmax(width)), "width_min": float(np.nanmin(width))}
 
 
