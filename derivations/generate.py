@@ -29,6 +29,7 @@ LATEX_NAMES = {
     "w_torque_end": r"w\,x^*(T_{\mathrm{set}})",
     "lin_cosh": r"A_{\mathrm{lin}} + B_{\mathrm{lin}}", "lin_offset": r"C_{\mathrm{lin}}",
     "theta_torque_end": r"\theta(T_{\mathrm{set}})", "thd_torque_end": r"\dot\theta(T_{\mathrm{set}})",
+    "thd_plus": r"\dot\theta^+_i", "d0": "d_0", "n_steps": "N",
     "theta": r"\theta", "thd": r"\dot\theta", "u": "u", "t": "t", "omega": r"\omega", "s": "s",
 }
 

@@ -13,12 +13,13 @@ from __future__ import annotations
 
 import ctypes
 import functools
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
 import numpy.typing as npt
 
-from rimless import _library
+from rimless import _inputs, _library
 from rimless._binding import _DOUBLE_P, _INT_P, _SPECS, _STATUS_MESSAGES, _STATUS_NAMES, _Bound, bound, describe
 from rimless._binding import cparams as _cparams
 from rimless._inputs import real, real_array
@@ -100,6 +101,7 @@ _ARGS = {
     "t_set": "t_set : float or array_like\n    Settling time: how long the torque is held after each impact [s].",
     "params": "params : Params, optional\n    The walker; the paper's parameters (params/paper.toml) by default.",
 }
+_ARGS["thd_plus"] = "thd_plus : float or array_like\n    Post-impact velocity θ̇⁺_i that starts the step [rad/s]."
 _RAISES = ("Raises\n------\nGaitError\n    For scalar inputs, where the point violates a validity condition; "
            "`.reason` names it\n    (array inputs give NaN there instead).")
 
@@ -385,3 +387,310 @@ def check_nonlinear(u0: ArrayLike, t_set: ArrayLike, params: Params | None = Non
     codes = np.asarray(status_nonlinear(u0, t_set, params))
     names = np.vectorize(lambda c: _STATUS_NAMES.get(int(c), "UNKNOWN"), otypes=[object])(codes)
     return names.item() if names.ndim == 0 else names
+
+
+
+
+# ---- The whole step map of the linearised walker (derivations/step_map.py) ----------------------
+# Once the torque ends the stance is conservative (θ̇² - ω²θ² is constant), so a step from any
+# post-impact velocity θ̇⁺ is a closed form of the state at T_set: no passive-phase integration
+# and no impact time. The functions below broadcast over thd_plus, u0 and t_set like the others.
+
+
+def step_map(thd_plus: ArrayLike, u0: ArrayLike, t_set: ArrayLike, params: Params | None = None) -> Value:
+    """The step map P(θ̇⁺) of the linearised walker: the next step's post-impact velocity.
+
+    Parameters
+    ----------
+    thd_plus : float or array_like
+        Post-impact velocity θ̇⁺_i of this step [rad/s].
+    u0 : float or array_like
+        Torque of the torque phase [N m].
+    t_set : float or array_like
+        Settling time T_set [s].
+    params : rimless.Params, optional
+        Model parameters (default: the paper's).
+
+    Returns
+    -------
+    float or ndarray
+        θ̇⁺_{i+1} = cos α θ̇⁻_{i+1} [rad/s].
+
+    Raises
+    ------
+    GaitError
+        (scalar call) when the step does not complete; ``reason`` is the first violated per-step
+        condition: FORWARD_POST_IMPACT (θ̇⁺ ≤ 0), STEP_NO_REVERSAL_TORQUE_PHASE (the walker falls
+        back before T_set), STEP_SETTLING_TIME (impact before T_set), STEP_BARRIER_AFTER_TORQUE
+        (it cannot pass θ = 0 after T_set). Arrays give NaN there.
+    """
+    return _call("step_map", (thd_plus, u0, t_set), params)
+
+
+@_doc('θ̇⁻_{i+1}: the velocity just before the impact that ends the step from θ̇⁺ (linearised walker).',
+      'thd_minus_next : float or ndarray\n    [rad/s].',
+      inputs=('thd_plus', 'u0', 't_set'))
+def pre_impact_velocity(thd_plus: ArrayLike, u0: ArrayLike, t_set: ArrayLike, params: Params | None = None) -> Value:
+    return _call("pre_impact_velocity", (thd_plus, u0, t_set), params)
+
+
+@_doc('dθ̇⁻_{i+1}/dθ̇⁺_i of the step from θ̇⁺: (θ̇⁺ + η2)/θ̇⁻_{i+1}.\n\nAt the fixed point it is Q̄ of (47) (proved in derivations/step_map.py).',
+      'multiplier : float or ndarray\n    Dimensionless [1].',
+      inputs=('thd_plus', 'u0', 't_set'))
+def step_multiplier(thd_plus: ArrayLike, u0: ArrayLike, t_set: ArrayLike, params: Params | None = None) -> Value:
+    return _call("step_multiplier", (thd_plus, u0, t_set), params)
+
+
+@_doc('θ̇⁺_eq = cos α θ̇⁻_eq, the fixed point of `step_map`.',
+      'thd_plus : float or ndarray\n    [rad/s].',
+      inputs=('u0', 't_set'))
+def steady_post_impact_velocity(u0: ArrayLike, t_set: ArrayLike, params: Params | None = None) -> Value:
+    return _call("steady_post_impact_velocity", (u0, t_set), params)
+
+
+def qbar_second_order(u0: ArrayLike, t_set: ArrayLike, params: Params | None = None) -> Value:
+    """R of Δθ̇⁻_{i+1} = Q̄ Δθ̇⁺_i + R (Δθ̇⁺_i)² + …, in closed form: R = (1 - Q̄²)/(2 θ̇⁻_eq).
+
+    Parameters
+    ----------
+    u0 : float or array_like
+        Torque [N m].
+    t_set : float or array_like
+        Settling time [s].
+    params : rimless.Params, optional
+
+    Returns
+    -------
+    float or ndarray
+        R [s/rad] (Δθ̇ in rad/s).
+
+    Raises
+    ------
+    GaitError
+        Where the linearised gait does not exist (the reasons of `check`).
+    """
+    return _call("qbar_second_order", (u0, t_set), params)
+
+
+def paper_qbar(u0: float, t_set: float, params: Params | None = None, d0: float = 0.2, steps: int = 5) -> tuple[float, np.ndarray]:
+    """Eq. (51) of the linearised walker, predicted exactly by iterating the closed-form step map.
+
+    The mean of Q̄_i = Δθ̇⁻_{i+1}/Δθ̇⁺_i (50) over the first `steps` steps from
+    θ̇⁺_0 = θ̇⁺_eq + d0, like `rimless.hybrid.paper_qbar(model="linear")`, which integrates the
+    same walk. Each step is one call of the generated C step map; the loop is in Python because
+    d0 and the number of steps are run-time choices (a generated function would unroll a fixed
+    number of steps).
+
+    Parameters
+    ----------
+    u0 : float
+        Torque [N m].
+    t_set : float
+        Settling time [s].
+    params : rimless.Params, optional
+    d0 : float
+        Initial error Δθ̇⁺_0 [rad/s], finite and non-zero.
+    steps : int
+        Number of steps averaged (the paper: 5).
+
+    Returns
+    -------
+    (float, ndarray)
+        The mean (dimensionless) and the per-step Q̄_i.
+
+    Raises
+    ------
+    GaitError
+        Where the gait does not exist, or a step of the walk fails (its per-step reason).
+    """
+    if int(steps) != steps or steps < 1:
+        raise ValueError(f"steps must be a positive integer, got {steps}")
+    if d0 == 0 or not np.isfinite(d0):
+        raise GaitError("NONFINITE_INPUT", f"initial error d0 must be finite and non-zero, got {d0}")
+    u0, t_set = float(u0), float(t_set)
+    v_eq = steady_post_impact_velocity(u0, t_set, params)
+    thd_minus_eq = steady_velocity(u0, t_set, params)
+    v = v_eq + float(d0)
+    q_i = np.empty(int(steps))
+    for i in range(int(steps)):
+        q_i[i] = (pre_impact_velocity(v, u0, t_set, params) - thd_minus_eq) / (v - v_eq)
+        v = step_map(v, u0, t_set, params)
+    return float(np.mean(q_i)), q_i
+
+
+def paper_qbar_second_order(u0: ArrayLike, t_set: ArrayLike, params: Params | None = None, d0: ArrayLike = 0.2,
+                            steps: ArrayLike = 5) -> Value:
+    """The second-order estimate of Eq. (51): Q̄ + R d0 (1 - λ^N)/(N(1 - λ)), λ = cos α Q̄.
+
+    The mean of Q̄_i ≈ Q̄ + R Δθ̇⁺_i over N = `steps` steps with Δθ̇⁺_i ≈ λ^i d0; its error against
+    `paper_qbar` is O(d0²).
+
+    Parameters
+    ----------
+    u0, t_set : float or array_like
+        Torque [N m] and settling time [s].
+    params : rimless.Params, optional
+    d0 : float or array_like
+        Initial error [rad/s].
+    steps : int or array_like
+        Number of steps averaged.
+
+    Returns
+    -------
+    float or ndarray
+        The estimate (dimensionless).
+    """
+    return _call("paper_qbar_second_order", (u0, t_set, d0, steps), params)
+
+
+class Basin(tuple):
+    """The basin of attraction (low, high) in θ̇⁺ [rad/s]; unpacks as ``low, high = basin``.
+
+    ``low_reason`` and ``high_reason`` name the condition that bounds each end (the status names
+    of `check`; ``BELOW_UNSTABLE_GAIT`` where the lower end is the unstable fixed point and
+    ``FLIGHT`` where the stance leg would leave the ground, nonlinear model). ``low_step`` and
+    ``high_step`` say at which step a walk from just outside fails that way: 1 where the end bounds
+    the step itself, 2 or more where the end is a preimage of the other end (the step completes but
+    lands outside the basin, as when Q̄ < 0 makes the map decreasing).
+    """
+
+    low_reason: str
+    high_reason: str
+    low_step: int
+    high_step: int
+
+    def __new__(cls, low: float, high: float, low_reason: str, high_reason: str,
+                low_step: int = 1, high_step: int = 1):
+        self = super().__new__(cls, (float(low), float(high)))
+        self.low_reason, self.high_reason = low_reason, high_reason
+        self.low_step, self.high_step = int(low_step), int(high_step)
+        return self
+
+    @property
+    def low(self) -> float:
+        return self[0]
+
+    @property
+    def high(self) -> float:
+        return self[1]
+
+    def __repr__(self) -> str:
+        return (f"Basin(low={self[0]!r} [{self.low_reason}, step {self.low_step}], "
+                f"high={self[1]!r} [{self.high_reason}, step {self.high_step}])")
+
+
+# Pull-backs allowed before the basin is invariant. The map is a contraction on the valid interval
+# in every case met (|P'| < cos α there unless an unstable gait bounds it), which has no 2-cycle,
+# so the nested intervals stop shrinking after a few pull-backs; more means something is wrong.
+BASIN_MAX_PULLBACKS = 20
+BASIN_XTOL = 1e-13   # brentq tolerance on θ̇⁺ [rad/s]
+BASIN_INSIDE = 1e-6   # relative distance inside an end at which the map is evaluated (> BASIN_XTOL). At a
+#                       reversal end the simulator's barrier margin ½θ̇² + V(θ) - V(0) is lost in the
+#                       rounding of V (~ω²) until θ̇(T_set) ~ 1e-7, i.e. 1e-7 inside the end.
+
+
+def invariant_basin(first: Basin, step: Callable[[float], float], v_star: float) -> Basin:
+    """The largest interval around the gait v* that the step map `step` keeps inside itself.
+
+    `first` is the interval on which a step completes (and no unstable gait lies between its lower
+    end and v*). Where the map sends an end outside the interval (P(low) > high or P(high) < low,
+    as on a decreasing branch), that end is pulled back to the preimage of the other end on its
+    side of v* (brentq on `step`), and the reason is the other end's, one step later. Repeated
+    until P(low) ≤ high and P(high) ≥ low. Used by both `basin` and `rimless.hybrid.basin`.
+
+    Parameters
+    ----------
+    first : Basin
+        The interval on which a step completes [rad/s], with the reasons of its ends.
+    step : callable
+        The step map P(θ̇⁺) [rad/s → rad/s].
+    v_star : float
+        The gait's post-impact velocity [rad/s].
+
+    Returns
+    -------
+    Basin
+        The invariant interval [rad/s] and the reason at each end.
+    """
+    brentq = _inputs.brentq()
+    lo, hi = first.low, first.high
+    lo_reason, hi_reason, lo_step, hi_step = first.low_reason, first.high_reason, first.low_step, first.high_step
+
+    def inside(v, side):
+        # A root is found to BASIN_XTOL and may lie on the failing side: evaluate just inside.
+        return v + side * BASIN_INSIDE * max(1.0, abs(v))
+
+    for _ in range(BASIN_MAX_PULLBACKS):
+        p_lo = step(inside(lo, +1))
+        p_hi = step(inside(hi, -1)) if np.isfinite(hi) else -np.inf
+        if p_lo > hi:
+            lo = brentq(lambda v, hi=hi: step(v) - hi, inside(lo, +1), v_star, xtol=BASIN_XTOL)
+            lo_reason, lo_step = hi_reason, hi_step + 1
+        elif np.isfinite(hi) and p_hi < lo:
+            hi = brentq(lambda v, lo=lo: step(v) - lo, v_star, inside(hi, -1), xtol=BASIN_XTOL)
+            hi_reason, hi_step = lo_reason, lo_step + 1
+        else:
+            return Basin(lo, hi, lo_reason, hi_reason, lo_step, hi_step)
+    raise GaitError("NO_FIXED_POINT", f"basin: no invariant interval after {BASIN_MAX_PULLBACKS} pull-backs")
+
+
+def basin(u0: float, t_set: float, params: Params | None = None) -> Basin:
+    """The basin of attraction of the linearised gait, in closed form.
+
+    The interval of post-impact velocities θ̇⁺ from which the walk converges to the gait. Its lower
+    end is the largest of: θ̇⁺ = 0, the velocity below which the walker falls back before T_set,
+    the one below which it cannot pass the barrier after T_set, and the unstable fixed point (the
+    smaller root of (40)), if positive. Its upper end is the velocity above which the impact comes
+    before T_set. That interval comes from the generated C function (`rimless_basin`). Where the
+    map sends one end beyond the other (Q̄ < 0, the map decreasing), the end is replaced by the
+    preimage of the other end (`invariant_basin`, brentq on the closed-form map), so that the
+    interval is mapped into itself.
+
+    Parameters
+    ----------
+    u0 : float
+        Torque [N m].
+    t_set : float
+        Settling time [s], > 0 (at T_set = 0 the walker is passive and has no settling-time end:
+        the call raises NONFINITE_RESULT).
+    params : rimless.Params, optional
+
+    Returns
+    -------
+    Basin
+        (low, high) [rad/s], with ``low_reason`` and ``high_reason``.
+
+    Raises
+    ------
+    GaitError
+        Where the gait does not exist (the reasons of `check`).
+    """
+    u0, t_set = float(u0), float(t_set)
+    low, high, low_code, high_code = _call("basin", (u0, t_set), params)
+    first = Basin(low, high, _STATUS_NAMES[int(low_code)], _STATUS_NAMES[int(high_code)])
+    return invariant_basin(first, lambda v: step_map(v, u0, t_set, params),
+                           steady_post_impact_velocity(u0, t_set, params))
+
+
+def basin_arrays(u0: ArrayLike, t_set: ArrayLike, params: Params | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """(low, high) of the closed-form basin over arrays, one C call; NaN where there is no gait.
+
+    The interval on which a step completes, before the pull-back of `basin` (equal to `basin`
+    wherever the map keeps it inside itself, in particular wherever Q̄ ≥ 0 and P(low) ≤ high).
+
+    Parameters
+    ----------
+    u0 : array_like
+        Torque [N·m].
+    t_set : array_like
+        Settling time [s].
+    params : Params, optional
+        The walker (default: the paper's).
+
+    Returns
+    -------
+    (low, high) : tuple of ndarray
+        Post-impact velocities [rad/s].
+    """
+    low, high, _, _ = _call("basin", (u0, t_set), params, vector=True)
+    return np.asarray(low), np.asarray(high)

@@ -144,7 +144,11 @@ def test_Q_against_finite_difference_jacobian(rng):
 def test_numeric_forms_equal_exact_forms(rng):
     """The cancellation-free forms written for codegen equal the exact ones (30 digits)."""
     from derivations.errata import DIGITS, random_points
-    pts = random_points(n=6, seed=7)
+    from derivations.symbols import d0, n_steps, thd_plus
+    # The step-map inputs, drawn apart so that the errata's seeded points stay as they are.
+    step_rng = np.random.default_rng(12)
+    pts = [{**pt, thd_plus: sp.Float(step_rng.uniform(0.8, 3.0), DIGITS), d0: sp.Float(step_rng.uniform(-0.2, 0.5), DIGITS),
+            n_steps: sp.Integer(int(step_rng.integers(1, 8)))} for pt in random_points(n=6, seed=7)]
     for r in by_name().values():
         if r.numeric is None:
             continue
@@ -178,10 +182,21 @@ def test_display_forms_equal_exact_forms():
         "steady_velocity": {sp.Symbol("F", nonnegative=True): analytic.F()},
         "qbar": {sp.Symbol("F", nonnegative=True): analytic.F()},
     }
+    from derivations import step_map
+    from derivations.stance import qbar_eta_form
+    from derivations.symbols import d0, n_steps, thd_plus
+    from derivations.model import impact_velocity_ratio
+    for name in ("pre_impact_velocity", "step_map", "step_multiplier"):
+        subs_for[name] = step_map.display_substitutions()
+    qb, R, lam = sp.symbols(r"\bar{Q} R \lambda", real=True)
+    subs_for["paper_qbar_second_order"] = {qb: qbar_eta_form(), R: step_map.second_order_coefficient_short(),
+                                           lam: impact_velocity_ratio() * qbar_eta_form()}
+    subs_for["qbar_second_order"] = {}
+    step_inputs = {thd_plus: sp.Float("1.3", DIGITS), d0: sp.Float("0.2", DIGITS), n_steps: sp.Integer(5)}
     for name, subs in subs_for.items():
         r = by_name()[name]
         shown = r.display.subs(subs)
-        for pt in random_points(n=4, seed=3):
+        for pt in ({**q, **step_inputs} for q in random_points(n=4, seed=3)):
             ve = sp.N(eliminate_omega(r.exact).subs(pt), DIGITS)
             vs = sp.N(eliminate_omega(shown).subs(pt), DIGITS)
             assert abs(ve - vs) <= 1e-25 * max(1, abs(ve)), (name, pt)
