@@ -34,17 +34,15 @@ function(rimless_configure target)
                                              POSITION_INDEPENDENT_CODE ON OUTPUT_NAME rimless)
   # The generated code is held to the strictest warnings; a new warning fails the build.
   target_compile_options(${target} PRIVATE -Wall -Wextra -Werror -pedantic)
-  target_include_directories(${target} PUBLIC
-    $<BUILD_INTERFACE:${RIMLESS_C_DIR}>
-    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/rimless>)
+  target_include_directories(${target} PUBLIC $<BUILD_INTERFACE:${RIMLESS_C_DIR}>)
   if(RIMLESS_THREADS)
     target_link_libraries(${target} PUBLIC Threads::Threads)
   else()
     target_compile_definitions(${target} PRIVATE RIMLESS_NO_THREADS)
   endif()
-  find_library(RIMLESS_LIBM m)
-  if(RIMLESS_LIBM)
-    target_link_libraries(${target} PUBLIC ${RIMLESS_LIBM})
+  # libm by name, not by the path found here, so that an installed package can be moved.
+  if(UNIX AND NOT APPLE)
+    target_link_libraries(${target} PUBLIC m)
   endif()
 endfunction()
 
@@ -92,6 +90,14 @@ install(FILES ${RIMLESS_HEADERS} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/rimless
 install(FILES LICENSE DESTINATION ${CMAKE_INSTALL_DATADIR}/licenses/rimless)
 
 install(EXPORT rimlessTargets NAMESPACE rimless:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/rimless)
+# What the installed package and pkg-config file need of threads, as this build was configured.
+if(RIMLESS_THREADS)
+  set(RIMLESS_FIND_THREADS "find_dependency(Threads)")
+  set(RIMLESS_PC_THREADS "-pthread")
+else()
+  set(RIMLESS_FIND_THREADS "")
+  set(RIMLESS_PC_THREADS "")
+endif()
 configure_package_config_file(cmake/rimlessConfig.cmake.in "${CMAKE_CURRENT_BINARY_DIR}/rimlessConfig.cmake"
                               INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/rimless)
 write_basic_package_version_file("${CMAKE_CURRENT_BINARY_DIR}/rimlessConfigVersion.cmake"

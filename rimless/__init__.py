@@ -11,7 +11,15 @@ from rimless import analytic
 from rimless._library import include_dir, library_path
 from rimless._version import __version__
 from rimless.errors import GaitError
-from rimless.params import Experiment, Params, load_experiment
+from rimless.params import Experiment, Params, load_experiment, load_params
 
-__all__ = ["Experiment", "GaitError", "Params", "__version__", "analytic", "include_dir", "library_path",
-           "load_experiment"]
+__all__ = ["Experiment", "GaitError", "Params", "__version__", "analytic", "hybrid", "include_dir", "library_path",
+           "load_experiment", "load_params"]
+
+
+def __getattr__(name: str) -> object:
+    # rimless.hybrid loads CasADi (about 0.3 s): imported on first use, not by `import rimless`.
+    if name == "hybrid":
+        import importlib
+        return importlib.import_module("rimless.hybrid")
+    raise AttributeError(f"module 'rimless' has no attribute {name!r}")

@@ -272,12 +272,13 @@ def set_num_threads(n: int | None) -> int:
 
     Raises
     ------
+    TypeError
+        If `n` is not an integer (or None).
     ValueError
-        If `n` is not a non-negative integer that fits a C int.
+        If `n` is negative or does not fit a C int.
     """
-    if n is not None and (not isinstance(n, (int, np.integer)) or isinstance(n, bool) or not 0 <= n < 2**31):
-        raise ValueError(f"set_num_threads needs a non-negative integer below 2**31 or None, got {n!r}")
-    return _threads_api().rimless_set_num_threads(int(n or 0))
+    count_ = 0 if n is None else _inputs.count("set_num_threads' n", n, 0, 2**31 - 1)
+    return _threads_api().rimless_set_num_threads(count_)
 
 
 # ---- The nonlinear walker's closed-form step map (derivations/nonlinear.py) --------------------

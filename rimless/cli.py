@@ -5,7 +5,7 @@
     rimless deadbeat 0.9                    # the deadbeat torque at T_set = 0.9 s
     rimless floquet 1 0.1 --model nonlinear # the exact multiplier of the simulated walker
     rimless fixed-point 1 0.1 --json        # the steady gait, for scripts
-    rimless qbar 0:2:21 0.1                 # a sweep: START:STOP:NUM, as numpy.linspace
+    rimless qbar -1:2:31 0.1                # a sweep: START:STOP:NUM, as numpy.linspace
     rimless floquet --points pts.csv        # a CSV of points, columns u0,t_set
 
 Exit status: 0 with the answer; 2 with one line naming the violated condition (the GaitError
@@ -18,35 +18,56 @@ import argparse
 import csv
 import json
 import math
+import os
+import re
 import sys
-from collections.abc import Callable, Iterable, Sequence
+from collections.abc import Callable, Iterable, Iterator, Sequence
 from pathlib import Path
-from typing import Any, NoReturn
+from typing import Any, NoReturn, TextIO
 
 import numpy as np
 
-from rimless import analytic, hybrid
+from rimless import analytic
+from rimless._inputs import count
 from rimless._version import __version__
 from rimless.errors import GaitError
-from rimless.params import Params, default_params, load_experiment
+from rimless.params import Params, default_params, load_params
 
 UNITS = """units (SI): u0 [N·m], t_set [s], M [kg], l [m], g [m/s²], alpha and phi [rad];
 velocities [rad/s], periods [s]; Q̄ and the multipliers are dimensionless.
-A value may be a number or a sweep START:STOP:NUM (NUM points, as numpy.linspace)."""
-# Sweeps of the simulator longer than this many points show a progress bar (with tqdm installed).
-PROGRESS_MIN_POINTS = 20
+A value may be a number or a sweep START:STOP:NUM (NUM points, as numpy.linspace);
+negative values and sweeps are fine as they are: rimless qbar -1:2:31 0.1."""
+MODELS = ("nonlinear", "linear")
+# Sweeps of the simulator of at least this many points show a progress bar (with tqdm
+# installed and stderr a terminal).
+PROGRESS_MIN_POINTS = 50
+# The most points one call evaluates: 10⁷ analytic points take about a second and 80 MB; a
+# simulator sweep of this size would take hours, which the progress bar then shows.
+MAX_POINTS = 10_000_000
+# A negative number or a sweep that starts with one is an argument, not an option.
+_NEGATIVE = re.compile(r"^-(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?(:.*)?$|^-(inf|nan)$")
 
 
 class _Parser(argparse.ArgumentParser):
-    """argparse, with a usage error as one line and exit status 2, like every other refusal."""
+    """argparse, with a usage error as one line and exit status 2, like every other refusal, and
+    negative numbers (and sweeps from one) read as values."""
+
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        super().__init__(*args, **kwargs)
+        self._negative_number_matcher = _NEGATIVE
 
     def error(self, message: str) -> NoReturn:
-        _refuse("USAGE", f"{self.prog}: {message} (see --help)")
+        _refuse("USAGE", f"{message} (see {self.prog} --help)")
+
+
+class _Refusal(Exception):
+    def __init__(self, reason: str, message: str):
+        super().__init__(message)
+        self.reason = reason
 
 
 def _refuse(reason: str, message: str) -> NoReturn:
-    print(f"rimless: {reason}: {message}", file=sys.stderr)
-    raise SystemExit(2)
+    raise _Refusal(reason, message)
 
 
 def _values(text: str) -> np.ndarray:
@@ -57,49 +78,74 @@ def _values(text: str) -> np.ndarray:
             return np.array([float(text)])
         if len(parts) == 3:
             start, stop, num = float(parts[0]), float(parts[1]), int(parts[2])
-            if num < 1:
-                raise ValueError
-            return np.linspace(start, stop, num)
+            if 1 <= num <= MAX_POINTS:
+                return np.linspace(start, stop, num)
+            raise argparse.ArgumentTypeError(f"{text!r}: NUM must be between 1 and {MAX_POINTS}")
     except ValueError:
         pass
     raise argparse.ArgumentTypeError(f"{text!r} is neither a number nor START:STOP:NUM")
 
 
 def _params(args: argparse.Namespace) -> Params:
-    base = load_experiment(Path(args.params)).params if args.params else default_params()
+    base = load_params(Path(args.params)) if args.params else default_params()
     changes = {name: getattr(args, name) for name in ("M", "l", "g", "alpha", "phi")
                if getattr(args, name) is not None}
     if args.legs is not None:
         if args.alpha is not None:
             _refuse("USAGE", "give --legs or --alpha, not both")
-        changes["alpha"] = 2 * math.pi / args.legs
+        try:
+            changes["alpha"] = 2 * math.pi / count("--legs", args.legs, 4, 10**6)
+        except ValueError as exc:
+            _refuse("USAGE", f"{exc} (alpha = 2 pi/legs must be at most pi/2)")
     if not changes:
         return base
     values = {name: getattr(base, name) for name in ("M", "l", "g", "alpha", "phi")}
     return Params(**{**values, **changes})
 
 
+def _read_points(path: str, names: Sequence[str]) -> dict[str, np.ndarray]:
+    """The columns `names` of a CSV file with a header row; a bad row is refused with its line."""
+    try:
+        with open(path, newline="", encoding="utf-8-sig") as f:
+            reader = csv.DictReader(f)
+            if reader.fieldnames is None or any(n not in reader.fieldnames for n in names):
+                _refuse("USAGE", f"{path}: needs a header row with the columns {', '.join(names)}, "
+                                 f"found {reader.fieldnames or 'none'}")
+            columns: dict[str, list[float]] = {n: [] for n in names}
+            for row in reader:
+                for n in names:
+                    try:
+                        columns[n].append(float(row[n]))
+                    except (TypeError, ValueError):
+                        _refuse("USAGE", f"{path}, line {reader.line_num}: {n} = {row[n]!r} is not a number")
+    except UnicodeDecodeError as exc:
+        _refuse("USAGE", f"{path}: not UTF-8 text ({exc.reason} at byte {exc.start})")
+    except OSError as exc:
+        _refuse("USAGE", f"{path}: {exc.strerror}")
+    if not columns[names[0]]:
+        _refuse("USAGE", f"{path}: no points below the header")
+    if len(columns[names[0]]) > MAX_POINTS:
+        _refuse("USAGE", f"{path}: more than {MAX_POINTS} points")
+    return {n: np.array(v) for n, v in columns.items()}
+
+
 def _points(args: argparse.Namespace, names: Sequence[str]) -> tuple[dict[str, np.ndarray], bool]:
     """The points to evaluate, one array per input name, and whether it is a sweep."""
-    if args.points:
-        with open(args.points, newline="", encoding="utf-8") as f:
-            rows = list(csv.DictReader(f))
-        missing = [n for n in names if rows and n not in rows[0]]
-        if not rows or missing:
-            _refuse("USAGE", f"{args.points}: needs a header row with the columns {', '.join(names)}")
-        try:
-            return {n: np.array([float(r[n]) for r in rows]) for n in names}, True
-        except ValueError as exc:
-            _refuse("USAGE", f"{args.points}: {exc}")
     given = [getattr(args, n) for n in names]
+    if args.points:
+        if any(g is not None for g in given):
+            _refuse("USAGE", "give the values or --points FILE.csv, not both")
+        return _read_points(args.points, names), True
     if any(g is None for g in given):
         _refuse("USAGE", f"give {' '.join(n.upper() for n in names)}, or --points FILE.csv")
+    if math.prod(len(g) for g in given) > MAX_POINTS:
+        _refuse("USAGE", f"the sweep has more than {MAX_POINTS} points")
     grids = np.meshgrid(*given, indexing="ij")
     return {n: g.ravel() for n, g in zip(names, grids)}, any(len(g) > 1 for g in given)
 
 
 def _progress(items: Iterable, total: int, enabled: bool) -> Iterable:
-    if enabled and total >= PROGRESS_MIN_POINTS:
+    if enabled and total >= PROGRESS_MIN_POINTS and sys.stderr.isatty():
         try:
             from tqdm import tqdm
         except ImportError:  # the [cli] extra is not installed: no bar, same answers
@@ -108,38 +154,34 @@ def _progress(items: Iterable, total: int, enabled: bool) -> Iterable:
     return items
 
 
-def _evaluate(fn: Callable[..., dict[str, float]], points: dict[str, np.ndarray], sweep: bool,
-              fields: Sequence[str], progress: bool) -> list[dict[str, Any]]:
-    """Call fn at every point; in a sweep, a point without a gait gets NaN and its reason."""
-    n = len(next(iter(points.values())))
-    rows = []
-    for k in _progress(range(n), n, progress and sweep):
-        inputs = {name: float(v[k]) for name, v in points.items()}
-        try:
-            rows.append({**inputs, **fn(**inputs), "reason": "OK"})
-        except GaitError as exc:
-            if not sweep:
-                _refuse(exc.reason, str(exc))
-            rows.append({**inputs, **{f: math.nan for f in fields}, "reason": exc.reason})
-    return rows
+class _Command:
+    """One subcommand: its inputs, output fields, and how to evaluate a point (or all at once)."""
+
+    def __init__(self, inputs: Sequence[str], fields: Sequence[str], point: Callable[..., dict[str, float]],
+                 batch: Callable[..., tuple[dict[str, np.ndarray], np.ndarray]] | None = None):
+        self.inputs, self.fields, self.point, self.batch = tuple(inputs), tuple(fields), point, batch
+
+    def rows(self, points: dict[str, np.ndarray], sweep: bool, progress: bool) -> Iterator[dict[str, Any]]:
+        """The answer at every point; in a sweep, a point without a gait gets NaN and its reason."""
+        if sweep and self.batch is not None:    # one C call for the whole sweep
+            values, reasons = self.batch(**points)
+            for k in range(len(reasons)):
+                yield {**{n: float(points[n][k]) for n in self.inputs},
+                       **{f: float(values[f][k]) for f in self.fields}, "reason": str(reasons[k])}
+            return
+        n = len(next(iter(points.values())))
+        for k in _progress(range(n), n, progress and sweep):
+            inputs = {name: float(v[k]) for name, v in points.items()}
+            try:
+                yield {**inputs, **self.point(**inputs), "reason": "OK"}
+            except GaitError as exc:
+                if not sweep:
+                    raise
+                yield {**inputs, **{f: math.nan for f in self.fields}, "reason": exc.reason}
 
 
-def _print(rows: list[dict[str, Any]], sweep: bool, as_json: bool, fields: Sequence[str]) -> None:
-    if as_json:
-        clean = [{k: (None if isinstance(v, float) and math.isnan(v) else v) for k, v in r.items()} for r in rows]
-        print(json.dumps(clean if sweep else clean[0], indent=None if sweep else 2))
-    elif sweep:
-        writer = csv.DictWriter(sys.stdout, fieldnames=list(rows[0]), lineterminator="\n")
-        writer.writeheader()
-        writer.writerows({k: (repr(v) if isinstance(v, float) else v) for k, v in r.items()} for r in rows)
-    else:
-        for key in fields:    # a single point: its answer only, one "name value" line per field
-            print(f"{key} {rows[0][key]!r}")
-
-
-def _commands(p: Params, args: argparse.Namespace) -> dict[str, tuple[Sequence[str], Sequence[str], Callable]]:
-    """name -> (inputs, output fields, function of the inputs returning the fields)."""
-    model = args.model
+def _commands(p: Params, model: str) -> dict[str, _Command]:
+    from rimless import hybrid  # CasADi, for the simulator's commands only
 
     def fixed(u0: float, t_set: float) -> dict[str, float]:
         fp = hybrid.fixed_point(u0, t_set, p, model=model)
@@ -152,20 +194,51 @@ def _commands(p: Params, args: argparse.Namespace) -> dict[str, tuple[Sequence[s
         return {"u0": hybrid.deadbeat_u0(t_set, p, model=model)}
 
     def check(u0: float, t_set: float) -> dict[str, float]:
-        reason = analytic.check(u0, t_set, p)
-        if reason != "OK":
-            raise GaitError(reason, f"{analytic.status_message(analytic.status(u0, t_set, p))} "
-                                    f"at u0={u0:g}, t_set={t_set:g}")
+        code = analytic.status(u0, t_set, p)
+        if code:
+            raise GaitError(analytic.check(u0, t_set, p), f"{analytic.status_message(code)} at u0={u0:g}, t_set={t_set:g}")
         return {}
 
+    def qbar_batch(u0: np.ndarray, t_set: np.ndarray) -> tuple[dict[str, np.ndarray], np.ndarray]:
+        return {"qbar": analytic.qbar(u0, t_set, p)}, analytic.check(u0, t_set, p)
+
+    def check_batch(u0: np.ndarray, t_set: np.ndarray) -> tuple[dict[str, np.ndarray], np.ndarray]:
+        return {}, analytic.check(u0, t_set, p)
+
     return {
-        "qbar": (("u0", "t_set"), ("qbar",), lambda u0, t_set: {"qbar": analytic.qbar(u0, t_set, p)}),
-        "check": (("u0", "t_set"), (), check),
-        "deadbeat": (("t_set",), ("u0",), deadbeat),
-        "floquet": (("u0", "t_set"), ("multiplier",),
-                    lambda u0, t_set: {"multiplier": hybrid.floquet_qbar(u0, t_set, p, model=model)}),
-        "fixed-point": (("u0", "t_set"), ("thd_minus", "thd_plus", "period", "multiplier"), fixed),
+        "qbar": _Command(("u0", "t_set"), ("qbar",), lambda u0, t_set: {"qbar": analytic.qbar(u0, t_set, p)},
+                         qbar_batch),
+        "check": _Command(("u0", "t_set"), (), check, check_batch),
+        "deadbeat": _Command(("t_set",), ("u0",), deadbeat),
+        "floquet": _Command(("u0", "t_set"), ("multiplier",),
+                            lambda u0, t_set: {"multiplier": hybrid.floquet_qbar(u0, t_set, p, model=model)}),
+        "fixed-point": _Command(("u0", "t_set"), ("thd_minus", "thd_plus", "period", "multiplier"), fixed),
     }
+
+
+def _json_value(v: Any) -> Any:
+    return None if isinstance(v, float) and math.isnan(v) else v
+
+
+def _write(rows: Iterator[dict[str, Any]], sweep: bool, as_json: bool, fields: Sequence[str], out: TextIO) -> None:
+    """Text: `name value` lines for one point, CSV for a sweep (written as it is computed);
+    JSON: one object for a point, a list for a sweep."""
+    if as_json:
+        clean = [{k: _json_value(v) for k, v in r.items()} for r in rows]
+        print(json.dumps(clean if sweep else clean[0], indent=None if sweep else 2), file=out)
+        return
+    if not sweep:
+        row = next(iter(rows))
+        for key in fields or ("reason",):
+            print(f"{key} {row[key]!r}" if isinstance(row[key], float) else row[key], file=out)
+        return
+    writer = None
+    for r in rows:
+        if writer is None:
+            writer = csv.DictWriter(out, fieldnames=list(r), lineterminator="\n")
+            writer.writeheader()
+        writer.writerow({k: (repr(v) if isinstance(v, float) else v) for k, v in r.items()})
+        out.flush()
 
 
 HELP = {
@@ -179,56 +252,85 @@ HELP = {
 
 def parser() -> argparse.ArgumentParser:
     """The argument parser of `rimless`."""
-    common = _Parser(add_help=False)
-    walker = common.add_argument_group("the walker (default: the paper's, params/paper.toml)")
-    walker.add_argument("--params", metavar="FILE.toml", help="a parameter file like params/paper.toml")
-    walker.add_argument("--M", type=float, help="total mass [kg]")
-    walker.add_argument("--l", type=float, help="leg length [m]")
-    walker.add_argument("--g", type=float, help="gravitational acceleration [m/s²]")
-    walker.add_argument("--legs", type=int, help="legs per wheel (alpha = 2π/legs)")
-    walker.add_argument("--alpha", type=float, help="angle between legs [rad]")
-    walker.add_argument("--phi", type=float, help="slope [rad]")
-    out = common.add_argument_group("output")
-    out.add_argument("--json", action="store_true", help="JSON instead of text (CSV for sweeps)")
-    out.add_argument("--no-progress", action="store_true", help="no progress bar on long sweeps")
-    out.add_argument("--points", metavar="FILE.csv", help="evaluate the points of a CSV file (header: u0,t_set)")
-
-    top = _Parser(prog="rimless", description=__doc__.split("\n\n")[0], epilog=UNITS,
+    top = _Parser(prog="rimless", description=(__doc__ or "").split("\n\n")[0], epilog=UNITS,
                   formatter_class=argparse.RawDescriptionHelpFormatter)
     top.add_argument("--version", action="version", version=f"rimless {__version__}")
     sub = top.add_subparsers(dest="command", required=True, parser_class=_Parser)
     for name, text in HELP.items():
-        cmd = sub.add_parser(name, parents=[common], help=text, description=text, epilog=UNITS,
+        cmd = sub.add_parser(name, help=text, description=text, epilog=UNITS,
                              formatter_class=argparse.RawDescriptionHelpFormatter)
+        columns = "t_set" if name == "deadbeat" else "u0,t_set"
         if name != "deadbeat":
             cmd.add_argument("u0", type=_values, nargs="?", help="torque [N·m], or START:STOP:NUM")
         cmd.add_argument("t_set", type=_values, nargs="?", help="settling time [s], or START:STOP:NUM")
-        linear_default = name in ("deadbeat",)
+        walker = cmd.add_argument_group("the walker (default: the paper's)")
+        walker.add_argument("--params", metavar="FILE.toml",
+                            help="a parameter file: its [model] section (M, l, g, legs, phi), as in the "
+                                 "source's params/paper.toml")
+        walker.add_argument("--M", type=float, help="total mass [kg]")
+        walker.add_argument("--l", type=float, help="leg length [m]")
+        walker.add_argument("--g", type=float, help="gravitational acceleration [m/s²]")
+        walker.add_argument("--legs", type=int, help="legs per wheel, at least 4 (alpha = 2π/legs)")
+        walker.add_argument("--alpha", type=float, help="angle between legs [rad]")
+        walker.add_argument("--phi", type=float, help="slope [rad]")
+        out = cmd.add_argument_group("input and output")
+        out.add_argument("--json", action="store_true",
+                         help="JSON instead of text (a list for sweeps; an object with the reason on refusal)")
+        out.add_argument("--no-progress", action="store_true", help="no progress bar on long sweeps")
+        out.add_argument("--points", metavar="FILE.csv", help=f"evaluate the points of a CSV file (header: {columns})")
         if name in ("floquet", "fixed-point", "deadbeat"):
-            cmd.add_argument("--model", choices=hybrid.MODELS, default="linear" if linear_default else "nonlinear",
-                             help="walker model (default: %(default)s)")
+            default = "linear" if name == "deadbeat" else "nonlinear"
+            cmd.add_argument("--model", choices=MODELS, default=default, help="walker model (default: %(default)s)")
         else:
             cmd.set_defaults(model="linear")
     return top
 
 
-def main(argv: Sequence[str] | None = None) -> int:
-    """Run `rimless` with `argv` (default: sys.argv[1:]); returns the exit status."""
+def _run(argv: Sequence[str] | None, out: TextIO) -> int:
     args = parser().parse_args(argv)
     try:
         p = _params(args)
-        inputs, fields, fn = _commands(p, args)[args.command]
-        points, sweep = _points(args, inputs)
-        rows = _evaluate(fn, points, sweep, fields, progress=not args.no_progress)
+        command = _commands(p, args.model)[args.command]
+        points, sweep = _points(args, command.inputs)
+        rows = command.rows(points, sweep, progress=not args.no_progress)
+        if not sweep:
+            rows = iter([next(rows)])      # evaluate now, so that a refusal comes before any output
+        _write(rows, sweep, args.json, command.fields, out)
     except GaitError as exc:
-        _refuse(exc.reason, str(exc))
-    except OSError as exc:
+        if getattr(args, "json", False):
+            print(json.dumps({"reason": exc.reason, "message": str(exc)}), file=out)
+        _refuse(exc.reason, str(exc).replace(f" [{exc.reason}]", ""))
+    except (TypeError, ValueError) as exc:
         _refuse("USAGE", str(exc))
-    if args.command == "check" and not sweep:
-        print("OK")
-        return 0
-    _print(rows, sweep, args.json, fields)
     return 0
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run `rimless` with `argv` (default: sys.argv[1:]); returns the exit status.
+
+    Parameters
+    ----------
+    argv : sequence of str, optional
+        The arguments after the program name.
+
+    Returns
+    -------
+    int
+        0 with the answer; 2 after one line on stderr naming the violated condition.
+    """
+    try:
+        return _run(argv, sys.stdout)
+    except _Refusal as exc:
+        print(f"rimless: {exc.reason}: {exc}", file=sys.stderr)
+        return 2
+    except BrokenPipeError:
+        # The reader stopped (rimless ... | head): nothing is wrong, and nothing more to say.
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        return 0
+    except KeyboardInterrupt:
+        print("rimless: INTERRUPTED", file=sys.stderr)
+        return 130
 
 
 if __name__ == "__main__":

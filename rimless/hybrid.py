@@ -185,7 +185,11 @@ def _impact(params: Params) -> tuple[float, float, float]:
 
 @dataclasses.dataclass(frozen=True)
 class Step:
-    """One stance phase and its impact."""
+    """One stance phase and its impact.
+
+    Attributes: thd_minus, the pre-impact velocity θ̇⁻ [rad/s]; thd_plus = cos α θ̇⁻ [rad/s];
+    period, the step's duration [s]; multiplier, dθ̇⁻/dθ̇⁺ [1] (NaN unless asked).
+    """
 
     thd_minus: float      # pre-impact velocity θ̇⁻ [rad/s]
     thd_plus: float       # post-impact velocity θ̇⁺ = cos α θ̇⁻ [rad/s]
@@ -308,7 +312,11 @@ def step(thd_plus: float, u0: float, t_set: float, params: Params | None = None,
 
 @dataclasses.dataclass(frozen=True)
 class Simulation:
-    """Per-step results: entry i is step i (θ̇⁺_i → θ̇⁻_{i+1})."""
+    """Per-step results: entry i is step i (θ̇⁺_i → θ̇⁻_{i+1}).
+
+    Attributes: thd_plus and thd_minus [rad/s], period [s]; with trajectory=True also t [s],
+    theta [rad] and thd [rad/s] on a dense grid.
+    """
 
     thd_plus: np.ndarray       # θ̇⁺_0 … θ̇⁺_{n}: after each impact (index 0 is the initial state)
     thd_minus: np.ndarray      # θ̇⁻_1 … θ̇⁻_n: before each impact
@@ -391,6 +399,9 @@ def _dense(thd_plus, u0, t_set, period, params, model):
 
 @dataclasses.dataclass(frozen=True)
 class FixedPoint:
+    """The steady gait: thd_minus and thd_plus [rad/s], period [s], the Floquet multiplier
+    dθ̇⁻_{i+1}/dθ̇⁻_i [1] (the exact Q̄), and the route that found it ("rk" or "cvodes")."""
+
     thd_minus: float
     thd_plus: float
     period: float
@@ -719,6 +730,8 @@ def deadbeat_u0(t_set: float, params: Params | None = None, model: str = "nonlin
     _check_model(model)
     params = resolve_params(params)
     t_set = real("t_set", t_set)
+    if not math.isfinite(t_set):
+        raise GaitError("NONFINITE_INPUT", f"t_set must be finite, got {t_set}")
     tol = real("tol", tol)
     max_iter = count("max_iter", max_iter, 1, 1000)
     if not tol > 0:

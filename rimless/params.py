@@ -84,8 +84,9 @@ _SCHEMA: dict[str, dict[str, type]] = {
 }
 
 
-def load_experiment(path: Path = DEFAULT_PARAMS_FILE) -> Experiment:
-    """Read a params TOML file; an unknown key, a wrong type or a bad value is a GaitError naming it."""
+def _read_sections(path: Path, required: tuple[str, ...]) -> dict:
+    """The file's values by key, checked against _SCHEMA: every section in `required` must be
+    complete; any other known section may be absent, but is checked where present."""
     try:
         data = tomllib.loads(Path(path).read_bytes().decode("utf-8"))
     except UnicodeDecodeError as exc:
@@ -101,6 +102,8 @@ def load_experiment(path: Path = DEFAULT_PARAMS_FILE) -> Experiment:
             raise GaitError("PARAMS_FILE", f"{path}: {section} must be a table [{section}], got {type(given).__name__}")
     values = {}
     for section, keys in _SCHEMA.items():
+        if section not in data and section not in required:
+            continue
         given = data.get(section, {})
         for key in given:
             if key not in keys:
@@ -116,16 +119,63 @@ def load_experiment(path: Path = DEFAULT_PARAMS_FILE) -> Experiment:
             if not math.isfinite(value):
                 raise GaitError("PARAMS_FILE", f"{path}: {section}.{key} must be finite, got {value!r}")
             values[key] = value
+    return values
+
+
+def _walker(values: dict, path: Path) -> Params:
     if values["legs"] < 4:
         raise GaitError("PARAMS_FILE", f"{path}: model.legs must be >= 4 (alpha = 2 pi/legs <= pi/2), got {values['legs']}")
+    try:
+        return Params(M=values["M"], l=values["l"], g=values["g"], alpha=2 * math.pi / values["legs"],
+                      phi=values["phi"])
+    except GaitError as exc:
+        raise GaitError(exc.reason, f"{path}: {exc}") from None
+
+
+def load_params(path: Path) -> Params:
+    """The walker of a params TOML file: its [model] section, checked like `load_experiment`.
+
+    Parameters
+    ----------
+    path : path-like
+        A file like params/paper.toml; [control] and [experiment] may be absent.
+
+    Returns
+    -------
+    Params
+        The validated walker (M [kg], l [m], g [m/s²], alpha = 2π/legs [rad], phi [rad]).
+
+    Raises
+    ------
+    GaitError
+        PARAMS_FILE for a malformed file, or the reason of the violated model condition.
+    """
+    return _walker(_read_sections(Path(path), ("model",)), Path(path))
+
+
+def load_experiment(path: Path = DEFAULT_PARAMS_FILE) -> Experiment:
+    """Read a params TOML file: the walker, the control and the Eq. (51) experiment.
+
+    Parameters
+    ----------
+    path : path-like
+        The file (default: the paper's, params/paper.toml).
+
+    Returns
+    -------
+    Experiment
+        params, u0 [N·m], t_set [s], initial_error [rad/s], steps and the file's path.
+
+    Raises
+    ------
+    GaitError
+        Naming an unknown key, a wrong type, a bad value, or a limit of the simulator.
+    """
+    values = _read_sections(Path(path), tuple(_SCHEMA))
     if not 1 <= values["steps"] <= MAX_STEPS:
         raise GaitError("PARAMS_FILE", f"{path}: experiment.steps must be between 1 and {MAX_STEPS}, "
                                        f"got {values['steps']}")
-    try:
-        params = Params(M=values["M"], l=values["l"], g=values["g"], alpha=2 * math.pi / values["legs"],
-                        phi=values["phi"])
-    except GaitError as exc:
-        raise GaitError(exc.reason, f"{path}: {exc}") from None
+    params = _walker(values, Path(path))
     if values["t_set"] < 0:
         raise GaitError("T_SET_NONNEGATIVE", f"{path}: control.t_set must be >= 0, got {values['t_set']}")
     # The simulator's own limits (rimless._limits), so that what this check admits can be run.

@@ -105,3 +105,56 @@ def test_help_states_units_and_module_entry_point():
     assert proc.returncode == 0
     for unit in ("u0 [N·m]", "t_set [s]", "[kg]", "[m/s²]", "[rad]"):
         assert unit in proc.stdout, unit
+
+
+def test_negative_values_and_sweeps_need_no_double_dash(capsys):
+    code, out, _ = _run(capsys, "qbar", "-1:1:3", "0.1")
+    rows = list(csv.DictReader(io.StringIO(out)))
+    assert code == 0 and [float(r["u0"]) for r in rows] == [-1.0, 0.0, 1.0]
+    assert float(rows[0]["qbar"]) == analytic.qbar(-1.0, 0.1)
+
+
+def test_json_answers_and_refusals(capsys):
+    code, out, _ = _run(capsys, "check", "1", "0.1", "--json")
+    assert code == 0 and json.loads(out) == {"u0": 1.0, "t_set": 0.1, "reason": "OK"}
+    code, out, err = _run(capsys, "check", "-2", "0.15", "--json")
+    assert code == 2 and json.loads(out)["reason"] == "BARRIER_AFTER_TORQUE" and err.count("\n") == 1
+
+
+@pytest.mark.parametrize("content, fragment", [
+    ("u0,t_set\n1\n", "line 2"), ("u0,t_set\n1,abc\n", "line 2"), ("u0,t_set\n", "no points"),
+    ("t_set\n0.1\n", "header row"), (b"u0,t_set\n\xff,1\n", "UTF-8"),
+])
+def test_bad_points_files_are_one_line(capsys, tmp_path, content, fragment):
+    f = tmp_path / "points.csv"
+    f.write_bytes(content if isinstance(content, bytes) else content.encode())
+    code, out, err = _run(capsys, "qbar", "--points", str(f))
+    assert code == 2 and err.count("\n") == 1 and fragment in err and "Traceback" not in err
+
+
+def test_points_with_a_byte_order_mark_and_values_together_refused(capsys, tmp_path):
+    f = tmp_path / "points.csv"
+    f.write_text("\ufeffu0,t_set\n1,0.1\n", encoding="utf-8")
+    code, out, _ = _run(capsys, "qbar", "--points", str(f))
+    assert code == 0 and float(list(csv.DictReader(io.StringIO(out)))[0]["qbar"]) == analytic.qbar(1.0, 0.1)
+    assert _run(capsys, "qbar", "1", "0.1", "--points", str(f))[0] == 2
+
+
+@pytest.mark.parametrize("argv", [("qbar", "1", "0.1", "--legs", "0"), ("qbar", "0:2:100000000000", "0.1")])
+def test_bad_sizes_are_usage_errors(capsys, argv):
+    code, _, err = _run(capsys, *argv)
+    assert code == 2 and err.startswith("rimless: USAGE: ")
+
+
+def test_a_model_only_params_file_is_enough(capsys, tmp_path):
+    f = tmp_path / "walker.toml"
+    f.write_text("[model]\nM = 2.0\nl = 1.0\ng = 9.81\nlegs = 6\nphi = 0.2\n")
+    code, out, _ = _run(capsys, "qbar", "1", "0.1", "--params", str(f))
+    p = rimless.Params(M=2.0, alpha=2 * math.pi / 6, phi=0.2)
+    assert code == 0 and float(out.split()[1]) == analytic.qbar(1.0, 0.1, p)
+
+
+def test_a_closed_pipe_ends_quietly():
+    proc = subprocess.run(f"{sys.executable} -m rimless qbar 0:2:200000 0.1 | head -1", shell=True,
+                          capture_output=True, text=True)
+    assert proc.stdout == "u0,t_set,qbar,reason\n" and proc.stderr == ""

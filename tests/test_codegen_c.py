@@ -174,9 +174,10 @@ def test_array_results_do_not_depend_on_threads():
     assert np.array_equal(serial_reasons, threaded_reasons)
 
 
-@pytest.mark.parametrize("bad", [-1, 1.5, True, "2"])
-def test_set_num_threads_rejects_non_counts(bad):
-    with pytest.raises(ValueError, match="non-negative integer"):
+@pytest.mark.parametrize("bad, error", [(-1, ValueError), (2**31, ValueError), (1.5, TypeError), (True, TypeError),
+                                        ("2", TypeError)])
+def test_set_num_threads_rejects_non_counts(bad, error):
+    with pytest.raises(error, match="set_num_threads"):
         analytic.set_num_threads(bad)
 
 

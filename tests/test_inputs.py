@@ -66,7 +66,7 @@ def test_params_must_be_params(call):
     (lambda: hybrid.deadbeat_u0(0.9, tol=0.0), "tol"),
     (lambda: hybrid.simulate(1.3, 1.0, 0.1, 10**9), "steps"),
     (lambda: hybrid.paper_qbar(1.0, 0.1, steps=0), "steps"),
-    (lambda: analytic.set_num_threads(2**31), "2\\*\\*31"),
+    (lambda: analytic.set_num_threads(2**31), "2147483647"),
 ])
 def test_counts_and_tolerances_are_validated(call, match):
     with pytest.raises(ValueError, match=match):

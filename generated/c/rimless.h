@@ -9,7 +9,8 @@
  * initial error, and n_steps, the number of steps averaged.
  *
  * Every function takes the model parameters and returns 0 (RIMLESS_OK) or the status code of the
- * first violated validity condition; on any non-zero status the outputs are set to NaN.
+ * first violated validity condition; on a non-zero status the outputs are set to NaN, except for
+ * RIMLESS_ERR_NULL_POINTER, where there is nothing to write to.
  *
  * Batch forms loop in C: out has n_value entries per point (point-major), status one per point
  * (or NULL, when NaN in out is all the caller needs), and the return value is the number of
@@ -159,8 +160,8 @@ int rimless_linear_period_batch(const rimless_params *p, const double *u0, const
    out[2] = (phi_min [rad], phi_max [rad]). */
 int rimless_barrier_bounds(const rimless_params *p, double *out);
 
-/* status of every validity condition; out[0] = the status code as a number.
-   out[1] = (). */
+/* status of every validity condition, as the return value (out[0] is 0 where they all hold, NaN otherwise).
+   out[1] = (status [1]). */
 int rimless_validity(const rimless_params *p, double u0, double t_set, double *out);
 int rimless_validity_batch(const rimless_params *p, const double *u0, const double *t_set, size_t n,
     double *out, int *status);

@@ -11,6 +11,7 @@ int rimless_hybrid_check_gait(int model, const double *gait) {
   int k;
   double scale;
   if (gait == NULL) return RIMLESS_ERR_NULL_POINTER;
+  if (model < 0 || model > 1) return RIMLESS_ERR_UNKNOWN_MODEL;
   for (k = 0; k < RIMLESS_GAIT_N; ++k) {
     if (!isfinite(gait[k])) return RIMLESS_ERR_NONFINITE_RESULT;
   }
@@ -80,13 +81,16 @@ int rimless_hybrid_fixed_point(const rimless_params *p, int model, double u0, do
   double start[2], velocity, period, parameters[RIMLESS_N_PARAMETERS];
   int k, status;
   if (p == NULL || gait == NULL) return RIMLESS_ERR_NULL_POINTER;
+  /* guess is read before gait is written, so the two may be the same array. */
+  if (guess != NULL) {
+    start[0] = guess[0];
+    start[1] = guess[1];
+  }
   for (k = 0; k < RIMLESS_GAIT_N; ++k) gait[k] = NAN;
   if (model < 0 || model > 1) return RIMLESS_ERR_UNKNOWN_MODEL;
   if (!isfinite(u0) || !isfinite(t_set)) return RIMLESS_ERR_NONFINITE_INPUT;
   if (guess != NULL) {
-    if (!isfinite(guess[0]) || !isfinite(guess[1])) return RIMLESS_ERR_NONFINITE_INPUT;
-    start[0] = guess[0];
-    start[1] = guess[1];
+    if (!isfinite(start[0]) || !isfinite(start[1])) return RIMLESS_ERR_NONFINITE_INPUT;
   } else {
     /* The analytic gait of the linearised model, thd_plus = cos(alpha) thd_minus (the impact). */
     status = rimless_steady_velocity(p, u0, t_set, &velocity);

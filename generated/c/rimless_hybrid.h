@@ -56,8 +56,9 @@ typedef enum {
 /* The steady gait of `model` at (u0 [N m], t_set [s]), and its acceptance status.
    guess = {thd_plus [rad/s], tau [s]} starts Newton; NULL starts it from the analytic linear
    gait (rimless_steady_velocity, rimless_linear_period), whose status is returned where that
-   gait does not exist. Returns 0 or the status of rimless_hybrid_check_gait; gait is filled
-   either way (NaN where nothing was computed), so a caller can see which check failed. */
+   gait does not exist. guess may be the same array as gait (it is read first). Returns 0 or the
+   status of rimless_hybrid_check_gait; gait is filled either way (NaN where nothing was
+   computed), so a caller can see which check failed. */
 int rimless_hybrid_fixed_point(const rimless_params *p, int model, double u0, double t_set,
                                const double *guess, double *gait);
 
@@ -65,7 +66,11 @@ int rimless_hybrid_fixed_point(const rimless_params *p, int model, double u0, do
    converged residuals and tau > 0 (NO_FIXED_POINT); thd_plus > 0 (FORWARD_VELOCITY);
    thd_torque_end > 0 (NO_REVERSAL_TORQUE_PHASE); settling_margin > 0 (SETTLING_TIME);
    energy_margin > 0 (BARRIER_AFTER_TORQUE); for the nonlinear model, min_normal_reaction >= 0
-   (FLIGHT); step_angle <= RIMLESS_HYBRID_MAX_STEP_ANGLE (STEP_TOO_LONG). Returns 0 when all pass. */
+   (FLIGHT); step_angle <= RIMLESS_HYBRID_MAX_STEP_ANGLE (STEP_TOO_LONG). Returns 0 when all pass,
+   RIMLESS_ERR_UNKNOWN_MODEL or RIMLESS_ERR_NULL_POINTER for bad arguments.
+
+   The reasons are those of the analytic conditions of the same meaning. rimless.hybrid's CVODES
+   route, which decides where this route does not apply, still names several of them FALLS_BACK. */
 int rimless_hybrid_check_gait(int model, const double *gait);
 
 #ifdef __cplusplus
