@@ -14,6 +14,24 @@
 #include "rimless.h"
 #include "rimless_hybrid.h"
 
+/* argv[k] as a number, or exit with a message: atof would read "abc" as 0. */
+static double number(char **argv, int k) {
+  char *end;
+  double value = strtod(argv[k], &end);
+  if (end == argv[k] || *end != '\0') {
+    fprintf(stderr, "argument %d: %s is not a number\n", k, argv[k]);
+    exit(2);
+  }
+  return value;
+}
+
+static int report(const char *what, int status) {
+  if (status != RIMLESS_OK) {
+    fprintf(stderr, "%s: %s (%s)\n", what, rimless_status_message(status), rimless_status_name(status));
+  }
+  return status;
+}
+
 int main(int argc, char **argv) {
   rimless_params p;
   double u0, t_set, qbar, velocity, period, gait[RIMLESS_GAIT_N];
@@ -22,29 +40,25 @@ int main(int argc, char **argv) {
     fprintf(stderr, "usage: %s M l g alpha phi u0 t_set\n", argv[0]);
     return 2;
   }
-  p.M = atof(argv[1]);
-  p.l = atof(argv[2]);
-  p.g = atof(argv[3]);
-  p.alpha = atof(argv[4]);
-  p.phi = atof(argv[5]);
-  u0 = atof(argv[6]);
-  t_set = atof(argv[7]);
+  p.M = number(argv, 1);
+  p.l = number(argv, 2);
+  p.g = number(argv, 3);
+  p.alpha = number(argv, 4);
+  p.phi = number(argv, 5);
+  u0 = number(argv, 6);
+  t_set = number(argv, 7);
 
-  status = rimless_qbar(&p, u0, t_set, &qbar);
-  if (status != RIMLESS_OK) {
-    fprintf(stderr, "qbar: %s (%s)\n", rimless_status_message(status), rimless_status_name(status));
+  /* The three share their validity conditions: one status decides for all. */
+  if (report("qbar", rimless_qbar(&p, u0, t_set, &qbar))
+      || report("steady_velocity", rimless_steady_velocity(&p, u0, t_set, &velocity))
+      || report("linear_period", rimless_linear_period(&p, u0, t_set, &period))) {
     return 1;
   }
-  rimless_steady_velocity(&p, u0, t_set, &velocity);
-  rimless_linear_period(&p, u0, t_set, &period);
   printf("qbar %.17g\nsteady_velocity %.17g\nlinear_period %.17g\n", qbar, velocity, period);
 
   /* The simulated nonlinear walker: fixed point and Floquet multiplier, every check applied. */
   status = rimless_hybrid_fixed_point(&p, RIMLESS_MODEL_NONLINEAR, u0, t_set, NULL, gait);
-  if (status != RIMLESS_OK) {
-    fprintf(stderr, "nonlinear gait: %s (%s)\n", rimless_status_message(status), rimless_status_name(status));
-    return 1;
-  }
+  if (report("nonlinear gait", status)) return 1;
   printf("floquet_nonlinear %.17g\nperiod_nonlinear %.17g\n", gait[RIMLESS_GAIT_MULTIPLIER],
          t_set + gait[RIMLESS_GAIT_TAU]);
   return 0;
