@@ -115,7 +115,7 @@ $(STEP_MAP_DATA): report/step_map_data.py rimless/analytic.py rimless/hybrid.py 
 	$(PY) -m report.step_map_data $@ --params "$(PARAMS)"
 
 DEADBEAT_DATA := report/build/deadbeat.json
-$(DEADBEAT_DATA): report/deadbeat.py rimless/hybrid.py report/build/sweeps.json $(REPORT_COMMON) | $(STAMP)
+$(DEADBEAT_DATA): report/deadbeat.py rimless/hybrid.py $(REPORT_COMMON) | $(STAMP)
 	$(PY) -m report.deadbeat $@ --params "$(PARAMS)"
 
 figures: $(FIGURES)  ## draw every figure → report/build/figures/

@@ -59,6 +59,7 @@ def table(experiment: rimless.Experiment) -> dict:
     p, u, t, d0, n = (experiment.params, experiment.u0, experiment.t_set, experiment.initial_error,
                       experiment.steps)
     row = {"qbar_47": analytic.qbar(u, t, p), "R": analytic.qbar_second_order(u, t, p),
+           "qbar_nonlinear_closed_form": analytic.qbar_nonlinear(u, t, p),
            "eq51_predicted": analytic.paper_qbar(u, t, p, d0=d0, steps=n)[0],
            "eq51_second_order": analytic.paper_qbar_second_order(u, t, p, d0=d0, steps=n),
            "basin_closed_form": _basin_record(analytic.basin(u, t, p))}
