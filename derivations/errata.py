@@ -17,6 +17,7 @@ import numpy as np
 import sympy as sp
 
 from derivations import paper
+from derivations.latex import to_latex
 from derivations.results import Result, by_name, results
 from derivations.symbols import (M, T_star, alpha, eliminate_omega, g, l, phi, t_set, theta,
                                  thd_minus, u, u0)
@@ -209,7 +210,6 @@ def errata() -> list[dict]:
             continue
         printed = [sp.sstr(e) for e in flatten(paper.PRINTED[c.result.paper_key])]
         derived = [sp.sstr(e) for e in flatten(c.result.exact)]
-        from derivations.generate import to_latex
         out.append({
             "equation": f"({c.result.equation})",
             "result": c.result.name,

@@ -25,8 +25,11 @@ _TEX_SPECIAL = {"\\": r"\textbackslash{}", "&": r"\&", "%": r"\%", "$": r"\$", "
 
 
 def tex(value) -> str:
-    """Escape any text for LaTeX: nothing from data reaches LaTeX unescaped."""
-    return re.sub(r"[\\&%$#_{}~^<>|]", lambda m: _TEX_SPECIAL[m.group()], str(value))
+    """Escape any text for LaTeX: nothing from data reaches LaTeX unescaped. Characters outside
+    ASCII, which pdflatex's fonts may lack (a μ in a comment of the parameter file), are written
+    as their code point, [U+03BC]."""
+    text = re.sub(r"[\\&%$#_{}~^<>|]", lambda m: _TEX_SPECIAL[m.group()], str(value))
+    return re.sub(r"[^\x00-\x7f]", lambda m: f"[U+{ord(m.group()):04X}]", text)
 
 
 def num(value, sig: int = 4) -> str:

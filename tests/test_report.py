@@ -88,3 +88,8 @@ def test_num_formats_significant_digits():
     assert num(0.7607609540296145, 4) == "0.7608"
     assert num(1.912e-12, 3) == r"1.91\times 10^{-12}"
     assert num(float("nan")) == "--"
+
+
+def test_tex_filter_writes_non_ascii_as_code_points():
+    """pdflatex's fonts lack μ and friends: a parameter file's comment must not break the build."""
+    assert tex("# μ: mass θ̇") == r"\# [U+03BC]: mass [U+03B8][U+0307]"
