@@ -19,7 +19,7 @@ import casadi as ca
 import numpy as np
 import jinja2
 
-from codegen.hybrid import GAIT_FIELDS, MAX_STEP_ANGLE, RESIDUAL_TOLERANCE, fixed_point_function
+from codegen.hybrid import GAIT_FIELDS, MAX_STEP_ANGLE, RESIDUAL_TOLERANCE, ROUTE_STEP_ANGLE, fixed_point_function
 from codegen.spec import (ANALYTIC, DYNAMICS, HYBRID_MODELS, INPUT_UNITS, PARAMETER_NAMES, PARAMETERS, VALUE_UNITS,
                           FunctionSpec)
 from codegen.translate import Hoister, translate
@@ -295,6 +295,7 @@ def generate(output_dir: Path, derived_path: Path = ROOT / "generated" / "derive
               "gait_fields": [name for name, _, _ in GAIT_FIELDS],
               "gait_field_units": [unit for _, unit, _ in GAIT_FIELDS],
               "residual_tolerance": RESIDUAL_TOLERANCE, "max_step_angle": MAX_STEP_ANGLE,
+              "route_step_angle": ROUTE_STEP_ANGLE,
               "work_size": {f.name(): [int(n) for n in (f.sz_arg(), f.sz_res(), f.sz_iw(), f.sz_w())]
                             for f in hybrid_functions}}
     context = {"header": header, "functions": manifest_functions, "statuses": statuses,

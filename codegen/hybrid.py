@@ -56,8 +56,12 @@ GAIT_FIELDS = (
 # max(1, thd_plus)) the route has not converged and the CVODES route decides.
 RESIDUAL_TOLERANCE = 1e-11
 # RK4 with Richardson extrapolation at this fixed resolution: its error grows about as (ωT)⁶,
-# measured ≤ 1.3e-11 up to ωT = 2.3, 3.6e-11 at 2.9 and 1.6e-10 at 3.6; longer steps go to CVODES.
-MAX_STEP_ANGLE = 2.5
+# measured ≤ 1.3e-11 up to ωT = 2.3, 3.6e-11 at 2.9 and 1.6e-10 at 3.6. rimless.hybrid sends a
+# step to this route when the linear T* predicts ωT ≤ ROUTE_STEP_ANGLE; the gait found is then
+# accepted up to MAX_STEP_ANGLE (a nonlinear step may run a little longer than predicted: 2.54 at
+# u0 = -0.3 N m, T_set = 0.1 s, where the two routes agree to 1.1e-11). Longer steps go to CVODES.
+ROUTE_STEP_ANGLE = 2.5
+MAX_STEP_ANGLE = 2.9
 
 
 def rk4_block(acceleration: ca.Function) -> ca.Function:

@@ -470,7 +470,7 @@ INTEGRATORS = ("rk", "cvodes")
 # length in units of 1/ω, about as (ωT)⁶; its bound lives in codegen/hybrid.py (MAX_STEP_ANGLE),
 # and the generated check (rimless_hybrid_check_gait) applies it to the gait found. Here it routes
 # a step predicted longer (by the linear T*) to CVODES before calling the generated route.
-RK_MAX_STEP_ANGLE: float = _library.manifest()["hybrid"]["max_step_angle"]
+RK_MAX_STEP_ANGLE: float = _library.manifest()["hybrid"]["route_step_angle"]
 
 
 def fixed_point(u0: float, t_set: float, params: Params | None = None, model: str = "nonlinear",

@@ -236,8 +236,8 @@ def test_hybrid_c_route_gives_the_python_verdict():
                 assert gait[fields.index("thd_plus")] == fp.thd_plus
             else:   # a long step (ωT > 2.5 at the gait found): CVODES decided in Python
                 assert names_of(status) == "STEP_TOO_LONG"
-                assert gait[fields.index("step_angle")] > hybrid.RK_MAX_STEP_ANGLE
-        assert verdicts.count("OK") >= 4, verdicts
+                assert gait[fields.index("step_angle")] > rimless._library.manifest()["hybrid"]["max_step_angle"]
+        assert verdicts.count("OK") >= 5, verdicts   # (-0.3, 0.1) runs to 2.54, inside the bound
     gait = (ctypes.c_double * n)()
     names = analytic._STATUS_NAMES
     assert names[fn(analytic._cparams(p), 0, 1.0, 0.7, None, gait)] == "SETTLING_TIME"   # no analytic start

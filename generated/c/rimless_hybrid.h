@@ -5,10 +5,10 @@
  * and every acceptance check, the same checks rimless.hybrid applies.
  *
  * The route: CasADi's RK4 with Richardson extrapolation over both stance phases, and CasADi's
- * fast_newton on the unknowns (thd_plus, tau) (codegen/hybrid.py). It is accurate to about 2e-11
- * for steps up to RIMLESS_HYBRID_MAX_STEP_ANGLE / omega long (omega = sqrt(g/l)); longer steps
- * give RIMLESS_ERR_STEP_TOO_LONG. rimless.hybrid then takes its CVODES route; a C user may not
- * rely on the answer there.
+ * fast_newton on the unknowns (thd_plus, tau) (codegen/hybrid.py). Against CVODES it agrees to
+ * about 1.3e-11 for steps up to 2.3 / omega long (omega = sqrt(g/l)) and 3.6e-11 at
+ * RIMLESS_HYBRID_MAX_STEP_ANGLE / omega; longer steps give RIMLESS_ERR_STEP_TOO_LONG, where
+ * rimless.hybrid takes its CVODES route and a C user may not rely on the answer.
  *
  * Units are SI, as in rimless.h. Every function is reentrant and thread-safe: its work arrays
  * live on the caller's stack (about 6 kB).
@@ -51,7 +51,7 @@ typedef enum {
 /* Newton has converged when both residuals are at most this, relative to max(1, thd_plus). */
 #define RIMLESS_HYBRID_RESIDUAL_TOLERANCE 1e-11
 /* The longest step the route resolves, as omega (t_set + tau) [rad]. */
-#define RIMLESS_HYBRID_MAX_STEP_ANGLE 2.5
+#define RIMLESS_HYBRID_MAX_STEP_ANGLE 2.9
 
 /* The steady gait of `model` at (u0 [N m], t_set [s]), and its acceptance status.
    guess = {thd_plus [rad/s], tau [s]} starts Newton; NULL starts it from the analytic linear
