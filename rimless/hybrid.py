@@ -43,7 +43,11 @@ MODELS = ("nonlinear", "linear")
 # functional iteration beats the default BDF/Newton at tight tolerances: measured 3x faster, and
 # the linear model's fixed point and Floquet multiplier agree with the closed forms to 1.1e-12
 # (BDF: 1.4e-11; tolerance 1e-13: 1.4e-10), a hundred times inside the 1e-10 asked for.
-INTEGRATOR_OPTIONS: dict[str, Any] = {"abstol": 1e-14, "reltol": 1e-14, "max_num_steps": 100000,
+# The state is integrated as (θ, θ̇/ω) over time in units of 1/ω (see _machinery), so the
+# tolerances hold in any units; abstol 3e-15 on θ̇/ω is the 1e-14 rad/s of the SI state at the
+# paper's ω = 3.13 rad/s (measured: the multiplier within 1.1e-12 of (47), the passive walker's
+# two routes, u0 = 0 and T_set = 0, within 6.5e-13).
+INTEGRATOR_OPTIONS: dict[str, Any] = {"abstol": 3e-15, "reltol": 1e-14, "max_num_steps": 100000,
                       "linear_multistep_method": "adams", "nonlinear_solver_iteration": "functional",
                       # A failed integration raises, and becomes a GaitError naming it; CVODES's and
                       # CasADi's own messages on the way there would only flood stderr.
@@ -100,31 +104,50 @@ def _machinery(model: str) -> dict:
     accel = _load(f"stance_acceleration_{model}")
     posture = _load("impact_posture")
     ratio = _load("impact_velocity_ratio")
-    x = ca.SX.sym("x", 2)
     p = ca.SX.sym("p", 5)
+    params = ca.vertsplit(p)
+    # CVODES and the rootfinders work in the walker's own units: time in 1/ω and velocity in ω,
+    # so that their absolute tolerances mean the same in SI as in any other units. ω² is the
+    # derivation's own, ∂θ̈/∂θ of the linearised dynamics (14) by AD.
+    theta_sym = ca.SX.sym("theta")
+    omega_sq = ca.jacobian(_load("stance_acceleration_linear")(theta_sym, 0, 0, *params), theta_sym)
+    omega_fn = ca.Function("omega", [p], [ca.sqrt(ca.substitute(omega_sq, theta_sym, 0))])
+    omega = omega_fn(p)
+    z = ca.SX.sym("z", 2)          # (θ, θ̇/ω)
     duration, torque = ca.SX.sym("duration"), ca.SX.sym("u")
-    theta_dot = ca.vertcat(x[1], accel(x[0], x[1], torque, *ca.vertsplit(p)))
 
-    # Time-scaled stance flow: d/ds x = duration · f(x, u), s ∈ [0, 1].
-    dae = {"x": x, "p": ca.vertcat(duration, torque, p), "ode": duration * theta_dot}
-    flow = ca.integrator("stance_flow", "cvodes", dae, 0, 1, INTEGRATOR_OPTIONS)
-    grid = np.linspace(0, 1, TORQUE_SAMPLES + 1)[1:].tolist()
-    flow_grid = ca.integrator("stance_flow_grid", "cvodes", dae, 0, grid, INTEGRATOR_OPTIONS)
-    dense_grid = np.linspace(0, 1, DENSE_SAMPLES + 1)[1:].tolist()
-    flow_dense = ca.integrator("stance_flow_dense", "cvodes", dae, 0, dense_grid, INTEGRATOR_OPTIONS)
+    # Time-scaled stance flow: d/ds x = duration · f(x, u), s ∈ [0, 1], in the scaled state z.
+    ode = duration * ca.vertcat(omega * z[1], accel(z[0], omega * z[1], torque, *params) / omega)
+    dae = {"x": z, "p": ca.vertcat(duration, torque, p), "ode": ode}
 
-    # θ as independent variable (passive): states (t, θ̇), θ = θ_a + s (θ⁻ - θ_a).
-    z = ca.SX.sym("z", 2)
+    def physical(name: str, grid) -> ca.Function:
+        """The flow over `grid` with the state (θ, θ̇) in and out, in the walker's units."""
+        scaled = ca.integrator(f"{name}_scaled", "cvodes", dae, 0, grid, INTEGRATOR_OPTIONS)
+        x0, q = ca.MX.sym("x0", 2), ca.MX.sym("p", 7)
+        om = omega_fn(q[2:])
+        zf = scaled(x0=ca.vertcat(x0[0], x0[1] / om), p=q)["xf"]
+        return ca.Function(name, [x0, q], [ca.vertcat(zf[0, :], om * zf[1, :])], ["x0", "p"], ["xf"])
+
+    flow = physical("stance_flow", 1.0)
+    flow_grid = physical("stance_flow_grid", np.linspace(0, 1, TORQUE_SAMPLES + 1)[1:].tolist())
+    flow_dense = physical("stance_flow_dense", np.linspace(0, 1, DENSE_SAMPLES + 1)[1:].tolist())
+
+    # θ as independent variable (passive): states (ω t, θ̇/ω), θ = θ_a + s (θ⁻ - θ_a).
     theta_a = ca.SX.sym("theta_a")
-    theta_m = posture(*ca.vertsplit(p))[1]
+    theta_m = posture(*params)[1]
     s = ca.SX.sym("s")
     th = theta_a + s * (theta_m - theta_a)
     span = theta_m - theta_a
-    rhs = span * ca.vertcat(1 / z[1], accel(th, z[1], 0, *ca.vertsplit(p)) / z[1])
+    rhs = span * ca.vertcat(1 / z[1], accel(th, omega * z[1], 0, *params) / (omega ** 2 * z[1]))
     theta_grid = np.linspace(0, 1, PASSIVE_SAMPLES + 1)[1:].tolist()
-    by_angle = ca.integrator("passive_by_angle", "cvodes",
-                             {"x": z, "t": s, "p": ca.vertcat(theta_a, p), "ode": rhs}, 0, theta_grid,
-                             INTEGRATOR_OPTIONS)
+    by_angle_scaled = ca.integrator("passive_by_angle_scaled", "cvodes",
+                                    {"x": z, "t": s, "p": ca.vertcat(theta_a, p), "ode": rhs}, 0, theta_grid,
+                                    INTEGRATOR_OPTIONS)
+    a0, aq = ca.MX.sym("x0", 2), ca.MX.sym("p", 6)
+    a_om = omega_fn(aq[1:])
+    af = by_angle_scaled(x0=ca.vertcat(a0[0] * a_om, a0[1] / a_om), p=aq)["xf"]
+    by_angle = ca.Function("passive_by_angle", [a0, aq], [ca.vertcat(af[0, :] / a_om, a_om * af[1, :])],
+                           ["x0", "p"], ["xf"])
 
     # Impact time τ: θ(τ) - θ⁻ = 0 along the passive flow from x1.
     tau = ca.MX.sym("tau")
@@ -152,8 +175,10 @@ def _machinery(model: str) -> dict:
     w = ca.MX.sym("w", 2)
     xw_T = flow(x0=ca.vertcat(th_plus, w[0]), p=ca.vertcat(t_set, u0, pm))["xf"]
     xw_m = flow(x0=xw_T, p=ca.vertcat(w[1], 0, pm))["xf"]
+    # The velocity residual in units of ω, like the integrator's state.
     fp_residual = ca.Function("fixed_point_residual", [w, ca.vertcat(u0, t_set, pm)],
-                              [ca.vertcat(xw_m[0] - th_minus, ratio(*ca.vertsplit(pm)) * xw_m[1] - w[0])])
+                              [ca.vertcat(xw_m[0] - th_minus,
+                                          (ratio(*ca.vertsplit(pm)) * xw_m[1] - w[0]) / omega_fn(pm))])
     fixed_point_solver = ca.rootfinder("fixed_point", "newton", fp_residual, ROOTFINDER_OPTIONS)
 
     # The Floquet multiplier as a function of u0 through the fixed point, and its u0-derivative by

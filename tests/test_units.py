@@ -1,0 +1,53 @@
+"""The simulated walker answers the same in any units: its CVODES route integrates in the walker's
+own time and velocity scales (1/ω, ω), so rescaling M, l and g leaves every dimensionless result."""
+from __future__ import annotations
+
+
+import pytest
+
+import rimless
+from rimless import analytic, hybrid
+
+PAPER = rimless.Params()
+U0, T_SET = 1.0, 0.1
+
+
+def _rescaled(M: float, l: float, g: float) -> tuple[rimless.Params, float, float, float]:
+    """The paper's walker in other units: (params, u0, t_set, ω ratio) with u0/(Mgl), ωT_set kept."""
+    p = rimless.Params(M=M, l=l, g=g)
+    torque, rate = (p.M * p.g * p.l) / (PAPER.M * PAPER.g * PAPER.l), p.omega / PAPER.omega
+    return p, U0 * torque, T_SET / rate, rate
+
+
+@pytest.mark.parametrize("M, l, g", [(1e-3, 1.0, 1.0), (1e3, 1e3, 1e-3), (1e-3, 1e-3, 1e3), (1.0, 1e3, 1e3),
+                                     (1.0, 2200.0, 9.81), (50.0, 0.02, 1.6)])
+@pytest.mark.parametrize("model", hybrid.MODELS)
+def test_cvodes_fixed_point_is_the_same_in_any_units(M, l, g, model):
+    reference = hybrid.fixed_point(U0, T_SET, PAPER, model, integrator="cvodes")
+    p, u0, t_set, rate = _rescaled(M, l, g)
+    fp = hybrid.fixed_point(u0, t_set, p, model, integrator="cvodes")
+    assert fp.integrator == "cvodes"
+    assert abs(fp.multiplier - reference.multiplier) < 2e-11
+    assert fp.thd_plus / rate == pytest.approx(reference.thd_plus, rel=1e-12)
+    assert fp.period * rate == pytest.approx(reference.period, rel=1e-12)
+
+
+def test_a_slow_walker_with_a_29_second_step_walks():
+    """l = 2200 m: T* ≈ 29 s, where integrating in SI units with absolute tolerances failed."""
+    p, u0, t_set, _ = _rescaled(1.0, 2200.0, 9.81)
+    assert 25 < analytic.linear_period(u0, t_set, p) < 35
+    for integrator in ("rk", "cvodes"):
+        fp = hybrid.fixed_point(u0, t_set, p, "linear", integrator=integrator)
+        assert abs(fp.multiplier - analytic.qbar(u0, t_set, p)) < 2e-11
+
+
+@pytest.mark.parametrize("M, l, g", [(1e-3, 1e3, 1.0), (1e3, 1e-3, 1e3)])
+def test_failure_reasons_do_not_depend_on_units(M, l, g):
+    p, _, _, rate = _rescaled(M, l, g)
+    torque = (p.M * p.g * p.l) / (PAPER.M * PAPER.g * PAPER.l)
+    for u0, t_set in ((-2.0, 0.15), (1.0, 0.7)):
+        with pytest.raises(rimless.GaitError) as si:
+            hybrid.fixed_point(u0, t_set, PAPER, integrator="cvodes")
+        with pytest.raises(rimless.GaitError) as scaled:
+            hybrid.fixed_point(u0 * torque, t_set / rate, p, integrator="cvodes")
+        assert scaled.value.reason == si.value.reason
