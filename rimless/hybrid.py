@@ -149,14 +149,21 @@ def _machinery(model: str) -> dict:
     by_angle = ca.Function("passive_by_angle", [a0, aq], [ca.vertcat(af[0, :] / a_om, a_om * af[1, :])],
                            ["x0", "p"], ["xf"])
 
-    # Impact time τ: θ(τ) - θ⁻ = 0 along the passive flow from x1.
-    tau = ca.MX.sym("tau")
+    # Impact time τ: θ(τ) - θ⁻ = 0 along the passive flow from x1. Newton works on ωτ: its step
+    # tolerance is absolute, so in seconds it would mean something else in every unit system (a
+    # walker with ω = 0.02 rad/s never met it: its steps stayed at the noise of θ over θ̇).
+    tau_scaled = ca.MX.sym("omega_tau")
     x1 = ca.MX.sym("x1", 2)
     pm = ca.MX.sym("p", 5)
-    end = flow(x0=x1, p=ca.vertcat(tau, 0, pm))["xf"]
-    impact_residual = ca.Function("impact_residual", [tau, ca.vertcat(x1, pm)],
+    om_m = omega_fn(pm)
+    end = flow(x0=x1, p=ca.vertcat(tau_scaled / om_m, 0, pm))["xf"]
+    impact_residual = ca.Function("impact_residual", [tau_scaled, ca.vertcat(x1, pm)],
                                   [end[0] - posture(*ca.vertsplit(pm))[1]])
-    impact_time = ca.rootfinder("impact_time", "newton", impact_residual, ROOTFINDER_OPTIONS)
+    impact_time_scaled = ca.rootfinder("impact_time", "newton", impact_residual, ROOTFINDER_OPTIONS)
+
+    def impact_time(tau_guess, x_and_p):
+        om = omega_fn(x_and_p[2:])
+        return impact_time_scaled(tau_guess * om, x_and_p) / om
 
     # One step as a differentiable Function of the post-impact velocity.
     v, tau_guess, u0, t_set = (ca.MX.sym(n) for n in ("thd_plus", "tau_guess", "u0", "t_set"))
@@ -171,15 +178,20 @@ def _machinery(model: str) -> dict:
                                    [x_minus[1], t_set + tau_star, ca.jacobian(x_minus[1], v)],
                                    names_in, ["thd_minus", "period", "dthd_minus_dthd_plus"])
 
-    # Fixed point: unknowns (θ̇⁺, τ), residuals (θ(τ) - θ⁻, cos α θ̇⁻ - θ̇⁺).
+    # Fixed point: unknowns (θ̇⁺, τ), residuals (θ(τ) - θ⁻, cos α θ̇⁻ - θ̇⁺); Newton works on
+    # (θ̇⁺/ω, ωτ) and the velocity residual in units of ω, for the reason above.
     w = ca.MX.sym("w", 2)
-    xw_T = flow(x0=ca.vertcat(th_plus, w[0]), p=ca.vertcat(t_set, u0, pm))["xf"]
-    xw_m = flow(x0=xw_T, p=ca.vertcat(w[1], 0, pm))["xf"]
-    # The velocity residual in units of ω, like the integrator's state.
+    v_phys, tau_phys = w[0] * om_m, w[1] / om_m
+    xw_T = flow(x0=ca.vertcat(th_plus, v_phys), p=ca.vertcat(t_set, u0, pm))["xf"]
+    xw_m = flow(x0=xw_T, p=ca.vertcat(tau_phys, 0, pm))["xf"]
     fp_residual = ca.Function("fixed_point_residual", [w, ca.vertcat(u0, t_set, pm)],
-                              [ca.vertcat(xw_m[0] - th_minus,
-                                          (ratio(*ca.vertsplit(pm)) * xw_m[1] - w[0]) / omega_fn(pm))])
-    fixed_point_solver = ca.rootfinder("fixed_point", "newton", fp_residual, ROOTFINDER_OPTIONS)
+                              [ca.vertcat(xw_m[0] - th_minus, (ratio(*ca.vertsplit(pm)) * xw_m[1] - v_phys) / om_m)])
+    fixed_point_scaled = ca.rootfinder("fixed_point", "newton", fp_residual, ROOTFINDER_OPTIONS)
+    w_in, q_in = ca.MX.sym("w_guess", 2), ca.MX.sym("q", 7)
+    om_q = omega_fn(q_in[2:])
+    w_out = fixed_point_scaled(ca.vertcat(w_in[0] / om_q, w_in[1] * om_q), q_in)
+    fixed_point_solver = ca.Function("fixed_point_physical", [w_in, q_in],
+                                     [ca.vertcat(w_out[0] * om_q, w_out[1] / om_q)])
 
     # The Floquet multiplier as a function of u0 through the fixed point, and its u0-derivative by
     # AD (second-order sensitivities through both rootfinders and CVODES): Newton for deadbeat.
