@@ -95,11 +95,8 @@ def test_deadbeat_torque_unresolvable_in_double_is_refused():
 @settings(max_examples=300, deadline=None)
 @given(legs=st.integers(5, 19), slope=st.floats(0.01, 0.99), log_scale=st.tuples(*[st.floats(-3, 3)] * 3),
        log_wt=st.floats(-200, 0.5))
-def test_property_every_returned_deadbeat_torque_zeroes_qbar(legs, slope, log_scale, log_wt):
-    alpha = 2 * math.pi / legs
-    lo, hi = alpha / 2 * math.tan(alpha / 2) ** 2, alpha / 2
-    M, l, g = (10.0 ** s for s in log_scale)
-    p = rimless.Params(M=M, l=l, g=g, alpha=alpha, phi=lo + (hi - lo) * slope)
+def test_property_every_returned_deadbeat_torque_zeroes_qbar(walker, legs, slope, log_scale, log_wt):
+    p = walker(2 * math.pi / legs, slope, *(10.0 ** s for s in log_scale))
     t = 10.0 ** log_wt / p.omega
     try:
         u = analytic.deadbeat_u0(t, p)

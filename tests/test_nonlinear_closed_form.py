@@ -240,12 +240,11 @@ _anything = st.one_of(st.floats(allow_nan=True, allow_infinity=True),
 @settings(max_examples=200, deadline=None)
 @given(alpha=st.floats(min_value=0.2, max_value=math.pi / 2), phi_fraction=st.floats(min_value=0.0, max_value=1.0),
        u0=_anything, t_set=_anything)
-def test_never_crashes_never_silent(alpha, phi_fraction, u0, t_set):
+def test_never_crashes_never_silent(walker, alpha, phi_fraction, u0, t_set):
     """Over the whole input space: a finite answer comes with status OK, an invalid point raises
     with a named reason and gives NaN in the batch form."""
-    lower, upper = alpha / 2 * math.tan(alpha / 2) ** 2, alpha / 2
     try:
-        params = rimless.Params(alpha=alpha, phi=lower + phi_fraction * (upper - lower))
+        params = walker(alpha, phi_fraction)
     except rimless.GaitError:
         return
     for name in ("qbar_nonlinear", "steady_velocity_nonlinear"):

@@ -58,20 +58,14 @@ def test_failure_reasons_do_not_depend_on_units(M, l, g):
         assert scaled.value.reason == si.value.reason
 
 
-def _walker(legs: int, slope: float, M: float = 1.0, l: float = 1.0, g: float = 1.0) -> rimless.Params:
-    alpha = 2 * math.pi / legs
-    lo, hi = alpha / 2 * math.tan(alpha / 2) ** 2, alpha / 2
-    return rimless.Params(M=M, l=l, g=g, alpha=alpha, phi=lo + (hi - lo) * slope)
-
-
 @settings(max_examples=2500, deadline=None)
 @given(legs=st.integers(5, 16), slope=st.floats(0.02, 0.98), u=st.floats(-3, 3), wt=st.floats(0, 2.5),
        logs=st.tuples(*[st.floats(-6, 6)] * 3))
-def test_property_analytic_verdict_and_qbar_in_any_units(legs, slope, u, wt, logs):
+def test_property_analytic_verdict_and_qbar_in_any_units(walker, legs, slope, u, wt, logs):
     """Q̄ depends only on (α, φ, u0/(Mgl), ωT_set): M, l, g over 10^-6..10^6 give the same Q̄, the
     same verdict and the same reason from check, the scalar call and the array call."""
-    base = _walker(legs, slope)
-    p = _walker(legs, slope, *(10.0 ** s for s in logs))
+    base = walker(2 * math.pi / legs, slope)
+    p = walker(2 * math.pi / legs, slope, *(10.0 ** s for s in logs))
     u0, t_set = u * p.M * p.g * p.l, wt / p.omega
     reason = analytic.check(u0, t_set, p)
     assert reason == analytic.check(u, wt, base)
@@ -89,8 +83,8 @@ def test_property_analytic_verdict_and_qbar_in_any_units(legs, slope, u, wt, log
 @settings(max_examples=120, deadline=None)
 @given(legs=st.integers(5, 16), slope=st.floats(0.05, 0.95), u=st.floats(-1.5, 1.5), wt=st.floats(0, 1.5),
        logs=st.tuples(*[st.floats(-3, 3)] * 3))
-def test_property_linear_walker_walks_where_the_closed_form_says_in_any_units(legs, slope, u, wt, logs):
-    p = _walker(legs, slope, *(10.0 ** s for s in logs))
+def test_property_linear_walker_walks_where_the_closed_form_says_in_any_units(walker, legs, slope, u, wt, logs):
+    p = walker(2 * math.pi / legs, slope, *(10.0 ** s for s in logs))
     u0, t_set = u * p.M * p.g * p.l, wt / p.omega
     reason = analytic.check(u0, t_set, p)
     if reason == "OK":
