@@ -186,17 +186,15 @@ def _machinery(model: str) -> dict:
     xw_m = flow(x0=xw_T, p=ca.vertcat(tau_phys, 0, pm))["xf"]
     fp_residual = ca.Function("fixed_point_residual", [w, ca.vertcat(u0, t_set, pm)],
                               [ca.vertcat(xw_m[0] - th_minus, (ratio(*ca.vertsplit(pm)) * xw_m[1] - v_phys) / om_m)])
+    # Called directly, not through a wrapping Function: CasADi prints a nested call's inputs to
+    # stderr when it fails, and a failed Newton here is an ordinary answer (GaitError).
     fixed_point_scaled = ca.rootfinder("fixed_point", "newton", fp_residual, ROOTFINDER_OPTIONS)
-    w_in, q_in = ca.MX.sym("w_guess", 2), ca.MX.sym("q", 7)
-    om_q = omega_fn(q_in[2:])
-    w_out = fixed_point_scaled(ca.vertcat(w_in[0] / om_q, w_in[1] * om_q), q_in)
-    fixed_point_solver = ca.Function("fixed_point_physical", [w_in, q_in],
-                                     [ca.vertcat(w_out[0] * om_q, w_out[1] / om_q)])
 
     # The Floquet multiplier as a function of u0 through the fixed point, and its u0-derivative by
     # AD (second-order sensitivities through both rootfinders and CVODES): Newton for deadbeat.
     u0_d, w_guess = ca.MX.sym("u0"), ca.MX.sym("w_guess", 2)
-    w_star = fixed_point_solver(w_guess, ca.vertcat(u0_d, t_set, pm))
+    w_scaled = fixed_point_scaled(ca.vertcat(w_guess[0] / om_m, w_guess[1] * om_m), ca.vertcat(u0_d, t_set, pm))
+    w_star = ca.vertcat(w_scaled[0] * om_m, w_scaled[1] / om_m)
     multiplier = step_sensitivity(w_star[0], w_star[1], u0_d, t_set, pm)[2]
     deadbeat_newton = ca.Function("deadbeat_newton", [u0_d, w_guess, t_set, pm],
                                   [multiplier, ca.jacobian(multiplier, u0_d), w_star],
@@ -204,7 +202,7 @@ def _machinery(model: str) -> dict:
 
     return {
         "flow_grid": flow_grid, "flow_dense": flow_dense, "by_angle": by_angle, "step": step, "step_sensitivity": step_sensitivity,
-        "fixed_point": fixed_point_solver, "deadbeat_newton": deadbeat_newton,
+        "fixed_point_scaled": fixed_point_scaled, "omega": omega_fn, "deadbeat_newton": deadbeat_newton,
         "margin": _load(f"passive_barrier_margin_{model}"),
         "normal": _load("normal_reaction"),
     }
@@ -629,7 +627,10 @@ def _fixed_point_cvodes(u0: float, t_set: float, params: Params, model: str, v0:
         # τ is guessed from this model's own flow (by angle), never from the linear closed form:
         # the nonlinear period can differ from T* by tens of percent near the barrier.
         tau_start = _checked_impact_guess(v_start, u0, t_set, params, model)
-        return np.array(m["fixed_point"]([v_start, tau_start], [u0, t_set, *_param_vector(params)])).ravel()
+        p = _param_vector(params)
+        om = float(m["omega"](p))      # Newton works on (θ̇⁺/ω, ωτ): see _machinery
+        scaled = np.array(m["fixed_point_scaled"]([v_start / om, tau_start * om], [u0, t_set, *p])).ravel()
+        return np.array([scaled[0] * om, scaled[1] / om])
 
     try:
         sol = newton(v0)
