@@ -202,19 +202,28 @@ def deadbeat_u0_candidate(t_set: ArrayLike, params: Params | None = None) -> Val
 @_doc("The status code of every point: 0 where the gait is valid, else the first violated condition's code.",
       "status : int or ndarray of int\n    Codes of `rimless_status` (see `check` for their names).", raises=False)
 def status(u0: ArrayLike, t_set: ArrayLike, params: Params | None = None) -> Value:
-    b, _, cparams = _resolve("validity", params)
+    return _status_codes("validity", u0, t_set, params)
+
+
+def _status_codes(name: str, u0: ArrayLike, t_set: ArrayLike, params: Params | None) -> Value:
+    """The status code of the generated function `name` at every (u0, t_set): an int for scalars."""
+    b, _, cparams = _resolve(name, params)
     _, codes, shape = _batch(b, (u0, t_set), cparams)
     codes = codes.reshape(shape)
     return int(codes) if codes.ndim == 0 else codes
+
+
+def _reason_names(codes: Value) -> Value:
+    """The status names of codes: a str for a scalar, an array of str otherwise."""
+    names = np.vectorize(lambda c: _STATUS_NAMES.get(int(c), "UNKNOWN"), otypes=[object])(np.asarray(codes))
+    return names.item() if names.ndim == 0 else names
 
 
 @_doc("The reason each (u0, t_set) is invalid: \"OK\" where it is valid.",
       "reason : str or ndarray of str\n    The condition's identifier, e.g. \"SETTLING_TIME\" (the GaitError reason).",
       raises=False)
 def check(u0: ArrayLike, t_set: ArrayLike, params: Params | None = None) -> Value:
-    codes = np.asarray(status(u0, t_set, params))
-    names = np.vectorize(lambda c: _STATUS_NAMES.get(int(c), "UNKNOWN"), otypes=[object])(codes)
-    return names.item() if names.ndim == 0 else names
+    return _reason_names(status(u0, t_set, params))
 
 
 def status_message(code: int) -> str:
@@ -364,10 +373,7 @@ def status_nonlinear(u0: ArrayLike, t_set: ArrayLike, params: Params | None = No
         Codes shared with `status` where a condition has the same meaning; `status_message`
         and `check_nonlinear` name them.
     """
-    b, _, cparams = _resolve("qbar_nonlinear", params)
-    _, codes, shape = _batch(b, (u0, t_set), cparams)
-    codes = codes.reshape(shape)
-    return int(codes) if codes.ndim == 0 else codes
+    return _status_codes("qbar_nonlinear", u0, t_set, params)
 
 
 def check_nonlinear(u0: ArrayLike, t_set: ArrayLike, params: Params | None = None) -> Value:
@@ -385,9 +391,7 @@ def check_nonlinear(u0: ArrayLike, t_set: ArrayLike, params: Params | None = Non
     str or numpy.ndarray of str
         The violated condition's name (e.g. "SETTLING_TIME"), or "OK".
     """
-    codes = np.asarray(status_nonlinear(u0, t_set, params))
-    names = np.vectorize(lambda c: _STATUS_NAMES.get(int(c), "UNKNOWN"), otypes=[object])(codes)
-    return names.item() if names.ndim == 0 else names
+    return _reason_names(status_nonlinear(u0, t_set, params))
 
 
 

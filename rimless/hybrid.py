@@ -237,19 +237,18 @@ def _fail(reason: str, message: str, u0: float, t_set: float, params: Params, mo
                              f"alpha={params.alpha:.6g}, phi={params.phi:.6g})")
 
 
-def _validate_inputs(u0: Any, t_set: Any, thd_plus: Any = None) -> tuple[float, float, float | None]:
-    """The control (u0, T_set), and the post-impact velocity where there is one, as floats
-    (rimless._inputs' rule), each checked."""
+def _validate_inputs(u0: Any, t_set: Any, thd_plus: float | None = None) -> tuple[float, float]:
+    """The control (u0, T_set) as floats (rimless._inputs' rule), checked, and the post-impact
+    velocity where there is one (already a float: `real` it first)."""
     u0, t_set = real("u0", u0), real("t_set", t_set)
-    thd = None if thd_plus is None else real("thd_plus", thd_plus)
-    for name, value in (("thd_plus", thd), ("u0", u0), ("t_set", t_set)):
+    for name, value in (("thd_plus", thd_plus), ("u0", u0), ("t_set", t_set)):
         if value is not None and not math.isfinite(value):
             raise GaitError("NONFINITE_INPUT", f"{name} must be finite, got {value}")
     if t_set < 0:
         raise GaitError("T_SET_NONNEGATIVE", f"settling time T_set must be >= 0, got {t_set}")
-    if thd is not None and thd <= 0:
-        raise GaitError("FALLS_BACK", f"post-impact velocity must be positive to walk forward, got {thd}")
-    return u0, t_set, thd
+    if thd_plus is not None and thd_plus <= 0:
+        raise GaitError("FALLS_BACK", f"post-impact velocity must be positive to walk forward, got {thd_plus}")
+    return u0, t_set
 
 
 @_serialised
@@ -331,7 +330,7 @@ def step(thd_plus: float, u0: float, t_set: float, params: Params | None = None,
     _check_model(model)
     params = resolve_params(params)
     thd_plus = real("thd_plus", thd_plus)
-    u0, t_set, _ = _validate_inputs(u0, t_set, thd_plus)
+    u0, t_set = _validate_inputs(u0, t_set, thd_plus)
     tau_guess = _checked_impact_guess(thd_plus, u0, t_set, params, model)
     m = _machinery(model)
     fn = m["step_sensitivity"] if multiplier else m["step"]
@@ -548,7 +547,7 @@ def fixed_point(u0: float, t_set: float, params: Params | None = None, model: st
     if integrator not in INTEGRATORS:
         raise ValueError(f"integrator must be one of {INTEGRATORS}, got {integrator!r}")
     params = resolve_params(params)
-    u0, t_set, _ = _validate_inputs(u0, t_set)
+    u0, t_set = _validate_inputs(u0, t_set)
     if params.omega * t_set > MAX_TORQUE_ANGLE:
         raise GaitError("SETTLING_TIME", f"no resolvable gait holds the torque for omega T_set = {params.omega * t_set:.4g} "
                         f"time constants (at most {MAX_TORQUE_ANGLE:g}): the step would have to start within "
@@ -863,7 +862,7 @@ def step_map(thd_plus: float, u0: float, t_set: float, params: Params | None = N
     _check_model(model)
     params = resolve_params(params)
     thd_plus = real("thd_plus", thd_plus)
-    u0, t_set, _ = _validate_inputs(u0, t_set, thd_plus)
+    u0, t_set = _validate_inputs(u0, t_set, thd_plus)
     m = _machinery(model)
     p = _param_vector(params)
     th_plus, th_minus, ratio = _impact(params)
@@ -935,7 +934,7 @@ def basin(u0: float, t_set: float, params: Params | None = None, model: str = "n
     from rimless.analytic import Basin, invariant_basin
     _check_model(model)
     params = resolve_params(params)
-    u0, t_set, _ = _validate_inputs(u0, t_set)
+    u0, t_set = _validate_inputs(u0, t_set)
     v_star = fixed_point(u0, t_set, params, model).thd_plus
     m = _machinery(model)
     p = _param_vector(params)
