@@ -75,12 +75,3 @@ def count(name: str, value: Any, minimum: int, maximum: int) -> int:
         raise ValueError(f"{name} must be between {minimum} and {maximum}, got {n}")
     return n
 
-
-def brentq() -> Any:
-    """SciPy's brentq, which the basin searches use to find where a condition turns (the one
-    optional run-time dependency: `pip install "rimless[basin]"`)."""
-    try:
-        from scipy.optimize import brentq as found
-    except ImportError:
-        raise ImportError("the basin of attraction needs SciPy's brentq: pip install \"rimless[basin]\"") from None
-    return found

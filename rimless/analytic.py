@@ -19,7 +19,7 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from rimless import _inputs, _library
+from rimless import _inputs, _library, _optional
 from rimless._binding import _DOUBLE_P, _INT_P, _SPECS, _STATUS_MESSAGES, _STATUS_NAMES, _Bound, bound, describe
 from rimless._binding import cparams as _cparams
 from rimless._inputs import real, real_array
@@ -617,7 +617,7 @@ def invariant_basin(first: Basin, step: Callable[[float], float], v_star: float)
     Basin
         The invariant interval [rad/s] and the reason at each end.
     """
-    brentq = _inputs.brentq()
+    brentq = _optional.brentq()
     lo, hi = first.low, first.high
     lo_reason, hi_reason, lo_step, hi_step = first.low_reason, first.high_reason, first.low_step, first.high_step
 

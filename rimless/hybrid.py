@@ -32,7 +32,7 @@ from typing import Any, TypeVar, cast
 import casadi as ca
 import numpy as np
 
-from rimless import _inputs, _library
+from rimless import _library, _optional
 from rimless._inputs import count, real
 from rimless._limits import MAX_STEPS, MAX_TORQUE_ANGLE, MIN_RELATIVE_D0
 from rimless.errors import GaitError
@@ -930,7 +930,7 @@ def basin(u0: float, t_set: float, params: Params | None = None, model: str = "n
     GaitError
         Where the model has no gait (the reasons of `fixed_point`).
     """
-    brentq = _inputs.brentq()
+    brentq = _optional.brentq()
     from rimless.analytic import Basin, invariant_basin
     _check_model(model)
     params = resolve_params(params)
