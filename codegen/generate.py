@@ -19,7 +19,8 @@ import casadi as ca
 import numpy as np
 import jinja2
 
-from codegen.hybrid import GAIT_FIELDS, MAX_STEP_ANGLE, RESIDUAL_TOLERANCE, ROUTE_STEP_ANGLE, fixed_point_function
+from codegen.hybrid import (GAIT_FIELDS, MAX_PIECE_ANGLE, MAX_STEP_ANGLE, MAX_TORQUE_ANGLE, PIECE_COUNTS,
+                            RESIDUAL_TOLERANCE, TAYLOR_ORDER, gait_function, omega_function)
 from codegen.spec import (ANALYTIC, DYNAMICS, HYBRID_MODELS, INPUT_UNITS, PARAMETER_NAMES, PARAMETERS, VALUE_UNITS,
                           FunctionSpec)
 from codegen.translate import Hoister, translate
@@ -263,13 +264,25 @@ def generate(output_dir: Path, derived_path: Path = ROOT / "generated" / "derive
     # CasADi's code generator writes into a scratch folder; the header line is prepended after.
     analytic_code = [f for spec, f in functions for f in (f, *batch_pairs.get(spec.name, ()))]
     by_name = {f.name(): f for f in dynamics}
-    hybrid_functions = [fixed_point_function(model, by_name) for model in HYBRID_MODELS]
-    # cos α for the C route's own starting guess, renamed into the hybrid library's namespace.
-    x = [ca.SX.sym(n) for n in PARAMETER_NAMES]
-    ratio_function = ca.Function("rimless_hybrid_impact_velocity_ratio", x, [by_name["impact_velocity_ratio"](*x)],
-                                 list(PARAMETER_NAMES), ["cos_alpha"])
-    for stem, members in (("rimless_casadi", analytic_code), ("rimless_hybrid_casadi", [*hybrid_functions, ratio_function])):
-        _casadi_c(stem, members, c_dir, header)
+    routes = {model: [gait_function(model, by_name, pieces) for pieces in PIECE_COUNTS] for model in HYBRID_MODELS}
+    hybrid_functions = [f for model in HYBRID_MODELS for f in routes[model]]
+    omega = omega_function(by_name)
+    # ω for the C route's choice of piece count, renamed into the hybrid library's namespace.
+    p_sx = ca.SX.sym("p", len(PARAMETER_NAMES))
+    omega_c = ca.Function("rimless_hybrid_omega", [p_sx], [omega(p_sx)], ["p"], ["omega"])
+    _casadi_c("rimless_hybrid_casadi", [*hybrid_functions, omega_c], c_dir, header)
+    _casadi_c("rimless_casadi", analytic_code, c_dir, header)
+    # The fast route as one CasADi Function of (u0, t_set, p), started from the derivation's own
+    # linear gait, for graphs that embed it (nlpsol): the generated C's gait, with the guess inside.
+    guess_spec = next(spec for spec in ANALYTIC if spec.name == "steady_post_impact_velocity")
+    guess_function = dict((spec.name, f) for spec, f in functions)[guess_spec.name]
+    u0_mx, t_set_mx, p_mx = ca.MX.sym("u0"), ca.MX.sym("t_set"), ca.MX.sym("p", len(PARAMETER_NAMES))
+    guess_value, guess_status = guess_function(*ca.vertsplit(p_mx), u0_mx, t_set_mx)
+    guess_value = ca.if_else(guess_status == 0, guess_value, np.nan)
+    exported_routes = [ca.Function(f"hybrid_gait_{model}", [u0_mx, t_set_mx, p_mx],
+                                   [routes[model][-1](guess_value, u0_mx, t_set_mx, p_mx)], ["u0", "t_set", "p"],
+                                   ["gait"])
+                       for model in HYBRID_MODELS]
 
     # One status per condition name: the nonlinear closed form's conditions reuse the codes of
     # the linear ones with the same meaning.
@@ -290,12 +303,14 @@ def generate(output_dir: Path, derived_path: Path = ROOT / "generated" / "derive
             "scope": spec.scope, "doc": spec.doc,
             "n_k": int(batch_pairs[spec.name][0].size1_out(0)) if spec.name in batch_pairs else 0,
         })
-    hybrid = {"functions": [f.name() for f in hybrid_functions], "models": list(HYBRID_MODELS),
-              "ratio_function": ratio_function.name(),
+    hybrid = {"functions": {model: [f.name() for f in routes[model]] for model in HYBRID_MODELS},
+              "models": list(HYBRID_MODELS), "piece_counts": list(PIECE_COUNTS), "max_piece_angle": MAX_PIECE_ANGLE,
+              "omega_function": omega_c.name(),
               "gait_fields": [name for name, _, _ in GAIT_FIELDS],
               "gait_field_units": [unit for _, unit, _ in GAIT_FIELDS],
               "residual_tolerance": RESIDUAL_TOLERANCE, "max_step_angle": MAX_STEP_ANGLE,
-              "route_step_angle": ROUTE_STEP_ANGLE,
+              "max_torque_angle": MAX_TORQUE_ANGLE, "taylor_order": TAYLOR_ORDER,
+              "exported": {f.name(): {"inputs": f.name_in(), "outputs": f.name_out()} for f in exported_routes},
               "work_size": {f.name(): [int(n) for n in (f.sz_arg(), f.sz_res(), f.sz_iw(), f.sz_w())]
                             for f in hybrid_functions}}
     context = {"header": header, "functions": manifest_functions, "statuses": statuses,
@@ -310,12 +325,13 @@ def generate(output_dir: Path, derived_path: Path = ROOT / "generated" / "derive
                 "functions": manifest_functions, "statuses": statuses, "hybrid": hybrid}
     (c_dir / "manifest.json").write_text(json.dumps(manifest, indent=1) + "\n")
 
-    for f in [f for _, f in functions] + dynamics:
+    for f in [f for _, f in functions] + dynamics + [omega] + exported_routes:
         f.save(str(casadi_dir / f"{f.name()}.casadi"))
     (casadi_dir / "MANIFEST.json").write_text(json.dumps({
         "header": header,
         "analytic": {f.name(): {"inputs": f.name_in(), "outputs": f.name_out()} for _, f in functions},
-        "dynamics": {f.name(): {"inputs": f.name_in(), "outputs": f.name_out()} for f in dynamics},
+        "dynamics": {f.name(): {"inputs": f.name_in(), "outputs": f.name_out()} for f in dynamics + [omega]},
+        "hybrid": {f.name(): {"inputs": f.name_in(), "outputs": f.name_out()} for f in exported_routes},
     }, indent=1) + "\n")
     return sorted(p for p in output_dir.rglob("*") if p.is_file())
 

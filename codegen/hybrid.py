@@ -1,148 +1,199 @@
 """The steady gait of the impacting walker as one generated C function per stance model.
 
-rimless.hybrid finds fixed points with CVODES and CasADi's Newton rootfinder, called from
-Python: accurate to 1e-13 but about 45 integrator calls per gait. For the Floquet multiplier
-this module builds the same problem from CasADi parts that its code generator supports, so that
-one native call does it all:
+The fast route (issue #13): the fixed point is sought in θ̇⁺ = v alone.
 
-  * the stance flow: CasADi's explicit RK4 (`simpleRK`), Richardson-extrapolated, that is
-    (16 x_{2n} - x_n)/15 from n and 2n steps, which cancels RK4's h⁴ error term. Each phase is
-    cut into SEGMENTS pieces, all built from one block of STEPS RK4 steps, so the code stays
-    small, and the states between pieces serve the flight check;
-  * the fixed point: the unknowns (θ̇⁺, τ) and residuals (θ(τ) - θ⁻, cos α θ̇⁻ - θ̇⁺), as in
-    rimless.hybrid, solved by CasADi's `fast_newton` rootfinder (the one that code-generates),
-    first on a cheap plain-RK4 flow, then on the accurate one from that answer;
-  * the multiplier: from the residual's Jacobian at the solution, by CasADi AD. Along the guard
-    θ(τ; v) = θ⁻, dτ/dv = -(∂θ/∂v)/(∂θ/∂τ) by the implicit-function theorem, so
-    dθ̇⁻/dv = ∂θ̇⁻/∂v - (∂θ̇⁻/∂τ)(∂θ/∂v)/(∂θ/∂τ): the sensitivity with the event-time correction.
+  * torque phase: the fixed-time flow of (θ, θ̇) over T_set from (θ⁺, v) with u = u0, by a
+    Taylor series of order TAYLOR_ORDER whose coefficients are Lie derivatives of the stance
+    field, taken by CasADi AD (`jtimes`), over the fewest equal pieces of PIECE_COUNTS that keep
+    ω h ≤ MAX_PIECE_ANGLE;
+  * passive phase: no integration. The stance energy E = θ̇²/2 + V(θ) of the derivation
+    (stance_energy_<model>) is conserved with u = 0, so θ̇⁻ = sqrt(2 (E(θ_T, θ̇_T) - V(θ⁻)));
+  * the fixed point: the scalar residual cos α θ̇⁻(v) - v, by CasADi's `fast_newton` (the
+    rootfinder that code-generates) from the closed-form linear gait;
+  * the multiplier: dθ̇⁻/dv = dθ̇⁻_{i+1}/dθ̇⁺_i at the fixed point (rimless.hybrid's and (47)'s Q̄),
+    by CasADi AD through the flow and the energy;
+  * the period: T_set + τ, τ = ∫ dθ/θ̇(θ) over [θ_T, θ⁻] with θ̇(θ) from the energy, by a
+    composite Gauss–Legendre rule (QUADRATURE_PANELS panels of QUADRATURE_NODES nodes);
+  * flight: the slope-normal reaction N(θ) along the passive phase, from normal_reaction with θ̇²
+    from the energy: its minimum over [θ_T, θ⁻] is found by safeguarded Newton on dN/dθ = 0 (AD)
+    and compared with both ends. In the torque phase N is taken at the Taylor pieces' sub-points.
 
-The function also returns what the acceptance check (rimless_hybrid_check_gait, the one check of
-the generated route, for C users and rimless.hybrid alike) needs to test every failure mode at
-the gait it found: the state when the torque ends, the margin to the impact posture and the
-energy margin there, the smallest slope-normal reaction over the sampled states, and the step
-angle ωT that bounds the route's accuracy.
+Every output the acceptance check (rimless_hybrid_check_gait) needs comes with the gait vector.
 """
 from __future__ import annotations
 
 import casadi as ca
+import numpy as np
 
 from codegen.spec import PARAMETER_NAMES
 
-SEGMENTS = 8          # corrector pieces per phase; their end states are the flight-check samples
-STEPS = 10            # RK4 steps per block: a corrector piece takes three blocks (one coarse, two fine)
-PREDICTOR_PIECES = 4  # blocks per phase of the predictor flow (within about 1e-7 of the answer)
-PREDICTOR_OPTIONS = {"abstol": 1e-8, "max_iter": 30, "error_on_fail": False}
-# From the predictor's answer one Newton step on the accurate flow leaves a residual near 1e-14;
-# rimless.hybrid checks that residual and takes the CVODES route where it is not below 1e-11.
-CORRECTOR_OPTIONS = {"abstol": 1e-13, "max_iter": 1, "error_on_fail": False}
+# Taylor series of order 10 over pieces of at most ω h = MAX_PIECE_ANGLE: against a
+# 400-step Richardson RK4 reference the torque-phase flow of one gait-like state (θ⁺, 1.5 rad/s)
+# is within 7e-14 over ω T_set = 0.31 in two such pieces. The generated C holds one route per
+# piece count in PIECE_COUNTS and takes the fewest pieces that keep ω h ≤ MAX_PIECE_ANGLE, so a
+# short torque phase costs little and a long one is as accurate.
+TAYLOR_ORDER = 10
+MAX_PIECE_ANGLE = 0.16
+PIECE_COUNTS = (1, 2, 4, 8)
+# The torque phase this resolution serves, as ω T_set [rad]. Longer torque phases give
+# RIMLESS_ERR_STEP_TOO_LONG (rimless.hybrid then takes its CVODES route).
+MAX_TORQUE_ANGLE = MAX_PIECE_ANGLE * PIECE_COUNTS[-1]
+# Sub-points of each Taylor piece at which the torque phase's reversal and flight are checked
+# (the polynomial is evaluated there at the cost of a few multiply-adds).
+TORQUE_SUBPOINTS = (0.25, 0.5, 0.75)
+QUADRATURE_NODES = 12
+QUADRATURE_PANELS = 2
+# The passive duration is a quadrature of 1/θ̇, which is smooth while θ̇ stays away from zero;
+# a gait that barely passes the potential barrier has a long step. Steps longer than this,
+# ω (T_set + τ), give RIMLESS_ERR_STEP_TOO_LONG.
+MAX_STEP_ANGLE = 4.0
+NEWTON_OPTIONS = {"abstol": 1e-13, "abstolStep": 1e-15, "max_iter": 30, "error_on_fail": False}
+# Newton steps on dN/dθ = 0 from the middle of the passive phase (each clamped into it).
+FLIGHT_NEWTON_STEPS = 8
+# Newton has converged when the residual is at most this, relative to max(1, thd_plus).
+RESIDUAL_TOLERANCE = 1e-12
+
 # One output, so that a call converts one vector; its entries, in order, with their units
 # (rimless_hybrid.h names them with an enum):
 GAIT_FIELDS = (
     ("thd_plus", "rad/s", "post-impact angular velocity of the gait"),
-    ("tau", "s", "duration of the passive phase"),
-    ("residual_theta", "rad", "residual theta(tau) - theta_minus of the fixed-point equations"),
-    ("residual_velocity", "rad/s", "residual cos(alpha) thd_minus - thd_plus"),
-    ("multiplier", "1", "the Floquet multiplier d thd_minus_{i+1} / d thd_minus_i, the exact Qbar"),
     ("thd_minus", "rad/s", "pre-impact angular velocity"),
+    ("multiplier", "1", "the Floquet multiplier d thd_minus_{i+1} / d thd_plus_i at the gait, the exact Qbar"),
+    ("period", "s", "step period t_set + tau"),
+    ("tau", "s", "duration of the passive phase"),
+    ("residual", "rad/s", "residual cos(alpha) thd_minus - thd_plus of the fixed-point equation"),
     ("theta_torque_end", "rad", "stance angle when the torque ends"),
     ("thd_torque_end", "rad/s", "angular velocity when the torque ends"),
-    ("settling_margin", "rad", "impact posture minus the angle when the torque ends (> 0: impact after T_set)"),
+    ("min_thd_torque_phase", "rad/s", "smallest angular velocity at the torque phase's sample points"),
+    ("settling_margin", "rad", "impact posture minus the largest sampled angle of the torque phase (> 0: impact after T_set)"),
     ("energy_margin", "rad^2/s^2", "energy margin for passing the potential barrier after the torque"),
-    ("min_normal_reaction", "N", "smallest slope-normal contact reaction over the sampled states"),
-    ("step_angle", "rad", "omega (t_set + tau): the step's length in units of the time constant 1/omega"),
+    ("min_normal_reaction", "N", "smallest slope-normal reaction: found along the passive phase, sampled in the torque phase"),
+    ("torque_angle", "rad", "omega t_set: the torque phase in units of the time constant 1/omega"),
+    ("step_angle", "rad", "omega (t_set + tau): the step in units of the time constant 1/omega"),
 )
-# The acceptance thresholds of the generated route, written into rimless_hybrid.h.
-# Newton's residual left after the corrector is about 1e-14; above 1e-11 (relative to
-# max(1, thd_plus)) the route has not converged and the CVODES route decides.
-RESIDUAL_TOLERANCE = 1e-11
-# RK4 with Richardson extrapolation at this fixed resolution: its error grows about as (ωT)⁶,
-# measured ≤ 1.3e-11 up to ωT = 2.3, 3.6e-11 at 2.9 and 1.6e-10 at 3.6. rimless.hybrid sends a
-# step to this route when the linear T* predicts ωT ≤ ROUTE_STEP_ANGLE; the gait found is then
-# accepted up to MAX_STEP_ANGLE (a nonlinear step may run a little longer than predicted: 2.54 at
-# u0 = -0.3 N m, T_set = 0.1 s, where the two routes agree to 1.1e-11). Longer steps go to CVODES.
-ROUTE_STEP_ANGLE = 2.5
-MAX_STEP_ANGLE = 2.9
 
 
-def rk4_block(acceleration: ca.Function) -> ca.Function:
-    """(x0, q = [u, M, l, g, α, φ], h) → x(h) by STEPS steps of CasADi's RK4, as straight-line SX."""
-    x, q = ca.SX.sym("x", 2), ca.SX.sym("q", 1 + len(PARAMETER_NAMES))
-    rhs = ca.Function("stance_rhs", [x, q], [ca.vertcat(x[1], acceleration(x[0], x[1], *ca.vertsplit(q)))])
-    return ca.simpleRK(rhs, STEPS, 4).expand()
+def omega_function(dynamics: dict[str, ca.Function]) -> ca.Function:
+    """omega(p) [rad/s]: ω² = ∂θ̈/∂θ of the linearised dynamics (14) at θ = 0, by AD."""
+    p = ca.SX.sym("p", len(PARAMETER_NAMES))
+    theta = ca.SX.sym("theta")
+    omega_squared = ca.jacobian(dynamics["stance_acceleration_linear"](theta, 0, 0, *ca.vertsplit(p)), theta)
+    return ca.Function("omega", [p], [ca.sqrt(ca.substitute(omega_squared, theta, 0))], ["p"], ["omega"])
 
 
-def _predictor_flow(block: ca.Function, x0: ca.MX, q: ca.MX, duration: ca.MX) -> list[ca.MX]:
-    """PREDICTOR_PIECES blocks of plain RK4: within about 1e-7 of the flow, for the first iterations."""
-    states = [x0]
-    for _ in range(PREDICTOR_PIECES):
-        states.append(block(states[-1], q, duration / PREDICTOR_PIECES))
-    return states
+def taylor_piece(acceleration: ca.Function) -> ca.Function:
+    """(x0, q = [u, M, l, g, α, φ], h) → x at h·(TORQUE_SUBPOINTS..., 1): one Taylor piece.
+
+    The k-th time derivative of the state is the k-th Lie derivative of the field f, by AD:
+    x⁽ᵏ⁺¹⁾ = (∂x⁽ᵏ⁾/∂x) f.
+    """
+    x, q, h = ca.SX.sym("x", 2), ca.SX.sym("q", 1 + len(PARAMETER_NAMES)), ca.SX.sym("h")
+    field = ca.vertcat(x[1], acceleration(x[0], x[1], *ca.vertsplit(q)))
+    derivatives = [x]
+    for _ in range(TAYLOR_ORDER):
+        derivatives.append(ca.jtimes(derivatives[-1], x, field))
+
+    def at(s: ca.SX) -> ca.SX:  # Horner in s = time from the piece's start
+        value = derivatives[-1]
+        for k in range(TAYLOR_ORDER - 1, -1, -1):
+            value = derivatives[k] + (s / (k + 1)) * value
+        return value
+
+    points = [at(fraction * h) for fraction in TORQUE_SUBPOINTS] + [at(h)]
+    return ca.Function("taylor_piece", [x, q, h], [ca.horzcat(*points)], {"cse": True})
 
 
-def _corrector_flow(block: ca.Function, x0: ca.MX, q: ca.MX, duration: ca.MX) -> list[ca.MX]:
-    """SEGMENTS pieces, each (16 x_fine - x_coarse)/15 from one block over the piece and two over
-    its halves. RK4's error is c h⁴ + O(h⁵); the combination cancels c h⁴. The pieces' end states
-    serve the flight check. One block of code serves every call, which keeps the library small
-    enough to stay in cache between calls."""
-    states = [x0]
-    h = duration / SEGMENTS
-    for _ in range(SEGMENTS):
-        x = states[-1]
-        coarse, fine = block(x, q, h), block(block(x, q, h / 2), q, h / 2)
-        states.append((16 * fine - coarse) / 15)
-    return states
+def _check_energy_form(energy: ca.Function) -> None:
+    """θ̇⁻ = sqrt(2 (E_T - E(θ⁻, 0))) needs E = θ̇²/2 + V(θ): check ∂²E/∂θ̇² = 1 and ∂²E/∂θ∂θ̇ = 0."""
+    theta, thd = ca.SX.sym("theta"), ca.SX.sym("thd")
+    p = [ca.SX.sym(n) for n in PARAMETER_NAMES]
+    hess, _ = ca.hessian(energy(theta, thd, *p), ca.vertcat(theta, thd))
+    probe = ca.Function("probe", [theta, thd, *p], [hess[1, 1], hess[0, 1]])
+    for point in ((0.3, 1.7, 1.3, 0.9, 9.81, 0.7, 0.05), (-0.2, 0.4, 2.0, 1.4, 3.0, 1.1, 0.2)):
+        curvature, coupling = (float(v) for v in probe(*point))
+        if abs(curvature - 1) > 1e-14 or abs(coupling) > 1e-14:
+            raise RuntimeError("stance_energy is not thd^2/2 + V(theta): the fast route's passive phase needs that form")
 
 
-def fixed_point_function(model: str, dynamics: dict[str, ca.Function]) -> ca.Function:
-    """rimless_hybrid_fixed_point_<model>(w_guess, u0, t_set, p) → gait (GAIT_FIELDS)."""
+def gait_function(model: str, dynamics: dict[str, ca.Function], pieces: int) -> ca.Function:
+    """rimless_hybrid_gait_<model>_<pieces>(v_guess, u0, t_set, p) → gait (GAIT_FIELDS), the torque
+    phase in `pieces` Taylor pieces."""
     acceleration = dynamics[f"stance_acceleration_{model}"]
+    energy = dynamics[f"stance_energy_{model}"]
+    _check_energy_form(energy)
     posture, ratio = dynamics["impact_posture"], dynamics["impact_velocity_ratio"]
     margin, normal = dynamics[f"passive_barrier_margin_{model}"], dynamics["normal_reaction"]
-    block = rk4_block(acceleration)
-    flows = {"predictor": _predictor_flow, "corrector": _corrector_flow}
+    piece = taylor_piece(acceleration)
+    omega = omega_function(dynamics)
 
     p = ca.MX.sym("p", len(PARAMETER_NAMES))
     params = ca.vertsplit(p)
-    u0, t_set = ca.MX.sym("u0"), ca.MX.sym("t_set")
+    u0, t_set, v = ca.MX.sym("u0"), ca.MX.sym("t_set"), ca.MX.sym("v")
     th_plus, th_minus = ca.vertsplit(posture(*params))
     cos_alpha = ratio(*params)
     control = ca.vertcat(u0, t_set, p)
-    w = ca.MX.sym("w", 2)
 
-    def phases(flow) -> tuple[list[ca.MX], list[ca.MX], ca.MX]:
-        torque = flow(block, ca.vertcat(th_plus, w[0]), ca.vertcat(u0, p), t_set)
-        passive = flow(block, torque[-1], ca.vertcat(0, p), w[1])
-        residual = ca.vertcat(passive[-1][0] - th_minus, cos_alpha * passive[-1][1] - w[0])
-        return torque, passive, residual
+    def torque_phase(velocity: ca.MX) -> ca.MX:
+        """The sampled torque phase, 2 x (1 + pieces·(sub-points + 1)); its last column is x(T_set)."""
+        columns = [ca.vertcat(th_plus, velocity)]
+        q = ca.vertcat(u0, p)
+        for _ in range(pieces):
+            columns.append(piece(columns[-1][:, -1], q, t_set / pieces))
+        return ca.horzcat(*columns)
 
-    # Newton in two stages, both CasADi's fast_newton: on the cheap predictor flow from the
-    # analytic guess (3-4 iterations), then one iteration on the accurate flow.
-    w_guess = ca.MX.sym("w_guess", 2)
-    solution = w_guess
-    for stage, options in (("predictor", PREDICTOR_OPTIONS), ("corrector", CORRECTOR_OPTIONS)):
-        residual = ca.Function(f"{stage}_residual", [w, control], [phases(flows[stage])[2]])
-        solution = ca.rootfinder(f"fixed_point_{stage}", "fast_newton", residual, options)(solution, control)
+    def potential(theta):
+        return energy(theta, 0, *params)
 
-    # ω² = ∂θ̈/∂θ of the linearised dynamics (14): the derivation's own constant, by AD.
-    theta = ca.MX.sym("theta")
-    omega_squared = ca.jacobian(dynamics["stance_acceleration_linear"](theta, 0, 0, *params), theta)
-    omega = ca.sqrt(ca.substitute(omega_squared, theta, 0))
-    torque, passive, residual = phases(flows["corrector"])
-    at_solution = ca.Function("at_solution", [w, control],
-                              [residual, ca.jacobian(residual, w), passive[-1][1], torque[-1],
-                               ca.vertcat(*torque), ca.vertcat(*passive[1:])])
-    r, J, thd_minus, x_T, torque_states, passive_states = at_solution(solution, control)
-    # J = ∂(θ(τ) - θ⁻, cos α θ̇⁻ - v)/∂(v, τ), so ∂θ/∂v = J00, ∂θ/∂τ = J01,
-    # cos α ∂θ̇⁻/∂v = J10 + 1 and cos α ∂θ̇⁻/∂τ = J11: the module docstring's formula.
-    multiplier = ((J[1, 0] + 1) - J[1, 1] * J[0, 0] / J[0, 1]) / cos_alpha
+    def pre_impact_velocity(x_end: ca.MX) -> ca.MX:
+        return ca.sqrt(2 * (energy(x_end[0], x_end[1], *params) - potential(th_minus)))
 
-    def reactions(states: ca.MX, torque_value) -> list[ca.MX]:
-        return [normal(states[2 * k], states[2 * k + 1], torque_value, *params) for k in range(states.numel() // 2)]
+    x_v = torque_phase(v)[:, -1]
+    # Expanded to SX: straight-line code with common subexpressions shared, several times faster
+    # in C than the graph of calls.
+    residual = ca.Function("fixed_point_residual", [v, control], [cos_alpha * pre_impact_velocity(x_v) - v]).expand()
+    v_guess = ca.MX.sym("v_guess")
+    v_star = ca.rootfinder("fixed_point", "fast_newton", residual, NEWTON_OPTIONS)(v_guess, control)
 
-    samples = reactions(torque_states, u0) + reactions(passive_states, 0)
-    gait = ca.vertcat(solution, r, multiplier, thd_minus, x_T, th_minus - x_T[0], margin(x_T[0], x_T[1], *params),
-                      ca.mmin(ca.vertcat(*samples)), omega * (t_set + solution[1]))
-    if gait.numel() != len(GAIT_FIELDS) or ca.depends_on(gait, theta):
+    # Everything else at the fixed point, as a Function of v so that AD gives dθ̇⁻/dv.
+    samples = torque_phase(v)
+    x_end = samples[:, -1]
+    thd_minus = pre_impact_velocity(x_end)
+    e_end = energy(x_end[0], x_end[1], *params)
+    multiplier = ca.jacobian(thd_minus, v)
+
+    # τ = ∫ dθ / θ̇(θ) over [θ_T, θ⁻], θ̇(θ) = sqrt(2 (E_T - V(θ))).
+    nodes, weights = np.polynomial.legendre.leggauss(QUADRATURE_NODES)
+    width = (th_minus - x_end[0]) / QUADRATURE_PANELS
+    tau = 0
+    for panel in range(QUADRATURE_PANELS):
+        for node, weight in zip(nodes, weights):
+            theta = x_end[0] + width * (panel + (node + 1) / 2)
+            tau += weight * width / 2 / ca.sqrt(2 * (e_end - potential(theta)))
+
+    # Flight along the passive phase: N(θ) with θ̇² from the energy; its smallest value on
+    # [θ_T, θ⁻] is at an end or at an interior minimum, where dN/dθ = 0.
+    th, e, lo, hi = ca.SX.sym("theta"), ca.SX.sym("e"), ca.SX.sym("lo"), ca.SX.sym("hi")
+    ps = ca.SX.sym("p", len(PARAMETER_NAMES))
+    n_passive = normal(th, ca.sqrt(2 * (e - energy(th, 0, *ca.vertsplit(ps)))), 0, *ca.vertsplit(ps))
+    dn = ca.gradient(n_passive, th)
+    d2n = ca.gradient(dn, th)
+    n_fn = ca.Function("n_passive", [th, e, ps], [n_passive])
+    # One safeguarded Newton step: towards dN/dθ = 0 where N is convex there, clamped into [lo, hi].
+    step = ca.if_else(d2n > 0, -dn / d2n, 0)
+    newton_step = ca.Function("flight_newton_step", [th, e, ps, lo, hi], [ca.fmin(ca.fmax(th + step, lo), hi)])
+    candidate = (x_end[0] + th_minus) / 2
+    for _ in range(FLIGHT_NEWTON_STEPS):
+        candidate = newton_step(candidate, e_end, p, x_end[0], th_minus)
+    passive_min = ca.fmin(ca.fmin(n_fn(x_end[0], e_end, p), n_fn(th_minus, e_end, p)), n_fn(candidate, e_end, p))
+    torque_reactions = [normal(samples[0, k], samples[1, k], u0, *params) for k in range(samples.size2())]
+    min_normal = ca.fmin(ca.mmin(ca.vertcat(*torque_reactions)), passive_min)
+
+    om = omega(p)
+    gait = ca.vertcat(v, thd_minus, multiplier, t_set + tau, tau, residual(v, control),
+                      x_end[0], x_end[1], ca.mmin(samples[1, :]), th_minus - ca.mmax(samples[0, :]),
+                      margin(x_end[0], x_end[1], *params), min_normal, om * t_set, om * (t_set + tau))
+    if gait.numel() != len(GAIT_FIELDS):
         raise RuntimeError("GAIT_FIELDS does not describe the gait vector")
-    return ca.Function(f"rimless_hybrid_fixed_point_{model}", [w_guess, u0, t_set, p], [gait],
-                       ["w_guess", "u0", "t_set", "p"], ["gait"])
+    at_v = ca.Function("gait_at", [v, control], [gait], {"cse": True}).expand()
+    return ca.Function(f"rimless_hybrid_gait_{model}_{pieces}", [v_guess, u0, t_set, p], [at_v(v_star, control)],
+                       ["v_guess", "u0", "t_set", "p"], ["gait"])

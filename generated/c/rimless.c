@@ -3275,3 +3275,27 @@ int rimless_qbar_nonlinear_batch(const rimless_params *p, const double *u0, cons
   return run_batch(qbar_nonlinear_chunk, &job, n);
 }
 
+
+/* The batch machinery, shared with rimless_hybrid.c's batch (hidden: not part of the API), so
+   that both batches use the same threads, first touch and aliasing rule. */
+#if defined(__GNUC__)
+#define RIMLESS_INTERNAL __attribute__((visibility("hidden")))
+#else
+#define RIMLESS_INTERNAL
+#endif
+RIMLESS_INTERNAL int rimless_internal_run_batch(int (*run)(const void *, size_t, size_t), const void *job, size_t n);
+RIMLESS_INTERNAL int rimless_internal_overlaps(const void *a, size_t a_bytes, const void *b, size_t b_bytes);
+RIMLESS_INTERNAL void rimless_internal_first_touch(void *buffer, size_t bytes, size_t n);
+
+int rimless_internal_run_batch(int (*run)(const void *, size_t, size_t), const void *job, size_t n) {
+  return run_batch(run, job, n);
+}
+
+int rimless_internal_overlaps(const void *a, size_t a_bytes, const void *b, size_t b_bytes) {
+  return overlaps(a, a_bytes, b, b_bytes);
+}
+
+/* First touch of a batch's output, where the batch of n points runs on more than one thread. */
+void rimless_internal_first_touch(void *buffer, size_t bytes, size_t n) {
+  if (batch_thread_count(n) > 1) first_touch(buffer, bytes);
+}

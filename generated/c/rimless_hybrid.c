@@ -7,107 +7,258 @@
 
 #define RIMLESS_N_PARAMETERS 5
 
+/* rimless.c's batch machinery (hidden symbols of this library). */
+#if defined(__GNUC__)
+#define RIMLESS_INTERNAL __attribute__((visibility("hidden")))
+#else
+#define RIMLESS_INTERNAL
+#endif
+RIMLESS_INTERNAL int rimless_internal_run_batch(int (*run)(const void *, size_t, size_t), const void *job, size_t n);
+RIMLESS_INTERNAL int rimless_internal_overlaps(const void *a, size_t a_bytes, const void *b, size_t b_bytes);
+RIMLESS_INTERNAL void rimless_internal_first_touch(void *buffer, size_t bytes, size_t n);
+
 int rimless_hybrid_check_gait(int model, const double *gait) {
   int k;
   double scale;
   if (gait == NULL) return RIMLESS_ERR_NULL_POINTER;
   if (model < 0 || model > 1) return RIMLESS_ERR_UNKNOWN_MODEL;
-  for (k = 0; k < RIMLESS_GAIT_N; ++k) {
-    if (!isfinite(gait[k])) return RIMLESS_ERR_NONFINITE_RESULT;
-  }
+  /* The torque phase first: beyond its bound the flow is not resolved, and nothing after it holds. */
+  if (!(gait[RIMLESS_GAIT_TORQUE_ANGLE] <= RIMLESS_HYBRID_MAX_TORQUE_ANGLE)) return RIMLESS_ERR_STEP_TOO_LONG;
   scale = gait[RIMLESS_GAIT_THD_PLUS] > 1.0 ? gait[RIMLESS_GAIT_THD_PLUS] : 1.0;
-  if (fabs(gait[RIMLESS_GAIT_RESIDUAL_THETA]) > RIMLESS_HYBRID_RESIDUAL_TOLERANCE * scale
-      || fabs(gait[RIMLESS_GAIT_RESIDUAL_VELOCITY]) > RIMLESS_HYBRID_RESIDUAL_TOLERANCE * scale
-      || !(gait[RIMLESS_GAIT_TAU] > 0)) {
+  if (!(fabs(gait[RIMLESS_GAIT_RESIDUAL]) <= RIMLESS_HYBRID_RESIDUAL_TOLERANCE * scale)) {
     return RIMLESS_ERR_NO_FIXED_POINT;
   }
   if (!(gait[RIMLESS_GAIT_THD_PLUS] > 0)) return RIMLESS_ERR_FORWARD_VELOCITY;
-  if (!(gait[RIMLESS_GAIT_THD_TORQUE_END] > 0)) return RIMLESS_ERR_NO_REVERSAL_TORQUE_PHASE;
+  if (!(gait[RIMLESS_GAIT_MIN_THD_TORQUE_PHASE] > 0)) return RIMLESS_ERR_NO_REVERSAL_TORQUE_PHASE;
   if (!(gait[RIMLESS_GAIT_SETTLING_MARGIN] > 0)) return RIMLESS_ERR_SETTLING_TIME;
   if (!(gait[RIMLESS_GAIT_ENERGY_MARGIN] > 0)) return RIMLESS_ERR_BARRIER_AFTER_TORQUE;
+  for (k = 0; k < RIMLESS_GAIT_N; ++k) {
+    if (!isfinite(gait[k])) return RIMLESS_ERR_NONFINITE_RESULT;
+  }
   /* The linearised model has no contact force of its own: its flight check is not meaningful. */
   if (model == RIMLESS_MODEL_NONLINEAR && gait[RIMLESS_GAIT_MIN_NORMAL_REACTION] < 0) return RIMLESS_ERR_FLIGHT;
   if (gait[RIMLESS_GAIT_STEP_ANGLE] > RIMLESS_HYBRID_MAX_STEP_ANGLE) return RIMLESS_ERR_STEP_TOO_LONG;
   return RIMLESS_OK;
 }
 
-/* cos(alpha), the impact's velocity ratio, from the derivation's Function. */
-static double impact_velocity_ratio(const rimless_params *p) {
-  const casadi_real *arg[rimless_hybrid_impact_velocity_ratio_SZ_ARG + 1];
-  casadi_real *res[rimless_hybrid_impact_velocity_ratio_SZ_RES + 1];
-  casadi_int iw[rimless_hybrid_impact_velocity_ratio_SZ_IW + 1];
-  casadi_real w[rimless_hybrid_impact_velocity_ratio_SZ_W + 1];
-  double ratio;
-  arg[0] = &p->M;
-  arg[1] = &p->l;
-  arg[2] = &p->g;
-  arg[3] = &p->alpha;
-  arg[4] = &p->phi;
-  res[0] = &ratio;
-  rimless_hybrid_impact_velocity_ratio(arg, res, iw, w, 0);
-  return ratio;
+static int params_finite(const rimless_params *p) {
+  return isfinite(p->M) && isfinite(p->l) && isfinite(p->g) && isfinite(p->alpha) && isfinite(p->phi);
 }
 
-static void call_nonlinear(const double *w_guess, double u0, double t_set,
-    const double *p, double *gait) {
-  const casadi_real *arg[rimless_hybrid_fixed_point_nonlinear_SZ_ARG + 1];
-  casadi_real *res[rimless_hybrid_fixed_point_nonlinear_SZ_RES + 1];
-  casadi_int iw[rimless_hybrid_fixed_point_nonlinear_SZ_IW + 1];
-  casadi_real w[rimless_hybrid_fixed_point_nonlinear_SZ_W + 1];
-  arg[0] = w_guess;
-  arg[1] = &u0;
-  arg[2] = &t_set;
-  arg[3] = p;
-  res[0] = gait;
-  rimless_hybrid_fixed_point_nonlinear(arg, res, iw, w, 0);
-}
-
-static void call_linear(const double *w_guess, double u0, double t_set,
-    const double *p, double *gait) {
-  const casadi_real *arg[rimless_hybrid_fixed_point_linear_SZ_ARG + 1];
-  casadi_real *res[rimless_hybrid_fixed_point_linear_SZ_RES + 1];
-  casadi_int iw[rimless_hybrid_fixed_point_linear_SZ_IW + 1];
-  casadi_real w[rimless_hybrid_fixed_point_linear_SZ_W + 1];
-  arg[0] = w_guess;
-  arg[1] = &u0;
-  arg[2] = &t_set;
-  arg[3] = p;
-  res[0] = gait;
-  rimless_hybrid_fixed_point_linear(arg, res, iw, w, 0);
-}
-
-int rimless_hybrid_fixed_point(const rimless_params *p, int model, double u0, double t_set,
-                               const double *guess, double *gait) {
-  double start[2], velocity, period, parameters[RIMLESS_N_PARAMETERS];
-  int k, status;
-  if (p == NULL || gait == NULL) return RIMLESS_ERR_NULL_POINTER;
-  /* guess is read before gait is written, so the two may be the same array. */
-  if (guess != NULL) {
-    start[0] = guess[0];
-    start[1] = guess[1];
-  }
+static void fill_nan(double *gait) {
+  int k;
   for (k = 0; k < RIMLESS_GAIT_N; ++k) gait[k] = NAN;
-  if (model < 0 || model > 1) return RIMLESS_ERR_UNKNOWN_MODEL;
-  if (!isfinite(u0) || !isfinite(t_set)) return RIMLESS_ERR_NONFINITE_INPUT;
-  if (guess != NULL) {
-    if (!isfinite(start[0]) || !isfinite(start[1])) return RIMLESS_ERR_NONFINITE_INPUT;
-  } else {
-    /* The analytic gait of the linearised model, thd_plus = cos(alpha) thd_minus (the impact). */
-    status = rimless_steady_velocity(p, u0, t_set, &velocity);
-    if (status == RIMLESS_OK) status = rimless_linear_period(p, u0, t_set, &period);
-    if (status != RIMLESS_OK) return status;
-    start[0] = impact_velocity_ratio(p) * velocity;
-    start[1] = period - t_set;
-  }
+}
+
+/* The route from v_guess, with every check; gait is NaN where the route did not run. */
+static int gait_from(const rimless_params *p, int model, double u0, double t_set, double v_guess, double *gait) {
+  double parameters[RIMLESS_N_PARAMETERS], omega, torque_angle;
+  int route;
+  fill_nan(gait);
+  if (!isfinite(v_guess)) return RIMLESS_ERR_NONFINITE_INPUT;
   parameters[0] = p->M;
   parameters[1] = p->l;
   parameters[2] = p->g;
   parameters[3] = p->alpha;
   parameters[4] = p->phi;
-  switch (model) {
-    case RIMLESS_MODEL_NONLINEAR: call_nonlinear(start, u0, t_set, parameters, gait); break;
-    case RIMLESS_MODEL_LINEAR: call_linear(start, u0, t_set, parameters, gait); break;
-    default: break;
+  {
+    /* The fewest Taylor pieces of at most omega h = RIMLESS_HYBRID_MAX_PIECE_ANGLE. */
+    const casadi_real *arg[rimless_hybrid_omega_SZ_ARG + 1];
+    casadi_real *res[rimless_hybrid_omega_SZ_RES + 1];
+    casadi_int iw[rimless_hybrid_omega_SZ_IW + 1];
+    casadi_real w[rimless_hybrid_omega_SZ_W + 1];
+    arg[0] = parameters;
+    res[0] = &omega;
+    rimless_hybrid_omega(arg, res, iw, w, 0);
+  }
+  torque_angle = omega * t_set;
+  if (torque_angle <= 1 * RIMLESS_HYBRID_MAX_PIECE_ANGLE) {
+    route = 0;
+  } else if (torque_angle <= 2 * RIMLESS_HYBRID_MAX_PIECE_ANGLE) {
+    route = 1;
+  } else if (torque_angle <= 4 * RIMLESS_HYBRID_MAX_PIECE_ANGLE) {
+    route = 2;
+  } else if (torque_angle <= 8 * RIMLESS_HYBRID_MAX_PIECE_ANGLE) {
+    route = 3;
+  } else {
+    gait[RIMLESS_GAIT_TORQUE_ANGLE] = torque_angle;
+    return RIMLESS_ERR_STEP_TOO_LONG;
+  }
+  switch (model * 4 + route) {
+    case 0: {
+      const casadi_real *arg[rimless_hybrid_gait_nonlinear_1_SZ_ARG + 1];
+      casadi_real *res[rimless_hybrid_gait_nonlinear_1_SZ_RES + 1];
+      casadi_int iw[rimless_hybrid_gait_nonlinear_1_SZ_IW + 1];
+      casadi_real w[rimless_hybrid_gait_nonlinear_1_SZ_W + 1];
+      arg[0] = &v_guess;
+      arg[1] = &u0;
+      arg[2] = &t_set;
+      arg[3] = parameters;
+      res[0] = gait;
+      rimless_hybrid_gait_nonlinear_1(arg, res, iw, w, 0);
+      break;
+    }
+    case 1: {
+      const casadi_real *arg[rimless_hybrid_gait_nonlinear_2_SZ_ARG + 1];
+      casadi_real *res[rimless_hybrid_gait_nonlinear_2_SZ_RES + 1];
+      casadi_int iw[rimless_hybrid_gait_nonlinear_2_SZ_IW + 1];
+      casadi_real w[rimless_hybrid_gait_nonlinear_2_SZ_W + 1];
+      arg[0] = &v_guess;
+      arg[1] = &u0;
+      arg[2] = &t_set;
+      arg[3] = parameters;
+      res[0] = gait;
+      rimless_hybrid_gait_nonlinear_2(arg, res, iw, w, 0);
+      break;
+    }
+    case 2: {
+      const casadi_real *arg[rimless_hybrid_gait_nonlinear_4_SZ_ARG + 1];
+      casadi_real *res[rimless_hybrid_gait_nonlinear_4_SZ_RES + 1];
+      casadi_int iw[rimless_hybrid_gait_nonlinear_4_SZ_IW + 1];
+      casadi_real w[rimless_hybrid_gait_nonlinear_4_SZ_W + 1];
+      arg[0] = &v_guess;
+      arg[1] = &u0;
+      arg[2] = &t_set;
+      arg[3] = parameters;
+      res[0] = gait;
+      rimless_hybrid_gait_nonlinear_4(arg, res, iw, w, 0);
+      break;
+    }
+    case 3: {
+      const casadi_real *arg[rimless_hybrid_gait_nonlinear_8_SZ_ARG + 1];
+      casadi_real *res[rimless_hybrid_gait_nonlinear_8_SZ_RES + 1];
+      casadi_int iw[rimless_hybrid_gait_nonlinear_8_SZ_IW + 1];
+      casadi_real w[rimless_hybrid_gait_nonlinear_8_SZ_W + 1];
+      arg[0] = &v_guess;
+      arg[1] = &u0;
+      arg[2] = &t_set;
+      arg[3] = parameters;
+      res[0] = gait;
+      rimless_hybrid_gait_nonlinear_8(arg, res, iw, w, 0);
+      break;
+    }
+    case 4: {
+      const casadi_real *arg[rimless_hybrid_gait_linear_1_SZ_ARG + 1];
+      casadi_real *res[rimless_hybrid_gait_linear_1_SZ_RES + 1];
+      casadi_int iw[rimless_hybrid_gait_linear_1_SZ_IW + 1];
+      casadi_real w[rimless_hybrid_gait_linear_1_SZ_W + 1];
+      arg[0] = &v_guess;
+      arg[1] = &u0;
+      arg[2] = &t_set;
+      arg[3] = parameters;
+      res[0] = gait;
+      rimless_hybrid_gait_linear_1(arg, res, iw, w, 0);
+      break;
+    }
+    case 5: {
+      const casadi_real *arg[rimless_hybrid_gait_linear_2_SZ_ARG + 1];
+      casadi_real *res[rimless_hybrid_gait_linear_2_SZ_RES + 1];
+      casadi_int iw[rimless_hybrid_gait_linear_2_SZ_IW + 1];
+      casadi_real w[rimless_hybrid_gait_linear_2_SZ_W + 1];
+      arg[0] = &v_guess;
+      arg[1] = &u0;
+      arg[2] = &t_set;
+      arg[3] = parameters;
+      res[0] = gait;
+      rimless_hybrid_gait_linear_2(arg, res, iw, w, 0);
+      break;
+    }
+    case 6: {
+      const casadi_real *arg[rimless_hybrid_gait_linear_4_SZ_ARG + 1];
+      casadi_real *res[rimless_hybrid_gait_linear_4_SZ_RES + 1];
+      casadi_int iw[rimless_hybrid_gait_linear_4_SZ_IW + 1];
+      casadi_real w[rimless_hybrid_gait_linear_4_SZ_W + 1];
+      arg[0] = &v_guess;
+      arg[1] = &u0;
+      arg[2] = &t_set;
+      arg[3] = parameters;
+      res[0] = gait;
+      rimless_hybrid_gait_linear_4(arg, res, iw, w, 0);
+      break;
+    }
+    case 7: {
+      const casadi_real *arg[rimless_hybrid_gait_linear_8_SZ_ARG + 1];
+      casadi_real *res[rimless_hybrid_gait_linear_8_SZ_RES + 1];
+      casadi_int iw[rimless_hybrid_gait_linear_8_SZ_IW + 1];
+      casadi_real w[rimless_hybrid_gait_linear_8_SZ_W + 1];
+      arg[0] = &v_guess;
+      arg[1] = &u0;
+      arg[2] = &t_set;
+      arg[3] = parameters;
+      res[0] = gait;
+      rimless_hybrid_gait_linear_8(arg, res, iw, w, 0);
+      break;
+    }
+    default: return RIMLESS_ERR_UNKNOWN_MODEL;
   }
   return rimless_hybrid_check_gait(model, gait);
+}
+
+/* Arguments checked; then Newton from the closed-form linear gait. Where that gait does not
+   exist the route has no start: NO_FIXED_POINT (rimless.hybrid's scalar calls search with CVODES). */
+static int gait_point(const rimless_params *p, int model, double u0, double t_set, double *gait) {
+  double v_guess;
+  fill_nan(gait);
+  if (model < 0 || model > 1) return RIMLESS_ERR_UNKNOWN_MODEL;
+  if (!isfinite(u0) || !isfinite(t_set) || !params_finite(p)) return RIMLESS_ERR_NONFINITE_INPUT;
+  if (rimless_steady_post_impact_velocity(p, u0, t_set, &v_guess) != RIMLESS_OK) return RIMLESS_ERR_NO_FIXED_POINT;
+  return gait_from(p, model, u0, t_set, v_guess, gait);
+}
+
+int rimless_hybrid_gait(const rimless_params *p, rimless_model model, double u0, double t_set, double *gait) {
+  if (p == NULL || gait == NULL) return RIMLESS_ERR_NULL_POINTER;
+  return gait_point(p, (int)model, u0, t_set, gait);
+}
+
+int rimless_hybrid_gait_guess(const rimless_params *p, rimless_model model, double u0, double t_set,
+                              double thd_plus_guess, double *gait) {
+  if (p == NULL || gait == NULL) return RIMLESS_ERR_NULL_POINTER;
+  fill_nan(gait);
+  if ((int)model < 0 || (int)model > 1) return RIMLESS_ERR_UNKNOWN_MODEL;
+  if (!isfinite(u0) || !isfinite(t_set) || !params_finite(p)) return RIMLESS_ERR_NONFINITE_INPUT;
+  return gait_from(p, (int)model, u0, t_set, thd_plus_guess, gait);
+}
+
+typedef struct {
+  const rimless_params *p;
+  int model;
+  const double *u0, *t_set;
+  double *gait;
+  int *status;
+} gait_job;
+
+static int gait_chunk(const void *job, size_t begin, size_t end) {
+  const gait_job *b = (const gait_job *)job;
+  size_t j;
+  int failed = 0;
+  for (j = begin; j < end; ++j) {
+    int status = gait_point(b->p, b->model, b->u0[j], b->t_set[j], b->gait + RIMLESS_GAIT_N * j);
+    if (status != RIMLESS_OK) ++failed;
+    if (b->status != NULL) b->status[j] = status;
+  }
+  return failed;
+}
+
+int rimless_hybrid_gait_batch(const rimless_params *p, rimless_model model, const double *u0, const double *t_set,
+                              size_t n, double *gait, int *status) {
+  gait_job job;
+  size_t gait_bytes = n * RIMLESS_GAIT_N * sizeof(double), input_bytes = n * sizeof(double);
+  if (p == NULL || u0 == NULL || t_set == NULL || gait == NULL) return -RIMLESS_ERR_NULL_POINTER;
+  /* The aliasing rule of rimless.h: outputs overlap no input and not each other. */
+  if (rimless_internal_overlaps(gait, gait_bytes, u0, input_bytes)
+      || rimless_internal_overlaps(gait, gait_bytes, t_set, input_bytes)
+      || (status != NULL && (rimless_internal_overlaps(status, n * sizeof(int), u0, input_bytes)
+                             || rimless_internal_overlaps(status, n * sizeof(int), t_set, input_bytes)
+                             || rimless_internal_overlaps(status, n * sizeof(int), gait, gait_bytes)))) {
+    return -RIMLESS_ERR_OVERLAPPING_BUFFERS;
+  }
+  job.p = p;
+  job.model = (int)model;
+  job.u0 = u0;
+  job.t_set = t_set;
+  job.gait = gait;
+  job.status = status;
+  rimless_internal_first_touch(gait, gait_bytes, n);
+  if (status != NULL) rimless_internal_first_touch(status, n * sizeof(int), n);
+  return rimless_internal_run_batch(gait_chunk, &job, n);
 }

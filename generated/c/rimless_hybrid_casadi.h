@@ -18,60 +18,168 @@ extern "C" {
 #define casadi_int long long int
 #endif
 
-int rimless_hybrid_fixed_point_nonlinear(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
-int rimless_hybrid_fixed_point_nonlinear_checkout(void);
-void rimless_hybrid_fixed_point_nonlinear_release(int mem);
-void rimless_hybrid_fixed_point_nonlinear_incref(void);
-void rimless_hybrid_fixed_point_nonlinear_decref(void);
-casadi_int rimless_hybrid_fixed_point_nonlinear_n_in(void);
-casadi_int rimless_hybrid_fixed_point_nonlinear_n_out(void);
-casadi_real rimless_hybrid_fixed_point_nonlinear_default_in(casadi_int i);
-const char* rimless_hybrid_fixed_point_nonlinear_name_in(casadi_int i);
-const char* rimless_hybrid_fixed_point_nonlinear_name_out(casadi_int i);
-const casadi_int* rimless_hybrid_fixed_point_nonlinear_sparsity_in(casadi_int i);
-const casadi_int* rimless_hybrid_fixed_point_nonlinear_sparsity_out(casadi_int i);
-int rimless_hybrid_fixed_point_nonlinear_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-int rimless_hybrid_fixed_point_nonlinear_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define rimless_hybrid_fixed_point_nonlinear_SZ_ARG 21
-#define rimless_hybrid_fixed_point_nonlinear_SZ_RES 12
-#define rimless_hybrid_fixed_point_nonlinear_SZ_IW 0
-#define rimless_hybrid_fixed_point_nonlinear_SZ_W 745
-int rimless_hybrid_fixed_point_linear(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
-int rimless_hybrid_fixed_point_linear_checkout(void);
-void rimless_hybrid_fixed_point_linear_release(int mem);
-void rimless_hybrid_fixed_point_linear_incref(void);
-void rimless_hybrid_fixed_point_linear_decref(void);
-casadi_int rimless_hybrid_fixed_point_linear_n_in(void);
-casadi_int rimless_hybrid_fixed_point_linear_n_out(void);
-casadi_real rimless_hybrid_fixed_point_linear_default_in(casadi_int i);
-const char* rimless_hybrid_fixed_point_linear_name_in(casadi_int i);
-const char* rimless_hybrid_fixed_point_linear_name_out(casadi_int i);
-const casadi_int* rimless_hybrid_fixed_point_linear_sparsity_in(casadi_int i);
-const casadi_int* rimless_hybrid_fixed_point_linear_sparsity_out(casadi_int i);
-int rimless_hybrid_fixed_point_linear_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-int rimless_hybrid_fixed_point_linear_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define rimless_hybrid_fixed_point_linear_SZ_ARG 21
-#define rimless_hybrid_fixed_point_linear_SZ_RES 12
-#define rimless_hybrid_fixed_point_linear_SZ_IW 0
-#define rimless_hybrid_fixed_point_linear_SZ_W 705
-int rimless_hybrid_impact_velocity_ratio(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
-int rimless_hybrid_impact_velocity_ratio_checkout(void);
-void rimless_hybrid_impact_velocity_ratio_release(int mem);
-void rimless_hybrid_impact_velocity_ratio_incref(void);
-void rimless_hybrid_impact_velocity_ratio_decref(void);
-casadi_int rimless_hybrid_impact_velocity_ratio_n_in(void);
-casadi_int rimless_hybrid_impact_velocity_ratio_n_out(void);
-casadi_real rimless_hybrid_impact_velocity_ratio_default_in(casadi_int i);
-const char* rimless_hybrid_impact_velocity_ratio_name_in(casadi_int i);
-const char* rimless_hybrid_impact_velocity_ratio_name_out(casadi_int i);
-const casadi_int* rimless_hybrid_impact_velocity_ratio_sparsity_in(casadi_int i);
-const casadi_int* rimless_hybrid_impact_velocity_ratio_sparsity_out(casadi_int i);
-int rimless_hybrid_impact_velocity_ratio_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-int rimless_hybrid_impact_velocity_ratio_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define rimless_hybrid_impact_velocity_ratio_SZ_ARG 5
-#define rimless_hybrid_impact_velocity_ratio_SZ_RES 1
-#define rimless_hybrid_impact_velocity_ratio_SZ_IW 0
-#define rimless_hybrid_impact_velocity_ratio_SZ_W 0
+int rimless_hybrid_gait_nonlinear_1(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int rimless_hybrid_gait_nonlinear_1_checkout(void);
+void rimless_hybrid_gait_nonlinear_1_release(int mem);
+void rimless_hybrid_gait_nonlinear_1_incref(void);
+void rimless_hybrid_gait_nonlinear_1_decref(void);
+casadi_int rimless_hybrid_gait_nonlinear_1_n_in(void);
+casadi_int rimless_hybrid_gait_nonlinear_1_n_out(void);
+casadi_real rimless_hybrid_gait_nonlinear_1_default_in(casadi_int i);
+const char* rimless_hybrid_gait_nonlinear_1_name_in(casadi_int i);
+const char* rimless_hybrid_gait_nonlinear_1_name_out(casadi_int i);
+const casadi_int* rimless_hybrid_gait_nonlinear_1_sparsity_in(casadi_int i);
+const casadi_int* rimless_hybrid_gait_nonlinear_1_sparsity_out(casadi_int i);
+int rimless_hybrid_gait_nonlinear_1_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int rimless_hybrid_gait_nonlinear_1_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define rimless_hybrid_gait_nonlinear_1_SZ_ARG 8
+#define rimless_hybrid_gait_nonlinear_1_SZ_RES 4
+#define rimless_hybrid_gait_nonlinear_1_SZ_IW 0
+#define rimless_hybrid_gait_nonlinear_1_SZ_W 149
+int rimless_hybrid_gait_nonlinear_2(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int rimless_hybrid_gait_nonlinear_2_checkout(void);
+void rimless_hybrid_gait_nonlinear_2_release(int mem);
+void rimless_hybrid_gait_nonlinear_2_incref(void);
+void rimless_hybrid_gait_nonlinear_2_decref(void);
+casadi_int rimless_hybrid_gait_nonlinear_2_n_in(void);
+casadi_int rimless_hybrid_gait_nonlinear_2_n_out(void);
+casadi_real rimless_hybrid_gait_nonlinear_2_default_in(casadi_int i);
+const char* rimless_hybrid_gait_nonlinear_2_name_in(casadi_int i);
+const char* rimless_hybrid_gait_nonlinear_2_name_out(casadi_int i);
+const casadi_int* rimless_hybrid_gait_nonlinear_2_sparsity_in(casadi_int i);
+const casadi_int* rimless_hybrid_gait_nonlinear_2_sparsity_out(casadi_int i);
+int rimless_hybrid_gait_nonlinear_2_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int rimless_hybrid_gait_nonlinear_2_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define rimless_hybrid_gait_nonlinear_2_SZ_ARG 8
+#define rimless_hybrid_gait_nonlinear_2_SZ_RES 4
+#define rimless_hybrid_gait_nonlinear_2_SZ_IW 0
+#define rimless_hybrid_gait_nonlinear_2_SZ_W 162
+int rimless_hybrid_gait_nonlinear_4(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int rimless_hybrid_gait_nonlinear_4_checkout(void);
+void rimless_hybrid_gait_nonlinear_4_release(int mem);
+void rimless_hybrid_gait_nonlinear_4_incref(void);
+void rimless_hybrid_gait_nonlinear_4_decref(void);
+casadi_int rimless_hybrid_gait_nonlinear_4_n_in(void);
+casadi_int rimless_hybrid_gait_nonlinear_4_n_out(void);
+casadi_real rimless_hybrid_gait_nonlinear_4_default_in(casadi_int i);
+const char* rimless_hybrid_gait_nonlinear_4_name_in(casadi_int i);
+const char* rimless_hybrid_gait_nonlinear_4_name_out(casadi_int i);
+const casadi_int* rimless_hybrid_gait_nonlinear_4_sparsity_in(casadi_int i);
+const casadi_int* rimless_hybrid_gait_nonlinear_4_sparsity_out(casadi_int i);
+int rimless_hybrid_gait_nonlinear_4_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int rimless_hybrid_gait_nonlinear_4_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define rimless_hybrid_gait_nonlinear_4_SZ_ARG 8
+#define rimless_hybrid_gait_nonlinear_4_SZ_RES 4
+#define rimless_hybrid_gait_nonlinear_4_SZ_IW 0
+#define rimless_hybrid_gait_nonlinear_4_SZ_W 234
+int rimless_hybrid_gait_nonlinear_8(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int rimless_hybrid_gait_nonlinear_8_checkout(void);
+void rimless_hybrid_gait_nonlinear_8_release(int mem);
+void rimless_hybrid_gait_nonlinear_8_incref(void);
+void rimless_hybrid_gait_nonlinear_8_decref(void);
+casadi_int rimless_hybrid_gait_nonlinear_8_n_in(void);
+casadi_int rimless_hybrid_gait_nonlinear_8_n_out(void);
+casadi_real rimless_hybrid_gait_nonlinear_8_default_in(casadi_int i);
+const char* rimless_hybrid_gait_nonlinear_8_name_in(casadi_int i);
+const char* rimless_hybrid_gait_nonlinear_8_name_out(casadi_int i);
+const casadi_int* rimless_hybrid_gait_nonlinear_8_sparsity_in(casadi_int i);
+const casadi_int* rimless_hybrid_gait_nonlinear_8_sparsity_out(casadi_int i);
+int rimless_hybrid_gait_nonlinear_8_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int rimless_hybrid_gait_nonlinear_8_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define rimless_hybrid_gait_nonlinear_8_SZ_ARG 8
+#define rimless_hybrid_gait_nonlinear_8_SZ_RES 4
+#define rimless_hybrid_gait_nonlinear_8_SZ_IW 0
+#define rimless_hybrid_gait_nonlinear_8_SZ_W 394
+int rimless_hybrid_gait_linear_1(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int rimless_hybrid_gait_linear_1_checkout(void);
+void rimless_hybrid_gait_linear_1_release(int mem);
+void rimless_hybrid_gait_linear_1_incref(void);
+void rimless_hybrid_gait_linear_1_decref(void);
+casadi_int rimless_hybrid_gait_linear_1_n_in(void);
+casadi_int rimless_hybrid_gait_linear_1_n_out(void);
+casadi_real rimless_hybrid_gait_linear_1_default_in(casadi_int i);
+const char* rimless_hybrid_gait_linear_1_name_in(casadi_int i);
+const char* rimless_hybrid_gait_linear_1_name_out(casadi_int i);
+const casadi_int* rimless_hybrid_gait_linear_1_sparsity_in(casadi_int i);
+const casadi_int* rimless_hybrid_gait_linear_1_sparsity_out(casadi_int i);
+int rimless_hybrid_gait_linear_1_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int rimless_hybrid_gait_linear_1_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define rimless_hybrid_gait_linear_1_SZ_ARG 8
+#define rimless_hybrid_gait_linear_1_SZ_RES 4
+#define rimless_hybrid_gait_linear_1_SZ_IW 0
+#define rimless_hybrid_gait_linear_1_SZ_W 87
+int rimless_hybrid_gait_linear_2(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int rimless_hybrid_gait_linear_2_checkout(void);
+void rimless_hybrid_gait_linear_2_release(int mem);
+void rimless_hybrid_gait_linear_2_incref(void);
+void rimless_hybrid_gait_linear_2_decref(void);
+casadi_int rimless_hybrid_gait_linear_2_n_in(void);
+casadi_int rimless_hybrid_gait_linear_2_n_out(void);
+casadi_real rimless_hybrid_gait_linear_2_default_in(casadi_int i);
+const char* rimless_hybrid_gait_linear_2_name_in(casadi_int i);
+const char* rimless_hybrid_gait_linear_2_name_out(casadi_int i);
+const casadi_int* rimless_hybrid_gait_linear_2_sparsity_in(casadi_int i);
+const casadi_int* rimless_hybrid_gait_linear_2_sparsity_out(casadi_int i);
+int rimless_hybrid_gait_linear_2_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int rimless_hybrid_gait_linear_2_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define rimless_hybrid_gait_linear_2_SZ_ARG 8
+#define rimless_hybrid_gait_linear_2_SZ_RES 4
+#define rimless_hybrid_gait_linear_2_SZ_IW 0
+#define rimless_hybrid_gait_linear_2_SZ_W 131
+int rimless_hybrid_gait_linear_4(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int rimless_hybrid_gait_linear_4_checkout(void);
+void rimless_hybrid_gait_linear_4_release(int mem);
+void rimless_hybrid_gait_linear_4_incref(void);
+void rimless_hybrid_gait_linear_4_decref(void);
+casadi_int rimless_hybrid_gait_linear_4_n_in(void);
+casadi_int rimless_hybrid_gait_linear_4_n_out(void);
+casadi_real rimless_hybrid_gait_linear_4_default_in(casadi_int i);
+const char* rimless_hybrid_gait_linear_4_name_in(casadi_int i);
+const char* rimless_hybrid_gait_linear_4_name_out(casadi_int i);
+const casadi_int* rimless_hybrid_gait_linear_4_sparsity_in(casadi_int i);
+const casadi_int* rimless_hybrid_gait_linear_4_sparsity_out(casadi_int i);
+int rimless_hybrid_gait_linear_4_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int rimless_hybrid_gait_linear_4_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define rimless_hybrid_gait_linear_4_SZ_ARG 8
+#define rimless_hybrid_gait_linear_4_SZ_RES 4
+#define rimless_hybrid_gait_linear_4_SZ_IW 0
+#define rimless_hybrid_gait_linear_4_SZ_W 219
+int rimless_hybrid_gait_linear_8(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int rimless_hybrid_gait_linear_8_checkout(void);
+void rimless_hybrid_gait_linear_8_release(int mem);
+void rimless_hybrid_gait_linear_8_incref(void);
+void rimless_hybrid_gait_linear_8_decref(void);
+casadi_int rimless_hybrid_gait_linear_8_n_in(void);
+casadi_int rimless_hybrid_gait_linear_8_n_out(void);
+casadi_real rimless_hybrid_gait_linear_8_default_in(casadi_int i);
+const char* rimless_hybrid_gait_linear_8_name_in(casadi_int i);
+const char* rimless_hybrid_gait_linear_8_name_out(casadi_int i);
+const casadi_int* rimless_hybrid_gait_linear_8_sparsity_in(casadi_int i);
+const casadi_int* rimless_hybrid_gait_linear_8_sparsity_out(casadi_int i);
+int rimless_hybrid_gait_linear_8_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int rimless_hybrid_gait_linear_8_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define rimless_hybrid_gait_linear_8_SZ_ARG 8
+#define rimless_hybrid_gait_linear_8_SZ_RES 4
+#define rimless_hybrid_gait_linear_8_SZ_IW 0
+#define rimless_hybrid_gait_linear_8_SZ_W 395
+int rimless_hybrid_omega(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int rimless_hybrid_omega_checkout(void);
+void rimless_hybrid_omega_release(int mem);
+void rimless_hybrid_omega_incref(void);
+void rimless_hybrid_omega_decref(void);
+casadi_int rimless_hybrid_omega_n_in(void);
+casadi_int rimless_hybrid_omega_n_out(void);
+casadi_real rimless_hybrid_omega_default_in(casadi_int i);
+const char* rimless_hybrid_omega_name_in(casadi_int i);
+const char* rimless_hybrid_omega_name_out(casadi_int i);
+const casadi_int* rimless_hybrid_omega_sparsity_in(casadi_int i);
+const casadi_int* rimless_hybrid_omega_sparsity_out(casadi_int i);
+int rimless_hybrid_omega_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int rimless_hybrid_omega_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define rimless_hybrid_omega_SZ_ARG 1
+#define rimless_hybrid_omega_SZ_RES 1
+#define rimless_hybrid_omega_SZ_IW 0
+#define rimless_hybrid_omega_SZ_W 0
 void rimless_hybrid_casadi__casadi_version(int* major, int* minor, int* patch);
 int rimless_hybrid_casadi__casadi_int_size(void);
 int rimless_hybrid_casadi__casadi_real_size(void);
