@@ -13,7 +13,8 @@ The fast route (issue #13): the fixed point is sought in θ̇⁺ = v alone.
   * the multiplier: dθ̇⁻/dv = dθ̇⁻_{i+1}/dθ̇⁺_i at the fixed point (rimless.hybrid's and (47)'s Q̄),
     by CasADi AD through the flow and the energy;
   * the period: T_set + τ, τ = ∫ dθ/θ̇(θ) over [θ_T, θ⁻] with θ̇(θ) from the energy, by a
-    composite Gauss–Legendre rule (QUADRATURE_PANELS panels of QUADRATURE_NODES nodes);
+    Gauss–Legendre rule on each side of the potential's top, in a variable that removes the
+    near-singularity of a gait that barely passes the barrier (see passive_duration);
   * flight: the slope-normal reaction N(θ) along the passive phase, from normal_reaction with θ̇²
     from the energy: its minimum over [θ_T, θ⁻] is found by safeguarded Newton on dN/dθ = 0 (AD)
     and compared with both ends. In the torque phase N is taken at the Taylor pieces' sub-points.
@@ -41,12 +42,12 @@ MAX_TORQUE_ANGLE = MAX_PIECE_ANGLE * PIECE_COUNTS[-1]
 # Sub-points of each Taylor piece at which the torque phase's reversal and flight are checked
 # (the polynomial is evaluated there at the cost of a few multiply-adds).
 TORQUE_SUBPOINTS = (0.25, 0.5, 0.75)
-QUADRATURE_NODES = 12
-QUADRATURE_PANELS = 2
+QUADRATURE_NODES = 12          # Gauss–Legendre nodes on each side of the potential's top
+BARRIER_NEWTON_STEPS = 6       # Newton steps on dV/dθ = 0 for the potential's top
 # The passive duration is a quadrature of 1/θ̇, which is smooth while θ̇ stays away from zero;
 # a gait that barely passes the potential barrier has a long step. Steps longer than this,
 # ω (T_set + τ), give RIMLESS_ERR_STEP_TOO_LONG.
-MAX_STEP_ANGLE = 4.0
+MAX_STEP_ANGLE = 8.0
 NEWTON_OPTIONS = {"abstol": 1e-13, "abstolStep": 1e-15, "max_iter": 30, "error_on_fail": False}
 # Newton steps on dN/dθ = 0 from the middle of the passive phase (each clamped into it).
 FLIGHT_NEWTON_STEPS = 8
@@ -115,6 +116,40 @@ def _check_energy_form(energy: ca.Function) -> None:
             raise RuntimeError("stance_energy is not thd^2/2 + V(theta): the fast route's passive phase needs that form")
 
 
+def passive_duration(energy: ca.Function) -> ca.Function:
+    """(θ_a, θ_b, E, ω, p) → τ = ∫ dθ / sqrt(2 (E - V(θ))) over [θ_a, θ_b], V(θ) = E(θ, 0).
+
+    1/θ̇ peaks where V is largest: at the potential's top θ_c (Newton on dV/dθ = 0 by AD, from
+    the middle, clamped into the interval). There E - V(θ) ≈ m + κ (θ - θ_c)²/2 with m = E - V(θ_c)
+    and κ = -V''(θ_c), which is small when the gait barely passes the barrier. On each side of
+    θ_c the substitution θ = θ_c ± w sinh s, w = sqrt(2 m / κ), makes that model integrand
+    constant, so the Gauss–Legendre rule stays accurate however close m is to zero.
+    """
+    a, b, e, om, th = (ca.SX.sym(n) for n in ("a", "b", "e", "omega", "theta"))
+    p = ca.SX.sym("p", len(PARAMETER_NAMES))
+    v_pot = energy(th, 0, *ca.vertsplit(p))
+    dv = ca.gradient(v_pot, th)
+    d2v = ca.gradient(dv, th)
+    top = ca.Function("top_step", [th, p, a, b], [ca.fmin(ca.fmax(th - ca.if_else(d2v < 0, dv / d2v, 0), a), b)])
+    potential = ca.Function("potential", [th, p], [v_pot, d2v])
+    centre = (a + b) / 2
+    for _ in range(BARRIER_NEWTON_STEPS):
+        centre = top(centre, p, a, b)
+    v_top, d2v_top = potential(centre, p)
+    # A floor on κ (a hundredth of ω², the linear model's curvature) where V has no top inside.
+    kappa = ca.fmax(-d2v_top, 1e-2 * om ** 2)
+    width = ca.sqrt(2 * (e - v_top) / kappa)
+    nodes, weights = np.polynomial.legendre.leggauss(QUADRATURE_NODES)
+    tau = 0
+    for sign, length in ((1, b - centre), (-1, centre - a)):
+        s_max = ca.asinh(length / width)
+        for node, weight in zip(nodes, weights):
+            s = s_max * (node + 1) / 2
+            theta = centre + sign * width * ca.sinh(s)
+            tau += weight * s_max / 2 * width * ca.cosh(s) / ca.sqrt(2 * (e - potential(theta, p)[0]))
+    return ca.Function("passive_duration", [a, b, e, om, p], [tau], {"cse": True})
+
+
 def gait_function(model: str, dynamics: dict[str, ca.Function], pieces: int) -> ca.Function:
     """rimless_hybrid_gait_<model>_<pieces>(v_guess, u0, t_set, p) → gait (GAIT_FIELDS), the torque
     phase in `pieces` Taylor pieces."""
@@ -161,14 +196,7 @@ def gait_function(model: str, dynamics: dict[str, ca.Function], pieces: int) -> 
     e_end = energy(x_end[0], x_end[1], *params)
     multiplier = ca.jacobian(thd_minus, v)
 
-    # τ = ∫ dθ / θ̇(θ) over [θ_T, θ⁻], θ̇(θ) = sqrt(2 (E_T - V(θ))).
-    nodes, weights = np.polynomial.legendre.leggauss(QUADRATURE_NODES)
-    width = (th_minus - x_end[0]) / QUADRATURE_PANELS
-    tau = 0
-    for panel in range(QUADRATURE_PANELS):
-        for node, weight in zip(nodes, weights):
-            theta = x_end[0] + width * (panel + (node + 1) / 2)
-            tau += weight * width / 2 / ca.sqrt(2 * (e_end - potential(theta)))
+    tau = passive_duration(energy)(x_end[0], th_minus, e_end, omega(p), p)
 
     # Flight along the passive phase: N(θ) with θ̇² from the energy; its smallest value on
     # [θ_T, θ⁻] is at an end or at an interior minimum, where dN/dθ = 0.
@@ -188,10 +216,9 @@ def gait_function(model: str, dynamics: dict[str, ca.Function], pieces: int) -> 
     torque_reactions = [normal(samples[0, k], samples[1, k], u0, *params) for k in range(samples.size2())]
     min_normal = ca.fmin(ca.mmin(ca.vertcat(*torque_reactions)), passive_min)
 
-    om = omega(p)
     gait = ca.vertcat(v, thd_minus, multiplier, t_set + tau, tau, residual(v, control),
                       x_end[0], x_end[1], ca.mmin(samples[1, :]), th_minus - ca.mmax(samples[0, :]),
-                      margin(x_end[0], x_end[1], *params), min_normal, om * t_set, om * (t_set + tau))
+                      margin(x_end[0], x_end[1], *params), min_normal, omega(p) * t_set, omega(p) * (t_set + tau))
     if gait.numel() != len(GAIT_FIELDS):
         raise RuntimeError("GAIT_FIELDS does not describe the gait vector")
     at_v = ca.Function("gait_at", [v, control], [gait], {"cse": True}).expand()

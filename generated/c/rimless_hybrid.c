@@ -195,13 +195,17 @@ static int gait_from(const rimless_params *p, int model, double u0, double t_set
 }
 
 /* Arguments checked; then Newton from the closed-form linear gait. Where that gait does not
-   exist the route has no start: NO_FIXED_POINT (rimless.hybrid's scalar calls search with CVODES). */
+   exist, its status is the linearised model's verdict (the closed form is that model's exact
+   gait); the nonlinear route has no start there: NO_FIXED_POINT (rimless.hybrid's scalar calls
+   then search with CVODES). */
 static int gait_point(const rimless_params *p, int model, double u0, double t_set, double *gait) {
   double v_guess;
+  int status;
   fill_nan(gait);
   if (model < 0 || model > 1) return RIMLESS_ERR_UNKNOWN_MODEL;
   if (!isfinite(u0) || !isfinite(t_set) || !params_finite(p)) return RIMLESS_ERR_NONFINITE_INPUT;
-  if (rimless_steady_post_impact_velocity(p, u0, t_set, &v_guess) != RIMLESS_OK) return RIMLESS_ERR_NO_FIXED_POINT;
+  status = rimless_steady_post_impact_velocity(p, u0, t_set, &v_guess);
+  if (status != RIMLESS_OK) return model == RIMLESS_MODEL_LINEAR ? status : RIMLESS_ERR_NO_FIXED_POINT;
   return gait_from(p, model, u0, t_set, v_guess, gait);
 }
 

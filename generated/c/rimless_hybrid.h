@@ -65,11 +65,12 @@ typedef enum {
 /* The longest torque phase the route resolves, as omega t_set [rad]. */
 #define RIMLESS_HYBRID_MAX_TORQUE_ANGLE 1.28
 /* The longest step the route resolves, as omega (t_set + tau) [rad]. */
-#define RIMLESS_HYBRID_MAX_STEP_ANGLE 4.0
+#define RIMLESS_HYBRID_MAX_STEP_ANGLE 8.0
 
 /* The steady gait of `model` at (u0 [N m], t_set [s]) and its acceptance status, Newton started
    from the closed-form linear gait (rimless_steady_post_impact_velocity); where that gait does
-   not exist, RIMLESS_ERR_NO_FIXED_POINT. Returns 0 or the status of rimless_hybrid_check_gait;
+   not exist, its status for the linearised model (whose exact gait it is) and
+   RIMLESS_ERR_NO_FIXED_POINT for the nonlinear one. Returns 0 or the status of rimless_hybrid_check_gait;
    gait[RIMLESS_GAIT_N] is filled either way (NaN where nothing was computed), so that a caller
    can see which check failed. */
 int rimless_hybrid_gait(const rimless_params *p, rimless_model model, double u0, double t_set, double *gait);

@@ -89,7 +89,7 @@ int rimless_hybrid_gait_nonlinear_8_work_bytes(casadi_int *sz_arg, casadi_int* s
 #define rimless_hybrid_gait_nonlinear_8_SZ_ARG 8
 #define rimless_hybrid_gait_nonlinear_8_SZ_RES 4
 #define rimless_hybrid_gait_nonlinear_8_SZ_IW 0
-#define rimless_hybrid_gait_nonlinear_8_SZ_W 394
+#define rimless_hybrid_gait_nonlinear_8_SZ_W 396
 int rimless_hybrid_gait_linear_1(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int rimless_hybrid_gait_linear_1_checkout(void);
 void rimless_hybrid_gait_linear_1_release(int mem);
@@ -107,7 +107,7 @@ int rimless_hybrid_gait_linear_1_work_bytes(casadi_int *sz_arg, casadi_int* sz_r
 #define rimless_hybrid_gait_linear_1_SZ_ARG 8
 #define rimless_hybrid_gait_linear_1_SZ_RES 4
 #define rimless_hybrid_gait_linear_1_SZ_IW 0
-#define rimless_hybrid_gait_linear_1_SZ_W 87
+#define rimless_hybrid_gait_linear_1_SZ_W 92
 int rimless_hybrid_gait_linear_2(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int rimless_hybrid_gait_linear_2_checkout(void);
 void rimless_hybrid_gait_linear_2_release(int mem);
@@ -125,7 +125,7 @@ int rimless_hybrid_gait_linear_2_work_bytes(casadi_int *sz_arg, casadi_int* sz_r
 #define rimless_hybrid_gait_linear_2_SZ_ARG 8
 #define rimless_hybrid_gait_linear_2_SZ_RES 4
 #define rimless_hybrid_gait_linear_2_SZ_IW 0
-#define rimless_hybrid_gait_linear_2_SZ_W 131
+#define rimless_hybrid_gait_linear_2_SZ_W 133
 int rimless_hybrid_gait_linear_4(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int rimless_hybrid_gait_linear_4_checkout(void);
 void rimless_hybrid_gait_linear_4_release(int mem);
@@ -143,7 +143,7 @@ int rimless_hybrid_gait_linear_4_work_bytes(casadi_int *sz_arg, casadi_int* sz_r
 #define rimless_hybrid_gait_linear_4_SZ_ARG 8
 #define rimless_hybrid_gait_linear_4_SZ_RES 4
 #define rimless_hybrid_gait_linear_4_SZ_IW 0
-#define rimless_hybrid_gait_linear_4_SZ_W 219
+#define rimless_hybrid_gait_linear_4_SZ_W 221
 int rimless_hybrid_gait_linear_8(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int rimless_hybrid_gait_linear_8_checkout(void);
 void rimless_hybrid_gait_linear_8_release(int mem);
@@ -161,7 +161,7 @@ int rimless_hybrid_gait_linear_8_work_bytes(casadi_int *sz_arg, casadi_int* sz_r
 #define rimless_hybrid_gait_linear_8_SZ_ARG 8
 #define rimless_hybrid_gait_linear_8_SZ_RES 4
 #define rimless_hybrid_gait_linear_8_SZ_IW 0
-#define rimless_hybrid_gait_linear_8_SZ_W 395
+#define rimless_hybrid_gait_linear_8_SZ_W 397
 int rimless_hybrid_omega(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int rimless_hybrid_omega_checkout(void);
 void rimless_hybrid_omega_release(int mem);

@@ -1,0 +1,45 @@
+"""The fast route's C API (rimless_hybrid.h) from C: tests/c/hybrid_driver.c under the strict
+flags, plain, under ASan/UBSan and under ThreadSanitizer."""
+from __future__ import annotations
+
+import subprocess
+
+import pytest
+
+STRICT = ("-std=c99", "-pedantic", "-Wall", "-Wextra", "-Werror")
+
+
+def _run(root, tmp_path, flags: tuple[str, ...]) -> dict[str, str]:
+    exe = tmp_path / "hybrid_driver"
+    sources = sorted(str(s) for s in (root / "generated" / "c").glob("*.c"))
+    subprocess.run(["gcc", *STRICT, *flags, "-pthread", "-I", str(root / "generated" / "c"), "-o", str(exe),
+                    str(root / "tests" / "c" / "hybrid_driver.c"), *sources, "-lm"], check=True)
+    proc = subprocess.run([str(exe)], capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr
+    assert "runtime error" not in proc.stderr and "Sanitizer" not in proc.stderr, proc.stderr
+    return {"stdout": proc.stdout}
+
+
+def _value(stdout: str, label: str) -> str:
+    line = next(line for line in stdout.splitlines() if line.startswith(label))
+    return line[len(label):].split()[0]
+
+
+@pytest.mark.parametrize("flags", [("-O2",), ("-fsanitize=address,undefined", "-fno-sanitize-recover=all", "-g", "-O1"),
+                                   ("-fsanitize=thread", "-g", "-O1")], ids=["plain", "asan-ubsan", "tsan"])
+def test_hybrid_driver(root, tmp_path, flags):
+    out = _run(root, tmp_path, flags)["stdout"]
+    # The linearised model's fast route against the closed forms (47), T* and (41) of rimless.h:
+    # a Taylor flow and a quadrature against formulas, two independent routes.
+    assert _value(out, "linear status") == "0" and _value(out, "nonlinear status") == "0"
+    assert abs(float(_value(out, "linear multiplier - qbar"))) <= 1e-12
+    assert abs(float(_value(out, "linear period - T*"))) <= 1e-12
+    assert abs(float(_value(out, "linear thd_minus - steady_velocity"))) <= 1e-12
+    assert _value(out, "far guess status") == "0"
+    assert abs(float(out.split("thd_plus difference")[1].split()[0])) <= 1e-12
+    assert _value(out, "scalar-batch mismatches") == "0"
+    assert "nan input 1 step too long 1" in out
+    assert "null 1 overlap 1 unknown model 1" in out
+    assert "threads 3 threaded batch matches serial: 1" in out
+    failed, total = (int(x) for x in out.split("big batch failed")[1].split(" of "))
+    assert 0 < failed < total  # the batch spans gaits and failures
