@@ -32,8 +32,16 @@ $(STAMP): requirements.lock
 INSTALLED := build/.installed
 # (generated/c/manifest.json is left out: it is codegen's target, and naming it would pull codegen
 # in; codegen rewrites the C sources with it, so their times stand for it.)
+# The editable install maps each module's file, so a module added or removed needs a reinstall
+# (about 2 s): build/.modules holds the list of rimless's Python files and changes only with it.
+PACKAGE_LISTING := build/.modules
+$(PACKAGE_LISTING): FORCE
+	@mkdir -p $(@D); find rimless -name '*.py' | LC_ALL=C sort > $@.new
+	@if cmp -s $@.new $@; then rm $@.new; else mv $@.new $@; fi
+FORCE:
+.PHONY: FORCE
 INSTALL_INPUTS := $(filter-out $(CODEGEN_STAMP),$(wildcard generated/c/* generated/casadi/*)) params/paper.toml \
-	CMakeLists.txt $(wildcard cmake/*) pyproject.toml rimless/_version.py
+	CMakeLists.txt $(wildcard cmake/*) pyproject.toml rimless/_version.py $(PACKAGE_LISTING)
 $(INSTALLED): $(INSTALL_INPUTS) | $(STAMP)
 	$(VENV)/bin/pip install --quiet --disable-pip-version-check --no-build-isolation --no-deps -e .
 	@mkdir -p $(@D); touch $@

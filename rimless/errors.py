@@ -1,15 +1,37 @@
-"""The one exception users catch."""
+"""The one exception users catch, and the one table of the reasons it carries."""
 from __future__ import annotations
+
+# Reasons that exist only in Python, beside the C library's status enum (rimless.h, listed with
+# its codes in the package manifest): together they are every `GaitError.reason`. `reasons()`
+# gives the whole table; the README's table of reasons is checked against it.
+PYTHON_REASONS = {
+    "PARAMS_FILE": "the parameters file is not valid UTF-8 TOML of the expected sections, keys and bounds",
+}
 
 
 class GaitError(ValueError):
     """An input for which no valid gait (or no valid parameter set) exists.
 
-    `reason` is the violated condition's identifier (e.g. "SETTLING_TIME", "FALLS_BACK"), the same
-    name as the C status enum without its RIMLESS_ERR_ prefix; the message says it in words, with
-    the values involved.
+    `reason` is the violated condition's identifier (e.g. "SETTLING_TIME", "BARRIER_AFTER_TORQUE"),
+    the same name as the C status enum without its RIMLESS_ERR_ prefix, or one of PYTHON_REASONS;
+    the message says it in words, with the values involved. `reasons()` lists them all.
     """
 
     def __init__(self, reason: str, message: str):
         super().__init__(message)
         self.reason = reason
+
+
+def reasons() -> dict[str, tuple[int | None, str]]:
+    """Every reason a GaitError may carry: name → (C status code, or None if Python-only; meaning).
+
+    Returns
+    -------
+    dict
+        The C library's statuses in code order, then PYTHON_REASONS.
+    """
+    from rimless import _library
+    table: dict[str, tuple[int | None, str]] = {s["name"]: (s["code"], s["message"])
+                                                for s in _library.manifest()["statuses"]}
+    table.update({name: (None, meaning) for name, meaning in PYTHON_REASONS.items()})
+    return table

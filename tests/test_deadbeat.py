@@ -46,7 +46,7 @@ def test_nonlinear_correction_makes_the_nonlinear_multiplier_vanish():
 
 @pytest.mark.parametrize("call, reason", [
     (lambda: hybrid.deadbeat_u0(0.0), "T_SET_NONNEGATIVE"),
-    (lambda: hybrid.deadbeat_u0(0.1), "FALLS_BACK"),
+    (lambda: hybrid.deadbeat_u0(0.1), "NO_REVERSAL_TORQUE_PHASE"),   # analytic.check at its candidate says the same
     (lambda: analytic.deadbeat_u0(-0.1), "T_SET_NONNEGATIVE"),
     (lambda: analytic.deadbeat_u0(0.5, rimless.Params(phi=0.09)), "NO_REVERSAL_TORQUE_PHASE"),
 ])

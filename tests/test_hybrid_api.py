@@ -9,6 +9,7 @@ import pytest
 
 import rimless
 from rimless import analytic, hybrid
+from rimless.hybrid import _fixed_point, _flow
 
 
 def test_step_returns_consistent_velocities():
@@ -49,7 +50,7 @@ def test_linear_fixed_point_matches_closed_form():
 def test_falls_back_during_torque_phase():
     with pytest.raises(rimless.GaitError) as err:
         hybrid.step(1.0, -30.0, 0.1)
-    assert err.value.reason == "FALLS_BACK" and "torque phase" in str(err.value)
+    assert err.value.reason == "STEP_NO_REVERSAL_TORQUE_PHASE" and "torque phase" in str(err.value)
 
 
 def test_falls_back_over_the_barrier():
@@ -57,16 +58,17 @@ def test_falls_back_over_the_barrier():
     for model in hybrid.MODELS:
         with pytest.raises(rimless.GaitError) as err:
             hybrid.fixed_point(-2.0, 0.15, model=model)
-        assert err.value.reason == "FALLS_BACK"
+        assert err.value.reason == "BARRIER_AFTER_TORQUE"
+        assert analytic.check(-2.0, 0.15) == "BARRIER_AFTER_TORQUE"   # the closed form's verdict, same name
     with pytest.raises(rimless.GaitError) as err:
         hybrid.step(0.9, -2.0, 0.15)
-    assert err.value.reason == "FALLS_BACK"
+    assert err.value.reason == "STEP_BARRIER_AFTER_TORQUE"
 
 
 def test_impact_before_tset_is_the_settling_time_condition():
     with pytest.raises(rimless.GaitError) as err:
         hybrid.step(1.3, 1.0, 0.7)
-    assert err.value.reason == "SETTLING_TIME"
+    assert err.value.reason == "STEP_SETTLING_TIME"
     with pytest.raises(rimless.GaitError) as err:
         hybrid.fixed_point(1.0, 0.7, model="linear")
     assert err.value.reason == "SETTLING_TIME"
@@ -78,7 +80,7 @@ def test_flight_in_the_nonlinear_model():
         hybrid.fixed_point(0.0, 0.0, p, "nonlinear")
     assert err.value.reason == "FLIGHT" and "normal reaction" in str(err.value)
     # The generated route finds the gait but its own flight check rejects it (so CVODES decides).
-    guess = (hybrid._initial_guess(0.0, 0.0, p, "nonlinear"), analytic.linear_period(0.0, 0.0, p))
+    guess = (_fixed_point._initial_guess(0.0, 0.0, p, "nonlinear"), analytic.linear_period(0.0, 0.0, p))
     status, gait = hybrid.generated_gait(0.0, 0.0, p, "nonlinear", guess)
     assert analytic._STATUS_NAMES[status] == "FLIGHT"
     assert abs(gait["residual_theta"]) < 1e-12 and gait["min_normal_reaction"] < 0
@@ -89,7 +91,7 @@ def test_flight_in_the_nonlinear_model():
 
 @pytest.mark.parametrize("args, reason", [
     ((math.nan, 1.0, 0.1), "NONFINITE_INPUT"), ((1.3, 1.0, -0.1), "T_SET_NONNEGATIVE"),
-    ((-1.0, 1.0, 0.1), "FALLS_BACK"),
+    ((-1.0, 1.0, 0.1), "FORWARD_POST_IMPACT"),
 ])
 def test_bad_step_inputs(args, reason):
     with pytest.raises(rimless.GaitError) as err:
@@ -110,10 +112,10 @@ def test_paper_qbar_returns_five_step_values():
 
 def test_casadi_rootfinder_derivative_is_the_event_time_correction():
     """What hybrid relies on: d/dv of the rootfinder's τ(v) is -(∂θ/∂v)/θ̇ at the event."""
-    m = hybrid._machinery("linear")
-    p = hybrid._param_vector(rimless.Params())
+    m = _flow.machinery("linear")
+    p = _flow.param_vector(rimless.Params())
     v = ca.MX.sym("v")
-    out = m["step"](v, 0.45, 1.0, 0.1, p)
+    out = m.step(v, 0.45, 1.0, 0.1, p)
     period = ca.Function("period", [v], [out[1]])
     dperiod = ca.Function("dperiod", [v], [ca.jacobian(out[1], v)])
     v0, h = 1.3, 1e-6
@@ -142,7 +144,7 @@ def test_long_steps_and_failures_go_to_cvodes():
     for integrator in hybrid.INTEGRATORS:
         with pytest.raises(rimless.GaitError) as err:
             hybrid.fixed_point(-2.0, 0.15, integrator=integrator)
-        assert err.value.reason == "FALLS_BACK"
+        assert err.value.reason == "BARRIER_AFTER_TORQUE"
 
 
 @pytest.mark.parametrize("bad", ["rk4", "", None])

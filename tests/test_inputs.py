@@ -11,6 +11,7 @@ from hypothesis import strategies as st
 
 import rimless
 from rimless import analytic, hybrid
+from rimless.errors import PYTHON_REASONS
 
 NOT_REAL = ["1.0", b"1", None, 1 + 2j, np.complex128(1), True, np.bool_(False), [1.0, "x"], object(), {}]
 REAL = [1, 1.0, np.float32(1.0), np.float64(1.0), np.int64(1), np.uint8(1), np.array(1.0), np.array(1)]
@@ -98,9 +99,10 @@ def test_every_reason_is_in_the_one_vocabulary():
     import re
     from pathlib import Path
     known = set(analytic._STATUS_NAMES.values())
-    source = "".join(p.read_text() for p in Path(rimless.__file__).parent.glob("*.py"))
-    raised = set(re.findall(r'(?:GaitError|_fail|_refuse)\("([A-Z_]+)"', source)) - {"USAGE"}
-    assert raised - known == {"FALLS_BACK", "PARAMS_FILE"}   # the two Python-only reasons still outside it
+    source = "".join(p.read_text() for p in Path(rimless.__file__).parent.rglob("*.py"))
+    raised = set(re.findall(r'(?:GaitError|fail|_refuse)\("([A-Z_]+)"', source)) - {"USAGE"}
+    assert len(raised) >= 12                                 # the pattern does see the raises
+    assert raised - known == set(PYTHON_REASONS) == {"PARAMS_FILE"}   # documented in rimless.errors
 
 
 @settings(max_examples=200, deadline=None)
@@ -109,3 +111,13 @@ def test_property_non_real_scalars_are_type_errors_everywhere(value):
     for fn in ANALYTIC:
         with pytest.raises(TypeError):
             fn(value)
+
+
+def test_the_readme_table_of_reasons_is_the_one_table():
+    """README.md lists every reason with its code and meaning exactly as rimless.errors.reasons()."""
+    import re
+    from pathlib import Path
+    readme = (Path(__file__).parents[1] / "README.md").read_text(encoding="utf-8")
+    rows = re.findall(r"^\| `([A-Z_]+)` \| (\d+|\(Python\)) \| (.+) \|$", readme, re.M)
+    table = {name: (None if code == "(Python)" else int(code), meaning) for name, code, meaning in rows}
+    assert table == {n: (c, m.replace("|", "/")) for n, (c, m) in rimless.errors.reasons().items()}

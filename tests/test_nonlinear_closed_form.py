@@ -86,7 +86,7 @@ def test_batch_equals_scalar_with_nan_where_invalid():
 
 @pytest.mark.parametrize("u0, t_set, reason, simulated", [
     (1.0, 0.6, "SETTLING_TIME", "SETTLING_TIME"),        # the impact comes before the torque ends
-    (-1.0, 0.3, "BARRIER_AFTER_TORQUE", "FALLS_BACK"),   # too slow to pass θ = 0 after the torque
+    (-1.0, 0.3, "BARRIER_AFTER_TORQUE", "BARRIER_AFTER_TORQUE"),   # too slow to pass θ = 0 after the torque
     (7.0, 0.1, "FLIGHT", "FLIGHT"),                      # so fast that the stance leg lifts off
 ])
 def test_invalid_gaits_name_the_condition_the_simulator_meets(u0, t_set, reason, simulated):

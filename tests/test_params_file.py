@@ -30,7 +30,7 @@ def _edited(root, tmp_path, old: str, new: str, name: str = "bad.toml"):
     ("[control]", "control = 5\n[controls]", "PARAMS_FILE"),
     ("t_set = 0.1 ", "t_set = 30.0", "SETTLING_TIME"),
     ("initial_error = 0.2 ", "initial_error = 2.0", "FLIGHT"),          # the simulated walk would fail
-    ("u0 = 1.0 ", "u0 = -2.0", "FALLS_BACK"),        # the analytic gait exists; the nonlinear one falls back
+    ("u0 = 1.0 ", "u0 = -2.0", "BARRIER_AFTER_TORQUE"),  # the nonlinear walker cannot pass the barrier
 ])
 def test_what_would_fail_later_is_one_line_with_exit_2(root, tmp_path, old, new, reason):
     proc = _check(root, _edited(root, tmp_path, old, new))

@@ -212,7 +212,7 @@ def check_paper_claims(fig5: dict, fig6: dict) -> list[dict]:
     return out
 
 
-ANALYTIC_CATEGORY = {"OK": "walks", "SETTLING_TIME": "violates settling time"}
+ANALYTIC_CATEGORY = {"OK": "walks", "SETTLING_TIME": "violates settling time"}  # every other reason: falls back
 
 
 def category(reason: str) -> str:
@@ -234,21 +234,28 @@ def random_cases(n: int, seed: int = 51):
     return cases
 
 
-def _simulated_category(p, u0, t_set) -> tuple[str, str]:
-    """(category, how) from the linear simulation alone, plus the analytic guess when it exists."""
-    if analytic.check(u0, t_set, p) == "OK":
+def _completes_a_step(p, u0, t_set) -> bool:
+    """Whether the linear simulation completes one step from any of a geometric grid of
+    post-impact velocities (10⁻³ ω to 10 ω): where none does, the failure conditions of the
+    analytic solution and of the walk bound an empty range, and either may be met first."""
+    for v in p.omega * np.geomspace(1e-3, 10.0, 33):
         try:
-            hybrid.fixed_point(u0, t_set, p, "linear")   # Newton on the simulated map, then re-simulated
-            return "walks", "Newton on the simulated step map from the analytic guess"
+            hybrid.step(float(v), u0, t_set, p, "linear")
+            return True
         except rimless.GaitError:
-            pass
+            continue
+    return False
+
+
+def _simulated_category(p, u0, t_set) -> tuple[str, str]:
+    """(category, how) from the linear simulation alone: the fixed point from the analytic guess
+    where there is one, else from the simulator's own scan of its step map."""
     try:
-        v = hybrid._scan_guess(u0, t_set, p, "linear")
-        hybrid.fixed_point(u0, t_set, p, "linear", guess=v)
-        return "walks", "scan of the step map, then Newton"
+        hybrid.fixed_point(u0, t_set, p, "linear", integrator="cvodes")
+        return "walks", "Newton on the simulated step map"
     except rimless.GaitError as exc:
-        how = "no complete step at any sampled velocity" if "no post-impact velocity" in str(exc) else "walk"
-        return (category(exc.reason) if exc.reason in ("SETTLING_TIME", "FALLS_BACK") else exc.reason), how
+        how = "walk" if _completes_a_step(p, u0, t_set) else "no complete step at any sampled velocity"
+        return category(exc.reason), how
 
 
 def check_consistency(n: int = 500, seed: int = 51) -> tuple[list[dict], list[dict]]:

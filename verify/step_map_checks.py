@@ -14,11 +14,6 @@ import rimless
 from rimless import analytic, hybrid
 from verify.hybrid_checks import linear_grid, random_cases, record
 
-# hybrid.step's reason for the failure a basin end names (the basin uses the per-step condition
-# names of rimless.analytic; hybrid.step says FALLS_BACK for each way of falling back).
-STEP_REASON = {"FORWARD_POST_IMPACT": "FALLS_BACK", "STEP_NO_REVERSAL_TORQUE_PHASE": "FALLS_BACK",
-               "STEP_BARRIER_AFTER_TORQUE": "FALLS_BACK", "STEP_SETTLING_TIME": "SETTLING_TIME",
-               "FLIGHT": "FLIGHT"}
 WALK_STEPS = 8            # steps compared per walk
 BASIN_OFFSET = 1e-6       # relative distance inside/outside a basin end for the simulation checks
 CONVERGE_STEPS = 400      # steps allowed to come within CONVERGED of the gait from just inside
@@ -128,7 +123,7 @@ def fails_as_named(v: float, u0: float, t_set: float, model: str, reason: str, a
         try:
             v = hybrid.step(v, u0, t_set, params, model=model).thd_plus
         except rimless.GaitError as exc:
-            return k == at_step and exc.reason == STEP_REASON[reason]
+            return k == at_step and exc.reason == reason   # hybrid.step names the step condition as the basin does
     return False
 
 

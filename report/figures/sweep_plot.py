@@ -21,7 +21,7 @@ SIMULATED = (("eq51_linear", "Eq. (51) simulated, linearised", dict(color="C0", 
 # Closed forms in their order in the data: black for (47), then these colours.
 CLOSED_STYLES = (dict(color="k", lw=1.6), dict(color="C2", lw=1.2, ls="-.", marker="^", ms=2.5),
                  dict(color="C3", lw=1.2, ls=":", marker="v", ms=2.5), dict(color="C4", lw=1.2, ls="-."))
-LABELS = {"SETTLING_TIME": "settling time violated", "FALLS_BACK": "falls back",
+LABELS = {"SETTLING_TIME": "settling time violated",
           "BARRIER_AFTER_TORQUE": "falls back", "NO_REVERSAL_TORQUE_PHASE": "falls back",
           "FORWARD_VELOCITY": "no forward gait", "FLIGHT": "flight", "F_NONNEGATIVE": "F < 0"}
 

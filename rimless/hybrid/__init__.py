@@ -1,0 +1,58 @@
+"""The impacting walker as a hybrid system, integrated by CasADi.
+
+The package is split by job: `_flow` builds the CVODES machinery (a typed record per model) and
+holds the lock; `_step` is one step with its failure checks, and walks; `_fixed_point` is the
+steady gait and its two routes; `_analyses` are Eq. (51), the deadbeat torque and the basin.
+
+Stance dynamics (13) or (14), torque (16), guard θ = φ + α/2 while moving forward, reset
+θ̇⁺ = cos α θ̇⁻. The dynamics are the derivation's own, loaded from generated/casadi/*.casadi;
+this module writes no formula of the model.
+
+Each stance phase is integrated in two pieces by CVODES:
+  1. the torque phase, time-scaled to [0, 1] with duration T_set;
+  2. the passive phase, time-scaled with the unknown duration τ, where τ solves
+     θ(τ) = θ⁻ by CasADi's Newton rootfinder.
+Derivatives through the rootfinder follow from the implicit-function theorem, so the AD
+derivative of θ̇⁻ includes the event-time correction exactly. The Newton iteration is started
+from a second CVODES integration with θ as the independent variable (valid while θ̇ > 0, which
+the energy check guarantees before it runs); it gives τ to integrator accuracy, and its samples
+of θ̇(θ) serve the flight check.
+
+`fixed_point` and `floquet_qbar` take a faster route by default: the same fixed-point problem
+solved in one call of generated C (codegen/hybrid.py: CasADi's RK4, Richardson-extrapolated,
+and its fast_newton rootfinder), agreeing with this module's CVODES route to about 1e-11. Where
+it does not give a gait that passes every check, the CVODES route decides.
+"""
+from __future__ import annotations
+
+from rimless.hybrid._analyses import (
+                                      BASIN_SEARCH_FACTOR,
+                                      BASIN_SEARCH_STEPS,
+                                      BASIN_UNSTABLE_GRID,
+                                      BASIN_XTOL,
+                                      basin,
+                                      deadbeat_u0,
+                                      paper_qbar,
+)
+from rimless.hybrid._fixed_point import (
+                                      INTEGRATORS,
+                                      RK_MAX_STEP_ANGLE,
+                                      FixedPoint,
+                                      fixed_point,
+                                      floquet_qbar,
+                                      generated_gait,
+)
+from rimless.hybrid._flow import (
+                                      DENSE_SAMPLES,
+                                      INTEGRATOR_OPTIONS,
+                                      MODELS,
+                                      PASSIVE_SAMPLES,
+                                      ROOTFINDER_OPTIONS,
+                                      TORQUE_SAMPLES,
+)
+from rimless.hybrid._step import GAIT_REASON, Simulation, Step, simulate, step, step_map
+
+__all__ = ["BASIN_SEARCH_FACTOR", "BASIN_SEARCH_STEPS", "BASIN_UNSTABLE_GRID", "BASIN_XTOL", "DENSE_SAMPLES",
+           "GAIT_REASON", "INTEGRATORS", "INTEGRATOR_OPTIONS", "MODELS", "PASSIVE_SAMPLES", "RK_MAX_STEP_ANGLE",
+           "ROOTFINDER_OPTIONS", "TORQUE_SAMPLES", "FixedPoint", "Simulation", "Step", "basin", "deadbeat_u0",
+           "fixed_point", "floquet_qbar", "generated_gait", "paper_qbar", "simulate", "step", "step_map"]

@@ -1,0 +1,239 @@
+"""Analyses on top of the fixed point: Eq. (51), the deadbeat torque and the basin of attraction."""
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from rimless import _optional
+from rimless._inputs import count, real
+from rimless._limits import MAX_STEPS, MIN_RELATIVE_D0
+from rimless.errors import GaitError
+from rimless.hybrid._fixed_point import fixed_point
+from rimless.hybrid._flow import check_model, impact, machinery, param_vector, serialised
+from rimless.hybrid._step import fail, min_normal_reaction, simulate, step_map, torque_end, validate_inputs
+from rimless.params import Params, resolve_params
+
+
+@serialised
+def paper_qbar(u0: float, t_set: float, params: Params | None = None, model: str = "nonlinear",
+               d0: float = 0.2, steps: int = 5) -> tuple[float, np.ndarray]:
+    """Eq. (51): the mean of Q̄_i (50) over the first `steps` steps from θ̇⁺_0 = θ̇⁺_eq + d0.
+
+    Errors are taken about the model's own fixed point (CVODES, like the simulation).
+
+    Parameters
+    ----------
+    u0 : float
+        Torque held after each impact [N·m].
+    t_set : float
+        Settling time: how long the torque is held [s].
+    params : Params, optional
+        The walker (default: the paper's).
+    model : {"nonlinear", "linear"}
+        The stance dynamics: (13), or its linearisation (14).
+    d0 : float
+        Initial error of the post-impact velocity [rad/s], non-zero.
+    steps : int
+        Steps averaged.
+
+    Returns
+    -------
+    (float, ndarray)
+        The mean [1] and the per-step Q̄_i [1].
+
+    Raises
+    ------
+    GaitError
+        Where the walker has no gait or a perturbed step fails.
+    """
+    params = resolve_params(params)
+    d0 = real("d0", d0)
+    steps = count("steps", steps, 1, MAX_STEPS)
+    if not math.isfinite(d0):
+        raise GaitError("NONFINITE_INPUT", f"initial error d0 must be finite, got {d0}")
+    if abs(d0) < MIN_RELATIVE_D0 * params.omega:
+        raise GaitError("INITIAL_ERROR_UNRESOLVED",
+                        f"initial error d0 = {d0:g} rad/s is below what the integrator resolves: |d0| must be at "
+                        f"least {MIN_RELATIVE_D0:g} omega = {MIN_RELATIVE_D0 * params.omega:.3g} rad/s")
+    # The fixed point from the same CVODES flow as the simulation, so that the errors Q̄_i divide
+    # are differences of one integrator's states.
+    fp = fixed_point(u0, t_set, params, model, integrator="cvodes")
+    sim = simulate(fp.thd_plus + d0, u0, t_set, steps, params, model)
+    q_i = (sim.thd_minus - fp.thd_minus) / (sim.thd_plus[:-1] - fp.thd_plus)
+    return float(np.mean(q_i)), q_i
+
+
+@serialised
+def deadbeat_u0(t_set: float, params: Params | None = None, model: str = "nonlinear",
+                tol: float = 1e-12, max_iter: int = 20) -> float:
+    """The torque u0 with floquet_qbar(u0, t_set) = 0 in the simulated model: a deadbeat gait.
+
+    Newton in u0 from the closed-form deadbeat torque (rimless.analytic.deadbeat_u0_candidate),
+    with dQ̄/du0 by CasADi AD through the fixed point; every iterate is a verified gait.
+
+    Parameters
+    ----------
+    t_set : float
+        Settling time [s], > 0.
+    params : Params, optional
+        The walker (default: the paper's).
+    model : {"nonlinear", "linear"}
+        The stance dynamics.
+    tol : float
+        |Q̄| at which Newton stops [1].
+    max_iter : int
+        Newton iterations at most.
+
+    Returns
+    -------
+    float
+        The deadbeat torque u0 [N·m].
+
+    Raises
+    ------
+    GaitError
+        Where the iteration leaves the feasible gaits or does not converge.
+    """
+    from rimless import analytic
+    check_model(model)
+    params = resolve_params(params)
+    t_set = real("t_set", t_set)
+    if not math.isfinite(t_set):
+        raise GaitError("NONFINITE_INPUT", f"t_set must be finite, got {t_set}")
+    tol = real("tol", tol)
+    max_iter = count("max_iter", max_iter, 1, 1000)
+    if not tol > 0:
+        raise ValueError(f"tol must be positive, got {tol}")
+    if not math.isfinite(t_set) or t_set <= 0:
+        raise GaitError("T_SET_NONNEGATIVE", f"a deadbeat gait needs T_set > 0 (Q̄ = cos α at T_set = 0), got {t_set}")
+    u = analytic.deadbeat_u0_candidate(t_set, params)
+    m = machinery(model)
+    p = param_vector(params)
+    for _ in range(max_iter):
+        fp = fixed_point(u, t_set, params, model)            # checks every failure mode at this u0
+        q, dq, _ = m.deadbeat_newton(u, [fp.thd_plus, fp.period - t_set], t_set, p)
+        q, dq = float(q), float(dq)
+        if abs(q) <= tol:
+            return u
+        if not math.isfinite(dq) or dq == 0:
+            raise fail("NO_FIXED_POINT", "deadbeat Newton: zero or non-finite derivative", u, t_set, params, model)
+        u -= q / dq
+    raise fail("NO_FIXED_POINT", f"deadbeat Newton did not converge in {max_iter} iterations (Qbar = {q:.3g})",
+                u, t_set, params, model)
+
+
+BASIN_SEARCH_FACTOR = 2.0      # bracket search: multiply or divide θ̇⁺ by this until a condition fails
+BASIN_SEARCH_STEPS = 40        # down to 2^-40 θ̇⁺*, up to 2^40 θ̇⁺*: beyond, the condition does not bound
+BASIN_UNSTABLE_GRID = 64       # samples of P(v) - v below the gait, to find an unstable fixed point
+BASIN_XTOL = 1e-13             # brentq tolerance on θ̇⁺ [rad/s], relative 4 eps on top
+
+
+def _bracket(holds, v_star: float, direction: float) -> float | None:
+    """The first v = v* · FACTOR^(±k) at which `holds(v)` is False, or None within the search."""
+    v = v_star
+    for _ in range(BASIN_SEARCH_STEPS):
+        v = v * BASIN_SEARCH_FACTOR ** direction
+        if not holds(v):
+            return v
+    return None
+
+
+def basin(u0: float, t_set: float, params: Params | None = None, model: str = "nonlinear") -> Any:
+    """The basin of attraction of the gait: the interval of θ̇⁺ from which the walk converges to it.
+
+    The same energy argument as `rimless.analytic.basin`, with the torque phase integrated
+    (CVODES) instead of in closed form. Each end is the root (SciPy's brentq on the integrated
+    flow) of the condition that bounds it:
+
+    * below: θ̇(T_set) = 0 (STEP_NO_REVERSAL_TORQUE_PHASE), the energy margin over the barrier after
+      T_set = 0 (STEP_BARRIER_AFTER_TORQUE), θ̇⁺ = 0 (FORWARD_POST_IMPACT), or an unstable fixed point
+      of `step_map` (BELOW_UNSTABLE_GAIT), whichever is largest;
+    * above: θ(T_set) = θ⁻, the impact before T_set (STEP_SETTLING_TIME), or in the nonlinear model
+      a zero of the smallest normal reaction (FLIGHT), whichever is smallest; +inf where neither
+      bounds it (T_set = 0);
+    * then, where the map sends one end beyond the other, that end is pulled back to the
+      preimage of the other (`rimless.analytic.invariant_basin`).
+
+    Parameters
+    ----------
+    u0 : float
+        Torque [N m].
+    t_set : float
+        Settling time [s].
+    params : Params, optional
+    model : {"nonlinear", "linear"}
+
+    Returns
+    -------
+    rimless.analytic.Basin
+        (low, high) [rad/s] with ``low_reason`` and ``high_reason``.
+
+    Raises
+    ------
+    GaitError
+        Where the model has no gait (the reasons of `fixed_point`).
+    """
+    brentq = _optional.brentq()
+    from rimless.analytic import Basin, invariant_basin
+    check_model(model)
+    params = resolve_params(params)
+    u0, t_set = validate_inputs(u0, t_set)
+    v_star = fixed_point(u0, t_set, params, model).thd_plus
+    m = machinery(model)
+    p = param_vector(params)
+    th_minus = impact(params)[1]
+
+    def end(v):
+        return torque_end(v, u0, t_set, params, model)[:, -1]
+
+    def root(f, a, b):
+        return brentq(f, a, b, xtol=BASIN_XTOL, rtol=4 * np.finfo(float).eps)
+
+    # Lower end. The conditions hold at the gait and are increasing in θ̇⁺.
+    low, low_reason = 0.0, "FORWARD_POST_IMPACT"
+    reversal = lambda v: float(end(v)[1])
+    below = _bracket(lambda v: reversal(v) > 0, v_star, -1)
+    if below is not None:
+        low, low_reason = root(reversal, below, v_star), "STEP_NO_REVERSAL_TORQUE_PHASE"
+
+    def barrier(v):
+        # The margin with θ̇(T_set) clipped at 0: continuous, and ≤ 0 wherever the walker reverses.
+        x = end(v)
+        return float(m.margin(x[0], max(x[1], 0.0), *p))
+
+    # The barrier bounds the basin only if the torque phase still ends before θ = 0 at the lower
+    # end found so far (else its root lies at or below that end).
+    if end(low)[0] < 0 and barrier(low) <= 0:
+        v_bar = root(barrier, low, v_star)
+        if v_bar > low:
+            low, low_reason = v_bar, "STEP_BARRIER_AFTER_TORQUE"
+    # An unstable fixed point between the lower end and the gait: P(v) < v somewhere below v*.
+    grid = np.linspace(low, v_star, BASIN_UNSTABLE_GRID + 2)[1:-1]
+    gaps = []
+    for v in grid:
+        try:
+            gaps.append(step_map(v, u0, t_set, params, model) - v)
+        except GaitError:
+            gaps.append(math.nan)
+    negative = np.flatnonzero(np.array(gaps) < 0)
+    if negative.size:
+        k = negative[-1]
+        upper = grid[k + 1] if k + 1 < grid.size else v_star - 1e-9 * v_star
+        low = root(lambda v: step_map(v, u0, t_set, params, model) - v, grid[k], upper)
+        low_reason = "BELOW_UNSTABLE_GAIT"
+
+    # Upper end: impact before T_set, or (nonlinear) flight, whichever comes first.
+    high, high_reason = math.inf, "STEP_SETTLING_TIME"
+    settle = lambda v: th_minus - float(end(v)[0])
+    above = _bracket(lambda v: settle(v) > 0, v_star, +1)
+    if above is not None:
+        high = root(settle, v_star, above)
+    if model == "nonlinear":
+        top = high if math.isfinite(high) else v_star * BASIN_SEARCH_FACTOR ** BASIN_SEARCH_STEPS
+        flight = lambda v: min_normal_reaction(v, u0, t_set, params, model)
+        if flight(top * (1 - 1e-12)) < 0:
+            high, high_reason = root(flight, v_star, top * (1 - 1e-12)), "FLIGHT"
+    return invariant_basin(Basin(low, high, low_reason, high_reason),
+                           lambda v: step_map(v, u0, t_set, params, model), v_star)

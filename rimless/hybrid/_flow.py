@@ -1,0 +1,219 @@
+"""The flow machinery of the hybrid walker: CasADi's CVODES integrators and rootfinders for one
+stance model, built once and held in a typed record; the lock that serialises every CasADi call.
+
+The dynamics are the derivation's own, loaded from the package's serialised CasADi Functions;
+this module writes no formula of the model.
+"""
+from __future__ import annotations
+
+import dataclasses
+import functools
+import threading
+from collections.abc import Callable
+from typing import Any, TypeVar, cast
+
+import casadi as ca
+import numpy as np
+
+from rimless import _library
+from rimless.errors import GaitError
+from rimless.params import Params
+
+MODELS = ("nonlinear", "linear")
+# CVODES settings. The stance flow is smooth and not stiff, so Adams (orders up to 12) with
+# functional iteration beats the default BDF/Newton at tight tolerances: measured 3x faster, and
+# the linear model's fixed point and Floquet multiplier agree with the closed forms to 1.1e-12
+# (BDF: 1.4e-11; tolerance 1e-13: 1.4e-10), a hundred times inside the 1e-10 asked for.
+# The state is integrated as (θ, θ̇/ω) over time in units of 1/ω (see `machinery`), so the
+# tolerances hold in any units; abstol 3e-15 on θ̇/ω is the 1e-14 rad/s of the SI state at the
+# paper's ω = 3.13 rad/s (measured: the multiplier within 1.1e-12 of (47), the passive walker's
+# two routes, u0 = 0 and T_set = 0, within 6.5e-13).
+INTEGRATOR_OPTIONS: dict[str, Any] = {"abstol": 3e-15, "reltol": 1e-14, "max_num_steps": 100000,
+                      "linear_multistep_method": "adams", "nonlinear_solver_iteration": "functional",
+                      # A failed integration raises, and becomes a GaitError naming it; CVODES's and
+                      # CasADi's own messages on the way there would only flood stderr.
+                      "disable_internal_warnings": True, "show_eval_warnings": False}
+# Newton's residual tolerance, on residuals in the walker's own scales (rad, and velocity in units
+# of ω): 1e-14 is a few ulps of θ⁻ and sits at the integrator's 1e-14 accuracy, so Newton stops
+# when the flow's own error, not the iteration, limits the answer. 30 iterations: it takes 3-6.
+ROOTFINDER_OPTIONS: dict[str, Any] = {"abstol": 1e-14, "max_iter": 30, "error_on_fail": True}
+TORQUE_SAMPLES = 8      # states sampled in the torque phase (flight check, trajectories)
+PASSIVE_SAMPLES = 16    # states sampled along θ in the passive phase
+DENSE_SAMPLES = 40      # states per phase in simulate(trajectory=True)
+
+
+# CasADi Functions keep per-call memory in the Function object, and CVODES's memory is not safe
+# to share: calls from several threads at once corrupted the heap (measured: 3 aborts in 5 runs
+# of 3 threads). Every CasADi call of this module is serialised by this lock; the generated C
+# route (generated_gait) is reentrant and runs outside it, in parallel. Re-entrant, since the
+# public functions call one another.
+_CASADI_LOCK = threading.RLock()
+_F = TypeVar("_F", bound=Callable[..., Any])
+
+
+def serialised(fn: _F) -> _F:
+    """Run fn under _CASADI_LOCK."""
+    @functools.wraps(fn)
+    def locked(*args: Any, **kwargs: Any) -> Any:
+        with _CASADI_LOCK:
+            try:
+                return fn(*args, **kwargs)
+            except RuntimeError as exc:
+                # CVODES or a rootfinder gave up (too many steps, a singular Jacobian, ...): a
+                # failure of this point, said in the vocabulary every other failure uses.
+                detail = str(exc).strip().splitlines()[-1][:200] if str(exc).strip() else type(exc).__name__
+                raise GaitError("INTEGRATOR_FAILED", f"{fn.__name__.lstrip('_')}: the CasADi integrator or "
+                                f"rootfinder failed ({detail})") from None
+    return cast(_F, locked)
+
+
+@functools.cache
+def load(name: str) -> ca.Function:
+    """A serialised CasADi Function of the package (generated/casadi), loaded once."""
+    return ca.Function.load(str(_library.casadi_dir() / f"{name}.casadi"))
+
+
+def param_vector(params: Params) -> list[float]:
+    """The parameters in the order of the generated Functions' inputs (codegen/spec.py PARAMETERS)."""
+    return [getattr(params, name) for name in _library.manifest()["parameters"]]
+
+
+def check_model(model: str) -> None:
+    """ValueError unless `model` is one of MODELS."""
+    if model not in MODELS:
+        raise ValueError(f"model must be one of {MODELS}, got {model!r}")
+
+
+@dataclasses.dataclass(frozen=True)
+class Machinery:
+    """The CasADi Functions of one stance model, each with named inputs and outputs."""
+
+    flow_grid: ca.Function         # (x0, p=[duration, u, params]) → states at TORQUE_SAMPLES times
+    flow_dense: ca.Function        # the same at DENSE_SAMPLES times (plots)
+    by_angle: ca.Function          # passive flow with θ as the variable: (ωt, θ̇) at PASSIVE_SAMPLES angles
+    step: ca.Function              # (thd_plus, tau_guess, u0, t_set, p) → (thd_minus, period)
+    step_sensitivity: ca.Function  # the same and dθ̇⁻/dθ̇⁺
+    fixed_point_scaled: ca.Function  # Newton on (θ̇⁺/ω, ωτ): the steady gait in the walker's own scales
+    omega: ca.Function             # p → ω
+    deadbeat_newton: ca.Function   # (u0, w_guess, t_set, p) → (Q̄, dQ̄/du0, (θ̇⁺, τ))
+    margin: ca.Function            # (θ, θ̇, params) → energy margin over the barrier after the torque
+    normal: ca.Function            # (θ, θ̇, u, params) → slope-normal contact reaction
+
+
+@serialised
+@functools.cache
+def machinery(model: str) -> Machinery:
+    """CasADi integrators and rootfinders for one model, built once."""
+    accel = load(f"stance_acceleration_{model}")
+    posture = load("impact_posture")
+    ratio = load("impact_velocity_ratio")
+    p = ca.SX.sym("p", 5)
+    params = ca.vertsplit(p)
+    # CVODES and the rootfinders work in the walker's own units: time in 1/ω and velocity in ω,
+    # so that their absolute tolerances mean the same in SI as in any other units. ω² is the
+    # derivation's own, ∂θ̈/∂θ of the linearised dynamics (14) by AD.
+    theta_sym = ca.SX.sym("theta")
+    omega_sq = ca.jacobian(load("stance_acceleration_linear")(theta_sym, 0, 0, *params), theta_sym)
+    omega_fn = ca.Function("omega", [p], [ca.sqrt(ca.substitute(omega_sq, theta_sym, 0))])
+    omega = omega_fn(p)
+    z = ca.SX.sym("z", 2)          # (θ, θ̇/ω)
+    duration, torque = ca.SX.sym("duration"), ca.SX.sym("u")
+
+    # Time-scaled stance flow: d/ds x = duration · f(x, u), s ∈ [0, 1], in the scaled state z.
+    ode = duration * ca.vertcat(omega * z[1], accel(z[0], omega * z[1], torque, *params) / omega)
+    dae = {"x": z, "p": ca.vertcat(duration, torque, p), "ode": ode}
+
+    def physical(name: str, grid) -> ca.Function:
+        """The flow over `grid` with the state (θ, θ̇) in and out, in the walker's units."""
+        scaled = ca.integrator(f"{name}_scaled", "cvodes", dae, 0, grid, INTEGRATOR_OPTIONS)
+        x0, q = ca.MX.sym("x0", 2), ca.MX.sym("p", 7)
+        om = omega_fn(q[2:])
+        zf = scaled(x0=ca.vertcat(x0[0], x0[1] / om), p=q)["xf"]
+        return ca.Function(name, [x0, q], [ca.vertcat(zf[0, :], om * zf[1, :])], ["x0", "p"], ["xf"])
+
+    flow = physical("stance_flow", 1.0)
+    flow_grid = physical("stance_flow_grid", np.linspace(0, 1, TORQUE_SAMPLES + 1)[1:].tolist())
+    flow_dense = physical("stance_flow_dense", np.linspace(0, 1, DENSE_SAMPLES + 1)[1:].tolist())
+
+    # θ as independent variable (passive): states (ω t, θ̇/ω), θ = θ_a + s (θ⁻ - θ_a).
+    theta_a = ca.SX.sym("theta_a")
+    theta_m = posture(*params)[1]
+    s = ca.SX.sym("s")
+    th = theta_a + s * (theta_m - theta_a)
+    span = theta_m - theta_a
+    rhs = span * ca.vertcat(1 / z[1], accel(th, omega * z[1], 0, *params) / (omega ** 2 * z[1]))
+    theta_grid = np.linspace(0, 1, PASSIVE_SAMPLES + 1)[1:].tolist()
+    by_angle_scaled = ca.integrator("passive_by_angle_scaled", "cvodes",
+                                    {"x": z, "t": s, "p": ca.vertcat(theta_a, p), "ode": rhs}, 0, theta_grid,
+                                    INTEGRATOR_OPTIONS)
+    a0, aq = ca.MX.sym("x0", 2), ca.MX.sym("p", 6)
+    a_om = omega_fn(aq[1:])
+    af = by_angle_scaled(x0=ca.vertcat(a0[0] * a_om, a0[1] / a_om), p=aq)["xf"]
+    by_angle = ca.Function("passive_by_angle", [a0, aq], [ca.vertcat(af[0, :] / a_om, a_om * af[1, :])],
+                           ["x0", "p"], ["xf"])
+
+    # Impact time τ: θ(τ) - θ⁻ = 0 along the passive flow from x1. Newton works on ωτ: its step
+    # tolerance is absolute, so in seconds it would mean something else in every unit system (a
+    # walker with ω = 0.02 rad/s never met it: its steps stayed at the noise of θ over θ̇).
+    tau_scaled = ca.MX.sym("omega_tau")
+    x1 = ca.MX.sym("x1", 2)
+    pm = ca.MX.sym("p", 5)
+    om_m = omega_fn(pm)
+    end = flow(x0=x1, p=ca.vertcat(tau_scaled / om_m, 0, pm))["xf"]
+    impact_residual = ca.Function("impact_residual", [tau_scaled, ca.vertcat(x1, pm)],
+                                  [end[0] - posture(*ca.vertsplit(pm))[1]])
+    impact_time_scaled = ca.rootfinder("impact_time", "newton", impact_residual, ROOTFINDER_OPTIONS)
+
+    def impact_time(tau_guess, x_and_p):
+        om = omega_fn(x_and_p[2:])
+        return impact_time_scaled(tau_guess * om, x_and_p) / om
+
+    # One step as a differentiable Function of the post-impact velocity.
+    v, tau_guess, u0, t_set = (ca.MX.sym(n) for n in ("thd_plus", "tau_guess", "u0", "t_set"))
+    th_plus, th_minus = ca.vertsplit(posture(*ca.vertsplit(pm)))
+    x_T = flow(x0=ca.vertcat(th_plus, v), p=ca.vertcat(t_set, u0, pm))["xf"]
+    tau_star = impact_time(tau_guess, ca.vertcat(x_T, pm))
+    x_minus = flow(x0=x_T, p=ca.vertcat(tau_star, 0, pm))["xf"]
+    names_in = ["thd_plus", "tau_guess", "u0", "t_set", "p"]
+    step = ca.Function("step", [v, tau_guess, u0, t_set, pm], [x_minus[1], t_set + tau_star],
+                       names_in, ["thd_minus", "period"])
+    step_sensitivity = ca.Function("step_sensitivity", [v, tau_guess, u0, t_set, pm],
+                                   [x_minus[1], t_set + tau_star, ca.jacobian(x_minus[1], v)],
+                                   names_in, ["thd_minus", "period", "dthd_minus_dthd_plus"])
+
+    # Fixed point: unknowns (θ̇⁺, τ), residuals (θ(τ) - θ⁻, cos α θ̇⁻ - θ̇⁺); Newton works on
+    # (θ̇⁺/ω, ωτ) and the velocity residual in units of ω, for the reason above.
+    w = ca.MX.sym("w", 2)
+    v_phys, tau_phys = w[0] * om_m, w[1] / om_m
+    xw_T = flow(x0=ca.vertcat(th_plus, v_phys), p=ca.vertcat(t_set, u0, pm))["xf"]
+    xw_m = flow(x0=xw_T, p=ca.vertcat(tau_phys, 0, pm))["xf"]
+    fp_residual = ca.Function("fixed_point_residual", [w, ca.vertcat(u0, t_set, pm)],
+                              [ca.vertcat(xw_m[0] - th_minus, (ratio(*ca.vertsplit(pm)) * xw_m[1] - v_phys) / om_m)])
+    # Called directly, not through a wrapping Function: CasADi prints a nested call's inputs to
+    # stderr when it fails, and a failed Newton here is an ordinary answer (GaitError).
+    fixed_point_scaled = ca.rootfinder("fixed_point", "newton", fp_residual, ROOTFINDER_OPTIONS)
+
+    # The Floquet multiplier as a function of u0 through the fixed point, and its u0-derivative by
+    # AD (second-order sensitivities through both rootfinders and CVODES): Newton for deadbeat.
+    u0_d, w_guess = ca.MX.sym("u0"), ca.MX.sym("w_guess", 2)
+    w_scaled = fixed_point_scaled(ca.vertcat(w_guess[0] / om_m, w_guess[1] * om_m), ca.vertcat(u0_d, t_set, pm))
+    w_star = ca.vertcat(w_scaled[0] * om_m, w_scaled[1] / om_m)
+    multiplier = step_sensitivity(w_star[0], w_star[1], u0_d, t_set, pm)[2]
+    deadbeat_newton = ca.Function("deadbeat_newton", [u0_d, w_guess, t_set, pm],
+                                  [multiplier, ca.jacobian(multiplier, u0_d), w_star],
+                                  ["u0", "w_guess", "t_set", "p"], ["multiplier", "dmultiplier_du0", "w"])
+
+    return Machinery(flow_grid=flow_grid, flow_dense=flow_dense, by_angle=by_angle, step=step,
+                     step_sensitivity=step_sensitivity, fixed_point_scaled=fixed_point_scaled, omega=omega_fn,
+                     deadbeat_newton=deadbeat_newton, margin=load(f"passive_barrier_margin_{model}"),
+                     normal=load("normal_reaction"))
+
+
+@serialised
+@functools.lru_cache(maxsize=64)
+def impact(params: Params) -> tuple[float, float, float]:
+    """(θ⁺, θ⁻, cos α) of the impact, from the derivation's Functions; parameter-only, so
+    evaluated once per parameter set (a CasADi call from Python costs about 15 µs)."""
+    p = param_vector(params)
+    th_plus, th_minus = (float(v) for v in ca.vertsplit(load("impact_posture")(*p)))
+    return th_plus, th_minus, float(load("impact_velocity_ratio")(*p))
