@@ -124,24 +124,56 @@ def scalar_calls(scratch: Path) -> dict:
 
 
 FLOQUET_POINTS = ((1.0, 0.1), (0.5, 0.05), (-0.3, 0.1), (1.5, 0.15), (0.2, 0.02))
+FLOQUET_BATCH = 1_000_000
 
 
-def floquet_vs_scipy() -> dict:
+def floquet_vs_scipy(scratch: Path) -> dict:
+    """The nonlinear multiplier: the generated route (scalar Python call, one thread) beside the
+    CVODES route and the SciPy peer, per point; then 10⁶ points in one array call on every core."""
     p = rimless.Params()
     args = (p.M, p.l, p.g, p.alpha, p.phi)
     guesses = {pt: math.cos(p.alpha) * analytic.steady_velocity(*pt) for pt in FLOQUET_POINTS}
     ours = {pt: hybrid.floquet_qbar(*pt) for pt in FLOQUET_POINTS}
     reference = {pt: hybrid.floquet_qbar(*pt, integrator="cvodes") for pt in FLOQUET_POINTS}
     peer = {pt: scipy_peer.floquet_qbar(*pt, *args, guesses[pt]) for pt in FLOQUET_POINTS}
-    agreement = max(abs(ours[pt] - peer[pt]) for pt in FLOQUET_POINTS)
-    fast, cvodes = "rimless.hybrid (generated RK + fast_newton)", "rimless.hybrid, integrator='cvodes'"
+    fast, cvodes = "rimless.hybrid, generated route (scalar call)", "rimless.hybrid, integrator='cvodes'"
     peer_name = "SciPy solve_ivp DOP853 + variational eq."
+    # The fast route is run 200 times per repeat (and divided back): one pass is below the clock's grain.
     contenders = {
-        fast: lambda: [hybrid.floquet_qbar(*pt) for pt in FLOQUET_POINTS],
+        fast: lambda: [hybrid.floquet_qbar(*pt) for _ in range(200) for pt in FLOQUET_POINTS],
         cvodes: lambda: [hybrid.floquet_qbar(*pt, integrator="cvodes") for pt in FLOQUET_POINTS],
         peer_name: lambda: [scipy_peer.floquet_qbar(*pt, *args, guesses[pt]) for pt in FLOQUET_POINTS],
     }
     medians = {k: v / len(FLOQUET_POINTS) for k, v in interleaved(contenders, repeats=REPEATS).items()}
+    medians[fast] /= 200
+
+    # The C call alone, the route's own cost (bench/hybrid_c.c), both models.
+    lib_dir = str(rimless.library_path().parent)
+    exe = _compile("hybrid_c.c", scratch / "hybrid_c", ["-I", str(rimless.include_dir())],
+                   ("-L", lib_dir, "-lrimless", f"-Wl,-rpath,{lib_dir}"))
+    c_nonlinear, c_linear = (float(x) for x in subprocess.run([str(exe)], capture_output=True, text=True,
+                                                                 check=True).stdout.split()[:2])
+
+    # 10⁶ points in one array call: on one thread and on every core.
+    rng = np.random.default_rng(2)
+    u = rng.uniform(0.0, 2.0, FLOQUET_BATCH)
+    t = rng.uniform(0.02, 0.2, FLOQUET_BATCH)
+    cores = analytic.num_threads()
+    batch_seconds = {}
+    try:
+        for threads in (cores, 1):
+            analytic.set_num_threads(threads)
+            hybrid.floquet_qbar(u[:1000], t[:1000])   # warm-up
+            t0 = time.perf_counter()
+            q = hybrid.floquet_qbar(u, t)
+            batch_seconds[threads] = time.perf_counter() - t0
+    finally:
+        analytic.set_num_threads(None)
+    gaits = int(np.count_nonzero(np.isfinite(q)))
+    # The array call's values are the scalar call's, to the bit, at a sample of its points.
+    sample = rng.choice(FLOQUET_BATCH, 200, replace=False)
+    bits = all(np.isnan(q[k]) or hybrid.floquet_qbar(float(u[k]), float(t[k])) == q[k] for k in sample)
+
     from verify.hybrid_checks import sweep
     experiment = rimless.load_experiment()
     t_values = np.linspace(0.0, 1.05 * analytic.linear_period(experiment.u0, 0.0), 43)
@@ -149,12 +181,20 @@ def floquet_vs_scipy() -> dict:
     sweep(t_values, "t_set", experiment.u0, d0=experiment.initial_error, steps=experiment.steps)
     fig5 = time.perf_counter() - t0
     return {"median_seconds_per_point": medians, "reference": fast,
+            "c_call_us": {"nonlinear": c_nonlinear, "linear": c_linear},
             "speedup_vs_scipy": medians[peer_name] / medians[fast],
+            "speedup_vs_scipy_c_call": medians[peer_name] / (c_nonlinear * 1e-6),
             "speedup_vs_scipy_cvodes_route": medians[peer_name] / medians[cvodes],
-            "max_abs_difference_between_the_two": agreement,
+            "max_abs_difference_between_the_two": max(abs(ours[pt] - peer[pt]) for pt in FLOQUET_POINTS),
+            "max_abs_difference_vs_cvodes_route": max(abs(ours[pt] - reference[pt]) for pt in FLOQUET_POINTS),
             "max_abs_difference_cvodes_route_vs_scipy": max(abs(reference[pt] - peer[pt]) for pt in FLOQUET_POINTS),
-            "points": len(FLOQUET_POINTS), "fig5_sweep_seconds": fig5, "fig5_sweep_points": len(t_values),
-            "targets": {"speedup_vs_scipy": ">= 20", "max_abs_difference_between_the_two": "<= 1e-9"}}
+            "points": len(FLOQUET_POINTS),
+            "batch": {"points": FLOQUET_BATCH, "gaits": gaits, "threads": cores,
+                      "seconds": batch_seconds[cores], "seconds_one_thread": batch_seconds[1],
+                      "array_equals_scalar_at_200_points": bits},
+            "fig5_sweep_seconds": fig5, "fig5_sweep_points": len(t_values),
+            "targets": {"speedup_vs_scipy": ">= 1000", "max_abs_difference_between_the_two": "<= 1e-11",
+                        "batch_seconds": "<= 10"}}
 
 
 def main(argv=None) -> int:
@@ -163,7 +203,7 @@ def main(argv=None) -> int:
     with tempfile.TemporaryDirectory() as scratch:
         results = {"qbar_million_points": qbar_million(Path(scratch)),
                    "scalar_calls": scalar_calls(Path(scratch)),
-                   "floquet_nonlinear": floquet_vs_scipy()}
+                   "floquet_nonlinear": floquet_vs_scipy(Path(scratch))}
     import platform
     results["machine"] = {"python": platform.python_version(), "processor": platform.processor() or platform.machine(),
                           "cores": __import__("os").cpu_count()}
@@ -180,8 +220,15 @@ def main(argv=None) -> int:
     print("nonlinear Floquet multiplier per point (median s):")
     for k, v in f["median_seconds_per_point"].items():
         print(f"  {k:<42} {v:8.4f}")
-    print(f"  speed-up vs SciPy {f['speedup_vs_scipy']:.1f}x (target >= 20; CVODES route "
-          f"{f['speedup_vs_scipy_cvodes_route']:.2f}x); the two agree to {f['max_abs_difference_between_the_two']:.1e}")
+    print(f"  C call alone: {f['c_call_us']['nonlinear']:.2f} us nonlinear, {f['c_call_us']['linear']:.2f} us linear")
+    print(f"  speed-up vs SciPy {f['speedup_vs_scipy']:.0f}x from Python, {f['speedup_vs_scipy_c_call']:.0f}x the C call "
+          f"(target >= 1000; CVODES route {f['speedup_vs_scipy_cvodes_route']:.2f}x); agreement with SciPy "
+          f"{f['max_abs_difference_between_the_two']:.1e} (target <= 1e-11), with CVODES "
+          f"{f['max_abs_difference_vs_cvodes_route']:.1e}")
+    b = f["batch"]
+    print(f"  {b['points']:,} multipliers in one array call: {b['seconds']:.2f} s on {b['threads']} threads "
+          f"(target <= 10), {b['seconds_one_thread']:.2f} s on 1; {b['gaits']:,} gaits; "
+          f"array equals scalar at 200 points: {b['array_equals_scalar_at_200_points']}")
     print(f"Fig. 5 sweep ({f['fig5_sweep_points']} T_set values, 5 curves): {f['fig5_sweep_seconds']:.1f} s")
     print(f"wrote {out / 'bench.json'}")
     return 0

@@ -18,10 +18,12 @@ from a second CVODES integration with θ as the independent variable (valid whil
 the energy check guarantees before it runs); it gives τ to integrator accuracy, and its samples
 of θ̇(θ) serve the flight check.
 
-`fixed_point` and `floquet_qbar` take a faster route by default: the same fixed-point problem
-solved in one call of generated C (codegen/hybrid.py: CasADi's RK4, Richardson-extrapolated,
-and its fast_newton rootfinder), agreeing with this module's CVODES route to about 1e-11. Where
-it does not give a gait that passes every check, the CVODES route decides.
+`fixed_point` and `floquet_qbar` take a faster route by default, one call of generated C
+(codegen/hybrid.py): Newton on θ̇⁺ alone, a Taylor-series flow of the torque phase, the passive
+phase by the energy integral, the multiplier by AD, the period by quadrature; agreeing with this
+module's CVODES route to about 1e-11, a few microseconds a gait. They take arrays too (one
+threaded batch call; `status` and `check` say why a point has no gait). Where a scalar call's
+generated route does not decide (UNDECIDED), the CVODES route decides.
 """
 from __future__ import annotations
 
@@ -35,12 +37,15 @@ from rimless.hybrid._analyses import (
                                       paper_qbar,
 )
 from rimless.hybrid._fixed_point import (
+                                      GAIT_FIELDS,
                                       INTEGRATORS,
-                                      RK_MAX_STEP_ANGLE,
+                                      UNDECIDED,
                                       FixedPoint,
+                                      check,
                                       fixed_point,
                                       floquet_qbar,
                                       generated_gait,
+                                      status,
 )
 from rimless.hybrid._flow import (
                                       DENSE_SAMPLES,
@@ -53,6 +58,6 @@ from rimless.hybrid._flow import (
 from rimless.hybrid._step import GAIT_REASON, Simulation, Step, simulate, step, step_map
 
 __all__ = ["BASIN_SEARCH_FACTOR", "BASIN_SEARCH_STEPS", "BASIN_UNSTABLE_GRID", "BASIN_XTOL", "DENSE_SAMPLES",
-           "GAIT_REASON", "INTEGRATORS", "INTEGRATOR_OPTIONS", "MODELS", "PASSIVE_SAMPLES", "RK_MAX_STEP_ANGLE",
-           "ROOTFINDER_OPTIONS", "TORQUE_SAMPLES", "FixedPoint", "Simulation", "Step", "basin", "deadbeat_u0",
-           "fixed_point", "floquet_qbar", "generated_gait", "paper_qbar", "simulate", "step", "step_map"]
+           "GAIT_REASON", "INTEGRATORS", "INTEGRATOR_OPTIONS", "MODELS", "PASSIVE_SAMPLES", "GAIT_FIELDS", "UNDECIDED",
+           "ROOTFINDER_OPTIONS", "TORQUE_SAMPLES", "FixedPoint", "Simulation", "Step", "basin", "check", "deadbeat_u0",
+           "fixed_point", "floquet_qbar", "generated_gait", "paper_qbar", "simulate", "status", "step", "step_map"]

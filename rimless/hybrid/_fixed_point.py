@@ -7,10 +7,11 @@ import functools
 from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from rimless import _library
 from rimless._binding import cparams
-from rimless._inputs import real
+from rimless._inputs import real, real_array
 from rimless._limits import MAX_TORQUE_ANGLE
 from rimless.errors import GaitError
 from rimless.hybrid._flow import check_model, impact, machinery, param_vector, serialised
@@ -21,13 +22,14 @@ from rimless.params import Params, resolve_params
 @dataclasses.dataclass(frozen=True)
 class FixedPoint:
     """The steady gait: thd_minus and thd_plus [rad/s], period [s], the Floquet multiplier
-    dθ̇⁻_{i+1}/dθ̇⁻_i [1] (the exact Q̄), and the route that found it ("rk" or "cvodes")."""
+    dθ̇⁻_{i+1}/dθ̇⁺_i [1] (the exact Q̄), and the route that found it ("generated" or "cvodes").
+    From array inputs each number is an array (NaN where there is no gait)."""
 
-    thd_minus: float
-    thd_plus: float
-    period: float
-    multiplier: float     # dθ̇⁻_{i+1}/dθ̇⁺_i at the fixed point: the exact Floquet Q̄
-    integrator: str = "cvodes"  # the route that found it: "rk" (generated C) or "cvodes"
+    thd_minus: Any
+    thd_plus: Any
+    period: Any
+    multiplier: Any       # dθ̇⁻_{i+1}/dθ̇⁺_i at the fixed point: the exact Floquet Q̄
+    integrator: str = "cvodes"  # the route that found it: "generated" (C) or "cvodes"
 
 
 def _initial_guess(u0, t_set, params, model) -> float:
@@ -93,66 +95,104 @@ SCAN_SETTLED = 1e-9
 # point that is not a fixed point (a converged-looking iterate at the edge of the basin).
 FIXED_POINT_CHECK = 1e-9
 
-INTEGRATORS = ("rk", "cvodes")
+INTEGRATORS = ("generated", "cvodes")
 
-# The generated route takes a fixed number of steps per phase, so its error grows with the step's
-# length in units of 1/ω, about as (ωT)⁶; its bound lives in codegen/hybrid.py (MAX_STEP_ANGLE),
-# and the generated check (rimless_hybrid_check_gait) applies it to the gait found. Here it routes
-# a step predicted longer (by the linear T*) to CVODES before calling the generated route.
-RK_MAX_STEP_ANGLE: float = _library.manifest()["hybrid"]["route_step_angle"]
+_HYBRID = _library.manifest()["hybrid"]
+# The gait vector's fields, in the order of rimless_hybrid.h's enum (codegen/hybrid.py GAIT_FIELDS).
+GAIT_FIELDS: tuple[str, ...] = tuple(_HYBRID["gait_fields"])
+# Where the generated route declines to decide: Newton found no gait from the closed-form linear
+# start, or the step is beyond the route's resolution (codegen/hybrid.py MAX_TORQUE_ANGLE,
+# MAX_STEP_ANGLE). A scalar call asks CVODES there; an array call reports the code.
+UNDECIDED = ("NO_FIXED_POINT", "STEP_TOO_LONG", "NONFINITE_RESULT")
+_STATUS_NAMES = {0: "OK", **{s["code"]: s["name"] for s in _library.manifest()["statuses"]}}
+_UNDECIDED_CODES = frozenset(code for code, name in _STATUS_NAMES.items() if name in UNDECIDED)
+_DOUBLE_P = ctypes.POINTER(ctypes.c_double)
+_INT_P = ctypes.POINTER(ctypes.c_int)
+# One gait vector's buffer type, built once (building a ctypes array type costs microseconds).
+_GAIT_BUFFER = ctypes.c_double * len(GAIT_FIELDS)
+_THD_MINUS, _THD_PLUS, _PERIOD, _MULTIPLIER = (GAIT_FIELDS.index(n) for n in ("thd_minus", "thd_plus", "period",
+                                                                                "multiplier"))
 
 
-def fixed_point(u0: float, t_set: float, params: Params | None = None, model: str = "nonlinear",
-                guess: float | None = None, integrator: str = "rk") -> FixedPoint:
+def fixed_point(u0: ArrayLike, t_set: ArrayLike, params: Params | None = None, model: str = "nonlinear",
+                guess: float | None = None, integrator: str = "generated") -> FixedPoint:
     """The steady gait: a fixed point of the step map, found by Newton with exact derivatives.
 
-    integrator="rk" (default) solves it in one call of generated C (codegen/hybrid.py: CasADi's
-    RK4 with Richardson extrapolation and its fast_newton rootfinder; within 2e-11 of the CVODES
-    answer in `make verify`) and checks every failure mode at the gait found. It serves steps up
-    to RK_MAX_STEP_ANGLE/ω long (FixedPoint.integrator says which route ran). Where that route does not
-    give a checked gait, or with integrator="cvodes", CasADi's Newton rootfinder on (θ̇⁺, τ)
-    over CVODES decides (tolerance 1e-14), and the result is re-simulated with `step`.
+    integrator="generated" (default) solves it in one call of generated C (codegen/hybrid.py):
+    Newton on θ̇⁺ alone, the torque phase a Taylor-series flow over T_set, the passive phase
+    the stance energy integral, the multiplier by CasADi AD, the period a quadrature; within
+    about 1e-11 of the CVODES route (`make verify`), with every failure check at the gait found.
+    With integrator="cvodes", or where the generated route does not decide (its status is one of
+    UNDECIDED: no gait from the linear start, or a step beyond its resolution), CasADi's Newton
+    rootfinder on (θ̇⁺, τ) over CVODES decides (tolerance 1e-14), and the result is
+    re-simulated with `step`. FixedPoint.integrator says which route ran.
+
+    Array inputs (broadcast like NumPy) take the generated route only, in one batch C call:
+    the FixedPoint's fields are then arrays, NaN where that route finds no checked gait, and
+    `status`/`check` give the reason at each point. Where that reason is one of UNDECIDED the
+    scalar call may still find a gait by CVODES; everywhere else the two agree (a gait to the
+    bit, or the same reason).
 
     Parameters
     ----------
-    u0 : float
+    u0 : float or array_like
         Torque held after each impact [N·m].
-    t_set : float
+    t_set : float or array_like
         Settling time: how long the torque is held [s].
     params : Params, optional
         The walker (default: the paper's).
     model : {"nonlinear", "linear"}
         The stance dynamics: (13), or its linearisation (14).
     guess : float, optional
-        θ̇⁺ to start Newton from [rad/s] (default: the analytic linear gait, else a scan).
-    integrator : {"rk", "cvodes"}
-        The route (see above).
+        θ̇⁺ to start Newton from [rad/s] (default: the analytic linear gait, else a scan); scalar calls only.
+    integrator : {"generated", "cvodes"}
+        The route (see above); array calls take "generated".
 
     Returns
     -------
     FixedPoint
-        θ̇⁻ and θ̇⁺ [rad/s], the period [s], the Floquet multiplier [1] and the route taken.
+        θ̇⁻ and θ̇⁺ [rad/s], the period [s], the Floquet multiplier [1] and the route taken
+        (each field an array for array inputs).
 
     Raises
     ------
     GaitError
-        Where the walker has no gait; `.reason` names the condition.
+        For scalar inputs, where the walker has no gait; `.reason` names the condition.
     """
+    found = _solve(u0, t_set, params, model, guess, integrator)
+    if isinstance(found, FixedPoint):
+        return found
+    return FixedPoint(found[_THD_MINUS], found[_THD_PLUS], found[_PERIOD], found[_MULTIPLIER], "generated")
+
+
+def _solve(u0: Any, t_set: Any, params: Params | None, model: str, guess: float | None,
+           integrator: str) -> Any:
+    """fixed_point's work: a FixedPoint, or the generated route's gait buffer where it decided
+    (so that floquet_qbar reads one number without building a FixedPoint)."""
     check_model(model)
     if integrator not in INTEGRATORS:
         raise ValueError(f"integrator must be one of {INTEGRATORS}, got {integrator!r}")
     params = resolve_params(params)
+    if not (type(u0) is float and type(t_set) is float) and (_is_array(u0) or _is_array(t_set)):
+        if integrator != "generated" or guess is not None:
+            raise ValueError("array inputs take the generated route, without a guess")
+        gait, _ = _gait_batch(u0, t_set, params, model)
+        return FixedPoint(gait["thd_minus"], gait["thd_plus"], gait["period"], gait["multiplier"], "generated")
     u0, t_set = validate_inputs(u0, t_set)
     if params.omega * t_set > MAX_TORQUE_ANGLE:
         raise GaitError("SETTLING_TIME", f"no resolvable gait holds the torque for omega T_set = {params.omega * t_set:.4g} "
                         f"time constants (at most {MAX_TORQUE_ANGLE:g}): the step would have to start within "
                         f"e^-{MAX_TORQUE_ANGLE:g} of the unstable equilibrium's manifold (u0={u0:g}, t_set={t_set:g})")
+    if integrator == "generated":
+        status, gait = _generated_call(u0, t_set, params, model, None if guess is None else real("guess", guess))
+        if status == 0:
+            return gait
+        if status not in _UNDECIDED_CODES:
+            # A check failed at the gait the route converged to: the same condition, at the same
+            # gait, as the CVODES route would find.
+            raise fail(_STATUS_NAMES.get(status, "UNKNOWN"), "the gait fails this condition", u0, t_set, params, model)
     try:
         v0 = _initial_guess(u0, t_set, params, model) if guess is None else real("guess", guess)
-        if integrator == "rk":
-            found = _fixed_point_generated(u0, t_set, params, model, v0)
-            if found is not None:
-                return found
         return _fixed_point_cvodes(u0, t_set, params, model, v0, retry=guess is None)
     except GaitError as exc:
         # The routes step the walker from trial velocities; where every trial fails, or the gait
@@ -160,20 +200,28 @@ def fixed_point(u0: float, t_set: float, params: Params | None = None, model: st
         raise gait_failure(exc) from None
 
 
+def _is_array(value: Any) -> bool:
+    return isinstance(value, (list, tuple)) or (isinstance(value, np.ndarray) and value.ndim > 0)
+
+
 @functools.cache
-def _generated_api() -> tuple[Any, dict[str, int]]:
-    """rimless_hybrid_fixed_point of the library (ctypes) and the gait vector's field indices."""
-    fn = _library.load().rimless_hybrid_fixed_point
-    fn.argtypes = [ctypes.c_void_p, ctypes.c_int, ctypes.c_double, ctypes.c_double,
-                   ctypes.POINTER(ctypes.c_double), ctypes.POINTER(ctypes.c_double)]
-    fn.restype = ctypes.c_int
-    return fn, {name: k for k, name in enumerate(_library.manifest()["hybrid"]["gait_fields"])}
+def _generated_api() -> tuple[Any, Any, Any]:
+    """rimless_hybrid_gait, rimless_hybrid_gait_guess and rimless_hybrid_gait_batch (ctypes)."""
+    lib = _library.load()
+    scalar, from_guess, batch = lib.rimless_hybrid_gait, lib.rimless_hybrid_gait_guess, lib.rimless_hybrid_gait_batch
+    scalar.argtypes = [ctypes.c_void_p, ctypes.c_int, ctypes.c_double, ctypes.c_double, _DOUBLE_P]
+    from_guess.argtypes = [ctypes.c_void_p, ctypes.c_int, ctypes.c_double, ctypes.c_double, ctypes.c_double, _DOUBLE_P]
+    batch.argtypes = [ctypes.c_void_p, ctypes.c_int, _DOUBLE_P, _DOUBLE_P, ctypes.c_size_t, _DOUBLE_P, _INT_P]
+    for fn in (scalar, from_guess, batch):
+        fn.restype = ctypes.c_int
+    return scalar, from_guess, batch
 
 
 def generated_gait(u0: float, t_set: float, params: Params, model: str,
-                   guess: tuple[float, float]) -> tuple[int, dict[str, float]]:
-    """One call of the generated route (rimless_hybrid_fixed_point, C): its acceptance status and the
-    gait vector by field name (rimless_hybrid.h). Thread-safe: the buffers are this call's own.
+                   guess: float | None = None) -> tuple[int, dict[str, float]]:
+    """One call of the generated route (rimless_hybrid_gait, C): its acceptance status and the
+    gait vector by field name (GAIT_FIELDS, rimless_hybrid.h). Thread-safe: the buffers are this
+    call's own, and the C call runs without the GIL.
 
     Parameters
     ----------
@@ -185,35 +233,93 @@ def generated_gait(u0: float, t_set: float, params: Params, model: str,
         The walker.
     model : {"nonlinear", "linear"}
         The stance model.
-    guess : (float, float)
-        Newton's start: the post-impact velocity [rad/s] and the passive duration [s].
+    guess : float, optional
+        Newton's start, the post-impact velocity [rad/s] (default: the closed-form linear gait).
 
     Returns
     -------
     (int, dict)
-        The status code (0: every check passed) and the gait's fields.
+        The status code (0: every check passed) and the gait's fields (units in rimless_hybrid.h).
     """
-    fn, fields = _generated_api()
-    gait = (ctypes.c_double * len(fields))()
-    start = (ctypes.c_double * 2)(*guess)
-    status = fn(cparams(params), _library.manifest()["hybrid"]["models"].index(model),
-                u0, t_set, start, gait)
-    return status, {name: gait[k] for name, k in fields.items()}
+    check_model(model)
+    status, gait = _generated_call(u0, t_set, params, model, guess)
+    return status, dict(zip(GAIT_FIELDS, gait))
 
 
-def _fixed_point_generated(u0: float, t_set: float, params: Params, model: str, v0: float) -> FixedPoint | None:
-    """The generated route, or None where it does not end at a gait that passes every check."""
-    from rimless import analytic
-    try:
-        period = analytic.linear_period(u0, t_set, params)
-    except GaitError:
-        return None  # no linear period to start τ from: the CVODES route searches instead
-    if params.omega * period > RK_MAX_STEP_ANGLE:
-        return None  # a long step for the fixed resolution: CVODES chooses its own steps
-    status, gait = generated_gait(u0, t_set, params, model, (v0, period - t_set))
-    if status:
-        return None
-    return FixedPoint(gait["thd_minus"], gait["thd_plus"], t_set + gait["tau"], gait["multiplier"], "rk")
+_MODEL_INDEX = {model: k for k, model in enumerate(_HYBRID["models"])}
+
+
+def _generated_call(u0: float, t_set: float, params: Params, model: str, guess: float | None) -> tuple[int, Any]:
+    """The C call itself, into a buffer of this call's own (ctypes releases the GIL during it)."""
+    scalar, from_guess, _ = _generated_api()
+    gait = _GAIT_BUFFER()
+    if guess is None:
+        return scalar(cparams(params), _MODEL_INDEX[model], u0, t_set, gait), gait
+    return from_guess(cparams(params), _MODEL_INDEX[model], u0, t_set, guess, gait), gait
+
+
+def _gait_batch(u0: ArrayLike, t_set: ArrayLike, params: Params, model: str) -> tuple[dict[str, np.ndarray], np.ndarray]:
+    """One rimless_hybrid_gait_batch call over the broadcast (u0, t_set): fields and status codes."""
+    check_model(model)
+    arrays = np.broadcast_arrays(real_array("u0", u0), real_array("t_set", t_set))
+    flat = [np.ascontiguousarray(a.ravel()) for a in arrays]
+    n = flat[0].size
+    gait = np.empty((n, len(GAIT_FIELDS)))
+    codes = np.empty(n, dtype=np.intc)
+    _generated_api()[2](cparams(params), _HYBRID["models"].index(model), flat[0].ctypes.data_as(_DOUBLE_P),
+                        flat[1].ctypes.data_as(_DOUBLE_P), n, gait.ctypes.data_as(_DOUBLE_P),
+                        codes.ctypes.data_as(_INT_P))
+    shape = arrays[0].shape
+    fields = {name: gait[:, k].reshape(shape) for k, name in enumerate(GAIT_FIELDS)}
+    return fields, codes.reshape(shape)
+
+
+def status(u0: ArrayLike, t_set: ArrayLike, params: Params | None = None, model: str = "nonlinear") -> Any:
+    """The generated route's status code at every (u0, t_set): 0 where it finds a checked gait.
+
+    Parameters
+    ----------
+    u0 : float or array_like
+        Torque held after each impact [N·m].
+    t_set : float or array_like
+        Settling time [s], broadcast against u0.
+    params : Params, optional
+        The walker (default: the paper's).
+    model : {"nonlinear", "linear"}
+        The stance dynamics.
+
+    Returns
+    -------
+    int or numpy.ndarray of int
+        Status codes [1] of rimless.h (rimless.analytic.status_message words them); codes named
+        in UNDECIDED are where a scalar `fixed_point` asks CVODES instead.
+    """
+    _, codes = _gait_batch(u0, t_set, resolve_params(params), model)
+    return int(codes) if codes.ndim == 0 else codes
+
+
+def check(u0: ArrayLike, t_set: ArrayLike, params: Params | None = None, model: str = "nonlinear") -> Any:
+    """The reason the generated route finds no gait at each (u0, t_set): "OK" where it finds one.
+
+    Parameters
+    ----------
+    u0 : float or array_like
+        Torque held after each impact [N·m].
+    t_set : float or array_like
+        Settling time [s], broadcast against u0.
+    params : Params, optional
+        The walker (default: the paper's).
+    model : {"nonlinear", "linear"}
+        The stance dynamics.
+
+    Returns
+    -------
+    str or numpy.ndarray of str
+        The condition's name (the GaitError reason a scalar call raises, unless it is in UNDECIDED).
+    """
+    names = np.vectorize(lambda c: _STATUS_NAMES.get(int(c), "UNKNOWN"), otypes=[object])(
+        np.asarray(status(u0, t_set, params, model)))
+    return names.item() if names.ndim == 0 else names
 
 
 @serialised
@@ -249,34 +355,36 @@ def _fixed_point_cvodes(u0: float, t_set: float, params: Params, model: str, v0:
     return FixedPoint(s.thd_minus, float(sol[0]), s.period, s.multiplier)
 
 
-def floquet_qbar(u0: float, t_set: float, params: Params | None = None, model: str = "nonlinear",
-                 integrator: str = "rk") -> float:
+def floquet_qbar(u0: ArrayLike, t_set: ArrayLike, params: Params | None = None, model: str = "nonlinear",
+                 integrator: str = "generated") -> Any:
     """The exact Floquet multiplier dθ̇⁻_{i+1}/dθ̇⁺_i at the fixed point, the simulated walker's Q̄.
 
-    CasADi sensitivities through the impact (no finite differences), including the event-time
-    correction; see `fixed_point` for the two routes.
+    CasADi sensitivities (no finite differences); see `fixed_point` for the two routes and for
+    how array inputs are treated.
 
     Parameters
     ----------
-    u0 : float
+    u0 : float or array_like
         Torque held after each impact [N·m].
-    t_set : float
+    t_set : float or array_like
         Settling time: how long the torque is held [s].
     params : Params, optional
         The walker (default: the paper's).
     model : {"nonlinear", "linear"}
         The stance dynamics: (13), or its linearisation (14).
-    integrator : {"rk", "cvodes"}
-        "rk": the generated C route, with CVODES where it does not apply; "cvodes": CVODES only.
+    integrator : {"generated", "cvodes"}
+        "generated": the generated C route, with CVODES where it does not decide; "cvodes": CVODES only.
 
     Returns
     -------
-    float
-        The multiplier [1] (dimensionless); |Q̄| < 1 is a stable gait.
+    float or numpy.ndarray
+        The multiplier [1] (dimensionless); |Q̄| < 1 is a stable gait. For array inputs, NaN where
+        the generated route finds no gait (`status` says why).
 
     Raises
     ------
     GaitError
-        Where the walker has no gait; `.reason` names the condition.
+        For scalar inputs, where the walker has no gait; `.reason` names the condition.
     """
-    return fixed_point(u0, t_set, params, model, integrator=integrator).multiplier
+    found = _solve(u0, t_set, params, model, None, integrator)
+    return found.multiplier if isinstance(found, FixedPoint) else found[_MULTIPLIER]

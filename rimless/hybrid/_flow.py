@@ -111,10 +111,8 @@ def machinery(model: str) -> Machinery:
     params = ca.vertsplit(p)
     # CVODES and the rootfinders work in the walker's own units: time in 1/ω and velocity in ω,
     # so that their absolute tolerances mean the same in SI as in any other units. ω² is the
-    # derivation's own, ∂θ̈/∂θ of the linearised dynamics (14) by AD.
-    theta_sym = ca.SX.sym("theta")
-    omega_sq = ca.jacobian(load("stance_acceleration_linear")(theta_sym, 0, 0, *params), theta_sym)
-    omega_fn = ca.Function("omega", [p], [ca.sqrt(ca.substitute(omega_sq, theta_sym, 0))])
+    # derivation's own, ∂θ̈/∂θ of the linearised dynamics (14) by AD, in codegen (omega.casadi).
+    omega_fn = load("omega")
     omega = omega_fn(p)
     z = ca.SX.sym("z", 2)          # (θ, θ̇/ω)
     duration, torque = ca.SX.sym("duration"), ca.SX.sym("u")

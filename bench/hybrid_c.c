@@ -1,0 +1,37 @@
+#define _POSIX_C_SOURCE 199309L
+/* us per scalar rimless_hybrid_gait call (the fast route, both models) at the paper's point:
+   median of 7 runs of 20 000 calls, each run on a torque that moves a little, so no call repeats. */
+#include <stdio.h>
+#include <stdlib.h>
+#include <time.h>
+
+#include "rimless_hybrid.h"
+
+static int cmp(const void *a, const void *b) {
+  double x = *(const double *)a, y = *(const double *)b;
+  return (x > y) - (x < y);
+}
+
+int main(void) {
+  rimless_params p = {1.0, 1.0, 9.81, 0.7853981633974483, 0.1};
+  const long n = 20000;
+  double runs[7], gait[RIMLESS_GAIT_N], sink = 0;
+  int r, m;
+  long i;
+  for (m = 0; m < 2; ++m) {
+    for (r = 0; r < 7; ++r) {
+      struct timespec a, b;
+      clock_gettime(CLOCK_MONOTONIC, &a);
+      for (i = 0; i < n; ++i) {
+        rimless_hybrid_gait(&p, (rimless_model)m, 1.0 + 1e-7 * (double)(i & 1023), 0.1, gait);
+        sink += gait[RIMLESS_GAIT_MULTIPLIER];
+      }
+      clock_gettime(CLOCK_MONOTONIC, &b);
+      runs[r] = ((double)(b.tv_sec - a.tv_sec) * 1e6 + (double)(b.tv_nsec - a.tv_nsec) * 1e-3) / (double)n;
+    }
+    qsort(runs, 7, sizeof runs[0], cmp);
+    printf("%.4f ", runs[3]);
+  }
+  printf("%.17g\n", sink);
+  return 0;
+}
