@@ -213,36 +213,26 @@ def test_batch_aliasing_rule():
 
 
 def test_hybrid_c_route_gives_the_python_verdict():
-    """rimless_hybrid_fixed_point with its own guess (the analytic gait) accepts where rimless.hybrid's
+    """rimless_hybrid_gait with its own guess (the analytic gait) accepts where rimless.hybrid's
     generated route does, with the same bits, and names each failed check."""
     from rimless import hybrid
     lib = rimless._library.load()
-    fn = lib.rimless_hybrid_fixed_point
-    n = len(rimless._library.manifest()["hybrid"]["gait_fields"])
+    fn = lib.rimless_hybrid_gait
     fields = rimless._library.manifest()["hybrid"]["gait_fields"]
-    fn.argtypes = [ctypes.c_void_p, ctypes.c_int, ctypes.c_double, ctypes.c_double, ctypes.c_void_p, ctypes.c_void_p]
+    n = len(fields)
+    fn.argtypes = [ctypes.c_void_p, ctypes.c_int, ctypes.c_double, ctypes.c_double, ctypes.c_void_p]
     p = rimless.Params()
     names_of = analytic._STATUS_NAMES.__getitem__
     for model_index, model in enumerate(rimless._library.manifest()["hybrid"]["models"]):
-        verdicts = []
         for u0, t_set in ((1.0, 0.1), (0.5, 0.05), (-0.3, 0.1), (1.5, 0.15), (0.2, 0.02)):
             gait = (ctypes.c_double * n)()
-            status = fn(analytic._cparams(p), model_index, u0, t_set, None, gait)
+            status = fn(analytic._cparams(p), model_index, u0, t_set, gait)
             fp = hybrid.fixed_point(u0, t_set, p, model)
-            verdicts.append(names_of(status))
-            assert (status == 0) == (fp.integrator == "rk"), (model, u0, t_set, names_of(status))
-            if status == 0:
-                assert gait[fields.index("multiplier")] == fp.multiplier
-                assert gait[fields.index("thd_plus")] == fp.thd_plus
-            else:   # a long step (ωT > 2.5 at the gait found): CVODES decided in Python
-                assert names_of(status) == "STEP_TOO_LONG"
-                assert gait[fields.index("step_angle")] > rimless._library.manifest()["hybrid"]["max_step_angle"]
-        assert verdicts.count("OK") >= 5, verdicts   # (-0.3, 0.1) runs to 2.54, inside the bound
+            assert status == 0 and fp.integrator == "generated", (model, u0, t_set, names_of(status))
+            assert gait[fields.index("multiplier")] == fp.multiplier
+            assert gait[fields.index("thd_plus")] == fp.thd_plus
     gait = (ctypes.c_double * n)()
     names = analytic._STATUS_NAMES
-    assert names[fn(analytic._cparams(p), 0, 1.0, 0.7, None, gait)] == "SETTLING_TIME"   # no analytic start
-    assert names[fn(analytic._cparams(p), 0, 1.0, 0.7, (ctypes.c_double * 2)(1.3, 0.5), gait)] in (
-        "SETTLING_TIME", "NO_FIXED_POINT", "NONFINITE_RESULT")
-    assert names[fn(analytic._cparams(p), 5, 1.0, 0.1, None, gait)] == "UNKNOWN_MODEL"
-    assert names[fn(analytic._cparams(p), 0, math.nan, 0.1, None, gait)] == "NONFINITE_INPUT"
-    assert all(math.isnan(v) for v in gait)
+    # Impact before T_set: the linear closed form's verdict; the nonlinear route has no start.
+    assert names[fn(analytic._cparams(p), 1, 1.0, 0.7, gait)] == "SETTLING_TIME"
+    assert names[fn(analytic._cparams(p), 0, 1.0, 0.7, gait)] == "NO_FIXED_POINT"

@@ -79,14 +79,17 @@ def test_flight_in_the_nonlinear_model():
     with pytest.raises(rimless.GaitError) as err:
         hybrid.fixed_point(0.0, 0.0, p, "nonlinear")
     assert err.value.reason == "FLIGHT" and "normal reaction" in str(err.value)
-    # The generated route finds the gait but its own flight check rejects it (so CVODES decides).
-    guess = (_fixed_point._initial_guess(0.0, 0.0, p, "nonlinear"), analytic.linear_period(0.0, 0.0, p))
-    status, gait = hybrid.generated_gait(0.0, 0.0, p, "nonlinear", guess)
+    # The generated route finds the gait and its own flight check, at the minimum of N along the
+    # passive phase, rejects it; the CVODES route, which samples N, names the same condition.
+    status, gait = hybrid.generated_gait(0.0, 0.0, p, "nonlinear")
     assert analytic._STATUS_NAMES[status] == "FLIGHT"
-    assert abs(gait["residual_theta"]) < 1e-12 and gait["min_normal_reaction"] < 0
+    assert abs(gait["residual"]) < 1e-12 and gait["min_normal_reaction"] < 0
+    with pytest.raises(rimless.GaitError) as err:
+        hybrid.fixed_point(0.0, 0.0, p, "nonlinear", integrator="cvodes")
+    assert err.value.reason == "FLIGHT"
     # The linear model has no ground reaction and walks there.
     linear = hybrid.fixed_point(0.0, 0.0, p, "linear")
-    assert linear.thd_plus > 0 and linear.integrator == "rk"
+    assert linear.thd_plus > 0 and linear.integrator == "generated"
 
 
 @pytest.mark.parametrize("args, reason", [
@@ -129,22 +132,58 @@ def test_generated_route_serves_the_paper_gait_and_matches_cvodes():
     for model in hybrid.MODELS:
         fast = hybrid.fixed_point(1.0, 0.1, model=model)
         reference = hybrid.fixed_point(1.0, 0.1, model=model, integrator="cvodes")
-        assert (fast.integrator, reference.integrator) == ("rk", "cvodes")
-        assert abs(fast.multiplier - reference.multiplier) < 1e-10
-        assert abs(fast.thd_plus - reference.thd_plus) < 1e-10 and abs(fast.period - reference.period) < 1e-10
+        assert (fast.integrator, reference.integrator) == ("generated", "cvodes")
+        assert abs(fast.multiplier - reference.multiplier) < 1e-11
+        assert abs(fast.thd_plus - reference.thd_plus) < 1e-11 and abs(fast.period - reference.period) < 1e-11
         assert hybrid.floquet_qbar(1.0, 0.1, model=model) == fast.multiplier
 
 
 def test_long_steps_and_failures_go_to_cvodes():
-    """A step longer than RK_MAX_STEP_ANGLE/ω takes CVODES; a failing gait raises what CVODES finds."""
+    """A torque phase beyond the generated route's reach takes CVODES; a failing gait raises the
+    same reason on both routes."""
     p = rimless.Params()
-    u, t = -0.5, 0.3
-    assert p.omega * analytic.linear_period(u, t) > hybrid.RK_MAX_STEP_ANGLE
+    u, t = -0.3, 0.45
+    assert hybrid.check(u, t) == "STEP_TOO_LONG" and p.omega * t > _fixed_point._HYBRID["max_torque_angle"]
     assert hybrid.fixed_point(u, t, model="nonlinear").integrator == "cvodes"
     for integrator in hybrid.INTEGRATORS:
         with pytest.raises(rimless.GaitError) as err:
             hybrid.fixed_point(-2.0, 0.15, integrator=integrator)
         assert err.value.reason == "BARRIER_AFTER_TORQUE"
+
+
+def test_arrays_broadcast_and_agree_with_scalar_calls():
+    """The array form: one batch call, the scalar call's bits where it finds a gait, and where it
+    does not, the scalar call's reason, unless the reason is UNDECIDED (then the scalar call asks
+    CVODES, which may find a gait)."""
+    u0 = np.array([[1.0], [0.5], [-0.3], [-2.0], [3.8], [-0.3]])
+    t_set = np.array([0.1, 0.05, 0.25, 0.45])
+    for model in hybrid.MODELS:
+        fp = hybrid.fixed_point(u0, t_set, model=model)
+        q = hybrid.floquet_qbar(u0, t_set, model=model)
+        codes, names = hybrid.status(u0, t_set, model=model), hybrid.check(u0, t_set, model=model)
+        assert q.shape == fp.thd_plus.shape == codes.shape == names.shape == (6, 4)
+        np.testing.assert_array_equal(q, fp.multiplier)
+        assert np.array_equal(np.isnan(q), codes != 0) and (codes == 0).sum() >= 8
+        undecided = 0
+        for i, j in np.ndindex(q.shape):
+            u, t = float(u0[i, 0]), float(t_set[j])
+            if codes[i, j] == 0:
+                scalar = hybrid.fixed_point(u, t, model=model)
+                assert (scalar.multiplier, scalar.thd_plus, scalar.period) == (q[i, j], fp.thd_plus[i, j], fp.period[i, j])
+                continue
+            if names[i, j] in hybrid.UNDECIDED:
+                undecided += 1
+                try:
+                    assert hybrid.fixed_point(u, t, model=model).integrator == "cvodes"
+                except rimless.GaitError:
+                    pass
+                continue
+            with pytest.raises(rimless.GaitError) as err:
+                hybrid.fixed_point(u, t, model=model)
+            assert err.value.reason == names[i, j]
+        assert undecided >= 1
+    assert hybrid.check(1.0, 0.1) == "OK" and hybrid.status(1.0, 0.1) == 0
+    assert hybrid.check(1.0, math.nan) == "NONFINITE_INPUT"
 
 
 @pytest.mark.parametrize("bad", ["rk4", "", None])

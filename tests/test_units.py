@@ -41,7 +41,7 @@ def test_a_slow_walker_with_a_29_second_step_walks():
     """l = 2200 m: T* ≈ 29 s, where integrating in SI units with absolute tolerances failed."""
     p, u0, t_set, _ = _rescaled(1.0, 2200.0, 9.81)
     assert 25 < analytic.linear_period(u0, t_set, p) < 35
-    for integrator in ("rk", "cvodes"):
+    for integrator in hybrid.INTEGRATORS:
         fp = hybrid.fixed_point(u0, t_set, p, "linear", integrator=integrator)
         assert abs(fp.multiplier - analytic.qbar(u0, t_set, p)) < 2e-11
 

@@ -236,8 +236,13 @@ static int gait_chunk(const void *job, size_t begin, size_t end) {
   size_t j;
   int failed = 0;
   for (j = begin; j < end; ++j) {
-    int status = gait_point(b->p, b->model, b->u0[j], b->t_set[j], b->gait + RIMLESS_GAIT_N * j);
-    if (status != RIMLESS_OK) ++failed;
+    double *row = b->gait + RIMLESS_GAIT_N * j;
+    int status = gait_point(b->p, b->model, b->u0[j], b->t_set[j], row);
+    /* As every batch of rimless.h: NaN where there is no gait (the scalar call keeps the numbers). */
+    if (status != RIMLESS_OK) {
+      fill_nan(row);
+      ++failed;
+    }
     if (b->status != NULL) b->status[j] = status;
   }
   return failed;

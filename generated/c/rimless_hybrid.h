@@ -80,7 +80,7 @@ int rimless_hybrid_gait_guess(const rimless_params *p, rimless_model model, doub
                               double thd_plus_guess, double *gait);
 
 /* rimless_hybrid_gait at n points (u0[j], t_set[j]): gait is n x RIMLESS_GAIT_N, row j for point
-   j, status[j] its status (status may be NULL). Returns the number of points whose status is not
+   j (all NaN where the status is not 0), status[j] its status (status may be NULL). Returns the number of points whose status is not
    0, or -RIMLESS_ERR_NULL_POINTER / -RIMLESS_ERR_OVERLAPPING_BUFFERS (nothing written). */
 int rimless_hybrid_gait_batch(const rimless_params *p, rimless_model model, const double *u0, const double *t_set,
                               size_t n, double *gait, int *status);

@@ -105,6 +105,7 @@ GAIT_FIELDS: tuple[str, ...] = tuple(_HYBRID["gait_fields"])
 # MAX_STEP_ANGLE). A scalar call asks CVODES there; an array call reports the code.
 UNDECIDED = ("NO_FIXED_POINT", "STEP_TOO_LONG", "NONFINITE_RESULT")
 _STATUS_NAMES = {0: "OK", **{s["code"]: s["name"] for s in _library.manifest()["statuses"]}}
+_STATUS_MESSAGES = {0: "ok", **{s["code"]: s["message"] for s in _library.manifest()["statuses"]}}
 _UNDECIDED_CODES = frozenset(code for code, name in _STATUS_NAMES.items() if name in UNDECIDED)
 _DOUBLE_P = ctypes.POINTER(ctypes.c_double)
 _INT_P = ctypes.POINTER(ctypes.c_int)
@@ -190,7 +191,12 @@ def _solve(u0: Any, t_set: Any, params: Params | None, model: str, guess: float 
         if status not in _UNDECIDED_CODES:
             # A check failed at the gait the route converged to: the same condition, at the same
             # gait, as the CVODES route would find.
-            raise fail(_STATUS_NAMES.get(status, "UNKNOWN"), "the gait fails this condition", u0, t_set, params, model)
+            fields = dict(zip(GAIT_FIELDS, gait))
+            raise fail(_STATUS_NAMES.get(status, "UNKNOWN"),
+                       f"{_STATUS_MESSAGES.get(status, 'unknown status')} (generated route, at the gait "
+                       f"thd_plus={fields['thd_plus']:.6g} rad/s: normal reaction >= {fields['min_normal_reaction']:.3g} N, "
+                       f"energy margin {fields['energy_margin']:.3g} rad^2/s^2, settling margin "
+                       f"{fields['settling_margin']:.3g} rad)", u0, t_set, params, model)
     try:
         v0 = _initial_guess(u0, t_set, params, model) if guess is None else real("guess", guess)
         return _fixed_point_cvodes(u0, t_set, params, model, v0, retry=guess is None)

@@ -47,8 +47,14 @@ int main(void) {
     for (k = 0; k < 6; ++k) {
       int s = rimless_hybrid_gait(&p, (rimless_model)m, u0[k], t_set[k], gait);
       printf(" %d", status[k]);
-      /* NaN rows compare by bits too: both are the same NAN fill. */
-      if (s != status[k] || !same_bits(gait, rows + RIMLESS_GAIT_N * k, RIMLESS_GAIT_N)) ++mismatches;
+      /* A gait by bits; a failed point is an all-NaN row of the batch (the scalar call keeps
+         its numbers, so that a caller sees which check failed). */
+      if (s != status[k]) ++mismatches;
+      if (s == RIMLESS_OK && !same_bits(gait, rows + RIMLESS_GAIT_N * k, RIMLESS_GAIT_N)) ++mismatches;
+      if (s != RIMLESS_OK) {
+        int c;
+        for (c = 0; c < RIMLESS_GAIT_N; ++c) mismatches += !isnan(rows[RIMLESS_GAIT_N * k + c]);
+      }
     }
     printf("\n");
   }
