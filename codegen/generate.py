@@ -19,7 +19,7 @@ import casadi as ca
 import numpy as np
 import jinja2
 
-from codegen.hybrid import (GAIT_FIELDS, MAX_PIECE_ANGLE, MAX_STEP_ANGLE, MAX_TORQUE_ANGLE, PIECE_COUNTS,
+from codegen.hybrid import (FALLBACK_STARTS, GAIT_FIELDS, MAX_PIECE_ANGLE, MAX_STEP_ANGLE, MAX_TORQUE_ANGLE, PIECE_COUNTS,
                             RESIDUAL_TOLERANCE, TAYLOR_ORDER, gait_function, omega_function)
 from codegen.spec import (ANALYTIC, DYNAMICS, HYBRID_MODELS, INPUT_UNITS, PARAMETER_NAMES, PARAMETERS, VALUE_UNITS,
                           FunctionSpec)
@@ -310,6 +310,7 @@ def generate(output_dir: Path, derived_path: Path = ROOT / "generated" / "derive
               "gait_field_units": [unit for _, unit, _ in GAIT_FIELDS],
               "residual_tolerance": RESIDUAL_TOLERANCE, "max_step_angle": MAX_STEP_ANGLE,
               "max_torque_angle": MAX_TORQUE_ANGLE, "taylor_order": TAYLOR_ORDER,
+              "fallback_starts": list(FALLBACK_STARTS),
               "exported": {f.name(): {"inputs": f.name_in(), "outputs": f.name_out()} for f in exported_routes},
               "work_size": {f.name(): [int(n) for n in (f.sz_arg(), f.sz_res(), f.sz_iw(), f.sz_w())]
                             for f in hybrid_functions}}

@@ -48,7 +48,13 @@ BARRIER_NEWTON_STEPS = 6       # Newton steps on dV/dθ = 0 for the potential's 
 # a gait that barely passes the potential barrier has a long step. Steps longer than this,
 # ω (T_set + τ), give RIMLESS_ERR_STEP_TOO_LONG.
 MAX_STEP_ANGLE = 8.0
-NEWTON_OPTIONS = {"abstol": 1e-13, "abstolStep": 1e-15, "max_iter": 30, "error_on_fail": False}
+# From the closed-form linear start Newton converges in 3 to 5 iterations; 15 bounds the cost of a
+# point without a gait.
+NEWTON_OPTIONS = {"abstol": 1e-13, "abstolStep": 1e-15, "max_iter": 15, "error_on_fail": False}
+# Where Newton finds no gait from the linear start (or that start does not exist), the nonlinear
+# route tries again from these post-impact speeds, in units of ω (gaits of the paper's walker run
+# at 0.3 to 0.6 ω; the random walkers of `make verify` at 0.1 to 1).
+FALLBACK_STARTS = (0.4, 0.2, 0.8)
 # Newton steps on dN/dθ = 0 from the middle of the passive phase (each clamped into it).
 FLIGHT_NEWTON_STEPS = 8
 # Newton has converged when the residual is at most this, relative to max(1, thd_plus).

@@ -51,37 +51,78 @@ def check_linear_model() -> list[dict]:
 
 
 def check_integrators_agree() -> list[dict]:
-    """The generated RK route against the CVODES route, nonlinear model, over the Fig. 5/6 ranges."""
-    worst_q = worst_v = 0.0
-    pts = linear_grid() + [(1.5, 0.15), (-0.5, 0.3)]
-    took_rk = eligible = 0
-    omega = rimless.Params().omega
-    for u, t in pts:
-        fast, reference = (hybrid.fixed_point(u, t, model="nonlinear", integrator=i) for i in ("rk", "cvodes"))
-        took_rk += fast.integrator == "rk"
-        eligible += omega * analytic.linear_period(u, t) <= hybrid.RK_MAX_STEP_ANGLE
-        worst_q = max(worst_q, abs(fast.multiplier - reference.multiplier))
-        worst_v = max(worst_v, abs(fast.thd_plus - reference.thd_plus), abs(fast.period - reference.period))
-    # Random parameter sets: the generated route's domain rule (ωT* ≤ RK_MAX_STEP_ANGLE) holds
-    # its error below the tolerance away from the paper's parameters too.
-    random_rk = 0
-    for p, u, t in random_cases(60, seed=7):
-        try:
-            reference = hybrid.fixed_point(u, t, p, "nonlinear", integrator="cvodes")
-        except rimless.GaitError:
-            continue
-        fast = hybrid.fixed_point(u, t, p, "nonlinear")
-        random_rk += fast.integrator == "rk"
-        worst_q = max(worst_q, abs(fast.multiplier - reference.multiplier))
-        worst_v = max(worst_v, abs(fast.thd_plus - reference.thd_plus), abs(fast.period - reference.period))
-    n = (f"{len(pts)} points (u0, T_set) and 60 random parameter sets, nonlinear model; "
-         f"{took_rk} and {random_rk} took the generated route")
-    return [record("nonlinear Floquet multiplier: generated RK vs CVODES", worst_q, 1e-10, n),
-            record("nonlinear fixed point and period: generated RK vs CVODES", worst_v, 1e-10, n),
-            # Steps longer than RK_MAX_STEP_ANGLE/ω go to CVODES by design; every other point must
-            # be served by the generated route, or it is silently slow.
-            record("points with omega T* <= RK_MAX_STEP_ANGLE that took the generated route", took_rk, eligible,
-                   f"{eligible} of {len(pts)} points are short enough", higher_is_better=True)]
+    """The generated fast route against the CVODES route, both models, over the Fig. 5/6 ranges and
+    random walkers: the gait, the multiplier, the period, and the verdict where there is no gait."""
+    out = []
+    paper_points = linear_grid() + [(1.5, 0.15), (-0.5, 0.3), (-2.0, 0.15), (1.0, 0.7), (3.8, 0.29)]
+    cases = [(rimless.Params(), u, t) for u, t in paper_points] + random_cases(60, seed=7)
+    for model in hybrid.MODELS:
+        worst_q = worst_v = worst_T = 0.0
+        decided = gaits = verdicts = same_verdicts = 0
+        for p, u, t in cases:
+            # The array form's verdict (one batch call): what the atlas and any grid scan see.
+            code = int(hybrid.status(np.array([u]), np.array([t]), p, model)[0])
+            try:
+                reference = hybrid.fixed_point(u, t, p, model, integrator="cvodes")
+            except rimless.GaitError as exc:
+                reason = hybrid.check(u, t, p, model)
+                if reason in hybrid.UNDECIDED:
+                    continue
+                decided += 1
+                verdicts += 1
+                # (Where no linear step completes from any velocity, the closed form's conditions
+                # and the walk's bound an empty range and either may be met first: see
+                # _completes_a_step.)
+                same_verdicts += (reason in (exc.reason, _step_verdict(u, t, p, model))
+                                  or (model == "linear" and not _completes_a_step(p, u, t)))
+                continue
+            if code != 0:
+                continue   # undecided by the fast route, or a check on the edge (counted below)
+            decided += 1
+            gaits += 1
+            fast = hybrid.fixed_point(np.array(u), np.array(t), p, model)
+            worst_q = max(worst_q, abs(float(fast.multiplier) - reference.multiplier))
+            worst_v = max(worst_v, abs(float(fast.thd_plus) - reference.thd_plus))
+            worst_T = max(worst_T, abs(float(fast.period) - reference.period))
+        n = (f"{len(paper_points)} points (u0, T_set) on the paper's walker and 60 random walkers, {model} model; "
+             f"{gaits} gaits and {verdicts} failures decided by the fast route")
+        if model == "linear":
+            # CVODES is the less accurate of the two here: (47) is the linear model's exact multiplier.
+            n += f"; the fast route vs (47): {_linear_closed_form_gap(cases):.2g}"
+        out += [record(f"{model} Floquet multiplier: generated fast route vs CVODES", worst_q,
+                       1e-11 if model == "nonlinear" else 2e-11, n),
+                record(f"{model} fixed point: generated fast route vs CVODES", worst_v, 1e-11, n),
+                record(f"{model} step period: generated fast route vs CVODES", worst_T, 1e-11, n),
+                record(f"{model} failure verdicts: the fast route names CVODES's reason", verdicts - same_verdicts, 0,
+                       f"{same_verdicts} of {verdicts} decided failures named alike, by CVODES's fixed-point "
+                       f"search or by its `step` at the gait the fast route found"),
+                # Every point is decided by the fast route but for the few it declines (UNDECIDED):
+                # otherwise a scan is silently slow.
+                record(f"{model} cases the fast route decides", decided, 0.75 * len(cases),
+                       f"{decided} of {len(cases)}", higher_is_better=True)]
+    return out
+
+
+def _step_verdict(u0: float, t_set: float, p: rimless.Params, model: str) -> str:
+    """CVODES's verdict on one step from the fast route's converged gait: where the fast route
+    found a gait that fails a check, `step` at that gait must fail the same check."""
+    status, gait = hybrid.generated_gait(u0, t_set, p, model)
+    if not abs(gait["residual"]) <= 1e-11:
+        return "NO_GAIT_FOUND"
+    try:
+        hybrid.step(gait["thd_plus"], u0, t_set, p, model)
+    except rimless.GaitError as exc:
+        return hybrid.GAIT_REASON.get(exc.reason, exc.reason)
+    return "OK"
+
+
+def _linear_closed_form_gap(cases) -> float:
+    """The largest |fast route − (47)| over the cases where both give a gait (linear model)."""
+    gap = 0.0
+    for p, u, t in cases:
+        if hybrid.check(u, t, p, "linear") == "OK" and analytic.check(u, t, p) == "OK":
+            gap = max(gap, abs(hybrid.floquet_qbar(u, t, p, "linear") - analytic.qbar(u, t, p)))
+    return gap
 
 
 @functools.cache

@@ -50,6 +50,18 @@ static void fill_nan(double *gait) {
   for (k = 0; k < RIMLESS_GAIT_N; ++k) gait[k] = NAN;
 }
 
+static double omega_of(const double *parameters) {
+  const casadi_real *arg[rimless_hybrid_omega_SZ_ARG + 1];
+  casadi_real *res[rimless_hybrid_omega_SZ_RES + 1];
+  casadi_int iw[rimless_hybrid_omega_SZ_IW + 1];
+  casadi_real w[rimless_hybrid_omega_SZ_W + 1];
+  double omega;
+  arg[0] = parameters;
+  res[0] = &omega;
+  rimless_hybrid_omega(arg, res, iw, w, 0);
+  return omega;
+}
+
 /* The route from v_guess, with every check; gait is NaN where the route did not run. */
 static int gait_from(const rimless_params *p, int model, double u0, double t_set, double v_guess, double *gait) {
   double parameters[RIMLESS_N_PARAMETERS], omega, torque_angle;
@@ -61,16 +73,8 @@ static int gait_from(const rimless_params *p, int model, double u0, double t_set
   parameters[2] = p->g;
   parameters[3] = p->alpha;
   parameters[4] = p->phi;
-  {
-    /* The fewest Taylor pieces of at most omega h = RIMLESS_HYBRID_MAX_PIECE_ANGLE. */
-    const casadi_real *arg[rimless_hybrid_omega_SZ_ARG + 1];
-    casadi_real *res[rimless_hybrid_omega_SZ_RES + 1];
-    casadi_int iw[rimless_hybrid_omega_SZ_IW + 1];
-    casadi_real w[rimless_hybrid_omega_SZ_W + 1];
-    arg[0] = parameters;
-    res[0] = &omega;
-    rimless_hybrid_omega(arg, res, iw, w, 0);
-  }
+  /* The fewest Taylor pieces of at most omega h = RIMLESS_HYBRID_MAX_PIECE_ANGLE. */
+  omega = omega_of(parameters);
   torque_angle = omega * t_set;
   if (torque_angle <= 1 * RIMLESS_HYBRID_MAX_PIECE_ANGLE) {
     route = 0;
@@ -205,8 +209,26 @@ static int gait_point(const rimless_params *p, int model, double u0, double t_se
   if (model < 0 || model > 1) return RIMLESS_ERR_UNKNOWN_MODEL;
   if (!isfinite(u0) || !isfinite(t_set) || !params_finite(p)) return RIMLESS_ERR_NONFINITE_INPUT;
   status = rimless_steady_post_impact_velocity(p, u0, t_set, &v_guess);
-  if (status != RIMLESS_OK) return model == RIMLESS_MODEL_LINEAR ? status : RIMLESS_ERR_NO_FIXED_POINT;
-  return gait_from(p, model, u0, t_set, v_guess, gait);
+  if (status != RIMLESS_OK && model == RIMLESS_MODEL_LINEAR) return status;
+  status = status == RIMLESS_OK ? gait_from(p, model, u0, t_set, v_guess, gait) : RIMLESS_ERR_NO_FIXED_POINT;
+  if (status == RIMLESS_ERR_NO_FIXED_POINT && model == RIMLESS_MODEL_NONLINEAR) {
+    /* No gait from the linear start (or none to start from): Newton again from a few fixed
+       speeds, in units of omega, that span the gaits' range. */
+    static const double starts[] = { 0.4, 0.2, 0.8 };
+    double parameters[RIMLESS_N_PARAMETERS];
+    double omega;
+    size_t k;
+    parameters[0] = p->M;
+    parameters[1] = p->l;
+    parameters[2] = p->g;
+    parameters[3] = p->alpha;
+    parameters[4] = p->phi;
+    omega = omega_of(parameters);
+    for (k = 0; k < sizeof starts / sizeof starts[0] && status == RIMLESS_ERR_NO_FIXED_POINT; ++k) {
+      status = gait_from(p, model, u0, t_set, starts[k] * omega, gait);
+    }
+  }
+  return status;
 }
 
 int rimless_hybrid_gait(const rimless_params *p, rimless_model model, double u0, double t_set, double *gait) {

@@ -68,9 +68,10 @@ typedef enum {
 #define RIMLESS_HYBRID_MAX_STEP_ANGLE 8.0
 
 /* The steady gait of `model` at (u0 [N m], t_set [s]) and its acceptance status, Newton started
-   from the closed-form linear gait (rimless_steady_post_impact_velocity); where that gait does
-   not exist, its status for the linearised model (whose exact gait it is) and
-   RIMLESS_ERR_NO_FIXED_POINT for the nonlinear one. Returns 0 or the status of rimless_hybrid_check_gait;
+   from the closed-form linear gait (rimless_steady_post_impact_velocity). Where that gait does
+   not exist, its status is the linearised model's (whose exact gait it is); the nonlinear model
+   then, or where Newton finds no gait, tries again from post-impact speeds
+   0.4, 0.2, 0.8 omega, and returns RIMLESS_ERR_NO_FIXED_POINT if none converges. Returns 0 or the status of rimless_hybrid_check_gait;
    gait[RIMLESS_GAIT_N] is filled either way (NaN where nothing was computed), so that a caller
    can see which check failed. */
 int rimless_hybrid_gait(const rimless_params *p, rimless_model model, double u0, double t_set, double *gait);

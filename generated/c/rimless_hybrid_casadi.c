@@ -1592,7 +1592,7 @@ static int casadi_f1(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   m.lin_beta = w+7;
   /* Get the initial guess */
   casadi_copy(arg[0], 1, m.x);
-  for (iter=0; iter<30; ++iter) {
+  for (iter=0; iter<15; ++iter) {
     /* (re)calculate f and J */
     arg[2] = m.x;
     arg[3] = arg[1];
@@ -7522,7 +7522,7 @@ static int casadi_f5(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   m.lin_beta = w+7;
   /* Get the initial guess */
   casadi_copy(arg[0], 1, m.x);
-  for (iter=0; iter<30; ++iter) {
+  for (iter=0; iter<15; ++iter) {
     /* (re)calculate f and J */
     arg[2] = m.x;
     arg[3] = arg[1];
@@ -18203,7 +18203,7 @@ static int casadi_f9(const casadi_real** arg, casadi_real** res, casadi_int* iw,
   m.lin_beta = w+7;
   /* Get the initial guess */
   casadi_copy(arg[0], 1, m.x);
-  for (iter=0; iter<30; ++iter) {
+  for (iter=0; iter<15; ++iter) {
     /* (re)calculate f and J */
     arg[2] = m.x;
     arg[3] = arg[1];
@@ -38386,7 +38386,7 @@ static int casadi_f13(const casadi_real** arg, casadi_real** res, casadi_int* iw
   m.lin_beta = w+7;
   /* Get the initial guess */
   casadi_copy(arg[0], 1, m.x);
-  for (iter=0; iter<30; ++iter) {
+  for (iter=0; iter<15; ++iter) {
     /* (re)calculate f and J */
     arg[2] = m.x;
     arg[3] = arg[1];
@@ -58046,7 +58046,7 @@ static int casadi_f17(const casadi_real** arg, casadi_real** res, casadi_int* iw
   m.lin_beta = w+7;
   /* Get the initial guess */
   casadi_copy(arg[0], 1, m.x);
-  for (iter=0; iter<30; ++iter) {
+  for (iter=0; iter<15; ++iter) {
     /* (re)calculate f and J */
     arg[2] = m.x;
     arg[3] = arg[1];
@@ -60315,7 +60315,7 @@ static int casadi_f21(const casadi_real** arg, casadi_real** res, casadi_int* iw
   m.lin_beta = w+7;
   /* Get the initial guess */
   casadi_copy(arg[0], 1, m.x);
-  for (iter=0; iter<30; ++iter) {
+  for (iter=0; iter<15; ++iter) {
     /* (re)calculate f and J */
     arg[2] = m.x;
     arg[3] = arg[1];
@@ -63247,7 +63247,7 @@ static int casadi_f25(const casadi_real** arg, casadi_real** res, casadi_int* iw
   m.lin_beta = w+7;
   /* Get the initial guess */
   casadi_copy(arg[0], 1, m.x);
-  for (iter=0; iter<30; ++iter) {
+  for (iter=0; iter<15; ++iter) {
     /* (re)calculate f and J */
     arg[2] = m.x;
     arg[3] = arg[1];
@@ -67505,7 +67505,7 @@ static int casadi_f29(const casadi_real** arg, casadi_real** res, casadi_int* iw
   m.lin_beta = w+7;
   /* Get the initial guess */
   casadi_copy(arg[0], 1, m.x);
-  for (iter=0; iter<30; ++iter) {
+  for (iter=0; iter<15; ++iter) {
     /* (re)calculate f and J */
     arg[2] = m.x;
     arg[3] = arg[1];
