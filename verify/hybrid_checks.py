@@ -70,11 +70,10 @@ def check_integrators_agree() -> list[dict]:
                     continue
                 decided += 1
                 verdicts += 1
-                # (Where no linear step completes from any velocity, the closed form's conditions
-                # and the walk's bound an empty range and either may be met first: see
-                # _completes_a_step.)
+                # (The linear model's verdict without a gait is its closed form's, which
+                # check_consistency holds to the simulation's by category.)
                 same_verdicts += (reason in (exc.reason, _step_verdict(u, t, p, model))
-                                  or (model == "linear" and not _completes_a_step(p, u, t)))
+                                  or (model == "linear" and category(reason) == category(exc.reason)))
                 continue
             if code != 0:
                 continue   # undecided by the fast route, or a check on the edge (counted below)
