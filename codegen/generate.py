@@ -16,13 +16,31 @@ import tomllib
 from pathlib import Path
 
 import casadi as ca
-import numpy as np
 import jinja2
+import numpy as np
 
-from codegen.hybrid import (FALLBACK_STARTS, GAIT_FIELDS, MAX_PIECE_ANGLE, MAX_STEP_ANGLE, MAX_TORQUE_ANGLE, PIECE_COUNTS,
-                            RESIDUAL_TOLERANCE, TAYLOR_ORDER, gait_function, omega_function)
-from codegen.spec import (ANALYTIC, DYNAMICS, HYBRID_MODELS, INPUT_UNITS, PARAMETER_NAMES, PARAMETERS, VALUE_UNITS,
-                          FunctionSpec)
+from codegen.hybrid import (
+    FALLBACK_STARTS,
+    GAIT_FIELDS,
+    MAX_PIECE_ANGLE,
+    MAX_STEP_ANGLE,
+    MAX_TORQUE_ANGLE,
+    PIECE_COUNTS,
+    RESIDUAL_TOLERANCE,
+    TAYLOR_ORDER,
+    gait_function,
+    omega_function,
+)
+from codegen.spec import (
+    ANALYTIC,
+    DYNAMICS,
+    HYBRID_MODELS,
+    INPUT_UNITS,
+    PARAMETER_NAMES,
+    PARAMETERS,
+    VALUE_UNITS,
+    FunctionSpec,
+)
 from codegen.translate import Hoister, translate
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -275,7 +293,7 @@ def generate(output_dir: Path, derived_path: Path = ROOT / "generated" / "derive
     # The fast route as one CasADi Function of (u0, t_set, p), started from the derivation's own
     # linear gait, for graphs that embed it (nlpsol): the generated C's gait, with the guess inside.
     guess_spec = next(spec for spec in ANALYTIC if spec.name == "steady_post_impact_velocity")
-    guess_function = dict((spec.name, f) for spec, f in functions)[guess_spec.name]
+    guess_function = {spec.name: f for spec, f in functions}[guess_spec.name]
     u0_mx, t_set_mx, p_mx = ca.MX.sym("u0"), ca.MX.sym("t_set"), ca.MX.sym("p", len(PARAMETER_NAMES))
     guess_value, guess_status = guess_function(*ca.vertsplit(p_mx), u0_mx, t_set_mx)
     guess_value = ca.if_else(guess_status == 0, guess_value, np.nan)

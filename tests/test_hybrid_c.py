@@ -14,7 +14,7 @@ def _run(root, tmp_path, flags: tuple[str, ...]) -> dict[str, str]:
     sources = sorted(str(s) for s in (root / "generated" / "c").glob("*.c"))
     subprocess.run(["gcc", *STRICT, *flags, "-pthread", "-I", str(root / "generated" / "c"), "-o", str(exe),
                     str(root / "tests" / "c" / "hybrid_driver.c"), *sources, "-lm"], check=True)
-    proc = subprocess.run([str(exe)], capture_output=True, text=True)
+    proc = subprocess.run([str(exe)], capture_output=True, text=True, check=False)
     assert proc.returncode == 0, proc.stderr
     assert "runtime error" not in proc.stderr and "Sanitizer" not in proc.stderr, proc.stderr
     return {"stdout": proc.stdout}

@@ -105,7 +105,7 @@ def check_integrators_agree() -> list[dict]:
 def _step_verdict(u0: float, t_set: float, p: rimless.Params, model: str) -> str:
     """CVODES's verdict on one step from the fast route's converged gait: where the fast route
     found a gait that fails a check, `step` at that gait must fail the same check."""
-    status, gait = hybrid.generated_gait(u0, t_set, p, model)
+    _, gait = hybrid.generated_gait(u0, t_set, p, model)
     if not abs(gait["residual"]) <= 1e-11:
         return "NO_GAIT_FOUND"
     try:

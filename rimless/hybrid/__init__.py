@@ -57,7 +57,33 @@ from rimless.hybrid._flow import (
 )
 from rimless.hybrid._step import GAIT_REASON, Simulation, Step, simulate, step, step_map
 
-__all__ = ["BASIN_SEARCH_FACTOR", "BASIN_SEARCH_STEPS", "BASIN_UNSTABLE_GRID", "BASIN_XTOL", "DENSE_SAMPLES",
-           "GAIT_REASON", "INTEGRATORS", "INTEGRATOR_OPTIONS", "MODELS", "PASSIVE_SAMPLES", "GAIT_FIELDS", "UNDECIDED",
-           "ROOTFINDER_OPTIONS", "TORQUE_SAMPLES", "FixedPoint", "Simulation", "Step", "basin", "check", "deadbeat_u0",
-           "fixed_point", "floquet_qbar", "generated_gait", "paper_qbar", "simulate", "status", "step", "step_map"]
+__all__ = [
+                                      "BASIN_SEARCH_FACTOR",
+                                      "BASIN_SEARCH_STEPS",
+                                      "BASIN_UNSTABLE_GRID",
+                                      "BASIN_XTOL",
+                                      "DENSE_SAMPLES",
+                                      "GAIT_FIELDS",
+                                      "GAIT_REASON",
+                                      "INTEGRATORS",
+                                      "INTEGRATOR_OPTIONS",
+                                      "MODELS",
+                                      "PASSIVE_SAMPLES",
+                                      "ROOTFINDER_OPTIONS",
+                                      "TORQUE_SAMPLES",
+                                      "UNDECIDED",
+                                      "FixedPoint",
+                                      "Simulation",
+                                      "Step",
+                                      "basin",
+                                      "check",
+                                      "deadbeat_u0",
+                                      "fixed_point",
+                                      "floquet_qbar",
+                                      "generated_gait",
+                                      "paper_qbar",
+                                      "simulate",
+                                      "status",
+                                      "step",
+                                      "step_map",
+]
