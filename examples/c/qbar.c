@@ -57,9 +57,9 @@ int main(int argc, char **argv) {
   printf("qbar %.17g\nsteady_velocity %.17g\nlinear_period %.17g\n", qbar, velocity, period);
 
   /* The simulated nonlinear walker: fixed point and Floquet multiplier, every check applied. */
-  status = rimless_hybrid_fixed_point(&p, RIMLESS_MODEL_NONLINEAR, u0, t_set, NULL, gait);
+  status = rimless_hybrid_gait(&p, RIMLESS_MODEL_NONLINEAR, u0, t_set, gait);
   if (report("nonlinear gait", status)) return 1;
   printf("floquet_nonlinear %.17g\nperiod_nonlinear %.17g\n", gait[RIMLESS_GAIT_MULTIPLIER],
-         t_set + gait[RIMLESS_GAIT_TAU]);
+         gait[RIMLESS_GAIT_PERIOD]);
   return 0;
 }

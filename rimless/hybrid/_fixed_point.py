@@ -145,9 +145,10 @@ def fixed_point(u0: ArrayLike, t_set: ArrayLike, params: Params | None = None, m
     model : {"nonlinear", "linear"}
         The stance dynamics: (13), or its linearisation (14).
     guess : float, optional
-        θ̇⁺ to start Newton from [rad/s] (default: the analytic linear gait, else a scan); scalar calls only.
+        θ̇⁺ to start Newton from [rad/s] (default: the analytic linear gait, else a scan); scalar
+        inputs only.
     integrator : {"generated", "cvodes"}
-        The route (see above); array calls take "generated".
+        The route (see above); "cvodes" takes scalar inputs only.
 
     Returns
     -------
@@ -174,9 +175,10 @@ def _solve(u0: Any, t_set: Any, params: Params | None, model: str, guess: float 
     if integrator not in INTEGRATORS:
         raise ValueError(f"integrator must be one of {INTEGRATORS}, got {integrator!r}")
     params = resolve_params(params)
-    if not (type(u0) is float and type(t_set) is float) and (_is_array(u0) or _is_array(t_set)):
-        if integrator != "generated" or guess is not None:
-            raise ValueError("array inputs take the generated route, without a guess")
+    # Arrays take the generated route (one batch call); with a guess or integrator="cvodes" the
+    # inputs must be scalars, and `real` refuses anything else by the one rule.
+    if (integrator == "generated" and guess is None and not (type(u0) is float and type(t_set) is float)
+            and (_is_array(u0) or _is_array(t_set))):
         gait, _ = _gait_batch(u0, t_set, params, model)
         return FixedPoint(gait["thd_minus"], gait["thd_plus"], gait["period"], gait["multiplier"], "generated")
     u0, t_set = validate_inputs(u0, t_set)
