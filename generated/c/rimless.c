@@ -152,10 +152,14 @@ static int overlaps(const void *a, size_t a_bytes, const void *b, size_t b_bytes
   return a_bytes > 0 && b_bytes > 0 && a0 < b0 + b_bytes && b0 < a0 + a_bytes;
 }
 
-/* The threads a batch of n points runs on. */
-static size_t batch_thread_count(size_t n) {
+/* The threads a batch of n points runs on, each given at least min_points of them. */
+static size_t batch_thread_count_for(size_t n, size_t min_points) {
   size_t count = (size_t)rimless_get_num_threads();
-  return count < n / RIMLESS_MIN_POINTS_PER_THREAD ? count : n / RIMLESS_MIN_POINTS_PER_THREAD;
+  return count < n / min_points ? count : n / min_points;
+}
+
+static size_t batch_thread_count(size_t n) {
+  return batch_thread_count_for(n, RIMLESS_MIN_POINTS_PER_THREAD);
 }
 
 /* Write one byte per page of a fresh output buffer from the calling thread, before the threads
@@ -177,12 +181,12 @@ static void first_touch(void *buffer, size_t bytes) {
 /* Run job over [0, n) on batch_thread_count(n) threads, the caller's among them. A thread that
    cannot be started leaves its chunk to the caller, so the result never depends on whether
    threads were available. */
-static int run_batch(int (*run)(const void *, size_t, size_t), const void *job, size_t n) {
+static int run_batch_for(int (*run)(const void *, size_t, size_t), const void *job, size_t n, size_t min_points) {
 #ifndef RIMLESS_NO_THREADS
   batch_chunk chunks[RIMLESS_MAX_THREADS];
   pthread_t threads[RIMLESS_MAX_THREADS];
   int started[RIMLESS_MAX_THREADS];
-  size_t t, count = batch_thread_count(n);
+  size_t t, count = batch_thread_count_for(n, min_points);
   int failed = 0;
   if (count <= 1) return run(job, 0, n);
   for (t = 0; t < count; ++t) {
@@ -202,8 +206,13 @@ static int run_batch(int (*run)(const void *, size_t, size_t), const void *job, 
   }
   return failed;
 #else
+  (void)min_points;
   return run(job, 0, n);
 #endif
+}
+
+static int run_batch(int (*run)(const void *, size_t, size_t), const void *job, size_t n) {
+  return run_batch_for(run, job, n, RIMLESS_MIN_POINTS_PER_THREAD);
 }
 
 /* One evaluation with caller-provided work arrays, shared by the scalar and batch forms. */
@@ -3283,12 +3292,15 @@ int rimless_qbar_nonlinear_batch(const rimless_params *p, const double *u0, cons
 #else
 #define RIMLESS_INTERNAL
 #endif
-RIMLESS_INTERNAL int rimless_internal_run_batch(int (*run)(const void *, size_t, size_t), const void *job, size_t n);
+RIMLESS_INTERNAL int rimless_internal_run_batch(int (*run)(const void *, size_t, size_t), const void *job, size_t n,
+                                                size_t min_points);
 RIMLESS_INTERNAL int rimless_internal_overlaps(const void *a, size_t a_bytes, const void *b, size_t b_bytes);
-RIMLESS_INTERNAL void rimless_internal_first_touch(void *buffer, size_t bytes, size_t n);
+RIMLESS_INTERNAL void rimless_internal_first_touch(void *buffer, size_t bytes, size_t n, size_t min_points);
 
-int rimless_internal_run_batch(int (*run)(const void *, size_t, size_t), const void *job, size_t n) {
-  return run_batch(run, job, n);
+/* A batch whose points cost more than the analytic ones' may start threads at fewer points. */
+int rimless_internal_run_batch(int (*run)(const void *, size_t, size_t), const void *job, size_t n,
+                               size_t min_points) {
+  return run_batch_for(run, job, n, min_points);
 }
 
 int rimless_internal_overlaps(const void *a, size_t a_bytes, const void *b, size_t b_bytes) {
@@ -3296,6 +3308,6 @@ int rimless_internal_overlaps(const void *a, size_t a_bytes, const void *b, size
 }
 
 /* First touch of a batch's output, where the batch of n points runs on more than one thread. */
-void rimless_internal_first_touch(void *buffer, size_t bytes, size_t n) {
-  if (batch_thread_count(n) > 1) first_touch(buffer, bytes);
+void rimless_internal_first_touch(void *buffer, size_t bytes, size_t n, size_t min_points) {
+  if (batch_thread_count_for(n, min_points) > 1) first_touch(buffer, bytes);
 }

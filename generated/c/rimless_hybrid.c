@@ -13,9 +13,14 @@
 #else
 #define RIMLESS_INTERNAL
 #endif
-RIMLESS_INTERNAL int rimless_internal_run_batch(int (*run)(const void *, size_t, size_t), const void *job, size_t n);
+RIMLESS_INTERNAL int rimless_internal_run_batch(int (*run)(const void *, size_t, size_t), const void *job, size_t n,
+                                                size_t min_points);
 RIMLESS_INTERNAL int rimless_internal_overlaps(const void *a, size_t a_bytes, const void *b, size_t b_bytes);
-RIMLESS_INTERNAL void rimless_internal_first_touch(void *buffer, size_t bytes, size_t n);
+RIMLESS_INTERNAL void rimless_internal_first_touch(void *buffer, size_t bytes, size_t n, size_t min_points);
+
+/* A gait costs microseconds, a thousand times an analytic point: a thread pays for itself from a
+   few hundred gaits (starting one costs tens of microseconds). */
+#define RIMLESS_HYBRID_MIN_POINTS_PER_THREAD 256
 
 int rimless_hybrid_check_gait(int model, const double *gait) {
   int k;
@@ -289,7 +294,7 @@ int rimless_hybrid_gait_batch(const rimless_params *p, rimless_model model, cons
   job.t_set = t_set;
   job.gait = gait;
   job.status = status;
-  rimless_internal_first_touch(gait, gait_bytes, n);
-  if (status != NULL) rimless_internal_first_touch(status, n * sizeof(int), n);
-  return rimless_internal_run_batch(gait_chunk, &job, n);
+  rimless_internal_first_touch(gait, gait_bytes, n, RIMLESS_HYBRID_MIN_POINTS_PER_THREAD);
+  if (status != NULL) rimless_internal_first_touch(status, n * sizeof(int), n, RIMLESS_HYBRID_MIN_POINTS_PER_THREAD);
+  return rimless_internal_run_batch(gait_chunk, &job, n, RIMLESS_HYBRID_MIN_POINTS_PER_THREAD);
 }

@@ -7,8 +7,8 @@
 
 #include "rimless_hybrid.h"
 
-/* Two chunks of RIMLESS_MIN_POINTS_PER_THREAD (16384) and a remainder. */
-#define BIG (2 * 16384 + 5)
+/* Three threads' chunks of at least RIMLESS_HYBRID_MIN_POINTS_PER_THREAD (256) points, uneven. */
+#define BIG (3 * 997 + 5)
 
 static double big_u0[BIG], big_t_set[BIG], serial[RIMLESS_GAIT_N * BIG], threaded[RIMLESS_GAIT_N * BIG];
 static int serial_status[BIG], threaded_status[BIG];
