@@ -17,7 +17,7 @@ The fast route (issue #13): the fixed point is sought in θ̇⁺ = v alone.
     near-singularity of a gait that barely passes the barrier (see passive_duration);
   * flight: the slope-normal reaction N(θ) along the passive phase, from normal_reaction with θ̇²
     from the energy: its minimum over [θ_T, θ⁻] is found by safeguarded Newton on dN/dθ = 0 (AD)
-    and compared with both ends. In the torque phase N is taken at the Taylor pieces' sub-points.
+    from both ends and the middle, and compared with both ends. In the torque phase N is taken at the Taylor pieces' sub-points.
 
 Every output the acceptance check (rimless_hybrid_check_gait) needs comes with the gait vector.
 """
@@ -55,7 +55,7 @@ NEWTON_OPTIONS = {"abstol": 1e-13, "abstolStep": 1e-15, "max_iter": 15, "error_o
 # route tries again from these post-impact speeds, in units of ω (gaits of the paper's walker run
 # at 0.3 to 0.6 ω; the random walkers of `make verify` at 0.1 to 1).
 FALLBACK_STARTS = (0.4, 0.2, 0.8)
-# Newton steps on dN/dθ = 0 from the middle of the passive phase (each clamped into it).
+# Newton steps on dN/dθ = 0 from each end and the middle of the passive phase (each clamped into it).
 FLIGHT_NEWTON_STEPS = 8
 # Newton has converged when the residual is at most this, relative to max(1, thd_plus).
 RESIDUAL_TOLERANCE = 1e-12
@@ -215,10 +215,13 @@ def gait_function(model: str, dynamics: dict[str, ca.Function], pieces: int) -> 
     # One safeguarded Newton step: towards dN/dθ = 0 where N is convex there, clamped into [lo, hi].
     step = ca.if_else(d2n > 0, -dn / d2n, 0)
     newton_step = ca.Function("flight_newton_step", [th, e, ps, lo, hi], [ca.fmin(ca.fmax(th + step, lo), hi)])
-    candidate = (x_end[0] + th_minus) / 2
-    for _ in range(FLIGHT_NEWTON_STEPS):
-        candidate = newton_step(candidate, e_end, p, x_end[0], th_minus)
-    passive_min = ca.fmin(ca.fmin(n_fn(x_end[0], e_end, p), n_fn(th_minus, e_end, p)), n_fn(candidate, e_end, p))
+    # From both ends and the middle, so that an interior minimum near either end is found too.
+    passive_min = ca.fmin(n_fn(x_end[0], e_end, p), n_fn(th_minus, e_end, p))
+    for start in (x_end[0], (x_end[0] + th_minus) / 2, th_minus):
+        candidate = start
+        for _ in range(FLIGHT_NEWTON_STEPS):
+            candidate = newton_step(candidate, e_end, p, x_end[0], th_minus)
+        passive_min = ca.fmin(passive_min, n_fn(candidate, e_end, p))
     torque_reactions = [normal(samples[0, k], samples[1, k], u0, *params) for k in range(samples.size2())]
     min_normal = ca.fmin(ca.mmin(ca.vertcat(*torque_reactions)), passive_min)
 

@@ -6,6 +6,8 @@ import math
 import casadi as ca
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import rimless
 from rimless import analytic, hybrid
@@ -190,3 +192,34 @@ def test_arrays_broadcast_and_agree_with_scalar_calls():
 def test_unknown_integrator_is_refused(bad):
     with pytest.raises(ValueError, match="integrator must be one of"):
         hybrid.fixed_point(1.0, 0.1, integrator=bad)
+
+
+@settings(max_examples=40, deadline=None, derandomize=True)
+@given(st.floats(-1.0, 3.0), st.floats(0.0, 0.4), st.sampled_from(hybrid.MODELS))
+def test_array_point_is_the_scalar_call(u0, t_set, model):
+    """Any point of an array call: the scalar call's bits where it finds a gait, its reason where
+    the fast route decided a failure (UNDECIDED points are where the scalar call asks CVODES)."""
+    q = hybrid.floquet_qbar(np.array([u0, 1.0]), np.array([t_set, 0.1]), model=model)
+    reason = hybrid.check(np.array([u0]), np.array([t_set]), model=model)[0]
+    assert q[1] == hybrid.floquet_qbar(1.0, 0.1, model=model)
+    if reason == "OK":
+        assert hybrid.floquet_qbar(u0, t_set, model=model) == q[0]
+    elif reason not in hybrid.UNDECIDED:
+        assert math.isnan(q[0])
+        with pytest.raises(rimless.GaitError) as err:
+            hybrid.floquet_qbar(u0, t_set, model=model)
+        assert err.value.reason == reason
+
+
+def test_array_calls_from_threads_give_the_serial_bits():
+    """Array calls of the fast route from 4 Python threads at once, each batch on the C library's
+    threads: the serial bits, NaN at the same points."""
+    from concurrent.futures import ThreadPoolExecutor
+    rng = np.random.default_rng(5)
+    batches = [(rng.uniform(-1, 3, 700), rng.uniform(0, 0.3, 700)) for _ in range(8)]
+    serial = [hybrid.floquet_qbar(u, t) for u, t in batches]
+    with ThreadPoolExecutor(4) as pool:
+        threaded = list(pool.map(lambda b: hybrid.floquet_qbar(*b), batches))
+    for a, b in zip(serial, threaded):
+        np.testing.assert_array_equal(a, b)
+    assert all(np.isfinite(a).sum() > 100 for a in serial)
