@@ -17,7 +17,8 @@ The fast route (issue #13): the fixed point is sought in θ̇⁺ = v alone.
     near-singularity of a gait that barely passes the barrier (see passive_duration);
   * flight: the slope-normal reaction N(θ) along the passive phase, from normal_reaction with θ̇²
     from the energy: its minimum over [θ_T, θ⁻] is found by safeguarded Newton on dN/dθ = 0 (AD)
-    from both ends and the middle, and compared with both ends. In the torque phase N is taken at the Taylor pieces' sub-points.
+    from both ends and the middle, and compared with both ends. In the torque phase N (and θ̇,
+    for reversal) is taken at the Taylor pieces' sub-points: sampled, not found.
 
 Every output the acceptance check (rimless_hybrid_check_gait) needs comes with the gait vector.
 """
@@ -30,7 +31,8 @@ from codegen.spec import PARAMETER_NAMES
 
 # Taylor series of order 10 over pieces of at most ω h = MAX_PIECE_ANGLE: against a
 # 400-step Richardson RK4 reference the torque-phase flow of one gait-like state (θ⁺, 1.5 rad/s)
-# is within 7e-14 over ω T_set = 0.31 in two such pieces. The generated C holds one route per
+# is within 7e-14 over ω T_set = 0.31 in two such pieces (and with order 14 in 16 pieces the gait
+# changes by 2e-16: the route's error is CVODES's, in verify/hybrid_checks.py). The generated C holds one route per
 # piece count in PIECE_COUNTS and takes the fewest pieces that keep ω h ≤ MAX_PIECE_ANGLE, so a
 # short torque phase costs little and a long one is as accurate.
 TAYLOR_ORDER = 10
@@ -44,9 +46,10 @@ MAX_TORQUE_ANGLE = MAX_PIECE_ANGLE * PIECE_COUNTS[-1]
 TORQUE_SUBPOINTS = (0.25, 0.5, 0.75)
 QUADRATURE_NODES = 12          # Gauss–Legendre nodes on each side of the potential's top
 BARRIER_NEWTON_STEPS = 6       # Newton steps on dV/dθ = 0 for the potential's top
-# The passive duration is a quadrature of 1/θ̇, which is smooth while θ̇ stays away from zero;
-# a gait that barely passes the potential barrier has a long step. Steps longer than this,
-# ω (T_set + τ), give RIMLESS_ERR_STEP_TOO_LONG.
+# The passive duration is a quadrature of 1/θ̇; a gait that barely passes the potential barrier
+# has a long step, where a plain rule loses digits (3e-9 at ω(T_set + τ) = 3.7) and the sinh
+# variable of passive_duration does not (1.7e-12 from CVODES there, the longest step measured).
+# Steps longer than this, ω (T_set + τ), give RIMLESS_ERR_STEP_TOO_LONG: a guard, not a measured edge.
 MAX_STEP_ANGLE = 8.0
 # From the closed-form linear start Newton converges in 3 to 5 iterations; 15 bounds the cost of a
 # point without a gait.
