@@ -223,3 +223,23 @@ def test_array_calls_from_threads_give_the_serial_bits():
     for a, b in zip(serial, threaded):
         np.testing.assert_array_equal(a, b)
     assert all(np.isfinite(a).sum() > 100 for a in serial)
+
+
+def test_exported_casadi_function_is_the_fast_route_and_differentiates():
+    """generated/casadi/hybrid_gait_<model>.casadi, (u0, t_set, p) → gait, for graphs such as an
+    nlpsol: the C route's gait (it always takes the 8-piece flow, the C the fewest pieces), and a
+    derivative through its Newton by CasADi AD that matches a central difference of the C route."""
+    p = rimless.Params()
+    pv = _flow.param_vector(p)
+    k = hybrid.GAIT_FIELDS.index("multiplier")
+    for model in hybrid.MODELS:
+        f = ca.Function.load(str(rimless._library.casadi_dir() / f"hybrid_gait_{model}.casadi"))
+        for u0, t_set in ((1.0, 0.1), (-0.3, 0.25)):
+            exported = np.array(f(u0, t_set, pv)).ravel()
+            _, gait = hybrid.generated_gait(u0, t_set, p, model)
+            np.testing.assert_allclose(exported, list(gait.values()), rtol=0, atol=1e-12)
+        u = ca.MX.sym("u")
+        slope = ca.Function("slope", [u], [ca.jacobian(f(u, 0.1, pv)[k], u)])
+        h = 1e-5
+        central = (hybrid.floquet_qbar(1.0 + h, 0.1, model=model) - hybrid.floquet_qbar(1.0 - h, 0.1, model=model)) / (2 * h)
+        assert abs(float(slope(1.0)) - central) < 1e-8
