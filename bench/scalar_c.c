@@ -12,7 +12,7 @@ static int cmp(const void *a, const void *b) {
 }
 
 int main(void) {
-  rimless_params p = {1.0, 1.0, 9.81, 0.7853981633974483, 0.1};
+  rimless_params p = {1.0, 1.0, 9.81, 0.7853981633974483, 0.1, 0.0};
   const long n = 2000000;
   double runs[7], out, sink = 0;
   int r;

@@ -20,8 +20,8 @@ import numpy as np
 import jinja2
 
 from codegen.hybrid import GAIT_FIELDS, MAX_STEP_ANGLE, RESIDUAL_TOLERANCE, ROUTE_STEP_ANGLE, fixed_point_function
-from codegen.spec import (ANALYTIC, DYNAMICS, HYBRID_MODELS, INPUT_UNITS, PARAMETER_NAMES, PARAMETERS, VALUE_UNITS,
-                          FunctionSpec)
+from codegen.spec import (ANALYTIC, DYNAMICS, HYBRID_MODELS, INPUT_UNITS, PARAMETER_NAMES, PARAMETER_TABLE, PARAMETERS,
+                          VALUE_UNITS, FunctionSpec)
 from codegen.translate import Hoister, translate
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -305,8 +305,8 @@ def generate(output_dir: Path, derived_path: Path = ROOT / "generated" / "derive
     for template, out in (("rimless.h.j2", "rimless.h"), ("rimless.c.j2", "rimless.c"),
                           ("rimless_hybrid.h.j2", "rimless_hybrid.h"), ("rimless_hybrid.c.j2", "rimless_hybrid.c")):
         (c_dir / out).write_text(env.get_template(template).render(**context))
-    manifest = {"header": header, "parameters": list(PARAMETER_NAMES),
-                "parameter_units": [unit for _, unit, _ in PARAMETERS],
+    # rimless reads the parameters (rimless.Params, the file check, the CLI) from this table.
+    manifest = {"header": header, "parameters": list(PARAMETER_NAMES), "parameter_table": list(PARAMETER_TABLE),
                 "functions": manifest_functions, "statuses": statuses, "hybrid": hybrid}
     (c_dir / "manifest.json").write_text(json.dumps(manifest, indent=1) + "\n")
 

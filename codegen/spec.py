@@ -6,15 +6,14 @@ the scope of validity conditions its status reports, and any input bound to anot
 from __future__ import annotations
 
 import dataclasses
+import json
+from pathlib import Path
 
-# The fields of rimless_params, in order: (name, unit, meaning). The header documents them.
-PARAMETERS = (
-    ("M", "kg", "total mass of the combined rimless wheel"),
-    ("l", "m", "leg length"),
-    ("g", "m/s^2", "gravitational acceleration"),
-    ("alpha", "rad", "angle between neighbouring legs (2 pi / legs)"),
-    ("phi", "rad", "slope angle"),
-)
+# The fields of rimless_params, in order: (name, unit, meaning), as the derivation defines them
+# (derivations/symbols.py PARAMETER_TABLE, carried by derived.json). The header documents them.
+_DERIVED = Path(__file__).resolve().parent.parent / "generated" / "derived.json"
+PARAMETER_TABLE: tuple[dict, ...] = tuple(json.loads(_DERIVED.read_text(encoding="utf-8"))["parameters"])
+PARAMETERS = tuple((p["name"], p["unit"], p["meaning"]) for p in PARAMETER_TABLE)
 PARAMETER_NAMES = tuple(name for name, _, _ in PARAMETERS)
 # Units of the scalar inputs after the parameters.
 INPUT_UNITS = {"u0": "N m", "t_set": "s", "thd_plus": "rad/s", "d0": "rad/s", "n_steps": "1"}

@@ -12,7 +12,7 @@ from derivations.analytic import F, F_coefficients, steady_velocity_printed_shap
 from derivations.model import linearised_state_space
 from derivations.passive import potential_linear, potential_nonlinear, slope_domain
 from derivations.stance import eta, state_transition, steady_post_impact_state, steady_pre_impact_state
-from derivations.symbols import M, alpha, g, l, omega, phi, t, t_set, theta, thd, thd_plus, u0, w_torque_end
+from derivations.symbols import M, alpha, d, g, l, omega, phi, t, t_set, theta, thd, thd_plus, u0, w_torque_end
 
 
 @functools.cache
@@ -116,6 +116,8 @@ def validity_conditions() -> tuple[Condition, ...]:
                   "slope phi must exceed alpha/2 tan^2(alpha/2) (Eq. 12)", "12"),
         Condition("slope_below_half_alpha", upper - phi, ">", "parameters",
                   "slope phi must be below alpha/2 (Eq. 12)", "12"),
+        Condition("spacing_nonnegative", d, ">=", "parameters",
+                  "contact spacing d must be >= 0 (0: not given)", ""),
         Condition("t_set_nonnegative", t_set, ">=", "parameters", "settling time T_set must be >= 0", "16"),
         Condition("F_nonnegative", F(), ">=", "gait", "F(u0, T_set) >= 0: no real steady velocity", "42"),
         Condition("forward_velocity", steady_velocity_positive_part(), ">", "gait",

@@ -16,7 +16,7 @@ from derivations.algebra import stable_form
 from derivations.errata import comparisons, errata, flatten
 from derivations.latex import to_latex
 from derivations.results import Result, results
-from derivations.symbols import INPUT_ORDER, eliminate_omega, ordered_inputs
+from derivations.symbols import INPUT_ORDER, PARAMETER_TABLE, eliminate_omega, ordered_inputs
 
 GENERATOR = "derivations/generate.py (make derive)"
 # The licence comes from pyproject.toml, its one place.
@@ -122,6 +122,9 @@ def generate(output_dir: Path) -> list[Path]:
         "header": HEADER,
         "sympy_version": sp.__version__,
         "input_order": [str(s) for s in INPUT_ORDER],
+        # The one definition of the model's parameters (derivations/symbols.py), for every later stage.
+        "parameters": [{"name": str(symbol), "unit": unit, "meaning": meaning, "default": default}
+                       for symbol, unit, meaning, default in PARAMETER_TABLE],
         "results": records,
         "conditions": condition_records(),
     }

@@ -9,7 +9,7 @@ import functools
 
 import sympy as sp
 
-from derivations.symbols import M, alpha, g, l, omega, phi, theta, thd, u
+from derivations.symbols import M, alpha, d, g, l, omega, phi, theta, thd, u
 
 
 @functools.cache
@@ -118,7 +118,39 @@ def impact_velocity_ratio() -> sp.Expr:
 
 
 @functools.cache
+def contact_reactions() -> tuple[sp.Expr, sp.Expr]:
+    """(N_rear, N_fore): the slope-normal reactions at the combined wheel's two contacts.
+
+    The two identical wheels carry the total reaction N (`total_normal_reaction`) between them;
+    the torque u acts between the rear stance leg and the body frame, which joins the hubs a
+    distance d apart along the slope and, with θ₁ ≡ θ₂, does not rotate. Its moment balance: the
+    torque's reaction is carried by the couple of the two contacts' reactions, (N_rear - N_fore)
+    d/2 = u (u > 0 drives the wheel forward and pitches the frame up at the front). Two linear
+    equations, solved here.
+    """
+    n_rear, n_fore = sp.symbols("N_rear N_fore", real=True)
+    total = total_normal_reaction()
+    solution = sp.solve([sp.Eq(n_rear + n_fore, total), sp.Eq((n_rear - n_fore) * d / 2, u)], [n_rear, n_fore],
+                        dict=True)[0]
+    return sp.simplify(solution[n_rear]), sp.simplify(solution[n_fore])
+
+
+@functools.cache
 def normal_reaction() -> sp.Expr:
+    """The smallest slope-normal contact reaction, the quantity the flight check tests (≥ 0).
+
+    With the contact spacing d given (d > 0), the smaller of the two contacts' reactions
+    (`contact_reactions`): the torque moves load from the fore to the rear contact, so the fore
+    wheel can lift off while the total stays positive. With d = 0 (not given), the total reaction
+    N of the single contact of the paper's model. In the passive phase (u = 0) both are N/2 or N:
+    the sign, and so the verdict, is the same.
+    """
+    rear, fore = contact_reactions()
+    return sp.Piecewise((sp.Min(rear, fore), d > 0), (total_normal_reaction(), True))
+
+
+@functools.cache
+def total_normal_reaction() -> sp.Expr:
     """Slope-normal ground reaction on the stance leg in the nonlinear model, N(θ, θ̇, u).
 
     Newton on the mass point at l(sin θ, cos θ) from the contact: R = M(a - g_vec), projected on

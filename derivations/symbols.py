@@ -13,6 +13,9 @@ l = sp.Symbol("l", positive=True)          # leg length [m]
 g = sp.Symbol("g", positive=True)          # gravity [m/s^2]
 alpha = sp.Symbol("alpha", positive=True)  # inter-leg angle [rad]
 phi = sp.Symbol("phi", positive=True)      # slope [rad]
+# The spacing of the combined wheel's two contacts along the slope, which the paper does not give:
+# optional, 0 for "not given" (the flight check then tests the total reaction, as the paper's model).
+d = sp.Symbol("d", nonnegative=True)       # contact spacing [m]
 
 # Control inputs of Eq. (16).
 u0 = sp.Symbol("u0", real=True)            # feed-forward torque [N m]
@@ -47,8 +50,20 @@ s = sp.Symbol("s", nonnegative=True)
 omega = sp.Symbol("omega", positive=True)
 OMEGA_VALUE = sp.sqrt(g / l)
 
-PARAMETERS = (M, l, g, alpha, phi)
-INPUT_ORDER = (M, l, g, alpha, phi, thd_plus, u0, t_set, d0, n_steps, thd_minus, T_star, w_torque_end, lin_cosh,
+# The model's parameters, defined here once: the symbol, its unit, its meaning, and its default
+# where a parameter file may leave it out (None: required; the paper's values are in
+# params/paper.toml). derived.json carries this table to codegen (the C struct rimless_params,
+# the manifest) and so to rimless.Params, the parameter file's check, the CLI and the report.
+PARAMETER_TABLE = (
+    (M, "kg", "total mass of the combined rimless wheel", None),
+    (l, "m", "leg length", None),
+    (g, "m/s^2", "gravitational acceleration", None),
+    (alpha, "rad", "angle between neighbouring legs (2 pi / legs)", None),
+    (phi, "rad", "slope angle", None),
+    (d, "m", "spacing of the combined wheel's two contacts; 0: not given, the total reaction is checked", 0.0),
+)
+PARAMETERS = tuple(row[0] for row in PARAMETER_TABLE)
+INPUT_ORDER = (*PARAMETERS, thd_plus, u0, t_set, d0, n_steps, thd_minus, T_star, w_torque_end, lin_cosh,
                lin_offset, theta_torque_end, thd_torque_end, theta, thd, u, t)
 
 

@@ -66,7 +66,7 @@ def cparams(params: Params) -> Any:
 
 
 def describe(params: Params) -> str:
-    return f"M={params.M:g}, l={params.l:g}, g={params.g:g}, alpha={params.alpha:.6g}, phi={params.phi:.6g}"
+    return ", ".join(f"{name}={getattr(params, name):.6g}" for name in _library.manifest()["parameters"])
 
 
 def check_params(params: Params) -> None:

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import argparse
 import csv
+import dataclasses
 import json
 import math
 import os
@@ -31,12 +32,12 @@ from rimless import analytic
 from rimless._inputs import count
 from rimless._version import __version__
 from rimless.errors import GaitError
-from rimless.params import Params, default_params, load_params
+from rimless.params import PARAMETER_NAMES, PARAMETER_TABLE, Params, default_params, load_params
 
-UNITS = """units (SI): u0 [N·m], t_set [s], M [kg], l [m], g [m/s²], alpha and phi [rad];
+UNITS = ("units (SI): u0 [N·m], t_set [s], " + ", ".join(f"{p['name']} [{p['unit']}]" for p in PARAMETER_TABLE) + """;
 velocities [rad/s], periods [s]; Q̄ and the multipliers are dimensionless.
 A value may be a number or a sweep START:STOP:NUM (NUM points, as numpy.linspace);
-negative values and sweeps are fine as they are: rimless qbar -1:2:31 0.1."""
+negative values and sweeps are fine as they are: rimless qbar -1:2:31 0.1.""")
 MODELS = ("nonlinear", "linear")
 # Sweeps of the simulator of at least this many points show a progress bar (with tqdm
 # installed and stderr a terminal).
@@ -88,8 +89,7 @@ def _values(text: str) -> np.ndarray:
 
 def _params(args: argparse.Namespace) -> Params:
     base = load_params(Path(args.params)) if args.params else default_params()
-    changes = {name: getattr(args, name) for name in ("M", "l", "g", "alpha", "phi")
-               if getattr(args, name) is not None}
+    changes = {name: getattr(args, name) for name in PARAMETER_NAMES if getattr(args, name) is not None}
     if args.legs is not None:
         if args.alpha is not None:
             _refuse("USAGE", "give --legs or --alpha, not both")
@@ -99,8 +99,7 @@ def _params(args: argparse.Namespace) -> Params:
             _refuse("USAGE", f"{exc} (alpha = 2 pi/legs must be at most pi/2)")
     if not changes:
         return base
-    values = {name: getattr(base, name) for name in ("M", "l", "g", "alpha", "phi")}
-    return Params(**{**values, **changes})
+    return dataclasses.replace(base, **changes)
 
 
 def _read_points(path: str, names: Sequence[str]) -> dict[str, np.ndarray]:
@@ -267,12 +266,9 @@ def parser() -> argparse.ArgumentParser:
         walker.add_argument("--params", metavar="FILE.toml",
                             help="a parameter file: its [model] section (M, l, g, legs, phi), as in the "
                                  "source's params/paper.toml")
-        walker.add_argument("--M", type=float, help="total mass [kg]")
-        walker.add_argument("--l", type=float, help="leg length [m]")
-        walker.add_argument("--g", type=float, help="gravitational acceleration [m/s²]")
+        for row in PARAMETER_TABLE:   # one option per parameter of the model, as the derivation lists them
+            walker.add_argument(f"--{row['name']}", type=float, help=f"{row['meaning']} [{row['unit']}]")
         walker.add_argument("--legs", type=int, help="legs per wheel, at least 4 (alpha = 2π/legs)")
-        walker.add_argument("--alpha", type=float, help="angle between legs [rad]")
-        walker.add_argument("--phi", type=float, help="slope [rad]")
         out = cmd.add_argument_group("input and output")
         out.add_argument("--json", action="store_true",
                          help="JSON instead of text (a list for sweeps; an object with the reason on refusal)")

@@ -13,28 +13,45 @@ from rimless._limits import MAX_STEPS, MAX_TORQUE_ANGLE, MIN_RELATIVE_D0
 from rimless.errors import GaitError
 
 # The paper's numbers live in params/paper.toml only (installed with the package); Params()
-# defaults are read from it.
+# defaults are read from it. The parameters themselves (names, units, meanings, and the default of
+# those a file may leave out) are the derivation's table (derivations/symbols.py), read from the
+# package manifest: `PARAMETER_TABLE`.
 DEFAULT_PARAMS_FILE = _library.paper_params_file()
 _PAPER_MODEL = tomllib.loads(DEFAULT_PARAMS_FILE.read_text(encoding="utf-8"))["model"]
+PARAMETER_TABLE: tuple[dict, ...] = tuple(_library.manifest()["parameter_table"])
+PARAMETER_NAMES: tuple[str, ...] = tuple(p["name"] for p in PARAMETER_TABLE)
+# A parameter file gives the inter-leg angle as the number of legs, alpha = 2 pi / legs.
+_FILE_KEYS = {"alpha": "legs"}
+
+
+def _paper_default(name: str) -> float:
+    """The default of a parameter: the paper's value, or the table's for one the paper does not give."""
+    row = PARAMETER_TABLE[PARAMETER_NAMES.index(name)]
+    if name == "alpha":
+        return 2 * math.pi / _PAPER_MODEL["legs"]
+    return float(_PAPER_MODEL[name]) if name in _PAPER_MODEL else float(row["default"])
 
 
 @dataclasses.dataclass(frozen=True)
 class Params:
     """The rimless wheel: mass M [kg], leg length l [m], gravity g [m/s²], inter-leg angle
-    alpha [rad] and slope phi [rad]. Defaults are the paper's (params/paper.toml).
+    alpha [rad], slope phi [rad] and, optionally, the spacing d [m] of the combined wheel's two
+    contacts (0, the default: not given; the flight check then tests the total reaction). Defaults
+    are the paper's (params/paper.toml). The fields are those of `PARAMETER_TABLE`, in its order.
 
     Construction checks every condition the analytic solution assumes (finite values,
-    M, l, g > 0, alpha in (0, pi/2], phi inside Eq. (12)) and raises GaitError otherwise.
+    M, l, g > 0, alpha in (0, pi/2], phi inside Eq. (12), d >= 0) and raises GaitError otherwise.
     """
 
-    M: float = float(_PAPER_MODEL["M"])
-    l: float = float(_PAPER_MODEL["l"])
-    g: float = float(_PAPER_MODEL["g"])
-    alpha: float = 2 * math.pi / _PAPER_MODEL["legs"]
-    phi: float = float(_PAPER_MODEL["phi"])
+    M: float = _paper_default("M")
+    l: float = _paper_default("l")
+    g: float = _paper_default("g")
+    alpha: float = _paper_default("alpha")
+    phi: float = _paper_default("phi")
+    d: float = _paper_default("d")
 
     def __post_init__(self) -> None:
-        for name in ("M", "l", "g", "alpha", "phi"):
+        for name in PARAMETER_NAMES:
             object.__setattr__(self, name, real(f"Params.{name}", getattr(self, name)))
         # The conditions live in the generated library (derived, never typed here).
         check_params(self)
@@ -77,11 +94,18 @@ class Experiment:
     source: Path = DEFAULT_PARAMS_FILE   # the file it was read from
 
 
+# Python's dataclass needs its fields spelled; they must be the derivation's, in its order.
+if tuple(f.name for f in dataclasses.fields(Params)) != PARAMETER_NAMES:
+    raise ImportError(f"rimless.Params fields differ from the package's parameter table {PARAMETER_NAMES}: "
+                      "the installed library is from another version; reinstall rimless")
+
 _SCHEMA: dict[str, dict[str, type]] = {
-    "model": {"M": float, "l": float, "g": float, "legs": int, "phi": float},
+    "model": {_FILE_KEYS.get(name, name): int if name in _FILE_KEYS else float for name in PARAMETER_NAMES},
     "control": {"u0": float, "t_set": float},
     "experiment": {"initial_error": float, "steps": int},
 }
+# Keys a file may leave out, with the value they then take (the parameter table's defaults).
+_OPTIONAL_KEYS = {p["name"]: p["default"] for p in PARAMETER_TABLE if p["default"] is not None}
 
 
 def _read_sections(path: Path, required: tuple[str, ...]) -> dict:
@@ -109,6 +133,9 @@ def _read_sections(path: Path, required: tuple[str, ...]) -> dict:
             if key not in keys:
                 raise GaitError("PARAMS_FILE", f"{path}: unknown key {section}.{key}")
         for key, kind in keys.items():
+            if key not in given and section == "model" and key in _OPTIONAL_KEYS:
+                values[key] = _OPTIONAL_KEYS[key]
+                continue
             if key not in given:
                 raise GaitError("PARAMS_FILE", f"{path}: missing key {section}.{key}")
             value = given[key]
@@ -126,8 +153,8 @@ def _walker(values: dict, path: Path) -> Params:
     if values["legs"] < 4:
         raise GaitError("PARAMS_FILE", f"{path}: model.legs must be >= 4 (alpha = 2 pi/legs <= pi/2), got {values['legs']}")
     try:
-        return Params(M=values["M"], l=values["l"], g=values["g"], alpha=2 * math.pi / values["legs"],
-                      phi=values["phi"])
+        return Params(**{name: 2 * math.pi / values["legs"] if name == "alpha" else values[name]
+                         for name in PARAMETER_NAMES})
     except GaitError as exc:
         raise GaitError(exc.reason, f"{path}: {exc}") from None
 
@@ -143,7 +170,7 @@ def load_params(path: Path) -> Params:
     Returns
     -------
     Params
-        The validated walker (M [kg], l [m], g [m/s²], alpha = 2π/legs [rad], phi [rad]).
+        The validated walker (M [kg], l [m], g [m/s²], alpha = 2π/legs [rad], phi [rad], d [m]).
 
     Raises
     ------
@@ -188,3 +215,65 @@ def load_experiment(path: Path = DEFAULT_PARAMS_FILE) -> Experiment:
                         f"simulator resolves: |d0| >= {MIN_RELATIVE_D0:g} omega = {MIN_RELATIVE_D0 * params.omega:.3g} rad/s")
     return Experiment(params, float(values["u0"]), float(values["t_set"]),
                       float(values["initial_error"]), int(values["steps"]), Path(path))
+
+
+def slope_range(alpha: float) -> tuple[float, float]:
+    """The slopes Eq. (12) admits for the inter-leg angle alpha: (alpha/2 tan²(alpha/2), alpha/2).
+
+    Evaluated by the derivation's generated Function (barrier_bounds), which depends on alpha only.
+
+    Parameters
+    ----------
+    alpha : float
+        Angle between neighbouring legs [rad], in (0, pi/2].
+
+    Returns
+    -------
+    (float, float)
+        The open interval (phi_min, phi_max) of slopes [rad].
+
+    Raises
+    ------
+    GaitError
+        ALPHA_POSITIVE or ALPHA_AT_MOST_RIGHT_ANGLE outside (0, pi/2]; NONFINITE_INPUT.
+    """
+    import casadi as ca  # imported here: `import rimless` stays free of CasADi's start-up time
+    alpha = real("alpha", alpha)
+    if not math.isfinite(alpha):
+        raise GaitError("NONFINITE_INPUT", f"alpha must be finite, got {alpha}")
+    if not 0 < alpha <= math.pi / 2:
+        reason = "ALPHA_POSITIVE" if alpha <= 0 else "ALPHA_AT_MOST_RIGHT_ANGLE"
+        raise GaitError(reason, f"inter-leg angle alpha must lie in (0, pi/2], got {alpha}")
+    bounds = ca.Function.load(str(_library.casadi_dir() / "rimless_cg_barrier_bounds.casadi"))
+    # The other parameters do not enter the range; the paper's are passed for them.
+    args = {name: alpha if name == "alpha" else _paper_default(name) for name in PARAMETER_NAMES}
+    low, high = (float(v) for v in ca.vertsplit(bounds(**args)["value"]))
+    return low, high
+
+
+def walker(alpha: float, slope: float, M: float = 1.0, l: float = 1.0, g: float = 1.0,
+           d: float = 0.0) -> Params:
+    """A walker whose slope lies the fraction `slope` of the way across Eq. (12)'s range for alpha:
+    the one way rimless's tests and verification sample valid parameter sets.
+
+    Parameters
+    ----------
+    alpha : float
+        Angle between neighbouring legs [rad].
+    slope : float
+        Where in (phi_min, phi_max) the slope lies [1], strictly between 0 and 1.
+    M, l, g, d : float
+        Mass [kg], leg length [m], gravity [m/s²], contact spacing [m] (0: not given).
+
+    Returns
+    -------
+    Params
+        The validated walker.
+
+    Raises
+    ------
+    GaitError
+        Where the range is empty or the fraction lands on or outside its ends.
+    """
+    low, high = slope_range(alpha)
+    return Params(M=M, l=l, g=g, alpha=alpha, phi=low + real("slope", slope) * (high - low), d=d)

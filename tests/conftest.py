@@ -1,7 +1,6 @@
 """Shared fixtures: seeded random points and the paper's parameters."""
 from __future__ import annotations
 
-import functools
 import shutil
 import subprocess
 import tomllib
@@ -44,25 +43,8 @@ def _copy_checkout(root: Path, dest: Path) -> Path:
     return dest
 
 
-@functools.cache
-def _slope_range():
-    """(φ_min, φ_max)(α) of Eq. (12), from the derivation's own expression (not retyped here)."""
-    import sympy as sp
-    from derivations.passive import slope_domain
-    from derivations.symbols import alpha
-    return sp.lambdify(alpha, slope_domain(), "math")
-
-
-def _walker(alpha: float, slope: float, M: float = 1.0, l: float = 1.0, g: float = 1.0):
-    """A walker whose slope lies the fraction `slope` of the way across Eq. (12)'s range for
-    `alpha` (the tests' one sampler of valid parameter sets). Raises GaitError where the range is
-    empty or the fraction lands on an edge."""
-    import rimless
-    low, high = _slope_range()(alpha)
-    return rimless.Params(M=M, l=l, g=g, alpha=alpha, phi=low + slope * (high - low))
-
-
 @pytest.fixture(scope="session")
 def walker():
-    """walker(alpha, slope, M=1, l=1, g=1): a valid walker (see _walker)."""
-    return _walker
+    """walker(alpha, slope, M=1, l=1, g=1, d=0): a valid walker (rimless.params.walker, the one sampler)."""
+    from rimless.params import walker
+    return walker

@@ -103,7 +103,7 @@ def test_deadbeat_both_models(capsys):
 def test_help_states_units_and_module_entry_point():
     proc = subprocess.run([sys.executable, "-m", "rimless", "floquet", "--help"], capture_output=True, text=True)
     assert proc.returncode == 0
-    for unit in ("u0 [N·m]", "t_set [s]", "[kg]", "[m/s²]", "[rad]"):
+    for unit in ("u0 [N·m]", "t_set [s]", "[kg]", "[m/s^2]", "[rad]", "d [m]"):
         assert unit in proc.stdout, unit
 
 

@@ -11,6 +11,7 @@ from scipy.linalg import expm
 from scipy.optimize import brentq
 
 from derivations.results import by_name
+from rimless.params import slope_range
 from derivations.symbols import (M, T_star, alpha, eliminate_omega, g, l, phi, t_set, thd_minus,
                                  u0)
 
@@ -32,9 +33,9 @@ def _points(rng, n=12):
     out = []
     while len(out) < n:
         a = rng.uniform(0.4, math.pi / 2)
-        lo = a / 2 * math.tan(a / 2) ** 2
+        lo, hi = slope_range(a)
         p = dict(M=rng.uniform(0.5, 2), l=rng.uniform(0.5, 1.5), g=rng.uniform(5, 15), alpha=a,
-                 phi=rng.uniform(lo + 0.2 * (a / 2 - lo), a / 2 - 0.1 * (a / 2 - lo)),
+                 phi=rng.uniform(lo + 0.2 * (hi - lo), hi - 0.1 * (hi - lo)),
                  u0=rng.uniform(-0.3, 1.0), t_set=rng.uniform(0.01, 0.12))
         out.append(p)
     return out
@@ -244,9 +245,9 @@ def _decide_one(rng, gait, velocity, coordinate, exact, numeric, decided) -> Non
     import mpmath
 
     a = rng.uniform(0.3, math.pi / 2)
-    lo = a / 2 * math.tan(a / 2) ** 2
+    lo, hi = slope_range(a)
     p = [mpmath.mpf(x) for x in (rng.uniform(0.5, 2), rng.uniform(0.5, 1.5), rng.uniform(5, 15), a,
-                                 rng.uniform(lo, a / 2), rng.uniform(-5, 3), rng.uniform(0, 1.2))]
+                                 rng.uniform(lo, hi), rng.uniform(-5, 3), rng.uniform(0, 1.2))]
     try:
         v = velocity(*p)
     except (ValueError, ZeroDivisionError):

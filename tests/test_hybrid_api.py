@@ -78,7 +78,7 @@ def test_flight_in_the_nonlinear_model():
     p = rimless.Params(alpha=math.pi / 3, phi=0.3)
     with pytest.raises(rimless.GaitError) as err:
         hybrid.fixed_point(0.0, 0.0, p, "nonlinear")
-    assert err.value.reason == "FLIGHT" and "normal reaction" in str(err.value)
+    assert err.value.reason == "FLIGHT" and "contact reaction" in str(err.value)
     # The generated route finds the gait but its own flight check rejects it (so CVODES decides).
     guess = (_fixed_point._initial_guess(0.0, 0.0, p, "nonlinear"), analytic.linear_period(0.0, 0.0, p))
     status, gait = hybrid.generated_gait(0.0, 0.0, p, "nonlinear", guess)

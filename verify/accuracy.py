@@ -39,7 +39,7 @@ STEP_VELOCITIES = (0.3, 0.9, 1.2, 1.5, 3.0, 10.0)
 STEP_GRID = ((-0.5, 0.1), (0.0, 0.0), (1e-8, 1e-8), (1.0, 0.1), (2.0, 0.2), (1.0, 1e-6))
 INITIAL_ERRORS = (1e-3, 0.2)
 STEP_COUNTS = (1.0, 5.0)
-PARAMETERS = ("M", "l", "g", "alpha", "phi")
+PARAMETERS = rimless.params.PARAMETER_NAMES
 # The paper's wheel, a six-legged wheel on a steep slope and a heavy ten-legged one on a shallow one.
 PARAMETER_SETS = (rimless.Params(), rimless.Params(alpha=math.pi / 3, phi=0.3),
                   rimless.Params(M=2.0, l=0.7, g=3.7, alpha=2 * math.pi / 10, phi=0.06))
@@ -52,8 +52,17 @@ def _derived() -> dict:
 
 @functools.cache
 def _symbols() -> dict[str, sp.Symbol]:
-    from derivations import symbols as S
-    return {str(s): s for s in S.INPUT_ORDER}
+    """The symbols of derived.json by name, with their assumptions, as its sreprs spell them."""
+    return symbols_of(_derived().values())
+
+
+def symbols_of(records) -> dict[str, sp.Symbol]:
+    """The free symbols of derived.json records (their srepr), by name."""
+    found: dict[str, sp.Symbol] = {}
+    for rec in records:
+        for text in rec["srepr"]:
+            found.update({str(s): s for s in sp.sympify(text).free_symbols})
+    return found
 
 
 def _exact(name: str) -> list[sp.Expr]:
@@ -184,7 +193,8 @@ def conditioning_near_deadbeat(params_list=None) -> dict:
                 with mpmath.workdps(DIGITS):
                     x = [mpmath.mpf(getattr(params, p)) for p in PARAMETERS] + [mpmath.mpf(u), mpmath.mpf(float(t))]
                     exact = fq(*x)
-                    kappa = (abs(x[5] * fu(*x)) + abs(x[6] * ft(*x))) / abs(exact)
+                    u_x, t_x = x[len(PARAMETERS)], x[len(PARAMETERS) + 1]
+                    kappa = (abs(u_x * fu(*x)) + abs(t_x * ft(*x))) / abs(exact)
                     rel_err = abs(mpmath.mpf(got) - exact) / abs(exact)
                 ratio = float(rel_err / (kappa * EPS))
                 count += 1

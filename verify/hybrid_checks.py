@@ -5,6 +5,7 @@ report/build/verification.json and the tests assert them.
 """
 from __future__ import annotations
 
+import dataclasses
 import functools
 import json
 import math
@@ -87,11 +88,13 @@ def check_integrators_agree() -> list[dict]:
 @functools.cache
 def _passive_closed_form():
     derived = {r["name"]: r for r in json.loads((ROOT / "generated" / "derived.json").read_text())["results"]}
-    from derivations.symbols import INPUT_ORDER
-    args = [s for s in INPUT_ORDER if str(s) in ("M", "l", "g", "alpha", "phi")]
+    from verify.accuracy import symbols_of
+    by_name = symbols_of(derived[n] for n in ("passive_fixed_point_nonlinear", "passive_multipliers_nonlinear"))
+    # The passive walker's closed forms take the model parameters they depend on, in the table's order.
+    args = [by_name[n] for n in rimless.params.PARAMETER_NAMES if n in by_name]
     fp = [sp.sympify(e) for e in derived["passive_fixed_point_nonlinear"]["srepr"]]
     mult = [sp.sympify(e) for e in derived["passive_multipliers_nonlinear"]["srepr"]]
-    return sp.lambdify(args, fp, "mpmath"), sp.lambdify(args, mult, "mpmath")
+    return sp.lambdify(args, fp, "mpmath"), sp.lambdify(args, mult, "mpmath"), [str(a) for a in args]
 
 
 PASSIVE_SETS = (rimless.Params(), rimless.Params(alpha=math.pi / 3, phi=0.2),
@@ -100,12 +103,12 @@ PASSIVE_SETS = (rimless.Params(), rimless.Params(alpha=math.pi / 3, phi=0.2),
 
 def check_passive_nonlinear() -> list[dict]:
     """Passive nonlinear wheel: θ̇⁺* = cot α · 2ω √(sin(α/2) sin φ) and multiplier cos²α."""
-    fp_f, mult_f = _passive_closed_form()
+    fp_f, mult_f, arg_names = _passive_closed_form()
     out = []
     for integrator in hybrid.INTEGRATORS:
         worst_v = worst_m = worst_s = 0.0
         for p in PASSIVE_SETS:
-            args = (p.M, p.l, p.g, p.alpha, p.phi)
+            args = [getattr(p, name) for name in arg_names]
             (_, v_plus), (stance, ret) = (float(x) for x in fp_f(*args)), (float(x) for x in mult_f(*args))
             fp = hybrid.fixed_point(0.0, 0.0, p, "nonlinear", integrator=integrator)
             worst_v = max(worst_v, abs(fp.thd_plus - v_plus))
@@ -224,9 +227,8 @@ def random_cases(n: int, seed: int = 51):
     cases = []
     while len(cases) < n:
         a = rng.uniform(0.35, 1.45)
-        lo, hi = a / 2 * math.tan(a / 2) ** 2, a / 2
-        phi = rng.uniform(lo + 0.05 * (hi - lo), hi - 0.05 * (hi - lo))
-        p = rimless.Params(M=rng.uniform(0.5, 3), l=rng.uniform(0.5, 2), g=rng.uniform(3, 15), alpha=a, phi=phi)
+        p = rimless.params.walker(a, rng.uniform(0.05, 0.95), M=rng.uniform(0.5, 3), l=rng.uniform(0.5, 2),
+                                  g=rng.uniform(3, 15))
         T0 = analytic.linear_period(0.0, 0.0, p)
         u0 = p.M * p.g * p.l * rng.uniform(-0.25, 0.25)
         t_set = T0 * rng.uniform(0.0, 1.2)
@@ -272,7 +274,7 @@ def check_consistency(n: int = 500, seed: int = 51) -> tuple[list[dict], list[di
         predicted = category(analytic.check(u0, t_set, p))
         counts[predicted] = counts.get(predicted, 0) + 1
         simulated, how = _simulated_category(p, u0, t_set)
-        row = {"params": [p.M, p.l, p.g, p.alpha, p.phi], "u0": u0, "t_set": t_set,
+        row = {"params": dataclasses.asdict(p), "u0": u0, "t_set": t_set,
                "analytic": predicted, "simulation": simulated, "how": how}
         if (predicted == "walks") != (simulated == "walks"):
             existence.append(row)

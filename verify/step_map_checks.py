@@ -6,6 +6,7 @@ Each check returns records like verify.hybrid_checks.record.
 """
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -148,7 +149,7 @@ def basin_table() -> list[dict]:
     """The basin ends at every case: closed form, and the integrated route for both models."""
     rows = []
     for p, u, t in basin_cases():
-        row = {"params": [p.M, p.l, p.g, p.alpha, p.phi], "u0": u, "t_set": t}
+        row = {"params": dataclasses.asdict(p), "u0": u, "t_set": t}
         if analytic.check(u, t, p) == "OK":
             b = analytic.basin(u, t, p)
             row["analytic"] = [b.low, b.high, b.low_reason, b.high_reason, b.low_step, b.high_step]
@@ -168,7 +169,7 @@ def check_basin(rows: list[dict]) -> list[dict]:
     end's reason."""
     worst_ends, inside_bad, outside_bad, ends = 0.0, 0, 0, 0
     for row in rows:
-        p = rimless.Params(*row["params"])
+        p = rimless.Params(**row["params"])
         u, t = row["u0"], row["t_set"]
         if "analytic" in row and isinstance(row["linear"], list):
             worst_ends = max(worst_ends, abs(row["analytic"][0] - row["linear"][0]),

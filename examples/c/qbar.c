@@ -45,6 +45,7 @@ int main(int argc, char **argv) {
   p.g = number(argv, 3);
   p.alpha = number(argv, 4);
   p.phi = number(argv, 5);
+  p.d = 0.0; /* contact spacing not given: the flight check tests the total reaction */
   u0 = number(argv, 6);
   t_set = number(argv, 7);
 

@@ -22,6 +22,7 @@ const char *rimless_status_message(int status) {
     case RIMLESS_ERR_ALPHA_AT_MOST_RIGHT_ANGLE: return "inter-leg angle alpha must be at most pi/2";
     case RIMLESS_ERR_SLOPE_ABOVE_BARRIER_BOUND: return "slope phi must exceed alpha/2 tan^2(alpha/2) (Eq. 12)";
     case RIMLESS_ERR_SLOPE_BELOW_HALF_ALPHA: return "slope phi must be below alpha/2 (Eq. 12)";
+    case RIMLESS_ERR_SPACING_NONNEGATIVE: return "contact spacing d must be >= 0 (0: not given)";
     case RIMLESS_ERR_T_SET_NONNEGATIVE: return "settling time T_set must be >= 0";
     case RIMLESS_ERR_F_NONNEGATIVE: return "F(u0, T_set) >= 0: no real steady velocity";
     case RIMLESS_ERR_FORWARD_VELOCITY: return "steady pre-impact velocity must be positive";
@@ -58,6 +59,7 @@ const char *rimless_status_name(int status) {
     case RIMLESS_ERR_ALPHA_AT_MOST_RIGHT_ANGLE: return "ALPHA_AT_MOST_RIGHT_ANGLE";
     case RIMLESS_ERR_SLOPE_ABOVE_BARRIER_BOUND: return "SLOPE_ABOVE_BARRIER_BOUND";
     case RIMLESS_ERR_SLOPE_BELOW_HALF_ALPHA: return "SLOPE_BELOW_HALF_ALPHA";
+    case RIMLESS_ERR_SPACING_NONNEGATIVE: return "SPACING_NONNEGATIVE";
     case RIMLESS_ERR_T_SET_NONNEGATIVE: return "T_SET_NONNEGATIVE";
     case RIMLESS_ERR_F_NONNEGATIVE: return "F_NONNEGATIVE";
     case RIMLESS_ERR_FORWARD_VELOCITY: return "FORWARD_VELOCITY";
@@ -85,7 +87,7 @@ const char *rimless_status_name(int status) {
 }
 
 static int params_finite(const rimless_params *p) {
-  return isfinite(p->M) && isfinite(p->l) && isfinite(p->g) && isfinite(p->alpha) && isfinite(p->phi);
+  return isfinite(p->M) && isfinite(p->l) && isfinite(p->g) && isfinite(p->alpha) && isfinite(p->phi) && isfinite(p->d);
 }
 
 static void fill_nan(double *out, int n) {
@@ -220,8 +222,9 @@ static int eval_eta(const rimless_params *p, double u0, double t_set, double *ou
   arg[2] = &p->g;
   arg[3] = &p->alpha;
   arg[4] = &p->phi;
-  arg[5] = &u0;
-  arg[6] = &t_set;
+  arg[5] = &p->d;
+  arg[6] = &u0;
+  arg[7] = &t_set;
   res[0] = out;
   res[1] = &status;
   rimless_cg_eta(arg, res, iw, w, 0);
@@ -324,6 +327,7 @@ int rimless_eta_batch(const rimless_params *p, const double *u0, const double *t
   arg[2] = &p->g;
   arg[3] = &p->alpha;
   arg[4] = &p->phi;
+  arg[5] = &p->d;
   res[0] = k;
   rimless_cg_eta_pre(arg, res, iw, w, 0);
   job.k = k;
@@ -352,8 +356,9 @@ static int eval_theta_star_tset(const rimless_params *p, double u0, double t_set
   arg[2] = &p->g;
   arg[3] = &p->alpha;
   arg[4] = &p->phi;
-  arg[5] = &u0;
-  arg[6] = &t_set;
+  arg[5] = &p->d;
+  arg[6] = &u0;
+  arg[7] = &t_set;
   res[0] = out;
   res[1] = &status;
   rimless_cg_theta_star_tset(arg, res, iw, w, 0);
@@ -456,6 +461,7 @@ int rimless_theta_star_tset_batch(const rimless_params *p, const double *u0, con
   arg[2] = &p->g;
   arg[3] = &p->alpha;
   arg[4] = &p->phi;
+  arg[5] = &p->d;
   res[0] = k;
   rimless_cg_theta_star_tset_pre(arg, res, iw, w, 0);
   job.k = k;
@@ -484,8 +490,9 @@ static int eval_steady_velocity(const rimless_params *p, double u0, double t_set
   arg[2] = &p->g;
   arg[3] = &p->alpha;
   arg[4] = &p->phi;
-  arg[5] = &u0;
-  arg[6] = &t_set;
+  arg[5] = &p->d;
+  arg[6] = &u0;
+  arg[7] = &t_set;
   res[0] = out;
   res[1] = &status;
   rimless_cg_steady_velocity(arg, res, iw, w, 0);
@@ -588,6 +595,7 @@ int rimless_steady_velocity_batch(const rimless_params *p, const double *u0, con
   arg[2] = &p->g;
   arg[3] = &p->alpha;
   arg[4] = &p->phi;
+  arg[5] = &p->d;
   res[0] = k;
   rimless_cg_steady_velocity_pre(arg, res, iw, w, 0);
   job.k = k;
@@ -616,7 +624,8 @@ static int eval_F_coefficients(const rimless_params *p, double t_set, double *ou
   arg[2] = &p->g;
   arg[3] = &p->alpha;
   arg[4] = &p->phi;
-  arg[5] = &t_set;
+  arg[5] = &p->d;
+  arg[6] = &t_set;
   res[0] = out;
   res[1] = &status;
   rimless_cg_F_coefficients(arg, res, iw, w, 0);
@@ -715,6 +724,7 @@ int rimless_F_coefficients_batch(const rimless_params *p, const double *t_set, s
   arg[2] = &p->g;
   arg[3] = &p->alpha;
   arg[4] = &p->phi;
+  arg[5] = &p->d;
   res[0] = k;
   rimless_cg_F_coefficients_pre(arg, res, iw, w, 0);
   job.k = k;
@@ -742,8 +752,9 @@ static int eval_F(const rimless_params *p, double u0, double t_set, double *out,
   arg[2] = &p->g;
   arg[3] = &p->alpha;
   arg[4] = &p->phi;
-  arg[5] = &u0;
-  arg[6] = &t_set;
+  arg[5] = &p->d;
+  arg[6] = &u0;
+  arg[7] = &t_set;
   res[0] = out;
   res[1] = &status;
   rimless_cg_F(arg, res, iw, w, 0);
@@ -846,6 +857,7 @@ int rimless_F_batch(const rimless_params *p, const double *u0, const double *t_s
   arg[2] = &p->g;
   arg[3] = &p->alpha;
   arg[4] = &p->phi;
+  arg[5] = &p->d;
   res[0] = k;
   rimless_cg_F_pre(arg, res, iw, w, 0);
   job.k = k;
@@ -874,7 +886,8 @@ static int eval_F_min(const rimless_params *p, double t_set, double *out,
   arg[2] = &p->g;
   arg[3] = &p->alpha;
   arg[4] = &p->phi;
-  arg[5] = &t_set;
+  arg[5] = &p->d;
+  arg[6] = &t_set;
   res[0] = out;
   res[1] = &status;
   rimless_cg_F_min(arg, res, iw, w, 0);
@@ -973,6 +986,7 @@ int rimless_F_min_batch(const rimless_params *p, const double *t_set, size_t n,
   arg[2] = &p->g;
   arg[3] = &p->alpha;
   arg[4] = &p->phi;
+  arg[5] = &p->d;
   res[0] = k;
   rimless_cg_F_min_pre(arg, res, iw, w, 0);
   job.k = k;
@@ -1000,7 +1014,8 @@ static int eval_G(const rimless_params *p, double t_set, double *out,
   arg[2] = &p->g;
   arg[3] = &p->alpha;
   arg[4] = &p->phi;
-  arg[5] = &t_set;
+  arg[5] = &p->d;
+  arg[6] = &t_set;
   res[0] = out;
   res[1] = &status;
   rimless_cg_G(arg, res, iw, w, 0);
@@ -1099,6 +1114,7 @@ int rimless_G_batch(const rimless_params *p, const double *t_set, size_t n,
   arg[2] = &p->g;
   arg[3] = &p->alpha;
   arg[4] = &p->phi;
+  arg[5] = &p->d;
   res[0] = k;
   rimless_cg_G_pre(arg, res, iw, w, 0);
   job.k = k;
@@ -1126,7 +1142,8 @@ static int eval_dG_dtset(const rimless_params *p, double t_set, double *out,
   arg[2] = &p->g;
   arg[3] = &p->alpha;
   arg[4] = &p->phi;
-  arg[5] = &t_set;
+  arg[5] = &p->d;
+  arg[6] = &t_set;
   res[0] = out;
   res[1] = &status;
   rimless_cg_dG_dtset(arg, res, iw, w, 0);
@@ -1225,6 +1242,7 @@ int rimless_dG_dtset_batch(const rimless_params *p, const double *t_set, size_t 
   arg[2] = &p->g;
   arg[3] = &p->alpha;
   arg[4] = &p->phi;
+  arg[5] = &p->d;
   res[0] = k;
   rimless_cg_dG_dtset_pre(arg, res, iw, w, 0);
   job.k = k;
@@ -1252,8 +1270,9 @@ static int eval_qbar(const rimless_params *p, double u0, double t_set, double *o
   arg[2] = &p->g;
   arg[3] = &p->alpha;
   arg[4] = &p->phi;
-  arg[5] = &u0;
-  arg[6] = &t_set;
+  arg[5] = &p->d;
+  arg[6] = &u0;
+  arg[7] = &t_set;
   res[0] = out;
   res[1] = &status;
   rimless_cg_qbar(arg, res, iw, w, 0);
@@ -1356,6 +1375,7 @@ int rimless_qbar_batch(const rimless_params *p, const double *u0, const double *
   arg[2] = &p->g;
   arg[3] = &p->alpha;
   arg[4] = &p->phi;
+  arg[5] = &p->d;
   res[0] = k;
   rimless_cg_qbar_pre(arg, res, iw, w, 0);
   job.k = k;
@@ -1384,8 +1404,9 @@ static int eval_qbar_gradient(const rimless_params *p, double u0, double t_set, 
   arg[2] = &p->g;
   arg[3] = &p->alpha;
   arg[4] = &p->phi;
-  arg[5] = &u0;
-  arg[6] = &t_set;
+  arg[5] = &p->d;
+  arg[6] = &u0;
+  arg[7] = &t_set;
   res[0] = out;
   res[1] = &status;
   rimless_cg_qbar_gradient(arg, res, iw, w, 0);
@@ -1488,6 +1509,7 @@ int rimless_qbar_gradient_batch(const rimless_params *p, const double *u0, const
   arg[2] = &p->g;
   arg[3] = &p->alpha;
   arg[4] = &p->phi;
+  arg[5] = &p->d;
   res[0] = k;
   rimless_cg_qbar_gradient_pre(arg, res, iw, w, 0);
   job.k = k;
@@ -1516,8 +1538,9 @@ static int eval_linear_period(const rimless_params *p, double u0, double t_set, 
   arg[2] = &p->g;
   arg[3] = &p->alpha;
   arg[4] = &p->phi;
-  arg[5] = &u0;
-  arg[6] = &t_set;
+  arg[5] = &p->d;
+  arg[6] = &u0;
+  arg[7] = &t_set;
   res[0] = out;
   res[1] = &status;
   rimless_cg_linear_period(arg, res, iw, w, 0);
@@ -1620,6 +1643,7 @@ int rimless_linear_period_batch(const rimless_params *p, const double *u0, const
   arg[2] = &p->g;
   arg[3] = &p->alpha;
   arg[4] = &p->phi;
+  arg[5] = &p->d;
   res[0] = k;
   rimless_cg_linear_period_pre(arg, res, iw, w, 0);
   job.k = k;
@@ -1648,6 +1672,7 @@ static int eval_barrier_bounds(const rimless_params *p, double *out,
   arg[2] = &p->g;
   arg[3] = &p->alpha;
   arg[4] = &p->phi;
+  arg[5] = &p->d;
   res[0] = out;
   res[1] = &status;
   rimless_cg_barrier_bounds(arg, res, iw, w, 0);
@@ -1687,8 +1712,9 @@ static int eval_validity(const rimless_params *p, double u0, double t_set, doubl
   arg[2] = &p->g;
   arg[3] = &p->alpha;
   arg[4] = &p->phi;
-  arg[5] = &u0;
-  arg[6] = &t_set;
+  arg[5] = &p->d;
+  arg[6] = &u0;
+  arg[7] = &t_set;
   res[0] = out;
   res[1] = &status;
   rimless_cg_validity(arg, res, iw, w, 0);
@@ -1791,6 +1817,7 @@ int rimless_validity_batch(const rimless_params *p, const double *u0, const doub
   arg[2] = &p->g;
   arg[3] = &p->alpha;
   arg[4] = &p->phi;
+  arg[5] = &p->d;
   res[0] = k;
   rimless_cg_validity_pre(arg, res, iw, w, 0);
   job.k = k;
@@ -1819,7 +1846,8 @@ static int eval_deadbeat_u0(const rimless_params *p, double t_set, double *out,
   arg[2] = &p->g;
   arg[3] = &p->alpha;
   arg[4] = &p->phi;
-  arg[5] = &t_set;
+  arg[5] = &p->d;
+  arg[6] = &t_set;
   res[0] = out;
   res[1] = &status;
   rimless_cg_deadbeat_u0(arg, res, iw, w, 0);
@@ -1918,6 +1946,7 @@ int rimless_deadbeat_u0_batch(const rimless_params *p, const double *t_set, size
   arg[2] = &p->g;
   arg[3] = &p->alpha;
   arg[4] = &p->phi;
+  arg[5] = &p->d;
   res[0] = k;
   rimless_cg_deadbeat_u0_pre(arg, res, iw, w, 0);
   job.k = k;
@@ -1945,8 +1974,9 @@ static int eval_steady_post_impact_velocity(const rimless_params *p, double u0, 
   arg[2] = &p->g;
   arg[3] = &p->alpha;
   arg[4] = &p->phi;
-  arg[5] = &u0;
-  arg[6] = &t_set;
+  arg[5] = &p->d;
+  arg[6] = &u0;
+  arg[7] = &t_set;
   res[0] = out;
   res[1] = &status;
   rimless_cg_steady_post_impact_velocity(arg, res, iw, w, 0);
@@ -2049,6 +2079,7 @@ int rimless_steady_post_impact_velocity_batch(const rimless_params *p, const dou
   arg[2] = &p->g;
   arg[3] = &p->alpha;
   arg[4] = &p->phi;
+  arg[5] = &p->d;
   res[0] = k;
   rimless_cg_steady_post_impact_velocity_pre(arg, res, iw, w, 0);
   job.k = k;
@@ -2077,9 +2108,10 @@ static int eval_step_map(const rimless_params *p, double thd_plus, double u0, do
   arg[2] = &p->g;
   arg[3] = &p->alpha;
   arg[4] = &p->phi;
-  arg[5] = &thd_plus;
-  arg[6] = &u0;
-  arg[7] = &t_set;
+  arg[5] = &p->d;
+  arg[6] = &thd_plus;
+  arg[7] = &u0;
+  arg[8] = &t_set;
   res[0] = out;
   res[1] = &status;
   rimless_cg_step_map(arg, res, iw, w, 0);
@@ -2186,6 +2218,7 @@ int rimless_step_map_batch(const rimless_params *p, const double *thd_plus, cons
   arg[2] = &p->g;
   arg[3] = &p->alpha;
   arg[4] = &p->phi;
+  arg[5] = &p->d;
   res[0] = k;
   rimless_cg_step_map_pre(arg, res, iw, w, 0);
   job.k = k;
@@ -2215,9 +2248,10 @@ static int eval_pre_impact_velocity(const rimless_params *p, double thd_plus, do
   arg[2] = &p->g;
   arg[3] = &p->alpha;
   arg[4] = &p->phi;
-  arg[5] = &thd_plus;
-  arg[6] = &u0;
-  arg[7] = &t_set;
+  arg[5] = &p->d;
+  arg[6] = &thd_plus;
+  arg[7] = &u0;
+  arg[8] = &t_set;
   res[0] = out;
   res[1] = &status;
   rimless_cg_pre_impact_velocity(arg, res, iw, w, 0);
@@ -2324,6 +2358,7 @@ int rimless_pre_impact_velocity_batch(const rimless_params *p, const double *thd
   arg[2] = &p->g;
   arg[3] = &p->alpha;
   arg[4] = &p->phi;
+  arg[5] = &p->d;
   res[0] = k;
   rimless_cg_pre_impact_velocity_pre(arg, res, iw, w, 0);
   job.k = k;
@@ -2353,9 +2388,10 @@ static int eval_step_multiplier(const rimless_params *p, double thd_plus, double
   arg[2] = &p->g;
   arg[3] = &p->alpha;
   arg[4] = &p->phi;
-  arg[5] = &thd_plus;
-  arg[6] = &u0;
-  arg[7] = &t_set;
+  arg[5] = &p->d;
+  arg[6] = &thd_plus;
+  arg[7] = &u0;
+  arg[8] = &t_set;
   res[0] = out;
   res[1] = &status;
   rimless_cg_step_multiplier(arg, res, iw, w, 0);
@@ -2462,6 +2498,7 @@ int rimless_step_multiplier_batch(const rimless_params *p, const double *thd_plu
   arg[2] = &p->g;
   arg[3] = &p->alpha;
   arg[4] = &p->phi;
+  arg[5] = &p->d;
   res[0] = k;
   rimless_cg_step_multiplier_pre(arg, res, iw, w, 0);
   job.k = k;
@@ -2491,8 +2528,9 @@ static int eval_qbar_second_order(const rimless_params *p, double u0, double t_s
   arg[2] = &p->g;
   arg[3] = &p->alpha;
   arg[4] = &p->phi;
-  arg[5] = &u0;
-  arg[6] = &t_set;
+  arg[5] = &p->d;
+  arg[6] = &u0;
+  arg[7] = &t_set;
   res[0] = out;
   res[1] = &status;
   rimless_cg_qbar_second_order(arg, res, iw, w, 0);
@@ -2595,6 +2633,7 @@ int rimless_qbar_second_order_batch(const rimless_params *p, const double *u0, c
   arg[2] = &p->g;
   arg[3] = &p->alpha;
   arg[4] = &p->phi;
+  arg[5] = &p->d;
   res[0] = k;
   rimless_cg_qbar_second_order_pre(arg, res, iw, w, 0);
   job.k = k;
@@ -2623,10 +2662,11 @@ static int eval_paper_qbar_second_order(const rimless_params *p, double u0, doub
   arg[2] = &p->g;
   arg[3] = &p->alpha;
   arg[4] = &p->phi;
-  arg[5] = &u0;
-  arg[6] = &t_set;
-  arg[7] = &d0;
-  arg[8] = &n_steps;
+  arg[5] = &p->d;
+  arg[6] = &u0;
+  arg[7] = &t_set;
+  arg[8] = &d0;
+  arg[9] = &n_steps;
   res[0] = out;
   res[1] = &status;
   rimless_cg_paper_qbar_second_order(arg, res, iw, w, 0);
@@ -2737,6 +2777,7 @@ int rimless_paper_qbar_second_order_batch(const rimless_params *p, const double 
   arg[2] = &p->g;
   arg[3] = &p->alpha;
   arg[4] = &p->phi;
+  arg[5] = &p->d;
   res[0] = k;
   rimless_cg_paper_qbar_second_order_pre(arg, res, iw, w, 0);
   job.k = k;
@@ -2767,8 +2808,9 @@ static int eval_basin(const rimless_params *p, double u0, double t_set, double *
   arg[2] = &p->g;
   arg[3] = &p->alpha;
   arg[4] = &p->phi;
-  arg[5] = &u0;
-  arg[6] = &t_set;
+  arg[5] = &p->d;
+  arg[6] = &u0;
+  arg[7] = &t_set;
   res[0] = out;
   res[1] = &status;
   rimless_cg_basin(arg, res, iw, w, 0);
@@ -2871,6 +2913,7 @@ int rimless_basin_batch(const rimless_params *p, const double *u0, const double 
   arg[2] = &p->g;
   arg[3] = &p->alpha;
   arg[4] = &p->phi;
+  arg[5] = &p->d;
   res[0] = k;
   rimless_cg_basin_pre(arg, res, iw, w, 0);
   job.k = k;
@@ -2899,7 +2942,8 @@ static int eval_deadbeat_u0_candidate(const rimless_params *p, double t_set, dou
   arg[2] = &p->g;
   arg[3] = &p->alpha;
   arg[4] = &p->phi;
-  arg[5] = &t_set;
+  arg[5] = &p->d;
+  arg[6] = &t_set;
   res[0] = out;
   res[1] = &status;
   rimless_cg_deadbeat_u0_candidate(arg, res, iw, w, 0);
@@ -2998,6 +3042,7 @@ int rimless_deadbeat_u0_candidate_batch(const rimless_params *p, const double *t
   arg[2] = &p->g;
   arg[3] = &p->alpha;
   arg[4] = &p->phi;
+  arg[5] = &p->d;
   res[0] = k;
   rimless_cg_deadbeat_u0_candidate_pre(arg, res, iw, w, 0);
   job.k = k;
@@ -3025,8 +3070,9 @@ static int eval_steady_velocity_nonlinear(const rimless_params *p, double u0, do
   arg[2] = &p->g;
   arg[3] = &p->alpha;
   arg[4] = &p->phi;
-  arg[5] = &u0;
-  arg[6] = &t_set;
+  arg[5] = &p->d;
+  arg[6] = &u0;
+  arg[7] = &t_set;
   res[0] = out;
   res[1] = &status;
   rimless_cg_steady_velocity_nonlinear(arg, res, iw, w, 0);
@@ -3052,7 +3098,7 @@ int rimless_steady_velocity_nonlinear(const rimless_params *p, double u0, double
   return eval_steady_velocity_nonlinear(p, u0, t_set, out, arg, res, iw, w);
 }
 
-/* Batch: the parameter-only part (pre, k[425]) once, then the per-point part (pt) over
+/* Batch: the parameter-only part (pre, k[441]) once, then the per-point part (pt) over
    chunks of points. */
 typedef struct {
   const casadi_real *k;
@@ -3103,7 +3149,7 @@ int rimless_steady_velocity_nonlinear_batch(const rimless_params *p, const doubl
   casadi_real *res[rimless_cg_steady_velocity_nonlinear_pre_SZ_RES + 1];
   casadi_int iw[rimless_cg_steady_velocity_nonlinear_pre_SZ_IW + 1];
   casadi_real w[rimless_cg_steady_velocity_nonlinear_pre_SZ_W + 1];
-  casadi_real k[425 + 1];
+  casadi_real k[441 + 1];
   steady_velocity_nonlinear_job job;
   size_t j;
   if (p == NULL || out == NULL || u0 == NULL || t_set == NULL) {
@@ -3129,6 +3175,7 @@ int rimless_steady_velocity_nonlinear_batch(const rimless_params *p, const doubl
   arg[2] = &p->g;
   arg[3] = &p->alpha;
   arg[4] = &p->phi;
+  arg[5] = &p->d;
   res[0] = k;
   rimless_cg_steady_velocity_nonlinear_pre(arg, res, iw, w, 0);
   job.k = k;
@@ -3157,8 +3204,9 @@ static int eval_qbar_nonlinear(const rimless_params *p, double u0, double t_set,
   arg[2] = &p->g;
   arg[3] = &p->alpha;
   arg[4] = &p->phi;
-  arg[5] = &u0;
-  arg[6] = &t_set;
+  arg[5] = &p->d;
+  arg[6] = &u0;
+  arg[7] = &t_set;
   res[0] = out;
   res[1] = &status;
   rimless_cg_qbar_nonlinear(arg, res, iw, w, 0);
@@ -3184,7 +3232,7 @@ int rimless_qbar_nonlinear(const rimless_params *p, double u0, double t_set, dou
   return eval_qbar_nonlinear(p, u0, t_set, out, arg, res, iw, w);
 }
 
-/* Batch: the parameter-only part (pre, k[484]) once, then the per-point part (pt) over
+/* Batch: the parameter-only part (pre, k[500]) once, then the per-point part (pt) over
    chunks of points. */
 typedef struct {
   const casadi_real *k;
@@ -3235,7 +3283,7 @@ int rimless_qbar_nonlinear_batch(const rimless_params *p, const double *u0, cons
   casadi_real *res[rimless_cg_qbar_nonlinear_pre_SZ_RES + 1];
   casadi_int iw[rimless_cg_qbar_nonlinear_pre_SZ_IW + 1];
   casadi_real w[rimless_cg_qbar_nonlinear_pre_SZ_W + 1];
-  casadi_real k[484 + 1];
+  casadi_real k[500 + 1];
   qbar_nonlinear_job job;
   size_t j;
   if (p == NULL || out == NULL || u0 == NULL || t_set == NULL) {
@@ -3261,6 +3309,7 @@ int rimless_qbar_nonlinear_batch(const rimless_params *p, const double *u0, cons
   arg[2] = &p->g;
   arg[3] = &p->alpha;
   arg[4] = &p->phi;
+  arg[5] = &p->d;
   res[0] = k;
   rimless_cg_qbar_nonlinear_pre(arg, res, iw, w, 0);
   job.k = k;

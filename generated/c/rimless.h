@@ -43,6 +43,7 @@ typedef struct {
   double g;  /* [m/s^2] gravitational acceleration */
   double alpha;  /* [rad] angle between neighbouring legs (2 pi / legs) */
   double phi;  /* [rad] slope angle */
+  double d;  /* [m] spacing of the combined wheel's two contacts; 0: not given, the total reaction is checked */
 } rimless_params;
 
 typedef enum {
@@ -54,19 +55,20 @@ typedef enum {
   RIMLESS_ERR_ALPHA_AT_MOST_RIGHT_ANGLE = 5,  /* inter-leg angle alpha must be at most pi/2 */
   RIMLESS_ERR_SLOPE_ABOVE_BARRIER_BOUND = 6,  /* slope phi must exceed alpha/2 tan^2(alpha/2) (Eq. 12) */
   RIMLESS_ERR_SLOPE_BELOW_HALF_ALPHA = 7,  /* slope phi must be below alpha/2 (Eq. 12) */
-  RIMLESS_ERR_T_SET_NONNEGATIVE = 8,  /* settling time T_set must be >= 0 */
-  RIMLESS_ERR_F_NONNEGATIVE = 9,  /* F(u0, T_set) >= 0: no real steady velocity */
-  RIMLESS_ERR_FORWARD_VELOCITY = 10,  /* steady pre-impact velocity must be positive */
-  RIMLESS_ERR_NO_REVERSAL_TORQUE_PHASE = 11,  /* walker falls back during the torque phase: velocity at T_set <= 0 */
-  RIMLESS_ERR_BARRIER_AFTER_TORQUE = 12,  /* walker cannot pass the potential barrier after the torque phase */
-  RIMLESS_ERR_SETTLING_TIME = 13,  /* settling-time condition T* > T_set violated */
-  RIMLESS_ERR_FORWARD_POST_IMPACT = 14,  /* post-impact velocity must be positive */
-  RIMLESS_ERR_STEP_NO_REVERSAL_TORQUE_PHASE = 15,  /* walker falls back during the torque phase of this step: velocity at T_set <= 0 */
-  RIMLESS_ERR_STEP_SETTLING_TIME = 16,  /* impact before T_set: the stance leg reaches the impact posture during the torque phase */
-  RIMLESS_ERR_STEP_BARRIER_AFTER_TORQUE = 17,  /* walker cannot pass the potential barrier after the torque phase of this step */
-  RIMLESS_ERR_BELOW_UNSTABLE_GAIT = 18,  /* post-impact velocity below the unstable gait: the walker slows step by step until it falls */
-  RIMLESS_ERR_NO_FIXED_POINT = 19,  /* no steady gait of the step map: Newton from the linear gait (41) did not converge */
-  RIMLESS_ERR_FLIGHT = 20,  /* the stance leg would leave the ground: normal reaction < 0 at a sampled stance state */
+  RIMLESS_ERR_SPACING_NONNEGATIVE = 8,  /* contact spacing d must be >= 0 (0: not given) */
+  RIMLESS_ERR_T_SET_NONNEGATIVE = 9,  /* settling time T_set must be >= 0 */
+  RIMLESS_ERR_F_NONNEGATIVE = 10,  /* F(u0, T_set) >= 0: no real steady velocity */
+  RIMLESS_ERR_FORWARD_VELOCITY = 11,  /* steady pre-impact velocity must be positive */
+  RIMLESS_ERR_NO_REVERSAL_TORQUE_PHASE = 12,  /* walker falls back during the torque phase: velocity at T_set <= 0 */
+  RIMLESS_ERR_BARRIER_AFTER_TORQUE = 13,  /* walker cannot pass the potential barrier after the torque phase */
+  RIMLESS_ERR_SETTLING_TIME = 14,  /* settling-time condition T* > T_set violated */
+  RIMLESS_ERR_FORWARD_POST_IMPACT = 15,  /* post-impact velocity must be positive */
+  RIMLESS_ERR_STEP_NO_REVERSAL_TORQUE_PHASE = 16,  /* walker falls back during the torque phase of this step: velocity at T_set <= 0 */
+  RIMLESS_ERR_STEP_SETTLING_TIME = 17,  /* impact before T_set: the stance leg reaches the impact posture during the torque phase */
+  RIMLESS_ERR_STEP_BARRIER_AFTER_TORQUE = 18,  /* walker cannot pass the potential barrier after the torque phase of this step */
+  RIMLESS_ERR_BELOW_UNSTABLE_GAIT = 19,  /* post-impact velocity below the unstable gait: the walker slows step by step until it falls */
+  RIMLESS_ERR_NO_FIXED_POINT = 20,  /* no steady gait of the step map: Newton from the linear gait (41) did not converge */
+  RIMLESS_ERR_FLIGHT = 21,  /* the stance leg would leave the ground: normal reaction < 0 at a sampled stance state */
   RIMLESS_ERR_NONFINITE_INPUT = 100,  /* an input or parameter is NaN or infinite */
   RIMLESS_ERR_NONFINITE_RESULT = 101,  /* the result overflowed to a non-finite value */
   RIMLESS_ERR_NULL_POINTER = 102,  /* a pointer argument is NULL */

@@ -32,7 +32,7 @@ const casadi_int* rimless_cg_eta_sparsity_in(casadi_int i);
 const casadi_int* rimless_cg_eta_sparsity_out(casadi_int i);
 int rimless_cg_eta_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int rimless_cg_eta_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define rimless_cg_eta_SZ_ARG 7
+#define rimless_cg_eta_SZ_ARG 8
 #define rimless_cg_eta_SZ_RES 2
 #define rimless_cg_eta_SZ_IW 0
 #define rimless_cg_eta_SZ_W 0
@@ -50,7 +50,7 @@ const casadi_int* rimless_cg_eta_pre_sparsity_in(casadi_int i);
 const casadi_int* rimless_cg_eta_pre_sparsity_out(casadi_int i);
 int rimless_cg_eta_pre_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int rimless_cg_eta_pre_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define rimless_cg_eta_pre_SZ_ARG 5
+#define rimless_cg_eta_pre_SZ_ARG 6
 #define rimless_cg_eta_pre_SZ_RES 1
 #define rimless_cg_eta_pre_SZ_IW 0
 #define rimless_cg_eta_pre_SZ_W 0
@@ -86,7 +86,7 @@ const casadi_int* rimless_cg_theta_star_tset_sparsity_in(casadi_int i);
 const casadi_int* rimless_cg_theta_star_tset_sparsity_out(casadi_int i);
 int rimless_cg_theta_star_tset_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int rimless_cg_theta_star_tset_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define rimless_cg_theta_star_tset_SZ_ARG 7
+#define rimless_cg_theta_star_tset_SZ_ARG 8
 #define rimless_cg_theta_star_tset_SZ_RES 2
 #define rimless_cg_theta_star_tset_SZ_IW 0
 #define rimless_cg_theta_star_tset_SZ_W 0
@@ -104,7 +104,7 @@ const casadi_int* rimless_cg_theta_star_tset_pre_sparsity_in(casadi_int i);
 const casadi_int* rimless_cg_theta_star_tset_pre_sparsity_out(casadi_int i);
 int rimless_cg_theta_star_tset_pre_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int rimless_cg_theta_star_tset_pre_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define rimless_cg_theta_star_tset_pre_SZ_ARG 5
+#define rimless_cg_theta_star_tset_pre_SZ_ARG 6
 #define rimless_cg_theta_star_tset_pre_SZ_RES 1
 #define rimless_cg_theta_star_tset_pre_SZ_IW 0
 #define rimless_cg_theta_star_tset_pre_SZ_W 0
@@ -140,7 +140,7 @@ const casadi_int* rimless_cg_steady_velocity_sparsity_in(casadi_int i);
 const casadi_int* rimless_cg_steady_velocity_sparsity_out(casadi_int i);
 int rimless_cg_steady_velocity_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int rimless_cg_steady_velocity_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define rimless_cg_steady_velocity_SZ_ARG 7
+#define rimless_cg_steady_velocity_SZ_ARG 8
 #define rimless_cg_steady_velocity_SZ_RES 2
 #define rimless_cg_steady_velocity_SZ_IW 0
 #define rimless_cg_steady_velocity_SZ_W 0
@@ -158,7 +158,7 @@ const casadi_int* rimless_cg_steady_velocity_pre_sparsity_in(casadi_int i);
 const casadi_int* rimless_cg_steady_velocity_pre_sparsity_out(casadi_int i);
 int rimless_cg_steady_velocity_pre_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int rimless_cg_steady_velocity_pre_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define rimless_cg_steady_velocity_pre_SZ_ARG 5
+#define rimless_cg_steady_velocity_pre_SZ_ARG 6
 #define rimless_cg_steady_velocity_pre_SZ_RES 1
 #define rimless_cg_steady_velocity_pre_SZ_IW 0
 #define rimless_cg_steady_velocity_pre_SZ_W 0
@@ -194,7 +194,7 @@ const casadi_int* rimless_cg_F_coefficients_sparsity_in(casadi_int i);
 const casadi_int* rimless_cg_F_coefficients_sparsity_out(casadi_int i);
 int rimless_cg_F_coefficients_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int rimless_cg_F_coefficients_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define rimless_cg_F_coefficients_SZ_ARG 6
+#define rimless_cg_F_coefficients_SZ_ARG 7
 #define rimless_cg_F_coefficients_SZ_RES 2
 #define rimless_cg_F_coefficients_SZ_IW 0
 #define rimless_cg_F_coefficients_SZ_W 0
@@ -212,7 +212,7 @@ const casadi_int* rimless_cg_F_coefficients_pre_sparsity_in(casadi_int i);
 const casadi_int* rimless_cg_F_coefficients_pre_sparsity_out(casadi_int i);
 int rimless_cg_F_coefficients_pre_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int rimless_cg_F_coefficients_pre_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define rimless_cg_F_coefficients_pre_SZ_ARG 5
+#define rimless_cg_F_coefficients_pre_SZ_ARG 6
 #define rimless_cg_F_coefficients_pre_SZ_RES 1
 #define rimless_cg_F_coefficients_pre_SZ_IW 0
 #define rimless_cg_F_coefficients_pre_SZ_W 0
@@ -248,7 +248,7 @@ const casadi_int* rimless_cg_F_sparsity_in(casadi_int i);
 const casadi_int* rimless_cg_F_sparsity_out(casadi_int i);
 int rimless_cg_F_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int rimless_cg_F_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define rimless_cg_F_SZ_ARG 7
+#define rimless_cg_F_SZ_ARG 8
 #define rimless_cg_F_SZ_RES 2
 #define rimless_cg_F_SZ_IW 0
 #define rimless_cg_F_SZ_W 0
@@ -266,7 +266,7 @@ const casadi_int* rimless_cg_F_pre_sparsity_in(casadi_int i);
 const casadi_int* rimless_cg_F_pre_sparsity_out(casadi_int i);
 int rimless_cg_F_pre_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int rimless_cg_F_pre_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define rimless_cg_F_pre_SZ_ARG 5
+#define rimless_cg_F_pre_SZ_ARG 6
 #define rimless_cg_F_pre_SZ_RES 1
 #define rimless_cg_F_pre_SZ_IW 0
 #define rimless_cg_F_pre_SZ_W 0
@@ -302,7 +302,7 @@ const casadi_int* rimless_cg_F_min_sparsity_in(casadi_int i);
 const casadi_int* rimless_cg_F_min_sparsity_out(casadi_int i);
 int rimless_cg_F_min_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int rimless_cg_F_min_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define rimless_cg_F_min_SZ_ARG 6
+#define rimless_cg_F_min_SZ_ARG 7
 #define rimless_cg_F_min_SZ_RES 2
 #define rimless_cg_F_min_SZ_IW 0
 #define rimless_cg_F_min_SZ_W 0
@@ -320,7 +320,7 @@ const casadi_int* rimless_cg_F_min_pre_sparsity_in(casadi_int i);
 const casadi_int* rimless_cg_F_min_pre_sparsity_out(casadi_int i);
 int rimless_cg_F_min_pre_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int rimless_cg_F_min_pre_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define rimless_cg_F_min_pre_SZ_ARG 5
+#define rimless_cg_F_min_pre_SZ_ARG 6
 #define rimless_cg_F_min_pre_SZ_RES 1
 #define rimless_cg_F_min_pre_SZ_IW 0
 #define rimless_cg_F_min_pre_SZ_W 0
@@ -356,7 +356,7 @@ const casadi_int* rimless_cg_G_sparsity_in(casadi_int i);
 const casadi_int* rimless_cg_G_sparsity_out(casadi_int i);
 int rimless_cg_G_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int rimless_cg_G_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define rimless_cg_G_SZ_ARG 6
+#define rimless_cg_G_SZ_ARG 7
 #define rimless_cg_G_SZ_RES 2
 #define rimless_cg_G_SZ_IW 0
 #define rimless_cg_G_SZ_W 0
@@ -374,7 +374,7 @@ const casadi_int* rimless_cg_G_pre_sparsity_in(casadi_int i);
 const casadi_int* rimless_cg_G_pre_sparsity_out(casadi_int i);
 int rimless_cg_G_pre_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int rimless_cg_G_pre_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define rimless_cg_G_pre_SZ_ARG 5
+#define rimless_cg_G_pre_SZ_ARG 6
 #define rimless_cg_G_pre_SZ_RES 1
 #define rimless_cg_G_pre_SZ_IW 0
 #define rimless_cg_G_pre_SZ_W 0
@@ -410,7 +410,7 @@ const casadi_int* rimless_cg_dG_dtset_sparsity_in(casadi_int i);
 const casadi_int* rimless_cg_dG_dtset_sparsity_out(casadi_int i);
 int rimless_cg_dG_dtset_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int rimless_cg_dG_dtset_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define rimless_cg_dG_dtset_SZ_ARG 6
+#define rimless_cg_dG_dtset_SZ_ARG 7
 #define rimless_cg_dG_dtset_SZ_RES 2
 #define rimless_cg_dG_dtset_SZ_IW 0
 #define rimless_cg_dG_dtset_SZ_W 0
@@ -428,7 +428,7 @@ const casadi_int* rimless_cg_dG_dtset_pre_sparsity_in(casadi_int i);
 const casadi_int* rimless_cg_dG_dtset_pre_sparsity_out(casadi_int i);
 int rimless_cg_dG_dtset_pre_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int rimless_cg_dG_dtset_pre_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define rimless_cg_dG_dtset_pre_SZ_ARG 5
+#define rimless_cg_dG_dtset_pre_SZ_ARG 6
 #define rimless_cg_dG_dtset_pre_SZ_RES 1
 #define rimless_cg_dG_dtset_pre_SZ_IW 0
 #define rimless_cg_dG_dtset_pre_SZ_W 0
@@ -464,7 +464,7 @@ const casadi_int* rimless_cg_qbar_sparsity_in(casadi_int i);
 const casadi_int* rimless_cg_qbar_sparsity_out(casadi_int i);
 int rimless_cg_qbar_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int rimless_cg_qbar_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define rimless_cg_qbar_SZ_ARG 7
+#define rimless_cg_qbar_SZ_ARG 8
 #define rimless_cg_qbar_SZ_RES 2
 #define rimless_cg_qbar_SZ_IW 0
 #define rimless_cg_qbar_SZ_W 0
@@ -482,7 +482,7 @@ const casadi_int* rimless_cg_qbar_pre_sparsity_in(casadi_int i);
 const casadi_int* rimless_cg_qbar_pre_sparsity_out(casadi_int i);
 int rimless_cg_qbar_pre_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int rimless_cg_qbar_pre_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define rimless_cg_qbar_pre_SZ_ARG 5
+#define rimless_cg_qbar_pre_SZ_ARG 6
 #define rimless_cg_qbar_pre_SZ_RES 1
 #define rimless_cg_qbar_pre_SZ_IW 0
 #define rimless_cg_qbar_pre_SZ_W 0
@@ -518,7 +518,7 @@ const casadi_int* rimless_cg_qbar_gradient_sparsity_in(casadi_int i);
 const casadi_int* rimless_cg_qbar_gradient_sparsity_out(casadi_int i);
 int rimless_cg_qbar_gradient_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int rimless_cg_qbar_gradient_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define rimless_cg_qbar_gradient_SZ_ARG 7
+#define rimless_cg_qbar_gradient_SZ_ARG 8
 #define rimless_cg_qbar_gradient_SZ_RES 2
 #define rimless_cg_qbar_gradient_SZ_IW 0
 #define rimless_cg_qbar_gradient_SZ_W 0
@@ -536,7 +536,7 @@ const casadi_int* rimless_cg_qbar_gradient_pre_sparsity_in(casadi_int i);
 const casadi_int* rimless_cg_qbar_gradient_pre_sparsity_out(casadi_int i);
 int rimless_cg_qbar_gradient_pre_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int rimless_cg_qbar_gradient_pre_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define rimless_cg_qbar_gradient_pre_SZ_ARG 5
+#define rimless_cg_qbar_gradient_pre_SZ_ARG 6
 #define rimless_cg_qbar_gradient_pre_SZ_RES 1
 #define rimless_cg_qbar_gradient_pre_SZ_IW 0
 #define rimless_cg_qbar_gradient_pre_SZ_W 0
@@ -572,7 +572,7 @@ const casadi_int* rimless_cg_linear_period_sparsity_in(casadi_int i);
 const casadi_int* rimless_cg_linear_period_sparsity_out(casadi_int i);
 int rimless_cg_linear_period_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int rimless_cg_linear_period_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define rimless_cg_linear_period_SZ_ARG 7
+#define rimless_cg_linear_period_SZ_ARG 8
 #define rimless_cg_linear_period_SZ_RES 2
 #define rimless_cg_linear_period_SZ_IW 0
 #define rimless_cg_linear_period_SZ_W 0
@@ -590,7 +590,7 @@ const casadi_int* rimless_cg_linear_period_pre_sparsity_in(casadi_int i);
 const casadi_int* rimless_cg_linear_period_pre_sparsity_out(casadi_int i);
 int rimless_cg_linear_period_pre_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int rimless_cg_linear_period_pre_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define rimless_cg_linear_period_pre_SZ_ARG 5
+#define rimless_cg_linear_period_pre_SZ_ARG 6
 #define rimless_cg_linear_period_pre_SZ_RES 1
 #define rimless_cg_linear_period_pre_SZ_IW 0
 #define rimless_cg_linear_period_pre_SZ_W 0
@@ -626,7 +626,7 @@ const casadi_int* rimless_cg_barrier_bounds_sparsity_in(casadi_int i);
 const casadi_int* rimless_cg_barrier_bounds_sparsity_out(casadi_int i);
 int rimless_cg_barrier_bounds_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int rimless_cg_barrier_bounds_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define rimless_cg_barrier_bounds_SZ_ARG 5
+#define rimless_cg_barrier_bounds_SZ_ARG 6
 #define rimless_cg_barrier_bounds_SZ_RES 2
 #define rimless_cg_barrier_bounds_SZ_IW 0
 #define rimless_cg_barrier_bounds_SZ_W 0
@@ -644,7 +644,7 @@ const casadi_int* rimless_cg_validity_sparsity_in(casadi_int i);
 const casadi_int* rimless_cg_validity_sparsity_out(casadi_int i);
 int rimless_cg_validity_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int rimless_cg_validity_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define rimless_cg_validity_SZ_ARG 7
+#define rimless_cg_validity_SZ_ARG 8
 #define rimless_cg_validity_SZ_RES 2
 #define rimless_cg_validity_SZ_IW 0
 #define rimless_cg_validity_SZ_W 0
@@ -662,7 +662,7 @@ const casadi_int* rimless_cg_validity_pre_sparsity_in(casadi_int i);
 const casadi_int* rimless_cg_validity_pre_sparsity_out(casadi_int i);
 int rimless_cg_validity_pre_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int rimless_cg_validity_pre_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define rimless_cg_validity_pre_SZ_ARG 5
+#define rimless_cg_validity_pre_SZ_ARG 6
 #define rimless_cg_validity_pre_SZ_RES 1
 #define rimless_cg_validity_pre_SZ_IW 0
 #define rimless_cg_validity_pre_SZ_W 0
@@ -698,7 +698,7 @@ const casadi_int* rimless_cg_deadbeat_u0_sparsity_in(casadi_int i);
 const casadi_int* rimless_cg_deadbeat_u0_sparsity_out(casadi_int i);
 int rimless_cg_deadbeat_u0_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int rimless_cg_deadbeat_u0_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define rimless_cg_deadbeat_u0_SZ_ARG 6
+#define rimless_cg_deadbeat_u0_SZ_ARG 7
 #define rimless_cg_deadbeat_u0_SZ_RES 2
 #define rimless_cg_deadbeat_u0_SZ_IW 0
 #define rimless_cg_deadbeat_u0_SZ_W 0
@@ -716,7 +716,7 @@ const casadi_int* rimless_cg_deadbeat_u0_pre_sparsity_in(casadi_int i);
 const casadi_int* rimless_cg_deadbeat_u0_pre_sparsity_out(casadi_int i);
 int rimless_cg_deadbeat_u0_pre_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int rimless_cg_deadbeat_u0_pre_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define rimless_cg_deadbeat_u0_pre_SZ_ARG 5
+#define rimless_cg_deadbeat_u0_pre_SZ_ARG 6
 #define rimless_cg_deadbeat_u0_pre_SZ_RES 1
 #define rimless_cg_deadbeat_u0_pre_SZ_IW 0
 #define rimless_cg_deadbeat_u0_pre_SZ_W 0
@@ -752,7 +752,7 @@ const casadi_int* rimless_cg_steady_post_impact_velocity_sparsity_in(casadi_int 
 const casadi_int* rimless_cg_steady_post_impact_velocity_sparsity_out(casadi_int i);
 int rimless_cg_steady_post_impact_velocity_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int rimless_cg_steady_post_impact_velocity_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define rimless_cg_steady_post_impact_velocity_SZ_ARG 7
+#define rimless_cg_steady_post_impact_velocity_SZ_ARG 8
 #define rimless_cg_steady_post_impact_velocity_SZ_RES 2
 #define rimless_cg_steady_post_impact_velocity_SZ_IW 0
 #define rimless_cg_steady_post_impact_velocity_SZ_W 0
@@ -770,7 +770,7 @@ const casadi_int* rimless_cg_steady_post_impact_velocity_pre_sparsity_in(casadi_
 const casadi_int* rimless_cg_steady_post_impact_velocity_pre_sparsity_out(casadi_int i);
 int rimless_cg_steady_post_impact_velocity_pre_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int rimless_cg_steady_post_impact_velocity_pre_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define rimless_cg_steady_post_impact_velocity_pre_SZ_ARG 5
+#define rimless_cg_steady_post_impact_velocity_pre_SZ_ARG 6
 #define rimless_cg_steady_post_impact_velocity_pre_SZ_RES 1
 #define rimless_cg_steady_post_impact_velocity_pre_SZ_IW 0
 #define rimless_cg_steady_post_impact_velocity_pre_SZ_W 0
@@ -806,7 +806,7 @@ const casadi_int* rimless_cg_step_map_sparsity_in(casadi_int i);
 const casadi_int* rimless_cg_step_map_sparsity_out(casadi_int i);
 int rimless_cg_step_map_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int rimless_cg_step_map_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define rimless_cg_step_map_SZ_ARG 8
+#define rimless_cg_step_map_SZ_ARG 9
 #define rimless_cg_step_map_SZ_RES 2
 #define rimless_cg_step_map_SZ_IW 0
 #define rimless_cg_step_map_SZ_W 0
@@ -824,7 +824,7 @@ const casadi_int* rimless_cg_step_map_pre_sparsity_in(casadi_int i);
 const casadi_int* rimless_cg_step_map_pre_sparsity_out(casadi_int i);
 int rimless_cg_step_map_pre_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int rimless_cg_step_map_pre_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define rimless_cg_step_map_pre_SZ_ARG 5
+#define rimless_cg_step_map_pre_SZ_ARG 6
 #define rimless_cg_step_map_pre_SZ_RES 1
 #define rimless_cg_step_map_pre_SZ_IW 0
 #define rimless_cg_step_map_pre_SZ_W 0
@@ -860,7 +860,7 @@ const casadi_int* rimless_cg_pre_impact_velocity_sparsity_in(casadi_int i);
 const casadi_int* rimless_cg_pre_impact_velocity_sparsity_out(casadi_int i);
 int rimless_cg_pre_impact_velocity_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int rimless_cg_pre_impact_velocity_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define rimless_cg_pre_impact_velocity_SZ_ARG 8
+#define rimless_cg_pre_impact_velocity_SZ_ARG 9
 #define rimless_cg_pre_impact_velocity_SZ_RES 2
 #define rimless_cg_pre_impact_velocity_SZ_IW 0
 #define rimless_cg_pre_impact_velocity_SZ_W 0
@@ -878,7 +878,7 @@ const casadi_int* rimless_cg_pre_impact_velocity_pre_sparsity_in(casadi_int i);
 const casadi_int* rimless_cg_pre_impact_velocity_pre_sparsity_out(casadi_int i);
 int rimless_cg_pre_impact_velocity_pre_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int rimless_cg_pre_impact_velocity_pre_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define rimless_cg_pre_impact_velocity_pre_SZ_ARG 5
+#define rimless_cg_pre_impact_velocity_pre_SZ_ARG 6
 #define rimless_cg_pre_impact_velocity_pre_SZ_RES 1
 #define rimless_cg_pre_impact_velocity_pre_SZ_IW 0
 #define rimless_cg_pre_impact_velocity_pre_SZ_W 0
@@ -914,7 +914,7 @@ const casadi_int* rimless_cg_step_multiplier_sparsity_in(casadi_int i);
 const casadi_int* rimless_cg_step_multiplier_sparsity_out(casadi_int i);
 int rimless_cg_step_multiplier_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int rimless_cg_step_multiplier_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define rimless_cg_step_multiplier_SZ_ARG 8
+#define rimless_cg_step_multiplier_SZ_ARG 9
 #define rimless_cg_step_multiplier_SZ_RES 2
 #define rimless_cg_step_multiplier_SZ_IW 0
 #define rimless_cg_step_multiplier_SZ_W 0
@@ -932,7 +932,7 @@ const casadi_int* rimless_cg_step_multiplier_pre_sparsity_in(casadi_int i);
 const casadi_int* rimless_cg_step_multiplier_pre_sparsity_out(casadi_int i);
 int rimless_cg_step_multiplier_pre_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int rimless_cg_step_multiplier_pre_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define rimless_cg_step_multiplier_pre_SZ_ARG 5
+#define rimless_cg_step_multiplier_pre_SZ_ARG 6
 #define rimless_cg_step_multiplier_pre_SZ_RES 1
 #define rimless_cg_step_multiplier_pre_SZ_IW 0
 #define rimless_cg_step_multiplier_pre_SZ_W 0
@@ -968,7 +968,7 @@ const casadi_int* rimless_cg_qbar_second_order_sparsity_in(casadi_int i);
 const casadi_int* rimless_cg_qbar_second_order_sparsity_out(casadi_int i);
 int rimless_cg_qbar_second_order_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int rimless_cg_qbar_second_order_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define rimless_cg_qbar_second_order_SZ_ARG 7
+#define rimless_cg_qbar_second_order_SZ_ARG 8
 #define rimless_cg_qbar_second_order_SZ_RES 2
 #define rimless_cg_qbar_second_order_SZ_IW 0
 #define rimless_cg_qbar_second_order_SZ_W 0
@@ -986,7 +986,7 @@ const casadi_int* rimless_cg_qbar_second_order_pre_sparsity_in(casadi_int i);
 const casadi_int* rimless_cg_qbar_second_order_pre_sparsity_out(casadi_int i);
 int rimless_cg_qbar_second_order_pre_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int rimless_cg_qbar_second_order_pre_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define rimless_cg_qbar_second_order_pre_SZ_ARG 5
+#define rimless_cg_qbar_second_order_pre_SZ_ARG 6
 #define rimless_cg_qbar_second_order_pre_SZ_RES 1
 #define rimless_cg_qbar_second_order_pre_SZ_IW 0
 #define rimless_cg_qbar_second_order_pre_SZ_W 0
@@ -1022,7 +1022,7 @@ const casadi_int* rimless_cg_paper_qbar_second_order_sparsity_in(casadi_int i);
 const casadi_int* rimless_cg_paper_qbar_second_order_sparsity_out(casadi_int i);
 int rimless_cg_paper_qbar_second_order_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int rimless_cg_paper_qbar_second_order_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define rimless_cg_paper_qbar_second_order_SZ_ARG 9
+#define rimless_cg_paper_qbar_second_order_SZ_ARG 10
 #define rimless_cg_paper_qbar_second_order_SZ_RES 2
 #define rimless_cg_paper_qbar_second_order_SZ_IW 0
 #define rimless_cg_paper_qbar_second_order_SZ_W 0
@@ -1040,7 +1040,7 @@ const casadi_int* rimless_cg_paper_qbar_second_order_pre_sparsity_in(casadi_int 
 const casadi_int* rimless_cg_paper_qbar_second_order_pre_sparsity_out(casadi_int i);
 int rimless_cg_paper_qbar_second_order_pre_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int rimless_cg_paper_qbar_second_order_pre_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define rimless_cg_paper_qbar_second_order_pre_SZ_ARG 5
+#define rimless_cg_paper_qbar_second_order_pre_SZ_ARG 6
 #define rimless_cg_paper_qbar_second_order_pre_SZ_RES 1
 #define rimless_cg_paper_qbar_second_order_pre_SZ_IW 0
 #define rimless_cg_paper_qbar_second_order_pre_SZ_W 0
@@ -1076,7 +1076,7 @@ const casadi_int* rimless_cg_basin_sparsity_in(casadi_int i);
 const casadi_int* rimless_cg_basin_sparsity_out(casadi_int i);
 int rimless_cg_basin_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int rimless_cg_basin_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define rimless_cg_basin_SZ_ARG 7
+#define rimless_cg_basin_SZ_ARG 8
 #define rimless_cg_basin_SZ_RES 2
 #define rimless_cg_basin_SZ_IW 0
 #define rimless_cg_basin_SZ_W 0
@@ -1094,7 +1094,7 @@ const casadi_int* rimless_cg_basin_pre_sparsity_in(casadi_int i);
 const casadi_int* rimless_cg_basin_pre_sparsity_out(casadi_int i);
 int rimless_cg_basin_pre_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int rimless_cg_basin_pre_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define rimless_cg_basin_pre_SZ_ARG 5
+#define rimless_cg_basin_pre_SZ_ARG 6
 #define rimless_cg_basin_pre_SZ_RES 1
 #define rimless_cg_basin_pre_SZ_IW 0
 #define rimless_cg_basin_pre_SZ_W 0
@@ -1130,7 +1130,7 @@ const casadi_int* rimless_cg_deadbeat_u0_candidate_sparsity_in(casadi_int i);
 const casadi_int* rimless_cg_deadbeat_u0_candidate_sparsity_out(casadi_int i);
 int rimless_cg_deadbeat_u0_candidate_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int rimless_cg_deadbeat_u0_candidate_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define rimless_cg_deadbeat_u0_candidate_SZ_ARG 6
+#define rimless_cg_deadbeat_u0_candidate_SZ_ARG 7
 #define rimless_cg_deadbeat_u0_candidate_SZ_RES 2
 #define rimless_cg_deadbeat_u0_candidate_SZ_IW 0
 #define rimless_cg_deadbeat_u0_candidate_SZ_W 0
@@ -1148,7 +1148,7 @@ const casadi_int* rimless_cg_deadbeat_u0_candidate_pre_sparsity_in(casadi_int i)
 const casadi_int* rimless_cg_deadbeat_u0_candidate_pre_sparsity_out(casadi_int i);
 int rimless_cg_deadbeat_u0_candidate_pre_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int rimless_cg_deadbeat_u0_candidate_pre_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define rimless_cg_deadbeat_u0_candidate_pre_SZ_ARG 5
+#define rimless_cg_deadbeat_u0_candidate_pre_SZ_ARG 6
 #define rimless_cg_deadbeat_u0_candidate_pre_SZ_RES 1
 #define rimless_cg_deadbeat_u0_candidate_pre_SZ_IW 0
 #define rimless_cg_deadbeat_u0_candidate_pre_SZ_W 0
@@ -1184,7 +1184,7 @@ const casadi_int* rimless_cg_steady_velocity_nonlinear_sparsity_in(casadi_int i)
 const casadi_int* rimless_cg_steady_velocity_nonlinear_sparsity_out(casadi_int i);
 int rimless_cg_steady_velocity_nonlinear_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int rimless_cg_steady_velocity_nonlinear_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define rimless_cg_steady_velocity_nonlinear_SZ_ARG 7
+#define rimless_cg_steady_velocity_nonlinear_SZ_ARG 8
 #define rimless_cg_steady_velocity_nonlinear_SZ_RES 2
 #define rimless_cg_steady_velocity_nonlinear_SZ_IW 0
 #define rimless_cg_steady_velocity_nonlinear_SZ_W 0
@@ -1202,7 +1202,7 @@ const casadi_int* rimless_cg_steady_velocity_nonlinear_pre_sparsity_in(casadi_in
 const casadi_int* rimless_cg_steady_velocity_nonlinear_pre_sparsity_out(casadi_int i);
 int rimless_cg_steady_velocity_nonlinear_pre_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int rimless_cg_steady_velocity_nonlinear_pre_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define rimless_cg_steady_velocity_nonlinear_pre_SZ_ARG 5
+#define rimless_cg_steady_velocity_nonlinear_pre_SZ_ARG 6
 #define rimless_cg_steady_velocity_nonlinear_pre_SZ_RES 1
 #define rimless_cg_steady_velocity_nonlinear_pre_SZ_IW 0
 #define rimless_cg_steady_velocity_nonlinear_pre_SZ_W 0
@@ -1238,7 +1238,7 @@ const casadi_int* rimless_cg_qbar_nonlinear_sparsity_in(casadi_int i);
 const casadi_int* rimless_cg_qbar_nonlinear_sparsity_out(casadi_int i);
 int rimless_cg_qbar_nonlinear_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int rimless_cg_qbar_nonlinear_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define rimless_cg_qbar_nonlinear_SZ_ARG 7
+#define rimless_cg_qbar_nonlinear_SZ_ARG 8
 #define rimless_cg_qbar_nonlinear_SZ_RES 2
 #define rimless_cg_qbar_nonlinear_SZ_IW 0
 #define rimless_cg_qbar_nonlinear_SZ_W 0
@@ -1256,7 +1256,7 @@ const casadi_int* rimless_cg_qbar_nonlinear_pre_sparsity_in(casadi_int i);
 const casadi_int* rimless_cg_qbar_nonlinear_pre_sparsity_out(casadi_int i);
 int rimless_cg_qbar_nonlinear_pre_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int rimless_cg_qbar_nonlinear_pre_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define rimless_cg_qbar_nonlinear_pre_SZ_ARG 5
+#define rimless_cg_qbar_nonlinear_pre_SZ_ARG 6
 #define rimless_cg_qbar_nonlinear_pre_SZ_RES 1
 #define rimless_cg_qbar_nonlinear_pre_SZ_IW 0
 #define rimless_cg_qbar_nonlinear_pre_SZ_W 0

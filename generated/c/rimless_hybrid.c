@@ -5,7 +5,7 @@
 
 #include <math.h>
 
-#define RIMLESS_N_PARAMETERS 5
+#define RIMLESS_N_PARAMETERS 6
 
 int rimless_hybrid_check_gait(int model, const double *gait) {
   int k;
@@ -43,6 +43,7 @@ static double impact_velocity_ratio(const rimless_params *p) {
   arg[2] = &p->g;
   arg[3] = &p->alpha;
   arg[4] = &p->phi;
+  arg[5] = &p->d;
   res[0] = &ratio;
   rimless_hybrid_impact_velocity_ratio(arg, res, iw, w, 0);
   return ratio;
@@ -104,6 +105,7 @@ int rimless_hybrid_fixed_point(const rimless_params *p, int model, double u0, do
   parameters[2] = p->g;
   parameters[3] = p->alpha;
   parameters[4] = p->phi;
+  parameters[5] = p->d;
   switch (model) {
     case RIMLESS_MODEL_NONLINEAR: call_nonlinear(start, u0, t_set, parameters, gait); break;
     case RIMLESS_MODEL_LINEAR: call_linear(start, u0, t_set, parameters, gait); break;

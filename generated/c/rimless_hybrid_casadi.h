@@ -32,10 +32,10 @@ const casadi_int* rimless_hybrid_fixed_point_nonlinear_sparsity_in(casadi_int i)
 const casadi_int* rimless_hybrid_fixed_point_nonlinear_sparsity_out(casadi_int i);
 int rimless_hybrid_fixed_point_nonlinear_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int rimless_hybrid_fixed_point_nonlinear_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define rimless_hybrid_fixed_point_nonlinear_SZ_ARG 21
-#define rimless_hybrid_fixed_point_nonlinear_SZ_RES 12
+#define rimless_hybrid_fixed_point_nonlinear_SZ_ARG 23
+#define rimless_hybrid_fixed_point_nonlinear_SZ_RES 13
 #define rimless_hybrid_fixed_point_nonlinear_SZ_IW 0
-#define rimless_hybrid_fixed_point_nonlinear_SZ_W 745
+#define rimless_hybrid_fixed_point_nonlinear_SZ_W 754
 int rimless_hybrid_fixed_point_linear(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int rimless_hybrid_fixed_point_linear_checkout(void);
 void rimless_hybrid_fixed_point_linear_release(int mem);
@@ -50,10 +50,10 @@ const casadi_int* rimless_hybrid_fixed_point_linear_sparsity_in(casadi_int i);
 const casadi_int* rimless_hybrid_fixed_point_linear_sparsity_out(casadi_int i);
 int rimless_hybrid_fixed_point_linear_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int rimless_hybrid_fixed_point_linear_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define rimless_hybrid_fixed_point_linear_SZ_ARG 21
-#define rimless_hybrid_fixed_point_linear_SZ_RES 12
+#define rimless_hybrid_fixed_point_linear_SZ_ARG 23
+#define rimless_hybrid_fixed_point_linear_SZ_RES 13
 #define rimless_hybrid_fixed_point_linear_SZ_IW 0
-#define rimless_hybrid_fixed_point_linear_SZ_W 705
+#define rimless_hybrid_fixed_point_linear_SZ_W 714
 int rimless_hybrid_impact_velocity_ratio(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int rimless_hybrid_impact_velocity_ratio_checkout(void);
 void rimless_hybrid_impact_velocity_ratio_release(int mem);
@@ -68,7 +68,7 @@ const casadi_int* rimless_hybrid_impact_velocity_ratio_sparsity_in(casadi_int i)
 const casadi_int* rimless_hybrid_impact_velocity_ratio_sparsity_out(casadi_int i);
 int rimless_hybrid_impact_velocity_ratio_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int rimless_hybrid_impact_velocity_ratio_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define rimless_hybrid_impact_velocity_ratio_SZ_ARG 5
+#define rimless_hybrid_impact_velocity_ratio_SZ_ARG 6
 #define rimless_hybrid_impact_velocity_ratio_SZ_RES 1
 #define rimless_hybrid_impact_velocity_ratio_SZ_IW 0
 #define rimless_hybrid_impact_velocity_ratio_SZ_W 0

@@ -43,8 +43,12 @@ def _initial_guess(u0, t_set, params, model) -> float:
 
 
 @serialised
-def _scan_guess(u0, t_set, params, model, samples: int = 33, max_steps: int = 300) -> float:
+def _scan_guess(u0, t_set, params, model, samples: int = 33, max_steps: int = 300,
+                at_guess: GaitError | None = None) -> float:
     """Find a fixed point of P(θ̇⁺) = cos α θ̇⁻(θ̇⁺) without the analytic solution.
+
+    Where no sampled velocity completes a step, the verdict is `at_guess` (how the step from the
+    linear gait's velocity failed) when given, else the failure most samples meet.
 
     Sample P on a geometric grid of post-impact velocities. A sign change of P(v) - v brackets a
     fixed point. Otherwise walk: from the defined sample nearest to where P pushes the gait,
@@ -68,7 +72,7 @@ def _scan_guess(u0, t_set, params, model, samples: int = 33, max_steps: int = 30
         prev = (v, h)
         values.append((v, h))
     if not values:
-        reason = max(set(failures), key=failures.count)
+        reason = at_guess.reason if at_guess is not None else max(set(failures), key=failures.count)
         raise fail(reason, "no fixed point: no post-impact velocity gives a complete step",
                     u0, t_set, params, model)
     v = values[-1][0] if values[-1][1] > 0 else values[0][0]
@@ -238,7 +242,8 @@ def _fixed_point_cvodes(u0: float, t_set: float, params: Params, model: str, v0:
                         f"{str(first).splitlines()[0]}", u0, t_set, params, model) from None
         # The linear guess can lie outside this model's basin: search the model's own step map.
         try:
-            sol = newton(_scan_guess(u0, t_set, params, model))
+            sol = newton(_scan_guess(u0, t_set, params, model,
+                                     at_guess=first if isinstance(first, GaitError) else None))
         except RuntimeError as exc:
             raise fail("NO_FIXED_POINT", f"Newton on the step map failed: {str(exc).splitlines()[0]}",
                         u0, t_set, params, model) from None

@@ -107,7 +107,8 @@ def machinery(model: str) -> Machinery:
     accel = load(f"stance_acceleration_{model}")
     posture = load("impact_posture")
     ratio = load("impact_velocity_ratio")
-    p = ca.SX.sym("p", 5)
+    n_params = len(_library.manifest()["parameters"])
+    p = ca.SX.sym("p", n_params)
     params = ca.vertsplit(p)
     # CVODES and the rootfinders work in the walker's own units: time in 1/ω and velocity in ω,
     # so that their absolute tolerances mean the same in SI as in any other units. ω² is the
@@ -126,7 +127,7 @@ def machinery(model: str) -> Machinery:
     def physical(name: str, grid) -> ca.Function:
         """The flow over `grid` with the state (θ, θ̇) in and out, in the walker's units."""
         scaled = ca.integrator(f"{name}_scaled", "cvodes", dae, 0, grid, INTEGRATOR_OPTIONS)
-        x0, q = ca.MX.sym("x0", 2), ca.MX.sym("p", 7)
+        x0, q = ca.MX.sym("x0", 2), ca.MX.sym("p", 2 + n_params)   # (duration, u, params)
         om = omega_fn(q[2:])
         zf = scaled(x0=ca.vertcat(x0[0], x0[1] / om), p=q)["xf"]
         return ca.Function(name, [x0, q], [ca.vertcat(zf[0, :], om * zf[1, :])], ["x0", "p"], ["xf"])
@@ -146,7 +147,7 @@ def machinery(model: str) -> Machinery:
     by_angle_scaled = ca.integrator("passive_by_angle_scaled", "cvodes",
                                     {"x": z, "t": s, "p": ca.vertcat(theta_a, p), "ode": rhs}, 0, theta_grid,
                                     INTEGRATOR_OPTIONS)
-    a0, aq = ca.MX.sym("x0", 2), ca.MX.sym("p", 6)
+    a0, aq = ca.MX.sym("x0", 2), ca.MX.sym("p", 1 + n_params)  # (theta_a, params)
     a_om = omega_fn(aq[1:])
     af = by_angle_scaled(x0=ca.vertcat(a0[0] * a_om, a0[1] / a_om), p=aq)["xf"]
     by_angle = ca.Function("passive_by_angle", [a0, aq], [ca.vertcat(af[0, :] / a_om, a_om * af[1, :])],
@@ -157,7 +158,7 @@ def machinery(model: str) -> Machinery:
     # walker with ω = 0.02 rad/s never met it: its steps stayed at the noise of θ over θ̇).
     tau_scaled = ca.MX.sym("omega_tau")
     x1 = ca.MX.sym("x1", 2)
-    pm = ca.MX.sym("p", 5)
+    pm = ca.MX.sym("p", n_params)
     om_m = omega_fn(pm)
     end = flow(x0=x1, p=ca.vertcat(tau_scaled / om_m, 0, pm))["xf"]
     impact_residual = ca.Function("impact_residual", [tau_scaled, ca.vertcat(x1, pm)],

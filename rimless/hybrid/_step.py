@@ -118,8 +118,9 @@ def checked_impact_guess(thd_plus: float, u0: float, t_set: float, params: Param
 
 
 def _check_flight(torque_states, passive_states, u0, t_set, params, model) -> None:
-    """Slope-normal reaction N ≥ 0 at every sampled state of the stance. The nonlinear model only:
-    the linearised model (14) is a model of the motion near θ = 0, not of the contact."""
+    """Slope-normal reaction N ≥ 0 at every sampled state of the stance, at each contact where the
+    spacing d is given (the derivation's normal_reaction is the smallest contact reaction). The
+    nonlinear model only: the linearised model (14) describes the motion near θ = 0, not the contact."""
     if model != "nonlinear":
         return
     m = machinery(model)
@@ -131,7 +132,7 @@ def _check_flight(torque_states, passive_states, u0, t_set, params, model) -> No
     n = np.array(normal(th, thd, u, *p)).ravel()
     if np.min(n) < 0:
         k = int(np.argmin(n))
-        raise fail("FLIGHT", f"the stance leg would leave the ground: normal reaction {n[k]:.3g} N at "
+        raise fail("FLIGHT", f"the stance leg would leave the ground: contact reaction {n[k]:.3g} N at "
                    f"theta={th[k]:.4g} rad, thd={thd[k]:.4g} rad/s", u0, t_set, params, model)
 
 
