@@ -69,6 +69,9 @@ def test_hybrid_from_4_threads_gives_the_serial_results():
         lambda: hybrid.simulate(1.4, 1.0, 0.1, 3, p).thd_minus,
         lambda: hybrid.deadbeat_u0(0.9, model="linear"),
         lambda: _outcome(lambda *a: hybrid.fixed_point(*a), (-2.0, 0.15), p),
+        lambda: hybrid.step_map(1.2, 1.0, 0.1),
+        lambda: tuple(hybrid.basin(1.0, 0.1, model="linear")),
+        lambda: hybrid.deadbeat_u0(0.9, rimless.Params(d=5.0), model="nonlinear"),
     ] * 3
     serial = [job() for job in jobs]
     with concurrent.futures.ThreadPoolExecutor(4) as pool:

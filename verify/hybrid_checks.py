@@ -238,9 +238,9 @@ def random_cases(n: int, seed: int = 51):
 
 def _completes_a_step(p, u0, t_set) -> bool:
     """Whether the linear simulation completes one step from any of a geometric grid of
-    post-impact velocities (10⁻³ ω to 10 ω): where none does, the failure conditions of the
+    post-impact velocities (the simulator's own scan range): where none does, the failure conditions of the
     analytic solution and of the walk bound an empty range, and either may be met first."""
-    for v in p.omega * np.geomspace(1e-3, 10.0, 33):
+    for v in p.omega * np.geomspace(*hybrid.SCAN_RANGE, 33):
         try:
             hybrid.step(float(v), u0, t_set, p, "linear")
             return True

@@ -1,7 +1,7 @@
 """The impacting walker as a hybrid system, integrated by CasADi.
 
 The package is split by job: `_flow` builds the CVODES machinery (a typed record per model) and
-holds the lock; `_step` is one step with its failure checks, and walks; `_fixed_point` is the
+keeps them per thread; `_step` is one step with its failure checks, and walks; `_fixed_point` is the
 steady gait and its two routes; `_analyses` are Eq. (51), the deadbeat torque and the basin.
 
 Stance dynamics (13) or (14), torque (16), guard θ = φ + α/2 while moving forward, reset
@@ -26,6 +26,8 @@ it does not give a gait that passes every check, the CVODES route decides.
 from __future__ import annotations
 
 from rimless.hybrid._analyses import (
+                                      BASIN_EDGE,
+                                      BASIN_GAIT_GAP,
                                       BASIN_SEARCH_FACTOR,
                                       BASIN_SEARCH_STEPS,
                                       BASIN_UNSTABLE_GRID,
@@ -35,8 +37,11 @@ from rimless.hybrid._analyses import (
                                       paper_qbar,
 )
 from rimless.hybrid._fixed_point import (
+                                      FIXED_POINT_CHECK,
                                       INTEGRATORS,
                                       RK_MAX_STEP_ANGLE,
+                                      SCAN_RANGE,
+                                      SCAN_SETTLED,
                                       FixedPoint,
                                       fixed_point,
                                       floquet_qbar,
@@ -52,7 +57,35 @@ from rimless.hybrid._flow import (
 )
 from rimless.hybrid._step import GAIT_REASON, Simulation, Step, simulate, step, step_map
 
-__all__ = ["BASIN_SEARCH_FACTOR", "BASIN_SEARCH_STEPS", "BASIN_UNSTABLE_GRID", "BASIN_XTOL", "DENSE_SAMPLES",
-           "GAIT_REASON", "INTEGRATORS", "INTEGRATOR_OPTIONS", "MODELS", "PASSIVE_SAMPLES", "RK_MAX_STEP_ANGLE",
-           "ROOTFINDER_OPTIONS", "TORQUE_SAMPLES", "FixedPoint", "Simulation", "Step", "basin", "deadbeat_u0",
-           "fixed_point", "floquet_qbar", "generated_gait", "paper_qbar", "simulate", "step", "step_map"]
+__all__ = [
+                                      "BASIN_EDGE",
+                                      "BASIN_GAIT_GAP",
+                                      "BASIN_SEARCH_FACTOR",
+                                      "BASIN_SEARCH_STEPS",
+                                      "BASIN_UNSTABLE_GRID",
+                                      "BASIN_XTOL",
+                                      "DENSE_SAMPLES",
+                                      "FIXED_POINT_CHECK",
+                                      "GAIT_REASON",
+                                      "INTEGRATORS",
+                                      "INTEGRATOR_OPTIONS",
+                                      "MODELS",
+                                      "PASSIVE_SAMPLES",
+                                      "RK_MAX_STEP_ANGLE",
+                                      "ROOTFINDER_OPTIONS",
+                                      "SCAN_RANGE",
+                                      "SCAN_SETTLED",
+                                      "TORQUE_SAMPLES",
+                                      "FixedPoint",
+                                      "Simulation",
+                                      "Step",
+                                      "basin",
+                                      "deadbeat_u0",
+                                      "fixed_point",
+                                      "floquet_qbar",
+                                      "generated_gait",
+                                      "paper_qbar",
+                                      "simulate",
+                                      "step",
+                                      "step_map",
+]

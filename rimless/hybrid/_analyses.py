@@ -11,12 +11,12 @@ from rimless._inputs import count, real
 from rimless._limits import MAX_STEPS, MIN_RELATIVE_D0
 from rimless.errors import GaitError
 from rimless.hybrid._fixed_point import fixed_point
-from rimless.hybrid._flow import check_model, impact, machinery, param_vector, serialised
+from rimless.hybrid._flow import casadi_errors, check_model, impact, machinery, param_vector
 from rimless.hybrid._step import fail, min_normal_reaction, simulate, step_map, torque_end, validate_inputs
 from rimless.params import Params, resolve_params
 
 
-@serialised
+@casadi_errors
 def paper_qbar(u0: float, t_set: float, params: Params | None = None, model: str = "nonlinear",
                d0: float = 0.2, steps: int = 5) -> tuple[float, np.ndarray]:
     """Eq. (51): the mean of Q̄_i (50) over the first `steps` steps from θ̇⁺_0 = θ̇⁺_eq + d0.
@@ -65,7 +65,7 @@ def paper_qbar(u0: float, t_set: float, params: Params | None = None, model: str
     return float(np.mean(q_i)), q_i
 
 
-@serialised
+@casadi_errors
 def deadbeat_u0(t_set: float, params: Params | None = None, model: str = "nonlinear",
                 tol: float = 1e-12, max_iter: int = 20) -> float:
     """The torque u0 with floquet_qbar(u0, t_set) = 0 in the simulated model: a deadbeat gait.
@@ -128,6 +128,13 @@ BASIN_SEARCH_FACTOR = 2.0      # bracket search: multiply or divide θ̇⁺ by t
 BASIN_SEARCH_STEPS = 40        # down to 2^-40 θ̇⁺*, up to 2^40 θ̇⁺*: beyond, the condition does not bound
 BASIN_UNSTABLE_GRID = 64       # samples of P(v) - v below the gait, to find an unstable fixed point
 BASIN_XTOL = 1e-13             # brentq tolerance on θ̇⁺ [rad/s], relative 4 eps on top
+# The basin's ends are roots of conditions that fail *at* the end; the searches stay this far
+# (relative) inside, so that the integrated flow is evaluated where the condition still holds:
+# above CVODES's 1e-14, below anything the verification resolves (its BASIN_OFFSET is 1e-6).
+BASIN_EDGE = 1e-12
+# The unstable gait is sought below the gait v* and at least this far (relative) below it, so that
+# the bracket does not straddle v* itself, where P(v) - v also vanishes.
+BASIN_GAIT_GAP = 1e-9
 
 
 def _bracket(holds, v_star: float, direction: float) -> float | None:
@@ -220,7 +227,7 @@ def basin(u0: float, t_set: float, params: Params | None = None, model: str = "n
     negative = np.flatnonzero(np.array(gaps) < 0)
     if negative.size:
         k = negative[-1]
-        upper = grid[k + 1] if k + 1 < grid.size else v_star - 1e-9 * v_star
+        upper = grid[k + 1] if k + 1 < grid.size else v_star * (1 - BASIN_GAIT_GAP)
         low = root(lambda v: step_map(v, u0, t_set, params, model) - v, grid[k], upper)
         low_reason = "BELOW_UNSTABLE_GAIT"
 
@@ -233,7 +240,7 @@ def basin(u0: float, t_set: float, params: Params | None = None, model: str = "n
     if model == "nonlinear":
         top = high if math.isfinite(high) else v_star * BASIN_SEARCH_FACTOR ** BASIN_SEARCH_STEPS
         flight = lambda v: min_normal_reaction(v, u0, t_set, params, model)
-        if flight(top * (1 - 1e-12)) < 0:
-            high, high_reason = root(flight, v_star, top * (1 - 1e-12)), "FLIGHT"
+        if flight(top * (1 - BASIN_EDGE)) < 0:
+            high, high_reason = root(flight, v_star, top * (1 - BASIN_EDGE)), "FLIGHT"
     return invariant_basin(Basin(low, high, low_reason, high_reason),
                            lambda v: step_map(v, u0, t_set, params, model), v_star)

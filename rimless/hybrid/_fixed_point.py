@@ -13,7 +13,7 @@ from rimless._binding import cparams
 from rimless._inputs import real
 from rimless._limits import MAX_TORQUE_ANGLE
 from rimless.errors import GaitError
-from rimless.hybrid._flow import check_model, impact, machinery, param_vector, serialised
+from rimless.hybrid._flow import casadi_errors, check_model, impact, machinery, param_vector
 from rimless.hybrid._step import checked_impact_guess, fail, gait_failure, step, validate_inputs
 from rimless.params import Params, resolve_params
 
@@ -42,7 +42,7 @@ def _initial_guess(u0, t_set, params, model) -> float:
         return _scan_guess(u0, t_set, params, model)
 
 
-@serialised
+@casadi_errors
 def _scan_guess(u0, t_set, params, model, samples: int = 33, max_steps: int = 300,
                 at_guess: GaitError | None = None) -> float:
     """Find a fixed point of P(θ̇⁺) = cos α θ̇⁻(θ̇⁺) without the analytic solution.
@@ -55,7 +55,7 @@ def _scan_guess(u0, t_set, params, model, samples: int = 33, max_steps: int = 30
     iterate v ← P(v), as the walker itself would, until it settles (a fixed point: returned as
     the Newton guess) or a step fails (that failure, raised as GaitError, is the verdict).
     """
-    candidates = params.omega * np.geomspace(1e-3, 10.0, samples)
+    candidates = params.omega * np.geomspace(*SCAN_RANGE, samples)
     values: list[tuple[float, float]] = []
     failures: list[str] = []
     prev = None
@@ -89,6 +89,9 @@ def _scan_guess(u0, t_set, params, model, samples: int = 33, max_steps: int = 30
                 u0, t_set, params, model)
 
 
+# The post-impact velocities _scan_guess samples, in units of ω: from a crawl (10⁻³ ω) to ten
+# times the velocity at which a step lasts about one time constant, beyond every gait of (12).
+SCAN_RANGE = (1e-3, 10.0)
 # The walk of _scan_guess has settled when a step changes θ̇⁺ by less than this (relative): it only
 # starts Newton, which then converges to 1e-14, so a loose test saves steps near a slow gait.
 SCAN_SETTLED = 1e-9
@@ -220,7 +223,7 @@ def _fixed_point_generated(u0: float, t_set: float, params: Params, model: str, 
     return FixedPoint(gait["thd_minus"], gait["thd_plus"], t_set + gait["tau"], gait["multiplier"], "rk")
 
 
-@serialised
+@casadi_errors
 def _fixed_point_cvodes(u0: float, t_set: float, params: Params, model: str, v0: float,
                         retry: bool) -> FixedPoint:
     m = machinery(model)

@@ -44,33 +44,51 @@ DENSE_SAMPLES = 40      # states per phase in simulate(trajectory=True)
 
 # CasADi Functions keep per-call memory in the Function object, and CVODES's memory is not safe
 # to share: calls from several threads at once corrupted the heap (measured: 3 aborts in 5 runs
-# of 3 threads). Every CasADi call of this module is serialised by this lock; the generated C
-# route (generated_gait) is reentrant and runs outside it, in parallel. Re-entrant, since the
-# public functions call one another.
-_CASADI_LOCK = threading.RLock()
+# of 3 threads). Each thread therefore gets its own Functions: `load` and `machinery` cache per
+# thread. Measured on 2 cores, the CVODES fixed point from 2 threads with one shared set of
+# Functions behind a lock took 44 ms a point, as serial; with a set per thread 23.5 ms, for
+# 0.35 MB and 0.04 s to build each set. Building (plugin loading, deserialising) is serialised by
+# _BUILD_LOCK, since CasADi's symbolic core is not thread-safe; calls of built Functions run
+# concurrently. The generated C route (generated_gait) is reentrant and needs neither.
+_BUILD_LOCK = threading.RLock()   # re-entrant: a build loads Functions
+_PER_THREAD = threading.local()
 _F = TypeVar("_F", bound=Callable[..., Any])
 
 
-def serialised(fn: _F) -> _F:
-    """Run fn under _CASADI_LOCK."""
+def casadi_errors(fn: _F) -> _F:
+    """fn with CasADi's failures said as GaitError("INTEGRATOR_FAILED"). Every function of this
+    package that calls CasADi wears it; it takes no lock (each thread calls its own Functions)."""
     @functools.wraps(fn)
-    def locked(*args: Any, **kwargs: Any) -> Any:
-        with _CASADI_LOCK:
-            try:
-                return fn(*args, **kwargs)
-            except RuntimeError as exc:
-                # CVODES or a rootfinder gave up (too many steps, a singular Jacobian, ...): a
-                # failure of this point, said in the vocabulary every other failure uses.
-                detail = str(exc).strip().splitlines()[-1][:200] if str(exc).strip() else type(exc).__name__
-                raise GaitError("INTEGRATOR_FAILED", f"{fn.__name__.lstrip('_')}: the CasADi integrator or "
-                                f"rootfinder failed ({detail})") from None
-    return cast(_F, locked)
+    def converting(*args: Any, **kwargs: Any) -> Any:
+        try:
+            return fn(*args, **kwargs)
+        except RuntimeError as exc:
+            # CVODES or a rootfinder gave up (too many steps, a singular Jacobian, ...): a
+            # failure of this point, said in the vocabulary every other failure uses.
+            detail = str(exc).strip().splitlines()[-1][:200] if str(exc).strip() else type(exc).__name__
+            raise GaitError("INTEGRATOR_FAILED", f"{fn.__name__.lstrip('_')}: the CasADi integrator or "
+                            f"rootfinder failed ({detail})") from None
+    return cast(_F, converting)
 
 
-@functools.cache
+def _per_thread(kind: str, key: str, build: Callable[[], Any]) -> Any:
+    """This thread's cached object `kind`/`key`, built (under _BUILD_LOCK) on first use."""
+    cache = _PER_THREAD.__dict__.setdefault(kind, {})
+    if key not in cache:
+        with _BUILD_LOCK:
+            cache[key] = build()
+    return cache[key]
+
+
 def load(name: str) -> ca.Function:
-    """A serialised CasADi Function of the package (generated/casadi), loaded once."""
-    return ca.Function.load(str(_library.casadi_dir() / f"{name}.casadi"))
+    """This thread's copy of a serialised CasADi Function of the package (generated/casadi)."""
+    return _per_thread("load", name, lambda: ca.Function.load(str(_library.casadi_dir() / f"{name}.casadi")))
+
+
+def load_mapped(name: str, n: int) -> ca.Function:
+    """This thread's `load(name).map(n)`: n evaluations in one call (a map is a new Function, so it
+    is built once per thread, like the rest)."""
+    return _per_thread("map", f"{name}:{n}", lambda: load(name).map(n))
 
 
 def param_vector(params: Params) -> list[float]:
@@ -100,10 +118,13 @@ class Machinery:
     normal: ca.Function            # (θ, θ̇, u, params) → slope-normal contact reaction
 
 
-@serialised
-@functools.cache
 def machinery(model: str) -> Machinery:
-    """CasADi integrators and rootfinders for one model, built once."""
+    """This thread's CasADi integrators and rootfinders for one model, built on first use."""
+    return _per_thread("machinery", model, lambda: _build_machinery(model))
+
+
+def _build_machinery(model: str) -> Machinery:
+    """CasADi integrators and rootfinders for one model (called under _BUILD_LOCK)."""
     accel = load(f"stance_acceleration_{model}")
     posture = load("impact_posture")
     ratio = load("impact_velocity_ratio")
@@ -210,7 +231,7 @@ def machinery(model: str) -> Machinery:
                      normal=load("normal_reaction"))
 
 
-@serialised
+@casadi_errors
 @functools.lru_cache(maxsize=64)
 def impact(params: Params) -> tuple[float, float, float]:
     """(θ⁺, θ⁻, cos α) of the impact, from the derivation's Functions; parameter-only, so

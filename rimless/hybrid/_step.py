@@ -19,12 +19,13 @@ from rimless.errors import GaitError
 from rimless.hybrid._flow import (
     DENSE_SAMPLES,
     PASSIVE_SAMPLES,
+    casadi_errors,
     check_model,
     impact,
     load,
+    load_mapped,
     machinery,
     param_vector,
-    serialised,
 )
 from rimless.params import Params, resolve_params
 
@@ -100,7 +101,7 @@ def _check_torque_end(states: np.ndarray, u0: float, t_set: float, params: Param
                    f"phase (energy margin {margin:.3g})", u0, t_set, params, model)
 
 
-@serialised
+@casadi_errors
 def checked_impact_guess(thd_plus: float, u0: float, t_set: float, params: Params, model: str) -> float:
     """Integrate the torque phase, check every failure mode, and return the passive duration τ
     from the by-angle integration, to start the impact-time Newton iteration."""
@@ -123,9 +124,8 @@ def _check_flight(torque_states, passive_states, u0, t_set, params, model) -> No
     nonlinear model only: the linearised model (14) describes the motion near θ = 0, not the contact."""
     if model != "nonlinear":
         return
-    m = machinery(model)
     p = param_vector(params)
-    normal = m.normal.map(torque_states.shape[1] + passive_states.shape[1])
+    normal = load_mapped("normal_reaction", torque_states.shape[1] + passive_states.shape[1])
     th = np.hstack([torque_states[0], passive_states[0]])
     thd = np.hstack([torque_states[1], passive_states[1]])
     u = np.hstack([np.full(torque_states.shape[1], u0), np.zeros(passive_states.shape[1])])
@@ -136,7 +136,7 @@ def _check_flight(torque_states, passive_states, u0, t_set, params, model) -> No
                    f"theta={th[k]:.4g} rad, thd={thd[k]:.4g} rad/s", u0, t_set, params, model)
 
 
-@serialised
+@casadi_errors
 def step(thd_plus: float, u0: float, t_set: float, params: Params | None = None,
          model: str = "nonlinear", multiplier: bool = False) -> Step:
     """One stance phase from the post-impact velocity θ̇⁺, and the impact that ends it (CVODES).
@@ -199,7 +199,7 @@ class Simulation:
     thd: np.ndarray | None = None
 
 
-@serialised
+@casadi_errors
 def simulate(thd0_plus: float, u0: float, t_set: float, steps: int, params: Params | None = None,
              model: str = "nonlinear", trajectory: bool = False) -> Simulation:
     """Walk `steps` steps from θ̇⁺_0 (CVODES). u0 = 0 or t_set = 0 is the passive walker.
@@ -255,7 +255,7 @@ def simulate(thd0_plus: float, u0: float, t_set: float, steps: int, params: Para
     return Simulation(np.array(plus), np.array(minus), np.array(periods))
 
 
-@serialised
+@casadi_errors
 def _dense(thd_plus, u0, t_set, period, params, model):
     """States on a fine time grid through one step (for plots)."""
     m = machinery(model)
@@ -270,7 +270,7 @@ def _dense(thd_plus, u0, t_set, period, params, model):
     return t, theta, thd
 
 
-@serialised
+@casadi_errors
 def torque_end(v: float, u0: float, t_set: float, params: Params, model: str) -> np.ndarray:
     """States at the torque phase's samples (2, TORQUE_SAMPLES) from θ̇⁺ = v; the last is x(T_set)."""
     m = machinery(model)
@@ -278,7 +278,7 @@ def torque_end(v: float, u0: float, t_set: float, params: Params, model: str) ->
     return np.array(m.flow_grid(x0=[th_plus, v], p=[t_set, u0, *param_vector(params)])["xf"])
 
 
-@serialised
+@casadi_errors
 def _passive_by_energy(x_T: np.ndarray, params: Params, model: str) -> np.ndarray:
     """States (θ, θ̇) at the passive phase's angle samples, θ̇ from the conserved energy."""
     energy = load(f"stance_energy_{model}")
@@ -286,22 +286,22 @@ def _passive_by_energy(x_T: np.ndarray, params: Params, model: str) -> np.ndarra
     th_minus = impact(params)[1]
     theta = x_T[0] + np.linspace(0, 1, PASSIVE_SAMPLES + 1)[1:] * (th_minus - x_T[0])
     e_T = float(energy(x_T[0], x_T[1], *p))
-    rest = np.array(energy.map(theta.size)(theta, np.zeros_like(theta), *p)).ravel()
+    rest = np.array(load_mapped(f"stance_energy_{model}", theta.size)(theta, np.zeros_like(theta), *p)).ravel()
     return np.vstack([theta, np.sqrt(np.maximum(2 * (e_T - rest), 0.0))])
 
 
-@serialised
+@casadi_errors
 def min_normal_reaction(v: float, u0: float, t_set: float, params: Params, model: str) -> float:
     """The smallest slope-normal reaction over the step's samples (those `step` checks) [N]."""
     states = np.hstack([np.array([[impact(params)[0]], [v]]), torque_end(v, u0, t_set, params, model)])
     passive = _passive_by_energy(states[:, -1], params, model)
     th, thd = np.hstack([states[0], passive[0]]), np.hstack([states[1], passive[1]])
     u = np.hstack([np.full(states.shape[1], u0), np.zeros(passive.shape[1])])
-    normal = load("normal_reaction").map(th.size)
+    normal = load_mapped("normal_reaction", th.size)
     return float(np.min(np.array(normal(th, thd, u, *param_vector(params)))))
 
 
-@serialised
+@casadi_errors
 def step_map(thd_plus: float, u0: float, t_set: float, params: Params | None = None,
              model: str = "nonlinear") -> float:
     """P(θ̇⁺): the next post-impact velocity, by the energy argument with the torque phase integrated.
