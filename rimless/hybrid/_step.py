@@ -14,7 +14,7 @@ from typing import Any
 import numpy as np
 
 from rimless._inputs import count, real
-from rimless._limits import MAX_STEPS
+from rimless._limits import MAX_STEPS, MAX_TORQUE_ANGLE
 from rimless.errors import GaitError
 from rimless.hybrid._flow import (
     DENSE_SAMPLES,
@@ -108,7 +108,7 @@ def checked_impact_guess(thd_plus: float, u0: float, t_set: float, params: Param
     m = machinery(model)
     p = param_vector(params)
     th_plus, th_minus, _ = impact(params)
-    states = np.array(m.flow_grid(x0=[th_plus, thd_plus], p=[t_set, u0, *p])["xf"])
+    states = torque_end(thd_plus, u0, t_set, params, model)
     _check_torque_end(states, u0, t_set, params, model)
     x_T = states[:, -1]
     along = np.array(m.by_angle(x0=[0.0, x_T[1]], p=[x_T[0], *p])["xf"])
@@ -273,6 +273,10 @@ def _dense(thd_plus, u0, t_set, period, params, model):
 @casadi_errors
 def torque_end(v: float, u0: float, t_set: float, params: Params, model: str) -> np.ndarray:
     """States at the torque phase's samples (2, TORQUE_SAMPLES) from θ̇⁺ = v; the last is x(T_set)."""
+    if params.omega * t_set > MAX_TORQUE_ANGLE:
+        # CVODES would run out of steps (and CasADi print its inputs) long before T_set.
+        raise fail("INTEGRATOR_FAILED", f"the torque phase lasts omega T_set = {params.omega * t_set:.4g} time "
+                   f"constants, beyond the {MAX_TORQUE_ANGLE:g} the integrator resolves", u0, t_set, params, model)
     m = machinery(model)
     th_plus = impact(params)[0]
     return np.array(m.flow_grid(x0=[th_plus, v], p=[t_set, u0, *param_vector(params)])["xf"])
