@@ -16,12 +16,21 @@ import tomllib
 from pathlib import Path
 
 import casadi as ca
-import numpy as np
 import jinja2
+import numpy as np
 
 from codegen.hybrid import GAIT_FIELDS, MAX_STEP_ANGLE, RESIDUAL_TOLERANCE, ROUTE_STEP_ANGLE, fixed_point_function
-from codegen.spec import (ANALYTIC, DYNAMICS, HYBRID_MODELS, INPUT_UNITS, PARAMETER_NAMES, PARAMETERS, VALUE_UNITS,
-                          FunctionSpec)
+from codegen.spec import (
+    ANALYTIC,
+    DYNAMICS,
+    HYBRID_MODELS,
+    INPUT_UNITS,
+    MARGINS,
+    PARAMETER_NAMES,
+    PARAMETERS,
+    VALUE_UNITS,
+    FunctionSpec,
+)
 from codegen.translate import Hoister, translate
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -211,6 +220,67 @@ def build_dynamics(derived: Derived, name: str, state: tuple[str, ...]) -> ca.Fu
                        {"cse": True})
 
 
+# Unit changes probing each margin's dimension: (factor on M, l, g). u0 scales as M g l and
+# T_set as 1/ω = sqrt(l/g), so that the walker's dimensionless state is unchanged.
+_UNIT_PROBES = ((2.0, 1.0, 1.0), (1.0, 2.0, 1.0), (1.0, 1.0, 2.0))
+# A margin's exponents are half-integers; the probe must find them to this accuracy. (The
+# nonlinear closed form's no_fixed_point margin carries Newton's residual, a rounding-level term
+# that is not homogeneous: about 1e-6 of the margin.)
+_EXPONENT_TOLERANCE = 1e-3
+
+
+def _reference_point() -> tuple[list[float], list[float]]:
+    """The paper's walker and control (params/paper.toml, their one place): a valid gait of both
+    models, where every margin is non-zero, to probe the margins' dimensions at."""
+    paper = tomllib.loads((ROOT / "params" / "paper.toml").read_text())
+    m, c = paper["model"], paper["control"]
+    return ([float(m["M"]), float(m["l"]), float(m["g"]), 2 * np.pi / m["legs"], float(m["phi"])],
+            [float(c["u0"]), float(c["t_set"])])
+
+
+def _unit_exponents(f: ca.Function, params: list[float], inputs: list[float]) -> list[tuple[float, float, float]]:
+    """For each scalar output of f(M, l, g, alpha, phi, u0, t_set): the exponents (a, b, c) with
+    output = M^a l^b g^c × (a function of the dimensionless walker), found by changing units."""
+    base = np.array([float(v) for v in f(*params, *inputs)])
+    if not np.all(np.isfinite(base) & (base != 0)):
+        raise RuntimeError(f"{f.name()}: a margin is zero or not finite at the reference point: {base}")
+    exponents = []
+    for kM, kl, kg in _UNIT_PROBES:
+        M, l, g, alpha, phi = params
+        u0, t_set = inputs
+        scaled = [M * kM, l * kl, g * kg, alpha, phi, u0 * kM * kl * kg, t_set * np.sqrt(kl / kg)]
+        ratio = np.array([float(v) for v in f(*scaled)]) / base
+        if np.any(ratio <= 0):
+            raise RuntimeError(f"{f.name()}: a margin changed sign under a change of units")
+        exponents.append(np.log2(ratio))
+    table = np.array(exponents).T          # one row (a, b, c) per output
+    rounded = np.round(2 * table) / 2
+    if np.max(np.abs(table - rounded)) > _EXPONENT_TOLERANCE:
+        raise RuntimeError(f"{f.name()}: a margin is not homogeneous in M, l, g: exponents {table}")
+    return [tuple(float(e) for e in row) for row in rounded]
+
+
+def build_margins(derived: Derived, spec: FunctionSpec) -> tuple[ca.Function, list[dict]]:
+    """The validity margins of one scope as a Function of (parameters, u0, t_set), one output per
+    condition (named by it), each divided by the walker's unit of its expression so that it is
+    dimensionless; and a record per output (name, status code, relation, exponents)."""
+    params = [derived.symbols[n] for n in PARAMETER_NAMES]
+    inputs = [derived.symbols[n] for n in spec.inputs]
+    conditions = [c for c in derived.conditions if c["scope"] == spec.scope]
+    raw = [translate(c.get("srepr_numeric", c["srepr"]), derived._env(c["bindings"], {}, None)) for c in conditions]
+    names = [c["name"] for c in conditions]
+    unscaled = ca.Function(CG_PREFIX + spec.name + "_unscaled", params + inputs, raw)
+    exponents = _unit_exponents(unscaled, *_reference_point())
+    M, l, g = (derived.symbols[n] for n in ("M", "l", "g"))
+    scaled = [m / (ca.power(M, a) * ca.power(l, b) * ca.power(g, c)) if (a, b, c) != (0, 0, 0) else m
+              for m, (a, b, c) in zip(raw, exponents)]
+    f = ca.Function(CG_PREFIX + spec.name, params + inputs, scaled, list(PARAMETER_NAMES) + list(spec.inputs),
+                    names, {"cse": True})
+    records = [{"name": c["name"], "reason": c["name"].upper(), "code": c["code"], "relation": c["relation"],
+                "unit_exponents_M_l_g": list(e)} for c, e in zip(conditions, exponents)]
+    return f, records
+
+
 def _casadi_c(stem: str, functions: list[ca.Function], c_dir: Path, header: str) -> None:
     """CasADi's C code for `functions` → c_dir/{stem}.c and .h, with the header line prepended."""
     with tempfile.TemporaryDirectory() as scratch:
@@ -259,6 +329,7 @@ def generate(output_dir: Path, derived_path: Path = ROOT / "generated" / "derive
     functions = [(spec, build_function(derived, spec)) for spec in ANALYTIC]
     batch_pairs = {spec.name: build_batch_pair(derived, spec) for spec in ANALYTIC if spec.inputs}
     dynamics = [build_dynamics(derived, name, state) for name, state in DYNAMICS]
+    margins = [(spec, *build_margins(derived, spec)) for spec in MARGINS]
 
     # CasADi's code generator writes into a scratch folder; the header line is prepended after.
     analytic_code = [f for spec, f in functions for f in (f, *batch_pairs.get(spec.name, ()))]
@@ -310,12 +381,16 @@ def generate(output_dir: Path, derived_path: Path = ROOT / "generated" / "derive
                 "functions": manifest_functions, "statuses": statuses, "hybrid": hybrid}
     (c_dir / "manifest.json").write_text(json.dumps(manifest, indent=1) + "\n")
 
-    for f in [f for _, f in functions] + dynamics:
+    for f in [f for _, f in functions] + dynamics + [f for _, f, _ in margins]:
         f.save(str(casadi_dir / f"{f.name()}.casadi"))
     (casadi_dir / "MANIFEST.json").write_text(json.dumps({
         "header": header,
         "analytic": {f.name(): {"inputs": f.name_in(), "outputs": f.name_out()} for _, f in functions},
         "dynamics": {f.name(): {"inputs": f.name_in(), "outputs": f.name_out()} for f in dynamics},
+        # Output i of a margin Function is the margin of condition i: its name, status code and
+        # the exponents of M, l, g it was divided by.
+        "margins": {f.name(): {"inputs": f.name_in(), "outputs": f.name_out(), "scope": spec.scope, "doc": spec.doc,
+                               "conditions": records} for spec, f, records in margins},
     }, indent=1) + "\n")
     return sorted(p for p in output_dir.rglob("*") if p.is_file())
 

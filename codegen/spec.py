@@ -94,6 +94,19 @@ ANALYTIC = (
                  "transition function Qbar of the nonlinear walker, closed-form step map"),
 )
 
+# Smooth validity margins for optimisers (rimless.design): for each model, one Function of
+# (parameters, u0, t_set) with one output per condition of the scope, named by the condition and
+# in the derivation's order (so output i has the status code listed beside it in
+# generated/casadi/MANIFEST.json). Each output is the condition's expression divided by the
+# walker's own unit of it (M^a l^b g^c, the exponents found by codegen from the expression
+# itself), so it is dimensionless and >= 0 exactly where the condition holds.
+MARGINS = (
+    FunctionSpec("margins_linear", (), ("u0", "t_set"), "gait",
+                 "dimensionless validity margins of the linearised gait (Eq. 47), >= 0 where each condition holds"),
+    FunctionSpec("margins_nonlinear", (), ("u0", "t_set"), "nonlinear_gait",
+                 "dimensionless validity margins of the nonlinear closed form, >= 0 where each condition holds"),
+)
+
 # Dynamics handed to rimless.hybrid as serialised CasADi Functions (state, torque, parameters).
 DYNAMICS = (
     ("stance_acceleration_nonlinear", ("theta", "thd", "u")),
@@ -105,6 +118,7 @@ DYNAMICS = (
     ("stance_energy_linear", ("theta", "thd")),
     ("impact_posture", ()),
     ("impact_velocity_ratio", ()),
+    ("step_length", ()),
 )
 
 # Units of each function's value components, in the order of its value_names ("1": dimensionless).
@@ -133,4 +147,7 @@ VALUE_UNITS = {
     "qbar_second_order": ("s/rad",),
     "paper_qbar_second_order": ("1",),
     "basin": ("rad/s", "rad/s", "status code", "status code"),
+    # One entry stands for every output of a margin Function: all are dimensionless.
+    "margins_linear": ("1",),
+    "margins_nonlinear": ("1",),
 }

@@ -97,6 +97,22 @@ def impact_posture() -> tuple[sp.Expr, sp.Expr]:
 
 
 @functools.cache
+def step_length() -> sp.Expr:
+    """Distance along the slope between successive contact points [m] (the walker's step).
+
+    At impact the new contact point lies at l(sin θ⁻ - sin θ⁺, cos θ⁻ - cos θ⁺) from the old one
+    (the chord of `impact_posture`); its component along the slope's downhill direction
+    (cos φ, -sin φ) is the distance the wheel advances per step.
+    """
+    th_plus, th_minus = impact_posture()
+    chord = l * sp.Matrix([sp.sin(th_minus) - sp.sin(th_plus), sp.cos(th_minus) - sp.cos(th_plus)])
+    length = sp.simplify(sp.trigsimp(chord.dot(sp.Matrix([sp.cos(phi), -sp.sin(phi)]))))
+    if length.has(phi):
+        raise RuntimeError(f"step length should not depend on the slope: {length}")
+    return length
+
+
+@functools.cache
 def impact_velocity_ratio() -> sp.Expr:
     """θ̇⁺/θ̇⁻ from conservation of angular momentum about the new contact point (inelastic impact).
 

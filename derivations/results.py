@@ -66,6 +66,8 @@ def results() -> tuple[Result, ...]:
                r"(\theta^+, \theta^-)", model.impact_posture(), paper_key="III.B posture"),
         Result("impact_velocity_ratio", "III.B", "post/pre-impact angular velocity ratio",
                r"\dot\theta^+/\dot\theta^-", model.impact_velocity_ratio(), paper_key="III.B impact"),
+        Result("step_length", "", "distance along the slope between successive contact points [m]",
+               r"s", model.step_length()),
         Result("normal_reaction", "", "slope-normal ground reaction, nonlinear model",
                r"N", model.normal_reaction()),
         Result("energy_loss_coefficient", "2", "kinetic energy ratio at impact",
