@@ -89,6 +89,9 @@ ACTIVE_MULTIPLIER = 1e-8
 # Reasons of a refusal that are not conditions of the gait.
 BOUND_REASONS = {"u0": "U0_BOUNDS", "t_set": "T_SET_BOUNDS"}
 GOAL_UNREACHED = "GOAL_UNREACHED"
+# A design must be a stable gait with some room: |Q̄| <= STABLE (errors shrink by 1% a step at least).
+STABLE = 0.99
+UNSTABLE_GAIT = "UNSTABLE_GAIT"
 
 # nlpsol keeps per-call memory in the solver object; designs are serialised.
 _LOCK = threading.RLock()
@@ -315,31 +318,45 @@ def _problem(model: str, kind: str) -> dict[str, Any]:
         residual = qbar - target
     else:   # deadbeat and min_qbar: Q̄ itself
         residual = qbar
-    nlp = {"x": z, "p": p, "f": residual**2, "g": margin_vec}
+    # The gait must be stable too, |Q̄| <= 1 - STABILITY_FLOOR: the last constraint.
+    nlp = {"x": z, "p": p, "f": residual**2, "g": ca.vertcat(margin_vec, qbar)}
     solver = ca.nlpsol(f"design_{model}_{kind}", "ipopt", nlp, IPOPT_OPTIONS)
     # Where the goal is met on a curve of (u0, T_set), the design is its most robust point: the
     # one whose smallest margin is largest (variables z and that smallest margin s).
     s = ca.SX.sym("s")
     centre = ca.nlpsol(f"design_{model}_{kind}_centre", "ipopt",
-                       {"x": ca.vertcat(z, s), "p": p, "f": -s, "g": ca.vertcat(residual, margin_vec - s)},
+                       {"x": ca.vertcat(z, s), "p": p, "f": -s,
+                        # the stability margin STABLE - |Q̄| counts among the margins here
+                        "g": ca.vertcat(residual, margin_vec - s, STABLE - qbar - s, STABLE + qbar - s)},
                        IPOPT_OPTIONS)
-    evaluate = ca.Function("evaluate", [z, p], [residual, ca.vertcat(*all_margins)])
+    evaluate = ca.Function("evaluate", [z, p], [residual, ca.vertcat(*all_margins), qbar])
     return {"solver": solver, "centre": centre, "evaluate": evaluate, "constrained": constrained, "names": names}
+
+
+def _evaluate(problem: dict[str, Any], z: Any, p: np.ndarray) -> tuple[float, np.ndarray, float]:
+    """(goal residual, every margin, Q̄) of the closed form at z."""
+    r, m, q = problem["evaluate"](np.asarray(z, dtype=float), p)
+    return float(r), np.array(m, dtype=float).ravel(), float(q)
+
+
+def _feasible(problem: dict[str, Any], m: np.ndarray, q: float) -> bool:
+    """Every constrained margin at its floor and the gait stable (IPOPT's tolerance allowed)."""
+    return bool(np.all(m[problem["constrained"]] >= MARGIN_FLOOR * (1 - 1e-6)) and abs(q) <= STABLE + 1e-9)
 
 
 def _centre(problem: dict[str, Any], z: np.ndarray, p: np.ndarray) -> np.ndarray:
     """The most robust point of the goal's curve from z on it (z itself if IPOPT fails)."""
     n_con = len(problem["constrained"])
-    _, m = (np.array(v, dtype=float).ravel() for v in problem["evaluate"](z, p))
-    s0 = float(np.min(m[problem["constrained"]]))
+    _, m, q = _evaluate(problem, z, p)
+    s0 = min(float(np.min(m[problem["constrained"]])), STABLE - abs(q))
     sol = problem["centre"](x0=np.append(z, s0), p=p, lbx=[0, 0, MARGIN_FLOOR], ubx=[1, 1, math.inf],
-                            lbg=np.zeros(1 + n_con), ubg=np.concatenate([[0.0], np.full(n_con, math.inf)]))
+                            lbg=np.zeros(3 + n_con), ubg=np.concatenate([[0.0], np.full(2 + n_con, math.inf)]))
     if not problem["centre"].stats()["success"]:
         return z
     found = np.clip(np.array(sol["x"], dtype=float).ravel()[:2], 0.0, 1.0)
-    r, m = (np.array(v, dtype=float).ravel() for v in problem["evaluate"](found, p))
-    if not (abs(float(r[0])) <= REACHED and np.all(m[problem["constrained"]] >= MARGIN_FLOOR * (1 - 1e-6))
-            and float(np.min(m[problem["constrained"]])) >= s0):
+    r, m, q = _evaluate(problem, found, p)
+    if not (abs(r) <= REACHED and _feasible(problem, m, q)
+            and min(float(np.min(m[problem["constrained"]])), STABLE - abs(q)) >= s0):
         return z
     return found
 
@@ -364,7 +381,7 @@ def _binding(problem: dict[str, Any], z: np.ndarray, margin_values: np.ndarray,
     """The reason of the constraint that binds at z: the largest multiplier among the margins
     and the bounds, or (without multipliers) the smallest margin."""
     candidates: list[tuple[float, str]] = []
-    reasons = [problem["names"][i].upper() for i in problem["constrained"]]
+    reasons = [problem["names"][i].upper() for i in problem["constrained"]] + [UNSTABLE_GAIT]
     if lam_g is not None:
         candidates += [(abs(float(m)), r) for m, r in zip(lam_g, reasons)]
     if lam_x is not None:
@@ -385,30 +402,34 @@ def _solve(params: Params, model: str, kind: str, target: float | None,
     n_con = len(problem["constrained"])
     ranked = []
     for z0 in _starts(params, u0_box, t_box):
-        r, m = (np.array(v, dtype=float).ravel() for v in problem["evaluate"](z0, p))
-        violation = np.max(np.nan_to_num(MARGIN_FLOOR - m[problem["constrained"]], nan=np.inf).clip(0))
-        ranked.append((violation, float(r[0]) ** 2 if math.isfinite(r[0]) else math.inf, tuple(z0)))
+        r, m, q = _evaluate(problem, z0, p)
+        shortfall = np.append(MARGIN_FLOOR - m[problem["constrained"]], abs(q) - STABLE)
+        violation = float(np.max(np.nan_to_num(shortfall, nan=np.inf).clip(0)))
+        ranked.append((violation, r**2 if math.isfinite(r) else math.inf, tuple(z0)))
     ranked.sort()
     feasible = [s for s in ranked if s[0] == 0]
     chosen = (feasible or ranked)[:MAX_STARTS]
     found: list[tuple[float, np.ndarray, np.ndarray, np.ndarray, np.ndarray]] = []
     for _, _, start in chosen:
-        sol = problem["solver"](x0=np.array(start), p=p, lbx=0, ubx=1, lbg=MARGIN_FLOOR, ubg=math.inf)
+        sol = problem["solver"](x0=np.array(start), p=p, lbx=0, ubx=1,
+                                lbg=np.append(np.full(n_con, MARGIN_FLOOR), -STABLE),
+                                ubg=np.append(np.full(n_con, math.inf), STABLE))
         z = np.clip(np.array(sol["x"], dtype=float).ravel(), 0.0, 1.0)
-        r, m = (np.array(v, dtype=float).ravel() for v in problem["evaluate"](z, p))
-        margin_ok = bool(np.all(m[problem["constrained"]] >= MARGIN_FLOOR * (1 - 1e-6)))
-        if not (margin_ok and math.isfinite(r[0])):
+        r, m, q = _evaluate(problem, z, p)
+        if not (_feasible(problem, m, q) and math.isfinite(r)):
             continue
         if any(np.max(np.abs(z - other[1])) < DISTINCT for other in found):
             continue
-        found.append((abs(float(r[0])), z, m, np.array(sol["lam_g"], dtype=float).ravel(),
+        found.append((abs(r), z, m, np.array(sol["lam_g"], dtype=float).ravel(),
                       np.array(sol["lam_x"], dtype=float).ravel()))
     if not found:
         # No start reached a valid gait: the condition most often violated at the starts binds.
-        r0 = [problem["evaluate"](np.array(start), p) for _, _, start in chosen]
-        worst = [problem["names"][problem["constrained"][int(np.nanargmin(
-            np.nan_to_num(np.array(m, dtype=float).ravel()[problem["constrained"]], nan=-np.inf)))]].upper()
-            for _, m in r0]
+        worst = []
+        for _, _, start in chosen:
+            _, m, q = _evaluate(problem, start, p)
+            shortfall = np.append(MARGIN_FLOOR - m[problem["constrained"]], abs(q) - STABLE)
+            k = int(np.argmax(np.nan_to_num(shortfall, nan=np.inf)))
+            worst.append(UNSTABLE_GAIT if k == n_con else problem["names"][problem["constrained"][k]].upper())
         reason = max(set(worst), key=worst.count)
         raise GaitError(reason, f"no valid gait of the {model} model in u0 {u0_box} N·m, T_set {t_box} s: "
                         f"the optimiser found none from {len(chosen)} starts ({n_con} margins; {reason} fails)")
@@ -427,7 +448,7 @@ def _solve(params: Params, model: str, kind: str, target: float | None,
             break
         if met:
             z = _centre(problem, z, p)
-            _, m = (np.array(v, dtype=float).ravel() for v in problem["evaluate"](z, p))
+            _, m, _ = _evaluate(problem, z, p)
             binding = _binding(problem, z, m, None, None)
         else:
             binding = _binding(problem, z, m, lam_g, lam_x)
