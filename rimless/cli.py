@@ -5,6 +5,7 @@
     rimless deadbeat 0.9                    # the deadbeat torque at T_set = 0.9 s
     rimless floquet 1 0.1 --model nonlinear # the exact multiplier of the simulated walker
     rimless fixed-point 1 0.1 --json        # the steady gait, for scripts
+    rimless design --goal deadbeat          # a controller for a goal, confirmed by the simulator
     rimless qbar -1:2:31 0.1                # a sweep: START:STOP:NUM, as numpy.linspace
     rimless floquet --points pts.csv        # a CSV of points, columns u0,t_set
 
@@ -263,16 +264,7 @@ def parser() -> argparse.ArgumentParser:
         if name != "deadbeat":
             cmd.add_argument("u0", type=_values, nargs="?", help="torque [N·m], or START:STOP:NUM")
         cmd.add_argument("t_set", type=_values, nargs="?", help="settling time [s], or START:STOP:NUM")
-        walker = cmd.add_argument_group("the walker (default: the paper's)")
-        walker.add_argument("--params", metavar="FILE.toml",
-                            help="a parameter file: its [model] section (M, l, g, legs, phi), as in the "
-                                 "source's params/paper.toml")
-        walker.add_argument("--M", type=float, help="total mass [kg]")
-        walker.add_argument("--l", type=float, help="leg length [m]")
-        walker.add_argument("--g", type=float, help="gravitational acceleration [m/s²]")
-        walker.add_argument("--legs", type=int, help="legs per wheel, at least 4 (alpha = 2π/legs)")
-        walker.add_argument("--alpha", type=float, help="angle between legs [rad]")
-        walker.add_argument("--phi", type=float, help="slope [rad]")
+        _walker_arguments(cmd)
         out = cmd.add_argument_group("input and output")
         out.add_argument("--json", action="store_true",
                          help="JSON instead of text (a list for sweeps; an object with the reason on refusal)")
@@ -283,13 +275,79 @@ def parser() -> argparse.ArgumentParser:
             cmd.add_argument("--model", choices=MODELS, default=default, help="walker model (default: %(default)s)")
         else:
             cmd.set_defaults(model="linear")
+    text = ("design a controller (u0 [N·m], T_set [s]) for a goal: IPOPT on the closed form under its "
+            "validity margins, confirmed by the CVODES simulator")
+    cmd = sub.add_parser("design", help=text, description=text, epilog=UNITS + DESIGN_EPILOG,
+                         formatter_class=argparse.RawDescriptionHelpFormatter)
+    cmd.add_argument("--goal", default="deadbeat",
+                     help="deadbeat, min_qbar, qbar=VALUE (a target Q̄) or speed=VALUE (a target speed along "
+                          "the slope [m/s]) (default: %(default)s)")
+    cmd.add_argument("--model", choices=MODELS, default="linear", help="walker model (default: %(default)s)")
+    cmd.add_argument("--u0-bounds", type=_pair, default=(-1.0, 1.0), metavar="LO:HI",
+                     help="allowed torques [N·m] (default: -1:1)")
+    cmd.add_argument("--t-set-bounds", type=_pair, default=(0.0, 1.2), metavar="LO:HI",
+                     help="allowed settling times [s] (default: 0:1.2)")
+    _walker_arguments(cmd)
+    cmd.add_argument("--json", action="store_true", help="JSON instead of text (an object with the reason on refusal)")
     return top
+
+
+DESIGN_EPILOG = """
+
+The design printed is the simulator's: qbar is its exact multiplier, period and speed its gait;
+qbar_closed_form is what the optimiser saw. Exit 2 with the binding condition where no design
+meets the goal (U0_BOUNDS, T_SET_BOUNDS, UNSTABLE_GAIT or a validity condition)."""
+
+
+def _pair(text: str) -> tuple[float, float]:
+    """LO:HI as two floats."""
+    parts = text.split(":")
+    try:
+        if len(parts) == 2:
+            return float(parts[0]), float(parts[1])
+    except ValueError:
+        pass
+    raise argparse.ArgumentTypeError(f"expected LO:HI, got {text!r}")
+
+
+def _walker_arguments(cmd: argparse.ArgumentParser) -> None:
+    walker = cmd.add_argument_group("the walker (default: the paper's)")
+    walker.add_argument("--params", metavar="FILE.toml",
+                        help="a parameter file: its [model] section (M, l, g, legs, phi), as in the "
+                             "source's params/paper.toml")
+    walker.add_argument("--M", type=float, help="total mass [kg]")
+    walker.add_argument("--l", type=float, help="leg length [m]")
+    walker.add_argument("--g", type=float, help="gravitational acceleration [m/s²]")
+    walker.add_argument("--legs", type=int, help="legs per wheel, at least 4 (alpha = 2π/legs)")
+    walker.add_argument("--alpha", type=float, help="angle between legs [rad]")
+    walker.add_argument("--phi", type=float, help="slope [rad]")
+
+
+def _design(args: argparse.Namespace, p: Params, out: TextIO) -> None:
+    from rimless import design  # CasADi and IPOPT, for this command only
+    found = design.optimize(p, goal=args.goal, model=args.model, u0_bounds=args.u0_bounds,
+                            t_set_bounds=args.t_set_bounds).to_dict()
+    if args.json:
+        print(json.dumps(found, indent=2), file=out)
+        return
+    for key, value in found.items():
+        if key == "margins":
+            for name, margin in value.items():
+                print(f"margin.{name} {margin!r}", file=out)
+        elif key in ("basin", "basin_reasons"):
+            print(f"{key} " + (" ".join(repr(v) if isinstance(v, float) else str(v) for v in value)
+                               if value is not None else "None"), file=out)
+        else:
+            print(f"{key} {value!r}" if isinstance(value, float) else f"{key} {value}", file=out)
 
 
 def _run(argv: Sequence[str] | None, out: TextIO) -> int:
     args = parser().parse_args(argv)
     try:
         p = _params(args)
+        if args.command == "design":
+            _design(args, p, out)
+            return 0
         command = _commands(p, args.model)[args.command]
         points, sweep = _points(args, command.inputs)
         rows = command.rows(points, sweep, progress=not args.no_progress)

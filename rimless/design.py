@@ -159,7 +159,7 @@ class Design:
         dict
             Field name to value; margins as a dict [1], basin as a list [rad/s] or None.
         """
-        out = dataclasses.asdict(self)
+        out = {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
         out["margins"] = dict(self.margins)
         out["basin"] = list(self.basin) if self.basin is not None else None
         out["basin_reasons"] = list(self.basin_reasons)
@@ -182,7 +182,7 @@ def margin_table(model: str) -> tuple[dict[str, Any], ...]:
     Returns
     -------
     tuple of dict
-        One record per margin: "name", "reason", "code" (C status code), "relation".
+        One record per margin [1]: "name", "reason", "code" (C status code), "relation".
     """
     _check_model(model)
     manifest = json.loads((_library.casadi_dir() / "MANIFEST.json").read_text(encoding="utf-8"))
@@ -291,7 +291,7 @@ def _bounds(name: str, value: Any) -> tuple[float, float]:
 
 
 def _goal_name(kind: str, target: float | None) -> str:
-    return kind if target is None else f"{kind}={target:.17g}"
+    return kind if target is None else f"{kind}={target!r}"
 
 
 # ---- the nonlinear programme ---------------------------------------------------------------------
