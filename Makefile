@@ -118,13 +118,17 @@ DEADBEAT_DATA := report/build/deadbeat.json
 $(DEADBEAT_DATA): report/deadbeat.py rimless/hybrid.py $(REPORT_COMMON) | $(STAMP)
 	$(PY) -m report.deadbeat $@ --params "$(PARAMS)"
 
+DESIGN_DATA := report/build/design.json
+$(DESIGN_DATA): report/design_data.py rimless/design.py rimless/hybrid.py $(REPORT_COMMON) | $(STAMP)
+	$(PY) -m report.design_data $@ --params "$(PARAMS)"
+
 figures: $(FIGURES)  ## draw every figure → report/build/figures/
 
 HEADLINE := report/build/headline.json
 $(HEADLINE): report/headline.py rimless/hybrid.py $(REPORT_COMMON) | $(STAMP)
 	$(PY) -m report.headline $@ --params "$(PARAMS)"
 
-report/build/report.tex: report/render.py $(wildcard report/templates/*.j2) $(HEADLINE) $(VERIFY_OUT) $(DEADBEAT_DATA) $(STEP_MAP_DATA) \
+report/build/report.tex: report/render.py $(wildcard report/templates/*.j2) $(HEADLINE) $(VERIFY_OUT) $(DEADBEAT_DATA) $(STEP_MAP_DATA) $(DESIGN_DATA) \
 		$(BENCH_OUT) generated/errata.json generated/equations.tex $(PARAMS_COPY) | $(STAMP)
 	$(PY) -m report.render $@ --params "$(PARAMS)"
 

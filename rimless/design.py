@@ -441,18 +441,22 @@ def _solve(params: Params, model: str, kind: str, target: float | None,
         raise GaitError(binding, f"goal {_goal_name(kind, target)} is out of reach for the {model} model in "
                         f"u0 {u0_box} N·m, T_set {t_box} s: the closest valid gait (u0 = {u0:.6g} N·m, "
                         f"T_set = {t_set:.6g} s) misses it by {score:.3g}; {binding} binds")
-    candidates = []
+    candidates: list[tuple[float, float, str, bool]] = []
     for score, z, m, lam_g, lam_x in found[:MAX_CANDIDATES]:
         met = score <= REACHED     # min_qbar that reaches Q̄ = 0 is a deadbeat design
         if kind != "min_qbar" and not met:
             break
         if met:
-            z = _centre(problem, z, p)
-            _, m, _ = _evaluate(problem, z, p)
-            binding = _binding(problem, z, m, None, None)
+            centred = _centre(problem, z, p)
+            _, m_centred, _ = _evaluate(problem, centred, p)
+            candidates.append((*_point(centred, u0_box, t_box), _binding(problem, centred, m_centred, None, None), met))
+            if np.max(np.abs(centred - z)) < DISTINCT:
+                continue
+            # The optimum itself follows its centred point: where the closed form is least
+            # accurate (long torque phases of the nonlinear walker) the simulator may refuse one.
+            candidates.append((*_point(z, u0_box, t_box), _binding(problem, z, m, None, None), met))
         else:
-            binding = _binding(problem, z, m, lam_g, lam_x)
-        candidates.append((*_point(z, u0_box, t_box), binding, met))
+            candidates.append((*_point(z, u0_box, t_box), _binding(problem, z, m, lam_g, lam_x), met))
     return candidates
 
 
