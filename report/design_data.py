@@ -5,7 +5,9 @@ confirmed by the CVODES simulator, with its exact multiplier).
 The two other slopes sit at fixed fractions of Eq. (12)'s range (analytic.barrier_bounds): one
 near its lower end, where the walker barely passes the potential barrier and the deadbeat window
 is narrow, and one well inside it, where the walker gains more energy per step and its deadbeat
-gait needs a braking torque beyond the 1 N·m of the min-|Q̄| design (on the paper's wheel). Fractions rather than numbers keep them inside (12) for any parameter file.
+gait needs a braking torque beyond the 1 N·m of the min-|Q̄| design (on the paper's wheel), so
+that the min-|Q̄| design is bound by the torque limit. Fractions rather than numbers keep them
+inside (12) for any parameter file.
 """
 from __future__ import annotations
 
@@ -15,8 +17,8 @@ import math
 from pathlib import Path
 
 import rimless
-from rimless import analytic, design
 from report.cli import run
+from rimless import analytic, design
 
 # Where the other two slopes sit across Eq. (12)'s range (0: its lower bound, 1: its upper).
 SLOPE_FRACTIONS = (0.04, 0.6)

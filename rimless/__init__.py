@@ -13,13 +13,14 @@ from rimless._version import __version__
 from rimless.errors import GaitError
 from rimless.params import Experiment, Params, load_experiment, load_params
 
-__all__ = ["Experiment", "GaitError", "Params", "__version__", "analytic", "hybrid", "include_dir", "library_path",
-           "load_experiment", "load_params"]
+__all__ = ["Experiment", "GaitError", "Params", "__version__", "analytic", "design", "hybrid", "include_dir",
+           "library_path", "load_experiment", "load_params"]
 
 
 def __getattr__(name: str) -> object:
-    # rimless.hybrid loads CasADi (about 0.3 s): imported on first use, not by `import rimless`.
-    if name == "hybrid":
+    # rimless.hybrid and rimless.design load CasADi (about 0.3 s): imported on first use, not by
+    # `import rimless`.
+    if name in ("hybrid", "design"):
         import importlib
-        return importlib.import_module("rimless.hybrid")
+        return importlib.import_module(f"rimless.{name}")
     raise AttributeError(f"module 'rimless' has no attribute {name!r}")
