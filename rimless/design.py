@@ -318,7 +318,7 @@ def _problem(model: str, kind: str) -> dict[str, Any]:
         residual = qbar - target
     else:   # deadbeat and min_qbar: Q̄ itself
         residual = qbar
-    # The gait must be stable too, |Q̄| <= 1 - STABILITY_FLOOR: the last constraint.
+    # The gait must be stable too, |Q̄| <= STABLE: the last constraint.
     nlp = {"x": z, "p": p, "f": residual**2, "g": ca.vertcat(margin_vec, qbar)}
     solver = ca.nlpsol(f"design_{model}_{kind}", "ipopt", nlp, IPOPT_OPTIONS)
     # Where the goal is met on a curve of (u0, T_set), the design is its most robust point: the
@@ -573,8 +573,10 @@ def optimize(params: Params | None = None, goal: str = "deadbeat", model: str = 
 
     IPOPT (CasADi's nlpsol) minimises the squared goal residual on the model's closed form
     (`GRAPHS`) subject to its smooth validity margins (each kept >= MARGIN_FLOOR) and the bounds,
-    from a deterministic grid of starts and the closed-form deadbeat torques. The answer is then
-    polished on the hybrid simulator (CVODES) at its T_set and re-checked there.
+    from a deterministic grid of starts and the closed-form deadbeat torques; where the goal is
+    met on a curve of designs, its point with the largest smallest margin is taken. The answer is
+    then polished on the hybrid simulator (CVODES) at its T_set and re-checked there; where the
+    simulator refuses it, the next distinct optimum is tried.
 
     Parameters
     ----------

@@ -246,3 +246,26 @@ def test_public_functions_have_numpydoc_with_units_and_type_hints():
         assert re.search(r"\[(N·m|s|rad|rad/s|1|m/s)\]", doc), name
         assert all(p.annotation is not inspect.Parameter.empty for p in sig.parameters.values()), name
         assert sig.return_annotation is not inspect.Signature.empty, name
+
+
+def test_a_design_the_simulator_does_not_confirm_is_refused(monkeypatch):
+    # A check whose multiplier differs from the one hybrid.deadbeat_u0 polished the torque on:
+    # the deadbeat goal is then not confirmed, and no design is returned.
+    real = design._simulate
+
+    def biased(u0, t_set, params, model):
+        fp = real(u0, t_set, params, model)
+        return type(fp)(fp.thd_minus, fp.thd_plus, fp.period, fp.multiplier + 1e-6, fp.integrator)
+    monkeypatch.setattr(design, "_simulate", biased)
+    with pytest.raises(rimless.GaitError) as info:
+        design.optimize(PAPER, goal="deadbeat")
+    assert info.value.reason == design.GOAL_UNREACHED
+
+
+def test_a_gait_the_simulator_refuses_is_not_returned(monkeypatch):
+    def refuses(u0, t_set, params, model):
+        raise rimless.GaitError("FLIGHT", "the simulated stance leg leaves the ground")
+    monkeypatch.setattr(design, "_simulate", refuses)
+    with pytest.raises(rimless.GaitError) as info:
+        design.optimize(PAPER, goal="qbar=0.3")
+    assert info.value.reason == "FLIGHT"
