@@ -225,6 +225,9 @@ def test_cli_design_prints_the_librarys_design(capsys):
     code = main(["design", "--goal", "deadbeat", "--u0-bounds", "0:1"])
     captured = capsys.readouterr()
     assert code == 2 and captured.err.startswith("rimless: U0_BOUNDS: ") and captured.err.count("\n") == 1
+    code = main(["design", "--goal", "deadbeat", "--u0-bounds", "0:1", "--json"])
+    captured = capsys.readouterr()
+    assert code == 2 and json.loads(captured.out)["reason"] == "U0_BOUNDS"
     code = main(["design", "--u0-bounds", "x"])
     assert code == 2 and capsys.readouterr().err.startswith("rimless: USAGE: ")
 
