@@ -66,6 +66,8 @@ def results() -> tuple[Result, ...]:
                r"(\theta^+, \theta^-)", model.impact_posture(), paper_key="III.B posture"),
         Result("impact_velocity_ratio", "III.B", "post/pre-impact angular velocity ratio",
                r"\dot\theta^+/\dot\theta^-", model.impact_velocity_ratio(), paper_key="III.B impact"),
+        Result("step_length", "", "distance along the slope between successive contact points [m]",
+               r"s", model.step_length()),
         Result("normal_reaction", "", "smallest slope-normal contact reaction (of two contacts d apart, or the total)",
                r"N_{\min}", model.normal_reaction()),
         Result("contact_reactions", "", "slope-normal reactions at the rear and fore contacts, d apart",
