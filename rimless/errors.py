@@ -6,6 +6,11 @@ from __future__ import annotations
 # gives the whole table; the README's table of reasons is checked against it.
 PYTHON_REASONS = {
     "PARAMS_FILE": "the parameters file is not valid UTF-8 TOML of the expected sections, keys and bounds",
+    # rimless.design: why no design meets the goal, where no validity condition is what binds.
+    "U0_BOUNDS": "design: the goal is out of reach within the u0 bounds (a bound binds)",
+    "T_SET_BOUNDS": "design: the goal is out of reach within the T_set bounds (a bound binds)",
+    "UNSTABLE_GAIT": "design: the designs that meet the goal are not stable gaits (abs(Qbar) >= 0.99)",
+    "GOAL_UNREACHED": "design: no design meets the goal to its tolerance, or none the simulator confirms",
 }
 
 

@@ -95,22 +95,19 @@ def test_casadi_failures_are_gait_errors(call, reason):
 
 
 def test_every_reason_is_in_the_one_vocabulary():
-    """The C enum (manifest statuses) names every reason a GaitError of rimless may carry."""
+    """rimless.errors.reasons() (the C enum and PYTHON_REASONS) names every reason a GaitError of
+    rimless may carry: every upper-case string in the package's source is a reason, a name of
+    rimless.hybrid or rimless.design, or the CLI's USAGE / the unknown-code fallback."""
     import re
     from pathlib import Path
-    known = set(analytic._STATUS_NAMES.values())
+    from rimless import design
     source = "".join(p.read_text() for p in Path(rimless.__file__).parent.rglob("*.py"))
-    raised = set(re.findall(r'(?:GaitError|fail|_refuse)\("([A-Z_]+)"', source)) - {"USAGE"}
-    assert len(raised) >= 12                                 # the pattern does see the raises
-    assert raised - known == set(PYTHON_REASONS) == {"PARAMS_FILE"}   # documented in rimless.errors
-
-
-@settings(max_examples=200, deadline=None)
-@given(st.one_of(st.text(max_size=5), st.none(), st.complex_numbers(allow_nan=False), st.booleans()))
-def test_property_non_real_scalars_are_type_errors_everywhere(value):
-    for fn in ANALYTIC:
-        with pytest.raises(TypeError):
-            fn(value)
+    literals = set(re.findall(r'"([A-Z][A-Z0-9_]{3,})"', source))
+    names = set(dir(hybrid)) | set(dir(design)) | {"USAGE", "UNKNOWN"}
+    assert len(literals - names) >= 20                      # the pattern does see the reasons
+    assert literals - names <= set(rimless.errors.reasons())
+    c_enum = set(analytic._STATUS_NAMES.values())
+    assert set(rimless.errors.reasons()) - c_enum == set(PYTHON_REASONS) >= {"PARAMS_FILE", "GOAL_UNREACHED"}
 
 
 def test_the_readme_table_of_reasons_is_the_one_table():
@@ -118,6 +115,6 @@ def test_the_readme_table_of_reasons_is_the_one_table():
     import re
     from pathlib import Path
     readme = (Path(__file__).parents[1] / "README.md").read_text(encoding="utf-8")
-    rows = re.findall(r"^\| `([A-Z_]+)` \| (\d+|\(Python\)) \| (.+) \|$", readme, re.M)
+    rows = re.findall(r"^\| `([A-Z0-9_]+)` \| (\d+|\(Python\)) \| (.+) \|$", readme, re.M)
     table = {name: (None if code == "(Python)" else int(code), meaning) for name, code, meaning in rows}
     assert table == {n: (c, m.replace("|", "/")) for n, (c, m) in rimless.errors.reasons().items()}

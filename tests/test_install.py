@@ -20,9 +20,10 @@ from rimless import analytic, hybrid
 
 VENV_BIN = Path(sys.executable).parent
 # The five-line CMake project of a C user (issue: "builds examples/c/qbar.c ... through CMake").
-CMAKE_PROJECT = """cmake_minimum_required(VERSION 3.15)
+MAJOR_MINOR = ".".join(rimless.__version__.split(".")[:2])
+CMAKE_PROJECT = f"""cmake_minimum_required(VERSION 3.15)
 project(qbar_user C)
-find_package(rimless 0.2 REQUIRED)
+find_package(rimless {MAJOR_MINOR} REQUIRED)
 add_executable(qbar qbar.c)
 target_link_libraries(qbar PRIVATE rimless::rimless)
 """
