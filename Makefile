@@ -35,6 +35,8 @@ INSTALLED := build/.installed
 # The editable install maps each module's file, so a module added or removed needs a reinstall
 # (about 2 s): build/.modules holds the list of rimless's Python files and changes only with it.
 PACKAGE_LISTING := build/.modules
+RIMLESS_SRC := $(shell find rimless -name '*.py' -not -path '*/_data/*')
+HYBRID_SRC := $(wildcard rimless/hybrid/*.py)
 $(PACKAGE_LISTING): FORCE
 	@mkdir -p $(@D); find rimless -name '*.py' | LC_ALL=C sort > $@.new
 	@if cmp -s $@.new $@; then rm $@.new; else mv $@.new $@; fi
@@ -91,14 +93,14 @@ FORCE:
 
 # ---- 3. verify (CasADi integrator of the hybrid walker) ----------------------------------------
 VERIFY_OUT := report/build/verification.json report/build/sweeps.json
-$(VERIFY_OUT) &: $(LIB) $(wildcard rimless/*.py verify/*.py) generated/casadi/MANIFEST.json $(PARAMS_COPY) | $(STAMP)
+$(VERIFY_OUT) &: $(LIB) $(RIMLESS_SRC) $(wildcard verify/*.py) generated/casadi/MANIFEST.json $(PARAMS_COPY) | $(STAMP)
 	$(PY) -m verify report/build --params "$(PARAMS)"
 
 verify: $(VERIFY_OUT)  ## verify C against mpmath and the hybrid simulator against the closed forms
 
 # ---- benchmarks ---------------------------------------------------------------------------------
 BENCH_OUT := report/build/bench.json
-$(BENCH_OUT): $(LIB) $(wildcard bench/*.py bench/*.c rimless/*.py) | $(STAMP)
+$(BENCH_OUT): $(LIB) $(wildcard bench/*.py bench/*.c) $(RIMLESS_SRC) | $(STAMP)
 	$(PY) -m bench report/build
 
 bench:  ## side-by-side benchmarks → report/build/bench.json (always re-measured)
@@ -111,7 +113,7 @@ REPORT_COMMON := report/cli.py report/paths.py $(LIB) $(PARAMS_COPY)
 report/build/figures/%.pdf: report/figures/%.py $(REPORT_COMMON) | $(STAMP)
 	$(PY) -m report.figures.$* $@ --params "$(PARAMS)"
 report/build/figures/fig5.pdf report/build/figures/fig6.pdf: report/figures/sweep_plot.py report/build/sweeps.json
-report/build/figures/fig4.pdf: rimless/hybrid.py
+report/build/figures/fig4.pdf: $(HYBRID_SRC)
 report/build/figures/deadbeat_map.pdf report/build/figures/convergence.pdf \
 	report/build/figures/effective_range.pdf: report/build/deadbeat.json
 
@@ -119,21 +121,21 @@ report/build/figures/effective_range.pdf report/build/figures/return_map.pdf \
 	report/build/figures/basin_map.pdf: report/build/step_map.json
 
 STEP_MAP_DATA := report/build/step_map.json
-$(STEP_MAP_DATA): report/step_map_data.py rimless/analytic.py rimless/hybrid.py $(REPORT_COMMON) | $(STAMP)
+$(STEP_MAP_DATA): report/step_map_data.py rimless/analytic.py $(HYBRID_SRC) $(REPORT_COMMON) | $(STAMP)
 	$(PY) -m report.step_map_data $@ --params "$(PARAMS)"
 
 DEADBEAT_DATA := report/build/deadbeat.json
-$(DEADBEAT_DATA): report/deadbeat.py rimless/hybrid.py $(REPORT_COMMON) | $(STAMP)
+$(DEADBEAT_DATA): report/deadbeat.py $(HYBRID_SRC) $(REPORT_COMMON) | $(STAMP)
 	$(PY) -m report.deadbeat $@ --params "$(PARAMS)"
 
 DESIGN_DATA := report/build/design.json
-$(DESIGN_DATA): report/design_data.py rimless/design.py rimless/hybrid.py $(REPORT_COMMON) | $(STAMP)
+$(DESIGN_DATA): report/design_data.py rimless/design.py $(HYBRID_SRC) $(REPORT_COMMON) | $(STAMP)
 	$(PY) -m report.design_data $@ --params "$(PARAMS)"
 
 figures: $(FIGURES)  ## draw every figure → report/build/figures/
 
 HEADLINE := report/build/headline.json
-$(HEADLINE): report/headline.py rimless/hybrid.py $(REPORT_COMMON) | $(STAMP)
+$(HEADLINE): report/headline.py $(HYBRID_SRC) $(REPORT_COMMON) | $(STAMP)
 	$(PY) -m report.headline $@ --params "$(PARAMS)"
 
 report/build/report.tex: report/render.py $(wildcard report/templates/*.j2) $(HEADLINE) $(VERIFY_OUT) $(DEADBEAT_DATA) $(STEP_MAP_DATA) $(DESIGN_DATA) \
