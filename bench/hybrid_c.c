@@ -13,7 +13,7 @@ static int cmp(const void *a, const void *b) {
 }
 
 int main(void) {
-  rimless_params p = {1.0, 1.0, 9.81, 0.7853981633974483, 0.1};
+  rimless_params p = {1.0, 1.0, 9.81, 0.7853981633974483, 0.1, 0.0};
   const long n = 20000;
   double runs[7], gait[RIMLESS_GAIT_N], sink = 0;
   int r, m;

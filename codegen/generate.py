@@ -36,7 +36,9 @@ from codegen.spec import (
     DYNAMICS,
     HYBRID_MODELS,
     INPUT_UNITS,
+    MARGINS,
     PARAMETER_NAMES,
+    PARAMETER_TABLE,
     PARAMETERS,
     VALUE_UNITS,
     FunctionSpec,
@@ -230,6 +232,79 @@ def build_dynamics(derived: Derived, name: str, state: tuple[str, ...]) -> ca.Fu
                        {"cse": True})
 
 
+# Unit changes probing each margin's dimension: (factor on M, l, g). u0 scales as M g l and
+# T_set as 1/ω = sqrt(l/g), so that the walker's dimensionless state is unchanged.
+_UNIT_PROBES = ((2.0, 1.0, 1.0), (1.0, 2.0, 1.0), (1.0, 1.0, 2.0))
+# A margin's exponents are half-integers; the probe must find them to this accuracy. (The
+# nonlinear closed form's no_fixed_point margin carries Newton's residual, a rounding-level term
+# that is not homogeneous: about 1e-6 of the margin.)
+_EXPONENT_TOLERANCE = 1e-3
+
+
+def _reference_point() -> tuple[list[float], list[float]]:
+    """The paper's walker and control (params/paper.toml, their one place; a parameter the paper
+    does not give takes the table's default): a valid gait of both models, where every margin is
+    non-zero, to probe the margins' dimensions at."""
+    paper = tomllib.loads((ROOT / "params" / "paper.toml").read_text())
+    m, c = paper["model"], paper["control"]
+    params = [2 * np.pi / m["legs"] if row["name"] == "alpha" else
+              float(m[row["name"]]) if row["name"] in m else float(row["default"]) for row in PARAMETER_TABLE]
+    return params, [float(c["u0"]), float(c["t_set"])]
+
+
+def _unit_factor(unit: str, kM: float, kl: float, kg: float) -> float:
+    """How a quantity of `unit` scales when mass, length and acceleration scale by kM, kl, kg
+    (time then scales as sqrt(kl/kg)): the units rimless's parameters and inputs use."""
+    factors = {"kg": kM, "m": kl, "m/s^2": kg, "rad": 1.0, "1": 1.0, "s": np.sqrt(kl / kg), "N m": kM * kl * kg,
+               "rad/s": np.sqrt(kg / kl)}
+    if unit not in factors:
+        raise RuntimeError(f"no scaling known for the unit {unit!r}: add it to _unit_factor")
+    return factors[unit]
+
+
+def _unit_exponents(f: ca.Function, params: list[float], inputs: list[float],
+                    input_names: tuple[str, ...]) -> list[tuple[float, float, float]]:
+    """For each scalar output of f(parameters, inputs): the exponents (a, b, c) with
+    output = M^a l^b g^c × (a function of the dimensionless walker), found by changing units."""
+    base = np.array([float(v) for v in f(*params, *inputs)])
+    if not np.all(np.isfinite(base) & (base != 0)):
+        raise RuntimeError(f"{f.name()}: a margin is zero or not finite at the reference point: {base}")
+    exponents = []
+    units = [row["unit"] for row in PARAMETER_TABLE] + [INPUT_UNITS[n] for n in input_names]
+    for probe in _UNIT_PROBES:
+        scaled = [v * _unit_factor(unit, *probe) for v, unit in zip([*params, *inputs], units)]
+        ratio = np.array([float(v) for v in f(*scaled)]) / base
+        if np.any(ratio <= 0):
+            raise RuntimeError(f"{f.name()}: a margin changed sign under a change of units")
+        exponents.append(np.log2(ratio))
+    table = np.array(exponents).T          # one row (a, b, c) per output
+    rounded = np.round(2 * table) / 2
+    if np.max(np.abs(table - rounded)) > _EXPONENT_TOLERANCE:
+        raise RuntimeError(f"{f.name()}: a margin is not homogeneous in M, l, g: exponents {table}")
+    return [tuple(float(e) for e in row) for row in rounded]
+
+
+def build_margins(derived: Derived, spec: FunctionSpec) -> tuple[ca.Function, list[dict]]:
+    """The validity margins of one scope as a Function of (parameters, u0, t_set), one output per
+    condition (named by it), each divided by the walker's unit of its expression so that it is
+    dimensionless; and a record per output (name, status code, relation, exponents)."""
+    params = [derived.symbols[n] for n in PARAMETER_NAMES]
+    inputs = [derived.symbols[n] for n in spec.inputs]
+    conditions = [c for c in derived.conditions if c["scope"] == spec.scope]
+    raw = [translate(c.get("srepr_numeric", c["srepr"]), derived._env(c["bindings"], {}, None)) for c in conditions]
+    names = [c["name"] for c in conditions]
+    unscaled = ca.Function(CG_PREFIX + spec.name + "_unscaled", params + inputs, raw)
+    exponents = _unit_exponents(unscaled, *_reference_point(), spec.inputs)
+    M, l, g = (derived.symbols[n] for n in ("M", "l", "g"))
+    scaled = [m / (ca.power(M, a) * ca.power(l, b) * ca.power(g, c)) if (a, b, c) != (0, 0, 0) else m
+              for m, (a, b, c) in zip(raw, exponents)]
+    f = ca.Function(CG_PREFIX + spec.name, params + inputs, scaled, list(PARAMETER_NAMES) + list(spec.inputs),
+                    names, {"cse": True})
+    records = [{"name": c["name"], "reason": c["name"].upper(), "code": c["code"], "relation": c["relation"],
+                "unit_exponents_M_l_g": list(e)} for c, e in zip(conditions, exponents)]
+    return f, records
+
+
 def _casadi_c(stem: str, functions: list[ca.Function], c_dir: Path, header: str) -> None:
     """CasADi's C code for `functions` → c_dir/{stem}.c and .h, with the header line prepended."""
     with tempfile.TemporaryDirectory() as scratch:
@@ -278,6 +353,7 @@ def generate(output_dir: Path, derived_path: Path = ROOT / "generated" / "derive
     functions = [(spec, build_function(derived, spec)) for spec in ANALYTIC]
     batch_pairs = {spec.name: build_batch_pair(derived, spec) for spec in ANALYTIC if spec.inputs}
     dynamics = [build_dynamics(derived, name, state) for name, state in DYNAMICS]
+    margins = [(spec, *build_margins(derived, spec)) for spec in MARGINS]
 
     # CasADi's code generator writes into a scratch folder; the header line is prepended after.
     analytic_code = [f for spec, f in functions for f in (f, *batch_pairs.get(spec.name, ()))]
@@ -339,18 +415,22 @@ def generate(output_dir: Path, derived_path: Path = ROOT / "generated" / "derive
     for template, out in (("rimless.h.j2", "rimless.h"), ("rimless.c.j2", "rimless.c"),
                           ("rimless_hybrid.h.j2", "rimless_hybrid.h"), ("rimless_hybrid.c.j2", "rimless_hybrid.c")):
         (c_dir / out).write_text(env.get_template(template).render(**context))
-    manifest = {"header": header, "parameters": list(PARAMETER_NAMES),
-                "parameter_units": [unit for _, unit, _ in PARAMETERS],
+    # rimless reads the parameters (rimless.Params, the file check, the CLI) from this table.
+    manifest = {"header": header, "parameters": list(PARAMETER_NAMES), "parameter_table": list(PARAMETER_TABLE),
                 "functions": manifest_functions, "statuses": statuses, "hybrid": hybrid}
     (c_dir / "manifest.json").write_text(json.dumps(manifest, indent=1) + "\n")
 
-    for f in [f for _, f in functions] + dynamics + [omega] + exported_routes:
+    for f in [f for _, f in functions] + dynamics + [omega] + exported_routes + [f for _, f, _ in margins]:
         f.save(str(casadi_dir / f"{f.name()}.casadi"))
     (casadi_dir / "MANIFEST.json").write_text(json.dumps({
         "header": header,
         "analytic": {f.name(): {"inputs": f.name_in(), "outputs": f.name_out()} for _, f in functions},
         "dynamics": {f.name(): {"inputs": f.name_in(), "outputs": f.name_out()} for f in dynamics + [omega]},
         "hybrid": {f.name(): {"inputs": f.name_in(), "outputs": f.name_out()} for f in exported_routes},
+        # Output i of a margin Function is the margin of condition i: its name, status code and
+        # the exponents of M, l, g it was divided by.
+        "margins": {f.name(): {"inputs": f.name_in(), "outputs": f.name_out(), "scope": spec.scope, "doc": spec.doc,
+                               "conditions": records} for spec, f, records in margins},
     }, indent=1) + "\n")
     return sorted(p for p in output_dir.rglob("*") if p.is_file())
 

@@ -119,8 +119,9 @@ def _check_energy_form(energy: ca.Function) -> None:
     p = [ca.SX.sym(n) for n in PARAMETER_NAMES]
     hess, _ = ca.hessian(energy(theta, thd, *p), ca.vertcat(theta, thd))
     probe = ca.Function("probe", [theta, thd, *p], [hess[1, 1], hess[0, 1]])
-    for point in ((0.3, 1.7, 1.3, 0.9, 9.81, 0.7, 0.05), (-0.2, 0.4, 2.0, 1.4, 3.0, 1.1, 0.2)):
-        curvature, coupling = (float(v) for v in probe(*point))
+    # Any state and any positive parameters: the form is an identity.
+    for state, low, high in (((0.3, 1.7), 0.05, 9.81), ((-0.2, 0.4), 0.2, 3.0)):
+        curvature, coupling = (float(v) for v in probe(*state, *np.linspace(low, high, len(p))))
         if abs(curvature - 1) > 1e-14 or abs(coupling) > 1e-14:
             raise RuntimeError("stance_energy is not thd^2/2 + V(theta): the fast route's passive phase needs that form")
 

@@ -6,15 +6,14 @@ the scope of validity conditions its status reports, and any input bound to anot
 from __future__ import annotations
 
 import dataclasses
+import json
+from pathlib import Path
 
-# The fields of rimless_params, in order: (name, unit, meaning). The header documents them.
-PARAMETERS = (
-    ("M", "kg", "total mass of the combined rimless wheel"),
-    ("l", "m", "leg length"),
-    ("g", "m/s^2", "gravitational acceleration"),
-    ("alpha", "rad", "angle between neighbouring legs (2 pi / legs)"),
-    ("phi", "rad", "slope angle"),
-)
+# The fields of rimless_params, in order: (name, unit, meaning), as the derivation defines them
+# (derivations/symbols.py PARAMETER_TABLE, carried by derived.json). The header documents them.
+_DERIVED = Path(__file__).resolve().parent.parent / "generated" / "derived.json"
+PARAMETER_TABLE: tuple[dict, ...] = tuple(json.loads(_DERIVED.read_text(encoding="utf-8"))["parameters"])
+PARAMETERS = tuple((p["name"], p["unit"], p["meaning"]) for p in PARAMETER_TABLE)
 PARAMETER_NAMES = tuple(name for name, _, _ in PARAMETERS)
 # Units of the scalar inputs after the parameters.
 INPUT_UNITS = {"u0": "N m", "t_set": "s", "thd_plus": "rad/s", "d0": "rad/s", "n_steps": "1"}
@@ -94,6 +93,19 @@ ANALYTIC = (
                  "transition function Qbar of the nonlinear walker, closed-form step map"),
 )
 
+# Smooth validity margins for optimisers (rimless.design): for each model, one Function of
+# (parameters, u0, t_set) with one output per condition of the scope, named by the condition and
+# in the derivation's order (so output i has the status code listed beside it in
+# generated/casadi/MANIFEST.json). Each output is the condition's expression divided by the
+# walker's own unit of it (M^a l^b g^c, the exponents found by codegen from the expression
+# itself), so it is dimensionless and >= 0 exactly where the condition holds.
+MARGINS = (
+    FunctionSpec("margins_linear", (), ("u0", "t_set"), "gait",
+                 "dimensionless validity margins of the linearised gait (Eq. 47), >= 0 where each condition holds"),
+    FunctionSpec("margins_nonlinear", (), ("u0", "t_set"), "nonlinear_gait",
+                 "dimensionless validity margins of the nonlinear closed form, >= 0 where each condition holds"),
+)
+
 # Dynamics handed to rimless.hybrid as serialised CasADi Functions (state, torque, parameters).
 DYNAMICS = (
     ("stance_acceleration_nonlinear", ("theta", "thd", "u")),
@@ -105,6 +117,7 @@ DYNAMICS = (
     ("stance_energy_linear", ("theta", "thd")),
     ("impact_posture", ()),
     ("impact_velocity_ratio", ()),
+    ("step_length", ()),
 )
 
 # Units of each function's value components, in the order of its value_names ("1": dimensionless).
@@ -133,4 +146,7 @@ VALUE_UNITS = {
     "qbar_second_order": ("s/rad",),
     "paper_qbar_second_order": ("1",),
     "basin": ("rad/s", "rad/s", "status code", "status code"),
+    # One entry stands for every output of a margin Function: all are dimensionless.
+    "margins_linear": ("1",),
+    "margins_nonlinear": ("1",),
 }

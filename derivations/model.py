@@ -9,7 +9,7 @@ import functools
 
 import sympy as sp
 
-from derivations.symbols import M, alpha, g, l, omega, phi, theta, thd, u
+from derivations.symbols import M, alpha, d, g, l, omega, phi, theta, thd, u
 
 
 @functools.cache
@@ -97,6 +97,22 @@ def impact_posture() -> tuple[sp.Expr, sp.Expr]:
 
 
 @functools.cache
+def step_length() -> sp.Expr:
+    """Distance along the slope between successive contact points [m] (the walker's step).
+
+    At impact the new contact point lies at l(sin θ⁻ - sin θ⁺, cos θ⁻ - cos θ⁺) from the old one
+    (the chord of `impact_posture`); its component along the slope's downhill direction
+    (cos φ, -sin φ) is the distance the wheel advances per step.
+    """
+    th_plus, th_minus = impact_posture()
+    chord = l * sp.Matrix([sp.sin(th_minus) - sp.sin(th_plus), sp.cos(th_minus) - sp.cos(th_plus)])
+    length = sp.simplify(sp.trigsimp(chord.dot(sp.Matrix([sp.cos(phi), -sp.sin(phi)]))))
+    if length.has(phi):
+        raise RuntimeError(f"step length should not depend on the slope: {length}")
+    return length
+
+
+@functools.cache
 def impact_velocity_ratio() -> sp.Expr:
     """θ̇⁺/θ̇⁻ from conservation of angular momentum about the new contact point (inelastic impact).
 
@@ -118,7 +134,39 @@ def impact_velocity_ratio() -> sp.Expr:
 
 
 @functools.cache
+def contact_reactions() -> tuple[sp.Expr, sp.Expr]:
+    """(N_rear, N_fore): the slope-normal reactions at the combined wheel's two contacts.
+
+    The two identical wheels carry the total reaction N (`total_normal_reaction`) between them;
+    the torque u acts between the rear stance leg and the body frame, which joins the hubs a
+    distance d apart along the slope and, with θ₁ ≡ θ₂, does not rotate. Its moment balance: the
+    torque's reaction is carried by the couple of the two contacts' reactions, (N_rear - N_fore)
+    d/2 = u (u > 0 drives the wheel forward and pitches the frame up at the front). Two linear
+    equations, solved here.
+    """
+    n_rear, n_fore = sp.symbols("N_rear N_fore", real=True)
+    total = total_normal_reaction()
+    solution = sp.solve([sp.Eq(n_rear + n_fore, total), sp.Eq((n_rear - n_fore) * d / 2, u)], [n_rear, n_fore],
+                        dict=True)[0]
+    return sp.simplify(solution[n_rear]), sp.simplify(solution[n_fore])
+
+
+@functools.cache
 def normal_reaction() -> sp.Expr:
+    """The smallest slope-normal contact reaction, the quantity the flight check tests (≥ 0).
+
+    With the contact spacing d given (d > 0), the smaller of the two contacts' reactions
+    (`contact_reactions`): the torque moves load from the fore to the rear contact, so the fore
+    wheel can lift off while the total stays positive. With d = 0 (not given), the total reaction
+    N of the single contact of the paper's model. In the passive phase (u = 0) both are N/2 or N:
+    the sign, and so the verdict, is the same.
+    """
+    rear, fore = contact_reactions()
+    return sp.Piecewise((sp.Min(rear, fore), d > 0), (total_normal_reaction(), True))
+
+
+@functools.cache
+def total_normal_reaction() -> sp.Expr:
     """Slope-normal ground reaction on the stance leg in the nonlinear model, N(θ, θ̇, u).
 
     Newton on the mass point at l(sin θ, cos θ) from the contact: R = M(a - g_vec), projected on

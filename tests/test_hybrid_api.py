@@ -80,7 +80,7 @@ def test_flight_in_the_nonlinear_model():
     p = rimless.Params(alpha=math.pi / 3, phi=0.3)
     with pytest.raises(rimless.GaitError) as err:
         hybrid.fixed_point(0.0, 0.0, p, "nonlinear")
-    assert err.value.reason == "FLIGHT" and "normal reaction" in str(err.value)
+    assert err.value.reason == "FLIGHT" and "contact reaction" in str(err.value)
     # The generated route finds the gait and its own flight check, at the minimum of N along the
     # passive phase, rejects it; the CVODES route, which samples N, names the same condition.
     status, gait = hybrid.generated_gait(0.0, 0.0, p, "nonlinear")

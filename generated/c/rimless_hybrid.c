@@ -5,7 +5,7 @@
 
 #include <math.h>
 
-#define RIMLESS_N_PARAMETERS 5
+#define RIMLESS_N_PARAMETERS 6
 
 /* rimless.c's batch machinery (hidden symbols of this library). */
 #if defined(__GNUC__)
@@ -47,7 +47,7 @@ int rimless_hybrid_check_gait(int model, const double *gait) {
 }
 
 static int params_finite(const rimless_params *p) {
-  return isfinite(p->M) && isfinite(p->l) && isfinite(p->g) && isfinite(p->alpha) && isfinite(p->phi);
+  return isfinite(p->M) && isfinite(p->l) && isfinite(p->g) && isfinite(p->alpha) && isfinite(p->phi) && isfinite(p->d);
 }
 
 static void fill_nan(double *gait) {
@@ -78,6 +78,7 @@ static int gait_from(const rimless_params *p, int model, double u0, double t_set
   parameters[2] = p->g;
   parameters[3] = p->alpha;
   parameters[4] = p->phi;
+  parameters[5] = p->d;
   /* The fewest Taylor pieces of at most omega h = RIMLESS_HYBRID_MAX_PIECE_ANGLE. */
   omega = omega_of(parameters);
   torque_angle = omega * t_set;
@@ -228,6 +229,7 @@ static int gait_point(const rimless_params *p, int model, double u0, double t_se
     parameters[2] = p->g;
     parameters[3] = p->alpha;
     parameters[4] = p->phi;
+    parameters[5] = p->d;
     omega = omega_of(parameters);
     for (k = 0; k < sizeof starts / sizeof starts[0] && status == RIMLESS_ERR_NO_FIXED_POINT; ++k) {
       status = gait_from(p, model, u0, t_set, starts[k] * omega, gait);

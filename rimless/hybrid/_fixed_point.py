@@ -14,7 +14,7 @@ from rimless._binding import cparams
 from rimless._inputs import real, real_array
 from rimless._limits import MAX_TORQUE_ANGLE
 from rimless.errors import GaitError
-from rimless.hybrid._flow import check_model, impact, machinery, param_vector, serialised
+from rimless.hybrid._flow import casadi_errors, check_model, impact, machinery, param_vector
 from rimless.hybrid._step import checked_impact_guess, fail, gait_failure, step, validate_inputs
 from rimless.params import Params, resolve_params
 
@@ -44,16 +44,20 @@ def _initial_guess(u0, t_set, params, model) -> float:
         return _scan_guess(u0, t_set, params, model)
 
 
-@serialised
-def _scan_guess(u0, t_set, params, model, samples: int = 33, max_steps: int = 300) -> float:
+@casadi_errors
+def _scan_guess(u0, t_set, params, model, samples: int = 33, max_steps: int = 300,
+                at_guess: GaitError | None = None) -> float:
     """Find a fixed point of P(θ̇⁺) = cos α θ̇⁻(θ̇⁺) without the analytic solution.
+
+    Where no sampled velocity completes a step, the verdict is `at_guess` (how the step from the
+    linear gait's velocity failed) when given, else the failure most samples meet.
 
     Sample P on a geometric grid of post-impact velocities. A sign change of P(v) - v brackets a
     fixed point. Otherwise walk: from the defined sample nearest to where P pushes the gait,
     iterate v ← P(v), as the walker itself would, until it settles (a fixed point: returned as
     the Newton guess) or a step fails (that failure, raised as GaitError, is the verdict).
     """
-    candidates = params.omega * np.geomspace(1e-3, 10.0, samples)
+    candidates = params.omega * np.geomspace(*SCAN_RANGE, samples)
     values: list[tuple[float, float]] = []
     failures: list[str] = []
     prev = None
@@ -70,7 +74,7 @@ def _scan_guess(u0, t_set, params, model, samples: int = 33, max_steps: int = 30
         prev = (v, h)
         values.append((v, h))
     if not values:
-        reason = max(set(failures), key=failures.count)
+        reason = at_guess.reason if at_guess is not None else max(set(failures), key=failures.count)
         raise fail(reason, "no fixed point: no post-impact velocity gives a complete step",
                     u0, t_set, params, model)
     v = values[-1][0] if values[-1][1] > 0 else values[0][0]
@@ -87,6 +91,9 @@ def _scan_guess(u0, t_set, params, model, samples: int = 33, max_steps: int = 30
                 u0, t_set, params, model)
 
 
+# The post-impact velocities _scan_guess samples, in units of ω: from a crawl (10⁻³ ω) to ten
+# times the velocity at which a step lasts about one time constant, beyond every gait of (12).
+SCAN_RANGE = (1e-3, 10.0)
 # The walk of _scan_guess has settled when a step changes θ̇⁺ by less than this (relative): it only
 # starts Newton, which then converges to 1e-14, so a loose test saves steps near a slow gait.
 SCAN_SETTLED = 1e-9
@@ -196,7 +203,7 @@ def _solve(u0: Any, t_set: Any, params: Params | None, model: str, guess: float 
             fields = dict(zip(GAIT_FIELDS, gait))
             raise fail(_STATUS_NAMES.get(status, "UNKNOWN"),
                        f"{_STATUS_MESSAGES.get(status, 'unknown status')} (generated route, at the gait "
-                       f"thd_plus={fields['thd_plus']:.6g} rad/s: normal reaction >= {fields['min_normal_reaction']:.3g} N, "
+                       f"thd_plus={fields['thd_plus']:.6g} rad/s: least contact reaction {fields['min_normal_reaction']:.3g} N, "
                        f"energy margin {fields['energy_margin']:.3g} rad^2/s^2, settling margin "
                        f"{fields['settling_margin']:.3g} rad)", u0, t_set, params, model)
     try:
@@ -330,7 +337,7 @@ def check(u0: ArrayLike, t_set: ArrayLike, params: Params | None = None, model: 
     return names.item() if names.ndim == 0 else names
 
 
-@serialised
+@casadi_errors
 def _fixed_point_cvodes(u0: float, t_set: float, params: Params, model: str, v0: float,
                         retry: bool) -> FixedPoint:
     m = machinery(model)
@@ -352,7 +359,8 @@ def _fixed_point_cvodes(u0: float, t_set: float, params: Params, model: str, v0:
                         f"{str(first).splitlines()[0]}", u0, t_set, params, model) from None
         # The linear guess can lie outside this model's basin: search the model's own step map.
         try:
-            sol = newton(_scan_guess(u0, t_set, params, model))
+            sol = newton(_scan_guess(u0, t_set, params, model,
+                                     at_guess=first if isinstance(first, GaitError) else None))
         except RuntimeError as exc:
             raise fail("NO_FIXED_POINT", f"Newton on the step map failed: {str(exc).splitlines()[0]}",
                         u0, t_set, params, model) from None

@@ -44,33 +44,51 @@ DENSE_SAMPLES = 40      # states per phase in simulate(trajectory=True)
 
 # CasADi Functions keep per-call memory in the Function object, and CVODES's memory is not safe
 # to share: calls from several threads at once corrupted the heap (measured: 3 aborts in 5 runs
-# of 3 threads). Every CasADi call of this module is serialised by this lock; the generated C
-# route (generated_gait) is reentrant and runs outside it, in parallel. Re-entrant, since the
-# public functions call one another.
-_CASADI_LOCK = threading.RLock()
+# of 3 threads). Each thread therefore gets its own Functions: `load` and `machinery` cache per
+# thread. Measured on 2 cores, the CVODES fixed point from 2 threads with one shared set of
+# Functions behind a lock took 44 ms a point, as serial; with a set per thread 23.5 ms, for
+# 0.35 MB and 0.04 s to build each set. Building (plugin loading, deserialising) is serialised by
+# _BUILD_LOCK, since CasADi's symbolic core is not thread-safe; calls of built Functions run
+# concurrently. The generated C route (generated_gait) is reentrant and needs neither.
+_BUILD_LOCK = threading.RLock()   # re-entrant: a build loads Functions
+_PER_THREAD = threading.local()
 _F = TypeVar("_F", bound=Callable[..., Any])
 
 
-def serialised(fn: _F) -> _F:
-    """Run fn under _CASADI_LOCK."""
+def casadi_errors(fn: _F) -> _F:
+    """fn with CasADi's failures said as GaitError("INTEGRATOR_FAILED"). Every function of this
+    package that calls CasADi wears it; it takes no lock (each thread calls its own Functions)."""
     @functools.wraps(fn)
-    def locked(*args: Any, **kwargs: Any) -> Any:
-        with _CASADI_LOCK:
-            try:
-                return fn(*args, **kwargs)
-            except RuntimeError as exc:
-                # CVODES or a rootfinder gave up (too many steps, a singular Jacobian, ...): a
-                # failure of this point, said in the vocabulary every other failure uses.
-                detail = str(exc).strip().splitlines()[-1][:200] if str(exc).strip() else type(exc).__name__
-                raise GaitError("INTEGRATOR_FAILED", f"{fn.__name__.lstrip('_')}: the CasADi integrator or "
-                                f"rootfinder failed ({detail})") from None
-    return cast(_F, locked)
+    def converting(*args: Any, **kwargs: Any) -> Any:
+        try:
+            return fn(*args, **kwargs)
+        except RuntimeError as exc:
+            # CVODES or a rootfinder gave up (too many steps, a singular Jacobian, ...): a
+            # failure of this point, said in the vocabulary every other failure uses.
+            detail = str(exc).strip().splitlines()[-1][:200] if str(exc).strip() else type(exc).__name__
+            raise GaitError("INTEGRATOR_FAILED", f"{fn.__name__.lstrip('_')}: the CasADi integrator or "
+                            f"rootfinder failed ({detail})") from None
+    return cast(_F, converting)
 
 
-@functools.cache
+def _per_thread(kind: str, key: str, build: Callable[[], Any]) -> Any:
+    """This thread's cached object `kind`/`key`, built (under _BUILD_LOCK) on first use."""
+    cache = _PER_THREAD.__dict__.setdefault(kind, {})
+    if key not in cache:
+        with _BUILD_LOCK:
+            cache[key] = build()
+    return cache[key]
+
+
 def load(name: str) -> ca.Function:
-    """A serialised CasADi Function of the package (generated/casadi), loaded once."""
-    return ca.Function.load(str(_library.casadi_dir() / f"{name}.casadi"))
+    """This thread's copy of a serialised CasADi Function of the package (generated/casadi)."""
+    return _per_thread("load", name, lambda: ca.Function.load(str(_library.casadi_dir() / f"{name}.casadi")))
+
+
+def load_mapped(name: str, n: int) -> ca.Function:
+    """This thread's `load(name).map(n)`: n evaluations in one call (a map is a new Function, so it
+    is built once per thread, like the rest)."""
+    return _per_thread("map", f"{name}:{n}", lambda: load(name).map(n))
 
 
 def param_vector(params: Params) -> list[float]:
@@ -100,14 +118,18 @@ class Machinery:
     normal: ca.Function            # (θ, θ̇, u, params) → slope-normal contact reaction
 
 
-@serialised
-@functools.cache
 def machinery(model: str) -> Machinery:
-    """CasADi integrators and rootfinders for one model, built once."""
+    """This thread's CasADi integrators and rootfinders for one model, built on first use."""
+    return _per_thread("machinery", model, lambda: _build_machinery(model))
+
+
+def _build_machinery(model: str) -> Machinery:
+    """CasADi integrators and rootfinders for one model (called under _BUILD_LOCK)."""
     accel = load(f"stance_acceleration_{model}")
     posture = load("impact_posture")
     ratio = load("impact_velocity_ratio")
-    p = ca.SX.sym("p", 5)
+    n_params = len(_library.manifest()["parameters"])
+    p = ca.SX.sym("p", n_params)
     params = ca.vertsplit(p)
     # CVODES and the rootfinders work in the walker's own units: time in 1/ω and velocity in ω,
     # so that their absolute tolerances mean the same in SI as in any other units. ω² is the
@@ -124,7 +146,7 @@ def machinery(model: str) -> Machinery:
     def physical(name: str, grid) -> ca.Function:
         """The flow over `grid` with the state (θ, θ̇) in and out, in the walker's units."""
         scaled = ca.integrator(f"{name}_scaled", "cvodes", dae, 0, grid, INTEGRATOR_OPTIONS)
-        x0, q = ca.MX.sym("x0", 2), ca.MX.sym("p", 7)
+        x0, q = ca.MX.sym("x0", 2), ca.MX.sym("p", 2 + n_params)   # (duration, u, params)
         om = omega_fn(q[2:])
         zf = scaled(x0=ca.vertcat(x0[0], x0[1] / om), p=q)["xf"]
         return ca.Function(name, [x0, q], [ca.vertcat(zf[0, :], om * zf[1, :])], ["x0", "p"], ["xf"])
@@ -144,7 +166,7 @@ def machinery(model: str) -> Machinery:
     by_angle_scaled = ca.integrator("passive_by_angle_scaled", "cvodes",
                                     {"x": z, "t": s, "p": ca.vertcat(theta_a, p), "ode": rhs}, 0, theta_grid,
                                     INTEGRATOR_OPTIONS)
-    a0, aq = ca.MX.sym("x0", 2), ca.MX.sym("p", 6)
+    a0, aq = ca.MX.sym("x0", 2), ca.MX.sym("p", 1 + n_params)  # (theta_a, params)
     a_om = omega_fn(aq[1:])
     af = by_angle_scaled(x0=ca.vertcat(a0[0] * a_om, a0[1] / a_om), p=aq)["xf"]
     by_angle = ca.Function("passive_by_angle", [a0, aq], [ca.vertcat(af[0, :] / a_om, a_om * af[1, :])],
@@ -155,7 +177,7 @@ def machinery(model: str) -> Machinery:
     # walker with ω = 0.02 rad/s never met it: its steps stayed at the noise of θ over θ̇).
     tau_scaled = ca.MX.sym("omega_tau")
     x1 = ca.MX.sym("x1", 2)
-    pm = ca.MX.sym("p", 5)
+    pm = ca.MX.sym("p", n_params)
     om_m = omega_fn(pm)
     end = flow(x0=x1, p=ca.vertcat(tau_scaled / om_m, 0, pm))["xf"]
     impact_residual = ca.Function("impact_residual", [tau_scaled, ca.vertcat(x1, pm)],
@@ -207,7 +229,7 @@ def machinery(model: str) -> Machinery:
                      normal=load("normal_reaction"))
 
 
-@serialised
+@casadi_errors
 @functools.lru_cache(maxsize=64)
 def impact(params: Params) -> tuple[float, float, float]:
     """(θ⁺, θ⁻, cos α) of the impact, from the derivation's Functions; parameter-only, so

@@ -19,7 +19,7 @@ static int same_bits(const double *a, const double *b, size_t n) {
 
 int main(void) {
   /* The paper's walker: alpha = 2 pi / 8. */
-  rimless_params p = {1.0, 1.0, 9.81, 0.78539816339744830962, 0.1};
+  rimless_params p = {1.0, 1.0, 9.81, 0.78539816339744830962, 0.1, 0.0};  /* d = 0: the paper's model */
   double gait[RIMLESS_GAIT_N], again[RIMLESS_GAIT_N], qbar, period, velocity;
   double u0[6] = {1.0, 0.5, -0.3, 2.0, NAN, 1.0}, t_set[6] = {0.1, 0.05, 0.1, 0.2, 0.1, 0.45};
   double rows[6 * RIMLESS_GAIT_N];
