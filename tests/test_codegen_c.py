@@ -237,6 +237,6 @@ def test_hybrid_c_route_gives_the_python_verdict():
     # (omega T_set = 2.2 is beyond its torque phase's bound), and CVODES names the condition.
     assert names[fn(analytic._cparams(p), 1, 1.0, 0.7, gait)] == "SETTLING_TIME"
     assert names[fn(analytic._cparams(p), 0, 1.0, 0.7, gait)] in hybrid.UNDECIDED
-    with pytest.raises(rimless.GaitError, match="") as err:
+    with pytest.raises(rimless.GaitError) as err:
         hybrid.fixed_point(1.0, 0.7, p, "nonlinear")
     assert err.value.reason == "SETTLING_TIME"
