@@ -7,6 +7,7 @@ measurements, the targets are printed beside them.
 from __future__ import annotations
 
 import ctypes
+import dataclasses
 import json
 import math
 import statistics
@@ -53,7 +54,9 @@ def qbar_million(scratch: Path) -> dict:
     u = rng.uniform(-0.5, 2.0, N_POINTS)
     t = rng.uniform(0.0, 0.2, N_POINTS)
     p = rimless.Params()
-    par = np.array([p.M, p.l, p.g, p.alpha, p.phi])
+    # Every parameter of the walker, in the C struct's order (rimless.Params's fields): the CasADi
+    # Function takes them all; lambdify and the hand-written loop read the five (47) uses.
+    par = np.array([getattr(p, f.name) for f in dataclasses.fields(rimless.Params)])
 
     derived = {r["name"]: r for r in json.loads((ROOT / "generated/derived.json").read_text())["results"]}
     from derivations import symbols as S
@@ -87,7 +90,7 @@ def qbar_million(scratch: Path) -> dict:
     contenders = {
         all_cores: ours(cores),
         one_core: ours(1),
-        "sympy.lambdify + NumPy": lambda: lambdified(*par, u, t),
+        "sympy.lambdify + NumPy": lambda: lambdified(*par[:5], u, t),
         "CasADi SX Function map": lambda: mapped(*par, u[None, :], t[None, :]),
         "hand-written C loop, -O3": run_hand,
     }
