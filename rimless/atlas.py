@@ -1,0 +1,363 @@
+"""The stability atlas: the Floquet multiplier and the deadbeat torque of a walker over a grid.
+
+    from rimless import atlas
+    a = atlas.multiplier_map(np.linspace(-5, 5, 41), np.linspace(0.01, 0.4, 41))   # nonlinear walker
+    a.value[i, j]          # Q̄ at (u0[i], t_set[j]), NaN where there is no gait
+    a.reasons()            # {status code: reason name} of the failures met, e.g. {13: "SETTLING_TIME"}
+    atlas.deadbeat_map(np.linspace(0.05, 0.3, 21), np.linspace(0.05, 0.6, 21), model="linear")
+
+Every map is an `Atlas`: its two axes, the value at every grid point (indexed [i, j] for the first
+axis' i-th and the second axis' j-th value), the status code of every point (0 = a gait; the
+codes of `rimless.analytic.status`, named by `Atlas.reasons`) and the walker. With
+``dimensionless=True`` the axes are u0/(M g l) and ω T_set, and a deadbeat map's values are
+u0*/(M g l): Q̄ depends on the walker only through α and φ on those axes, so one dimensionless
+atlas serves every M, l and g.
+
+The models: "nonlinear" is the exact multiplier of the impacting walker (13)
+(`rimless.hybrid.floquet_qbar`); "linear" is the closed form (47), which is the exact multiplier
+of the linearised walker (14) (`make verify` checks the two to 1e-10).
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+import sys
+from collections.abc import Iterable
+from typing import Any
+
+import numpy as np
+
+from rimless import analytic
+from rimless._binding import _STATUS_NAMES, bound
+from rimless._binding import cparams as _cparams
+from rimless._inputs import count, real_array
+from rimless.errors import GaitError
+from rimless.params import Params, resolve_params
+
+MODELS = ("nonlinear", "linear")
+# The status codes by reason name: the manifest's table, which rimless.analytic reads too.
+_CODES = {name: code for code, name in _STATUS_NAMES.items()}
+# |Q̄| at which a deadbeat torque counts as found: the multiplier's own accuracy is about 1e-11
+# (the generated route against CVODES), so a smaller residual would not be resolvable.
+DEADBEAT_TOL = 1e-10
+DEADBEAT_MAX_ITER = 30
+# The first secant step, relative to the torque unit M g l: small against the torques of a gait
+# (tenths of M g l), large against the multiplier's rounding.
+DEADBEAT_FIRST_STEP = 1e-4
+# Halvings of a secant step that leaves the gaits before the point is given up.
+DEADBEAT_BACKTRACKS = 6
+
+
+@dataclasses.dataclass(frozen=True)
+class Atlas:
+    """A map over a grid: ``value[i, j]`` and ``status[i, j]`` at ``(x[i], y[j])``.
+
+    Attributes
+    ----------
+    quantity : str
+        What the values are: "multiplier" (Q̄ [1]) or "deadbeat_u0" (u0* [N·m], or u0*/(M g l)
+        [1] on dimensionless axes).
+    model : str
+        "nonlinear" (the impacting walker (13)) or "linear" (the closed form (47)).
+    x_name, y_name : str
+        The axes' names: "u0" [N·m] and "t_set" [s], or "u0/(Mgl)" [1] and "omega*t_set" [1];
+        "phi" [rad] and "t_set" for a deadbeat map.
+    x, y : ndarray
+        The axes' values, in the units of their names.
+    value : ndarray, shape (len(x), len(y))
+        NaN where there is no gait.
+    status : ndarray of int, shape (len(x), len(y))
+        0 where `value` is a gait, else the violated condition's code (`reasons` names it).
+    params : Params
+        The walker (for a deadbeat map, the one whose slope the first axis replaces).
+    dimensionless : bool
+        Whether the axes (and a deadbeat torque) are in the walker's own units.
+    """
+
+    quantity: str
+    model: str
+    x_name: str
+    y_name: str
+    x: np.ndarray
+    y: np.ndarray
+    value: np.ndarray
+    status: np.ndarray
+    params: Params
+    dimensionless: bool
+
+    def reasons(self) -> dict[int, str]:
+        """The failures that occur in the map.
+
+        Returns
+        -------
+        dict of int to str
+            Each status code present other than 0 [1], with its reason name (the GaitError reason).
+        """
+        return {int(c): _STATUS_NAMES.get(int(c), "UNKNOWN") for c in np.unique(self.status) if c != 0}
+
+
+def torque_unit(params: Params | None = None) -> float:
+    """M g l, the torque that makes u0 dimensionless: the gravity torque of the leg held level.
+
+    Parameters
+    ----------
+    params : Params, optional
+        The walker (default: the paper's).
+
+    Returns
+    -------
+    float
+        M g l [N·m].
+    """
+    p = resolve_params(params)
+    return p.M * p.g * p.l
+
+
+def _axis(name: str, values: Any) -> np.ndarray:
+    """One axis of a grid: a non-empty 1-D array of finite reals."""
+    axis = real_array(name, values)
+    if axis.ndim != 1 or axis.size == 0:
+        raise ValueError(f"{name} must be a non-empty 1-D array, got shape {axis.shape}")
+    if not np.all(np.isfinite(axis)):
+        raise GaitError("NONFINITE_INPUT", f"{name} must be finite, got {axis[~np.isfinite(axis)][0]}")
+    return axis
+
+
+def _check_model(model: Any) -> str:
+    if model not in MODELS:
+        raise ValueError(f"model must be one of {MODELS}, got {model!r}")
+    return str(model)
+
+
+def _progress(rows: Iterable, total: int, desc: str, enabled: bool) -> Iterable:
+    """A tqdm bar on stderr over the rows of a sweep when asked and tqdm (the [cli] extra) is
+    importable; the rows unchanged otherwise."""
+    if not enabled:
+        return rows
+    try:
+        from tqdm import tqdm
+    except ImportError:
+        return rows
+    return tqdm(rows, total=total, desc=desc, file=sys.stderr, unit="row", leave=False)
+
+
+def multiplier_and_status(u0: np.ndarray, t_set: np.ndarray, params: Params, model: str) -> tuple[np.ndarray, np.ndarray]:
+    """The multiplier and the status code at every point of broadcast arrays: the atlas' one
+    evaluation of the walker.
+
+    Parameters
+    ----------
+    u0 : ndarray
+        Torque [N·m].
+    t_set : ndarray
+        Settling time [s], broadcast against u0.
+    params : Params
+        The walker.
+    model : {"nonlinear", "linear"}
+        The exact multiplier of (13), or the closed form (47).
+
+    Returns
+    -------
+    (ndarray, ndarray of int)
+        Q̄ [1], NaN where there is no gait, and the status codes (0 = a gait).
+    """
+    u0, t_set = np.broadcast_arrays(np.asarray(u0, dtype=float), np.asarray(t_set, dtype=float))
+    if model == "linear":
+        return np.asarray(analytic.qbar(u0, t_set, params), dtype=float), np.asarray(analytic.status(u0, t_set, params))
+    # One scalar call per point until rimless.hybrid has an array route:
+    #   return hybrid.floquet_qbar(u0, t_set, params, model), hybrid.status(u0, t_set, params, model)
+    from rimless import hybrid
+    q = np.full(u0.shape, math.nan)
+    status = np.zeros(u0.shape, dtype=int)
+    for k in np.ndindex(u0.shape):
+        try:
+            q[k] = hybrid.floquet_qbar(float(u0[k]), float(t_set[k]), params, model)
+        except GaitError as exc:
+            status[k] = _code(exc)
+    return q, status
+
+
+def _code(exc: GaitError) -> int:
+    """The manifest's code of a GaitError of the simulated walker. FALLS_BACK is the one reason
+    rimless.hybrid raises that the manifest lacks: it names the phase in its message, and the
+    manifest has a code for each phase (the torque phase's reversal, the barrier after it)."""
+    if exc.reason == "FALLS_BACK":
+        return _CODES["NO_REVERSAL_TORQUE_PHASE" if "during the torque phase" in str(exc) else "BARRIER_AFTER_TORQUE"]
+    return _CODES.get(exc.reason, _CODES["INTEGRATOR_FAILED"])
+
+
+def _units(params: Params, dimensionless: bool) -> tuple[float, float]:
+    """(torque unit [N·m], time unit [s]) of the axes: (M g l, 1/ω), or (1, 1) in SI."""
+    return (torque_unit(params), 1.0 / params.omega) if dimensionless else (1.0, 1.0)
+
+
+def multiplier_map(u0: Any, t_set: Any, params: Params | None = None, model: str = "nonlinear",
+                   dimensionless: bool = False, progress: bool = False) -> Atlas:
+    """The Floquet multiplier Q̄ over the grid u0 × t_set, every failure named by its status.
+
+    Parameters
+    ----------
+    u0 : array_like, 1-D
+        Torques [N·m], or u0/(M g l) [1] with ``dimensionless``.
+    t_set : array_like, 1-D
+        Settling times [s], or ω T_set [1] with ``dimensionless``.
+    params : Params, optional
+        The walker (default: the paper's).
+    model : {"nonlinear", "linear"}
+        The impacting walker (13), or the closed form (47) of the linearised one.
+    dimensionless : bool
+        Read the axes in the walker's own units (see the module's docstring).
+    progress : bool
+        Show a progress bar on stderr (with tqdm installed).
+
+    Returns
+    -------
+    Atlas
+        ``value[i, j]`` = Q̄(u0[i], t_set[j]) [1], NaN where there is no gait, and its status.
+
+    Raises
+    ------
+    TypeError
+        For a non-numeric axis.
+    ValueError
+        For an axis that is not 1-D, or an unknown model.
+    GaitError
+        NONFINITE_INPUT for a NaN or infinite axis value.
+    """
+    model = _check_model(model)
+    params = resolve_params(params)
+    x, y = _axis("u0", u0), _axis("t_set", t_set)
+    torque, time = _units(params, dimensionless)
+    value = np.empty((x.size, y.size))
+    status = np.empty((x.size, y.size), dtype=int)
+    # Column by column (one settling time each), so that the bar advances as the work does.
+    for j in _progress(range(y.size), y.size, f"multiplier map ({model})", progress):
+        value[:, j], status[:, j] = multiplier_and_status(x * torque, np.full(x.size, y[j] * time), params, model)
+    return Atlas("multiplier", model, "u0/(Mgl)" if dimensionless else "u0",
+                 "omega*t_set" if dimensionless else "t_set", x, y, value, status, params, dimensionless)
+
+
+def _linear_deadbeat(t_set: np.ndarray, params: Params) -> tuple[np.ndarray, np.ndarray]:
+    """The closed-form deadbeat torque and its status (the generated function's own checks)."""
+    values, codes, _ = analytic._batch(bound("deadbeat_u0"), (t_set,), _cparams(params))
+    return values[:, 0], codes.astype(int)
+
+
+def _nonlinear_deadbeat(t_set: np.ndarray, params: Params, model: str, max_iter: int) -> tuple[np.ndarray, np.ndarray]:
+    """The root u0 of the simulated multiplier at every t_set: a secant iteration on arrays,
+    started from the closed-form deadbeat torque, every step one array evaluation of the walker.
+
+    A step that leaves the gaits is halved back towards the last gait (DEADBEAT_BACKTRACKS times);
+    a point ends as a gait with |Q̄| ≤ DEADBEAT_TOL, or as NaN with the status of the failure met
+    (ROOT_UNRESOLVED where the iteration did not get there).
+    """
+    values, codes, _ = analytic._batch(bound("deadbeat_u0_candidate"), (t_set,), _cparams(params))
+    u_prev = values[:, 0].copy()
+    q_prev, status = multiplier_and_status(u_prev, t_set, params, model)
+    status = np.where(codes != 0, codes, status)
+    u, q = u_prev.copy(), q_prev.copy()
+    active = (status == 0) & ~(np.abs(q_prev) <= DEADBEAT_TOL)
+    # The second secant point: a small step up, or down where up leaves the gaits.
+    idx = np.flatnonzero(active)
+    h = DEADBEAT_FIRST_STEP * torque_unit(params)
+    for sign in (1.0, -1.0):
+        if not idx.size:
+            break
+        trial_q, trial_status = multiplier_and_status(u_prev[idx] + sign * h, t_set[idx], params, model)
+        ok = trial_status == 0
+        u[idx[ok]], q[idx[ok]] = u_prev[idx[ok]] + sign * h, trial_q[ok]
+        status[idx[~ok]] = trial_status[~ok]
+        idx = idx[~ok]
+    active &= u != u_prev
+    status[active] = 0
+    for _ in range(max_iter):
+        idx = np.flatnonzero(active & ~(np.abs(q) <= DEADBEAT_TOL))
+        if not idx.size:
+            break
+        slope = (q[idx] - q_prev[idx]) / (u[idx] - u_prev[idx])
+        step = -q[idx] / slope
+        stuck = ~np.isfinite(step)
+        active[idx[stuck]] = False
+        status[idx[stuck]] = _CODES["ROOT_UNRESOLVED"]
+        idx, step = idx[~stuck], step[~stuck]
+        trial_u = u[idx] + step
+        trial_q, trial_status = multiplier_and_status(trial_u, t_set[idx], params, model)
+        for _ in range(DEADBEAT_BACKTRACKS):
+            out = np.flatnonzero(trial_status != 0)
+            if not out.size:
+                break
+            step[out] /= 2
+            trial_u[out] = u[idx[out]] + step[out]
+            trial_q[out], trial_status[out] = multiplier_and_status(trial_u[out], t_set[idx[out]], params, model)
+        failed = trial_status != 0
+        status[idx[failed]] = trial_status[failed]
+        active[idx[failed]] = False
+        ok = idx[~failed]
+        u_prev[ok], q_prev[ok] = u[ok], q[ok]
+        u[ok], q[ok] = trial_u[~failed], trial_q[~failed]
+    # Every torque returned is a gait whose multiplier vanishes: anything else is unresolved.
+    unresolved = (status == 0) & ~(np.abs(q) <= DEADBEAT_TOL)
+    status[unresolved] = _CODES["ROOT_UNRESOLVED"]
+    return np.where(status == 0, u, math.nan), status
+
+
+def deadbeat_map(phi: Any, t_set: Any, params: Params | None = None, model: str = "nonlinear",
+                 dimensionless: bool = False, progress: bool = False,
+                 max_iter: int = DEADBEAT_MAX_ITER) -> Atlas:
+    """The deadbeat torque u0* (Q̄(u0*, T_set) = 0) over the grid of slopes φ × settling times.
+
+    The linear model's is the closed form (`rimless.analytic.deadbeat_u0`); the nonlinear model's
+    is the root of its simulated multiplier, by a secant iteration over the whole row of settling
+    times at once, started from the closed form, each returned torque a verified gait with
+    |Q̄| ≤ DEADBEAT_TOL.
+
+    Parameters
+    ----------
+    phi : array_like, 1-D
+        Slopes [rad], inside Eq. (12) for the walker's α.
+    t_set : array_like, 1-D
+        Settling times [s], or ω T_set [1] with ``dimensionless``.
+    params : Params, optional
+        The walker whose slope is replaced (default: the paper's).
+    model : {"nonlinear", "linear"}
+        The impacting walker (13), or the closed form of the linearised one.
+    dimensionless : bool
+        Settling times as ω T_set and torques as u0*/(M g l).
+    progress : bool
+        Show a progress bar on stderr (with tqdm installed).
+    max_iter : int
+        Secant iterations at most (nonlinear model).
+
+    Returns
+    -------
+    Atlas
+        ``value[i, j]`` = u0*(phi[i], t_set[j]) [N·m] (or [1]), NaN where no deadbeat gait exists;
+        the status names why (ROOT_UNRESOLVED where the iteration did not converge).
+
+    Raises
+    ------
+    TypeError
+        For a non-numeric axis.
+    ValueError
+        For an axis that is not 1-D, an unknown model or a bad max_iter.
+    GaitError
+        For a NaN or infinite axis value, or a slope outside Eq. (12) (its reason).
+    """
+    model = _check_model(model)
+    params = resolve_params(params)
+    max_iter = count("max_iter", max_iter, 1, 1000)
+    x, y = _axis("phi", phi), _axis("t_set", t_set)
+    walkers = [dataclasses.replace(params, phi=float(f)) for f in x]   # validates every slope
+    value = np.empty((x.size, y.size))
+    status = np.empty((x.size, y.size), dtype=int)
+    for i in _progress(range(x.size), x.size, f"deadbeat map ({model})", progress):
+        p = walkers[i]
+        torque, time = _units(p, dimensionless)
+        t = y * time
+        if model == "linear":
+            u, status[i] = _linear_deadbeat(t, p)
+        else:
+            u, status[i] = _nonlinear_deadbeat(t, p, model, max_iter)
+        value[i] = u / torque
+    return Atlas("deadbeat_u0", model, "phi", "omega*t_set" if dimensionless else "t_set", x, y, value, status,
+                 params, dimensionless)
