@@ -9,7 +9,7 @@ import subprocess
 import sys
 
 import rimless
-from rimless import analytic, hybrid
+from rimless import analytic, atlas, hybrid
 
 
 def test_version_is_written_once_and_agrees_everywhere(root):
@@ -39,7 +39,7 @@ def test_every_generated_file_names_the_licence(root):
 
 
 def _public_functions():
-    for module in (analytic, hybrid):
+    for module in (analytic, atlas, hybrid):
         for name, fn in inspect.getmembers(module, inspect.isfunction):
             if not name.startswith("_") and fn.__module__ == module.__name__:
                 yield f"{module.__name__}.{name}", fn
