@@ -97,7 +97,8 @@ bench:  ## side-by-side benchmarks → report/build/bench.json (always re-measur
 	$(PY) -m bench report/build
 
 # ---- 4. report (matplotlib figures, Jinja2 LaTeX, latexmk) --------------------------------------
-FIG_NAMES := schematic fig3 fig4 fig5 fig6 deadbeat_map convergence effective_range return_map basin_map
+ATLAS_FIGURES := atlas_multiplier atlas_deadbeat atlas_dimensionless
+FIG_NAMES := schematic fig3 fig4 fig5 fig6 deadbeat_map convergence effective_range return_map basin_map $(ATLAS_FIGURES)
 FIGURES := $(FIG_NAMES:%=report/build/figures/%.pdf)
 REPORT_COMMON := report/cli.py report/paths.py $(LIB) $(PARAMS_COPY)
 report/build/figures/%.pdf: report/figures/%.py $(REPORT_COMMON) | $(STAMP)
@@ -114,6 +115,15 @@ STEP_MAP_DATA := report/build/step_map.json
 $(STEP_MAP_DATA): report/step_map_data.py rimless/analytic.py rimless/hybrid.py $(REPORT_COMMON) | $(STAMP)
 	$(PY) -m report.step_map_data $@ --params "$(PARAMS)"
 
+# The stability atlas: grid points per axis of the multiplier maps and of the deadbeat maps
+# (`make report ATLAS_POINTS=60 ATLAS_DEADBEAT_POINTS=30` for a quick draft).
+ATLAS_POINTS ?= 400
+ATLAS_DEADBEAT_POINTS ?= 200
+ATLAS_DATA := report/build/atlas.json
+$(ATLAS_DATA): report/atlas_data.py rimless/atlas.py rimless/analytic.py rimless/hybrid.py $(REPORT_COMMON) | $(STAMP)
+	ATLAS_POINTS=$(ATLAS_POINTS) ATLAS_DEADBEAT_POINTS=$(ATLAS_DEADBEAT_POINTS) $(PY) -m report.atlas_data $@ --params "$(PARAMS)"
+$(ATLAS_FIGURES:%=report/build/figures/%.pdf): report/figures/atlas_plot.py $(ATLAS_DATA)
+
 DEADBEAT_DATA := report/build/deadbeat.json
 $(DEADBEAT_DATA): report/deadbeat.py rimless/hybrid.py $(REPORT_COMMON) | $(STAMP)
 	$(PY) -m report.deadbeat $@ --params "$(PARAMS)"
@@ -124,7 +134,7 @@ HEADLINE := report/build/headline.json
 $(HEADLINE): report/headline.py rimless/hybrid.py $(REPORT_COMMON) | $(STAMP)
 	$(PY) -m report.headline $@ --params "$(PARAMS)"
 
-report/build/report.tex: report/render.py $(wildcard report/templates/*.j2) $(HEADLINE) $(VERIFY_OUT) $(DEADBEAT_DATA) $(STEP_MAP_DATA) \
+report/build/report.tex: report/render.py $(wildcard report/templates/*.j2) $(HEADLINE) $(VERIFY_OUT) $(DEADBEAT_DATA) $(STEP_MAP_DATA) $(ATLAS_DATA) \
 		$(BENCH_OUT) generated/errata.json generated/equations.tex $(PARAMS_COPY) | $(STAMP)
 	$(PY) -m report.render $@ --params "$(PARAMS)"
 
