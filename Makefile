@@ -98,15 +98,14 @@ bench:  ## side-by-side benchmarks → report/build/bench.json (always re-measur
 
 # ---- 4. report (matplotlib figures, Jinja2 LaTeX, latexmk) --------------------------------------
 ATLAS_FIGURES := atlas_multiplier atlas_deadbeat atlas_dimensionless
-FIG_NAMES := schematic fig3 fig4 fig5 fig6 deadbeat_map convergence effective_range return_map basin_map $(ATLAS_FIGURES)
+FIG_NAMES := schematic fig3 fig4 fig5 fig6 convergence effective_range return_map basin_map $(ATLAS_FIGURES)
 FIGURES := $(FIG_NAMES:%=report/build/figures/%.pdf)
 REPORT_COMMON := report/cli.py report/paths.py $(LIB) $(PARAMS_COPY)
 report/build/figures/%.pdf: report/figures/%.py $(REPORT_COMMON) | $(STAMP)
 	$(PY) -m report.figures.$* $@ --params "$(PARAMS)"
 report/build/figures/fig5.pdf report/build/figures/fig6.pdf: report/figures/sweep_plot.py report/build/sweeps.json
 report/build/figures/fig4.pdf: rimless/hybrid.py
-report/build/figures/deadbeat_map.pdf report/build/figures/convergence.pdf \
-	report/build/figures/effective_range.pdf: report/build/deadbeat.json
+report/build/figures/convergence.pdf report/build/figures/effective_range.pdf: report/build/deadbeat.json
 
 report/build/figures/effective_range.pdf report/build/figures/return_map.pdf \
 	report/build/figures/basin_map.pdf: report/build/step_map.json

@@ -1,7 +1,6 @@
 """Beyond the paper: deadbeat gaits and the effective range of (51) → report/build/deadbeat.json.
 
-  * the deadbeat map over (φ, T_set): linear model by the analytic validity conditions, nonlinear
-    model by simulation (hybrid.deadbeat_u0 at every grid point);
+  (the deadbeat map over (φ, T_set) is the stability atlas': report/atlas_data.py);
   * the nonlinear correction of u0* at a demonstration point on the experiment's slope;
   * convergence of |Δθ̇⁻_i| for a passive, an accelerating, a decelerating and the deadbeat gait;
   * |Q̄_(51)(d0) - Q̄_exact| against d0 for both models, and the split of the Figs. 5-6 gap into
@@ -9,57 +8,20 @@
 """
 from __future__ import annotations
 
-import dataclasses
 import json
-import math
-import sys
-from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import numpy as np
-from tqdm import tqdm
 
 import rimless
 from rimless import analytic, hybrid
 from report import paths
 from report.cli import run
 
-PHI_POINTS = 10
-T_SET_POINTS = 14
 CONVERGENCE_STEPS = 10
 
 
-def _nonlinear_cell(args) -> tuple[str, float]:
-    (M, l, g, alpha, phi), t_set = args
-    p = rimless.Params(M=M, l=l, g=g, alpha=alpha, phi=phi)
-    try:
-        return "OK", hybrid.deadbeat_u0(t_set, p, "nonlinear")
-    except rimless.GaitError as exc:
-        return exc.reason, math.nan
-
-
-def deadbeat_map(base: rimless.Params) -> dict:
-    """Where a feasible deadbeat gait exists, for the experiment's wheel on a range of slopes."""
-    lo, hi = analytic.barrier_bounds(base)
-    phis = np.linspace(lo + 0.06 * (hi - lo), hi - 0.04 * (hi - lo), PHI_POINTS)
-    t_max = 2.0 * analytic.linear_period(0.0, 0.0, base)
-    t_sets = np.linspace(t_max / T_SET_POINTS, t_max, T_SET_POINTS)
-    linear_u0 = np.empty((PHI_POINTS, T_SET_POINTS))
-    cells = []
-    for i, phi in enumerate(phis):
-        p = dataclasses.replace(base, phi=float(phi))
-        linear_u0[i] = analytic.deadbeat_u0(t_sets, p)
-        cells += [((p.M, p.l, p.g, p.alpha, p.phi), float(t)) for t in t_sets]
-    with ProcessPoolExecutor(max_workers=2) as pool:
-        results = list(tqdm(pool.map(_nonlinear_cell, cells, chunksize=4), total=len(cells),
-                            desc="deadbeat map (nonlinear, by simulation)", file=sys.stderr, leave=False))
-    nonlinear_u0 = np.array([u for _, u in results]).reshape(PHI_POINTS, T_SET_POINTS)
-    return {"phi": phis.tolist(), "t_set": t_sets.tolist(),
-            "linear_u0": linear_u0.tolist(), "nonlinear_u0": nonlinear_u0.tolist(),
-            "nonlinear_reason": [r for r, _ in results]}
-
-
-def demonstration_point(experiment: rimless.Experiment, the_map: dict) -> dict:
+def demonstration_point(experiment: rimless.Experiment) -> dict:
     """The deadbeat gait on the experiment's own slope, at the middle of its feasible T_set range."""
     p = experiment.params
     scan = np.linspace(0.01, 2.0 * analytic.linear_period(0.0, 0.0, p), 400)
@@ -160,9 +122,8 @@ def discrepancy_split(sweeps: dict) -> dict:
 
 
 def main(out: Path, experiment: rimless.Experiment) -> None:
-    the_map = deadbeat_map(experiment.params)
-    demo = demonstration_point(experiment, the_map)
-    data = {"map": the_map, "demo": demo, "convergence": convergence(experiment, demo),
+    demo = demonstration_point(experiment)
+    data = {"demo": demo, "convergence": convergence(experiment, demo),
             "effective_range": effective_range(experiment),
             "split": discrepancy_split(json.loads(paths.SWEEPS.read_text()))}
     e = data["effective_range"]
