@@ -114,11 +114,15 @@ def rescaling_check(p: rimless.Params, grid: dict[str, np.ndarray]) -> dict:
     ref, new = _maps(p, coarse, False), _maps(other, coarse, False)
     out = {"factors": {"M": RESCALED[0], "l": RESCALED[1], "g": RESCALED[2]}, "points_per_axis": RESCALE_POINTS}
     for key in ref:
-        same = bool(np.array_equal(ref[key].status, new[key].status))
-        ok = ref[key].status == 0
-        out[key] = {"statuses_equal": same, "gaits": int(ok.sum()),
-                    "max_abs_difference": float(np.max(np.abs(ref[key].value[ok] - new[key].value[ok])))
-                    if same and ok.any() else None}
+        a, b = ref[key], new[key]
+        differ = np.argwhere(a.status != b.status)
+        both = (a.status == 0) & (b.status == 0)
+        out[key] = {"statuses_equal": not differ.size, "gaits": int(both.sum()),
+                    "max_abs_difference": float(np.max(np.abs(a.value[both] - b.value[both]))) if both.any() else None,
+                    # Where the two walkers disagree: (x, y) on the dimensionless axes and both codes.
+                    "differing": [{"x": float(a.x[i]), "y": float(a.y[j]),
+                                   "reference": a.reasons().get(int(a.status[i, j]), "OK"),
+                                   "rescaled": b.reasons().get(int(b.status[i, j]), "OK")} for i, j in differ]}
     return out
 
 
@@ -161,6 +165,7 @@ def main(out: Path, experiment: rimless.Experiment) -> None:
         reasons.update(a.reasons())
     data = {"grids": grids.name, "phi": p.phi, "torque_unit": atlas.torque_unit(p), "omega": p.omega,
             "nominal": {"u0": experiment.u0, "t_set": experiment.t_set},
+            "deadbeat_tolerance": atlas.DEADBEAT_TOL,
             "multiplier_points": MULTIPLIER_POINTS, "deadbeat_points": DEADBEAT_POINTS,
             "sweep_seconds": wall, "total_points": int(sum(a.value.size for a in maps.values())),
             "reasons": {str(c): reasons[c] for c in sorted(reasons)},

@@ -183,6 +183,8 @@ def _code(exc: GaitError) -> int:
     manifest has a code for each phase (the torque phase's reversal, the barrier after it)."""
     if exc.reason == "FALLS_BACK":
         return _CODES["NO_REVERSAL_TORQUE_PHASE" if "during the torque phase" in str(exc) else "BARRIER_AFTER_TORQUE"]
+    # Every other reason of rimless.hybrid is in the manifest (tests/test_inputs.py keeps the
+    # vocabulary closed); a new one would count as a failed computation rather than escape.
     return _CODES.get(exc.reason, _CODES["INTEGRATOR_FAILED"])
 
 
