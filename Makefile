@@ -119,7 +119,12 @@ $(STEP_MAP_DATA): report/step_map_data.py rimless/analytic.py rimless/hybrid.py 
 ATLAS_POINTS ?= 400
 ATLAS_DEADBEAT_POINTS ?= 200
 ATLAS_DATA := report/build/atlas.json
-$(ATLAS_DATA): report/atlas_data.py rimless/atlas.py rimless/analytic.py rimless/hybrid.py $(REPORT_COMMON) | $(STAMP)
+# The grid sizes, rewritten only when they change (as the parameters' copy), so that a new size
+# recomputes the atlas and the same size does not.
+ATLAS_GRID := report/build/atlas_grid.txt
+$(ATLAS_GRID): FORCE
+	@mkdir -p $(@D); echo "$(ATLAS_POINTS) $(ATLAS_DEADBEAT_POINTS)" | cmp -s - $@ || echo "$(ATLAS_POINTS) $(ATLAS_DEADBEAT_POINTS)" > $@
+$(ATLAS_DATA): report/atlas_data.py rimless/atlas.py rimless/analytic.py rimless/hybrid.py $(ATLAS_GRID) $(REPORT_COMMON) | $(STAMP)
 	ATLAS_POINTS=$(ATLAS_POINTS) ATLAS_DEADBEAT_POINTS=$(ATLAS_DEADBEAT_POINTS) $(PY) -m report.atlas_data $@ --params "$(PARAMS)"
 $(ATLAS_FIGURES:%=report/build/figures/%.pdf): report/figures/atlas_plot.py $(ATLAS_DATA)
 
