@@ -64,6 +64,10 @@ def test_failures_carry_the_manifests_codes_and_names(nonlinear_map):
     with pytest.raises(rimless.GaitError) as err:
         hybrid.floquet_qbar(-1.0, 0.3, P)
     assert err.value.reason == "FALLS_BACK"
+    # Stronger and longer (-3 N·m for 0.5 s), it turns back before the torque ends, as the
+    # closed form (47)'s conditions say too.
+    point = atlas.multiplier_map([-3.0], [0.5], P, "nonlinear")
+    assert list(point.reasons().values()) == ["NO_REVERSAL_TORQUE_PHASE"] == [analytic.check(-3.0, 0.5, P)]
 
 
 @pytest.mark.parametrize("scale", [(1e-2, 1e3, 1e-2), (1e3, 1e-2, 1e3), (7.0, 0.3, 1.6)])
