@@ -107,15 +107,15 @@ bench:  ## side-by-side benchmarks → report/build/bench.json (always re-measur
 	$(PY) -m bench report/build
 
 # ---- 4. report (matplotlib figures, Jinja2 LaTeX, latexmk) --------------------------------------
-FIG_NAMES := schematic fig3 fig4 fig5 fig6 deadbeat_map convergence effective_range return_map basin_map
+ATLAS_FIGURES := atlas_multiplier atlas_deadbeat atlas_dimensionless
+FIG_NAMES := schematic fig3 fig4 fig5 fig6 convergence effective_range return_map basin_map $(ATLAS_FIGURES)
 FIGURES := $(FIG_NAMES:%=report/build/figures/%.pdf)
 REPORT_COMMON := report/cli.py report/paths.py $(LIB) $(PARAMS_COPY)
 report/build/figures/%.pdf: report/figures/%.py $(REPORT_COMMON) | $(STAMP)
 	$(PY) -m report.figures.$* $@ --params "$(PARAMS)"
 report/build/figures/fig5.pdf report/build/figures/fig6.pdf: report/figures/sweep_plot.py report/build/sweeps.json
 report/build/figures/fig4.pdf: $(HYBRID_SRC)
-report/build/figures/deadbeat_map.pdf report/build/figures/convergence.pdf \
-	report/build/figures/effective_range.pdf: report/build/deadbeat.json
+report/build/figures/convergence.pdf report/build/figures/effective_range.pdf: report/build/deadbeat.json
 
 report/build/figures/effective_range.pdf report/build/figures/return_map.pdf \
 	report/build/figures/basin_map.pdf: report/build/step_map.json
@@ -123,6 +123,20 @@ report/build/figures/effective_range.pdf report/build/figures/return_map.pdf \
 STEP_MAP_DATA := report/build/step_map.json
 $(STEP_MAP_DATA): report/step_map_data.py rimless/analytic.py $(HYBRID_SRC) $(REPORT_COMMON) | $(STAMP)
 	$(PY) -m report.step_map_data $@ --params "$(PARAMS)"
+
+# The stability atlas: grid points per axis of the multiplier maps and of the deadbeat maps
+# (`make report ATLAS_POINTS=60 ATLAS_DEADBEAT_POINTS=30` for a quick draft).
+ATLAS_POINTS ?= 400
+ATLAS_DEADBEAT_POINTS ?= 200
+ATLAS_DATA := report/build/atlas.json
+# The grid sizes, rewritten only when they change (as the parameters' copy), so that a new size
+# recomputes the atlas and the same size does not.
+ATLAS_GRID := report/build/atlas_grid.txt
+$(ATLAS_GRID): FORCE
+	@mkdir -p $(@D); echo "$(ATLAS_POINTS) $(ATLAS_DEADBEAT_POINTS)" | cmp -s - $@ || echo "$(ATLAS_POINTS) $(ATLAS_DEADBEAT_POINTS)" > $@
+$(ATLAS_DATA): report/atlas_data.py rimless/atlas.py rimless/analytic.py $(HYBRID_SRC) $(ATLAS_GRID) $(REPORT_COMMON) | $(STAMP)
+	ATLAS_POINTS=$(ATLAS_POINTS) ATLAS_DEADBEAT_POINTS=$(ATLAS_DEADBEAT_POINTS) $(PY) -m report.atlas_data $@ --params "$(PARAMS)"
+$(ATLAS_FIGURES:%=report/build/figures/%.pdf): report/figures/atlas_plot.py $(ATLAS_DATA)
 
 DEADBEAT_DATA := report/build/deadbeat.json
 $(DEADBEAT_DATA): report/deadbeat.py $(HYBRID_SRC) $(REPORT_COMMON) | $(STAMP)
@@ -138,7 +152,7 @@ HEADLINE := report/build/headline.json
 $(HEADLINE): report/headline.py $(HYBRID_SRC) $(REPORT_COMMON) | $(STAMP)
 	$(PY) -m report.headline $@ --params "$(PARAMS)"
 
-report/build/report.tex: report/render.py $(wildcard report/templates/*.j2) $(HEADLINE) $(VERIFY_OUT) $(DEADBEAT_DATA) $(STEP_MAP_DATA) $(DESIGN_DATA) \
+report/build/report.tex: report/render.py $(wildcard report/templates/*.j2) $(HEADLINE) $(VERIFY_OUT) $(DEADBEAT_DATA) $(STEP_MAP_DATA) $(DESIGN_DATA) $(ATLAS_DATA) \
 		$(BENCH_OUT) generated/errata.json generated/equations.tex $(PARAMS_COPY) | $(STAMP)
 	$(PY) -m report.render $@ --params "$(PARAMS)"
 
