@@ -164,16 +164,19 @@ def multiplier_and_status(u0: np.ndarray, t_set: np.ndarray, params: Params, mod
     u0, t_set = np.broadcast_arrays(np.asarray(u0, dtype=float), np.asarray(t_set, dtype=float))
     if model == "linear":
         return np.asarray(analytic.qbar(u0, t_set, params), dtype=float), np.asarray(analytic.status(u0, t_set, params))
-    # One scalar call per point until rimless.hybrid has an array route:
-    #   return hybrid.floquet_qbar(u0, t_set, params, model), hybrid.status(u0, t_set, params, model)
+    # One batch call of the generated route for the whole grid; where it declines to decide
+    # (hybrid.UNDECIDED: no gait from its starts, or a step beyond its resolution) the scalar call
+    # decides, as it would for a user asking about that point (CVODES), so that the atlas gives
+    # every point the verdict a scalar call gives.
     from rimless import hybrid
-    q = np.full(u0.shape, math.nan)
-    status = np.zeros(u0.shape, dtype=int)
-    for k in np.ndindex(u0.shape):
+    q = np.array(hybrid.floquet_qbar(u0, t_set, params, model), dtype=float).reshape(u0.shape)
+    status = np.array(hybrid.status(u0, t_set, params, model), dtype=int).reshape(u0.shape)
+    undecided = np.isin(status, [_CODES[name] for name in hybrid.UNDECIDED])
+    for k in zip(*np.nonzero(undecided)):
         try:
-            q[k] = hybrid.floquet_qbar(float(u0[k]), float(t_set[k]), params, model)
+            q[k], status[k] = hybrid.floquet_qbar(float(u0[k]), float(t_set[k]), params, model), 0
         except GaitError as exc:
-            status[k] = _code(exc)
+            q[k], status[k] = math.nan, _code(exc)
     return q, status
 
 

@@ -33,15 +33,20 @@ class FixedPoint:
 
 
 def _initial_guess(u0, t_set, params, model) -> float:
-    """θ̇⁺ to start Newton from: the analytic linear gait where it exists, else a scan.
+    """θ̇⁺ to start Newton from: the model's closed-form gait where it exists (the nonlinear closed
+    form for the nonlinear model: within about 1e-8 of its gait, where the linear one can lie outside
+    a narrow basin next to the barrier), else the linear one, else a scan.
 
     The guess only starts the iteration; the answer is the hybrid map's own fixed point.
     """
     from rimless import analytic
-    try:
-        return impact(params)[2] * analytic.steady_velocity(u0, t_set, params)
-    except GaitError:
-        return _scan_guess(u0, t_set, params, model)
+    closed_forms = ((analytic.steady_velocity_nonlinear,) if model == "nonlinear" else ()) + (analytic.steady_velocity,)
+    for velocity in closed_forms:
+        try:
+            return impact(params)[2] * velocity(u0, t_set, params)
+        except GaitError:
+            continue
+    return _scan_guess(u0, t_set, params, model)
 
 
 @casadi_errors

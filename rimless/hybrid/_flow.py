@@ -37,6 +37,9 @@ INTEGRATOR_OPTIONS: dict[str, Any] = {"abstol": 3e-15, "reltol": 1e-14, "max_num
 # of ω): 1e-14 is a few ulps of θ⁻ and sits at the integrator's 1e-14 accuracy, so Newton stops
 # when the flow's own error, not the iteration, limits the answer. 30 iterations: it takes 3-6.
 ROOTFINDER_OPTIONS: dict[str, Any] = {"abstol": 1e-14, "max_iter": 30, "error_on_fail": True}
+# A step's impact time is accepted where θ(τ) is within this of θ⁻ [rad]: Newton's 1e-14 on ωτ
+# leaves about 1e-14 rad; a hundred times that is still far below anything a result resolves.
+IMPACT_RESIDUAL = 1e-12
 TORQUE_SAMPLES = 8      # states sampled in the torque phase (flight check, trajectories)
 PASSIVE_SAMPLES = 16    # states sampled along θ in the passive phase
 DENSE_SAMPLES = 40      # states per phase in simulate(trajectory=True)
@@ -182,7 +185,10 @@ def _build_machinery(model: str) -> Machinery:
     end = flow(x0=x1, p=ca.vertcat(tau_scaled / om_m, 0, pm))["xf"]
     impact_residual = ca.Function("impact_residual", [tau_scaled, ca.vertcat(x1, pm)],
                                   [end[0] - posture(*ca.vertsplit(pm))[1]])
-    impact_time_scaled = ca.rootfinder("impact_time", "newton", impact_residual, ROOTFINDER_OPTIONS)
+    # Nested in `step`, a rootfinder that raises makes CasADi print the nested call's inputs to
+    # stderr; this one reports instead, and `step` checks the residual it leaves (IMPACT_RESIDUAL).
+    impact_time_scaled = ca.rootfinder("impact_time", "newton", impact_residual,
+                                       {**ROOTFINDER_OPTIONS, "error_on_fail": False})
 
     def impact_time(tau_guess, x_and_p):
         om = omega_fn(x_and_p[2:])
@@ -195,11 +201,12 @@ def _build_machinery(model: str) -> Machinery:
     tau_star = impact_time(tau_guess, ca.vertcat(x_T, pm))
     x_minus = flow(x0=x_T, p=ca.vertcat(tau_star, 0, pm))["xf"]
     names_in = ["thd_plus", "tau_guess", "u0", "t_set", "p"]
-    step = ca.Function("step", [v, tau_guess, u0, t_set, pm], [x_minus[1], t_set + tau_star],
-                       names_in, ["thd_minus", "period"])
+    miss = x_minus[0] - th_minus          # θ(τ) - θ⁻: zero where the impact time was found
+    step = ca.Function("step", [v, tau_guess, u0, t_set, pm], [x_minus[1], t_set + tau_star, miss],
+                       names_in, ["thd_minus", "period", "impact_residual"])
     step_sensitivity = ca.Function("step_sensitivity", [v, tau_guess, u0, t_set, pm],
-                                   [x_minus[1], t_set + tau_star, ca.jacobian(x_minus[1], v)],
-                                   names_in, ["thd_minus", "period", "dthd_minus_dthd_plus"])
+                                   [x_minus[1], t_set + tau_star, ca.jacobian(x_minus[1], v), miss],
+                                   names_in, ["thd_minus", "period", "dthd_minus_dthd_plus", "impact_residual"])
 
     # Fixed point: unknowns (θ̇⁺, τ), residuals (θ(τ) - θ⁻, cos α θ̇⁻ - θ̇⁺); Newton works on
     # (θ̇⁺/ω, ωτ) and the velocity residual in units of ω, for the reason above.

@@ -18,6 +18,7 @@ from rimless._limits import MAX_STEPS, MAX_TORQUE_ANGLE
 from rimless.errors import GaitError
 from rimless.hybrid._flow import (
     DENSE_SAMPLES,
+    IMPACT_RESIDUAL,
     PASSIVE_SAMPLES,
     casadi_errors,
     check_model,
@@ -178,7 +179,10 @@ def step(thd_plus: float, u0: float, t_set: float, params: Params | None = None,
     except RuntimeError as exc:
         raise fail("NONFINITE_RESULT", f"impact time not found: {str(exc).splitlines()[0]}",
                    u0, t_set, params, model) from None
-    thd_minus, period = float(out[0]), float(out[1])
+    thd_minus, period, miss = float(out[0]), float(out[1]), float(out[-1])
+    if not abs(miss) <= IMPACT_RESIDUAL:
+        raise fail("NONFINITE_RESULT", f"impact time not found: Newton left theta - theta_minus = {miss:.3g} rad",
+                   u0, t_set, params, model)
     slope = float(out[2]) if multiplier else math.nan
     return Step(thd_minus, impact(params)[2] * thd_minus, period, slope)
 
