@@ -71,7 +71,7 @@ def results() -> tuple[Result, ...]:
         Result("normal_reaction", "", "smallest slope-normal contact reaction (of two contacts d apart, or the total)",
                r"N_{\min}", model.normal_reaction()),
         Result("contact_reactions", "", "slope-normal reactions at the rear and fore contacts, d apart",
-               r"(N_\mathrm{rear}, N_\mathrm{fore})", model.contact_reactions()),
+               r"(N_{\mathrm{rear}}, N_{\mathrm{fore}})", model.contact_reactions()),
         Result("energy_loss_coefficient", "2", "kinetic energy ratio at impact",
                r"\varepsilon", passive.energy_loss_coefficient(), paper_key="2"),
         Result("restored_energy_nonlinear", "4", "energy restored by gravity per step, nonlinear",

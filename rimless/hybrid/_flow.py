@@ -37,9 +37,11 @@ INTEGRATOR_OPTIONS: dict[str, Any] = {"abstol": 3e-15, "reltol": 1e-14, "max_num
 # of ω): 1e-14 is a few ulps of θ⁻ and sits at the integrator's 1e-14 accuracy, so Newton stops
 # when the flow's own error, not the iteration, limits the answer. 30 iterations: it takes 3-6.
 ROOTFINDER_OPTIONS: dict[str, Any] = {"abstol": 1e-14, "max_iter": 30, "error_on_fail": True}
-# A step's impact time is accepted where θ(τ) is within this of θ⁻ [rad]: Newton's 1e-14 on ωτ
-# leaves about 1e-14 rad; a hundred times that is still far below anything a result resolves.
-IMPACT_RESIDUAL = 1e-12
+# A step's impact time is accepted where θ(τ) is within this of θ⁻ [rad]. It detects a failed
+# Newton iteration (which leaves residuals of the size of its start's error, 1e-3 and up); a
+# converged one stops at its step tolerance (CasADi's abstolStep, 1e-12 in ωτ), which leaves up to
+# about 1e-12 θ̇/ω rad (measured: 1.1e-12 rad on a fast step of `make verify`'s random walkers).
+IMPACT_RESIDUAL = 1e-10
 TORQUE_SAMPLES = 8      # states sampled in the torque phase (flight check, trajectories)
 PASSIVE_SAMPLES = 16    # states sampled along θ in the passive phase
 DENSE_SAMPLES = 40      # states per phase in simulate(trajectory=True)
