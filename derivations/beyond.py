@@ -134,6 +134,12 @@ def validity_conditions() -> tuple[Condition, ...]:
     )
 
 
+def condition_code(name: str) -> int:
+    """The status code of a validity condition: its position in `validity_conditions`, from 1."""
+    names = [c.name for c in validity_conditions()]
+    return names.index(name) + 1
+
+
 @functools.cache
 def step_conditions() -> tuple[Condition, ...]:
     """The conditions on one step of the linearised walker from an arbitrary θ̇⁺ (scope "step",

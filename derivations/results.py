@@ -183,8 +183,8 @@ def results() -> tuple[Result, ...]:
                numeric=stable_form(step_map.paper_qbar_second_order()), bindings=THD,
                display=step_map.paper_qbar_second_order_in_symbols()),
         Result("basin", "", "basin of attraction of the linearised gait: (low, high, condition codes)",
-               r"(\dot\theta^+_{\mathrm{low}}, \dot\theta^+_{\mathrm{high}})", step_map.basin(),
-               numeric=step_map.basin_numeric(), bindings=THD, display=step_map.basin_display()),
+               r"(\dot\theta^+_{\mathrm{low}}, \dot\theta^+_{\mathrm{high}})", step_map.basin(beyond.condition_code),
+               numeric=step_map.basin_numeric(beyond.condition_code), bindings=THD, display=step_map.basin_display()),
         Result("deadbeat_u0", "", "torque with Qbar = 0 (deadbeat gait)",
                r"u_0^*(T_{\mathrm{set}})", beyond.deadbeat_u0(), display=beyond.deadbeat_u0_in_abc()),
     ) + nonlinear_results()

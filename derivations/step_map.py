@@ -11,6 +11,7 @@ reduction in cosh/sinh(ωT_set) (`_vanishes`); a failed proof raises, so `make d
 from __future__ import annotations
 
 import functools
+from collections.abc import Callable
 
 import sympy as sp
 
@@ -295,14 +296,8 @@ def basin_upper() -> sp.Expr:
     return step_condition_roots()["settling"]
 
 
-def condition_code(name: str) -> int:
-    """The status code of a validity condition: its position in `validity_conditions`, from 1."""
-    from derivations.beyond import validity_conditions
-    names = [c.name for c in validity_conditions()]
-    return names.index(name) + 1
-
-
-def _basin(candidates: tuple[tuple[str, sp.Expr], ...], high: sp.Expr) -> tuple[sp.Expr, ...]:
+def _basin(candidates: tuple[tuple[str, sp.Expr], ...], high: sp.Expr,
+           condition_code: Callable[[str], int]) -> tuple[sp.Expr, ...]:
     values = [v for _, v in candidates]
     low = sp.Max(*values, evaluate=False)
     # The code of the first candidate that is not below any other (one flat Piecewise: nesting
@@ -316,20 +311,23 @@ def _basin(candidates: tuple[tuple[str, sp.Expr], ...], high: sp.Expr) -> tuple[
 
 
 @functools.cache
-def basin() -> tuple[sp.Expr, sp.Expr, sp.Expr, sp.Expr]:
+def basin(condition_code: Callable[[str], int]) -> tuple[sp.Expr, sp.Expr, sp.Expr, sp.Expr]:
     """(low, high, code of the condition at low, code at high): the basin of attraction of the
     linearised gait, the interval of θ̇⁺ from which the walk converges to it.
 
     low is the largest lower candidate (`basin_lower_candidates`); its code is that of the first
     candidate at least as large as every other. high is `basin_upper`. θ̇⁻_eq is bound to (41).
+    The codes are those of the validity conditions (`condition_code`, from derivations.beyond,
+    which numbers them: passed in, so that this module does not import the one importing it).
     """
-    return _basin(basin_lower_candidates(), basin_upper())
+    return _basin(basin_lower_candidates(), basin_upper(), condition_code)
 
 
 @functools.cache
-def basin_numeric() -> tuple[sp.Expr, sp.Expr, sp.Expr, sp.Expr]:
+def basin_numeric(condition_code: Callable[[str], int]) -> tuple[sp.Expr, sp.Expr, sp.Expr, sp.Expr]:
     """`basin` with every candidate in the stable form of the generated code."""
-    return _basin(tuple((n, stable_form(v)) for n, v in basin_lower_candidates()), stable_form(basin_upper()))
+    return _basin(tuple((n, stable_form(v)) for n, v in basin_lower_candidates()), stable_form(basin_upper()),
+                  condition_code)
 
 
 @functools.cache

@@ -6,13 +6,10 @@ from __future__ import annotations
 
 import ctypes
 import functools
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 from rimless import _library
 from rimless.errors import GaitError
-
-if TYPE_CHECKING:
-    from rimless.params import Params
 
 _DOUBLE_P = ctypes.POINTER(ctypes.c_double)
 _INT_P = ctypes.POINTER(ctypes.c_int)
@@ -54,7 +51,9 @@ def bound(name: str) -> _Bound:
     return _Bound(_SPECS[name])
 
 
-def cparams(params: Params) -> Any:
+def cparams(params: object) -> Any:
+    """The C struct rimless_params of a rimless.Params (any object with the parameter attributes:
+    typed `object` so that this module need not import rimless.params, which imports it)."""
     # Params is frozen, so its C struct is built once and cached on the instance (two threads
     # racing here build equal structs; either one is kept).
     cached = params.__dict__.get("_cparams")
@@ -65,11 +64,11 @@ def cparams(params: Params) -> Any:
     return cached[1]
 
 
-def describe(params: Params) -> str:
+def describe(params: object) -> str:
     return ", ".join(f"{name}={getattr(params, name):.6g}" for name in _library.manifest()["parameters"])
 
 
-def check_params(params: Params) -> None:
+def check_params(params: object) -> None:
     """Raise GaitError if the parameters violate a parameter-scope condition (used by Params)."""
     b = bound("barrier_bounds")
     status = b.scalar(cparams(params), b.out_type())
