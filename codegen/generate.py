@@ -29,6 +29,7 @@ from codegen.hybrid import (
     RESIDUAL_TOLERANCE,
     TAYLOR_ORDER,
     gait_function,
+    impact_function,
     omega_function,
 )
 from codegen.spec import (
@@ -358,13 +359,14 @@ def generate(output_dir: Path, derived_path: Path = ROOT / "generated" / "derive
     # CasADi's code generator writes into a scratch folder; the header line is prepended after.
     analytic_code = [f for spec, f in functions for f in (f, *batch_pairs.get(spec.name, ()))]
     by_name = {f.name(): f for f in dynamics}
-    routes = {model: [gait_function(model, by_name, pieces) for pieces in PIECE_COUNTS] for model in HYBRID_MODELS}
+    routes = {model: [gait_function(model, by_name)] for model in HYBRID_MODELS}
     hybrid_functions = [f for model in HYBRID_MODELS for f in routes[model]]
     omega = omega_function(by_name)
     # ω for the C route's choice of piece count, renamed into the hybrid library's namespace.
     p_sx = ca.SX.sym("p", len(PARAMETER_NAMES))
     omega_c = ca.Function("rimless_hybrid_omega", [p_sx], [omega(p_sx)], ["p"], ["omega"])
-    _casadi_c("rimless_hybrid_casadi", [*hybrid_functions, omega_c], c_dir, header)
+    post_impact_c = impact_function(by_name)
+    _casadi_c("rimless_hybrid_casadi", [*hybrid_functions, omega_c, post_impact_c], c_dir, header)
     _casadi_c("rimless_casadi", analytic_code, c_dir, header)
     # The fast route as one CasADi Function of (u0, t_set, p), started from the derivation's own
     # linear gait, for graphs that embed it (nlpsol): the generated C's gait, with the guess inside.
@@ -399,7 +401,7 @@ def generate(output_dir: Path, derived_path: Path = ROOT / "generated" / "derive
         })
     hybrid = {"functions": {model: [f.name() for f in routes[model]] for model in HYBRID_MODELS},
               "models": list(HYBRID_MODELS), "piece_counts": list(PIECE_COUNTS), "max_piece_angle": MAX_PIECE_ANGLE,
-              "omega_function": omega_c.name(),
+              "omega_function": omega_c.name(), "post_impact_function": post_impact_c.name(),
               "gait_fields": [name for name, _, _ in GAIT_FIELDS],
               "gait_field_units": [unit for _, unit, _ in GAIT_FIELDS],
               "residual_tolerance": RESIDUAL_TOLERANCE, "max_step_angle": MAX_STEP_ANGLE,

@@ -5,11 +5,13 @@ The fast route (issue #13): the fixed point is sought in θ̇⁺ = v alone.
   * torque phase: the fixed-time flow of (θ, θ̇) over T_set from (θ⁺, v) with u = u0, by a
     Taylor series of order TAYLOR_ORDER whose coefficients are Lie derivatives of the stance
     field, taken by CasADi AD (`jtimes`), over the fewest equal pieces of PIECE_COUNTS that keep
-    ω h ≤ MAX_PIECE_ANGLE;
+    ω h ≤ MAX_PIECE_ANGLE. A chain of 2n pieces calls the chain of n twice (torque_flow), so the
+    C holds one body per power of two and grows with the logarithm of the piece count;
   * passive phase: no integration. The stance energy E = θ̇²/2 + V(θ) of the derivation
     (stance_energy_<model>) is conserved with u = 0, so θ̇⁻ = sqrt(2 (E(θ_T, θ̇_T) - V(θ⁻)));
   * the fixed point: the scalar residual cos α θ̇⁻(v) - v, by CasADi's `fast_newton` (the
-    rootfinder that code-generates) from the closed-form linear gait;
+    rootfinder that code-generates) from the nonlinear closed form's gait (rimless_steady_velocity_nonlinear
+    through the impact), then the linear closed form's, then FALLBACK_STARTS (the C template);
   * the multiplier: dθ̇⁻/dv = dθ̇⁻_{i+1}/dθ̇⁺_i at the fixed point (rimless.hybrid's and (47)'s Q̄),
     by CasADi AD through the flow and the energy;
   * the period: T_set + τ, τ = ∫ dθ/θ̇(θ) over [θ_T, θ⁻] with θ̇(θ) from the energy, by a
@@ -32,19 +34,33 @@ from codegen.spec import PARAMETER_NAMES
 # Taylor series of order 10 over pieces of at most ω h = MAX_PIECE_ANGLE: against a
 # 400-step Richardson RK4 reference the torque-phase flow of one gait-like state (θ⁺, 1.5 rad/s)
 # is within 7e-14 over ω T_set = 0.31 in two such pieces (and with order 14 in 16 pieces the gait
-# changes by 2e-16: the route's error is CVODES's, in verify/hybrid_checks.py). The generated C holds one route per
-# piece count in PIECE_COUNTS and takes the fewest pieces that keep ω h ≤ MAX_PIECE_ANGLE, so a
-# short torque phase costs little and a long one is as accurate.
+# changes by 2e-16: the route's error is CVODES's, in verify/hybrid_checks.py). The generated C
+# holds one chain of pieces per count in PIECE_COUNTS and takes the fewest pieces that keep
+# ω h ≤ MAX_PIECE_ANGLE, so a short torque phase costs little and a long one is as accurate.
 TAYLOR_ORDER = 10
 MAX_PIECE_ANGLE = 0.16
-PIECE_COUNTS = (1, 2, 4, 8)
-# The torque phase this resolution serves, as ω T_set [rad]. Longer torque phases give
-# RIMLESS_ERR_STEP_TOO_LONG (rimless.hybrid then takes its CVODES route).
+# The chains of pieces the route holds: powers of two, each chain two calls of the one before
+# (torque_flow), so the largest count costs log2 of it in code.
+PIECE_DOUBLINGS = 5
+PIECE_COUNTS = tuple(2 ** k for k in range(PIECE_DOUBLINGS + 1))
+# The torque phase this resolution serves, as ω T_set [rad]: 0.16 · 32 = 5.12. Deviations grow
+# like e^{ω t}, and so does the multiplier: on the paper's walker at ω T_set = 5 (u0 = -0.3 N·m,
+# multiplier -4.10) the route is within 1.1e-11 of CVODES (3e-12 relative) and within 1.7e-11 of
+# itself with pieces four times shorter; at ω T_set = 6 the 32 pieces (ω h = 0.19) are off by
+# 4e-10, which is where the bound stops. Longer torque phases give RIMLESS_ERR_STEP_TOO_LONG
+# (rimless.hybrid then takes its CVODES route).
 MAX_TORQUE_ANGLE = MAX_PIECE_ANGLE * PIECE_COUNTS[-1]
 # Sub-points of each Taylor piece at which the torque phase's reversal and flight are checked
 # (the polynomial is evaluated there at the cost of a few multiply-adds).
 TORQUE_SUBPOINTS = (0.25, 0.5, 0.75)
-QUADRATURE_NODES = 12          # Gauss–Legendre nodes on each side of the potential's top
+# The torque phase's state along its chain of pieces: (θ, θ̇) and its running extremes.
+TORQUE_STATE = ("theta", "thd", "min_thd", "max_theta", "min_normal_reaction")
+# Gauss–Legendre nodes on each side of the potential's top. A long torque phase can end just past
+# the top with a small speed (ω T_set = 4, u0 = -0.5 N·m on the paper's walker: θ̇_T = 0.043
+# rad/s at θ_T = 0.052 rad), where the integrand is not the sinh variable's model: the period
+# there is off CVODES's by 1e-5 with 12 nodes, 1.5e-9 with 24 and 6e-12 with 48. The rule runs
+# once per gait (not in Newton's loop), so 48 costs little.
+QUADRATURE_NODES = 48
 BARRIER_NEWTON_STEPS = 6       # Newton steps on dV/dθ = 0 for the potential's top
 # The passive duration is a quadrature of 1/θ̇; a gait that barely passes the potential barrier
 # has a long step, where a plain rule loses digits (3e-9 at ω(T_set + τ) = 3.7) and the sinh
@@ -54,7 +70,7 @@ MAX_STEP_ANGLE = 8.0
 # From the closed-form linear start Newton converges in 3 to 5 iterations; 15 bounds the cost of a
 # point without a gait.
 NEWTON_OPTIONS = {"abstol": 1e-13, "abstolStep": 1e-15, "max_iter": 15, "error_on_fail": False}
-# Where Newton finds no gait from the linear start (or that start does not exist), the nonlinear
+# Where Newton finds no gait from the closed-form starts (or neither exists), the nonlinear
 # route tries again from these post-impact speeds, in units of ω (gaits of the paper's walker run
 # at 0.3 to 0.6 ω; the random walkers of `make verify` at 0.1 to 1).
 FALLBACK_STARTS = (0.4, 0.2, 0.8)
@@ -91,26 +107,53 @@ def omega_function(dynamics: dict[str, ca.Function]) -> ca.Function:
     return ca.Function("omega", [p], [ca.sqrt(ca.substitute(omega_squared, theta, 0))], ["p"], ["omega"])
 
 
-def taylor_piece(acceleration: ca.Function) -> ca.Function:
-    """(x0, q = [u, M, l, g, α, φ], h) → x at h·(TORQUE_SUBPOINTS..., 1): one Taylor piece.
+def taylor_piece(acceleration: ca.Function, normal: ca.Function) -> ca.Function:
+    """(s, q = [u, M, l, g, α, φ], h) → s after one Taylor piece of length h, s = TORQUE_STATE.
 
     The k-th time derivative of the state is the k-th Lie derivative of the field f, by AD:
-    x⁽ᵏ⁺¹⁾ = (∂x⁽ᵏ⁾/∂x) f.
+    x⁽ᵏ⁺¹⁾ = (∂x⁽ᵏ⁾/∂x) f. The running extremes of s are updated at h·TORQUE_SUBPOINTS and at h,
+    so that a chain of pieces carries them in a fixed-size state.
     """
-    x, q, h = ca.SX.sym("x", 2), ca.SX.sym("q", 1 + len(PARAMETER_NAMES)), ca.SX.sym("h")
+    s, q, h = ca.SX.sym("s", len(TORQUE_STATE)), ca.SX.sym("q", 1 + len(PARAMETER_NAMES)), ca.SX.sym("h")
+    x = s[:2]
     field = ca.vertcat(x[1], acceleration(x[0], x[1], *ca.vertsplit(q)))
     derivatives = [x]
     for _ in range(TAYLOR_ORDER):
         derivatives.append(ca.jtimes(derivatives[-1], x, field))
 
-    def at(s: ca.SX) -> ca.SX:  # Horner in s = time from the piece's start
+    def at(t: ca.SX) -> ca.SX:  # Horner in t = time from the piece's start
         value = derivatives[-1]
         for k in range(TAYLOR_ORDER - 1, -1, -1):
-            value = derivatives[k] + (s / (k + 1)) * value
+            value = derivatives[k] + (t / (k + 1)) * value
         return value
 
-    points = [at(fraction * h) for fraction in TORQUE_SUBPOINTS] + [at(h)]
-    return ca.Function("taylor_piece", [x, q, h], [ca.horzcat(*points)], {"cse": True})
+    min_thd, max_theta, min_normal = s[2], s[3], s[4]
+    for fraction in (*TORQUE_SUBPOINTS, 1.0):
+        point = at(fraction * h)
+        min_thd = ca.fmin(min_thd, point[1])
+        max_theta = ca.fmax(max_theta, point[0])
+        min_normal = ca.fmin(min_normal, normal(point[0], point[1], *ca.vertsplit(q)))
+    return ca.Function("taylor_piece", [s, q, h], [ca.vertcat(point, min_thd, max_theta, min_normal)],
+                       ["s", "q", "h"], ["s_end"], {"cse": True})
+
+
+def torque_flow(piece: ca.Function) -> ca.Function:
+    """torque_flow(index, s, q, h) → s after PIECE_COUNTS[index] pieces of length h.
+
+    The chain of 2n pieces is a Function that calls the chain of n twice, so the generated C holds
+    one body per power of two, log2(PIECE_COUNTS[-1]) + 1 in all, each calling the one before:
+    the code grows with the logarithm of the piece count, not with it (an unrolled graph, or
+    CasADi's fold/mapaccum, which emits one call per piece, grows linearly). CasADi AD keeps
+    that structure: the derivative of a chain calls the derivatives of its halves. A Switch
+    (Function.conditional) picks the chain at run time.
+    """
+    chains = [piece]
+    s, q, h = ca.MX.sym("s", len(TORQUE_STATE)), ca.MX.sym("q", 1 + len(PARAMETER_NAMES)), ca.MX.sym("h")
+    while len(chains) < len(PIECE_COUNTS):
+        half = chains[-1]
+        chains.append(ca.Function(f"taylor_chain_{2 ** len(chains)}", [s, q, h], [half(half(s, q, h), q, h)],
+                                  ["s", "q", "h"], ["s_end"]))
+    return ca.Function.conditional("torque_flow", chains, chains[-1])
 
 
 def _check_energy_form(energy: ca.Function) -> None:
@@ -160,15 +203,18 @@ def passive_duration(energy: ca.Function) -> ca.Function:
     return ca.Function("passive_duration", [a, b, e, om, p], [tau], {"cse": True})
 
 
-def gait_function(model: str, dynamics: dict[str, ca.Function], pieces: int) -> ca.Function:
-    """rimless_hybrid_gait_<model>_<pieces>(v_guess, u0, t_set, p) → gait (GAIT_FIELDS), the torque
-    phase in `pieces` Taylor pieces."""
+def gait_function(model: str, dynamics: dict[str, ca.Function]) -> ca.Function:
+    """rimless_hybrid_gait_<model>(v_guess, u0, t_set, p) → gait (GAIT_FIELDS).
+
+    The torque phase takes the fewest of PIECE_COUNTS pieces that keep ω h ≤ MAX_PIECE_ANGLE
+    (torque_flow's Switch); everything after it is straight-line SX code.
+    """
     acceleration = dynamics[f"stance_acceleration_{model}"]
     energy = dynamics[f"stance_energy_{model}"]
     _check_energy_form(energy)
     posture, ratio = dynamics["impact_posture"], dynamics["impact_velocity_ratio"]
     margin, normal = dynamics[f"passive_barrier_margin_{model}"], dynamics["normal_reaction"]
-    piece = taylor_piece(acceleration)
+    flow = torque_flow(taylor_piece(acceleration, normal))
     omega = omega_function(dynamics)
 
     p = ca.MX.sym("p", len(PARAMETER_NAMES))
@@ -177,41 +223,43 @@ def gait_function(model: str, dynamics: dict[str, ca.Function], pieces: int) -> 
     th_plus, th_minus = ca.vertsplit(posture(*params))
     cos_alpha = ratio(*params)
     control = ca.vertcat(u0, t_set, p)
+    q = ca.vertcat(u0, p)
+    torque_angle = omega(p) * t_set
+    # The chain's index and piece count: the fewest pieces with ω h ≤ MAX_PIECE_ANGLE (the last
+    # chain beyond, where rimless_hybrid_check_gait refuses the gait).
+    index, pieces = len(PIECE_COUNTS) - 1, PIECE_COUNTS[-1]
+    for k in range(len(PIECE_COUNTS) - 2, -1, -1):
+        fits = torque_angle <= PIECE_COUNTS[k] * MAX_PIECE_ANGLE
+        index, pieces = ca.if_else(fits, k, index), ca.if_else(fits, PIECE_COUNTS[k], pieces)
 
     def torque_phase(velocity: ca.MX) -> ca.MX:
-        """The sampled torque phase, 2 x (1 + pieces·(sub-points + 1)); its last column is x(T_set)."""
-        columns = [ca.vertcat(th_plus, velocity)]
-        q = ca.vertcat(u0, p)
-        for _ in range(pieces):
-            columns.append(piece(columns[-1][:, -1], q, t_set / pieces))
-        return ca.horzcat(*columns)
+        """TORQUE_STATE at T_set, its extremes over the start and every piece's sample points."""
+        start = ca.vertcat(th_plus, velocity, velocity, th_plus, normal(th_plus, velocity, u0, *params))
+        return flow(index, start, q, t_set / pieces)
 
-    def potential(theta):
-        return energy(theta, 0, *params)
+    # After the torque: θ̇⁻ from the energy, in SX (the passive phase has no loop to keep).
+    xs, ps = ca.SX.sym("x", 2), ca.SX.sym("p", len(PARAMETER_NAMES))
+    th_minus_s = posture(*ca.vertsplit(ps))[1]
+    pre_impact = ca.Function("pre_impact_velocity", [xs, ps], [ca.sqrt(2 * (
+        energy(xs[0], xs[1], *ca.vertsplit(ps)) - energy(th_minus_s, 0, *ca.vertsplit(ps))))])
 
-    def pre_impact_velocity(x_end: ca.MX) -> ca.MX:
-        return ca.sqrt(2 * (energy(x_end[0], x_end[1], *params) - potential(th_minus)))
-
-    x_v = torque_phase(v)[:, -1]
-    # Expanded to SX: straight-line code with common subexpressions shared, several times faster
-    # in C than the graph of calls.
-    residual = ca.Function("fixed_point_residual", [v, control], [cos_alpha * pre_impact_velocity(x_v) - v]).expand()
+    x_v = torque_phase(v)[:2]
+    residual = ca.Function("fixed_point_residual", [v, control], [cos_alpha * pre_impact(x_v, p) - v])
     v_guess = ca.MX.sym("v_guess")
     v_star = ca.rootfinder("fixed_point", "fast_newton", residual, NEWTON_OPTIONS)(v_guess, control)
 
     # Everything else at the fixed point, as a Function of v so that AD gives dθ̇⁻/dv.
-    samples = torque_phase(v)
-    x_end = samples[:, -1]
-    thd_minus = pre_impact_velocity(x_end)
-    e_end = energy(x_end[0], x_end[1], *params)
+    state = torque_phase(v)
+    x_end = state[:2]
+    thd_minus = pre_impact(x_end, p)
     multiplier = ca.jacobian(thd_minus, v)
 
-    tau = passive_duration(energy)(x_end[0], th_minus, e_end, omega(p), p)
-
+    # The passive phase's outputs, from (x_end, p) alone, as one SX Function.
+    e_s = energy(xs[0], xs[1], *ca.vertsplit(ps))
+    tau_s = passive_duration(energy)(xs[0], th_minus_s, e_s, omega(ps), ps)
     # Flight along the passive phase: N(θ) with θ̇² from the energy; its smallest value on
     # [θ_T, θ⁻] is at an end or at an interior minimum, where dN/dθ = 0.
     th, e, lo, hi = ca.SX.sym("theta"), ca.SX.sym("e"), ca.SX.sym("lo"), ca.SX.sym("hi")
-    ps = ca.SX.sym("p", len(PARAMETER_NAMES))
     n_passive = normal(th, ca.sqrt(2 * (e - energy(th, 0, *ca.vertsplit(ps)))), 0, *ca.vertsplit(ps))
     dn = ca.gradient(n_passive, th)
     d2n = ca.gradient(dn, th)
@@ -220,20 +268,31 @@ def gait_function(model: str, dynamics: dict[str, ca.Function], pieces: int) -> 
     step = ca.if_else(d2n > 0, -dn / d2n, 0)
     newton_step = ca.Function("flight_newton_step", [th, e, ps, lo, hi], [ca.fmin(ca.fmax(th + step, lo), hi)])
     # From both ends and the middle, so that an interior minimum near either end is found too.
-    passive_min = ca.fmin(n_fn(x_end[0], e_end, p), n_fn(th_minus, e_end, p))
-    for start in (x_end[0], (x_end[0] + th_minus) / 2, th_minus):
-        candidate = start
+    passive_min = ca.fmin(n_fn(xs[0], e_s, ps), n_fn(th_minus_s, e_s, ps))
+    for begin in (xs[0], (xs[0] + th_minus_s) / 2, th_minus_s):
+        candidate = begin
         for _ in range(FLIGHT_NEWTON_STEPS):
-            candidate = newton_step(candidate, e_end, p, x_end[0], th_minus)
-        passive_min = ca.fmin(passive_min, n_fn(candidate, e_end, p))
-    torque_reactions = [normal(samples[0, k], samples[1, k], u0, *params) for k in range(samples.size2())]
-    min_normal = ca.fmin(ca.mmin(ca.vertcat(*torque_reactions)), passive_min)
+            candidate = newton_step(candidate, e_s, ps, xs[0], th_minus_s)
+        passive_min = ca.fmin(passive_min, n_fn(candidate, e_s, ps))
+    passive = ca.Function("passive_phase", [xs, ps], [ca.vertcat(tau_s, passive_min, margin(xs[0], xs[1], *ca.vertsplit(ps)))],
+                          {"cse": True})
+    tau, min_passive_reaction, energy_margin = ca.vertsplit(passive(x_end, p))
 
+    min_normal = ca.fmin(state[TORQUE_STATE.index("min_normal_reaction")], min_passive_reaction)
     gait = ca.vertcat(v, thd_minus, multiplier, t_set + tau, tau, residual(v, control),
-                      x_end[0], x_end[1], ca.mmin(samples[1, :]), th_minus - ca.mmax(samples[0, :]),
-                      margin(x_end[0], x_end[1], *params), min_normal, omega(p) * t_set, omega(p) * (t_set + tau))
+                      x_end[0], x_end[1], state[TORQUE_STATE.index("min_thd")],
+                      th_minus - state[TORQUE_STATE.index("max_theta")],
+                      energy_margin, min_normal, torque_angle, omega(p) * (t_set + tau))
     if gait.numel() != len(GAIT_FIELDS):
         raise RuntimeError("GAIT_FIELDS does not describe the gait vector")
-    at_v = ca.Function("gait_at", [v, control], [gait], {"cse": True}).expand()
-    return ca.Function(f"rimless_hybrid_gait_{model}_{pieces}", [v_guess, u0, t_set, p], [at_v(v_star, control)],
+    at_v = ca.Function("gait_at", [v, control], [gait])
+    return ca.Function(f"rimless_hybrid_gait_{model}", [v_guess, u0, t_set, p], [at_v(v_star, control)],
                        ["v_guess", "u0", "t_set", "p"], ["gait"])
+
+
+def impact_function(dynamics: dict[str, ca.Function]) -> ca.Function:
+    """post_impact(p, thd_minus) [rad/s]: θ̇⁺ = cos α θ̇⁻ (impact_velocity_ratio), for the C route's
+    Newton start from the nonlinear closed form's pre-impact velocity."""
+    p, thd_minus = ca.SX.sym("p", len(PARAMETER_NAMES)), ca.SX.sym("thd_minus")
+    return ca.Function("rimless_hybrid_post_impact", [p, thd_minus],
+                       [dynamics["impact_velocity_ratio"](*ca.vertsplit(p)) * thd_minus], ["p", "thd_minus"], ["thd_plus"])

@@ -144,7 +144,7 @@ def test_long_steps_and_failures_go_to_cvodes():
     """A torque phase beyond the generated route's reach takes CVODES; a failing gait raises the
     same reason on both routes."""
     p = rimless.Params()
-    u, t = -0.3, 0.45
+    u, t = -0.3, 1.8
     assert hybrid.check(u, t) == "STEP_TOO_LONG" and p.omega * t > _fixed_point._HYBRID["max_torque_angle"]
     assert hybrid.fixed_point(u, t, model="nonlinear").integrator == "cvodes"
     for integrator in hybrid.INTEGRATORS:
@@ -227,7 +227,7 @@ def test_array_calls_from_threads_give_the_serial_bits():
 
 def test_exported_casadi_function_is_the_fast_route_and_differentiates():
     """generated/casadi/hybrid_gait_<model>.casadi, (u0, t_set, p) → gait, for graphs such as an
-    nlpsol: the C route's gait (it always takes the 8-piece flow, the C the fewest pieces), and a
+    nlpsol: the C route's gait (the same chain of Taylor pieces, chosen inside the graph), and a
     derivative through its Newton by CasADi AD that matches a central difference of the C route."""
     p = rimless.Params()
     pv = _flow.param_vector(p)

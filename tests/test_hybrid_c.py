@@ -38,6 +38,14 @@ def test_hybrid_driver(root, tmp_path, flags):
     assert _value(out, "far guess status") == "0"
     assert abs(float(out.split("thd_plus difference")[1].split()[0])) <= 1e-12
     assert _value(out, "scalar-batch mismatches") == "0"
+    # CVODES's gait there (rimless.hybrid, integrator="cvodes", started from the closed form). Its
+    # step is long (omega (t_set + tau) = 6.9, just over the barrier), where CVODES's multiplier is
+    # good to a few 1e-9 only (its sensitivities at the same gait from `step`: 0.58545650014); the
+    # fast route's moves by 8e-15 with pieces eight times shorter.
+    window = out.split("narrow window status")[1].split()
+    assert window[0] == "0"
+    assert abs(float(window[2]) - 1.0814561600822283) <= 1e-11
+    assert abs(float(window[4]) - 0.5854565020873779) <= 3e-9
     assert "nan input 1 step too long 1" in out
     assert "null 1 overlap 1 unknown model 1" in out
     assert "threads 3 threaded batch matches serial: 1" in out

@@ -67,136 +67,65 @@ static double omega_of(const double *parameters) {
   return omega;
 }
 
-/* The route from v_guess, with every check; gait is NaN where the route did not run. */
-static int gait_from(const rimless_params *p, int model, double u0, double t_set, double v_guess, double *gait) {
-  double parameters[RIMLESS_N_PARAMETERS], omega, torque_angle;
-  int route;
-  fill_nan(gait);
-  if (!isfinite(v_guess)) return RIMLESS_ERR_NONFINITE_INPUT;
+static double post_impact_of(const double *parameters, double thd_minus) {
+  const casadi_real *arg[rimless_hybrid_post_impact_SZ_ARG + 1];
+  casadi_real *res[rimless_hybrid_post_impact_SZ_RES + 1];
+  casadi_int iw[rimless_hybrid_post_impact_SZ_IW + 1];
+  casadi_real w[rimless_hybrid_post_impact_SZ_W + 1];
+  double thd_plus;
+  arg[0] = parameters;
+  arg[1] = &thd_minus;
+  res[0] = &thd_plus;
+  rimless_hybrid_post_impact(arg, res, iw, w, 0);
+  return thd_plus;
+}
+
+static void parameter_vector(const rimless_params *p, double *parameters) {
   parameters[0] = p->M;
   parameters[1] = p->l;
   parameters[2] = p->g;
   parameters[3] = p->alpha;
   parameters[4] = p->phi;
   parameters[5] = p->d;
-  /* The fewest Taylor pieces of at most omega h = RIMLESS_HYBRID_MAX_PIECE_ANGLE. */
-  omega = omega_of(parameters);
-  torque_angle = omega * t_set;
-  if (torque_angle <= 1 * RIMLESS_HYBRID_MAX_PIECE_ANGLE) {
-    route = 0;
-  } else if (torque_angle <= 2 * RIMLESS_HYBRID_MAX_PIECE_ANGLE) {
-    route = 1;
-  } else if (torque_angle <= 4 * RIMLESS_HYBRID_MAX_PIECE_ANGLE) {
-    route = 2;
-  } else if (torque_angle <= 8 * RIMLESS_HYBRID_MAX_PIECE_ANGLE) {
-    route = 3;
-  } else {
+}
+
+/* The route from v_guess, with every check; gait is NaN where the route did not run. */
+static int gait_from(const rimless_params *p, int model, double u0, double t_set, double v_guess, double *gait) {
+  double parameters[RIMLESS_N_PARAMETERS], torque_angle;
+  fill_nan(gait);
+  if (!isfinite(v_guess)) return RIMLESS_ERR_NONFINITE_INPUT;
+  parameter_vector(p, parameters);
+  /* Beyond the longest chain of Taylor pieces the flow is not resolved: not worth a Newton solve. */
+  torque_angle = omega_of(parameters) * t_set;
+  if (!(torque_angle <= RIMLESS_HYBRID_MAX_TORQUE_ANGLE)) {
     gait[RIMLESS_GAIT_TORQUE_ANGLE] = torque_angle;
     return RIMLESS_ERR_STEP_TOO_LONG;
   }
-  switch (model * 4 + route) {
+  switch (model) {
     case 0: {
-      const casadi_real *arg[rimless_hybrid_gait_nonlinear_1_SZ_ARG + 1];
-      casadi_real *res[rimless_hybrid_gait_nonlinear_1_SZ_RES + 1];
-      casadi_int iw[rimless_hybrid_gait_nonlinear_1_SZ_IW + 1];
-      casadi_real w[rimless_hybrid_gait_nonlinear_1_SZ_W + 1];
+      const casadi_real *arg[rimless_hybrid_gait_nonlinear_SZ_ARG + 1];
+      casadi_real *res[rimless_hybrid_gait_nonlinear_SZ_RES + 1];
+      casadi_int iw[rimless_hybrid_gait_nonlinear_SZ_IW + 1];
+      casadi_real w[rimless_hybrid_gait_nonlinear_SZ_W + 1];
       arg[0] = &v_guess;
       arg[1] = &u0;
       arg[2] = &t_set;
       arg[3] = parameters;
       res[0] = gait;
-      rimless_hybrid_gait_nonlinear_1(arg, res, iw, w, 0);
+      rimless_hybrid_gait_nonlinear(arg, res, iw, w, 0);
       break;
     }
     case 1: {
-      const casadi_real *arg[rimless_hybrid_gait_nonlinear_2_SZ_ARG + 1];
-      casadi_real *res[rimless_hybrid_gait_nonlinear_2_SZ_RES + 1];
-      casadi_int iw[rimless_hybrid_gait_nonlinear_2_SZ_IW + 1];
-      casadi_real w[rimless_hybrid_gait_nonlinear_2_SZ_W + 1];
+      const casadi_real *arg[rimless_hybrid_gait_linear_SZ_ARG + 1];
+      casadi_real *res[rimless_hybrid_gait_linear_SZ_RES + 1];
+      casadi_int iw[rimless_hybrid_gait_linear_SZ_IW + 1];
+      casadi_real w[rimless_hybrid_gait_linear_SZ_W + 1];
       arg[0] = &v_guess;
       arg[1] = &u0;
       arg[2] = &t_set;
       arg[3] = parameters;
       res[0] = gait;
-      rimless_hybrid_gait_nonlinear_2(arg, res, iw, w, 0);
-      break;
-    }
-    case 2: {
-      const casadi_real *arg[rimless_hybrid_gait_nonlinear_4_SZ_ARG + 1];
-      casadi_real *res[rimless_hybrid_gait_nonlinear_4_SZ_RES + 1];
-      casadi_int iw[rimless_hybrid_gait_nonlinear_4_SZ_IW + 1];
-      casadi_real w[rimless_hybrid_gait_nonlinear_4_SZ_W + 1];
-      arg[0] = &v_guess;
-      arg[1] = &u0;
-      arg[2] = &t_set;
-      arg[3] = parameters;
-      res[0] = gait;
-      rimless_hybrid_gait_nonlinear_4(arg, res, iw, w, 0);
-      break;
-    }
-    case 3: {
-      const casadi_real *arg[rimless_hybrid_gait_nonlinear_8_SZ_ARG + 1];
-      casadi_real *res[rimless_hybrid_gait_nonlinear_8_SZ_RES + 1];
-      casadi_int iw[rimless_hybrid_gait_nonlinear_8_SZ_IW + 1];
-      casadi_real w[rimless_hybrid_gait_nonlinear_8_SZ_W + 1];
-      arg[0] = &v_guess;
-      arg[1] = &u0;
-      arg[2] = &t_set;
-      arg[3] = parameters;
-      res[0] = gait;
-      rimless_hybrid_gait_nonlinear_8(arg, res, iw, w, 0);
-      break;
-    }
-    case 4: {
-      const casadi_real *arg[rimless_hybrid_gait_linear_1_SZ_ARG + 1];
-      casadi_real *res[rimless_hybrid_gait_linear_1_SZ_RES + 1];
-      casadi_int iw[rimless_hybrid_gait_linear_1_SZ_IW + 1];
-      casadi_real w[rimless_hybrid_gait_linear_1_SZ_W + 1];
-      arg[0] = &v_guess;
-      arg[1] = &u0;
-      arg[2] = &t_set;
-      arg[3] = parameters;
-      res[0] = gait;
-      rimless_hybrid_gait_linear_1(arg, res, iw, w, 0);
-      break;
-    }
-    case 5: {
-      const casadi_real *arg[rimless_hybrid_gait_linear_2_SZ_ARG + 1];
-      casadi_real *res[rimless_hybrid_gait_linear_2_SZ_RES + 1];
-      casadi_int iw[rimless_hybrid_gait_linear_2_SZ_IW + 1];
-      casadi_real w[rimless_hybrid_gait_linear_2_SZ_W + 1];
-      arg[0] = &v_guess;
-      arg[1] = &u0;
-      arg[2] = &t_set;
-      arg[3] = parameters;
-      res[0] = gait;
-      rimless_hybrid_gait_linear_2(arg, res, iw, w, 0);
-      break;
-    }
-    case 6: {
-      const casadi_real *arg[rimless_hybrid_gait_linear_4_SZ_ARG + 1];
-      casadi_real *res[rimless_hybrid_gait_linear_4_SZ_RES + 1];
-      casadi_int iw[rimless_hybrid_gait_linear_4_SZ_IW + 1];
-      casadi_real w[rimless_hybrid_gait_linear_4_SZ_W + 1];
-      arg[0] = &v_guess;
-      arg[1] = &u0;
-      arg[2] = &t_set;
-      arg[3] = parameters;
-      res[0] = gait;
-      rimless_hybrid_gait_linear_4(arg, res, iw, w, 0);
-      break;
-    }
-    case 7: {
-      const casadi_real *arg[rimless_hybrid_gait_linear_8_SZ_ARG + 1];
-      casadi_real *res[rimless_hybrid_gait_linear_8_SZ_RES + 1];
-      casadi_int iw[rimless_hybrid_gait_linear_8_SZ_IW + 1];
-      casadi_real w[rimless_hybrid_gait_linear_8_SZ_W + 1];
-      arg[0] = &v_guess;
-      arg[1] = &u0;
-      arg[2] = &t_set;
-      arg[3] = parameters;
-      res[0] = gait;
-      rimless_hybrid_gait_linear_8(arg, res, iw, w, 0);
+      rimless_hybrid_gait_linear(arg, res, iw, w, 0);
       break;
     }
     default: return RIMLESS_ERR_UNKNOWN_MODEL;
@@ -204,33 +133,33 @@ static int gait_from(const rimless_params *p, int model, double u0, double t_set
   return rimless_hybrid_check_gait(model, gait);
 }
 
-/* Arguments checked; then Newton from the closed-form linear gait. Where that gait does not
-   exist, its status is the linearised model's verdict (the closed form is that model's exact
-   gait); the nonlinear route has no start there: NO_FIXED_POINT (rimless.hybrid's scalar calls
-   then search with CVODES). */
+/* Arguments checked; then Newton from the closed-form gaits. The nonlinear model starts from
+   its own closed form (rimless_steady_velocity_nonlinear, the pre-impact velocity of the
+   closed-form step map, through the impact), then from the linear one, then from a few fixed
+   speeds. The linear model starts from its closed form, its exact gait: where that gait does not
+   exist, its status is the linearised model's verdict. The nonlinear route returns
+   NO_FIXED_POINT where no start converges (rimless.hybrid's scalar calls then search with CVODES). */
 static int gait_point(const rimless_params *p, int model, double u0, double t_set, double *gait) {
-  double v_guess;
-  int status;
+  double v_guess, parameters[RIMLESS_N_PARAMETERS];
+  int status, linear_status;
   fill_nan(gait);
   if (model < 0 || model > 1) return RIMLESS_ERR_UNKNOWN_MODEL;
   if (!isfinite(u0) || !isfinite(t_set) || !params_finite(p)) return RIMLESS_ERR_NONFINITE_INPUT;
-  status = rimless_steady_post_impact_velocity(p, u0, t_set, &v_guess);
-  if (status != RIMLESS_OK && model == RIMLESS_MODEL_LINEAR) return status;
-  status = status == RIMLESS_OK ? gait_from(p, model, u0, t_set, v_guess, gait) : RIMLESS_ERR_NO_FIXED_POINT;
+  parameter_vector(p, parameters);
+  status = RIMLESS_ERR_NO_FIXED_POINT;
+  if (model == RIMLESS_MODEL_NONLINEAR && rimless_steady_velocity_nonlinear(p, u0, t_set, &v_guess) == RIMLESS_OK) {
+    status = gait_from(p, model, u0, t_set, post_impact_of(parameters, v_guess), gait);
+    if (status != RIMLESS_ERR_NO_FIXED_POINT) return status;
+  }
+  linear_status = rimless_steady_post_impact_velocity(p, u0, t_set, &v_guess);
+  if (linear_status != RIMLESS_OK && model == RIMLESS_MODEL_LINEAR) return linear_status;
+  if (linear_status == RIMLESS_OK) status = gait_from(p, model, u0, t_set, v_guess, gait);
   if (status == RIMLESS_ERR_NO_FIXED_POINT && model == RIMLESS_MODEL_NONLINEAR) {
-    /* No gait from the linear start (or none to start from): Newton again from a few fixed
+    /* No gait from the closed forms (or none to start from): Newton again from a few fixed
        speeds, in units of omega, that span the gaits' range. */
     static const double starts[] = { 0.4, 0.2, 0.8 };
-    double parameters[RIMLESS_N_PARAMETERS];
-    double omega;
+    double omega = omega_of(parameters);
     size_t k;
-    parameters[0] = p->M;
-    parameters[1] = p->l;
-    parameters[2] = p->g;
-    parameters[3] = p->alpha;
-    parameters[4] = p->phi;
-    parameters[5] = p->d;
-    omega = omega_of(parameters);
     for (k = 0; k < sizeof starts / sizeof starts[0] && status == RIMLESS_ERR_NO_FIXED_POINT; ++k) {
       status = gait_from(p, model, u0, t_set, starts[k] * omega, gait);
     }

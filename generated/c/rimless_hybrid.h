@@ -6,7 +6,8 @@
  *
  * The route (codegen/hybrid.py): Newton on the post-impact velocity alone. The torque phase is a
  * fixed-time flow over t_set (a Taylor series of order 10 by CasADi AD, in
- * the fewest of 1, 2, 4, 8 pieces of at most omega h = 0.16);
+ * the fewest of 1, 2, 4, 8, 16, 32 pieces of at most omega h = 0.16,
+ * each chain of pieces two calls of the one before);
  * the passive phase follows from the stance energy integral, with no integration; the
  * multiplier is the AD derivative of the pre-impact velocity; the passive duration is a
  * Gauss-Legendre quadrature of dtheta / thd over the passive phase. It serves torque phases up to
@@ -63,14 +64,16 @@ typedef enum {
 /* The longest Taylor piece of the torque phase, as omega h [rad]. */
 #define RIMLESS_HYBRID_MAX_PIECE_ANGLE 0.16
 /* The longest torque phase the route resolves, as omega t_set [rad]. */
-#define RIMLESS_HYBRID_MAX_TORQUE_ANGLE 1.28
+#define RIMLESS_HYBRID_MAX_TORQUE_ANGLE 5.12
 /* The longest step the route resolves, as omega (t_set + tau) [rad]. */
 #define RIMLESS_HYBRID_MAX_STEP_ANGLE 8.0
 
-/* The steady gait of `model` at (u0 [N m], t_set [s]) and its acceptance status, Newton started
-   from the closed-form linear gait (rimless_steady_post_impact_velocity). Where that gait does
-   not exist, its status is the linearised model's (whose exact gait it is); the nonlinear model
-   then, or where Newton finds no gait, tries again from post-impact speeds
+/* The steady gait of `model` at (u0 [N m], t_set [s]) and its acceptance status. The nonlinear
+   model's Newton starts from its closed-form gait (rimless_steady_velocity_nonlinear, through
+   the impact), then from the closed-form linear gait (rimless_steady_post_impact_velocity); the
+   linear model's from the latter only, and where that gait does not exist its status is the
+   linearised model's (whose exact gait it is). The nonlinear model, where Newton finds no gait
+   from either, tries again from post-impact speeds
    0.4, 0.2, 0.8 omega, and returns RIMLESS_ERR_NO_FIXED_POINT if none converges. Returns 0 or the status of rimless_hybrid_check_gait;
    gait[RIMLESS_GAIT_N] is filled either way (NaN where nothing was computed), so that a caller
    can see which check failed. */

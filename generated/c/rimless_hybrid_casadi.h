@@ -18,150 +18,42 @@ extern "C" {
 #define casadi_int long long int
 #endif
 
-int rimless_hybrid_gait_nonlinear_1(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
-int rimless_hybrid_gait_nonlinear_1_checkout(void);
-void rimless_hybrid_gait_nonlinear_1_release(int mem);
-void rimless_hybrid_gait_nonlinear_1_incref(void);
-void rimless_hybrid_gait_nonlinear_1_decref(void);
-casadi_int rimless_hybrid_gait_nonlinear_1_n_in(void);
-casadi_int rimless_hybrid_gait_nonlinear_1_n_out(void);
-casadi_real rimless_hybrid_gait_nonlinear_1_default_in(casadi_int i);
-const char* rimless_hybrid_gait_nonlinear_1_name_in(casadi_int i);
-const char* rimless_hybrid_gait_nonlinear_1_name_out(casadi_int i);
-const casadi_int* rimless_hybrid_gait_nonlinear_1_sparsity_in(casadi_int i);
-const casadi_int* rimless_hybrid_gait_nonlinear_1_sparsity_out(casadi_int i);
-int rimless_hybrid_gait_nonlinear_1_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-int rimless_hybrid_gait_nonlinear_1_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define rimless_hybrid_gait_nonlinear_1_SZ_ARG 8
-#define rimless_hybrid_gait_nonlinear_1_SZ_RES 4
-#define rimless_hybrid_gait_nonlinear_1_SZ_IW 0
-#define rimless_hybrid_gait_nonlinear_1_SZ_W 151
-int rimless_hybrid_gait_nonlinear_2(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
-int rimless_hybrid_gait_nonlinear_2_checkout(void);
-void rimless_hybrid_gait_nonlinear_2_release(int mem);
-void rimless_hybrid_gait_nonlinear_2_incref(void);
-void rimless_hybrid_gait_nonlinear_2_decref(void);
-casadi_int rimless_hybrid_gait_nonlinear_2_n_in(void);
-casadi_int rimless_hybrid_gait_nonlinear_2_n_out(void);
-casadi_real rimless_hybrid_gait_nonlinear_2_default_in(casadi_int i);
-const char* rimless_hybrid_gait_nonlinear_2_name_in(casadi_int i);
-const char* rimless_hybrid_gait_nonlinear_2_name_out(casadi_int i);
-const casadi_int* rimless_hybrid_gait_nonlinear_2_sparsity_in(casadi_int i);
-const casadi_int* rimless_hybrid_gait_nonlinear_2_sparsity_out(casadi_int i);
-int rimless_hybrid_gait_nonlinear_2_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-int rimless_hybrid_gait_nonlinear_2_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define rimless_hybrid_gait_nonlinear_2_SZ_ARG 8
-#define rimless_hybrid_gait_nonlinear_2_SZ_RES 4
-#define rimless_hybrid_gait_nonlinear_2_SZ_IW 0
-#define rimless_hybrid_gait_nonlinear_2_SZ_W 164
-int rimless_hybrid_gait_nonlinear_4(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
-int rimless_hybrid_gait_nonlinear_4_checkout(void);
-void rimless_hybrid_gait_nonlinear_4_release(int mem);
-void rimless_hybrid_gait_nonlinear_4_incref(void);
-void rimless_hybrid_gait_nonlinear_4_decref(void);
-casadi_int rimless_hybrid_gait_nonlinear_4_n_in(void);
-casadi_int rimless_hybrid_gait_nonlinear_4_n_out(void);
-casadi_real rimless_hybrid_gait_nonlinear_4_default_in(casadi_int i);
-const char* rimless_hybrid_gait_nonlinear_4_name_in(casadi_int i);
-const char* rimless_hybrid_gait_nonlinear_4_name_out(casadi_int i);
-const casadi_int* rimless_hybrid_gait_nonlinear_4_sparsity_in(casadi_int i);
-const casadi_int* rimless_hybrid_gait_nonlinear_4_sparsity_out(casadi_int i);
-int rimless_hybrid_gait_nonlinear_4_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-int rimless_hybrid_gait_nonlinear_4_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define rimless_hybrid_gait_nonlinear_4_SZ_ARG 8
-#define rimless_hybrid_gait_nonlinear_4_SZ_RES 4
-#define rimless_hybrid_gait_nonlinear_4_SZ_IW 0
-#define rimless_hybrid_gait_nonlinear_4_SZ_W 236
-int rimless_hybrid_gait_nonlinear_8(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
-int rimless_hybrid_gait_nonlinear_8_checkout(void);
-void rimless_hybrid_gait_nonlinear_8_release(int mem);
-void rimless_hybrid_gait_nonlinear_8_incref(void);
-void rimless_hybrid_gait_nonlinear_8_decref(void);
-casadi_int rimless_hybrid_gait_nonlinear_8_n_in(void);
-casadi_int rimless_hybrid_gait_nonlinear_8_n_out(void);
-casadi_real rimless_hybrid_gait_nonlinear_8_default_in(casadi_int i);
-const char* rimless_hybrid_gait_nonlinear_8_name_in(casadi_int i);
-const char* rimless_hybrid_gait_nonlinear_8_name_out(casadi_int i);
-const casadi_int* rimless_hybrid_gait_nonlinear_8_sparsity_in(casadi_int i);
-const casadi_int* rimless_hybrid_gait_nonlinear_8_sparsity_out(casadi_int i);
-int rimless_hybrid_gait_nonlinear_8_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-int rimless_hybrid_gait_nonlinear_8_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define rimless_hybrid_gait_nonlinear_8_SZ_ARG 8
-#define rimless_hybrid_gait_nonlinear_8_SZ_RES 4
-#define rimless_hybrid_gait_nonlinear_8_SZ_IW 0
-#define rimless_hybrid_gait_nonlinear_8_SZ_W 398
-int rimless_hybrid_gait_linear_1(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
-int rimless_hybrid_gait_linear_1_checkout(void);
-void rimless_hybrid_gait_linear_1_release(int mem);
-void rimless_hybrid_gait_linear_1_incref(void);
-void rimless_hybrid_gait_linear_1_decref(void);
-casadi_int rimless_hybrid_gait_linear_1_n_in(void);
-casadi_int rimless_hybrid_gait_linear_1_n_out(void);
-casadi_real rimless_hybrid_gait_linear_1_default_in(casadi_int i);
-const char* rimless_hybrid_gait_linear_1_name_in(casadi_int i);
-const char* rimless_hybrid_gait_linear_1_name_out(casadi_int i);
-const casadi_int* rimless_hybrid_gait_linear_1_sparsity_in(casadi_int i);
-const casadi_int* rimless_hybrid_gait_linear_1_sparsity_out(casadi_int i);
-int rimless_hybrid_gait_linear_1_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-int rimless_hybrid_gait_linear_1_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define rimless_hybrid_gait_linear_1_SZ_ARG 8
-#define rimless_hybrid_gait_linear_1_SZ_RES 4
-#define rimless_hybrid_gait_linear_1_SZ_IW 0
-#define rimless_hybrid_gait_linear_1_SZ_W 94
-int rimless_hybrid_gait_linear_2(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
-int rimless_hybrid_gait_linear_2_checkout(void);
-void rimless_hybrid_gait_linear_2_release(int mem);
-void rimless_hybrid_gait_linear_2_incref(void);
-void rimless_hybrid_gait_linear_2_decref(void);
-casadi_int rimless_hybrid_gait_linear_2_n_in(void);
-casadi_int rimless_hybrid_gait_linear_2_n_out(void);
-casadi_real rimless_hybrid_gait_linear_2_default_in(casadi_int i);
-const char* rimless_hybrid_gait_linear_2_name_in(casadi_int i);
-const char* rimless_hybrid_gait_linear_2_name_out(casadi_int i);
-const casadi_int* rimless_hybrid_gait_linear_2_sparsity_in(casadi_int i);
-const casadi_int* rimless_hybrid_gait_linear_2_sparsity_out(casadi_int i);
-int rimless_hybrid_gait_linear_2_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-int rimless_hybrid_gait_linear_2_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define rimless_hybrid_gait_linear_2_SZ_ARG 8
-#define rimless_hybrid_gait_linear_2_SZ_RES 4
-#define rimless_hybrid_gait_linear_2_SZ_IW 0
-#define rimless_hybrid_gait_linear_2_SZ_W 135
-int rimless_hybrid_gait_linear_4(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
-int rimless_hybrid_gait_linear_4_checkout(void);
-void rimless_hybrid_gait_linear_4_release(int mem);
-void rimless_hybrid_gait_linear_4_incref(void);
-void rimless_hybrid_gait_linear_4_decref(void);
-casadi_int rimless_hybrid_gait_linear_4_n_in(void);
-casadi_int rimless_hybrid_gait_linear_4_n_out(void);
-casadi_real rimless_hybrid_gait_linear_4_default_in(casadi_int i);
-const char* rimless_hybrid_gait_linear_4_name_in(casadi_int i);
-const char* rimless_hybrid_gait_linear_4_name_out(casadi_int i);
-const casadi_int* rimless_hybrid_gait_linear_4_sparsity_in(casadi_int i);
-const casadi_int* rimless_hybrid_gait_linear_4_sparsity_out(casadi_int i);
-int rimless_hybrid_gait_linear_4_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-int rimless_hybrid_gait_linear_4_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define rimless_hybrid_gait_linear_4_SZ_ARG 8
-#define rimless_hybrid_gait_linear_4_SZ_RES 4
-#define rimless_hybrid_gait_linear_4_SZ_IW 0
-#define rimless_hybrid_gait_linear_4_SZ_W 223
-int rimless_hybrid_gait_linear_8(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
-int rimless_hybrid_gait_linear_8_checkout(void);
-void rimless_hybrid_gait_linear_8_release(int mem);
-void rimless_hybrid_gait_linear_8_incref(void);
-void rimless_hybrid_gait_linear_8_decref(void);
-casadi_int rimless_hybrid_gait_linear_8_n_in(void);
-casadi_int rimless_hybrid_gait_linear_8_n_out(void);
-casadi_real rimless_hybrid_gait_linear_8_default_in(casadi_int i);
-const char* rimless_hybrid_gait_linear_8_name_in(casadi_int i);
-const char* rimless_hybrid_gait_linear_8_name_out(casadi_int i);
-const casadi_int* rimless_hybrid_gait_linear_8_sparsity_in(casadi_int i);
-const casadi_int* rimless_hybrid_gait_linear_8_sparsity_out(casadi_int i);
-int rimless_hybrid_gait_linear_8_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-int rimless_hybrid_gait_linear_8_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define rimless_hybrid_gait_linear_8_SZ_ARG 8
-#define rimless_hybrid_gait_linear_8_SZ_RES 4
-#define rimless_hybrid_gait_linear_8_SZ_IW 0
-#define rimless_hybrid_gait_linear_8_SZ_W 399
+int rimless_hybrid_gait_nonlinear(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int rimless_hybrid_gait_nonlinear_checkout(void);
+void rimless_hybrid_gait_nonlinear_release(int mem);
+void rimless_hybrid_gait_nonlinear_incref(void);
+void rimless_hybrid_gait_nonlinear_decref(void);
+casadi_int rimless_hybrid_gait_nonlinear_n_in(void);
+casadi_int rimless_hybrid_gait_nonlinear_n_out(void);
+casadi_real rimless_hybrid_gait_nonlinear_default_in(casadi_int i);
+const char* rimless_hybrid_gait_nonlinear_name_in(casadi_int i);
+const char* rimless_hybrid_gait_nonlinear_name_out(casadi_int i);
+const casadi_int* rimless_hybrid_gait_nonlinear_sparsity_in(casadi_int i);
+const casadi_int* rimless_hybrid_gait_nonlinear_sparsity_out(casadi_int i);
+int rimless_hybrid_gait_nonlinear_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int rimless_hybrid_gait_nonlinear_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define rimless_hybrid_gait_nonlinear_SZ_ARG 67
+#define rimless_hybrid_gait_nonlinear_SZ_RES 12
+#define rimless_hybrid_gait_nonlinear_SZ_IW 0
+#define rimless_hybrid_gait_nonlinear_SZ_W 506
+int rimless_hybrid_gait_linear(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int rimless_hybrid_gait_linear_checkout(void);
+void rimless_hybrid_gait_linear_release(int mem);
+void rimless_hybrid_gait_linear_incref(void);
+void rimless_hybrid_gait_linear_decref(void);
+casadi_int rimless_hybrid_gait_linear_n_in(void);
+casadi_int rimless_hybrid_gait_linear_n_out(void);
+casadi_real rimless_hybrid_gait_linear_default_in(casadi_int i);
+const char* rimless_hybrid_gait_linear_name_in(casadi_int i);
+const char* rimless_hybrid_gait_linear_name_out(casadi_int i);
+const casadi_int* rimless_hybrid_gait_linear_sparsity_in(casadi_int i);
+const casadi_int* rimless_hybrid_gait_linear_sparsity_out(casadi_int i);
+int rimless_hybrid_gait_linear_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int rimless_hybrid_gait_linear_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define rimless_hybrid_gait_linear_SZ_ARG 67
+#define rimless_hybrid_gait_linear_SZ_RES 12
+#define rimless_hybrid_gait_linear_SZ_IW 0
+#define rimless_hybrid_gait_linear_SZ_W 506
 int rimless_hybrid_omega(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int rimless_hybrid_omega_checkout(void);
 void rimless_hybrid_omega_release(int mem);
@@ -180,6 +72,24 @@ int rimless_hybrid_omega_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casa
 #define rimless_hybrid_omega_SZ_RES 1
 #define rimless_hybrid_omega_SZ_IW 0
 #define rimless_hybrid_omega_SZ_W 0
+int rimless_hybrid_post_impact(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int rimless_hybrid_post_impact_checkout(void);
+void rimless_hybrid_post_impact_release(int mem);
+void rimless_hybrid_post_impact_incref(void);
+void rimless_hybrid_post_impact_decref(void);
+casadi_int rimless_hybrid_post_impact_n_in(void);
+casadi_int rimless_hybrid_post_impact_n_out(void);
+casadi_real rimless_hybrid_post_impact_default_in(casadi_int i);
+const char* rimless_hybrid_post_impact_name_in(casadi_int i);
+const char* rimless_hybrid_post_impact_name_out(casadi_int i);
+const casadi_int* rimless_hybrid_post_impact_sparsity_in(casadi_int i);
+const casadi_int* rimless_hybrid_post_impact_sparsity_out(casadi_int i);
+int rimless_hybrid_post_impact_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int rimless_hybrid_post_impact_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define rimless_hybrid_post_impact_SZ_ARG 2
+#define rimless_hybrid_post_impact_SZ_RES 1
+#define rimless_hybrid_post_impact_SZ_IW 0
+#define rimless_hybrid_post_impact_SZ_W 0
 void rimless_hybrid_casadi__casadi_version(int* major, int* minor, int* patch);
 int rimless_hybrid_casadi__casadi_int_size(void);
 int rimless_hybrid_casadi__casadi_real_size(void);

@@ -21,7 +21,7 @@ int main(void) {
   /* The paper's walker: alpha = 2 pi / 8. */
   rimless_params p = {1.0, 1.0, 9.81, 0.78539816339744830962, 0.1, 0.0};  /* d = 0: the paper's model */
   double gait[RIMLESS_GAIT_N], again[RIMLESS_GAIT_N], qbar, period, velocity;
-  double u0[6] = {1.0, 0.5, -0.3, 2.0, NAN, 1.0}, t_set[6] = {0.1, 0.05, 0.1, 0.2, 0.1, 0.45};
+  double u0[6] = {1.0, 0.5, -0.3, 2.0, NAN, 1.0}, t_set[6] = {0.1, 0.05, 0.1, 0.2, 0.1, 1.8};
   double rows[6 * RIMLESS_GAIT_N];
   int status[6], k, m, failed, mismatches = 0;
 
@@ -39,6 +39,12 @@ int main(void) {
   /* Newton from a far start finds the same gait. */
   k = rimless_hybrid_gait_guess(&p, RIMLESS_MODEL_NONLINEAR, 1.0, 0.1, 2.0 * gait[RIMLESS_GAIT_THD_PLUS], again);
   printf("far guess status %d thd_plus difference %.3e\n", k, again[RIMLESS_GAIT_THD_PLUS] - gait[RIMLESS_GAIT_THD_PLUS]);
+
+  /* A gait in a narrow window next to the barrier that Newton misses from the linear closed form
+     and finds from the nonlinear one. */
+  k = rimless_hybrid_gait(&p, RIMLESS_MODEL_NONLINEAR, -2.5042968, 0.07366003408779061, gait);
+  printf("narrow window status %d thd_plus %.17g multiplier %.17g\n", k, gait[RIMLESS_GAIT_THD_PLUS],
+         gait[RIMLESS_GAIT_MULTIPLIER]);
 
   /* Scalar against batch, with a NaN input and a torque phase beyond the route's bound. */
   for (m = 0; m < 2; ++m) {
@@ -60,8 +66,8 @@ int main(void) {
   }
   printf("scalar-batch mismatches %d\n", mismatches);
   printf("nan input %d", status[4] == RIMLESS_ERR_NONFINITE_INPUT);
-  /* omega t_set = 1.41, beyond the Taylor pieces' reach: the route declines, naming its bound. */
-  k = rimless_hybrid_gait(&p, RIMLESS_MODEL_NONLINEAR, -0.3, 0.45, gait);
+  /* omega t_set = 5.64, beyond the Taylor pieces' reach: the route declines, naming its bound. */
+  k = rimless_hybrid_gait(&p, RIMLESS_MODEL_NONLINEAR, -0.3, 1.8, gait);
   printf(" step too long %d\n", k == RIMLESS_ERR_STEP_TOO_LONG
          && gait[RIMLESS_GAIT_TORQUE_ANGLE] > RIMLESS_HYBRID_MAX_TORQUE_ANGLE);
 
@@ -75,7 +81,7 @@ int main(void) {
   /* Threaded against serial: the same bits, and the same statuses, on 1 and 3 threads. */
   for (k = 0; k < BIG; ++k) {
     big_u0[k] = -1.0 + 5.0 * (double)(k % 991) / 990.0;   /* gaits, failures and no start */
-    big_t_set[k] = 0.45 * (double)(k % 1013) / 1012.0;    /* across the piece counts, and beyond */
+    big_t_set[k] = 1.8 * (double)(k % 1013) / 1012.0;     /* across the piece counts, and beyond */
   }
   rimless_set_num_threads(1);
   rimless_hybrid_gait_batch(&p, RIMLESS_MODEL_NONLINEAR, big_u0, big_t_set, BIG, serial, serial_status);
