@@ -43,6 +43,11 @@ MAX_PIECE_ANGLE = 0.16
 # (torque_flow), so the largest count costs log2 of it in code.
 PIECE_DOUBLINGS = 5
 PIECE_COUNTS = tuple(2 ** k for k in range(PIECE_DOUBLINGS + 1))
+# The torque phases of at most these piece counts (the common ones: ω T_set ≤ 0.32) take a
+# variant of the route expanded to straight-line SX code, several times faster in C than the graph
+# of calls; the others take the chains of torque_chains. AD through a call costs a nominal pass
+# more, and the graph's calls cost ~2 µs a gait.
+EXPANDED_COUNTS = (1, 2)
 # The torque phase this resolution serves, as ω T_set [rad]: 0.16 · 32 = 5.12. Deviations grow
 # like e^{ω t}, and so does the multiplier: on the paper's walker at ω T_set = 5 (u0 = -0.3 N·m,
 # multiplier -4.10) the route is within 1.1e-11 of CVODES (3e-12 relative) and within 1.7e-11 of
@@ -55,12 +60,15 @@ MAX_TORQUE_ANGLE = MAX_PIECE_ANGLE * PIECE_COUNTS[-1]
 TORQUE_SUBPOINTS = (0.25, 0.5, 0.75)
 # The torque phase's state along its chain of pieces: (θ, θ̇) and its running extremes.
 TORQUE_STATE = ("theta", "thd", "min_thd", "max_theta", "min_normal_reaction")
-# Gauss–Legendre nodes on each side of the potential's top. A long torque phase can end just past
-# the top with a small speed (ω T_set = 4, u0 = -0.5 N·m on the paper's walker: θ̇_T = 0.043
-# rad/s at θ_T = 0.052 rad), where the integrand is not the sinh variable's model: the period
-# there is off CVODES's by 1e-5 with 12 nodes, 1.5e-9 with 24 and 6e-12 with 48. The rule runs
-# once per gait (not in Newton's loop), so 48 costs little.
-QUADRATURE_NODES = 48
+# Gauss–Legendre nodes on each side of the potential's top: QUADRATURE_NODES in the expanded
+# variants (ω T_set ≤ 0.32, as the route had over ω T_set ≤ 1.28 in `make verify`), and
+# LONG_QUADRATURE_NODES in the chained one. A long torque phase can end just past the top with a
+# small speed (ω T_set = 4, u0 = -0.5 N·m on the paper's walker: θ̇_T = 0.043 rad/s at
+# θ_T = 0.052 rad), where the integrand is not the sinh variable's model: the period there is
+# off CVODES's by 1e-5 with 12 nodes, 1.5e-9 with 24 and 6e-12 with 48. The 36 more nodes cost
+# ~2 µs a gait, a few per cent of a long torque phase's.
+QUADRATURE_NODES = 12
+LONG_QUADRATURE_NODES = 48
 BARRIER_NEWTON_STEPS = 6       # Newton steps on dV/dθ = 0 for the potential's top
 # The passive duration is a quadrature of 1/θ̇; a gait that barely passes the potential barrier
 # has a long step, where a plain rule loses digits (3e-9 at ω(T_set + τ) = 3.7) and the sinh
@@ -107,14 +115,16 @@ def omega_function(dynamics: dict[str, ca.Function]) -> ca.Function:
     return ca.Function("omega", [p], [ca.sqrt(ca.substitute(omega_squared, theta, 0))], ["p"], ["omega"])
 
 
-def taylor_piece(acceleration: ca.Function, normal: ca.Function) -> ca.Function:
-    """(s, q = [u, M, l, g, α, φ], h) → s after one Taylor piece of length h, s = TORQUE_STATE.
+def taylor_piece(acceleration: ca.Function, normal: ca.Function | None = None) -> ca.Function:
+    """(s, q = [u, M, l, g, α, φ], h) → s after one Taylor piece of length h.
 
     The k-th time derivative of the state is the k-th Lie derivative of the field f, by AD:
-    x⁽ᵏ⁺¹⁾ = (∂x⁽ᵏ⁾/∂x) f. The running extremes of s are updated at h·TORQUE_SUBPOINTS and at h,
-    so that a chain of pieces carries them in a fixed-size state.
+    x⁽ᵏ⁺¹⁾ = (∂x⁽ᵏ⁾/∂x) f. With `normal`, s = TORQUE_STATE: the running extremes are updated at
+    h·TORQUE_SUBPOINTS and at h, so that a chain of pieces carries them in a fixed-size state.
+    Without, s = (θ, θ̇) alone: the lean piece of Newton's residual, which needs only x(T_set).
     """
-    s, q, h = ca.SX.sym("s", len(TORQUE_STATE)), ca.SX.sym("q", 1 + len(PARAMETER_NAMES)), ca.SX.sym("h")
+    size = 2 if normal is None else len(TORQUE_STATE)
+    s, q, h = ca.SX.sym("s", size), ca.SX.sym("q", 1 + len(PARAMETER_NAMES)), ca.SX.sym("h")
     x = s[:2]
     field = ca.vertcat(x[1], acceleration(x[0], x[1], *ca.vertsplit(q)))
     derivatives = [x]
@@ -127,6 +137,8 @@ def taylor_piece(acceleration: ca.Function, normal: ca.Function) -> ca.Function:
             value = derivatives[k] + (t / (k + 1)) * value
         return value
 
+    if normal is None:
+        return ca.Function("taylor_piece_lean", [s, q, h], [at(h)], ["s", "q", "h"], ["s_end"], {"cse": True})
     min_thd, max_theta, min_normal = s[2], s[3], s[4]
     for fraction in (*TORQUE_SUBPOINTS, 1.0):
         point = at(fraction * h)
@@ -137,23 +149,22 @@ def taylor_piece(acceleration: ca.Function, normal: ca.Function) -> ca.Function:
                        ["s", "q", "h"], ["s_end"], {"cse": True})
 
 
-def torque_flow(piece: ca.Function) -> ca.Function:
-    """torque_flow(index, s, q, h) → s after PIECE_COUNTS[index] pieces of length h.
+def torque_chains(piece: ca.Function) -> list[ca.Function]:
+    """The chains of PIECE_COUNTS[k] pieces: (s, q, h) → s after them, each of length h.
 
     The chain of 2n pieces is a Function that calls the chain of n twice, so the generated C holds
     one body per power of two, log2(PIECE_COUNTS[-1]) + 1 in all, each calling the one before:
     the code grows with the logarithm of the piece count, not with it (an unrolled graph, or
     CasADi's fold/mapaccum, which emits one call per piece, grows linearly). CasADi AD keeps
-    that structure: the derivative of a chain calls the derivatives of its halves. A Switch
-    (Function.conditional) picks the chain at run time.
+    that structure: the derivative of a chain calls the derivatives of its halves.
     """
     chains = [piece]
-    s, q, h = ca.MX.sym("s", len(TORQUE_STATE)), ca.MX.sym("q", 1 + len(PARAMETER_NAMES)), ca.MX.sym("h")
+    s, q, h = (ca.MX.sym(n, piece.size1_in(k)) for k, n in enumerate(("s", "q", "h")))
     while len(chains) < len(PIECE_COUNTS):
         half = chains[-1]
-        chains.append(ca.Function(f"taylor_chain_{2 ** len(chains)}", [s, q, h], [half(half(s, q, h), q, h)],
-                                  ["s", "q", "h"], ["s_end"]))
-    return ca.Function.conditional("torque_flow", chains, chains[-1])
+        chains.append(ca.Function(f"{piece.name()}_chain_{2 ** len(chains)}", [s, q, h],
+                                  [half(half(s, q, h), q, h)], ["s", "q", "h"], ["s_end"]))
+    return chains
 
 
 def _check_energy_form(energy: ca.Function) -> None:
@@ -169,7 +180,7 @@ def _check_energy_form(energy: ca.Function) -> None:
             raise RuntimeError("stance_energy is not thd^2/2 + V(theta): the fast route's passive phase needs that form")
 
 
-def passive_duration(energy: ca.Function) -> ca.Function:
+def passive_duration(energy: ca.Function, nodes_per_side: int = QUADRATURE_NODES) -> ca.Function:
     """(θ_a, θ_b, E, ω, p) → τ = ∫ dθ / sqrt(2 (E - V(θ))) over [θ_a, θ_b], V(θ) = E(θ, 0).
 
     1/θ̇ peaks where V is largest: at the potential's top θ_c (Newton on dV/dθ = 0 by AD, from
@@ -192,7 +203,7 @@ def passive_duration(energy: ca.Function) -> ca.Function:
     # A floor on κ (a hundredth of ω², the linear model's curvature) where V has no top inside.
     kappa = ca.fmax(-d2v_top, 1e-2 * om ** 2)
     width = ca.sqrt(2 * (e - v_top) / kappa)
-    nodes, weights = np.polynomial.legendre.leggauss(QUADRATURE_NODES)
+    nodes, weights = np.polynomial.legendre.leggauss(nodes_per_side)
     tau = 0
     for sign, length in ((1, b - centre), (-1, centre - a)):
         s_max = ca.asinh(length / width)
@@ -206,15 +217,27 @@ def passive_duration(energy: ca.Function) -> ca.Function:
 def gait_function(model: str, dynamics: dict[str, ca.Function]) -> ca.Function:
     """rimless_hybrid_gait_<model>(v_guess, u0, t_set, p) → gait (GAIT_FIELDS).
 
-    The torque phase takes the fewest of PIECE_COUNTS pieces that keep ω h ≤ MAX_PIECE_ANGLE
-    (torque_flow's Switch); everything after it is straight-line SX code.
+    The torque phase takes the fewest of PIECE_COUNTS pieces that keep ω h ≤ MAX_PIECE_ANGLE. A
+    Switch (Function.conditional) picks the variant: expanded for EXPANDED_COUNTS, the chains else.
     """
+    variants = [_gait_variant(model, dynamics, n) for n in EXPANDED_COUNTS] + [_gait_variant(model, dynamics, None)]
+    route = ca.Function.conditional(f"gait_{model}_variants", variants, variants[-1])
+    p, u0, t_set, v_guess = ca.MX.sym("p", len(PARAMETER_NAMES)), ca.MX.sym("u0"), ca.MX.sym("t_set"), ca.MX.sym("v_guess")
+    torque_angle = omega_function(dynamics)(p) * t_set
+    index = sum(torque_angle > n * MAX_PIECE_ANGLE for n in EXPANDED_COUNTS)
+    return ca.Function(f"rimless_hybrid_gait_{model}", [v_guess, u0, t_set, p], [route(index, v_guess, u0, t_set, p)],
+                       ["v_guess", "u0", "t_set", "p"], ["gait"])
+
+
+def _gait_variant(model: str, dynamics: dict[str, ca.Function], fixed: int | None) -> ca.Function:
+    """The route with the torque phase in `fixed` pieces, expanded to SX, or (None) in the fewest
+    of PIECE_COUNTS pieces that keep ω h ≤ MAX_PIECE_ANGLE, by a Switch over the chains."""
     acceleration = dynamics[f"stance_acceleration_{model}"]
     energy = dynamics[f"stance_energy_{model}"]
     _check_energy_form(energy)
     posture, ratio = dynamics["impact_posture"], dynamics["impact_velocity_ratio"]
     margin, normal = dynamics[f"passive_barrier_margin_{model}"], dynamics["normal_reaction"]
-    flow = torque_flow(taylor_piece(acceleration, normal))
+    full_chains, lean_chains = (torque_chains(taylor_piece(acceleration, n)) for n in (normal, None))
     omega = omega_function(dynamics)
 
     p = ca.MX.sym("p", len(PARAMETER_NAMES))
@@ -231,11 +254,22 @@ def gait_function(model: str, dynamics: dict[str, ca.Function]) -> ca.Function:
     for k in range(len(PIECE_COUNTS) - 2, -1, -1):
         fits = torque_angle <= PIECE_COUNTS[k] * MAX_PIECE_ANGLE
         index, pieces = ca.if_else(fits, k, index), ca.if_else(fits, PIECE_COUNTS[k], pieces)
+    if fixed is None:
+        flows = [ca.Function.conditional(f"{c[0].name()}_flow", c, c[-1]) for c in (full_chains, lean_chains)]
+
+        def flow(which: int, s: ca.MX, h: ca.MX) -> ca.MX:
+            return flows[which](index, s, q, h)
+    else:
+        pieces = fixed
+        expanded = [c[PIECE_COUNTS.index(fixed)].expand() for c in (full_chains, lean_chains)]
+
+        def flow(which: int, s: ca.MX, h: ca.MX) -> ca.MX:
+            return expanded[which](s, q, h)
 
     def torque_phase(velocity: ca.MX) -> ca.MX:
         """TORQUE_STATE at T_set, its extremes over the start and every piece's sample points."""
         start = ca.vertcat(th_plus, velocity, velocity, th_plus, normal(th_plus, velocity, u0, *params))
-        return flow(index, start, q, t_set / pieces)
+        return flow(0, start, t_set / pieces)
 
     # After the torque: θ̇⁻ from the energy, in SX (the passive phase has no loop to keep).
     xs, ps = ca.SX.sym("x", 2), ca.SX.sym("p", len(PARAMETER_NAMES))
@@ -243,20 +277,27 @@ def gait_function(model: str, dynamics: dict[str, ca.Function]) -> ca.Function:
     pre_impact = ca.Function("pre_impact_velocity", [xs, ps], [ca.sqrt(2 * (
         energy(xs[0], xs[1], *ca.vertsplit(ps)) - energy(th_minus_s, 0, *ca.vertsplit(ps))))])
 
-    x_v = torque_phase(v)[:2]
+    def torque_end(velocity: ca.MX) -> ca.MX:
+        """(θ, θ̇) at T_set by the lean chain: the same operations as torque_phase's first two rows."""
+        return flow(1, ca.vertcat(th_plus, velocity), t_set / pieces)
+
+    x_v = torque_end(v)
     residual = ca.Function("fixed_point_residual", [v, control], [cos_alpha * pre_impact(x_v, p) - v])
+    if fixed is not None:
+        residual = residual.expand()
     v_guess = ca.MX.sym("v_guess")
     v_star = ca.rootfinder("fixed_point", "fast_newton", residual, NEWTON_OPTIONS)(v_guess, control)
 
     # Everything else at the fixed point, as a Function of v so that AD gives dθ̇⁻/dv.
     state = torque_phase(v)
-    x_end = state[:2]
+    x_end = torque_end(v)
     thd_minus = pre_impact(x_end, p)
     multiplier = ca.jacobian(thd_minus, v)
 
     # The passive phase's outputs, from (x_end, p) alone, as one SX Function.
     e_s = energy(xs[0], xs[1], *ca.vertsplit(ps))
-    tau_s = passive_duration(energy)(xs[0], th_minus_s, e_s, omega(ps), ps)
+    nodes = QUADRATURE_NODES if fixed is not None else LONG_QUADRATURE_NODES
+    tau_s = passive_duration(energy, nodes)(xs[0], th_minus_s, e_s, omega(ps), ps)
     # Flight along the passive phase: N(θ) with θ̇² from the energy; its smallest value on
     # [θ_T, θ⁻] is at an end or at an interior minimum, where dN/dθ = 0.
     th, e, lo, hi = ca.SX.sym("theta"), ca.SX.sym("e"), ca.SX.sym("lo"), ca.SX.sym("hi")
@@ -285,8 +326,10 @@ def gait_function(model: str, dynamics: dict[str, ca.Function]) -> ca.Function:
                       energy_margin, min_normal, torque_angle, omega(p) * (t_set + tau))
     if gait.numel() != len(GAIT_FIELDS):
         raise RuntimeError("GAIT_FIELDS does not describe the gait vector")
-    at_v = ca.Function("gait_at", [v, control], [gait])
-    return ca.Function(f"rimless_hybrid_gait_{model}", [v_guess, u0, t_set, p], [at_v(v_star, control)],
+    at_v = ca.Function("gait_at", [v, control], [gait], {"cse": True})
+    if fixed is not None:
+        at_v = at_v.expand()
+    return ca.Function(f"gait_{model}_{fixed or 'chained'}", [v_guess, u0, t_set, p], [at_v(v_star, control)],
                        ["v_guess", "u0", "t_set", "p"], ["gait"])
 
 

@@ -144,7 +144,7 @@ def test_long_steps_and_failures_go_to_cvodes():
     """A torque phase beyond the generated route's reach takes CVODES; a failing gait raises the
     same reason on both routes."""
     p = rimless.Params()
-    u, t = -0.3, 1.8
+    u, t = -0.35, 1.756   # omega t_set = 5.5: a gait, found by CVODES
     assert hybrid.check(u, t) == "STEP_TOO_LONG" and p.omega * t > _fixed_point._HYBRID["max_torque_angle"]
     assert hybrid.fixed_point(u, t, model="nonlinear").integrator == "cvodes"
     for integrator in hybrid.INTEGRATORS:
@@ -157,8 +157,8 @@ def test_arrays_broadcast_and_agree_with_scalar_calls():
     """The array form: one batch call, the scalar call's bits where it finds a gait, and where it
     does not, the scalar call's reason, unless the reason is UNDECIDED (then the scalar call asks
     CVODES, which may find a gait)."""
-    u0 = np.array([[1.0], [0.5], [-0.3], [-2.0], [3.8], [-0.3]])
-    t_set = np.array([0.1, 0.05, 0.25, 0.45])
+    u0 = np.array([[1.0], [0.5], [-0.3], [-2.0], [3.8], [-0.35]])
+    t_set = np.array([0.1, 0.05, 0.25, 1.756])   # the last beyond the fast route's omega t_set = 5.12
     for model in hybrid.MODELS:
         fp = hybrid.fixed_point(u0, t_set, model=model)
         q = hybrid.floquet_qbar(u0, t_set, model=model)

@@ -32,10 +32,10 @@ const casadi_int* rimless_hybrid_gait_nonlinear_sparsity_in(casadi_int i);
 const casadi_int* rimless_hybrid_gait_nonlinear_sparsity_out(casadi_int i);
 int rimless_hybrid_gait_nonlinear_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int rimless_hybrid_gait_nonlinear_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define rimless_hybrid_gait_nonlinear_SZ_ARG 67
-#define rimless_hybrid_gait_nonlinear_SZ_RES 12
+#define rimless_hybrid_gait_nonlinear_SZ_ARG 76
+#define rimless_hybrid_gait_nonlinear_SZ_RES 14
 #define rimless_hybrid_gait_nonlinear_SZ_IW 0
-#define rimless_hybrid_gait_nonlinear_SZ_W 506
+#define rimless_hybrid_gait_nonlinear_SZ_W 395
 int rimless_hybrid_gait_linear(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int rimless_hybrid_gait_linear_checkout(void);
 void rimless_hybrid_gait_linear_release(int mem);
@@ -50,10 +50,10 @@ const casadi_int* rimless_hybrid_gait_linear_sparsity_in(casadi_int i);
 const casadi_int* rimless_hybrid_gait_linear_sparsity_out(casadi_int i);
 int rimless_hybrid_gait_linear_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int rimless_hybrid_gait_linear_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define rimless_hybrid_gait_linear_SZ_ARG 67
-#define rimless_hybrid_gait_linear_SZ_RES 12
+#define rimless_hybrid_gait_linear_SZ_ARG 76
+#define rimless_hybrid_gait_linear_SZ_RES 14
 #define rimless_hybrid_gait_linear_SZ_IW 0
-#define rimless_hybrid_gait_linear_SZ_W 506
+#define rimless_hybrid_gait_linear_SZ_W 341
 int rimless_hybrid_omega(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int rimless_hybrid_omega_checkout(void);
 void rimless_hybrid_omega_release(int mem);
