@@ -243,3 +243,41 @@ def test_exported_casadi_function_is_the_fast_route_and_differentiates():
         h = 1e-5
         central = (hybrid.floquet_qbar(1.0 + h, 0.1, model=model) - hybrid.floquet_qbar(1.0 - h, 0.1, model=model)) / (2 * h)
         assert abs(float(slope(1.0)) - central) < 1e-8
+
+
+def test_long_torque_phases_match_cvodes_and_the_closed_forms():
+    """omega T_set from 1.5 up to 5 (the route's bound 5.12): the fast route's gait against CVODES
+    (nonlinear) and the closed forms (47), T* (linearised), relative to max(1, |multiplier|)."""
+    from verify import hybrid_checks as hc
+    records = hc.check_long_torque_phases()
+    assert len(records) == 8
+    for rec in records:
+        assert rec["passed"], rec
+
+
+def test_long_torque_phase_at_the_bound():
+    """One gait at omega T_set = 5, its multiplier -4.1 (deviations grow like e^5): the fast route
+    decides it and agrees with CVODES; just beyond the bound the route declines."""
+    p = rimless.Params()
+    t = 5.0 / p.omega
+    fast = hybrid.fixed_point(-0.3, t)
+    reference = hybrid.fixed_point(-0.3, t, guess=fast.thd_plus, integrator="cvodes")
+    assert fast.integrator == "generated" and reference.integrator == "cvodes"
+    assert fast.multiplier < -4
+    assert abs(fast.multiplier - reference.multiplier) <= 1e-11 * abs(reference.multiplier)
+    assert abs(fast.thd_plus - reference.thd_plus) <= 1e-11 and abs(fast.period - reference.period) <= 1e-11
+    bound = _fixed_point._HYBRID["max_torque_angle"]
+    assert bound >= 5
+    assert hybrid.check(-0.3, 1.001 * bound / p.omega) == "STEP_TOO_LONG"
+
+
+def test_narrow_window_next_to_the_barrier():
+    """A gait in a narrow window next to the barrier, as the array and the scalar calls see it.
+    Reference: CVODES from the closed form (its multiplier good to a few 1e-9 on this long step,
+    omega (T_set + tau) = 6.9; the fast route's moves by 8e-15 with pieces eight times shorter)."""
+    u, t = -2.5042968, 0.07366003408779061
+    fast = hybrid.fixed_point(u, t)
+    assert fast.integrator == "generated"
+    assert abs(fast.thd_plus - 1.0814561600822283) <= 1e-11
+    assert abs(fast.multiplier - 0.5854565020873779) <= 3e-9
+    assert float(hybrid.floquet_qbar(np.array([u]), np.array([t]))[0]) == fast.multiplier

@@ -103,6 +103,63 @@ def check_integrators_agree() -> list[dict]:
     return out
 
 
+# Long torque phases, as (ω T_set, u0 [N·m]) on the paper's walker and on two other slopes: gaits
+# of both models from ω T_set = 1.5 to 5, beyond the 1.28 the route served before and up to its
+# bound (RIMLESS_HYBRID_MAX_TORQUE_ANGLE = 5.12). Points just over the barrier (a step of
+# ω (T_set + τ) near 7 or more) are left out: there CVODES's own multiplier is good to 1e-10 or worse.
+LONG_TORQUE_POINTS = ((1.5, -0.4), (1.5, 0.0), (1.5, 0.5), (2.2, -0.3), (2.2, -0.1), (2.2, 0.0),
+                      (3.0, -0.4), (3.0, -0.3), (3.0, -0.2), (4.0, -0.4), (4.0, -0.3), (5.0, -0.4), (5.0, -0.3))
+LONG_TORQUE_SLOPES = (0.1, 0.08, 0.15)
+
+
+def check_long_torque_phases() -> list[dict]:
+    """The fast route over long torque phases (1.5 ≤ ω T_set ≤ 5), both models: the nonlinear one
+    against CVODES, the linearised one against its exact closed forms (47), T* and (41) (where
+    CVODES, not the route, is the less accurate: 2.5e-10 at worst here).
+
+    The multiplier grows like e^{ω T_set} there (to -7 at ω T_set = 5), and so do the deviations
+    of the flow: it is compared relative to max(1, |multiplier|)."""
+    out = []
+    for model in hybrid.MODELS:
+        worst_q = worst_v = worst_T = 0.0
+        gaits = 0
+        for phi in LONG_TORQUE_SLOPES:
+            p = rimless.Params(phi=phi)
+            for angle, u in LONG_TORQUE_POINTS:
+                t = angle / p.omega
+                if int(hybrid.status(np.array([u]), np.array([t]), p, model)[0]) != 0:
+                    continue
+                fast = hybrid.fixed_point(np.array(u), np.array(t), p, model)
+                if model == "linear":
+                    if analytic.check(u, t, p) != "OK":
+                        continue
+                    # Newton starts at (41) itself, so the fixed point is checked by its residual.
+                    q, period = analytic.qbar(u, t, p), analytic.linear_period(u, t, p)
+                    v = float(fast.thd_plus) - hybrid.generated_gait(u, t, p, model)[1]["residual"]
+                else:
+                    try:
+                        reference = hybrid.fixed_point(u, t, p, model, guess=float(fast.thd_plus), integrator="cvodes")
+                    except rimless.GaitError:
+                        continue
+                    if p.omega * reference.period > 6.5:
+                        continue
+                    q, v, period = reference.multiplier, reference.thd_plus, reference.period
+                gaits += 1
+                worst_q = max(worst_q, abs(float(fast.multiplier) - q) / max(1.0, abs(q)))
+                worst_v = max(worst_v, abs(float(fast.thd_plus) - v))
+                worst_T = max(worst_T, abs(float(fast.period) - period))
+        against = "CVODES" if model == "nonlinear" else "the closed forms (47), T*, (41)"
+        n = (f"{gaits} gaits at omega T_set 1.5 to 5 on slopes {', '.join(map(str, LONG_TORQUE_SLOPES))}, "
+             f"{model} model, against {against}")
+        out += [record(f"{model} Floquet multiplier, long torque phases: fast route vs {against}, relative to "
+                       f"max(1, |multiplier|)", worst_q, 1e-11, n),
+                record(f"{model} fixed point, long torque phases: fast route vs "
+                       f"{'CVODES' if model == 'nonlinear' else 'its own residual (Newton starts at (41))'}", worst_v, 1e-11, n),
+                record(f"{model} step period, long torque phases: fast route vs {against}", worst_T, 1e-11, n),
+                record(f"{model} long torque phases compared", gaits, 12, n, higher_is_better=True)]
+    return out
+
+
 def _step_verdict(u0: float, t_set: float, p: rimless.Params, model: str) -> str:
     """CVODES's verdict on one step from the fast route's converged gait: where the fast route
     found a gait that fails a check, `step` at that gait must fail the same check."""
