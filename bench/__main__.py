@@ -127,6 +127,10 @@ def scalar_calls(scratch: Path) -> dict:
 
 
 FLOQUET_POINTS = ((1.0, 0.1), (0.5, 0.05), (-0.3, 0.1), (1.5, 0.15), (0.2, 0.02))
+# Long torque phases, as (u0 [N·m], ω T_set): gaits of both models on the paper's walker, in 19 and
+# 32 Taylor pieces (the route served ω T_set ≤ 1.28 before, and these took CVODES).
+LONG_POINTS = ((-0.3, 3.0), (-0.4, 5.0))
+CVODES_ROUTE = "rimless.hybrid, integrator='cvodes'"
 FLOQUET_BATCH = 1_000_000
 
 
@@ -155,7 +159,8 @@ def floquet_vs_scipy(scratch: Path) -> dict:
     exe = _compile("hybrid_c.c", scratch / "hybrid_c", ["-I", str(rimless.include_dir())],
                    ("-L", lib_dir, "-lrimless", f"-Wl,-rpath,{lib_dir}"))
     c_nonlinear, c_linear = (float(x) for x in subprocess.run([str(exe)], capture_output=True, text=True,
-                                                                 check=True).stdout.split()[:2])
+                                                                 check=True).stdout.split()[0:3:2])
+    long_points = long_torque_phases(exe, p)
 
     # 10⁶ points in one array call: on one thread and on every core.
     rng = np.random.default_rng(2)
@@ -196,8 +201,36 @@ def floquet_vs_scipy(scratch: Path) -> dict:
                       "seconds": batch_seconds[cores], "seconds_one_thread": batch_seconds[1],
                       "array_equals_scalar_at_200_points": bits},
             "fig5_sweep_seconds": fig5, "fig5_sweep_points": len(t_values),
+            "long_torque_phases": long_points,
             "targets": {"speedup_vs_scipy": ">= 1000", "max_abs_difference_between_the_two": "<= 1e-11",
                         "batch_seconds": "<= 10"}}
+
+
+def long_torque_phases(exe: Path, p: rimless.Params) -> list[dict]:
+    """The cost of a gait with a long torque phase (LONG_POINTS), both models: the C call alone,
+    the scalar Python call and the CVODES route it replaces, with their difference."""
+    points = [(u0, angle / p.omega) for u0, angle in LONG_POINTS]
+    words = subprocess.run([str(exe), *(f"{x:.17g}" for pt in points for x in pt)], capture_output=True, text=True,
+                           check=True).stdout.split()
+    out = []
+    for k, ((u0, angle), (_, t_set)) in enumerate(zip(LONG_POINTS, points)):
+        for m, model in enumerate(("nonlinear", "linear")):
+            c_us, c_status = float(words[4 * k + 2 * m]), int(words[4 * k + 2 * m + 1])
+            fast = "rimless.hybrid, generated route (scalar call)"
+            cvodes = CVODES_ROUTE
+            medians = interleaved({
+                fast: lambda u0=u0, t_set=t_set, model=model: [hybrid.floquet_qbar(u0, t_set, model=model)
+                                                               for _ in range(20)],
+                cvodes: lambda u0=u0, t_set=t_set, model=model: hybrid.floquet_qbar(u0, t_set, model=model,
+                                                                                     integrator="cvodes"),
+            }, repeats=3)
+            medians[fast] /= 20
+            difference = abs(hybrid.floquet_qbar(u0, t_set, model=model)
+                             - hybrid.floquet_qbar(u0, t_set, model=model, integrator="cvodes"))
+            out.append({"u0": u0, "torque_angle": angle, "model": model, "c_call_us": c_us, "c_status": c_status,
+                        "median_seconds_per_point": medians, "speedup_vs_cvodes_route": medians[cvodes] / medians[fast],
+                        "abs_difference_vs_cvodes_route": difference})
+    return out
 
 
 def main(argv=None) -> int:
@@ -233,6 +266,11 @@ def main(argv=None) -> int:
           f"(target <= 10), {b['seconds_one_thread']:.2f} s on 1; {b['gaits']:,} gaits; "
           f"array equals scalar at 200 points: {b['array_equals_scalar_at_200_points']}")
     print(f"Fig. 5 sweep ({f['fig5_sweep_points']} T_set values, 5 curves): {f['fig5_sweep_seconds']:.1f} s")
+    for r in f["long_torque_phases"]:
+        m = r["median_seconds_per_point"]
+        print(f"  omega T_set = {r['torque_angle']:g} (u0 = {r['u0']:g}, {r['model']}): C call {r['c_call_us']:.1f} us, "
+              f"Python {m[f['reference']] * 1e6:.1f} us, CVODES route {m[CVODES_ROUTE] * 1e3:.1f} ms "
+              f"({r['speedup_vs_cvodes_route']:.0f}x); difference {r['abs_difference_vs_cvodes_route']:.1e}")
     print(f"wrote {out / 'bench.json'}")
     return 0
 

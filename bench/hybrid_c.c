@@ -29,7 +29,7 @@ int main(int argc, char **argv) {
         clock_gettime(CLOCK_MONOTONIC, &a);
         for (i = 0; i < n; ++i) {
           rimless_hybrid_gait(&p, (rimless_model)m, u0 + 1e-7 * (double)(i & 1023), t_set, gait);
-          sink += gait[RIMLESS_GAIT_MULTIPLIER];
+          if (status == RIMLESS_OK) sink += gait[RIMLESS_GAIT_MULTIPLIER];
         }
         clock_gettime(CLOCK_MONOTONIC, &b);
         runs[r] = ((double)(b.tv_sec - a.tv_sec) * 1e6 + (double)(b.tv_nsec - a.tv_nsec) * 1e-3) / (double)n;
