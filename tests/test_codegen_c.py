@@ -233,10 +233,10 @@ def test_hybrid_c_route_gives_the_python_verdict():
             assert gait[fields.index("thd_plus")] == fp.thd_plus
     gait = (ctypes.c_double * n)()
     names = analytic._STATUS_NAMES
-    # Impact before T_set: the linear closed form's verdict; the nonlinear route does not decide
-    # (omega T_set = 2.2 is beyond its torque phase's bound), and CVODES names the condition.
+    # Impact before T_set: the linear closed form's verdict; the nonlinear route (omega T_set = 2.2,
+    # within its torque phase's bound 5.12) names the same condition, and so does CVODES.
     assert names[fn(analytic._cparams(p), 1, 1.0, 0.7, gait)] == "SETTLING_TIME"
-    assert names[fn(analytic._cparams(p), 0, 1.0, 0.7, gait)] in hybrid.UNDECIDED
+    assert names[fn(analytic._cparams(p), 0, 1.0, 0.7, gait)] == "SETTLING_TIME"
     with pytest.raises(rimless.GaitError) as err:
         hybrid.fixed_point(1.0, 0.7, p, "nonlinear")
     assert err.value.reason == "SETTLING_TIME"
