@@ -5,8 +5,9 @@ The fast route (issue #13): the fixed point is sought in θ̇⁺ = v alone.
   * torque phase: the fixed-time flow of (θ, θ̇) over T_set from (θ⁺, v) with u = u0, by a
     Taylor series of order TAYLOR_ORDER whose coefficients are Lie derivatives of the stance
     field, taken by CasADi AD (`jtimes`), over the fewest equal pieces of PIECE_COUNTS that keep
-    ω h ≤ MAX_PIECE_ANGLE. A chain of 2n pieces calls the chain of n twice (torque_flow), so the
-    C holds one body per power of two and grows with the logarithm of the piece count;
+    ω h ≤ MAX_PIECE_ANGLE. A chain of 2n pieces calls the chain of n twice (torque_chains), so
+    the C holds one body per power of two and grows with the logarithm of the piece count; a lean
+    chain of (θ, θ̇) alone serves Newton's residual and the multiplier, a full one the extremes;
   * passive phase: no integration. The stance energy E = θ̇²/2 + V(θ) of the derivation
     (stance_energy_<model>) is conserved with u = 0, so θ̇⁻ = sqrt(2 (E(θ_T, θ̇_T) - V(θ⁻)));
   * the fixed point: the scalar residual cos α θ̇⁻(v) - v, by CasADi's `fast_newton` (the
@@ -40,7 +41,7 @@ from codegen.spec import PARAMETER_NAMES
 TAYLOR_ORDER = 10
 MAX_PIECE_ANGLE = 0.16
 # The chains of pieces the route holds: powers of two, each chain two calls of the one before
-# (torque_flow), so the largest count costs log2 of it in code.
+# (torque_chains), so the largest count costs log2 of it in code.
 PIECE_DOUBLINGS = 5
 PIECE_COUNTS = tuple(2 ** k for k in range(PIECE_DOUBLINGS + 1))
 # The torque phases of at most these piece counts (the common ones: ω T_set ≤ 0.32) take a
@@ -51,9 +52,12 @@ EXPANDED_COUNTS = (1, 2)
 # The torque phase this resolution serves, as ω T_set [rad]: 0.16 · 32 = 5.12. Deviations grow
 # like e^{ω t}, and so does the multiplier: on the paper's walker at ω T_set = 5 (u0 = -0.3 N·m,
 # multiplier -4.10) the route is within 1.1e-11 of CVODES (3e-12 relative) and within 1.7e-11 of
-# itself with pieces four times shorter; at ω T_set = 6 the 32 pieces (ω h = 0.19) are off by
-# 4e-10, which is where the bound stops. Longer torque phases give RIMLESS_ERR_STEP_TOO_LONG
-# (rimless.hybrid then takes its CVODES route).
+# itself with pieces four times shorter. Beyond, a sixth doubling (64 pieces, ~40 lines of C
+# more) keeps the route within 1e-14 of itself and 2e-12 of CVODES relative to the multiplier up
+# to ω T_set = 7, but the multiplier is -10 at 5.5 and -47 at 7, so the two routes part by
+# 5e-11 to 2e-10 absolutely (CVODES's tolerance, not the route's): the bound stops where that
+# passes ~1e-11. Longer torque phases give RIMLESS_ERR_STEP_TOO_LONG (rimless.hybrid then takes
+# its CVODES route).
 MAX_TORQUE_ANGLE = MAX_PIECE_ANGLE * PIECE_COUNTS[-1]
 # Sub-points of each Taylor piece at which the torque phase's reversal and flight are checked
 # (the polynomial is evaluated there at the cost of a few multiply-adds).
@@ -75,7 +79,7 @@ BARRIER_NEWTON_STEPS = 6       # Newton steps on dV/dθ = 0 for the potential's 
 # variable of passive_duration does not (1.7e-12 from CVODES there, the longest step measured).
 # Steps longer than this, ω (T_set + τ), give RIMLESS_ERR_STEP_TOO_LONG: a guard, not a measured edge.
 MAX_STEP_ANGLE = 8.0
-# From the closed-form linear start Newton converges in 3 to 5 iterations; 15 bounds the cost of a
+# From the closed-form starts Newton converges in 3 to 5 iterations; 15 bounds the cost of a
 # point without a gait.
 NEWTON_OPTIONS = {"abstol": 1e-13, "abstolStep": 1e-15, "max_iter": 15, "error_on_fail": False}
 # Where Newton finds no gait from the closed-form starts (or neither exists), the nonlinear
