@@ -51,3 +51,31 @@ def test_hybrid_driver(root, tmp_path, flags):
     assert "threads 3 threaded batch matches serial: 1" in out
     failed, total = (int(x) for x in out.split("big batch failed")[1].split(" of "))
     assert 0 < failed < total  # the batch spans gaits and failures
+
+
+def test_torque_phase_code_grows_with_the_log_of_the_piece_count(root):
+    """codegen/hybrid.py's chains of Taylor pieces: the C of the 32-piece chain with its Jacobian
+    (what Newton and the multiplier take) is a few hundred lines more than the 4-piece one's, where
+    an unrolled graph would hold eight times the pieces; and the route is one generated function
+    per model."""
+    import json
+
+    import casadi as ca
+
+    from codegen import generate, hybrid
+    derived = generate.Derived(json.loads((root / "generated" / "derived.json").read_text()))
+    dynamics = {f.name(): f for f in (generate.build_dynamics(derived, n, s) for n, s in generate.DYNAMICS)}
+    chains = hybrid.torque_chains(hybrid.taylor_piece(dynamics["stance_acceleration_nonlinear"]))
+    assert [2 ** k for k in range(len(chains))] == list(hybrid.PIECE_COUNTS) and hybrid.PIECE_COUNTS[-1] == 32
+
+    def lines(chain: ca.Function) -> int:
+        s, q, h = ca.MX.sym("s", 2), ca.MX.sym("q", chain.size1_in(1)), ca.MX.sym("h")
+        f = ca.Function("f", [s, q, h], [chain(s, q, h), ca.jacobian(chain(s, q, h), s)])
+        generator = ca.CodeGenerator("f")
+        generator.add(f)
+        return len(generator.dump().splitlines())
+
+    four, thirty_two = lines(chains[2]), lines(chains[5])
+    assert thirty_two - four < 0.25 * four
+    manifest = json.loads((root / "generated" / "c" / "manifest.json").read_text())["hybrid"]
+    assert all(len(manifest["functions"][m]) == 1 for m in manifest["models"])
