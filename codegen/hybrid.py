@@ -5,11 +5,14 @@ The fast route (issue #13): the fixed point is sought in θ̇⁺ = v alone.
   * torque phase: the fixed-time flow of (θ, θ̇) over T_set from (θ⁺, v) with u = u0, by a
     Taylor series of order TAYLOR_ORDER whose coefficients are Lie derivatives of the stance
     field, taken by CasADi AD (`jtimes`), over the fewest equal pieces of PIECE_COUNTS that keep
-    ω h ≤ MAX_PIECE_ANGLE;
+    ω h ≤ MAX_PIECE_ANGLE. A chain of 2n pieces calls the chain of n twice (torque_chains), so
+    the C holds one body per power of two and grows with the logarithm of the piece count; a lean
+    chain of (θ, θ̇) alone serves Newton's residual and the multiplier, a full one the extremes;
   * passive phase: no integration. The stance energy E = θ̇²/2 + V(θ) of the derivation
     (stance_energy_<model>) is conserved with u = 0, so θ̇⁻ = sqrt(2 (E(θ_T, θ̇_T) - V(θ⁻)));
   * the fixed point: the scalar residual cos α θ̇⁻(v) - v, by CasADi's `fast_newton` (the
-    rootfinder that code-generates) from the closed-form linear gait;
+    rootfinder that code-generates) from the nonlinear closed form's gait (rimless_steady_velocity_nonlinear
+    through the impact), then the linear closed form's, then FALLBACK_STARTS (the C template);
   * the multiplier: dθ̇⁻/dv = dθ̇⁻_{i+1}/dθ̇⁺_i at the fixed point (rimless.hybrid's and (47)'s Q̄),
     by CasADi AD through the flow and the energy;
   * the period: T_set + τ, τ = ∫ dθ/θ̇(θ) over [θ_T, θ⁻] with θ̇(θ) from the energy, by a
@@ -32,29 +35,54 @@ from codegen.spec import PARAMETER_NAMES
 # Taylor series of order 10 over pieces of at most ω h = MAX_PIECE_ANGLE: against a
 # 400-step Richardson RK4 reference the torque-phase flow of one gait-like state (θ⁺, 1.5 rad/s)
 # is within 7e-14 over ω T_set = 0.31 in two such pieces (and with order 14 in 16 pieces the gait
-# changes by 2e-16: the route's error is CVODES's, in verify/hybrid_checks.py). The generated C holds one route per
-# piece count in PIECE_COUNTS and takes the fewest pieces that keep ω h ≤ MAX_PIECE_ANGLE, so a
-# short torque phase costs little and a long one is as accurate.
+# changes by 2e-16: the route's error is CVODES's, in verify/hybrid_checks.py). The generated C
+# holds one chain of pieces per count in PIECE_COUNTS and takes the fewest pieces that keep
+# ω h ≤ MAX_PIECE_ANGLE, so a short torque phase costs little and a long one is as accurate.
 TAYLOR_ORDER = 10
 MAX_PIECE_ANGLE = 0.16
-PIECE_COUNTS = (1, 2, 4, 8)
-# The torque phase this resolution serves, as ω T_set [rad]. Longer torque phases give
-# RIMLESS_ERR_STEP_TOO_LONG (rimless.hybrid then takes its CVODES route).
+# The chains of pieces the route holds: powers of two, each chain two calls of the one before
+# (torque_chains), so the largest count costs log2 of it in code.
+PIECE_DOUBLINGS = 5
+PIECE_COUNTS = tuple(2 ** k for k in range(PIECE_DOUBLINGS + 1))
+# The torque phases of at most these piece counts (the common ones: ω T_set ≤ 0.32) take a
+# variant of the route expanded to straight-line SX code, several times faster in C than the graph
+# of calls; the others take the chains of torque_chains. AD through a call costs a nominal pass
+# more, and the graph's calls cost ~2 µs a gait.
+EXPANDED_COUNTS = (1, 2)
+# The torque phase this resolution serves, as ω T_set [rad]: 0.16 · 32 = 5.12. Deviations grow
+# like e^{ω t}, and so does the multiplier: on the paper's walker at ω T_set = 5 (u0 = -0.3 N·m,
+# multiplier -4.10) the route is within 1.1e-11 of CVODES (3e-12 relative) and within 1.7e-11 of
+# itself with pieces four times shorter. Beyond, a sixth doubling (64 pieces, ~40 lines of C
+# more) keeps the route within 1e-14 of itself and 2e-12 of CVODES relative to the multiplier up
+# to ω T_set = 7, but the multiplier is -10 at 5.5 and -47 at 7, so the two routes part by
+# 5e-11 to 2e-10 absolutely (CVODES's tolerance, not the route's): the bound stops where that
+# passes ~1e-11. Longer torque phases give RIMLESS_ERR_STEP_TOO_LONG (rimless.hybrid then takes
+# its CVODES route).
 MAX_TORQUE_ANGLE = MAX_PIECE_ANGLE * PIECE_COUNTS[-1]
 # Sub-points of each Taylor piece at which the torque phase's reversal and flight are checked
 # (the polynomial is evaluated there at the cost of a few multiply-adds).
 TORQUE_SUBPOINTS = (0.25, 0.5, 0.75)
-QUADRATURE_NODES = 12          # Gauss–Legendre nodes on each side of the potential's top
+# The torque phase's state along its chain of pieces: (θ, θ̇) and its running extremes.
+TORQUE_STATE = ("theta", "thd", "min_thd", "max_theta", "min_normal_reaction")
+# Gauss–Legendre nodes on each side of the potential's top: QUADRATURE_NODES in the expanded
+# variants (ω T_set ≤ 0.32, as the route had over ω T_set ≤ 1.28 in `make verify`), and
+# LONG_QUADRATURE_NODES in the chained one. A long torque phase can end just past the top with a
+# small speed (ω T_set = 4, u0 = -0.5 N·m on the paper's walker: θ̇_T = 0.043 rad/s at
+# θ_T = 0.052 rad), where the integrand is not the sinh variable's model: the period there is
+# off CVODES's by 1e-5 with 12 nodes, 1.5e-9 with 24 and 6e-12 with 48. The 36 more nodes cost
+# ~2 µs a gait, a few per cent of a long torque phase's.
+QUADRATURE_NODES = 12
+LONG_QUADRATURE_NODES = 48
 BARRIER_NEWTON_STEPS = 6       # Newton steps on dV/dθ = 0 for the potential's top
 # The passive duration is a quadrature of 1/θ̇; a gait that barely passes the potential barrier
 # has a long step, where a plain rule loses digits (3e-9 at ω(T_set + τ) = 3.7) and the sinh
 # variable of passive_duration does not (1.7e-12 from CVODES there, the longest step measured).
 # Steps longer than this, ω (T_set + τ), give RIMLESS_ERR_STEP_TOO_LONG: a guard, not a measured edge.
 MAX_STEP_ANGLE = 8.0
-# From the closed-form linear start Newton converges in 3 to 5 iterations; 15 bounds the cost of a
+# From the closed-form starts Newton converges in 3 to 5 iterations; 15 bounds the cost of a
 # point without a gait.
 NEWTON_OPTIONS = {"abstol": 1e-13, "abstolStep": 1e-15, "max_iter": 15, "error_on_fail": False}
-# Where Newton finds no gait from the linear start (or that start does not exist), the nonlinear
+# Where Newton finds no gait from the closed-form starts (or neither exists), the nonlinear
 # route tries again from these post-impact speeds, in units of ω (gaits of the paper's walker run
 # at 0.3 to 0.6 ω; the random walkers of `make verify` at 0.1 to 1).
 FALLBACK_STARTS = (0.4, 0.2, 0.8)
@@ -91,26 +119,56 @@ def omega_function(dynamics: dict[str, ca.Function]) -> ca.Function:
     return ca.Function("omega", [p], [ca.sqrt(ca.substitute(omega_squared, theta, 0))], ["p"], ["omega"])
 
 
-def taylor_piece(acceleration: ca.Function) -> ca.Function:
-    """(x0, q = [u, M, l, g, α, φ], h) → x at h·(TORQUE_SUBPOINTS..., 1): one Taylor piece.
+def taylor_piece(acceleration: ca.Function, normal: ca.Function | None = None) -> ca.Function:
+    """(s, q = [u, M, l, g, α, φ], h) → s after one Taylor piece of length h.
 
     The k-th time derivative of the state is the k-th Lie derivative of the field f, by AD:
-    x⁽ᵏ⁺¹⁾ = (∂x⁽ᵏ⁾/∂x) f.
+    x⁽ᵏ⁺¹⁾ = (∂x⁽ᵏ⁾/∂x) f. With `normal`, s = TORQUE_STATE: the running extremes are updated at
+    h·TORQUE_SUBPOINTS and at h, so that a chain of pieces carries them in a fixed-size state.
+    Without, s = (θ, θ̇) alone: the lean piece of Newton's residual, which needs only x(T_set).
     """
-    x, q, h = ca.SX.sym("x", 2), ca.SX.sym("q", 1 + len(PARAMETER_NAMES)), ca.SX.sym("h")
+    size = 2 if normal is None else len(TORQUE_STATE)
+    s, q, h = ca.SX.sym("s", size), ca.SX.sym("q", 1 + len(PARAMETER_NAMES)), ca.SX.sym("h")
+    x = s[:2]
     field = ca.vertcat(x[1], acceleration(x[0], x[1], *ca.vertsplit(q)))
     derivatives = [x]
     for _ in range(TAYLOR_ORDER):
         derivatives.append(ca.jtimes(derivatives[-1], x, field))
 
-    def at(s: ca.SX) -> ca.SX:  # Horner in s = time from the piece's start
+    def at(t: ca.SX) -> ca.SX:  # Horner in t = time from the piece's start
         value = derivatives[-1]
         for k in range(TAYLOR_ORDER - 1, -1, -1):
-            value = derivatives[k] + (s / (k + 1)) * value
+            value = derivatives[k] + (t / (k + 1)) * value
         return value
 
-    points = [at(fraction * h) for fraction in TORQUE_SUBPOINTS] + [at(h)]
-    return ca.Function("taylor_piece", [x, q, h], [ca.horzcat(*points)], {"cse": True})
+    if normal is None:
+        return ca.Function("taylor_piece_lean", [s, q, h], [at(h)], ["s", "q", "h"], ["s_end"], {"cse": True})
+    min_thd, max_theta, min_normal = s[2], s[3], s[4]
+    for fraction in (*TORQUE_SUBPOINTS, 1.0):
+        point = at(fraction * h)
+        min_thd = ca.fmin(min_thd, point[1])
+        max_theta = ca.fmax(max_theta, point[0])
+        min_normal = ca.fmin(min_normal, normal(point[0], point[1], *ca.vertsplit(q)))
+    return ca.Function("taylor_piece", [s, q, h], [ca.vertcat(point, min_thd, max_theta, min_normal)],
+                       ["s", "q", "h"], ["s_end"], {"cse": True})
+
+
+def torque_chains(piece: ca.Function) -> list[ca.Function]:
+    """The chains of PIECE_COUNTS[k] pieces: (s, q, h) → s after them, each of length h.
+
+    The chain of 2n pieces is a Function that calls the chain of n twice, so the generated C holds
+    one body per power of two, log2(PIECE_COUNTS[-1]) + 1 in all, each calling the one before:
+    the code grows with the logarithm of the piece count, not with it (an unrolled graph, or
+    CasADi's fold/mapaccum, which emits one call per piece, grows linearly). CasADi AD keeps
+    that structure: the derivative of a chain calls the derivatives of its halves.
+    """
+    chains = [piece]
+    s, q, h = (ca.MX.sym(n, piece.size1_in(k)) for k, n in enumerate(("s", "q", "h")))
+    while len(chains) < len(PIECE_COUNTS):
+        half = chains[-1]
+        chains.append(ca.Function(f"{piece.name()}_chain_{2 ** len(chains)}", [s, q, h],
+                                  [half(half(s, q, h), q, h)], ["s", "q", "h"], ["s_end"]))
+    return chains
 
 
 def _check_energy_form(energy: ca.Function) -> None:
@@ -126,7 +184,7 @@ def _check_energy_form(energy: ca.Function) -> None:
             raise RuntimeError("stance_energy is not thd^2/2 + V(theta): the fast route's passive phase needs that form")
 
 
-def passive_duration(energy: ca.Function) -> ca.Function:
+def passive_duration(energy: ca.Function, nodes_per_side: int = QUADRATURE_NODES) -> ca.Function:
     """(θ_a, θ_b, E, ω, p) → τ = ∫ dθ / sqrt(2 (E - V(θ))) over [θ_a, θ_b], V(θ) = E(θ, 0).
 
     1/θ̇ peaks where V is largest: at the potential's top θ_c (Newton on dV/dθ = 0 by AD, from
@@ -149,7 +207,7 @@ def passive_duration(energy: ca.Function) -> ca.Function:
     # A floor on κ (a hundredth of ω², the linear model's curvature) where V has no top inside.
     kappa = ca.fmax(-d2v_top, 1e-2 * om ** 2)
     width = ca.sqrt(2 * (e - v_top) / kappa)
-    nodes, weights = np.polynomial.legendre.leggauss(QUADRATURE_NODES)
+    nodes, weights = np.polynomial.legendre.leggauss(nodes_per_side)
     tau = 0
     for sign, length in ((1, b - centre), (-1, centre - a)):
         s_max = ca.asinh(length / width)
@@ -160,15 +218,30 @@ def passive_duration(energy: ca.Function) -> ca.Function:
     return ca.Function("passive_duration", [a, b, e, om, p], [tau], {"cse": True})
 
 
-def gait_function(model: str, dynamics: dict[str, ca.Function], pieces: int) -> ca.Function:
-    """rimless_hybrid_gait_<model>_<pieces>(v_guess, u0, t_set, p) → gait (GAIT_FIELDS), the torque
-    phase in `pieces` Taylor pieces."""
+def gait_function(model: str, dynamics: dict[str, ca.Function]) -> ca.Function:
+    """rimless_hybrid_gait_<model>(v_guess, u0, t_set, p) → gait (GAIT_FIELDS).
+
+    The torque phase takes the fewest of PIECE_COUNTS pieces that keep ω h ≤ MAX_PIECE_ANGLE. A
+    Switch (Function.conditional) picks the variant: expanded for EXPANDED_COUNTS, the chains else.
+    """
+    variants = [_gait_variant(model, dynamics, n) for n in EXPANDED_COUNTS] + [_gait_variant(model, dynamics, None)]
+    route = ca.Function.conditional(f"gait_{model}_variants", variants, variants[-1])
+    p, u0, t_set, v_guess = ca.MX.sym("p", len(PARAMETER_NAMES)), ca.MX.sym("u0"), ca.MX.sym("t_set"), ca.MX.sym("v_guess")
+    torque_angle = omega_function(dynamics)(p) * t_set
+    index = sum(torque_angle > n * MAX_PIECE_ANGLE for n in EXPANDED_COUNTS)
+    return ca.Function(f"rimless_hybrid_gait_{model}", [v_guess, u0, t_set, p], [route(index, v_guess, u0, t_set, p)],
+                       ["v_guess", "u0", "t_set", "p"], ["gait"])
+
+
+def _gait_variant(model: str, dynamics: dict[str, ca.Function], fixed: int | None) -> ca.Function:
+    """The route with the torque phase in `fixed` pieces, expanded to SX, or (None) in the fewest
+    of PIECE_COUNTS pieces that keep ω h ≤ MAX_PIECE_ANGLE, by a Switch over the chains."""
     acceleration = dynamics[f"stance_acceleration_{model}"]
     energy = dynamics[f"stance_energy_{model}"]
     _check_energy_form(energy)
     posture, ratio = dynamics["impact_posture"], dynamics["impact_velocity_ratio"]
     margin, normal = dynamics[f"passive_barrier_margin_{model}"], dynamics["normal_reaction"]
-    piece = taylor_piece(acceleration)
+    full_chains, lean_chains = (torque_chains(taylor_piece(acceleration, n)) for n in (normal, None))
     omega = omega_function(dynamics)
 
     p = ca.MX.sym("p", len(PARAMETER_NAMES))
@@ -177,41 +250,61 @@ def gait_function(model: str, dynamics: dict[str, ca.Function], pieces: int) -> 
     th_plus, th_minus = ca.vertsplit(posture(*params))
     cos_alpha = ratio(*params)
     control = ca.vertcat(u0, t_set, p)
+    q = ca.vertcat(u0, p)
+    torque_angle = omega(p) * t_set
+    # The chain's index and piece count: the fewest pieces with ω h ≤ MAX_PIECE_ANGLE (the last
+    # chain beyond, where rimless_hybrid_check_gait refuses the gait).
+    index, pieces = len(PIECE_COUNTS) - 1, PIECE_COUNTS[-1]
+    for k in range(len(PIECE_COUNTS) - 2, -1, -1):
+        fits = torque_angle <= PIECE_COUNTS[k] * MAX_PIECE_ANGLE
+        index, pieces = ca.if_else(fits, k, index), ca.if_else(fits, PIECE_COUNTS[k], pieces)
+    if fixed is None:
+        flows = [ca.Function.conditional(f"{c[0].name()}_flow", c, c[-1]) for c in (full_chains, lean_chains)]
+
+        def flow(which: int, s: ca.MX, h: ca.MX) -> ca.MX:
+            return flows[which](index, s, q, h)
+    else:
+        pieces = fixed
+        expanded = [c[PIECE_COUNTS.index(fixed)].expand() for c in (full_chains, lean_chains)]
+
+        def flow(which: int, s: ca.MX, h: ca.MX) -> ca.MX:
+            return expanded[which](s, q, h)
 
     def torque_phase(velocity: ca.MX) -> ca.MX:
-        """The sampled torque phase, 2 x (1 + pieces·(sub-points + 1)); its last column is x(T_set)."""
-        columns = [ca.vertcat(th_plus, velocity)]
-        q = ca.vertcat(u0, p)
-        for _ in range(pieces):
-            columns.append(piece(columns[-1][:, -1], q, t_set / pieces))
-        return ca.horzcat(*columns)
+        """TORQUE_STATE at T_set, its extremes over the start and every piece's sample points."""
+        start = ca.vertcat(th_plus, velocity, velocity, th_plus, normal(th_plus, velocity, u0, *params))
+        return flow(0, start, t_set / pieces)
 
-    def potential(theta):
-        return energy(theta, 0, *params)
+    # After the torque: θ̇⁻ from the energy, in SX (the passive phase has no loop to keep).
+    xs, ps = ca.SX.sym("x", 2), ca.SX.sym("p", len(PARAMETER_NAMES))
+    th_minus_s = posture(*ca.vertsplit(ps))[1]
+    pre_impact = ca.Function("pre_impact_velocity", [xs, ps], [ca.sqrt(2 * (
+        energy(xs[0], xs[1], *ca.vertsplit(ps)) - energy(th_minus_s, 0, *ca.vertsplit(ps))))])
 
-    def pre_impact_velocity(x_end: ca.MX) -> ca.MX:
-        return ca.sqrt(2 * (energy(x_end[0], x_end[1], *params) - potential(th_minus)))
+    def torque_end(velocity: ca.MX) -> ca.MX:
+        """(θ, θ̇) at T_set by the lean chain: the same operations as torque_phase's first two rows."""
+        return flow(1, ca.vertcat(th_plus, velocity), t_set / pieces)
 
-    x_v = torque_phase(v)[:, -1]
-    # Expanded to SX: straight-line code with common subexpressions shared, several times faster
-    # in C than the graph of calls.
-    residual = ca.Function("fixed_point_residual", [v, control], [cos_alpha * pre_impact_velocity(x_v) - v]).expand()
+    x_v = torque_end(v)
+    residual = ca.Function("fixed_point_residual", [v, control], [cos_alpha * pre_impact(x_v, p) - v])
+    if fixed is not None:
+        residual = residual.expand()
     v_guess = ca.MX.sym("v_guess")
     v_star = ca.rootfinder("fixed_point", "fast_newton", residual, NEWTON_OPTIONS)(v_guess, control)
 
     # Everything else at the fixed point, as a Function of v so that AD gives dθ̇⁻/dv.
-    samples = torque_phase(v)
-    x_end = samples[:, -1]
-    thd_minus = pre_impact_velocity(x_end)
-    e_end = energy(x_end[0], x_end[1], *params)
+    state = torque_phase(v)
+    x_end = torque_end(v)
+    thd_minus = pre_impact(x_end, p)
     multiplier = ca.jacobian(thd_minus, v)
 
-    tau = passive_duration(energy)(x_end[0], th_minus, e_end, omega(p), p)
-
+    # The passive phase's outputs, from (x_end, p) alone, as one SX Function.
+    e_s = energy(xs[0], xs[1], *ca.vertsplit(ps))
+    nodes = QUADRATURE_NODES if fixed is not None else LONG_QUADRATURE_NODES
+    tau_s = passive_duration(energy, nodes)(xs[0], th_minus_s, e_s, omega(ps), ps)
     # Flight along the passive phase: N(θ) with θ̇² from the energy; its smallest value on
     # [θ_T, θ⁻] is at an end or at an interior minimum, where dN/dθ = 0.
     th, e, lo, hi = ca.SX.sym("theta"), ca.SX.sym("e"), ca.SX.sym("lo"), ca.SX.sym("hi")
-    ps = ca.SX.sym("p", len(PARAMETER_NAMES))
     n_passive = normal(th, ca.sqrt(2 * (e - energy(th, 0, *ca.vertsplit(ps)))), 0, *ca.vertsplit(ps))
     dn = ca.gradient(n_passive, th)
     d2n = ca.gradient(dn, th)
@@ -220,20 +313,33 @@ def gait_function(model: str, dynamics: dict[str, ca.Function], pieces: int) -> 
     step = ca.if_else(d2n > 0, -dn / d2n, 0)
     newton_step = ca.Function("flight_newton_step", [th, e, ps, lo, hi], [ca.fmin(ca.fmax(th + step, lo), hi)])
     # From both ends and the middle, so that an interior minimum near either end is found too.
-    passive_min = ca.fmin(n_fn(x_end[0], e_end, p), n_fn(th_minus, e_end, p))
-    for start in (x_end[0], (x_end[0] + th_minus) / 2, th_minus):
-        candidate = start
+    passive_min = ca.fmin(n_fn(xs[0], e_s, ps), n_fn(th_minus_s, e_s, ps))
+    for begin in (xs[0], (xs[0] + th_minus_s) / 2, th_minus_s):
+        candidate = begin
         for _ in range(FLIGHT_NEWTON_STEPS):
-            candidate = newton_step(candidate, e_end, p, x_end[0], th_minus)
-        passive_min = ca.fmin(passive_min, n_fn(candidate, e_end, p))
-    torque_reactions = [normal(samples[0, k], samples[1, k], u0, *params) for k in range(samples.size2())]
-    min_normal = ca.fmin(ca.mmin(ca.vertcat(*torque_reactions)), passive_min)
+            candidate = newton_step(candidate, e_s, ps, xs[0], th_minus_s)
+        passive_min = ca.fmin(passive_min, n_fn(candidate, e_s, ps))
+    passive = ca.Function("passive_phase", [xs, ps], [ca.vertcat(tau_s, passive_min, margin(xs[0], xs[1], *ca.vertsplit(ps)))],
+                          {"cse": True})
+    tau, min_passive_reaction, energy_margin = ca.vertsplit(passive(x_end, p))
 
+    min_normal = ca.fmin(state[TORQUE_STATE.index("min_normal_reaction")], min_passive_reaction)
     gait = ca.vertcat(v, thd_minus, multiplier, t_set + tau, tau, residual(v, control),
-                      x_end[0], x_end[1], ca.mmin(samples[1, :]), th_minus - ca.mmax(samples[0, :]),
-                      margin(x_end[0], x_end[1], *params), min_normal, omega(p) * t_set, omega(p) * (t_set + tau))
+                      x_end[0], x_end[1], state[TORQUE_STATE.index("min_thd")],
+                      th_minus - state[TORQUE_STATE.index("max_theta")],
+                      energy_margin, min_normal, torque_angle, omega(p) * (t_set + tau))
     if gait.numel() != len(GAIT_FIELDS):
         raise RuntimeError("GAIT_FIELDS does not describe the gait vector")
-    at_v = ca.Function("gait_at", [v, control], [gait], {"cse": True}).expand()
-    return ca.Function(f"rimless_hybrid_gait_{model}_{pieces}", [v_guess, u0, t_set, p], [at_v(v_star, control)],
+    at_v = ca.Function("gait_at", [v, control], [gait], {"cse": True})
+    if fixed is not None:
+        at_v = at_v.expand()
+    return ca.Function(f"gait_{model}_{fixed or 'chained'}", [v_guess, u0, t_set, p], [at_v(v_star, control)],
                        ["v_guess", "u0", "t_set", "p"], ["gait"])
+
+
+def impact_function(dynamics: dict[str, ca.Function]) -> ca.Function:
+    """post_impact(p, thd_minus) [rad/s]: θ̇⁺ = cos α θ̇⁻ (impact_velocity_ratio), for the C route's
+    Newton start from the nonlinear closed form's pre-impact velocity."""
+    p, thd_minus = ca.SX.sym("p", len(PARAMETER_NAMES)), ca.SX.sym("thd_minus")
+    return ca.Function("rimless_hybrid_post_impact", [p, thd_minus],
+                       [dynamics["impact_velocity_ratio"](*ca.vertsplit(p)) * thd_minus], ["p", "thd_minus"], ["thd_plus"])

@@ -144,7 +144,7 @@ def test_long_steps_and_failures_go_to_cvodes():
     """A torque phase beyond the generated route's reach takes CVODES; a failing gait raises the
     same reason on both routes."""
     p = rimless.Params()
-    u, t = -0.3, 0.45
+    u, t = -0.35, 1.756   # omega t_set = 5.5: a gait, found by CVODES
     assert hybrid.check(u, t) == "STEP_TOO_LONG" and p.omega * t > _fixed_point._HYBRID["max_torque_angle"]
     assert hybrid.fixed_point(u, t, model="nonlinear").integrator == "cvodes"
     for integrator in hybrid.INTEGRATORS:
@@ -157,8 +157,8 @@ def test_arrays_broadcast_and_agree_with_scalar_calls():
     """The array form: one batch call, the scalar call's bits where it finds a gait, and where it
     does not, the scalar call's reason, unless the reason is UNDECIDED (then the scalar call asks
     CVODES, which may find a gait)."""
-    u0 = np.array([[1.0], [0.5], [-0.3], [-2.0], [3.8], [-0.3]])
-    t_set = np.array([0.1, 0.05, 0.25, 0.45])
+    u0 = np.array([[1.0], [0.5], [-0.3], [-2.0], [3.8], [-0.35]])
+    t_set = np.array([0.1, 0.05, 0.25, 1.756])   # the last beyond the fast route's omega t_set = 5.12
     for model in hybrid.MODELS:
         fp = hybrid.fixed_point(u0, t_set, model=model)
         q = hybrid.floquet_qbar(u0, t_set, model=model)
@@ -227,7 +227,7 @@ def test_array_calls_from_threads_give_the_serial_bits():
 
 def test_exported_casadi_function_is_the_fast_route_and_differentiates():
     """generated/casadi/hybrid_gait_<model>.casadi, (u0, t_set, p) → gait, for graphs such as an
-    nlpsol: the C route's gait (it always takes the 8-piece flow, the C the fewest pieces), and a
+    nlpsol: the C route's gait (the same chain of Taylor pieces, chosen inside the graph), and a
     derivative through its Newton by CasADi AD that matches a central difference of the C route."""
     p = rimless.Params()
     pv = _flow.param_vector(p)
@@ -243,3 +243,41 @@ def test_exported_casadi_function_is_the_fast_route_and_differentiates():
         h = 1e-5
         central = (hybrid.floquet_qbar(1.0 + h, 0.1, model=model) - hybrid.floquet_qbar(1.0 - h, 0.1, model=model)) / (2 * h)
         assert abs(float(slope(1.0)) - central) < 1e-8
+
+
+def test_long_torque_phases_match_cvodes_and_the_closed_forms():
+    """omega T_set from 1.5 up to 5 (the route's bound 5.12): the fast route's gait against CVODES
+    (nonlinear) and the closed forms (47), T* (linearised), relative to max(1, |multiplier|)."""
+    from verify import hybrid_checks as hc
+    records = hc.check_long_torque_phases()
+    assert len(records) == 8
+    for rec in records:
+        assert rec["passed"], rec
+
+
+def test_long_torque_phase_at_the_bound():
+    """One gait at omega T_set = 5, its multiplier -4.1 (deviations grow like e^5): the fast route
+    decides it and agrees with CVODES; just beyond the bound the route declines."""
+    p = rimless.Params()
+    t = 5.0 / p.omega
+    fast = hybrid.fixed_point(-0.3, t)
+    reference = hybrid.fixed_point(-0.3, t, guess=fast.thd_plus, integrator="cvodes")
+    assert fast.integrator == "generated" and reference.integrator == "cvodes"
+    assert fast.multiplier < -4
+    assert abs(fast.multiplier - reference.multiplier) <= 1e-11 * abs(reference.multiplier)
+    assert abs(fast.thd_plus - reference.thd_plus) <= 1e-11 and abs(fast.period - reference.period) <= 1e-11
+    bound = _fixed_point._HYBRID["max_torque_angle"]
+    assert bound >= 5
+    assert hybrid.check(-0.3, 1.001 * bound / p.omega) == "STEP_TOO_LONG"
+
+
+def test_narrow_window_next_to_the_barrier():
+    """A gait in a narrow window next to the barrier, as the array and the scalar calls see it.
+    Reference: CVODES from the closed form (its multiplier good to a few 1e-9 on this long step,
+    omega (T_set + tau) = 6.9; the fast route's moves by 8e-15 with pieces eight times shorter)."""
+    u, t = -2.5042968, 0.07366003408779061
+    fast = hybrid.fixed_point(u, t)
+    assert fast.integrator == "generated"
+    assert abs(fast.thd_plus - 1.0814561600822283) <= 1e-11
+    assert abs(fast.multiplier - 0.5854565020873779) <= 3e-9
+    assert float(hybrid.floquet_qbar(np.array([u]), np.array([t]))[0]) == fast.multiplier
