@@ -281,3 +281,27 @@ def test_narrow_window_next_to_the_barrier():
     assert abs(fast.thd_plus - 1.0814561600822283) <= 1e-11
     assert abs(fast.multiplier - 0.5854565020873779) <= 3e-9
     assert float(hybrid.floquet_qbar(np.array([u]), np.array([t]))[0]) == fast.multiplier
+
+
+def test_both_routes_accept_a_gait_by_the_one_check():
+    """The CVODES route's gait passes through rimless_hybrid_accept_gait, the generated route's
+    conditions without its resolution bounds: the same verdict, named the same, from both routes;
+    and the generated route's check is that one plus its bounds."""
+    import ctypes
+    from rimless import _library
+    from rimless.hybrid import _fixed_point
+    p = rimless.Params(alpha=math.pi / 3, phi=0.3)                 # a gait that lifts off (FLIGHT)
+    for integrator in hybrid.INTEGRATORS:
+        with pytest.raises(rimless.GaitError) as err:
+            hybrid.fixed_point(0.0, 0.0, p, "nonlinear", integrator=integrator)
+        assert err.value.reason == "FLIGHT"
+    gait = _fixed_point._cvodes_gait(*(lambda fp: (fp.thd_plus, fp.period - 0.1))(
+        hybrid.fixed_point(1.0, 0.1, integrator="cvodes")), 1.0, 0.1, rimless.Params(), "nonlinear")
+    buf = (ctypes.c_double * len(gait))(*gait)
+    lib = _library.load()
+    assert lib.rimless_hybrid_accept_gait(0, buf) == 0 and lib.rimless_hybrid_check_gait(0, buf) == 0
+    buf[hybrid.GAIT_FIELDS.index("torque_angle")] = 1e3             # beyond the generated route's resolution
+    assert lib.rimless_hybrid_accept_gait(0, buf) == 0
+    assert analytic._STATUS_NAMES[lib.rimless_hybrid_check_gait(0, buf)] == "STEP_TOO_LONG"
+    buf[hybrid.GAIT_FIELDS.index("energy_margin")] = -1e-3
+    assert analytic._STATUS_NAMES[lib.rimless_hybrid_accept_gait(0, buf)] == "BARRIER_AFTER_TORQUE"

@@ -22,13 +22,11 @@ RIMLESS_INTERNAL void rimless_internal_first_touch(void *buffer, size_t bytes, s
    few hundred gaits (starting one costs tens of microseconds). */
 #define RIMLESS_HYBRID_MIN_POINTS_PER_THREAD 256
 
-int rimless_hybrid_check_gait(int model, const double *gait) {
+int rimless_hybrid_accept_gait(int model, const double *gait) {
   int k;
   double scale;
   if (gait == NULL) return RIMLESS_ERR_NULL_POINTER;
   if (model < 0 || model > 1) return RIMLESS_ERR_UNKNOWN_MODEL;
-  /* The torque phase first: beyond its bound the flow is not resolved, and nothing after it holds. */
-  if (!(gait[RIMLESS_GAIT_TORQUE_ANGLE] <= RIMLESS_HYBRID_MAX_TORQUE_ANGLE)) return RIMLESS_ERR_STEP_TOO_LONG;
   scale = gait[RIMLESS_GAIT_THD_PLUS] > 1.0 ? gait[RIMLESS_GAIT_THD_PLUS] : 1.0;
   if (!(fabs(gait[RIMLESS_GAIT_RESIDUAL]) <= RIMLESS_HYBRID_RESIDUAL_TOLERANCE * scale)) {
     return RIMLESS_ERR_NO_FIXED_POINT;
@@ -42,6 +40,17 @@ int rimless_hybrid_check_gait(int model, const double *gait) {
   }
   /* The linearised model has no contact force of its own: its flight check is not meaningful. */
   if (model == RIMLESS_MODEL_NONLINEAR && gait[RIMLESS_GAIT_MIN_NORMAL_REACTION] < 0) return RIMLESS_ERR_FLIGHT;
+  return RIMLESS_OK;
+}
+
+int rimless_hybrid_check_gait(int model, const double *gait) {
+  int status;
+  if (gait == NULL) return RIMLESS_ERR_NULL_POINTER;
+  if (model < 0 || model > 1) return RIMLESS_ERR_UNKNOWN_MODEL;
+  /* The torque phase first: beyond its bound the flow is not resolved, and nothing after it holds. */
+  if (!(gait[RIMLESS_GAIT_TORQUE_ANGLE] <= RIMLESS_HYBRID_MAX_TORQUE_ANGLE)) return RIMLESS_ERR_STEP_TOO_LONG;
+  status = rimless_hybrid_accept_gait(model, gait);
+  if (status != RIMLESS_OK) return status;
   if (gait[RIMLESS_GAIT_STEP_ANGLE] > RIMLESS_HYBRID_MAX_STEP_ANGLE) return RIMLESS_ERR_STEP_TOO_LONG;
   return RIMLESS_OK;
 }

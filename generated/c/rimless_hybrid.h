@@ -89,13 +89,17 @@ int rimless_hybrid_gait_guess(const rimless_params *p, rimless_model model, doub
 int rimless_hybrid_gait_batch(const rimless_params *p, rimless_model model, const double *u0, const double *t_set,
                               size_t n, double *gait, int *status);
 
-/* The acceptance checks of a gait vector, in order: omega t_set at most
-   RIMLESS_HYBRID_MAX_TORQUE_ANGLE (STEP_TOO_LONG); converged residual (NO_FIXED_POINT);
+/* The conditions a gait vector must meet to be a gait of the walker, whichever route computed it
+   (rimless.hybrid's CVODES route calls this too), in order: converged residual (NO_FIXED_POINT);
    thd_plus > 0 (FORWARD_VELOCITY); min_thd_torque_phase > 0 (NO_REVERSAL_TORQUE_PHASE);
    settling_margin > 0 (SETTLING_TIME); energy_margin > 0 (BARRIER_AFTER_TORQUE); finite entries
-   (NONFINITE_RESULT); for the nonlinear model, min_normal_reaction >= 0 (FLIGHT); step_angle at
-   most RIMLESS_HYBRID_MAX_STEP_ANGLE (STEP_TOO_LONG). Returns 0 when all pass,
-   RIMLESS_ERR_UNKNOWN_MODEL or RIMLESS_ERR_NULL_POINTER for bad arguments. */
+   (NONFINITE_RESULT); for the nonlinear model, min_normal_reaction >= 0 (FLIGHT). Returns 0 when
+   all pass, RIMLESS_ERR_UNKNOWN_MODEL or RIMLESS_ERR_NULL_POINTER for bad arguments. */
+int rimless_hybrid_accept_gait(int model, const double *gait);
+
+/* The generated route's checks: its resolution first, omega t_set at most
+   RIMLESS_HYBRID_MAX_TORQUE_ANGLE (STEP_TOO_LONG); then rimless_hybrid_accept_gait; then
+   step_angle at most RIMLESS_HYBRID_MAX_STEP_ANGLE (STEP_TOO_LONG). */
 int rimless_hybrid_check_gait(int model, const double *gait);
 
 #ifdef __cplusplus

@@ -4,6 +4,7 @@ from __future__ import annotations
 import ctypes
 import dataclasses
 import functools
+import math
 from typing import Any
 
 import numpy as np
@@ -14,8 +15,17 @@ from rimless._binding import cparams
 from rimless._inputs import real, real_array
 from rimless._limits import MAX_TORQUE_ANGLE
 from rimless.errors import GaitError
-from rimless.hybrid._flow import casadi_errors, check_model, impact, machinery, param_vector
-from rimless.hybrid._step import checked_impact_guess, fail, gait_failure, step, validate_inputs
+from rimless.hybrid._flow import IMPACT_RESIDUAL, casadi_errors, check_model, impact, machinery, param_vector
+from rimless.hybrid._step import (
+    checked_impact_guess,
+    fail,
+    gait_failure,
+    min_contact_reaction,
+    passive_states,
+    step,
+    torque_end,
+    validate_inputs,
+)
 from rimless.params import Params, resolve_params
 
 
@@ -369,11 +379,51 @@ def _fixed_point_cvodes(u0: float, t_set: float, params: Params, model: str, v0:
         except RuntimeError as exc:
             raise fail("NO_FIXED_POINT", f"Newton on the step map failed: {str(exc).splitlines()[0]}",
                         u0, t_set, params, model) from None
-    s = step(sol[0], u0, t_set, params, model, multiplier=True)
-    if abs(s.thd_plus - sol[0]) > FIXED_POINT_CHECK * max(1.0, sol[0]):
-        raise fail("NO_FIXED_POINT", f"Newton converged to a point that is not a fixed point "
-                    f"(residual {s.thd_plus - sol[0]:.3g})", u0, t_set, params, model)
-    return FixedPoint(s.thd_minus, float(sol[0]), s.period, s.multiplier)
+    gait = _cvodes_gait(float(sol[0]), float(sol[1]), u0, t_set, params, model)
+    status = _accept_api()(_MODEL_INDEX[model], (ctypes.c_double * len(gait))(*gait))
+    if status:
+        fields = dict(zip(GAIT_FIELDS, gait))
+        raise fail(_STATUS_NAMES.get(status, "UNKNOWN"),
+                   f"{_STATUS_MESSAGES.get(status, 'unknown status')} (CVODES route, at the gait "
+                   f"thd_plus={fields['thd_plus']:.6g} rad/s: residual {fields['residual']:.3g} rad/s, least contact "
+                   f"reaction {fields['min_normal_reaction']:.3g} N, energy margin {fields['energy_margin']:.3g} "
+                   f"rad^2/s^2, settling margin {fields['settling_margin']:.3g} rad)", u0, t_set, params, model)
+    return FixedPoint(gait[_THD_MINUS], gait[_THD_PLUS], gait[_PERIOD], gait[_MULTIPLIER])
+
+
+@functools.cache
+def _accept_api() -> Any:
+    """rimless_hybrid_accept_gait (ctypes): the one acceptance check of a gait, both routes'."""
+    fn = _library.load().rimless_hybrid_accept_gait
+    fn.argtypes = [ctypes.c_int, _DOUBLE_P]
+    fn.restype = ctypes.c_int
+    return fn
+
+
+@casadi_errors
+def _cvodes_gait(v: float, tau: float, u0: float, t_set: float, params: Params, model: str) -> list[float]:
+    """The gait vector (GAIT_FIELDS) of the CVODES route's fixed point (θ̇⁺, τ) = (v, tau), for
+    rimless_hybrid_accept_gait: re-integrated by `step`'s flow (its own impact-time Newton from
+    tau), the torque phase at its samples, the passive phase along θ. What cannot be computed (the
+    passive phase of a walker that does not pass the barrier) is NaN: the check fails earlier."""
+    m = machinery(model)
+    p = param_vector(params)
+    th_plus, th_minus, ratio = impact(params)
+    omega = float(m.omega(p))
+    states = np.hstack([np.array([[th_plus], [v]]), torque_end(v, u0, t_set, params, model)])
+    x_T = states[:, -1]
+    record = dict.fromkeys(GAIT_FIELDS, math.nan)
+    record.update(thd_plus=v, tau=tau, theta_torque_end=x_T[0], thd_torque_end=x_T[1],
+                  min_thd_torque_phase=float(states[1].min()), settling_margin=th_minus - float(states[0].max()),
+                  energy_margin=float(m.margin(x_T[0], x_T[1], *p)), torque_angle=omega * t_set)
+    thd_minus, period, multiplier, miss = (float(x) for x in m.step_sensitivity(v, tau, u0, t_set, p))
+    if abs(miss) <= IMPACT_RESIDUAL:
+        record.update(thd_minus=thd_minus, period=period, multiplier=multiplier, residual=ratio * thd_minus - v,
+                      step_angle=omega * period)
+    if record["min_thd_torque_phase"] > 0 and record["energy_margin"] > 0 and record["settling_margin"] > 0:
+        passive = passive_states(x_T, params, model)
+        record["min_normal_reaction"] = min_contact_reaction(states, passive, u0, params)
+    return [record[name] for name in GAIT_FIELDS]
 
 
 def floquet_qbar(u0: ArrayLike, t_set: ArrayLike, params: Params | None = None, model: str = "nonlinear",

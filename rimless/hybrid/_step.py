@@ -106,17 +106,44 @@ def _check_torque_end(states: np.ndarray, u0: float, t_set: float, params: Param
 def checked_impact_guess(thd_plus: float, u0: float, t_set: float, params: Params, model: str) -> float:
     """Integrate the torque phase, check every failure mode, and return the passive duration τ
     from the by-angle integration, to start the impact-time Newton iteration."""
-    m = machinery(model)
-    p = param_vector(params)
-    th_plus, th_minus, _ = impact(params)
+    th_plus = impact(params)[0]
     states = torque_end(thd_plus, u0, t_set, params, model)
     _check_torque_end(states, u0, t_set, params, model)
     x_T = states[:, -1]
-    along = np.array(m.by_angle(x0=[0.0, x_T[1]], p=[x_T[0], *p])["xf"])
-    theta_samples = x_T[0] + np.linspace(0, 1, PASSIVE_SAMPLES + 1)[1:] * (th_minus - x_T[0])
-    passive = np.vstack([theta_samples, along[1]])
-    _check_flight(np.hstack([np.array([[th_plus], [thd_plus]]), states]), passive, u0, t_set, params, model)
+    along = _by_angle(x_T, params, model)
+    _check_flight(np.hstack([np.array([[th_plus], [thd_plus]]), states]), along[1:], u0, t_set, params, model)
     return float(along[0, -1])
+
+
+@casadi_errors
+def _by_angle(x_T: np.ndarray, params: Params, model: str) -> np.ndarray:
+    """The passive phase from x(T_set) integrated with θ as the variable (CVODES; needs θ̇ > 0,
+    which the energy margin guarantees): rows (τ so far [s], θ [rad], θ̇ [rad/s]) at PASSIVE_SAMPLES
+    angles up to θ⁻."""
+    along = np.array(machinery(model).by_angle(x0=[0.0, x_T[1]], p=[x_T[0], *param_vector(params)])["xf"])
+    theta = x_T[0] + np.linspace(0, 1, PASSIVE_SAMPLES + 1)[1:] * (impact(params)[1] - x_T[0])
+    return np.vstack([along[0], theta, along[1]])
+
+
+def passive_states(x_T: np.ndarray, params: Params, model: str) -> np.ndarray:
+    """States (θ, θ̇) at the passive phase's angle samples, by CVODES along θ."""
+    return _by_angle(x_T, params, model)[1:]
+
+
+@casadi_errors
+def min_contact_reaction(torque_states: np.ndarray, passive: np.ndarray, u0: float, params: Params) -> float:
+    """The smallest slope-normal contact reaction [N] over the stance's sampled states (the
+    derivation's normal_reaction: of each contact where the spacing d is given)."""
+    return float(np.min(_contact_reactions(torque_states, passive, u0, params)[2]))
+
+
+def _contact_reactions(torque_states, passive, u0, params) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    p = param_vector(params)
+    normal = load_mapped("normal_reaction", torque_states.shape[1] + passive.shape[1])
+    th = np.hstack([torque_states[0], passive[0]])
+    thd = np.hstack([torque_states[1], passive[1]])
+    u = np.hstack([np.full(torque_states.shape[1], u0), np.zeros(passive.shape[1])])
+    return th, thd, np.array(normal(th, thd, u, *p)).ravel()
 
 
 def _check_flight(torque_states, passive_states, u0, t_set, params, model) -> None:
@@ -125,12 +152,7 @@ def _check_flight(torque_states, passive_states, u0, t_set, params, model) -> No
     nonlinear model only: the linearised model (14) describes the motion near θ = 0, not the contact."""
     if model != "nonlinear":
         return
-    p = param_vector(params)
-    normal = load_mapped("normal_reaction", torque_states.shape[1] + passive_states.shape[1])
-    th = np.hstack([torque_states[0], passive_states[0]])
-    thd = np.hstack([torque_states[1], passive_states[1]])
-    u = np.hstack([np.full(torque_states.shape[1], u0), np.zeros(passive_states.shape[1])])
-    n = np.array(normal(th, thd, u, *p)).ravel()
+    th, thd, n = _contact_reactions(torque_states, passive_states, u0, params)
     if np.min(n) < 0:
         k = int(np.argmin(n))
         raise fail("FLIGHT", f"the stance leg would leave the ground: contact reaction {n[k]:.3g} N at "
@@ -300,13 +322,9 @@ def _passive_by_energy(x_T: np.ndarray, params: Params, model: str) -> np.ndarra
 
 @casadi_errors
 def min_normal_reaction(v: float, u0: float, t_set: float, params: Params, model: str) -> float:
-    """The smallest slope-normal reaction over the step's samples (those `step` checks) [N]."""
+    """The smallest slope-normal reaction over the step's samples (those `step_map` checks) [N]."""
     states = np.hstack([np.array([[impact(params)[0]], [v]]), torque_end(v, u0, t_set, params, model)])
-    passive = _passive_by_energy(states[:, -1], params, model)
-    th, thd = np.hstack([states[0], passive[0]]), np.hstack([states[1], passive[1]])
-    u = np.hstack([np.full(states.shape[1], u0), np.zeros(passive.shape[1])])
-    normal = load_mapped("normal_reaction", th.size)
-    return float(np.min(np.array(normal(th, thd, u, *param_vector(params)))))
+    return min_contact_reaction(states, _passive_by_energy(states[:, -1], params, model), u0, params)
 
 
 @casadi_errors
