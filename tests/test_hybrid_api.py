@@ -305,3 +305,14 @@ def test_both_routes_accept_a_gait_by_the_one_check():
     assert analytic._STATUS_NAMES[lib.rimless_hybrid_check_gait(0, buf)] == "STEP_TOO_LONG"
     buf[hybrid.GAIT_FIELDS.index("energy_margin")] = -1e-3
     assert analytic._STATUS_NAMES[lib.rimless_hybrid_accept_gait(0, buf)] == "BARRIER_AFTER_TORQUE"
+
+
+def test_a_failed_integration_is_an_error_and_prints_nothing(capfd):
+    """CVODES fails on a torque of -1e308 N·m: a GaitError, and CasADi prints no nested call's
+    inputs (the flows are called directly, the nested rootfinder reports instead of raising)."""
+    with pytest.raises(rimless.GaitError):
+        hybrid.floquet_qbar(-1e308, 0.1)
+    with pytest.raises(rimless.GaitError):
+        hybrid.step(1.5, 1.0, 1000.0)
+    captured = capfd.readouterr()
+    assert "Input 0" not in captured.err + captured.out

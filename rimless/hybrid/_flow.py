@@ -111,8 +111,11 @@ def check_model(model: str) -> None:
 class Machinery:
     """The CasADi Functions of one stance model, each with named inputs and outputs."""
 
-    flow_grid: ca.Function         # (x0, p=[duration, u, params]) → states at TORQUE_SAMPLES times
-    flow_dense: ca.Function        # the same at DENSE_SAMPLES times (plots)
+    # CVODES over [0, 1] in the scaled state (θ, θ̇/ω), p = [duration, u, params], at TORQUE_SAMPLES
+    # and DENSE_SAMPLES times: called directly from Python (`scaled_states`), not through a
+    # wrapping Function, so that a failed integration raises without CasADi printing its inputs.
+    flow_grid: ca.Function
+    flow_dense: ca.Function
     by_angle: ca.Function          # passive flow with θ as the variable: (ωt, θ̇) at PASSIVE_SAMPLES angles
     step: ca.Function              # (thd_plus, tau_guess, u0, t_set, p) → (thd_minus, period)
     step_sensitivity: ca.Function  # the same and dθ̇⁻/dθ̇⁺
@@ -157,8 +160,10 @@ def _build_machinery(model: str) -> Machinery:
         return ca.Function(name, [x0, q], [ca.vertcat(zf[0, :], om * zf[1, :])], ["x0", "p"], ["xf"])
 
     flow = physical("stance_flow", 1.0)
-    flow_grid = physical("stance_flow_grid", np.linspace(0, 1, TORQUE_SAMPLES + 1)[1:].tolist())
-    flow_dense = physical("stance_flow_dense", np.linspace(0, 1, DENSE_SAMPLES + 1)[1:].tolist())
+    flow_grid = ca.integrator("stance_flow_grid", "cvodes", dae, 0,
+                              np.linspace(0, 1, TORQUE_SAMPLES + 1)[1:].tolist(), INTEGRATOR_OPTIONS)
+    flow_dense = ca.integrator("stance_flow_dense", "cvodes", dae, 0,
+                               np.linspace(0, 1, DENSE_SAMPLES + 1)[1:].tolist(), INTEGRATOR_OPTIONS)
 
     # θ as independent variable (passive): states (ω t, θ̇/ω), θ = θ_a + s (θ⁻ - θ_a).
     theta_a = ca.SX.sym("theta_a")
@@ -236,6 +241,16 @@ def _build_machinery(model: str) -> Machinery:
                      step_sensitivity=step_sensitivity, fixed_point_scaled=fixed_point_scaled, omega=omega_fn,
                      deadbeat_newton=deadbeat_newton, margin=load(f"passive_barrier_margin_{model}"),
                      normal=load("normal_reaction"))
+
+
+def scaled_states(m: Machinery, integrator: ca.Function, x0: list[float], duration: float, u: float,
+                  params: Params) -> np.ndarray:
+    """States (θ, θ̇) [rad, rad/s] of m.flow_grid or m.flow_dense from x0 over `duration` [s]
+    with the torque u [N m]: the scaling to (θ, θ̇/ω) and back done here, in the walker's units."""
+    p = param_vector(params)
+    om = float(m.omega(p))
+    zf = np.array(integrator(x0=[float(x0[0]), float(x0[1]) / om], p=[duration, u, *p])["xf"])
+    return np.vstack([zf[0], om * zf[1]])
 
 
 @casadi_errors

@@ -27,6 +27,7 @@ from rimless.hybrid._flow import (
     load_mapped,
     machinery,
     param_vector,
+    scaled_states,
 )
 from rimless.params import Params, resolve_params
 
@@ -285,10 +286,9 @@ def simulate(thd0_plus: float, u0: float, t_set: float, steps: int, params: Para
 def _dense(thd_plus, u0, t_set, period, params, model):
     """States on a fine time grid through one step (for plots)."""
     m = machinery(model)
-    p = param_vector(params)
     th_plus = impact(params)[0]
-    a = np.array(m.flow_dense(x0=[th_plus, thd_plus], p=[t_set, u0, *p])["xf"])
-    b = np.array(m.flow_dense(x0=a[:, -1], p=[period - t_set, 0.0, *p])["xf"])
+    a = scaled_states(m, m.flow_dense, [th_plus, thd_plus], t_set, u0, params)
+    b = scaled_states(m, m.flow_dense, list(a[:, -1]), period - t_set, 0.0, params)
     grid = np.linspace(0, 1, DENSE_SAMPLES + 1)[1:]
     t = np.concatenate([[0.0], grid * t_set, t_set + grid * (period - t_set)])
     theta = np.concatenate([[th_plus], a[0], b[0]])
@@ -305,7 +305,7 @@ def torque_end(v: float, u0: float, t_set: float, params: Params, model: str) ->
                    f"constants, beyond the {MAX_TORQUE_ANGLE:g} the integrator resolves", u0, t_set, params, model)
     m = machinery(model)
     th_plus = impact(params)[0]
-    return np.array(m.flow_grid(x0=[th_plus, v], p=[t_set, u0, *param_vector(params)])["xf"])
+    return scaled_states(m, m.flow_grid, [th_plus, v], t_set, u0, params)
 
 
 @casadi_errors
