@@ -21,6 +21,9 @@ class _CParams(ctypes.Structure):
 
 _STATUS_NAMES = {0: "OK", **{s["code"]: s["name"] for s in _library.manifest()["statuses"]}}
 _STATUS_MESSAGES = {0: "ok", **{s["code"]: s["message"] for s in _library.manifest()["statuses"]}}
+# The walker models, in the order of rimless_model in rimless_hybrid.h (codegen/spec.py
+# HYBRID_MODELS): the one list rimless.hybrid, .atlas, .design and the CLI accept.
+MODELS: tuple[str, ...] = tuple(_library.manifest()["hybrid"]["models"])
 _SPECS = {f["name"]: f for f in _library.manifest()["functions"]}
 
 
@@ -58,10 +61,25 @@ def cparams(params: object) -> Any:
     # racing here build equal structs; either one is kept).
     cached = params.__dict__.get("_cparams")
     if cached is None:
-        struct = _CParams(*(getattr(params, n) for n in _library.manifest()["parameters"]))
+        struct = _CParams(*param_vector(params))
         cached = (struct, ctypes.pointer(struct))
         object.__setattr__(params, "_cparams", cached)
     return cached[1]
+
+
+def param_vector(params: object) -> list[float]:
+    """The parameters of a rimless.Params in the order of rimless_params and of every generated
+    Function's inputs (the derivation's parameter table)."""
+    return [getattr(params, name) for name in _library.manifest()["parameters"]]
+
+
+def check_model(model: object) -> str:
+    """`model` if it names one of MODELS: TypeError for a non-string, ValueError for another name."""
+    if not isinstance(model, str):
+        raise TypeError(f"model must be a string, got {type(model).__name__}")
+    if model not in MODELS:
+        raise ValueError(f"model must be one of {MODELS}, got {model!r}")
+    return model
 
 
 def describe(params: object) -> str:

@@ -28,13 +28,15 @@ from typing import Any
 import numpy as np
 
 from rimless import analytic
-from rimless._binding import _STATUS_NAMES, bound
+from rimless._binding import _STATUS_NAMES, bound, check_model
+from rimless._binding import MODELS as _MODELS
 from rimless._binding import cparams as _cparams
 from rimless._inputs import count, real_array
 from rimless.errors import GaitError
 from rimless.params import Params, resolve_params
 
-MODELS = ("nonlinear", "linear")
+# The walker models this module accepts: the package's one list.
+MODELS = _MODELS
 # The status codes by reason name: the manifest's table, which rimless.analytic reads too.
 _CODES = {name: code for code, name in _STATUS_NAMES.items()}
 # |Q̄| at which a deadbeat torque counts as found: the multiplier's own accuracy is about 1e-11
@@ -121,12 +123,6 @@ def _axis(name: str, values: Any) -> np.ndarray:
     if not np.all(np.isfinite(axis)):
         raise GaitError("NONFINITE_INPUT", f"{name} must be finite, got {axis[~np.isfinite(axis)][0]}")
     return axis
-
-
-def _check_model(model: Any) -> str:
-    if model not in MODELS:
-        raise ValueError(f"model must be one of {MODELS}, got {model!r}")
-    return str(model)
 
 
 def _progress(rows: Iterable, total: int, desc: str, enabled: bool) -> Iterable:
@@ -225,7 +221,7 @@ def multiplier_map(u0: Any, t_set: Any, params: Params | None = None, model: str
     GaitError
         NONFINITE_INPUT for a NaN or infinite axis value.
     """
-    model = _check_model(model)
+    model = check_model(model)
     params = resolve_params(params)
     x, y = _axis("u0", u0), _axis("t_set", t_set)
     torque, time = _units(params, dimensionless)
@@ -344,7 +340,7 @@ def deadbeat_map(phi: Any, t_set: Any, params: Params | None = None, model: str 
     GaitError
         For a NaN or infinite axis value, or a slope outside Eq. (12) (its reason).
     """
-    model = _check_model(model)
+    model = check_model(model)
     params = resolve_params(params)
     max_iter = count("max_iter", max_iter, 1, 1000)
     x, y = _axis("phi", phi), _axis("t_set", t_set)

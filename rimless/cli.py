@@ -30,6 +30,7 @@ from typing import Any, NoReturn, TextIO
 import numpy as np
 
 from rimless import analytic
+from rimless._binding import MODELS
 from rimless._inputs import count
 from rimless._version import __version__
 from rimless.errors import GaitError
@@ -39,7 +40,6 @@ UNITS = ("units (SI): u0 [N·m], t_set [s], " + ", ".join(f"{p['name']} [{p['uni
 velocities [rad/s], periods [s]; Q̄ and the multipliers are dimensionless.
 A value may be a number or a sweep START:STOP:NUM (NUM points, as numpy.linspace);
 negative values and sweeps are fine as they are: rimless qbar -1:2:31 0.1.""")
-MODELS = ("nonlinear", "linear")
 # Sweeps of the simulator of at least this many points show a progress bar (with tqdm
 # installed and stderr a terminal).
 PROGRESS_MIN_POINTS = 50

@@ -27,11 +27,15 @@ import casadi as ca
 import numpy as np
 
 from rimless import _library, analytic
+from rimless._binding import MODELS as _MODELS
+from rimless._binding import check_model, param_vector
 from rimless._inputs import real
 from rimless.errors import GaitError
+from rimless.hybrid._flow import load
 from rimless.params import PARAMETER_NAMES, Params, resolve_params
 
-MODELS = ("linear", "nonlinear")
+# The walker models this module accepts: the package's one list.
+MODELS = _MODELS
 GOALS = ("deadbeat", "min_qbar", "qbar", "speed")
 
 
@@ -167,11 +171,6 @@ class Design:
 
 
 @functools.cache
-def _load(name: str) -> ca.Function:
-    return ca.Function.load(str(_library.casadi_dir() / f"{name}.casadi"))
-
-
-@functools.cache
 def margin_table(model: str) -> tuple[dict[str, Any], ...]:
     """The margins of a model's closed form, in output order: name, reason (status name), code.
 
@@ -184,7 +183,7 @@ def margin_table(model: str) -> tuple[dict[str, Any], ...]:
     tuple of dict
         One record per margin [1]: "name", "reason", "code" (C status code), "relation".
     """
-    _check_model(model)
+    check_model(model)
     manifest = json.loads((_library.casadi_dir() / "MANIFEST.json").read_text(encoding="utf-8"))
     return tuple(manifest["margins"][GRAPHS[model].margins]["conditions"])
 
@@ -209,24 +208,12 @@ def margins(u0: float, t_set: float, params: Params | None = None, model: str = 
         Condition name → margin [1] (dimensionless; >= 0 where the condition holds, NaN where
         an earlier condition already fails).
     """
-    _check_model(model)
+    check_model(model)
     params = resolve_params(params)
     u0, t_set = real("u0", u0), real("t_set", t_set)
     with _LOCK:
-        values = _load(GRAPHS[model].margins)(*_param_vector(params), u0, t_set)
+        values = load(GRAPHS[model].margins)(*param_vector(params), u0, t_set)
     return {rec["name"]: float(v) for rec, v in zip(margin_table(model), values)}
-
-
-def _check_model(model: Any) -> None:
-    if not isinstance(model, str):
-        raise TypeError(f"model must be a string, got {type(model).__name__}")
-    if model not in MODELS:
-        raise ValueError(f"model must be one of {MODELS}, got {model!r}")
-
-
-def _param_vector(params: Params) -> list[float]:
-    """The walker in the generated Functions' parameter order (the derivation's table)."""
-    return [getattr(params, name) for name in PARAMETER_NAMES]
 
 
 def parse_goal(goal: Any, target: Any = None) -> tuple[str, float | None]:
@@ -308,13 +295,13 @@ def _problem(model: str, kind: str) -> dict[str, Any]:
     walker, box, target = ca.vertsplit(p[:n]), p[n:n + 4], p[n + 4]
     u0 = box[0] + z[0] * (box[1] - box[0])
     t_set = box[2] + z[1] * (box[3] - box[2])
-    qbar = _load(graphs.qbar)(*walker, u0, t_set)[0]
-    all_margins = _load(graphs.margins)(*walker, u0, t_set)
+    qbar = load(graphs.qbar)(*walker, u0, t_set)[0]
+    all_margins = load(graphs.margins)(*walker, u0, t_set)
     names = [rec["name"] for rec in margin_table(model)]
     constrained = [i for i, n in enumerate(names) if n not in CHECK_ONLY_MARGINS]
     margin_vec = ca.vertcat(*(all_margins[i] for i in constrained))
     if kind == "speed":
-        speed = _load(STEP_LENGTH_GRAPH)(*walker) / _load(graphs.period)(*walker, u0, t_set)[0]
+        speed = load(STEP_LENGTH_GRAPH)(*walker) / load(graphs.period)(*walker, u0, t_set)[0]
         residual = (speed - target) / target
     elif kind == "qbar":
         residual = qbar - target
@@ -400,7 +387,7 @@ def _solve(params: Params, model: str, kind: str, target: float | None,
     different starts), each with its binding constraint and whether the goal's residual vanishes
     there; GaitError when the goal is out of reach under the margins and bounds."""
     problem = _problem(model, kind)
-    p = np.array(_param_vector(params) + [*u0_box, *t_box, 1.0 if target is None else target])
+    p = np.array(param_vector(params) + [*u0_box, *t_box, 1.0 if target is None else target])
     n_con = len(problem["constrained"])
     ranked = []
     for z0 in _starts(params, u0_box, t_box):
@@ -495,7 +482,7 @@ def _surrogate_speed(params: Params, model: str, target: float, u0_box: tuple[fl
     """A speed goal on a surrogate period: the optimiser is re-run with its target scaled by
     target / simulated speed at its last design, so that the simulator's polish (in u0 alone)
     starts near the goal, near the most robust point of the goal's curve."""
-    length = float(_load(STEP_LENGTH_GRAPH)(*_param_vector(params)))
+    length = float(load(STEP_LENGTH_GRAPH)(*param_vector(params)))
     aimed, found = target, first
     for _ in range(SURROGATE_ROUNDS):
         simulated = length / _simulate(found[0], found[1], params, model).period
@@ -522,7 +509,7 @@ def _polish(u0: float, t_set: float, params: Params, model: str, kind: str, targ
         return _secant(lambda u: _simulate(u, t_set, params, model).multiplier, u0, target, QBAR_TOLERANCE, u0_box)
     if kind == "speed":
         assert target is not None
-        length = float(_load(STEP_LENGTH_GRAPH)(*_param_vector(params)))
+        length = float(load(STEP_LENGTH_GRAPH)(*param_vector(params)))
         return _secant(lambda u: length / _simulate(u, t_set, params, model).period, u0, target,
                        SPEED_RELATIVE_TOLERANCE * target, u0_box)
     return u0
@@ -550,7 +537,7 @@ def _confirm(u0: float, t_set: float, params: Params, model: str, kind: str, tar
             raise GaitError(rec["reason"], f"design (u0 = {u0:.6g} N·m, T_set = {t_set:.6g} s) violates "
                             f"{rec['name']} (margin {value:.3g})")
     fp = _simulate(u0, t_set, params, model)      # raises GaitError naming the failure
-    length = float(_load(STEP_LENGTH_GRAPH)(*_param_vector(params)))
+    length = float(load(STEP_LENGTH_GRAPH)(*param_vector(params)))
     speed = length / fp.period
     misses = {"deadbeat": abs(fp.multiplier) > DEADBEAT_TOLERANCE,
               "qbar": target is not None and abs(fp.multiplier - target) > QBAR_TOLERANCE,
@@ -560,7 +547,7 @@ def _confirm(u0: float, t_set: float, params: Params, model: str, kind: str, tar
         raise GaitError(GOAL_UNREACHED, f"the simulator does not confirm goal {_goal_name(kind, target)} at "
                         f"u0 = {u0:.6g} N·m, T_set = {t_set:.6g} s (multiplier {fp.multiplier:.3g}, speed {speed:.6g} m/s)")
     with _LOCK:
-        closed = float(_load(GRAPHS[model].qbar)(*_param_vector(params), u0, t_set)[0])
+        closed = float(load(GRAPHS[model].qbar)(*param_vector(params), u0, t_set)[0])
     basin, basin_reasons = _basin(u0, t_set, params, model)
     return Design(u0=u0, t_set=t_set, qbar=float(fp.multiplier), qbar_closed_form=closed, period=float(fp.period),
                   speed=float(speed), thd_minus=float(fp.thd_minus), margins=types.MappingProxyType(found),
@@ -614,7 +601,7 @@ def optimize(params: Params | None = None, goal: str = "deadbeat", model: str = 
         For an unknown goal or model, or malformed bounds.
     """
     params = resolve_params(params)
-    _check_model(model)
+    check_model(model)
     kind, value = parse_goal(goal, target)
     u0_box = _bounds("u0_bounds", u0_bounds)
     t_box = _bounds("t_set_bounds", t_set_bounds)

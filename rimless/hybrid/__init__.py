@@ -27,6 +27,7 @@ generated route does not decide (UNDECIDED), the CVODES route decides.
 """
 from __future__ import annotations
 
+from rimless._binding import MODELS
 from rimless.hybrid._analyses import (
                                       BASIN_EDGE,
                                       BASIN_GAIT_GAP,
@@ -39,8 +40,7 @@ from rimless.hybrid._analyses import (
                                       paper_qbar,
 )
 from rimless.hybrid._fixed_point import (
-                                      FIXED_POINT_CHECK,
-                                      GAIT_FIELDS,
+                                                                        GAIT_FIELDS,
                                       INTEGRATORS,
                                       SCAN_RANGE,
                                       SCAN_SETTLED,
@@ -52,14 +52,7 @@ from rimless.hybrid._fixed_point import (
                                       generated_gait,
                                       status,
 )
-from rimless.hybrid._flow import (
-                                      DENSE_SAMPLES,
-                                      INTEGRATOR_OPTIONS,
-                                      MODELS,
-                                      PASSIVE_SAMPLES,
-                                      ROOTFINDER_OPTIONS,
-                                      TORQUE_SAMPLES,
-)
+from rimless.hybrid._flow import DENSE_SAMPLES, INTEGRATOR_OPTIONS, PASSIVE_SAMPLES, ROOTFINDER_OPTIONS, TORQUE_SAMPLES
 from rimless.hybrid._step import GAIT_REASON, Simulation, Step, simulate, step, step_map
 
 __all__ = [
@@ -70,7 +63,6 @@ __all__ = [
                                       "BASIN_UNSTABLE_GRID",
                                       "BASIN_XTOL",
                                       "DENSE_SAMPLES",
-                                      "FIXED_POINT_CHECK",
                                       "GAIT_FIELDS",
                                       "GAIT_REASON",
                                       "INTEGRATORS",

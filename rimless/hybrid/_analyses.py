@@ -7,11 +7,12 @@ from typing import Any
 import numpy as np
 
 from rimless import _optional
+from rimless._binding import check_model, param_vector
 from rimless._inputs import count, real
 from rimless._limits import MAX_STEPS, MIN_RELATIVE_D0
 from rimless.errors import GaitError
 from rimless.hybrid._fixed_point import fixed_point
-from rimless.hybrid._flow import casadi_errors, check_model, impact, machinery, param_vector
+from rimless.hybrid._flow import casadi_errors, impact, machinery
 from rimless.hybrid._step import fail, min_normal_reaction, simulate, step_map, torque_end, validate_inputs
 from rimless.params import Params, resolve_params
 

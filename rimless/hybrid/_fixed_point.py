@@ -11,11 +11,20 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from rimless import _library
-from rimless._binding import cparams
+from rimless._binding import (
+    _DOUBLE_P,
+    _INT_P,
+    _STATUS_MESSAGES,
+    _STATUS_NAMES,
+    MODELS,
+    check_model,
+    cparams,
+    param_vector,
+)
 from rimless._inputs import real, real_array
 from rimless._limits import MAX_TORQUE_ANGLE
 from rimless.errors import GaitError
-from rimless.hybrid._flow import IMPACT_RESIDUAL, casadi_errors, check_model, impact, machinery, param_vector
+from rimless.hybrid._flow import IMPACT_RESIDUAL, casadi_errors, impact, machinery
 from rimless.hybrid._step import (
     checked_impact_guess,
     fail,
@@ -112,10 +121,6 @@ SCAN_RANGE = (1e-3, 10.0)
 # The walk of _scan_guess has settled when a step changes θ̇⁺ by less than this (relative): it only
 # starts Newton, which then converges to 1e-14, so a loose test saves steps near a slow gait.
 SCAN_SETTLED = 1e-9
-# The CVODES route re-simulates the gait Newton found with `step`, an independent integration of
-# the same flow: both sit near 1e-13, so a gap above 1e-9 (relative) means Newton stopped at a
-# point that is not a fixed point (a converged-looking iterate at the edge of the basin).
-FIXED_POINT_CHECK = 1e-9
 
 INTEGRATORS = ("generated", "cvodes")
 
@@ -126,11 +131,7 @@ GAIT_FIELDS: tuple[str, ...] = tuple(_HYBRID["gait_fields"])
 # start, or the step is beyond the route's resolution (codegen/hybrid.py MAX_TORQUE_ANGLE,
 # MAX_STEP_ANGLE). A scalar call asks CVODES there; an array call reports the code.
 UNDECIDED = ("NO_FIXED_POINT", "STEP_TOO_LONG", "NONFINITE_RESULT")
-_STATUS_NAMES = {0: "OK", **{s["code"]: s["name"] for s in _library.manifest()["statuses"]}}
-_STATUS_MESSAGES = {0: "ok", **{s["code"]: s["message"] for s in _library.manifest()["statuses"]}}
 _UNDECIDED_CODES = frozenset(code for code, name in _STATUS_NAMES.items() if name in UNDECIDED)
-_DOUBLE_P = ctypes.POINTER(ctypes.c_double)
-_INT_P = ctypes.POINTER(ctypes.c_int)
 # One gait vector's buffer type, built once (building a ctypes array type costs microseconds).
 _GAIT_BUFFER = ctypes.c_double * len(GAIT_FIELDS)
 _THD_MINUS, _THD_PLUS, _PERIOD, _MULTIPLIER = (GAIT_FIELDS.index(n) for n in ("thd_minus", "thd_plus", "period",
@@ -215,12 +216,7 @@ def _solve(u0: Any, t_set: Any, params: Params | None, model: str, guess: float 
         if status not in _UNDECIDED_CODES:
             # A check failed at the gait the route converged to: the same condition, at the same
             # gait, as the CVODES route would find.
-            fields = dict(zip(GAIT_FIELDS, gait))
-            raise fail(_STATUS_NAMES.get(status, "UNKNOWN"),
-                       f"{_STATUS_MESSAGES.get(status, 'unknown status')} (generated route, at the gait "
-                       f"thd_plus={fields['thd_plus']:.6g} rad/s: least contact reaction {fields['min_normal_reaction']:.3g} N, "
-                       f"energy margin {fields['energy_margin']:.3g} rad^2/s^2, settling margin "
-                       f"{fields['settling_margin']:.3g} rad)", u0, t_set, params, model)
+            raise _refused(status, "generated", gait, u0, t_set, params, model)
     try:
         v0 = _initial_guess(u0, t_set, params, model) if guess is None else real("guess", guess)
         return _fixed_point_cvodes(u0, t_set, params, model, v0, retry=guess is None)
@@ -276,7 +272,7 @@ def generated_gait(u0: float, t_set: float, params: Params, model: str,
     return status, dict(zip(GAIT_FIELDS, gait))
 
 
-_MODEL_INDEX = {model: k for k, model in enumerate(_HYBRID["models"])}
+_MODEL_INDEX = {model: k for k, model in enumerate(MODELS)}
 
 
 def _generated_call(u0: float, t_set: float, params: Params, model: str, guess: float | None) -> tuple[int, Any]:
@@ -296,7 +292,7 @@ def _gait_batch(u0: ArrayLike, t_set: ArrayLike, params: Params, model: str) -> 
     n = flat[0].size
     gait = np.empty((n, len(GAIT_FIELDS)))
     codes = np.empty(n, dtype=np.intc)
-    _generated_api()[2](cparams(params), _HYBRID["models"].index(model), flat[0].ctypes.data_as(_DOUBLE_P),
+    _generated_api()[2](cparams(params), _MODEL_INDEX[model], flat[0].ctypes.data_as(_DOUBLE_P),
                         flat[1].ctypes.data_as(_DOUBLE_P), n, gait.ctypes.data_as(_DOUBLE_P),
                         codes.ctypes.data_as(_INT_P))
     shape = arrays[0].shape
@@ -382,13 +378,19 @@ def _fixed_point_cvodes(u0: float, t_set: float, params: Params, model: str, v0:
     gait = _cvodes_gait(float(sol[0]), float(sol[1]), u0, t_set, params, model)
     status = _accept_api()(_MODEL_INDEX[model], (ctypes.c_double * len(gait))(*gait))
     if status:
-        fields = dict(zip(GAIT_FIELDS, gait))
-        raise fail(_STATUS_NAMES.get(status, "UNKNOWN"),
-                   f"{_STATUS_MESSAGES.get(status, 'unknown status')} (CVODES route, at the gait "
-                   f"thd_plus={fields['thd_plus']:.6g} rad/s: residual {fields['residual']:.3g} rad/s, least contact "
-                   f"reaction {fields['min_normal_reaction']:.3g} N, energy margin {fields['energy_margin']:.3g} "
-                   f"rad^2/s^2, settling margin {fields['settling_margin']:.3g} rad)", u0, t_set, params, model)
+        raise _refused(status, "cvodes", gait, u0, t_set, params, model)
     return FixedPoint(gait[_THD_MINUS], gait[_THD_PLUS], gait[_PERIOD], gait[_MULTIPLIER])
+
+
+def _refused(status: int, route: str, gait: Any, u0: float, t_set: float, params: Params, model: str) -> GaitError:
+    """The GaitError of a gait vector the acceptance check refused (route: an INTEGRATORS name),
+    with the margins it read."""
+    fields = dict(zip(GAIT_FIELDS, gait))
+    return fail(_STATUS_NAMES.get(status, "UNKNOWN"),
+                f"{_STATUS_MESSAGES.get(status, 'unknown status')} ({route} route, at the gait "
+                f"thd_plus={fields['thd_plus']:.6g} rad/s: residual {fields['residual']:.3g} rad/s, least contact "
+                f"reaction {fields['min_normal_reaction']:.3g} N, energy margin {fields['energy_margin']:.3g} "
+                f"rad^2/s^2, settling margin {fields['settling_margin']:.3g} rad)", u0, t_set, params, model)
 
 
 @functools.cache

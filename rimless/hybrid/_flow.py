@@ -16,10 +16,10 @@ import casadi as ca
 import numpy as np
 
 from rimless import _library
+from rimless._binding import param_vector
 from rimless.errors import GaitError
 from rimless.params import Params
 
-MODELS = ("nonlinear", "linear")
 # CVODES settings. The stance flow is smooth and not stiff, so Adams (orders up to 12) with
 # functional iteration beats the default BDF/Newton at tight tolerances: measured 3x faster, and
 # the linear model's fixed point and Floquet multiplier agree with the closed forms to 1.1e-12
@@ -94,17 +94,6 @@ def load_mapped(name: str, n: int) -> ca.Function:
     """This thread's `load(name).map(n)`: n evaluations in one call (a map is a new Function, so it
     is built once per thread, like the rest)."""
     return _per_thread("map", f"{name}:{n}", lambda: load(name).map(n))
-
-
-def param_vector(params: Params) -> list[float]:
-    """The parameters in the order of the generated Functions' inputs (codegen/spec.py PARAMETERS)."""
-    return [getattr(params, name) for name in _library.manifest()["parameters"]]
-
-
-def check_model(model: str) -> None:
-    """ValueError unless `model` is one of MODELS."""
-    if model not in MODELS:
-        raise ValueError(f"model must be one of {MODELS}, got {model!r}")
 
 
 @dataclasses.dataclass(frozen=True)

@@ -13,6 +13,7 @@ from typing import Any
 
 import numpy as np
 
+from rimless._binding import check_model, param_vector
 from rimless._inputs import count, real
 from rimless._limits import MAX_STEPS, MAX_TORQUE_ANGLE
 from rimless.errors import GaitError
@@ -21,12 +22,10 @@ from rimless.hybrid._flow import (
     IMPACT_RESIDUAL,
     PASSIVE_SAMPLES,
     casadi_errors,
-    check_model,
     impact,
     load,
     load_mapped,
     machinery,
-    param_vector,
     scaled_states,
 )
 from rimless.params import Params, resolve_params
