@@ -1,4 +1,4 @@
-# The C library of rimless, built from the generated sources in generated/c/.
+# The C library of rimless, built from the generated sources in generated/<walker>/c/.
 #
 # Two ways in, one build:
 #   * scikit-build-core (pip install ., python -m build) installs the shared library and the
@@ -23,14 +23,27 @@ find_package(Threads REQUIRED)
 option(RIMLESS_THREADS "Split batch calls over POSIX threads" ON)
 option(RIMLESS_STATIC "Build the static library librimless.a as well" ON)
 
-set(RIMLESS_C_DIR "${CMAKE_CURRENT_SOURCE_DIR}/generated/c")
-set(RIMLESS_SOURCES rimless.c rimless_casadi.c rimless_hybrid.c rimless_hybrid_casadi.c)
+# One library holds every walker: generated/<walker>/c/ each (make codegen writes them; a walker's
+# names carry its C prefix, so they never collide).
+file(GLOB RIMLESS_WALKER_MANIFESTS CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/generated/*/c/manifest.json")
+set(RIMLESS_WALKERS "")
+set(RIMLESS_C_DIRS "")
+foreach(manifest IN LISTS RIMLESS_WALKER_MANIFESTS)
+  get_filename_component(c_dir "${manifest}" DIRECTORY)
+  get_filename_component(walker_dir "${c_dir}" DIRECTORY)
+  get_filename_component(walker "${walker_dir}" NAME)
+  list(APPEND RIMLESS_WALKERS "${walker}")
+  list(APPEND RIMLESS_C_DIRS "${c_dir}")
+endforeach()
+if(NOT RIMLESS_WALKERS)
+  message(FATAL_ERROR "no generated walker under generated/*/c/: run `make regen`")
+endif()
+file(GLOB RIMLESS_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/generated/*/c/*.c")
 # The public headers, the ones installed: they declare (RIMLESS_API) everything the library
-# exports. CasADi's generated headers (rimless_casadi.h, rimless_hybrid_casadi.h) are private to
-# the sources: they declare hidden functions, which no user could link.
-set(RIMLESS_HEADERS rimless.h rimless_hybrid.h)
-list(TRANSFORM RIMLESS_SOURCES PREPEND "${RIMLESS_C_DIR}/")
-list(TRANSFORM RIMLESS_HEADERS PREPEND "${RIMLESS_C_DIR}/")
+# exports. CasADi's generated headers (*_casadi.h) are private to the sources: they declare
+# hidden functions, which no user could link.
+file(GLOB RIMLESS_HEADERS CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/generated/*/c/*.h")
+list(FILTER RIMLESS_HEADERS EXCLUDE REGEX "_casadi\\.h$")
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -42,7 +55,7 @@ set_target_properties(rimless_objects PROPERTIES C_STANDARD 99 C_STANDARD_REQUIR
                                                  POSITION_INDEPENDENT_CODE ON)
 # The generated code is held to the strictest warnings; a new warning fails the build.
 target_compile_options(rimless_objects PRIVATE -Wall -Wextra -Werror -pedantic)
-target_include_directories(rimless_objects PRIVATE ${RIMLESS_C_DIR})
+target_include_directories(rimless_objects PRIVATE ${RIMLESS_C_DIRS})
 if(RIMLESS_THREADS)
   target_link_libraries(rimless_objects PRIVATE Threads::Threads)
 else()
@@ -52,7 +65,7 @@ endif()
 # What a library built from those objects gives its users: the headers, threads, libm.
 function(rimless_configure target)
   set_target_properties(${target} PROPERTIES OUTPUT_NAME rimless)
-  target_include_directories(${target} PUBLIC $<BUILD_INTERFACE:${RIMLESS_C_DIR}>)
+  target_include_directories(${target} PUBLIC "$<BUILD_INTERFACE:${RIMLESS_C_DIRS}>")
   if(RIMLESS_THREADS)
     target_link_libraries(${target} PUBLIC Threads::Threads)
   endif()
@@ -80,10 +93,15 @@ if(SKBUILD)
   file(GENERATE OUTPUT "${CMAKE_CURRENT_BINARY_DIR}/_data_init.py" CONTENT "${RIMLESS_DATA_INIT}")
   install(FILES "${CMAKE_CURRENT_BINARY_DIR}/_data_init.py" DESTINATION "${RIMLESS_DATA}" RENAME __init__.py)
   install(TARGETS rimless LIBRARY DESTINATION "${RIMLESS_DATA}")
-  install(FILES "${RIMLESS_C_DIR}/manifest.json" "${CMAKE_CURRENT_SOURCE_DIR}/params/paper.toml"
-          DESTINATION "${RIMLESS_DATA}")
+  install(FILES "${CMAKE_CURRENT_SOURCE_DIR}/params/paper.toml" DESTINATION "${RIMLESS_DATA}")
   install(FILES ${RIMLESS_HEADERS} DESTINATION "${RIMLESS_DATA}/include")
-  install(DIRECTORY "${CMAKE_CURRENT_SOURCE_DIR}/generated/casadi/" DESTINATION "${RIMLESS_DATA}/casadi")
+  # Each walker's manifest and serialised Functions: rimless/_data/<walker>/.
+  foreach(walker IN LISTS RIMLESS_WALKERS)
+    install(FILES "${CMAKE_CURRENT_SOURCE_DIR}/generated/${walker}/c/manifest.json"
+            DESTINATION "${RIMLESS_DATA}/${walker}")
+    install(DIRECTORY "${CMAKE_CURRENT_SOURCE_DIR}/generated/${walker}/casadi/"
+            DESTINATION "${RIMLESS_DATA}/${walker}/casadi")
+  endforeach()
   return()
 endif()
 

@@ -14,6 +14,10 @@ export PARAMS
 # whether it is stale is decided by content (pipeline/freshness.py), never by file times (git keeps
 # none). Every other target reads it as it is, after a one-line warning if it is stale.
 FRESHNESS := $(PYTHON) -m pipeline.freshness
+# The walkers: every folder of walkers/ with a walker.toml. `make derive WALKER=rimless_wheel`
+# (codegen, regen alike) works on one; the default is all of them.
+WALKERS := $(patsubst walkers/%/walker.toml,%,$(wildcard walkers/*/walker.toml))
+WALKER ?= $(WALKERS)
 
 .DEFAULT_GOAL := help
 .PHONY: help derive codegen lib verify figures report bench test regen clean stale-warning
@@ -45,7 +49,7 @@ $(PACKAGE_LISTING): FORCE
 	@if cmp -s $@.new $@; then rm $@.new; else mv $@.new $@; fi
 FORCE:
 .PHONY: FORCE
-INSTALL_INPUTS := $(wildcard generated/c/* generated/casadi/*) params/paper.toml \
+INSTALL_INPUTS := $(wildcard generated/*/c/* generated/*/casadi/*) params/paper.toml \
 	CMakeLists.txt $(wildcard cmake/*) pyproject.toml rimless/_version.py $(PACKAGE_LISTING)
 $(INSTALLED): $(INSTALL_INPUTS) | $(STAMP)
 	$(VENV)/bin/pip install --quiet --disable-pip-version-check --no-build-isolation --no-deps -e .
@@ -55,14 +59,16 @@ stale-warning:
 	@$(FRESHNESS) warn
 
 # ---- 1. derive (SymPy) -------------------------------------------------------------------------
-derive: | $(STAMP)  ## re-derive with SymPy if derivations/ changed → generated/{derived.json,equations.tex,errata.json}
-	@if $(FRESHNESS) fresh derive; then echo "generated/: the derivation's inputs are unchanged (make regen forces it)"; \
-	else echo "$(PY) -m derivations generated"; $(PY) -m derivations generated; fi
+derive: | $(STAMP)  ## re-derive with SymPy each walker whose derivation changed → generated/<walker>/{derived.json,equations.tex,errata.json}
+	@for w in $(WALKER); do \
+	  if $(FRESHNESS) fresh derive $$w; then echo "generated/$$w/: the derivation's inputs are unchanged (make regen forces it)"; \
+	  else echo "$(PY) -m derivations generated $$w"; $(PY) -m derivations generated $$w || exit 1; fi; done
 
 # ---- 2. codegen (CasADi) -----------------------------------------------------------------------
-codegen: derive | $(STAMP)  ## regenerate the C library and .casadi files if their inputs changed → generated/{c,casadi}/
-	@if $(FRESHNESS) fresh codegen; then echo "generated/: codegen's inputs are unchanged (make regen forces it)"; \
-	else echo "$(PY) -m codegen.generate generated"; $(PY) -m codegen.generate generated; fi
+codegen: derive | $(STAMP)  ## regenerate each walker's C library and .casadi files if their inputs changed → generated/<walker>/{c,casadi}/
+	@for w in $(WALKER); do \
+	  if $(FRESHNESS) fresh codegen $$w; then echo "generated/$$w/: codegen's inputs are unchanged (make regen forces it)"; \
+	  else echo "$(PY) -m codegen.generate generated $$w"; $(PY) -m codegen.generate generated $$w || exit 1; fi; done
 
 # `make report LIB= VENV=other/.venv` uses the package as it is installed in that venv, and
 # installs nothing (the clean-copy test of `make test` reuses the checkout's installation so).
@@ -119,7 +125,7 @@ $(PARAMS_COPY): FORCE | $(STAMP)
 
 # ---- 3. verify (CasADi integrator of the hybrid walker) ----------------------------------------
 VERIFY_OUT := report/build/verification.json report/build/sweeps.json
-$(VERIFY_OUT) &: $(LIB) $(RIMLESS_SRC) $(wildcard verify/*.py) generated/casadi/MANIFEST.json $(PARAMS_COPY) | $(STAMP)
+$(VERIFY_OUT) &: $(LIB) $(RIMLESS_SRC) $(wildcard verify/*.py) $(wildcard generated/*/casadi/MANIFEST.json) $(PARAMS_COPY) | $(STAMP)
 	$(PY) -m verify report/build --params "$$PARAMS"
 
 verify: $(VERIFY_OUT)  ## verify C against mpmath and the hybrid simulator against the closed forms
@@ -192,7 +198,7 @@ $(HEADLINE): report/headline.py $(HYBRID_SRC) $(REPORT_COMMON) | $(STAMP)
 BENCH ?= measure
 REPORT_BENCH := $(if $(filter skip,$(BENCH)),,$(BENCH_OUT))
 report/build/report.tex: report/render.py $(wildcard report/templates/*.j2) $(HEADLINE) $(VERIFY_OUT) $(DEADBEAT_DATA) $(STEP_MAP_DATA) $(DESIGN_DATA) $(ATLAS_DATA) \
-		$(REPORT_BENCH) generated/errata.json generated/equations.tex $(PARAMS_COPY) | $(STAMP)
+		$(REPORT_BENCH) $(wildcard generated/*/errata.json generated/*/equations.tex) $(PARAMS_COPY) | $(STAMP)
 	RIMLESS_REPORT_BENCH=$(if $(REPORT_BENCH),measure,skip) $(PY) -m report.render $@ --params "$$PARAMS"
 
 report/build/report.pdf: report/build/report.tex $(FIGURES) | tex
@@ -217,9 +223,9 @@ test: stale-warning $(INSTALLED) | $(STAMP)  ## lint, type-check and run the tes
 	$(VENV)/bin/mypy rimless
 	$(PY) -m pytest -n 2 --dist loadgroup -q --durations=12
 
-regen: | $(STAMP)  ## rewrite every generated file from scratch, whatever freshness says
-	$(PY) -m derivations generated
-	$(PY) -m codegen.generate generated
+regen: | $(STAMP)  ## rewrite every generated file from scratch (WALKER=… for one walker), whatever freshness says
+	$(PY) -m derivations generated $(WALKER)
+	$(PY) -m codegen.generate generated $(WALKER)
 
 clean:  ## remove build outputs (keeps the committed generated/ and .venv)
 	rm -rf build report/build .pytest_cache

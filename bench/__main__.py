@@ -58,12 +58,12 @@ def qbar_million(scratch: Path) -> dict:
     # Function takes them all; lambdify and the hand-written loop read the five (47) uses.
     par = np.array([getattr(p, f.name) for f in dataclasses.fields(rimless.Params)])
 
-    derived = {r["name"]: r for r in json.loads((ROOT / "generated/derived.json").read_text())["results"]}
-    from derivations import symbols as S
+    derived = {r["name"]: r for r in json.loads((ROOT / "generated/rimless_wheel/derived.json").read_text())["results"]}
+    from walkers.rimless_wheel.derivation import symbols as S
     qbar_expr = sp.sympify(derived["qbar"]["srepr"][0])
     lambdified = sp.lambdify((S.M, S.l, S.g, S.alpha, S.phi, S.u0, S.t_set), qbar_expr, "numpy")
 
-    cg = ca.Function.load(str(ROOT / "generated/casadi/rimless_cg_qbar.casadi"))
+    cg = ca.Function.load(str(ROOT / "generated/rimless_wheel/casadi/rimless_cg_qbar.casadi"))
     mapped = cg.map(N_POINTS, "serial")
 
     hand = ctypes.CDLL(str(_compile("qbar_handwritten.c", scratch / "hand.so", ["-fPIC", "-shared"])))

@@ -1,6 +1,8 @@
-"""Build CasADi Functions from generated/derived.json and write the C library and .casadi files.
+"""Build a walker's CasADi Functions from generated/<walker>/derived.json and write its C library
+and .casadi files.
 
-`generate(output_dir, derived_path)` reads the derivation's JSON, never SymPy, and writes:
+`generate(output_dir, walker)` reads the derivation's JSON, never SymPy, and the walker's table
+and spec (walkers/<walker>/walker.toml and spec.py, loaded by name), and writes into output_dir:
   c/rimless_casadi.{c,h}   CasADi's generated code (one function per quantity, CSE on)
   c/rimless.{c,h}          the plain C API (Jinja2 templates in codegen/templates/)
   c/manifest.json          what rimless.analytic needs to bind the library
@@ -9,12 +11,14 @@
 from __future__ import annotations
 
 import hashlib
+import importlib
 import json
 import re
 import sys
 import tempfile
 import tomllib
 from pathlib import Path
+from types import ModuleType
 
 import casadi as ca
 import jinja2
@@ -33,23 +37,11 @@ from codegen.hybrid import (
     impact_function,
     omega_function,
 )
-from codegen.spec import (
-    ANALYTIC,
-    DYNAMICS,
-    HYBRID_MODELS,
-    INPUT_UNITS,
-    MARGINS,
-    PARAMETER_NAMES,
-    PARAMETER_TABLE,
-    PARAMETERS,
-    VALUE_UNITS,
-    FunctionSpec,
-)
+from codegen.function_spec import FunctionSpec
 from codegen.translate import Hoister, translate
 from pipeline import atomic, freshness
 
 ROOT = Path(__file__).resolve().parent.parent
-CG_PREFIX = "rimless_cg_"
 # Newton steps for a result defined as a root (the nonlinear steady velocity, from the linear
 # (41)). From (41) the error at the paper's point is 1e-2 relative; Newton squares it each step,
 # so four steps reach rounding and two more absorb a worse start near the validity boundaries.
@@ -96,10 +88,16 @@ WRAPPER_CODE_BASE = 100  # the wrapper's codes follow the derived conditions' (1
 class Derived:
     """The derived results, translated to SX on demand with their bindings resolved."""
 
-    def __init__(self, data: dict):
+    def __init__(self, data: dict, cg_prefix: str):
         self.results = {r["name"]: r for r in data["results"]}
         self.conditions = data["conditions"]
         self.symbols = {name: ca.SX.sym(name) for name in data["input_order"]}
+        # The walker's parameters (its table, carried by derived.json), in the order of its C
+        # struct and of every Function's inputs.
+        self.parameter_table: tuple[dict, ...] = tuple(data["parameters"])
+        self.parameter_names = tuple(p["name"] for p in self.parameter_table)
+        # The prefix of every generated CasADi Function (rimless_cg_qbar, ...).
+        self.cg_prefix = cg_prefix
 
     def _env(self, bindings: dict[str, str], overrides: dict[str, ca.SX], hoist: Hoister | None,
              inherited: dict[str, ca.SX] | None = None) -> dict[str, ca.SX]:
@@ -157,7 +155,7 @@ class Derived:
         """
         active = [c for c in self.conditions if c["scope"] in ("parameters", scope)
                   and set(c["inputs"]) - set(c["bindings"]) <= available]
-        parameter_only = [c for c in active if set(c["inputs"]) <= set(PARAMETER_NAMES)]
+        parameter_only = [c for c in active if set(c["inputs"]) <= set(self.parameter_names)]
         per_point = [c for c in active if c not in parameter_only]
 
         def chain(conditions, status, hoister):
@@ -184,7 +182,7 @@ class Derived:
 def _outputs(derived: Derived, spec: FunctionSpec, hoist: Hoister | None) -> tuple[ca.SX, ca.SX]:
     inputs = [derived.symbols[n] for n in spec.inputs]
     overrides = {sym: derived.result(target, hoist=hoist) for sym, target in spec.bind}
-    available = set(PARAMETER_NAMES) | set(spec.inputs) | {sym for sym, _ in spec.bind}
+    available = set(derived.parameter_names) | set(spec.inputs) | {sym for sym, _ in spec.bind}
     status = derived.status(spec.scope, overrides, available, hoist)
     if not spec.outputs and not spec.gradient_of:
         value = status  # the status as a number, so that a C caller can read it from out[0]
@@ -220,30 +218,33 @@ def _root_status(derived: Derived, spec: FunctionSpec, value: ca.SX, status: ca.
 
 def build_function(derived: Derived, spec: FunctionSpec) -> ca.Function:
     """The whole quantity and its status as one Function of (parameters, inputs)."""
-    params = [derived.symbols[n] for n in PARAMETER_NAMES]
+    names = derived.parameter_names
+    params = [derived.symbols[n] for n in names]
     inputs = [derived.symbols[n] for n in spec.inputs]
     value, status = _outputs(derived, spec, None)
-    return ca.Function(CG_PREFIX + spec.name, params + inputs, [value, status],
-                       list(PARAMETER_NAMES) + list(spec.inputs), ["value", "status"], {"cse": True})
+    return ca.Function(derived.cg_prefix + spec.name, params + inputs, [value, status],
+                       list(names) + list(spec.inputs), ["value", "status"], {"cse": True})
 
 
 def build_batch_pair(derived: Derived, spec: FunctionSpec) -> tuple[ca.Function, ca.Function]:
     """The same quantity split for batches: pre(parameters) → k, once; pt(k, inputs), per point."""
-    params = [derived.symbols[n] for n in PARAMETER_NAMES]
+    names = derived.parameter_names
+    params = [derived.symbols[n] for n in names]
     inputs = [derived.symbols[n] for n in spec.inputs]
-    hoist = Hoister(set(PARAMETER_NAMES))
+    hoist = Hoister(set(names))
     value, status = _outputs(derived, spec, hoist)
     k = ca.vertcat(*hoist.symbols)
-    pre = ca.Function(CG_PREFIX + spec.name + "_pre", params, [ca.vertcat(*hoist.values)],
-                      list(PARAMETER_NAMES), ["k"], {"cse": True})
-    pt = ca.Function(CG_PREFIX + spec.name + "_pt", [k] + inputs, [value, status],
+    pre = ca.Function(derived.cg_prefix + spec.name + "_pre", params, [ca.vertcat(*hoist.values)],
+                      list(names), ["k"], {"cse": True})
+    pt = ca.Function(derived.cg_prefix + spec.name + "_pt", [k] + inputs, [value, status],
                      ["k"] + list(spec.inputs), ["value", "status"], {"cse": True})
     return pre, pt
 
 
 def build_dynamics(derived: Derived, name: str, state: tuple[str, ...]) -> ca.Function:
-    args = [derived.symbols[n] for n in state + PARAMETER_NAMES]
-    return ca.Function(name, args, [derived.result(name)], list(state + PARAMETER_NAMES), ["value"],
+    names = state + derived.parameter_names
+    args = [derived.symbols[n] for n in names]
+    return ca.Function(name, args, [derived.result(name)], list(names), ["value"],
                        {"cse": True})
 
 
@@ -256,15 +257,24 @@ _UNIT_PROBES = ((2.0, 1.0, 1.0), (1.0, 2.0, 1.0), (1.0, 1.0, 2.0))
 _EXPONENT_TOLERANCE = 1e-3
 
 
-def _reference_point() -> tuple[list[float], list[float]]:
-    """The paper's walker and control (params/paper.toml, their one place; a parameter the paper
-    does not give takes the table's default): a valid gait of both models, where every margin is
-    non-zero, to probe the margins' dimensions at."""
-    paper = tomllib.loads((ROOT / "params" / "paper.toml").read_text())
+def _reference_point(derived: Derived, walker: dict) -> tuple[list[float], list[float]]:
+    """The paper's walker and control (the parameter file the walker's table names as its paper
+    point, their one place; a parameter given by its alias (legs) is converted by the table's
+    rule, and one the paper does not give takes the table's default): a valid gait of every
+    model, where every margin is non-zero, to probe the margins' dimensions at."""
+    paper = tomllib.loads((ROOT / walker["paper_point"]).read_text())
     m, c = paper["model"], paper["control"]
-    params = [2 * np.pi / m["legs"] if row["name"] == "alpha" else
-              float(m[row["name"]]) if row["name"] in m else float(row["default"]) for row in PARAMETER_TABLE]
-    return params, [float(c["u0"]), float(c["t_set"])]
+    by_alias = {a["sets"]: a for a in walker.get("aliases", ())}
+
+    def value(row: dict) -> float:
+        name = row["name"]
+        if name in m:
+            return float(m[name])
+        if name in by_alias and by_alias[name]["name"] in m:
+            return by_alias[name]["factor"] / m[by_alias[name]["name"]]
+        return float(row["default"])
+
+    return [value(row) for row in derived.parameter_table], [float(c["u0"]), float(c["t_set"])]
 
 
 def _unit_factor(unit: str, kM: float, kl: float, kg: float) -> float:
@@ -277,15 +287,14 @@ def _unit_factor(unit: str, kM: float, kl: float, kg: float) -> float:
     return factors[unit]
 
 
-def _unit_exponents(f: ca.Function, params: list[float], inputs: list[float],
-                    input_names: tuple[str, ...]) -> list[tuple[float, float, float]]:
+def _unit_exponents(f: ca.Function, params: list[float], inputs: list[float], units: list[str]
+                    ) -> list[tuple[float, float, float]]:
     """For each scalar output of f(parameters, inputs): the exponents (a, b, c) with
     output = M^a l^b g^c × (a function of the dimensionless walker), found by changing units."""
     base = np.array([float(v) for v in f(*params, *inputs)])
     if not np.all(np.isfinite(base) & (base != 0)):
         raise RuntimeError(f"{f.name()}: a margin is zero or not finite at the reference point: {base}")
     exponents = []
-    units = [row["unit"] for row in PARAMETER_TABLE] + [INPUT_UNITS[n] for n in input_names]
     for probe in _UNIT_PROBES:
         scaled = [v * _unit_factor(unit, *probe) for v, unit in zip([*params, *inputs], units)]
         ratio = np.array([float(v) for v in f(*scaled)]) / base
@@ -299,22 +308,24 @@ def _unit_exponents(f: ca.Function, params: list[float], inputs: list[float],
     return [tuple(float(e) for e in row) for row in rounded]
 
 
-def build_margins(derived: Derived, spec: FunctionSpec) -> tuple[ca.Function, list[dict]]:
+def build_margins(derived: Derived, spec: FunctionSpec, walker: dict, input_units: dict[str, str]
+                  ) -> tuple[ca.Function, list[dict]]:
     """The validity margins of one scope as a Function of (parameters, u0, t_set), one output per
     condition (named by it), each divided by the walker's unit of its expression so that it is
     dimensionless; and a record per output (name, status code, relation, exponents)."""
-    params = [derived.symbols[n] for n in PARAMETER_NAMES]
+    names = derived.parameter_names
+    params = [derived.symbols[n] for n in names]
     inputs = [derived.symbols[n] for n in spec.inputs]
     conditions = [c for c in derived.conditions if c["scope"] == spec.scope]
     raw = [translate(c.get("srepr_numeric", c["srepr"]), derived._env(c["bindings"], {}, None)) for c in conditions]
-    names = [c["name"] for c in conditions]
-    unscaled = ca.Function(CG_PREFIX + spec.name + "_unscaled", params + inputs, raw)
-    exponents = _unit_exponents(unscaled, *_reference_point(), spec.inputs)
+    unscaled = ca.Function(derived.cg_prefix + spec.name + "_unscaled", params + inputs, raw)
+    units = [row["unit"] for row in derived.parameter_table] + [input_units[n] for n in spec.inputs]
+    exponents = _unit_exponents(unscaled, *_reference_point(derived, walker), units)
     M, l, g = (derived.symbols[n] for n in ("M", "l", "g"))
     scaled = [m / (ca.power(M, a) * ca.power(l, b) * ca.power(g, c)) if (a, b, c) != (0, 0, 0) else m
               for m, (a, b, c) in zip(raw, exponents)]
-    f = ca.Function(CG_PREFIX + spec.name, params + inputs, scaled, list(PARAMETER_NAMES) + list(spec.inputs),
-                    names, {"cse": True})
+    f = ca.Function(derived.cg_prefix + spec.name, params + inputs, scaled, list(names) + list(spec.inputs),
+                    [c["name"] for c in conditions], {"cse": True})
     records = [{"name": c["name"], "reason": c["name"].upper(), "code": c["code"], "relation": c["relation"],
                 "unit_exponents_M_l_g": list(e)} for c, e in zip(conditions, exponents)]
     return f, records
@@ -383,45 +394,60 @@ def _templates() -> jinja2.Environment:
     )
 
 
-def generate(output_dir: Path, derived_path: Path = ROOT / "generated" / "derived.json") -> list[Path]:
-    """Write the C library, its manifest and the .casadi files into output_dir/{c,casadi}.
+def load_walker(walker_name: str) -> tuple[dict, ModuleType]:
+    """The walker's table (walkers/<name>/walker.toml) and its spec (walkers/<name>/spec.py),
+    loaded by name: codegen knows no walker."""
+    if walker_name not in freshness.walkers():
+        raise SystemExit(f"no walker {walker_name!r}: walkers/ holds {', '.join(freshness.walkers())}")
+    table = tomllib.loads((ROOT / "walkers" / walker_name / "walker.toml").read_text(encoding="utf-8"))
+    return table, importlib.import_module(f"walkers.{walker_name}.spec")
+
+
+def generate(output_dir: Path, walker_name: str, derived_path: Path | None = None) -> list[Path]:
+    """Write the walker's C library, its manifest and its .casadi files into output_dir/{c,casadi}
+    (generated/<walker>/), from its derivation (derived_path, by default output_dir/derived.json).
 
     Both directories are built in a scratch directory beside them and swapped into place only
     when complete (pipeline.atomic): a reader never sees a partial tree, and an interrupted run
     leaves the old one. c/manifest.json records the digests of every file this stage read
     (pipeline.freshness), derived.json as read here."""
-    derived_bytes = derived_path.read_bytes()
-    inputs = {**freshness.digests(freshness.STAGES["codegen"]),
-              "generated/derived.json": hashlib.sha256(derived_bytes).hexdigest()}
+    walker, wiring = load_walker(walker_name)
+    stage = freshness.stages(walker_name)["codegen"]
+    derived_name = stage.inputs[0]           # generated/<walker>/derived.json, the stage's first input
+    derived_bytes = (derived_path or output_dir / "derived.json").read_bytes()
+    inputs = {**freshness.digests(stage), derived_name: hashlib.sha256(derived_bytes).hexdigest()}
     data = json.loads(derived_bytes)
     with atomic.replaced_directories(output_dir, ("casadi", "c")) as scratch:
-        _write(scratch, data, inputs)
+        _write(scratch, data, inputs, walker, wiring, derived_name)
     return sorted(p for sub in ("c", "casadi") for p in (output_dir / sub).rglob("*") if p.is_file())
 
 
-def _write(output_dir: Path, data: dict, inputs: dict[str, str]) -> None:
-    """Everything codegen writes, into output_dir/{c,casadi} (new, empty directories)."""
-    derived = Derived(data)
+def _write(output_dir: Path, data: dict, inputs: dict[str, str], walker: dict, wiring: ModuleType,
+           derived_name: str) -> None:
+    """Everything codegen writes for one walker, into output_dir/{c,casadi} (new, empty directories)."""
+    derived = Derived(data, walker["c_prefix"] + "_cg_")
+    parameter_names = derived.parameter_names
+    models = tuple(walker["variants"])
     sympy_version = data["sympy_version"]
-    header = (f"generated by codegen/generate.py from generated/derived.json "
+    header = (f"generated by codegen/generate.py from {derived_name} "
               f"(SymPy {sympy_version}, CasADi {ca.__version__}) — do not edit; {license_line()}")
     c_dir, casadi_dir = output_dir / "c", output_dir / "casadi"
     for d in (c_dir, casadi_dir):
         d.mkdir(parents=True)
 
-    functions = [(spec, build_function(derived, spec)) for spec in ANALYTIC]
-    batch_pairs = {spec.name: build_batch_pair(derived, spec) for spec in ANALYTIC if spec.inputs}
-    dynamics = [build_dynamics(derived, name, state) for name, state in DYNAMICS]
-    margins = [(spec, *build_margins(derived, spec)) for spec in MARGINS]
+    functions = [(spec, build_function(derived, spec)) for spec in wiring.ANALYTIC]
+    batch_pairs = {spec.name: build_batch_pair(derived, spec) for spec in wiring.ANALYTIC if spec.inputs}
+    dynamics = [build_dynamics(derived, name, state) for name, state in wiring.DYNAMICS]
+    margins = [(spec, *build_margins(derived, spec, walker, wiring.INPUT_UNITS)) for spec in wiring.MARGINS]
 
     # CasADi's code generator writes into a scratch folder; the header line is prepended after.
     analytic_code = [f for spec, f in functions for f in (f, *batch_pairs.get(spec.name, ()))]
     by_name = {f.name(): f for f in dynamics}
-    routes = {model: [gait_function(model, by_name)] for model in HYBRID_MODELS}
-    hybrid_functions = [f for model in HYBRID_MODELS for f in routes[model]]
+    routes = {model: [gait_function(model, by_name)] for model in models}
+    hybrid_functions = [f for model in models for f in routes[model]]
     omega = omega_function(by_name)
     # ω for the C route's choice of piece count, renamed into the hybrid library's namespace.
-    p_sx = ca.SX.sym("p", len(PARAMETER_NAMES))
+    p_sx = ca.SX.sym("p", len(parameter_names))
     omega_c = ca.Function("rimless_hybrid_omega", [p_sx], [omega(p_sx)], ["p"], ["omega"])
     post_impact_c = impact_function(by_name)
     _casadi_c("rimless_hybrid_casadi", [*hybrid_functions, omega_c, post_impact_c], c_dir, header,
@@ -429,15 +455,15 @@ def _write(output_dir: Path, data: dict, inputs: dict[str, str]) -> None:
     _casadi_c("rimless_casadi", analytic_code, c_dir, header)
     # The fast route as one CasADi Function of (u0, t_set, p), started from the derivation's own
     # linear gait, for graphs that embed it (nlpsol): the generated C's gait, with the guess inside.
-    guess_spec = next(spec for spec in ANALYTIC if spec.name == "steady_post_impact_velocity")
+    guess_spec = next(spec for spec in wiring.ANALYTIC if spec.name == "steady_post_impact_velocity")
     guess_function = {spec.name: f for spec, f in functions}[guess_spec.name]
-    u0_mx, t_set_mx, p_mx = ca.MX.sym("u0"), ca.MX.sym("t_set"), ca.MX.sym("p", len(PARAMETER_NAMES))
+    u0_mx, t_set_mx, p_mx = ca.MX.sym("u0"), ca.MX.sym("t_set"), ca.MX.sym("p", len(parameter_names))
     guess_value, guess_status = guess_function(*ca.vertsplit(p_mx), u0_mx, t_set_mx)
     guess_value = ca.if_else(guess_status == 0, guess_value, np.nan)
     exported_routes = [ca.Function(f"hybrid_gait_{model}", [u0_mx, t_set_mx, p_mx],
                                    [routes[model][-1](guess_value, u0_mx, t_set_mx, p_mx)], ["u0", "t_set", "p"],
                                    ["gait"])
-                       for model in HYBRID_MODELS]
+                       for model in models]
 
     # One status per condition name: the nonlinear closed form's conditions reuse the codes of
     # the linear ones with the same meaning.
@@ -458,8 +484,8 @@ def _write(output_dir: Path, data: dict, inputs: dict[str, str]) -> None:
             "scope": spec.scope, "doc": spec.doc,
             "n_k": int(batch_pairs[spec.name][0].size1_out(0)) if spec.name in batch_pairs else 0,
         })
-    hybrid = {"functions": {model: [f.name() for f in routes[model]] for model in HYBRID_MODELS},
-              "models": list(HYBRID_MODELS), "piece_counts": list(PIECE_COUNTS), "max_piece_angle": MAX_PIECE_ANGLE,
+    hybrid = {"functions": {model: [f.name() for f in routes[model]] for model in models},
+              "models": list(models), "piece_counts": list(PIECE_COUNTS), "max_piece_angle": MAX_PIECE_ANGLE,
               "omega_function": omega_c.name(), "post_impact_function": post_impact_c.name(),
               "gait_fields": [name for name, _, _ in GAIT_FIELDS],
               "gait_field_units": [unit for _, unit, _ in GAIT_FIELDS],
@@ -471,17 +497,24 @@ def _write(output_dir: Path, data: dict, inputs: dict[str, str]) -> None:
                             for f in hybrid_functions}}
     # The fast route's Functions in CasADi's calling convention, exported for casadi.external.
     casadi_exported = casadi_entry_points((c_dir / "rimless_hybrid_casadi.h").read_text(),
-                                          [name for model in HYBRID_MODELS for name in hybrid["functions"][model]])
+                                          [name for model in models for name in hybrid["functions"][model]])
     context = {"header": header, "functions": manifest_functions, "statuses": statuses,
                "version": library_version(), "casadi_exported": casadi_exported,
-               "parameters": PARAMETER_NAMES, "parameter_fields": PARAMETERS, "input_units": INPUT_UNITS, "value_units": VALUE_UNITS,
+               "parameters": parameter_names,
+               "parameter_fields": [(p["name"], p["unit"], p["meaning"]) for p in derived.parameter_table],
+               "input_units": wiring.INPUT_UNITS, "value_units": wiring.VALUE_UNITS,
                "hybrid": hybrid, "gait_fields": GAIT_FIELDS}
     env = _templates()
     for template, out in (("rimless.h.j2", "rimless.h"), ("rimless.c.j2", "rimless.c"),
                           ("rimless_hybrid.h.j2", "rimless_hybrid.h"), ("rimless_hybrid.c.j2", "rimless_hybrid.c")):
         (c_dir / out).write_text(env.get_template(template).render(**context))
     # rimless reads the parameters (rimless.Params, the file check, the CLI) from this table.
-    manifest = {"header": header, freshness.KEY: inputs, "parameters": list(PARAMETER_NAMES), "parameter_table": list(PARAMETER_TABLE),
+    # The walker's table as rimless reads it: what it is, its models and capabilities, and the
+    # other names its parameters may be given by.
+    about = {key: walker[key] for key in ("name", "title", "source", "c_prefix", "variants", "state", "capabilities")}
+    about["aliases"] = walker.get("aliases", [])
+    manifest = {"header": header, freshness.KEY: inputs, "walker": about, "parameters": list(parameter_names),
+                "parameter_table": list(derived.parameter_table),
                 "functions": manifest_functions, "statuses": statuses, "hybrid": hybrid}
     (c_dir / "manifest.json").write_text(json.dumps(manifest, indent=1) + "\n")
 
@@ -490,7 +523,7 @@ def _write(output_dir: Path, data: dict, inputs: dict[str, str]) -> None:
     (casadi_dir / "MANIFEST.json").write_text(json.dumps({
         "header": header,
         # Every Function takes the walker's parameters in this order (as scalars, or as p).
-        "parameter_order": list(PARAMETER_NAMES),
+        "parameter_order": list(parameter_names),
         "analytic": {f.name(): _layout(f) for _, f in functions},
         "dynamics": {f.name(): _layout(f) for f in dynamics + [omega]},
         "hybrid": {f.name(): _layout(f) for f in exported_routes},
@@ -502,7 +535,10 @@ def _write(output_dir: Path, data: dict, inputs: dict[str, str]) -> None:
 
 
 if __name__ == "__main__":
+    # python -m codegen.generate OUTPUT_DIR [WALKER ...]: each walker (all of walkers/ by default)
+    # into OUTPUT_DIR/<walker>/{c,casadi}, from OUTPUT_DIR/<walker>/derived.json.
     atomic.exit_on_interrupt()
     out = Path(sys.argv[1]) if len(sys.argv) > 1 else ROOT / "generated"
-    for p in generate(out):
-        print(f"wrote {p}")
+    for name in sys.argv[2:] or freshness.walkers():
+        for p in generate(out / name, name):
+            print(f"wrote {p}")

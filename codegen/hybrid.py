@@ -30,7 +30,6 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 
-from codegen.spec import PARAMETER_NAMES
 
 # Taylor series of order 10 over pieces of at most ω h = MAX_PIECE_ANGLE: against a
 # 400-step Richardson RK4 reference the torque-phase flow of one gait-like state (θ⁺, 1.5 rad/s)
@@ -113,9 +112,15 @@ GAIT_FIELDS = (
 )
 
 
+def _n_parameters(f: ca.Function) -> int:
+    """How many walker parameters a dynamics Function takes: its inputs after the stance state and
+    the torque (the derivation's parameter table, whatever its length)."""
+    return sum(1 for name in f.name_in() if name not in ("theta", "thd", "u"))
+
+
 def omega_function(dynamics: dict[str, ca.Function]) -> ca.Function:
     """omega(p) [rad/s]: ω² = ∂θ̈/∂θ of the linearised dynamics (14) at θ = 0, by AD."""
-    p = ca.SX.sym("p", len(PARAMETER_NAMES))
+    p = ca.SX.sym("p", _n_parameters(dynamics["stance_acceleration_linear"]))
     theta = ca.SX.sym("theta")
     omega_squared = ca.jacobian(dynamics["stance_acceleration_linear"](theta, 0, 0, *ca.vertsplit(p)), theta)
     return ca.Function("omega", [p], [ca.sqrt(ca.substitute(omega_squared, theta, 0))], ["p"], ["omega"])
@@ -130,7 +135,7 @@ def taylor_piece(acceleration: ca.Function, normal: ca.Function | None = None) -
     Without, s = (θ, θ̇) alone: the lean piece of Newton's residual, which needs only x(T_set).
     """
     size = 2 if normal is None else len(TORQUE_STATE)
-    s, q, h = ca.SX.sym("s", size), ca.SX.sym("q", 1 + len(PARAMETER_NAMES)), ca.SX.sym("h")
+    s, q, h = ca.SX.sym("s", size), ca.SX.sym("q", 1 + _n_parameters(acceleration)), ca.SX.sym("h")
     x = s[:2]
     field = ca.vertcat(x[1], acceleration(x[0], x[1], *ca.vertsplit(q)))
     derivatives = [x]
@@ -176,7 +181,7 @@ def torque_chains(piece: ca.Function) -> list[ca.Function]:
 def _check_energy_form(energy: ca.Function) -> None:
     """θ̇⁻ = sqrt(2 (E_T - E(θ⁻, 0))) needs E = θ̇²/2 + V(θ): check ∂²E/∂θ̇² = 1 and ∂²E/∂θ∂θ̇ = 0."""
     theta, thd = ca.SX.sym("theta"), ca.SX.sym("thd")
-    p = [ca.SX.sym(n) for n in PARAMETER_NAMES]
+    p = [ca.SX.sym(n) for n in energy.name_in() if n not in ("theta", "thd")]
     hess, _ = ca.hessian(energy(theta, thd, *p), ca.vertcat(theta, thd))
     probe = ca.Function("probe", [theta, thd, *p], [hess[1, 1], hess[0, 1]])
     # Any state and any positive parameters: the form is an identity.
@@ -196,7 +201,7 @@ def passive_duration(energy: ca.Function, nodes_per_side: int = QUADRATURE_NODES
     constant, so the Gauss–Legendre rule stays accurate however close m is to zero.
     """
     a, b, e, om, th = (ca.SX.sym(n) for n in ("a", "b", "e", "omega", "theta"))
-    p = ca.SX.sym("p", len(PARAMETER_NAMES))
+    p = ca.SX.sym("p", _n_parameters(energy))
     v_pot = energy(th, 0, *ca.vertsplit(p))
     dv = ca.gradient(v_pot, th)
     d2v = ca.gradient(dv, th)
@@ -228,7 +233,7 @@ def gait_function(model: str, dynamics: dict[str, ca.Function]) -> ca.Function:
     """
     variants = [_gait_variant(model, dynamics, n) for n in EXPANDED_COUNTS] + [_gait_variant(model, dynamics, None)]
     route = ca.Function.conditional(f"gait_{model}_variants", variants, variants[-1])
-    p, u0, t_set, v_guess = ca.MX.sym("p", len(PARAMETER_NAMES)), ca.MX.sym("u0"), ca.MX.sym("t_set"), ca.MX.sym("v_guess")
+    p, u0, t_set, v_guess = ca.MX.sym("p", _n_parameters(dynamics["impact_posture"])), ca.MX.sym("u0"), ca.MX.sym("t_set"), ca.MX.sym("v_guess")
     torque_angle = omega_function(dynamics)(p) * t_set
     index = sum(torque_angle > n * MAX_PIECE_ANGLE for n in EXPANDED_COUNTS)
     return ca.Function(f"rimless_hybrid_gait_{model}", [v_guess, u0, t_set, p], [route(index, v_guess, u0, t_set, p)],
@@ -246,7 +251,7 @@ def _gait_variant(model: str, dynamics: dict[str, ca.Function], fixed: int | Non
     full_chains, lean_chains = (torque_chains(taylor_piece(acceleration, n)) for n in (normal, None))
     omega = omega_function(dynamics)
 
-    p = ca.MX.sym("p", len(PARAMETER_NAMES))
+    p = ca.MX.sym("p", _n_parameters(posture))
     params = ca.vertsplit(p)
     u0, t_set, v = ca.MX.sym("u0"), ca.MX.sym("t_set"), ca.MX.sym("v")
     th_plus, th_minus = ca.vertsplit(posture(*params))
@@ -278,7 +283,7 @@ def _gait_variant(model: str, dynamics: dict[str, ca.Function], fixed: int | Non
         return flow(0, start, t_set / pieces)
 
     # After the torque: θ̇⁻ from the energy, in SX (the passive phase has no loop to keep).
-    xs, ps = ca.SX.sym("x", 2), ca.SX.sym("p", len(PARAMETER_NAMES))
+    xs, ps = ca.SX.sym("x", 2), ca.SX.sym("p", _n_parameters(posture))
     th_minus_s = posture(*ca.vertsplit(ps))[1]
     pre_impact = ca.Function("pre_impact_velocity", [xs, ps], [ca.sqrt(2 * (
         energy(xs[0], xs[1], *ca.vertsplit(ps)) - energy(th_minus_s, 0, *ca.vertsplit(ps))))])
@@ -342,6 +347,6 @@ def _gait_variant(model: str, dynamics: dict[str, ca.Function], fixed: int | Non
 def impact_function(dynamics: dict[str, ca.Function]) -> ca.Function:
     """post_impact(p, thd_minus) [rad/s]: θ̇⁺ = cos α θ̇⁻ (impact_velocity_ratio), for the C route's
     Newton start from the nonlinear closed form's pre-impact velocity."""
-    p, thd_minus = ca.SX.sym("p", len(PARAMETER_NAMES)), ca.SX.sym("thd_minus")
+    p, thd_minus = ca.SX.sym("p", _n_parameters(dynamics["impact_velocity_ratio"])), ca.SX.sym("thd_minus")
     return ca.Function("rimless_hybrid_post_impact", [p, thd_minus],
                        [dynamics["impact_velocity_ratio"](*ca.vertsplit(p)) * thd_minus], ["p", "thd_minus"], ["thd_plus"])

@@ -21,7 +21,7 @@ import tempfile
 from collections.abc import Iterator, Mapping
 from pathlib import Path
 
-SCRATCH_PREFIX = ".scratch-"   # .gitignore lists generated/.scratch-*
+SCRATCH_PREFIX = ".scratch-"   # .gitignore lists generated/*/.scratch-*
 # The scratch directories being written now (removed by `exit_on_interrupt`'s handler).
 _ACTIVE: set[Path] = set()
 

@@ -6,8 +6,9 @@ file it read (`record`); a stage is stale exactly when one of those files now re
 (`changed`). Nothing here rewrites generated/: `make derive`, `make codegen` and `make regen` do,
 and every other target reads generated/ as it is, with a one-line warning when it is stale.
 
-    python -m pipeline.freshness warn            one line on stderr per stale stage (exit 0)
-    python -m pipeline.freshness fresh STAGE     exit 0 if STAGE is fresh, 1 if it is stale
+    python -m pipeline.freshness warn                  one line on stderr per stale stage (exit 0)
+    python -m pipeline.freshness walkers               the walkers' names, on one line
+    python -m pipeline.freshness fresh STAGE WALKER    exit 0 if the walker's STAGE is fresh, 1 if stale
 """
 from __future__ import annotations
 
@@ -34,18 +35,41 @@ class Stage:
     target: str
 
 
-# The one list of what each stage reads. derivations/ reads params/paper.toml (the paper's
-# nominal point for the errata) and pyproject.toml's licence (the SPDX line of every header);
-# codegen reads the derivation's output, the same two, its own code and templates, and the
+# The one list of what each stage reads, per walker. The derivation reads the derive core
+# (derivations/), the walker's derivation and table (walkers/<name>/derivation/, walker.toml), the
+# parameter file its table names as the paper's point (for the errata) and pyproject.toml's
+# licence (the SPDX line of every header). Codegen reads the derivation's output, the same point
+# and licence, its own code and templates, the walker's spec (walkers/<name>/spec.py) and the
 # package's version (the C headers' RIMLESS_VERSION_* macros).
 LICENSE = "pyproject.toml:project.license"
-STAGES = {
-    "derive": Stage("derive", ("derivations/*.py", "params/paper.toml", LICENSE),
-                    "generated/derived.json", "make derive"),
-    "codegen": Stage("codegen", ("generated/derived.json", "codegen/*.py", "codegen/templates/*",
-                                 "params/paper.toml", "rimless/_version.py", LICENSE),
-                     "generated/c/manifest.json", "make codegen"),
-}
+
+
+def walkers(root: Path = ROOT) -> list[str]:
+    """The walkers the pipeline builds: every folder of walkers/ with a walker.toml, sorted."""
+    return sorted(p.parent.name for p in (root / "walkers").glob("*/walker.toml"))
+
+
+def stages(walker: str, root: Path = ROOT) -> dict[str, Stage]:
+    """The two generating stages of one walker, by name ("derive", "codegen")."""
+    import tomllib  # Python 3.11+, as the Makefile requires
+
+    table = tomllib.loads((root / "walkers" / walker / "walker.toml").read_text(encoding="utf-8"))
+    point = table["paper_point"]
+    out = f"generated/{walker}"
+    return {
+        "derive": Stage(f"derive {walker}", ("derivations/*.py", f"walkers/{walker}/walker.toml",
+                                             f"walkers/{walker}/derivation/*.py", point, LICENSE),
+                        f"{out}/derived.json", f"make derive WALKER={walker}"),
+        "codegen": Stage(f"codegen {walker}", (f"{out}/derived.json", "codegen/*.py", "codegen/templates/*",
+                                               f"walkers/{walker}/walker.toml", f"walkers/{walker}/spec.py", point,
+                                               "rimless/_version.py", LICENSE),
+                         f"{out}/c/manifest.json", f"make codegen WALKER={walker}"),
+    }
+
+
+def all_stages(root: Path = ROOT) -> list[Stage]:
+    """Every walker's stages, walker by walker."""
+    return [stage for walker in walkers(root) for stage in stages(walker, root).values()]
 
 
 def _toml_value_digest(root: Path, spec: str) -> str:
@@ -99,14 +123,18 @@ def stale_message(stage: Stage, root: Path = ROOT) -> str | None:
 
 def main(argv: list[str]) -> int:
     if argv[:1] == ["warn"] and len(argv) == 1:
-        for stage in STAGES.values():
+        for stage in all_stages():
             message = stale_message(stage)
             if message:
                 print(message, file=sys.stderr)
         return 0
-    if argv[:1] == ["fresh"] and len(argv) == 2 and argv[1] in STAGES:
-        return 0 if changed(STAGES[argv[1]]) == [] else 1
-    print(f"usage: python -m pipeline.freshness warn | fresh {{{','.join(STAGES)}}}", file=sys.stderr)
+    if argv[:1] == ["fresh"] and len(argv) == 3 and argv[1] in ("derive", "codegen") and argv[2] in walkers():
+        return 0 if changed(stages(argv[2])[argv[1]]) == [] else 1
+    if argv == ["walkers"]:
+        print(" ".join(walkers()))
+        return 0
+    print(f"usage: python -m pipeline.freshness warn | walkers | fresh {{derive,codegen}} {{{','.join(walkers())}}}",
+          file=sys.stderr)
     return 2
 
 

@@ -1,6 +1,6 @@
 """Render report/build/report.tex and macros.tex from computed data (Jinja2, LaTeX-safe syntax).
 
-Reads: generated/{equations.tex,errata.json}, report/build/{headline,verification,bench,deadbeat,step_map,design,atlas}.json
+Reads: generated/rimless_wheel/{equations.tex,errata.json}, report/build/{headline,verification,bench,deadbeat,step_map,design,atlas}.json
 and the parameters file. Every number in the text arrives through these files.
 """
 from __future__ import annotations

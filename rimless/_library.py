@@ -1,9 +1,9 @@
 """Where the run-time files of rimless are, and the compiled library loaded from there.
 
 CMakeLists.txt installs them into the package as rimless/_data/ (a wheel and an editable install
-alike): the shared library (by the platform's name, `library_file`), its manifest.json, the
-serialised CasADi Functions in casadi/, the C headers in include/ and the paper's parameters,
-paper.toml. They are found through
+alike): the shared library (by the platform's name, `library_file`), one folder per walker with
+its manifest.json and its serialised CasADi Functions in casadi/ (<walker>/), the C headers of
+every walker in include/ and the paper's parameters, paper.toml. They are found through
 importlib.resources, never through the layout of a checkout, and nothing is compiled here: the
 build belongs to CMake (`pip install .`, or `make lib` in a checkout).
 """
@@ -62,9 +62,27 @@ def library_path() -> Path:
     return data_dir() / library_file()
 
 
-def casadi_dir() -> Path:
-    """The serialised CasADi Functions of the derivation (the hybrid walker's dynamics)."""
-    return data_dir() / "casadi"
+# The walker that rimless.Params, rimless.analytic, rimless.hybrid and the rest are, and that every
+# function below means when it is given no walker: the rimless wheel of the paper.
+DEFAULT_WALKER = "rimless_wheel"
+
+
+@functools.cache
+def walkers() -> tuple[str, ...]:
+    """The walkers the installed library holds: each folder of rimless/_data/ with a manifest."""
+    return tuple(sorted(p.parent.name for p in data_dir().glob("*/manifest.json")))
+
+
+def walker_dir(walker: str = DEFAULT_WALKER) -> Path:
+    """A walker's run-time files: its manifest.json and its casadi/ folder."""
+    if walker not in walkers():
+        raise ValueError(f"no walker {walker!r}: the library holds {', '.join(walkers())}")
+    return data_dir() / walker
+
+
+def casadi_dir(walker: str = DEFAULT_WALKER) -> Path:
+    """The serialised CasADi Functions of a walker's derivation (its analytic quantities and dynamics)."""
+    return walker_dir(walker) / "casadi"
 
 
 def include_dir() -> Path:
@@ -90,9 +108,10 @@ def paper_params_file() -> Path:
 
 
 @functools.cache
-def manifest() -> dict:
-    """What the code generator recorded about the library: parameters, statuses, functions."""
-    return json.loads((data_dir() / "manifest.json").read_text(encoding="utf-8"))
+def manifest(walker: str = DEFAULT_WALKER) -> dict:
+    """What the code generator recorded about a walker's part of the library: the walker's table,
+    its parameters, statuses and functions."""
+    return json.loads((walker_dir(walker) / "manifest.json").read_text(encoding="utf-8"))
 
 
 @functools.cache
@@ -103,7 +122,7 @@ def load() -> ctypes.CDLL:
 
 @functools.cache
 def casadi_manifest() -> dict:
-    """What codegen recorded about the serialised CasADi Functions (generated/casadi/MANIFEST.json):
+    """What codegen recorded about the serialised CasADi Functions (generated/rimless_wheel/casadi/MANIFEST.json):
     each Function's inputs and outputs by name, with their sizes, and the parameters' order.
 
     Returns

@@ -1,4 +1,4 @@
-"""The analytic solution, evaluated by the generated C library (generated/c/, via ctypes).
+"""The analytic solution, evaluated by the generated C library (generated/rimless_wheel/c/, via ctypes).
 
 Every function broadcasts like NumPy over u0 and t_set:
   * all-scalar arguments return a float, or raise GaitError naming the violated condition;

@@ -35,7 +35,7 @@ from rimless._binding import MODELS, bound, cparams
 from rimless._inputs import count
 from rimless._version import __version__
 from rimless.errors import GaitError
-from rimless.params import PARAMETER_NAMES, PARAMETER_TABLE, Params, default_params, load_params
+from rimless.params import PARAMETER_NAMES, PARAMETER_TABLE, Params, alias_value, default_params, load_params
 
 __all__ = ["main"]
 
@@ -101,9 +101,10 @@ def _params(args: argparse.Namespace) -> Params:
         if args.alpha is not None:
             _refuse("USAGE", "give --legs or --alpha, not both")
         try:
-            changes["alpha"] = 2 * math.pi / count("--legs", args.legs, 4, 10**6)
+            name, value = alias_value("legs", count("--legs", args.legs, 4, 10**6))
         except ValueError as exc:
             _refuse("USAGE", f"{exc} (alpha = 2 pi/legs must be at most pi/2)")
+        changes[name] = value
     if not changes:
         return base
     return dataclasses.replace(base, **changes)

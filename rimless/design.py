@@ -5,7 +5,7 @@
     d.u0, d.t_set, d.qbar          # the torque [N·m], settling time [s], CVODES multiplier [1]
 
 CasADi's nlpsol (IPOPT) works on the generated graphs of the closed forms (the table `GRAPHS`),
-constrained by the generated smooth validity margins (generated/casadi/rimless_cg_margins_*.casadi:
+constrained by the generated smooth validity margins (generated/rimless_wheel/casadi/rimless_cg_margins_*.casadi:
 dimensionless, >= 0 where a condition holds), from a deterministic set of starts: a grid over the
 bounds and the closed-form deadbeat torques (`analytic.deadbeat_u0_candidate`). Every design it
 returns has been re-checked by the hybrid simulator (`hybrid.fixed_point(..., integrator="cvodes")`):
@@ -49,7 +49,7 @@ GOALS = ("deadbeat", "min_qbar", "qbar", "speed")
 
 @dataclasses.dataclass(frozen=True)
 class _Graphs:
-    """The generated CasADi Functions (generated/casadi/<name>.casadi) a model is designed on."""
+    """The generated CasADi Functions (generated/rimless_wheel/casadi/<name>.casadi) a model is designed on."""
 
     qbar: str          # Q̄(u0, T_set) of the model's closed form
     period: str        # the step period T* [s] (for the speed goal)

@@ -4,6 +4,7 @@ from __future__ import annotations
 import dataclasses
 import math
 import tomllib
+import warnings
 from pathlib import Path
 
 from rimless import _library
@@ -13,28 +14,82 @@ from rimless._limits import MAX_STEPS, MAX_TORQUE_ANGLE, MIN_RELATIVE_D0
 from rimless.errors import GaitError
 
 __all__ = [
-    "DEFAULT_PARAMS_FILE", "PARAMETER_NAMES", "PARAMETER_TABLE", "Experiment", "Params", "default_params",
-    "load_experiment", "load_params", "resolve_params", "slope_range", "walker",
+    "ALIASES", "DEFAULT_PARAMS_FILE", "PARAMETER_NAMES", "PARAMETER_TABLE", "Experiment", "Params", "alias_value",
+    "default_params", "load_experiment", "load_params", "resolve_params", "slope_range", "walker",
+    "walker_at_slope_fraction",
 ]
 
 # The paper's numbers live in params/paper.toml only (installed with the package); Params()
 # defaults are read from it. The parameters themselves (names, units, meanings, and the default of
-# those a file may leave out) are the derivation's table (derivations/symbols.py), read from the
-# package manifest: `PARAMETER_TABLE`.
+# those a file may leave out) are the walker's table (walkers/rimless_wheel/walker.toml), read from
+# the package manifest: `PARAMETER_TABLE`.
 DEFAULT_PARAMS_FILE = _library.paper_params_file()
 _PAPER_MODEL = tomllib.loads(DEFAULT_PARAMS_FILE.read_text(encoding="utf-8"))["model"]
 PARAMETER_TABLE: tuple[dict, ...] = tuple(_library.manifest()["parameter_table"])
 PARAMETER_NAMES: tuple[str, ...] = tuple(p["name"] for p in PARAMETER_TABLE)
-# A parameter file gives the inter-leg angle as the number of legs, alpha = 2 pi / legs.
-_FILE_KEYS = {"alpha": "legs"}
+# Other names a parameter may be given by, from the same table: legs sets alpha = 2 pi / legs.
+# Params, the parameter file and the CLI accept each parameter by its name or by its alias.
+ALIASES: dict[str, dict] = {a["name"]: a for a in _library.manifest()["walker"]["aliases"]}
+
+
+def alias_value(alias: str, value: object) -> tuple[str, float]:
+    """The parameter an alias sets and its value: ``alias_value("legs", 6)`` is ``("alpha", pi/3)``.
+
+    Parameters
+    ----------
+    alias : str
+        A name of `ALIASES`.
+    value : int or float
+        The alias's value; an integer where the table says so (legs), at least 1.
+
+    Returns
+    -------
+    (str, float)
+        The parameter's name and its value, factor / value.
+
+    Raises
+    ------
+    TypeError
+        If value is not an integer where one is required, or not a real number.
+    ValueError
+        If alias is unknown, or value is below 1.
+
+    See Also
+    --------
+    Params : Takes ``legs=`` as well as ``alpha=``.
+
+    Examples
+    --------
+    >>> from rimless import params
+    >>> name, value = params.alias_value("legs", 8)
+    >>> name, round(value, 6)
+    ('alpha', 0.785398)
+    """
+    if alias not in ALIASES:
+        raise ValueError(f"no parameter alias {alias!r}: the aliases are {', '.join(ALIASES)}")
+    row = ALIASES[alias]
+    if row.get("integer") and (isinstance(value, bool) or not isinstance(value, int)):
+        raise TypeError(f"{alias} must be an integer, got {type(value).__name__} {value!r:.40}")
+    number = real(alias, value)
+    if not number >= 1:
+        raise ValueError(f"{alias} must be at least 1, got {value!r:.40}")
+    return row["sets"], row["factor"] / number
 
 
 def _paper_default(name: str) -> float:
-    """The default of a parameter: the paper's value, or the table's for one the paper does not give."""
+    """The default of a parameter: the paper's value (given by its name or by its alias), or the
+    table's for one the paper does not give."""
     row = PARAMETER_TABLE[PARAMETER_NAMES.index(name)]
-    if name == "alpha":
-        return 2 * math.pi / _PAPER_MODEL["legs"]
-    return float(_PAPER_MODEL[name]) if name in _PAPER_MODEL else float(row["default"])
+    if name in _PAPER_MODEL:
+        return float(_PAPER_MODEL[name])
+    for alias, a in ALIASES.items():
+        if a["sets"] == name and alias in _PAPER_MODEL:
+            return alias_value(alias, _PAPER_MODEL[alias])[1]
+    return float(row["default"])
+
+
+class _Default(float):
+    """A field's default value, marked so that Params can tell it from a value its caller gave."""
 
 
 @dataclasses.dataclass(frozen=True)
@@ -43,19 +98,27 @@ class Params:
     alpha [rad], slope phi [rad] and, optionally, the spacing d [m] of the combined wheel's two
     contacts (0, the default: not given; the flight check then tests the total reaction). Defaults
     are the paper's (params/paper.toml). The fields are those of `PARAMETER_TABLE`, in its order.
+    The inter-leg angle may be given as the number of legs instead, ``Params(legs=6)`` (alpha =
+    2 pi / legs, `ALIASES`), as in a parameter file and the CLI; not both.
 
     Construction checks every condition the analytic solution assumes (finite values,
     M, l, g > 0, alpha in (0, pi/2], phi inside Eq. (12), d >= 0) and raises GaitError otherwise.
     """
 
-    M: float = _paper_default("M")
-    l: float = _paper_default("l")
-    g: float = _paper_default("g")
-    alpha: float = _paper_default("alpha")
-    phi: float = _paper_default("phi")
-    d: float = _paper_default("d")
+    M: float = _Default(_paper_default("M"))
+    l: float = _Default(_paper_default("l"))
+    g: float = _Default(_paper_default("g"))
+    alpha: float = _Default(_paper_default("alpha"))
+    phi: float = _Default(_paper_default("phi"))
+    d: float = _Default(_paper_default("d"))
+    legs: dataclasses.InitVar[int | None] = None
 
-    def __post_init__(self) -> None:
+    def __post_init__(self, legs: int | None) -> None:
+        if legs is not None:
+            name, value = alias_value("legs", legs)
+            if type(getattr(self, name)) is not _Default:
+                raise ValueError(f"give {name} or legs, not both (legs={legs!r:.40}, {name}={getattr(self, name)!r:.40})")
+            object.__setattr__(self, name, value)
         for name in PARAMETER_NAMES:
             object.__setattr__(self, name, real(f"Params.{name}", getattr(self, name)))
         # The conditions live in the generated library (derived, never typed here).
@@ -138,7 +201,8 @@ if tuple(f.name for f in dataclasses.fields(Params)) != PARAMETER_NAMES:
                       "the installed library is from another version; reinstall rimless")
 
 _SCHEMA: dict[str, dict[str, type]] = {
-    "model": {_FILE_KEYS.get(name, name): int if name in _FILE_KEYS else float for name in PARAMETER_NAMES},
+    "model": {**{name: float for name in PARAMETER_NAMES},
+              **{alias: int if a.get("integer") else float for alias, a in ALIASES.items()}},
     "control": {"u0": float, "t_set": float},
     "experiment": {"initial_error": float, "steps": int},
 }
@@ -175,9 +239,16 @@ def _read_sections(path: Path, required: tuple[str, ...]) -> dict:
             if key not in keys:
                 raise GaitError("PARAMS_FILE", f"{path}: unknown key {section}.{key}")
         for key, kind in keys.items():
-            if key not in given and section == "model" and key in _OPTIONAL_KEYS:
-                values[key] = _OPTIONAL_KEYS[key]
-                continue
+            if section == "model" and key not in given:
+                # A parameter may be given by its alias (legs for alpha); an alias is never required.
+                aliases = [alias for alias, a in ALIASES.items() if a["sets"] == key]
+                if key in ALIASES or any(alias in given for alias in aliases):
+                    continue
+                if key in _OPTIONAL_KEYS:
+                    values[key] = _OPTIONAL_KEYS[key]
+                    continue
+                either = " or ".join([f"{section}.{key}", *(f"{section}.{a}" for a in aliases)])
+                raise GaitError("PARAMS_FILE", f"{path}: missing key {either}")
             if key not in given:
                 raise GaitError("PARAMS_FILE", f"{path}: missing key {section}.{key}")
             value = given[key]
@@ -192,11 +263,20 @@ def _read_sections(path: Path, required: tuple[str, ...]) -> dict:
 
 
 def _walker(values: dict, path: Path) -> Params:
-    if values["legs"] < 4:
-        raise GaitError("PARAMS_FILE", f"{path}: model.legs must be >= 4 (alpha = 2 pi/legs <= pi/2), got {values['legs']}")
+    """The file's walker: each parameter by its name or by its alias (legs), not both."""
+    given = {name: values[name] for name in PARAMETER_NAMES if name in values}
+    for alias in ALIASES:
+        if alias not in values:
+            continue
+        if values[alias] < 4 and alias == "legs":
+            raise GaitError("PARAMS_FILE", f"{path}: model.legs must be >= 4 (alpha = 2 pi/legs <= pi/2), "
+                                           f"got {values['legs']}")
+        name, value = alias_value(alias, values[alias])
+        if name in given:
+            raise GaitError("PARAMS_FILE", f"{path}: give model.{name} or model.{alias}, not both")
+        given[name] = value
     try:
-        return Params(**{name: 2 * math.pi / values["legs"] if name == "alpha" else values[name]
-                         for name in PARAMETER_NAMES})
+        return Params(**given)
     except GaitError as exc:
         raise GaitError(exc.reason, f"{path}: {exc}") from None
 
@@ -305,7 +385,7 @@ def slope_range(alpha: float) -> tuple[float, float]:
 
     See Also
     --------
-    walker : A walker a fraction of the way across this range.
+    walker_at_slope_fraction : A walker a fraction of the way across this range.
     rimless.analytic.barrier_bounds : The same bounds for a whole walker.
 
     Examples
@@ -330,8 +410,8 @@ def slope_range(alpha: float) -> tuple[float, float]:
     return low, high
 
 
-def walker(alpha: float, slope: float, M: float = 1.0, l: float = 1.0, g: float = 1.0,
-           d: float = 0.0) -> Params:
+def walker_at_slope_fraction(alpha: float, slope: float, M: float | None = None, l: float | None = None,
+                             g: float | None = None, d: float | None = None) -> Params:
     """A walker whose slope lies the fraction `slope` of the way across Eq. (12)'s range for alpha:
     the one way rimless's tests and verification sample valid parameter sets.
 
@@ -341,8 +421,9 @@ def walker(alpha: float, slope: float, M: float = 1.0, l: float = 1.0, g: float 
         Angle between neighbouring legs [rad].
     slope : float
         Where in (phi_min, phi_max) the slope lies [1], strictly between 0 and 1.
-    M, l, g, d : float
-        Mass [kg], leg length [m], gravity [m/s²], contact spacing [m] (0: not given).
+    M, l, g, d : float, optional
+        Mass [kg], leg length [m], gravity [m/s²], contact spacing [m] (0: not given); each one
+        not given is Params' default, the paper's.
 
     Returns
     -------
@@ -363,9 +444,47 @@ def walker(alpha: float, slope: float, M: float = 1.0, l: float = 1.0, g: float 
     --------
     >>> import math
     >>> from rimless import params
-    >>> w = params.walker(math.pi / 4, 0.5)
-    >>> round(w.phi, 6), w.M
-    (0.230038, 1.0)
+    >>> w = params.walker_at_slope_fraction(math.pi / 4, 0.5)
+    >>> round(w.phi, 6), w.M, w.g
+    (0.230038, 1.0, 9.81)
     """
     low, high = slope_range(alpha)
-    return Params(M=M, l=l, g=g, alpha=alpha, phi=low + real("slope", slope) * (high - low), d=d)
+    defaults = Params()
+    return Params(M=defaults.M if M is None else M, l=defaults.l if l is None else l,
+                  g=defaults.g if g is None else g, alpha=alpha, phi=low + real("slope", slope) * (high - low),
+                  d=defaults.d if d is None else d)
+
+
+def walker(alpha: float, slope: float, M: float = 1.0, l: float = 1.0, g: float = 1.0,
+           d: float = 0.0) -> Params:
+    """Deprecated since 0.4: `walker_at_slope_fraction`, whose defaults are Params' (g = 9.81).
+
+    This old name kept its defaults M = l = g = 1 and d = 0; `rimless.walker` is now a walker of
+    the library by name.
+
+    Parameters
+    ----------
+    alpha, slope, M, l, g, d : float
+        As `walker_at_slope_fraction`.
+
+    Returns
+    -------
+    Params
+        The validated walker.
+
+    See Also
+    --------
+    walker_at_slope_fraction : The same, with the paper's defaults.
+
+    Examples
+    --------
+    >>> import math, warnings
+    >>> from rimless import params
+    >>> with warnings.catch_warnings():
+    ...     warnings.simplefilter("ignore", DeprecationWarning)
+    ...     params.walker(math.pi / 4, 0.5).g
+    1.0
+    """
+    warnings.warn("rimless.params.walker is deprecated: use walker_at_slope_fraction (its g defaults to 9.81)",
+                  DeprecationWarning, stacklevel=2)
+    return walker_at_slope_fraction(alpha, slope, M=M, l=l, g=g, d=d)

@@ -18,6 +18,9 @@ import numpy as np
 import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
+# Every walker's generated C (generated/<walker>/c/), as the one library holds them all.
+C_SOURCES = sorted(ROOT.glob("generated/*/c/*.c"))
+C_INCLUDES = [flag for d in sorted(ROOT.glob("generated/*/c")) for flag in ("-I", str(d))]
 
 
 @pytest.fixture(scope="session")
@@ -53,9 +56,13 @@ def _copy_checkout(root: Path, dest: Path) -> Path:
 
 @pytest.fixture(scope="session")
 def walker():
-    """walker(alpha, slope, M=1, l=1, g=1, d=0): a valid walker (rimless.params.walker, the one sampler)."""
-    from rimless.params import walker
-    return walker
+    """walker(alpha, slope, M=1, l=1, g=1, d=0): a valid walker in units of M, l and g
+    (rimless.params.walker_at_slope_fraction, the one sampler)."""
+    from rimless.params import walker_at_slope_fraction
+
+    def unit_walker(alpha, slope, M=1.0, l=1.0, g=1.0, d=0.0):
+        return walker_at_slope_fraction(alpha, slope, M=M, l=l, g=g, d=d)
+    return unit_walker
 
 
 # ---- The generated C, compiled once per test session and flavour -------------------------------
@@ -84,7 +91,7 @@ class CBuild:
 
     def link(self, driver: Path, exe: Path) -> Path:
         """Compile `driver` with the same flags and link it against this flavour's archive."""
-        subprocess.run(["gcc", *C_STRICT, *self.flags, "-pthread", "-I", str(ROOT / "generated" / "c"), "-o", str(exe),
+        subprocess.run(["gcc", *C_STRICT, *self.flags, "-pthread", *C_INCLUDES, "-o", str(exe),
                         str(driver), str(self.archive), "-lm"], check=True)
         return exe
 
@@ -95,7 +102,7 @@ def _shared_dir(tmp_path_factory, worker_id: str) -> Path:
 
 
 def _compile_flavour(directory: Path, flags: tuple[str, ...]) -> CBuild:
-    sources = sorted((ROOT / "generated" / "c").glob("*.c"))
+    sources = C_SOURCES
     key = hashlib.sha256(repr(flags).encode() + b"".join(s.read_bytes() for s in sources)).hexdigest()[:16]
     out = directory / f"c-{key}"
     objects = {s.stem: out / f"{s.stem}.o" for s in sources}

@@ -16,7 +16,7 @@ import rimless
 from rimless import _library
 
 ROOT = Path(__file__).resolve().parent.parent
-C_DIR = ROOT / "generated" / "c"
+C_DIR = ROOT / "generated" / "rimless_wheel" / "c"
 PUBLIC_HEADERS = ("rimless.h", "rimless_hybrid.h")
 
 
@@ -46,7 +46,7 @@ def exported_functions(library: Path) -> set[str]:
 
 @pytest.fixture(scope="module")
 def session_library(c_build, tmp_path_factory) -> Path:
-    """The session's strict build of generated/c linked into a shared library by plain gcc, with no
+    """The session's strict build of generated/rimless_wheel/c linked into a shared library by plain gcc, with no
     visibility flag: the sources alone decide what is exported, whatever builds them."""
     library = tmp_path_factory.mktemp("abi") / "librimless_session.so"
     subprocess.run(["gcc", "-shared", "-o", str(library), *map(str, c_build("strict").objects.values()),

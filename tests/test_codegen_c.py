@@ -23,7 +23,7 @@ def test_library_compiles_strictly_at_O3(c_build):
     session's strict build (conftest's c_build) compiled, and holds every source's object."""
     build = c_build("strict")
     assert build.archive.stat().st_size > 0
-    assert set(build.objects) == {s.stem for s in (ROOT / "generated" / "c").glob("*.c")}
+    assert set(build.objects) == {s.stem for s in (ROOT / "generated" / "rimless_wheel" / "c").glob("*.c")}
 
 
 def test_serial_build_without_threads(root, tmp_path, c_build):

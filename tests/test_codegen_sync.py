@@ -1,31 +1,42 @@
-"""generated/c and generated/casadi are exactly what codegen writes from generated/derived.json."""
+"""Each walker's generated/<walker>/c and generated/<walker>/casadi are exactly what codegen writes
+from its generated/<walker>/derived.json."""
 from __future__ import annotations
 
 import difflib
 
+import pytest
+
 from codegen.generate import generate
+from pipeline import freshness
 
 
-def test_codegen_output_is_in_sync(root, tmp_path):
-    generate(tmp_path, root / "generated" / "derived.json")
+def test_every_walker_is_generated():
+    assert freshness.walkers() == ["rimless_wheel"]
+
+
+@pytest.mark.parametrize("walker", freshness.walkers())
+def test_codegen_output_is_in_sync(root, tmp_path, walker):
+    committed_dir = root / "generated" / walker
+    generate(tmp_path, walker, committed_dir / "derived.json")
     for sub in ("c", "casadi"):
         fresh = sorted(p.relative_to(tmp_path / sub) for p in (tmp_path / sub).rglob("*") if p.is_file())
-        committed = sorted(p.relative_to(root / "generated" / sub)
-                           for p in (root / "generated" / sub).rglob("*") if p.is_file())
-        assert fresh == committed, f"generated/{sub}: file list differs; run `make regen`"
+        committed = sorted(p.relative_to(committed_dir / sub)
+                           for p in (committed_dir / sub).rglob("*") if p.is_file())
+        assert fresh == committed, f"generated/{walker}/{sub}: file list differs; run `make regen`"
         for rel in fresh:
-            a, b = (root / "generated" / sub / rel).read_bytes(), (tmp_path / sub / rel).read_bytes()
+            a, b = (committed_dir / sub / rel).read_bytes(), (tmp_path / sub / rel).read_bytes()
             if a != b:
                 try:
                     diff = "".join(difflib.unified_diff(a.decode().splitlines(True), b.decode().splitlines(True),
                                                         f"committed/{rel}", f"fresh/{rel}", n=1))[:4000]
                 except UnicodeDecodeError:
                     diff = "(binary)"
-                raise AssertionError(f"generated/{sub}/{rel} is stale; run `make regen`:\n{diff}")
+                raise AssertionError(f"generated/{walker}/{sub}/{rel} is stale; run `make regen`:\n{diff}")
 
 
-def test_generated_files_carry_a_do_not_edit_header(root):
-    for path in (root / "generated" / "c").iterdir():
+@pytest.mark.parametrize("walker", freshness.walkers())
+def test_generated_files_carry_a_do_not_edit_header(root, walker):
+    for path in (root / "generated" / walker / "c").iterdir():
         head = path.read_text().splitlines()[0] if path.suffix != ".json" else path.read_text()[:400]
         assert "do not edit" in head and "CasADi" in head and "SymPy" in head, path
-    assert "do not edit" in (root / "generated" / "casadi" / "MANIFEST.json").read_text()
+    assert "do not edit" in (root / "generated" / walker / "casadi" / "MANIFEST.json").read_text()

@@ -10,9 +10,9 @@ from scipy.integrate import quad, solve_ivp
 from scipy.linalg import expm
 from scipy.optimize import brentq
 
-from derivations.results import by_name
+from walkers.rimless_wheel.derivation.results import by_name
 from rimless.params import slope_range
-from derivations.symbols import (M, T_star, alpha, eliminate_omega, g, l, phi, t_set, thd_minus,
+from walkers.rimless_wheel.derivation.symbols import (M, T_star, alpha, eliminate_omega, g, l, phi, t_set, thd_minus,
                                  u0)
 
 PARAMS = (M, l, g, alpha, phi, u0, t_set)
@@ -25,7 +25,7 @@ def _f(name: str, *extra):
 
 
 def _flat(x):
-    from derivations.errata import flatten
+    from walkers.rimless_wheel.derivation.errata import flatten
     return flatten(x)
 
 
@@ -153,8 +153,8 @@ def test_Q_against_finite_difference_jacobian(rng):
 
 def test_numeric_forms_equal_exact_forms(rng):
     """The cancellation-free forms written for codegen equal the exact ones (30 digits)."""
-    from derivations.errata import DIGITS, random_points
-    from derivations.symbols import d0, n_steps, thd_plus
+    from walkers.rimless_wheel.derivation.errata import DIGITS, random_points
+    from walkers.rimless_wheel.derivation.symbols import d0, n_steps, thd_plus
     # The step-map inputs, drawn apart so that the errata's seeded points stay as they are.
     step_rng = np.random.default_rng(12)
     pts = [{**pt, thd_plus: sp.Float(step_rng.uniform(0.8, 3.0), DIGITS), d0: sp.Float(step_rng.uniform(-0.2, 0.5), DIGITS),
@@ -178,8 +178,8 @@ def test_numeric_forms_equal_exact_forms(rng):
 
 def test_deadbeat_root_zeroes_qbar():
     """u0*(T_set) makes (47) vanish; the leading coefficient of the quadratic is negative."""
-    from derivations.beyond import deadbeat_quadratic
-    from derivations.errata import random_points
+    from walkers.rimless_wheel.derivation.beyond import deadbeat_quadratic
+    from walkers.rimless_wheel.derivation.errata import random_points
     qbar = eliminate_omega(by_name()["qbar"].exact)
     u_star = eliminate_omega(by_name()["deadbeat_u0"].exact)
     a = eliminate_omega(deadbeat_quadratic()[0])
@@ -192,18 +192,18 @@ def test_deadbeat_root_zeroes_qbar():
 
 def test_display_forms_equal_exact_forms():
     """The shorter forms shown in the report are the derived results, with named parts substituted."""
-    from derivations import analytic, beyond
-    from derivations.errata import DIGITS, random_points
+    from walkers.rimless_wheel.derivation import analytic, beyond
+    from walkers.rimless_wheel.derivation.errata import DIGITS, random_points
     subs_for = {
         "F_min": {sp.Symbol("G"): by_name()["G"].exact, sp.Symbol("D"): analytic.cosh_minus_one_factor()},
         "deadbeat_u0": dict(zip(sp.symbols("a b c"), (stable_form_of(e) for e in beyond.deadbeat_quadratic()))),
         "steady_velocity": {sp.Symbol("F", nonnegative=True): analytic.F()},
         "qbar": {sp.Symbol("F", nonnegative=True): analytic.F()},
     }
-    from derivations import step_map
-    from derivations.stance import qbar_eta_form
-    from derivations.symbols import d0, n_steps, thd_plus
-    from derivations.model import impact_velocity_ratio
+    from walkers.rimless_wheel.derivation import step_map
+    from walkers.rimless_wheel.derivation.stance import qbar_eta_form
+    from walkers.rimless_wheel.derivation.symbols import d0, n_steps, thd_plus
+    from walkers.rimless_wheel.derivation.model import impact_velocity_ratio
     for name in ("pre_impact_velocity", "step_map", "step_multiplier"):
         subs_for[name] = step_map.display_substitutions()
     qb, R, lam = sp.symbols(r"\bar{Q} R \lambda", real=True)
@@ -221,7 +221,7 @@ def test_display_forms_equal_exact_forms():
 
 
 def stable_form_of(e):
-    from derivations.algebra import stable_form
+    from walkers.rimless_wheel.derivation.algebra import stable_form
     return stable_form(e)
 
 
@@ -231,9 +231,9 @@ def test_condition_numeric_forms_decide_like_the_exact_ones():
     boundary: 500 seeded points with u0 in [-5, 3] and T_set up to 1.2 s, at 30 digits."""
     import mpmath
 
-    from derivations.beyond import validity_conditions
-    from derivations.results import by_name
-    from derivations.symbols import w_torque_end
+    from walkers.rimless_wheel.derivation.beyond import validity_conditions
+    from walkers.rimless_wheel.derivation.results import by_name
+    from walkers.rimless_wheel.derivation.symbols import w_torque_end
 
     args = PARAMS
     velocity = sp.lambdify(args, eliminate_omega(by_name()["steady_velocity"].exact), "mpmath")

@@ -6,8 +6,9 @@ import json
 import pytest
 import sympy as sp
 
-from derivations import errata, paper
-from derivations.results import by_name
+from derivations import comparison
+from walkers.rimless_wheel.derivation import errata, paper
+from walkers.rimless_wheel.derivation.results import by_name
 
 EXPECTED_FORMULA_ERRATA = {"(7)", "(36)", "(45)", "(49)"}
 
@@ -39,8 +40,8 @@ def test_equal_forms_agree_at_random_points_to_30_digits(comparisons):
             continue
         for p, d in zip(errata.printed_form(c.result), errata.derived_form(c.result)):
             for point in points:
-                vp, vd = errata.evaluate(p, point), errata.evaluate(d, point)
-                assert not errata.differ(vp, vd), (key, point, vp, vd)
+                vp, vd = comparison.evaluate(p, point), comparison.evaluate(d, point)
+                assert not comparison.differ(vp, vd), (key, point, vp, vd)
 
 
 def _parse_point(record: dict) -> dict:
@@ -48,7 +49,7 @@ def _parse_point(record: dict) -> dict:
 
 
 def test_formula_errata_counterexamples_reproduce(root):
-    entries = json.loads((root / "generated" / "errata.json").read_text())["errata"]
+    entries = json.loads((root / "generated" / "rimless_wheel" / "errata.json").read_text())["errata"]
     formula = [e for e in entries if e["kind"] == "formula"]
     assert {e["equation"] for e in formula} == {"(36)", "(45)"}
     for e in formula:
@@ -66,7 +67,7 @@ def test_formula_errata_counterexamples_reproduce(root):
 
 
 def test_undefined_symbol_errata_resolve_to_g(root):
-    entries = json.loads((root / "generated" / "errata.json").read_text())["errata"]
+    entries = json.loads((root / "generated" / "rimless_wheel" / "errata.json").read_text())["errata"]
     undefined = {e["equation"]: e for e in entries if e["kind"] == "undefined symbol"}
     assert set(undefined) == {"(7)", "(49)"}
     assert undefined["(7)"]["counterexample"]["printed_equals_derived_only_if"] == ["q = g"]
@@ -74,7 +75,7 @@ def test_undefined_symbol_errata_resolve_to_g(root):
 
 
 def test_inclusion_after_46_is_reversed(root):
-    entries = json.loads((root / "generated" / "errata.json").read_text())["errata"]
+    entries = json.loads((root / "generated" / "rimless_wheel" / "errata.json").read_text())["errata"]
     (e,) = [e for e in entries if e["kind"] == "reversed inclusion"]
     a, p = (float(e["counterexample"]["point"][k]) for k in ("alpha", "phi"))
     import math
@@ -83,7 +84,7 @@ def test_inclusion_after_46_is_reversed(root):
 
 def test_G_at_zero_and_limits():
     r = by_name()
-    from derivations.symbols import alpha, phi, t_set
+    from walkers.rimless_wheel.derivation.symbols import alpha, phi, t_set
     G0 = sp.simplify(r["G"].exact.subs(t_set, 0))
     assert sp.simplify(G0 - 32 * alpha * phi) == 0
     cos_a = sp.cos(alpha)

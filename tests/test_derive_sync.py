@@ -1,4 +1,4 @@
-"""`make derive` output is byte-identical to the committed generated/ files, on any hash seed."""
+"""`make derive` output is byte-identical to the committed generated/<walker>/ files, on any hash seed."""
 from __future__ import annotations
 
 import difflib
@@ -6,18 +6,23 @@ import os
 import subprocess
 import sys
 
+import pytest
+
+from pipeline import freshness
+
 DERIVED_FILES = ("derived.json", "equations.tex", "errata.json")
 
 
-def test_derive_is_reproducible_and_in_sync(root, tmp_path):
+@pytest.mark.parametrize("walker", freshness.walkers())
+def test_derive_is_reproducible_and_in_sync(root, tmp_path, walker):
     env = {**os.environ, "PYTHONHASHSEED": "12345"}
-    subprocess.run([sys.executable, "-m", "derivations", str(tmp_path)], cwd=root, env=env, check=True,
+    subprocess.run([sys.executable, "-m", "derivations", str(tmp_path), walker], cwd=root, env=env, check=True,
                    capture_output=True)
-    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(DERIVED_FILES)
+    assert sorted(p.name for p in (tmp_path / walker).iterdir()) == sorted(DERIVED_FILES)
     for name in DERIVED_FILES:
-        committed = (root / "generated" / name).read_text()
-        fresh = (tmp_path / name).read_text()
+        committed = (root / "generated" / walker / name).read_text()
+        fresh = (tmp_path / walker / name).read_text()
         if committed != fresh:
             diff = "".join(difflib.unified_diff(committed.splitlines(True), fresh.splitlines(True),
-                                                f"generated/{name}", f"fresh/{name}", n=1))
-            raise AssertionError(f"generated/{name} is stale; run `make regen`:\n{diff[:4000]}")
+                                                f"generated/{walker}/{name}", f"fresh/{name}", n=1))
+            raise AssertionError(f"generated/{walker}/{name} is stale; run `make regen`:\n{diff[:4000]}")

@@ -71,9 +71,9 @@ def _copy_sources(root: Path, dest: Path) -> Path:
     outputs = shutil.ignore_patterns("_build", "api", "auto_examples", "sg_execution_times.rst", "__pycache__")
     shutil.copytree(root / "docs", dest / "docs", ignore=outputs)
     shutil.copytree(root / "examples", dest / "examples", ignore=shutil.ignore_patterns("__pycache__"))
-    (dest / "generated" / "c").mkdir(parents=True)
-    for header in (root / "generated" / "c").glob("*.h"):   # the C API page includes them
-        shutil.copy(header, dest / "generated" / "c")
+    (dest / "generated" / "rimless_wheel" / "c").mkdir(parents=True)
+    for header in (root / "generated" / "rimless_wheel" / "c").glob("*.h"):   # the C API page includes them
+        shutil.copy(header, dest / "generated" / "rimless_wheel" / "c")
     return dest / "docs"
 
 

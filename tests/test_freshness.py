@@ -18,7 +18,7 @@ from pipeline import atomic, freshness
 
 def test_committed_generated_tree_is_fresh(root):
     """Every input each stage read is what the checkout holds now: no edit since `make regen`."""
-    for stage in freshness.STAGES.values():
+    for stage in freshness.all_stages(root):
         assert freshness.changed(stage, root) == [], freshness.stale_message(stage, root)
 
 
@@ -26,22 +26,24 @@ def test_an_edit_makes_exactly_its_stage_stale_and_make_warns(root, tmp_path, co
     """A one-character edit of a derivation makes derive stale (naming the file); `make lib`'s
     warning says so in one line naming `make regen`, and no target of make rewrites generated/."""
     dest = copy_checkout(root, tmp_path / "repo")
-    for stage in freshness.STAGES.values():
+    for stage in freshness.all_stages(dest):
         assert freshness.changed(stage, dest) == []
-    model = dest / "derivations" / "model.py"
+    model = dest / "walkers" / "rimless_wheel" / "derivation" / "model.py"
     model.write_text(model.read_text() + "\n# an edit\n")
-    assert freshness.changed(freshness.STAGES["derive"], dest) == ["derivations/model.py"]
-    assert freshness.changed(freshness.STAGES["codegen"], dest) == []   # derived.json itself is unchanged
+    stages = freshness.stages("rimless_wheel", dest)
+    assert freshness.changed(stages["derive"], dest) == ["walkers/rimless_wheel/derivation/model.py"]
+    assert freshness.changed(stages["codegen"], dest) == []   # derived.json itself is unchanged
     proc = subprocess.run([sys.executable, "-m", "pipeline.freshness", "warn"], cwd=dest, capture_output=True,
                           text=True, check=True)
     lines = proc.stderr.splitlines()
-    assert len(lines) == 1 and "derivations/model.py" in lines[0] and "make regen" in lines[0], proc.stderr
+    assert len(lines) == 1 and "walkers/rimless_wheel/derivation/model.py" in lines[0] and "make regen" in lines[0], \
+        proc.stderr
     # File times say nothing: generated/ older than every input is still fresh by content.
     model.write_text(model.read_text().removesuffix("\n# an edit\n"))
     old = time.time() - 10 * 365 * 86400
     for path in (dest / "generated").rglob("*"):
         os.utime(path, (old, old))
-    assert all(freshness.changed(stage, dest) == [] for stage in freshness.STAGES.values())
+    assert all(freshness.changed(stage, dest) == [] for stage in freshness.all_stages(dest))
     # make's plan for the library and the report names no derivation and no code generation.
     for target in ("lib", "report"):
         plan = subprocess.run(["make", "-n", target, f"VENV={Path(sys.executable).parent.parent}"], cwd=dest,
@@ -93,15 +95,15 @@ def _tree(directory: Path) -> dict[str, bytes]:
 
 @pytest.mark.parametrize("how", [signal.SIGKILL, signal.SIGINT], ids=["SIGKILL", "SIGINT"])
 def test_interrupted_codegen_leaves_the_committed_tree_intact(root, tmp_path, how):
-    """codegen is stopped once it has begun its new tree (the old code deleted generated/c and
-    generated/casadi at this point, and a kill left them empty): the generated/ it was rewriting is
+    """codegen is stopped once it has begun its new tree (the old code deleted generated/rimless_wheel/c and
+    generated/rimless_wheel/casadi at this point, and a kill left them empty): the generated/ it was rewriting is
     byte for byte the committed one; a SIGINT removes the scratch, a SIGKILL leaves it for the next
     run to remove, and git ignores it."""
-    out = tmp_path / "generated"
-    shutil.copytree(root / "generated", out)
+    shutil.copytree(root / "generated", tmp_path / "generated")
+    out = tmp_path / "generated" / "rimless_wheel"
     before = _tree(out)
-    proc = subprocess.Popen([sys.executable, "-m", "codegen.generate", str(out)], cwd=root,
-                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    proc = subprocess.Popen([sys.executable, "-m", "codegen.generate", str(tmp_path / "generated"), "rimless_wheel"],
+                            cwd=root, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
     deadline = time.monotonic() + 120
     try:
         while not any(out.glob(f"{atomic.SCRATCH_PREFIX}*/c")):
@@ -121,7 +123,7 @@ def test_interrupted_codegen_leaves_the_committed_tree_intact(root, tmp_path, ho
     assert _tree(out / "casadi") == {k[7:]: v for k, v in before.items() if k.startswith("casadi/")}
     if how == signal.SIGINT:
         assert scratch == []
-    ignored = subprocess.run(["git", "check-ignore", "-q", "generated/.scratch-abc/c/rimless.c"], cwd=root)
+    ignored = subprocess.run(["git", "check-ignore", "-q", "generated/rimless_wheel/.scratch-abc/c/rimless.c"], cwd=root)
     assert ignored.returncode == 0
 
 
@@ -130,7 +132,7 @@ def test_ctrl_c_during_make_derive_leaves_generated_intact(root, tmp_path, copy_
     stages are not file targets) and the derivation writes nothing, so every committed file stays."""
     dest = copy_checkout(root, tmp_path / "repo")
     before = _tree(dest / "generated")
-    model = dest / "derivations" / "model.py"
+    model = dest / "walkers" / "rimless_wheel" / "derivation" / "model.py"
     model.write_text(model.read_text() + "\n# an edit: derive is stale and runs\n")
     proc = subprocess.Popen(["make", "--no-print-directory", "derive", f"VENV={Path(sys.executable).parent.parent}"],
                             cwd=dest,

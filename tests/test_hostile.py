@@ -156,7 +156,14 @@ SPECS: dict[str, dict[str, Any]] = {
         "params": PARAMS, "goal": ("goal", "qbar=0.3"), "model": ("model", "linear"),
         "u0_bounds": ("bounds", (-1.0, 1.0)), "t_set_bounds": ("bounds", (0.0, 1.2)),
         "target": ("optional_real", None)}, "dear"),
-    "params.Params": _spec(rimless.Params, {n: (R, getattr(PAPER, n)) for n in params.PARAMETER_NAMES}),
+    "params.Params": _spec(rimless.Params, {**{n: (R, getattr(PAPER, n)) for n in params.PARAMETER_NAMES},
+                                            "legs": ("other", None)}),
+    "params.alias_value": _spec(params.alias_value, {"alias": ("alias", "legs"), "value": ("other", 8)}),
+    "params.walker_at_slope_fraction": _spec(params.walker_at_slope_fraction, {
+        "alpha": (R, math.pi / 4), "slope": (R, 0.5), "M": ("optional_real", None), "l": ("optional_real", None),
+        "g": ("optional_real", None), "d": ("optional_real", None)}),
+    "rimless.walkers": _spec(rimless.walkers, {}),
+    "rimless.walker": _spec(rimless.walker, {"name": ("walker_name", "rimless_wheel")}),
     "params.default_params": _spec(params.default_params, {}),
     "params.resolve_params": _spec(params.resolve_params, {"params": PARAMS}),
     "params.load_params": _spec(params.load_params, {"path": ("path", params.DEFAULT_PARAMS_FILE)}),
@@ -241,6 +248,10 @@ def _must_refuse(kind: str, value: Any) -> bool:
         return not isinstance(value, (bool, np.bool_))
     if kind == "goal":
         return not isinstance(value, str)
+    if kind == "walker_name":           # a walker the library holds
+        return not (isinstance(value, str) and value in rimless.walkers())
+    if kind == "alias":                 # a parameter's other name
+        return not (isinstance(value, str) and value in params.ALIASES)
     if kind == "casadi_name":           # a shipped Function's name
         return not (isinstance(value, str) and value in _shipped_casadi_names())
     if kind == "executor":              # None (here), or anything with a submit(fn, *args)

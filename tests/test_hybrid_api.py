@@ -226,7 +226,7 @@ def test_array_calls_from_threads_give_the_serial_bits():
 
 
 def test_exported_casadi_function_is_the_fast_route_and_differentiates():
-    """generated/casadi/hybrid_gait_<model>.casadi, (u0, t_set, p) → gait, for graphs such as an
+    """generated/rimless_wheel/casadi/hybrid_gait_<model>.casadi, (u0, t_set, p) → gait, for graphs such as an
     nlpsol: the C route's gait (the same chain of Taylor pieces, chosen inside the graph), and a
     derivative through its Newton by CasADi AD that matches a central difference of the C route."""
     p = rimless.Params()

@@ -57,8 +57,10 @@ def test_torque_phase_code_grows_with_the_log_of_the_piece_count(root):
     import casadi as ca
 
     from codegen import generate, hybrid
-    derived = generate.Derived(json.loads((root / "generated" / "derived.json").read_text()))
-    dynamics = {f.name(): f for f in (generate.build_dynamics(derived, n, s) for n, s in generate.DYNAMICS)}
+    _, wiring = generate.load_walker("rimless_wheel")
+    derived = generate.Derived(json.loads((root / "generated" / "rimless_wheel" / "derived.json").read_text()),
+                               "rimless_cg_")
+    dynamics = {f.name(): f for f in (generate.build_dynamics(derived, n, s) for n, s in wiring.DYNAMICS)}
     chains = hybrid.torque_chains(hybrid.taylor_piece(dynamics["stance_acceleration_nonlinear"]))
     assert [2 ** k for k in range(len(chains))] == list(hybrid.PIECE_COUNTS) and hybrid.PIECE_COUNTS[-1] == 32
 
@@ -71,5 +73,5 @@ def test_torque_phase_code_grows_with_the_log_of_the_piece_count(root):
 
     four, thirty_two = lines(chains[2]), lines(chains[5])
     assert thirty_two - four < 0.25 * four
-    manifest = json.loads((root / "generated" / "c" / "manifest.json").read_text())["hybrid"]
+    manifest = json.loads((root / "generated" / "rimless_wheel" / "c" / "manifest.json").read_text())["hybrid"]
     assert all(len(manifest["functions"][m]) == 1 for m in manifest["models"])

@@ -160,7 +160,7 @@ def test_repaired_wheel_installs_into_a_fresh_venv_and_runs_the_readme_from_else
     assert any(n.endswith(".dist-info/licenses/LICENSE") for n in names)
     assert sorted(n for n in names if n.startswith("rimless/_data/include/") and not n.endswith("/")) == [
         "rimless/_data/include/rimless.h", "rimless/_data/include/rimless_hybrid.h"]
-    assert not any(n.startswith(("derivations/", "codegen/", "tests/", "generated/")) for n in names)
+    assert not any(n.startswith(("derivations/", "codegen/", "walkers/", "tests/", "generated/")) for n in names)
 
     venv = tmp_path / "venv"
     _run([sys.executable, "-m", "venv", venv])

@@ -118,8 +118,8 @@ def test_nonfinite_inputs():
 @functools.cache
 def _series_functions(order: int, nonlinearity: str):
     """Numeric θ_j(T), θ̇_j(T) of the derivation's ε-expansion, as functions of (A, B, C, ω, T)."""
-    from derivations import nonlinear as nl
-    from derivations.symbols import omega, t_set, theta
+    from walkers.rimless_wheel.derivation import nonlinear as nl
+    from walkers.rimless_wheel.derivation.symbols import omega, t_set, theta
     restoring = {"sin": None, "linear": theta}[nonlinearity]
     series = nl.torque_phase_series(order, restoring)
     args = (nl.AMP_A, nl.AMP_B, nl.AMP_C, omega, t_set)
@@ -166,7 +166,7 @@ def test_series_without_the_nonlinearity_is_the_linear_flow(random_states):
 def test_series_error_falls_as_eps_to_the_order_plus_one(random_states):
     """θ(T; ε) for θ̈ = ω² sin(√ε θ)/√ε + b: the order-K series misses by O(ε^(K+1)), so a tenfold
     smaller ε shrinks the error 10^(K+1)-fold (asserted: more than 10^K, i.e. the next order)."""
-    from derivations.nonlinear import ORDER
+    from walkers.rimless_wheel.derivation.nonlinear import ORDER
     for theta0, thd0, b, omega, T in random_states:
         errors = []
         for eps in (1.0, 0.1):
@@ -187,8 +187,8 @@ def _exact_nonlinear():
     import json
     from pathlib import Path
 
-    from derivations.symbols import INPUT_ORDER
-    derived = Path(__file__).resolve().parent.parent / "generated" / "derived.json"
+    from walkers.rimless_wheel.derivation.symbols import INPUT_ORDER
+    derived = Path(__file__).resolve().parent.parent / "generated" / "rimless_wheel" / "derived.json"
     records = {r["name"]: r for r in json.loads(derived.read_text())["results"]}
     S = {str(s): s for s in INPUT_ORDER}
 
@@ -262,10 +262,10 @@ def test_never_crashes_never_silent(walker, alpha, phi_fraction, u0, t_set):
 def _linearised_step_map():
     """The closed form's construction with the linearised model's ingredients: order 0 of the
     series (the linear torque phase) and the quadratic potential (5) in the energy integral."""
-    from derivations import nonlinear as nl
-    from derivations.model import impact_posture, impact_velocity_ratio
-    from derivations.passive import potential_linear
-    from derivations.symbols import M, alpha, eliminate_omega, g, l, lin_cosh, lin_offset, phi, theta, thd_minus, u0, t_set
+    from walkers.rimless_wheel.derivation import nonlinear as nl
+    from walkers.rimless_wheel.derivation.model import impact_posture, impact_velocity_ratio
+    from walkers.rimless_wheel.derivation.passive import potential_linear
+    from walkers.rimless_wheel.derivation.symbols import M, alpha, eliminate_omega, g, l, lin_cosh, lin_offset, phi, theta, thd_minus, u0, t_set
     even, offset, _ = nl.linear_amplitude_results()
     angle, velocity = (e.xreplace({lin_cosh: even, lin_offset: offset}) for e in nl.torque_phase_end_series(0))
     V = potential_linear() / (M * l**2)

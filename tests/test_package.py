@@ -28,7 +28,7 @@ def test_declared_dependencies_are_the_run_time_imports():
     probe = ("import sys, rimless, rimless.hybrid, rimless.cli; "
              "print(' '.join(sorted({m.split('.')[0] for m in sys.modules})))")
     loaded = set(subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, check=True).stdout.split())
-    for heavy in ("sympy", "jinja2", "matplotlib", "scipy", "mpmath", "tqdm", "derivations", "codegen"):
+    for heavy in ("sympy", "jinja2", "matplotlib", "scipy", "mpmath", "tqdm", "derivations", "codegen", "walkers"):
         assert heavy not in loaded, heavy
 
 

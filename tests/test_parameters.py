@@ -17,12 +17,12 @@ from rimless.params import PARAMETER_NAMES, PARAMETER_TABLE, slope_range
 def test_every_stage_reads_the_one_table(root):
     """derived.json, the manifest, the C struct, Params, the params file schema and the CLI all
     carry the derivation's table, in its order."""
-    from derivations.symbols import PARAMETER_TABLE as DERIVED_TABLE
+    from walkers.rimless_wheel.derivation.symbols import PARAMETER_TABLE as DERIVED_TABLE
     names = [str(row[0]) for row in DERIVED_TABLE]
-    derived = json.loads((root / "generated" / "derived.json").read_text())["parameters"]
+    derived = json.loads((root / "generated" / "rimless_wheel" / "derived.json").read_text())["parameters"]
     assert [p["name"] for p in derived] == names == list(PARAMETER_NAMES) == [p["name"] for p in PARAMETER_TABLE]
     assert [p["unit"] for p in derived] == [row[1] for row in DERIVED_TABLE]
-    header = (root / "generated" / "c" / "rimless.h").read_text()
+    header = (root / "generated" / "rimless_wheel" / "c" / "rimless.h").read_text()
     struct = header[header.index("typedef struct"):header.index("} rimless_params;")]
     assert [line.split()[1].rstrip(";") for line in struct.splitlines() if line.strip().startswith("double")] == names
     assert [f.name for f in dataclasses.fields(rimless.Params)] == names
@@ -33,8 +33,8 @@ def test_every_stage_reads_the_one_table(root):
 
 
 def test_slope_range_is_the_derivations_eq_12():
-    from derivations.passive import slope_domain
-    from derivations.symbols import alpha
+    from walkers.rimless_wheel.derivation.passive import slope_domain
+    from walkers.rimless_wheel.derivation.symbols import alpha
     exact = sp.lambdify(alpha, slope_domain(), "mpmath")
     for a in (0.2, math.pi / 4, 1.2, math.pi / 2):
         assert slope_range(a) == pytest.approx([float(v) for v in exact(a)], rel=1e-15)
@@ -46,8 +46,8 @@ def test_slope_range_is_the_derivations_eq_12():
 
 def test_contact_reactions_are_the_two_wheel_balance():
     """The derivation's per-contact reactions share the total and carry the torque's couple."""
-    from derivations import model
-    from derivations.symbols import d, u
+    from walkers.rimless_wheel.derivation import model
+    from walkers.rimless_wheel.derivation.symbols import d, u
     rear, fore = model.contact_reactions()
     total = model.total_normal_reaction()
     assert sp.simplify(rear + fore - total) == 0
@@ -69,8 +69,8 @@ def _smallest_fore_reaction(u0: float, t_set: float) -> float:
     """min over the torque phase of N/2 - u0/d·d, i.e. of N/2 - u0 (per unit 1/d), from the
     CVODES trajectory of the gait with the total reaction lambdified from the derivation; the fore
     contact lifts off where N/2 < u0/d somewhere in the torque phase."""
-    from derivations import model
-    from derivations.symbols import M, alpha, g, l, phi, thd, theta, u
+    from walkers.rimless_wheel.derivation import model
+    from walkers.rimless_wheel.derivation.symbols import M, alpha, g, l, phi, thd, theta, u
     total = sp.lambdify((theta, thd, u, M, l, g, alpha, phi), model.total_normal_reaction(), "math")
     p = rimless.Params()
     fp = hybrid.fixed_point(u0, t_set, p, integrator="cvodes")

@@ -18,7 +18,7 @@ PAPER = (1.0, 0.1)
 
 def test_derivative_at_the_fixed_point_is_eq47_symbolically():
     # The proofs raise RuntimeError when an identity fails; they return True/the constant k.
-    from derivations import step_map
+    from walkers.rimless_wheel.derivation import step_map
     assert step_map.multiplier_at_fixed_point_proof() is True
     k = step_map.fixed_point_identity()
     assert k != 0 and not k.free_symbols & {step_map.thd_minus, step_map.t_set}
@@ -177,9 +177,9 @@ def test_return_map_multiplier_is_the_step_maps_slope_not_qbar():
     walker's hybrid.multiplier is the central difference of its own step map."""
     import sympy as sp
 
-    from derivations import step_map as derived_step_map
-    from derivations.model import impact_velocity_ratio
-    from derivations.stance import qbar_eta_form
+    from walkers.rimless_wheel.derivation import step_map as derived_step_map
+    from walkers.rimless_wheel.derivation.model import impact_velocity_ratio
+    from walkers.rimless_wheel.derivation.stance import qbar_eta_form
     lam = derived_step_map.return_map_multiplier()
     assert sp.simplify(lam - impact_velocity_ratio() * qbar_eta_form()) == 0
     v, h = analytic.steady_post_impact_velocity(1.0, 0.1), 1e-5

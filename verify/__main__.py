@@ -76,6 +76,7 @@ def main(argv=None) -> int:
         for check in (hc.check_linear_model, hc.check_passive_nonlinear, hc.check_integrators_agree,
                       hc.check_long_torque_phases, hc.check_three_routes):
             checks += check()
+        checks += hc.check_hand_typed_model(experiment.params)
         bar.update(2)
         fig5, fig6 = fig_sweeps(experiment)
         checks += hc.check_paper_claims(fig5, fig6)

@@ -1,4 +1,4 @@
-"""Generated C against the exact SymPy expressions of generated/derived.json, at 50 digits.
+"""Generated C against the exact SymPy expressions of generated/rimless_wheel/derived.json, at 50 digits.
 
 Each C function is compared with an independent reference: the exact srepr of the result it
 implements (not the rewritten form the C was generated from), parsed by SymPy and evaluated by
@@ -47,7 +47,7 @@ PARAMETER_SETS = (rimless.Params(), rimless.Params(alpha=math.pi / 3, phi=0.3),
 
 @functools.cache
 def _derived() -> dict:
-    return {r["name"]: r for r in json.loads((ROOT / "generated" / "derived.json").read_text())["results"]}
+    return {r["name"]: r for r in json.loads((ROOT / "generated" / "rimless_wheel" / "derived.json").read_text())["results"]}
 
 
 @functools.cache

@@ -184,7 +184,7 @@ def _linear_closed_form_gap(cases) -> float:
 
 @functools.cache
 def _passive_closed_form():
-    derived = {r["name"]: r for r in json.loads((ROOT / "generated" / "derived.json").read_text())["results"]}
+    derived = {r["name"]: r for r in json.loads((ROOT / "generated" / "rimless_wheel" / "derived.json").read_text())["results"]}
     from verify.accuracy import symbols_of
     by_name = symbols_of(derived[n] for n in ("passive_fixed_point_nonlinear", "passive_multipliers_nonlinear"))
     # The passive walker's closed forms take the model parameters they depend on, in the table's order.
@@ -324,8 +324,9 @@ def random_cases(n: int, seed: int = 51):
     cases = []
     while len(cases) < n:
         a = rng.uniform(0.35, 1.45)
-        p = rimless.params.walker(a, rng.uniform(0.05, 0.95), M=rng.uniform(0.5, 3), l=rng.uniform(0.5, 2),
-                                  g=rng.uniform(3, 15))
+        p = rimless.params.walker_at_slope_fraction(a, rng.uniform(0.05, 0.95), M=rng.uniform(0.5, 3),
+                                                    l=rng.uniform(0.5, 2),
+                                                    g=rng.uniform(3, 15))
         T0 = analytic.linear_period(0.0, 0.0, p)
         u0 = p.M * p.g * p.l * rng.uniform(-0.25, 0.25)
         t_set = T0 * rng.uniform(0.0, 1.2)
@@ -499,3 +500,26 @@ def existence_disagreements(data: dict, key: str, experiment) -> tuple[list[floa
                 pass
         disagree.append(x)
     return disagree, found
+
+
+def check_hand_typed_model(params: rimless.Params | None = None) -> list[dict]:
+    """rimless's gait (both routes) against verify/rimless_wheel_scipy.py, the model typed by hand
+    from the paper's physics rather than read from the derivation: over the valid points of
+    `linear_grid`, the largest relative difference in theta'+, theta'-, the period and Q-bar."""
+    from verify.rimless_wheel_scipy import RimlessWheel
+
+    params = params or rimless.Params()
+    reference_model = RimlessWheel(params.M, params.l, params.g, params.alpha, params.phi)
+    worst, points = 0.0, 0
+    for u0, t_set in linear_grid(params):
+        try:
+            reference = reference_model.fixed_point(u0, t_set)
+        except ValueError:
+            continue
+        for integrator in ("generated", "cvodes"):
+            gait = hybrid.fixed_point(u0, t_set, params, integrator=integrator)
+            for field in ("thd_plus", "thd_minus", "period", "qbar"):
+                worst = max(worst, abs(getattr(gait, field) - reference[field]) / max(abs(reference[field]), 1.0))
+        points += 1
+    return [record("hybrid gait vs the hand-typed SciPy model (no derivation read): max relative difference",
+                   worst, 1e-9, f"{points} gaits of the paper's walker, generated and CVODES routes")]

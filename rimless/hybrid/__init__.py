@@ -5,7 +5,7 @@ keeps them per thread; `_step` is one step with its failure checks, and walks; `
 steady gait and its two routes; `_analyses` are Eq. (51), the deadbeat torque and the basin.
 
 Stance dynamics (13) or (14), torque (16), guard θ = φ + α/2 while moving forward, reset
-θ̇⁺ = cos α θ̇⁻. The dynamics are the derivation's own, loaded from ``generated/casadi/*.casadi``;
+θ̇⁺ = cos α θ̇⁻. The dynamics are the derivation's own, loaded from ``generated/rimless_wheel/casadi/*.casadi``;
 this module writes no formula of the model.
 
 Each stance phase is integrated in two pieces by CVODES:

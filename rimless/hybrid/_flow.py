@@ -99,7 +99,7 @@ def _per_thread(kind: str, key: str, build: Callable[[], Any]) -> Any:
 
 
 def load(name: str) -> ca.Function:
-    """This thread's copy of a serialised CasADi Function of the package (generated/casadi)."""
+    """This thread's copy of a serialised CasADi Function of the package (generated/rimless_wheel/casadi)."""
     return _per_thread("load", name, lambda: ca.Function.load(str(_library.casadi_dir() / f"{name}.casadi")))
 
 

@@ -1,0 +1,200 @@
+"""The walkers the library holds, as data: `rimless.walkers()` names them and `rimless.walker(name)`
+gives one, with its table, its parameter class, its analytic functions bound from its manifest, and
+the analyses its capabilities allow.
+
+Each walker is a folder of walkers/ in the source tree (walker.toml, its derivation, its spec);
+codegen writes its manifest (generated/<walker>/c/manifest.json), installed with the library as
+rimless/_data/<walker>/manifest.json, and everything here is read from that manifest.
+``rimless.Params``, ``rimless.analytic``, ``rimless.hybrid``, ``rimless.atlas`` and
+``rimless.design`` are the rimless wheel's, the default walker.
+"""
+from __future__ import annotations
+
+import dataclasses
+import functools
+import importlib
+import inspect
+from collections.abc import Callable, Mapping
+from types import MappingProxyType, ModuleType
+from typing import Any
+
+from rimless import _library
+
+__all__ = ["Walker", "walker", "walkers"]
+
+#: The walker rimless.Params, rimless.analytic and the rest are: the paper's rimless wheel.
+DEFAULT_WALKER = _library.DEFAULT_WALKER
+
+# The analyses a walker may offer, each with the capability of its table that it needs.
+_ANALYSES = {"analytic": "closed_forms", "hybrid": "fast_route", "atlas": "atlas", "design": "design"}
+
+
+def walkers() -> tuple[str, ...]:
+    """The names of the walkers the installed library holds.
+
+    Returns
+    -------
+    tuple of str
+        Sorted; each one is accepted by `walker`.
+
+    See Also
+    --------
+    walker : One walker, by name.
+
+    Examples
+    --------
+    >>> import rimless
+    >>> rimless.walkers()
+    ('rimless_wheel',)
+    """
+    return _library.walkers()
+
+
+@dataclasses.dataclass(frozen=True)
+class Walker:
+    """One walker of the library, read from its manifest.
+
+    Attributes
+    ----------
+    name, title, source : str
+        Its name (as `walkers` lists it), what it is, and where it is from.
+    c_prefix : str
+        The prefix of its C API (``rimless`` for the rimless wheel: ``rimless_qbar``, ...).
+    variants : tuple of str
+        The stance models it declares, the default first (the ``model`` argument of its analyses).
+    state : tuple of str
+        Its stance state: the coordinates, then their velocities.
+    capabilities : mapping of str to bool
+        What exists for it: ``closed_forms``, ``step_map``, ``fast_route``, ``contact_check``,
+        ``deadbeat``, ``atlas``, ``design``.
+    parameters : tuple of dict
+        Its parameter table: ``name``, ``unit``, ``meaning`` and ``default`` (None: required).
+    aliases : tuple of dict
+        Other names a parameter may be given by (``legs`` sets ``alpha = 2 pi / legs``).
+    Params : type
+        Its validated parameter class.
+    functions : mapping of str to callable
+        Its generated analytic functions by name, bound from the manifest: each takes the
+        manifest's inputs, then ``params`` (an instance of `Params`, or None for the default).
+    """
+
+    name: str
+    title: str
+    source: str
+    c_prefix: str
+    variants: tuple[str, ...]
+    state: tuple[str, ...]
+    capabilities: Mapping[str, bool]
+    parameters: tuple[dict, ...]
+    aliases: tuple[dict, ...]
+    Params: type
+    functions: Mapping[str, Callable[..., Any]]
+
+    def analysis(self, kind: str) -> ModuleType:
+        """The module of one of its analyses: "analytic", "hybrid", "atlas" or "design".
+
+        Raises ValueError for another name, or where its capabilities do not allow it.
+        """
+        if kind not in _ANALYSES:
+            raise ValueError(f"analysis must be one of {tuple(_ANALYSES)}, got {kind!r}")
+        if not self.capabilities.get(_ANALYSES[kind], False):
+            raise ValueError(f"the walker {self.name!r} has no {kind} analysis (capability {_ANALYSES[kind]!r})")
+        return importlib.import_module(f"rimless.{kind}")
+
+    @property
+    def analytic(self) -> ModuleType:
+        """Its closed forms (rimless.analytic for the rimless wheel)."""
+        return self.analysis("analytic")
+
+    @property
+    def hybrid(self) -> ModuleType:
+        """Its hybrid simulator (rimless.hybrid for the rimless wheel)."""
+        return self.analysis("hybrid")
+
+    @property
+    def atlas(self) -> ModuleType:
+        """Its atlas (rimless.atlas for the rimless wheel)."""
+        return self.analysis("atlas")
+
+    @property
+    def design(self) -> ModuleType:
+        """Its design tool (rimless.design for the rimless wheel)."""
+        return self.analysis("design")
+
+
+def _bound_function(spec: dict, call: Callable[..., Any]) -> Callable[..., Any]:
+    """The manifest's function `spec` as a Python function of its inputs and params."""
+    inputs = list(spec["inputs"])
+
+    def function(*args: Any, params: Any = None) -> Any:
+        if len(args) != len(inputs):
+            raise TypeError(f"{spec['name']}() takes {len(inputs)} inputs ({', '.join(inputs) or 'none'}) "
+                            f"and params, got {len(args)}")
+        return call(spec["name"], args, params)
+
+    function.__name__ = function.__qualname__ = spec["name"]
+    function.__doc__ = (f"{spec['doc'][:1].upper()}{spec['doc'][1:]}.\n\nInputs: {', '.join(inputs) or 'none'}, "
+                        f"then params. Returns {', '.join(spec['value_names'])}; bound from the walker's manifest.")
+    function.__signature__ = inspect.Signature(  # type: ignore[attr-defined]
+        [inspect.Parameter(n, inspect.Parameter.POSITIONAL_ONLY) for n in inputs]
+        + [inspect.Parameter("params", inspect.Parameter.KEYWORD_ONLY, default=None)])
+    return function
+
+
+def walker(name: str = DEFAULT_WALKER) -> Walker:
+    """One walker of the library, by name.
+
+    Parameters
+    ----------
+    name : str
+        One of `walkers` (default: the rimless wheel).
+
+    Returns
+    -------
+    Walker
+        Its table, parameter class, functions and analyses.
+
+    Raises
+    ------
+    TypeError
+        If name is not a string.
+    ValueError
+        If the library holds no walker of that name (the message lists them).
+
+    See Also
+    --------
+    walkers : The names.
+    rimless.Params : The rimless wheel's parameter class.
+
+    Examples
+    --------
+    >>> import rimless
+    >>> w = rimless.walker("rimless_wheel")
+    >>> w.variants, [p["name"] for p in w.parameters]
+    (('nonlinear', 'linear'), ['M', 'l', 'g', 'alpha', 'phi', 'd'])
+    >>> w.functions["qbar"](1.0, 0.1) == rimless.analytic.qbar(1.0, 0.1)
+    True
+    """
+    if not isinstance(name, str):
+        raise TypeError(f"walker name must be a string, got {type(name).__name__}")
+    if name not in walkers():
+        raise ValueError(f"no walker {name!r:.60}: the library holds {', '.join(walkers())}")
+    return _walker(name)
+
+
+@functools.cache
+def _walker(name: str) -> Walker:
+    """The Walker of a name `walker` checked, built once."""
+    manifest = _library.manifest(name)
+    about = manifest["walker"]
+    if name != DEFAULT_WALKER:   # only the rimless wheel is generated so far: no second binding to build
+        raise ValueError(f"the walker {name!r} has no Python binding in this version of rimless")
+    from rimless import analytic
+    from rimless.params import Params
+
+    functions = {spec["name"]: _bound_function(spec, analytic._call) for spec in manifest["functions"]}
+    return Walker(name=about["name"], title=about["title"], source=about["source"], c_prefix=about["c_prefix"],
+                  variants=tuple(about["variants"]), state=tuple(about["state"]),
+                  capabilities=MappingProxyType(dict(about["capabilities"])),
+                  parameters=tuple(manifest["parameter_table"]), aliases=tuple(about["aliases"]),
+                  Params=Params, functions=MappingProxyType(functions))

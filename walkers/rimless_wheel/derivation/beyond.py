@@ -1,0 +1,223 @@
+"""Results the paper does not give: T* in closed form, the validity conditions of the analytic
+solution, the energy margins the hybrid simulator checks, and the deadbeat torque u0*(T_set)."""
+from __future__ import annotations
+
+import dataclasses
+import functools
+
+import sympy as sp
+
+from walkers.rimless_wheel.derivation.algebra import collect_per_point, stable_form
+from walkers.rimless_wheel.derivation.analytic import F, F_coefficients, steady_velocity_printed_shape, torque_phase_state
+from walkers.rimless_wheel.derivation.model import linearised_state_space
+from walkers.rimless_wheel.derivation.passive import potential_linear, potential_nonlinear, slope_domain
+from walkers.rimless_wheel.derivation.stance import eta, state_transition, steady_post_impact_state, steady_pre_impact_state
+from walkers.rimless_wheel.derivation.symbols import M, alpha, d, g, l, omega, phi, t, t_set, theta, thd, thd_plus, u0, w_torque_end
+
+
+@functools.cache
+def hyperbolic_coordinate() -> sp.Matrix:
+    """The left eigenvector w of A for the eigenvalue +ω: w x(t) = e^{ωt} w x(0) on passive flow."""
+    A, _ = linearised_state_space()
+    for value, _, vectors in A.T.eigenvects():
+        if sp.simplify(value - omega) == 0:
+            w = vectors[0].T / vectors[0][1]
+            if sp.simplify(w * state_transition() - sp.exp(omega * t) * w) != sp.zeros(1, 2):
+                raise RuntimeError("left eigenvector does not diagonalise e^{At}")
+            return sp.simplify(w)
+    raise RuntimeError("A has no eigenvalue +ω")
+
+
+@functools.cache
+def period_growth_factor() -> tuple[sp.Expr, sp.Expr]:
+    """(w x⁻_eq, w x'_eq): along e^{At}, w x grows as e^{ωt}, so e^{ωT*} is their ratio."""
+    w = hyperbolic_coordinate()
+    x_prime = steady_post_impact_state() + eta()
+    return (w * steady_pre_impact_state())[0], (w * x_prime)[0]
+
+
+@functools.cache
+def linear_period() -> sp.Expr:
+    """T*: the time the virtual passive flow (22) takes from x'_eq = x⁺_eq + η to x⁻_eq.
+
+    T* = log(w x⁻_eq / w x'_eq)/ω, exact (no series), valid while w x'_eq > 0.
+    """
+    pre, post = period_growth_factor()
+    return sp.log(pre / post) / omega
+
+
+@dataclasses.dataclass(frozen=True)
+class Condition:
+    """A validity condition: valid iff `expression` `relation` 0. Checked in list order."""
+
+    name: str
+    expression: sp.Expr
+    relation: str          # ">" or ">="
+    scope: str             # "parameters": every function; "gait": functions of a steady gait
+    message: str
+    equation: str
+    numeric: sp.Expr | None = None  # an expression of the same sign, cheaper or stabler to evaluate
+    # (symbol, result) pairs for the gait symbols, in dependency order; empty: the linear gait's
+    # (generate.CONDITION_BINDINGS)
+    bindings: tuple[tuple[str, str], ...] = ()
+
+
+@functools.cache
+def steady_velocity_positive_part() -> sp.Expr:
+    """The numerator of (41), u0 cos α sinh(ωT_set) + √F; θ̇⁻_eq > 0 iff it is positive."""
+    offset, _ = steady_velocity_printed_shape()
+    return offset + sp.sqrt(F())
+
+
+@functools.cache
+def torque_end_coordinate() -> sp.Expr:
+    """w x*(T_set) = ω θ*(T_set) + θ̇*(T_set): the hyperbolic coordinate when the torque ends."""
+    return sp.expand((hyperbolic_coordinate() * sp.Matrix(torque_phase_state()))[0])
+
+
+@functools.cache
+def settling_margin() -> sp.Expr:
+    """w x⁻_eq - w x*(T_set), with w x*(T_set) as the symbol w_torque_end: positive iff T* > T_set,
+    given w x*(T_set) > 0.
+
+    T* > T_set ⟺ e^{ωT*} = w x⁻/w x' > e^{ωT_set}, log being increasing. Multiplying by w x' > 0
+    (the condition checked before this one) keeps the sign, and e^{ωT_set} w x' = w x*(T_set)
+    because the virtual passive flow (22) from x' reaches x*(T_set) at T_set. So the check is
+    that the hyperbolic coordinate has not yet passed its impact value when the torque ends:
+    no log, no division, and the generated code shares w x*(T_set) with the barrier condition.
+    """
+    pre, post = period_growth_factor()
+    if sp.simplify(stable_form(post * sp.exp(omega * t_set)) - stable_form(torque_end_coordinate())) != 0:
+        raise RuntimeError("e^{ωT_set} w x' is not w x*(T_set)")
+    return pre - w_torque_end
+
+
+@functools.cache
+def validity_conditions() -> tuple[Condition, ...]:
+    """Every condition under which the analytic solution describes a real linearised gait.
+
+    Parameters: the domain the paper assumes ((12) for φ). Gait, in the order a step fails:
+    F ≥ 0 so that (41) is real; θ̇⁻_eq > 0 (a forward gait); no reversal in the torque phase
+    (in (14) θ̇ = a cosh + b sinh has at most one zero, so θ̇*(T_set) > 0 suffices); the barrier
+    at θ = 0 is passed after the torque phase (w x'_eq = ωθ*(T_set) + θ̇*(T_set) > 0, the
+    hyperbolic coordinate of passive flow); and the settling-time condition T* > T_set.
+    """
+    lower, upper = slope_domain()
+    theta_T, thd_T = torque_phase_state()
+    w = hyperbolic_coordinate()
+    return (
+        Condition("mass_positive", M, ">", "parameters", "mass M must be positive", ""),
+        Condition("length_positive", l, ">", "parameters", "leg length l must be positive", ""),
+        Condition("gravity_positive", g, ">", "parameters", "gravity g must be positive", ""),
+        Condition("alpha_positive", alpha, ">", "parameters", "inter-leg angle alpha must be positive", ""),
+        Condition("alpha_at_most_right_angle", sp.pi / 2 - alpha, ">=", "parameters",
+                  "inter-leg angle alpha must be at most pi/2", ""),
+        Condition("slope_above_barrier_bound", phi - lower, ">", "parameters",
+                  "slope phi must exceed alpha/2 tan^2(alpha/2) (Eq. 12)", "12"),
+        Condition("slope_below_half_alpha", upper - phi, ">", "parameters",
+                  "slope phi must be below alpha/2 (Eq. 12)", "12"),
+        Condition("spacing_nonnegative", d, ">=", "parameters",
+                  "contact spacing d must be >= 0 (0: not given)", ""),
+        Condition("t_set_nonnegative", t_set, ">=", "parameters", "settling time T_set must be >= 0", "16"),
+        Condition("F_nonnegative", F(), ">=", "gait", "F(u0, T_set) >= 0: no real steady velocity", "42"),
+        Condition("forward_velocity", steady_velocity_positive_part(), ">", "gait",
+                  "steady pre-impact velocity must be positive", "41"),
+        Condition("no_reversal_torque_phase", thd_T, ">", "gait",
+                  "walker falls back during the torque phase: velocity at T_set <= 0", "35"),
+        Condition("barrier_after_torque", torque_end_coordinate(), ">", "gait",
+                  "walker cannot pass the potential barrier after the torque phase", "10",
+                  numeric=w_torque_end),
+        Condition("settling_time", linear_period() - t_set, ">", "gait",
+                  "settling-time condition T* > T_set violated", "16",
+                  numeric=settling_margin()),
+        *step_conditions(),
+    )
+
+
+def condition_code(name: str) -> int:
+    """The status code of a validity condition: its position in `validity_conditions`, from 1."""
+    names = [c.name for c in validity_conditions()]
+    return names.index(name) + 1
+
+
+@functools.cache
+def step_conditions() -> tuple[Condition, ...]:
+    """The conditions on one step of the linearised walker from an arbitrary θ̇⁺ (scope "step",
+    see derivations.step_map), and the one that bounds the basin from below at an unstable gait
+    (scope "basin": no function's status checks it; it names that end of the basin)."""
+    from walkers.rimless_wheel.derivation import step_map
+    e = step_map.step_condition_expressions()
+    return (
+        Condition("forward_post_impact", e["forward"], ">", "step",
+                  "post-impact velocity must be positive", ""),
+        Condition("step_no_reversal_torque_phase", e["no_reversal"], ">", "step",
+                  "walker falls back during the torque phase of this step: velocity at T_set <= 0", "35"),
+        Condition("step_settling_time", e["settling"], ">", "step",
+                  "impact before T_set: the stance leg reaches the impact posture during the torque phase", "16"),
+        Condition("step_barrier_after_torque", e["barrier"], ">", "step",
+                  "walker cannot pass the potential barrier after the torque phase of this step", "10"),
+        Condition("below_unstable_gait", thd_plus - step_map.unstable_fixed_point(), ">", "basin",
+                  "post-impact velocity below the unstable gait: the walker slows step by step until it falls", ""),
+    )
+
+
+@functools.cache
+def passive_barrier_margin(model: str) -> sp.Expr:
+    """Energy above the highest potential still ahead on passive flow, per unit M l².
+
+    E = θ̇²/2 + P(θ)/(Ml²) is conserved when u = 0. Between θ and the impact posture θ⁻_eq > 0
+    the potential (nonlinear cos θ, or its quadratic (5)) peaks at max(θ, 0), so the walker
+    reaches θ⁻_eq without reversing iff this margin is positive.
+    """
+    potential = {"nonlinear": potential_nonlinear(), "linear": potential_linear()}[model]
+    V = potential / (M * l**2)
+    return sp.Rational(1, 2) * thd**2 + V - V.subs(theta, sp.Max(theta, 0))
+
+
+@functools.cache
+def deadbeat_quadratic() -> tuple[sp.Expr, sp.Expr, sp.Expr]:
+    """Q̄ = 0 in (47): u0 sinh(ωT) = -cos α √F. Squared: (cos²α C2 - sinh²) u0² + cos²α C1 u0
+    + cos²α C0 = 0. Returns its coefficients (a, b, c)."""
+    C2, C1, C0 = F_coefficients()
+    S = sp.sinh(omega * t_set)
+    ca2 = sp.cos(alpha) ** 2
+    return ca2 * C2 - S**2, ca2 * C1, ca2 * C0
+
+
+@functools.cache
+def deadbeat_u0() -> sp.Expr:
+    """u0*(T_set): the root of the squared deadbeat condition that satisfies the unsquared one.
+
+    Unsquared, u0 sinh(ωT) = -cos α √F ≤ 0 needs u0 ≤ 0 (T_set > 0). The leading coefficient a is
+    negative (a = 4 sinh²(ωT/2) sin²α (cos²α - cosh²(ωT/2)(1 + cos²α)) after the stable rewrite) and
+    c = cos²α C0 > 0, so the roots have opposite signs: the physical root is the negative one,
+    (-b + √(b² - 4ac))/(2a). With b ≤ 0 on (12) the numerator adds two non-negative terms, so the
+    form does not cancel.
+    """
+    a, b, c = (stable_form(k) for k in deadbeat_quadratic())
+    a = sp.factor(a)
+    return (-b + sp.sqrt(b**2 - 4 * a * c)) / (2 * a)
+
+
+@functools.cache
+def deadbeat_u0_in_abc() -> sp.Expr:
+    """u0* with the quadratic's coefficients kept as symbols, for display."""
+    a, b, c = sp.symbols("a b c")
+    return (-b + sp.sqrt(b**2 - 4 * a * c)) / (2 * a)
+
+
+@functools.cache
+def steady_velocity_stable() -> sp.Expr:
+    """(41) in a form without cancellation for either sign of u0.
+
+    For u0 < 0 the numerator u0 cos α S + √F cancels; multiplying by its conjugate gives
+    (F - u0² cos²α S²)/(√F - u0 cos α S), whose numerator is a sum of non-negative terms on (12).
+    The branch picks the numerator and the denominator, so that one division serves both (generated
+    code evaluates both branches of a Piecewise).
+    """
+    offset, denominator = (stable_form(k) for k in steady_velocity_printed_shape())
+    F_stable = stable_form(F())
+    conjugate_numerator = collect_per_point(F_stable - offset**2)
+    forward = u0 >= 0
+    return (sp.Piecewise((offset + sp.sqrt(F_stable), forward), (conjugate_numerator, True))
+            / sp.Piecewise((denominator, forward), ((sp.sqrt(F_stable) - offset) * denominator, True)))
