@@ -102,14 +102,41 @@ def test_invalid_gaits_raise_named_conditions(u0, t_set, reason):
     assert math.isnan(analytic.qbar(np.array([u0]), t_set)[0])
 
 
+def _F_coefficients_mp(t_set, p):
+    """C2, C1, C0 of Eq. (42), typed from the paper and evaluated in mpmath at 30 digits."""
+    import mpmath
+    M, l, g, a, phi = (mpmath.mpf(x) for x in (p.M, p.l, p.g, p.alpha, p.phi))
+    x = mpmath.sqrt(g / l) * mpmath.mpf(t_set)
+    C2 = 2 * (mpmath.cosh(x) - 1) * mpmath.sin(a) ** 2 + mpmath.cos(a) ** 2 * mpmath.sinh(x) ** 2
+    C1 = -2 * M * g * l * (a - 2 * phi) * mpmath.sin(a) ** 2 * mpmath.sinh(x / 2) ** 2
+    C0 = 2 * M**2 * g**2 * l**2 * a * phi * mpmath.sin(a) ** 2
+    return C2, C1, C0
+
+
 def test_F_negative_is_reported():
     """F < 0 needs a slope where G < 0 (outside (46)), but the domain (12) lies inside (46),
-    so on valid parameters F_min > 0: the F_NEGATIVE check can only fire through overflow."""
-    for t in (1e-6, 0.1, 0.5, 2.0):
-        assert analytic.F_min(t) > 0
+    so on valid parameters F_min > 0: the F_NONNEGATIVE check can only fire through overflow.
+    References: F_min as the vertex C0 - C1²/(4 C2) of the parabola (42), in mpmath; and at
+    T_set = 400 s (ω T_set = 1253) mpmath's F, beyond the largest double, so that the double F is
+    inf - inf = NaN, not >= 0: the check F >= 0 fails, and every form names it F_NONNEGATIVE."""
+    import mpmath
+    p = rimless.Params()
+    with mpmath.workdps(30):
+        for t in (1e-6, 0.1, 0.5, 2.0):
+            C2, C1, C0 = _F_coefficients_mp(t, p)
+            vertex = C0 - C1**2 / (4 * C2)
+            assert vertex > 0
+            assert abs(analytic.F_min(t) - vertex) <= 1e-14 * vertex   # measured: 3.5e-16
+        C2, C1, C0 = _F_coefficients_mp(400.0, p)
+        assert C2 + C1 + C0 > sys.float_info.max
+    with pytest.raises(OverflowError):
+        math.cosh(p.omega * 400.0)
     with pytest.raises(rimless.GaitError) as err:
-        analytic.qbar(1.0, 400.0)        # cosh overflows: F = inf - inf
-    assert err.value.reason in ("F_NONNEGATIVE", "NONFINITE_RESULT", "SETTLING_TIME")
+        analytic.qbar(1.0, 400.0)
+    assert err.value.reason == "F_NONNEGATIVE"
+    assert analytic.check(1.0, 400.0) == "F_NONNEGATIVE"
+    assert int(analytic.status(1.0, 400.0)) == int(analytic.status(np.array([1.0]), 400.0)[0]) == 10
+    assert math.isnan(analytic.qbar(np.array([1.0]), 400.0)[0])
 
 
 @pytest.mark.parametrize("kwargs, reason", [

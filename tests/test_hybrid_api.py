@@ -22,6 +22,7 @@ def test_step_returns_consistent_velocities():
 
 
 def test_simulation_converges_to_the_fixed_point_for_both_models():
+    import gait_reference
     for model in hybrid.MODELS:
         fp = hybrid.fixed_point(1.0, 0.1, model=model)
         sim = hybrid.simulate(fp.thd_plus + 0.2, 1.0, 0.1, 40, model=model)
@@ -166,7 +167,7 @@ def test_arrays_broadcast_and_agree_with_scalar_calls():
         assert q.shape == fp.thd_plus.shape == codes.shape == names.shape == (6, 4)
         np.testing.assert_array_equal(q, fp.qbar)
         assert np.array_equal(np.isnan(q), codes != 0) and (codes == 0).sum() >= 8
-        undecided = 0
+        undecided = decided_gaits = 0
         for i, j in np.ndindex(q.shape):
             u, t = float(u0[i, 0]), float(t_set[j])
             if codes[i, j] == 0:
@@ -174,16 +175,30 @@ def test_arrays_broadcast_and_agree_with_scalar_calls():
                 assert (scalar.qbar, scalar.thd_plus, scalar.period) == (q[i, j], fp.thd_plus[i, j], fp.period[i, j])
                 continue
             if names[i, j] in hybrid.UNDECIDED:
+                # The scalar call decides by CVODES: a gait, checked against the closed forms
+                # (linear) or the independent reference (tests/gait_reference.py), or a reason
+                # that is a decision, where the closed form (linear) finds no gait either.
                 undecided += 1
                 try:
-                    assert hybrid.fixed_point(u, t, model=model).integrator == "cvodes"
-                except rimless.GaitError:
-                    pass
+                    scalar = hybrid.fixed_point(u, t, model=model)
+                except rimless.GaitError as err:
+                    assert err.value.reason not in hybrid.UNDECIDED
+                    if model == "linear":
+                        assert analytic.check(u, t) != "OK"
+                    continue
+                assert scalar.integrator == "cvodes"
+                if model == "linear":
+                    v, qbar = analytic.steady_post_impact_velocity(u, t), analytic.qbar(u, t)
+                else:
+                    v, qbar = gait_reference.gait(u, t, rimless.Params(), model,
+                                                  bracket=(scalar.thd_plus - 1e-3, scalar.thd_plus + 1e-3))
+                assert abs(scalar.thd_plus - v) <= 1e-10 and abs(scalar.qbar - qbar) <= 1e-10 * max(1, abs(qbar))
+                decided_gaits += 1
                 continue
             with pytest.raises(rimless.GaitError) as err:
                 hybrid.fixed_point(u, t, model=model)
             assert err.value.reason == names[i, j]
-        assert undecided >= 1
+        assert undecided >= 1 and decided_gaits >= 1     # u0 = -0.35, T_set = 1.756 s: Q̄ near -8.5
     assert hybrid.check(1.0, 0.1) == "OK" and hybrid.status(1.0, 0.1) == 0
     assert hybrid.check(1.0, math.nan) == "NONFINITE_INPUT"
 
@@ -273,13 +288,19 @@ def test_long_torque_phase_at_the_bound():
 
 def test_narrow_window_next_to_the_barrier():
     """A gait in a narrow window next to the barrier, as the array and the scalar calls see it.
-    Reference: CVODES from the closed form (its multiplier good to a few 1e-9 on this long step,
-    omega (T_set + tau) = 6.9; the fast route's moves by 8e-15 with pieces eight times shorter)."""
+    Reference: tests/gait_reference.py (SciPy DOP853 at rtol 1e-13 with the variational equation,
+    the passive phase by its energy integral, brentq), which finds the gait by its own scan; it
+    agrees with mpmath's Taylor integrator at 30 digits to 2e-16. Measured: the fast route within
+    3e-15 (θ̇⁺) and 8e-15 (Q̄) of it; CVODES's multiplier is off by 3.6e-10 on this long step
+    (omega (T_set + tau) = 6.9), which the old golden value, CVODES's own output, carried."""
+    import gait_reference
     u, t = -2.5042968, 0.07366003408779061
+    thd_plus, qbar = gait_reference.gait(u, t, rimless.Params())
+    assert 1.08 < thd_plus < 1.09 and 0.5 < qbar < 0.6      # the gait this test is about
     fast = hybrid.fixed_point(u, t)
     assert fast.integrator == "generated"
-    assert abs(fast.thd_plus - 1.0814561600822283) <= 1e-11
-    assert abs(fast.qbar - 0.5854565020873779) <= 3e-9
+    assert abs(fast.thd_plus - thd_plus) <= 1e-12
+    assert abs(fast.qbar - qbar) <= 1e-12
     assert float(hybrid.qbar(np.array([u]), np.array([t]))[0]) == fast.qbar
 
 

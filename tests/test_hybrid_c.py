@@ -32,14 +32,17 @@ def test_hybrid_driver(root, tmp_path, c_build, flavour):
     assert _value(out, "far guess status") == "0"
     assert abs(float(out.split("thd_plus difference")[1].split()[0])) <= 1e-12
     assert _value(out, "scalar-batch mismatches") == "0"
-    # CVODES's gait there (rimless.hybrid, integrator="cvodes", started from the closed form). Its
-    # step is long (omega (t_set + tau) = 6.9, just over the barrier), where CVODES's multiplier is
-    # good to a few 1e-9 only (its sensitivities at the same gait from `step`: 0.58545650014); the
-    # fast route's moves by 8e-15 with pieces eight times shorter.
+    # The gait there by the independent reference of tests/gait_reference.py (SciPy DOP853 at rtol
+    # 1e-13 with the variational equation, the energy integral, brentq; the driver's walker is the
+    # paper's). Measured: the C route within 3e-15 (θ̇⁺) and 8e-15 (Q̄, the gait's "multiplier"
+    # field) of it, where CVODES's Q̄ on this long step (omega (t_set + tau) = 6.9) is off by 3.6e-10.
+    import gait_reference
+    import rimless
+    thd_plus, qbar = gait_reference.gait(-2.5042968, 0.07366003408779061, rimless.Params())
     window = out.split("narrow window status")[1].split()
     assert window[0] == "0"
-    assert abs(float(window[2]) - 1.0814561600822283) <= 1e-11
-    assert abs(float(window[4]) - 0.5854565020873779) <= 3e-9
+    assert abs(float(window[2]) - thd_plus) <= 1e-12
+    assert abs(float(window[4]) - qbar) <= 1e-12
     assert "nan input 1 step too long 1" in out
     assert "null 1 overlap 1 unknown model 1" in out
     assert "threads 3 threaded batch matches serial: 1" in out
