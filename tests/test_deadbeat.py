@@ -92,7 +92,7 @@ def test_deadbeat_torque_unresolvable_in_double_is_refused():
     assert analytic.qbar(analytic.deadbeat_u0_candidate(t, p), t, p) > 0.5     # what was returned before
 
 
-@settings(max_examples=300, deadline=None)
+@settings(max_examples=300, deadline=None, derandomize=True)
 @given(legs=st.integers(5, 19), slope=st.floats(0.01, 0.99), log_scale=st.tuples(*[st.floats(-3, 3)] * 3),
        log_wt=st.floats(-200, 0.5))
 def test_property_every_returned_deadbeat_torque_zeroes_qbar(walker, legs, slope, log_scale, log_wt):

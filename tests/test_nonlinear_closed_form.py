@@ -163,17 +163,30 @@ def test_series_without_the_nonlinearity_is_the_linear_flow(random_states):
         assert np.max(np.abs(_series(0, "sin", theta0, thd0, b, omega, T, 1.0) - linear)) < 1e-11
 
 
+def _integrate_mp(theta0, thd0, b, omega, T, eps):
+    """θ̈ = ω² sin(√ε θ)/√ε + b by mpmath's Taylor-series integrator at 20 digits: exact to far
+    below the series' errors (the smallest here 7e-14, under DOP853's 1e-13 floor)."""
+    import mpmath
+    with mpmath.workdps(20):
+        r = mpmath.sqrt(eps)
+        flow = mpmath.odefun(lambda _, x: [x[1], omega**2 * mpmath.sin(r * x[0]) / r + b], 0,
+                             [mpmath.mpf(theta0), mpmath.mpf(thd0)])
+        return np.array([float(x) for x in flow(mpmath.mpf(T))])
+
+
 def test_series_error_falls_as_eps_to_the_order_plus_one(random_states):
     """θ(T; ε) for θ̈ = ω² sin(√ε θ)/√ε + b: the order-K series misses by O(ε^(K+1)), so a tenfold
-    smaller ε shrinks the error 10^(K+1)-fold (asserted: more than 10^K, i.e. the next order)."""
+    smaller ε shrinks the error 10^(K+1)-fold (asserted: more than 10^K, i.e. the next order).
+    Every state is compared: the reference is mpmath at 20 digits, so no error is too small to
+    resolve (each is asserted above 1e-15, the series' own rounding)."""
     from derivations.nonlinear import ORDER
+    assert len(random_states) == 6
     for theta0, thd0, b, omega, T in random_states:
         errors = []
         for eps in (1.0, 0.1):
-            exact = _integrate(theta0, thd0, b, omega, T, eps)
+            exact = _integrate_mp(theta0, thd0, b, omega, T, eps)
             errors.append(np.max(np.abs(_series(ORDER, "sin", theta0, thd0, b, omega, T, eps) - exact)))
-        if errors[1] < 1e-13:   # below the integrator's accuracy: nothing to compare
-            continue
+        assert errors[1] > 1e-15, errors
         assert errors[0] / errors[1] > 10**ORDER * 3, errors
         assert errors[0] < 1e-6  # ε = 1, the nonlinear model itself, on these short torque phases
 
@@ -237,7 +250,7 @@ _anything = st.one_of(st.floats(allow_nan=True, allow_infinity=True),
                       st.floats(min_value=-10, max_value=10), st.sampled_from([0.0, -0.0, 1e-300, 1e300]))
 
 
-@settings(max_examples=200, deadline=None)
+@settings(max_examples=200, deadline=None, derandomize=True)
 @given(alpha=st.floats(min_value=0.2, max_value=math.pi / 2), phi_fraction=st.floats(min_value=0.0, max_value=1.0),
        u0=_anything, t_set=_anything)
 def test_never_crashes_never_silent(walker, alpha, phi_fraction, u0, t_set):

@@ -36,27 +36,32 @@ def test_fixed_point_and_multiplier_of_the_map():
     assert abs(analytic.step_multiplier(v, u, t) - analytic.qbar(u, t)) < 1e-14
 
 
-@settings(max_examples=40, deadline=None)
-@given(st.floats(0.7, 3.0), st.floats(-1.0, 2.0), st.floats(0.01, 0.3))
+@settings(max_examples=40, deadline=None, derandomize=True)
+@given(st.floats(1.2, 2.3), st.floats(-1.0, 2.0), st.floats(0.01, 0.3))
 def test_step_multiplier_is_the_derivative_of_the_c_map(v, u, t):
+    """Every drawn step completes (measured on a 301 x 291 grid of (u0, T_set): from θ̇⁺ in
+    1.15 … 2.35 every step does), so every example compares; a step that fails raises here."""
     h = 1e-5
-    try:
-        up, down = analytic.pre_impact_velocity(v + h, u, t), analytic.pre_impact_velocity(v - h, u, t)
-    except rimless.GaitError:
-        return
+    up, down = analytic.pre_impact_velocity(v + h, u, t), analytic.pre_impact_velocity(v - h, u, t)
     # Central difference: truncation h²|f'''|/6 < 1e-9 here, rounding 1e-16/h = 1e-11.
     assert abs((up - down) / (2 * h) - analytic.step_multiplier(v, u, t)) < 1e-8
 
 
 def test_step_map_matches_one_simulated_step_at_random_points(rng):
-    worst = 0.0
-    for _ in range(12):
+    """12 random gaits (points without a gait are drawn again, at most 60 draws), one step each
+    from a random θ̇⁺ of the basin: all 12 compared."""
+    worst, compared = 0.0, 0
+    for _ in range(60):
         u, t = rng.uniform(-1, 2), rng.uniform(0.0, 0.3)
         if analytic.check(u, t) != "OK" or t == 0:
             continue
         low, high = analytic.basin(u, t)
         v = rng.uniform(low, min(high, 3.0))
         worst = max(worst, abs(analytic.step_map(v, u, t) - hybrid.step(v, u, t, model="linear").thd_plus))
+        compared += 1
+        if compared == 12:
+            break
+    assert compared == 12
     assert worst < 1e-10
 
 
