@@ -70,6 +70,15 @@ def table(experiment: rimless.Experiment) -> dict:
     return row
 
 
+def round_down(x: float, sig: int) -> float:
+    """x cut (towards zero) to `sig` significant digits: a bound printed as "up to x" stays true
+    (0.57277 is printed 0.572, never 0.573, where the estimate is no longer ten times closer)."""
+    if not math.isfinite(x) or x == 0:
+        return x
+    scale = 10.0 ** (math.floor(math.log10(abs(x))) - sig + 1)
+    return math.trunc(round(x / scale, 9)) * scale
+
+
 def second_order_reach(experiment: rimless.Experiment) -> dict:
     """|(51)_2nd(d0) - (51)(d0)| and |(47) - (51)(d0)| for the linearised walker, (51) by the
     closed-form map (exact), over d0 up to the basin's upper end."""
@@ -84,14 +93,33 @@ def second_order_reach(experiment: rimless.Experiment) -> dict:
     err2 = np.abs(np.array(second) - exact)
     err1 = np.abs(q - np.array(exact))
     small = d0s <= 1e-2
-    # Where the second-order estimate is 10x closer to (51) than (47) is: its reach.
-    better = d0s[err2 <= 0.1 * err1]
+    # Its reach: the d0 up to which the second-order estimate is at least 10x closer to (51) than
+    # (47) is, from d0 -> 0 on. The grid brackets the first d0 where that fails; bisection on the
+    # closed forms then finds the crossing itself (the grid's last point before it understates it).
+    def closer(d: float) -> float:
+        exact_d = analytic.paper_qbar(u, t, p, d0=d, steps=n)[0]
+        return 0.1 * abs(q - exact_d) - abs(analytic.paper_qbar_second_order(u, t, p, d0=d, steps=n) - exact_d)
+
+    fails = np.flatnonzero(err2 > 0.1 * err1)
+    if fails.size == 0:
+        reach = float(d_max)              # closer over the whole grid, up to the basin's end
+    elif fails[0] == 0:
+        reach = math.nan                  # not even at the grid's smallest d0
+    else:
+        below, above = float(d0s[fails[0] - 1]), float(d0s[fails[0]])
+        for _ in range(60):               # bisection to 2^-60 of the bracket
+            middle = 0.5 * (below + above)
+            below, above = (middle, above) if closer(middle) >= 0 else (below, middle)
+        reach = below
     return {"d0": d0s.tolist(), "eq51": exact, "second_order": second, "qbar_47": q,
             "error_second_order": err2.tolist(), "error_first_order": err1.tolist(),
             "order_second": float(np.polyfit(np.log(d0s[small]), np.log(err2[small]), 1)[0]),
             "order_first": float(np.polyfit(np.log(d0s[small]), np.log(err1[small]), 1)[0]),
-            "tenfold_reach": float(better.max()) if better.size else math.nan,
+            "tenfold_reach": reach, "tenfold_reach_3_digits": round_down(reach, 3),
             "d0_max": float(d_max),
+            # How far the basin reaches above the gait, θ̇⁺ = high - θ̇⁺_eq [rad/s] (d0_max, the
+            # grid's end, stops 0.1 % short of it).
+            "basin_reach": float(b.high - v_eq), "basin_reach_4_digits": round_down(float(b.high - v_eq), 4),
             "at_paper_d0": {"second_order": second[list(d0s).index(experiment.initial_error)],
                             "eq51": exact[list(d0s).index(experiment.initial_error)]}}
 
