@@ -37,6 +37,44 @@ def test_qbar_nonlinear_matches_the_cvodes_floquet_multiplier(u0, t_set, toleran
     assert abs(analytic.steady_velocity_nonlinear(u0, t_set) - fp.thd_minus) < 10 * tolerance
 
 
+def _steady_velocity_error(u0, t_set, params):
+    """|θ̇⁻_eq closed form - CVODES fixed point|, or None where either finds no gait (the
+    simulator started from the closed form's gait where its own start finds none, as `make verify`)."""
+    try:
+        closed = analytic.steady_velocity_nonlinear(u0, t_set, params)
+    except rimless.GaitError:
+        return None
+    for guess in (None, math.cos(params.alpha) * closed):
+        try:
+            return abs(closed - hybrid.fixed_point(u0, t_set, params, "nonlinear", guess=guess,
+                                                   integrator="cvodes").thd_minus)
+        except rimless.GaitError:
+            continue
+    return None
+
+
+def test_steady_velocity_agrees_as_the_readme_states(root):
+    """The README's bound on the closed form's steady velocity, measured: the Fig. 5 sweep's long
+    torque phases (u0 = 1 N·m, T_set 0.30 ... 0.42 s; beyond 0.42 s no gait) reach 9.4e-7, and the
+    grids u0 in {-1, -0.5, 0.5, 1, 1.5} x T_set in [0, 0.3] s on the paper's, the 6- and the
+    12-legged walkers 1.3e-7. Each bound is asserted, and that it is tight (within 10 %)."""
+    readme = (root / "README.md").read_text(encoding="utf-8")
+    assert "agrees to 1e-6: at most 9.4e-7 (Fig. 5 sweep, T_set = 0.42 s)" in readme
+    assert "1.4e-7 for T_set ≤ 0.3 s on the three walkers' grids" in readme
+    p = rimless.Params()
+    long = [e for t in np.arange(0.30, 0.4201, 0.01) if (e := _steady_velocity_error(1.0, float(t), p)) is not None]
+    assert len(long) == 13
+    assert 0.9 * 9.4e-7 < max(long) <= 9.45e-7 < 1e-6
+    short = []
+    for q in (p, rimless.Params(alpha=math.pi / 3, phi=0.2), rimless.Params(alpha=math.pi / 6, phi=0.1)):
+        for u0 in (-1.0, -0.5, 0.5, 1.0, 1.5):
+            for t in np.linspace(0.0, 0.3, 13):
+                if (e := _steady_velocity_error(u0, float(t), q)) is not None:
+                    short.append(e)
+    assert len(short) >= 150
+    assert 0.9 * 1.4e-7 < max(short) <= 1.4e-7
+
+
 def test_closed_form_beats_eq47_by_orders_at_the_paper_point():
     exact = cvodes_floquet(1.0, 0.1).qbar
     assert abs(analytic.qbar(1.0, 0.1) - exact) > 5e-4          # (47): 6.6e-4
