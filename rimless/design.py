@@ -564,14 +564,56 @@ def _surrogate_speed(params: Params, model: str, target: float, u0_box: tuple[fl
     return found
 
 
+def _simulated_qbar(u0: float, t_set: float, params: Params, model: str) -> float | None:
+    try:
+        return float(_simulate(u0, t_set, params, model).qbar)
+    except GaitError:
+        return None
+
+
+def _deadbeat_u0(u0: float, t_set: float, params: Params, model: str, u0_box: tuple[float, float]) -> float:
+    """u0 with the simulator's Q̄ = 0 at T_set, from the optimiser's u0 (a gait near the goal).
+
+    Damped secant steps on the simulator's Q̄: a step is halved back towards the last gait until
+    it lands on a gait with a smaller |Q̄|, so no iterate leaves the gaits (a start from the linear
+    closed-form torque, as `hybrid.deadbeat_u0` takes, need not be a gait of the nonlinear walker).
+    Returns the best u0 found; `_confirm` decides whether it meets the goal."""
+    q = _simulated_qbar(u0, t_set, params, model)
+    if q is None or abs(q) <= DEADBEAT_TOLERANCE:
+        return u0
+    width = u0_box[1] - u0_box[0]
+    h = 1e-6 * max(1.0, abs(width))
+    slope = None
+    for step in (h, -h):
+        q_h = _simulated_qbar(u0 + step, t_set, params, model)
+        if q_h is not None and q_h != q:
+            slope = (q_h - q) / step
+            break
+    if slope is None:
+        return u0
+    for _ in range(4 * POLISH_ITERATIONS):
+        step = -q / slope
+        for _ in range(40):
+            trial = min(max(u0 + step, u0_box[0]), u0_box[1])
+            q_trial = _simulated_qbar(trial, t_set, params, model) if trial != u0 else None
+            if q_trial is not None and abs(q_trial) < abs(q):
+                break
+            step /= 2
+        else:
+            return u0
+        if q_trial != q:
+            slope = (q_trial - q) / (trial - u0)
+        u0, q = trial, q_trial
+        if abs(q) <= 1e-3 * DEADBEAT_TOLERANCE:
+            break
+    return u0
+
+
 def _polish(u0: float, t_set: float, params: Params, model: str, kind: str, target: float | None,
             u0_box: tuple[float, float]) -> float:
     """u0 at the optimiser's T_set made to meet the goal in the simulator's numbers."""
-    from rimless import hybrid
     if kind == "deadbeat":
-        if abs(_simulate(u0, t_set, params, model).qbar) > DEADBEAT_TOLERANCE:
-            u0 = hybrid.deadbeat_u0(t_set, params, model)
-        return u0
+        return _deadbeat_u0(u0, t_set, params, model, u0_box)
     if kind == "qbar":
         assert target is not None
         return _secant(lambda u: _simulate(u, t_set, params, model).qbar, u0, target, QBAR_TOLERANCE, u0_box)
@@ -697,7 +739,26 @@ def _optimize(params: Params | None, goal: str, model: str, u0_bounds: tuple[flo
         raise ValueError(f"t_set_bounds must be >= 0 [s], got {t_box}")
     with _LOCK:
         rejection: GaitError | None = None
-        for candidate in _solve(params, model, kind, value, u0_box, t_box):
+        try:
+            candidates = _solve(params, model, kind, value, u0_box, t_box)
+        except GaitError as exc:
+            if kind != "deadbeat" or not GRAPHS[model].period_is_surrogate:
+                raise
+            # The nonlinear closed form approximates Q̄ (least well on long torque phases): where
+            # its Q̄ = 0 is out of reach, the simulator's may not be. Its closest valid designs
+            # (min_qbar) are polished on the simulator; none confirmed, the closed form's verdict stands.
+            try:
+                fallback = _solve(params, model, "min_qbar", None, u0_box, t_box)
+            except GaitError:
+                raise exc from None
+            for u0, t_set, binding, _ in fallback:
+                try:
+                    return _confirm(_deadbeat_u0(u0, t_set, params, model, u0_box), t_set, params, model, kind,
+                                    value, u0_box, t_box, binding)
+                except GaitError:
+                    continue
+            raise exc from None
+        for candidate in candidates:
             try:
                 if kind == "speed" and GRAPHS[model].period_is_surrogate:
                     assert value is not None

@@ -252,13 +252,18 @@ def test_public_functions_have_numpydoc_with_units_and_type_hints():
 
 
 def test_a_design_the_simulator_does_not_confirm_is_refused(monkeypatch):
-    # A check whose multiplier differs from the one hybrid.deadbeat_u0 polished the torque on:
-    # the deadbeat goal is then not confirmed, and no design is returned.
+    # A check whose Q̄ differs from the one the torque was polished on (the polish keeps the true
+    # simulator): the deadbeat goal is then not confirmed, and no design is returned.
     real = design._simulate
+
+    def polished_on(u0, t_set, params, model):
+        return float(real(u0, t_set, params, model).qbar)
 
     def biased(u0, t_set, params, model):
         fp = real(u0, t_set, params, model)
-        return type(fp)(fp.thd_minus, fp.thd_plus, fp.period, fp.qbar + 1e-6, fp.integrator)
+        import dataclasses
+        return dataclasses.replace(fp, qbar=fp.qbar + 1e-6)
+    monkeypatch.setattr(design, "_simulated_qbar", polished_on)
     monkeypatch.setattr(design, "_simulate", biased)
     with pytest.raises(rimless.GaitError) as info:
         design.optimize(PAPER, goal="deadbeat")
@@ -272,3 +277,28 @@ def test_a_gait_the_simulator_refuses_is_not_returned(monkeypatch):
     with pytest.raises(rimless.GaitError) as info:
         design.optimize(PAPER, goal="qbar=0.3")
     assert info.value.reason == "FLIGHT"
+
+
+# A spread of slopes across Eq. (12)'s range for the paper's wheel (fractions 0.02 ... 0.98 of it),
+# with the issue's walker (phi = 0.0803894): each has a nonlinear deadbeat design in these bounds
+# (the walker at fraction 0.02 only by the simulator's Q̄: the closed form's misses zero by 0.13 there).
+SPREAD = ("0.02", "0.3", "0.6", "0.98", "phi=0.0803894")
+
+
+@pytest.mark.parametrize("slope", SPREAD)
+def test_nonlinear_deadbeat_design_over_a_spread_of_slopes(slope, capfd):
+    """Found, silent (nothing on stdout or stderr, CasADi's inputs included), and deadbeat by an
+    independent reference: tests/gait_reference.py's Q̄ (DOP853 with the variational equation)
+    at the design's (u0, T_set), its gait found by brentq near the design's θ̇⁺."""
+    import gait_reference
+    from rimless.params import slope_range
+    lo, hi = slope_range(PAPER.alpha)
+    phi = float(slope[4:]) if slope.startswith("phi=") else lo + float(slope) * (hi - lo)
+    p = rimless.Params(phi=phi)
+    d = design.optimize(p, goal="deadbeat", model="nonlinear", u0_bounds=(-5, 5), t_set_bounds=(0, 2.4))
+    out, err = capfd.readouterr()
+    assert out == "" and err == ""
+    assert abs(d.qbar) <= design.DEADBEAT_TOLERANCE and -5 <= d.u0 <= 5 and 0 < d.t_set <= 2.4
+    v = math.cos(p.alpha) * d.thd_minus
+    _, qbar = gait_reference.gait(d.u0, d.t_set, p, bracket=(v - 1e-4, v + 1e-4))
+    assert abs(qbar) <= 1e-9
