@@ -93,6 +93,21 @@ def license_line() -> str:
 WRAPPER_CODE_BASE = 100  # the wrapper's codes follow the derived conditions' (1, 2, ...)
 
 
+def check_order(conditions: list[dict]) -> list[dict]:
+    """Conditions in the order a status checks them: the derivation's list order, except that a
+    condition with "checked_before" comes just before the condition of that name (the codes are
+    list positions, so a condition appended later keeps every existing code). A point's status is
+    the first violated condition in this order (README, "Which reason comes first")."""
+    ordered = [c for c in conditions if not c.get("checked_before")]
+    for c in conditions:
+        if c.get("checked_before"):
+            names = [o["name"] for o in ordered]
+            if c["checked_before"] not in names:
+                raise RuntimeError(f"{c['name']} is checked before {c['checked_before']}, not among its conditions")
+            ordered.insert(names.index(c["checked_before"]), c)
+    return ordered
+
+
 class Derived:
     """The derived results, translated to SX on demand with their bindings resolved."""
 
@@ -155,8 +170,8 @@ class Derived:
         a "gait" function checks the parameter and gait conditions, a "step" function the parameter
         and per-step ones.
         """
-        active = [c for c in self.conditions if c["scope"] in ("parameters", scope)
-                  and set(c["inputs"]) - set(c["bindings"]) <= available]
+        active = check_order([c for c in self.conditions if c["scope"] in ("parameters", scope)
+                              and set(c["inputs"]) - set(c["bindings"]) <= available])
         parameter_only = [c for c in active if set(c["inputs"]) <= set(PARAMETER_NAMES)]
         per_point = [c for c in active if c not in parameter_only]
 
@@ -305,7 +320,7 @@ def build_margins(derived: Derived, spec: FunctionSpec) -> tuple[ca.Function, li
     dimensionless; and a record per output (name, status code, relation, exponents)."""
     params = [derived.symbols[n] for n in PARAMETER_NAMES]
     inputs = [derived.symbols[n] for n in spec.inputs]
-    conditions = [c for c in derived.conditions if c["scope"] == spec.scope]
+    conditions = [c for c in derived.conditions if c["scope"] == spec.scope and c.get("margin", True)]
     raw = [translate(c.get("srepr_numeric", c["srepr"]), derived._env(c["bindings"], {}, None)) for c in conditions]
     names = [c["name"] for c in conditions]
     unscaled = ca.Function(CG_PREFIX + spec.name + "_unscaled", params + inputs, raw)

@@ -60,6 +60,12 @@ class Condition:
     # (symbol, result) pairs for the gait symbols, in dependency order; empty: the linear gait's
     # (generate.CONDITION_BINDINGS)
     bindings: tuple[tuple[str, str], ...] = ()
+    # The condition of the same scope this one is checked just before ("": in list order). Codes
+    # are positions in the list, so a condition appended later keeps every existing code and is
+    # still checked where it belongs (codegen.generate.check_order).
+    checked_before: str = ""
+    # Whether optimisers get it as a smooth margin (codegen's margins Functions).
+    margin: bool = True
 
 
 @functools.cache
@@ -138,6 +144,72 @@ def condition_code(name: str) -> int:
     """The status code of a validity condition: its position in `validity_conditions`, from 1."""
     names = [c.name for c in validity_conditions()]
     return names.index(name) + 1
+
+
+# The unit roundoff of the generated code's arithmetic (IEEE double: 2^-52 between 1 and the next
+# double), and the relative resolution a closed form must keep to be reported: the hyperbolic
+# coordinate at T_set to 1e-8 of its range (half the digits of a double survive).
+DOUBLE_EPSILON = sp.Integer(2) ** -52
+RESOLUTION_TOLERANCE = sp.Rational(1, 10**8)
+
+
+@functools.cache
+def hyperbolic_coordinate_terms() -> tuple[sp.Expr, ...]:
+    """The terms of w x'_eq = ω θ⁺ + ω η1 + θ̇⁺ + η2: the hyperbolic coordinate the closed forms
+    resolve, as the physical sum it is (post-impact state and torque impulse, row by row)."""
+    w = hyperbolic_coordinate()
+    post, impulse = steady_post_impact_state(), eta()
+    return tuple(sp.expand(w[k] * x[k]) for k in range(2) for x in (post, impulse))
+
+
+@functools.cache
+def hyperbolic_condition_number() -> sp.Expr:
+    """κ = e^{ωT_set} Σ|terms of w x'_eq| / w x⁻_eq: how much the closed forms' cancellation
+    amplifies rounding.
+
+    Along the passive flow (22) w x grows as e^{ωt}; a gait with T* > T_set has
+    0 < w x*(T_set) = e^{ωT_set} w x'_eq < w x⁻_eq. Every closed form of the gait decides or uses
+    that coordinate (the barrier and settling conditions, T* = T_set + log(w x⁻/w x*(T_set))/ω,
+    θ*(T_set)), and it is a sum of terms of size Σ|terms| e^{ωT_set} that cancel to at most w x⁻:
+    its rounding error relative to its range [0, w x⁻_eq] is about ε κ. The denominator is a sum
+    of positive terms and the numerator a sum of magnitudes, so κ itself is computed without
+    cancellation, where the coordinate is not.
+    """
+    w = hyperbolic_coordinate()
+    magnitude = sp.Add(*(sp.Abs(term) for term in hyperbolic_coordinate_terms()))
+    impact_value = sp.expand((w * steady_pre_impact_state())[0])
+    return sp.exp(omega * t_set) * magnitude / impact_value
+
+
+@functools.cache
+def resolution_margin() -> sp.Expr:
+    """TOL w x⁻_eq - ε e^{ωT_set} Σ|terms|: non-negative iff ε κ ≤ TOL (RESOLUTION_TOLERANCE)."""
+    w = hyperbolic_coordinate()
+    impact_value = sp.expand((w * steady_pre_impact_state())[0])
+    kappa = hyperbolic_condition_number()
+    return RESOLUTION_TOLERANCE * impact_value - DOUBLE_EPSILON * sp.factor_terms(kappa * impact_value)
+
+
+def resolution_conditions() -> tuple[Condition, ...]:
+    """CLOSED_FORM_UNRESOLVED: ε κ ≤ RESOLUTION_TOLERANCE (`hyperbolic_condition_number`), for the
+    linear gait and for the nonlinear closed form (whose torque phase is the linear one corrected,
+    so its leading terms cancel alike; κ at its own θ̇⁻_eq).
+
+    Checked after F ≥ 0 and θ̇⁻_eq > 0, which are computed without this cancellation (κ needs
+    θ̇⁻_eq), and before the conditions that read the coordinate. Listed after every other
+    condition, so that the existing codes keep their values. Not an optimiser margin: its |·|
+    terms are not smooth, and it bounds the arithmetic, not the gait.
+    """
+    from derivations.nonlinear import GAIT_BINDINGS
+    message = ("the closed form does not resolve this gait in double precision: "
+               "its cancellation (condition number e^(omega T_set) x terms) exceeds 1e-8/eps")
+    margin = resolution_margin()
+    return (
+        Condition("closed_form_unresolved", margin, ">=", "gait", message, "",
+                  checked_before="no_reversal_torque_phase", margin=False),
+        Condition("closed_form_unresolved", margin, ">=", "nonlinear_gait", message, "",
+                  bindings=GAIT_BINDINGS[:1], checked_before="no_reversal_torque_phase", margin=False),
+    )
 
 
 @functools.cache

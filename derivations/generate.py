@@ -68,7 +68,7 @@ CONDITION_BINDINGS = {"thd_minus": "steady_velocity", "w_torque_end": "torque_en
 def all_conditions() -> tuple:
     """Every validity condition: the linear analytic solution's, then the nonlinear closed form's."""
     from derivations.nonlinear import validity_conditions_nonlinear
-    return beyond.validity_conditions() + validity_conditions_nonlinear()
+    return beyond.validity_conditions() + validity_conditions_nonlinear() + beyond.resolution_conditions()
 
 
 def _condition_numeric(c) -> sp.Expr:
@@ -96,6 +96,7 @@ def condition_records() -> list[dict]:
         out.append({
             "name": c.name, "code": code, "relation": c.relation, "scope": c.scope,
             "message": c.message, "equation": c.equation,
+            "checked_before": c.checked_before, "margin": c.margin,
             "inputs": [str(s) for s in ordered_inputs(expr)], "bindings": bindings,
             "srepr": sp.srepr(expr), "srepr_numeric": sp.srepr(eliminate_omega(_condition_numeric(c))),
             "latex": to_latex(c.expression) + " " + {">": ">", ">=": r"\geq"}[c.relation] + " 0",

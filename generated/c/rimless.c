@@ -46,6 +46,7 @@ const char *rimless_status_message(int status) {
     case RIMLESS_ERR_BELOW_UNSTABLE_GAIT: return "post-impact velocity below the unstable gait: the walker slows step by step until it falls";
     case RIMLESS_ERR_NO_FIXED_POINT: return "no steady gait of the step map: Newton from the linear gait (41) did not converge";
     case RIMLESS_ERR_FLIGHT: return "the stance leg would leave the ground: normal reaction < 0 at a sampled stance state";
+    case RIMLESS_ERR_CLOSED_FORM_UNRESOLVED: return "the closed form does not resolve this gait in double precision: its cancellation (condition number e^(omega T_set) x terms) exceeds 1e-8/eps";
     case RIMLESS_ERR_NONFINITE_INPUT: return "an input or parameter is NaN or infinite";
     case RIMLESS_ERR_NONFINITE_RESULT: return "the result overflowed to a non-finite value";
     case RIMLESS_ERR_NULL_POINTER: return "a pointer argument is NULL";
@@ -84,6 +85,7 @@ const char *rimless_status_name(int status) {
     case RIMLESS_ERR_BELOW_UNSTABLE_GAIT: return "BELOW_UNSTABLE_GAIT";
     case RIMLESS_ERR_NO_FIXED_POINT: return "NO_FIXED_POINT";
     case RIMLESS_ERR_FLIGHT: return "FLIGHT";
+    case RIMLESS_ERR_CLOSED_FORM_UNRESOLVED: return "CLOSED_FORM_UNRESOLVED";
     case RIMLESS_ERR_NONFINITE_INPUT: return "NONFINITE_INPUT";
     case RIMLESS_ERR_NONFINITE_RESULT: return "NONFINITE_RESULT";
     case RIMLESS_ERR_NULL_POINTER: return "NULL_POINTER";
@@ -249,47 +251,6 @@ static int run_batch(int (*run)(const void *, size_t, size_t), const void *job, 
   return run_batch_for(run, job, n, RIMLESS_MIN_POINTS_PER_THREAD);
 }
 
-/* One evaluation with caller-provided work arrays, shared by the scalar and batch forms. */
-static int eval_eta(const rimless_params *p, double u0, double t_set, double *out,
-    const casadi_real **arg, casadi_real **res, casadi_int *iw, casadi_real *w) {
-  casadi_real status = 0;
-  int k;
-  if (!params_finite(p) || !isfinite(u0) || !isfinite(t_set)) {
-    fill_nan(out, 2);
-    return RIMLESS_ERR_NONFINITE_INPUT;
-  }
-  arg[0] = &p->M;
-  arg[1] = &p->l;
-  arg[2] = &p->g;
-  arg[3] = &p->alpha;
-  arg[4] = &p->phi;
-  arg[5] = &p->d;
-  arg[6] = &u0;
-  arg[7] = &t_set;
-  res[0] = out;
-  res[1] = &status;
-  rimless_cg_eta(arg, res, iw, w, 0);
-  if (status != 0) {
-    fill_nan(out, 2);
-    return (int)status;
-  }
-  for (k = 0; k < 2; ++k) {
-    if (!isfinite(out[k])) {
-      fill_nan(out, 2);
-      return RIMLESS_ERR_NONFINITE_RESULT;
-    }
-  }
-  return RIMLESS_OK;
-}
-
-int rimless_eta(const rimless_params *p, double u0, double t_set, double *out) {
-  const casadi_real *arg[rimless_cg_eta_SZ_ARG + 1];
-  casadi_real *res[rimless_cg_eta_SZ_RES + 1];
-  casadi_int iw[rimless_cg_eta_SZ_IW + 1];
-  casadi_real w[rimless_cg_eta_SZ_W + 1];
-  if (p == NULL || out == NULL) return RIMLESS_ERR_NULL_POINTER;
-  return eval_eta(p, u0, t_set, out, arg, res, iw, w);
-}
 
 /* Batch: the parameter-only part (pre, k[4]) once, then the per-point part (pt) over
    chunks of points. */
@@ -301,47 +262,82 @@ typedef struct {
   int *status;
 } eta_job;
 
-static int eta_chunk(const void *job, size_t begin, size_t end) {
-  const eta_job *b = (const eta_job *)job;
+/* One point j of a job: its status, with NaN values where it is not OK. */
+static int eta_point(const eta_job *b, size_t j) {
   const casadi_real *arg[rimless_cg_eta_pt_SZ_ARG + 1];
   casadi_real *res[rimless_cg_eta_pt_SZ_RES + 1];
   casadi_int iw[rimless_cg_eta_pt_SZ_IW + 1];
   casadi_real w[rimless_cg_eta_pt_SZ_W + 1];
   casadi_real point_status;
+  double *o = b->out + 2 * j;
+  int c, status = RIMLESS_OK;
+  if (!isfinite(b->u0[j]) || !isfinite(b->t_set[j])) {
+    status = RIMLESS_ERR_NONFINITE_INPUT;
+  } else {
+    arg[0] = b->k;
+    arg[1] = &b->u0[j];
+    arg[2] = &b->t_set[j];
+    res[0] = o;
+    res[1] = &point_status;
+    rimless_cg_eta_pt(arg, res, iw, w, 0);
+    status = (int)point_status;
+    for (c = 0; status == RIMLESS_OK && c < 2; ++c) {
+      if (!isfinite(o[c])) status = RIMLESS_ERR_NONFINITE_RESULT;
+    }
+  }
+  if (status != RIMLESS_OK) fill_nan(o, 2);
+  return status;
+}
+
+static int eta_chunk(const void *job, size_t begin, size_t end) {
+  const eta_job *b = (const eta_job *)job;
   size_t j;
-  int c, failed = 0;
+  int failed = 0;
   for (j = begin; j < end; ++j) {
-    double *o = b->out + 2 * j;
-    int status = RIMLESS_OK;
-    if (!isfinite(b->u0[j]) || !isfinite(b->t_set[j])) {
-      status = RIMLESS_ERR_NONFINITE_INPUT;
-    } else {
-      arg[0] = b->k;
-      arg[1] = &b->u0[j];
-      arg[2] = &b->t_set[j];
-      res[0] = o;
-      res[1] = &point_status;
-      rimless_cg_eta_pt(arg, res, iw, w, 0);
-      status = (int)point_status;
-      for (c = 0; status == RIMLESS_OK && c < 2; ++c) {
-        if (!isfinite(o[c])) status = RIMLESS_ERR_NONFINITE_RESULT;
-      }
-    }
-    if (status != RIMLESS_OK) {
-      fill_nan(o, 2);
-      ++failed;
-    }
+    int status = eta_point(b, j);
+    if (status != RIMLESS_OK) ++failed;
     if (b->status != NULL) b->status[j] = status;
   }
   return failed;
 }
 
-int rimless_eta_batch(const rimless_params *p, const double *u0, const double *t_set, size_t n,
-    double *out, int *status) {
+/* The parameter-only part (pre) into k, as a batch computes it once. */
+static void eta_pre(const rimless_params *p, casadi_real *k) {
   const casadi_real *arg[rimless_cg_eta_pre_SZ_ARG + 1];
   casadi_real *res[rimless_cg_eta_pre_SZ_RES + 1];
   casadi_int iw[rimless_cg_eta_pre_SZ_IW + 1];
   casadi_real w[rimless_cg_eta_pre_SZ_W + 1];
+  arg[0] = &p->M;
+  arg[1] = &p->l;
+  arg[2] = &p->g;
+  arg[3] = &p->alpha;
+  arg[4] = &p->phi;
+  arg[5] = &p->d;
+  res[0] = k;
+  rimless_cg_eta_pre(arg, res, iw, w, 0);
+}
+
+/* A scalar call is a batch of one point: the same two steps (pre, then pt) in the same order, so
+   that a scalar and a batch call give the same status and the same bits at every point. */
+int rimless_eta(const rimless_params *p, double u0, double t_set, double *out) {
+  casadi_real k[4 + 1];
+  eta_job job;
+  if (p == NULL || out == NULL) return RIMLESS_ERR_NULL_POINTER;
+  if (!params_finite(p)) {
+    fill_nan(out, 2);
+    return RIMLESS_ERR_NONFINITE_INPUT;
+  }
+  eta_pre(p, k);
+  job.k = k;
+  job.u0 = &u0;
+  job.t_set = &t_set;
+  job.out = out;
+  job.status = NULL;
+  return eta_point(&job, 0);
+}
+
+int rimless_eta_batch(const rimless_params *p, const double *u0, const double *t_set, size_t n,
+    double *out, int *status) {
   casadi_real k[4 + 1];
   eta_job job;
   size_t j;
@@ -365,14 +361,7 @@ int rimless_eta_batch(const rimless_params *p, const double *u0, const double *t
     }
     return (int)n;
   }
-  arg[0] = &p->M;
-  arg[1] = &p->l;
-  arg[2] = &p->g;
-  arg[3] = &p->alpha;
-  arg[4] = &p->phi;
-  arg[5] = &p->d;
-  res[0] = k;
-  rimless_cg_eta_pre(arg, res, iw, w, 0);
+  eta_pre(p, k);
   job.k = k;
   job.u0 = u0;
   job.t_set = t_set;
@@ -385,49 +374,8 @@ int rimless_eta_batch(const rimless_params *p, const double *u0, const double *t
   return run_batch(eta_chunk, &job, n);
 }
 
-/* One evaluation with caller-provided work arrays, shared by the scalar and batch forms. */
-static int eval_theta_star_tset(const rimless_params *p, double u0, double t_set, double *out,
-    const casadi_real **arg, casadi_real **res, casadi_int *iw, casadi_real *w) {
-  casadi_real status = 0;
-  int k;
-  if (!params_finite(p) || !isfinite(u0) || !isfinite(t_set)) {
-    fill_nan(out, 1);
-    return RIMLESS_ERR_NONFINITE_INPUT;
-  }
-  arg[0] = &p->M;
-  arg[1] = &p->l;
-  arg[2] = &p->g;
-  arg[3] = &p->alpha;
-  arg[4] = &p->phi;
-  arg[5] = &p->d;
-  arg[6] = &u0;
-  arg[7] = &t_set;
-  res[0] = out;
-  res[1] = &status;
-  rimless_cg_theta_star_tset(arg, res, iw, w, 0);
-  if (status != 0) {
-    fill_nan(out, 1);
-    return (int)status;
-  }
-  for (k = 0; k < 1; ++k) {
-    if (!isfinite(out[k])) {
-      fill_nan(out, 1);
-      return RIMLESS_ERR_NONFINITE_RESULT;
-    }
-  }
-  return RIMLESS_OK;
-}
 
-int rimless_theta_star_tset(const rimless_params *p, double u0, double t_set, double *out) {
-  const casadi_real *arg[rimless_cg_theta_star_tset_SZ_ARG + 1];
-  casadi_real *res[rimless_cg_theta_star_tset_SZ_RES + 1];
-  casadi_int iw[rimless_cg_theta_star_tset_SZ_IW + 1];
-  casadi_real w[rimless_cg_theta_star_tset_SZ_W + 1];
-  if (p == NULL || out == NULL) return RIMLESS_ERR_NULL_POINTER;
-  return eval_theta_star_tset(p, u0, t_set, out, arg, res, iw, w);
-}
-
-/* Batch: the parameter-only part (pre, k[20]) once, then the per-point part (pt) over
+/* Batch: the parameter-only part (pre, k[27]) once, then the per-point part (pt) over
    chunks of points. */
 typedef struct {
   const casadi_real *k;
@@ -437,48 +385,83 @@ typedef struct {
   int *status;
 } theta_star_tset_job;
 
-static int theta_star_tset_chunk(const void *job, size_t begin, size_t end) {
-  const theta_star_tset_job *b = (const theta_star_tset_job *)job;
+/* One point j of a job: its status, with NaN values where it is not OK. */
+static int theta_star_tset_point(const theta_star_tset_job *b, size_t j) {
   const casadi_real *arg[rimless_cg_theta_star_tset_pt_SZ_ARG + 1];
   casadi_real *res[rimless_cg_theta_star_tset_pt_SZ_RES + 1];
   casadi_int iw[rimless_cg_theta_star_tset_pt_SZ_IW + 1];
   casadi_real w[rimless_cg_theta_star_tset_pt_SZ_W + 1];
   casadi_real point_status;
+  double *o = b->out + 1 * j;
+  int c, status = RIMLESS_OK;
+  if (!isfinite(b->u0[j]) || !isfinite(b->t_set[j])) {
+    status = RIMLESS_ERR_NONFINITE_INPUT;
+  } else {
+    arg[0] = b->k;
+    arg[1] = &b->u0[j];
+    arg[2] = &b->t_set[j];
+    res[0] = o;
+    res[1] = &point_status;
+    rimless_cg_theta_star_tset_pt(arg, res, iw, w, 0);
+    status = (int)point_status;
+    for (c = 0; status == RIMLESS_OK && c < 1; ++c) {
+      if (!isfinite(o[c])) status = RIMLESS_ERR_NONFINITE_RESULT;
+    }
+  }
+  if (status != RIMLESS_OK) fill_nan(o, 1);
+  return status;
+}
+
+static int theta_star_tset_chunk(const void *job, size_t begin, size_t end) {
+  const theta_star_tset_job *b = (const theta_star_tset_job *)job;
   size_t j;
-  int c, failed = 0;
+  int failed = 0;
   for (j = begin; j < end; ++j) {
-    double *o = b->out + 1 * j;
-    int status = RIMLESS_OK;
-    if (!isfinite(b->u0[j]) || !isfinite(b->t_set[j])) {
-      status = RIMLESS_ERR_NONFINITE_INPUT;
-    } else {
-      arg[0] = b->k;
-      arg[1] = &b->u0[j];
-      arg[2] = &b->t_set[j];
-      res[0] = o;
-      res[1] = &point_status;
-      rimless_cg_theta_star_tset_pt(arg, res, iw, w, 0);
-      status = (int)point_status;
-      for (c = 0; status == RIMLESS_OK && c < 1; ++c) {
-        if (!isfinite(o[c])) status = RIMLESS_ERR_NONFINITE_RESULT;
-      }
-    }
-    if (status != RIMLESS_OK) {
-      fill_nan(o, 1);
-      ++failed;
-    }
+    int status = theta_star_tset_point(b, j);
+    if (status != RIMLESS_OK) ++failed;
     if (b->status != NULL) b->status[j] = status;
   }
   return failed;
 }
 
-int rimless_theta_star_tset_batch(const rimless_params *p, const double *u0, const double *t_set, size_t n,
-    double *out, int *status) {
+/* The parameter-only part (pre) into k, as a batch computes it once. */
+static void theta_star_tset_pre(const rimless_params *p, casadi_real *k) {
   const casadi_real *arg[rimless_cg_theta_star_tset_pre_SZ_ARG + 1];
   casadi_real *res[rimless_cg_theta_star_tset_pre_SZ_RES + 1];
   casadi_int iw[rimless_cg_theta_star_tset_pre_SZ_IW + 1];
   casadi_real w[rimless_cg_theta_star_tset_pre_SZ_W + 1];
-  casadi_real k[20 + 1];
+  arg[0] = &p->M;
+  arg[1] = &p->l;
+  arg[2] = &p->g;
+  arg[3] = &p->alpha;
+  arg[4] = &p->phi;
+  arg[5] = &p->d;
+  res[0] = k;
+  rimless_cg_theta_star_tset_pre(arg, res, iw, w, 0);
+}
+
+/* A scalar call is a batch of one point: the same two steps (pre, then pt) in the same order, so
+   that a scalar and a batch call give the same status and the same bits at every point. */
+int rimless_theta_star_tset(const rimless_params *p, double u0, double t_set, double *out) {
+  casadi_real k[27 + 1];
+  theta_star_tset_job job;
+  if (p == NULL || out == NULL) return RIMLESS_ERR_NULL_POINTER;
+  if (!params_finite(p)) {
+    fill_nan(out, 1);
+    return RIMLESS_ERR_NONFINITE_INPUT;
+  }
+  theta_star_tset_pre(p, k);
+  job.k = k;
+  job.u0 = &u0;
+  job.t_set = &t_set;
+  job.out = out;
+  job.status = NULL;
+  return theta_star_tset_point(&job, 0);
+}
+
+int rimless_theta_star_tset_batch(const rimless_params *p, const double *u0, const double *t_set, size_t n,
+    double *out, int *status) {
+  casadi_real k[27 + 1];
   theta_star_tset_job job;
   size_t j;
   if (p == NULL || out == NULL || u0 == NULL || t_set == NULL) {
@@ -501,14 +484,7 @@ int rimless_theta_star_tset_batch(const rimless_params *p, const double *u0, con
     }
     return (int)n;
   }
-  arg[0] = &p->M;
-  arg[1] = &p->l;
-  arg[2] = &p->g;
-  arg[3] = &p->alpha;
-  arg[4] = &p->phi;
-  arg[5] = &p->d;
-  res[0] = k;
-  rimless_cg_theta_star_tset_pre(arg, res, iw, w, 0);
+  theta_star_tset_pre(p, k);
   job.k = k;
   job.u0 = u0;
   job.t_set = t_set;
@@ -521,49 +497,8 @@ int rimless_theta_star_tset_batch(const rimless_params *p, const double *u0, con
   return run_batch(theta_star_tset_chunk, &job, n);
 }
 
-/* One evaluation with caller-provided work arrays, shared by the scalar and batch forms. */
-static int eval_steady_velocity(const rimless_params *p, double u0, double t_set, double *out,
-    const casadi_real **arg, casadi_real **res, casadi_int *iw, casadi_real *w) {
-  casadi_real status = 0;
-  int k;
-  if (!params_finite(p) || !isfinite(u0) || !isfinite(t_set)) {
-    fill_nan(out, 1);
-    return RIMLESS_ERR_NONFINITE_INPUT;
-  }
-  arg[0] = &p->M;
-  arg[1] = &p->l;
-  arg[2] = &p->g;
-  arg[3] = &p->alpha;
-  arg[4] = &p->phi;
-  arg[5] = &p->d;
-  arg[6] = &u0;
-  arg[7] = &t_set;
-  res[0] = out;
-  res[1] = &status;
-  rimless_cg_steady_velocity(arg, res, iw, w, 0);
-  if (status != 0) {
-    fill_nan(out, 1);
-    return (int)status;
-  }
-  for (k = 0; k < 1; ++k) {
-    if (!isfinite(out[k])) {
-      fill_nan(out, 1);
-      return RIMLESS_ERR_NONFINITE_RESULT;
-    }
-  }
-  return RIMLESS_OK;
-}
 
-int rimless_steady_velocity(const rimless_params *p, double u0, double t_set, double *out) {
-  const casadi_real *arg[rimless_cg_steady_velocity_SZ_ARG + 1];
-  casadi_real *res[rimless_cg_steady_velocity_SZ_RES + 1];
-  casadi_int iw[rimless_cg_steady_velocity_SZ_IW + 1];
-  casadi_real w[rimless_cg_steady_velocity_SZ_W + 1];
-  if (p == NULL || out == NULL) return RIMLESS_ERR_NULL_POINTER;
-  return eval_steady_velocity(p, u0, t_set, out, arg, res, iw, w);
-}
-
-/* Batch: the parameter-only part (pre, k[16]) once, then the per-point part (pt) over
+/* Batch: the parameter-only part (pre, k[23]) once, then the per-point part (pt) over
    chunks of points. */
 typedef struct {
   const casadi_real *k;
@@ -573,48 +508,83 @@ typedef struct {
   int *status;
 } steady_velocity_job;
 
-static int steady_velocity_chunk(const void *job, size_t begin, size_t end) {
-  const steady_velocity_job *b = (const steady_velocity_job *)job;
+/* One point j of a job: its status, with NaN values where it is not OK. */
+static int steady_velocity_point(const steady_velocity_job *b, size_t j) {
   const casadi_real *arg[rimless_cg_steady_velocity_pt_SZ_ARG + 1];
   casadi_real *res[rimless_cg_steady_velocity_pt_SZ_RES + 1];
   casadi_int iw[rimless_cg_steady_velocity_pt_SZ_IW + 1];
   casadi_real w[rimless_cg_steady_velocity_pt_SZ_W + 1];
   casadi_real point_status;
+  double *o = b->out + 1 * j;
+  int c, status = RIMLESS_OK;
+  if (!isfinite(b->u0[j]) || !isfinite(b->t_set[j])) {
+    status = RIMLESS_ERR_NONFINITE_INPUT;
+  } else {
+    arg[0] = b->k;
+    arg[1] = &b->u0[j];
+    arg[2] = &b->t_set[j];
+    res[0] = o;
+    res[1] = &point_status;
+    rimless_cg_steady_velocity_pt(arg, res, iw, w, 0);
+    status = (int)point_status;
+    for (c = 0; status == RIMLESS_OK && c < 1; ++c) {
+      if (!isfinite(o[c])) status = RIMLESS_ERR_NONFINITE_RESULT;
+    }
+  }
+  if (status != RIMLESS_OK) fill_nan(o, 1);
+  return status;
+}
+
+static int steady_velocity_chunk(const void *job, size_t begin, size_t end) {
+  const steady_velocity_job *b = (const steady_velocity_job *)job;
   size_t j;
-  int c, failed = 0;
+  int failed = 0;
   for (j = begin; j < end; ++j) {
-    double *o = b->out + 1 * j;
-    int status = RIMLESS_OK;
-    if (!isfinite(b->u0[j]) || !isfinite(b->t_set[j])) {
-      status = RIMLESS_ERR_NONFINITE_INPUT;
-    } else {
-      arg[0] = b->k;
-      arg[1] = &b->u0[j];
-      arg[2] = &b->t_set[j];
-      res[0] = o;
-      res[1] = &point_status;
-      rimless_cg_steady_velocity_pt(arg, res, iw, w, 0);
-      status = (int)point_status;
-      for (c = 0; status == RIMLESS_OK && c < 1; ++c) {
-        if (!isfinite(o[c])) status = RIMLESS_ERR_NONFINITE_RESULT;
-      }
-    }
-    if (status != RIMLESS_OK) {
-      fill_nan(o, 1);
-      ++failed;
-    }
+    int status = steady_velocity_point(b, j);
+    if (status != RIMLESS_OK) ++failed;
     if (b->status != NULL) b->status[j] = status;
   }
   return failed;
 }
 
-int rimless_steady_velocity_batch(const rimless_params *p, const double *u0, const double *t_set, size_t n,
-    double *out, int *status) {
+/* The parameter-only part (pre) into k, as a batch computes it once. */
+static void steady_velocity_pre(const rimless_params *p, casadi_real *k) {
   const casadi_real *arg[rimless_cg_steady_velocity_pre_SZ_ARG + 1];
   casadi_real *res[rimless_cg_steady_velocity_pre_SZ_RES + 1];
   casadi_int iw[rimless_cg_steady_velocity_pre_SZ_IW + 1];
   casadi_real w[rimless_cg_steady_velocity_pre_SZ_W + 1];
-  casadi_real k[16 + 1];
+  arg[0] = &p->M;
+  arg[1] = &p->l;
+  arg[2] = &p->g;
+  arg[3] = &p->alpha;
+  arg[4] = &p->phi;
+  arg[5] = &p->d;
+  res[0] = k;
+  rimless_cg_steady_velocity_pre(arg, res, iw, w, 0);
+}
+
+/* A scalar call is a batch of one point: the same two steps (pre, then pt) in the same order, so
+   that a scalar and a batch call give the same status and the same bits at every point. */
+int rimless_steady_velocity(const rimless_params *p, double u0, double t_set, double *out) {
+  casadi_real k[23 + 1];
+  steady_velocity_job job;
+  if (p == NULL || out == NULL) return RIMLESS_ERR_NULL_POINTER;
+  if (!params_finite(p)) {
+    fill_nan(out, 1);
+    return RIMLESS_ERR_NONFINITE_INPUT;
+  }
+  steady_velocity_pre(p, k);
+  job.k = k;
+  job.u0 = &u0;
+  job.t_set = &t_set;
+  job.out = out;
+  job.status = NULL;
+  return steady_velocity_point(&job, 0);
+}
+
+int rimless_steady_velocity_batch(const rimless_params *p, const double *u0, const double *t_set, size_t n,
+    double *out, int *status) {
+  casadi_real k[23 + 1];
   steady_velocity_job job;
   size_t j;
   if (p == NULL || out == NULL || u0 == NULL || t_set == NULL) {
@@ -637,14 +607,7 @@ int rimless_steady_velocity_batch(const rimless_params *p, const double *u0, con
     }
     return (int)n;
   }
-  arg[0] = &p->M;
-  arg[1] = &p->l;
-  arg[2] = &p->g;
-  arg[3] = &p->alpha;
-  arg[4] = &p->phi;
-  arg[5] = &p->d;
-  res[0] = k;
-  rimless_cg_steady_velocity_pre(arg, res, iw, w, 0);
+  steady_velocity_pre(p, k);
   job.k = k;
   job.u0 = u0;
   job.t_set = t_set;
@@ -657,46 +620,6 @@ int rimless_steady_velocity_batch(const rimless_params *p, const double *u0, con
   return run_batch(steady_velocity_chunk, &job, n);
 }
 
-/* One evaluation with caller-provided work arrays, shared by the scalar and batch forms. */
-static int eval_F_coefficients(const rimless_params *p, double t_set, double *out,
-    const casadi_real **arg, casadi_real **res, casadi_int *iw, casadi_real *w) {
-  casadi_real status = 0;
-  int k;
-  if (!params_finite(p) || !isfinite(t_set)) {
-    fill_nan(out, 3);
-    return RIMLESS_ERR_NONFINITE_INPUT;
-  }
-  arg[0] = &p->M;
-  arg[1] = &p->l;
-  arg[2] = &p->g;
-  arg[3] = &p->alpha;
-  arg[4] = &p->phi;
-  arg[5] = &p->d;
-  arg[6] = &t_set;
-  res[0] = out;
-  res[1] = &status;
-  rimless_cg_F_coefficients(arg, res, iw, w, 0);
-  if (status != 0) {
-    fill_nan(out, 3);
-    return (int)status;
-  }
-  for (k = 0; k < 3; ++k) {
-    if (!isfinite(out[k])) {
-      fill_nan(out, 3);
-      return RIMLESS_ERR_NONFINITE_RESULT;
-    }
-  }
-  return RIMLESS_OK;
-}
-
-int rimless_F_coefficients(const rimless_params *p, double t_set, double *out) {
-  const casadi_real *arg[rimless_cg_F_coefficients_SZ_ARG + 1];
-  casadi_real *res[rimless_cg_F_coefficients_SZ_RES + 1];
-  casadi_int iw[rimless_cg_F_coefficients_SZ_IW + 1];
-  casadi_real w[rimless_cg_F_coefficients_SZ_W + 1];
-  if (p == NULL || out == NULL) return RIMLESS_ERR_NULL_POINTER;
-  return eval_F_coefficients(p, t_set, out, arg, res, iw, w);
-}
 
 /* Batch: the parameter-only part (pre, k[6]) once, then the per-point part (pt) over
    chunks of points. */
@@ -707,46 +630,80 @@ typedef struct {
   int *status;
 } F_coefficients_job;
 
-static int F_coefficients_chunk(const void *job, size_t begin, size_t end) {
-  const F_coefficients_job *b = (const F_coefficients_job *)job;
+/* One point j of a job: its status, with NaN values where it is not OK. */
+static int F_coefficients_point(const F_coefficients_job *b, size_t j) {
   const casadi_real *arg[rimless_cg_F_coefficients_pt_SZ_ARG + 1];
   casadi_real *res[rimless_cg_F_coefficients_pt_SZ_RES + 1];
   casadi_int iw[rimless_cg_F_coefficients_pt_SZ_IW + 1];
   casadi_real w[rimless_cg_F_coefficients_pt_SZ_W + 1];
   casadi_real point_status;
+  double *o = b->out + 3 * j;
+  int c, status = RIMLESS_OK;
+  if (!isfinite(b->t_set[j])) {
+    status = RIMLESS_ERR_NONFINITE_INPUT;
+  } else {
+    arg[0] = b->k;
+    arg[1] = &b->t_set[j];
+    res[0] = o;
+    res[1] = &point_status;
+    rimless_cg_F_coefficients_pt(arg, res, iw, w, 0);
+    status = (int)point_status;
+    for (c = 0; status == RIMLESS_OK && c < 3; ++c) {
+      if (!isfinite(o[c])) status = RIMLESS_ERR_NONFINITE_RESULT;
+    }
+  }
+  if (status != RIMLESS_OK) fill_nan(o, 3);
+  return status;
+}
+
+static int F_coefficients_chunk(const void *job, size_t begin, size_t end) {
+  const F_coefficients_job *b = (const F_coefficients_job *)job;
   size_t j;
-  int c, failed = 0;
+  int failed = 0;
   for (j = begin; j < end; ++j) {
-    double *o = b->out + 3 * j;
-    int status = RIMLESS_OK;
-    if (!isfinite(b->t_set[j])) {
-      status = RIMLESS_ERR_NONFINITE_INPUT;
-    } else {
-      arg[0] = b->k;
-      arg[1] = &b->t_set[j];
-      res[0] = o;
-      res[1] = &point_status;
-      rimless_cg_F_coefficients_pt(arg, res, iw, w, 0);
-      status = (int)point_status;
-      for (c = 0; status == RIMLESS_OK && c < 3; ++c) {
-        if (!isfinite(o[c])) status = RIMLESS_ERR_NONFINITE_RESULT;
-      }
-    }
-    if (status != RIMLESS_OK) {
-      fill_nan(o, 3);
-      ++failed;
-    }
+    int status = F_coefficients_point(b, j);
+    if (status != RIMLESS_OK) ++failed;
     if (b->status != NULL) b->status[j] = status;
   }
   return failed;
 }
 
-int rimless_F_coefficients_batch(const rimless_params *p, const double *t_set, size_t n,
-    double *out, int *status) {
+/* The parameter-only part (pre) into k, as a batch computes it once. */
+static void F_coefficients_pre(const rimless_params *p, casadi_real *k) {
   const casadi_real *arg[rimless_cg_F_coefficients_pre_SZ_ARG + 1];
   casadi_real *res[rimless_cg_F_coefficients_pre_SZ_RES + 1];
   casadi_int iw[rimless_cg_F_coefficients_pre_SZ_IW + 1];
   casadi_real w[rimless_cg_F_coefficients_pre_SZ_W + 1];
+  arg[0] = &p->M;
+  arg[1] = &p->l;
+  arg[2] = &p->g;
+  arg[3] = &p->alpha;
+  arg[4] = &p->phi;
+  arg[5] = &p->d;
+  res[0] = k;
+  rimless_cg_F_coefficients_pre(arg, res, iw, w, 0);
+}
+
+/* A scalar call is a batch of one point: the same two steps (pre, then pt) in the same order, so
+   that a scalar and a batch call give the same status and the same bits at every point. */
+int rimless_F_coefficients(const rimless_params *p, double t_set, double *out) {
+  casadi_real k[6 + 1];
+  F_coefficients_job job;
+  if (p == NULL || out == NULL) return RIMLESS_ERR_NULL_POINTER;
+  if (!params_finite(p)) {
+    fill_nan(out, 3);
+    return RIMLESS_ERR_NONFINITE_INPUT;
+  }
+  F_coefficients_pre(p, k);
+  job.k = k;
+  job.t_set = &t_set;
+  job.out = out;
+  job.status = NULL;
+  return F_coefficients_point(&job, 0);
+}
+
+int rimless_F_coefficients_batch(const rimless_params *p, const double *t_set, size_t n,
+    double *out, int *status) {
   casadi_real k[6 + 1];
   F_coefficients_job job;
   size_t j;
@@ -768,14 +725,7 @@ int rimless_F_coefficients_batch(const rimless_params *p, const double *t_set, s
     }
     return (int)n;
   }
-  arg[0] = &p->M;
-  arg[1] = &p->l;
-  arg[2] = &p->g;
-  arg[3] = &p->alpha;
-  arg[4] = &p->phi;
-  arg[5] = &p->d;
-  res[0] = k;
-  rimless_cg_F_coefficients_pre(arg, res, iw, w, 0);
+  F_coefficients_pre(p, k);
   job.k = k;
   job.t_set = t_set;
   job.out = out;
@@ -787,47 +737,6 @@ int rimless_F_coefficients_batch(const rimless_params *p, const double *t_set, s
   return run_batch(F_coefficients_chunk, &job, n);
 }
 
-/* One evaluation with caller-provided work arrays, shared by the scalar and batch forms. */
-static int eval_F(const rimless_params *p, double u0, double t_set, double *out,
-    const casadi_real **arg, casadi_real **res, casadi_int *iw, casadi_real *w) {
-  casadi_real status = 0;
-  int k;
-  if (!params_finite(p) || !isfinite(u0) || !isfinite(t_set)) {
-    fill_nan(out, 1);
-    return RIMLESS_ERR_NONFINITE_INPUT;
-  }
-  arg[0] = &p->M;
-  arg[1] = &p->l;
-  arg[2] = &p->g;
-  arg[3] = &p->alpha;
-  arg[4] = &p->phi;
-  arg[5] = &p->d;
-  arg[6] = &u0;
-  arg[7] = &t_set;
-  res[0] = out;
-  res[1] = &status;
-  rimless_cg_F(arg, res, iw, w, 0);
-  if (status != 0) {
-    fill_nan(out, 1);
-    return (int)status;
-  }
-  for (k = 0; k < 1; ++k) {
-    if (!isfinite(out[k])) {
-      fill_nan(out, 1);
-      return RIMLESS_ERR_NONFINITE_RESULT;
-    }
-  }
-  return RIMLESS_OK;
-}
-
-int rimless_F(const rimless_params *p, double u0, double t_set, double *out) {
-  const casadi_real *arg[rimless_cg_F_SZ_ARG + 1];
-  casadi_real *res[rimless_cg_F_SZ_RES + 1];
-  casadi_int iw[rimless_cg_F_SZ_IW + 1];
-  casadi_real w[rimless_cg_F_SZ_W + 1];
-  if (p == NULL || out == NULL) return RIMLESS_ERR_NULL_POINTER;
-  return eval_F(p, u0, t_set, out, arg, res, iw, w);
-}
 
 /* Batch: the parameter-only part (pre, k[6]) once, then the per-point part (pt) over
    chunks of points. */
@@ -839,47 +748,82 @@ typedef struct {
   int *status;
 } F_job;
 
-static int F_chunk(const void *job, size_t begin, size_t end) {
-  const F_job *b = (const F_job *)job;
+/* One point j of a job: its status, with NaN values where it is not OK. */
+static int F_point(const F_job *b, size_t j) {
   const casadi_real *arg[rimless_cg_F_pt_SZ_ARG + 1];
   casadi_real *res[rimless_cg_F_pt_SZ_RES + 1];
   casadi_int iw[rimless_cg_F_pt_SZ_IW + 1];
   casadi_real w[rimless_cg_F_pt_SZ_W + 1];
   casadi_real point_status;
+  double *o = b->out + 1 * j;
+  int c, status = RIMLESS_OK;
+  if (!isfinite(b->u0[j]) || !isfinite(b->t_set[j])) {
+    status = RIMLESS_ERR_NONFINITE_INPUT;
+  } else {
+    arg[0] = b->k;
+    arg[1] = &b->u0[j];
+    arg[2] = &b->t_set[j];
+    res[0] = o;
+    res[1] = &point_status;
+    rimless_cg_F_pt(arg, res, iw, w, 0);
+    status = (int)point_status;
+    for (c = 0; status == RIMLESS_OK && c < 1; ++c) {
+      if (!isfinite(o[c])) status = RIMLESS_ERR_NONFINITE_RESULT;
+    }
+  }
+  if (status != RIMLESS_OK) fill_nan(o, 1);
+  return status;
+}
+
+static int F_chunk(const void *job, size_t begin, size_t end) {
+  const F_job *b = (const F_job *)job;
   size_t j;
-  int c, failed = 0;
+  int failed = 0;
   for (j = begin; j < end; ++j) {
-    double *o = b->out + 1 * j;
-    int status = RIMLESS_OK;
-    if (!isfinite(b->u0[j]) || !isfinite(b->t_set[j])) {
-      status = RIMLESS_ERR_NONFINITE_INPUT;
-    } else {
-      arg[0] = b->k;
-      arg[1] = &b->u0[j];
-      arg[2] = &b->t_set[j];
-      res[0] = o;
-      res[1] = &point_status;
-      rimless_cg_F_pt(arg, res, iw, w, 0);
-      status = (int)point_status;
-      for (c = 0; status == RIMLESS_OK && c < 1; ++c) {
-        if (!isfinite(o[c])) status = RIMLESS_ERR_NONFINITE_RESULT;
-      }
-    }
-    if (status != RIMLESS_OK) {
-      fill_nan(o, 1);
-      ++failed;
-    }
+    int status = F_point(b, j);
+    if (status != RIMLESS_OK) ++failed;
     if (b->status != NULL) b->status[j] = status;
   }
   return failed;
 }
 
-int rimless_F_batch(const rimless_params *p, const double *u0, const double *t_set, size_t n,
-    double *out, int *status) {
+/* The parameter-only part (pre) into k, as a batch computes it once. */
+static void F_pre(const rimless_params *p, casadi_real *k) {
   const casadi_real *arg[rimless_cg_F_pre_SZ_ARG + 1];
   casadi_real *res[rimless_cg_F_pre_SZ_RES + 1];
   casadi_int iw[rimless_cg_F_pre_SZ_IW + 1];
   casadi_real w[rimless_cg_F_pre_SZ_W + 1];
+  arg[0] = &p->M;
+  arg[1] = &p->l;
+  arg[2] = &p->g;
+  arg[3] = &p->alpha;
+  arg[4] = &p->phi;
+  arg[5] = &p->d;
+  res[0] = k;
+  rimless_cg_F_pre(arg, res, iw, w, 0);
+}
+
+/* A scalar call is a batch of one point: the same two steps (pre, then pt) in the same order, so
+   that a scalar and a batch call give the same status and the same bits at every point. */
+int rimless_F(const rimless_params *p, double u0, double t_set, double *out) {
+  casadi_real k[6 + 1];
+  F_job job;
+  if (p == NULL || out == NULL) return RIMLESS_ERR_NULL_POINTER;
+  if (!params_finite(p)) {
+    fill_nan(out, 1);
+    return RIMLESS_ERR_NONFINITE_INPUT;
+  }
+  F_pre(p, k);
+  job.k = k;
+  job.u0 = &u0;
+  job.t_set = &t_set;
+  job.out = out;
+  job.status = NULL;
+  return F_point(&job, 0);
+}
+
+int rimless_F_batch(const rimless_params *p, const double *u0, const double *t_set, size_t n,
+    double *out, int *status) {
   casadi_real k[6 + 1];
   F_job job;
   size_t j;
@@ -903,14 +847,7 @@ int rimless_F_batch(const rimless_params *p, const double *u0, const double *t_s
     }
     return (int)n;
   }
-  arg[0] = &p->M;
-  arg[1] = &p->l;
-  arg[2] = &p->g;
-  arg[3] = &p->alpha;
-  arg[4] = &p->phi;
-  arg[5] = &p->d;
-  res[0] = k;
-  rimless_cg_F_pre(arg, res, iw, w, 0);
+  F_pre(p, k);
   job.k = k;
   job.u0 = u0;
   job.t_set = t_set;
@@ -923,46 +860,6 @@ int rimless_F_batch(const rimless_params *p, const double *u0, const double *t_s
   return run_batch(F_chunk, &job, n);
 }
 
-/* One evaluation with caller-provided work arrays, shared by the scalar and batch forms. */
-static int eval_F_min(const rimless_params *p, double t_set, double *out,
-    const casadi_real **arg, casadi_real **res, casadi_int *iw, casadi_real *w) {
-  casadi_real status = 0;
-  int k;
-  if (!params_finite(p) || !isfinite(t_set)) {
-    fill_nan(out, 1);
-    return RIMLESS_ERR_NONFINITE_INPUT;
-  }
-  arg[0] = &p->M;
-  arg[1] = &p->l;
-  arg[2] = &p->g;
-  arg[3] = &p->alpha;
-  arg[4] = &p->phi;
-  arg[5] = &p->d;
-  arg[6] = &t_set;
-  res[0] = out;
-  res[1] = &status;
-  rimless_cg_F_min(arg, res, iw, w, 0);
-  if (status != 0) {
-    fill_nan(out, 1);
-    return (int)status;
-  }
-  for (k = 0; k < 1; ++k) {
-    if (!isfinite(out[k])) {
-      fill_nan(out, 1);
-      return RIMLESS_ERR_NONFINITE_RESULT;
-    }
-  }
-  return RIMLESS_OK;
-}
-
-int rimless_F_min(const rimless_params *p, double t_set, double *out) {
-  const casadi_real *arg[rimless_cg_F_min_SZ_ARG + 1];
-  casadi_real *res[rimless_cg_F_min_SZ_RES + 1];
-  casadi_int iw[rimless_cg_F_min_SZ_IW + 1];
-  casadi_real w[rimless_cg_F_min_SZ_W + 1];
-  if (p == NULL || out == NULL) return RIMLESS_ERR_NULL_POINTER;
-  return eval_F_min(p, t_set, out, arg, res, iw, w);
-}
 
 /* Batch: the parameter-only part (pre, k[5]) once, then the per-point part (pt) over
    chunks of points. */
@@ -973,46 +870,80 @@ typedef struct {
   int *status;
 } F_min_job;
 
-static int F_min_chunk(const void *job, size_t begin, size_t end) {
-  const F_min_job *b = (const F_min_job *)job;
+/* One point j of a job: its status, with NaN values where it is not OK. */
+static int F_min_point(const F_min_job *b, size_t j) {
   const casadi_real *arg[rimless_cg_F_min_pt_SZ_ARG + 1];
   casadi_real *res[rimless_cg_F_min_pt_SZ_RES + 1];
   casadi_int iw[rimless_cg_F_min_pt_SZ_IW + 1];
   casadi_real w[rimless_cg_F_min_pt_SZ_W + 1];
   casadi_real point_status;
+  double *o = b->out + 1 * j;
+  int c, status = RIMLESS_OK;
+  if (!isfinite(b->t_set[j])) {
+    status = RIMLESS_ERR_NONFINITE_INPUT;
+  } else {
+    arg[0] = b->k;
+    arg[1] = &b->t_set[j];
+    res[0] = o;
+    res[1] = &point_status;
+    rimless_cg_F_min_pt(arg, res, iw, w, 0);
+    status = (int)point_status;
+    for (c = 0; status == RIMLESS_OK && c < 1; ++c) {
+      if (!isfinite(o[c])) status = RIMLESS_ERR_NONFINITE_RESULT;
+    }
+  }
+  if (status != RIMLESS_OK) fill_nan(o, 1);
+  return status;
+}
+
+static int F_min_chunk(const void *job, size_t begin, size_t end) {
+  const F_min_job *b = (const F_min_job *)job;
   size_t j;
-  int c, failed = 0;
+  int failed = 0;
   for (j = begin; j < end; ++j) {
-    double *o = b->out + 1 * j;
-    int status = RIMLESS_OK;
-    if (!isfinite(b->t_set[j])) {
-      status = RIMLESS_ERR_NONFINITE_INPUT;
-    } else {
-      arg[0] = b->k;
-      arg[1] = &b->t_set[j];
-      res[0] = o;
-      res[1] = &point_status;
-      rimless_cg_F_min_pt(arg, res, iw, w, 0);
-      status = (int)point_status;
-      for (c = 0; status == RIMLESS_OK && c < 1; ++c) {
-        if (!isfinite(o[c])) status = RIMLESS_ERR_NONFINITE_RESULT;
-      }
-    }
-    if (status != RIMLESS_OK) {
-      fill_nan(o, 1);
-      ++failed;
-    }
+    int status = F_min_point(b, j);
+    if (status != RIMLESS_OK) ++failed;
     if (b->status != NULL) b->status[j] = status;
   }
   return failed;
 }
 
-int rimless_F_min_batch(const rimless_params *p, const double *t_set, size_t n,
-    double *out, int *status) {
+/* The parameter-only part (pre) into k, as a batch computes it once. */
+static void F_min_pre(const rimless_params *p, casadi_real *k) {
   const casadi_real *arg[rimless_cg_F_min_pre_SZ_ARG + 1];
   casadi_real *res[rimless_cg_F_min_pre_SZ_RES + 1];
   casadi_int iw[rimless_cg_F_min_pre_SZ_IW + 1];
   casadi_real w[rimless_cg_F_min_pre_SZ_W + 1];
+  arg[0] = &p->M;
+  arg[1] = &p->l;
+  arg[2] = &p->g;
+  arg[3] = &p->alpha;
+  arg[4] = &p->phi;
+  arg[5] = &p->d;
+  res[0] = k;
+  rimless_cg_F_min_pre(arg, res, iw, w, 0);
+}
+
+/* A scalar call is a batch of one point: the same two steps (pre, then pt) in the same order, so
+   that a scalar and a batch call give the same status and the same bits at every point. */
+int rimless_F_min(const rimless_params *p, double t_set, double *out) {
+  casadi_real k[5 + 1];
+  F_min_job job;
+  if (p == NULL || out == NULL) return RIMLESS_ERR_NULL_POINTER;
+  if (!params_finite(p)) {
+    fill_nan(out, 1);
+    return RIMLESS_ERR_NONFINITE_INPUT;
+  }
+  F_min_pre(p, k);
+  job.k = k;
+  job.t_set = &t_set;
+  job.out = out;
+  job.status = NULL;
+  return F_min_point(&job, 0);
+}
+
+int rimless_F_min_batch(const rimless_params *p, const double *t_set, size_t n,
+    double *out, int *status) {
   casadi_real k[5 + 1];
   F_min_job job;
   size_t j;
@@ -1034,14 +965,7 @@ int rimless_F_min_batch(const rimless_params *p, const double *t_set, size_t n,
     }
     return (int)n;
   }
-  arg[0] = &p->M;
-  arg[1] = &p->l;
-  arg[2] = &p->g;
-  arg[3] = &p->alpha;
-  arg[4] = &p->phi;
-  arg[5] = &p->d;
-  res[0] = k;
-  rimless_cg_F_min_pre(arg, res, iw, w, 0);
+  F_min_pre(p, k);
   job.k = k;
   job.t_set = t_set;
   job.out = out;
@@ -1053,46 +977,6 @@ int rimless_F_min_batch(const rimless_params *p, const double *t_set, size_t n,
   return run_batch(F_min_chunk, &job, n);
 }
 
-/* One evaluation with caller-provided work arrays, shared by the scalar and batch forms. */
-static int eval_G(const rimless_params *p, double t_set, double *out,
-    const casadi_real **arg, casadi_real **res, casadi_int *iw, casadi_real *w) {
-  casadi_real status = 0;
-  int k;
-  if (!params_finite(p) || !isfinite(t_set)) {
-    fill_nan(out, 1);
-    return RIMLESS_ERR_NONFINITE_INPUT;
-  }
-  arg[0] = &p->M;
-  arg[1] = &p->l;
-  arg[2] = &p->g;
-  arg[3] = &p->alpha;
-  arg[4] = &p->phi;
-  arg[5] = &p->d;
-  arg[6] = &t_set;
-  res[0] = out;
-  res[1] = &status;
-  rimless_cg_G(arg, res, iw, w, 0);
-  if (status != 0) {
-    fill_nan(out, 1);
-    return (int)status;
-  }
-  for (k = 0; k < 1; ++k) {
-    if (!isfinite(out[k])) {
-      fill_nan(out, 1);
-      return RIMLESS_ERR_NONFINITE_RESULT;
-    }
-  }
-  return RIMLESS_OK;
-}
-
-int rimless_G(const rimless_params *p, double t_set, double *out) {
-  const casadi_real *arg[rimless_cg_G_SZ_ARG + 1];
-  casadi_real *res[rimless_cg_G_SZ_RES + 1];
-  casadi_int iw[rimless_cg_G_SZ_IW + 1];
-  casadi_real w[rimless_cg_G_SZ_W + 1];
-  if (p == NULL || out == NULL) return RIMLESS_ERR_NULL_POINTER;
-  return eval_G(p, t_set, out, arg, res, iw, w);
-}
 
 /* Batch: the parameter-only part (pre, k[4]) once, then the per-point part (pt) over
    chunks of points. */
@@ -1103,46 +987,80 @@ typedef struct {
   int *status;
 } G_job;
 
-static int G_chunk(const void *job, size_t begin, size_t end) {
-  const G_job *b = (const G_job *)job;
+/* One point j of a job: its status, with NaN values where it is not OK. */
+static int G_point(const G_job *b, size_t j) {
   const casadi_real *arg[rimless_cg_G_pt_SZ_ARG + 1];
   casadi_real *res[rimless_cg_G_pt_SZ_RES + 1];
   casadi_int iw[rimless_cg_G_pt_SZ_IW + 1];
   casadi_real w[rimless_cg_G_pt_SZ_W + 1];
   casadi_real point_status;
+  double *o = b->out + 1 * j;
+  int c, status = RIMLESS_OK;
+  if (!isfinite(b->t_set[j])) {
+    status = RIMLESS_ERR_NONFINITE_INPUT;
+  } else {
+    arg[0] = b->k;
+    arg[1] = &b->t_set[j];
+    res[0] = o;
+    res[1] = &point_status;
+    rimless_cg_G_pt(arg, res, iw, w, 0);
+    status = (int)point_status;
+    for (c = 0; status == RIMLESS_OK && c < 1; ++c) {
+      if (!isfinite(o[c])) status = RIMLESS_ERR_NONFINITE_RESULT;
+    }
+  }
+  if (status != RIMLESS_OK) fill_nan(o, 1);
+  return status;
+}
+
+static int G_chunk(const void *job, size_t begin, size_t end) {
+  const G_job *b = (const G_job *)job;
   size_t j;
-  int c, failed = 0;
+  int failed = 0;
   for (j = begin; j < end; ++j) {
-    double *o = b->out + 1 * j;
-    int status = RIMLESS_OK;
-    if (!isfinite(b->t_set[j])) {
-      status = RIMLESS_ERR_NONFINITE_INPUT;
-    } else {
-      arg[0] = b->k;
-      arg[1] = &b->t_set[j];
-      res[0] = o;
-      res[1] = &point_status;
-      rimless_cg_G_pt(arg, res, iw, w, 0);
-      status = (int)point_status;
-      for (c = 0; status == RIMLESS_OK && c < 1; ++c) {
-        if (!isfinite(o[c])) status = RIMLESS_ERR_NONFINITE_RESULT;
-      }
-    }
-    if (status != RIMLESS_OK) {
-      fill_nan(o, 1);
-      ++failed;
-    }
+    int status = G_point(b, j);
+    if (status != RIMLESS_OK) ++failed;
     if (b->status != NULL) b->status[j] = status;
   }
   return failed;
 }
 
-int rimless_G_batch(const rimless_params *p, const double *t_set, size_t n,
-    double *out, int *status) {
+/* The parameter-only part (pre) into k, as a batch computes it once. */
+static void G_pre(const rimless_params *p, casadi_real *k) {
   const casadi_real *arg[rimless_cg_G_pre_SZ_ARG + 1];
   casadi_real *res[rimless_cg_G_pre_SZ_RES + 1];
   casadi_int iw[rimless_cg_G_pre_SZ_IW + 1];
   casadi_real w[rimless_cg_G_pre_SZ_W + 1];
+  arg[0] = &p->M;
+  arg[1] = &p->l;
+  arg[2] = &p->g;
+  arg[3] = &p->alpha;
+  arg[4] = &p->phi;
+  arg[5] = &p->d;
+  res[0] = k;
+  rimless_cg_G_pre(arg, res, iw, w, 0);
+}
+
+/* A scalar call is a batch of one point: the same two steps (pre, then pt) in the same order, so
+   that a scalar and a batch call give the same status and the same bits at every point. */
+int rimless_G(const rimless_params *p, double t_set, double *out) {
+  casadi_real k[4 + 1];
+  G_job job;
+  if (p == NULL || out == NULL) return RIMLESS_ERR_NULL_POINTER;
+  if (!params_finite(p)) {
+    fill_nan(out, 1);
+    return RIMLESS_ERR_NONFINITE_INPUT;
+  }
+  G_pre(p, k);
+  job.k = k;
+  job.t_set = &t_set;
+  job.out = out;
+  job.status = NULL;
+  return G_point(&job, 0);
+}
+
+int rimless_G_batch(const rimless_params *p, const double *t_set, size_t n,
+    double *out, int *status) {
   casadi_real k[4 + 1];
   G_job job;
   size_t j;
@@ -1164,14 +1082,7 @@ int rimless_G_batch(const rimless_params *p, const double *t_set, size_t n,
     }
     return (int)n;
   }
-  arg[0] = &p->M;
-  arg[1] = &p->l;
-  arg[2] = &p->g;
-  arg[3] = &p->alpha;
-  arg[4] = &p->phi;
-  arg[5] = &p->d;
-  res[0] = k;
-  rimless_cg_G_pre(arg, res, iw, w, 0);
+  G_pre(p, k);
   job.k = k;
   job.t_set = t_set;
   job.out = out;
@@ -1183,46 +1094,6 @@ int rimless_G_batch(const rimless_params *p, const double *t_set, size_t n,
   return run_batch(G_chunk, &job, n);
 }
 
-/* One evaluation with caller-provided work arrays, shared by the scalar and batch forms. */
-static int eval_dG_dtset(const rimless_params *p, double t_set, double *out,
-    const casadi_real **arg, casadi_real **res, casadi_int *iw, casadi_real *w) {
-  casadi_real status = 0;
-  int k;
-  if (!params_finite(p) || !isfinite(t_set)) {
-    fill_nan(out, 1);
-    return RIMLESS_ERR_NONFINITE_INPUT;
-  }
-  arg[0] = &p->M;
-  arg[1] = &p->l;
-  arg[2] = &p->g;
-  arg[3] = &p->alpha;
-  arg[4] = &p->phi;
-  arg[5] = &p->d;
-  arg[6] = &t_set;
-  res[0] = out;
-  res[1] = &status;
-  rimless_cg_dG_dtset(arg, res, iw, w, 0);
-  if (status != 0) {
-    fill_nan(out, 1);
-    return (int)status;
-  }
-  for (k = 0; k < 1; ++k) {
-    if (!isfinite(out[k])) {
-      fill_nan(out, 1);
-      return RIMLESS_ERR_NONFINITE_RESULT;
-    }
-  }
-  return RIMLESS_OK;
-}
-
-int rimless_dG_dtset(const rimless_params *p, double t_set, double *out) {
-  const casadi_real *arg[rimless_cg_dG_dtset_SZ_ARG + 1];
-  casadi_real *res[rimless_cg_dG_dtset_SZ_RES + 1];
-  casadi_int iw[rimless_cg_dG_dtset_SZ_IW + 1];
-  casadi_real w[rimless_cg_dG_dtset_SZ_W + 1];
-  if (p == NULL || out == NULL) return RIMLESS_ERR_NULL_POINTER;
-  return eval_dG_dtset(p, t_set, out, arg, res, iw, w);
-}
 
 /* Batch: the parameter-only part (pre, k[3]) once, then the per-point part (pt) over
    chunks of points. */
@@ -1233,46 +1104,80 @@ typedef struct {
   int *status;
 } dG_dtset_job;
 
-static int dG_dtset_chunk(const void *job, size_t begin, size_t end) {
-  const dG_dtset_job *b = (const dG_dtset_job *)job;
+/* One point j of a job: its status, with NaN values where it is not OK. */
+static int dG_dtset_point(const dG_dtset_job *b, size_t j) {
   const casadi_real *arg[rimless_cg_dG_dtset_pt_SZ_ARG + 1];
   casadi_real *res[rimless_cg_dG_dtset_pt_SZ_RES + 1];
   casadi_int iw[rimless_cg_dG_dtset_pt_SZ_IW + 1];
   casadi_real w[rimless_cg_dG_dtset_pt_SZ_W + 1];
   casadi_real point_status;
+  double *o = b->out + 1 * j;
+  int c, status = RIMLESS_OK;
+  if (!isfinite(b->t_set[j])) {
+    status = RIMLESS_ERR_NONFINITE_INPUT;
+  } else {
+    arg[0] = b->k;
+    arg[1] = &b->t_set[j];
+    res[0] = o;
+    res[1] = &point_status;
+    rimless_cg_dG_dtset_pt(arg, res, iw, w, 0);
+    status = (int)point_status;
+    for (c = 0; status == RIMLESS_OK && c < 1; ++c) {
+      if (!isfinite(o[c])) status = RIMLESS_ERR_NONFINITE_RESULT;
+    }
+  }
+  if (status != RIMLESS_OK) fill_nan(o, 1);
+  return status;
+}
+
+static int dG_dtset_chunk(const void *job, size_t begin, size_t end) {
+  const dG_dtset_job *b = (const dG_dtset_job *)job;
   size_t j;
-  int c, failed = 0;
+  int failed = 0;
   for (j = begin; j < end; ++j) {
-    double *o = b->out + 1 * j;
-    int status = RIMLESS_OK;
-    if (!isfinite(b->t_set[j])) {
-      status = RIMLESS_ERR_NONFINITE_INPUT;
-    } else {
-      arg[0] = b->k;
-      arg[1] = &b->t_set[j];
-      res[0] = o;
-      res[1] = &point_status;
-      rimless_cg_dG_dtset_pt(arg, res, iw, w, 0);
-      status = (int)point_status;
-      for (c = 0; status == RIMLESS_OK && c < 1; ++c) {
-        if (!isfinite(o[c])) status = RIMLESS_ERR_NONFINITE_RESULT;
-      }
-    }
-    if (status != RIMLESS_OK) {
-      fill_nan(o, 1);
-      ++failed;
-    }
+    int status = dG_dtset_point(b, j);
+    if (status != RIMLESS_OK) ++failed;
     if (b->status != NULL) b->status[j] = status;
   }
   return failed;
 }
 
-int rimless_dG_dtset_batch(const rimless_params *p, const double *t_set, size_t n,
-    double *out, int *status) {
+/* The parameter-only part (pre) into k, as a batch computes it once. */
+static void dG_dtset_pre(const rimless_params *p, casadi_real *k) {
   const casadi_real *arg[rimless_cg_dG_dtset_pre_SZ_ARG + 1];
   casadi_real *res[rimless_cg_dG_dtset_pre_SZ_RES + 1];
   casadi_int iw[rimless_cg_dG_dtset_pre_SZ_IW + 1];
   casadi_real w[rimless_cg_dG_dtset_pre_SZ_W + 1];
+  arg[0] = &p->M;
+  arg[1] = &p->l;
+  arg[2] = &p->g;
+  arg[3] = &p->alpha;
+  arg[4] = &p->phi;
+  arg[5] = &p->d;
+  res[0] = k;
+  rimless_cg_dG_dtset_pre(arg, res, iw, w, 0);
+}
+
+/* A scalar call is a batch of one point: the same two steps (pre, then pt) in the same order, so
+   that a scalar and a batch call give the same status and the same bits at every point. */
+int rimless_dG_dtset(const rimless_params *p, double t_set, double *out) {
+  casadi_real k[3 + 1];
+  dG_dtset_job job;
+  if (p == NULL || out == NULL) return RIMLESS_ERR_NULL_POINTER;
+  if (!params_finite(p)) {
+    fill_nan(out, 1);
+    return RIMLESS_ERR_NONFINITE_INPUT;
+  }
+  dG_dtset_pre(p, k);
+  job.k = k;
+  job.t_set = &t_set;
+  job.out = out;
+  job.status = NULL;
+  return dG_dtset_point(&job, 0);
+}
+
+int rimless_dG_dtset_batch(const rimless_params *p, const double *t_set, size_t n,
+    double *out, int *status) {
   casadi_real k[3 + 1];
   dG_dtset_job job;
   size_t j;
@@ -1294,14 +1199,7 @@ int rimless_dG_dtset_batch(const rimless_params *p, const double *t_set, size_t 
     }
     return (int)n;
   }
-  arg[0] = &p->M;
-  arg[1] = &p->l;
-  arg[2] = &p->g;
-  arg[3] = &p->alpha;
-  arg[4] = &p->phi;
-  arg[5] = &p->d;
-  res[0] = k;
-  rimless_cg_dG_dtset_pre(arg, res, iw, w, 0);
+  dG_dtset_pre(p, k);
   job.k = k;
   job.t_set = t_set;
   job.out = out;
@@ -1313,49 +1211,8 @@ int rimless_dG_dtset_batch(const rimless_params *p, const double *t_set, size_t 
   return run_batch(dG_dtset_chunk, &job, n);
 }
 
-/* One evaluation with caller-provided work arrays, shared by the scalar and batch forms. */
-static int eval_qbar(const rimless_params *p, double u0, double t_set, double *out,
-    const casadi_real **arg, casadi_real **res, casadi_int *iw, casadi_real *w) {
-  casadi_real status = 0;
-  int k;
-  if (!params_finite(p) || !isfinite(u0) || !isfinite(t_set)) {
-    fill_nan(out, 1);
-    return RIMLESS_ERR_NONFINITE_INPUT;
-  }
-  arg[0] = &p->M;
-  arg[1] = &p->l;
-  arg[2] = &p->g;
-  arg[3] = &p->alpha;
-  arg[4] = &p->phi;
-  arg[5] = &p->d;
-  arg[6] = &u0;
-  arg[7] = &t_set;
-  res[0] = out;
-  res[1] = &status;
-  rimless_cg_qbar(arg, res, iw, w, 0);
-  if (status != 0) {
-    fill_nan(out, 1);
-    return (int)status;
-  }
-  for (k = 0; k < 1; ++k) {
-    if (!isfinite(out[k])) {
-      fill_nan(out, 1);
-      return RIMLESS_ERR_NONFINITE_RESULT;
-    }
-  }
-  return RIMLESS_OK;
-}
 
-int rimless_qbar(const rimless_params *p, double u0, double t_set, double *out) {
-  const casadi_real *arg[rimless_cg_qbar_SZ_ARG + 1];
-  casadi_real *res[rimless_cg_qbar_SZ_RES + 1];
-  casadi_int iw[rimless_cg_qbar_SZ_IW + 1];
-  casadi_real w[rimless_cg_qbar_SZ_W + 1];
-  if (p == NULL || out == NULL) return RIMLESS_ERR_NULL_POINTER;
-  return eval_qbar(p, u0, t_set, out, arg, res, iw, w);
-}
-
-/* Batch: the parameter-only part (pre, k[17]) once, then the per-point part (pt) over
+/* Batch: the parameter-only part (pre, k[24]) once, then the per-point part (pt) over
    chunks of points. */
 typedef struct {
   const casadi_real *k;
@@ -1365,48 +1222,83 @@ typedef struct {
   int *status;
 } qbar_job;
 
-static int qbar_chunk(const void *job, size_t begin, size_t end) {
-  const qbar_job *b = (const qbar_job *)job;
+/* One point j of a job: its status, with NaN values where it is not OK. */
+static int qbar_point(const qbar_job *b, size_t j) {
   const casadi_real *arg[rimless_cg_qbar_pt_SZ_ARG + 1];
   casadi_real *res[rimless_cg_qbar_pt_SZ_RES + 1];
   casadi_int iw[rimless_cg_qbar_pt_SZ_IW + 1];
   casadi_real w[rimless_cg_qbar_pt_SZ_W + 1];
   casadi_real point_status;
+  double *o = b->out + 1 * j;
+  int c, status = RIMLESS_OK;
+  if (!isfinite(b->u0[j]) || !isfinite(b->t_set[j])) {
+    status = RIMLESS_ERR_NONFINITE_INPUT;
+  } else {
+    arg[0] = b->k;
+    arg[1] = &b->u0[j];
+    arg[2] = &b->t_set[j];
+    res[0] = o;
+    res[1] = &point_status;
+    rimless_cg_qbar_pt(arg, res, iw, w, 0);
+    status = (int)point_status;
+    for (c = 0; status == RIMLESS_OK && c < 1; ++c) {
+      if (!isfinite(o[c])) status = RIMLESS_ERR_NONFINITE_RESULT;
+    }
+  }
+  if (status != RIMLESS_OK) fill_nan(o, 1);
+  return status;
+}
+
+static int qbar_chunk(const void *job, size_t begin, size_t end) {
+  const qbar_job *b = (const qbar_job *)job;
   size_t j;
-  int c, failed = 0;
+  int failed = 0;
   for (j = begin; j < end; ++j) {
-    double *o = b->out + 1 * j;
-    int status = RIMLESS_OK;
-    if (!isfinite(b->u0[j]) || !isfinite(b->t_set[j])) {
-      status = RIMLESS_ERR_NONFINITE_INPUT;
-    } else {
-      arg[0] = b->k;
-      arg[1] = &b->u0[j];
-      arg[2] = &b->t_set[j];
-      res[0] = o;
-      res[1] = &point_status;
-      rimless_cg_qbar_pt(arg, res, iw, w, 0);
-      status = (int)point_status;
-      for (c = 0; status == RIMLESS_OK && c < 1; ++c) {
-        if (!isfinite(o[c])) status = RIMLESS_ERR_NONFINITE_RESULT;
-      }
-    }
-    if (status != RIMLESS_OK) {
-      fill_nan(o, 1);
-      ++failed;
-    }
+    int status = qbar_point(b, j);
+    if (status != RIMLESS_OK) ++failed;
     if (b->status != NULL) b->status[j] = status;
   }
   return failed;
 }
 
-int rimless_qbar_batch(const rimless_params *p, const double *u0, const double *t_set, size_t n,
-    double *out, int *status) {
+/* The parameter-only part (pre) into k, as a batch computes it once. */
+static void qbar_pre(const rimless_params *p, casadi_real *k) {
   const casadi_real *arg[rimless_cg_qbar_pre_SZ_ARG + 1];
   casadi_real *res[rimless_cg_qbar_pre_SZ_RES + 1];
   casadi_int iw[rimless_cg_qbar_pre_SZ_IW + 1];
   casadi_real w[rimless_cg_qbar_pre_SZ_W + 1];
-  casadi_real k[17 + 1];
+  arg[0] = &p->M;
+  arg[1] = &p->l;
+  arg[2] = &p->g;
+  arg[3] = &p->alpha;
+  arg[4] = &p->phi;
+  arg[5] = &p->d;
+  res[0] = k;
+  rimless_cg_qbar_pre(arg, res, iw, w, 0);
+}
+
+/* A scalar call is a batch of one point: the same two steps (pre, then pt) in the same order, so
+   that a scalar and a batch call give the same status and the same bits at every point. */
+int rimless_qbar(const rimless_params *p, double u0, double t_set, double *out) {
+  casadi_real k[24 + 1];
+  qbar_job job;
+  if (p == NULL || out == NULL) return RIMLESS_ERR_NULL_POINTER;
+  if (!params_finite(p)) {
+    fill_nan(out, 1);
+    return RIMLESS_ERR_NONFINITE_INPUT;
+  }
+  qbar_pre(p, k);
+  job.k = k;
+  job.u0 = &u0;
+  job.t_set = &t_set;
+  job.out = out;
+  job.status = NULL;
+  return qbar_point(&job, 0);
+}
+
+int rimless_qbar_batch(const rimless_params *p, const double *u0, const double *t_set, size_t n,
+    double *out, int *status) {
+  casadi_real k[24 + 1];
   qbar_job job;
   size_t j;
   if (p == NULL || out == NULL || u0 == NULL || t_set == NULL) {
@@ -1429,14 +1321,7 @@ int rimless_qbar_batch(const rimless_params *p, const double *u0, const double *
     }
     return (int)n;
   }
-  arg[0] = &p->M;
-  arg[1] = &p->l;
-  arg[2] = &p->g;
-  arg[3] = &p->alpha;
-  arg[4] = &p->phi;
-  arg[5] = &p->d;
-  res[0] = k;
-  rimless_cg_qbar_pre(arg, res, iw, w, 0);
+  qbar_pre(p, k);
   job.k = k;
   job.u0 = u0;
   job.t_set = t_set;
@@ -1449,49 +1334,8 @@ int rimless_qbar_batch(const rimless_params *p, const double *u0, const double *
   return run_batch(qbar_chunk, &job, n);
 }
 
-/* One evaluation with caller-provided work arrays, shared by the scalar and batch forms. */
-static int eval_multiplier(const rimless_params *p, double u0, double t_set, double *out,
-    const casadi_real **arg, casadi_real **res, casadi_int *iw, casadi_real *w) {
-  casadi_real status = 0;
-  int k;
-  if (!params_finite(p) || !isfinite(u0) || !isfinite(t_set)) {
-    fill_nan(out, 1);
-    return RIMLESS_ERR_NONFINITE_INPUT;
-  }
-  arg[0] = &p->M;
-  arg[1] = &p->l;
-  arg[2] = &p->g;
-  arg[3] = &p->alpha;
-  arg[4] = &p->phi;
-  arg[5] = &p->d;
-  arg[6] = &u0;
-  arg[7] = &t_set;
-  res[0] = out;
-  res[1] = &status;
-  rimless_cg_multiplier(arg, res, iw, w, 0);
-  if (status != 0) {
-    fill_nan(out, 1);
-    return (int)status;
-  }
-  for (k = 0; k < 1; ++k) {
-    if (!isfinite(out[k])) {
-      fill_nan(out, 1);
-      return RIMLESS_ERR_NONFINITE_RESULT;
-    }
-  }
-  return RIMLESS_OK;
-}
 
-int rimless_multiplier(const rimless_params *p, double u0, double t_set, double *out) {
-  const casadi_real *arg[rimless_cg_multiplier_SZ_ARG + 1];
-  casadi_real *res[rimless_cg_multiplier_SZ_RES + 1];
-  casadi_int iw[rimless_cg_multiplier_SZ_IW + 1];
-  casadi_real w[rimless_cg_multiplier_SZ_W + 1];
-  if (p == NULL || out == NULL) return RIMLESS_ERR_NULL_POINTER;
-  return eval_multiplier(p, u0, t_set, out, arg, res, iw, w);
-}
-
-/* Batch: the parameter-only part (pre, k[18]) once, then the per-point part (pt) over
+/* Batch: the parameter-only part (pre, k[25]) once, then the per-point part (pt) over
    chunks of points. */
 typedef struct {
   const casadi_real *k;
@@ -1501,48 +1345,83 @@ typedef struct {
   int *status;
 } multiplier_job;
 
-static int multiplier_chunk(const void *job, size_t begin, size_t end) {
-  const multiplier_job *b = (const multiplier_job *)job;
+/* One point j of a job: its status, with NaN values where it is not OK. */
+static int multiplier_point(const multiplier_job *b, size_t j) {
   const casadi_real *arg[rimless_cg_multiplier_pt_SZ_ARG + 1];
   casadi_real *res[rimless_cg_multiplier_pt_SZ_RES + 1];
   casadi_int iw[rimless_cg_multiplier_pt_SZ_IW + 1];
   casadi_real w[rimless_cg_multiplier_pt_SZ_W + 1];
   casadi_real point_status;
+  double *o = b->out + 1 * j;
+  int c, status = RIMLESS_OK;
+  if (!isfinite(b->u0[j]) || !isfinite(b->t_set[j])) {
+    status = RIMLESS_ERR_NONFINITE_INPUT;
+  } else {
+    arg[0] = b->k;
+    arg[1] = &b->u0[j];
+    arg[2] = &b->t_set[j];
+    res[0] = o;
+    res[1] = &point_status;
+    rimless_cg_multiplier_pt(arg, res, iw, w, 0);
+    status = (int)point_status;
+    for (c = 0; status == RIMLESS_OK && c < 1; ++c) {
+      if (!isfinite(o[c])) status = RIMLESS_ERR_NONFINITE_RESULT;
+    }
+  }
+  if (status != RIMLESS_OK) fill_nan(o, 1);
+  return status;
+}
+
+static int multiplier_chunk(const void *job, size_t begin, size_t end) {
+  const multiplier_job *b = (const multiplier_job *)job;
   size_t j;
-  int c, failed = 0;
+  int failed = 0;
   for (j = begin; j < end; ++j) {
-    double *o = b->out + 1 * j;
-    int status = RIMLESS_OK;
-    if (!isfinite(b->u0[j]) || !isfinite(b->t_set[j])) {
-      status = RIMLESS_ERR_NONFINITE_INPUT;
-    } else {
-      arg[0] = b->k;
-      arg[1] = &b->u0[j];
-      arg[2] = &b->t_set[j];
-      res[0] = o;
-      res[1] = &point_status;
-      rimless_cg_multiplier_pt(arg, res, iw, w, 0);
-      status = (int)point_status;
-      for (c = 0; status == RIMLESS_OK && c < 1; ++c) {
-        if (!isfinite(o[c])) status = RIMLESS_ERR_NONFINITE_RESULT;
-      }
-    }
-    if (status != RIMLESS_OK) {
-      fill_nan(o, 1);
-      ++failed;
-    }
+    int status = multiplier_point(b, j);
+    if (status != RIMLESS_OK) ++failed;
     if (b->status != NULL) b->status[j] = status;
   }
   return failed;
 }
 
-int rimless_multiplier_batch(const rimless_params *p, const double *u0, const double *t_set, size_t n,
-    double *out, int *status) {
+/* The parameter-only part (pre) into k, as a batch computes it once. */
+static void multiplier_pre(const rimless_params *p, casadi_real *k) {
   const casadi_real *arg[rimless_cg_multiplier_pre_SZ_ARG + 1];
   casadi_real *res[rimless_cg_multiplier_pre_SZ_RES + 1];
   casadi_int iw[rimless_cg_multiplier_pre_SZ_IW + 1];
   casadi_real w[rimless_cg_multiplier_pre_SZ_W + 1];
-  casadi_real k[18 + 1];
+  arg[0] = &p->M;
+  arg[1] = &p->l;
+  arg[2] = &p->g;
+  arg[3] = &p->alpha;
+  arg[4] = &p->phi;
+  arg[5] = &p->d;
+  res[0] = k;
+  rimless_cg_multiplier_pre(arg, res, iw, w, 0);
+}
+
+/* A scalar call is a batch of one point: the same two steps (pre, then pt) in the same order, so
+   that a scalar and a batch call give the same status and the same bits at every point. */
+int rimless_multiplier(const rimless_params *p, double u0, double t_set, double *out) {
+  casadi_real k[25 + 1];
+  multiplier_job job;
+  if (p == NULL || out == NULL) return RIMLESS_ERR_NULL_POINTER;
+  if (!params_finite(p)) {
+    fill_nan(out, 1);
+    return RIMLESS_ERR_NONFINITE_INPUT;
+  }
+  multiplier_pre(p, k);
+  job.k = k;
+  job.u0 = &u0;
+  job.t_set = &t_set;
+  job.out = out;
+  job.status = NULL;
+  return multiplier_point(&job, 0);
+}
+
+int rimless_multiplier_batch(const rimless_params *p, const double *u0, const double *t_set, size_t n,
+    double *out, int *status) {
+  casadi_real k[25 + 1];
   multiplier_job job;
   size_t j;
   if (p == NULL || out == NULL || u0 == NULL || t_set == NULL) {
@@ -1565,14 +1444,7 @@ int rimless_multiplier_batch(const rimless_params *p, const double *u0, const do
     }
     return (int)n;
   }
-  arg[0] = &p->M;
-  arg[1] = &p->l;
-  arg[2] = &p->g;
-  arg[3] = &p->alpha;
-  arg[4] = &p->phi;
-  arg[5] = &p->d;
-  res[0] = k;
-  rimless_cg_multiplier_pre(arg, res, iw, w, 0);
+  multiplier_pre(p, k);
   job.k = k;
   job.u0 = u0;
   job.t_set = t_set;
@@ -1585,49 +1457,8 @@ int rimless_multiplier_batch(const rimless_params *p, const double *u0, const do
   return run_batch(multiplier_chunk, &job, n);
 }
 
-/* One evaluation with caller-provided work arrays, shared by the scalar and batch forms. */
-static int eval_qbar_gradient(const rimless_params *p, double u0, double t_set, double *out,
-    const casadi_real **arg, casadi_real **res, casadi_int *iw, casadi_real *w) {
-  casadi_real status = 0;
-  int k;
-  if (!params_finite(p) || !isfinite(u0) || !isfinite(t_set)) {
-    fill_nan(out, 2);
-    return RIMLESS_ERR_NONFINITE_INPUT;
-  }
-  arg[0] = &p->M;
-  arg[1] = &p->l;
-  arg[2] = &p->g;
-  arg[3] = &p->alpha;
-  arg[4] = &p->phi;
-  arg[5] = &p->d;
-  arg[6] = &u0;
-  arg[7] = &t_set;
-  res[0] = out;
-  res[1] = &status;
-  rimless_cg_qbar_gradient(arg, res, iw, w, 0);
-  if (status != 0) {
-    fill_nan(out, 2);
-    return (int)status;
-  }
-  for (k = 0; k < 2; ++k) {
-    if (!isfinite(out[k])) {
-      fill_nan(out, 2);
-      return RIMLESS_ERR_NONFINITE_RESULT;
-    }
-  }
-  return RIMLESS_OK;
-}
 
-int rimless_qbar_gradient(const rimless_params *p, double u0, double t_set, double *out) {
-  const casadi_real *arg[rimless_cg_qbar_gradient_SZ_ARG + 1];
-  casadi_real *res[rimless_cg_qbar_gradient_SZ_RES + 1];
-  casadi_int iw[rimless_cg_qbar_gradient_SZ_IW + 1];
-  casadi_real w[rimless_cg_qbar_gradient_SZ_W + 1];
-  if (p == NULL || out == NULL) return RIMLESS_ERR_NULL_POINTER;
-  return eval_qbar_gradient(p, u0, t_set, out, arg, res, iw, w);
-}
-
-/* Batch: the parameter-only part (pre, k[17]) once, then the per-point part (pt) over
+/* Batch: the parameter-only part (pre, k[24]) once, then the per-point part (pt) over
    chunks of points. */
 typedef struct {
   const casadi_real *k;
@@ -1637,48 +1468,83 @@ typedef struct {
   int *status;
 } qbar_gradient_job;
 
-static int qbar_gradient_chunk(const void *job, size_t begin, size_t end) {
-  const qbar_gradient_job *b = (const qbar_gradient_job *)job;
+/* One point j of a job: its status, with NaN values where it is not OK. */
+static int qbar_gradient_point(const qbar_gradient_job *b, size_t j) {
   const casadi_real *arg[rimless_cg_qbar_gradient_pt_SZ_ARG + 1];
   casadi_real *res[rimless_cg_qbar_gradient_pt_SZ_RES + 1];
   casadi_int iw[rimless_cg_qbar_gradient_pt_SZ_IW + 1];
   casadi_real w[rimless_cg_qbar_gradient_pt_SZ_W + 1];
   casadi_real point_status;
+  double *o = b->out + 2 * j;
+  int c, status = RIMLESS_OK;
+  if (!isfinite(b->u0[j]) || !isfinite(b->t_set[j])) {
+    status = RIMLESS_ERR_NONFINITE_INPUT;
+  } else {
+    arg[0] = b->k;
+    arg[1] = &b->u0[j];
+    arg[2] = &b->t_set[j];
+    res[0] = o;
+    res[1] = &point_status;
+    rimless_cg_qbar_gradient_pt(arg, res, iw, w, 0);
+    status = (int)point_status;
+    for (c = 0; status == RIMLESS_OK && c < 2; ++c) {
+      if (!isfinite(o[c])) status = RIMLESS_ERR_NONFINITE_RESULT;
+    }
+  }
+  if (status != RIMLESS_OK) fill_nan(o, 2);
+  return status;
+}
+
+static int qbar_gradient_chunk(const void *job, size_t begin, size_t end) {
+  const qbar_gradient_job *b = (const qbar_gradient_job *)job;
   size_t j;
-  int c, failed = 0;
+  int failed = 0;
   for (j = begin; j < end; ++j) {
-    double *o = b->out + 2 * j;
-    int status = RIMLESS_OK;
-    if (!isfinite(b->u0[j]) || !isfinite(b->t_set[j])) {
-      status = RIMLESS_ERR_NONFINITE_INPUT;
-    } else {
-      arg[0] = b->k;
-      arg[1] = &b->u0[j];
-      arg[2] = &b->t_set[j];
-      res[0] = o;
-      res[1] = &point_status;
-      rimless_cg_qbar_gradient_pt(arg, res, iw, w, 0);
-      status = (int)point_status;
-      for (c = 0; status == RIMLESS_OK && c < 2; ++c) {
-        if (!isfinite(o[c])) status = RIMLESS_ERR_NONFINITE_RESULT;
-      }
-    }
-    if (status != RIMLESS_OK) {
-      fill_nan(o, 2);
-      ++failed;
-    }
+    int status = qbar_gradient_point(b, j);
+    if (status != RIMLESS_OK) ++failed;
     if (b->status != NULL) b->status[j] = status;
   }
   return failed;
 }
 
-int rimless_qbar_gradient_batch(const rimless_params *p, const double *u0, const double *t_set, size_t n,
-    double *out, int *status) {
+/* The parameter-only part (pre) into k, as a batch computes it once. */
+static void qbar_gradient_pre(const rimless_params *p, casadi_real *k) {
   const casadi_real *arg[rimless_cg_qbar_gradient_pre_SZ_ARG + 1];
   casadi_real *res[rimless_cg_qbar_gradient_pre_SZ_RES + 1];
   casadi_int iw[rimless_cg_qbar_gradient_pre_SZ_IW + 1];
   casadi_real w[rimless_cg_qbar_gradient_pre_SZ_W + 1];
-  casadi_real k[17 + 1];
+  arg[0] = &p->M;
+  arg[1] = &p->l;
+  arg[2] = &p->g;
+  arg[3] = &p->alpha;
+  arg[4] = &p->phi;
+  arg[5] = &p->d;
+  res[0] = k;
+  rimless_cg_qbar_gradient_pre(arg, res, iw, w, 0);
+}
+
+/* A scalar call is a batch of one point: the same two steps (pre, then pt) in the same order, so
+   that a scalar and a batch call give the same status and the same bits at every point. */
+int rimless_qbar_gradient(const rimless_params *p, double u0, double t_set, double *out) {
+  casadi_real k[24 + 1];
+  qbar_gradient_job job;
+  if (p == NULL || out == NULL) return RIMLESS_ERR_NULL_POINTER;
+  if (!params_finite(p)) {
+    fill_nan(out, 2);
+    return RIMLESS_ERR_NONFINITE_INPUT;
+  }
+  qbar_gradient_pre(p, k);
+  job.k = k;
+  job.u0 = &u0;
+  job.t_set = &t_set;
+  job.out = out;
+  job.status = NULL;
+  return qbar_gradient_point(&job, 0);
+}
+
+int rimless_qbar_gradient_batch(const rimless_params *p, const double *u0, const double *t_set, size_t n,
+    double *out, int *status) {
+  casadi_real k[24 + 1];
   qbar_gradient_job job;
   size_t j;
   if (p == NULL || out == NULL || u0 == NULL || t_set == NULL) {
@@ -1701,14 +1567,7 @@ int rimless_qbar_gradient_batch(const rimless_params *p, const double *u0, const
     }
     return (int)n;
   }
-  arg[0] = &p->M;
-  arg[1] = &p->l;
-  arg[2] = &p->g;
-  arg[3] = &p->alpha;
-  arg[4] = &p->phi;
-  arg[5] = &p->d;
-  res[0] = k;
-  rimless_cg_qbar_gradient_pre(arg, res, iw, w, 0);
+  qbar_gradient_pre(p, k);
   job.k = k;
   job.u0 = u0;
   job.t_set = t_set;
@@ -1721,49 +1580,8 @@ int rimless_qbar_gradient_batch(const rimless_params *p, const double *u0, const
   return run_batch(qbar_gradient_chunk, &job, n);
 }
 
-/* One evaluation with caller-provided work arrays, shared by the scalar and batch forms. */
-static int eval_linear_period(const rimless_params *p, double u0, double t_set, double *out,
-    const casadi_real **arg, casadi_real **res, casadi_int *iw, casadi_real *w) {
-  casadi_real status = 0;
-  int k;
-  if (!params_finite(p) || !isfinite(u0) || !isfinite(t_set)) {
-    fill_nan(out, 1);
-    return RIMLESS_ERR_NONFINITE_INPUT;
-  }
-  arg[0] = &p->M;
-  arg[1] = &p->l;
-  arg[2] = &p->g;
-  arg[3] = &p->alpha;
-  arg[4] = &p->phi;
-  arg[5] = &p->d;
-  arg[6] = &u0;
-  arg[7] = &t_set;
-  res[0] = out;
-  res[1] = &status;
-  rimless_cg_linear_period(arg, res, iw, w, 0);
-  if (status != 0) {
-    fill_nan(out, 1);
-    return (int)status;
-  }
-  for (k = 0; k < 1; ++k) {
-    if (!isfinite(out[k])) {
-      fill_nan(out, 1);
-      return RIMLESS_ERR_NONFINITE_RESULT;
-    }
-  }
-  return RIMLESS_OK;
-}
 
-int rimless_linear_period(const rimless_params *p, double u0, double t_set, double *out) {
-  const casadi_real *arg[rimless_cg_linear_period_SZ_ARG + 1];
-  casadi_real *res[rimless_cg_linear_period_SZ_RES + 1];
-  casadi_int iw[rimless_cg_linear_period_SZ_IW + 1];
-  casadi_real w[rimless_cg_linear_period_SZ_W + 1];
-  if (p == NULL || out == NULL) return RIMLESS_ERR_NULL_POINTER;
-  return eval_linear_period(p, u0, t_set, out, arg, res, iw, w);
-}
-
-/* Batch: the parameter-only part (pre, k[18]) once, then the per-point part (pt) over
+/* Batch: the parameter-only part (pre, k[25]) once, then the per-point part (pt) over
    chunks of points. */
 typedef struct {
   const casadi_real *k;
@@ -1773,48 +1591,83 @@ typedef struct {
   int *status;
 } linear_period_job;
 
-static int linear_period_chunk(const void *job, size_t begin, size_t end) {
-  const linear_period_job *b = (const linear_period_job *)job;
+/* One point j of a job: its status, with NaN values where it is not OK. */
+static int linear_period_point(const linear_period_job *b, size_t j) {
   const casadi_real *arg[rimless_cg_linear_period_pt_SZ_ARG + 1];
   casadi_real *res[rimless_cg_linear_period_pt_SZ_RES + 1];
   casadi_int iw[rimless_cg_linear_period_pt_SZ_IW + 1];
   casadi_real w[rimless_cg_linear_period_pt_SZ_W + 1];
   casadi_real point_status;
+  double *o = b->out + 1 * j;
+  int c, status = RIMLESS_OK;
+  if (!isfinite(b->u0[j]) || !isfinite(b->t_set[j])) {
+    status = RIMLESS_ERR_NONFINITE_INPUT;
+  } else {
+    arg[0] = b->k;
+    arg[1] = &b->u0[j];
+    arg[2] = &b->t_set[j];
+    res[0] = o;
+    res[1] = &point_status;
+    rimless_cg_linear_period_pt(arg, res, iw, w, 0);
+    status = (int)point_status;
+    for (c = 0; status == RIMLESS_OK && c < 1; ++c) {
+      if (!isfinite(o[c])) status = RIMLESS_ERR_NONFINITE_RESULT;
+    }
+  }
+  if (status != RIMLESS_OK) fill_nan(o, 1);
+  return status;
+}
+
+static int linear_period_chunk(const void *job, size_t begin, size_t end) {
+  const linear_period_job *b = (const linear_period_job *)job;
   size_t j;
-  int c, failed = 0;
+  int failed = 0;
   for (j = begin; j < end; ++j) {
-    double *o = b->out + 1 * j;
-    int status = RIMLESS_OK;
-    if (!isfinite(b->u0[j]) || !isfinite(b->t_set[j])) {
-      status = RIMLESS_ERR_NONFINITE_INPUT;
-    } else {
-      arg[0] = b->k;
-      arg[1] = &b->u0[j];
-      arg[2] = &b->t_set[j];
-      res[0] = o;
-      res[1] = &point_status;
-      rimless_cg_linear_period_pt(arg, res, iw, w, 0);
-      status = (int)point_status;
-      for (c = 0; status == RIMLESS_OK && c < 1; ++c) {
-        if (!isfinite(o[c])) status = RIMLESS_ERR_NONFINITE_RESULT;
-      }
-    }
-    if (status != RIMLESS_OK) {
-      fill_nan(o, 1);
-      ++failed;
-    }
+    int status = linear_period_point(b, j);
+    if (status != RIMLESS_OK) ++failed;
     if (b->status != NULL) b->status[j] = status;
   }
   return failed;
 }
 
-int rimless_linear_period_batch(const rimless_params *p, const double *u0, const double *t_set, size_t n,
-    double *out, int *status) {
+/* The parameter-only part (pre) into k, as a batch computes it once. */
+static void linear_period_pre(const rimless_params *p, casadi_real *k) {
   const casadi_real *arg[rimless_cg_linear_period_pre_SZ_ARG + 1];
   casadi_real *res[rimless_cg_linear_period_pre_SZ_RES + 1];
   casadi_int iw[rimless_cg_linear_period_pre_SZ_IW + 1];
   casadi_real w[rimless_cg_linear_period_pre_SZ_W + 1];
-  casadi_real k[18 + 1];
+  arg[0] = &p->M;
+  arg[1] = &p->l;
+  arg[2] = &p->g;
+  arg[3] = &p->alpha;
+  arg[4] = &p->phi;
+  arg[5] = &p->d;
+  res[0] = k;
+  rimless_cg_linear_period_pre(arg, res, iw, w, 0);
+}
+
+/* A scalar call is a batch of one point: the same two steps (pre, then pt) in the same order, so
+   that a scalar and a batch call give the same status and the same bits at every point. */
+int rimless_linear_period(const rimless_params *p, double u0, double t_set, double *out) {
+  casadi_real k[25 + 1];
+  linear_period_job job;
+  if (p == NULL || out == NULL) return RIMLESS_ERR_NULL_POINTER;
+  if (!params_finite(p)) {
+    fill_nan(out, 1);
+    return RIMLESS_ERR_NONFINITE_INPUT;
+  }
+  linear_period_pre(p, k);
+  job.k = k;
+  job.u0 = &u0;
+  job.t_set = &t_set;
+  job.out = out;
+  job.status = NULL;
+  return linear_period_point(&job, 0);
+}
+
+int rimless_linear_period_batch(const rimless_params *p, const double *u0, const double *t_set, size_t n,
+    double *out, int *status) {
+  casadi_real k[25 + 1];
   linear_period_job job;
   size_t j;
   if (p == NULL || out == NULL || u0 == NULL || t_set == NULL) {
@@ -1837,14 +1690,7 @@ int rimless_linear_period_batch(const rimless_params *p, const double *u0, const
     }
     return (int)n;
   }
-  arg[0] = &p->M;
-  arg[1] = &p->l;
-  arg[2] = &p->g;
-  arg[3] = &p->alpha;
-  arg[4] = &p->phi;
-  arg[5] = &p->d;
-  res[0] = k;
-  rimless_cg_linear_period_pre(arg, res, iw, w, 0);
+  linear_period_pre(p, k);
   job.k = k;
   job.u0 = u0;
   job.t_set = t_set;
@@ -1857,7 +1703,7 @@ int rimless_linear_period_batch(const rimless_params *p, const double *u0, const
   return run_batch(linear_period_chunk, &job, n);
 }
 
-/* One evaluation with caller-provided work arrays, shared by the scalar and batch forms. */
+/* One evaluation with caller-provided work arrays. */
 static int eval_barrier_bounds(const rimless_params *p, double *out,
     const casadi_real **arg, casadi_real **res, casadi_int *iw, casadi_real *w) {
   casadi_real status = 0;
@@ -1897,49 +1743,8 @@ int rimless_barrier_bounds(const rimless_params *p, double *out) {
   return eval_barrier_bounds(p, out, arg, res, iw, w);
 }
 
-/* One evaluation with caller-provided work arrays, shared by the scalar and batch forms. */
-static int eval_validity(const rimless_params *p, double u0, double t_set, double *out,
-    const casadi_real **arg, casadi_real **res, casadi_int *iw, casadi_real *w) {
-  casadi_real status = 0;
-  int k;
-  if (!params_finite(p) || !isfinite(u0) || !isfinite(t_set)) {
-    fill_nan(out, 1);
-    return RIMLESS_ERR_NONFINITE_INPUT;
-  }
-  arg[0] = &p->M;
-  arg[1] = &p->l;
-  arg[2] = &p->g;
-  arg[3] = &p->alpha;
-  arg[4] = &p->phi;
-  arg[5] = &p->d;
-  arg[6] = &u0;
-  arg[7] = &t_set;
-  res[0] = out;
-  res[1] = &status;
-  rimless_cg_validity(arg, res, iw, w, 0);
-  if (status != 0) {
-    fill_nan(out, 1);
-    return (int)status;
-  }
-  for (k = 0; k < 1; ++k) {
-    if (!isfinite(out[k])) {
-      fill_nan(out, 1);
-      return RIMLESS_ERR_NONFINITE_RESULT;
-    }
-  }
-  return RIMLESS_OK;
-}
 
-int rimless_validity(const rimless_params *p, double u0, double t_set, double *out) {
-  const casadi_real *arg[rimless_cg_validity_SZ_ARG + 1];
-  casadi_real *res[rimless_cg_validity_SZ_RES + 1];
-  casadi_int iw[rimless_cg_validity_SZ_IW + 1];
-  casadi_real w[rimless_cg_validity_SZ_W + 1];
-  if (p == NULL || out == NULL) return RIMLESS_ERR_NULL_POINTER;
-  return eval_validity(p, u0, t_set, out, arg, res, iw, w);
-}
-
-/* Batch: the parameter-only part (pre, k[16]) once, then the per-point part (pt) over
+/* Batch: the parameter-only part (pre, k[23]) once, then the per-point part (pt) over
    chunks of points. */
 typedef struct {
   const casadi_real *k;
@@ -1949,48 +1754,83 @@ typedef struct {
   int *status;
 } validity_job;
 
-static int validity_chunk(const void *job, size_t begin, size_t end) {
-  const validity_job *b = (const validity_job *)job;
+/* One point j of a job: its status, with NaN values where it is not OK. */
+static int validity_point(const validity_job *b, size_t j) {
   const casadi_real *arg[rimless_cg_validity_pt_SZ_ARG + 1];
   casadi_real *res[rimless_cg_validity_pt_SZ_RES + 1];
   casadi_int iw[rimless_cg_validity_pt_SZ_IW + 1];
   casadi_real w[rimless_cg_validity_pt_SZ_W + 1];
   casadi_real point_status;
+  double *o = b->out + 1 * j;
+  int c, status = RIMLESS_OK;
+  if (!isfinite(b->u0[j]) || !isfinite(b->t_set[j])) {
+    status = RIMLESS_ERR_NONFINITE_INPUT;
+  } else {
+    arg[0] = b->k;
+    arg[1] = &b->u0[j];
+    arg[2] = &b->t_set[j];
+    res[0] = o;
+    res[1] = &point_status;
+    rimless_cg_validity_pt(arg, res, iw, w, 0);
+    status = (int)point_status;
+    for (c = 0; status == RIMLESS_OK && c < 1; ++c) {
+      if (!isfinite(o[c])) status = RIMLESS_ERR_NONFINITE_RESULT;
+    }
+  }
+  if (status != RIMLESS_OK) fill_nan(o, 1);
+  return status;
+}
+
+static int validity_chunk(const void *job, size_t begin, size_t end) {
+  const validity_job *b = (const validity_job *)job;
   size_t j;
-  int c, failed = 0;
+  int failed = 0;
   for (j = begin; j < end; ++j) {
-    double *o = b->out + 1 * j;
-    int status = RIMLESS_OK;
-    if (!isfinite(b->u0[j]) || !isfinite(b->t_set[j])) {
-      status = RIMLESS_ERR_NONFINITE_INPUT;
-    } else {
-      arg[0] = b->k;
-      arg[1] = &b->u0[j];
-      arg[2] = &b->t_set[j];
-      res[0] = o;
-      res[1] = &point_status;
-      rimless_cg_validity_pt(arg, res, iw, w, 0);
-      status = (int)point_status;
-      for (c = 0; status == RIMLESS_OK && c < 1; ++c) {
-        if (!isfinite(o[c])) status = RIMLESS_ERR_NONFINITE_RESULT;
-      }
-    }
-    if (status != RIMLESS_OK) {
-      fill_nan(o, 1);
-      ++failed;
-    }
+    int status = validity_point(b, j);
+    if (status != RIMLESS_OK) ++failed;
     if (b->status != NULL) b->status[j] = status;
   }
   return failed;
 }
 
-int rimless_validity_batch(const rimless_params *p, const double *u0, const double *t_set, size_t n,
-    double *out, int *status) {
+/* The parameter-only part (pre) into k, as a batch computes it once. */
+static void validity_pre(const rimless_params *p, casadi_real *k) {
   const casadi_real *arg[rimless_cg_validity_pre_SZ_ARG + 1];
   casadi_real *res[rimless_cg_validity_pre_SZ_RES + 1];
   casadi_int iw[rimless_cg_validity_pre_SZ_IW + 1];
   casadi_real w[rimless_cg_validity_pre_SZ_W + 1];
-  casadi_real k[16 + 1];
+  arg[0] = &p->M;
+  arg[1] = &p->l;
+  arg[2] = &p->g;
+  arg[3] = &p->alpha;
+  arg[4] = &p->phi;
+  arg[5] = &p->d;
+  res[0] = k;
+  rimless_cg_validity_pre(arg, res, iw, w, 0);
+}
+
+/* A scalar call is a batch of one point: the same two steps (pre, then pt) in the same order, so
+   that a scalar and a batch call give the same status and the same bits at every point. */
+int rimless_validity(const rimless_params *p, double u0, double t_set, double *out) {
+  casadi_real k[23 + 1];
+  validity_job job;
+  if (p == NULL || out == NULL) return RIMLESS_ERR_NULL_POINTER;
+  if (!params_finite(p)) {
+    fill_nan(out, 1);
+    return RIMLESS_ERR_NONFINITE_INPUT;
+  }
+  validity_pre(p, k);
+  job.k = k;
+  job.u0 = &u0;
+  job.t_set = &t_set;
+  job.out = out;
+  job.status = NULL;
+  return validity_point(&job, 0);
+}
+
+int rimless_validity_batch(const rimless_params *p, const double *u0, const double *t_set, size_t n,
+    double *out, int *status) {
+  casadi_real k[23 + 1];
   validity_job job;
   size_t j;
   if (p == NULL || out == NULL || u0 == NULL || t_set == NULL) {
@@ -2013,14 +1853,7 @@ int rimless_validity_batch(const rimless_params *p, const double *u0, const doub
     }
     return (int)n;
   }
-  arg[0] = &p->M;
-  arg[1] = &p->l;
-  arg[2] = &p->g;
-  arg[3] = &p->alpha;
-  arg[4] = &p->phi;
-  arg[5] = &p->d;
-  res[0] = k;
-  rimless_cg_validity_pre(arg, res, iw, w, 0);
+  validity_pre(p, k);
   job.k = k;
   job.u0 = u0;
   job.t_set = t_set;
@@ -2033,48 +1866,8 @@ int rimless_validity_batch(const rimless_params *p, const double *u0, const doub
   return run_batch(validity_chunk, &job, n);
 }
 
-/* One evaluation with caller-provided work arrays, shared by the scalar and batch forms. */
-static int eval_deadbeat_u0(const rimless_params *p, double t_set, double *out,
-    const casadi_real **arg, casadi_real **res, casadi_int *iw, casadi_real *w) {
-  casadi_real status = 0;
-  int k;
-  if (!params_finite(p) || !isfinite(t_set)) {
-    fill_nan(out, 1);
-    return RIMLESS_ERR_NONFINITE_INPUT;
-  }
-  arg[0] = &p->M;
-  arg[1] = &p->l;
-  arg[2] = &p->g;
-  arg[3] = &p->alpha;
-  arg[4] = &p->phi;
-  arg[5] = &p->d;
-  arg[6] = &t_set;
-  res[0] = out;
-  res[1] = &status;
-  rimless_cg_deadbeat_u0(arg, res, iw, w, 0);
-  if (status != 0) {
-    fill_nan(out, 1);
-    return (int)status;
-  }
-  for (k = 0; k < 1; ++k) {
-    if (!isfinite(out[k])) {
-      fill_nan(out, 1);
-      return RIMLESS_ERR_NONFINITE_RESULT;
-    }
-  }
-  return RIMLESS_OK;
-}
 
-int rimless_deadbeat_u0(const rimless_params *p, double t_set, double *out) {
-  const casadi_real *arg[rimless_cg_deadbeat_u0_SZ_ARG + 1];
-  casadi_real *res[rimless_cg_deadbeat_u0_SZ_RES + 1];
-  casadi_int iw[rimless_cg_deadbeat_u0_SZ_IW + 1];
-  casadi_real w[rimless_cg_deadbeat_u0_SZ_W + 1];
-  if (p == NULL || out == NULL) return RIMLESS_ERR_NULL_POINTER;
-  return eval_deadbeat_u0(p, t_set, out, arg, res, iw, w);
-}
-
-/* Batch: the parameter-only part (pre, k[22]) once, then the per-point part (pt) over
+/* Batch: the parameter-only part (pre, k[29]) once, then the per-point part (pt) over
    chunks of points. */
 typedef struct {
   const casadi_real *k;
@@ -2083,47 +1876,81 @@ typedef struct {
   int *status;
 } deadbeat_u0_job;
 
-static int deadbeat_u0_chunk(const void *job, size_t begin, size_t end) {
-  const deadbeat_u0_job *b = (const deadbeat_u0_job *)job;
+/* One point j of a job: its status, with NaN values where it is not OK. */
+static int deadbeat_u0_point(const deadbeat_u0_job *b, size_t j) {
   const casadi_real *arg[rimless_cg_deadbeat_u0_pt_SZ_ARG + 1];
   casadi_real *res[rimless_cg_deadbeat_u0_pt_SZ_RES + 1];
   casadi_int iw[rimless_cg_deadbeat_u0_pt_SZ_IW + 1];
   casadi_real w[rimless_cg_deadbeat_u0_pt_SZ_W + 1];
   casadi_real point_status;
+  double *o = b->out + 1 * j;
+  int c, status = RIMLESS_OK;
+  if (!isfinite(b->t_set[j])) {
+    status = RIMLESS_ERR_NONFINITE_INPUT;
+  } else {
+    arg[0] = b->k;
+    arg[1] = &b->t_set[j];
+    res[0] = o;
+    res[1] = &point_status;
+    rimless_cg_deadbeat_u0_pt(arg, res, iw, w, 0);
+    status = (int)point_status;
+    for (c = 0; status == RIMLESS_OK && c < 1; ++c) {
+      if (!isfinite(o[c])) status = RIMLESS_ERR_NONFINITE_RESULT;
+    }
+  }
+  if (status != RIMLESS_OK) fill_nan(o, 1);
+  return status;
+}
+
+static int deadbeat_u0_chunk(const void *job, size_t begin, size_t end) {
+  const deadbeat_u0_job *b = (const deadbeat_u0_job *)job;
   size_t j;
-  int c, failed = 0;
+  int failed = 0;
   for (j = begin; j < end; ++j) {
-    double *o = b->out + 1 * j;
-    int status = RIMLESS_OK;
-    if (!isfinite(b->t_set[j])) {
-      status = RIMLESS_ERR_NONFINITE_INPUT;
-    } else {
-      arg[0] = b->k;
-      arg[1] = &b->t_set[j];
-      res[0] = o;
-      res[1] = &point_status;
-      rimless_cg_deadbeat_u0_pt(arg, res, iw, w, 0);
-      status = (int)point_status;
-      for (c = 0; status == RIMLESS_OK && c < 1; ++c) {
-        if (!isfinite(o[c])) status = RIMLESS_ERR_NONFINITE_RESULT;
-      }
-    }
-    if (status != RIMLESS_OK) {
-      fill_nan(o, 1);
-      ++failed;
-    }
+    int status = deadbeat_u0_point(b, j);
+    if (status != RIMLESS_OK) ++failed;
     if (b->status != NULL) b->status[j] = status;
   }
   return failed;
 }
 
-int rimless_deadbeat_u0_batch(const rimless_params *p, const double *t_set, size_t n,
-    double *out, int *status) {
+/* The parameter-only part (pre) into k, as a batch computes it once. */
+static void deadbeat_u0_pre(const rimless_params *p, casadi_real *k) {
   const casadi_real *arg[rimless_cg_deadbeat_u0_pre_SZ_ARG + 1];
   casadi_real *res[rimless_cg_deadbeat_u0_pre_SZ_RES + 1];
   casadi_int iw[rimless_cg_deadbeat_u0_pre_SZ_IW + 1];
   casadi_real w[rimless_cg_deadbeat_u0_pre_SZ_W + 1];
-  casadi_real k[22 + 1];
+  arg[0] = &p->M;
+  arg[1] = &p->l;
+  arg[2] = &p->g;
+  arg[3] = &p->alpha;
+  arg[4] = &p->phi;
+  arg[5] = &p->d;
+  res[0] = k;
+  rimless_cg_deadbeat_u0_pre(arg, res, iw, w, 0);
+}
+
+/* A scalar call is a batch of one point: the same two steps (pre, then pt) in the same order, so
+   that a scalar and a batch call give the same status and the same bits at every point. */
+int rimless_deadbeat_u0(const rimless_params *p, double t_set, double *out) {
+  casadi_real k[29 + 1];
+  deadbeat_u0_job job;
+  if (p == NULL || out == NULL) return RIMLESS_ERR_NULL_POINTER;
+  if (!params_finite(p)) {
+    fill_nan(out, 1);
+    return RIMLESS_ERR_NONFINITE_INPUT;
+  }
+  deadbeat_u0_pre(p, k);
+  job.k = k;
+  job.t_set = &t_set;
+  job.out = out;
+  job.status = NULL;
+  return deadbeat_u0_point(&job, 0);
+}
+
+int rimless_deadbeat_u0_batch(const rimless_params *p, const double *t_set, size_t n,
+    double *out, int *status) {
+  casadi_real k[29 + 1];
   deadbeat_u0_job job;
   size_t j;
   if (p == NULL || out == NULL || t_set == NULL) {
@@ -2144,14 +1971,7 @@ int rimless_deadbeat_u0_batch(const rimless_params *p, const double *t_set, size
     }
     return (int)n;
   }
-  arg[0] = &p->M;
-  arg[1] = &p->l;
-  arg[2] = &p->g;
-  arg[3] = &p->alpha;
-  arg[4] = &p->phi;
-  arg[5] = &p->d;
-  res[0] = k;
-  rimless_cg_deadbeat_u0_pre(arg, res, iw, w, 0);
+  deadbeat_u0_pre(p, k);
   job.k = k;
   job.t_set = t_set;
   job.out = out;
@@ -2163,49 +1983,8 @@ int rimless_deadbeat_u0_batch(const rimless_params *p, const double *t_set, size
   return run_batch(deadbeat_u0_chunk, &job, n);
 }
 
-/* One evaluation with caller-provided work arrays, shared by the scalar and batch forms. */
-static int eval_steady_post_impact_velocity(const rimless_params *p, double u0, double t_set, double *out,
-    const casadi_real **arg, casadi_real **res, casadi_int *iw, casadi_real *w) {
-  casadi_real status = 0;
-  int k;
-  if (!params_finite(p) || !isfinite(u0) || !isfinite(t_set)) {
-    fill_nan(out, 1);
-    return RIMLESS_ERR_NONFINITE_INPUT;
-  }
-  arg[0] = &p->M;
-  arg[1] = &p->l;
-  arg[2] = &p->g;
-  arg[3] = &p->alpha;
-  arg[4] = &p->phi;
-  arg[5] = &p->d;
-  arg[6] = &u0;
-  arg[7] = &t_set;
-  res[0] = out;
-  res[1] = &status;
-  rimless_cg_steady_post_impact_velocity(arg, res, iw, w, 0);
-  if (status != 0) {
-    fill_nan(out, 1);
-    return (int)status;
-  }
-  for (k = 0; k < 1; ++k) {
-    if (!isfinite(out[k])) {
-      fill_nan(out, 1);
-      return RIMLESS_ERR_NONFINITE_RESULT;
-    }
-  }
-  return RIMLESS_OK;
-}
 
-int rimless_steady_post_impact_velocity(const rimless_params *p, double u0, double t_set, double *out) {
-  const casadi_real *arg[rimless_cg_steady_post_impact_velocity_SZ_ARG + 1];
-  casadi_real *res[rimless_cg_steady_post_impact_velocity_SZ_RES + 1];
-  casadi_int iw[rimless_cg_steady_post_impact_velocity_SZ_IW + 1];
-  casadi_real w[rimless_cg_steady_post_impact_velocity_SZ_W + 1];
-  if (p == NULL || out == NULL) return RIMLESS_ERR_NULL_POINTER;
-  return eval_steady_post_impact_velocity(p, u0, t_set, out, arg, res, iw, w);
-}
-
-/* Batch: the parameter-only part (pre, k[16]) once, then the per-point part (pt) over
+/* Batch: the parameter-only part (pre, k[23]) once, then the per-point part (pt) over
    chunks of points. */
 typedef struct {
   const casadi_real *k;
@@ -2215,48 +1994,83 @@ typedef struct {
   int *status;
 } steady_post_impact_velocity_job;
 
-static int steady_post_impact_velocity_chunk(const void *job, size_t begin, size_t end) {
-  const steady_post_impact_velocity_job *b = (const steady_post_impact_velocity_job *)job;
+/* One point j of a job: its status, with NaN values where it is not OK. */
+static int steady_post_impact_velocity_point(const steady_post_impact_velocity_job *b, size_t j) {
   const casadi_real *arg[rimless_cg_steady_post_impact_velocity_pt_SZ_ARG + 1];
   casadi_real *res[rimless_cg_steady_post_impact_velocity_pt_SZ_RES + 1];
   casadi_int iw[rimless_cg_steady_post_impact_velocity_pt_SZ_IW + 1];
   casadi_real w[rimless_cg_steady_post_impact_velocity_pt_SZ_W + 1];
   casadi_real point_status;
+  double *o = b->out + 1 * j;
+  int c, status = RIMLESS_OK;
+  if (!isfinite(b->u0[j]) || !isfinite(b->t_set[j])) {
+    status = RIMLESS_ERR_NONFINITE_INPUT;
+  } else {
+    arg[0] = b->k;
+    arg[1] = &b->u0[j];
+    arg[2] = &b->t_set[j];
+    res[0] = o;
+    res[1] = &point_status;
+    rimless_cg_steady_post_impact_velocity_pt(arg, res, iw, w, 0);
+    status = (int)point_status;
+    for (c = 0; status == RIMLESS_OK && c < 1; ++c) {
+      if (!isfinite(o[c])) status = RIMLESS_ERR_NONFINITE_RESULT;
+    }
+  }
+  if (status != RIMLESS_OK) fill_nan(o, 1);
+  return status;
+}
+
+static int steady_post_impact_velocity_chunk(const void *job, size_t begin, size_t end) {
+  const steady_post_impact_velocity_job *b = (const steady_post_impact_velocity_job *)job;
   size_t j;
-  int c, failed = 0;
+  int failed = 0;
   for (j = begin; j < end; ++j) {
-    double *o = b->out + 1 * j;
-    int status = RIMLESS_OK;
-    if (!isfinite(b->u0[j]) || !isfinite(b->t_set[j])) {
-      status = RIMLESS_ERR_NONFINITE_INPUT;
-    } else {
-      arg[0] = b->k;
-      arg[1] = &b->u0[j];
-      arg[2] = &b->t_set[j];
-      res[0] = o;
-      res[1] = &point_status;
-      rimless_cg_steady_post_impact_velocity_pt(arg, res, iw, w, 0);
-      status = (int)point_status;
-      for (c = 0; status == RIMLESS_OK && c < 1; ++c) {
-        if (!isfinite(o[c])) status = RIMLESS_ERR_NONFINITE_RESULT;
-      }
-    }
-    if (status != RIMLESS_OK) {
-      fill_nan(o, 1);
-      ++failed;
-    }
+    int status = steady_post_impact_velocity_point(b, j);
+    if (status != RIMLESS_OK) ++failed;
     if (b->status != NULL) b->status[j] = status;
   }
   return failed;
 }
 
-int rimless_steady_post_impact_velocity_batch(const rimless_params *p, const double *u0, const double *t_set, size_t n,
-    double *out, int *status) {
+/* The parameter-only part (pre) into k, as a batch computes it once. */
+static void steady_post_impact_velocity_pre(const rimless_params *p, casadi_real *k) {
   const casadi_real *arg[rimless_cg_steady_post_impact_velocity_pre_SZ_ARG + 1];
   casadi_real *res[rimless_cg_steady_post_impact_velocity_pre_SZ_RES + 1];
   casadi_int iw[rimless_cg_steady_post_impact_velocity_pre_SZ_IW + 1];
   casadi_real w[rimless_cg_steady_post_impact_velocity_pre_SZ_W + 1];
-  casadi_real k[16 + 1];
+  arg[0] = &p->M;
+  arg[1] = &p->l;
+  arg[2] = &p->g;
+  arg[3] = &p->alpha;
+  arg[4] = &p->phi;
+  arg[5] = &p->d;
+  res[0] = k;
+  rimless_cg_steady_post_impact_velocity_pre(arg, res, iw, w, 0);
+}
+
+/* A scalar call is a batch of one point: the same two steps (pre, then pt) in the same order, so
+   that a scalar and a batch call give the same status and the same bits at every point. */
+int rimless_steady_post_impact_velocity(const rimless_params *p, double u0, double t_set, double *out) {
+  casadi_real k[23 + 1];
+  steady_post_impact_velocity_job job;
+  if (p == NULL || out == NULL) return RIMLESS_ERR_NULL_POINTER;
+  if (!params_finite(p)) {
+    fill_nan(out, 1);
+    return RIMLESS_ERR_NONFINITE_INPUT;
+  }
+  steady_post_impact_velocity_pre(p, k);
+  job.k = k;
+  job.u0 = &u0;
+  job.t_set = &t_set;
+  job.out = out;
+  job.status = NULL;
+  return steady_post_impact_velocity_point(&job, 0);
+}
+
+int rimless_steady_post_impact_velocity_batch(const rimless_params *p, const double *u0, const double *t_set, size_t n,
+    double *out, int *status) {
+  casadi_real k[23 + 1];
   steady_post_impact_velocity_job job;
   size_t j;
   if (p == NULL || out == NULL || u0 == NULL || t_set == NULL) {
@@ -2279,14 +2093,7 @@ int rimless_steady_post_impact_velocity_batch(const rimless_params *p, const dou
     }
     return (int)n;
   }
-  arg[0] = &p->M;
-  arg[1] = &p->l;
-  arg[2] = &p->g;
-  arg[3] = &p->alpha;
-  arg[4] = &p->phi;
-  arg[5] = &p->d;
-  res[0] = k;
-  rimless_cg_steady_post_impact_velocity_pre(arg, res, iw, w, 0);
+  steady_post_impact_velocity_pre(p, k);
   job.k = k;
   job.u0 = u0;
   job.t_set = t_set;
@@ -2299,48 +2106,6 @@ int rimless_steady_post_impact_velocity_batch(const rimless_params *p, const dou
   return run_batch(steady_post_impact_velocity_chunk, &job, n);
 }
 
-/* One evaluation with caller-provided work arrays, shared by the scalar and batch forms. */
-static int eval_step_map(const rimless_params *p, double thd_plus, double u0, double t_set, double *out,
-    const casadi_real **arg, casadi_real **res, casadi_int *iw, casadi_real *w) {
-  casadi_real status = 0;
-  int k;
-  if (!params_finite(p) || !isfinite(thd_plus) || !isfinite(u0) || !isfinite(t_set)) {
-    fill_nan(out, 1);
-    return RIMLESS_ERR_NONFINITE_INPUT;
-  }
-  arg[0] = &p->M;
-  arg[1] = &p->l;
-  arg[2] = &p->g;
-  arg[3] = &p->alpha;
-  arg[4] = &p->phi;
-  arg[5] = &p->d;
-  arg[6] = &thd_plus;
-  arg[7] = &u0;
-  arg[8] = &t_set;
-  res[0] = out;
-  res[1] = &status;
-  rimless_cg_step_map(arg, res, iw, w, 0);
-  if (status != 0) {
-    fill_nan(out, 1);
-    return (int)status;
-  }
-  for (k = 0; k < 1; ++k) {
-    if (!isfinite(out[k])) {
-      fill_nan(out, 1);
-      return RIMLESS_ERR_NONFINITE_RESULT;
-    }
-  }
-  return RIMLESS_OK;
-}
-
-int rimless_step_map(const rimless_params *p, double thd_plus, double u0, double t_set, double *out) {
-  const casadi_real *arg[rimless_cg_step_map_SZ_ARG + 1];
-  casadi_real *res[rimless_cg_step_map_SZ_RES + 1];
-  casadi_int iw[rimless_cg_step_map_SZ_IW + 1];
-  casadi_real w[rimless_cg_step_map_SZ_W + 1];
-  if (p == NULL || out == NULL) return RIMLESS_ERR_NULL_POINTER;
-  return eval_step_map(p, thd_plus, u0, t_set, out, arg, res, iw, w);
-}
 
 /* Batch: the parameter-only part (pre, k[14]) once, then the per-point part (pt) over
    chunks of points. */
@@ -2353,48 +2118,84 @@ typedef struct {
   int *status;
 } step_map_job;
 
-static int step_map_chunk(const void *job, size_t begin, size_t end) {
-  const step_map_job *b = (const step_map_job *)job;
+/* One point j of a job: its status, with NaN values where it is not OK. */
+static int step_map_point(const step_map_job *b, size_t j) {
   const casadi_real *arg[rimless_cg_step_map_pt_SZ_ARG + 1];
   casadi_real *res[rimless_cg_step_map_pt_SZ_RES + 1];
   casadi_int iw[rimless_cg_step_map_pt_SZ_IW + 1];
   casadi_real w[rimless_cg_step_map_pt_SZ_W + 1];
   casadi_real point_status;
+  double *o = b->out + 1 * j;
+  int c, status = RIMLESS_OK;
+  if (!isfinite(b->thd_plus[j]) || !isfinite(b->u0[j]) || !isfinite(b->t_set[j])) {
+    status = RIMLESS_ERR_NONFINITE_INPUT;
+  } else {
+    arg[0] = b->k;
+    arg[1] = &b->thd_plus[j];
+    arg[2] = &b->u0[j];
+    arg[3] = &b->t_set[j];
+    res[0] = o;
+    res[1] = &point_status;
+    rimless_cg_step_map_pt(arg, res, iw, w, 0);
+    status = (int)point_status;
+    for (c = 0; status == RIMLESS_OK && c < 1; ++c) {
+      if (!isfinite(o[c])) status = RIMLESS_ERR_NONFINITE_RESULT;
+    }
+  }
+  if (status != RIMLESS_OK) fill_nan(o, 1);
+  return status;
+}
+
+static int step_map_chunk(const void *job, size_t begin, size_t end) {
+  const step_map_job *b = (const step_map_job *)job;
   size_t j;
-  int c, failed = 0;
+  int failed = 0;
   for (j = begin; j < end; ++j) {
-    double *o = b->out + 1 * j;
-    int status = RIMLESS_OK;
-    if (!isfinite(b->thd_plus[j]) || !isfinite(b->u0[j]) || !isfinite(b->t_set[j])) {
-      status = RIMLESS_ERR_NONFINITE_INPUT;
-    } else {
-      arg[0] = b->k;
-      arg[1] = &b->thd_plus[j];
-      arg[2] = &b->u0[j];
-      arg[3] = &b->t_set[j];
-      res[0] = o;
-      res[1] = &point_status;
-      rimless_cg_step_map_pt(arg, res, iw, w, 0);
-      status = (int)point_status;
-      for (c = 0; status == RIMLESS_OK && c < 1; ++c) {
-        if (!isfinite(o[c])) status = RIMLESS_ERR_NONFINITE_RESULT;
-      }
-    }
-    if (status != RIMLESS_OK) {
-      fill_nan(o, 1);
-      ++failed;
-    }
+    int status = step_map_point(b, j);
+    if (status != RIMLESS_OK) ++failed;
     if (b->status != NULL) b->status[j] = status;
   }
   return failed;
 }
 
-int rimless_step_map_batch(const rimless_params *p, const double *thd_plus, const double *u0, const double *t_set, size_t n,
-    double *out, int *status) {
+/* The parameter-only part (pre) into k, as a batch computes it once. */
+static void step_map_pre(const rimless_params *p, casadi_real *k) {
   const casadi_real *arg[rimless_cg_step_map_pre_SZ_ARG + 1];
   casadi_real *res[rimless_cg_step_map_pre_SZ_RES + 1];
   casadi_int iw[rimless_cg_step_map_pre_SZ_IW + 1];
   casadi_real w[rimless_cg_step_map_pre_SZ_W + 1];
+  arg[0] = &p->M;
+  arg[1] = &p->l;
+  arg[2] = &p->g;
+  arg[3] = &p->alpha;
+  arg[4] = &p->phi;
+  arg[5] = &p->d;
+  res[0] = k;
+  rimless_cg_step_map_pre(arg, res, iw, w, 0);
+}
+
+/* A scalar call is a batch of one point: the same two steps (pre, then pt) in the same order, so
+   that a scalar and a batch call give the same status and the same bits at every point. */
+int rimless_step_map(const rimless_params *p, double thd_plus, double u0, double t_set, double *out) {
+  casadi_real k[14 + 1];
+  step_map_job job;
+  if (p == NULL || out == NULL) return RIMLESS_ERR_NULL_POINTER;
+  if (!params_finite(p)) {
+    fill_nan(out, 1);
+    return RIMLESS_ERR_NONFINITE_INPUT;
+  }
+  step_map_pre(p, k);
+  job.k = k;
+  job.thd_plus = &thd_plus;
+  job.u0 = &u0;
+  job.t_set = &t_set;
+  job.out = out;
+  job.status = NULL;
+  return step_map_point(&job, 0);
+}
+
+int rimless_step_map_batch(const rimless_params *p, const double *thd_plus, const double *u0, const double *t_set, size_t n,
+    double *out, int *status) {
   casadi_real k[14 + 1];
   step_map_job job;
   size_t j;
@@ -2420,14 +2221,7 @@ int rimless_step_map_batch(const rimless_params *p, const double *thd_plus, cons
     }
     return (int)n;
   }
-  arg[0] = &p->M;
-  arg[1] = &p->l;
-  arg[2] = &p->g;
-  arg[3] = &p->alpha;
-  arg[4] = &p->phi;
-  arg[5] = &p->d;
-  res[0] = k;
-  rimless_cg_step_map_pre(arg, res, iw, w, 0);
+  step_map_pre(p, k);
   job.k = k;
   job.thd_plus = thd_plus;
   job.u0 = u0;
@@ -2441,48 +2235,6 @@ int rimless_step_map_batch(const rimless_params *p, const double *thd_plus, cons
   return run_batch(step_map_chunk, &job, n);
 }
 
-/* One evaluation with caller-provided work arrays, shared by the scalar and batch forms. */
-static int eval_pre_impact_velocity(const rimless_params *p, double thd_plus, double u0, double t_set, double *out,
-    const casadi_real **arg, casadi_real **res, casadi_int *iw, casadi_real *w) {
-  casadi_real status = 0;
-  int k;
-  if (!params_finite(p) || !isfinite(thd_plus) || !isfinite(u0) || !isfinite(t_set)) {
-    fill_nan(out, 1);
-    return RIMLESS_ERR_NONFINITE_INPUT;
-  }
-  arg[0] = &p->M;
-  arg[1] = &p->l;
-  arg[2] = &p->g;
-  arg[3] = &p->alpha;
-  arg[4] = &p->phi;
-  arg[5] = &p->d;
-  arg[6] = &thd_plus;
-  arg[7] = &u0;
-  arg[8] = &t_set;
-  res[0] = out;
-  res[1] = &status;
-  rimless_cg_pre_impact_velocity(arg, res, iw, w, 0);
-  if (status != 0) {
-    fill_nan(out, 1);
-    return (int)status;
-  }
-  for (k = 0; k < 1; ++k) {
-    if (!isfinite(out[k])) {
-      fill_nan(out, 1);
-      return RIMLESS_ERR_NONFINITE_RESULT;
-    }
-  }
-  return RIMLESS_OK;
-}
-
-int rimless_pre_impact_velocity(const rimless_params *p, double thd_plus, double u0, double t_set, double *out) {
-  const casadi_real *arg[rimless_cg_pre_impact_velocity_SZ_ARG + 1];
-  casadi_real *res[rimless_cg_pre_impact_velocity_SZ_RES + 1];
-  casadi_int iw[rimless_cg_pre_impact_velocity_SZ_IW + 1];
-  casadi_real w[rimless_cg_pre_impact_velocity_SZ_W + 1];
-  if (p == NULL || out == NULL) return RIMLESS_ERR_NULL_POINTER;
-  return eval_pre_impact_velocity(p, thd_plus, u0, t_set, out, arg, res, iw, w);
-}
 
 /* Batch: the parameter-only part (pre, k[13]) once, then the per-point part (pt) over
    chunks of points. */
@@ -2495,48 +2247,84 @@ typedef struct {
   int *status;
 } pre_impact_velocity_job;
 
-static int pre_impact_velocity_chunk(const void *job, size_t begin, size_t end) {
-  const pre_impact_velocity_job *b = (const pre_impact_velocity_job *)job;
+/* One point j of a job: its status, with NaN values where it is not OK. */
+static int pre_impact_velocity_point(const pre_impact_velocity_job *b, size_t j) {
   const casadi_real *arg[rimless_cg_pre_impact_velocity_pt_SZ_ARG + 1];
   casadi_real *res[rimless_cg_pre_impact_velocity_pt_SZ_RES + 1];
   casadi_int iw[rimless_cg_pre_impact_velocity_pt_SZ_IW + 1];
   casadi_real w[rimless_cg_pre_impact_velocity_pt_SZ_W + 1];
   casadi_real point_status;
+  double *o = b->out + 1 * j;
+  int c, status = RIMLESS_OK;
+  if (!isfinite(b->thd_plus[j]) || !isfinite(b->u0[j]) || !isfinite(b->t_set[j])) {
+    status = RIMLESS_ERR_NONFINITE_INPUT;
+  } else {
+    arg[0] = b->k;
+    arg[1] = &b->thd_plus[j];
+    arg[2] = &b->u0[j];
+    arg[3] = &b->t_set[j];
+    res[0] = o;
+    res[1] = &point_status;
+    rimless_cg_pre_impact_velocity_pt(arg, res, iw, w, 0);
+    status = (int)point_status;
+    for (c = 0; status == RIMLESS_OK && c < 1; ++c) {
+      if (!isfinite(o[c])) status = RIMLESS_ERR_NONFINITE_RESULT;
+    }
+  }
+  if (status != RIMLESS_OK) fill_nan(o, 1);
+  return status;
+}
+
+static int pre_impact_velocity_chunk(const void *job, size_t begin, size_t end) {
+  const pre_impact_velocity_job *b = (const pre_impact_velocity_job *)job;
   size_t j;
-  int c, failed = 0;
+  int failed = 0;
   for (j = begin; j < end; ++j) {
-    double *o = b->out + 1 * j;
-    int status = RIMLESS_OK;
-    if (!isfinite(b->thd_plus[j]) || !isfinite(b->u0[j]) || !isfinite(b->t_set[j])) {
-      status = RIMLESS_ERR_NONFINITE_INPUT;
-    } else {
-      arg[0] = b->k;
-      arg[1] = &b->thd_plus[j];
-      arg[2] = &b->u0[j];
-      arg[3] = &b->t_set[j];
-      res[0] = o;
-      res[1] = &point_status;
-      rimless_cg_pre_impact_velocity_pt(arg, res, iw, w, 0);
-      status = (int)point_status;
-      for (c = 0; status == RIMLESS_OK && c < 1; ++c) {
-        if (!isfinite(o[c])) status = RIMLESS_ERR_NONFINITE_RESULT;
-      }
-    }
-    if (status != RIMLESS_OK) {
-      fill_nan(o, 1);
-      ++failed;
-    }
+    int status = pre_impact_velocity_point(b, j);
+    if (status != RIMLESS_OK) ++failed;
     if (b->status != NULL) b->status[j] = status;
   }
   return failed;
 }
 
-int rimless_pre_impact_velocity_batch(const rimless_params *p, const double *thd_plus, const double *u0, const double *t_set, size_t n,
-    double *out, int *status) {
+/* The parameter-only part (pre) into k, as a batch computes it once. */
+static void pre_impact_velocity_pre(const rimless_params *p, casadi_real *k) {
   const casadi_real *arg[rimless_cg_pre_impact_velocity_pre_SZ_ARG + 1];
   casadi_real *res[rimless_cg_pre_impact_velocity_pre_SZ_RES + 1];
   casadi_int iw[rimless_cg_pre_impact_velocity_pre_SZ_IW + 1];
   casadi_real w[rimless_cg_pre_impact_velocity_pre_SZ_W + 1];
+  arg[0] = &p->M;
+  arg[1] = &p->l;
+  arg[2] = &p->g;
+  arg[3] = &p->alpha;
+  arg[4] = &p->phi;
+  arg[5] = &p->d;
+  res[0] = k;
+  rimless_cg_pre_impact_velocity_pre(arg, res, iw, w, 0);
+}
+
+/* A scalar call is a batch of one point: the same two steps (pre, then pt) in the same order, so
+   that a scalar and a batch call give the same status and the same bits at every point. */
+int rimless_pre_impact_velocity(const rimless_params *p, double thd_plus, double u0, double t_set, double *out) {
+  casadi_real k[13 + 1];
+  pre_impact_velocity_job job;
+  if (p == NULL || out == NULL) return RIMLESS_ERR_NULL_POINTER;
+  if (!params_finite(p)) {
+    fill_nan(out, 1);
+    return RIMLESS_ERR_NONFINITE_INPUT;
+  }
+  pre_impact_velocity_pre(p, k);
+  job.k = k;
+  job.thd_plus = &thd_plus;
+  job.u0 = &u0;
+  job.t_set = &t_set;
+  job.out = out;
+  job.status = NULL;
+  return pre_impact_velocity_point(&job, 0);
+}
+
+int rimless_pre_impact_velocity_batch(const rimless_params *p, const double *thd_plus, const double *u0, const double *t_set, size_t n,
+    double *out, int *status) {
   casadi_real k[13 + 1];
   pre_impact_velocity_job job;
   size_t j;
@@ -2562,14 +2350,7 @@ int rimless_pre_impact_velocity_batch(const rimless_params *p, const double *thd
     }
     return (int)n;
   }
-  arg[0] = &p->M;
-  arg[1] = &p->l;
-  arg[2] = &p->g;
-  arg[3] = &p->alpha;
-  arg[4] = &p->phi;
-  arg[5] = &p->d;
-  res[0] = k;
-  rimless_cg_pre_impact_velocity_pre(arg, res, iw, w, 0);
+  pre_impact_velocity_pre(p, k);
   job.k = k;
   job.thd_plus = thd_plus;
   job.u0 = u0;
@@ -2583,48 +2364,6 @@ int rimless_pre_impact_velocity_batch(const rimless_params *p, const double *thd
   return run_batch(pre_impact_velocity_chunk, &job, n);
 }
 
-/* One evaluation with caller-provided work arrays, shared by the scalar and batch forms. */
-static int eval_step_multiplier(const rimless_params *p, double thd_plus, double u0, double t_set, double *out,
-    const casadi_real **arg, casadi_real **res, casadi_int *iw, casadi_real *w) {
-  casadi_real status = 0;
-  int k;
-  if (!params_finite(p) || !isfinite(thd_plus) || !isfinite(u0) || !isfinite(t_set)) {
-    fill_nan(out, 1);
-    return RIMLESS_ERR_NONFINITE_INPUT;
-  }
-  arg[0] = &p->M;
-  arg[1] = &p->l;
-  arg[2] = &p->g;
-  arg[3] = &p->alpha;
-  arg[4] = &p->phi;
-  arg[5] = &p->d;
-  arg[6] = &thd_plus;
-  arg[7] = &u0;
-  arg[8] = &t_set;
-  res[0] = out;
-  res[1] = &status;
-  rimless_cg_step_multiplier(arg, res, iw, w, 0);
-  if (status != 0) {
-    fill_nan(out, 1);
-    return (int)status;
-  }
-  for (k = 0; k < 1; ++k) {
-    if (!isfinite(out[k])) {
-      fill_nan(out, 1);
-      return RIMLESS_ERR_NONFINITE_RESULT;
-    }
-  }
-  return RIMLESS_OK;
-}
-
-int rimless_step_multiplier(const rimless_params *p, double thd_plus, double u0, double t_set, double *out) {
-  const casadi_real *arg[rimless_cg_step_multiplier_SZ_ARG + 1];
-  casadi_real *res[rimless_cg_step_multiplier_SZ_RES + 1];
-  casadi_int iw[rimless_cg_step_multiplier_SZ_IW + 1];
-  casadi_real w[rimless_cg_step_multiplier_SZ_W + 1];
-  if (p == NULL || out == NULL) return RIMLESS_ERR_NULL_POINTER;
-  return eval_step_multiplier(p, thd_plus, u0, t_set, out, arg, res, iw, w);
-}
 
 /* Batch: the parameter-only part (pre, k[13]) once, then the per-point part (pt) over
    chunks of points. */
@@ -2637,48 +2376,84 @@ typedef struct {
   int *status;
 } step_multiplier_job;
 
-static int step_multiplier_chunk(const void *job, size_t begin, size_t end) {
-  const step_multiplier_job *b = (const step_multiplier_job *)job;
+/* One point j of a job: its status, with NaN values where it is not OK. */
+static int step_multiplier_point(const step_multiplier_job *b, size_t j) {
   const casadi_real *arg[rimless_cg_step_multiplier_pt_SZ_ARG + 1];
   casadi_real *res[rimless_cg_step_multiplier_pt_SZ_RES + 1];
   casadi_int iw[rimless_cg_step_multiplier_pt_SZ_IW + 1];
   casadi_real w[rimless_cg_step_multiplier_pt_SZ_W + 1];
   casadi_real point_status;
+  double *o = b->out + 1 * j;
+  int c, status = RIMLESS_OK;
+  if (!isfinite(b->thd_plus[j]) || !isfinite(b->u0[j]) || !isfinite(b->t_set[j])) {
+    status = RIMLESS_ERR_NONFINITE_INPUT;
+  } else {
+    arg[0] = b->k;
+    arg[1] = &b->thd_plus[j];
+    arg[2] = &b->u0[j];
+    arg[3] = &b->t_set[j];
+    res[0] = o;
+    res[1] = &point_status;
+    rimless_cg_step_multiplier_pt(arg, res, iw, w, 0);
+    status = (int)point_status;
+    for (c = 0; status == RIMLESS_OK && c < 1; ++c) {
+      if (!isfinite(o[c])) status = RIMLESS_ERR_NONFINITE_RESULT;
+    }
+  }
+  if (status != RIMLESS_OK) fill_nan(o, 1);
+  return status;
+}
+
+static int step_multiplier_chunk(const void *job, size_t begin, size_t end) {
+  const step_multiplier_job *b = (const step_multiplier_job *)job;
   size_t j;
-  int c, failed = 0;
+  int failed = 0;
   for (j = begin; j < end; ++j) {
-    double *o = b->out + 1 * j;
-    int status = RIMLESS_OK;
-    if (!isfinite(b->thd_plus[j]) || !isfinite(b->u0[j]) || !isfinite(b->t_set[j])) {
-      status = RIMLESS_ERR_NONFINITE_INPUT;
-    } else {
-      arg[0] = b->k;
-      arg[1] = &b->thd_plus[j];
-      arg[2] = &b->u0[j];
-      arg[3] = &b->t_set[j];
-      res[0] = o;
-      res[1] = &point_status;
-      rimless_cg_step_multiplier_pt(arg, res, iw, w, 0);
-      status = (int)point_status;
-      for (c = 0; status == RIMLESS_OK && c < 1; ++c) {
-        if (!isfinite(o[c])) status = RIMLESS_ERR_NONFINITE_RESULT;
-      }
-    }
-    if (status != RIMLESS_OK) {
-      fill_nan(o, 1);
-      ++failed;
-    }
+    int status = step_multiplier_point(b, j);
+    if (status != RIMLESS_OK) ++failed;
     if (b->status != NULL) b->status[j] = status;
   }
   return failed;
 }
 
-int rimless_step_multiplier_batch(const rimless_params *p, const double *thd_plus, const double *u0, const double *t_set, size_t n,
-    double *out, int *status) {
+/* The parameter-only part (pre) into k, as a batch computes it once. */
+static void step_multiplier_pre(const rimless_params *p, casadi_real *k) {
   const casadi_real *arg[rimless_cg_step_multiplier_pre_SZ_ARG + 1];
   casadi_real *res[rimless_cg_step_multiplier_pre_SZ_RES + 1];
   casadi_int iw[rimless_cg_step_multiplier_pre_SZ_IW + 1];
   casadi_real w[rimless_cg_step_multiplier_pre_SZ_W + 1];
+  arg[0] = &p->M;
+  arg[1] = &p->l;
+  arg[2] = &p->g;
+  arg[3] = &p->alpha;
+  arg[4] = &p->phi;
+  arg[5] = &p->d;
+  res[0] = k;
+  rimless_cg_step_multiplier_pre(arg, res, iw, w, 0);
+}
+
+/* A scalar call is a batch of one point: the same two steps (pre, then pt) in the same order, so
+   that a scalar and a batch call give the same status and the same bits at every point. */
+int rimless_step_multiplier(const rimless_params *p, double thd_plus, double u0, double t_set, double *out) {
+  casadi_real k[13 + 1];
+  step_multiplier_job job;
+  if (p == NULL || out == NULL) return RIMLESS_ERR_NULL_POINTER;
+  if (!params_finite(p)) {
+    fill_nan(out, 1);
+    return RIMLESS_ERR_NONFINITE_INPUT;
+  }
+  step_multiplier_pre(p, k);
+  job.k = k;
+  job.thd_plus = &thd_plus;
+  job.u0 = &u0;
+  job.t_set = &t_set;
+  job.out = out;
+  job.status = NULL;
+  return step_multiplier_point(&job, 0);
+}
+
+int rimless_step_multiplier_batch(const rimless_params *p, const double *thd_plus, const double *u0, const double *t_set, size_t n,
+    double *out, int *status) {
   casadi_real k[13 + 1];
   step_multiplier_job job;
   size_t j;
@@ -2704,14 +2479,7 @@ int rimless_step_multiplier_batch(const rimless_params *p, const double *thd_plu
     }
     return (int)n;
   }
-  arg[0] = &p->M;
-  arg[1] = &p->l;
-  arg[2] = &p->g;
-  arg[3] = &p->alpha;
-  arg[4] = &p->phi;
-  arg[5] = &p->d;
-  res[0] = k;
-  rimless_cg_step_multiplier_pre(arg, res, iw, w, 0);
+  step_multiplier_pre(p, k);
   job.k = k;
   job.thd_plus = thd_plus;
   job.u0 = u0;
@@ -2725,49 +2493,8 @@ int rimless_step_multiplier_batch(const rimless_params *p, const double *thd_plu
   return run_batch(step_multiplier_chunk, &job, n);
 }
 
-/* One evaluation with caller-provided work arrays, shared by the scalar and batch forms. */
-static int eval_qbar_second_order(const rimless_params *p, double u0, double t_set, double *out,
-    const casadi_real **arg, casadi_real **res, casadi_int *iw, casadi_real *w) {
-  casadi_real status = 0;
-  int k;
-  if (!params_finite(p) || !isfinite(u0) || !isfinite(t_set)) {
-    fill_nan(out, 1);
-    return RIMLESS_ERR_NONFINITE_INPUT;
-  }
-  arg[0] = &p->M;
-  arg[1] = &p->l;
-  arg[2] = &p->g;
-  arg[3] = &p->alpha;
-  arg[4] = &p->phi;
-  arg[5] = &p->d;
-  arg[6] = &u0;
-  arg[7] = &t_set;
-  res[0] = out;
-  res[1] = &status;
-  rimless_cg_qbar_second_order(arg, res, iw, w, 0);
-  if (status != 0) {
-    fill_nan(out, 1);
-    return (int)status;
-  }
-  for (k = 0; k < 1; ++k) {
-    if (!isfinite(out[k])) {
-      fill_nan(out, 1);
-      return RIMLESS_ERR_NONFINITE_RESULT;
-    }
-  }
-  return RIMLESS_OK;
-}
 
-int rimless_qbar_second_order(const rimless_params *p, double u0, double t_set, double *out) {
-  const casadi_real *arg[rimless_cg_qbar_second_order_SZ_ARG + 1];
-  casadi_real *res[rimless_cg_qbar_second_order_SZ_RES + 1];
-  casadi_int iw[rimless_cg_qbar_second_order_SZ_IW + 1];
-  casadi_real w[rimless_cg_qbar_second_order_SZ_W + 1];
-  if (p == NULL || out == NULL) return RIMLESS_ERR_NULL_POINTER;
-  return eval_qbar_second_order(p, u0, t_set, out, arg, res, iw, w);
-}
-
-/* Batch: the parameter-only part (pre, k[19]) once, then the per-point part (pt) over
+/* Batch: the parameter-only part (pre, k[26]) once, then the per-point part (pt) over
    chunks of points. */
 typedef struct {
   const casadi_real *k;
@@ -2777,48 +2504,83 @@ typedef struct {
   int *status;
 } qbar_second_order_job;
 
-static int qbar_second_order_chunk(const void *job, size_t begin, size_t end) {
-  const qbar_second_order_job *b = (const qbar_second_order_job *)job;
+/* One point j of a job: its status, with NaN values where it is not OK. */
+static int qbar_second_order_point(const qbar_second_order_job *b, size_t j) {
   const casadi_real *arg[rimless_cg_qbar_second_order_pt_SZ_ARG + 1];
   casadi_real *res[rimless_cg_qbar_second_order_pt_SZ_RES + 1];
   casadi_int iw[rimless_cg_qbar_second_order_pt_SZ_IW + 1];
   casadi_real w[rimless_cg_qbar_second_order_pt_SZ_W + 1];
   casadi_real point_status;
+  double *o = b->out + 1 * j;
+  int c, status = RIMLESS_OK;
+  if (!isfinite(b->u0[j]) || !isfinite(b->t_set[j])) {
+    status = RIMLESS_ERR_NONFINITE_INPUT;
+  } else {
+    arg[0] = b->k;
+    arg[1] = &b->u0[j];
+    arg[2] = &b->t_set[j];
+    res[0] = o;
+    res[1] = &point_status;
+    rimless_cg_qbar_second_order_pt(arg, res, iw, w, 0);
+    status = (int)point_status;
+    for (c = 0; status == RIMLESS_OK && c < 1; ++c) {
+      if (!isfinite(o[c])) status = RIMLESS_ERR_NONFINITE_RESULT;
+    }
+  }
+  if (status != RIMLESS_OK) fill_nan(o, 1);
+  return status;
+}
+
+static int qbar_second_order_chunk(const void *job, size_t begin, size_t end) {
+  const qbar_second_order_job *b = (const qbar_second_order_job *)job;
   size_t j;
-  int c, failed = 0;
+  int failed = 0;
   for (j = begin; j < end; ++j) {
-    double *o = b->out + 1 * j;
-    int status = RIMLESS_OK;
-    if (!isfinite(b->u0[j]) || !isfinite(b->t_set[j])) {
-      status = RIMLESS_ERR_NONFINITE_INPUT;
-    } else {
-      arg[0] = b->k;
-      arg[1] = &b->u0[j];
-      arg[2] = &b->t_set[j];
-      res[0] = o;
-      res[1] = &point_status;
-      rimless_cg_qbar_second_order_pt(arg, res, iw, w, 0);
-      status = (int)point_status;
-      for (c = 0; status == RIMLESS_OK && c < 1; ++c) {
-        if (!isfinite(o[c])) status = RIMLESS_ERR_NONFINITE_RESULT;
-      }
-    }
-    if (status != RIMLESS_OK) {
-      fill_nan(o, 1);
-      ++failed;
-    }
+    int status = qbar_second_order_point(b, j);
+    if (status != RIMLESS_OK) ++failed;
     if (b->status != NULL) b->status[j] = status;
   }
   return failed;
 }
 
-int rimless_qbar_second_order_batch(const rimless_params *p, const double *u0, const double *t_set, size_t n,
-    double *out, int *status) {
+/* The parameter-only part (pre) into k, as a batch computes it once. */
+static void qbar_second_order_pre(const rimless_params *p, casadi_real *k) {
   const casadi_real *arg[rimless_cg_qbar_second_order_pre_SZ_ARG + 1];
   casadi_real *res[rimless_cg_qbar_second_order_pre_SZ_RES + 1];
   casadi_int iw[rimless_cg_qbar_second_order_pre_SZ_IW + 1];
   casadi_real w[rimless_cg_qbar_second_order_pre_SZ_W + 1];
-  casadi_real k[19 + 1];
+  arg[0] = &p->M;
+  arg[1] = &p->l;
+  arg[2] = &p->g;
+  arg[3] = &p->alpha;
+  arg[4] = &p->phi;
+  arg[5] = &p->d;
+  res[0] = k;
+  rimless_cg_qbar_second_order_pre(arg, res, iw, w, 0);
+}
+
+/* A scalar call is a batch of one point: the same two steps (pre, then pt) in the same order, so
+   that a scalar and a batch call give the same status and the same bits at every point. */
+int rimless_qbar_second_order(const rimless_params *p, double u0, double t_set, double *out) {
+  casadi_real k[26 + 1];
+  qbar_second_order_job job;
+  if (p == NULL || out == NULL) return RIMLESS_ERR_NULL_POINTER;
+  if (!params_finite(p)) {
+    fill_nan(out, 1);
+    return RIMLESS_ERR_NONFINITE_INPUT;
+  }
+  qbar_second_order_pre(p, k);
+  job.k = k;
+  job.u0 = &u0;
+  job.t_set = &t_set;
+  job.out = out;
+  job.status = NULL;
+  return qbar_second_order_point(&job, 0);
+}
+
+int rimless_qbar_second_order_batch(const rimless_params *p, const double *u0, const double *t_set, size_t n,
+    double *out, int *status) {
+  casadi_real k[26 + 1];
   qbar_second_order_job job;
   size_t j;
   if (p == NULL || out == NULL || u0 == NULL || t_set == NULL) {
@@ -2841,14 +2603,7 @@ int rimless_qbar_second_order_batch(const rimless_params *p, const double *u0, c
     }
     return (int)n;
   }
-  arg[0] = &p->M;
-  arg[1] = &p->l;
-  arg[2] = &p->g;
-  arg[3] = &p->alpha;
-  arg[4] = &p->phi;
-  arg[5] = &p->d;
-  res[0] = k;
-  rimless_cg_qbar_second_order_pre(arg, res, iw, w, 0);
+  qbar_second_order_pre(p, k);
   job.k = k;
   job.u0 = u0;
   job.t_set = t_set;
@@ -2861,51 +2616,8 @@ int rimless_qbar_second_order_batch(const rimless_params *p, const double *u0, c
   return run_batch(qbar_second_order_chunk, &job, n);
 }
 
-/* One evaluation with caller-provided work arrays, shared by the scalar and batch forms. */
-static int eval_paper_qbar_second_order(const rimless_params *p, double u0, double t_set, double d0, double n_steps, double *out,
-    const casadi_real **arg, casadi_real **res, casadi_int *iw, casadi_real *w) {
-  casadi_real status = 0;
-  int k;
-  if (!params_finite(p) || !isfinite(u0) || !isfinite(t_set) || !isfinite(d0) || !isfinite(n_steps)) {
-    fill_nan(out, 1);
-    return RIMLESS_ERR_NONFINITE_INPUT;
-  }
-  arg[0] = &p->M;
-  arg[1] = &p->l;
-  arg[2] = &p->g;
-  arg[3] = &p->alpha;
-  arg[4] = &p->phi;
-  arg[5] = &p->d;
-  arg[6] = &u0;
-  arg[7] = &t_set;
-  arg[8] = &d0;
-  arg[9] = &n_steps;
-  res[0] = out;
-  res[1] = &status;
-  rimless_cg_paper_qbar_second_order(arg, res, iw, w, 0);
-  if (status != 0) {
-    fill_nan(out, 1);
-    return (int)status;
-  }
-  for (k = 0; k < 1; ++k) {
-    if (!isfinite(out[k])) {
-      fill_nan(out, 1);
-      return RIMLESS_ERR_NONFINITE_RESULT;
-    }
-  }
-  return RIMLESS_OK;
-}
 
-int rimless_paper_qbar_second_order(const rimless_params *p, double u0, double t_set, double d0, double n_steps, double *out) {
-  const casadi_real *arg[rimless_cg_paper_qbar_second_order_SZ_ARG + 1];
-  casadi_real *res[rimless_cg_paper_qbar_second_order_SZ_RES + 1];
-  casadi_int iw[rimless_cg_paper_qbar_second_order_SZ_IW + 1];
-  casadi_real w[rimless_cg_paper_qbar_second_order_SZ_W + 1];
-  if (p == NULL || out == NULL) return RIMLESS_ERR_NULL_POINTER;
-  return eval_paper_qbar_second_order(p, u0, t_set, d0, n_steps, out, arg, res, iw, w);
-}
-
-/* Batch: the parameter-only part (pre, k[26]) once, then the per-point part (pt) over
+/* Batch: the parameter-only part (pre, k[33]) once, then the per-point part (pt) over
    chunks of points. */
 typedef struct {
   const casadi_real *k;
@@ -2917,50 +2629,87 @@ typedef struct {
   int *status;
 } paper_qbar_second_order_job;
 
-static int paper_qbar_second_order_chunk(const void *job, size_t begin, size_t end) {
-  const paper_qbar_second_order_job *b = (const paper_qbar_second_order_job *)job;
+/* One point j of a job: its status, with NaN values where it is not OK. */
+static int paper_qbar_second_order_point(const paper_qbar_second_order_job *b, size_t j) {
   const casadi_real *arg[rimless_cg_paper_qbar_second_order_pt_SZ_ARG + 1];
   casadi_real *res[rimless_cg_paper_qbar_second_order_pt_SZ_RES + 1];
   casadi_int iw[rimless_cg_paper_qbar_second_order_pt_SZ_IW + 1];
   casadi_real w[rimless_cg_paper_qbar_second_order_pt_SZ_W + 1];
   casadi_real point_status;
+  double *o = b->out + 1 * j;
+  int c, status = RIMLESS_OK;
+  if (!isfinite(b->u0[j]) || !isfinite(b->t_set[j]) || !isfinite(b->d0[j]) || !isfinite(b->n_steps[j])) {
+    status = RIMLESS_ERR_NONFINITE_INPUT;
+  } else {
+    arg[0] = b->k;
+    arg[1] = &b->u0[j];
+    arg[2] = &b->t_set[j];
+    arg[3] = &b->d0[j];
+    arg[4] = &b->n_steps[j];
+    res[0] = o;
+    res[1] = &point_status;
+    rimless_cg_paper_qbar_second_order_pt(arg, res, iw, w, 0);
+    status = (int)point_status;
+    for (c = 0; status == RIMLESS_OK && c < 1; ++c) {
+      if (!isfinite(o[c])) status = RIMLESS_ERR_NONFINITE_RESULT;
+    }
+  }
+  if (status != RIMLESS_OK) fill_nan(o, 1);
+  return status;
+}
+
+static int paper_qbar_second_order_chunk(const void *job, size_t begin, size_t end) {
+  const paper_qbar_second_order_job *b = (const paper_qbar_second_order_job *)job;
   size_t j;
-  int c, failed = 0;
+  int failed = 0;
   for (j = begin; j < end; ++j) {
-    double *o = b->out + 1 * j;
-    int status = RIMLESS_OK;
-    if (!isfinite(b->u0[j]) || !isfinite(b->t_set[j]) || !isfinite(b->d0[j]) || !isfinite(b->n_steps[j])) {
-      status = RIMLESS_ERR_NONFINITE_INPUT;
-    } else {
-      arg[0] = b->k;
-      arg[1] = &b->u0[j];
-      arg[2] = &b->t_set[j];
-      arg[3] = &b->d0[j];
-      arg[4] = &b->n_steps[j];
-      res[0] = o;
-      res[1] = &point_status;
-      rimless_cg_paper_qbar_second_order_pt(arg, res, iw, w, 0);
-      status = (int)point_status;
-      for (c = 0; status == RIMLESS_OK && c < 1; ++c) {
-        if (!isfinite(o[c])) status = RIMLESS_ERR_NONFINITE_RESULT;
-      }
-    }
-    if (status != RIMLESS_OK) {
-      fill_nan(o, 1);
-      ++failed;
-    }
+    int status = paper_qbar_second_order_point(b, j);
+    if (status != RIMLESS_OK) ++failed;
     if (b->status != NULL) b->status[j] = status;
   }
   return failed;
 }
 
-int rimless_paper_qbar_second_order_batch(const rimless_params *p, const double *u0, const double *t_set, const double *d0, const double *n_steps, size_t n,
-    double *out, int *status) {
+/* The parameter-only part (pre) into k, as a batch computes it once. */
+static void paper_qbar_second_order_pre(const rimless_params *p, casadi_real *k) {
   const casadi_real *arg[rimless_cg_paper_qbar_second_order_pre_SZ_ARG + 1];
   casadi_real *res[rimless_cg_paper_qbar_second_order_pre_SZ_RES + 1];
   casadi_int iw[rimless_cg_paper_qbar_second_order_pre_SZ_IW + 1];
   casadi_real w[rimless_cg_paper_qbar_second_order_pre_SZ_W + 1];
-  casadi_real k[26 + 1];
+  arg[0] = &p->M;
+  arg[1] = &p->l;
+  arg[2] = &p->g;
+  arg[3] = &p->alpha;
+  arg[4] = &p->phi;
+  arg[5] = &p->d;
+  res[0] = k;
+  rimless_cg_paper_qbar_second_order_pre(arg, res, iw, w, 0);
+}
+
+/* A scalar call is a batch of one point: the same two steps (pre, then pt) in the same order, so
+   that a scalar and a batch call give the same status and the same bits at every point. */
+int rimless_paper_qbar_second_order(const rimless_params *p, double u0, double t_set, double d0, double n_steps, double *out) {
+  casadi_real k[33 + 1];
+  paper_qbar_second_order_job job;
+  if (p == NULL || out == NULL) return RIMLESS_ERR_NULL_POINTER;
+  if (!params_finite(p)) {
+    fill_nan(out, 1);
+    return RIMLESS_ERR_NONFINITE_INPUT;
+  }
+  paper_qbar_second_order_pre(p, k);
+  job.k = k;
+  job.u0 = &u0;
+  job.t_set = &t_set;
+  job.d0 = &d0;
+  job.n_steps = &n_steps;
+  job.out = out;
+  job.status = NULL;
+  return paper_qbar_second_order_point(&job, 0);
+}
+
+int rimless_paper_qbar_second_order_batch(const rimless_params *p, const double *u0, const double *t_set, const double *d0, const double *n_steps, size_t n,
+    double *out, int *status) {
+  casadi_real k[33 + 1];
   paper_qbar_second_order_job job;
   size_t j;
   if (p == NULL || out == NULL || u0 == NULL || t_set == NULL || d0 == NULL || n_steps == NULL) {
@@ -2987,14 +2736,7 @@ int rimless_paper_qbar_second_order_batch(const rimless_params *p, const double 
     }
     return (int)n;
   }
-  arg[0] = &p->M;
-  arg[1] = &p->l;
-  arg[2] = &p->g;
-  arg[3] = &p->alpha;
-  arg[4] = &p->phi;
-  arg[5] = &p->d;
-  res[0] = k;
-  rimless_cg_paper_qbar_second_order_pre(arg, res, iw, w, 0);
+  paper_qbar_second_order_pre(p, k);
   job.k = k;
   job.u0 = u0;
   job.t_set = t_set;
@@ -3009,49 +2751,8 @@ int rimless_paper_qbar_second_order_batch(const rimless_params *p, const double 
   return run_batch(paper_qbar_second_order_chunk, &job, n);
 }
 
-/* One evaluation with caller-provided work arrays, shared by the scalar and batch forms. */
-static int eval_basin(const rimless_params *p, double u0, double t_set, double *out,
-    const casadi_real **arg, casadi_real **res, casadi_int *iw, casadi_real *w) {
-  casadi_real status = 0;
-  int k;
-  if (!params_finite(p) || !isfinite(u0) || !isfinite(t_set)) {
-    fill_nan(out, 4);
-    return RIMLESS_ERR_NONFINITE_INPUT;
-  }
-  arg[0] = &p->M;
-  arg[1] = &p->l;
-  arg[2] = &p->g;
-  arg[3] = &p->alpha;
-  arg[4] = &p->phi;
-  arg[5] = &p->d;
-  arg[6] = &u0;
-  arg[7] = &t_set;
-  res[0] = out;
-  res[1] = &status;
-  rimless_cg_basin(arg, res, iw, w, 0);
-  if (status != 0) {
-    fill_nan(out, 4);
-    return (int)status;
-  }
-  for (k = 0; k < 4; ++k) {
-    if (!isfinite(out[k])) {
-      fill_nan(out, 4);
-      return RIMLESS_ERR_NONFINITE_RESULT;
-    }
-  }
-  return RIMLESS_OK;
-}
 
-int rimless_basin(const rimless_params *p, double u0, double t_set, double *out) {
-  const casadi_real *arg[rimless_cg_basin_SZ_ARG + 1];
-  casadi_real *res[rimless_cg_basin_SZ_RES + 1];
-  casadi_int iw[rimless_cg_basin_SZ_IW + 1];
-  casadi_real w[rimless_cg_basin_SZ_W + 1];
-  if (p == NULL || out == NULL) return RIMLESS_ERR_NULL_POINTER;
-  return eval_basin(p, u0, t_set, out, arg, res, iw, w);
-}
-
-/* Batch: the parameter-only part (pre, k[28]) once, then the per-point part (pt) over
+/* Batch: the parameter-only part (pre, k[35]) once, then the per-point part (pt) over
    chunks of points. */
 typedef struct {
   const casadi_real *k;
@@ -3061,48 +2762,83 @@ typedef struct {
   int *status;
 } basin_job;
 
-static int basin_chunk(const void *job, size_t begin, size_t end) {
-  const basin_job *b = (const basin_job *)job;
+/* One point j of a job: its status, with NaN values where it is not OK. */
+static int basin_point(const basin_job *b, size_t j) {
   const casadi_real *arg[rimless_cg_basin_pt_SZ_ARG + 1];
   casadi_real *res[rimless_cg_basin_pt_SZ_RES + 1];
   casadi_int iw[rimless_cg_basin_pt_SZ_IW + 1];
   casadi_real w[rimless_cg_basin_pt_SZ_W + 1];
   casadi_real point_status;
+  double *o = b->out + 4 * j;
+  int c, status = RIMLESS_OK;
+  if (!isfinite(b->u0[j]) || !isfinite(b->t_set[j])) {
+    status = RIMLESS_ERR_NONFINITE_INPUT;
+  } else {
+    arg[0] = b->k;
+    arg[1] = &b->u0[j];
+    arg[2] = &b->t_set[j];
+    res[0] = o;
+    res[1] = &point_status;
+    rimless_cg_basin_pt(arg, res, iw, w, 0);
+    status = (int)point_status;
+    for (c = 0; status == RIMLESS_OK && c < 4; ++c) {
+      if (!isfinite(o[c])) status = RIMLESS_ERR_NONFINITE_RESULT;
+    }
+  }
+  if (status != RIMLESS_OK) fill_nan(o, 4);
+  return status;
+}
+
+static int basin_chunk(const void *job, size_t begin, size_t end) {
+  const basin_job *b = (const basin_job *)job;
   size_t j;
-  int c, failed = 0;
+  int failed = 0;
   for (j = begin; j < end; ++j) {
-    double *o = b->out + 4 * j;
-    int status = RIMLESS_OK;
-    if (!isfinite(b->u0[j]) || !isfinite(b->t_set[j])) {
-      status = RIMLESS_ERR_NONFINITE_INPUT;
-    } else {
-      arg[0] = b->k;
-      arg[1] = &b->u0[j];
-      arg[2] = &b->t_set[j];
-      res[0] = o;
-      res[1] = &point_status;
-      rimless_cg_basin_pt(arg, res, iw, w, 0);
-      status = (int)point_status;
-      for (c = 0; status == RIMLESS_OK && c < 4; ++c) {
-        if (!isfinite(o[c])) status = RIMLESS_ERR_NONFINITE_RESULT;
-      }
-    }
-    if (status != RIMLESS_OK) {
-      fill_nan(o, 4);
-      ++failed;
-    }
+    int status = basin_point(b, j);
+    if (status != RIMLESS_OK) ++failed;
     if (b->status != NULL) b->status[j] = status;
   }
   return failed;
 }
 
-int rimless_basin_batch(const rimless_params *p, const double *u0, const double *t_set, size_t n,
-    double *out, int *status) {
+/* The parameter-only part (pre) into k, as a batch computes it once. */
+static void basin_pre(const rimless_params *p, casadi_real *k) {
   const casadi_real *arg[rimless_cg_basin_pre_SZ_ARG + 1];
   casadi_real *res[rimless_cg_basin_pre_SZ_RES + 1];
   casadi_int iw[rimless_cg_basin_pre_SZ_IW + 1];
   casadi_real w[rimless_cg_basin_pre_SZ_W + 1];
-  casadi_real k[28 + 1];
+  arg[0] = &p->M;
+  arg[1] = &p->l;
+  arg[2] = &p->g;
+  arg[3] = &p->alpha;
+  arg[4] = &p->phi;
+  arg[5] = &p->d;
+  res[0] = k;
+  rimless_cg_basin_pre(arg, res, iw, w, 0);
+}
+
+/* A scalar call is a batch of one point: the same two steps (pre, then pt) in the same order, so
+   that a scalar and a batch call give the same status and the same bits at every point. */
+int rimless_basin(const rimless_params *p, double u0, double t_set, double *out) {
+  casadi_real k[35 + 1];
+  basin_job job;
+  if (p == NULL || out == NULL) return RIMLESS_ERR_NULL_POINTER;
+  if (!params_finite(p)) {
+    fill_nan(out, 4);
+    return RIMLESS_ERR_NONFINITE_INPUT;
+  }
+  basin_pre(p, k);
+  job.k = k;
+  job.u0 = &u0;
+  job.t_set = &t_set;
+  job.out = out;
+  job.status = NULL;
+  return basin_point(&job, 0);
+}
+
+int rimless_basin_batch(const rimless_params *p, const double *u0, const double *t_set, size_t n,
+    double *out, int *status) {
+  casadi_real k[35 + 1];
   basin_job job;
   size_t j;
   if (p == NULL || out == NULL || u0 == NULL || t_set == NULL) {
@@ -3125,14 +2861,7 @@ int rimless_basin_batch(const rimless_params *p, const double *u0, const double 
     }
     return (int)n;
   }
-  arg[0] = &p->M;
-  arg[1] = &p->l;
-  arg[2] = &p->g;
-  arg[3] = &p->alpha;
-  arg[4] = &p->phi;
-  arg[5] = &p->d;
-  res[0] = k;
-  rimless_cg_basin_pre(arg, res, iw, w, 0);
+  basin_pre(p, k);
   job.k = k;
   job.u0 = u0;
   job.t_set = t_set;
@@ -3145,46 +2874,6 @@ int rimless_basin_batch(const rimless_params *p, const double *u0, const double 
   return run_batch(basin_chunk, &job, n);
 }
 
-/* One evaluation with caller-provided work arrays, shared by the scalar and batch forms. */
-static int eval_deadbeat_u0_candidate(const rimless_params *p, double t_set, double *out,
-    const casadi_real **arg, casadi_real **res, casadi_int *iw, casadi_real *w) {
-  casadi_real status = 0;
-  int k;
-  if (!params_finite(p) || !isfinite(t_set)) {
-    fill_nan(out, 1);
-    return RIMLESS_ERR_NONFINITE_INPUT;
-  }
-  arg[0] = &p->M;
-  arg[1] = &p->l;
-  arg[2] = &p->g;
-  arg[3] = &p->alpha;
-  arg[4] = &p->phi;
-  arg[5] = &p->d;
-  arg[6] = &t_set;
-  res[0] = out;
-  res[1] = &status;
-  rimless_cg_deadbeat_u0_candidate(arg, res, iw, w, 0);
-  if (status != 0) {
-    fill_nan(out, 1);
-    return (int)status;
-  }
-  for (k = 0; k < 1; ++k) {
-    if (!isfinite(out[k])) {
-      fill_nan(out, 1);
-      return RIMLESS_ERR_NONFINITE_RESULT;
-    }
-  }
-  return RIMLESS_OK;
-}
-
-int rimless_deadbeat_u0_candidate(const rimless_params *p, double t_set, double *out) {
-  const casadi_real *arg[rimless_cg_deadbeat_u0_candidate_SZ_ARG + 1];
-  casadi_real *res[rimless_cg_deadbeat_u0_candidate_SZ_RES + 1];
-  casadi_int iw[rimless_cg_deadbeat_u0_candidate_SZ_IW + 1];
-  casadi_real w[rimless_cg_deadbeat_u0_candidate_SZ_W + 1];
-  if (p == NULL || out == NULL) return RIMLESS_ERR_NULL_POINTER;
-  return eval_deadbeat_u0_candidate(p, t_set, out, arg, res, iw, w);
-}
 
 /* Batch: the parameter-only part (pre, k[7]) once, then the per-point part (pt) over
    chunks of points. */
@@ -3195,46 +2884,80 @@ typedef struct {
   int *status;
 } deadbeat_u0_candidate_job;
 
-static int deadbeat_u0_candidate_chunk(const void *job, size_t begin, size_t end) {
-  const deadbeat_u0_candidate_job *b = (const deadbeat_u0_candidate_job *)job;
+/* One point j of a job: its status, with NaN values where it is not OK. */
+static int deadbeat_u0_candidate_point(const deadbeat_u0_candidate_job *b, size_t j) {
   const casadi_real *arg[rimless_cg_deadbeat_u0_candidate_pt_SZ_ARG + 1];
   casadi_real *res[rimless_cg_deadbeat_u0_candidate_pt_SZ_RES + 1];
   casadi_int iw[rimless_cg_deadbeat_u0_candidate_pt_SZ_IW + 1];
   casadi_real w[rimless_cg_deadbeat_u0_candidate_pt_SZ_W + 1];
   casadi_real point_status;
+  double *o = b->out + 1 * j;
+  int c, status = RIMLESS_OK;
+  if (!isfinite(b->t_set[j])) {
+    status = RIMLESS_ERR_NONFINITE_INPUT;
+  } else {
+    arg[0] = b->k;
+    arg[1] = &b->t_set[j];
+    res[0] = o;
+    res[1] = &point_status;
+    rimless_cg_deadbeat_u0_candidate_pt(arg, res, iw, w, 0);
+    status = (int)point_status;
+    for (c = 0; status == RIMLESS_OK && c < 1; ++c) {
+      if (!isfinite(o[c])) status = RIMLESS_ERR_NONFINITE_RESULT;
+    }
+  }
+  if (status != RIMLESS_OK) fill_nan(o, 1);
+  return status;
+}
+
+static int deadbeat_u0_candidate_chunk(const void *job, size_t begin, size_t end) {
+  const deadbeat_u0_candidate_job *b = (const deadbeat_u0_candidate_job *)job;
   size_t j;
-  int c, failed = 0;
+  int failed = 0;
   for (j = begin; j < end; ++j) {
-    double *o = b->out + 1 * j;
-    int status = RIMLESS_OK;
-    if (!isfinite(b->t_set[j])) {
-      status = RIMLESS_ERR_NONFINITE_INPUT;
-    } else {
-      arg[0] = b->k;
-      arg[1] = &b->t_set[j];
-      res[0] = o;
-      res[1] = &point_status;
-      rimless_cg_deadbeat_u0_candidate_pt(arg, res, iw, w, 0);
-      status = (int)point_status;
-      for (c = 0; status == RIMLESS_OK && c < 1; ++c) {
-        if (!isfinite(o[c])) status = RIMLESS_ERR_NONFINITE_RESULT;
-      }
-    }
-    if (status != RIMLESS_OK) {
-      fill_nan(o, 1);
-      ++failed;
-    }
+    int status = deadbeat_u0_candidate_point(b, j);
+    if (status != RIMLESS_OK) ++failed;
     if (b->status != NULL) b->status[j] = status;
   }
   return failed;
 }
 
-int rimless_deadbeat_u0_candidate_batch(const rimless_params *p, const double *t_set, size_t n,
-    double *out, int *status) {
+/* The parameter-only part (pre) into k, as a batch computes it once. */
+static void deadbeat_u0_candidate_pre(const rimless_params *p, casadi_real *k) {
   const casadi_real *arg[rimless_cg_deadbeat_u0_candidate_pre_SZ_ARG + 1];
   casadi_real *res[rimless_cg_deadbeat_u0_candidate_pre_SZ_RES + 1];
   casadi_int iw[rimless_cg_deadbeat_u0_candidate_pre_SZ_IW + 1];
   casadi_real w[rimless_cg_deadbeat_u0_candidate_pre_SZ_W + 1];
+  arg[0] = &p->M;
+  arg[1] = &p->l;
+  arg[2] = &p->g;
+  arg[3] = &p->alpha;
+  arg[4] = &p->phi;
+  arg[5] = &p->d;
+  res[0] = k;
+  rimless_cg_deadbeat_u0_candidate_pre(arg, res, iw, w, 0);
+}
+
+/* A scalar call is a batch of one point: the same two steps (pre, then pt) in the same order, so
+   that a scalar and a batch call give the same status and the same bits at every point. */
+int rimless_deadbeat_u0_candidate(const rimless_params *p, double t_set, double *out) {
+  casadi_real k[7 + 1];
+  deadbeat_u0_candidate_job job;
+  if (p == NULL || out == NULL) return RIMLESS_ERR_NULL_POINTER;
+  if (!params_finite(p)) {
+    fill_nan(out, 1);
+    return RIMLESS_ERR_NONFINITE_INPUT;
+  }
+  deadbeat_u0_candidate_pre(p, k);
+  job.k = k;
+  job.t_set = &t_set;
+  job.out = out;
+  job.status = NULL;
+  return deadbeat_u0_candidate_point(&job, 0);
+}
+
+int rimless_deadbeat_u0_candidate_batch(const rimless_params *p, const double *t_set, size_t n,
+    double *out, int *status) {
   casadi_real k[7 + 1];
   deadbeat_u0_candidate_job job;
   size_t j;
@@ -3256,14 +2979,7 @@ int rimless_deadbeat_u0_candidate_batch(const rimless_params *p, const double *t
     }
     return (int)n;
   }
-  arg[0] = &p->M;
-  arg[1] = &p->l;
-  arg[2] = &p->g;
-  arg[3] = &p->alpha;
-  arg[4] = &p->phi;
-  arg[5] = &p->d;
-  res[0] = k;
-  rimless_cg_deadbeat_u0_candidate_pre(arg, res, iw, w, 0);
+  deadbeat_u0_candidate_pre(p, k);
   job.k = k;
   job.t_set = t_set;
   job.out = out;
@@ -3275,49 +2991,8 @@ int rimless_deadbeat_u0_candidate_batch(const rimless_params *p, const double *t
   return run_batch(deadbeat_u0_candidate_chunk, &job, n);
 }
 
-/* One evaluation with caller-provided work arrays, shared by the scalar and batch forms. */
-static int eval_steady_velocity_nonlinear(const rimless_params *p, double u0, double t_set, double *out,
-    const casadi_real **arg, casadi_real **res, casadi_int *iw, casadi_real *w) {
-  casadi_real status = 0;
-  int k;
-  if (!params_finite(p) || !isfinite(u0) || !isfinite(t_set)) {
-    fill_nan(out, 1);
-    return RIMLESS_ERR_NONFINITE_INPUT;
-  }
-  arg[0] = &p->M;
-  arg[1] = &p->l;
-  arg[2] = &p->g;
-  arg[3] = &p->alpha;
-  arg[4] = &p->phi;
-  arg[5] = &p->d;
-  arg[6] = &u0;
-  arg[7] = &t_set;
-  res[0] = out;
-  res[1] = &status;
-  rimless_cg_steady_velocity_nonlinear(arg, res, iw, w, 0);
-  if (status != 0) {
-    fill_nan(out, 1);
-    return (int)status;
-  }
-  for (k = 0; k < 1; ++k) {
-    if (!isfinite(out[k])) {
-      fill_nan(out, 1);
-      return RIMLESS_ERR_NONFINITE_RESULT;
-    }
-  }
-  return RIMLESS_OK;
-}
 
-int rimless_steady_velocity_nonlinear(const rimless_params *p, double u0, double t_set, double *out) {
-  const casadi_real *arg[rimless_cg_steady_velocity_nonlinear_SZ_ARG + 1];
-  casadi_real *res[rimless_cg_steady_velocity_nonlinear_SZ_RES + 1];
-  casadi_int iw[rimless_cg_steady_velocity_nonlinear_SZ_IW + 1];
-  casadi_real w[rimless_cg_steady_velocity_nonlinear_SZ_W + 1];
-  if (p == NULL || out == NULL) return RIMLESS_ERR_NULL_POINTER;
-  return eval_steady_velocity_nonlinear(p, u0, t_set, out, arg, res, iw, w);
-}
-
-/* Batch: the parameter-only part (pre, k[441]) once, then the per-point part (pt) over
+/* Batch: the parameter-only part (pre, k[445]) once, then the per-point part (pt) over
    chunks of points. */
 typedef struct {
   const casadi_real *k;
@@ -3327,48 +3002,83 @@ typedef struct {
   int *status;
 } steady_velocity_nonlinear_job;
 
-static int steady_velocity_nonlinear_chunk(const void *job, size_t begin, size_t end) {
-  const steady_velocity_nonlinear_job *b = (const steady_velocity_nonlinear_job *)job;
+/* One point j of a job: its status, with NaN values where it is not OK. */
+static int steady_velocity_nonlinear_point(const steady_velocity_nonlinear_job *b, size_t j) {
   const casadi_real *arg[rimless_cg_steady_velocity_nonlinear_pt_SZ_ARG + 1];
   casadi_real *res[rimless_cg_steady_velocity_nonlinear_pt_SZ_RES + 1];
   casadi_int iw[rimless_cg_steady_velocity_nonlinear_pt_SZ_IW + 1];
   casadi_real w[rimless_cg_steady_velocity_nonlinear_pt_SZ_W + 1];
   casadi_real point_status;
+  double *o = b->out + 1 * j;
+  int c, status = RIMLESS_OK;
+  if (!isfinite(b->u0[j]) || !isfinite(b->t_set[j])) {
+    status = RIMLESS_ERR_NONFINITE_INPUT;
+  } else {
+    arg[0] = b->k;
+    arg[1] = &b->u0[j];
+    arg[2] = &b->t_set[j];
+    res[0] = o;
+    res[1] = &point_status;
+    rimless_cg_steady_velocity_nonlinear_pt(arg, res, iw, w, 0);
+    status = (int)point_status;
+    for (c = 0; status == RIMLESS_OK && c < 1; ++c) {
+      if (!isfinite(o[c])) status = RIMLESS_ERR_NONFINITE_RESULT;
+    }
+  }
+  if (status != RIMLESS_OK) fill_nan(o, 1);
+  return status;
+}
+
+static int steady_velocity_nonlinear_chunk(const void *job, size_t begin, size_t end) {
+  const steady_velocity_nonlinear_job *b = (const steady_velocity_nonlinear_job *)job;
   size_t j;
-  int c, failed = 0;
+  int failed = 0;
   for (j = begin; j < end; ++j) {
-    double *o = b->out + 1 * j;
-    int status = RIMLESS_OK;
-    if (!isfinite(b->u0[j]) || !isfinite(b->t_set[j])) {
-      status = RIMLESS_ERR_NONFINITE_INPUT;
-    } else {
-      arg[0] = b->k;
-      arg[1] = &b->u0[j];
-      arg[2] = &b->t_set[j];
-      res[0] = o;
-      res[1] = &point_status;
-      rimless_cg_steady_velocity_nonlinear_pt(arg, res, iw, w, 0);
-      status = (int)point_status;
-      for (c = 0; status == RIMLESS_OK && c < 1; ++c) {
-        if (!isfinite(o[c])) status = RIMLESS_ERR_NONFINITE_RESULT;
-      }
-    }
-    if (status != RIMLESS_OK) {
-      fill_nan(o, 1);
-      ++failed;
-    }
+    int status = steady_velocity_nonlinear_point(b, j);
+    if (status != RIMLESS_OK) ++failed;
     if (b->status != NULL) b->status[j] = status;
   }
   return failed;
 }
 
-int rimless_steady_velocity_nonlinear_batch(const rimless_params *p, const double *u0, const double *t_set, size_t n,
-    double *out, int *status) {
+/* The parameter-only part (pre) into k, as a batch computes it once. */
+static void steady_velocity_nonlinear_pre(const rimless_params *p, casadi_real *k) {
   const casadi_real *arg[rimless_cg_steady_velocity_nonlinear_pre_SZ_ARG + 1];
   casadi_real *res[rimless_cg_steady_velocity_nonlinear_pre_SZ_RES + 1];
   casadi_int iw[rimless_cg_steady_velocity_nonlinear_pre_SZ_IW + 1];
   casadi_real w[rimless_cg_steady_velocity_nonlinear_pre_SZ_W + 1];
-  casadi_real k[441 + 1];
+  arg[0] = &p->M;
+  arg[1] = &p->l;
+  arg[2] = &p->g;
+  arg[3] = &p->alpha;
+  arg[4] = &p->phi;
+  arg[5] = &p->d;
+  res[0] = k;
+  rimless_cg_steady_velocity_nonlinear_pre(arg, res, iw, w, 0);
+}
+
+/* A scalar call is a batch of one point: the same two steps (pre, then pt) in the same order, so
+   that a scalar and a batch call give the same status and the same bits at every point. */
+int rimless_steady_velocity_nonlinear(const rimless_params *p, double u0, double t_set, double *out) {
+  casadi_real k[445 + 1];
+  steady_velocity_nonlinear_job job;
+  if (p == NULL || out == NULL) return RIMLESS_ERR_NULL_POINTER;
+  if (!params_finite(p)) {
+    fill_nan(out, 1);
+    return RIMLESS_ERR_NONFINITE_INPUT;
+  }
+  steady_velocity_nonlinear_pre(p, k);
+  job.k = k;
+  job.u0 = &u0;
+  job.t_set = &t_set;
+  job.out = out;
+  job.status = NULL;
+  return steady_velocity_nonlinear_point(&job, 0);
+}
+
+int rimless_steady_velocity_nonlinear_batch(const rimless_params *p, const double *u0, const double *t_set, size_t n,
+    double *out, int *status) {
+  casadi_real k[445 + 1];
   steady_velocity_nonlinear_job job;
   size_t j;
   if (p == NULL || out == NULL || u0 == NULL || t_set == NULL) {
@@ -3391,14 +3101,7 @@ int rimless_steady_velocity_nonlinear_batch(const rimless_params *p, const doubl
     }
     return (int)n;
   }
-  arg[0] = &p->M;
-  arg[1] = &p->l;
-  arg[2] = &p->g;
-  arg[3] = &p->alpha;
-  arg[4] = &p->phi;
-  arg[5] = &p->d;
-  res[0] = k;
-  rimless_cg_steady_velocity_nonlinear_pre(arg, res, iw, w, 0);
+  steady_velocity_nonlinear_pre(p, k);
   job.k = k;
   job.u0 = u0;
   job.t_set = t_set;
@@ -3411,49 +3114,8 @@ int rimless_steady_velocity_nonlinear_batch(const rimless_params *p, const doubl
   return run_batch(steady_velocity_nonlinear_chunk, &job, n);
 }
 
-/* One evaluation with caller-provided work arrays, shared by the scalar and batch forms. */
-static int eval_qbar_nonlinear(const rimless_params *p, double u0, double t_set, double *out,
-    const casadi_real **arg, casadi_real **res, casadi_int *iw, casadi_real *w) {
-  casadi_real status = 0;
-  int k;
-  if (!params_finite(p) || !isfinite(u0) || !isfinite(t_set)) {
-    fill_nan(out, 1);
-    return RIMLESS_ERR_NONFINITE_INPUT;
-  }
-  arg[0] = &p->M;
-  arg[1] = &p->l;
-  arg[2] = &p->g;
-  arg[3] = &p->alpha;
-  arg[4] = &p->phi;
-  arg[5] = &p->d;
-  arg[6] = &u0;
-  arg[7] = &t_set;
-  res[0] = out;
-  res[1] = &status;
-  rimless_cg_qbar_nonlinear(arg, res, iw, w, 0);
-  if (status != 0) {
-    fill_nan(out, 1);
-    return (int)status;
-  }
-  for (k = 0; k < 1; ++k) {
-    if (!isfinite(out[k])) {
-      fill_nan(out, 1);
-      return RIMLESS_ERR_NONFINITE_RESULT;
-    }
-  }
-  return RIMLESS_OK;
-}
 
-int rimless_qbar_nonlinear(const rimless_params *p, double u0, double t_set, double *out) {
-  const casadi_real *arg[rimless_cg_qbar_nonlinear_SZ_ARG + 1];
-  casadi_real *res[rimless_cg_qbar_nonlinear_SZ_RES + 1];
-  casadi_int iw[rimless_cg_qbar_nonlinear_SZ_IW + 1];
-  casadi_real w[rimless_cg_qbar_nonlinear_SZ_W + 1];
-  if (p == NULL || out == NULL) return RIMLESS_ERR_NULL_POINTER;
-  return eval_qbar_nonlinear(p, u0, t_set, out, arg, res, iw, w);
-}
-
-/* Batch: the parameter-only part (pre, k[500]) once, then the per-point part (pt) over
+/* Batch: the parameter-only part (pre, k[504]) once, then the per-point part (pt) over
    chunks of points. */
 typedef struct {
   const casadi_real *k;
@@ -3463,48 +3125,83 @@ typedef struct {
   int *status;
 } qbar_nonlinear_job;
 
-static int qbar_nonlinear_chunk(const void *job, size_t begin, size_t end) {
-  const qbar_nonlinear_job *b = (const qbar_nonlinear_job *)job;
+/* One point j of a job: its status, with NaN values where it is not OK. */
+static int qbar_nonlinear_point(const qbar_nonlinear_job *b, size_t j) {
   const casadi_real *arg[rimless_cg_qbar_nonlinear_pt_SZ_ARG + 1];
   casadi_real *res[rimless_cg_qbar_nonlinear_pt_SZ_RES + 1];
   casadi_int iw[rimless_cg_qbar_nonlinear_pt_SZ_IW + 1];
   casadi_real w[rimless_cg_qbar_nonlinear_pt_SZ_W + 1];
   casadi_real point_status;
+  double *o = b->out + 1 * j;
+  int c, status = RIMLESS_OK;
+  if (!isfinite(b->u0[j]) || !isfinite(b->t_set[j])) {
+    status = RIMLESS_ERR_NONFINITE_INPUT;
+  } else {
+    arg[0] = b->k;
+    arg[1] = &b->u0[j];
+    arg[2] = &b->t_set[j];
+    res[0] = o;
+    res[1] = &point_status;
+    rimless_cg_qbar_nonlinear_pt(arg, res, iw, w, 0);
+    status = (int)point_status;
+    for (c = 0; status == RIMLESS_OK && c < 1; ++c) {
+      if (!isfinite(o[c])) status = RIMLESS_ERR_NONFINITE_RESULT;
+    }
+  }
+  if (status != RIMLESS_OK) fill_nan(o, 1);
+  return status;
+}
+
+static int qbar_nonlinear_chunk(const void *job, size_t begin, size_t end) {
+  const qbar_nonlinear_job *b = (const qbar_nonlinear_job *)job;
   size_t j;
-  int c, failed = 0;
+  int failed = 0;
   for (j = begin; j < end; ++j) {
-    double *o = b->out + 1 * j;
-    int status = RIMLESS_OK;
-    if (!isfinite(b->u0[j]) || !isfinite(b->t_set[j])) {
-      status = RIMLESS_ERR_NONFINITE_INPUT;
-    } else {
-      arg[0] = b->k;
-      arg[1] = &b->u0[j];
-      arg[2] = &b->t_set[j];
-      res[0] = o;
-      res[1] = &point_status;
-      rimless_cg_qbar_nonlinear_pt(arg, res, iw, w, 0);
-      status = (int)point_status;
-      for (c = 0; status == RIMLESS_OK && c < 1; ++c) {
-        if (!isfinite(o[c])) status = RIMLESS_ERR_NONFINITE_RESULT;
-      }
-    }
-    if (status != RIMLESS_OK) {
-      fill_nan(o, 1);
-      ++failed;
-    }
+    int status = qbar_nonlinear_point(b, j);
+    if (status != RIMLESS_OK) ++failed;
     if (b->status != NULL) b->status[j] = status;
   }
   return failed;
 }
 
-int rimless_qbar_nonlinear_batch(const rimless_params *p, const double *u0, const double *t_set, size_t n,
-    double *out, int *status) {
+/* The parameter-only part (pre) into k, as a batch computes it once. */
+static void qbar_nonlinear_pre(const rimless_params *p, casadi_real *k) {
   const casadi_real *arg[rimless_cg_qbar_nonlinear_pre_SZ_ARG + 1];
   casadi_real *res[rimless_cg_qbar_nonlinear_pre_SZ_RES + 1];
   casadi_int iw[rimless_cg_qbar_nonlinear_pre_SZ_IW + 1];
   casadi_real w[rimless_cg_qbar_nonlinear_pre_SZ_W + 1];
-  casadi_real k[500 + 1];
+  arg[0] = &p->M;
+  arg[1] = &p->l;
+  arg[2] = &p->g;
+  arg[3] = &p->alpha;
+  arg[4] = &p->phi;
+  arg[5] = &p->d;
+  res[0] = k;
+  rimless_cg_qbar_nonlinear_pre(arg, res, iw, w, 0);
+}
+
+/* A scalar call is a batch of one point: the same two steps (pre, then pt) in the same order, so
+   that a scalar and a batch call give the same status and the same bits at every point. */
+int rimless_qbar_nonlinear(const rimless_params *p, double u0, double t_set, double *out) {
+  casadi_real k[504 + 1];
+  qbar_nonlinear_job job;
+  if (p == NULL || out == NULL) return RIMLESS_ERR_NULL_POINTER;
+  if (!params_finite(p)) {
+    fill_nan(out, 1);
+    return RIMLESS_ERR_NONFINITE_INPUT;
+  }
+  qbar_nonlinear_pre(p, k);
+  job.k = k;
+  job.u0 = &u0;
+  job.t_set = &t_set;
+  job.out = out;
+  job.status = NULL;
+  return qbar_nonlinear_point(&job, 0);
+}
+
+int rimless_qbar_nonlinear_batch(const rimless_params *p, const double *u0, const double *t_set, size_t n,
+    double *out, int *status) {
+  casadi_real k[504 + 1];
   qbar_nonlinear_job job;
   size_t j;
   if (p == NULL || out == NULL || u0 == NULL || t_set == NULL) {
@@ -3527,14 +3224,7 @@ int rimless_qbar_nonlinear_batch(const rimless_params *p, const double *u0, cons
     }
     return (int)n;
   }
-  arg[0] = &p->M;
-  arg[1] = &p->l;
-  arg[2] = &p->g;
-  arg[3] = &p->alpha;
-  arg[4] = &p->phi;
-  arg[5] = &p->d;
-  res[0] = k;
-  rimless_cg_qbar_nonlinear_pre(arg, res, iw, w, 0);
+  qbar_nonlinear_pre(p, k);
   job.k = k;
   job.u0 = u0;
   job.t_set = t_set;

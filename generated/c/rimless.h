@@ -88,6 +88,7 @@ typedef enum {
   RIMLESS_ERR_BELOW_UNSTABLE_GAIT = 19,  /* post-impact velocity below the unstable gait: the walker slows step by step until it falls */
   RIMLESS_ERR_NO_FIXED_POINT = 20,  /* no steady gait of the step map: Newton from the linear gait (41) did not converge */
   RIMLESS_ERR_FLIGHT = 21,  /* the stance leg would leave the ground: normal reaction < 0 at a sampled stance state */
+  RIMLESS_ERR_CLOSED_FORM_UNRESOLVED = 22,  /* the closed form does not resolve this gait in double precision: its cancellation (condition number e^(omega T_set) x terms) exceeds 1e-8/eps */
   RIMLESS_ERR_NONFINITE_INPUT = 100,  /* an input or parameter is NaN or infinite */
   RIMLESS_ERR_NONFINITE_RESULT = 101,  /* the result overflowed to a non-finite value */
   RIMLESS_ERR_NULL_POINTER = 102,  /* a pointer argument is NULL */
