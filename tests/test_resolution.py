@@ -8,14 +8,13 @@ batch's pre + pt on one point), and a gait is reported only where the closed for
 """
 from __future__ import annotations
 
+import json
 import math
 import re
-import json
 from pathlib import Path
 
 import mpmath
 import numpy as np
-import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
