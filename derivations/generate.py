@@ -85,6 +85,9 @@ def condition_records(walker: ModuleType) -> list[dict]:
         out.append({
             "name": c.name, "code": code, "relation": c.relation, "scope": c.scope,
             "message": c.message, "equation": c.equation,
+            # A condition may be checked before another of its list (its code stays its position),
+            # and may be no optimiser margin (codegen reads both; absent means neither).
+            "checked_before": getattr(c, "checked_before", ""), "margin": getattr(c, "margin", True),
             "inputs": [str(s) for s in walker.ordered_inputs(expr)], "bindings": walker.condition_bindings(c, free),
             "srepr": sp.srepr(expr), "srepr_numeric": sp.srepr(walker.eliminate(walker.condition_numeric(c))),
             "latex": to_latex(c.expression) + " " + {">": ">", ">=": r"\geq"}[c.relation] + " 0",

@@ -21,9 +21,11 @@ __all__ = ["INPUT_ORDER", "PARAMETER_TABLE", "comparisons", "condition_bindings"
 
 
 def conditions() -> tuple[beyond.Condition, ...]:
-    """Every validity condition: the linear analytic solution's, then the nonlinear closed form's."""
+    """Every validity condition: the linear analytic solution's, then the nonlinear closed form's,
+    then the closed forms' resolution guards (appended last so that the codes before them keep their
+    values; each is checked before the condition it names in `checked_before`)."""
     from walkers.rimless_wheel.derivation.nonlinear import validity_conditions_nonlinear
-    return beyond.validity_conditions() + validity_conditions_nonlinear()
+    return beyond.validity_conditions() + validity_conditions_nonlinear() + beyond.resolution_conditions()
 
 
 def condition_bindings(condition: beyond.Condition, free: set[str]) -> dict[str, str]:
