@@ -64,21 +64,22 @@ MAX_TORQUE_ANGLE = MAX_PIECE_ANGLE * PIECE_COUNTS[-1]
 TORQUE_SUBPOINTS = (0.25, 0.5, 0.75)
 # The torque phase's state along its chain of pieces: (θ, θ̇) and its running extremes.
 TORQUE_STATE = ("theta", "thd", "min_thd", "max_theta", "min_normal_reaction")
-# Gauss–Legendre nodes on each side of the potential's top: QUADRATURE_NODES in the expanded
-# variants (ω T_set ≤ 0.32, as the route had over ω T_set ≤ 1.28 in `make verify`), and
-# LONG_QUADRATURE_NODES in the chained one. A long torque phase can end just past the top with a
-# small speed (ω T_set = 4, u0 = -0.5 N·m on the paper's walker: θ̇_T = 0.043 rad/s at
-# θ_T = 0.052 rad), where the integrand is not the sinh variable's model: the period there is
-# off CVODES's by 1e-5 with 12 nodes, 1.5e-9 with 24 and 6e-12 with 48. The 36 more nodes cost
-# ~2 µs a gait, a few per cent of a long torque phase's.
+# Gauss–Legendre nodes on each half of passive_duration's variable: QUADRATURE_NODES in the
+# expanded variants (ω T_set ≤ 0.32) and LONG_QUADRATURE_NODES in the chained one. A long torque
+# phase can end just past the top with a small speed (ω T_set = 4, u0 = -0.5 N·m on the paper's
+# walker: θ̇_T = 0.043 rad/s at θ_T = 0.052 rad). The earlier variable, centred on the top clamped
+# into the interval, was off there by 1e-5 (12 nodes) to 6e-12 (48) and, nearer the reversal edge
+# (θ̇_T = 1e-4 rad/s), by 5e-4 in ωτ with 48; the quadratic-vertex variable is within 1e-12 there
+# with 12 nodes (and with 48), against an mpmath quadrature of the same energy. 24 keep a margin.
 QUADRATURE_NODES = 12
-LONG_QUADRATURE_NODES = 48
+LONG_QUADRATURE_NODES = 24
 BARRIER_NEWTON_STEPS = 6       # Newton steps on dV/dθ = 0 for the potential's top
-# The passive duration is a quadrature of 1/θ̇; a gait that barely passes the potential barrier
-# has a long step, where a plain rule loses digits (3e-9 at ω(T_set + τ) = 3.7) and the sinh
-# variable of passive_duration does not (1.7e-12 from CVODES there, the longest step measured).
-# Steps longer than this, ω (T_set + τ), give RIMLESS_ERR_STEP_TOO_LONG: a guard, not a measured edge.
-MAX_STEP_ANGLE = 8.0
+# The passive duration is a quadrature of 1/θ̇ in the variable of passive_duration, which makes
+# the integrand of the energy's quadratic model constant: it has no step-length limit. Against an
+# mpmath quadrature of the same energy (tests/test_hybrid_long_steps.py), on the paper's walker
+# along its barrier edges (ω(T_set + τ) up to 30), ωτ is within 1e-11 wherever the barrier margin
+# m is above 1e-9 ω², and its error beyond is the rounding of m (ε E over 2m ω), not the rule's.
+# The route declines no step for its length: a gait that passes the barrier is a gait.
 # From the closed-form starts Newton converges in 3 to 5 iterations; 15 bounds the cost of a
 # point without a gait.
 NEWTON_OPTIONS = {"abstol": 1e-13, "abstolStep": 1e-15, "max_iter": 15, "error_on_fail": False}
@@ -189,11 +190,16 @@ def _check_energy_form(energy: ca.Function) -> None:
 def passive_duration(energy: ca.Function, nodes_per_side: int = QUADRATURE_NODES) -> ca.Function:
     """(θ_a, θ_b, E, ω, p) → τ = ∫ dθ / sqrt(2 (E - V(θ))) over [θ_a, θ_b], V(θ) = E(θ, 0).
 
-    1/θ̇ peaks where V is largest: at the potential's top θ_c (Newton on dV/dθ = 0 by AD, from
-    the middle, clamped into the interval). There E - V(θ) ≈ m + κ (θ - θ_c)²/2 with m = E - V(θ_c)
-    and κ = -V''(θ_c), which is small when the gait barely passes the barrier. On each side of
-    θ_c the substitution θ = θ_c ± w sinh s, w = sqrt(2 m / κ), makes that model integrand
-    constant, so the Gauss–Legendre rule stays accurate however close m is to zero.
+    1/θ̇ peaks where E - V is least: at the potential's top θ_c (Newton on dV/dθ = 0 by AD, from
+    the middle, clamped into the interval), or at the end nearest to it where the top lies outside
+    (a torque phase that ends past the top). There E - V is modelled by its Taylor quadratic
+    Q(θ) = m + κ (θ - θ*)²/2 (κ = -V''(θ_c), θ* the quadratic's vertex, m its value there; m is
+    the barrier margin E - V(θ_c) where the top is inside, and can be negative where it is not).
+    The substitution θ = θ* + w sinh s (m > 0) or θ = θ* ± w cosh s (m < 0), w = sqrt(2 |m| / κ),
+    makes the model integrand constant, so the Gauss–Legendre rule (nodes_per_side on each half
+    of the s interval) stays accurate however close m is to zero and however long the step: the
+    linearised model's integrand is that quadratic, and its τ is exact. What remains is the
+    conditioning of τ on the margin itself, δτ ≈ δm / (2 m ω) (m's rounding is ε E).
     """
     a, b, e, om, th = (ca.SX.sym(n) for n in ("a", "b", "e", "omega", "theta"))
     p = ca.SX.sym("p", len(PARAMETER_NAMES))
@@ -201,22 +207,38 @@ def passive_duration(energy: ca.Function, nodes_per_side: int = QUADRATURE_NODES
     dv = ca.gradient(v_pot, th)
     d2v = ca.gradient(dv, th)
     top = ca.Function("top_step", [th, p, a, b], [ca.fmin(ca.fmax(th - ca.if_else(d2v < 0, dv / d2v, 0), a), b)])
-    potential = ca.Function("potential", [th, p], [v_pot, d2v])
+    potential = ca.Function("potential", [th, p], [v_pot, dv, d2v])
     centre = (a + b) / 2
     for _ in range(BARRIER_NEWTON_STEPS):
         centre = top(centre, p, a, b)
-    v_top, d2v_top = potential(centre, p)
+    v_c, dv_c, d2v_c = potential(centre, p)
     # A floor on κ (a hundredth of ω², the linear model's curvature) where V has no top inside.
-    kappa = ca.fmax(-d2v_top, 1e-2 * om ** 2)
-    width = ca.sqrt(2 * (e - v_top) / kappa)
+    kappa = ca.fmax(-d2v_c, 1e-2 * om ** 2)
+    # Q(θ) = (E - V_c) - V'_c (θ - θ_c) + κ (θ - θ_c)²/2 = m + κ (θ - θ*)²/2.
+    vertex = centre + dv_c / kappa
+    m = (e - v_c) - dv_c ** 2 / (2 * kappa)
+    width = ca.sqrt(2 * ca.fabs(m) / kappa)
+    over = m > 0
+    # Where m < 0 the interval lies on one side of the vertex (Q > 0 on it): that side's sign.
+    side = ca.sign((a + b) / 2 - vertex)
+
+    def s_of(theta: ca.SX) -> ca.SX:
+        x = (theta - vertex) / width
+        return ca.if_else(over, ca.asinh(x), ca.acosh(ca.fmax(side * x, 1)))
+
+    def theta_of(s: ca.SX) -> tuple[ca.SX, ca.SX]:   # θ(s) and dθ/ds
+        return (ca.if_else(over, vertex + width * ca.sinh(s), vertex + side * width * ca.cosh(s)),
+                ca.if_else(over, width * ca.cosh(s), side * width * ca.sinh(s)))
+
+    s_a, s_b = s_of(a), s_of(b)
+    # Split at the vertex where it is inside (s = 0 of the sinh variable), else at the middle.
+    s_mid = ca.if_else(ca.logic_and(over, ca.logic_and(s_a < 0, s_b > 0)), 0, (s_a + s_b) / 2)
     nodes, weights = np.polynomial.legendre.leggauss(nodes_per_side)
     tau = 0
-    for sign, length in ((1, b - centre), (-1, centre - a)):
-        s_max = ca.asinh(length / width)
+    for lo, hi in ((s_a, s_mid), (s_mid, s_b)):
         for node, weight in zip(nodes, weights):
-            s = s_max * (node + 1) / 2
-            theta = centre + sign * width * ca.sinh(s)
-            tau += weight * s_max / 2 * width * ca.cosh(s) / ca.sqrt(2 * (e - potential(theta, p)[0]))
+            theta, dtheta = theta_of(lo + (hi - lo) * (node + 1) / 2)
+            tau += weight * (hi - lo) / 2 * dtheta / ca.sqrt(2 * (e - potential(theta, p)[0]))
     return ca.Function("passive_duration", [a, b, e, om, p], [tau], {"cse": True})
 
 

@@ -219,9 +219,12 @@ def multiplier_and_status(u0: np.ndarray, t_set: np.ndarray, params: Params, mod
     # (hybrid.UNDECIDED: no gait from its starts, or a step beyond its resolution) the scalar call
     # decides, as it would for a user asking about that point (CVODES), so that the atlas gives
     # every point the verdict a scalar call gives.
+    # Q̄ and the status from the same batch call (hybrid.qbar and hybrid.status would each run it).
     from rimless import hybrid
-    q = np.array(hybrid.qbar(u0, t_set, params, model), dtype=float).reshape(u0.shape)
-    status = np.array(hybrid.status(u0, t_set, params, model), dtype=int).reshape(u0.shape)
+    from rimless.hybrid._fixed_point import _gait_batch
+    fields, codes = _gait_batch(u0, t_set, params, model)
+    q = np.array(fields["multiplier"], dtype=float).reshape(u0.shape)
+    status = np.array(codes, dtype=int).reshape(u0.shape)
     undecided = np.isin(status, [_CODES[name] for name in hybrid.UNDECIDED])
     for k in zip(*np.nonzero(undecided)):
         try:

@@ -52,10 +52,10 @@ int rimless_hybrid_check_gait(int model, const double *gait) {
   if (model < 0 || model > 1) return RIMLESS_ERR_UNKNOWN_MODEL;
   /* The torque phase first: beyond its bound the flow is not resolved, and nothing after it holds. */
   if (!(gait[RIMLESS_GAIT_TORQUE_ANGLE] <= RIMLESS_HYBRID_MAX_TORQUE_ANGLE)) return RIMLESS_ERR_STEP_TOO_LONG;
+  /* No bound on the step's length: the passive phase is the energy integral, and its duration a
+     quadrature that stays accurate however near the barrier the gait passes (codegen/hybrid.py). */
   status = rimless_hybrid_accept_gait(model, gait);
-  if (status != RIMLESS_OK) return status;
-  if (gait[RIMLESS_GAIT_STEP_ANGLE] > RIMLESS_HYBRID_MAX_STEP_ANGLE) return RIMLESS_ERR_STEP_TOO_LONG;
-  return RIMLESS_OK;
+  return status;
 }
 
 static int params_finite(const rimless_params *p) {

@@ -11,10 +11,10 @@
  * each chain of pieces two calls of the one before);
  * the passive phase follows from the stance energy integral, with no integration; Qbar is the
  * AD derivative of the pre-impact velocity; the passive duration is a
- * Gauss-Legendre quadrature of dtheta / thd over the passive phase. It serves torque phases up to
- * omega t_set = RIMLESS_HYBRID_MAX_TORQUE_ANGLE and steps up to omega (t_set + tau) =
- * RIMLESS_HYBRID_MAX_STEP_ANGLE (omega = sqrt(g/l)); beyond either it returns
- * RIMLESS_ERR_STEP_TOO_LONG, where rimless.hybrid takes its CVODES route.
+ * Gauss-Legendre quadrature of dtheta / thd over the passive phase, in a variable that keeps it
+ * accurate however near the potential barrier the gait passes, so a step of any length is served.
+ * It serves torque phases up to omega t_set = RIMLESS_HYBRID_MAX_TORQUE_ANGLE (omega = sqrt(g/l));
+ * beyond it returns RIMLESS_ERR_STEP_TOO_LONG, where rimless.hybrid takes its CVODES route.
  *
  * Units are SI, as in rimless.h. Every function is reentrant and thread-safe: its work arrays
  * live on the caller's stack. The batch splits over the threads of rimless_set_num_threads and
@@ -68,8 +68,6 @@ typedef enum {
 #define RIMLESS_HYBRID_MAX_PIECE_ANGLE 0.16
 /* The longest torque phase the route resolves, as omega t_set [rad]. */
 #define RIMLESS_HYBRID_MAX_TORQUE_ANGLE 5.12
-/* The longest step the route resolves, as omega (t_set + tau) [rad]. */
-#define RIMLESS_HYBRID_MAX_STEP_ANGLE 8.0
 
 /* The steady gait of `model` at (u0 [N m], t_set [s]) and its acceptance status. The nonlinear
    model's Newton starts from its closed-form gait (rimless_steady_velocity_nonlinear, through
@@ -102,8 +100,7 @@ RIMLESS_API int rimless_hybrid_gait_batch(const rimless_params *p, rimless_model
 RIMLESS_API int rimless_hybrid_accept_gait(int model, const double *gait);
 
 /* The generated route's checks: its resolution first, omega t_set at most
-   RIMLESS_HYBRID_MAX_TORQUE_ANGLE (STEP_TOO_LONG); then rimless_hybrid_accept_gait; then
-   step_angle at most RIMLESS_HYBRID_MAX_STEP_ANGLE (STEP_TOO_LONG). */
+   RIMLESS_HYBRID_MAX_TORQUE_ANGLE (STEP_TOO_LONG); then rimless_hybrid_accept_gait. */
 RIMLESS_API int rimless_hybrid_check_gait(int model, const double *gait);
 
 /* The fast route in CasADi's calling convention (CasADi's generated declarations), for

@@ -92,8 +92,10 @@ def deadbeat_u0(t_set: float, params: Params | None = None, model: str = "nonlin
                 tol: float = 1e-12, max_iter: int = 20) -> float:
     """The torque u0 with qbar(u0, t_set) = 0 (so λ = 0 too) in the simulated model: a deadbeat gait.
 
-    Newton in u0 from the closed-form deadbeat torque (rimless.analytic.deadbeat_u0_candidate),
-    with dQ̄/du0 by CasADi AD through the fixed point; every iterate is a verified gait.
+    The root of Q̄ in u0, bracketed over the valid u0 interval by the generated route (a scan of
+    u0, the interval's edges located, regula falsi inside; `deadbeat_bracketed`), the root nearest
+    the closed-form torque (rimless.analytic.deadbeat_u0_candidate) taken; the torque returned is
+    a verified gait.
 
     Parameters
     ----------
@@ -106,7 +108,7 @@ def deadbeat_u0(t_set: float, params: Params | None = None, model: str = "nonlin
     tol : float
         ``|Q̄|`` at which Newton stops [1].
     max_iter : int
-        Newton iterations at most.
+        Kept for compatibility: the bracketing search bounds its own work.
 
     Returns
     -------
@@ -145,24 +147,26 @@ def deadbeat_u0(t_set: float, params: Params | None = None, model: str = "nonlin
         raise ValueError(f"tol must be positive, got {tol}")
     if not math.isfinite(t_set) or t_set <= 0:
         raise GaitError("T_SET_NONNEGATIVE", f"a deadbeat gait needs T_set > 0 (Q̄ = cos α at T_set = 0), got {t_set}")
-    u = analytic.deadbeat_u0_candidate(t_set, params)
-    m = machinery(model)
-    p = param_vector(params)
-    for _ in range(max_iter):
-        fp = fixed_point(u, t_set, params, model)            # checks every failure mode at this u0
-        # The fixed point by CVODES Newton, called directly: where it fails it raises (a GaitError
-        # below) without CasADi printing a nested call's inputs; deadbeat_newton restarts from it.
-        om = float(m.omega(p))
-        w = np.array(m.fixed_point_scaled([fp.thd_plus / om, (fp.period - t_set) * om], [u, t_set, *p])).ravel()
-        q, dq, _ = m.deadbeat_newton(u, [w[0] * om, w[1] / om], t_set, p)
-        q, dq = float(q), float(dq)
-        if abs(q) <= tol:
-            return u
-        if not math.isfinite(dq) or dq == 0:
-            raise fail("NO_FIXED_POINT", "deadbeat Newton: zero or non-finite derivative", u, t_set, params, model)
-        u -= q / dq
-    raise fail("NO_FIXED_POINT", f"deadbeat Newton did not converge in {max_iter} iterations (Qbar = {q:.3g})",
-                u, t_set, params, model)
+    # The root is bracketed over the whole valid u0 interval (deadbeat_bracketed), the one nearest
+    # the closed form's torque taken; the closed form alone can lie outside the nonlinear gaits.
+    try:
+        start = analytic.deadbeat_u0_candidate(t_set, params)
+    except GaitError:
+        start = math.nan
+    u_found, codes = deadbeat_bracketed(np.array([t_set]), params, model, tol, np.array([start]))
+    u = float(u_found[0])
+    if codes[0] == 0:
+        fixed_point(u, t_set, params, model)                 # the gait, with every check, once more
+        return u
+    if codes[0] < 0:
+        # No sign change of Q̄ between gaits: the verdict of the closed form's torque if it has no
+        # gait, else that Q̄ does not vanish over the gaits scanned.
+        if math.isfinite(start):
+            fixed_point(start, t_set, params, model)
+        raise fail("NO_FIXED_POINT", f"no deadbeat gait: Qbar keeps its sign over the gaits with |u0| <= "
+                   f"{DEADBEAT_SCAN_SPAN:g} M g l", start, t_set, params, model)
+    raise fail("ROOT_UNRESOLVED", "the deadbeat torque's bracket did not resolve |Qbar| <= tol", start, t_set,
+               params, model)
 
 
 BASIN_SEARCH_FACTOR = 2.0      # bracket search: multiply or divide θ̇⁺ by this until a condition fails
@@ -300,3 +304,116 @@ def basin(u0: float, t_set: float, params: Params | None = None, model: str = "n
             high, high_reason = root(flight, v_star, top * (1 - BASIN_EDGE)), "FLIGHT"
     return invariant_basin(Basin(low, high, low_reason, high_reason),
                            lambda v: step_map(v, u0, t_set, params, model), v_star)
+
+
+# The bracketing deadbeat search (deadbeat_bracketed): Q̄ is scanned over u0/(M g l) in
+# ±DEADBEAT_SCAN_SPAN at DEADBEAT_SCAN_POINTS torques (the gaits of Eq. (12)'s slopes need
+# |u0| < 1.5 M g l on the report's maps), every edge of the valid u0 interval that the scan meets is
+# located by DEADBEAT_EDGE_BISECTIONS bisections (to the last torque with a gait), and a sign change
+# of Q̄ between two gaits is refined by regula falsi (Illinois) to |Q̄| ≤ tol.
+DEADBEAT_SCAN_SPAN = 4.0
+DEADBEAT_SCAN_POINTS = 161
+DEADBEAT_EDGE_BISECTIONS = 56
+DEADBEAT_REFINE_STEPS = 200
+
+
+def deadbeat_bracketed(t_set: np.ndarray, params: Params, model: str, tol: float,
+                       start: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """The deadbeat torque at every settling time of `t_set` by bracketing its root over the valid
+    u0 interval, every evaluation one batch call of the generated route.
+
+    Where Q̄ changes sign more than once, the root nearest to `start` (the closed form's torque,
+    where given) is taken. Returns the torques [N·m] (NaN where none is found) and their status:
+    0, ROOT_UNRESOLVED where the refinement stalled, or -1 where the scan met no sign change of Q̄
+    between gaits (the caller names that: the failure of the gait it started from).
+    """
+    from rimless._binding import _STATUS_NAMES
+    from rimless.hybrid._fixed_point import _gait_batch
+    codes_by_name = {name: code for code, name in _STATUS_NAMES.items()}
+    t = np.asarray(t_set, dtype=float).ravel()
+    n = t.size
+    unit = params.M * params.g * params.l
+    grid = np.linspace(-DEADBEAT_SCAN_SPAN, DEADBEAT_SCAN_SPAN, DEADBEAT_SCAN_POINTS) * unit
+
+    def evaluate(u: np.ndarray, tt: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        if not u.size:
+            return np.empty(0), np.empty(0, dtype=int)
+        fields, codes = _gait_batch(u, tt, params, model)
+        return np.asarray(fields["multiplier"], dtype=float), np.asarray(codes, dtype=int)
+
+    uu = np.broadcast_to(grid, (n, grid.size))
+    q, codes = evaluate(uu.ravel(), np.repeat(t, grid.size))
+    q, ok = q.reshape(n, grid.size), (codes == 0).reshape(n, grid.size)
+    # Candidate brackets (row, u_lo, q_lo, u_hi, q_hi): between neighbouring gaits, and between a
+    # gait and the edge of its valid interval that the next grid point lies beyond.
+    rows, lo, qlo, hi, qhi = [], [], [], [], []
+    r, k = np.nonzero(ok[:, :-1] & ok[:, 1:] & (np.sign(q[:, :-1]) != np.sign(q[:, 1:])))
+    rows += list(r); lo += list(grid[k]); qlo += list(q[r, k]); hi += list(grid[k + 1]); qhi += list(q[r, k + 1])
+    for inside, outside in ((ok[:, :-1] & ~ok[:, 1:], 0), (~ok[:, :-1] & ok[:, 1:], 1)):
+        r, k = np.nonzero(inside)
+        good, bad = (grid[k], grid[k + 1]) if outside == 0 else (grid[k + 1], grid[k])
+        q_good = q[r, k] if outside == 0 else q[r, k + 1]
+        edge_u, edge_q = good.copy(), q_good.copy()
+        for _ in range(DEADBEAT_EDGE_BISECTIONS):
+            mid = (good + bad) / 2
+            q_mid, c_mid = evaluate(mid, t[r])
+            inside_mid = c_mid == 0
+            good = np.where(inside_mid, mid, good)
+            bad = np.where(inside_mid, bad, mid)
+            edge_u, edge_q = np.where(inside_mid, mid, edge_u), np.where(inside_mid, q_mid, edge_q)
+        change = np.sign(edge_q) != np.sign(q_good)
+        a, qa = (grid[k], q_good) if outside == 0 else (edge_u, edge_q)
+        b, qb = (edge_u, edge_q) if outside == 0 else (grid[k + 1], q_good)
+        rows += list(r[change]); lo += list(a[change]); qlo += list(qa[change])
+        hi += list(b[change]); qhi += list(qb[change])
+    u_out = np.full(n, math.nan)
+    status = np.full(n, -1)
+    if not rows:
+        return u_out, status
+    rows_a, lo_a, qlo_a, hi_a, qhi_a = (np.asarray(v) for v in (rows, lo, qlo, hi, qhi))
+    target = np.zeros(n) if start is None else np.where(np.isfinite(start), start, 0.0)
+    distance = np.abs((lo_a + hi_a) / 2 - target[rows_a])
+    chosen = {}
+    for j in np.argsort(distance, kind="stable"):
+        chosen.setdefault(int(rows_a[j]), int(j))
+    pick = np.array(list(chosen.values()))
+    idx = rows_a[pick]
+    a, qa, b, qb = lo_a[pick], qlo_a[pick], hi_a[pick], qhi_a[pick]
+    done = np.abs(qa) <= tol
+    u_best = np.where(done, a, np.where(np.abs(qb) <= tol, b, math.nan))
+    done |= np.abs(qb) <= tol
+    side = np.zeros(idx.size)          # Illinois: which end was kept last (+1 b, -1 a)
+    for _ in range(DEADBEAT_REFINE_STEPS):
+        live = np.flatnonzero(~done)
+        if not live.size:
+            break
+        x = (a[live] * qb[live] - b[live] * qa[live]) / (qb[live] - qa[live])
+        x = np.where(np.isfinite(x) & (x > np.minimum(a[live], b[live])) & (x < np.maximum(a[live], b[live])),
+                     x, (a[live] + b[live]) / 2)
+        qx, cx = evaluate(x, t[idx[live]])
+        bad = cx != 0
+        if bad.any():   # a hole in the gaits inside the bracket: bisect instead
+            x[bad] = (a[live[bad]] + b[live[bad]]) / 2
+            qx[bad], cx[bad] = evaluate(x[bad], t[idx[live[bad]]])
+        hole = cx != 0
+        done[live[hole]] = True
+        hit = ~hole & (np.abs(qx) <= tol)
+        u_best[live[hit]] = x[hit]
+        done[live[hit]] = True
+        go = ~hole & ~hit
+        same_a = go & (np.sign(qx) == np.sign(qa[live]))
+        for mask, keep in ((same_a, 1.0), (go & ~same_a, -1.0)):
+            j = live[mask]
+            if keep > 0:   # x replaces a; b kept
+                a[j], qa[j] = x[mask], qx[mask]
+                qb[j] = np.where(side[j] > 0, qb[j] / 2, qb[j])
+            else:
+                b[j], qb[j] = x[mask], qx[mask]
+                qa[j] = np.where(side[j] < 0, qa[j] / 2, qa[j])
+            side[j] = keep
+        stalled = go & (np.abs(b[live] - a[live]) <= 4 * np.finfo(float).eps * np.abs(x))
+        done[live[stalled]] = True
+    found = np.isfinite(u_best)
+    u_out[idx[found]] = u_best[found]
+    status[idx] = np.where(found, 0, codes_by_name["ROOT_UNRESOLVED"])
+    return u_out, status
