@@ -233,13 +233,56 @@ def long_torque_phases(exe: Path, p: rimless.Params) -> list[dict]:
     return out
 
 
+ATLAS_REPEATS = 3
+
+
+def atlas_vs_paper_point() -> dict:
+    """The report's 400 × 400 nonlinear atlas (report/atlas_data.py's grid, rimless.atlas.multiplier_map)
+    beside as many gaits at the paper's point in one array call, alternated run by run (medians),
+    and the atlas's time by status (one batch call of the generated route per status class)."""
+    from report.atlas_data import TARGET_POINTS, axes, dimensionless
+    from rimless import atlas
+    from rimless.hybrid._fixed_point import _gait_batch
+    p = rimless.Params()
+    grid = dimensionless(axes(p), p)
+    x, y = grid["u0"], grid["t_set"]
+    n = x.size * y.size
+    experiment = rimless.load_experiment()
+    u_paper, t_paper = np.full(n, experiment.u0), np.full(n, experiment.t_set)
+    maps = {}
+    names = {"atlas": f"atlas.multiplier_map, {x.size} x {y.size} (nonlinear)",
+             "paper": f"hybrid.qbar, {n:,} gaits at the paper's point"}
+    medians = interleaved({
+        names["atlas"]: lambda: maps.__setitem__("a", atlas.multiplier_map(x, y, p, dimensionless=True)),
+        names["paper"]: lambda: hybrid.qbar(u_paper, t_paper),
+    }, repeats=ATLAS_REPEATS)
+    a = maps["a"]
+    reasons = {0: "OK", **a.reasons()}
+    u_grid, t_grid = np.meshgrid(x * atlas.torque_unit(p), y / p.omega, indexing="ij")
+    by_status = {}
+    for code in np.unique(a.status):
+        mask = a.status == code
+        t0 = time.perf_counter()
+        _gait_batch(u_grid[mask], t_grid[mask], p, "nonlinear")
+        seconds = time.perf_counter() - t0
+        by_status[reasons[int(code)]] = {"points": int(mask.sum()), "seconds": seconds,
+                                         "microseconds_per_point": 1e6 * seconds / mask.sum()}
+    per_point = medians[names["atlas"]] / n
+    return {"points": n, "median_seconds": medians, "runs": ATLAS_REPEATS,
+            "ratio_to_paper_point": medians[names["atlas"]] / medians[names["paper"]],
+            "microseconds_per_point": 1e6 * per_point, "threads": analytic.num_threads(),
+            "target_points": TARGET_POINTS, "target_hours": TARGET_POINTS * per_point / 3600,
+            "by_status": by_status, "targets": {"ratio_to_paper_point": "<= 3"}}
+
+
 def main(argv=None) -> int:
     out = Path((argv or sys.argv[1:] or ["report/build"])[0])
     out.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory() as scratch:
         results = {"qbar_million_points": qbar_million(Path(scratch)),
                    "scalar_calls": scalar_calls(Path(scratch)),
-                   "floquet_nonlinear": floquet_vs_scipy(Path(scratch))}
+                   "floquet_nonlinear": floquet_vs_scipy(Path(scratch)),
+                   "atlas": atlas_vs_paper_point()}
     import platform
     results["machine"] = {"python": platform.python_version(), "processor": platform.processor() or platform.machine(),
                           "cores": __import__("os").cpu_count()}
@@ -271,6 +314,14 @@ def main(argv=None) -> int:
         print(f"  omega T_set = {r['torque_angle']:g} (u0 = {r['u0']:g}, {r['model']}): C call {r['c_call_us']:.1f} us, "
               f"Python {m[f['reference']] * 1e6:.1f} us, CVODES route {m[CVODES_ROUTE] * 1e3:.1f} ms "
               f"({r['speedup_vs_cvodes_route']:.0f}x); difference {r['abs_difference_vs_cvodes_route']:.1e}")
+    a = results["atlas"]
+    print(f"the stability atlas, {a['points']:,} points (median s of {a['runs']} runs):")
+    for k, v in a["median_seconds"].items():
+        print(f"  {k:<52} {v:8.2f}")
+    print(f"  ratio {a['ratio_to_paper_point']:.2f} (target <= 3); {a['microseconds_per_point']:.1f} us a point on "
+          f"{a['threads']} threads: {a['target_points']:.0e} points in {a['target_hours']:.2f} h")
+    for k, v in a["by_status"].items():
+        print(f"  {k:<28} {v['points']:7d} points {v['seconds']:7.2f} s {v['microseconds_per_point']:8.1f} us/point")
     print(f"wrote {out / 'bench.json'}")
     return 0
 

@@ -6,7 +6,7 @@
   * both computed on the dimensionless axes u0/(M g l) and ω T_set, so that the grids serve
     every M, l and g: the SI axes of the experiment's walker are stored beside them, and the
     invariance is checked by recomputing a coarse atlas for a rescaled walker;
-  * the sweeps' speed in points per second (median of runs) and what 10⁸ points would take.
+  * the sweeps' speed in points per second, timed on the full grid, and what 10⁸ points would take.
 
 Grid sizes: ATLAS_POINTS (default 400, per axis of the multiplier maps) and ATLAS_DEADBEAT_POINTS
 (default 200) in the environment, for a quicker draft (`make report ATLAS_POINTS=60`).
@@ -17,15 +17,14 @@ import dataclasses
 import json
 import math
 import os
-import statistics
 import time
 from pathlib import Path
 
 import numpy as np
 
 import rimless
-from rimless import analytic, atlas
 from report.cli import run
+from rimless import analytic, atlas
 
 MULTIPLIER_POINTS = int(os.environ.get("ATLAS_POINTS") or 400)
 DEADBEAT_POINTS = int(os.environ.get("ATLAS_DEADBEAT_POINTS") or 200)
@@ -35,10 +34,7 @@ DEADBEAT_T_SET_SPAN = 2.0  # and for the deadbeat maps, as the earlier 10 × 14 
 # A walker of other units for the invariance check: M, l and g multiplied by these.
 RESCALED = (1e-2, 1e3, 1e-2)
 RESCALE_POINTS = 12      # per axis of the check's coarse grids
-TIMING_POINTS = 12       # per axis of the sub-grid each sweep is timed on
-TIMING_RUNS = 3
-TARGET_POINTS = 1e8      # the issue's question: 10⁸ points ...
-CORES = 2                # ... on a machine of two cores
+TARGET_POINTS = 1e8      # the issue's question: 10⁸ points
 
 
 def axes(p: rimless.Params) -> dict[str, np.ndarray]:
@@ -58,15 +54,23 @@ def dimensionless(grid: dict[str, np.ndarray], p: rimless.Params) -> dict[str, n
             "deadbeat_t_set": grid["deadbeat_t_set"] * p.omega}
 
 
-def _maps(p: rimless.Params, grid: dict[str, np.ndarray], progress: bool) -> dict[str, atlas.Atlas]:
-    """Every map of the atlas of walker p over a dimensionless grid."""
+def _maps(p: rimless.Params, grid: dict[str, np.ndarray], progress: bool,
+          seconds: dict[str, float] | None = None) -> dict[str, atlas.Atlas]:
+    """Every map of the atlas of walker p over a dimensionless grid (each map's wall time into
+    `seconds`, where given)."""
     out = {}
     for model in atlas.MODELS:
+        start = time.perf_counter()
         out[f"multiplier_{model}"] = atlas.multiplier_map(grid["u0"], grid["t_set"], p, model, dimensionless=True,
                                                           progress=progress)
+        if seconds is not None:
+            seconds[f"multiplier_{model}"] = time.perf_counter() - start
     for model in atlas.MODELS:
+        start = time.perf_counter()
         out[f"deadbeat_{model}"] = atlas.deadbeat_map(grid["phi"], grid["deadbeat_t_set"], p, model,
                                                       dimensionless=True, progress=progress)
+        if seconds is not None:
+            seconds[f"deadbeat_{model}"] = time.perf_counter() - start
     return out
 
 
@@ -127,25 +131,18 @@ def rescaling_check(p: rimless.Params, grid: dict[str, np.ndarray]) -> dict:
     return out
 
 
-def timings(p: rimless.Params, grid: dict[str, np.ndarray]) -> dict:
-    """Points per second of each sweep on a strided sub-grid, the median of TIMING_RUNS runs, and
-    the hours TARGET_POINTS would take at that rate on CORES cores."""
-    sub = {k: v[np.linspace(0, v.size - 1, TIMING_POINTS).round().astype(int)] for k, v in grid.items()}
-    out: dict = {"runs": TIMING_RUNS, "points_per_axis": TIMING_POINTS, "target_points": TARGET_POINTS,
-                 "target_exponent": round(math.log10(TARGET_POINTS)), "cores": CORES}
+def timings(maps: dict[str, atlas.Atlas], seconds: dict[str, float]) -> dict:
+    """Points per second of each sweep, measured on the full grid of the report's atlas (one run:
+    the maps above, with their whole mix of statuses), and the hours TARGET_POINTS would take at
+    that rate on this machine. `make bench` measures the same nonlinear map beside the paper's
+    point; the README quotes that measurement."""
+    out: dict = {"target_points": TARGET_POINTS, "target_exponent": round(math.log10(TARGET_POINTS)),
+                 "threads": rimless.analytic.num_threads()}
     for key in ("multiplier_nonlinear", "multiplier_linear", "deadbeat_nonlinear", "deadbeat_linear"):
-        kind, model = key.split("_")
-        rates = []
-        for _ in range(TIMING_RUNS):
-            start = time.perf_counter()
-            if kind == "multiplier":
-                atlas.multiplier_map(sub["u0"], sub["t_set"], p, model)
-            else:
-                atlas.deadbeat_map(sub["phi"], sub["deadbeat_t_set"], p, model)
-            rates.append(TIMING_POINTS ** 2 / (time.perf_counter() - start))
-        rate = statistics.median(rates)
-        out[key] = {"points_per_second": rate, "microseconds_per_point": 1e6 / rate,
-                    "target_hours": TARGET_POINTS / (rate * CORES) / 3600}
+        points = maps[key].value.size
+        rate = points / seconds[key]
+        out[key] = {"points": points, "seconds": seconds[key], "points_per_second": rate,
+                    "microseconds_per_point": 1e6 / rate, "target_hours": TARGET_POINTS / rate / 3600}
     return out
 
 
@@ -153,7 +150,8 @@ def main(out: Path, experiment: rimless.Experiment) -> None:
     p = experiment.params
     grid = axes(p)
     start = time.perf_counter()
-    maps = _maps(p, dimensionless(grid, p), progress=True)
+    seconds: dict[str, float] = {}
+    maps = _maps(p, dimensionless(grid, p), progress=True, seconds=seconds)
     wall = time.perf_counter() - start
     arrays: dict[str, np.ndarray] = {f"axis_{k}": v for k, v in grid.items()}
     for key, a in maps.items():
@@ -172,7 +170,7 @@ def main(out: Path, experiment: rimless.Experiment) -> None:
             "reasons": {str(c): reasons[c] for c in sorted(reasons)},
             "maps": {k: {"quantity": a.quantity, "model": a.model, "x_name": a.x_name, "y_name": a.y_name}
                      for k, a in maps.items()},
-            "summary": summary(maps, p), "rescaling": rescaling_check(p, grid), "timing": timings(p, grid)}
+            "summary": summary(maps, p), "rescaling": rescaling_check(p, grid), "timing": timings(maps, seconds)}
     out.write_text(json.dumps(data, indent=1) + "\n")
 
 

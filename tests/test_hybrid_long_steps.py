@@ -246,3 +246,26 @@ def test_gait_region_edges_match_the_reference(case):
             if ref.gait(outer, angle) is None:
                 with pytest.raises(GaitError):
                     hybrid.fixed_point(outer * unit, t_set, p, model)
+
+
+# ---- the nonlinear deadbeat torque, bracketed over the valid u0 interval ---------------------------
+
+def test_deadbeat_found_where_the_closed_form_torque_has_no_gait():
+    """φ = 0.2811…: the secant from the closed form's torque raised NO_REVERSAL_TORQUE_PHASE on main."""
+    p = rimless.Params(phi=0.2811085354366)
+    t_set = 0.17767483392556335
+    u = hybrid.deadbeat_u0(t_set, p)
+    ref = Walker(p, "nonlinear")
+    found = ref.gait(u / (p.M * p.g * p.l), t_set * p.omega)
+    assert found is not None and abs(found[1]) < 1e-9
+    assert abs(u - -7.828770500740537) < 1e-8
+
+
+def test_deadbeat_at_081_is_quiet(capfd):
+    """hybrid.deadbeat_u0(0.81) raised INTEGRATOR_FAILED with CasADi's lines on stderr on main."""
+    p = rimless.Params()
+    u = hybrid.deadbeat_u0(0.81)
+    ref = Walker(p, "nonlinear")
+    found = ref.gait(u / (p.M * p.g * p.l), 0.81 * p.omega)
+    assert found is not None and abs(found[1]) < 1e-9
+    assert capfd.readouterr().err == ""

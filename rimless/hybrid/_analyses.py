@@ -373,7 +373,7 @@ def deadbeat_bracketed(t_set: np.ndarray, params: Params, model: str, tol: float
     rows_a, lo_a, qlo_a, hi_a, qhi_a = (np.asarray(v) for v in (rows, lo, qlo, hi, qhi))
     target = np.zeros(n) if start is None else np.where(np.isfinite(start), start, 0.0)
     distance = np.abs((lo_a + hi_a) / 2 - target[rows_a])
-    chosen = {}
+    chosen: dict[int, int] = {}
     for j in np.argsort(distance, kind="stable"):
         chosen.setdefault(int(rows_a[j]), int(j))
     pick = np.array(list(chosen.values()))
