@@ -346,9 +346,10 @@ def multiplier_map(u0: Any, t_set: Any, params: Params | None = None, model: str
     x, y = _axis("u0", u0), _axis("t_set", t_set)
     torque, time = _units(params, dimensionless)
     executor = _executor(executor)
-    # Column by column (one settling time each), so that the bar advances as the work does; over an
-    # executor, chunks of whole columns.
-    width = 1 if executor is None else max(1, CHUNK_POINTS // x.size)
+    # In chunks of whole columns (about CHUNK_POINTS points), here or over an executor: a column of
+    # a few hundred points is below the batch's threading threshold, so column by column ran on one
+    # thread (measured: 31 s for the report's 400 x 400 map, where its batch calls take 21 s).
+    width = max(1, CHUNK_POINTS // x.size)
     tasks = [(x * torque, y[j:j + width] * time, params, model) for j in range(0, y.size, width)]
     chunks = _run(executor, _multiplier_columns, tasks, f"multiplier map ({model})", progress)
     value = np.concatenate([v for v, _ in chunks], axis=1)
