@@ -28,7 +28,6 @@ from codegen.hybrid import (
     FALLBACK_STARTS,
     GAIT_FIELDS,
     MAX_PIECE_ANGLE,
-    MAX_STEP_ANGLE,
     MAX_TORQUE_ANGLE,
     PIECE_COUNTS,
     RESIDUAL_TOLERANCE,
@@ -54,7 +53,7 @@ WRAPPER_STATUSES = (
     ("NULL_POINTER", "a pointer argument is NULL"),
     ("OVERLAPPING_BUFFERS", "an output buffer of a batch call overlaps an input or the other output"),
     # The hybrid walker's generated route (rimless_hybrid.h) also reports NO_FIXED_POINT and
-    # FLIGHT, conditions the derivation names (derivations/nonlinear.py); and this one of its own:
+    # FLIGHT, conditions the derivation names (walkers/rimless_wheel/derivation/nonlinear.py); and this one of its own:
     ("STEP_TOO_LONG", "the step is longer than the generated route resolves (omega T above its bound)"),
     ("UNKNOWN_MODEL", "model is not one of rimless_model"),
     # Failures only rimless.hybrid (Python, CVODES) meets; listed here so that one vocabulary,
@@ -504,7 +503,7 @@ def _write(output_dir: Path, data: dict, inputs: dict[str, str], walker: dict, w
               "omega_function": omega_c.name(), "post_impact_function": post_impact_c.name(),
               "gait_fields": [name for name, _, _ in GAIT_FIELDS],
               "gait_field_units": [unit for _, unit, _ in GAIT_FIELDS],
-              "residual_tolerance": RESIDUAL_TOLERANCE, "max_step_angle": MAX_STEP_ANGLE,
+              "residual_tolerance": RESIDUAL_TOLERANCE,
               "max_torque_angle": MAX_TORQUE_ANGLE, "taylor_order": TAYLOR_ORDER,
               "fallback_starts": list(FALLBACK_STARTS),
               "exported": {f.name(): {"inputs": f.name_in(), "outputs": f.name_out()} for f in exported_routes},

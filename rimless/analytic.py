@@ -350,7 +350,7 @@ def qbar(u0: ArrayLike, t_set: ArrayLike, params: Params | None = None) -> Value
 @_typing.points
 @_doc("λ = R̄ Q̄, the return map's multiplier dθ̇⁺_{i+1}/dθ̇⁺_i at the gait, R̄ = cos α the impact's ratio. "
       "It, not Q̄, is the eigenvalue that decides stability: ``|λ| < 1`` is a stable gait (the passive wheel "
-      "has Q̄ = cos α and λ = cos²α). Derived and proved from the step map (derivations/step_map.py).",
+      "has Q̄ = cos α and λ = cos²α). Derived and proved from the step map (walkers/rimless_wheel/derivation/step_map.py).",
       "multiplier : float or ndarray\n    λ [1] (dimensionless).")
 def multiplier(u0: ArrayLike, t_set: ArrayLike, params: Params | None = None) -> Value:
     """
@@ -639,7 +639,7 @@ def set_num_threads(n: int | None) -> int:
     return _threads_api().rimless_set_num_threads(count_)
 
 
-# ---- The nonlinear walker's closed-form step map (derivations/nonlinear.py) --------------------
+# ---- The nonlinear walker's closed-form step map (walkers/rimless_wheel/derivation/nonlinear.py) --------------------
 # The torque phase of (13) as a perturbation series about the linear solution (35), to order
 # ε² in sin θ = θ - θ³/3! + θ⁵/5! - …; the passive phase exact by its energy integral; the steady
 # velocity by Newton in the generated code from (41). Its own validity conditions set the status.
@@ -804,7 +804,7 @@ def check_nonlinear(u0: ArrayLike, t_set: ArrayLike, params: Params | None = Non
 
 
 
-# ---- The whole step map of the linearised walker (derivations/step_map.py) ----------------------
+# ---- The whole step map of the linearised walker (walkers/rimless_wheel/derivation/step_map.py) ----------------------
 # Once the torque ends the stance is conservative (θ̇² - ω²θ² is constant), so a step from any
 # post-impact velocity θ̇⁺ is a closed form of the state at T_set: no passive-phase integration
 # and no impact time. The functions below broadcast over thd_plus, u0 and t_set like the others.
@@ -878,7 +878,7 @@ def pre_impact_velocity(thd_plus: ArrayLike, u0: ArrayLike, t_set: ArrayLike, pa
 
 
 @_typing.steps
-@_doc('dθ̇⁻_{i+1}/dθ̇⁺_i of the step from θ̇⁺: (θ̇⁺ + η2)/θ̇⁻_{i+1}.\n\nAt the fixed point it is Q̄ of (47) (proved in derivations/step_map.py).',
+@_doc('dθ̇⁻_{i+1}/dθ̇⁺_i of the step from θ̇⁺: (θ̇⁺ + η2)/θ̇⁻_{i+1}.\n\nAt the fixed point it is Q̄ of (47) (proved in walkers/rimless_wheel/derivation/step_map.py).',
       'multiplier : float or ndarray\n    Dimensionless [1].',
       inputs=('thd_plus', 'u0', 't_set'))
 def step_multiplier(thd_plus: ArrayLike, u0: ArrayLike, t_set: ArrayLike, params: Params | None = None) -> Value:

@@ -219,9 +219,12 @@ def multiplier_and_status(u0: np.ndarray, t_set: np.ndarray, params: Params, mod
     # (hybrid.UNDECIDED: no gait from its starts, or a step beyond its resolution) the scalar call
     # decides, as it would for a user asking about that point (CVODES), so that the atlas gives
     # every point the verdict a scalar call gives.
+    # Q̄ and the status from the same batch call (hybrid.qbar and hybrid.status would each run it).
     from rimless import hybrid
-    q = np.array(hybrid.qbar(u0, t_set, params, model), dtype=float).reshape(u0.shape)
-    status = np.array(hybrid.status(u0, t_set, params, model), dtype=int).reshape(u0.shape)
+    from rimless.hybrid._fixed_point import _gait_batch
+    fields, codes = _gait_batch(u0, t_set, params, model)
+    q = np.array(fields["multiplier"], dtype=float).reshape(u0.shape)
+    status = np.array(codes, dtype=int).reshape(u0.shape)
     undecided = np.isin(status, [_CODES[name] for name in hybrid.UNDECIDED])
     for k in zip(*np.nonzero(undecided)):
         try:
@@ -343,9 +346,10 @@ def multiplier_map(u0: Any, t_set: Any, params: Params | None = None, model: str
     x, y = _axis("u0", u0), _axis("t_set", t_set)
     torque, time = _units(params, dimensionless)
     executor = _executor(executor)
-    # Column by column (one settling time each), so that the bar advances as the work does; over an
-    # executor, chunks of whole columns.
-    width = 1 if executor is None else max(1, CHUNK_POINTS // x.size)
+    # In chunks of whole columns (about CHUNK_POINTS points), here or over an executor: a column of
+    # a few hundred points is below the batch's threading threshold, so column by column ran on one
+    # thread (measured: 31 s for the report's 400 x 400 map, where its batch calls take 21 s).
+    width = max(1, CHUNK_POINTS // x.size)
     tasks = [(x * torque, y[j:j + width] * time, params, model) for j in range(0, y.size, width)]
     chunks = _run(executor, _multiplier_columns, tasks, f"multiplier map ({model})", progress)
     value = np.concatenate([v for v, _ in chunks], axis=1)

@@ -65,7 +65,7 @@ GRAPHS = {
     # simulator's period finishes it (see _polish).
     "nonlinear": _Graphs("rimless_cg_qbar_nonlinear", "rimless_cg_linear_period", "rimless_cg_margins_nonlinear", True),
 }
-STEP_LENGTH_GRAPH = "step_length"   # distance along the slope per step [m] (derivations/model.py)
+STEP_LENGTH_GRAPH = "step_length"   # distance along the slope per step [m] (walkers/rimless_wheel/derivation/model.py)
 
 # Margins that are a convergence test of the closed form (its Newton residual), not a distance
 # from the edge of the gaits: checked at every design, but not an optimiser constraint (their

@@ -1,4 +1,4 @@
-"""The nonlinear walker's closed-form step map (derivations/nonlinear.py, analytic.qbar_nonlinear).
+"""The nonlinear walker's closed-form step map (walkers/rimless_wheel/derivation/nonlinear.py, analytic.qbar_nonlinear).
 
 Its accuracy is asserted against the CVODES route of the hybrid simulator (an independent
 integration of (13) with the impact), and its perturbation series against direct numerical

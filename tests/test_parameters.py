@@ -1,4 +1,4 @@
-"""The parameters, defined once (derivations/symbols.py PARAMETER_TABLE), and the combined wheel's
+"""The parameters, defined once (walkers/rimless_wheel/derivation/symbols.py PARAMETER_TABLE), and the combined wheel's
 optional contact spacing d with its per-contact flight check."""
 from __future__ import annotations
 

@@ -3,7 +3,7 @@
 Scalar, array and C calls read one status, decided once in the generated C (a scalar C call is the
 batch's pre + pt on one point), and a gait is reported only where the closed forms resolve it:
 ε κ ≤ RESOLUTION_TOLERANCE, κ the condition number of the hyperbolic coordinate's cancellation
-(derivations/beyond.py). "Resolved" is checked against the exact expressions at 120 digits
+(walkers/rimless_wheel/derivation/beyond.py). "Resolved" is checked against the exact expressions at 120 digits
 (verify.accuracy's independent mpmath route), not against the C's own output.
 """
 from __future__ import annotations
@@ -34,7 +34,7 @@ HIDDEN_POINT = (-5.777906926989775, 1.286316484828264)
 LINEAR = ("qbar", "multiplier", "steady_velocity", "theta_star_tset", "linear_period",
           "steady_post_impact_velocity", "qbar_second_order")
 NONLINEAR = ("qbar_nonlinear", "steady_velocity_nonlinear")
-# From derivations/beyond.py: reported only where eps * kappa <= 1e-8.
+# From walkers/rimless_wheel/derivation/beyond.py: reported only where eps * kappa <= 1e-8.
 RESOLUTION_TOLERANCE = 1e-8
 
 

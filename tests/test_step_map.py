@@ -176,7 +176,7 @@ def test_totter_mode_basin_pulls_back_an_end():
 
 
 def test_return_map_multiplier_is_the_step_maps_slope_not_qbar():
-    """λ = R̄ Q̄ (proved in derivations/step_map.py): the central difference of the closed-form step
+    """λ = R̄ Q̄ (proved in walkers/rimless_wheel/derivation/step_map.py): the central difference of the closed-form step
     map at its fixed point is analytic.multiplier (0.5379392294 at the paper's point), not
     analytic.qbar (0.7607609540); the passive wheel's is cos²α (0.5 for 4 legs); and the simulated
     walker's hybrid.multiplier is the central difference of its own step map."""

@@ -1,4 +1,4 @@
-"""The closed-form step map of the linearised walker (derivations/step_map.py) against the hybrid
+"""The closed-form step map of the linearised walker (walkers/rimless_wheel/derivation/step_map.py) against the hybrid
 simulator, step by step; R against a finite difference of the simulated map; the basin ends
 against simulation, for both models.
 

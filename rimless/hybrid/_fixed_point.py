@@ -578,7 +578,7 @@ def multiplier(u0: ArrayLike, t_set: ArrayLike, params: Params | None = None, mo
     decides stability (``|λ| < 1``: an error of the post-impact velocity shrinks by ``|λ|`` a step).
 
     R̄ = cos α is the impact's ratio dθ̇⁺/dθ̇⁻ (the derivation's ``impact_velocity_ratio``), and
-    `derivations/step_map.py` proves λ = R̄ Q̄ from the step map; the passive wheel has λ = cos²α.
+    `walkers/rimless_wheel/derivation/step_map.py` proves λ = R̄ Q̄ from the step map; the passive wheel has λ = cos²α.
 
     Parameters
     ----------

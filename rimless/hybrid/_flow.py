@@ -272,5 +272,5 @@ def impact(params: Params) -> tuple[float, float, float]:
 
 def return_map_multiplier(qbar: Any, params: Params) -> Any:
     """λ = R̄ Q̄: the return map's multiplier from Q̄ (a float or an array), R̄ the derived impact
-    ratio. The one place rimless forms it; `derivations/step_map.py` proves the identity."""
+    ratio. The one place rimless forms it; `walkers/rimless_wheel/derivation/step_map.py` proves the identity."""
     return impact(params)[2] * qbar

@@ -44,7 +44,7 @@ ANALYTIC = (
     FunctionSpec("deadbeat_u0", ("deadbeat_u0",), ("t_set",), "gait",
                  "torque u0* with Qbar(u0*, T_set) = 0 (deadbeat gait) [N m]",
                  bind=(("u0", "deadbeat_u0"),), root_of="qbar_eta_form"),
-    # The whole step map of the linearised walker (derivations/step_map.py): a step from any
+    # The whole step map of the linearised walker (walkers/rimless_wheel/derivation/step_map.py): a step from any
     # post-impact velocity thd_plus, checked by the per-step conditions (scope "step").
     FunctionSpec("steady_post_impact_velocity", ("steady_post_impact_velocity",), ("u0", "t_set"), "gait",
                  "steady post-impact velocity cos(alpha) thd_minus_eq, the step map's fixed point [rad/s]"),
@@ -65,7 +65,7 @@ ANALYTIC = (
                  "conditions that bound it", value_names=("low", "high", "low_condition", "high_condition")),
     FunctionSpec("deadbeat_u0_candidate", ("deadbeat_u0",), ("t_set",), "parameters",
                  "the root u0* of the deadbeat quadratic, its gait not checked [N m]"),
-    # The nonlinear walker's closed-form step map (derivations/nonlinear.py). Each one carries the
+    # The nonlinear walker's closed-form step map (walkers/rimless_wheel/derivation/nonlinear.py). Each one carries the
     # whole perturbation series and Newton iteration, so the status of the nonlinear conditions
     # comes with qbar_nonlinear's batch call rather than with a separate validity function.
     FunctionSpec("steady_velocity_nonlinear", ("steady_velocity_nonlinear",), ("u0", "t_set"), "nonlinear_gait",

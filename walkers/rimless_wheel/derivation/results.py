@@ -171,7 +171,7 @@ def results() -> tuple[Result, ...]:
 
 @functools.cache
 def nonlinear_results() -> tuple[Result, ...]:
-    """The closed-form step map of the nonlinear walker (derivations/nonlinear.py)."""
+    """The closed-form step map of the nonlinear walker (walkers/rimless_wheel/derivation/nonlinear.py)."""
     even, offset, _ = nonlinear.linear_amplitude_results()
     angle, velocity = nonlinear.torque_phase_end_series()
     amplitudes = nonlinear.AMPLITUDE_BINDINGS

@@ -32,7 +32,7 @@ t_set = sp.Symbol("t_set", nonnegative=True)  # settling time [s]
 thd_minus = sp.Symbol("thd_minus", positive=True)  # steady pre-impact velocity  θ̇⁻_eq
 T_star = sp.Symbol("T_star", positive=True)        # steady step period T*
 w_torque_end = sp.Symbol("w_torque_end", real=True)  # hyperbolic coordinate w x*(T_set)
-# The nonlinear closed form (derivations/nonlinear.py): the linear torque-phase solution
+# The nonlinear closed form (walkers/rimless_wheel/derivation/nonlinear.py): the linear torque-phase solution
 # θ₀(t) = lin_offset + lin_cosh cosh(ωt) + (θ̇⁺/ω) sinh(ωt), and the perturbed state at T_set.
 lin_cosh = sp.Symbol("lin_cosh", real=True)
 lin_offset = sp.Symbol("lin_offset", real=True)
