@@ -152,9 +152,10 @@ def test_repaired_wheel_installs_into_a_fresh_venv_and_runs_the_readme_from_else
     wheel = wheels[0]
     wheel = next(dist.glob("rimless-*.whl"))
     names = set(zipfile.ZipFile(wheel).namelist())
-    for member in ("rimless/_data/librimless.so", "rimless/_data/manifest.json", "rimless/_data/paper.toml",
+    for member in ("rimless/_data/librimless.so", "rimless/_data/rimless_wheel/manifest.json", "rimless/_data/paper.toml",
                    "rimless/_data/include/rimless.h", "rimless/_data/include/rimless_hybrid.h",
-                   "rimless/_data/casadi/stance_acceleration_nonlinear.casadi", "rimless/_data/casadi/MANIFEST.json",
+                   "rimless/_data/rimless_wheel/casadi/stance_acceleration_nonlinear.casadi",
+                   "rimless/_data/rimless_wheel/casadi/MANIFEST.json",
                    "rimless/py.typed", "rimless/cli.py"):
         assert member in names, member
     assert any(n.endswith(".dist-info/licenses/LICENSE") for n in names)

@@ -16,7 +16,7 @@ import rimless
 import rimless.params
 from rimless import _library, analytic
 
-folder = _library.casadi_dir()                     # rimless/_data/casadi in the installed package
+folder = _library.casadi_dir()                     # rimless/_data/rimless_wheel/casadi in the installed package
 manifest = json.loads((folder / "MANIFEST.json").read_text())
 qbar = ca.Function.load(str(folder / "rimless_cg_qbar.casadi"))
 margins = ca.Function.load(str(folder / "rimless_cg_margins_linear.casadi"))
