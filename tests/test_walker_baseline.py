@@ -1,7 +1,13 @@
 """Issue #18: the rimless wheel gives the same bits after its move into walkers/rimless_wheel/.
 
-The reference was recorded at commit 1f17640, before the move (tests/walker_baseline.py says how);
-every float is compared exactly, through its hex spelling.
+tests/data/rimless_wheel_baseline.json was recorded at commit 1f17640, before the move
+(tests/walker_baseline.py says how); every float is compared exactly, through its hex spelling. The
+move itself reproduced all of it (commit 5691f38). Two later changes moved bits on purpose:
+- issue #24 made a scalar C call a batch of one point, so every scalar analytic value is now the
+  array value recorded before the move (the arrays themselves did not change);
+- issue #22's fast route integrates long passive phases on a new quadrature, so the hybrid gaits
+  and the atlas moved by rounding (at most 6.9e-11 relative, no reason changed). They are held to
+  tests/data/rimless_wheel_baseline_fast_route.json, recorded after that change.
 """
 from __future__ import annotations
 
@@ -10,7 +16,9 @@ from pathlib import Path
 
 import walker_baseline
 
-BASELINE = Path(__file__).parent / "data" / "rimless_wheel_baseline.json"
+DATA = Path(__file__).parent / "data"
+BEFORE_THE_MOVE = DATA / "rimless_wheel_baseline.json"
+AFTER_THE_FAST_ROUTE = DATA / "rimless_wheel_baseline_fast_route.json"
 
 
 def _diff(a, b, path="") -> list[str]:
@@ -22,11 +30,52 @@ def _diff(a, b, path="") -> list[str]:
     return [] if a == b else [f"{path}: recorded {a!r}, now {b!r}"]
 
 
-def test_rimless_wheel_reproduces_the_recorded_bits():
-    recorded = json.loads(BASELINE.read_text())
-    now = json.loads(json.dumps(walker_baseline.record(), sort_keys=True))
-    differences = _diff(recorded, now)
+def _now() -> dict:
+    return json.loads(json.dumps(walker_baseline.record(), sort_keys=True))
+
+
+def _array_element(array, i):
+    """Element i of a recorded array value: one float, or one per output of a tuple."""
+    return [component[i] for component in array] if isinstance(array[0], list) else array[i]
+
+
+def test_analytic_values_are_the_bits_recorded_before_the_move():
+    before, now = json.loads(BEFORE_THE_MOVE.read_text())["analytic"], _now()["analytic"]
+    arrays = {(w, k) for w in before for k in before[w] if k.endswith("[array]")}
+    differences = [d for w, k in sorted(arrays) for d in _diff(before[w][k], now[w][k], f"{w}/{k}")]
+    assert not differences, f"{len(differences)} array values changed, first: {differences[:5]}"
+    compared = 0
+    for w in before:
+        for k, values in now[w].items():
+            if k.endswith("[array]") or f"{k}[array]" not in before[w]:
+                continue
+            for i, value in enumerate(values):
+                recorded = before[w][k][i]
+                if isinstance(value, str) and value.startswith("GaitError"):
+                    assert value == recorded, (w, k, i)       # the same reason as before the move
+                    continue
+                assert value == _array_element(before[w][f"{k}[array]"], i), (w, k, i, value)
+                compared += 1
+    assert compared >= 300
+    # The other analytic values (basin, paper_qbar, step functions, barrier bounds) are scalar
+    # routes: each is held to the recording after the scalar change.
+    after = json.loads(AFTER_THE_FAST_ROUTE.read_text())["analytic"]
+    assert not _diff(after, now)
+
+
+def test_hybrid_and_atlas_are_the_bits_recorded_after_the_fast_route():
+    after, now = json.loads(AFTER_THE_FAST_ROUTE.read_text()), _now()
+    differences = _diff({k: after[k] for k in ("hybrid", "atlas")}, {k: now[k] for k in ("hybrid", "atlas")})
     assert not differences, f"{len(differences)} values changed, first: {differences[:5]}"
     # The recording is not empty: every section holds values of all three walkers.
-    assert len(recorded["analytic"]) == 3 and len(recorded["hybrid"]) == 3
-    assert sum(len(v) for v in recorded["analytic"]["paper"].values()) > 100
+    assert len(after["analytic"]) == 3 and len(after["hybrid"]) == 3
+    assert sum(len(v) for v in after["hybrid"]["paper"].values()) >= 2
+
+
+def test_the_fast_route_moved_the_gaits_by_rounding_only():
+    """What the second recording replaced: the same reasons everywhere, and floats within 1e-10."""
+    before, after = json.loads(BEFORE_THE_MOVE.read_text()), json.loads(AFTER_THE_FAST_ROUTE.read_text())
+    for d in _diff({k: before[k] for k in ("hybrid", "atlas")}, {k: after[k] for k in ("hybrid", "atlas")}):
+        recorded, now = (eval(part) for part in d.split(": recorded ")[1].split(", now "))   # noqa: S307 - our own reprs
+        a, b = float.fromhex(recorded), float.fromhex(now)
+        assert abs(a - b) <= 1e-10 * abs(a), d
