@@ -40,9 +40,10 @@ class Walker:
         return math.cos(x) if self.model == "nonlinear" else 1 - x * x / 2
 
     def normal(self, x, y, ubar):
-        """Slope-normal contact reaction over M g: Newton on the mass point l(sin θ, cos θ)."""
-        acc = self.force(x) + ubar
-        ax, ay = math.cos(x) * acc - math.sin(x) * y * y, -math.sin(x) * acc - math.cos(x) * y * y
+        """Slope-normal contact reaction over M g: Newton on the mass point l(sin θ, cos θ)
+        (x and y may be arrays)."""
+        acc = (np.sin(x) if self.model == "nonlinear" else x) + ubar
+        ax, ay = np.cos(x) * acc - np.sin(x) * y * y, -np.sin(x) * acc - np.cos(x) * y * y
         return math.sin(self.p.phi) * ax + math.cos(self.p.phi) * (ay + 1)
 
     def torque_phase(self, y0, ubar, s_set):
@@ -67,9 +68,9 @@ class Walker:
         if e - self.potential(max(x, 0.0)) <= 0:
             return None, None, "BARRIER_AFTER_TORQUE"
         if self.model == "nonlinear":
-            torque_min = min(self.normal(a, b, ubar) for a, b in zip(samples[0], samples[1]))
+            torque_min = float(np.min(self.normal(samples[0], samples[1], ubar)))
             thetas = np.linspace(x, self.th_minus, 401)
-            passive_min = min(self.normal(t, math.sqrt(max(2 * (e - self.potential(t)), 0.0)), 0.0) for t in thetas)
+            passive_min = float(np.min(self.normal(thetas, np.sqrt(np.maximum(2 * (e - np.cos(thetas)), 0.0)), 0.0)))
             if min(torque_min, passive_min) < 0:
                 return None, None, "FLIGHT"
         y_minus = math.sqrt(2 * (e - self.potential(self.th_minus)))
@@ -135,11 +136,11 @@ def _tau_from(walker: Walker, x: float, y: float) -> float:
     return walker.tau_from(x, y)
 
 
-def _edge(walker: Walker, s_set: float, inside: float, outside: float) -> float:
-    """The torque ū of the gait region's edge between `inside` (a gait) and `outside` (none), by
-    bisection with Newton continued from the last gait."""
-    y = walker.gait(inside, s_set)[0]
-    for _ in range(60):
+def _edge(walker: Walker, s_set: float, inside: float, outside: float, y: float | None = None) -> float:
+    """The torque ū of the gait region's edge between `inside` (a gait, of post-impact velocity y
+    if given) and `outside` (none), by bisection with Newton continued from the last gait."""
+    y = walker.gait(inside, s_set)[0] if y is None else y
+    for _ in range(48):          # to 2^-48 of the bracket: below the 1e-7 steps taken from the edge
         mid = (inside + outside) / 2
         found = walker.gait(mid, s_set, start=y)
         if found is not None:
@@ -224,16 +225,22 @@ def test_gait_region_edges_match_the_reference(case):
     ref = Walker(p, model)
     assume(ref.gait(0.0, angle) is not None)        # the passive gait, from which both edges are walked
     unit, t_set = p.M * p.g * p.l, angle / p.omega
+    passive = ref.gait(0.0, angle)
     for direction in (-1.0, 1.0):
-        outside = None
+        # Walk out from the passive gait by Newton continuation; where it stops, the full scan decides.
+        inside, y, outside = 0.0, passive[0], None
         for k in range(1, 9):
             u = direction * 0.05 * 2 ** k / 2
-            if ref.gait(u, angle) is None:
+            found = ref.gait(u, angle, start=y)
+            if found is None:
+                found = ref.gait(u, angle)
+            if found is None:
                 outside = u
                 break
+            inside, y = u, found[0]
         if outside is None:
             continue
-        edge = _edge(ref, angle, outside / 2 if abs(outside) > 0.05 else 0.0, outside)
+        edge = _edge(ref, angle, inside, outside, y)
         for delta in (1e-4, 1e-7):
             inner = edge - direction * delta * abs(edge)
             found = ref.gait(inner, angle)
