@@ -1,0 +1,23 @@
+"""Which CasADi Functions codegen builds for the simplest walker from generated/simplest_walker/derived.json: wiring only,
+no formulas. The walker has no closed forms, so no analytic Function and no margin: its hybrid
+model (flow, guard, heelstrike condition, reset, energy) goes to the generic n-state simulator.
+"""
+from __future__ import annotations
+
+# The state, in walker.toml's order: every dynamics Function takes (parameters, state).
+STATE = ("theta", "thd", "phi", "phid")
+
+ANALYTIC = ()
+MARGINS = ()
+
+# Dynamics handed to the hybrid simulator as serialised CasADi Functions of the state.
+DYNAMICS = (
+    ("flow", STATE),
+    ("guard", STATE),
+    ("heelstrike_condition", STATE),
+    ("reset", STATE),
+    ("energy", STATE),
+)
+
+INPUT_UNITS: dict[str, str] = {}
+VALUE_UNITS: dict[str, tuple[str, ...]] = {}
