@@ -71,7 +71,25 @@ def test_energy_is_conserved_by_the_flow(walker):
     x = sp.Matrix(state_symbols(walker))
     energy, flow = result(walker, "energy"), result(walker, "flow")
     rate = (sp.Matrix([energy]).jacobian(x) * flow)[0]
-    assert sp.simplify(sp.trigsimp(sp.cancel(sp.expand_trig(rate)))) == 0
+    assert vanishes(rate)
+
+
+def vanishes(expr: sp.Expr) -> bool:
+    """expr == 0 identically: its numerator, with every sine and cosine expanded down to those of
+    single symbols, reduces to 0 modulo sin^2 + cos^2 = 1 (a proof, and seconds where simplify
+    takes minutes on the compass gait's rate)."""
+    numerator = sp.expand(sp.expand_trig(sp.numer(sp.together(expr))))
+    angles = sorted({f.args[0] for f in numerator.atoms(sp.sin, sp.cos)}, key=str)
+    assert all(isinstance(angle, sp.Symbol) for angle in angles), angles
+    sines = sp.symbols(f"s0:{len(angles)}")
+    cosines = sp.symbols(f"c0:{len(angles)}")
+    polynomial = numerator.subs({f(angle): v for angle, si, ci in zip(angles, sines, cosines)
+                                 for f, v in ((sp.sin, si), (sp.cos, ci))})
+    if not angles:
+        return sp.expand(polynomial) == 0
+    identities = [si**2 + ci**2 - 1 for si, ci in zip(sines, cosines)]
+    _, remainder = sp.reduced(polynomial, identities, *sines, *cosines)
+    return remainder == 0
 
 
 @pytest.mark.parametrize("walker", WALKERS)

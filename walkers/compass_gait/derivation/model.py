@@ -12,7 +12,7 @@ import functools
 
 import sympy as sp
 
-from walkers.compass_gait.derivation.symbols import a, b, g, l, m, m_h, phi, theta_st, theta_sw, thd_st, thd_sw
+from walkers.compass_gait.derivation.symbols import a, b, g, l, m, m_h, phi, thd_st, thd_sw, theta_st, theta_sw
 
 # The generalised coordinates and velocities, as state symbols.
 Q = (theta_st, theta_sw)

@@ -13,7 +13,7 @@ import functools
 
 import sympy as sp
 
-from walkers.simplest_walker.derivation.symbols import beta, gamma, phi, phid, theta, thd
+from walkers.simplest_walker.derivation.symbols import beta, gamma, phi, phid, thd, theta
 
 Q = (theta, phi)
 QD = (thd, phid)

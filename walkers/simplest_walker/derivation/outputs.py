@@ -18,8 +18,16 @@ from derivations import comparison
 from derivations.comparison import DIGITS
 from derivations.registry import Result, flatten
 from walkers.simplest_walker.derivation import model, paper
-from walkers.simplest_walker.derivation.symbols import (INPUT_ORDER, PARAMETER_TABLE, gamma, ordered_inputs, phi,
-                                                        phid, theta, thd)
+from walkers.simplest_walker.derivation.symbols import (
+    INPUT_ORDER,
+    PARAMETER_TABLE,
+    gamma,
+    ordered_inputs,
+    phi,
+    phid,
+    thd,
+    theta,
+)
 
 __all__ = ["INPUT_ORDER", "PARAMETER_TABLE", "comparisons", "condition_bindings", "condition_numeric", "conditions",
            "eliminate", "errata", "ordered_inputs", "results"]

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import sympy as sp
 
-from walkers.simplest_walker.derivation.symbols import gamma, phi, phid, theta, thd
+from walkers.simplest_walker.derivation.symbols import gamma, phi, phid, thd, theta
 
 # The equations of motion in the limit: theta'' = sin(theta - gamma),
 # phi'' = sin(theta - gamma) + (theta'^2 - cos(theta - gamma)) sin(phi), as the first-order flow.
