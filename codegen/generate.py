@@ -448,6 +448,12 @@ def _write(output_dir: Path, data: dict, inputs: dict[str, str], walker: dict, w
     c_dir, casadi_dir = output_dir / "c", output_dir / "casadi"
     for d in (c_dir, casadi_dir):
         d.mkdir(parents=True)
+    if not walker["capabilities"].get("fast_route"):
+        # No closed forms and no generated one-degree-of-freedom route (the two-legged walkers):
+        # the walker's dynamics as serialised Functions for rimless's n-state simulator, and the
+        # manifest that names them. No C: the C templates are the one-DOF walker's.
+        _write_dynamics_only(c_dir, casadi_dir, derived, walker, wiring, header, inputs)
+        return
 
     functions = [(spec, build_function(derived, spec)) for spec in wiring.ANALYTIC]
     batch_pairs = {spec.name: build_batch_pair(derived, spec) for spec in wiring.ANALYTIC if spec.inputs}
@@ -523,11 +529,8 @@ def _write(output_dir: Path, data: dict, inputs: dict[str, str], walker: dict, w
                           ("rimless_hybrid.h.j2", "rimless_hybrid.h"), ("rimless_hybrid.c.j2", "rimless_hybrid.c")):
         (c_dir / out).write_text(env.get_template(template).render(**context))
     # rimless reads the parameters (rimless.Params, the file check, the CLI) from this table.
-    # The walker's table as rimless reads it: what it is, its models and capabilities, and the
-    # other names its parameters may be given by.
-    about = {key: walker[key] for key in ("name", "title", "source", "c_prefix", "variants", "state", "capabilities")}
-    about["aliases"] = walker.get("aliases", [])
-    manifest = {"header": header, freshness.KEY: inputs, "walker": about, "parameters": list(parameter_names),
+    manifest = {"header": header, freshness.KEY: inputs, "walker": _walker_record(walker),
+                "parameters": list(parameter_names),
                 "parameter_table": list(derived.parameter_table),
                 "functions": manifest_functions, "statuses": statuses, "hybrid": hybrid}
     (c_dir / "manifest.json").write_text(json.dumps(manifest, indent=1) + "\n")
@@ -545,6 +548,34 @@ def _write(output_dir: Path, data: dict, inputs: dict[str, str], walker: dict, w
         # the exponents of M, l, g it was divided by.
         "margins": {f.name(): {**_layout(f), "scope": spec.scope, "doc": spec.doc, "conditions": records}
                     for spec, f, records in margins},
+    }, indent=1) + "\n")
+
+
+def _walker_record(walker: dict) -> dict:
+    """The walker's table as rimless reads it from its manifest: what it is, its models and
+    capabilities, and the other names its parameters may be given by."""
+    about = {key: walker[key] for key in ("name", "title", "source", "c_prefix", "variants", "state", "capabilities")}
+    about["aliases"] = walker.get("aliases", [])
+    if "search_horizon" in walker:    # the n-state simulator's heelstrike search [the walker's time unit]
+        about["search_horizon"] = walker["search_horizon"]
+    return about
+
+
+def _write_dynamics_only(c_dir: Path, casadi_dir: Path, derived: Derived, walker: dict, wiring: ModuleType,
+                         header: str, inputs: dict[str, str]) -> None:
+    """A walker without generated C: its DYNAMICS as .casadi files, their MANIFEST.json, and
+    c/manifest.json (the walker's table, its parameters and its conditions' statuses)."""
+    dynamics = [build_dynamics(derived, name, tuple(state)) for name, state in wiring.DYNAMICS]
+    for f in dynamics:
+        f.save(str(casadi_dir / f"{f.name()}.casadi"))
+    statuses = [{"name": c["name"].upper(), "code": c["code"], "message": c["message"]} for c in derived.conditions]
+    manifest = {"header": header, freshness.KEY: inputs, "walker": _walker_record(walker),
+                "parameters": list(derived.parameter_names), "parameter_table": list(derived.parameter_table),
+                "functions": [], "statuses": statuses, "hybrid": {}}
+    (c_dir / "manifest.json").write_text(json.dumps(manifest, indent=1) + "\n")
+    (casadi_dir / "MANIFEST.json").write_text(json.dumps({
+        "header": header, "parameter_order": list(derived.parameter_names),
+        "analytic": {}, "dynamics": {f.name(): _layout(f) for f in dynamics}, "hybrid": {}, "margins": {},
     }, indent=1) + "\n")
 
 

@@ -124,7 +124,9 @@ def generate(output_dir: Path, walker_name: str) -> list[Path]:
         freshness.KEY: inputs,
         "input_order": [str(s) for s in walker.INPUT_ORDER],
         # The one definition of the walker's parameters (walkers/<name>/walker.toml), for every later stage.
-        "parameters": [{"name": str(symbol), "unit": unit, "meaning": meaning, "default": default}
+        # Each parameter's sign is its symbol's assumption, the domain its Params class checks.
+        "parameters": [{"name": str(symbol), "unit": unit, "meaning": meaning, "default": default,
+                        "sign": "positive" if symbol.is_positive else "nonnegative" if symbol.is_nonnegative else "real"}
                        for symbol, unit, meaning, default in walker.PARAMETER_TABLE],
         "results": records,
         "conditions": condition_records(walker),

@@ -54,14 +54,15 @@ def stages(walker: str, root: Path = ROOT) -> dict[str, Stage]:
     import tomllib  # Python 3.11+, as the Makefile requires
 
     table = tomllib.loads((root / "walkers" / walker / "walker.toml").read_text(encoding="utf-8"))
-    point = table["paper_point"]
+    # A walker from a paper names the parameter file of its nominal point; one without, none.
+    point = (table["paper_point"],) if "paper_point" in table else ()
     out = f"generated/{walker}"
     return {
         "derive": Stage(f"derive {walker}", ("derivations/*.py", f"walkers/{walker}/walker.toml",
-                                             f"walkers/{walker}/derivation/*.py", point, LICENSE),
+                                             f"walkers/{walker}/derivation/*.py", *point, LICENSE),
                         f"{out}/derived.json", f"make derive WALKER={walker}"),
         "codegen": Stage(f"codegen {walker}", (f"{out}/derived.json", "codegen/*.py", "codegen/templates/*",
-                                               f"walkers/{walker}/walker.toml", f"walkers/{walker}/spec.py", point,
+                                               f"walkers/{walker}/walker.toml", f"walkers/{walker}/spec.py", *point,
                                                "rimless/_version.py", LICENSE),
                          f"{out}/c/manifest.json", f"make codegen WALKER={walker}"),
     }

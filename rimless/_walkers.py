@@ -14,7 +14,8 @@ import dataclasses
 import functools
 import importlib
 import inspect
-from collections.abc import Callable, Mapping
+import math
+from collections.abc import Callable, Mapping, Sequence
 from types import MappingProxyType, ModuleType
 from typing import Any
 
@@ -45,7 +46,7 @@ def walkers() -> tuple[str, ...]:
     --------
     >>> import rimless
     >>> rimless.walkers()
-    ('rimless_wheel',)
+    ('compass_gait', 'rimless_wheel', 'simplest_walker')
     """
     return _library.walkers()
 
@@ -89,6 +90,7 @@ class Walker:
     aliases: tuple[dict, ...]
     Params: type
     functions: Mapping[str, Callable[..., Any]]
+    _hybrid: Any = dataclasses.field(default=None, repr=False, compare=False)
 
     def analysis(self, kind: str) -> ModuleType:
         """The module of one of its analyses: "analytic", "hybrid", "atlas" or "design".
@@ -107,8 +109,11 @@ class Walker:
         return self.analysis("analytic")
 
     @property
-    def hybrid(self) -> ModuleType:
-        """Its hybrid simulator (rimless.hybrid for the rimless wheel)."""
+    def hybrid(self) -> Any:
+        """Its hybrid simulator: rimless.hybrid for the rimless wheel; for a walker of n stance
+        coordinates (capability ``hybrid_n``) its `rimless._nstate.NStateHybrid`."""
+        if self._hybrid is not None:
+            return self._hybrid
         return self.analysis("hybrid")
 
     @property
@@ -187,14 +192,58 @@ def _walker(name: str) -> Walker:
     """The Walker of a name `walker` checked, built once."""
     manifest = _library.manifest(name)
     about = manifest["walker"]
-    if name != DEFAULT_WALKER:   # only the rimless wheel is generated so far: no second binding to build
-        raise ValueError(f"the walker {name!r} has no Python binding in this version of rimless")
-    from rimless import analytic
-    from rimless.params import Params
-
-    functions = {spec["name"]: _bound_function(spec, analytic._call) for spec in manifest["functions"]}
+    capabilities = MappingProxyType(dict(about["capabilities"]))
+    hybrid = None
+    params_class: type
+    if name == DEFAULT_WALKER:
+        from rimless import analytic
+        from rimless.params import Params
+        params_class = Params
+        functions = {spec["name"]: _bound_function(spec, analytic._call) for spec in manifest["functions"]}
+    else:
+        # A walker without generated C (the two-legged walkers): no analytic functions, and the
+        # n-state simulator over its serialised dynamics.
+        if manifest["functions"]:
+            raise ValueError(f"the walker {name!r} has generated C functions, which this rimless cannot bind")
+        params_class = params_class_of(name, manifest["parameter_table"])
+        functions = {}
+        if capabilities.get("hybrid_n"):
+            from rimless._nstate import NStateHybrid
+            hybrid = NStateHybrid(name, about["state"], manifest["parameters"], params_class,
+                                  float(about.get("search_horizon", 10.0)))
     return Walker(name=about["name"], title=about["title"], source=about["source"], c_prefix=about["c_prefix"],
-                  variants=tuple(about["variants"]), state=tuple(about["state"]),
-                  capabilities=MappingProxyType(dict(about["capabilities"])),
+                  variants=tuple(about["variants"]), state=tuple(about["state"]), capabilities=capabilities,
                   parameters=tuple(manifest["parameter_table"]), aliases=tuple(about["aliases"]),
-                  Params=Params, functions=MappingProxyType(functions))
+                  Params=params_class, functions=MappingProxyType(functions), _hybrid=hybrid)
+
+
+_SIGNS = {"positive": (lambda v: v > 0, "positive"), "nonnegative": (lambda v: v >= 0, "non-negative"),
+          "real": (lambda v: True, "real")}
+
+
+def params_class_of(walker_name: str, table: Sequence[dict]) -> type:
+    """A frozen dataclass of the walker's parameters, made from its table: each field with its
+    default (required where the table has none), checked on construction (finite, and the sign
+    the table gives) with GaitError naming the violated condition."""
+    from rimless._inputs import real
+    from rimless.errors import GaitError
+
+    def post_init(self: Any) -> None:
+        for row in table:
+            value = real(f"{cls.__name__}.{row['name']}", getattr(self, row["name"]))
+            if not math.isfinite(value):
+                raise GaitError("NONFINITE_INPUT", f"{row['name']} must be finite, got {value}")
+            holds, words = _SIGNS[row.get("sign", "real")]
+            if not holds(value):
+                raise GaitError("PARAMETER_SIGN", f"{row['meaning']} {row['name']} must be {words}, got {value}")
+            object.__setattr__(self, row["name"], value)
+
+    fields = [(row["name"], float) if row["default"] is None else
+              (row["name"], float, dataclasses.field(default=float(row["default"]))) for row in table]
+    name = "".join(part.title() for part in walker_name.split("_")) + "Params"
+    cls = dataclasses.make_dataclass(name, fields, frozen=True, namespace={
+        "__post_init__": post_init,
+        "__doc__": f"The parameters of the walker {walker_name!r}: " + ", ".join(
+            f"{row['name']} [{row['unit']}] ({row['meaning']})" for row in table) + "."})
+    cls.__module__ = __name__
+    return cls

@@ -11,7 +11,7 @@ from pipeline import freshness
 
 
 def test_every_walker_is_generated():
-    assert freshness.walkers() == ["rimless_wheel"]
+    assert freshness.walkers() == ["compass_gait", "rimless_wheel", "simplest_walker"]
 
 
 @pytest.mark.parametrize("walker", freshness.walkers())

@@ -77,6 +77,7 @@ def main(argv=None) -> int:
                       hc.check_long_torque_phases, hc.check_three_routes):
             checks += check()
         checks += hc.check_hand_typed_model(experiment.params)
+        checks += hc.check_two_legged_walkers()
         bar.update(2)
         fig5, fig6 = fig_sweeps(experiment)
         checks += hc.check_paper_claims(fig5, fig6)

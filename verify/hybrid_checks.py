@@ -523,3 +523,31 @@ def check_hand_typed_model(params: rimless.Params | None = None) -> list[dict]:
         points += 1
     return [record("hybrid gait vs the hand-typed SciPy model (no derivation read): max relative difference",
                    worst, 1e-9, f"{points} gaits of the paper's walker, generated and CVODES routes")]
+
+
+def check_two_legged_walkers() -> list[dict]:
+    """The two-legged walkers of the library (rimless.walker(name).hybrid, CVODES over their
+    derived dynamics) against verify/two_legged_scipy.py: the simplest walker's gaits against
+    Bhounsule et al.'s published table (the fewest significant digits that agree, over the state
+    and the eigenvalues), and the compass gait against the hand-typed SciPy model."""
+    from verify import two_legged_scipy as ref
+
+    simplest = rimless.walker("simplest_walker").hybrid
+    digits = []
+    for state, eigs in ((ref.BHOUNSULE_STABLE_STATE, ref.BHOUNSULE_STABLE_EIGS),
+                        (ref.BHOUNSULE_UNSTABLE_STATE, ref.BHOUNSULE_UNSTABLE_EIGS)):
+        found = simplest.fixed_point(state)
+        for published, value in zip(state, found.state):
+            digits.append(-math.log10(abs(value - published) / abs(published)))
+        for published in eigs:
+            value = min(found.eigenvalues, key=lambda e: abs(e - published))
+            digits.append(-math.log10(abs(value - published) / abs(published)))
+    compass = rimless.walker("compass_gait").hybrid.fixed_point(ref.COMPASS_DEFAULT_GUESS)
+    reference = ref.compass_fixed_point()
+    difference = max(float(np.max(np.abs(np.array(compass.state) - reference.state))),
+                     max(abs(min(compass.eigenvalues, key=lambda e: abs(e - r)) - r) for r in reference.eigenvalues[:3]))
+    return [record("simplest walker vs Bhounsule et al.'s table: fewest significant digits that agree", min(digits),
+                   10.0, "the stable and the unstable gait at gamma = 0.009: state and eigenvalues",
+                   higher_is_better=True),
+            record("compass gait vs the hand-typed SciPy model: max difference in state and eigenvalues", difference,
+                   1e-10, "Goswami's walker at its defaults (m = 5, m_h = 10, a = b = 0.5, phi = 3 deg)")]
