@@ -556,8 +556,9 @@ def _walker_record(walker: dict) -> dict:
     capabilities, and the other names its parameters may be given by."""
     about = {key: walker[key] for key in ("name", "title", "source", "c_prefix", "variants", "state", "capabilities")}
     about["aliases"] = walker.get("aliases", [])
-    if "search_horizon" in walker:    # the n-state simulator's heelstrike search [the walker's time unit]
-        about["search_horizon"] = walker["search_horizon"]
+    for key in ("search_horizon", "slope_parameter"):   # the n-state simulator's search [time unit], its slope
+        if key in walker:
+            about[key] = walker[key]
     return about
 
 

@@ -59,8 +59,9 @@ class NStateHybrid:
     ``hybrid_n``): `step_map`, `simulate` and `fixed_point` over its state and parameters."""
 
     def __init__(self, walker: str, state: Sequence[str], parameters: Sequence[str], params_class: type,
-                 search_horizon: float):
+                 search_horizon: float, slope_parameter: str | None = None):
         self.walker = walker
+        self.slope_parameter = slope_parameter
         self.state_names = tuple(state)
         self.parameter_names = tuple(parameters)
         self.params_class = params_class
@@ -199,3 +200,67 @@ class NStateHybrid:
         jac = np.asarray(fns["jacobian"](x, T, p))
         eig = sorted(np.linalg.eigvals(jac), key=lambda e: -abs(e))
         return NStateGait(tuple(x), T, tuple(complex(e) for e in eig))
+
+    # ---- over the slope --------------------------------------------------------------------------
+    def _with_slope(self, params: Any, slope: float) -> Any:
+        if self.slope_parameter is None:
+            raise ValueError(f"the walker {self.walker!r} names no slope parameter")
+        base = self.params_class() if params is None else params
+        if not isinstance(base, self.params_class):
+            raise TypeError(f"params must be a {self.params_class.__name__} or None, got {type(base).__name__}")
+        return dataclasses.replace(base, **{self.slope_parameter: real(self.slope_parameter, slope)})
+
+    def fixed_points_over_slope(self, slopes: Sequence[float], guess: Sequence[float],
+                                params: Any = None) -> list[NStateGait]:
+        """The gait at each slope of `slopes` (in order), each Newton started from the one before
+        (from `guess` at the first): a branch followed by continuation."""
+        gaits, start = [], guess
+        for slope in slopes:
+            gait = self.fixed_point(start, self._with_slope(params, slope))
+            gaits.append(gait)
+            start = gait.state
+        return gaits
+
+    def period_doubling_slope(self, bracket: tuple[float, float], guess: Sequence[float], params: Any = None,
+                              xtol: float = 1e-11) -> float:
+        """The slope in `bracket` where an eigenvalue of the gait's return map crosses -1 (a
+        period-doubling bifurcation): the root of det(I + dP/dx) over the slope, by bisection
+        refined by the secant (Brent's method written out here on the continued branch; the gait
+        at bracket[0] is found from `guess`). Accurate to `xtol` in the slope.
+
+        Raises GaitError NO_FIXED_POINT where the branch is lost, and ValueError where det(I + J)
+        does not change sign over the bracket."""
+        low, high = (real("bracket", b) for b in bracket)
+        if not low < high:
+            raise ValueError(f"bracket must be (low, high) with low < high, got {bracket}")
+        state = {"x": tuple(guess)}
+
+        def crossing(slope: float) -> float:
+            gait = self.fixed_point(state["x"], self._with_slope(params, slope))
+            state["x"] = gait.state
+            return float(np.prod([1 + e for e in gait.eigenvalues]).real)
+
+        f_low, f_high = crossing(low), crossing(high)
+        if np.sign(f_low) == np.sign(f_high):
+            raise ValueError(f"no eigenvalue crosses -1 over the slopes {bracket}: det(I + J) is "
+                             f"{f_low:.3g} and {f_high:.3g} at its ends")
+        # Illinois regula falsi: superlinear, every iterate inside the bracket (SciPy's brentq would do,
+        # but SciPy is no run-time dependency of rimless).
+        side = 0
+        for _ in range(200):
+            mid = (low * f_high - high * f_low) / (f_high - f_low)
+            f_mid = crossing(mid)
+            if np.sign(f_mid) == np.sign(f_low):
+                low, f_low = mid, f_mid
+                if side == -1:
+                    f_high /= 2
+                side = -1
+            else:
+                high, f_high = mid, f_mid
+                if side == 1:
+                    f_low /= 2
+                side = 1
+            if high - low <= xtol or f_mid == 0:
+                return mid
+        raise GaitError("NO_FIXED_POINT", f"{self.walker}: the period-doubling search did not converge")
+

@@ -210,7 +210,7 @@ def _walker(name: str) -> Walker:
         if capabilities.get("hybrid_n"):
             from rimless._nstate import NStateHybrid
             hybrid = NStateHybrid(name, about["state"], manifest["parameters"], params_class,
-                                  float(about.get("search_horizon", 10.0)))
+                                  float(about.get("search_horizon", 10.0)), about.get("slope_parameter"))
     return Walker(name=about["name"], title=about["title"], source=about["source"], c_prefix=about["c_prefix"],
                   variants=tuple(about["variants"]), state=tuple(about["state"]), capabilities=capabilities,
                   parameters=tuple(manifest["parameter_table"]), aliases=tuple(about["aliases"]),

@@ -102,3 +102,20 @@ def test_the_walkers_refuse_bad_input():
     assert err.value.reason in ("NO_HEELSTRIKE", "INTEGRATOR_FAILED")
     with pytest.raises(ValueError):
         w.hybrid.simulate(ref.COMPASS_DEFAULT_GUESS, 0)
+
+
+def test_compass_gait_period_doubling_slope():
+    """The slope where the compass gait's multiplier crosses -1: the library's search (continuation,
+    then Illinois on det(I + J)) against verify/'s (Brent on the hand-typed model's least real
+    eigenvalue): 0.0766356315756 rad, to 1e-9. Just below it the gait is stable, just above not."""
+    hybrid = rimless.walker("compass_gait").hybrid
+    branch = hybrid.fixed_points_over_slope(np.radians([3.0, 3.5, 4.0, 4.3]), ref.COMPASS_DEFAULT_GUESS)
+    assert all(g.stable for g in branch) and len(branch) == 4
+    slope = hybrid.period_doubling_slope((math.radians(4.3), math.radians(4.5)), branch[-1].state, xtol=1e-11)
+    assert abs(slope - 0.0766356315756) < 1e-9
+    P = rimless.walker("compass_gait").Params
+    below = hybrid.fixed_point(branch[-1].state, P(phi=slope - 1e-7))
+    above = hybrid.fixed_point(below.state, P(phi=slope + 1e-7))
+    assert min(e.real for e in below.eigenvalues) > -1 > min(e.real for e in above.eigenvalues)
+    with pytest.raises(ValueError, match="no eigenvalue crosses"):
+        hybrid.period_doubling_slope((math.radians(3.0), math.radians(3.5)), ref.COMPASS_DEFAULT_GUESS)
