@@ -6,10 +6,9 @@ from __future__ import annotations
 
 import ctypes
 import functools
-from typing import Any, cast
+from typing import Any, Literal, cast
 
 from rimless import _library
-from rimless._typing import Model
 from rimless.errors import GaitError
 
 _DOUBLE_P = ctypes.POINTER(ctypes.c_double)
@@ -25,6 +24,8 @@ _STATUS_MESSAGES = {0: "ok", **{s["code"]: s["message"] for s in _library.manife
 # The walker models, in the order of rimless_model in rimless_hybrid.h (codegen/spec.py
 # HYBRID_MODELS): the one list rimless.hybrid, .atlas, .design and the CLI accept.
 MODELS: tuple[str, ...] = tuple(_library.manifest()["hybrid"]["models"])
+#: The same models for a type checker (tests/test_types.py keeps the two equal).
+Model = Literal["linear", "nonlinear"]
 _SPECS = {f["name"]: f for f in _library.manifest()["functions"]}
 
 

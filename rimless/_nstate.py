@@ -17,7 +17,7 @@ from __future__ import annotations
 import dataclasses
 import threading
 from collections.abc import Sequence
-from typing import Any
+from typing import Any, cast
 
 import casadi as ca
 import numpy as np
@@ -205,10 +205,10 @@ class NStateHybrid:
     def _with_slope(self, params: Any, slope: float) -> Any:
         if self.slope_parameter is None:
             raise ValueError(f"the walker {self.walker!r} names no slope parameter")
-        base = self.params_class() if params is None else params
+        base: Any = self.params_class() if params is None else params
         if not isinstance(base, self.params_class):
             raise TypeError(f"params must be a {self.params_class.__name__} or None, got {type(base).__name__}")
-        return dataclasses.replace(base, **{self.slope_parameter: real(self.slope_parameter, slope)})
+        return dataclasses.replace(cast(Any, base), **{self.slope_parameter: real(self.slope_parameter, slope)})
 
     def fixed_points_over_slope(self, slopes: Sequence[float], guess: Sequence[float],
                                 params: Any = None) -> list[NStateGait]:

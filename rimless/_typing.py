@@ -14,12 +14,13 @@ from typing import TYPE_CHECKING, Any, Literal, Protocol, TypeVar, cast, overloa
 import numpy as np
 import numpy.typing as npt
 
+from rimless import _binding
+
 if TYPE_CHECKING:
     from rimless.params import Params
 
-#: The walker models of the simulator and the closed forms (rimless._binding.MODELS at run time,
-#: read from the manifest; a test keeps the two equal).
-Model = Literal["linear", "nonlinear"]
+#: The walker models (defined beside their run-time list, rimless._binding.MODELS).
+Model = _binding.Model
 #: A real array: an ndarray of floats or integers, or a (nested) sequence of floats.
 RealArray = npt.NDArray[np.floating[Any]] | npt.NDArray[np.integer[Any]] | Sequence[float] | Sequence[Sequence[float]]
 #: The array every array call returns.
