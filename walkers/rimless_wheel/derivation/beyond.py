@@ -9,7 +9,7 @@ import sympy as sp
 
 from walkers.rimless_wheel.derivation.algebra import collect_per_point, stable_form
 from walkers.rimless_wheel.derivation.analytic import F, F_coefficients, steady_velocity_printed_shape, torque_phase_state
-from walkers.rimless_wheel.derivation.model import linearised_state_space
+from walkers.rimless_wheel.derivation.model import impact_posture, linearised_state_space
 from walkers.rimless_wheel.derivation.passive import potential_linear, potential_nonlinear, slope_domain
 from walkers.rimless_wheel.derivation.stance import eta, state_transition, steady_post_impact_state, steady_pre_impact_state
 from walkers.rimless_wheel.derivation.symbols import M, alpha, d, g, l, omega, phi, t, t_set, theta, thd, thd_plus, u0, w_torque_end
@@ -190,10 +190,67 @@ def resolution_margin() -> sp.Expr:
     return RESOLUTION_TOLERANCE * impact_value - DOUBLE_EPSILON * sp.factor_terms(kappa * impact_value)
 
 
+@functools.cache
+def step_coordinate_terms() -> tuple[sp.Expr, ...]:
+    """The terms of ω θ(T_set) and θ̇(T_set) on the step from an arbitrary θ̇⁺, as the physical sum
+    x(T_set) = e^{A T_set} x⁺ + e^{A T_set} η: the free response to θ⁺ and to θ̇⁺ entry by entry, and
+    the torque's response (one term a row, u0 times a positive function of T_set), each row weighted
+    by w = (ω, 1). Their sum is the hyperbolic coordinate at T_set that the step conditions decide
+    (ωθ + θ̇ for the barrier, its rows for the reversal and settling conditions); proved equal to
+    `step_map.torque_end_state` here."""
+    from walkers.rimless_wheel.derivation import step_map
+    th_plus, _ = impact_posture()
+    transition = state_transition().subs(t, t_set)
+    response = (transition * eta()).applyfunc(stable_form)
+    w = hyperbolic_coordinate()
+    terms = tuple(sp.expand(w[k] * e) for k in range(2)
+                  for e in (transition[k, 0] * th_plus, transition[k, 1] * thd_plus, response[k]))
+    end = step_map.torque_end_state()
+    for k in range(2):
+        whole = sum(terms[3 * k:3 * k + 3], sp.Integer(0))
+        if sp.simplify(stable_form(whole) - stable_form(w[k] * end[k])) != 0:
+            raise RuntimeError("the step's coordinate terms do not add up to w x(T_set)")
+    return terms
+
+
+@functools.cache
+def step_condition_number() -> sp.Expr:
+    """κ of the step from θ̇⁺: the cancellations of the step closed forms (scope "step"), relative
+    to the range of what they decide.
+
+    The step conditions read ωθ(T_set) and θ̇(T_set), sums of terms of size up to e^{ωT_set}
+    (`step_coordinate_terms`) that cancel, on a step that completes, to a hyperbolic coordinate in
+    [0, ωθ⁻ + θ̇⁻_{i+1}] (positive after the barrier, below its impact value before the impact):
+    Σ|terms| / (ωθ⁻ + θ̇⁻) is that cancellation's condition number. The value, (θ̇⁻_{i+1})² of
+    `step_map.pre_impact_velocity_squared` in the form the generated code evaluates, is a second
+    sum whose terms grow like e^{ωT_set} (with u0) and cancel to (θ̇⁻)²; its Σ|terms| is taken
+    relative to the square of the same range. κ is the sum of the two. The range uses
+    √max((θ̇⁻)², 0), so κ is finite where the step fails a later condition and its velocity is not
+    real; it is ≥ ωθ⁻ > 0, so κ is computed without cancellation. At the steady gait this is not
+    `hyperbolic_condition_number`: that one counts the terms of w x'_eq before the factor e^{ωT_set}
+    (ωη1 and η2 each of size e^{ωT_set}), these the ones the step's generated code adds.
+    """
+    from walkers.rimless_wheel.derivation import step_map
+    _, th_minus = impact_posture()
+    square = stable_form(step_map.pre_impact_velocity_squared())
+    coordinate = sp.Add(*(sp.Abs(term) for term in step_coordinate_terms()))
+    energy = sp.Add(*(sp.Abs(term) for term in sp.Add.make_args(sp.expand(square))))
+    impact_range = omega * th_minus + sp.sqrt(sp.Max(square, 0))
+    return coordinate / impact_range + energy / impact_range**2
+
+
+@functools.cache
+def step_resolution_margin() -> sp.Expr:
+    """TOL - ε κ (`step_condition_number`): non-negative iff ε κ ≤ RESOLUTION_TOLERANCE."""
+    return RESOLUTION_TOLERANCE - DOUBLE_EPSILON * step_condition_number()
+
+
 def resolution_conditions() -> tuple[Condition, ...]:
     """CLOSED_FORM_UNRESOLVED: ε κ ≤ RESOLUTION_TOLERANCE (`hyperbolic_condition_number`), for the
     linear gait and for the nonlinear closed form (whose torque phase is the linear one corrected,
-    so its leading terms cancel alike; κ at its own θ̇⁻_eq).
+    so its leading terms cancel alike; κ at its own θ̇⁻_eq), and for a step from any θ̇⁺
+    (`step_condition_number`, checked after θ̇⁺ > 0 and before the conditions that read the state
+    at T_set).
 
     Checked after F ≥ 0 and θ̇⁻_eq > 0, which are computed without this cancellation (κ needs
     θ̇⁻_eq), and before the conditions that read the coordinate. Listed after every other
@@ -209,6 +266,9 @@ def resolution_conditions() -> tuple[Condition, ...]:
                   checked_before="no_reversal_torque_phase", margin=False),
         Condition("closed_form_unresolved", margin, ">=", "nonlinear_gait", message, "",
                   bindings=GAIT_BINDINGS[:1], checked_before="no_reversal_torque_phase", margin=False),
+        # A step from any θ̇⁺ (step_map, pre_impact_velocity, step_multiplier): κ of that step.
+        Condition("closed_form_unresolved", step_resolution_margin(), ">=", "step", message, "",
+                  checked_before="step_no_reversal_torque_phase", margin=False),
     )
 
 
