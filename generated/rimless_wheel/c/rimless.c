@@ -2107,7 +2107,7 @@ int rimless_steady_post_impact_velocity_batch(const rimless_params *p, const dou
 }
 
 
-/* Batch: the parameter-only part (pre, k[14]) once, then the per-point part (pt) over
+/* Batch: the parameter-only part (pre, k[34]) once, then the per-point part (pt) over
    chunks of points. */
 typedef struct {
   const casadi_real *k;
@@ -2177,7 +2177,7 @@ static void step_map_pre(const rimless_params *p, casadi_real *k) {
 /* A scalar call is a batch of one point: the same two steps (pre, then pt) in the same order, so
    that a scalar and a batch call give the same status and the same bits at every point. */
 int rimless_step_map(const rimless_params *p, double thd_plus, double u0, double t_set, double *out) {
-  casadi_real k[14 + 1];
+  casadi_real k[34 + 1];
   step_map_job job;
   if (p == NULL || out == NULL) return RIMLESS_ERR_NULL_POINTER;
   if (!params_finite(p)) {
@@ -2196,7 +2196,7 @@ int rimless_step_map(const rimless_params *p, double thd_plus, double u0, double
 
 int rimless_step_map_batch(const rimless_params *p, const double *thd_plus, const double *u0, const double *t_set, size_t n,
     double *out, int *status) {
-  casadi_real k[14 + 1];
+  casadi_real k[34 + 1];
   step_map_job job;
   size_t j;
   if (p == NULL || out == NULL || thd_plus == NULL || u0 == NULL || t_set == NULL) {
@@ -2236,7 +2236,7 @@ int rimless_step_map_batch(const rimless_params *p, const double *thd_plus, cons
 }
 
 
-/* Batch: the parameter-only part (pre, k[13]) once, then the per-point part (pt) over
+/* Batch: the parameter-only part (pre, k[33]) once, then the per-point part (pt) over
    chunks of points. */
 typedef struct {
   const casadi_real *k;
@@ -2306,7 +2306,7 @@ static void pre_impact_velocity_pre(const rimless_params *p, casadi_real *k) {
 /* A scalar call is a batch of one point: the same two steps (pre, then pt) in the same order, so
    that a scalar and a batch call give the same status and the same bits at every point. */
 int rimless_pre_impact_velocity(const rimless_params *p, double thd_plus, double u0, double t_set, double *out) {
-  casadi_real k[13 + 1];
+  casadi_real k[33 + 1];
   pre_impact_velocity_job job;
   if (p == NULL || out == NULL) return RIMLESS_ERR_NULL_POINTER;
   if (!params_finite(p)) {
@@ -2325,7 +2325,7 @@ int rimless_pre_impact_velocity(const rimless_params *p, double thd_plus, double
 
 int rimless_pre_impact_velocity_batch(const rimless_params *p, const double *thd_plus, const double *u0, const double *t_set, size_t n,
     double *out, int *status) {
-  casadi_real k[13 + 1];
+  casadi_real k[33 + 1];
   pre_impact_velocity_job job;
   size_t j;
   if (p == NULL || out == NULL || thd_plus == NULL || u0 == NULL || t_set == NULL) {
@@ -2365,7 +2365,7 @@ int rimless_pre_impact_velocity_batch(const rimless_params *p, const double *thd
 }
 
 
-/* Batch: the parameter-only part (pre, k[13]) once, then the per-point part (pt) over
+/* Batch: the parameter-only part (pre, k[33]) once, then the per-point part (pt) over
    chunks of points. */
 typedef struct {
   const casadi_real *k;
@@ -2435,7 +2435,7 @@ static void step_multiplier_pre(const rimless_params *p, casadi_real *k) {
 /* A scalar call is a batch of one point: the same two steps (pre, then pt) in the same order, so
    that a scalar and a batch call give the same status and the same bits at every point. */
 int rimless_step_multiplier(const rimless_params *p, double thd_plus, double u0, double t_set, double *out) {
-  casadi_real k[13 + 1];
+  casadi_real k[33 + 1];
   step_multiplier_job job;
   if (p == NULL || out == NULL) return RIMLESS_ERR_NULL_POINTER;
   if (!params_finite(p)) {
@@ -2454,7 +2454,7 @@ int rimless_step_multiplier(const rimless_params *p, double thd_plus, double u0,
 
 int rimless_step_multiplier_batch(const rimless_params *p, const double *thd_plus, const double *u0, const double *t_set, size_t n,
     double *out, int *status) {
-  casadi_real k[13 + 1];
+  casadi_real k[33 + 1];
   step_multiplier_job job;
   size_t j;
   if (p == NULL || out == NULL || thd_plus == NULL || u0 == NULL || t_set == NULL) {

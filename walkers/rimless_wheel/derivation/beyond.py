@@ -213,6 +213,14 @@ def step_coordinate_terms() -> tuple[sp.Expr, ...]:
     return terms
 
 
+def rounding_bound(terms: tuple[sp.Expr, ...]) -> sp.Expr:
+    """(m + n) Σ|terms|: the forward error bound, in units of ε, of a sum of m terms each evaluated
+    with at most n roundings (n: the most operations of one term, `sympy.count_ops`, functions
+    included), to first order in ε (Higham, Accuracy and Stability, §3.1 and §4.2)."""
+    roundings = len(terms) + max(sp.count_ops(term) for term in terms)
+    return roundings * sp.Add(*(sp.Abs(term) for term in terms))
+
+
 @functools.cache
 def step_condition_number() -> sp.Expr:
     """κ of the step from θ̇⁺: the cancellations of the step closed forms (scope "step"), relative
@@ -224,7 +232,9 @@ def step_condition_number() -> sp.Expr:
     Σ|terms| / (ωθ⁻ + θ̇⁻) is that cancellation's condition number. The value, (θ̇⁻_{i+1})² of
     `step_map.pre_impact_velocity_squared` in the form the generated code evaluates, is a second
     sum whose terms grow like e^{ωT_set} (with u0) and cancel to (θ̇⁻)²; its Σ|terms| is taken
-    relative to the square of the same range. κ is the sum of the two. The range uses
+    relative to the square of the same range. κ is the sum of the two, each Σ|terms| weighted by
+    the roundings its evaluation makes (`rounding_bound`): with Σ|terms| alone, steps at
+    ωT_set ≈ 16 were reported 1.35e-8 from their exact value. The range uses
     √max((θ̇⁻)², 0), so κ is finite where the step fails a later condition and its velocity is not
     real; it is ≥ ωθ⁻ > 0, so κ is computed without cancellation. At the steady gait this is not
     `hyperbolic_condition_number`: that one counts the terms of w x'_eq before the factor e^{ωT_set}
@@ -233,8 +243,8 @@ def step_condition_number() -> sp.Expr:
     from walkers.rimless_wheel.derivation import step_map
     _, th_minus = impact_posture()
     square = stable_form(step_map.pre_impact_velocity_squared())
-    coordinate = sp.Add(*(sp.Abs(term) for term in step_coordinate_terms()))
-    energy = sp.Add(*(sp.Abs(term) for term in sp.Add.make_args(sp.expand(square))))
+    coordinate = rounding_bound(step_coordinate_terms())
+    energy = rounding_bound(sp.Add.make_args(sp.expand(square)))
     impact_range = omega * th_minus + sp.sqrt(sp.Max(square, 0))
     return coordinate / impact_range + energy / impact_range**2
 
