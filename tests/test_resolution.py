@@ -14,6 +14,7 @@ import re
 from pathlib import Path
 
 import mpmath
+import sympy
 import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
@@ -198,7 +199,7 @@ def test_the_documented_order_is_the_generated_order():
     paragraph = paragraph[:paragraph.index("\n\n")]
     linear, nonlinear = (re.findall(r"`([A-Z_]+)`", part)
                          for part in paragraph.split("The order, ")[1].split("for the nonlinear closed form"))
-    conditions = json.loads((ROOT / "generated" / "derived.json").read_text())["conditions"]
+    conditions = json.loads((ROOT / "generated" / "rimless_wheel" / "derived.json").read_text())["conditions"]
     for scope, documented in (("gait", linear), ("nonlinear_gait", nonlinear)):
         generated = [c["name"].upper() for c in check_order([c for c in conditions if c["scope"] == scope])]
         # The README lists the gait conditions after "the parameter conditions" (the table's order).
@@ -213,3 +214,165 @@ def test_the_guard_comes_before_the_conditions_that_read_the_coordinate():
     reasons = analytic.check(u0, 36 / OMEGA)
     forward = ~np.isin(reasons, ["F_NONNEGATIVE", "FORWARD_VELOCITY"])
     assert forward.sum() > 100 and set(reasons[forward]) == {"CLOSED_FORM_UNRESOLVED"}
+
+
+# ---- a step from any post-impact velocity (scope "step") ----------------------------------------
+
+STEP_FUNCTIONS = ("step_map", "pre_impact_velocity", "step_multiplier")
+STEP_WALKERS = (PAPER, rimless.Params(alpha=math.pi / 3, phi=0.3),
+                rimless.Params(M=2.0, l=0.7, g=3.7, alpha=2 * math.pi / 10, phi=0.06), HIDDEN)
+STEP_ORDER = ("forward_post_impact", "step_no_reversal_torque_phase", "step_settling_time",
+              "step_barrier_after_torque")
+
+
+def _step_conditions():
+    """The exact step conditions of derived.json (their srepr, not the generated form), as mpmath
+    functions of (parameters, thd_plus, u0, t_set), in the order a step fails."""
+    from verify import accuracy
+    symbols = accuracy._symbols()
+    args = [symbols[n] for n in (*accuracy.PARAMETERS, "thd_plus", "u0", "t_set")]
+    conditions = json.loads((ROOT / "generated" / "rimless_wheel" / "derived.json").read_text())["conditions"]
+    exprs = {c["name"]: sympy.sympify(c["srepr"]) for c in conditions if c["scope"] == "step"}
+    return [sympy.lambdify(args, exprs[name], "mpmath") for name in STEP_ORDER]
+
+
+def _step_sample(count_per_walker: int, seed: int):
+    """Steps on the exact interval where one completes (each condition is affine in θ̇⁺: its root at
+    120 digits), 5 % beyond either end, over ωT_set in [0, 40] and u0 in [-4, 4] M g l."""
+    from verify import accuracy
+    conditions = _step_conditions()
+    rng = np.random.default_rng(seed)
+    out = []
+    with mpmath.workdps(120):
+        for params in STEP_WALKERS:
+            pv = [mpmath.mpf(getattr(params, q)) for q in accuracy.PARAMETERS]
+            for _ in range(count_per_walker):
+                omega_t = rng.uniform(0, 40)
+                u0 = float(rng.uniform(-4, 4) * params.M * params.g * params.l)
+                t_set = omega_t / params.omega
+                low, high = mpmath.mpf(0), mpmath.inf
+                for c in conditions:
+                    at0, at1 = c(*pv, 0, u0, t_set), c(*pv, 1, u0, t_set)
+                    root = -at0 / (at1 - at0)
+                    low, high = (max(low, root), high) if at1 > at0 else (low, min(high, root))
+                if high > low:
+                    s = rng.uniform(-0.05, 1.05)
+                    out.append((params, float(low + s * (high - low)), u0, t_set))
+    return out
+
+
+def test_every_reported_step_is_resolved_against_mpmath():
+    """Where step_map, pre_impact_velocity or step_multiplier report a value, the exact step
+    (120 digits) completes and the value is within RESOLUTION_TOLERANCE of its exact value. Before
+    the step guard, 170 of 490 values reported on these four walkers were off by more than that
+    (from ωT_set ≈ 16; up to 34 %)."""
+    from verify import accuracy
+    conditions = _step_conditions()
+    sample = _step_sample(700, 2441)
+    worst, reported, by_omega_t = {}, 0, []
+    with mpmath.workdps(120):
+        for params, v, u0, t_set in sample:
+            pv = [mpmath.mpf(getattr(params, q)) for q in accuracy.PARAMETERS]
+            for name in STEP_FUNCTIONS:
+                reason, value = _python_scalar_step(name, params, v, u0, t_set)
+                if reason != "OK":
+                    continue
+                reported += 1
+                by_omega_t.append(t_set * params.omega)
+                assert all(c(*pv, v, u0, t_set) > 0 for c in conditions), (name, params, v, u0, t_set)
+                (exact,) = accuracy.reference(name)(*pv, mpmath.mpf(v), mpmath.mpf(u0), mpmath.mpf(t_set))
+                assert isinstance(exact, mpmath.mpf), (name, v, u0, t_set, exact)
+                error = float(abs(mpmath.mpf(value[0]) - exact) / abs(exact))
+                worst[name] = max(worst.get(name, 0.0), error)
+    assert reported > 400 and max(by_omega_t) > 12
+    assert max(worst.values()) <= RESOLUTION_TOLERANCE, worst
+
+
+def _python_scalar_step(name, params, v, u0, t_set):
+    try:
+        value = getattr(analytic, name)(float(v), float(u0), float(t_set), params)
+    except rimless.GaitError as e:
+        return e.reason, None
+    return "OK", np.atleast_1d(np.asarray(value, dtype=float))
+
+
+def _c_step(name, params, v, u0, t_set):
+    """(scalar C status and bits at each point, batch status, batch values)."""
+    b, _, cp = _resolve(name, params)
+    v, u0, t_set = (np.asarray(x, float) for x in (v, u0, t_set))
+    values, status, _ = _batch(b, (v, u0, t_set), cp)
+    scalars = []
+    for i in range(len(v)):
+        out = b.out_type()
+        scalars.append((b.scalar(cp, float(v[i]), float(u0[i]), float(t_set[i]), out), np.array(list(out))))
+    return scalars, status, values
+
+
+def _assert_one_step_verdict(params, v, u0, t_set):
+    """The scalar Python call, the array call and both C entry points of each step function give
+    the same reason and, where valid, the same bits."""
+    v, u0, t_set = (np.asarray(x, float) for x in (v, u0, t_set))
+    for name in STEP_FUNCTIONS:
+        scalars, batch_status, batch_values = _c_step(name, params, v, u0, t_set)
+        array = np.asarray(getattr(analytic, name)(v, u0, t_set, params), dtype=float).reshape(len(v), -1)
+        for i, (status, value) in enumerate(scalars):
+            where = (name, float(v[i]), float(u0[i]), float(t_set[i]), params)
+            reason, python_value = _python_scalar_step(name, params, v[i], u0[i], t_set[i])
+            assert status == batch_status[i], where
+            assert reason == _STATUS_NAMES[status], where
+            if status == 0:
+                assert value.tobytes() == batch_values[i].tobytes() == python_value.tobytes() == array[i].tobytes(), where
+            else:
+                assert python_value is None and np.all(np.isnan(array[i])), where
+
+
+def test_step_functions_scalar_array_and_c_agree_up_to_omega_t_40():
+    """The step sample (inside, at and beyond the ends of the interval where a step completes):
+    one reason and one set of bits per point, CLOSED_FORM_UNRESOLVED included."""
+    sample = _step_sample(150, 2442)
+    reasons = set()
+    for params in STEP_WALKERS:
+        points = [(v, u, t) for p, v, u, t in sample if p is params]
+        v, u0, t_set = (np.array(c) for c in zip(*points))
+        _assert_one_step_verdict(params, v, u0, t_set)
+        reasons |= {_python_scalar_step("step_map", params, *x)[0] for x in points}
+    assert {"OK", "CLOSED_FORM_UNRESOLVED"} <= reasons
+
+
+def test_unresolved_steps_are_refused_at_large_omega_t():
+    """At ωT_set = 25 on the paper's walker no step is reported, for any θ̇⁺ or torque: it is refused
+    as CLOSED_FORM_UNRESOLVED, or fails a step condition that is resolved there (a torque that
+    drives the impact far before T_set), or θ̇⁺ ≤ 0."""
+    reasons = {_python_scalar_step("step_map", PAPER, v, u, 25 / OMEGA)[0]
+               for v in np.geomspace(1e-3, 1e3, 61) for u in np.linspace(-3, 3, 61)}
+    assert "OK" not in reasons and "CLOSED_FORM_UNRESOLVED" in reasons, reasons
+    assert _python_scalar_step("step_map", PAPER, -0.1, 1.0, 25 / OMEGA)[0] == "FORWARD_POST_IMPACT"
+
+
+def test_the_step_guard_is_checked_after_the_forward_condition():
+    """The step order: FORWARD_POST_IMPACT, CLOSED_FORM_UNRESOLVED, then the conditions on the state
+    at T_set, as README's "Which reason comes first" says; its code is the gait guard's (22)."""
+    from codegen.generate import check_order
+    conditions = json.loads((ROOT / "generated" / "rimless_wheel" / "derived.json").read_text())["conditions"]
+    order = [c["name"].upper() for c in check_order([c for c in conditions if c["scope"] == "step"])]
+    assert order == ["FORWARD_POST_IMPACT", "CLOSED_FORM_UNRESOLVED", "STEP_NO_REVERSAL_TORQUE_PHASE",
+                     "STEP_SETTLING_TIME", "STEP_BARRIER_AFTER_TORQUE"]
+    assert {c["code"] for c in conditions if c["name"] == "closed_form_unresolved"} == {22}
+    text = (ROOT / "README.md").read_text()
+    paragraph = text[text.index("**Which reason comes first.**"):]
+    paragraph = paragraph[:paragraph.index("\n\n")]
+    documented = re.findall(r"`([A-Z_]+)`", paragraph.split("for the step map")[1])
+    assert documented[:len(order)] == order
+
+
+@settings(derandomize=True, max_examples=40, deadline=None)
+@given(params=walkers(),
+       points=st.lists(st.tuples(st.floats(0.01, 10), st.floats(-3, 3), st.floats(0, 60)), min_size=1, max_size=12))
+def test_property_step_scalar_array_and_c_agree(params, points):
+    """Any walker, θ̇⁺ in units of ω, u0 in units of M g l, ωT_set from 0 to 60: one reason and one
+    set of bits for each step function."""
+    v = np.array([x for x, _, _ in points]) * params.omega
+    u0 = np.array([u for _, u, _ in points]) * params.M * params.g * params.l
+    t_set = np.array([w for _, _, w in points]) / params.omega
+    assert np.all(np.isfinite(v)) and np.all(np.isfinite(t_set))
+    _assert_one_step_verdict(params, v, u0, t_set)
