@@ -264,8 +264,8 @@ def _step_sample(count_per_walker: int, seed: int):
 def test_every_reported_step_is_resolved_against_mpmath():
     """Where step_map, pre_impact_velocity or step_multiplier report a value, the exact step
     (120 digits) completes and the value is within RESOLUTION_TOLERANCE of its exact value. Before
-    the step guard, 170 of 490 values reported on these four walkers were off by more than that
-    (from ωT_set ≈ 16; up to 34 %)."""
+    the step guard this sample's worst was 9 % (step_multiplier); a larger sample of the same kind
+    found 170 of 490 reported step_map values off by more than 1e-8, from ωT_set ≈ 16, up to 34 %."""
     from verify import accuracy
     conditions = _step_conditions()
     sample = _step_sample(700, 2441)
