@@ -16,6 +16,7 @@ import casadi as ca
 _UNARY = {
     "sin": ca.sin, "cos": ca.cos, "tan": ca.tan, "sinh": ca.sinh, "cosh": ca.cosh,
     "tanh": ca.tanh, "exp": ca.exp, "log": ca.log, "Abs": ca.fabs, "sign": ca.sign,
+    "atan": ca.atan, "asin": ca.asin, "acos": ca.acos,
     "cot": lambda x: 1 / ca.tan(x), "sqrt": ca.sqrt,
 }
 _RELATIONS = {

@@ -46,7 +46,7 @@ def walkers() -> tuple[str, ...]:
     --------
     >>> import rimless
     >>> rimless.walkers()
-    ('compass_gait', 'rimless_wheel', 'simplest_walker')
+    ('compass_gait', 'compass_posture', 'rimless_wheel', 'simplest_walker')
     """
     return _library.walkers()
 

@@ -11,7 +11,7 @@ from pipeline import freshness
 
 
 def test_every_walker_is_generated():
-    assert freshness.walkers() == ["compass_gait", "rimless_wheel", "simplest_walker"]
+    assert freshness.walkers() == ["compass_gait", "compass_posture", "rimless_wheel", "simplest_walker"]
 
 
 @pytest.mark.parametrize("walker", freshness.walkers())

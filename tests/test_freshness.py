@@ -139,8 +139,12 @@ def test_ctrl_c_during_make_derive_leaves_generated_intact(root, tmp_path, copy_
                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, start_new_session=True)
     try:
         assert proc.stdout is not None
-        first = proc.stdout.readline()
-        assert "-m derivations" in first, first
+        # The walkers before the edited one are fresh and say so; the rimless wheel's derivation runs.
+        line = proc.stdout.readline()
+        while line and "-m derivations" not in line:
+            assert "unchanged" in line, line
+            line = proc.stdout.readline()
+        assert "-m derivations generated rimless_wheel" in line, line
         time.sleep(2.0)   # into SymPy's work
         assert proc.poll() is None
         os.killpg(proc.pid, signal.SIGINT)

@@ -27,8 +27,8 @@ def _closest(eigenvalues, target: complex) -> complex:
     return min(eigenvalues, key=lambda e: abs(e - target))
 
 
-def test_the_library_holds_three_walkers():
-    assert rimless.walkers() == ("compass_gait", "rimless_wheel", "simplest_walker")
+def test_the_library_holds_its_walkers():
+    assert rimless.walkers() == ("compass_gait", "compass_posture", "rimless_wheel", "simplest_walker")
     w = rimless.walker("simplest_walker")
     assert w.state == ("theta", "thd", "phi", "phid") and w.capabilities["hybrid_n"]
     assert [p["name"] for p in w.parameters] == ["gamma"] and w.Params().gamma == 0.009
