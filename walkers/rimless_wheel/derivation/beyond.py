@@ -255,7 +255,7 @@ def step_resolution_margin() -> sp.Expr:
     return RESOLUTION_TOLERANCE - DOUBLE_EPSILON * step_condition_number()
 
 
-def resolution_conditions() -> tuple[Condition, ...]:
+def resolution_conditions(nonlinear_gait_bindings: tuple[tuple[str, str], ...]) -> tuple[Condition, ...]:
     """CLOSED_FORM_UNRESOLVED: ε κ ≤ RESOLUTION_TOLERANCE (`hyperbolic_condition_number`), for the
     linear gait and for the nonlinear closed form (whose torque phase is the linear one corrected,
     so its leading terms cancel alike; κ at its own θ̇⁻_eq), and for a step from any θ̇⁺
@@ -265,9 +265,10 @@ def resolution_conditions() -> tuple[Condition, ...]:
     Checked after F ≥ 0 and θ̇⁻_eq > 0, which are computed without this cancellation (κ needs
     θ̇⁻_eq), and before the conditions that read the coordinate. Listed after every other
     condition, so that the existing codes keep their values. Not an optimiser margin: its |·|
-    terms are not smooth, and it bounds the arithmetic, not the gait.
+    terms are not smooth, and it bounds the arithmetic, not the gait. `nonlinear_gait_bindings`
+    binds θ̇⁻_eq to the nonlinear closed form's gait (nonlinear.GAIT_BINDINGS, given by the caller:
+    nonlinear.py builds on this module, not the other way round).
     """
-    from walkers.rimless_wheel.derivation.nonlinear import GAIT_BINDINGS
     message = ("the closed form does not resolve this gait in double precision: "
                "its cancellation (condition number e^(omega T_set) x terms) exceeds 1e-8/eps")
     margin = resolution_margin()
@@ -275,7 +276,7 @@ def resolution_conditions() -> tuple[Condition, ...]:
         Condition("closed_form_unresolved", margin, ">=", "gait", message, "",
                   checked_before="no_reversal_torque_phase", margin=False),
         Condition("closed_form_unresolved", margin, ">=", "nonlinear_gait", message, "",
-                  bindings=GAIT_BINDINGS[:1], checked_before="no_reversal_torque_phase", margin=False),
+                  bindings=nonlinear_gait_bindings, checked_before="no_reversal_torque_phase", margin=False),
         # A step from any θ̇⁺ (step_map, pre_impact_velocity, step_multiplier): κ of that step.
         Condition("closed_form_unresolved", step_resolution_margin(), ">=", "step", message, "",
                   checked_before="step_no_reversal_torque_phase", margin=False),

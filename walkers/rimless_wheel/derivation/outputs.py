@@ -24,8 +24,9 @@ def conditions() -> tuple[beyond.Condition, ...]:
     """Every validity condition: the linear analytic solution's, then the nonlinear closed form's,
     then the closed forms' resolution guards (appended last so that the codes before them keep their
     values; each is checked before the condition it names in `checked_before`)."""
-    from walkers.rimless_wheel.derivation.nonlinear import validity_conditions_nonlinear
-    return beyond.validity_conditions() + validity_conditions_nonlinear() + beyond.resolution_conditions()
+    from walkers.rimless_wheel.derivation.nonlinear import GAIT_BINDINGS, validity_conditions_nonlinear
+    return (beyond.validity_conditions() + validity_conditions_nonlinear()
+            + beyond.resolution_conditions(GAIT_BINDINGS[:1]))
 
 
 def condition_bindings(condition: beyond.Condition, free: set[str]) -> dict[str, str]:
