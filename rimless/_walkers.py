@@ -76,7 +76,10 @@ class Walker:
         Its validated parameter class.
     functions : mapping of str to callable
         Its generated analytic functions by name, bound from the manifest: each takes the
-        manifest's inputs, then ``params`` (an instance of `Params`, or None for the default).
+        manifest's inputs, then ``params`` (an instance of `Params`, or None for the default). A
+        walker whose derivation proves it is the rimless wheel under a parameter map (capability
+        ``reduces_to_rimless_wheel``: the compass biped that holds its impact posture) has the
+        wheel's functions, evaluated at its equivalent wheel.
     """
 
     name: str
@@ -207,6 +210,8 @@ def _walker(name: str) -> Walker:
             raise ValueError(f"the walker {name!r} has generated C functions, which this rimless cannot bind")
         params_class = params_class_of(name, manifest["parameter_table"])
         functions = {}
+        if capabilities.get("reduces_to_rimless_wheel"):
+            functions = _through_the_wheel(name, manifest["parameters"], params_class)
         if capabilities.get("hybrid_n"):
             from rimless._nstate import NStateHybrid
             hybrid = NStateHybrid(name, about["state"], manifest["parameters"], params_class,
@@ -215,6 +220,39 @@ def _walker(name: str) -> Walker:
                   variants=tuple(about["variants"]), state=tuple(about["state"]), capabilities=capabilities,
                   parameters=tuple(manifest["parameter_table"]), aliases=tuple(about["aliases"]),
                   Params=params_class, functions=MappingProxyType(functions), _hybrid=hybrid)
+
+
+# The rimless wheel's functions whose value is an absolute stance angle or slope, which the map's
+# shift θ0 would change: not offered through the map (every other value is a velocity, a ratio, a
+# time, a torque or an angle difference, which the shift leaves as they are).
+_ABSOLUTE_ANGLES = ("theta_star_tset", "barrier_bounds")
+
+
+def _through_the_wheel(name: str, parameters: Sequence[str], params_class: type) -> dict[str, Callable[..., Any]]:
+    """The rimless wheel's analytic functions for a walker whose derivation proves it is the wheel
+    under a parameter map (its serialised Function `rimless_wheel_map`: parameters → the wheel's
+    (M, l, g, alpha, phi), ω and the angle shift θ0). Each takes the walker's own params."""
+    import casadi as ca
+
+    from rimless import analytic
+    from rimless.params import Params
+
+    wheel_map = ca.Function.load(str(_library.casadi_dir(name) / "rimless_wheel_map.casadi"))
+
+    def wheel(params: Any) -> Params:
+        if params is None:
+            params = params_class()
+        if not isinstance(params, params_class):
+            raise TypeError(f"params must be a {params_class.__name__} or None, got {type(params).__name__}")
+        M, l, g, alpha, phi, _omega, _theta0 = (float(v) for v in ca.vertsplit(
+            wheel_map(*(getattr(params, p) for p in parameters))))
+        return Params(M=M, l=l, g=g, alpha=alpha, phi=phi)
+
+    def call(function: str, args: tuple, params: Any) -> Any:
+        return analytic._call(function, args, wheel(params))
+
+    return {spec["name"]: _bound_function(spec, call) for spec in _library.manifest(DEFAULT_WALKER)["functions"]
+            if spec["name"] not in _ABSOLUTE_ANGLES}
 
 
 _SIGNS = {"positive": (lambda v: v > 0, "positive"), "nonnegative": (lambda v: v >= 0, "non-negative"),

@@ -21,6 +21,9 @@ DYNAMICS = (
     ("full_flow", (*FULL_STATE, "u", "tau_hip")),
     ("full_guard", FULL_STATE),
     ("full_reset", FULL_STATE),
+    # The equivalent rimless wheel (M, l, g, alpha, phi, omega, theta0), a function of the
+    # parameters alone: rimless binds the wheel's closed forms to this walker through it.
+    ("rimless_wheel_map", ()),
 )
 
 INPUT_UNITS: dict[str, str] = {"u": "N m", "tau_hip": "N m"}
