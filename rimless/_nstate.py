@@ -25,6 +25,7 @@ import numpy as np
 from rimless import _library
 from rimless._inputs import real
 from rimless.errors import GaitError
+from rimless.hybrid._flow import casadi_errors
 
 __all__ = ["NStateGait", "NStateHybrid"]
 
@@ -163,6 +164,7 @@ class NStateHybrid:
         raise GaitError("NO_HEELSTRIKE", f"{self.walker}: no heelstrike within {horizon:g} time units "
                                          f"of the walker from {x0} (it falls or stalls)")
 
+    @casadi_errors   # CasADi's failures as GaitError; Ctrl-C as KeyboardInterrupt (rimless._interrupt)
     def step_map(self, state: Sequence[float], params: Any = None) -> tuple[tuple[float, ...], float]:
         """One step from a post-heelstrike state: the next post-heelstrike state and the step's
         duration [the walker's time unit]."""
@@ -171,6 +173,7 @@ class NStateHybrid:
         after, _ = self._functions()["step"](x0, T, p)
         return tuple(float(v) for v in np.asarray(after).ravel()), T
 
+    @casadi_errors   # CasADi's failures as GaitError; Ctrl-C as KeyboardInterrupt (rimless._interrupt)
     def simulate(self, state: Sequence[float], steps: int, params: Any = None) -> list[tuple[tuple[float, ...], float]]:
         """`steps` steps from a post-heelstrike state: each one's (next state, duration)."""
         if isinstance(steps, bool) or not isinstance(steps, int):
@@ -183,6 +186,7 @@ class NStateHybrid:
             out.append((state, T))
         return out
 
+    @casadi_errors   # CasADi's failures as GaitError; Ctrl-C as KeyboardInterrupt (rimless._interrupt)
     def fixed_point(self, guess: Sequence[float], params: Any = None) -> NStateGait:
         """The period-one gait near a post-heelstrike state `guess`: Newton on (x⁺, T), then every
         eigenvalue of the return map's Jacobian."""
@@ -210,6 +214,7 @@ class NStateHybrid:
             raise TypeError(f"params must be a {self.params_class.__name__} or None, got {type(base).__name__}")
         return dataclasses.replace(cast(Any, base), **{self.slope_parameter: real(self.slope_parameter, slope)})
 
+    @casadi_errors   # CasADi's failures as GaitError; Ctrl-C as KeyboardInterrupt (rimless._interrupt)
     def fixed_points_over_slope(self, slopes: Sequence[float], guess: Sequence[float],
                                 params: Any = None) -> list[NStateGait]:
         """The gait at each slope of `slopes` (in order), each Newton started from the one before
@@ -221,6 +226,7 @@ class NStateHybrid:
             start = gait.state
         return gaits
 
+    @casadi_errors   # CasADi's failures as GaitError; Ctrl-C as KeyboardInterrupt (rimless._interrupt)
     def period_doubling_slope(self, bracket: tuple[float, float], guess: Sequence[float], params: Any = None,
                               xtol: float = 1e-11) -> float:
         """The slope in `bracket` where an eigenvalue of the gait's return map crosses -1 (a
