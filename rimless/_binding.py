@@ -24,6 +24,11 @@ _STATUS_MESSAGES = {0: "ok", **{s["code"]: s["message"] for s in _library.manife
 # The walker models, in the order of rimless_model in rimless_hybrid.h (codegen/spec.py
 # HYBRID_MODELS): the one list rimless.hybrid, .atlas, .design and the CLI accept.
 MODELS: tuple[str, ...] = tuple(_library.manifest()["hybrid"]["models"])
+# The model the closed forms solve exactly (Eq. (47) is the linearised walker's gait): rimless
+# answers it from them, the other by simulation. The one place the code names a model.
+CLOSED_FORM_MODEL = "linear"
+if CLOSED_FORM_MODEL not in MODELS:
+    raise ImportError(f"the library's models {MODELS} lack the closed forms' {CLOSED_FORM_MODEL!r}: reinstall rimless")
 #: The same models for a type checker (tests/test_types.py keeps the two equal).
 Model = Literal["linear", "nonlinear"]
 _SPECS = {f["name"]: f for f in _library.manifest()["functions"]}

@@ -150,8 +150,7 @@ class NStateHybrid:
             states = np.asarray(fns["grid"](x0=x0, p=[horizon, *p])["xf"])
         except RuntimeError as exc:
             raise GaitError("INTEGRATOR_FAILED", f"{self.walker}: CVODES failed on the step ({exc!s:.120})") from None
-        h = np.array([float(fns["guard"](states[:, k], p)[0]) for k in range(states.shape[1])])
-        hc = np.array([float(fns["guard"](states[:, k], p)[1]) for k in range(states.shape[1])])
+        h, hc = np.array([[float(v) for v in fns["guard"](states[:, k], p)] for k in range(states.shape[1])]).T
         times = horizon * np.linspace(0, 1, SEARCH_SAMPLES + 1)[1:]
         for k in range(1, len(times)):
             if np.sign(h[k]) != np.sign(h[k - 1]) and hc[k] > 0:

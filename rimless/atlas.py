@@ -30,7 +30,7 @@ from typing import Any
 import numpy as np
 
 from rimless import analytic
-from rimless._binding import _STATUS_NAMES, bound, check_model
+from rimless._binding import _STATUS_NAMES, CLOSED_FORM_MODEL, bound, check_model
 from rimless._binding import MODELS as _MODELS
 from rimless._binding import cparams as _cparams
 from rimless._inputs import count, flag, real_array
@@ -213,7 +213,7 @@ def multiplier_and_status(u0: np.ndarray, t_set: np.ndarray, params: Params, mod
     model = check_model(model)
     params = resolve_params(params)
     u0, t_set = np.broadcast_arrays(real_array("u0", u0), real_array("t_set", t_set))
-    if model == "linear":
+    if model == CLOSED_FORM_MODEL:
         return np.asarray(analytic.qbar(u0, t_set, params), dtype=float), np.asarray(analytic.status(u0, t_set, params))
     # One batch call of the generated route for the whole grid; where it declines to decide
     # (hybrid.UNDECIDED: no gait from its starts, or a step beyond its resolution) the scalar call
@@ -428,7 +428,7 @@ def _deadbeat_row(p: Params, y: np.ndarray, dimensionless: bool, model: str,
     of work of `deadbeat_map`, here or on a worker."""
     torque, time = _units(p, dimensionless)
     t = y * time
-    if model == "linear":
+    if model == CLOSED_FORM_MODEL:
         u, status = _linear_deadbeat(t, p)
     else:
         u, status = _nonlinear_deadbeat(t, p, model, max_iter)

@@ -31,7 +31,7 @@ from typing import Any, NoReturn, TextIO
 import numpy as np
 
 from rimless import analytic
-from rimless._binding import MODELS, bound, cparams
+from rimless._binding import CLOSED_FORM_MODEL, MODELS, bound, cparams
 from rimless._inputs import count
 from rimless._version import __version__
 from rimless.errors import GaitError
@@ -237,7 +237,7 @@ def _commands(p: Params, model: str) -> dict[str, _Command]:
         "check": _Command(("u0", "t_set"), (), check, check_batch),
         # The linearised walker's deadbeat torque has a closed form (and an array call); the
         # nonlinear one's is Newton on the simulator, point by point.
-        "deadbeat": (_Command(("t_set",), ("u0",), deadbeat_closed_form, deadbeat_batch) if model == "linear"
+        "deadbeat": (_Command(("t_set",), ("u0",), deadbeat_closed_form, deadbeat_batch) if model == CLOSED_FORM_MODEL
                      else _Command(("t_set",), ("u0",), deadbeat_simulated)),
         "floquet": _Command(("u0", "t_set"), ("qbar", "multiplier"), floquet),
         "fixed-point": _Command(("u0", "t_set"), ("thd_minus", "thd_plus", "period", "qbar", "multiplier"), fixed),
@@ -365,7 +365,7 @@ def parser() -> argparse.ArgumentParser:
         out.add_argument("--no-progress", action="store_true", help="no progress bar on long sweeps")
         out.add_argument("--points", metavar="FILE.csv", help=f"evaluate the points of a CSV file (header: {columns})")
         if name in ("floquet", "fixed-point", "deadbeat"):
-            default = "linear" if name == "deadbeat" else "nonlinear"
+            default = CLOSED_FORM_MODEL if name == "deadbeat" else MODELS[0]   # the walker's default variant first
             cmd.add_argument("--model", choices=MODELS, default=default, help="walker model (default: %(default)s)")
         else:
             cmd.set_defaults(model="linear")

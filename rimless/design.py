@@ -27,8 +27,8 @@ import casadi as ca
 import numpy as np
 
 from rimless import _interrupt, _library, analytic
+from rimless._binding import CLOSED_FORM_MODEL, check_model, param_vector
 from rimless._binding import MODELS as _MODELS
-from rimless._binding import check_model, param_vector
 from rimless._inputs import real
 from rimless.errors import GaitError
 from rimless.hybrid._flow import load, return_map_multiplier
@@ -628,7 +628,7 @@ def _polish(u0: float, t_set: float, params: Params, model: str, kind: str, targ
 def _basin(u0: float, t_set: float, params: Params, model: str) -> tuple[tuple[float, float] | None, tuple[str, ...]]:
     from rimless import hybrid
     try:
-        b = analytic.basin(u0, t_set, params) if model == "linear" else hybrid.basin(u0, t_set, params, model)
+        b = analytic.basin(u0, t_set, params) if model == CLOSED_FORM_MODEL else hybrid.basin(u0, t_set, params, model)
     except ImportError:
         return None, ("SciPy missing: pip install \"rimless[basin]\" for the basin",)
     return (float(b.low), float(b.high)), (b.low_reason, b.high_reason)
