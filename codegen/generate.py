@@ -3,10 +3,13 @@ and .casadi files.
 
 `generate(output_dir, walker)` reads the derivation's JSON, never SymPy, and the walker's table
 and spec (walkers/<walker>/walker.toml and spec.py, loaded by name), and writes into output_dir:
-  c/rimless_casadi.{c,h}   CasADi's generated code (one function per quantity, CSE on)
-  c/rimless.{c,h}          the plain C API (Jinja2 templates in codegen/templates/)
-  c/manifest.json          what rimless.analytic needs to bind the library
+  c/<prefix>_casadi.{c,h}  CasADi's generated code (one function per quantity, CSE on)
+  c/<prefix>.{c,h}         the plain C API (Jinja2 templates in codegen/templates/: closed_forms.*)
+  c/<prefix>_hybrid.{c,h}  the fast route's C API (fast_route.*), with <prefix>_hybrid_casadi.{c,h}
+  c/manifest.json          what rimless needs to bind the library
   casadi/*.casadi          serialised Functions (analytic quantities and hybrid dynamics)
+<prefix> is the walker's c_prefix (walker.toml): "rimless" for the rimless wheel. A walker with
+no closed forms gets its manifest and .casadi files only.
 """
 from __future__ import annotations
 
@@ -17,6 +20,7 @@ import re
 import sys
 import tempfile
 import tomllib
+from collections.abc import Sequence
 from pathlib import Path
 from types import ModuleType
 
@@ -41,6 +45,10 @@ from codegen.translate import Hoister, translate
 from pipeline import atomic, freshness
 
 ROOT = Path(__file__).resolve().parent.parent
+# The library's own C API (its version, its thread count, the batch machinery every batch shares,
+# the RIMLESS_API export macro) is written with the closed-form walker whose c_prefix is the
+# library's name, the rimless wheel: the templates hold it beside that walker's functions.
+LIBRARY_PREFIX = "rimless"
 # Newton steps for a result defined as a root (the nonlinear steady velocity, from the linear
 # (41)). From (41) the error at the paper's point is 1e-2 relative; Newton squares it each step,
 # so four steps reach rounding and two more absorb a worse start near the validity boundaries.
@@ -55,7 +63,7 @@ WRAPPER_STATUSES = (
     # The hybrid walker's generated route (rimless_hybrid.h) also reports NO_FIXED_POINT and
     # FLIGHT, conditions the derivation names (walkers/rimless_wheel/derivation/nonlinear.py); and this one of its own:
     ("STEP_TOO_LONG", "the step is longer than the generated route resolves (omega T above its bound)"),
-    ("UNKNOWN_MODEL", "model is not one of rimless_model"),
+    ("UNKNOWN_MODEL", "model is not one of the walker's models (its _model enum)"),
     # Failures only rimless.hybrid (Python, CVODES) meets; listed here so that one vocabulary,
     # this enum, names every reason.
     ("INTEGRATOR_FAILED", "the CVODES integration or a Newton iteration of CasADi failed"),
@@ -408,6 +416,24 @@ def _templates() -> jinja2.Environment:
     )
 
 
+def c_sources(prefix: str, header: str, functions: list[dict], statuses: list[dict], parameter_table: Sequence[dict],
+              wiring: ModuleType, hybrid: dict, casadi_exported: list[str]) -> dict[str, str]:
+    """The closed-form walker's C library, file name to text: its header and source of the
+    analytic functions (<prefix>.h/.c) and of the fast route (<prefix>_hybrid.h/.c), every
+    walker-level name (functions, parameter struct, status block, models, gait fields) under the
+    walker's C prefix, from the manifest's records of its functions, statuses and route."""
+    context = {"header": header, "functions": functions, "statuses": statuses,
+               "version": library_version(), "casadi_exported": casadi_exported,
+               "parameters": [p["name"] for p in parameter_table],
+               "parameter_fields": [(p["name"], p["unit"], p["meaning"]) for p in parameter_table],
+               "input_units": wiring.INPUT_UNITS, "value_units": wiring.VALUE_UNITS,
+               "hybrid": hybrid, "gait_fields": GAIT_FIELDS, "prefix": prefix, "PREFIX": prefix.upper()}
+    env = _templates()
+    return {out: env.get_template(template).render(**context) for template, out in (
+        ("closed_forms.h.j2", f"{prefix}.h"), ("closed_forms.c.j2", f"{prefix}.c"),
+        ("fast_route.h.j2", f"{prefix}_hybrid.h"), ("fast_route.c.j2", f"{prefix}_hybrid.c"))}
+
+
 def load_walker(walker_name: str) -> tuple[dict, ModuleType]:
     """The walker's table (walkers/<name>/walker.toml) and its spec (walkers/<name>/spec.py),
     loaded by name: codegen knows no walker."""
@@ -439,7 +465,8 @@ def generate(output_dir: Path, walker_name: str, derived_path: Path | None = Non
 def _write(output_dir: Path, data: dict, inputs: dict[str, str], walker: dict, wiring: ModuleType,
            derived_name: str) -> None:
     """Everything codegen writes for one walker, into output_dir/{c,casadi} (new, empty directories)."""
-    derived = Derived(data, walker["c_prefix"] + "_cg_")
+    prefix = walker["c_prefix"]
+    derived = Derived(data, prefix + "_cg_")
     parameter_names = derived.parameter_names
     models = tuple(walker["variants"])
     sympy_version = data["sympy_version"]
@@ -455,6 +482,12 @@ def _write(output_dir: Path, data: dict, inputs: dict[str, str], walker: dict, w
         _write_dynamics_only(c_dir, casadi_dir, derived, walker, wiring, header, inputs)
         return
 
+    if prefix != LIBRARY_PREFIX:
+        # Not a limit of the names (every walker-level name below is the prefix's), but of where
+        # the library-level C lives: a second closed-form walker needs it moved to a file of its own.
+        raise SystemExit(f"walker {walker['name']!r}: the closed-form templates also write the library's shared C "
+                         f"API, so only the walker with c_prefix {LIBRARY_PREFIX!r} may use them, not {prefix!r}")
+    variant = _variant_table(walker, models)
     functions = [(spec, build_function(derived, spec)) for spec in wiring.ANALYTIC]
     batch_pairs = {spec.name: build_batch_pair(derived, spec) for spec in wiring.ANALYTIC if spec.inputs}
     dynamics = [build_dynamics(derived, name, state) for name, state in wiring.DYNAMICS]
@@ -463,19 +496,19 @@ def _write(output_dir: Path, data: dict, inputs: dict[str, str], walker: dict, w
     # CasADi's code generator writes into a scratch folder; the header line is prepended after.
     analytic_code = [f for spec, f in functions for f in (f, *batch_pairs.get(spec.name, ()))]
     by_name = {f.name(): f for f in dynamics}
-    routes = {model: [gait_function(model, by_name)] for model in models}
+    routes = {model: [gait_function(prefix, model, by_name)] for model in models}
     hybrid_functions = [f for model in models for f in routes[model]]
     omega = omega_function(by_name)
     # ω for the C route's choice of piece count, renamed into the hybrid library's namespace.
     p_sx = ca.SX.sym("p", len(parameter_names))
-    omega_c = ca.Function("rimless_hybrid_omega", [p_sx], [omega(p_sx)], ["p"], ["omega"])
-    post_impact_c = impact_function(by_name)
-    _casadi_c("rimless_hybrid_casadi", [*hybrid_functions, omega_c, post_impact_c], c_dir, header,
-              public_header="rimless_hybrid.h")
-    _casadi_c("rimless_casadi", analytic_code, c_dir, header)
+    omega_c = ca.Function(f"{prefix}_hybrid_omega", [p_sx], [omega(p_sx)], ["p"], ["omega"])
+    post_impact_c = impact_function(prefix, by_name)
+    _casadi_c(f"{prefix}_hybrid_casadi", [*hybrid_functions, omega_c, post_impact_c], c_dir, header,
+              public_header=f"{prefix}_hybrid.h")
+    _casadi_c(f"{prefix}_casadi", analytic_code, c_dir, header)
     # The fast route as one CasADi Function of (u0, t_set, p), started from the derivation's own
     # linear gait, for graphs that embed it (nlpsol): the generated C's gait, with the guess inside.
-    guess_spec = next(spec for spec in wiring.ANALYTIC if spec.name == "steady_post_impact_velocity")
+    guess_spec = next(spec for spec in wiring.ANALYTIC if spec.name == wiring.EXACT_GAIT)
     guess_function = {spec.name: f for spec, f in functions}[guess_spec.name]
     u0_mx, t_set_mx, p_mx = ca.MX.sym("u0"), ca.MX.sym("t_set"), ca.MX.sym("p", len(parameter_names))
     guess_value, guess_status = guess_function(*ca.vertsplit(p_mx), u0_mx, t_set_mx)
@@ -512,25 +545,25 @@ def _write(output_dir: Path, data: dict, inputs: dict[str, str], walker: dict, w
               "residual_tolerance": RESIDUAL_TOLERANCE,
               "max_torque_angle": MAX_TORQUE_ANGLE, "taylor_order": TAYLOR_ORDER,
               "fallback_starts": list(FALLBACK_STARTS),
+              # The variants' properties, as the template's tests of `model` (walker.toml [variant.*]).
+              "exact_gait": wiring.EXACT_GAIT,
+              "exact_models": [m for m in models if variant[m]["exact_closed_forms"]],
+              "fallback_models": [m for m in models if variant[m]["fallback_starts"]],
+              "contact_force_models": [m for m in models if variant[m]["contact_force"]],
+              "closed_form_starts": {m: variant[m]["closed_form_start"] for m in models
+                                     if "closed_form_start" in variant[m]},
               "exported": {f.name(): {"inputs": f.name_in(), "outputs": f.name_out()} for f in exported_routes},
               "work_size": {f.name(): [int(n) for n in (f.sz_arg(), f.sz_res(), f.sz_iw(), f.sz_w())]
                             for f in hybrid_functions}}
     # The fast route's Functions in CasADi's calling convention, exported for casadi.external.
-    casadi_exported = casadi_entry_points((c_dir / "rimless_hybrid_casadi.h").read_text(),
+    casadi_exported = casadi_entry_points((c_dir / f"{prefix}_hybrid_casadi.h").read_text(),
                                           [name for model in models for name in hybrid["functions"][model]])
-    context = {"header": header, "functions": manifest_functions, "statuses": statuses,
-               "version": library_version(), "casadi_exported": casadi_exported,
-               "parameters": parameter_names,
-               "parameter_fields": [(p["name"], p["unit"], p["meaning"]) for p in derived.parameter_table],
-               "input_units": wiring.INPUT_UNITS, "value_units": wiring.VALUE_UNITS,
-               "hybrid": hybrid, "gait_fields": GAIT_FIELDS}
-    env = _templates()
-    for template, out in (("rimless.h.j2", "rimless.h"), ("rimless.c.j2", "rimless.c"),
-                          ("rimless_hybrid.h.j2", "rimless_hybrid.h"), ("rimless_hybrid.c.j2", "rimless_hybrid.c")):
-        (c_dir / out).write_text(env.get_template(template).render(**context))
+    for out, text in c_sources(prefix, header, manifest_functions, statuses, derived.parameter_table, wiring,
+                               hybrid, casadi_exported).items():
+        (c_dir / out).write_text(text)
     # rimless reads the parameters (rimless.Params, the file check, the CLI) from this table.
     manifest = {"header": header, freshness.KEY: inputs, "walker": _walker_record(walker),
-                "parameters": list(parameter_names),
+                "cg_prefix": derived.cg_prefix, "parameters": list(parameter_names),
                 "parameter_table": list(derived.parameter_table),
                 "functions": manifest_functions, "statuses": statuses, "hybrid": hybrid}
     (c_dir / "manifest.json").write_text(json.dumps(manifest, indent=1) + "\n")
@@ -551,11 +584,38 @@ def _write(output_dir: Path, data: dict, inputs: dict[str, str], walker: dict, w
     }, indent=1) + "\n")
 
 
+# What walker.toml's [variant.<model>] tables hold, for a walker with closed forms: which model the
+# closed forms solve exactly, its Newton starts, its contact check, and its closed forms' names.
+VARIANT_KEYS = {"exact_closed_forms": bool, "fallback_starts": bool, "contact_force": bool, "qbar": str,
+                "margins": str, "closed_form_start": str}
+VARIANT_OPTIONAL = ("closed_form_start",)
+
+
+def _variant_table(walker: dict, models: tuple[str, ...]) -> dict[str, dict]:
+    """walker.toml's [variant.*] tables, checked: one per model and no other, each with every key
+    of VARIANT_KEYS (closed_form_start optional) of its type, and exactly one exact model."""
+    table = walker.get("variant", {})
+    if set(table) != set(models):
+        raise SystemExit(f"walker {walker['name']!r}: [variant.*] tables {sorted(table)} must be its variants {list(models)}")
+    for model, row in table.items():
+        missing = [k for k in VARIANT_KEYS if k not in row and k not in VARIANT_OPTIONAL]
+        unknown = [k for k in row if k not in VARIANT_KEYS]
+        wrong = [k for k, v in row.items() if k in VARIANT_KEYS and type(v) is not VARIANT_KEYS[k]]
+        if missing or unknown or wrong:
+            raise SystemExit(f"walker {walker['name']!r}, [variant.{model}]: missing {missing}, unknown {unknown}, "
+                             f"of the wrong type {wrong}")
+    exact = [m for m in models if table[m]["exact_closed_forms"]]
+    if len(exact) != 1:
+        raise SystemExit(f"walker {walker['name']!r}: exactly one variant has exact_closed_forms, not {exact}")
+    return {m: dict(table[m]) for m in models}
+
+
 def _walker_record(walker: dict) -> dict:
     """The walker's table as rimless reads it from its manifest: what it is, its models and
-    capabilities, and the other names its parameters may be given by."""
+    capabilities, its variants' properties, and the other names its parameters may be given by."""
     about = {key: walker[key] for key in ("name", "title", "source", "c_prefix", "variants", "state", "capabilities")}
     about["aliases"] = walker.get("aliases", [])
+    about["variant"] = walker.get("variant", {})
     for key in ("search_horizon", "slope_parameter"):   # the n-state simulator's search [time unit], its slope
         if key in walker:
             about[key] = walker[key]

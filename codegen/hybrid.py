@@ -247,8 +247,8 @@ def passive_duration(energy: ca.Function, nodes_per_side: int = QUADRATURE_NODES
     return ca.Function("passive_duration", [a, b, e, om, p], [tau], {"cse": True})
 
 
-def gait_function(model: str, dynamics: dict[str, ca.Function]) -> ca.Function:
-    """rimless_hybrid_gait_<model>(v_guess, u0, t_set, p) → gait (GAIT_FIELDS).
+def gait_function(prefix: str, model: str, dynamics: dict[str, ca.Function]) -> ca.Function:
+    """<prefix>_hybrid_gait_<model>(v_guess, u0, t_set, p) → gait (GAIT_FIELDS), prefix the walker's C prefix.
 
     The torque phase takes the fewest of PIECE_COUNTS pieces that keep ω h ≤ MAX_PIECE_ANGLE. A
     Switch (Function.conditional) picks the variant: expanded for EXPANDED_COUNTS, the chains else.
@@ -258,7 +258,7 @@ def gait_function(model: str, dynamics: dict[str, ca.Function]) -> ca.Function:
     p, u0, t_set, v_guess = ca.MX.sym("p", _n_parameters(dynamics["impact_posture"])), ca.MX.sym("u0"), ca.MX.sym("t_set"), ca.MX.sym("v_guess")
     torque_angle = omega_function(dynamics)(p) * t_set
     index = sum(torque_angle > n * MAX_PIECE_ANGLE for n in EXPANDED_COUNTS)
-    return ca.Function(f"rimless_hybrid_gait_{model}", [v_guess, u0, t_set, p], [route(index, v_guess, u0, t_set, p)],
+    return ca.Function(f"{prefix}_hybrid_gait_{model}", [v_guess, u0, t_set, p], [route(index, v_guess, u0, t_set, p)],
                        ["v_guess", "u0", "t_set", "p"], ["gait"])
 
 
@@ -366,9 +366,9 @@ def _gait_variant(model: str, dynamics: dict[str, ca.Function], fixed: int | Non
                        ["v_guess", "u0", "t_set", "p"], ["gait"])
 
 
-def impact_function(dynamics: dict[str, ca.Function]) -> ca.Function:
+def impact_function(prefix: str, dynamics: dict[str, ca.Function]) -> ca.Function:
     """post_impact(p, thd_minus) [rad/s]: θ̇⁺ = cos α θ̇⁻ (impact_velocity_ratio), for the C route's
     Newton start from the nonlinear closed form's pre-impact velocity."""
     p, thd_minus = ca.SX.sym("p", _n_parameters(dynamics["impact_velocity_ratio"])), ca.SX.sym("thd_minus")
-    return ca.Function("rimless_hybrid_post_impact", [p, thd_minus],
+    return ca.Function(f"{prefix}_hybrid_post_impact", [p, thd_minus],
                        [dynamics["impact_velocity_ratio"](*ca.vertsplit(p)) * thd_minus], ["p", "thd_minus"], ["thd_plus"])

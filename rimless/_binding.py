@@ -24,11 +24,28 @@ _STATUS_MESSAGES = {0: "ok", **{s["code"]: s["message"] for s in _library.manife
 # The walker models, in the order of rimless_model in rimless_hybrid.h (codegen/spec.py
 # HYBRID_MODELS): the one list rimless.hybrid, .atlas, .design and the CLI accept.
 MODELS: tuple[str, ...] = tuple(_library.manifest()["hybrid"]["models"])
+# What each model is to the closed forms and the checks, as the walker's table declares it
+# (walker.toml [variant.*], through the manifest): read here, never tested by a model's name.
+VARIANTS: dict[str, dict[str, Any]] = {m: dict(_library.manifest()["walker"]["variant"][m]) for m in MODELS}
 # The model the closed forms solve exactly (Eq. (47) is the linearised walker's gait): rimless
-# answers it from them, the other by simulation. The one place the code names a model.
-CLOSED_FORM_MODEL = "linear"
-if CLOSED_FORM_MODEL not in MODELS:
-    raise ImportError(f"the library's models {MODELS} lack the closed forms' {CLOSED_FORM_MODEL!r}: reinstall rimless")
+# answers it from them, the other by simulation.
+CLOSED_FORM_MODEL = next(m for m in MODELS if VARIANTS[m]["exact_closed_forms"])
+# The walker's C prefix (walker.toml c_prefix: rimless_qbar, rimless_hybrid_gait, ...), and that
+# of its generated CasADi Functions (rimless_cg_qbar, ...).
+C_PREFIX: str = _library.manifest()["walker"]["c_prefix"]
+CG_PREFIX: str = _library.manifest()["cg_prefix"]
+
+
+def has_contact_force(model: str) -> bool:
+    """Whether the model has a normal reaction of its own, which the flight check (FLIGHT) tests:
+    the walker (13) has; its linearisation (14) describes the motion near θ = 0, not the contact."""
+    return bool(VARIANTS[model]["contact_force"])
+
+
+def closed_form_start(model: str) -> str | None:
+    """The name of the closed form (a pre-impact velocity) that starts the model's Newton before
+    the exact closed forms' gait does, or None where it has none of its own."""
+    return VARIANTS[model].get("closed_form_start")
 #: The same models for a type checker (tests/test_types.py keeps the two equal).
 Model = Literal["linear", "nonlinear"]
 _SPECS = {f["name"]: f for f in _library.manifest()["functions"]}
@@ -45,11 +62,11 @@ class _Bound:
         # Each call allocates its own output buffer from this type: ctypes releases the GIL during
         # the C call, so a buffer shared between calls would be written by two threads at once.
         self.out_type = ctypes.c_double * self.n_value
-        self.scalar = getattr(lib, f"rimless_{spec['name']}")
+        self.scalar = getattr(lib, f"{C_PREFIX}_{spec['name']}")
         self.scalar.argtypes = [ctypes.POINTER(_CParams)] + [ctypes.c_double] * self.n_inputs + [_DOUBLE_P]
         self.scalar.restype = ctypes.c_int
         if self.n_inputs:
-            self.batch = getattr(lib, f"rimless_{spec['name']}_batch")
+            self.batch = getattr(lib, f"{C_PREFIX}_{spec['name']}_batch")
             self.batch.argtypes = ([ctypes.POINTER(_CParams)] + [_DOUBLE_P] * self.n_inputs
                                    + [ctypes.c_size_t, _DOUBLE_P, _INT_P])
             self.batch.restype = ctypes.c_int

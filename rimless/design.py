@@ -27,7 +27,7 @@ import casadi as ca
 import numpy as np
 
 from rimless import _interrupt, _library, analytic
-from rimless._binding import CLOSED_FORM_MODEL, check_model, param_vector
+from rimless._binding import CG_PREFIX, CLOSED_FORM_MODEL, VARIANTS, check_model, param_vector
 from rimless._binding import MODELS as _MODELS
 from rimless._inputs import real
 from rimless.errors import GaitError
@@ -57,14 +57,14 @@ class _Graphs:
     period_is_surrogate: bool   # True: `period` approximates this model's period; the simulator's decides
 
 
-# Which graph serves which model: the one place to change when a faster generated route of the
-# nonlinear walker (fixed point and exact multiplier as a .casadi Function) becomes available.
-GRAPHS = {
-    "linear": _Graphs("rimless_cg_qbar", "rimless_cg_linear_period", "rimless_cg_margins_linear", False),
-    # The nonlinear closed form has no period; the linear T* starts the speed search, and the
-    # simulator's period finishes it (see _polish).
-    "nonlinear": _Graphs("rimless_cg_qbar_nonlinear", "rimless_cg_linear_period", "rimless_cg_margins_nonlinear", True),
-}
+# Which graph serves which model, from the walker's variant table (walker.toml [variant.*]): its
+# Q̄ in closed form and that closed form's margins. Only the exact closed forms (the linearised
+# walker's) have a period; another model's speed search starts from it, and the simulator's period
+# finishes it (see _polish).
+PERIOD_GRAPH = "linear_period"
+GRAPHS = {model: _Graphs(CG_PREFIX + VARIANTS[model]["qbar"], CG_PREFIX + PERIOD_GRAPH,
+                         CG_PREFIX + VARIANTS[model]["margins"], model != CLOSED_FORM_MODEL)
+          for model in _MODELS}
 STEP_LENGTH_GRAPH = "step_length"   # distance along the slope per step [m] (walkers/rimless_wheel/derivation/model.py)
 
 # Margins that are a convergence test of the closed form (its Newton residual), not a distance

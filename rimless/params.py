@@ -8,7 +8,7 @@ import warnings
 from pathlib import Path
 
 from rimless import _library
-from rimless._binding import check_params
+from rimless._binding import CG_PREFIX, check_params
 from rimless._inputs import real
 from rimless._limits import MAX_STEPS, MAX_TORQUE_ANGLE, MIN_RELATIVE_D0
 from rimless.errors import GaitError
@@ -403,7 +403,7 @@ def slope_range(alpha: float) -> tuple[float, float]:
     if not 0 < alpha <= math.pi / 2:
         reason = "ALPHA_POSITIVE" if alpha <= 0 else "ALPHA_AT_MOST_RIGHT_ANGLE"
         raise GaitError(reason, f"inter-leg angle alpha must lie in (0, pi/2], got {alpha}")
-    bounds = ca.Function.load(str(_library.casadi_dir() / "rimless_cg_barrier_bounds.casadi"))
+    bounds = ca.Function.load(str(_library.casadi_dir() / f"{CG_PREFIX}barrier_bounds.casadi"))
     # The other parameters do not enter the range; the paper's are passed for them.
     args = {name: alpha if name == "alpha" else _paper_default(name) for name in PARAMETER_NAMES}
     low, high = (float(v) for v in ca.vertsplit(bounds(**args)["value"]))

@@ -7,7 +7,7 @@ from typing import Any
 import numpy as np
 
 from rimless import _optional
-from rimless._binding import check_model, param_vector
+from rimless._binding import check_model, has_contact_force, param_vector
 from rimless._inputs import count, real
 from rimless._limits import MAX_STEPS, check_resolved_error
 from rimless.errors import GaitError
@@ -291,13 +291,13 @@ def basin(u0: float, t_set: float, params: Params | None = None, model: str = "n
         low = root(lambda v: step_map(v, u0, t_set, params, model) - v, grid[k], upper)
         low_reason = "BELOW_UNSTABLE_GAIT"
 
-    # Upper end: impact before T_set, or (nonlinear) flight, whichever comes first.
+    # Upper end: impact before T_set, or flight (a model with a contact force), whichever comes first.
     high, high_reason = math.inf, "STEP_SETTLING_TIME"
     settle = lambda v: th_minus - float(end(v)[0])
     above = _bracket(lambda v: settle(v) > 0, v_star, +1)
     if above is not None:
         high = root(settle, v_star, above)
-    if model == "nonlinear":
+    if has_contact_force(model):
         top = high if math.isfinite(high) else v_star * BASIN_SEARCH_FACTOR ** BASIN_SEARCH_STEPS
         flight = lambda v: min_normal_reaction(v, u0, t_set, params, model)
         if flight(top * (1 - BASIN_EDGE)) < 0:

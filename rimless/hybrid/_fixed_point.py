@@ -17,8 +17,10 @@ from rimless._binding import (
     _INT_P,
     _STATUS_MESSAGES,
     _STATUS_NAMES,
+    C_PREFIX,
     MODELS,
     check_model,
+    closed_form_start,
     cparams,
     param_vector,
 )
@@ -70,7 +72,8 @@ def _initial_guess(u0, t_set, params, model) -> float:
     The guess only starts the iteration; the answer is the hybrid map's own fixed point.
     """
     from rimless import analytic
-    closed_forms = ((analytic.steady_velocity_nonlinear,) if model == "nonlinear" else ()) + (analytic.steady_velocity,)
+    own = closed_form_start(model)   # the variant's own closed form first (walker.toml [variant.*])
+    closed_forms = ((getattr(analytic, own),) if own else ()) + (analytic.steady_velocity,)
     for velocity in closed_forms:
         try:
             return impact(params)[2] * velocity(u0, t_set, params)
@@ -263,9 +266,9 @@ def _is_array(value: Any) -> bool:
 
 @functools.cache
 def _generated_api() -> tuple[Any, Any, Any]:
-    """rimless_hybrid_gait, rimless_hybrid_gait_guess and rimless_hybrid_gait_batch (ctypes)."""
+    """<prefix>_hybrid_gait, _gait_guess and _gait_batch (ctypes; the prefix rimless for the wheel)."""
     lib = _library.load()
-    scalar, from_guess, batch = lib.rimless_hybrid_gait, lib.rimless_hybrid_gait_guess, lib.rimless_hybrid_gait_batch
+    scalar, from_guess, batch = (getattr(lib, f"{C_PREFIX}_hybrid_{name}") for name in ("gait", "gait_guess", "gait_batch"))
     scalar.argtypes = [ctypes.c_void_p, ctypes.c_int, ctypes.c_double, ctypes.c_double, _DOUBLE_P]
     from_guess.argtypes = [ctypes.c_void_p, ctypes.c_int, ctypes.c_double, ctypes.c_double, ctypes.c_double, _DOUBLE_P]
     batch.argtypes = [ctypes.c_void_p, ctypes.c_int, _DOUBLE_P, _DOUBLE_P, ctypes.c_size_t, _DOUBLE_P, _INT_P]
@@ -481,8 +484,8 @@ def _refused(status: int, route: str, gait: Any, u0: float, t_set: float, params
 
 @functools.cache
 def _accept_api() -> Any:
-    """rimless_hybrid_accept_gait (ctypes): the one acceptance check of a gait, both routes'."""
-    fn = _library.load().rimless_hybrid_accept_gait
+    """<prefix>_hybrid_accept_gait (ctypes): the one acceptance check of a gait, both routes'."""
+    fn = getattr(_library.load(), f"{C_PREFIX}_hybrid_accept_gait")
     fn.argtypes = [ctypes.c_int, _DOUBLE_P]
     fn.restype = ctypes.c_int
     return fn

@@ -13,7 +13,7 @@ from typing import Any
 
 import numpy as np
 
-from rimless._binding import check_model, param_vector
+from rimless._binding import check_model, has_contact_force, param_vector
 from rimless._inputs import count, flag, real
 from rimless._limits import MAX_STEPS, MAX_TORQUE_ANGLE
 from rimless.errors import GaitError
@@ -148,9 +148,10 @@ def _contact_reactions(torque_states, passive, u0, params) -> tuple[np.ndarray, 
 
 def _check_flight(torque_states, passive_states, u0, t_set, params, model) -> None:
     """Slope-normal reaction N ≥ 0 at every sampled state of the stance, at each contact where the
-    spacing d is given (the derivation's normal_reaction is the smallest contact reaction). The
-    nonlinear model only: the linearised model (14) describes the motion near θ = 0, not the contact."""
-    if model != "nonlinear":
+    spacing d is given (the derivation's normal_reaction is the smallest contact reaction). Only
+    for a model with a contact force of its own (walker.toml [variant.*] contact_force): the
+    linearised model (14) describes the motion near θ = 0, not the contact."""
+    if not has_contact_force(model):
         return
     th, thd, n = _contact_reactions(torque_states, passive_states, u0, params)
     if np.min(n) < 0:

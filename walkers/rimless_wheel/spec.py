@@ -74,6 +74,11 @@ ANALYTIC = (
                  "transition function Qbar of the nonlinear walker, closed-form step map"),
 )
 
+# The exact closed forms' steady post-impact velocity (of the variant walker.toml marks
+# exact_closed_forms): the generated fast route's Newton start for every variant, and the guess
+# inside the exported CasADi route.
+EXACT_GAIT = "steady_post_impact_velocity"
+
 # Smooth validity margins for optimisers (rimless.design): for each model, one Function of
 # (parameters, u0, t_set) with one output per condition of the scope, named by the condition and
 # in the derivation's order (so output i has the status code listed beside it in

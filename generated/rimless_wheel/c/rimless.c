@@ -52,7 +52,7 @@ const char *rimless_status_message(int status) {
     case RIMLESS_ERR_NULL_POINTER: return "a pointer argument is NULL";
     case RIMLESS_ERR_OVERLAPPING_BUFFERS: return "an output buffer of a batch call overlaps an input or the other output";
     case RIMLESS_ERR_STEP_TOO_LONG: return "the step is longer than the generated route resolves (omega T above its bound)";
-    case RIMLESS_ERR_UNKNOWN_MODEL: return "model is not one of rimless_model";
+    case RIMLESS_ERR_UNKNOWN_MODEL: return "model is not one of the walker's models (its _model enum)";
     case RIMLESS_ERR_INTEGRATOR_FAILED: return "the CVODES integration or a Newton iteration of CasADi failed";
     case RIMLESS_ERR_INITIAL_ERROR_UNRESOLVED: return "the initial error d0 of Eq. (51) is below what the integrator resolves";
     case RIMLESS_ERR_ROOT_UNRESOLVED: return "the computed torque does not make Qbar vanish to rounding: not resolvable in double precision";

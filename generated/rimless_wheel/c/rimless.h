@@ -94,7 +94,7 @@ typedef enum {
   RIMLESS_ERR_NULL_POINTER = 102,  /* a pointer argument is NULL */
   RIMLESS_ERR_OVERLAPPING_BUFFERS = 103,  /* an output buffer of a batch call overlaps an input or the other output */
   RIMLESS_ERR_STEP_TOO_LONG = 104,  /* the step is longer than the generated route resolves (omega T above its bound) */
-  RIMLESS_ERR_UNKNOWN_MODEL = 105,  /* model is not one of rimless_model */
+  RIMLESS_ERR_UNKNOWN_MODEL = 105,  /* model is not one of the walker's models (its _model enum) */
   RIMLESS_ERR_INTEGRATOR_FAILED = 106,  /* the CVODES integration or a Newton iteration of CasADi failed */
   RIMLESS_ERR_INITIAL_ERROR_UNRESOLVED = 107,  /* the initial error d0 of Eq. (51) is below what the integrator resolves */
   RIMLESS_ERR_ROOT_UNRESOLVED = 108,  /* the computed torque does not make Qbar vanish to rounding: not resolvable in double precision */

@@ -41,8 +41,9 @@ int rimless_hybrid_accept_gait(int model, const double *gait) {
   for (k = 0; k < RIMLESS_GAIT_N; ++k) {
     if (!isfinite(gait[k])) return RIMLESS_ERR_NONFINITE_RESULT;
   }
-  /* The linearised model has no contact force of its own: its flight check is not meaningful. */
-  if (model == RIMLESS_MODEL_NONLINEAR && gait[RIMLESS_GAIT_MIN_NORMAL_REACTION] < 0) return RIMLESS_ERR_FLIGHT;
+  /* Only a model with a contact force of its own is checked for flight (the linearised one has
+     none: its normal reaction is not meaningful). */
+  if ((model == RIMLESS_MODEL_NONLINEAR) && gait[RIMLESS_GAIT_MIN_NORMAL_REACTION] < 0) return RIMLESS_ERR_FLIGHT;
   return RIMLESS_OK;
 }
 
@@ -145,11 +146,12 @@ static int gait_from(const rimless_params *p, int model, double u0, double t_set
   return rimless_hybrid_check_gait(model, gait);
 }
 
-/* Arguments checked; then Newton from the closed-form gaits. The nonlinear model starts from
-   its own closed form (rimless_steady_velocity_nonlinear, the pre-impact velocity of the
-   closed-form step map, through the impact), then from the linear one, then from a few fixed
-   speeds. The linear model starts from its closed form, its exact gait: where that gait does not
-   exist, its status is the linearised model's verdict. The nonlinear route returns
+/* Arguments checked; then Newton from the closed-form gaits. A model with a closed form of its
+   own starts from it (for the nonlinear model rimless_steady_velocity_nonlinear, the
+   pre-impact velocity of the closed-form step map, through the impact), then from the exact
+   closed forms' gait (rimless_steady_post_impact_velocity), then, where its variant says so, from a
+   few fixed speeds. For the model the closed forms solve exactly (the linearised one) that gait
+   is its own: where it does not exist, its status is the verdict. The other routes return
    NO_FIXED_POINT where no start converges (rimless.hybrid's scalar calls then search with CVODES). */
 static int gait_point(const rimless_params *p, int model, double u0, double t_set, double *gait) {
   double v_guess, parameters[RIMLESS_N_PARAMETERS];
@@ -159,14 +161,14 @@ static int gait_point(const rimless_params *p, int model, double u0, double t_se
   if (!isfinite(u0) || !isfinite(t_set) || !params_finite(p)) return RIMLESS_ERR_NONFINITE_INPUT;
   parameter_vector(p, parameters);
   status = RIMLESS_ERR_NO_FIXED_POINT;
-  if (model == RIMLESS_MODEL_NONLINEAR && rimless_steady_velocity_nonlinear(p, u0, t_set, &v_guess) == RIMLESS_OK) {
+  if ((model == RIMLESS_MODEL_NONLINEAR) && rimless_steady_velocity_nonlinear(p, u0, t_set, &v_guess) == RIMLESS_OK) {
     status = gait_from(p, model, u0, t_set, post_impact_of(parameters, v_guess), gait);
     if (status != RIMLESS_ERR_NO_FIXED_POINT) return status;
   }
   linear_status = rimless_steady_post_impact_velocity(p, u0, t_set, &v_guess);
-  if (linear_status != RIMLESS_OK && model == RIMLESS_MODEL_LINEAR) return linear_status;
+  if (linear_status != RIMLESS_OK && (model == RIMLESS_MODEL_LINEAR)) return linear_status;
   if (linear_status == RIMLESS_OK) status = gait_from(p, model, u0, t_set, v_guess, gait);
-  if (status == RIMLESS_ERR_NO_FIXED_POINT && model == RIMLESS_MODEL_NONLINEAR) {
+  if (status == RIMLESS_ERR_NO_FIXED_POINT && (model == RIMLESS_MODEL_NONLINEAR)) {
     /* No gait from the closed forms (or none to start from): Newton again from a few fixed
        speeds, in units of omega, that span the gaits' range. */
     static const double starts[] = { 0.4, 0.2, 0.8 };
