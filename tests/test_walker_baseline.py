@@ -76,6 +76,53 @@ def test_the_fast_route_moved_the_gaits_by_rounding_only():
     """What the second recording replaced: the same reasons everywhere, and floats within 1e-10."""
     before, after = json.loads(BEFORE_THE_MOVE.read_text()), json.loads(AFTER_THE_FAST_ROUTE.read_text())
     for d in _diff({k: before[k] for k in ("hybrid", "atlas")}, {k: after[k] for k in ("hybrid", "atlas")}):
-        recorded, now = (eval(part) for part in d.split(": recorded ")[1].split(", now "))   # noqa: S307 - our own reprs
+        recorded, now = (eval(part) for part in d.split(": recorded ")[1].split(", now "))
         a, b = float.fromhex(recorded), float.fromhex(now)
         assert abs(a - b) <= 1e-10 * abs(a), d
+
+
+def test_rimless_analytic_is_the_manifest_bound_functions_with_types_and_docs():
+    """rimless.analytic keeps a typed, documented function per generated function (its users'
+    API), each the same call as the one rimless.walker binds from the manifest: the same names
+    (but `validity`, whose status code rimless.analytic.status gives) and the same bits."""
+    import inspect
+    import math
+
+    import rimless
+    from rimless import analytic
+    from rimless._binding import _STATUS_NAMES
+
+    wheel = rimless.walker("rimless_wheel")
+    generated = sorted(n for n in wheel.functions if n != "validity")
+    assert generated == sorted(n for n in analytic.__all__ if n in wheel.functions)
+    arguments = {"u0": 1.0, "t_set": 0.1, "thd_plus": 1.2, "d0": 0.05, "n_steps": 10}
+
+    def floats(value):
+        return [float(x) for x in (value if isinstance(value, tuple) else (value,))]
+
+    for name in generated:
+        bound = wheel.functions[name]
+        args = [arguments[p] for p in inspect.signature(bound).parameters if p != "params"]
+        facade = getattr(analytic, name)
+        if name == "paper_qbar_second_order":   # the façade's d0 and steps are keywords, defaulted
+            facade = lambda u0, t_set, d0, n_steps: analytic.paper_qbar_second_order(u0, t_set, d0=d0, steps=n_steps)
+        ours, theirs = _outcome(facade, args), _outcome(bound, args)
+        if isinstance(theirs, str) or isinstance(ours, str):   # a refusal: the same reason by both
+            assert ours == theirs, name
+            continue
+        theirs = floats(theirs)
+        if name == "basin":   # the façade names the ends' reasons, whose codes the bound one gives
+            assert [ours.low_reason, ours.high_reason] == [_STATUS_NAMES[int(c)] for c in theirs[2:]]
+            ours, theirs = (ours.low, ours.high), theirs[:2]
+        ours = floats(ours)
+        assert len(ours) == len(theirs) and all(
+            a == b or (math.isnan(a) and math.isnan(b)) for a, b in zip(ours, theirs)), name
+
+
+def _outcome(function, args):
+    """The function's value, or the reason it refused the point with."""
+    import rimless
+    try:
+        return function(*args)
+    except rimless.GaitError as e:
+        return e.reason
