@@ -366,16 +366,53 @@ def _linear_deadbeat(t_set: np.ndarray, params: Params) -> tuple[np.ndarray, np.
 
 def _nonlinear_deadbeat(t_set: np.ndarray, params: Params, model: str, max_iter: int) -> tuple[np.ndarray, np.ndarray]:
     """The root u0 of the simulated multiplier at every t_set: a secant iteration on arrays,
-    started from the closed-form deadbeat torque, every step one array evaluation of the walker.
+    started from the closed-form deadbeat torque, every step one array evaluation of the walker;
+    then continued along the row.
+
+    The closed form's torque is not a gait of this model everywhere its root exists: at the edges
+    of the region of deadbeat gaits it can lie beyond the model's own gaits (measured on the
+    report's 200 x 200 map: one or two settling times a row, all next to a found root). So a
+    point the secant missed next to one it found starts again from its neighbour's root, the root
+    being continuous in T_set, until a pass finds no more (each pass one secant over the points
+    it restarts).
+    """
+    values, codes, _ = analytic._batch(bound("deadbeat_u0_candidate"), (t_set,), _cparams(params))
+    u, status = _deadbeat_secant(values[:, 0].copy(), t_set, params, model, max_iter)
+    status = np.where(codes != 0, codes, status)
+    u = np.where(status == 0, u, math.nan)
+    # A point restarts once from each side at most.
+    tried_from = {-1: status == 0, 1: status == 0}
+    while True:
+        found = status == 0
+        starts = np.full(t_set.size, math.nan)
+        for side in (-1, 1):   # the neighbour before, then after
+            neighbour = np.roll(found, -side)
+            if side == -1:
+                neighbour[-1] = False
+            else:
+                neighbour[0] = False
+            pick = ~found & neighbour & ~tried_from[side] & np.isnan(starts)
+            starts[pick] = np.roll(u, -side)[pick]
+            tried_from[side] |= pick
+        idx = np.flatnonzero(np.isfinite(starts))
+        if not idx.size:
+            break
+        u_new, status_new = _deadbeat_secant(starts[idx], t_set[idx], params, model, max_iter)
+        won = status_new == 0
+        u[idx[won]], status[idx[won]] = u_new[won], 0
+    return np.where(status == 0, u, math.nan), status
+
+
+def _deadbeat_secant(u_start: np.ndarray, t_set: np.ndarray, params: Params, model: str,
+                     max_iter: int) -> tuple[np.ndarray, np.ndarray]:
+    """The secant iteration of `_nonlinear_deadbeat` from the torques u_start, one per t_set.
 
     A step that leaves the gaits is halved back towards the last gait (DEADBEAT_BACKTRACKS times);
     a point ends as a gait with |Q̄| ≤ DEADBEAT_TOL, or as NaN with the status of the failure met
     (ROOT_UNRESOLVED where the iteration did not get there).
     """
-    values, codes, _ = analytic._batch(bound("deadbeat_u0_candidate"), (t_set,), _cparams(params))
-    u_prev = values[:, 0].copy()
+    u_prev = u_start.copy()
     q_prev, status = multiplier_and_status(u_prev, t_set, params, model)
-    status = np.where(codes != 0, codes, status)
     u, q = u_prev.copy(), q_prev.copy()
     active = (status == 0) & ~(np.abs(q_prev) <= DEADBEAT_TOL)
     # The second secant point: a small step up, or down where up leaves the gaits.
@@ -442,8 +479,10 @@ def deadbeat_map(phi: Any, t_set: Any, params: Params | None = None, model: str 
 
     The linear model's is the closed form (`rimless.analytic.deadbeat_u0`); the nonlinear model's
     is the root of its simulated multiplier, by a secant iteration over the whole row of settling
-    times at once, started from the closed form, each returned torque a verified gait with
-    ``|Q̄| ≤ DEADBEAT_TOL``.
+    times at once, started from the closed form and then from each found neighbour along the row,
+    each returned torque a verified gait with ``|Q̄| ≤ DEADBEAT_TOL``. A root in a stretch of the
+    row that touches no root found so is not found: `rimless.hybrid.deadbeat_u0` brackets each
+    point over its valid torques instead, at about a hundred times the cost.
 
     Parameters
     ----------

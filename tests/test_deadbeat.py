@@ -109,3 +109,28 @@ def test_property_every_returned_deadbeat_torque_zeroes_qbar(walker, legs, slope
         q = analytic.qbar(torque, t, p)
         du, dt = analytic.qbar_gradient(torque, t, p)
         assert abs(q) <= 64 * np.finfo(float).eps * (1 + abs(torque * du) + abs(t * dt)), (torque, q)
+
+
+@pytest.mark.parametrize("row", [100, 180])
+def test_deadbeat_map_finds_every_root_the_bracketing_search_finds(row):
+    """Issue #22 part 2: the map's secant starts from the closed form's torque, which at the edges
+    of the region of deadbeat gaits is not a gait of the nonlinear walker; it now continues from
+    a found neighbour. On rows of the report's 200 x 200 map it misses nothing that the slow
+    bracketing search over the valid u0 interval (hybrid's deadbeat_bracketed) finds, and before
+    the continuation it missed 2 (row 100) and 1 (row 180) of them."""
+    import dataclasses
+
+    from report import atlas_data
+    from rimless import atlas
+    from rimless.hybrid._analyses import deadbeat_bracketed
+    axes = atlas_data.axes(rimless.Params())
+    phi, t = float(axes["phi"][row]), axes["deadbeat_t_set"][:100]   # every root of these rows lies here
+    mapped = atlas.deadbeat_map([phi], t, rimless.Params(), "nonlinear").value[0]
+    bracketed, _ = deadbeat_bracketed(t, dataclasses.replace(rimless.Params(), phi=phi), "nonlinear", atlas.DEADBEAT_TOL)
+    assert np.isfinite(bracketed).sum() >= 50
+    assert np.array_equal(np.isfinite(mapped), np.isfinite(bracketed))
+    both = np.isfinite(mapped)
+    assert np.max(np.abs(mapped[both] - bracketed[both])) < 1e-8
+    # Every torque is a gait whose Q̄ vanishes, by the scalar route.
+    for u, tt in list(zip(mapped[both], t[both]))[::10]:
+        assert abs(hybrid.qbar(u, tt, dataclasses.replace(rimless.Params(), phi=phi))) <= 1e-9

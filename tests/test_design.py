@@ -282,26 +282,29 @@ def test_a_gait_the_simulator_refuses_is_not_returned(monkeypatch):
 # A spread of slopes across Eq. (12)'s range for the paper's wheel (fractions 0.3 ... 0.98 of it),
 # with the issue's walker (phi = 0.0803894): each has a nonlinear deadbeat design in these bounds.
 # The walker at fraction 0.02 has one too, but only the generated route sees it: the test below.
-SPREAD = ("0.3", "0.6", "0.98", "phi=0.0803894")
+SPREAD = ("0.02", "0.3", "0.6", "0.98", "phi=0.0803894")
 
 
-def test_deadbeat_design_the_cvodes_route_refuses_at_the_shallowest_slope():
-    """Issue #22 part 3, open: at 0.02 of the slope range the generated route has gaits with Q̄
-    through zero near u0 = -0.0406 N·m, T_set = 1.6215 s (ωT_set = 5.08) and the independent
-    reference's step confirms one, but the CVODES route, which design confirms by, refuses them as
-    NO_REVERSAL_TORQUE_PHASE, so design cannot confirm its deadbeat design there. This pins the
-    disagreement: it fails, to be rewritten, when the CVODES route finds the gait."""
+def test_the_cvodes_route_finds_the_narrow_window_of_a_long_torque_phase():
+    """Issue #22 part 3: at 0.02 of the slope range, u0 = -0.0406 N·m, T_set = 1.6215 s (ωT_set =
+    5.08), the steps that complete form a window 2 % wide in θ̇⁺ (slower ones fall back, faster
+    ones reach the impact before T_set), narrower than the CVODES route's scan grid, which refused
+    the gait as NO_REVERSAL_TORQUE_PHASE. It now bisects for the window between a slow and a fast
+    failure, and finds the gait the generated route finds, which the independent reference's step
+    confirms."""
     import gait_reference
     from rimless.params import slope_range
     lo, hi = slope_range(PAPER.alpha)
     p = rimless.Params(phi=lo + 0.02 * (hi - lo))
     fast = hybrid.fixed_point(-0.040591, 1.6215, p, "nonlinear")
-    assert fast.integrator == "generated" and abs(fast.qbar) < 1e-4
-    step = gait_reference._pre_impact(fast.thd_plus, -0.040591, 1.6215, p, "nonlinear")
-    assert step is not None and abs(math.cos(p.alpha) * step[0] - fast.thd_plus) < 1e-10
-    with pytest.raises(rimless.GaitError) as refused:
-        hybrid.fixed_point(-0.040591, 1.6215, p, "nonlinear", integrator="cvodes")
-    assert refused.value.reason == "NO_REVERSAL_TORQUE_PHASE"
+    cvodes = hybrid.fixed_point(-0.040591, 1.6215, p, "nonlinear", integrator="cvodes")
+    assert fast.integrator == "generated" and cvodes.integrator == "cvodes"
+    assert abs(cvodes.thd_plus - fast.thd_plus) < 1e-10 and abs(cvodes.qbar - fast.qbar) < 1e-9
+    step = gait_reference._pre_impact(cvodes.thd_plus, -0.040591, 1.6215, p, "nonlinear")
+    assert step is not None and abs(math.cos(p.alpha) * step[0] - cvodes.thd_plus) < 1e-10
+    # The window's edges are the basin's: the gait lies inside, 2 % wide.
+    basin = hybrid.basin(-0.040591, 1.6215, p, "nonlinear")
+    assert basin.low < cvodes.thd_plus < basin.high and (basin.high - basin.low) / cvodes.thd_plus < 0.02
 
 
 @pytest.mark.parametrize("slope", SPREAD)

@@ -7,7 +7,12 @@ move itself reproduced all of it (commit 5691f38). Two later changes moved bits 
   array value recorded before the move (the arrays themselves did not change);
 - issue #22's fast route integrates long passive phases on a new quadrature, so the hybrid gaits
   and the atlas moved by rounding (at most 6.9e-11 relative, no reason changed). They are held to
-  tests/data/rimless_wheel_baseline_fast_route.json, recorded after that change.
+  tests/data/rimless_wheel_baseline_fast_route.json, recorded after that change;
+- issue #22 part 3 made the CVODES route's search bisect for a window of complete steps narrower
+  than its scan grid: at the heavy walker's (u0, T_set) = (-0.3, 1.5 s), ω T_set = 6.6, beyond the
+  generated route, the search now finds the window, whose steps speed the walker up until the
+  impact comes before T_set, and names SETTLING_TIME, where no sample had completed a step and it
+  named NO_REVERSAL_TORQUE_PHASE (three entries of that file, edited by hand to the new reason).
 """
 from __future__ import annotations
 

@@ -95,15 +95,21 @@ def _scan_guess(u0, t_set, params, model, samples: int = 33, max_steps: int = 30
     iterate v ← P(v), as the walker itself would, until it settles (a fixed point: returned as
     the Newton guess) or a step fails (that failure, raised as GaitError, is the verdict).
     """
-    candidates = params.omega * np.geomspace(*SCAN_RANGE, samples)
-    values: list[tuple[float, float]] = []
-    failures: list[str] = []
-    prev = None
+    candidates = list(params.omega * np.geomspace(*SCAN_RANGE, samples))
+    outcomes: list[float | str] = []
     for v in candidates:
         try:
-            h = step(v, u0, t_set, params, model).thd_plus - v
+            outcomes.append(step(v, u0, t_set, params, model).thd_plus - v)
         except GaitError as exc:
-            failures.append(exc.reason)
+            outcomes.append(exc.reason)
+    window = _narrow_window(candidates, outcomes, u0, t_set, params, model)
+    if window is not None:
+        candidates, outcomes = window
+    values: list[tuple[float, float]] = []
+    failures = [o for o in outcomes if isinstance(o, str)]
+    prev = None
+    for v, h in zip(candidates, outcomes):
+        if isinstance(h, str):
             prev = None
             continue
         if prev is not None and np.sign(h) != np.sign(prev[1]):
@@ -127,6 +133,70 @@ def _scan_guess(u0, t_set, params, model, samples: int = 33, max_steps: int = 30
         v = nxt
     raise fail("NO_FIXED_POINT", f"no fixed point: the step map did not settle in {max_steps} steps",
                 u0, t_set, params, model)
+
+
+# A step from θ̇⁺ fails slow (the walker falls back) or fast (it reaches the impact before T_set,
+# or leaves the ground): for θ̈ = f(θ) + u/(Ml²) with ∂f/∂θ ≥ 0 over the stance (|θ| < π/2) the
+# flow is monotone in θ̇⁺, so every slow failure lies below every complete step and every fast one
+# above. Between a slow and a fast sample with nothing between them, the complete steps (if any)
+# form one window narrower than the grid: _narrow_window bisects for it.
+SLOW_STEP_FAILURES = ("STEP_NO_REVERSAL_TORQUE_PHASE", "STEP_BARRIER_AFTER_TORQUE", "FORWARD_VELOCITY")
+FAST_STEP_FAILURES = ("STEP_SETTLING_TIME", "FLIGHT")
+# Bisections for that window (down to 2⁻⁵⁰ of the gap, near rounding), for its edges, and the
+# samples of the step map taken across it once found.
+WINDOW_BISECTIONS = 50
+EDGE_BISECTIONS = 30
+WINDOW_SAMPLES = 17
+
+
+def _narrow_window(candidates: list[float], outcomes: list, u0, t_set, params, model
+                   ) -> tuple[list[float], list] | None:
+    """Where the scan found no complete step but a slow failure next to a fast one: the window of
+    complete steps between them, by bisection (None where there is no such pair, or no window), as
+    samples (velocities, P(v) - v) across it, its failed edges included."""
+    if any(not isinstance(o, str) for o in outcomes):
+        return None
+    pairs = [k for k in range(len(outcomes) - 1)
+             if outcomes[k] in SLOW_STEP_FAILURES and outcomes[k + 1] in FAST_STEP_FAILURES]
+    if not pairs:
+        return None
+    slow, fast = candidates[pairs[0]], candidates[pairs[0] + 1]
+
+    def outcome(v: float) -> float | str:
+        try:
+            return step(v, u0, t_set, params, model).thd_plus - v
+        except GaitError as exc:
+            return exc.reason
+
+    inside = None
+    for _ in range(WINDOW_BISECTIONS):
+        mid = 0.5 * (slow + fast)
+        o = outcome(mid)
+        if not isinstance(o, str):
+            inside = mid
+            break
+        if o in SLOW_STEP_FAILURES:
+            slow = mid
+        elif o in FAST_STEP_FAILURES:
+            fast = mid
+        else:
+            return None
+    if inside is None:
+        return None
+    # The window's edges, each by bisection between a failure and a complete step (to a part in
+    # 2³⁰ of the gap: the samples only bracket P(v) = v, which Newton then solves).
+    edges = []
+    for failed in (slow, fast):
+        good = inside
+        for _ in range(EDGE_BISECTIONS):
+            mid = 0.5 * (failed + good)
+            if isinstance(outcome(mid), str):
+                failed = mid
+            else:
+                good = mid
+        edges.append(good)
+    grid = list(np.linspace(edges[0], edges[1], WINDOW_SAMPLES))
+    return grid, [outcome(v) for v in grid]
 
 
 # The post-impact velocities _scan_guess samples, in units of ω: from a crawl (10⁻³ ω) to ten
@@ -257,7 +327,34 @@ def _solve(u0: Any, t_set: Any, params: Params | None, model: str, guess: float 
     except GaitError as exc:
         # The routes step the walker from trial velocities; where every trial fails, or the gait
         # found fails a check, the step's reason is this gait's (the names of rimless.analytic).
-        raise gait_failure(exc) from None
+        failure = gait_failure(exc)
+        if integrator != "cvodes" or guess is not None:
+            raise failure from None
+    return _cvodes_verdict(u0, t_set, params, model, failure)
+
+
+def _cvodes_verdict(u0: float, t_set: float, params: Params, model: str, failure: GaitError) -> FixedPoint:
+    """Where the CVODES route's own search found no gait: one verdict per point, whichever route.
+
+    The generated route is asked. Where it has a gait, CVODES's Newton starts again from its θ̇⁺
+    (the gait returned is still CVODES's own fixed point, or the failure stands). Where it refuses
+    a fixed point by the one acceptance check, that reason is the verdict: where no gait exists
+    several conditions usually fail, and the check names the first in its documented order
+    (rimless_hybrid_accept_gait), where the search from trial velocities names the one its trials
+    met most (measured over 200 random points of the paper's walker: 14 named SETTLING_TIME by
+    the check were FLIGHT by the search, 3 NO_REVERSAL_TORQUE_PHASE were BARRIER_AFTER_TORQUE).
+    Where it declines too (UNDECIDED), the search's failure stands."""
+    status, gait = _generated_call(u0, t_set, params, model, None)
+    if status == 0:
+        try:
+            return _fixed_point_cvodes(u0, t_set, params, model, float(gait[_THD_PLUS]), retry=False)
+        except GaitError:
+            raise failure from None
+    if status in _UNDECIDED_CODES:
+        raise failure from None
+    refused = _refused(status, "generated", gait, u0, t_set, params, model)
+    raise GaitError(refused.reason, f"no gait by CVODES ({failure}); the one check at the generated route's fixed "
+                    f"point: {refused}") from None
 
 
 def _is_array(value: Any) -> bool:

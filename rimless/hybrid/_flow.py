@@ -118,7 +118,7 @@ class Machinery:
     # wrapping Function, so that a failed integration raises without CasADi printing its inputs.
     flow_grid: ca.Function
     flow_dense: ca.Function
-    by_angle: ca.Function          # passive flow with θ as the variable: (ωt, θ̇) at PASSIVE_SAMPLES angles
+    by_angle: ca.Function          # passive flow with θ as the variable: (ωt, θ̇/ω) at PASSIVE_SAMPLES angles, p = (θ_a, params)
     step: ca.Function              # (thd_plus, tau_guess, u0, t_set, p) → (thd_minus, period)
     step_sensitivity: ca.Function  # the same and dθ̇⁻/dθ̇⁺
     fixed_point_scaled: ca.Function  # Newton on (θ̇⁺/ω, ωτ): the steady gait in the walker's own scales
@@ -178,11 +178,10 @@ def _build_machinery(model: str) -> Machinery:
     by_angle_scaled = ca.integrator("passive_by_angle_scaled", "cvodes",
                                     {"x": z, "t": s, "p": ca.vertcat(theta_a, p), "ode": rhs}, 0, theta_grid,
                                     INTEGRATOR_OPTIONS)
-    a0, aq = ca.MX.sym("x0", 2), ca.MX.sym("p", 1 + n_params)  # (theta_a, params)
-    a_om = omega_fn(aq[1:])
-    af = by_angle_scaled(x0=ca.vertcat(a0[0] * a_om, a0[1] / a_om), p=aq)["xf"]
-    by_angle = ca.Function("passive_by_angle", [a0, aq], [ca.vertcat(af[0, :] / a_om, a_om * af[1, :])],
-                           ["x0", "p"], ["xf"])
+    # Called directly, in the scaled state (the caller scales): nested in a wrapping Function, a
+    # failing integration (θ̇ near zero where the passive phase starts) made CasADi print its
+    # inputs to stdout.
+    by_angle = by_angle_scaled
 
     # Impact time τ: θ(τ) - θ⁻ = 0 along the passive flow from x1. Newton works on ωτ: its step
     # tolerance is absolute, so in seconds it would mean something else in every unit system (a

@@ -120,9 +120,11 @@ def _by_angle(x_T: np.ndarray, params: Params, model: str) -> np.ndarray:
     """The passive phase from x(T_set) integrated with θ as the variable (CVODES; needs θ̇ > 0,
     which the energy margin guarantees): rows (τ so far [s], θ [rad], θ̇ [rad/s]) at PASSIVE_SAMPLES
     angles up to θ⁻."""
-    along = np.array(machinery(model).by_angle(x0=[0.0, x_T[1]], p=[x_T[0], *param_vector(params)])["xf"])
+    m, p = machinery(model), param_vector(params)
+    om = float(m.omega(p))   # the integrator's state is (ω t, θ̇/ω), ω the derivation's
+    along = np.array(m.by_angle(x0=[0.0, x_T[1] / om], p=[x_T[0], *p])["xf"])
     theta = x_T[0] + np.linspace(0, 1, PASSIVE_SAMPLES + 1)[1:] * (impact(params)[1] - x_T[0])
-    return np.vstack([along[0], theta, along[1]])
+    return np.vstack([along[0] / om, theta, om * along[1]])
 
 
 def passive_states(x_T: np.ndarray, params: Params, model: str) -> np.ndarray:
