@@ -11,12 +11,23 @@ The gait is the fixed point of P, found by Newton on (x⁺, T) with the residual
 sensitivities). The eigenvalues are those of the full return map's Jacobian
 dP/dx⁺ = R_x (Φ_x - f(x⁻) h_x Φ_x / (h_x f(x⁻))), the derivative of the impact time taken
 implicitly from the guard (the saltation term), with every factor by CasADi's AD.
+
+Inputs and a schedule (generic; the compass biped that holds its posture uses them). A walker's
+flow may take inputs after its state (`inputs`: the torque u, gains, ...), and a stance may be a
+schedule of phases, each with its own input values: every phase but the last lasts a given time,
+the last one ends at the heelstrike (`phases`, e.g. u = u0 for T_set, then u = 0: the paper's
+two-phase stance). The phase switches are at fixed times, so they add no saltation term: the
+return map's Jacobian is the chain of the phases' flow Jacobians, then the heelstrike's. A
+heelstrike inside a phase of fixed duration is GaitError STEP_SETTLING_TIME (the impact before
+T_set). The serialised Functions' names default to the roles (flow, guard, heelstrike_condition,
+reset) and may be mapped (`functions`), so a walker may ship several flows or resets. Without
+inputs or a schedule the simulator is what it was: one phase to the heelstrike.
 """
 from __future__ import annotations
 
 import dataclasses
 import threading
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from typing import Any, cast
 
 import casadi as ca
@@ -27,7 +38,7 @@ from rimless._inputs import real
 from rimless.errors import GaitError
 from rimless.hybrid._flow import casadi_errors
 
-__all__ = ["NStateGait", "NStateHybrid"]
+__all__ = ["ROLES", "NStateGait", "NStateHybrid"]
 
 # CVODES tolerances, the sensitivities under error control too. The benchmark gaits are published
 # to 12 digits. Measured on the simplest walker's stable gait against its 20-digit values: at 1e-13
@@ -37,6 +48,8 @@ TOLERANCE = 3e-15
 # Samples of a step's first search for its heelstrike, over SEARCH_HORIZON time units of the walker.
 SEARCH_SAMPLES = 400
 NEWTON_TOLERANCE = 1e-13
+# The serialised Functions the simulator runs, by role (`NStateHybrid(functions=...)` maps them).
+ROLES = ("flow", "guard", "heelstrike_condition", "reset")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -60,13 +73,21 @@ class NStateHybrid:
     ``hybrid_n``): `step_map`, `simulate` and `fixed_point` over its state and parameters."""
 
     def __init__(self, walker: str, state: Sequence[str], parameters: Sequence[str], params_class: type,
-                 search_horizon: float, slope_parameter: str | None = None):
+                 search_horizon: float, slope_parameter: str | None = None,
+                 functions: Mapping[str, str] | None = None, inputs: Sequence[str] = ()):
         self.walker = walker
         self.slope_parameter = slope_parameter
         self.state_names = tuple(state)
         self.parameter_names = tuple(parameters)
         self.params_class = params_class
         self.search_horizon = search_horizon
+        # The serialised Function of each role (default: the role's name) and the flow's inputs
+        # between its state and its parameters (default: none).
+        unknown = set(functions or {}) - set(ROLES)
+        if unknown:
+            raise ValueError(f"functions maps unknown roles {sorted(unknown)}; the roles are {ROLES}")
+        self.function_names = {**{role: role for role in ROLES}, **dict(functions or {})}
+        self.input_names = tuple(inputs)
         self._local = threading.local()     # each thread its own CasADi Functions (they keep memory)
 
     # ---- the machinery, built per thread -----------------------------------------------------
@@ -79,49 +100,85 @@ class NStateHybrid:
 
     def _build(self) -> dict[str, Any]:
         folder = _library.casadi_dir(self.walker)
-        load = {name: ca.Function.load(str(folder / f"{name}.casadi"))
-                for name in ("flow", "guard", "heelstrike_condition", "reset")}
-        n, m = len(self.state_names), len(self.parameter_names)
-        x, p, T = ca.SX.sym("x", n), ca.SX.sym("p", m), ca.SX.sym("T")
+        load = {role: ca.Function.load(str(folder / f"{name}.casadi")) for role, name in self.function_names.items()}
+        n, m, k = len(self.state_names), len(self.parameter_names), len(self.input_names)
+        x, w, p, T = ca.SX.sym("x", n), ca.SX.sym("w", k), ca.SX.sym("p", m), ca.SX.sym("T")
 
         def call(name: str, at: ca.SX) -> ca.SX:
             return load[name](*ca.vertsplit(at), *ca.vertsplit(p))
 
-        f = call("flow", x)
-        # The flow over [0, 1] in scaled time, T the duration: Φ(x0, T) as a Function of (x0, [T; p]).
-        ode = {"x": x, "p": ca.vertcat(T, p), "ode": T * f}
+        f = load["flow"](*ca.vertsplit(x), *ca.vertsplit(w), *ca.vertsplit(p))
+        # The flow over [0, 1] in scaled time, T the duration: Φ(x0, T) as a Function of (x0, [T; w; p]).
+        ode = {"x": x, "p": ca.vertcat(T, w, p), "ode": T * f}
         options = {"abstol": TOLERANCE, "reltol": TOLERANCE, "max_num_steps": 200000, "fsens_err_con": True}
         flow = ca.integrator("flow", "cvodes", ode, 0.0, 1.0, options)
         grid = ca.integrator("flow_grid", "cvodes", ode, 0.0, list(np.linspace(0, 1, SEARCH_SAMPLES + 1)[1:]),
                              options)
         h, hc, R = call("guard", x), call("heelstrike_condition", x), call("reset", x)
         guard = ca.Function("guard", [x, p], [h, hc])
-        x0, Tm, pm = ca.MX.sym("x0", n), ca.MX.sym("T"), ca.MX.sym("p", m)
-        end = flow(x0=x0, p=ca.vertcat(Tm, pm))["xf"]
+        x0, Tm, wm, pm = ca.MX.sym("x0", n), ca.MX.sym("T"), ca.MX.sym("w", k), ca.MX.sym("p", m)
+        end = flow(x0=x0, p=ca.vertcat(Tm, wm, pm))["xf"]
         guard_mx = ca.Function("h", [x, p], [h])
-        reset_mx = ca.Function("R", [x, p], [R])
-        # The impact time from a bracket: Newton on h(Φ(x0, T)) = 0 in T alone.
-        time_residual = ca.Function("time_residual", [Tm, x0, pm], [guard_mx(end, pm)])
+        # The impact time from a bracket: Newton on h(Φ(x0, T)) = 0 in T alone (w: the last phase's inputs).
+        time_residual = ca.Function("time_residual", [Tm, x0, ca.vertcat(wm, pm)], [guard_mx(end, pm)])
         impact_time = ca.rootfinder("impact_time", "newton", time_residual,
                                     {"abstol": 1e-15, "max_iter": 30, "error_on_fail": True})
-        # The gait: Newton on z = (x0, T).
+        return {"grid": grid, "guard": guard, "impact_time": impact_time, "flow": flow, "options": options,
+                "ode": ode, "f": ca.Function("f", [x, w, p], [f]), "h": guard_mx,
+                "R": ca.Function("R", [x, p], [R]), "chains": {}, "grids": {}}
+
+    def _chain(self, phases: int) -> dict[str, Any]:
+        """The gait's Newton, the return map's Jacobians and the step, for a stance of `phases` phases.
+
+        Their parameter vector is q = [durations of the fixed phases; every phase's inputs; p]."""
+        fns = self._functions()
+        if phases in fns["chains"]:
+            return fns["chains"][phases]
+        n, m, k = len(self.state_names), len(self.parameter_names), len(self.input_names)
+        flow, guard_mx, reset_mx, f_fn = fns["flow"], fns["h"], fns["R"], fns["f"]
+        q = ca.MX.sym("q", (phases - 1) + phases * k + m)
+        durations, pm = q[:phases - 1], q[(phases - 1) + phases * k:]
+
+        def inputs(j: int) -> ca.MX:
+            return q[(phases - 1) + j * k:(phases - 1) + (j + 1) * k]
+
+        def run(x0: ca.MX, last: ca.MX) -> tuple[ca.MX, ca.MX]:
+            """(the last phase's start, the state at the heelstrike) from x0."""
+            xs = x0
+            for j in range(phases - 1):
+                xs = flow(x0=xs, p=ca.vertcat(durations[j], inputs(j), pm))["xf"]
+            return xs, flow(x0=xs, p=ca.vertcat(last, inputs(phases - 1), pm))["xf"]
+
+        # The gait: Newton on z = (x0, T of the last phase).
         z = ca.MX.sym("z", n + 1)
-        end_z = flow(x0=z[:n], p=ca.vertcat(z[n], pm))["xf"]
-        gait_residual = ca.Function("gait_residual", [z, pm],
+        _, end_z = run(z[:n], z[n])
+        gait_residual = ca.Function("gait_residual", [z, q],
                                     [ca.vertcat(reset_mx(end_z, pm) - z[:n], guard_mx(end_z, pm))])
         gait = ca.rootfinder("gait", "newton", gait_residual,
                              {"abstol": NEWTON_TOLERANCE, "max_iter": 40, "error_on_fail": True})
         # The return map's Jacobian with the impact time implicit (saltation), by AD.
+        x0, Tm = ca.MX.sym("x0", n), ca.MX.sym("T")
+        _, end = run(x0, Tm)
         phi_x = ca.jacobian(end, x0)
         x_end = ca.MX.sym("x_end", n)
-        f_end = ca.Function("f", [x, p], [f])(x_end, pm)
+        f_end = f_fn(x_end, inputs(phases - 1), pm)
         h_x = ca.jacobian(guard_mx(x_end, pm), x_end)
         R_x = ca.jacobian(reset_mx(x_end, pm), x_end)
         salted = phi_x - f_end @ (h_x @ phi_x) / (h_x @ f_end)
-        jac = ca.Function("return_map_jacobian", [x0, Tm, pm], [ca.substitute(R_x @ salted, x_end, end)])
-        step_fn = ca.Function("step", [x0, Tm, pm], [reset_mx(end, pm), end])
-        return {"grid": grid, "guard": guard, "impact_time": impact_time, "gait": gait, "jacobian": jac,
-                "step": step_fn}
+        jac = ca.Function("return_map_jacobian", [x0, Tm, q],
+                          [ca.substitute(R_x @ salted, x_end, end), ca.substitute(salted, x_end, end)])
+        step_fn = ca.Function("step", [x0, Tm, q], [reset_mx(end, pm), end])
+        built = {"gait": gait, "jacobian": jac, "step": step_fn}
+        fns["chains"][phases] = built
+        return built
+
+    def _grid(self, samples: int) -> Any:
+        """The flow sampled at `samples` equal steps of [0, 1] in scaled time (cached per count)."""
+        fns = self._functions()
+        if samples not in fns["grids"]:
+            fns["grids"][samples] = ca.integrator("flow_samples", "cvodes", fns["ode"], 0.0,
+                                                  list(np.linspace(0, 1, samples + 1)[1:]), fns["options"])
+        return fns["grids"][samples]
 
     # ---- inputs --------------------------------------------------------------------------------
     def _params(self, params: Any) -> list[float]:
@@ -140,40 +197,103 @@ class NStateHybrid:
             raise GaitError("NONFINITE_INPUT", f"state must be finite, got {out}")
         return out
 
+    def _phases(self, phases: Any) -> tuple[list[float], list[list[float]]]:
+        """(the fixed phases' durations, every phase's input values) of a schedule.
+
+        `phases` is a sequence of (duration, inputs) pairs: every duration but the last a real
+        number >= 0 [the walker's time unit], the last one None (the phase ends at the heelstrike),
+        each `inputs` a sequence of len(input_names) numbers. None: one phase, every input 0."""
+        k = len(self.input_names)
+        if phases is None:
+            return [], [[0.0] * k]
+        if isinstance(phases, (str, bytes)) or not isinstance(phases, Sequence) or len(phases) == 0:
+            raise TypeError(f"phases must be a non-empty sequence of (duration, inputs) pairs, got {phases!r:.60}")
+        durations, values = [], []
+        for j, phase in enumerate(phases):
+            if isinstance(phase, (str, bytes)) or not isinstance(phase, Sequence) or len(phase) != 2:
+                raise TypeError(f"phase {j} must be a (duration, inputs) pair, got {phase!r:.60}")
+            duration, inputs = phase
+            if j == len(phases) - 1:
+                if duration is not None:
+                    raise ValueError(f"the last phase ends at the heelstrike: its duration must be None, got {duration!r}")
+            else:
+                d = real(f"phase {j} duration", duration)
+                if not np.isfinite(d):
+                    raise GaitError("NONFINITE_INPUT", f"phase {j} duration must be finite, got {d}")
+                if d < 0:
+                    raise ValueError(f"phase {j} duration must be >= 0, got {d}")
+                durations.append(d)
+            vals = np.asarray(inputs, dtype=object).ravel() if not isinstance(inputs, (str, bytes)) else None
+            if vals is None or vals.size != k:
+                raise ValueError(f"phase {j} must give {k} inputs {self.input_names}, got {inputs!r:.60}")
+            row = [real(name, v) for name, v in zip(self.input_names, vals)]
+            if not all(np.isfinite(row)):
+                raise GaitError("NONFINITE_INPUT", f"phase {j} inputs must be finite, got {row}")
+            values.append(row)
+        return durations, values
+
+    @staticmethod
+    def _q(durations: list[float], values: list[list[float]], p: list[float]) -> list[float]:
+        return [*durations, *(v for row in values for v in row), *p]
+
     # ---- a step --------------------------------------------------------------------------------
-    def _first_heelstrike(self, x0: list[float], p: list[float]) -> float:
-        """The duration to the first heelstrike from x0: a sampled search over the horizon, then
-        Newton on the guard in time from the first sign change at a heelstrike."""
+    def _first_heelstrike(self, x0: list[float], p: list[float], durations: list[float] | None = None,
+                          values: list[list[float]] | None = None) -> tuple[float, list[float]]:
+        """(the last phase's duration to the first heelstrike, the last phase's start state) from
+        x0: a sampled search over each fixed phase (a heelstrike there is STEP_SETTLING_TIME) and
+        over the horizon in the last, then Newton on the guard in time from the first sign change
+        at a heelstrike."""
         fns = self._functions()
+        durations = [] if durations is None else durations
+        values = [[]] if values is None else values
         horizon = self.search_horizon
-        try:
-            states = np.asarray(fns["grid"](x0=x0, p=[horizon, *p])["xf"])
-        except RuntimeError as exc:
-            raise GaitError("INTEGRATOR_FAILED", f"{self.walker}: CVODES failed on the step ({exc!s:.120})") from None
-        h, hc = np.array([[float(v) for v in fns["guard"](states[:, k], p)] for k in range(states.shape[1])]).T
-        times = horizon * np.linspace(0, 1, SEARCH_SAMPLES + 1)[1:]
-        for k in range(1, len(times)):
-            if np.sign(h[k]) != np.sign(h[k - 1]) and hc[k] > 0:
-                # Linear interpolation inside the bracket, then Newton.
-                t0 = times[k - 1] + (times[k] - times[k - 1]) * h[k - 1] / (h[k - 1] - h[k])
-                try:
-                    return float(fns["impact_time"](t0, x0, p))
-                except RuntimeError:
-                    raise GaitError("INTEGRATOR_FAILED", f"{self.walker}: Newton on the impact time failed") from None
+        start, previous = list(x0), None
+        for j, row in enumerate(values):
+            last = j == len(values) - 1
+            span = horizon if last else durations[j]
+            if span == 0:
+                continue
+            try:
+                states = np.asarray(fns["grid"](x0=start, p=[span, *row, *p])["xf"])
+            except RuntimeError as exc:
+                raise GaitError("INTEGRATOR_FAILED", f"{self.walker}: CVODES failed on the step ({exc!s:.120})") from None
+            h, hc = np.array([[float(v) for v in fns["guard"](states[:, i], p)] for i in range(states.shape[1])]).T
+            times = span * np.linspace(0, 1, SEARCH_SAMPLES + 1)[1:]
+            if previous is not None:      # the sample before this phase: the end of the one before
+                h, hc, times = np.r_[previous[0], h], np.r_[previous[1], hc], np.r_[0.0, times]
+            for i in range(1, len(times)):
+                if np.sign(h[i]) != np.sign(h[i - 1]) and hc[i] > 0:
+                    if not last:
+                        raise GaitError("STEP_SETTLING_TIME", f"{self.walker}: the heelstrike comes within phase "
+                                        f"{j} of fixed duration {span:g} (before the schedule's last phase) from {x0}")
+                    # Linear interpolation inside the bracket, then Newton.
+                    t0 = times[i - 1] + (times[i] - times[i - 1]) * h[i - 1] / (h[i - 1] - h[i])
+                    try:
+                        return float(fns["impact_time"](t0, start, [*row, *p])), start
+                    except RuntimeError:
+                        raise GaitError("INTEGRATOR_FAILED", f"{self.walker}: Newton on the impact time failed") from None
+            if not last:
+                previous = (h[-1], hc[-1])
+                start = [float(v) for v in states[:, -1]]
         raise GaitError("NO_HEELSTRIKE", f"{self.walker}: no heelstrike within {horizon:g} time units "
                                          f"of the walker from {x0} (it falls or stalls)")
 
     @casadi_errors   # CasADi's failures as GaitError; Ctrl-C as KeyboardInterrupt (rimless._interrupt)
-    def step_map(self, state: Sequence[float], params: Any = None) -> tuple[tuple[float, ...], float]:
+    def step_map(self, state: Sequence[float], params: Any = None, *,
+                 phases: Sequence[tuple[float | None, Sequence[float]]] | None = None) -> tuple[tuple[float, ...], float]:
         """One step from a post-heelstrike state: the next post-heelstrike state and the step's
-        duration [the walker's time unit]."""
+        duration [the walker's time unit], every phase of the schedule `phases` included
+        (`_phases`: None for one phase, every input 0)."""
         p, x0 = self._params(params), self._state(state)
-        T = self._first_heelstrike(x0, p)
-        after, _ = self._functions()["step"](x0, T, p)
-        return tuple(float(v) for v in np.asarray(after).ravel()), T
+        durations, values = self._phases(phases)
+        T, _ = self._first_heelstrike(x0, p, durations, values)
+        after, _ = self._chain(len(values))["step"](x0, T, self._q(durations, values, p))
+        return tuple(float(v) for v in np.asarray(after).ravel()), T + sum(durations)
 
     @casadi_errors   # CasADi's failures as GaitError; Ctrl-C as KeyboardInterrupt (rimless._interrupt)
-    def simulate(self, state: Sequence[float], steps: int, params: Any = None) -> list[tuple[tuple[float, ...], float]]:
+    def simulate(self, state: Sequence[float], steps: int, params: Any = None, *,
+                 phases: Sequence[tuple[float | None, Sequence[float]]] | None = None
+                 ) -> list[tuple[tuple[float, ...], float]]:
         """`steps` steps from a post-heelstrike state: each one's (next state, duration)."""
         if isinstance(steps, bool) or not isinstance(steps, int):
             raise TypeError(f"steps must be an integer, got {type(steps).__name__}")
@@ -181,28 +301,66 @@ class NStateHybrid:
             raise ValueError(f"steps must be between 1 and 10000, got {steps}")
         out = []
         for _ in range(steps):
-            state, T = self.step_map(state, params)
+            state, T = self.step_map(state, params, phases=phases)
             out.append((state, T))
         return out
 
     @casadi_errors   # CasADi's failures as GaitError; Ctrl-C as KeyboardInterrupt (rimless._interrupt)
-    def fixed_point(self, guess: Sequence[float], params: Any = None) -> NStateGait:
+    def fixed_point(self, guess: Sequence[float], params: Any = None, *,
+                    phases: Sequence[tuple[float | None, Sequence[float]]] | None = None) -> NStateGait:
         """The period-one gait near a post-heelstrike state `guess`: Newton on (x⁺, T), then every
-        eigenvalue of the return map's Jacobian."""
+        eigenvalue of the return map's Jacobian (`phases`: the stance's schedule, as `step_map`)."""
         p, x0 = self._params(params), self._state(guess)
-        T0 = self._first_heelstrike(x0, p)
-        fns = self._functions()
+        durations, values = self._phases(phases)
+        T0, _ = self._first_heelstrike(x0, p, durations, values)
+        chain, q = self._chain(len(values)), self._q(durations, values, p)
         try:
-            z = np.asarray(fns["gait"](ca.vertcat(*x0, T0), p)).ravel()
+            z = np.asarray(chain["gait"](ca.vertcat(*x0, T0), q)).ravel()
         except RuntimeError:
             raise GaitError("NO_FIXED_POINT", f"{self.walker}: Newton found no gait near {x0}") from None
         x, T = [float(v) for v in z[:-1]], float(z[-1])
         # The gait must be a step to the *first* heelstrike, not a later zero of the guard.
-        if abs(self._first_heelstrike(x, p) - T) > 1e-8 * max(1.0, T):
+        if abs(self._first_heelstrike(x, p, durations, values)[0] - T) > 1e-8 * max(1.0, T):
             raise GaitError("NO_FIXED_POINT", f"{self.walker}: Newton converged to a step past the first heelstrike")
-        jac = np.asarray(fns["jacobian"](x, T, p))
+        jac = np.asarray(chain["jacobian"](x, T, q)[0])
         eig = sorted(np.linalg.eigvals(jac), key=lambda e: -abs(e))
-        return NStateGait(tuple(x), T, tuple(complex(e) for e in eig))
+        return NStateGait(tuple(x), T + sum(durations), tuple(complex(e) for e in eig))
+
+    @casadi_errors   # CasADi's failures as GaitError; Ctrl-C as KeyboardInterrupt (rimless._interrupt)
+    def jacobians(self, state: Sequence[float], params: Any = None, *,
+                  phases: Sequence[tuple[float | None, Sequence[float]]] | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """(dx⁻/dx⁺, dP/dx⁺): the Jacobians of the pre-heelstrike state and of the next
+        post-heelstrike state with respect to the post-heelstrike state `state`, the impact time
+        implicit (saltation), by AD. At a gait the second one's eigenvalues are `fixed_point`'s."""
+        p, x0 = self._params(params), self._state(state)
+        durations, values = self._phases(phases)
+        T, _ = self._first_heelstrike(x0, p, durations, values)
+        full, pre = self._chain(len(values))["jacobian"](x0, T, self._q(durations, values, p))
+        return np.asarray(pre), np.asarray(full)
+
+    @casadi_errors   # CasADi's failures as GaitError; Ctrl-C as KeyboardInterrupt (rimless._interrupt)
+    def trajectory(self, state: Sequence[float], params: Any = None, *,
+                   phases: Sequence[tuple[float | None, Sequence[float]]] | None = None,
+                   samples: int = 100) -> list[tuple[np.ndarray, np.ndarray]]:
+        """The step from a post-heelstrike state, sampled: per phase, (times from the step's start,
+        states as columns), `samples` equal steps each, the phase's start included, the last phase
+        ending at the heelstrike (before the reset)."""
+        if isinstance(samples, bool) or not isinstance(samples, int):
+            raise TypeError(f"samples must be an integer, got {type(samples).__name__}")
+        if not 1 <= samples <= 100_000:
+            raise ValueError(f"samples must be between 1 and 100000, got {samples}")
+        p, x0 = self._params(params), self._state(state)
+        durations, values = self._phases(phases)
+        T, _ = self._first_heelstrike(x0, p, durations, values)
+        grid, out, start, t0 = self._grid(samples), [], list(x0), 0.0
+        for j, row in enumerate(values):
+            span = T if j == len(values) - 1 else durations[j]
+            states = np.asarray(grid(x0=start, p=[span, *row, *p])["xf"]) if span > 0 else \
+                np.repeat(np.asarray(start, dtype=float)[:, None], samples, axis=1)
+            states = np.column_stack([start, states])
+            out.append((t0 + span * np.linspace(0, 1, samples + 1), states))
+            start, t0 = [float(v) for v in states[:, -1]], t0 + span
+        return out
 
     # ---- over the slope --------------------------------------------------------------------------
     def _with_slope(self, params: Any, slope: float) -> Any:

@@ -114,7 +114,9 @@ class Walker:
     @property
     def hybrid(self) -> Any:
         """Its hybrid simulator: rimless.hybrid for the rimless wheel; for a walker of n stance
-        coordinates (capability ``hybrid_n``) its `rimless._nstate.NStateHybrid`."""
+        coordinates (capability ``hybrid_n``) its `rimless._nstate.NStateHybrid`; for a walker
+        whose `full` variant holds its posture by computed hip torque (capability
+        ``posture_full``, the compass biped) its `rimless._posture.PostureHybrid`."""
         if self._hybrid is not None:
             return self._hybrid
         return self.analysis("hybrid")
@@ -196,7 +198,7 @@ def _walker(name: str) -> Walker:
     manifest = _library.manifest(name)
     about = manifest["walker"]
     capabilities = MappingProxyType(dict(about["capabilities"]))
-    hybrid = None
+    hybrid: Any = None
     params_class: type
     if name == DEFAULT_WALKER:
         from rimless import analytic
@@ -212,6 +214,11 @@ def _walker(name: str) -> Walker:
         functions = {}
         if capabilities.get("reduces_to_rimless_wheel"):
             functions = _through_the_wheel(name, manifest["parameters"], params_class)
+        if capabilities.get("posture_full"):
+            # The `full` variant of a walker that holds its posture by computed hip torque: the
+            # n-state simulator over its closed loop, as a two-phase stance (rimless._posture).
+            from rimless._posture import PostureHybrid
+            hybrid = PostureHybrid(name, manifest["parameters"], params_class, float(about.get("search_horizon", 10.0)))
         if capabilities.get("hybrid_n"):
             from rimless._nstate import NStateHybrid
             hybrid = NStateHybrid(name, about["state"], manifest["parameters"], params_class,

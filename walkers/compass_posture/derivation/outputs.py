@@ -15,7 +15,7 @@ import functools
 import sympy as sp
 
 from derivations.registry import Result
-from walkers.compass_posture.derivation import model, reduction
+from walkers.compass_posture.derivation import full, model, reduction
 from walkers.compass_posture.derivation.symbols import INPUT_ORDER, PARAMETER_TABLE, ordered_inputs, thd, thd_minus
 
 __all__ = ["INPUT_ORDER", "PARAMETER_TABLE", "comparisons", "condition_bindings", "condition_numeric", "conditions",
@@ -79,6 +79,22 @@ def results() -> tuple[Result, ...]:
                model.full_guard()),
         Result("full_reset", "", "full reset with the impulsive hip torque: legs swapped, whole-walker momentum "
                "about the new foot, post-impact state on the constraint", r"\boldsymbol{x}^+", model.full_reset()),
+        # The `full` variant's closed loop (derivation/full.py).
+        Result("closed_loop_hip_torque", "", "computed hip torque tau_hip(x, u, Kp, Kd) [N m] giving y'' = -Kp y - "
+               "Kd y' for y = theta_st + theta_sw - 2 phi (the zero dynamics' hip torque on y = y' = 0)",
+               r"\tau_{\mathrm{hip}}^{\mathrm{cl}}", full.closed_loop_hip_torque()),
+        Result("closed_loop_flow", "", "four-state closed-loop flow xdot = f(x, u, Kp, Kd): the full flow with the "
+               "computed hip torque", r"\dot{\boldsymbol{x}}_{\mathrm{cl}}", full.closed_loop_flow()),
+        Result("full_heelstrike_condition", "", "> 0 where the guard rises through 0: thd_st sqrt(l/g)",
+               r"c_{\mathrm{hs}}", full.heelstrike_condition()),
+        Result("full_reset_passive", "", "full reset with a passive hip (the compass gait's heelstrike): the "
+               "constraint's velocity is broken", r"\boldsymbol{x}^+_{\mathrm{passive}}", full.passive_reset()),
+        Result("full_hip_impulse", "", "the hip's angular impulse on the trailing leg at the constrained impact "
+               "[N m s], from the pre-impact state", r"\Lambda_{\mathrm{hip}}", full.hip_impulse()),
+        Result("ground_reaction", "", "ground force on the stance foot (F_t downhill along the slope, F_n along its "
+               "normal) [N] from the state and the accelerations", r"(F_t, F_n)", full.ground_reaction()),
+        Result("swing_foot_height", "", "swing foot's height above the slope [m] (0 on the constraint)",
+               r"h_{\mathrm{sw}}", full.swing_foot_height()),
     )
 
 

@@ -46,6 +46,14 @@ FULL_STATE = compass.STATE
 # The ankle torque [N m] and the hip torque [N m].
 u = sp.Symbol("u", real=True)
 tau_hip = sp.Symbol("tau_hip", real=True)
+# The gains of the hip's output-following law y'' = -Kp y - Kd y' [1/s^2, 1/s] (derivation/full.py):
+# inputs of the closed-loop flow, not walker parameters.
+Kp = sp.Symbol("Kp", real=True)
+Kd = sp.Symbol("Kd", real=True)
+# The stance accelerations, inputs of the ground reaction (derivation/full.py), which rimless
+# evaluates at the closed-loop flow's accelerations.
+thdd_st = sp.Symbol("thdd_st", real=True)
+thdd_sw = sp.Symbol("thdd_sw", real=True)
 # The pre-impact stance velocity, for impact ratios and momenta (never an input of a result).
 thd_minus = sp.Symbol("thd_minus", real=True)
 
@@ -56,7 +64,7 @@ for _name in ("m", "m_h", "a", "b", "g", "phi"):
 PARAMETER_TABLE = tuple((PARAMETER_SYMBOLS[row["name"]], row["unit"], row["meaning"], row.get("default"))
                         for row in WALKER["parameters"])
 PARAMETERS = tuple(row[0] for row in PARAMETER_TABLE)
-INPUT_ORDER = (*PARAMETERS, *STATE, *FULL_STATE, u, tau_hip)
+INPUT_ORDER = (*PARAMETERS, *STATE, *FULL_STATE, u, tau_hip, Kp, Kd, thdd_st, thdd_sw)
 
 
 def ordered_inputs(expr: sp.Basic) -> list[sp.Symbol]:

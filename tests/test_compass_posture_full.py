@@ -1,0 +1,188 @@
+"""The compass biped that holds its impact posture, `full` variant (issue #20): the four-state
+hybrid simulation (rimless.walker("compass_posture").hybrid, rimless/_posture.py) against the zero
+dynamics, and what the reduction does not see.
+
+Independent routes: the zero dynamics' gait and exact Q̄ come from the rimless wheel's own
+simulator (rimless.hybrid, a one-state CVODES route with its own Newton) at the equivalent wheel
+of the proved map; the full walker's come from the n-state simulator over the derived four-state
+closed loop, Q̄ as the pre-impact Jacobian along the constraint. The hip torque on the constraint
+is compared with the zero dynamics' (derived by the null space of the hip's column, not by
+computed torque); the ground reaction with finite differences of the masses' momentum along the
+simulated step; the hip impulse with the trailing leg's momenta typed here from the geometry.
+"""
+from __future__ import annotations
+
+import casadi as ca
+import numpy as np
+import pytest
+
+import rimless
+from rimless import _library
+from rimless.errors import GaitError
+
+WALKER = "compass_posture"
+NAMES = ("m", "m_h", "a", "b", "g", "alpha", "phi")
+# The acceptance of issue #20: the full simulation's Q̄ is the zero dynamics' to 1e-9 (measured:
+# about 1.3e-12 at the points below).
+QBAR_TOLERANCE = 1e-9
+# The nonlinear closed form's documented accuracy against the exact nonlinear walker (README).
+CLOSED_FORM_TOLERANCE = 3e-9
+POINTS = [(0.0, 0.0), (2.0, 0.1), (-1.0, 0.2), (1.0, 0.05)]
+
+
+@pytest.fixture(scope="module")
+def walker():
+    return rimless.walker(WALKER)
+
+
+def _wheel(params):
+    wheel_map = ca.Function.load(str(_library.casadi_dir(WALKER) / "rimless_wheel_map.casadi"))
+    M, l, g, alpha, phi, _omega, _theta0 = (float(v) for v in ca.vertsplit(
+        wheel_map(*(getattr(params, n) for n in NAMES))))
+    return rimless.Params(M=M, l=l, g=g, alpha=alpha, phi=phi)
+
+
+@pytest.mark.parametrize("u0, t_set", POINTS)
+def test_full_qbar_is_the_zero_dynamics(walker, u0, t_set):
+    """Under the ideal constraint the four-state walk has the zero dynamics' gait and Q̄ (to 1e-9),
+    the closed form's within its accuracy, and λ = cos α Q̄ is the largest eigenvalue."""
+    params = walker.Params()
+    gait = walker.hybrid.fixed_point(u0, t_set)
+    zero = rimless.hybrid.fixed_point(u0, t_set, _wheel(params))
+    assert abs(gait.qbar - zero.qbar) <= QBAR_TOLERANCE
+    assert abs(gait.state[2] - zero.thd_plus) <= 1e-9 and abs(gait.thd_minus - zero.thd_minus) <= 1e-9
+    assert abs(gait.period - zero.period) <= 1e-9
+    assert gait.state[0] == pytest.approx(params.phi - params.alpha / 2, abs=1e-12)
+    assert abs(gait.state[2] + gait.state[3]) <= 1e-12 and abs(gait.state[0] + gait.state[1] - 2 * params.phi) <= 1e-12
+    assert abs(walker.functions["qbar_nonlinear"](u0, t_set) - gait.qbar) <= CLOSED_FORM_TOLERANCE
+    assert abs(gait.eigenvalues[0] - np.cos(params.alpha) * gait.qbar) <= 1e-9
+
+
+def test_qbar_does_not_depend_on_the_gains(walker):
+    """The constraint manifold is invariant: the gains change the constraint's eigenvalue, not Q̄."""
+    a = walker.hybrid.fixed_point(2.0, 0.1, gains=(100.0, 20.0))
+    b = walker.hybrid.fixed_point(2.0, 0.1, gains=(400.0, 10.0))
+    assert abs(a.qbar - b.qbar) <= 1e-10 and abs(a.period - b.period) <= 1e-10
+    assert abs(abs(a.eigenvalues[1]) - abs(b.eigenvalues[1])) > 1e-3
+
+
+@pytest.mark.parametrize("u0, t_set", [(0.0, 0.0), (2.0, 0.1)])
+def test_constraint_directions_are_contracting(walker, u0, t_set):
+    """The four eigenvalues: λ = cos α Q̄, the decay of y over a step, y(T)/y(0) = e^{-ωT}(1 + ωT)
+    (y'' = -ω² y - 2ω y', y'(0) = 0: the hip impulse resets y'), and two zeros (y' and the posture)."""
+    omega = 10.0
+    gait = walker.hybrid.fixed_point(u0, t_set, gains=(omega**2, 2 * omega))
+    e = gait.eigenvalues
+    decay = np.exp(-omega * gait.period) * (1 + omega * gait.period)
+    assert abs(e[1] - decay) <= 1e-9
+    assert abs(e[2]) <= 1e-12 and abs(e[3]) <= 1e-12
+    assert all(abs(v) <= 1 for v in e[1:]) and gait.stable
+
+
+def test_passive_impact_with_pd_tends_to_the_constraint(walker):
+    """A passive hip at impact, the constraint re-established by the output-following law: the
+    eigenvalues are not the reduction's, and tend to them as the gains grow (measured at u0 = 2,
+    T_set = 0.1: |Δλ| = 4.4e-4, 1.2e-4, 3.3e-5 at ω = 80, 160, 320 rad/s)."""
+    u0, t_set = 2.0, 0.1
+    ideal = walker.hybrid.fixed_point(u0, t_set).eigenvalues[0]
+    omegas = (80.0, 160.0, 320.0)
+    eig = walker.hybrid.eigenvalues_over_gains([(w * w, 2 * w) for w in omegas], u0, t_set)
+    gaps = [abs(e[0] - ideal) for e in eig]
+    assert gaps[0] > 1e-4                      # the reduction is not exact here
+    assert gaps[0] > gaps[1] > gaps[2] and gaps[2] < 5e-5
+    assert all(max(abs(v) for v in e) < 1 for e in eig)
+
+
+def test_step_map_and_simulate(walker):
+    """From the constraint the step stays on it; a walk converges to the gait at the rate λ."""
+    h = walker.hybrid
+    gait = h.fixed_point()
+    start = h.on_constraint(gait.state[0], gait.state[2] + 0.01)
+    after, _ = h.step_map(start)
+    assert abs(after[2] + after[3]) <= 1e-12
+    assert after[2] - gait.state[2] == pytest.approx(gait.eigenvalues[0].real * 0.01, rel=2e-2)
+    walk = h.simulate(start, 3)
+    assert walk[0][0] == pytest.approx(after, abs=1e-13)
+    assert abs(walk[-1][0][2] - gait.state[2]) < abs(walk[0][0][2] - gait.state[2])
+
+
+def test_profile_on_the_constraint(walker):
+    """Hip torque = the zero dynamics' (an independent derivation); impulse = trailing leg's momentum
+    change typed here; the swing foot on the slope; ground reaction = d(momentum)/dt + weight."""
+    params = walker.Params()
+    p = [getattr(params, n) for n in NAMES]
+    u0, t_set = 2.0, 0.1
+    prof = walker.hybrid.profile(u0, t_set, samples=400)
+    hip = ca.Function.load(str(_library.casadi_dir(WALKER) / "hip_torque.casadi"))
+    reference = [float(hip(x[0], x[2], u, *p)) for x, u in zip(prof.state.T, prof.ankle_torque)]
+    assert np.max(np.abs(prof.hip_torque - reference)) <= 1e-9 * np.max(np.abs(reference))
+    assert abs(prof.min_swing_height) <= 1e-12 and np.max(np.abs(prof.swing_height)) <= 1e-12
+    assert prof.min_normal_force > 0 and 0 < prof.required_friction < 1
+    # The impulse: trailing leg's angular momentum about the hip, before and after (clockwise +).
+    m, a, b, phi = params.m, params.a, params.b, params.phi
+    length = a + b
+    x = prof.state[:, -1]
+    after = walker.hybrid.step_map(walker.hybrid.fixed_point(u0, t_set).state, u0, t_set)[0]
+
+    def e(t):
+        return np.array([np.sin(t), np.cos(t)])
+
+    def de(t):
+        return np.array([np.cos(t), -np.sin(t)])
+
+    # Before: the old stance leg's mass at a from its foot; after: the same leg (the new swing leg),
+    # its mass b below the hip. Positions relative to the hip, absolute velocities (the hip moves,
+    # but v_hip x p integrates to 0 over the instant); the joint force acts at the hip.
+    r_pre, v_pre = (a - length) * e(x[0]), a * de(x[0]) * x[2]
+    r_post, v_post = -b * e(after[1]), length * de(after[0]) * after[2] - b * de(after[1]) * after[3]
+    cw = lambda r, v: r[1] * v[0] - r[0] * v[1]
+    assert r_pre == pytest.approx(r_post, abs=1e-12)       # the leg does not move over the instant
+    typed = m * (cw(r_post, v_post) - cw(r_pre, v_pre))
+    assert prof.hip_impulse == pytest.approx(typed, rel=1e-10)
+    # Ground reaction: total linear momentum by finite differences over the free phase's samples.
+    t, xs = prof.time, prof.state
+    masses = (m, params.m_h, m)
+
+    def momentum(x):
+        hip_v = length * de(x[0]) * x[2]
+        return m * a * de(x[0]) * x[2] + params.m_h * hip_v + m * (hip_v - b * de(x[1]) * x[3])
+
+    free = slice(401, 802)                      # the second phase (u = 0): samples 401 .. 801
+    tt, pp = t[free], np.array([momentum(c) for c in xs[:, free].T])
+    dp = np.gradient(pp, tt, axis=0, edge_order=2)
+    weight = sum(masses) * params.g * np.array([0.0, 1.0])
+    force = dp + weight
+    ft = force @ np.array([np.cos(phi), -np.sin(phi)])
+    fn = force @ np.array([np.sin(phi), np.cos(phi)])
+    inner = slice(2, -2)
+    assert np.max(np.abs(ft[inner] - prof.tangential_force[free][inner])) <= 1e-4 * np.max(np.abs(fn))
+    assert np.max(np.abs(fn[inner] - prof.normal_force[free][inner])) <= 1e-4 * np.max(np.abs(fn))
+
+
+def test_passive_impact_breaks_the_constraint(walker):
+    """After a passive-hip impact the swing foot leaves the slope's surface (below it: a
+    penetration the scuff assumption hides), and the gait needs more hip torque."""
+    ideal = walker.hybrid.profile(2.0, 0.1)
+    passive = walker.hybrid.profile(2.0, 0.1, gains=(400.0, 40.0), impact="passive")
+    assert passive.min_swing_height < -1e-5 and passive.hip_impulse == 0.0
+    assert passive.peak_hip_torque > ideal.peak_hip_torque
+
+
+def test_bad_inputs(walker):
+    h = walker.hybrid
+    with pytest.raises(GaitError) as info:
+        h.fixed_point(1.0, 5.0)                 # the impact comes before T_set ends
+    assert info.value.reason == "STEP_SETTLING_TIME"
+    with pytest.raises(ValueError):
+        h.fixed_point(gains=(0.0, 20.0))
+    with pytest.raises(ValueError):
+        h.fixed_point(impact="elastic")
+    with pytest.raises(ValueError):
+        h.fixed_point(1.0, -0.1)
+    with pytest.raises(TypeError):
+        h.fixed_point("1.0", 0.1)
+    with pytest.raises(TypeError):
+        h.fixed_point(params=rimless.Params())
+    with pytest.raises(GaitError) as info:
+        h.fixed_point(float("inf"), 0.1)
+    assert info.value.reason == "NONFINITE_INPUT"
