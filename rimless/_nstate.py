@@ -140,6 +140,8 @@ class NStateHybrid:
         durations, pm = q[:phases - 1], q[(phases - 1) + phases * k:]
 
         def inputs(j: int) -> ca.MX:
+            if k == 0:              # an empty slice of an MX is 1x0, which vertcat refuses
+                return ca.MX(0, 1)
             return q[(phases - 1) + j * k:(phases - 1) + (j + 1) * k]
 
         def run(x0: ca.MX, last: ca.MX) -> tuple[ca.MX, ca.MX]:

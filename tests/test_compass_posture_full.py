@@ -186,3 +186,58 @@ def test_bad_inputs(walker):
     with pytest.raises(GaitError) as info:
         h.fixed_point(float("inf"), 0.1)
     assert info.value.reason == "NONFINITE_INPUT"
+
+
+def _load(name: str) -> ca.Function:
+    return ca.Function.load(str(_library.casadi_dir(WALKER) / f"{name}.casadi"))
+
+
+def test_closed_loop_is_the_output_law_and_the_hand_typed_flow(walker):
+    """At seeded random states off the constraint: y'' = -Kp y - Kd y' in the derived closed loop,
+    which equals the hand-typed SciPy flow (verify/compass_posture_scipy.py) and the open-loop
+    full flow driven by the derived hip torque; on the constraint that torque is the zero dynamics'."""
+    from verify import compass_posture_scipy as ref
+
+    flow, torque, open_loop = _load("closed_loop_flow"), _load("closed_loop_hip_torque"), _load("full_flow")
+    hip = _load("hip_torque")
+    rng = np.random.default_rng(2026)
+    for _ in range(20):
+        params = walker.Params(m=rng.uniform(0.5, 10), m_h=rng.uniform(0.5, 20), a=rng.uniform(0.1, 1),
+                               b=rng.uniform(0.1, 1), alpha=rng.uniform(0.1, 1.2), phi=rng.uniform(-0.2, 0.2))
+        p = [getattr(params, n) for n in NAMES]
+        x = [rng.uniform(-0.6, 0.6), rng.uniform(-0.6, 0.6), rng.uniform(-2, 2), rng.uniform(-2, 2)]
+        u, kp, kd = rng.uniform(-5, 5), rng.uniform(1, 500), rng.uniform(1, 50)
+        f = np.asarray(flow(*x, u, kp, kd, *p), dtype=float).ravel()
+        y, yd = x[0] + x[1] - 2 * params.phi, x[2] + x[3]
+        scale = max(1.0, abs(kp * y), abs(kd * yd))
+        assert abs(f[2] + f[3] + kp * y + kd * yd) <= 1e-12 * scale
+        typed = ref.Biped(**{n: getattr(params, n) for n in NAMES}, Kp=kp, Kd=kd)
+        assert np.max(np.abs(f - typed.flow(np.array(x), u))) <= 1e-11 * max(1.0, np.max(np.abs(f)))
+        tau = float(torque(*x, u, kp, kd, *p))
+        assert np.max(np.abs(f - np.asarray(open_loop(*x, u, tau, *p), dtype=float).ravel())) <= 1e-11 * scale
+        on = walker.hybrid.on_constraint(x[0], x[2], params)
+        assert float(torque(*on, u, kp, kd, *p)) == pytest.approx(float(hip(x[0], x[2], u, *p)), rel=1e-11, abs=1e-11)
+
+
+def test_ground_reaction_at_rest_is_the_weight(walker):
+    """Standing still (no velocity, no acceleration), the ground carries the weight: (F_t, F_n) = M g (-sin phi, cos phi)."""
+    params = walker.Params()
+    p = [getattr(params, n) for n in NAMES]
+    ft, fn = (float(v) for v in ca.vertsplit(_load("ground_reaction")(0.3, -0.2, 0.0, 0.0, 0.0, 0.0, *p)))
+    weight = (2 * params.m + params.m_h) * params.g
+    assert ft == pytest.approx(-weight * np.sin(params.phi), rel=1e-13)
+    assert fn == pytest.approx(weight * np.cos(params.phi), rel=1e-13)
+
+
+@pytest.mark.parametrize("u0, t_set", [(2.0, 0.1)])
+def test_against_the_hand_typed_model(walker, u0, t_set):
+    """The gait, period, Q̄ and eigenvalues of the hand-typed SciPy model (no derivation read), to 1e-9."""
+    from verify import compass_posture_scipy as ref
+
+    full = walker.hybrid.fixed_point(u0, t_set)
+    typed = ref.fixed_point(u0, t_set)
+    assert np.max(np.abs(np.array(full.state) - typed.state)) <= 1e-9
+    assert abs(full.period - typed.period) <= 1e-9 and abs(full.qbar - typed.qbar) <= 1e-9
+    assert abs(full.thd_minus - typed.thd_minus) <= 1e-9
+    for r in typed.eigenvalues:
+        assert min(abs(e - r) for e in full.eigenvalues) <= 1e-9

@@ -6,7 +6,8 @@ from verify.accuracy import REFERENCES
 
 # The families of verify/__main__.py, by the start of their records' names.
 FAMILIES = ("C vs mpmath (50 digits): ", "Qbar near its zero", "linear hybrid", "passive", "three routes",
-            "fast route vs CVODES", "long torque phases", "Fig. 5", "Fig. 6", "consistency", "step map", "basin")
+            "fast route vs CVODES", "long torque phases", "Fig. 5", "Fig. 6", "consistency", "step map", "basin",
+            "compass_posture full")
 
 
 def test_verify_exits_zero_and_every_check_passes(verification):

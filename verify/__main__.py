@@ -78,6 +78,7 @@ def main(argv=None) -> int:
             checks += check()
         checks += hc.check_hand_typed_model(experiment.params)
         checks += hc.check_two_legged_walkers()
+        checks += hc.check_compass_posture()
         bar.update(2)
         fig5, fig6 = fig_sweeps(experiment)
         checks += hc.check_paper_claims(fig5, fig6)

@@ -551,3 +551,37 @@ def check_two_legged_walkers() -> list[dict]:
                    higher_is_better=True),
             record("compass gait vs the hand-typed SciPy model: max difference in state and eigenvalues", difference,
                    1e-10, "Goswami's walker at its defaults (m = 5, m_h = 10, a = b = 0.5, phi = 3 deg)")]
+
+
+def check_compass_posture() -> list[dict]:
+    """The compass biped that holds its posture (issue #20), `full` variant: the four-state
+    simulation (rimless.walker("compass_posture").hybrid, CVODES over the derived closed loop)
+    against the hand-typed SciPy four-state model (verify/compass_posture_scipy.py) in state,
+    period, Q̄ and every eigenvalue, and its Q̄ against the zero dynamics' exact Q̄ (the rimless
+    wheel's simulator at the equivalent wheel of the proved map)."""
+    import casadi as ca
+
+    from rimless import _library
+    from verify import compass_posture_scipy as ref
+
+    walker = rimless.walker("compass_posture")
+    names = [row["name"] for row in walker.parameters]
+    params = walker.Params()
+    wheel_map = ca.Function.load(str(_library.casadi_dir("compass_posture") / "rimless_wheel_map.casadi"))
+    M, l, g, alpha, phi, _omega, _theta0 = (float(v) for v in ca.vertsplit(
+        wheel_map(*(getattr(params, n) for n in names))))
+    wheel = rimless.Params(M=M, l=l, g=g, alpha=alpha, phi=phi)
+    points = ((0.0, 0.0), (2.0, 0.1), (-1.0, 0.2))
+    vs_scipy, vs_zero = 0.0, 0.0
+    for u0, t_set in points:
+        full = walker.hybrid.fixed_point(u0, t_set)
+        typed = ref.fixed_point(u0, t_set)
+        eig = max(abs(min(full.eigenvalues, key=lambda e: abs(e - r)) - r) for r in typed.eigenvalues)
+        vs_scipy = max(vs_scipy, float(np.max(np.abs(np.array(full.state) - typed.state))),
+                       abs(full.period - typed.period), abs(full.qbar - typed.qbar), eig)
+        vs_zero = max(vs_zero, abs(full.qbar - rimless.hybrid.fixed_point(u0, t_set, wheel).qbar))
+    detail = f"{len(points)} gaits (u0, T_set) = {points} at the walker's defaults, gains (Kp, Kd) = (100, 20)"
+    return [record("compass_posture full (4-state) vs the hand-typed SciPy model: max difference in state, "
+                   "period, Qbar and eigenvalues", vs_scipy, 1e-9, detail),
+            record("compass_posture full (4-state) Qbar vs the zero dynamics' exact Qbar (wheel simulator "
+                   "through the proved map)", vs_zero, 1e-9, detail)]
