@@ -245,7 +245,7 @@ class PostureHybrid:
         --------
         >>> import rimless
         >>> rimless.walker("compass_posture").hybrid.on_constraint(0.1, 1.0)
-        (0.1, 0.0047197551196597775, 1.0, -1.0)
+        (0.1, 0.00471975511965976, 1.0, -1.0)
         """
         p = self._params(params)
         th, w = real("theta", theta), real("thd", thd)
@@ -414,8 +414,8 @@ class PostureHybrid:
         >>> import rimless
         >>> h = rimless.walker("compass_posture").hybrid
         >>> walk = h.simulate(h.on_constraint(-0.19764012244017, 1.2), 30)
-        >>> round(walk[-1][0][2], 6)     # towards the gait's 1.304772
-        1.304772
+        >>> round(walk[-1][0][2], 4)     # towards the gait's 1.304772, by λ = 0.77 a step
+        1.3047
         """
         u, t = self._control(u0, t_set)
         phases = self._phases(u, t, self._gains(gains))
@@ -455,8 +455,9 @@ class PostureHybrid:
         --------
         >>> import rimless
         >>> h = rimless.walker("compass_posture").hybrid
-        >>> [round(abs(e[0]), 4) for e in h.eigenvalues_over_gains([(400, 40), (6400, 160)])]
-        [0.7706, 0.7702]
+        >>> ideal = h.fixed_point(2.0, 0.1).eigenvalues[0]
+        >>> [round(abs(e[0] - ideal), 6) for e in h.eigenvalues_over_gains([(80**2, 160), (320**2, 640)], 2.0, 0.1)]
+        [0.000441, 3.3e-05]
         """
         if isinstance(gains, (str, bytes)) or not isinstance(gains, Sequence) or len(gains) == 0:
             raise TypeError(f"gains must be a non-empty sequence of (Kp, Kd) pairs, got {gains!r:.60}")
@@ -492,8 +493,8 @@ class PostureHybrid:
         --------
         >>> import rimless
         >>> prof = rimless.walker("compass_posture").hybrid.profile(2.0, 0.1)
-        >>> prof.min_normal_force > 0, round(prof.min_swing_height, 12)
-        (True, 0.0)
+        >>> prof.min_normal_force > 0, abs(prof.min_swing_height) < 1e-12
+        (True, True)
         """
         kind = self._impact(impact)
         p = self._params(params)

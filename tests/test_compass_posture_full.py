@@ -241,3 +241,19 @@ def test_against_the_hand_typed_model(walker, u0, t_set):
     assert abs(full.thd_minus - typed.thd_minus) <= 1e-9
     for r in typed.eigenvalues:
         assert min(abs(e - r) for e in full.eigenvalues) <= 1e-9
+
+
+def test_the_schedule_is_generic():
+    """The n-state simulator's phase schedule on another walker: the passive compass gait split into
+    a phase of fixed duration and the rest is the same gait (state, period, eigenvalues), and a
+    heelstrike inside the fixed phase is STEP_SETTLING_TIME."""
+    compass = rimless.walker("compass_gait").hybrid
+    guess = (-0.22, 0.32, 1.09, 0.38)          # verify/two_legged_scipy.py COMPASS_DEFAULT_GUESS
+    whole = compass.fixed_point(guess)
+    split = compass.fixed_point(guess, phases=[(0.3, []), (None, [])])
+    assert np.max(np.abs(np.array(whole.state) - split.state)) <= 1e-10
+    assert abs(whole.period - split.period) <= 1e-10
+    assert max(abs(a - b) for a, b in zip(whole.eigenvalues, split.eigenvalues)) <= 1e-9
+    with pytest.raises(GaitError) as info:
+        compass.step_map(whole.state, phases=[(whole.period + 0.1, []), (None, [])])
+    assert info.value.reason == "STEP_SETTLING_TIME"
