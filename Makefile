@@ -149,7 +149,8 @@ docs: $(LIB) | $(STAMP)  ## the API reference and example gallery (Sphinx) → d
 
 # ---- 4. report (matplotlib figures, Jinja2 LaTeX, latexmk) --------------------------------------
 ATLAS_FIGURES := atlas_multiplier atlas_deadbeat atlas_dimensionless
-FIG_NAMES := schematic fig3 fig4 fig5 fig6 convergence effective_range return_map basin_map $(ATLAS_FIGURES)
+FIG_NAMES := schematic fig3 fig4 fig5 fig6 convergence effective_range return_map basin_map $(ATLAS_FIGURES) \
+	posture_qbar posture_profile
 FIGURES := $(FIG_NAMES:%=report/build/figures/%.pdf)
 REPORT_COMMON := report/cli.py report/paths.py $(LIB) $(PARAMS_COPY)
 report/build/figures/%.pdf: report/figures/%.py $(REPORT_COMMON) | $(STAMP)
@@ -179,6 +180,13 @@ $(ATLAS_DATA): report/atlas_data.py rimless/atlas.py rimless/analytic.py $(HYBRI
 	ATLAS_POINTS=$(ATLAS_POINTS) ATLAS_DEADBEAT_POINTS=$(ATLAS_DEADBEAT_POINTS) $(PY) -m report.atlas_data $@ --params "$$PARAMS"
 $(ATLAS_FIGURES:%=report/build/figures/%.pdf): report/figures/atlas_plot.py $(ATLAS_DATA)
 
+# The compass biped that holds its impact posture (issue #20): its section's data and figures.
+POSTURE_DATA := report/build/posture.json
+$(POSTURE_DATA): report/posture_data.py rimless/_posture.py rimless/_nstate.py $(wildcard generated/compass_posture/casadi/*.casadi) \
+		$(HYBRID_SRC) $(REPORT_COMMON) | $(STAMP)
+	$(PY) -m report.posture_data $@ --params "$$PARAMS"
+report/build/figures/posture_qbar.pdf report/build/figures/posture_profile.pdf: $(POSTURE_DATA)
+
 DEADBEAT_DATA := report/build/deadbeat.json
 $(DEADBEAT_DATA): report/deadbeat.py $(HYBRID_SRC) $(REPORT_COMMON) | $(STAMP)
 	$(PY) -m report.deadbeat $@ --params "$$PARAMS"
@@ -197,7 +205,7 @@ $(HEADLINE): report/headline.py $(HYBRID_SRC) $(REPORT_COMMON) | $(STAMP)
 # `make test` builds it so; `make bench` measures the benchmarks on their own).
 BENCH ?= measure
 REPORT_BENCH := $(if $(filter skip,$(BENCH)),,$(BENCH_OUT))
-report/build/report.tex: report/render.py $(wildcard report/templates/*.j2) $(HEADLINE) $(VERIFY_OUT) $(DEADBEAT_DATA) $(STEP_MAP_DATA) $(DESIGN_DATA) $(ATLAS_DATA) \
+report/build/report.tex: report/render.py $(wildcard report/templates/*.j2) $(HEADLINE) $(VERIFY_OUT) $(DEADBEAT_DATA) $(STEP_MAP_DATA) $(DESIGN_DATA) $(ATLAS_DATA) $(POSTURE_DATA) \
 		$(REPORT_BENCH) $(wildcard generated/*/errata.json generated/*/equations.tex) $(PARAMS_COPY) | $(STAMP)
 	RIMLESS_REPORT_BENCH=$(if $(REPORT_BENCH),measure,skip) $(PY) -m report.render $@ --params "$$PARAMS"
 

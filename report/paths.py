@@ -15,3 +15,4 @@ STEP_MAP = BUILD / "step_map.json"
 DESIGN = BUILD / "design.json"
 DEFAULT_PARAMS = ROOT / "params" / "paper.toml"
 ATLAS = BUILD / "atlas.json"
+POSTURE = BUILD / "posture.json"            # the compass biped that holds its posture (report/posture_data.py)
