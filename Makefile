@@ -182,7 +182,7 @@ $(ATLAS_FIGURES:%=report/build/figures/%.pdf): report/figures/atlas_plot.py $(AT
 
 # The compass biped that holds its impact posture (issue #20): its section's data and figures.
 POSTURE_DATA := report/build/posture.json
-$(POSTURE_DATA): report/posture_data.py rimless/_posture.py rimless/_nstate.py $(wildcard generated/compass_posture/casadi/*.casadi) \
+$(POSTURE_DATA): report/posture_data.py rimless/_posture.py rimless/_nstate.py rimless/_walkers.py rimless/design.py $(wildcard generated/compass_posture/casadi/*.casadi) \
 		$(HYBRID_SRC) $(REPORT_COMMON) | $(STAMP)
 	$(PY) -m report.posture_data $@ --params "$$PARAMS"
 report/build/figures/posture_qbar.pdf report/build/figures/posture_profile.pdf: $(POSTURE_DATA)

@@ -10,7 +10,8 @@ Everything at the walker's defaults (its walker.toml), computed here:
     eigenvalues over the output-following gains;
   * the hip torque and the ground reaction along that gait, the swing foot's height after a
     passive-hip impact;
-  * the deadbeat torque of the closed form over T_set, with the full gait's peak hip torque where one exists.
+  * a deadbeat design of the zero dynamics (rimless.design at the equivalent wheel), the full
+    walk's Q̄ there, and the peak hip torque and friction it needs.
 """
 from __future__ import annotations
 
@@ -33,7 +34,10 @@ FIG6_U0 = np.linspace(-20.0, 40.0, 61)
 FIG6_FULL = (-20.0, -5.0, 0.0, 10.0, 25.0, 40.0)
 OMEGAS = (40.0, 80.0, 160.0, 320.0)       # critically damped output following, Kp = w^2, Kd = 2 w
 PASSIVE_OMEGA = 20.0
-DEADBEAT_T_SET = (0.05, 0.1, 0.2, 0.3)
+# The deadbeat design's box: torques [N m] and settling times [s] (the wheel's design tool at the
+# equivalent wheel searches it).
+DEADBEAT_U0_BOUNDS = (-10.0, 10.0)
+DEADBEAT_T_SET_BOUNDS = (0.0, 1.5)
 
 
 def _wheel(walker, params) -> tuple[rimless.Params, dict]:
@@ -91,16 +95,15 @@ def main(out: Path, experiment: rimless.Experiment) -> None:
     eig_pd = h.eigenvalues_over_gains([(w * w, 2 * w) for w in OMEGAS], *POINT)
     prof = h.profile(*POINT, samples=150)
     passive = h.profile(*POINT, gains=(PASSIVE_OMEGA**2, 2 * PASSIVE_OMEGA), impact="passive", samples=150)
-    deadbeat = []
-    for t_set in DEADBEAT_T_SET:
-        try:
-            u_db = float(walker.functions["deadbeat_u0"](t_set))
-        except rimless.GaitError as exc:
-            deadbeat.append({"t_set": t_set, "u0": None, "reason": exc.reason})
-            continue
-        db = h.profile(u_db, t_set)
-        deadbeat.append({"t_set": t_set, "u0": u_db, "reason": "OK", "qbar": h.qbar(u_db, t_set),
-                         "peak_hip_torque": db.peak_hip_torque, "required_friction": db.required_friction})
+    # The deadbeat design of the zero dynamics (rimless.design at the equivalent wheel, through the
+    # proved map), checked by the full walk, with the hip torque and friction it needs.
+    design = walker.design.optimize(goal="deadbeat", model="nonlinear", u0_bounds=DEADBEAT_U0_BOUNDS,
+                                    t_set_bounds=DEADBEAT_T_SET_BOUNDS)
+    db = h.profile(design.u0, design.t_set)
+    deadbeat = {"u0": design.u0, "t_set": design.t_set, "qbar_zero": design.qbar,
+                "qbar_full": h.qbar(design.u0, design.t_set), "peak_hip_torque": db.peak_hip_torque,
+                "required_friction": db.required_friction, "u0_bounds": list(DEADBEAT_U0_BOUNDS),
+                "t_set_bounds": list(DEADBEAT_T_SET_BOUNDS)}
     data = {
         "params": {row["name"]: getattr(params, row["name"]) for row in walker.parameters},
         "wheel": mapped, "point": list(POINT), "table": table,

@@ -34,13 +34,15 @@ from __future__ import annotations
 import dataclasses
 import json
 import threading
+import warnings
 from collections.abc import Sequence
-from typing import Any
+from typing import Any, cast
 
 import casadi as ca
 import numpy as np
 
 from rimless import _library
+from rimless._binding import Model
 from rimless._inputs import real
 from rimless._nstate import NStateHybrid
 from rimless.errors import GaitError
@@ -56,6 +58,11 @@ _ROLES = {"flow": "closed_loop_flow", "guard": "full_guard", "heelstrike_conditi
 _RESETS = {"constrained": "full_reset", "passive": "full_reset_passive"}
 # The direction of the post-impact state along the constraint: (theta, thd) -> (theta, 2 phi - theta, thd, -thd).
 _ALONG = np.array([0.0, 0.0, 1.0, -1.0])
+
+
+# The zero dynamics' variants (walker.toml variants, besides "full"): the rimless wheel's models at
+# the equivalent wheel, which reduction.py proves.
+ZERO_DYNAMICS_VARIANTS = ("nonlinear", "linear")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -158,8 +165,12 @@ class PostureHybrid:
     (``rimless.walker("compass_posture").hybrid``): `fixed_point`, `qbar`, `step_map`,
     `simulate`, `eigenvalues_over_gains` and the profiles along a gait."""
 
-    def __init__(self, walker: str, parameters: Sequence[str], params_class: type, search_horizon: float):
+    def __init__(self, walker: str, parameters: Sequence[str], params_class: type, search_horizon: float,
+                 equivalent_wheel: Any = None):
         self.walker = walker
+        # params → the equivalent rimless wheel's Params (rimless._walkers._equivalent_wheel): the
+        # zero dynamics' variants, nonlinear and linear, are the wheel's there.
+        self._equivalent_wheel = equivalent_wheel
         self.parameter_names = tuple(parameters)
         self.params_class = params_class
         layout = json.loads((_library.casadi_dir(walker) / "MANIFEST.json").read_text())["dynamics"]
@@ -255,10 +266,7 @@ class PostureHybrid:
         """The zero dynamics' gait through the proved map (the wheel's simulator at the equivalent
         wheel), on the constraint; the wheel's linear closed form where that has no gait."""
         from rimless import hybrid
-        from rimless.params import Params
-        M, l, g, alpha, phi, _omega, _theta0 = (float(v) for v in ca.vertsplit(self._functions()["rimless_wheel_map"](
-            *(getattr(p, n) for n in self.parameter_names))))
-        wheel = Params(M=M, l=l, g=g, alpha=alpha, phi=phi)
+        wheel = self._wheel(p)
         try:
             thd_plus = hybrid.fixed_point(u0, t_set, wheel).thd_plus
         except GaitError:
@@ -266,8 +274,13 @@ class PostureHybrid:
             try:
                 thd_plus = float(analytic.steady_post_impact_velocity(u0, t_set, wheel))
             except GaitError:
-                thd_plus = float(np.sqrt(g / l))
+                thd_plus = wheel.omega
         return list(self.on_constraint(p.phi - p.alpha / 2, thd_plus, p))
+
+    def _wheel(self, p: Any) -> Any:
+        if self._equivalent_wheel is None:
+            raise ValueError(f"the walker {self.walker!r} has no equivalent rimless wheel")
+        return self._equivalent_wheel(p)
 
     # ---- the gait --------------------------------------------------------------------------------
     @casadi_errors
@@ -328,18 +341,31 @@ class PostureHybrid:
         return PostureGait(gait.state, gait.period, gait.eigenvalues, qbar, float(before[2, -1]), kind, (kp, kd))
 
     def qbar(self, u0: float = 0.0, t_set: float = 0.0, params: Any = None, *,
-             gains: Sequence[float] = DEFAULT_GAINS) -> float:
-        """Q̄ of the full walk under the ideal constraint: d thd⁻_{i+1}/d thd⁺_i along the constraint.
+             gains: Sequence[float] = DEFAULT_GAINS, model: str = "full") -> float:
+        """Q̄ = d thd⁻_{i+1}/d thd⁺_i of one of the walker's variants.
 
         Parameters
         ----------
         u0, t_set, params, gains
-            As `fixed_point`.
+            As `fixed_point` (gains: the full variant's only).
+        model : {"full", "nonlinear", "linear"}
+            "full": the four-state walk under the ideal constraint, along the constraint;
+            "nonlinear" and "linear": the zero dynamics and its linearisation, which the
+            reduction proves are the rimless wheel's at the equivalent wheel
+            (`rimless.hybrid.qbar` there).
 
         Returns
         -------
         float
-            Q̄ (the zero dynamics' Q̄, which the reduction gives in closed form).
+            Q̄; the full walk's equals the zero dynamics' (the reduction is exact under the
+            ideal constraint: tests/test_compass_posture_full.py, to 1e-12).
+
+        Raises
+        ------
+        ValueError
+            For another model.
+        GaitError
+            Where that variant has no gait.
 
         See Also
         --------
@@ -348,12 +374,50 @@ class PostureHybrid:
         Examples
         --------
         >>> import rimless
-        >>> round(rimless.walker("compass_posture").hybrid.qbar(2.0, 0.1), 9)
-        0.886459664
+        >>> h = rimless.walker("compass_posture").hybrid
+        >>> round(h.qbar(2.0, 0.1), 9), round(h.qbar(2.0, 0.1, model="nonlinear"), 9)
+        (0.886459664, 0.886459664)
         """
+        if model in ZERO_DYNAMICS_VARIANTS:
+            from rimless import hybrid
+            u, t = self._control(u0, t_set)
+            return float(hybrid.qbar(u, t, self._wheel(self._params(params)), model=cast(Model, model)))
+        if model != "full":
+            raise ValueError(f"model must be one of {('full', *ZERO_DYNAMICS_VARIANTS)}, got {model!r:.60}")
         q = self.fixed_point(u0, t_set, params, gains=gains, impact="constrained").qbar
         assert q is not None
         return q
+
+    def floquet_qbar(self, u0: float = 0.0, t_set: float = 0.0, params: Any = None, *,
+                     gains: Sequence[float] = DEFAULT_GAINS, model: str = "full") -> float:
+        """Deprecated: `qbar`, under the name rimless.hybrid had until 0.3 (Q̄ is the stance
+        phase's transition, not the return map's multiplier).
+
+        Parameters
+        ----------
+        u0, t_set, params, gains, model
+            As `qbar`.
+
+        Returns
+        -------
+        float
+            `qbar`'s value.
+
+        See Also
+        --------
+        qbar : The same, under its name.
+
+        Examples
+        --------
+        >>> import rimless, warnings
+        >>> with warnings.catch_warnings():
+        ...     warnings.simplefilter("ignore", DeprecationWarning)
+        ...     round(rimless.walker("compass_posture").hybrid.floquet_qbar(0.0, 0.0, model="linear"), 9)
+        0.877582562
+        """
+        warnings.warn("floquet_qbar is deprecated: use qbar (Q̄ is not the return map's multiplier)",
+                      DeprecationWarning, stacklevel=2)
+        return self.qbar(u0, t_set, params, gains=gains, model=model)
 
     def step_map(self, state: Sequence[float], u0: float = 0.0, t_set: float = 0.0, params: Any = None, *,
                  gains: Sequence[float] = DEFAULT_GAINS, impact: str = "constrained"

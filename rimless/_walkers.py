@@ -94,14 +94,20 @@ class Walker:
     Params: type
     functions: Mapping[str, Callable[..., Any]]
     _hybrid: Any = dataclasses.field(default=None, repr=False, compare=False)
+    # A walker proved to be the rimless wheel under a map: its analyses through that map.
+    _through_wheel: Mapping[str, ModuleType] = dataclasses.field(default_factory=dict, repr=False, compare=False)
 
     def analysis(self, kind: str) -> ModuleType:
         """The module of one of its analyses: "analytic", "hybrid", "atlas" or "design".
 
+        A walker with capability ``reduces_to_rimless_wheel`` has the wheel's ``analytic`` and
+        ``design`` at its equivalent wheel: modules of the same functions taking its own params.
         Raises ValueError for another name, or where its capabilities do not allow it.
         """
         if kind not in _ANALYSES:
             raise ValueError(f"analysis must be one of {tuple(_ANALYSES)}, got {kind!r}")
+        if kind in self._through_wheel:
+            return self._through_wheel[kind]
         if not self.capabilities.get(_ANALYSES[kind], False):
             raise ValueError(f"the walker {self.name!r} has no {kind} analysis (capability {_ANALYSES[kind]!r})")
         return importlib.import_module(f"rimless.{kind}")
@@ -212,13 +218,18 @@ def _walker(name: str) -> Walker:
             raise ValueError(f"the walker {name!r} has generated C functions, which this rimless cannot bind")
         params_class = params_class_of(name, manifest["parameter_table"])
         functions = {}
+        through: dict[str, ModuleType] = {}
+        wheel = None
         if capabilities.get("reduces_to_rimless_wheel"):
-            functions = _through_the_wheel(name, manifest["parameters"], params_class)
+            wheel = _equivalent_wheel(name, manifest["parameters"], params_class)
+            functions = _through_the_wheel(wheel)
+            through = _analyses_through_the_wheel(name, functions, wheel)
         if capabilities.get("posture_full"):
             # The `full` variant of a walker that holds its posture by computed hip torque: the
             # n-state simulator over its closed loop, as a two-phase stance (rimless._posture).
             from rimless._posture import PostureHybrid
-            hybrid = PostureHybrid(name, manifest["parameters"], params_class, float(about.get("search_horizon", 10.0)))
+            hybrid = PostureHybrid(name, manifest["parameters"], params_class, float(about.get("search_horizon", 10.0)),
+                                   equivalent_wheel=wheel)
         if capabilities.get("hybrid_n"):
             from rimless._nstate import NStateHybrid
             hybrid = NStateHybrid(name, about["state"], manifest["parameters"], params_class,
@@ -226,7 +237,8 @@ def _walker(name: str) -> Walker:
     return Walker(name=about["name"], title=about["title"], source=about["source"], c_prefix=about["c_prefix"],
                   variants=tuple(about["variants"]), state=tuple(about["state"]), capabilities=capabilities,
                   parameters=tuple(manifest["parameter_table"]), aliases=tuple(about["aliases"]),
-                  Params=params_class, functions=MappingProxyType(functions), _hybrid=hybrid)
+                  Params=params_class, functions=MappingProxyType(functions), _hybrid=hybrid,
+                  _through_wheel=MappingProxyType(through))
 
 
 # The rimless wheel's functions whose value is an absolute stance angle or slope, which the map's
@@ -235,13 +247,12 @@ def _walker(name: str) -> Walker:
 _ABSOLUTE_ANGLES = ("theta_star_tset", "barrier_bounds")
 
 
-def _through_the_wheel(name: str, parameters: Sequence[str], params_class: type) -> dict[str, Callable[..., Any]]:
-    """The rimless wheel's analytic functions for a walker whose derivation proves it is the wheel
-    under a parameter map (its serialised Function `rimless_wheel_map`: parameters → the wheel's
-    (M, l, g, alpha, phi), ω and the angle shift θ0). Each takes the walker's own params."""
+def _equivalent_wheel(name: str, parameters: Sequence[str], params_class: type) -> Callable[[Any], Any]:
+    """params → the rimless.Params of the walker's equivalent wheel, by its serialised Function
+    `rimless_wheel_map` (parameters → the wheel's (M, l, g, alpha, phi), ω and the angle shift θ0),
+    which its derivation proves; the walker's defaults for None."""
     import casadi as ca
 
-    from rimless import analytic
     from rimless.params import Params
 
     wheel_map = ca.Function.load(str(_library.casadi_dir(name) / "rimless_wheel_map.casadi"))
@@ -255,11 +266,47 @@ def _through_the_wheel(name: str, parameters: Sequence[str], params_class: type)
             wheel_map(*(getattr(params, p) for p in parameters))))
         return Params(M=M, l=l, g=g, alpha=alpha, phi=phi)
 
+    return wheel
+
+
+def _through_the_wheel(wheel: Callable[[Any], Any]) -> dict[str, Callable[..., Any]]:
+    """The rimless wheel's analytic functions for a walker whose derivation proves it is the wheel
+    under a parameter map (`wheel`: its params → the equivalent wheel's). Each takes the walker's
+    own params."""
+    from rimless import analytic
+
     def call(function: str, args: tuple, params: Any) -> Any:
         return analytic._call(function, args, wheel(params))
 
     return {spec["name"]: _bound_function(spec, call) for spec in _library.manifest(DEFAULT_WALKER)["functions"]
             if spec["name"] not in _ABSOLUTE_ANGLES}
+
+
+def _analyses_through_the_wheel(name: str, functions: Mapping[str, Callable[..., Any]],
+                                wheel: Callable[[Any], Any]) -> dict[str, ModuleType]:
+    """The wheel's `analytic` (its bound functions as a module) and `design` (optimize and
+    margins, each at the walker's equivalent wheel) for a walker proved to be the wheel: torques
+    and times are the walker's own, since the map keeps u0 and T_set (reduction.py)."""
+    from rimless import design
+
+    analytic = ModuleType(f"rimless.walker({name!r}).analytic",
+                          f"The rimless wheel's closed forms at the equivalent wheel of {name!r}.")
+    for function_name, function in functions.items():
+        setattr(analytic, function_name, function)
+    designer = ModuleType(f"rimless.walker({name!r}).design",
+                          f"rimless.design at the equivalent wheel of {name!r}: optimize, margins.")
+
+    def optimize(params: Any = None, **options: Any) -> Any:
+        """rimless.design.optimize at the walker's equivalent wheel (its Design's u0 and t_set are
+        the walker's)."""
+        return design.optimize(wheel(params), **options)
+
+    def margins(u0: float, t_set: float, params: Any = None, model: str = "linear") -> dict[str, float]:
+        """rimless.design.margins at the walker's equivalent wheel."""
+        return design.margins(u0, t_set, wheel(params), model)
+
+    designer.optimize, designer.margins = optimize, margins   # type: ignore[attr-defined]
+    return {"analytic": analytic, "design": designer}
 
 
 _SIGNS = {"positive": (lambda v: v > 0, "positive"), "nonnegative": (lambda v: v >= 0, "non-negative"),

@@ -257,3 +257,32 @@ def test_the_schedule_is_generic():
     with pytest.raises(GaitError) as info:
         compass.step_map(whole.state, phases=[(whole.period + 0.1, []), (None, [])])
     assert info.value.reason == "STEP_SETTLING_TIME"
+
+
+# ---- the issue's "done when": analytic, qbar for every variant, and design, on the walker -------
+
+@pytest.mark.parametrize("u0, t_set", [(2.0, 0.1), (-1.0, 0.2)])
+def test_every_variant_qbar_from_the_walker(u0, t_set):
+    """w.hybrid.qbar for the three variants: the linear zero dynamics simulated (the wheel's
+    route at the equivalent wheel) against w.analytic's closed form (47); the full walk against
+    the nonlinear zero dynamics, to 1e-9 as the issue asks."""
+    w = rimless.walker("compass_posture")
+    linear, nonlinear, full = (w.hybrid.qbar(u0, t_set, model=m) for m in ("linear", "nonlinear", "full"))
+    assert abs(linear - w.analytic.qbar(u0, t_set)) < 1e-10
+    assert abs(full - nonlinear) <= 1e-9
+    assert abs(full - linear) > 1e-6        # the linearisation is a different walker
+    with pytest.warns(DeprecationWarning):
+        assert w.hybrid.floquet_qbar(u0, t_set, model="nonlinear") == nonlinear
+    with pytest.raises(ValueError, match="model must be one of"):
+        w.hybrid.qbar(u0, t_set, model="zero")
+
+
+def test_a_deadbeat_design_of_the_walker_is_deadbeat_in_the_full_walk():
+    """w.design is the wheel's design at the equivalent wheel; its deadbeat torque, held for its
+    settling time, makes the four-state walk's Q̄ vanish too."""
+    w = rimless.walker("compass_posture")
+    d = w.design.optimize(goal="deadbeat", model="nonlinear", u0_bounds=(-10, 10), t_set_bounds=(0, 1.5))
+    assert d.status == "OK" and abs(d.qbar) <= 1e-10 and -10 <= d.u0 <= 10 and 0 < d.t_set <= 1.5
+    assert abs(w.hybrid.qbar(d.u0, d.t_set)) <= 1e-9
+    assert w.design.margins(d.u0, d.t_set, model="nonlinear")["forward_velocity"] > 0
+    assert w.analytic.qbar.__name__ == "qbar" and not hasattr(w.analytic, "theta_star_tset")
