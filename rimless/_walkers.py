@@ -100,8 +100,9 @@ class Walker:
     def analysis(self, kind: str) -> ModuleType:
         """The module of one of its analyses: "analytic", "hybrid", "atlas" or "design".
 
-        A walker with capability ``reduces_to_rimless_wheel`` has the wheel's ``analytic`` and
-        ``design`` at its equivalent wheel: modules of the same functions taking its own params.
+        A walker with capability ``reduces_to_rimless_wheel`` has the wheel's ``analytic``,
+        ``design`` (optimize, margins) and ``atlas`` (multiplier_map) at its equivalent wheel:
+        modules of the same functions taking its own params.
         Raises ValueError for another name, or where its capabilities do not allow it.
         """
         if kind not in _ANALYSES:
@@ -306,7 +307,17 @@ def _analyses_through_the_wheel(name: str, functions: Mapping[str, Callable[...,
         return design.margins(u0, t_set, wheel(params), model)
 
     designer.optimize, designer.margins = optimize, margins   # type: ignore[attr-defined]
-    return {"analytic": analytic, "design": designer}
+    mapper = ModuleType(f"rimless.walker({name!r}).atlas",
+                        f"rimless.atlas at the equivalent wheel of {name!r}: multiplier_map.")
+
+    def multiplier_map(u0: Any, t_set: Any, params: Any = None, model: str = "nonlinear", **options: Any) -> Any:
+        """rimless.atlas.multiplier_map at the walker's equivalent wheel (its axes the walker's
+        torques and settling times)."""
+        from rimless import atlas
+        return atlas.multiplier_map(u0, t_set, wheel(params), model, **options)
+
+    mapper.multiplier_map = multiplier_map   # type: ignore[attr-defined]
+    return {"analytic": analytic, "design": designer, "atlas": mapper}
 
 
 _SIGNS = {"positive": (lambda v: v > 0, "positive"), "nonnegative": (lambda v: v >= 0, "non-negative"),

@@ -286,3 +286,12 @@ def test_a_deadbeat_design_of_the_walker_is_deadbeat_in_the_full_walk():
     assert abs(w.hybrid.qbar(d.u0, d.t_set)) <= 1e-9
     assert w.design.margins(d.u0, d.t_set, model="nonlinear")["forward_velocity"] > 0
     assert w.analytic.qbar.__name__ == "qbar" and not hasattr(w.analytic, "theta_star_tset")
+
+
+def test_the_walkers_atlas_is_the_wheels_at_its_equivalent_wheel():
+    """A multiplier map of the walker: each point the walker's own Q̄ (its hybrid's, nonlinear)."""
+    w = rimless.walker("compass_posture")
+    a = w.atlas.multiplier_map([-1.0, 2.0], [0.1, 0.2])
+    for i, u0 in enumerate([-1.0, 2.0]):
+        for j, t_set in enumerate([0.1, 0.2]):
+            assert a.value[i, j] == pytest.approx(w.hybrid.qbar(u0, t_set, model="nonlinear"), abs=1e-9)
