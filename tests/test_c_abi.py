@@ -76,7 +76,13 @@ def test_every_symbol_python_loads_is_exported():
     exported = exported_functions(_library.library_path())
     source = "\n".join(p.read_text() for p in (ROOT / "rimless").rglob("*.py") if "_data" not in p.parts)
     by_attribute = set(re.findall(r"\blib\.(rimless_\w+)", source))
-    assert {"rimless_hybrid_gait", "rimless_hybrid_gait_batch", "rimless_set_num_threads"} <= by_attribute
+    # Names built from the walker's C prefix (rimless._binding.C_PREFIX): f"{C_PREFIX}_hybrid_{name}".
+    prefix = _library.manifest()["walker"]["c_prefix"]
+    by_attribute |= {f"{prefix}_hybrid_{n}" for n in re.findall(r'f"\{C_PREFIX\}_hybrid_\{name\}".*?\(([^)]*)\)', source)
+                     for n in re.findall(r'"(\w+)"', n)}
+    by_attribute |= {f"{prefix}_hybrid_{n}" for n in re.findall(r'f"\{C_PREFIX\}_hybrid_(\w+)"', source)}
+    assert {"rimless_hybrid_gait", "rimless_hybrid_gait_batch", "rimless_hybrid_accept_gait",
+            "rimless_set_num_threads"} <= by_attribute
     manifest = _library.manifest()
     bound = {f"rimless_{f['name']}" for f in manifest["functions"]}
     bound |= {f"rimless_{f['name']}_batch" for f in manifest["functions"] if f["inputs"]}

@@ -107,9 +107,11 @@ def test_every_reason_is_in_the_one_vocabulary():
     names = set(dir(hybrid)) | set(dir(design)) | set(CLI_LABELS) | {"UNKNOWN"}
     # The names every public module declares in its __all__ (constants among them) are no reasons.
     import importlib
-    for module in ("rimless", "rimless.analytic", "rimless.atlas", "rimless.design", "rimless.hybrid",
-                   "rimless.params", "rimless.errors"):
-        names |= set(importlib.import_module(module).__all__)
+    import pkgutil
+    modules = ["rimless", *(f"rimless.{m.name}" for m in pkgutil.iter_modules(rimless.__path__)
+                            if m.name not in ("__main__", "_data"))]
+    for module in modules:   # private modules' __all__ too (rimless._nstate's ROLES, ...)
+        names |= set(getattr(importlib.import_module(module), "__all__", ()))
     assert len(literals - names) >= 20                      # the pattern does see the reasons
     assert literals - names <= set(rimless.errors.reasons())
     c_enum = set(analytic._STATUS_NAMES.values())
