@@ -37,6 +37,7 @@ from codegen.hybrid import (
     omega_function,
 )
 from codegen.function_spec import FunctionSpec
+from codegen import two_legged_route
 from codegen.translate import Hoister, translate
 from pipeline import atomic, freshness
 
@@ -570,9 +571,12 @@ def _write_dynamics_only(c_dir: Path, casadi_dir: Path, derived: Derived, walker
     for f in dynamics:
         f.save(str(casadi_dir / f"{f.name()}.casadi"))
     statuses = [{"name": c["name"].upper(), "code": c["code"], "message": c["message"]} for c in derived.conditions]
+    # A two-legged walker's generated C route (capability generated_route): codegen/two_legged_route.py.
+    route = (two_legged_route.write(c_dir, {f.name(): f for f in dynamics}, walker, derived.parameter_names, header)
+             if walker["capabilities"].get("generated_route") else {})
     manifest = {"header": header, freshness.KEY: inputs, "walker": _walker_record(walker),
                 "parameters": list(derived.parameter_names), "parameter_table": list(derived.parameter_table),
-                "functions": [], "statuses": statuses, "hybrid": {}}
+                "functions": [], "statuses": statuses, "hybrid": {}, "generated_route": route}
     (c_dir / "manifest.json").write_text(json.dumps(manifest, indent=1) + "\n")
     (casadi_dir / "MANIFEST.json").write_text(json.dumps({
         "header": header, "parameter_order": list(derived.parameter_names),
