@@ -22,7 +22,7 @@ from typing import Any, cast
 import casadi as ca
 import numpy as np
 
-from rimless import _library
+from rimless import _library, _two_legged_route
 from rimless._inputs import real
 from rimless.errors import GaitError
 from rimless.hybrid._flow import casadi_errors
@@ -186,10 +186,19 @@ class NStateHybrid:
         return out
 
     @casadi_errors   # CasADi's failures as GaitError; Ctrl-C as KeyboardInterrupt (rimless._interrupt)
-    def fixed_point(self, guess: Sequence[float], params: Any = None) -> NStateGait:
+    def fixed_point(self, guess: Sequence[float], params: Any = None, route: str | None = None) -> NStateGait:
         """The period-one gait near a post-heelstrike state `guess`: Newton on (x⁺, T), then every
-        eigenvalue of the return map's Jacobian."""
+        eigenvalue of the return map's Jacobian.
+
+        `route`: "c", the C library's generated route (rimless._two_legged_route), or "cvodes",
+        CasADi's CVODES here; None takes "c" where the walker has it."""
         p, x0 = self._params(params), self._state(guess)
+        if route not in (None, "c", "cvodes"):
+            raise ValueError(f"route must be 'c', 'cvodes' or None, got {route!r}")
+        if route != "cvodes" and (route == "c" or _two_legged_route.available(self.walker)):
+            state, period, jacobian = _two_legged_route.fixed_point(self.walker, x0, p)
+            eig = sorted(np.linalg.eigvals(jacobian), key=lambda e: -abs(e))
+            return NStateGait(state, period, tuple(complex(e) for e in eig))
         T0 = self._first_heelstrike(x0, p)
         fns = self._functions()
         try:
