@@ -17,7 +17,8 @@ from rimless import _library
 
 ROOT = Path(__file__).resolve().parent.parent
 C_DIR = ROOT / "generated" / "rimless_wheel" / "c"
-PUBLIC_HEADERS = ("rimless.h", "rimless_hybrid.h")
+# Every walker's public headers (CMakeLists.txt installs generated/*/c/*.h but CasADi's *_casadi.h).
+PUBLIC_HEADERS = tuple(sorted(h for h in ROOT.glob("generated/*/c/*.h") if not h.name.endswith("_casadi.h")))
 
 
 def _strip_comments(text: str) -> str:
@@ -29,7 +30,7 @@ def declared_functions() -> set[str]:
     declaration of a rimless_ function) must carry RIMLESS_API: one without it would be hidden."""
     names: set[str] = set()
     for header in PUBLIC_HEADERS:
-        text = _strip_comments((C_DIR / header).read_text())
+        text = _strip_comments(header.read_text())
         prototypes = re.findall(r"^(RIMLESS_API )?(?!typedef|#)[A-Za-z_][\w \*]*?\b(rimless_\w+)\(", text, re.M)
         unmarked = [name for api, name in prototypes if not api]
         assert unmarked == [], f"{header} declares functions without RIMLESS_API: {unmarked}"

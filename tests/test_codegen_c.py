@@ -23,7 +23,7 @@ def test_library_compiles_strictly_at_O3(c_build):
     session's strict build (conftest's c_build) compiled, and holds every source's object."""
     build = c_build("strict")
     assert build.archive.stat().st_size > 0
-    assert set(build.objects) == {s.stem for s in (ROOT / "generated" / "rimless_wheel" / "c").glob("*.c")}
+    assert set(build.objects) == {s.stem for s in ROOT.glob("generated/*/c/*.c")}
 
 
 def test_serial_build_without_threads(root, tmp_path, c_build):
@@ -36,7 +36,7 @@ def test_serial_build_without_threads(root, tmp_path, c_build):
     subprocess.run([cmake, "-S", str(root), "-B", str(build), "-DRIMLESS_THREADS=OFF", "-DRIMLESS_STATIC=OFF",
                     "-DCMAKE_EXPORT_COMPILE_COMMANDS=ON"], check=True, capture_output=True)
     commands = {Path(c["file"]).stem: c for c in json.loads((build / "compile_commands.json").read_text())}
-    assert set(commands) == {"rimless", "rimless_casadi", "rimless_hybrid", "rimless_hybrid_casadi"}
+    assert set(commands) == {s.stem for s in ROOT.glob("generated/*/c/*.c")}
     assert all("-DRIMLESS_NO_THREADS" in c["command"] for c in commands.values())
     link = (build / "CMakeFiles" / "rimless.dir" / "link.txt").read_text()
     assert "pthread" not in link
