@@ -25,16 +25,28 @@ TARGET_SPEEDUP = 100.0
 TARGET_AGREEMENT = 1e-10
 
 
+# Each measurement lasts at least this long [s]: a C fixed point (about a millisecond) is timed as
+# the mean of as many calls, so that on a shared machine it averages over the scheduler's time
+# slices as the SciPy peer's single call (hundreds of milliseconds) does.
+MIN_MEASUREMENT = 0.1
+
+
 def _interleaved(contenders: dict, repeats: int) -> dict[str, float]:
-    """Median wall time per contender, run in turn within each repeat (noise hits them alike)."""
+    """Median wall time per call of each contender, run in turn within each repeat (noise hits
+    them alike); a fast contender's measurement is a batch of calls lasting MIN_MEASUREMENT."""
     times: dict[str, list[float]] = {k: [] for k in contenders}
-    for fn in contenders.values():
+    batch = {}
+    for name, fn in contenders.items():
+        t0 = time.perf_counter()
         fn()   # warm-up: library loading, CasADi's Functions built
+        fn()
+        batch[name] = max(1, int(MIN_MEASUREMENT / max(time.perf_counter() - t0, 1e-9) * 2))
     for _ in range(repeats):
         for name, fn in contenders.items():
             t0 = time.perf_counter()
-            fn()
-            times[name].append(time.perf_counter() - t0)
+            for _ in range(batch[name]):
+                fn()
+            times[name].append((time.perf_counter() - t0) / batch[name])
     return {k: statistics.median(v) for k, v in times.items()}
 
 
@@ -63,9 +75,9 @@ def two_legged_vs_scipy(repeats: int = REPEATS) -> dict:
     out = {}
     for label, walker, params, guess, peer in _cases():
         hybrid = walker.hybrid
-        contenders = {"C route": lambda: hybrid.fixed_point(guess, params),
+        contenders = {"C route": lambda h=hybrid, g=guess, p=params: h.fixed_point(g, p),
                       "SciPy peer": peer,
-                      "CVODES route": lambda: hybrid.fixed_point(guess, params, route="cvodes")}
+                      "CVODES route": lambda h=hybrid, g=guess, p=params: h.fixed_point(g, p, route="cvodes")}
         times = _interleaved(contenders, repeats)
         c_gait, cvodes_gait, scipy_gait = (contenders[k]() for k in ("C route", "CVODES route", "SciPy peer"))
         out[label] = {"median_seconds": times,

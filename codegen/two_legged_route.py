@@ -19,7 +19,8 @@ Every fixed-point call checks its own integration a posteriori: the residual at 
 with twice the steps (the 8th-order error falls 256-fold) must stay within ROUTE_TOLERANCE,
 else STEP_TOO_LONG. The gait must be a step to the *first* heelstrike, found by the same
 sampled search as rimless._nstate's (SEARCH_SAMPLES fixed steps over the walker's
-search_horizon, a sign change of the guard where the heelstrike condition holds).
+search_horizon, a sign change of the guard where the heelstrike condition holds; here classical
+RK4 steps, as it only brackets the heelstrike: Newton's period must lie within a sample of it).
 
 Written per walker into generated/<walker>/c/: <c_prefix>_route.{c,h} (the C API, from the
 templates below) and <c_prefix>_route_casadi.{c,h} (CasADi's generated Functions, hidden). The
@@ -69,9 +70,9 @@ NEWTON_TOLERANCE = 1e-13
 # A Newton started near a gait converges in 2 to 4 steps; 40 leaves room for a poor start.
 NEWTON_MAX_ITERATIONS = 40
 # The integration check: |G_2N - G_N| at the root, an estimate of the N-step error of the end
-# state (the 2N-step error is 256 times smaller). At each walker's declared steps it is below
-# 1e-13 at the benchmark gaits (tests/test_two_legged_c_route.py); 1e-11 keeps the eigenvalues
-# within about 1e-10 where a gait is well conditioned.
+# state (the 2N-step error is 256 times smaller). At each walker's declared steps (32) it is at
+# most 1e-14 at the benchmark gaits (the walkers' tables give the figures); 1e-11 keeps the
+# eigenvalues within about 1e-10 where a gait is well conditioned.
 ROUTE_TOLERANCE = 1e-11
 
 # The route's statuses: its own two conditions, with the library's codes (rimless.errors' reasons),
@@ -101,6 +102,16 @@ def dop853_step(f: ca.Function, x: ca.SX, scale: ca.SX, h: float, p: ca.SX) -> c
     return out
 
 
+def rk4_step(f: ca.Function, x: ca.SX, h: float, p: ca.SX) -> ca.SX:
+    """One classical Runge–Kutta step of size h of x' = f(x, p), as SX: the first-heelstrike
+    search's, which only brackets the heelstrike for Newton (a third of DOP853's stages)."""
+    k1 = f(x, p)
+    k2 = f(x + (h / 2) * k1, p)
+    k3 = f(x + (h / 2) * k2, p)
+    k4 = f(x + h * k3, p)
+    return x + (h / 6) * (k1 + 2 * k2 + 2 * k3 + k4)
+
+
 def _statuses() -> list[dict]:
     from codegen.generate import WRAPPER_CODE_BASE, WRAPPER_STATUSES
 
@@ -115,7 +126,7 @@ def _statuses() -> list[dict]:
 def route_functions(dynamics: dict[str, ca.Function], n_state: int, n_param: int, steps: int,
                     search_horizon: float, stem: str) -> list[ca.Function]:
     """The route's CasADi Functions, named stem_*: search_step(x, p) → (x_next, h, hc), one fixed
-    step of the search in physical time; residual(z, p) → (G, G_z), `steps` steps in scaled time;
+    (RK4) step of the search in physical time; residual(z, p) → (G, G_z), `steps` steps in scaled time;
     residual_check(z, p) → G at 2 × `steps`."""
     x, p, scale = ca.SX.sym("x", n_state), ca.SX.sym("p", n_param), ca.SX.sym("T")
 
@@ -126,22 +137,44 @@ def route_functions(dynamics: dict[str, ca.Function], n_state: int, n_param: int
     guard = ca.Function("guard", [x, p], [call("guard", x)])
     reset = ca.Function("reset", [x, p], [call("reset", x)])
     dt = search_horizon / SEARCH_SAMPLES
-    x_next = dop853_step(flow, x, ca.SX(1.0), dt, p)
+    x_next = rk4_step(flow, x, dt, p)
     search_step = ca.Function(f"{stem}_search_step", [x, p],
                               [x_next, call("guard", x_next), call("heelstrike_condition", x_next)],
                               ["x", "p"], ["x_next", "h", "hc"], {"cse": True})
 
-    def residual(n_steps: int) -> tuple[ca.MX, ca.MX, ca.MX]:
-        step = ca.Function("step", [x, scale, p], [dop853_step(flow, x, scale, 1.0 / n_steps, p)], {"cse": True})
-        z, pm = ca.MX.sym("z", n_state + 1), ca.MX.sym("p", n_param)
-        chain = step.mapaccum("chain", n_steps)
-        end = chain(z[:n_state], ca.repmat(z[n_state], 1, n_steps), ca.repmat(pm, 1, n_steps))[:, -1]
-        return z, pm, ca.vertcat(reset(end, pm) - z[:n_state], guard(end, pm))
+    z, pm = ca.MX.sym("z", n_state + 1), ca.MX.sym("p", n_param)
 
-    z, pm, g = residual(steps)
-    route = ca.Function(f"{stem}_residual", [z, pm], [g, ca.densify(ca.jacobian(g, z))], ["z", "p"], ["G", "G_z"])
-    z2, pm2, g2 = residual(2 * steps)
-    check = ca.Function(f"{stem}_residual_check", [z2, pm2], [g2], ["z", "p"], ["G"])
+    def chained(step: ca.Function, n_steps: int, start: list[ca.MX]) -> list[ca.MX]:
+        """`step` n_steps times (a loop in C: CasADi's mapaccum), its first outputs fed back."""
+        chain = step.mapaccum("chain", n_steps, len(start))
+        fixed = [ca.repmat(z[n_state], 1, n_steps), ca.repmat(pm, 1, n_steps)]
+        outs = chain(*start, *fixed)
+        outs = [outs] if isinstance(outs, ca.MX) else list(outs)
+        return [out[:, out.size2() - out.size2() // n_steps:] for out in outs]
+
+    # The end state with its sensitivity S = d(state)/dz carried through each step (forward
+    # variational equations of the discrete map: S' = step_x S + step_T e_T), the step's own
+    # Jacobian by AD in SX, so that the C loops over one straight-line step of 4 + 4 x 5 values.
+    h = 1.0 / steps
+    x_next = dop853_step(flow, x, scale, h, p)
+    sens = ca.SX.sym("S", n_state, n_state + 1)
+    step_z = ca.jacobian(x_next, ca.vertcat(x, scale))
+    sens_next = step_z[:, :n_state] @ sens + ca.horzcat(ca.SX.zeros(n_state, n_state), step_z[:, n_state])
+    step = ca.Function("step", [x, sens, scale, p], [x_next, sens_next], {"cse": True})
+    end, end_sens = chained(step, steps, [z[:n_state], ca.horzcat(ca.MX.eye(n_state), ca.MX.zeros(n_state, 1))])
+    xe = ca.SX.sym("x_end", n_state)
+    ends = ca.Function("ends", [xe, p], [ca.vertcat(reset(xe, p), guard(xe, p)),
+                                         ca.jacobian(ca.vertcat(reset(xe, p), guard(xe, p)), xe)], {"cse": True})
+    g_end, g_end_x = ends(end, pm)
+    g = g_end - ca.vertcat(z[:n_state], 0)
+    g_z = g_end_x @ end_sens - ca.horzcat(ca.vertcat(ca.MX.eye(n_state), ca.MX.zeros(1, n_state)),
+                                          ca.MX.zeros(n_state + 1, 1))
+    route = ca.Function(f"{stem}_residual", [z, pm], [g, ca.densify(g_z)], ["z", "p"], ["G", "G_z"])
+    # The same residual at twice the steps, without its Jacobian: the integration check.
+    plain = ca.Function("plain", [x, scale, p], [dop853_step(flow, x, scale, 0.5 * h, p)], {"cse": True})
+    (end2,) = chained(plain, 2 * steps, [z[:n_state]])
+    g2 = ends(end2, pm)[0] - ca.vertcat(z[:n_state], 0)
+    check = ca.Function(f"{stem}_residual_check", [z, pm], [g2], ["z", "p"], ["G"])
     return [search_step, route, check]
 
 
@@ -188,7 +221,7 @@ typedef enum {
    Jacobian dP/dx+ (row-major, jacobian[i * {{ macro }}_N_STATE + j] = dP_i/dx+_j).
 
    Newton on (state, period) from guess and the time of its first heelstrike (a search of
-   {{ search_samples }} fixed steps over {{ search_horizon }} time units), to a residual below {{ newton_tolerance }}. Returns 0, or
+   {{ search_samples }} fixed RK4 steps over {{ search_horizon }} time units), to a residual below {{ newton_tolerance }}. Returns 0, or
    NULL_POINTER; NONFINITE_INPUT (a NaN or infinite guess or parameter); NO_HEELSTRIKE (none
    within the search from guess); NO_FIXED_POINT (no convergence in {{ max_iterations }} steps, a singular
    Newton matrix, or a gait whose step is not the first heelstrike from its state);

@@ -19,10 +19,10 @@
 #define NEWTON_MAX_ITERATIONS 40
 #define ROUTE_TOLERANCE 1e-11
 /* CasADi's work arrays, the largest any of the route's Functions needs. */
-#define SZ_ARG 23
-#define SZ_RES 14
-#define SZ_IW 1
-#define SZ_W 6949
+#define SZ_ARG 14
+#define SZ_RES 8
+#define SZ_IW 5
+#define SZ_W 2808
 
 typedef struct {
   const casadi_real *arg[SZ_ARG];

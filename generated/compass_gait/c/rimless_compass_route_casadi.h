@@ -50,10 +50,10 @@ const casadi_int* rimless_compass_route_cg_residual_sparsity_in(casadi_int i);
 const casadi_int* rimless_compass_route_cg_residual_sparsity_out(casadi_int i);
 int rimless_compass_route_cg_residual_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
 int rimless_compass_route_cg_residual_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
-#define rimless_compass_route_cg_residual_SZ_ARG 23
-#define rimless_compass_route_cg_residual_SZ_RES 14
-#define rimless_compass_route_cg_residual_SZ_IW 0
-#define rimless_compass_route_cg_residual_SZ_W 6944
+#define rimless_compass_route_cg_residual_SZ_ARG 14
+#define rimless_compass_route_cg_residual_SZ_RES 8
+#define rimless_compass_route_cg_residual_SZ_IW 5
+#define rimless_compass_route_cg_residual_SZ_W 2807
 int rimless_compass_route_cg_residual_check(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
 int rimless_compass_route_cg_residual_check_checkout(void);
 void rimless_compass_route_cg_residual_check_release(int mem);
@@ -71,7 +71,7 @@ int rimless_compass_route_cg_residual_check_work_bytes(casadi_int *sz_arg, casad
 #define rimless_compass_route_cg_residual_check_SZ_ARG 11
 #define rimless_compass_route_cg_residual_check_SZ_RES 4
 #define rimless_compass_route_cg_residual_check_SZ_IW 0
-#define rimless_compass_route_cg_residual_check_SZ_W 984
+#define rimless_compass_route_cg_residual_check_SZ_W 981
 void rimless_compass_route_casadi__casadi_version(int* major, int* minor, int* patch);
 int rimless_compass_route_casadi__casadi_int_size(void);
 int rimless_compass_route_casadi__casadi_real_size(void);

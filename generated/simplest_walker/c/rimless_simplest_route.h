@@ -44,7 +44,7 @@ typedef enum {
    Jacobian dP/dx+ (row-major, jacobian[i * RIMLESS_SIMPLEST_N_STATE + j] = dP_i/dx+_j).
 
    Newton on (state, period) from guess and the time of its first heelstrike (a search of
-   400 fixed steps over 10 time units), to a residual below 1e-13. Returns 0, or
+   400 fixed RK4 steps over 10 time units), to a residual below 1e-13. Returns 0, or
    NULL_POINTER; NONFINITE_INPUT (a NaN or infinite guess or parameter); NO_HEELSTRIKE (none
    within the search from guess); NO_FIXED_POINT (no convergence in 40 steps, a singular
    Newton matrix, or a gait whose step is not the first heelstrike from its state);
