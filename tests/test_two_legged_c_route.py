@@ -169,3 +169,44 @@ def test_a_c_program_gets_the_gait_and_jacobian(tmp_path):
     state, period, jacobian = _two_legged_route.fixed_point("compass_gait", ref.COMPASS_DEFAULT_GUESS, params)
     assert np.array_equal(values[:4], state) and values[4] == period
     assert np.array_equal(values[5:].reshape(4, 4), jacobian)
+
+
+def test_simplest_walker_over_the_slope_follows_the_hand_typed_model():
+    """The long gait continued over gamma from 0.009 down to 0.004 and up to 0.015 by the C route:
+    each within 1e-10 of verify/'s SciPy model started from it, so that the fixed steps resolve the
+    branch, not only gamma = 0.009. (CVODES's Newton, at abstol 1e-13, finds no gait at 0.012.)"""
+    hybrid = rimless.walker("simplest_walker").hybrid
+    P = rimless.walker("simplest_walker").Params
+    for branch in ([0.009, 0.006, 0.004], [0.009, 0.012, 0.015]):
+        start = ref.BHOUNSULE_STABLE_STATE
+        for slope in branch:
+            found = hybrid.fixed_point(start, P(gamma=slope))
+            scipy = ref.fixed_point(ref.SimplestWalker(slope), found.state)
+            assert np.max(np.abs(np.array(found.state) - scipy.state)) <= AGREE, slope
+            assert abs(found.period - scipy.period) <= AGREE, slope
+            assert _eigenvalue_distance(found.eigenvalues, [complex(e) for e in scipy.eigenvalues]) <= AGREE, slope
+            start = found.state
+
+
+def test_the_integration_check_trips_where_the_steps_are_too_few():
+    """The criterion behind STEP_TOO_LONG, on the route's own Functions (codegen's): at the
+    compass gait, |G_2N - G_N| is far below ROUTE_TOLERANCE at the walker's declared steps and
+    far above it at 4 steps, where the C route would refuse the gait."""
+    import casadi as ca
+
+    from codegen import two_legged_route
+
+    gait = rimless.walker("compass_gait").hybrid.fixed_point(ref.COMPASS_DEFAULT_GUESS)
+    params = [getattr(rimless.walker("compass_gait").Params(), n) for n in _library.manifest("compass_gait")["parameters"]]
+    folder = _library.casadi_dir("compass_gait")
+    dynamics = {n: ca.Function.load(str(folder / f"{n}.casadi")) for n in ("flow", "guard", "heelstrike_condition", "reset")}
+    route = _library.manifest("compass_gait")["generated_route"]
+    z = [*gait.state, gait.period]
+
+    def check(steps: int) -> float:
+        _, residual, residual_check = two_legged_route.route_functions(dynamics, 4, len(params), steps,
+                                                                       route["search_horizon"], "check")
+        return float(np.max(np.abs(np.array(residual_check(z, params)) - np.array(residual(z, params)[0]))))
+
+    assert check(route["steps"]) < 1e-3 * route["route_tolerance"]
+    assert check(4) > 10 * route["route_tolerance"]
