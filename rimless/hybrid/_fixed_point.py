@@ -17,8 +17,10 @@ from rimless._binding import (
     _INT_P,
     _STATUS_MESSAGES,
     _STATUS_NAMES,
+    C_PREFIX,
     MODELS,
     check_model,
+    closed_form_start,
     cparams,
     param_vector,
 )
@@ -70,7 +72,8 @@ def _initial_guess(u0, t_set, params, model) -> float:
     The guess only starts the iteration; the answer is the hybrid map's own fixed point.
     """
     from rimless import analytic
-    closed_forms = ((analytic.steady_velocity_nonlinear,) if model == "nonlinear" else ()) + (analytic.steady_velocity,)
+    own = closed_form_start(model)   # the variant's own closed form first (walker.toml [variant.*])
+    closed_forms = ((getattr(analytic, own),) if own else ()) + (analytic.steady_velocity,)
     for velocity in closed_forms:
         try:
             return impact(params)[2] * velocity(u0, t_set, params)
@@ -92,15 +95,21 @@ def _scan_guess(u0, t_set, params, model, samples: int = 33, max_steps: int = 30
     iterate v ← P(v), as the walker itself would, until it settles (a fixed point: returned as
     the Newton guess) or a step fails (that failure, raised as GaitError, is the verdict).
     """
-    candidates = params.omega * np.geomspace(*SCAN_RANGE, samples)
-    values: list[tuple[float, float]] = []
-    failures: list[str] = []
-    prev = None
+    candidates = list(params.omega * np.geomspace(*SCAN_RANGE, samples))
+    outcomes: list[float | str] = []
     for v in candidates:
         try:
-            h = step(v, u0, t_set, params, model).thd_plus - v
+            outcomes.append(step(v, u0, t_set, params, model).thd_plus - v)
         except GaitError as exc:
-            failures.append(exc.reason)
+            outcomes.append(exc.reason)
+    window = _narrow_window(candidates, outcomes, u0, t_set, params, model)
+    if window is not None:
+        candidates, outcomes = window
+    values: list[tuple[float, float]] = []
+    failures = [o for o in outcomes if isinstance(o, str)]
+    prev = None
+    for v, h in zip(candidates, outcomes):
+        if isinstance(h, str):
             prev = None
             continue
         if prev is not None and np.sign(h) != np.sign(prev[1]):
@@ -124,6 +133,70 @@ def _scan_guess(u0, t_set, params, model, samples: int = 33, max_steps: int = 30
         v = nxt
     raise fail("NO_FIXED_POINT", f"no fixed point: the step map did not settle in {max_steps} steps",
                 u0, t_set, params, model)
+
+
+# A step from θ̇⁺ fails slow (the walker falls back) or fast (it reaches the impact before T_set,
+# or leaves the ground): for θ̈ = f(θ) + u/(Ml²) with ∂f/∂θ ≥ 0 over the stance (|θ| < π/2) the
+# flow is monotone in θ̇⁺, so every slow failure lies below every complete step and every fast one
+# above. Between a slow and a fast sample with nothing between them, the complete steps (if any)
+# form one window narrower than the grid: _narrow_window bisects for it.
+SLOW_STEP_FAILURES = ("STEP_NO_REVERSAL_TORQUE_PHASE", "STEP_BARRIER_AFTER_TORQUE", "FORWARD_VELOCITY")
+FAST_STEP_FAILURES = ("STEP_SETTLING_TIME", "FLIGHT")
+# Bisections for that window (down to 2⁻⁵⁰ of the gap, near rounding), for its edges, and the
+# samples of the step map taken across it once found.
+WINDOW_BISECTIONS = 50
+EDGE_BISECTIONS = 30
+WINDOW_SAMPLES = 17
+
+
+def _narrow_window(candidates: list[float], outcomes: list, u0, t_set, params, model
+                   ) -> tuple[list[float], list] | None:
+    """Where the scan found no complete step but a slow failure next to a fast one: the window of
+    complete steps between them, by bisection (None where there is no such pair, or no window), as
+    samples (velocities, P(v) - v) across it, its failed edges included."""
+    if any(not isinstance(o, str) for o in outcomes):
+        return None
+    pairs = [k for k in range(len(outcomes) - 1)
+             if outcomes[k] in SLOW_STEP_FAILURES and outcomes[k + 1] in FAST_STEP_FAILURES]
+    if not pairs:
+        return None
+    slow, fast = candidates[pairs[0]], candidates[pairs[0] + 1]
+
+    def outcome(v: float) -> float | str:
+        try:
+            return step(v, u0, t_set, params, model).thd_plus - v
+        except GaitError as exc:
+            return exc.reason
+
+    inside = None
+    for _ in range(WINDOW_BISECTIONS):
+        mid = 0.5 * (slow + fast)
+        o = outcome(mid)
+        if not isinstance(o, str):
+            inside = mid
+            break
+        if o in SLOW_STEP_FAILURES:
+            slow = mid
+        elif o in FAST_STEP_FAILURES:
+            fast = mid
+        else:
+            return None
+    if inside is None:
+        return None
+    # The window's edges, each by bisection between a failure and a complete step (to a part in
+    # 2³⁰ of the gap: the samples only bracket P(v) = v, which Newton then solves).
+    edges = []
+    for failed in (slow, fast):
+        good = inside
+        for _ in range(EDGE_BISECTIONS):
+            mid = 0.5 * (failed + good)
+            if isinstance(outcome(mid), str):
+                failed = mid
+            else:
+                good = mid
+        edges.append(good)
+    grid = list(np.linspace(edges[0], edges[1], WINDOW_SAMPLES))
+    return grid, [outcome(v) for v in grid]
 
 
 # The post-impact velocities _scan_guess samples, in units of ω: from a crawl (10⁻³ ω) to ten
@@ -254,7 +327,34 @@ def _solve(u0: Any, t_set: Any, params: Params | None, model: str, guess: float 
     except GaitError as exc:
         # The routes step the walker from trial velocities; where every trial fails, or the gait
         # found fails a check, the step's reason is this gait's (the names of rimless.analytic).
-        raise gait_failure(exc) from None
+        failure = gait_failure(exc)
+        if integrator != "cvodes" or guess is not None:
+            raise failure from None
+    return _cvodes_verdict(u0, t_set, params, model, failure)
+
+
+def _cvodes_verdict(u0: float, t_set: float, params: Params, model: str, failure: GaitError) -> FixedPoint:
+    """Where the CVODES route's own search found no gait: one verdict per point, whichever route.
+
+    The generated route is asked. Where it has a gait, CVODES's Newton starts again from its θ̇⁺
+    (the gait returned is still CVODES's own fixed point, or the failure stands). Where it refuses
+    a fixed point by the one acceptance check, that reason is the verdict: where no gait exists
+    several conditions usually fail, and the check names the first in its documented order
+    (rimless_hybrid_accept_gait), where the search from trial velocities names the one its trials
+    met most (measured over 200 random points of the paper's walker: 14 named SETTLING_TIME by
+    the check were FLIGHT by the search, 3 NO_REVERSAL_TORQUE_PHASE were BARRIER_AFTER_TORQUE).
+    Where it declines too (UNDECIDED), the search's failure stands."""
+    status, gait = _generated_call(u0, t_set, params, model, None)
+    if status == 0:
+        try:
+            return _fixed_point_cvodes(u0, t_set, params, model, float(gait[_THD_PLUS]), retry=False)
+        except GaitError:
+            raise failure from None
+    if status in _UNDECIDED_CODES:
+        raise failure from None
+    refused = _refused(status, "generated", gait, u0, t_set, params, model)
+    raise GaitError(refused.reason, f"no gait by CVODES ({failure}); the one check at the generated route's fixed "
+                    f"point: {refused}") from None
 
 
 def _is_array(value: Any) -> bool:
@@ -263,9 +363,9 @@ def _is_array(value: Any) -> bool:
 
 @functools.cache
 def _generated_api() -> tuple[Any, Any, Any]:
-    """rimless_hybrid_gait, rimless_hybrid_gait_guess and rimless_hybrid_gait_batch (ctypes)."""
+    """<prefix>_hybrid_gait, _gait_guess and _gait_batch (ctypes; the prefix rimless for the wheel)."""
     lib = _library.load()
-    scalar, from_guess, batch = lib.rimless_hybrid_gait, lib.rimless_hybrid_gait_guess, lib.rimless_hybrid_gait_batch
+    scalar, from_guess, batch = (getattr(lib, f"{C_PREFIX}_hybrid_{name}") for name in ("gait", "gait_guess", "gait_batch"))
     scalar.argtypes = [ctypes.c_void_p, ctypes.c_int, ctypes.c_double, ctypes.c_double, _DOUBLE_P]
     from_guess.argtypes = [ctypes.c_void_p, ctypes.c_int, ctypes.c_double, ctypes.c_double, ctypes.c_double, _DOUBLE_P]
     batch.argtypes = [ctypes.c_void_p, ctypes.c_int, _DOUBLE_P, _DOUBLE_P, ctypes.c_size_t, _DOUBLE_P, _INT_P]
@@ -481,8 +581,8 @@ def _refused(status: int, route: str, gait: Any, u0: float, t_set: float, params
 
 @functools.cache
 def _accept_api() -> Any:
-    """rimless_hybrid_accept_gait (ctypes): the one acceptance check of a gait, both routes'."""
-    fn = _library.load().rimless_hybrid_accept_gait
+    """<prefix>_hybrid_accept_gait (ctypes): the one acceptance check of a gait, both routes'."""
+    fn = getattr(_library.load(), f"{C_PREFIX}_hybrid_accept_gait")
     fn.argtypes = [ctypes.c_int, _DOUBLE_P]
     fn.restype = ctypes.c_int
     return fn

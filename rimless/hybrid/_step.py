@@ -13,7 +13,7 @@ from typing import Any
 
 import numpy as np
 
-from rimless._binding import check_model, param_vector
+from rimless._binding import check_model, has_contact_force, param_vector
 from rimless._inputs import count, flag, real
 from rimless._limits import MAX_STEPS, MAX_TORQUE_ANGLE
 from rimless.errors import GaitError
@@ -120,9 +120,11 @@ def _by_angle(x_T: np.ndarray, params: Params, model: str) -> np.ndarray:
     """The passive phase from x(T_set) integrated with θ as the variable (CVODES; needs θ̇ > 0,
     which the energy margin guarantees): rows (τ so far [s], θ [rad], θ̇ [rad/s]) at PASSIVE_SAMPLES
     angles up to θ⁻."""
-    along = np.array(machinery(model).by_angle(x0=[0.0, x_T[1]], p=[x_T[0], *param_vector(params)])["xf"])
+    m, p = machinery(model), param_vector(params)
+    om = float(m.omega(p))   # the integrator's state is (ω t, θ̇/ω), ω the derivation's
+    along = np.array(m.by_angle(x0=[0.0, x_T[1] / om], p=[x_T[0], *p])["xf"])
     theta = x_T[0] + np.linspace(0, 1, PASSIVE_SAMPLES + 1)[1:] * (impact(params)[1] - x_T[0])
-    return np.vstack([along[0], theta, along[1]])
+    return np.vstack([along[0] / om, theta, om * along[1]])
 
 
 def passive_states(x_T: np.ndarray, params: Params, model: str) -> np.ndarray:
@@ -148,9 +150,10 @@ def _contact_reactions(torque_states, passive, u0, params) -> tuple[np.ndarray, 
 
 def _check_flight(torque_states, passive_states, u0, t_set, params, model) -> None:
     """Slope-normal reaction N ≥ 0 at every sampled state of the stance, at each contact where the
-    spacing d is given (the derivation's normal_reaction is the smallest contact reaction). The
-    nonlinear model only: the linearised model (14) describes the motion near θ = 0, not the contact."""
-    if model != "nonlinear":
+    spacing d is given (the derivation's normal_reaction is the smallest contact reaction). Only
+    for a model with a contact force of its own (walker.toml [variant.*] contact_force): the
+    linearised model (14) describes the motion near θ = 0, not the contact."""
+    if not has_contact_force(model):
         return
     th, thd, n = _contact_reactions(torque_states, passive_states, u0, params)
     if np.min(n) < 0:
