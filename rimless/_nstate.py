@@ -33,7 +33,7 @@ from typing import Any, cast
 import casadi as ca
 import numpy as np
 
-from rimless import _library
+from rimless import _library, _two_legged_route
 from rimless._inputs import real
 from rimless.errors import GaitError
 from rimless.hybrid._flow import casadi_errors
@@ -309,10 +309,23 @@ class NStateHybrid:
 
     @casadi_errors   # CasADi's failures as GaitError; Ctrl-C as KeyboardInterrupt (rimless._interrupt)
     def fixed_point(self, guess: Sequence[float], params: Any = None, *,
-                    phases: Sequence[tuple[float | None, Sequence[float]]] | None = None) -> NStateGait:
+                    phases: Sequence[tuple[float | None, Sequence[float]]] | None = None,
+                    route: str | None = None) -> NStateGait:
         """The period-one gait near a post-heelstrike state `guess`: Newton on (x⁺, T), then every
-        eigenvalue of the return map's Jacobian (`phases`: the stance's schedule, as `step_map`)."""
+        eigenvalue of the return map's Jacobian (`phases`: the stance's schedule, as `step_map`).
+
+        `route`: "c", the C library's generated route (rimless._two_legged_route: one phase, the
+        walker's own flow), or "cvodes", CasADi's CVODES here; None takes "c" where the walker has
+        it and no `phases` are given."""
         p, x0 = self._params(params), self._state(guess)
+        if route not in (None, "c", "cvodes"):
+            raise ValueError(f"route must be 'c', 'cvodes' or None, got {route!r}")
+        if route == "c" and phases is not None:
+            raise ValueError("the generated route runs the walker's one-phase stance: phases need route='cvodes'")
+        if route != "cvodes" and phases is None and (route == "c" or _two_legged_route.available(self.walker)):
+            state, period, jacobian = _two_legged_route.fixed_point(self.walker, x0, p)
+            eig = sorted(np.linalg.eigvals(jacobian), key=lambda e: -abs(e))
+            return NStateGait(state, period, tuple(complex(e) for e in eig))
         durations, values = self._phases(phases)
         T0, _ = self._first_heelstrike(x0, p, durations, values)
         chain, q = self._chain(len(values)), self._q(durations, values, p)
