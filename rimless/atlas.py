@@ -509,3 +509,8 @@ def deadbeat_map(phi: Any, t_set: Any, params: Params | None = None, model: str 
     status = np.array([c for _, c in rows], dtype=int).reshape(x.size, y.size)
     return Atlas("deadbeat_u0", model, "phi", "omega*t_set" if dimensionless else "t_set", x, y, value, status,
                  params, dimensionless)
+
+# The two-legged walkers' gaits over the slope (issue #19), in a module of their own.
+from rimless._slope_atlas import SlopeMap, gait_names, seeded_gait, slope_map  # noqa: E402
+
+__all__ += ["SlopeMap", "gait_names", "seeded_gait", "slope_map"]

@@ -5,6 +5,7 @@
     rimless deadbeat 0.9                    # the deadbeat torque at T_set = 0.9 s
     rimless floquet 1 0.1 --model nonlinear # the simulated walker's exact Q̄ and multiplier λ = cos α Q̄
     rimless fixed-point 1 0.1 --json        # the steady gait, for scripts
+    rimless fixed-point --walker compass_gait --phi 0.06   # a two-legged walker's gait and eigenvalues
     rimless design --goal deadbeat          # a controller for a goal, confirmed by the simulator
     rimless qbar -1:2:31 0.1                # a sweep: START:STOP:NUM, as numpy.linspace
     rimless floquet --points pts.csv        # a CSV of points, columns u0,t_set
@@ -30,7 +31,7 @@ from typing import Any, NoReturn, TextIO
 
 import numpy as np
 
-from rimless import analytic
+from rimless import _library, analytic
 from rimless._binding import CLOSED_FORM_MODEL, MODELS, bound, cparams
 from rimless._inputs import count
 from rimless._version import __version__
@@ -364,6 +365,8 @@ def parser() -> argparse.ArgumentParser:
                          help="JSON instead of text (a list for sweeps; an object with the reason on refusal)")
         out.add_argument("--no-progress", action="store_true", help="no progress bar on long sweeps")
         out.add_argument("--points", metavar="FILE.csv", help=f"evaluate the points of a CSV file (header: {columns})")
+        if name == "fixed-point":
+            _two_legged_arguments(cmd)
         if name in ("floquet", "fixed-point", "deadbeat"):
             default = CLOSED_FORM_MODEL if name == "deadbeat" else MODELS[0]   # the walker's default variant first
             cmd.add_argument("--model", choices=MODELS, default=default, help="walker model (default: %(default)s)")
@@ -414,6 +417,71 @@ def _walker_arguments(cmd: argparse.ArgumentParser) -> None:
     walker.add_argument("--legs", type=int, help="legs per wheel, at least 4 (alpha = 2π/legs)")
 
 
+# The two-legged walkers `fixed-point --walker` serves: those whose gaits rimless.atlas seeds.
+def _two_legged_walkers() -> tuple[str, ...]:
+    from rimless._slope_atlas import GAIT_SEEDS
+    return tuple(w for w in GAIT_SEEDS if w in _library.walkers())
+
+
+def _two_legged_arguments(cmd: argparse.ArgumentParser) -> None:
+    """--walker, --gait and every two-legged walker's parameters by its table's names (a name the
+    rimless wheel's table has too, g and phi, is the same option)."""
+    group = cmd.add_argument_group("a two-legged walker (instead of u0 and t_set)")
+    names = _two_legged_walkers()
+    group.add_argument("--walker", choices=(_library.DEFAULT_WALKER, *names), default=_library.DEFAULT_WALKER,
+                       help="the walker (default: %(default)s): a two-legged walker prints its post-heelstrike "
+                            "state, step period and every eigenvalue of its return map")
+    group.add_argument("--gait", help="the gait of a two-legged walker: simplest_walker long (default) or short; "
+                                      "compass_gait period_one")
+    seen = {row["name"] for row in PARAMETER_TABLE}
+    for w in names:
+        for row in _library.manifest(w)["parameter_table"]:
+            if row["name"] not in seen:
+                seen.add(row["name"])
+                group.add_argument(f"--{row['name']}", type=float,
+                                   help=f"{w}: {row['meaning']} [{row['unit']}]")
+
+
+def _walker_fixed_point(args: argparse.Namespace, out: TextIO) -> None:
+    """`fixed-point --walker NAME`: the gait of a two-legged walker at the parameters given."""
+    from rimless._slope_atlas import gait_names, seeded_gait
+    from rimless._walkers import walker
+    w = walker(args.walker)
+    own = [row["name"] for row in w.parameters]
+    if args.u0 is not None or args.t_set is not None or args.points:
+        _refuse("USAGE", f"--walker {w.name} takes no u0, t_set or --points: give its parameters "
+                         f"({', '.join('--' + n for n in own)})")
+    if args.params:
+        _refuse("USAGE", "--params is the rimless wheel's parameter file; give a two-legged walker's "
+                         "parameters as options")
+    options = {*PARAMETER_NAMES, "legs", *(row["name"] for v in _two_legged_walkers()
+                                            for row in _library.manifest(v)["parameter_table"])}
+    others = sorted(n for n in options if n not in own and getattr(args, n, None) is not None)
+    if others:
+        _refuse("USAGE", f"--{others[0]} is not a parameter of {w.name} (its parameters: "
+                         f"{', '.join('--' + n for n in own)})")
+    params = w.Params(**{n: getattr(args, n) for n in own if getattr(args, n) is not None})
+    gait_name = gait_names(w)[0] if args.gait is None else args.gait
+    g = seeded_gait(w, params, gait_name)
+    found = {"walker": w.name, "gait": gait_name,
+             "params": {n: float(getattr(params, n)) for n in own},
+             "state": dict(zip(w.state, g.state)), "period": g.period,
+             "eigenvalues": [{"real": e.real, "imag": e.imag} for e in g.eigenvalues], "stable": g.stable}
+    if args.json:
+        print(_json(found, indent=2), file=out)
+        return
+    print(f"walker {found['walker']}", file=out)
+    print(f"gait {found['gait']}", file=out)
+    for name, value in found["params"].items():
+        print(f"{name} {value!r}", file=out)
+    for name, value in found["state"].items():
+        print(f"{name} {value!r}", file=out)
+    print(f"period {g.period!r}", file=out)
+    for e in g.eigenvalues:
+        print(f"eigenvalue {e.real!r} {e.imag!r}", file=out)
+    print(f"stable {g.stable}", file=out)
+
+
 def _design(args: argparse.Namespace, p: Params, out: TextIO) -> None:
     from rimless import design  # CasADi and IPOPT, for this command only
     found = design.optimize(p, goal=args.goal, model=args.model, u0_bounds=args.u0_bounds,
@@ -435,6 +503,11 @@ def _design(args: argparse.Namespace, p: Params, out: TextIO) -> None:
 def _run(argv: Sequence[str] | None, out: TextIO) -> int:
     args = parser().parse_args(argv)
     try:
+        if args.command == "fixed-point" and args.walker != _library.DEFAULT_WALKER:
+            _walker_fixed_point(args, out)
+            return 0
+        elif args.command == "fixed-point" and args.gait is not None:
+            _refuse("USAGE", "--gait is for a two-legged walker (--walker)")
         p = _params(args)
         if args.command == "design":
             _design(args, p, out)
