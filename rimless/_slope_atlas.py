@@ -278,7 +278,7 @@ class SlopeMap:
             return np.asarray(np.nanmax(np.abs(self.eigenvalues), axis=1, initial=0.0) < 1) & (self.reason == "OK")
 
 
-def _period_two(w: Any, params: Any, gait: Any, start: Sequence[float] | None) -> tuple[Any, ...]:
+def _period_two(w: Any, params: Any, gait: Any, start: np.ndarray | None) -> tuple[Any, ...]:
     """The period-two gait near `start` (or, without one, off the period-one `gait` along the
     eigenvector of its eigenvalue below -1): Newton on x with P(P(x)) = x, J = J(P(x)) J(x) - I."""
     h = w.hybrid
