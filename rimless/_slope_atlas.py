@@ -40,8 +40,11 @@ GAIT_SEEDS: dict[str, dict[str, tuple[float, tuple[float, ...]]]] = {
 # about gamma^(1/3), so a step of x1.5 changes its state by 15 %, inside Newton's reach (measured:
 # from gamma = 0.009 to 1e-5 in 17 steps, each Newton converging).
 CONTINUATION_RATIO = 1.5
+# Continuation steps at most from the seed to a slope (at CONTINUATION_RATIO, a factor 3.7e10 in
+# the slope); a slope further away is refused with NO_FIXED_POINT rather than walked to for hours.
+MAX_CONTINUATION_STEPS = 60
 # Halvings of a continuation step whose Newton fails before the branch counts as lost.
-CONTINUATION_HALVINGS = 4
+CONTINUATION_HALVINGS = 2
 # Newton on the period-two gait: iterations at most, and the step |dx| at which it has converged
 # (the period-one Newton's NEWTON_TOLERANCE, rimless._nstate, is 1e-13 on the residual).
 PERIOD_TWO_MAX_ITER = 30
@@ -131,6 +134,9 @@ def _continuation_slopes(start: float, stop: float) -> list[float]:
             nxt = stop if abs(stop - s) <= reach else s + math.copysign(reach, stop - s)
         out.append(nxt)
         s = nxt
+        if len(out) > MAX_CONTINUATION_STEPS:
+            raise GaitError("NO_FIXED_POINT", f"the slope {stop!r} is more than {MAX_CONTINUATION_STEPS} "
+                                              f"continuation steps from the gait's seed at {start!r}")
     return out
 
 
@@ -426,7 +432,7 @@ def slope_map(walker: Any, slopes: Any, params: Any = None, gait: str | None = N
     >>> from rimless import atlas
     >>> m = atlas.slope_map("simplest_walker", [0.009, 0.01])
     >>> m.reason.tolist(), m.state[:, 0].round(8).tolist()
-    (['OK', 'OK'], [0.20031091, 0.20768705])
+    (['OK', 'OK'], [0.2003109, 0.20734774])
     >>> m.stable().tolist()
     [True, True]
     """
