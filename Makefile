@@ -149,7 +149,9 @@ docs: $(LIB) | $(STAMP)  ## the API reference and example gallery (Sphinx) → d
 
 # ---- 4. report (matplotlib figures, Jinja2 LaTeX, latexmk) --------------------------------------
 ATLAS_FIGURES := atlas_multiplier atlas_deadbeat atlas_dimensionless
-FIG_NAMES := schematic fig3 fig4 fig5 fig6 convergence effective_range return_map basin_map $(ATLAS_FIGURES)
+TWO_LEGGED_FIGURES := two_legged_eigenvalues two_legged_bifurcation
+FIG_NAMES := schematic fig3 fig4 fig5 fig6 convergence effective_range return_map basin_map $(ATLAS_FIGURES) \
+	$(TWO_LEGGED_FIGURES)
 FIGURES := $(FIG_NAMES:%=report/build/figures/%.pdf)
 REPORT_COMMON := report/cli.py report/paths.py $(LIB) $(PARAMS_COPY)
 report/build/figures/%.pdf: report/figures/%.py $(REPORT_COMMON) | $(STAMP)
@@ -179,6 +181,16 @@ $(ATLAS_DATA): report/atlas_data.py rimless/atlas.py rimless/analytic.py $(HYBRI
 	ATLAS_POINTS=$(ATLAS_POINTS) ATLAS_DEADBEAT_POINTS=$(ATLAS_DEADBEAT_POINTS) $(PY) -m report.atlas_data $@ --params "$$PARAMS"
 $(ATLAS_FIGURES:%=report/build/figures/%.pdf): report/figures/atlas_plot.py $(ATLAS_DATA)
 
+# The two-legged walkers (issue #19): their gaits, maps over the slope and scaling-law fit, about
+# 3 min on two processes. They do not read the rimless wheel's parameter file, so a new PARAMS
+# does not recompute them.
+TWO_LEGGED_DATA := report/build/two_legged.json
+$(TWO_LEGGED_DATA): report/two_legged_data.py rimless/_slope_atlas.py rimless/_nstate.py verify/two_legged_scipy.py \
+		$(wildcard generated/simplest_walker/casadi/* generated/compass_gait/casadi/*) report/cli.py report/paths.py \
+		$(LIB) | $(STAMP)
+	$(PY) -m report.two_legged_data $@
+$(TWO_LEGGED_FIGURES:%=report/build/figures/%.pdf): report/figures/two_legged_plot.py $(TWO_LEGGED_DATA)
+
 DEADBEAT_DATA := report/build/deadbeat.json
 $(DEADBEAT_DATA): report/deadbeat.py $(HYBRID_SRC) $(REPORT_COMMON) | $(STAMP)
 	$(PY) -m report.deadbeat $@ --params "$$PARAMS"
@@ -198,7 +210,7 @@ $(HEADLINE): report/headline.py $(HYBRID_SRC) $(REPORT_COMMON) | $(STAMP)
 BENCH ?= measure
 REPORT_BENCH := $(if $(filter skip,$(BENCH)),,$(BENCH_OUT))
 report/build/report.tex: report/render.py $(wildcard report/templates/*.j2) $(HEADLINE) $(VERIFY_OUT) $(DEADBEAT_DATA) $(STEP_MAP_DATA) $(DESIGN_DATA) $(ATLAS_DATA) \
-		$(REPORT_BENCH) $(wildcard generated/*/errata.json generated/*/equations.tex) $(PARAMS_COPY) | $(STAMP)
+		$(TWO_LEGGED_DATA) $(REPORT_BENCH) $(wildcard generated/*/errata.json generated/*/equations.tex) $(PARAMS_COPY) | $(STAMP)
 	RIMLESS_REPORT_BENCH=$(if $(REPORT_BENCH),measure,skip) $(PY) -m report.render $@ --params "$$PARAMS"
 
 report/build/report.pdf: report/build/report.tex $(FIGURES) | tex

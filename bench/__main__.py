@@ -275,6 +275,39 @@ def atlas_vs_paper_point() -> dict:
             "by_status": by_status, "targets": {"ratio_to_paper_point": "<= 3"}}
 
 
+# Repeats of the two-legged fixed points: each takes 0.3 to 3 s, so fewer than the others'.
+TWO_LEGGED_REPEATS = 3
+
+
+def two_legged_fixed_points() -> dict:
+    """A fixed point with every eigenvalue of the return map, per two-legged walker (issue #19):
+    rimless (CVODES at 3e-15 with forward sensitivities, Newton by CasADi's rootfinder) beside the
+    hand-typed SciPy peer, verify/two_legged_scipy.py (DOP853 at rtol 1e-13 with the variational
+    equations, Newton in NumPy), both from the same start (the gait's seed, rimless.atlas), both
+    on one thread."""
+    from rimless._slope_atlas import GAIT_SEEDS
+    from verify import two_legged_scipy as peer
+    walkers = {
+        "simplest_walker": (peer.SimplestWalker(), GAIT_SEEDS["simplest_walker"]["long"][1]),
+        "compass_gait": (peer.CompassGait(), GAIT_SEEDS["compass_gait"]["period_one"][1]),
+    }
+    out = {}
+    for name, (reference, start) in walkers.items():
+        hybrid_n = rimless.walker(name).hybrid
+        ours, theirs = hybrid_n.fixed_point(start), peer.fixed_point(reference, start)
+        ours_name, peer_name = "rimless (CVODES + AD)", "SciPy DOP853 + variational eq."
+        medians = interleaved({ours_name: lambda: hybrid_n.fixed_point(start),
+                               peer_name: lambda: peer.fixed_point(reference, start)}, repeats=TWO_LEGGED_REPEATS)
+        eig_difference = max(min(abs(e - complex(f)) for e in ours.eigenvalues) for f in theirs.eigenvalues)
+        out[name] = {"median_seconds": medians, "ratio_scipy_to_rimless": medians[peer_name] / medians[ours_name],
+                     "max_abs_state_difference": float(np.max(np.abs(np.array(ours.state) - theirs.state))),
+                     "abs_period_difference": abs(ours.period - theirs.period),
+                     "max_abs_eigenvalue_difference": float(eig_difference), "repeats": TWO_LEGGED_REPEATS}
+    out["targets"] = {"ratio_scipy_to_rimless": ">= 100 (compass gait, one thread)",
+                      "max_abs_eigenvalue_difference": "<= 1e-10"}
+    return out
+
+
 def main(argv=None) -> int:
     out = Path((argv or sys.argv[1:] or ["report/build"])[0])
     out.mkdir(parents=True, exist_ok=True)
@@ -282,7 +315,8 @@ def main(argv=None) -> int:
         results = {"qbar_million_points": qbar_million(Path(scratch)),
                    "scalar_calls": scalar_calls(Path(scratch)),
                    "floquet_nonlinear": floquet_vs_scipy(Path(scratch)),
-                   "atlas": atlas_vs_paper_point()}
+                   "atlas": atlas_vs_paper_point(),
+                   "two_legged_fixed_points": two_legged_fixed_points()}
     import platform
     results["machine"] = {"python": platform.python_version(), "processor": platform.processor() or platform.machine(),
                           "cores": __import__("os").cpu_count()}
@@ -322,6 +356,14 @@ def main(argv=None) -> int:
           f"{a['threads']} threads: {a['target_points']:.0e} points in {a['target_hours']:.2f} h")
     for k, v in a["by_status"].items():
         print(f"  {k:<28} {v['points']:7d} points {v['seconds']:7.2f} s {v['microseconds_per_point']:8.1f} us/point")
+    print("a two-legged walker's fixed point with its eigenvalues (median s, one thread):")
+    for name, r in results["two_legged_fixed_points"].items():
+        if name == "targets":
+            continue
+        (a, ta), (b, tb) = r["median_seconds"].items()
+        print(f"  {name:<16} {a} {ta:7.3f}, {b} {tb:7.3f}: SciPy/rimless {r['ratio_scipy_to_rimless']:.2f} "
+              f"(target >= 100 for the compass gait); state {r['max_abs_state_difference']:.1e}, eigenvalues "
+              f"{r['max_abs_eigenvalue_difference']:.1e} apart")
     print(f"wrote {out / 'bench.json'}")
     return 0
 

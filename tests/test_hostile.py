@@ -148,6 +148,15 @@ SPECS: dict[str, dict[str, Any]] = {
         "phi": (A, [0.1]), "t_set": (A, [0.9]), "params": PARAMS, "model": ("model", "linear"),
         "dimensionless": ("flag", False), "progress": ("flag", False), "max_iter": ("count", 30),
         "executor": ("executor", None)}),
+    # The two-legged walkers over the slope (rimless/_slope_atlas.py): a walker's own Params, not
+    # rimless.Params, so "other" for params and gait (a wrong one is a TypeError or ValueError).
+    "atlas.gait_names": _spec(atlas.gait_names, {"walker": ("two_legged", "simplest_walker")}),
+    "atlas.seeded_gait": _spec(atlas.seeded_gait, {"walker": ("two_legged", "simplest_walker"),
+                                                   "params": ("other", None), "gait": ("other", None)}, "dear"),
+    "atlas.slope_map": _spec(atlas.slope_map, {
+        "walker": ("two_legged", "simplest_walker"), "slopes": (A, [0.009]), "params": ("other", None),
+        "gait": ("other", None), "period_two": ("flag", False), "progress": ("flag", False),
+        "executor": ("executor", None)}, "dear"),
     "design.margin_table": _spec(design.margin_table, {"model": ("model", "linear")}),
     "design.margins": _spec(design.margins, {"u0": (R, 1.0), "t_set": (R, 0.1), "params": PARAMS,
                                              "model": ("model", "linear")}),
@@ -248,6 +257,9 @@ def _must_refuse(kind: str, value: Any) -> bool:
         return not isinstance(value, (bool, np.bool_))
     if kind == "goal":
         return not isinstance(value, str)
+    if kind == "two_legged":            # a walker whose gaits rimless.atlas seeds, by name
+        from rimless._slope_atlas import GAIT_SEEDS
+        return not (isinstance(value, str) and value in GAIT_SEEDS)
     if kind == "walker_name":           # a walker the library holds
         return not (isinstance(value, str) and value in rimless.walkers())
     if kind == "alias":                 # a parameter's other name

@@ -86,6 +86,11 @@ def test_garcias_scaling_law():
         assert np.max(np.abs(A @ fits[gait] - m.state[:, 0])) < 1e-9
     assert abs(fits["long"][0] - 0.9709561) < 2e-7 and abs(fits["long"][1] + 0.18655) < 5e-4
     assert round(fits["short"][0], 6) == 0.943976 and abs(fits["short"][1] + 0.2647) < 1e-3
+    # The leading order in closed form, Theta0 = tanh(tau0/2)^(2/3) with the linearised gait's step
+    # time tau0 (verify/two_legged_scipy.small_slope_theta0): measured 3e-10 (long) and 1.5e-8
+    # (short) from the fits, whose next term shifts Theta0 by about 1e-8.
+    for gait in ("long", "short"):
+        assert abs(fits[gait][0] - ref.small_slope_theta0(gait)) < 1e-7, gait
 
 
 @pytest.mark.parametrize("call, error", [

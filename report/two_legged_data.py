@@ -1,0 +1,138 @@
+"""The two-legged walkers (issue #19) → report/build/two_legged.json: every number of their section.
+
+  * the simplest walker's two gaits at Bhounsule et al.'s slope, beside their published table
+    (verify/two_legged_scipy.py holds the transcription, the one place those digits are typed) and
+    the digits that agree;
+  * the compass gait's gait at Goswami's parameters;
+  * each walker's gait over the slope (rimless.atlas.slope_map): eigenvalues up to the period
+    doubling, the period-two gaits past it, and the period-doubling slope by the simulator's search;
+  * Garcia's small-slope scaling law theta* = Theta0 gamma^(1/3) + Theta1 gamma fitted to both of
+    the simplest walker's gaits;
+  * the wall time of each part.
+
+The parts run as two tasks (one per walker) on two processes.
+"""
+from __future__ import annotations
+
+import concurrent.futures
+import json
+import math
+import time
+from pathlib import Path
+
+import numpy as np
+
+import rimless
+from report import paths
+from report.cli import run
+from verify import two_legged_scipy as published
+
+OUT = paths.BUILD / "two_legged.json"
+# Slopes of the maps: the simplest walker's long gait from gamma = 0.001 to past its period
+# doubling (about 0.0151) and its period-two gaits up to 0.0175, before their own doubling; the
+# compass gait from 1.5 degrees to past its doubling (about 4.39 degrees).
+SIMPLEST_SLOPES = np.concatenate([np.linspace(0.0015, 0.015, 10), np.linspace(0.0155, 0.0175, 4)])
+SIMPLEST_DOUBLING_BRACKET = (0.0145, 0.0155)
+COMPASS_SLOPES = np.radians([1.5, 2.25, 3.0, 3.5, 4.0, 4.3, 4.45, 4.6, 4.75])
+COMPASS_DOUBLING_BRACKET = (math.radians(4.3), math.radians(4.5))
+# The scaling law's slopes: where the next term, of order gamma^(5/3), is below 1e-10.
+FIT_SLOPES = np.geomspace(1e-6, 1e-5, 6)
+
+
+def _digits(value: complex, exact: complex) -> float:
+    """Significant digits of `value` that agree with `exact`, -log10 |value - exact| / |exact|
+    (inf where equal)."""
+    error = abs(value - exact)
+    return math.inf if error == 0 else -math.log10(error / abs(exact))
+
+
+def _complex(values) -> list[list[float]]:
+    return [[float(complex(v).real), float(complex(v).imag)] for v in values]
+
+
+def _map(m) -> dict:
+    return {"slopes": m.slopes.tolist(), "reason": m.reason.tolist(), "state": m.state.tolist(),
+            "period": m.period.tolist(), "eigenvalues": [_complex(row) for row in m.eigenvalues],
+            "stable": m.stable().tolist(), "period_two_reason": m.period_two_reason.tolist(),
+            "period_two_state": m.period_two_state.tolist(), "period_two_period": m.period_two_period.tolist(),
+            "period_two_eigenvalues": [_complex(row) for row in m.period_two_eigenvalues],
+            "period_two_stable": [bool(np.max(np.abs(e)) < 1) if r == "OK" else None
+                                  for e, r in zip(m.period_two_eigenvalues, m.period_two_reason)]}
+
+
+def _closest(eigenvalues, target: complex) -> complex:
+    return min(eigenvalues, key=lambda e: abs(e - target))
+
+
+def simplest() -> dict:
+    from rimless import atlas
+    seconds: dict[str, float] = {}
+    t = time.perf_counter()
+    table = []
+    for gait, state, eigs in (("long", published.BHOUNSULE_STABLE_STATE, published.BHOUNSULE_STABLE_EIGS),
+                              ("short", published.BHOUNSULE_UNSTABLE_STATE, published.BHOUNSULE_UNSTABLE_EIGS)):
+        g = atlas.seeded_gait("simplest_walker", gait=gait)
+        found_eigs = [_closest(g.eigenvalues, complex(p)) for p in eigs]
+        table.append({"gait": gait, "state": list(g.state), "published_state": list(state),
+                      "state_digits": [_digits(v, p) for v, p in zip(g.state, state)],
+                      "period": g.period, "eigenvalues": _complex(found_eigs), "published_eigenvalues": _complex(eigs),
+                      "eigenvalue_digits": [_digits(v, complex(p)) for v, p in zip(found_eigs, eigs)],
+                      "eigenvalue_error": [abs(v - complex(p)) for v, p in zip(found_eigs, eigs)],
+                      "null_eigenvalues": sorted(abs(e) for e in g.eigenvalues)[:2],
+                      "stable": g.stable})
+    seconds["table"] = time.perf_counter() - t
+    t = time.perf_counter()
+    m = atlas.slope_map("simplest_walker", SIMPLEST_SLOPES, gait="long", period_two=True)
+    seconds["map"] = time.perf_counter() - t
+    t = time.perf_counter()
+    w = rimless.walker("simplest_walker")
+    below = int(np.searchsorted(SIMPLEST_SLOPES, SIMPLEST_DOUBLING_BRACKET[0]) - 1)
+    doubling = w.hybrid.period_doubling_slope(SIMPLEST_DOUBLING_BRACKET, m.state[below], xtol=1e-11)
+    seconds["doubling"] = time.perf_counter() - t
+    t = time.perf_counter()
+    fit = {}
+    for gait in ("long", "short"):
+        f = atlas.slope_map("simplest_walker", FIT_SLOPES, gait=gait)
+        A = np.column_stack([FIT_SLOPES ** (1 / 3), FIT_SLOPES])
+        coef, *_ = np.linalg.lstsq(A, f.state[:, 0], rcond=None)
+        fit[gait] = {"theta0": float(coef[0]), "theta1": float(coef[1]),
+                     "theta0_leading_order": published.small_slope_theta0(gait),
+                     "residual": float(np.max(np.abs(A @ coef - f.state[:, 0])))}
+    seconds["fit"] = time.perf_counter() - t
+    return {"gamma": published.BHOUNSULE_GAMMA, "table": table, "map": _map(m), "doubling_slope": doubling,
+            "fit": {"slopes": FIT_SLOPES.tolist(), **fit}, "seconds": seconds}
+
+
+def compass() -> dict:
+    from rimless import atlas
+    seconds: dict[str, float] = {}
+    w = rimless.walker("compass_gait")
+    t = time.perf_counter()
+    g = atlas.seeded_gait(w)
+    seconds["gait"] = time.perf_counter() - t
+    t = time.perf_counter()
+    m = atlas.slope_map(w, COMPASS_SLOPES, period_two=True)
+    seconds["map"] = time.perf_counter() - t
+    t = time.perf_counter()
+    below = int(np.searchsorted(COMPASS_SLOPES, COMPASS_DOUBLING_BRACKET[0]) - 1)
+    doubling = w.hybrid.period_doubling_slope(COMPASS_DOUBLING_BRACKET, m.state[below], xtol=1e-11)
+    seconds["doubling"] = time.perf_counter() - t
+    p = w.Params()
+    return {"params": {row["name"]: getattr(p, row["name"]) for row in w.parameters},
+            "state_names": list(w.state), "state": list(g.state), "period": g.period,
+            "eigenvalues": _complex(g.eigenvalues), "stable": g.stable, "map": _map(m),
+            "doubling_slope": doubling, "seconds": seconds}
+
+
+def main(out: Path, experiment: rimless.Experiment) -> None:
+    t = time.perf_counter()
+    with concurrent.futures.ProcessPoolExecutor(2) as pool:
+        futures = {"simplest_walker": pool.submit(simplest), "compass_gait": pool.submit(compass)}
+        data = {name: f.result() for name, f in futures.items()}
+    data["simplest_walker"]["state_names"] = list(rimless.walker("simplest_walker").state)
+    data["seconds"] = time.perf_counter() - t
+    out.write_text(json.dumps(data, indent=1, allow_nan=True))
+
+
+if __name__ == "__main__":
+    run(main, __doc__)
