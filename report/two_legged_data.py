@@ -32,9 +32,7 @@ OUT = paths.BUILD / "two_legged.json"
 # doubling (about 0.0151) and its period-two gaits up to 0.0175, before their own doubling; the
 # compass gait from 1.5 degrees to past its doubling (about 4.39 degrees).
 SIMPLEST_SLOPES = np.concatenate([np.linspace(0.0015, 0.015, 10), np.linspace(0.0155, 0.0175, 4)])
-SIMPLEST_DOUBLING_BRACKET = (0.0145, 0.0155)
 COMPASS_SLOPES = np.radians([1.5, 2.25, 3.0, 3.5, 4.0, 4.3, 4.45, 4.6, 4.75])
-COMPASS_DOUBLING_BRACKET = (math.radians(4.3), math.radians(4.5))
 # The scaling law's slopes: where the next term, of order gamma^(5/3), is below 1e-10.
 FIT_SLOPES = np.geomspace(1e-6, 1e-5, 6)
 
@@ -64,6 +62,15 @@ def _closest(eigenvalues, target: complex) -> complex:
     return min(eigenvalues, key=lambda e: abs(e - target))
 
 
+def _doubling(w, m) -> float:
+    """The period-doubling slope by the simulator's search, bracketed by the map: its last slope
+    with no eigenvalue below -1 and the next, from the gait at the first."""
+    past = m.eigenvalues.real.min(axis=1) < -1
+    k = int(np.argmax(past)) - 1
+    assert past.any() and k >= 0 and not past[k], "the map does not bracket the period doubling"
+    return w.hybrid.period_doubling_slope((m.slopes[k], m.slopes[k + 1]), m.state[k], xtol=1e-11)
+
+
 def simplest() -> dict:
     from rimless import atlas
     seconds: dict[str, float] = {}
@@ -85,9 +92,7 @@ def simplest() -> dict:
     m = atlas.slope_map("simplest_walker", SIMPLEST_SLOPES, gait="long", period_two=True)
     seconds["map"] = time.perf_counter() - t
     t = time.perf_counter()
-    w = rimless.walker("simplest_walker")
-    below = int(np.searchsorted(SIMPLEST_SLOPES, SIMPLEST_DOUBLING_BRACKET[0]) - 1)
-    doubling = w.hybrid.period_doubling_slope(SIMPLEST_DOUBLING_BRACKET, m.state[below], xtol=1e-11)
+    doubling = _doubling(rimless.walker("simplest_walker"), m)
     seconds["doubling"] = time.perf_counter() - t
     t = time.perf_counter()
     fit = {}
@@ -114,8 +119,7 @@ def compass() -> dict:
     m = atlas.slope_map(w, COMPASS_SLOPES, period_two=True)
     seconds["map"] = time.perf_counter() - t
     t = time.perf_counter()
-    below = int(np.searchsorted(COMPASS_SLOPES, COMPASS_DOUBLING_BRACKET[0]) - 1)
-    doubling = w.hybrid.period_doubling_slope(COMPASS_DOUBLING_BRACKET, m.state[below], xtol=1e-11)
+    doubling = _doubling(w, m)
     seconds["doubling"] = time.perf_counter() - t
     p = w.Params()
     return {"params": {row["name"]: getattr(p, row["name"]) for row in w.parameters},

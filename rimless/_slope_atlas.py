@@ -285,8 +285,8 @@ class SlopeMap:
 
 
 def _period_two(w: Any, params: Any, gait: Any, start: np.ndarray | None) -> tuple[Any, ...]:
-    """The period-two gait near `start` (or, without one, off the period-one `gait` along the
-    eigenvector of its eigenvalue below -1): Newton on x with P(P(x)) = x, J = J(P(x)) J(x) - I."""
+    """The period-two gait near `start` (where given), else off the period-one `gait` along the
+    eigenvector of its eigenvalue below -1: Newton on x with P(P(x)) = x, J = J(P(x)) J(x) - I."""
     h = w.hybrid
     p = h._params(params)
     fns = h._functions()
@@ -302,16 +302,14 @@ def _period_two(w: Any, params: Any, gait: Any, start: np.ndarray | None) -> tup
             jacobians.append(np.asarray(fns["jacobian"](x0, T, p)))
         return states, periods, jacobians
 
-    starts: list[np.ndarray]
-    if start is not None:
-        starts = [np.asarray(start, dtype=float)]
-    else:
-        jac = np.asarray(fns["jacobian"](list(gait.state), gait.period, p))
-        values, vectors = np.linalg.eig(jac)
-        k = int(np.argmin(values.real))
-        v = np.real(vectors[:, k])
-        v = v / np.linalg.norm(v)
-        starts = [np.asarray(gait.state) + sign * eps * v for eps in PERIOD_TWO_OFFSETS for sign in (1, -1)]
+    # The continued start first (the previous slope's period-two gait), then off the period-one gait.
+    jac = np.asarray(fns["jacobian"](list(gait.state), gait.period, p))
+    values, vectors = np.linalg.eig(jac)
+    k = int(np.argmin(values.real))
+    v = np.real(vectors[:, k])
+    v = v / np.linalg.norm(v)
+    starts = [] if start is None else [np.asarray(start, dtype=float)]
+    starts += [np.asarray(gait.state) + sign * eps * v for eps in PERIOD_TWO_OFFSETS for sign in (1, -1)]
     last_error: GaitError | None = None
     for x in starts:
         try:
