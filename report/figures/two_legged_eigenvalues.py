@@ -20,7 +20,9 @@ def main(out: Path, experiment: rimless.Experiment) -> None:
         walker = data[key]
         slopes = np.array(walker["map"]["slopes"])
         eig = two_legged_plot.eigenvalues(walker)[:, :2]       # largest modulus first: not the null ones
-        upto = slopes <= walker["doubling_slope"] * 1.02
+        # Up to the first slope of the map past the doubling, so that the crossing of -1 shows.
+        past = np.flatnonzero(slopes > walker["doubling_slope"])
+        upto = slopes <= (slopes[past[0]] if past.size else slopes[-1])
         for k, style_ in enumerate(("-", "--")):
             ax.plot(slopes[upto], eig[upto, k].real, "o" + style_, ms=3, color=f"C{k}",
                     label=fr"Re $\lambda_{k + 1}$")
