@@ -335,10 +335,13 @@ def _period_two(w: Any, params: Any, gait: Any, start: np.ndarray | None) -> tup
     raise last_error
 
 
-def _follow(walker_name: str, gait: str, params: Any, slopes: list[float], period_two: bool) -> list[dict]:
-    """One task: the gait at each of `slopes` (ordered away from the seed), by continuation."""
+def _follow(walker_name: str, gait: str, values: dict[str, float], slopes: list[float], period_two: bool) -> list[dict]:
+    """One task: the gait at each of `slopes` (ordered away from the seed), by continuation. The
+    parameters travel as their values (a walker's Params class is built at run time and does not
+    pickle, so a process pool or a dask cluster could not carry it)."""
     from rimless._walkers import walker as by_name
     w = by_name(walker_name)
+    params = w.Params(**values)
     seed_slope, seed_state = GAIT_SEEDS[w.name][gait]
     branch = _Branch(w, params, seed_slope, seed_state)
     lost: str | None = None
@@ -403,8 +406,8 @@ def slope_map(walker: Any, slopes: Any, params: Any = None, gait: str | None = N
     progress : bool
         Show a progress bar on stderr over the tasks (with tqdm installed).
     executor : concurrent.futures.Executor or dask.distributed.Client, optional
-        Where to compute: None (default) here; an executor gets the two directions of continuation
-        from the seed as two tasks, with the same bits.
+        Where to compute: None (default) here; an executor (threads, processes or a dask cluster)
+        gets the two directions of continuation from the seed as two tasks, with the same bits.
 
     Returns
     -------
@@ -451,7 +454,8 @@ def slope_map(walker: Any, slopes: Any, params: Any = None, gait: str | None = N
     distinct = np.unique(x)
     up = [float(s) for s in distinct if s >= seed_slope]
     down = [float(s) for s in distinct[::-1] if s < seed_slope]
-    tasks = [(w.name, name, params, part, period_two) for part in (up, down) if part]
+    values = {row["name"]: getattr(params, row["name"]) for row in w.parameters}
+    tasks = [(w.name, name, values, part, period_two) for part in (up, down) if part]
     rows = {row["slope"]: row for part in _run(executor, _follow, tasks, f"slope map ({w.name})", progress)
             for row in part}
     n, k = len(w.state), x.size

@@ -45,9 +45,10 @@ def test_the_map_holds_the_gaits_the_simulator_finds():
 def test_an_executor_gives_the_same_bits_and_the_short_gait_is_unstable():
     slopes = [0.0085, 0.0095]
     here = atlas.slope_map("simplest_walker", slopes, gait="short")
-    with concurrent.futures.ThreadPoolExecutor(2) as pool:
-        there = atlas.slope_map("simplest_walker", slopes, gait="short", executor=pool)
-    assert np.array_equal(here.state, there.state) and np.array_equal(here.eigenvalues, there.eigenvalues)
+    for pool in (concurrent.futures.ThreadPoolExecutor(2), concurrent.futures.ProcessPoolExecutor(2)):
+        with pool:
+            there = atlas.slope_map("simplest_walker", slopes, gait="short", executor=pool)
+        assert np.array_equal(here.state, there.state) and np.array_equal(here.eigenvalues, there.eigenvalues)
     assert not here.stable().any() and np.all(here.eigenvalues[:, 0].real > 3.9)
 
 
