@@ -24,7 +24,13 @@ import numpy as np
 from rimless._inputs import flag, real_array
 from rimless.errors import GaitError
 
-__all__ = ["GAIT_SEEDS", "SlopeMap", "gait_names", "seeded_gait", "slope_map"]
+__all__ = ["BEFORE_PERIOD_DOUBLING", "GAIT_SEEDS", "NOT_COMPUTED", "SlopeMap", "gait_names", "seeded_gait",
+           "slope_map"]
+
+# The labels of SlopeMap.period_two_reason besides "OK" and a GaitError's reason: not computed (not
+# asked for, or no period-one gait there), and a period-one gait with no eigenvalue below -1.
+NOT_COMPUTED = "NOT_COMPUTED"
+BEFORE_PERIOD_DOUBLING = "BEFORE_PERIOD_DOUBLING"
 
 # walker -> gait name -> (slope [rad], a post-heelstrike state near the gait at that slope). The first
 # gait of a walker is its default. The simplest walker's two gaits at Bhounsule et al.'s slope:
@@ -363,7 +369,7 @@ def _follow(walker_name: str, gait: str, values: dict[str, float], slopes: list[
             continue
         if period_two:
             if not any(abs(e.imag) < 1e-9 and e.real < -1 for e in g.eigenvalues):
-                row["period_two_reason"] = "BEFORE_PERIOD_DOUBLING"
+                row["period_two_reason"] = BEFORE_PERIOD_DOUBLING
                 two_start = None
             else:
                 try:
@@ -465,7 +471,7 @@ def slope_map(walker: Any, slopes: Any, params: Any = None, gait: str | None = N
     reason = np.full(k, "OK", dtype=object)
     two_state, two_period = np.full((k, 2, n), math.nan), np.full((k, 2), math.nan)
     two_eig = np.full((k, n), nan_c, dtype=complex)
-    two_reason = np.full(k, "NOT_COMPUTED", dtype=object)
+    two_reason = np.full(k, NOT_COMPUTED, dtype=object)
     for i, s in enumerate(x.tolist()):
         row = rows[s]
         reason[i] = row["reason"]

@@ -511,6 +511,15 @@ def deadbeat_map(phi: Any, t_set: Any, params: Params | None = None, model: str 
                  params, dimensionless)
 
 # The two-legged walkers' gaits over the slope (issue #19), in a module of their own.
-from rimless._slope_atlas import SlopeMap, gait_names, seeded_gait, slope_map
+from rimless._slope_atlas import (
+    BEFORE_PERIOD_DOUBLING,
+    GAIT_SEEDS,
+    NOT_COMPUTED,
+    SlopeMap,
+    gait_names,
+    seeded_gait,
+    slope_map,
+)
 
-__all__ += ["SlopeMap", "gait_names", "seeded_gait", "slope_map"]
+__all__ += ["BEFORE_PERIOD_DOUBLING", "GAIT_SEEDS", "NOT_COMPUTED", "SlopeMap", "gait_names", "seeded_gait",
+            "slope_map"]
