@@ -277,14 +277,23 @@ def atlas_vs_paper_point() -> dict:
 
 # Repeats of the two-legged fixed points: each takes 0.3 to 3 s, so fewer than the others'.
 TWO_LEGGED_REPEATS = 3
+C_ROUTE_BATCH_SECONDS = 0.1
+
+
+def _seconds(fn) -> float:
+    t0 = time.perf_counter()
+    fn()
+    return time.perf_counter() - t0
 
 
 def two_legged_fixed_points() -> dict:
     """A fixed point with every eigenvalue of the return map, per two-legged walker (issue #19):
-    rimless (CVODES at 3e-15 with forward sensitivities, Newton by CasADi's rootfinder) beside the
-    hand-typed SciPy peer, verify/two_legged_scipy.py (DOP853 at rtol 1e-13 with the variational
-    equations, Newton in NumPy), both from the same start (the gait's seed, rimless.atlas), both
-    on one thread."""
+    rimless's generated C route (the default: fixed-step DOP853 with its Jacobian, Newton in C),
+    its CVODES route (3e-15 with forward sensitivities, CasADi's rootfinder) and the hand-typed
+    SciPy peer, verify/two_legged_scipy.py (DOP853 at rtol 1e-13 with the variational equations,
+    Newton in NumPy), all from the same start (the gait's seed, rimless.atlas), on one thread. A
+    C fixed point takes about a millisecond: each of its measurements is a batch of calls lasting
+    C_ROUTE_BATCH_SECONDS, so that it averages over the scheduler's time slices as the others do."""
     from rimless._slope_atlas import GAIT_SEEDS
     from verify import two_legged_scipy as peer
     walkers = {
@@ -292,17 +301,27 @@ def two_legged_fixed_points() -> dict:
         "compass_gait": (peer.CompassGait(), GAIT_SEEDS["compass_gait"]["period_one"][1]),
     }
     out = {}
+    ours_name, cvodes_name, peer_name = "rimless C route", "rimless CVODES route", "SciPy DOP853 + variational eq."
     for name, (reference, start) in walkers.items():
         hybrid_n = rimless.walker(name).hybrid
         ours, theirs = hybrid_n.fixed_point(start), peer.fixed_point(reference, start)
-        ours_name, peer_name = "rimless (CVODES + AD)", "SciPy DOP853 + variational eq."
-        medians = interleaved({ours_name: lambda: hybrid_n.fixed_point(start),
+        calls = max(1, round(C_ROUTE_BATCH_SECONDS / _seconds(lambda: hybrid_n.fixed_point(start))))
+
+        def c_route(hybrid_n=hybrid_n, start=start, calls=calls) -> None:
+            for _ in range(calls):
+                hybrid_n.fixed_point(start)
+
+        medians = interleaved({ours_name: c_route,
+                               cvodes_name: lambda: hybrid_n.fixed_point(start, route="cvodes"),
                                peer_name: lambda: peer.fixed_point(reference, start)}, repeats=TWO_LEGGED_REPEATS)
+        medians[ours_name] /= calls
         eig_difference = max(min(abs(e - complex(f)) for e in ours.eigenvalues) for f in theirs.eigenvalues)
         out[name] = {"median_seconds": medians, "ratio_scipy_to_rimless": medians[peer_name] / medians[ours_name],
+                     "ratio_cvodes_to_c_route": medians[cvodes_name] / medians[ours_name],
                      "max_abs_state_difference": float(np.max(np.abs(np.array(ours.state) - theirs.state))),
                      "abs_period_difference": abs(ours.period - theirs.period),
-                     "max_abs_eigenvalue_difference": float(eig_difference), "repeats": TWO_LEGGED_REPEATS}
+                     "max_abs_eigenvalue_difference": float(eig_difference), "repeats": TWO_LEGGED_REPEATS,
+                     "c_route_calls_per_measurement": calls}
     out["targets"] = {"ratio_scipy_to_rimless": ">= 100 (compass gait, one thread)",
                       "max_abs_eigenvalue_difference": "<= 1e-10"}
     return out
@@ -360,8 +379,8 @@ def main(argv=None) -> int:
     for name, r in results["two_legged_fixed_points"].items():
         if name == "targets":
             continue
-        (a, ta), (b, tb) = r["median_seconds"].items()
-        print(f"  {name:<16} {a} {ta:7.3f}, {b} {tb:7.3f}: SciPy/rimless {r['ratio_scipy_to_rimless']:.2f} "
+        times = ", ".join(f"{k} {t:.4g}" for k, t in r["median_seconds"].items())
+        print(f"  {name:<16} {times}: SciPy/C route {r['ratio_scipy_to_rimless']:.1f} "
               f"(target >= 100 for the compass gait); state {r['max_abs_state_difference']:.1e}, eigenvalues "
               f"{r['max_abs_eigenvalue_difference']:.1e} apart")
     print(f"wrote {out / 'bench.json'}")

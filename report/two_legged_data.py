@@ -41,10 +41,10 @@ FIT_SLOPES = np.geomspace(1e-6, 1e-5, 6)
 
 @contextlib.contextmanager
 def _quiet_casadi():
-    """stderr at the file descriptor to /dev/null: CasADi's C++ prints a failed Function's inputs
-    ("Function flow (0x…) Input 0 …") and CVODES its warnings there whenever a Newton of the
-    continuation fails and is retried, which the n-state simulator's options do not silence yet
-    (tests/test_report.py holds a report build's stderr free of them)."""
+    """stderr at the file descriptor to /dev/null while the continuation runs: it retries failed
+    Newton solves by design, and the n-state simulator's options silence CasADi and CVODES there
+    (rimless/_nstate.py); this keeps a report build's stderr clean of anything a future CasADi
+    prints on the way (tests/test_report.py holds it so)."""
     saved = os.dup(2)
     try:
         with open(os.devnull, "w") as devnull:

@@ -110,7 +110,10 @@ class NStateHybrid:
         f = load["flow"](*ca.vertsplit(x), *ca.vertsplit(w), *ca.vertsplit(p))
         # The flow over [0, 1] in scaled time, T the duration: Φ(x0, T) as a Function of (x0, [T; w; p]).
         ode = {"x": x, "p": ca.vertcat(T, w, p), "ode": T * f}
-        options = {"abstol": TOLERANCE, "reltol": TOLERANCE, "max_num_steps": 200000, "fsens_err_con": True}
+        # A failed integration raises and becomes a GaitError naming it; CVODES's and CasADi's own
+        # messages on the way there (a failed Function's inputs, mxstep warnings) only flood stderr.
+        options = {"abstol": TOLERANCE, "reltol": TOLERANCE, "max_num_steps": 200000, "fsens_err_con": True,
+                   "disable_internal_warnings": True, "show_eval_warnings": False}
         flow = ca.integrator("flow", "cvodes", ode, 0.0, 1.0, options)
         grid = ca.integrator("flow_grid", "cvodes", ode, 0.0, list(np.linspace(0, 1, SEARCH_SAMPLES + 1)[1:]),
                              options)
