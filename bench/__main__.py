@@ -305,15 +305,16 @@ def two_legged_fixed_points() -> dict:
     for name, (reference, start) in walkers.items():
         hybrid_n = rimless.walker(name).hybrid
         ours, theirs = hybrid_n.fixed_point(start), peer.fixed_point(reference, start)
-        calls = max(1, round(C_ROUTE_BATCH_SECONDS / _seconds(lambda: hybrid_n.fixed_point(start))))
+        calls = max(1, round(C_ROUTE_BATCH_SECONDS / _seconds(lambda h=hybrid_n, x=start: h.fixed_point(x))))
 
-        def c_route(hybrid_n=hybrid_n, start=start, calls=calls) -> None:
-            for _ in range(calls):
-                hybrid_n.fixed_point(start)
+        def c_route(h=hybrid_n, x=start, n=calls) -> None:
+            for _ in range(n):
+                h.fixed_point(x)
 
         medians = interleaved({ours_name: c_route,
-                               cvodes_name: lambda: hybrid_n.fixed_point(start, route="cvodes"),
-                               peer_name: lambda: peer.fixed_point(reference, start)}, repeats=TWO_LEGGED_REPEATS)
+                               cvodes_name: lambda h=hybrid_n, x=start: h.fixed_point(x, route="cvodes"),
+                               peer_name: lambda r=reference, x=start: peer.fixed_point(r, x)},
+                              repeats=TWO_LEGGED_REPEATS)
         medians[ours_name] /= calls
         eig_difference = max(min(abs(e - complex(f)) for e in ours.eigenvalues) for f in theirs.eigenvalues)
         out[name] = {"median_seconds": medians, "ratio_scipy_to_rimless": medians[peer_name] / medians[ours_name],
