@@ -7,10 +7,9 @@ below -1) also the period-two gait, the fixed point of the step map composed twi
 eigenvalues (those of the product of the two steps' Jacobians). That is the bifurcation diagram
 over the slope.
 
-A gait is named, and found, from a seed: a state near it at one slope (`GAIT_SEEDS`, rounded to
-four digits from the gaits the simulator finds; nothing here is a published number), continued to
-the slopes asked for. The seeds are data that belong in each walker's walker.toml (a ``[[gaits]]``
-table carried by the manifest); until the walker table carries them they are kept here.
+A gait is named, and found, from a seed: a state near it at one slope (`GAIT_SEEDS`, each
+walker's walker.toml ``[[gaits]]`` table, carried by its manifest), continued to the slopes asked
+for.
 """
 from __future__ import annotations
 
@@ -21,6 +20,7 @@ from typing import Any
 
 import numpy as np
 
+from rimless import _library
 from rimless._inputs import flag, real_array
 from rimless.errors import GaitError
 
@@ -32,15 +32,11 @@ __all__ = ["BEFORE_PERIOD_DOUBLING", "GAIT_SEEDS", "NOT_COMPUTED", "SlopeMap", "
 NOT_COMPUTED = "NOT_COMPUTED"
 BEFORE_PERIOD_DOUBLING = "BEFORE_PERIOD_DOUBLING"
 
-# walker -> gait name -> (slope [rad], a post-heelstrike state near the gait at that slope). The first
-# gait of a walker is its default. The simplest walker's two gaits at Bhounsule et al.'s slope:
-# Garcia's long-period (stable) and short-period (unstable) gaits; the compass gait's period-one
-# gait at Goswami's default slope, 3 degrees.
+# walker -> gait name -> (slope [rad], a post-heelstrike state near the gait at that slope), read
+# from each walker's manifest (walker.toml [[gaits]]); the first gait of a walker is its default.
 GAIT_SEEDS: dict[str, dict[str, tuple[float, tuple[float, ...]]]] = {
-    "simplest_walker": {"long": (0.009, (0.2003, -0.1998, 0.4006, -0.0158)),
-                        "short": (0.009, (0.1939, -0.2039, 0.3879, -0.0151))},
-    "compass_gait": {"period_one": (math.pi / 60, (-0.22, 0.32, 1.09, 0.38))},
-}
+    name: {g["name"]: (float(g["slope"]), tuple(float(v) for v in g["state"])) for g in gaits}
+    for name in _library.walkers() if (gaits := _library.manifest(name)["walker"].get("gaits"))}
 # A continuation step changes the slope by at most this factor (a slope of the same sign), or by at
 # most this fraction of the larger slope's magnitude otherwise: the simplest walker's gaits move by
 # about gamma^(1/3), so a step of x1.5 changes its state by 15 %, inside Newton's reach (measured:
