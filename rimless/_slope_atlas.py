@@ -47,6 +47,12 @@ CONTINUATION_RATIO = 1.5
 MAX_CONTINUATION_STEPS = 60
 # Halvings of a continuation step whose Newton fails before the branch counts as lost.
 CONTINUATION_HALVINGS = 2
+# The first step from a seed, as a fraction of a full one (it has no secant predictor), and how far
+# a gait may lie from the secant's prediction, relative to the prediction's move from the last
+# gait, before it counts as another branch (the secant's error at CONTINUATION_RATIO on the
+# simplest walker's gamma^(1/3) branch is 0.24 of its move).
+FIRST_STEP_FRACTION = 0.1
+BRANCH_TOLERANCE = 0.5
 # Newton on the period-two gait: iterations at most, and the step |dx| at which it has converged
 # (the period-one Newton's NEWTON_TOLERANCE, rimless._nstate, is 1e-13 on the residual).
 PERIOD_TWO_MAX_ITER = 30
@@ -160,7 +166,17 @@ class _Branch:
         return tuple(b + w * (b - a) for a, b in zip(g0.state, g1.state))
 
     def _solve(self, slope: float) -> Any:
-        gait = self.hybrid.fixed_point(self._predict(slope), self.hybrid._with_slope(self.params, slope))
+        predicted = self._predict(slope)
+        gait = self.hybrid.fixed_point(predicted, self.hybrid._with_slope(self.params, slope))
+        if len(self.points) >= 2:
+            # The secant's error is of second order in the step, the step's change of first: a
+            # gait much further from the prediction than the prediction is from the last gait is
+            # another branch (the simplest walker's short gait lies 0.04 from the long one).
+            moved = max(abs(a - b) for a, b in zip(predicted, self.points[-1][1].state))
+            missed = max(abs(a - b) for a, b in zip(predicted, gait.state))
+            if missed > BRANCH_TOLERANCE * moved + 1e-9:
+                raise GaitError("NO_FIXED_POINT", f"the continuation left its branch at slope {slope:.6g}: "
+                                f"the gait is {missed:.3g} from the prediction, which moved {moved:.3g}")
         self.points = [*self.points[-1:], (slope, gait)]
         self.slope = slope
         return gait
@@ -170,7 +186,12 @@ class _Branch:
         CONTINUATION_RATIO, each halved up to CONTINUATION_HALVINGS times where Newton fails."""
         if not self.points:
             self._solve(self.slope)
-        for target in _continuation_slopes(self.slope, slope):
+        targets = _continuation_slopes(self.slope, slope)
+        if len(self.points) < 2 and targets:
+            # No secant yet: a short first step, the seed's gait its predictor (a full step from
+            # the seed took the simplest walker's long gait to its short one, 0.04 away).
+            targets = [self.slope + FIRST_STEP_FRACTION * (targets[0] - self.slope), *targets]
+        for target in targets:
             self._step(target, 0)
         return self.points[-1][1]
 
@@ -289,23 +310,21 @@ class SlopeMap:
 def _period_two(w: Any, params: Any, gait: Any, start: np.ndarray | None) -> tuple[Any, ...]:
     """The period-two gait near `start` (where given), else off the period-one `gait` along the
     eigenvector of its eigenvalue below -1: Newton on x with P(P(x)) = x, J = J(P(x)) J(x) - I."""
-    h = w.hybrid
-    p = h._params(params)
-    fns = h._functions()
+    h, p = w.hybrid, params
 
-    def two_steps(x: np.ndarray, times: list[float] | None) -> tuple[list, list, list]:
+    def two_steps(x: np.ndarray) -> tuple[list, list, list]:
+        # The simulator's public step and Jacobian (dP/dx⁺, the impact time implicit), each step
+        # to its first heelstrike.
         states, periods, jacobians = [x], [], []
-        for k in range(2):
-            x0 = [float(v) for v in states[-1]]
-            T = h._first_heelstrike(x0, p) if times is None else float(fns["impact_time"](times[k], x0, p))
-            after, _ = fns["step"](x0, T, p)
-            states.append(np.asarray(after).ravel())
-            periods.append(T)
-            jacobians.append(np.asarray(fns["jacobian"](x0, T, p)))
+        for _ in range(2):
+            after, period = h.step_map(states[-1], p)
+            jacobians.append(h.jacobians(states[-1], p)[1])
+            states.append(np.asarray(after))
+            periods.append(period)
         return states, periods, jacobians
 
     # The continued start first (the previous slope's period-two gait), then off the period-one gait.
-    jac = np.asarray(fns["jacobian"](list(gait.state), gait.period, p))
+    jac = h.jacobians(gait.state, p)[1]
     values, vectors = np.linalg.eig(jac)
     k = int(np.argmin(values.real))
     v = np.real(vectors[:, k])
@@ -315,9 +334,8 @@ def _period_two(w: Any, params: Any, gait: Any, start: np.ndarray | None) -> tup
     last_error: GaitError | None = None
     for x in starts:
         try:
-            times = None
             for _ in range(PERIOD_TWO_MAX_ITER):
-                states, times, jacs = two_steps(x, times)
+                states, times, jacs = two_steps(x)
                 residual = states[2] - x
                 dx = np.linalg.solve(jacs[1] @ jacs[0] - np.eye(len(x)), -residual)
                 x = x + dx
@@ -325,7 +343,7 @@ def _period_two(w: Any, params: Any, gait: Any, start: np.ndarray | None) -> tup
                     break
             else:
                 raise GaitError("NO_FIXED_POINT", f"{w.name}: Newton on the period-two gait did not converge")
-            states, times, jacs = two_steps(x, None)     # each step to its first heelstrike
+            states, times, jacs = two_steps(x)
             if np.max(np.abs(states[2] - x)) > 1e-9 or np.max(np.abs(states[1] - x)) <= PERIOD_TWO_SEPARATION:
                 raise GaitError("NO_FIXED_POINT", f"{w.name}: Newton fell back onto the period-one gait")
             eig = sorted(np.linalg.eigvals(jacs[1] @ jacs[0]), key=lambda e: -abs(e))

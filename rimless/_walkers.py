@@ -207,6 +207,7 @@ def _walker(name: str) -> Walker:
     capabilities = MappingProxyType(dict(about["capabilities"]))
     hybrid: Any = None
     params_class: type
+    through: dict[str, ModuleType] = {}
     if name == DEFAULT_WALKER:
         from rimless import analytic
         from rimless.params import Params
@@ -219,7 +220,6 @@ def _walker(name: str) -> Walker:
             raise ValueError(f"the walker {name!r} has generated C functions, which this rimless cannot bind")
         params_class = params_class_of(name, manifest["parameter_table"])
         functions = {}
-        through: dict[str, ModuleType] = {}
         wheel = None
         if capabilities.get("reduces_to_rimless_wheel"):
             wheel = _equivalent_wheel(name, manifest["parameters"], params_class)

@@ -19,6 +19,10 @@ import rimless
 from rimless import analytic, hybrid
 
 VENV_BIN = Path(sys.executable).parent
+# Every walker's public headers: its generated headers but CasADi's (*_casadi.h, which declare
+# hidden functions): the rimless wheel's two and the two-legged walkers' routes.
+PUBLIC_HEADERS = sorted(h.name for h in (Path(__file__).resolve().parent.parent / "generated").glob("*/c/*.h")
+                        if not h.name.endswith("_casadi.h"))
 # One worker builds the C prefix for every test of this module (pytest-xdist's loadgroup).
 pytestmark = pytest.mark.xdist_group("install")
 # The five-line CMake project of a C user (issue: "builds examples/c/qbar.c ... through CMake").
@@ -90,7 +94,8 @@ def test_make_install_lays_out_a_c_library(c_prefix):
     assert f"Library soname: [librimless.so.{major_minor}]" in soname
     assert (lib / "librimless.a").is_file()
     # The public headers only: CasADi's generated headers declare hidden functions and stay private.
-    assert sorted(p.name for p in (c_prefix / "include" / "rimless").iterdir()) == ["rimless.h", "rimless_hybrid.h"]
+    assert {"rimless.h", "rimless_hybrid.h", "rimless_compass_route.h"} <= set(PUBLIC_HEADERS)
+    assert sorted(p.name for p in (c_prefix / "include" / "rimless").iterdir()) == PUBLIC_HEADERS
     assert (lib / "cmake" / "rimless" / "rimlessConfig.cmake").is_file()
     pc = (lib / "pkgconfig" / "rimless.pc").read_text()
     assert f"Version: {version}" in pc and "-lrimless" in pc
@@ -160,7 +165,7 @@ def test_repaired_wheel_installs_into_a_fresh_venv_and_runs_the_readme_from_else
         assert member in names, member
     assert any(n.endswith(".dist-info/licenses/LICENSE") for n in names)
     assert sorted(n for n in names if n.startswith("rimless/_data/include/") and not n.endswith("/")) == [
-        "rimless/_data/include/rimless.h", "rimless/_data/include/rimless_hybrid.h"]
+        f"rimless/_data/include/{h}" for h in PUBLIC_HEADERS]
     assert not any(n.startswith(("derivations/", "codegen/", "walkers/", "tests/", "generated/")) for n in names)
 
     venv = tmp_path / "venv"
