@@ -22,6 +22,16 @@ heelstrike inside a phase of fixed duration is GaitError STEP_SETTLING_TIME (the
 T_set). The serialised Functions' names default to the roles (flow, guard, heelstrike_condition,
 reset) and may be mapped (`functions`), so a walker may ship several flows or resets. Without
 inputs or a schedule the simulator is what it was: one phase to the heelstrike.
+
+Variants and closed-form flows (generic; the linearised compass gait uses them). A walker's
+variants (walker.toml `variants`, each `[variant.<model>] functions`) map roles to its serialised
+Functions; `variant(model)` is the simulator of one of them, `fixed_point(..., model=...)` and
+`step_map(..., model=...)` its shortcuts. The optional role `flow_closed_form`, a Function
+(x0, t, inputs, parameters) -> x(t) of the flow `flow`, replaces CVODES: every step, search,
+Newton and Jacobian below then evaluates the closed form (by AD for the sensitivities, so the
+return map's Jacobian is the closed form's exact one, the saltation term included). The
+generated C route runs the walker's own flow only, so a variant with another flow takes this
+route by default.
 """
 from __future__ import annotations
 
@@ -50,6 +60,8 @@ SEARCH_SAMPLES = 400
 NEWTON_TOLERANCE = 1e-13
 # The serialised Functions the simulator runs, by role (`NStateHybrid(functions=...)` maps them).
 ROLES = ("flow", "guard", "heelstrike_condition", "reset")
+# Roles a variant may add: the flow's closed form (x0, t, inputs, parameters) -> x(t), run in place of CVODES.
+OPTIONAL_ROLES = ("flow_closed_form",)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -74,7 +86,8 @@ class NStateHybrid:
 
     def __init__(self, walker: str, state: Sequence[str], parameters: Sequence[str], params_class: type,
                  search_horizon: float, slope_parameter: str | None = None,
-                 functions: Mapping[str, str] | None = None, inputs: Sequence[str] = ()):
+                 functions: Mapping[str, str] | None = None, inputs: Sequence[str] = (),
+                 variants: Mapping[str, Mapping[str, str]] | None = None):
         self.walker = walker
         self.slope_parameter = slope_parameter
         self.state_names = tuple(state)
@@ -83,11 +96,16 @@ class NStateHybrid:
         self.search_horizon = search_horizon
         # The serialised Function of each role (default: the role's name) and the flow's inputs
         # between its state and its parameters (default: none).
-        unknown = set(functions or {}) - set(ROLES)
+        unknown = set(functions or {}) - set(ROLES) - set(OPTIONAL_ROLES)
         if unknown:
-            raise ValueError(f"functions maps unknown roles {sorted(unknown)}; the roles are {ROLES}")
+            raise ValueError(f"functions maps unknown roles {sorted(unknown)}; the roles are {ROLES + OPTIONAL_ROLES}")
         self.function_names = {**{role: role for role in ROLES}, **dict(functions or {})}
         self.input_names = tuple(inputs)
+        # The walker's variants (model -> its role-to-Function map); the generated C route runs
+        # the walker's own flow only.
+        self.variants = {model: dict(roles) for model, roles in (variants or {}).items()}
+        self.own_flow = self.function_names["flow"] == "flow" and "flow_closed_form" not in self.function_names
+        self._variants: dict[str, NStateHybrid] = {}
         self._local = threading.local()     # each thread its own CasADi Functions (they keep memory)
 
     # ---- the machinery, built per thread -----------------------------------------------------
@@ -114,9 +132,14 @@ class NStateHybrid:
         # messages on the way there (a failed Function's inputs, mxstep warnings) only flood stderr.
         options = {"abstol": TOLERANCE, "reltol": TOLERANCE, "max_num_steps": 200000, "fsens_err_con": True,
                    "disable_internal_warnings": True, "show_eval_warnings": False}
-        flow = ca.integrator("flow", "cvodes", ode, 0.0, 1.0, options)
-        grid = ca.integrator("flow_grid", "cvodes", ode, 0.0, list(np.linspace(0, 1, SEARCH_SAMPLES + 1)[1:]),
-                             options)
+        if "flow_closed_form" in load:
+            # The closed form in place of CVODES, with the integrator's calling convention.
+            flow = self._closed_form_flow(ode, load["flow_closed_form"], [1.0])
+            grid = self._closed_form_flow(ode, load["flow_closed_form"], list(np.linspace(0, 1, SEARCH_SAMPLES + 1)[1:]))
+        else:
+            flow = ca.integrator("flow", "cvodes", ode, 0.0, 1.0, options)
+            grid = ca.integrator("flow_grid", "cvodes", ode, 0.0, list(np.linspace(0, 1, SEARCH_SAMPLES + 1)[1:]),
+                                 options)
         h, hc, R = call("guard", x), call("heelstrike_condition", x), call("reset", x)
         guard = ca.Function("guard", [x, p], [h, hc])
         x0, Tm, wm, pm = ca.MX.sym("x0", n), ca.MX.sym("T"), ca.MX.sym("w", k), ca.MX.sym("p", m)
@@ -128,7 +151,17 @@ class NStateHybrid:
                                     {"abstol": 1e-15, "max_iter": 30, "error_on_fail": True})
         return {"grid": grid, "guard": guard, "impact_time": impact_time, "flow": flow, "options": options,
                 "ode": ode, "f": ca.Function("f", [x, w, p], [f]), "h": guard_mx,
-                "R": ca.Function("R", [x, p], [R]), "chains": {}, "grids": {}}
+                "R": ca.Function("R", [x, p], [R]), "chains": {}, "grids": {},
+                "closed_form": load.get("flow_closed_form")}
+
+    @staticmethod
+    def _closed_form_flow(ode: dict[str, Any], closed_form: Any, times: list[float]) -> Any:
+        """A Function (x0, [T; w; p]) -> xf, the flow's closed form at the scaled times `times`
+        (one column each), called as the CVODES integrator is."""
+        x, q = ode["x"], ode["p"]
+        args = ca.vertsplit(q)
+        columns = [closed_form(*ca.vertsplit(x), args[0] * tau, *args[1:]) for tau in times]
+        return ca.Function("flow_closed_form", [x, q], [ca.horzcat(*columns)], ["x0", "p"], ["xf"])
 
     def _chain(self, phases: int) -> dict[str, Any]:
         """The gait's Newton, the return map's Jacobians and the step, for a stance of `phases` phases.
@@ -181,9 +214,51 @@ class NStateHybrid:
         """The flow sampled at `samples` equal steps of [0, 1] in scaled time (cached per count)."""
         fns = self._functions()
         if samples not in fns["grids"]:
-            fns["grids"][samples] = ca.integrator("flow_samples", "cvodes", fns["ode"], 0.0,
-                                                  list(np.linspace(0, 1, samples + 1)[1:]), fns["options"])
+            times = list(np.linspace(0, 1, samples + 1)[1:])
+            fns["grids"][samples] = (self._closed_form_flow(fns["ode"], fns["closed_form"], times) if fns["closed_form"] else
+                                     ca.integrator("flow_samples", "cvodes", fns["ode"], 0.0, times, fns["options"]))
         return fns["grids"][samples]
+
+    # ---- variants ------------------------------------------------------------------------------
+    def variant(self, model: str) -> NStateHybrid:
+        """The simulator of one of the walker's variants (walker.toml `variants`).
+
+        Parameters
+        ----------
+        model : str
+            A variant's name, e.g. ``"linear"`` for the compass gait linearised about the upright
+            stance (its flow in closed form).
+
+        Returns
+        -------
+        NStateHybrid
+            The same walker with the variant's Functions in their roles (cached: one per model).
+
+        Raises
+        ------
+        ValueError
+            Where the walker has no such variant.
+
+        See Also
+        --------
+        fixed_point : its ``model`` argument is a shortcut for ``variant(model).fixed_point``.
+
+        Examples
+        --------
+        >>> import rimless
+        >>> h = rimless.walker("compass_gait").hybrid
+        >>> gait = h.variant("linear").fixed_point((-0.22, 0.32, 1.09, 0.38))
+        >>> round(gait.period, 6) > 0
+        True
+        """
+        if model not in self.variants:
+            raise ValueError(f"the walker {self.walker!r} has no variant {model!r}; its variants are {list(self.variants)}")
+        if model not in self._variants:
+            roles = self.variants[model]
+            self._variants[model] = self if {**self.function_names, **roles} == self.function_names else NStateHybrid(
+                self.walker, self.state_names, self.parameter_names, self.params_class, self.search_horizon,
+                self.slope_parameter, {**self.function_names, **roles}, self.input_names, self.variants)
+        return self._variants[model]
 
     # ---- inputs --------------------------------------------------------------------------------
     def _params(self, params: Any) -> list[float]:
@@ -285,10 +360,13 @@ class NStateHybrid:
 
     @casadi_errors   # CasADi's failures as GaitError; Ctrl-C as KeyboardInterrupt (rimless._interrupt)
     def step_map(self, state: Sequence[float], params: Any = None, *,
-                 phases: Sequence[tuple[float | None, Sequence[float]]] | None = None) -> tuple[tuple[float, ...], float]:
+                 phases: Sequence[tuple[float | None, Sequence[float]]] | None = None,
+                 model: str | None = None) -> tuple[tuple[float, ...], float]:
         """One step from a post-heelstrike state: the next post-heelstrike state and the step's
         duration [the walker's time unit], every phase of the schedule `phases` included
-        (`_phases`: None for one phase, every input 0)."""
+        (`_phases`: None for one phase, every input 0); `model` a variant's (`variant`)."""
+        if model is not None:
+            return self.variant(model).step_map(state, params, phases=phases)
         p, x0 = self._params(params), self._state(state)
         durations, values = self._phases(phases)
         T, _ = self._first_heelstrike(x0, p, durations, values)
@@ -313,19 +391,24 @@ class NStateHybrid:
     @casadi_errors   # CasADi's failures as GaitError; Ctrl-C as KeyboardInterrupt (rimless._interrupt)
     def fixed_point(self, guess: Sequence[float], params: Any = None, *,
                     phases: Sequence[tuple[float | None, Sequence[float]]] | None = None,
-                    route: str | None = None) -> NStateGait:
+                    route: str | None = None, model: str | None = None) -> NStateGait:
         """The period-one gait near a post-heelstrike state `guess`: Newton on (x⁺, T), then every
         eigenvalue of the return map's Jacobian (`phases`: the stance's schedule, as `step_map`).
 
         `route`: "c", the C library's generated route (rimless._two_legged_route: one phase, the
-        walker's own flow), or "cvodes", CasADi's CVODES here; None takes "c" where the walker has
-        it and no `phases` are given."""
+        walker's own flow), or "cvodes", CasADi here (CVODES, or the variant's closed-form flow);
+        None takes "c" where the walker has it, no `phases` are given and the flow is the
+        walker's own. `model`: one of the walker's variants (`variant`), e.g. "linear"."""
+        if model is not None:
+            return self.variant(model).fixed_point(guess, params, phases=phases, route=route)
         p, x0 = self._params(params), self._state(guess)
         if route not in (None, "c", "cvodes"):
             raise ValueError(f"route must be 'c', 'cvodes' or None, got {route!r}")
         if route == "c" and phases is not None:
             raise ValueError("the generated route runs the walker's one-phase stance: phases need route='cvodes'")
-        if route != "cvodes" and phases is None and (route == "c" or _two_legged_route.available(self.walker)):
+        if route == "c" and not self.own_flow:
+            raise ValueError("the generated route runs the walker's own flow: this variant's needs route='cvodes'")
+        if route != "cvodes" and phases is None and self.own_flow and (route == "c" or _two_legged_route.available(self.walker)):
             state, period, jacobian = _two_legged_route.fixed_point(self.walker, x0, p)
             eig = sorted(np.linalg.eigvals(jacobian), key=lambda e: -abs(e))
             return NStateGait(state, period, tuple(complex(e) for e in eig))

@@ -233,8 +233,11 @@ def _walker(name: str) -> Walker:
                                    equivalent_wheel=wheel)
         if capabilities.get("hybrid_n"):
             from rimless._nstate import NStateHybrid
+            # Its variants' role-to-Function maps (walker.toml [variant.<model>] functions).
+            variants = {model: about.get("variant", {}).get(model, {}).get("functions", {}) for model in about["variants"]}
             hybrid = NStateHybrid(name, about["state"], manifest["parameters"], params_class,
-                                  float(about.get("search_horizon", 10.0)), about.get("slope_parameter"))
+                                  float(about.get("search_horizon", 10.0)), about.get("slope_parameter"),
+                                  variants=variants)
     return Walker(name=about["name"], title=about["title"], source=about["source"], c_prefix=about["c_prefix"],
                   variants=tuple(about["variants"]), state=tuple(about["state"]), capabilities=capabilities,
                   parameters=tuple(manifest["parameter_table"]), aliases=tuple(about["aliases"]),

@@ -17,6 +17,10 @@ DYNAMICS = (
     ("heelstrike_condition", STATE),
     ("reset", STATE),
     ("energy", STATE),
+    # The linearised walker (derivation/linear.py; walker.toml's variant "linear"): its flow A x and
+    # its closed-form flow (x0, t) -> e^{At} x0, which the n-state simulator runs in place of CVODES.
+    ("linear_flow", STATE),
+    ("linear_flow_closed_form", (*STATE, "t")),
 )
 
 INPUT_UNITS: dict[str, str] = {}

@@ -16,7 +16,7 @@ import functools
 import sympy as sp
 
 from derivations.registry import Result
-from walkers.compass_gait.derivation import model
+from walkers.compass_gait.derivation import linear, model
 from walkers.compass_gait.derivation.symbols import INPUT_ORDER, PARAMETER_TABLE, ordered_inputs
 
 __all__ = ["INPUT_ORDER", "PARAMETER_TABLE", "comparisons", "condition_bindings", "condition_numeric", "conditions",
@@ -56,6 +56,36 @@ def results() -> tuple[Result, ...]:
         Result("reset", "", "heelstrike reset x+ = R(x-), legs swapped, from conservation of angular momentum",
                r"\boldsymbol{x}^+", model.impact()),
         Result("energy", "", "total mechanical energy T + V [J]", r"E", model.energy()),
+        *linear_results(),
+    )
+
+
+# The linearised walker's intermediates (linear.intermediates): (symbol, description, LaTeX).
+_INTERMEDIATES = (
+    ("K_11", "K = M0^-1 G, row 1 column 1 (the linearised flow's stiffness block) [1/s^2]", r"K_{11}"),
+    ("K_12", "K = M0^-1 G, row 1 column 2 [1/s^2]", r"K_{12}"),
+    ("K_21", "K = M0^-1 G, row 2 column 1 [1/s^2]", r"K_{21}"),
+    ("K_22", "K = M0^-1 G, row 2 column 2 [1/s^2]", r"K_{22}"),
+    ("mu_p", "K's positive eigenvalue (the inverted stance leg) [1/s^2]", r"\mu_+"),
+    ("mu_m", "K's negative eigenvalue (the hanging swing leg) [1/s^2]", r"\mu_-"),
+    ("omega_1", "sqrt(mu_p): A's real eigenvalues are +-omega_1 [1/s]", r"\omega_1"),
+    ("omega_2", "sqrt(-mu_m): A's imaginary eigenvalues are +-i omega_2 [1/s]", r"\omega_2"),
+)
+
+
+def linear_results() -> tuple[Result, ...]:
+    """The linearised compass gait (linear.py: about the upright stance at rest, no constant
+    input): its flow A x, its closed-form flow e^{At} x0 in the intermediates, and the intermediates."""
+    values = {str(k): v for k, v in linear.intermediates().items()}
+    bindings = tuple((name, f"linear_{name}") for name, _, _ in _INTERMEDIATES)
+    return (
+        Result("linear_flow", "", "stance flow of the compass gait linearised about the upright stance at rest, "
+               "xdot = A x (the slope enters only the guard, so no constant input)", r"\dot{\boldsymbol{x}}_{\mathrm{lin}}",
+               linear.linear_flow()),
+        Result("linear_flow_closed_form", "", "the linearised stance flow in closed form, x(t) = e^{At} x0 by "
+               "Sylvester's formula over K's eigenvalues (cosh/sinh and cos/sin terms)",
+               r"\boldsymbol{x}_{\mathrm{lin}}(t)", linear.linear_flow_closed_form(), bindings=bindings),
+        *(Result(f"linear_{name}", "", description, latex, values[name]) for name, description, latex in _INTERMEDIATES),
     )
 
 

@@ -39,12 +39,22 @@ l = a + b
 # The state, in walker.toml's order (Drake's stance, swing, stancedot, swingdot).
 theta_st, theta_sw, thd_st, thd_sw = (sp.Symbol(name, real=True) for name in WALKER["state"])
 STATE = (theta_st, theta_sw, thd_st, thd_sw)
+# The time since a step's start [s]: the argument of the linearised walker's closed-form flow (linear.py).
+t = sp.Symbol("t", real=True)
+# The linearised walker's intermediate quantities (linear.py), each bound in generated code to the
+# result of the same name prefixed "linear_": K = M0^-1 G's entries, its eigenvalues mu_p > 0 > mu_m
+# and the frequencies omega_1 = sqrt(mu_p), omega_2 = sqrt(-mu_m).
+K_11, K_12, K_21, K_22 = (sp.Symbol(f"K_{i}{j}", real=True) for i in (1, 2) for j in (1, 2))
+mu_p = sp.Symbol("mu_p", positive=True)
+mu_m = sp.Symbol("mu_m", negative=True)
+omega_1, omega_2 = sp.Symbol("omega_1", positive=True), sp.Symbol("omega_2", positive=True)
+LINEAR_INTERMEDIATES = (K_11, K_12, K_21, K_22, mu_p, mu_m, omega_1, omega_2)
 
 # (symbol, unit, meaning, default or None where a parameter file must give it), in the table's order.
 PARAMETER_TABLE = tuple((PARAMETER_SYMBOLS[row["name"]], row["unit"], row["meaning"], row.get("default"))
                         for row in WALKER["parameters"])
 PARAMETERS = tuple(row[0] for row in PARAMETER_TABLE)
-INPUT_ORDER = (*PARAMETERS, *STATE)
+INPUT_ORDER = (*PARAMETERS, *STATE, t, *LINEAR_INTERMEDIATES)
 
 
 def ordered_inputs(expr: sp.Basic) -> list[sp.Symbol]:
