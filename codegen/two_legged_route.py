@@ -25,6 +25,12 @@ RK4 steps, as it only brackets the heelstrike: Newton's period must lie within a
 Written per walker into generated/<walker>/c/: <c_prefix>_route.{c,h} (the C API, from the
 templates below) and <c_prefix>_route_casadi.{c,h} (CasADi's generated Functions, hidden). The
 eigenvalues are not computed in C: the header says why.
+
+A variant whose flow has a closed form (walker.toml [variant.<model>]: functions with a
+flow_closed_form role, and a c_prefix of its own) gets a route of its own, the same C with the
+closed form in place of the integration: Φ(x⁺, T) is the closed form at T (the search's steps
+too, exact for an autonomous flow), G_z its AD Jacobian, and the check at twice the steps is the
+residual itself (no step error). Its record is the walker's route record's `variants`[model].
 """
 from __future__ import annotations
 
@@ -123,6 +129,31 @@ def _statuses() -> list[dict]:
     return statuses
 
 
+def closed_form_route_functions(dynamics: dict[str, ca.Function], n_state: int, n_param: int,
+                                search_horizon: float, stem: str) -> list[ca.Function]:
+    """`route_functions` for a flow with a closed form dynamics["flow_closed_form"] (x, t, p) → x(t):
+    search_step the closed form over one sample, residual(z, p) → (G, G_z) the closed form at T with
+    its Jacobian by AD, residual_check(z, p) → G itself (a closed form has no step error)."""
+    x, p, z = ca.SX.sym("x", n_state), ca.SX.sym("p", n_param), ca.SX.sym("z", n_state + 1)
+
+    def call(name: str, at: ca.SX) -> ca.SX:
+        return dynamics[name](*ca.vertsplit(at), *ca.vertsplit(p))
+
+    def closed(at: ca.SX, time: ca.SX | float) -> ca.SX:
+        return dynamics["flow_closed_form"](*ca.vertsplit(at), time, *ca.vertsplit(p))
+
+    x_next = closed(x, search_horizon / SEARCH_SAMPLES)
+    search_step = ca.Function(f"{stem}_search_step", [x, p],
+                              [x_next, call("guard", x_next), call("heelstrike_condition", x_next)],
+                              ["x", "p"], ["x_next", "h", "hc"], {"cse": True})
+    end = closed(z[:n_state], z[n_state])
+    g = ca.vertcat(call("reset", end), call("guard", end)) - ca.vertcat(z[:n_state], 0)
+    route = ca.Function(f"{stem}_residual", [z, p], [g, ca.densify(ca.jacobian(g, z))], ["z", "p"], ["G", "G_z"],
+                        {"cse": True})
+    check = ca.Function(f"{stem}_residual_check", [z, p], [g], ["z", "p"], ["G"], {"cse": True})
+    return [search_step, route, check]
+
+
 def route_functions(dynamics: dict[str, ca.Function], n_state: int, n_param: int, steps: int,
                     search_horizon: float, stem: str) -> list[ca.Function]:
     """The route's CasADi Functions, named stem_*: search_step(x, p) → (x_next, h, hc), one fixed
@@ -180,8 +211,13 @@ def route_functions(dynamics: dict[str, ca.Function], n_state: int, n_param: int
 
 _C_HEADER = r"""/* {{ header }} */
 /* The generated route of the {{ title }} ({{ walker }}): its period-one gait and the return map's
+{% if closed_form %}
+   Jacobian in C (codegen/two_legged_route.py). The stance flow is its closed form
+   ({{ closed_form }}: no integration, the search's steps and the residual's check exact), Newton solves
+{% else %}
    Jacobian in C (codegen/two_legged_route.py). The stance flow is integrated in scaled time by
    DOP853's 8th-order formula at {{ steps }} fixed steps, Newton solves
+{% endif %}
    G(x+, T) = [R(Phi(x+, T)) - x+; h(Phi(x+, T))] = 0, and the Jacobian of the return map follows
    from G's at the root by implicit differentiation of the guard (the saltation term).
 
@@ -416,21 +452,40 @@ def _render(template: str, context: dict) -> str:
 def write(c_dir: Path, dynamics: dict[str, ca.Function], walker: dict, parameters: tuple[str, ...],
           header: str) -> dict:
     """Write the walker's generated route into c_dir (<c_prefix>_route.{c,h} and
-    <c_prefix>_route_casadi.{c,h}); return its record for the walker's manifest (what
-    rimless._two_legged_route binds)."""
+    <c_prefix>_route_casadi.{c,h}), and one for each variant with a closed-form flow and a
+    c_prefix of its own; return its record for the walker's manifest (what
+    rimless._two_legged_route binds), the variants' under `variants`."""
+    record = _write_one(c_dir, dynamics, walker, parameters, header, walker["c_prefix"], None)
+    variants = {}
+    for model, table in walker.get("variant", {}).items():
+        roles = table.get("functions", {})
+        if "flow_closed_form" in roles and "c_prefix" in table:
+            mapped = {**{role: dynamics[role] for role in ("guard", "heelstrike_condition", "reset")},
+                      **{role: dynamics[name] for role, name in roles.items()}}
+            variants[model] = _write_one(c_dir, mapped, walker, parameters, header, table["c_prefix"],
+                                         roles["flow_closed_form"])
+    if variants:
+        record["variants"] = variants
+    return record
+
+
+def _write_one(c_dir: Path, dynamics: dict[str, ca.Function], walker: dict, parameters: tuple[str, ...],
+               header: str, prefix: str, closed_form: str | None) -> dict:
+    """One route (`write`): by DOP853 over the walker's flow, or by the closed form `closed_form`."""
     from codegen.generate import _casadi_c
 
-    prefix = walker["c_prefix"]
     table = walker["generated_route"]
     steps, horizon = int(table["steps"]), float(walker["search_horizon"])
     state = tuple(walker["state"])
     stem = f"{prefix}_route_cg"
-    functions = route_functions(dynamics, len(state), len(parameters), steps, horizon, stem)
+    functions = (closed_form_route_functions(dynamics, len(state), len(parameters), horizon, stem) if closed_form
+                 else route_functions(dynamics, len(state), len(parameters), steps, horizon, stem))
     _casadi_c(f"{prefix}_route_casadi", functions, c_dir, header)
     statuses = _statuses()
     context = {
         "header": header, "title": walker["title"], "walker": walker["name"], "prefix": prefix,
         "macro": prefix.upper(), "guard_macro": f"{prefix.upper()}_ROUTE_H", "stem": stem, "steps": steps,
+        "closed_form": closed_form,
         "state": state, "parameters": parameters, "n_state": len(state), "n_param": len(parameters),
         "statuses": statuses, "search_samples": SEARCH_SAMPLES, "search_horizon": f"{horizon:g}",
         "search_step": repr(horizon / SEARCH_SAMPLES), "newton_tolerance": repr(NEWTON_TOLERANCE),
@@ -440,6 +495,6 @@ def write(c_dir: Path, dynamics: dict[str, ca.Function], walker: dict, parameter
     }
     (c_dir / f"{prefix}_route.h").write_text(_render(_C_HEADER, context))
     (c_dir / f"{prefix}_route.c").write_text(_render(_C_SOURCE, context))
-    return {"fixed_point": f"{prefix}_fixed_point", "header": f"{prefix}_route.h", "steps": steps,
+    return {"fixed_point": f"{prefix}_fixed_point", "header": f"{prefix}_route.h", "steps": 0 if closed_form else steps,
             "search_samples": SEARCH_SAMPLES, "search_horizon": horizon, "newton_tolerance": NEWTON_TOLERANCE,
             "route_tolerance": ROUTE_TOLERANCE, "statuses": statuses}

@@ -87,7 +87,7 @@ class NStateHybrid:
     def __init__(self, walker: str, state: Sequence[str], parameters: Sequence[str], params_class: type,
                  search_horizon: float, slope_parameter: str | None = None,
                  functions: Mapping[str, str] | None = None, inputs: Sequence[str] = (),
-                 variants: Mapping[str, Mapping[str, str]] | None = None):
+                 variants: Mapping[str, Mapping[str, str]] | None = None, model: str | None = None):
         self.walker = walker
         self.slope_parameter = slope_parameter
         self.state_names = tuple(state)
@@ -105,6 +105,9 @@ class NStateHybrid:
         # the walker's own flow only.
         self.variants = {model: dict(roles) for model, roles in (variants or {}).items()}
         self.own_flow = self.function_names["flow"] == "flow" and "flow_closed_form" not in self.function_names
+        # The variant this simulator runs (None: the walker's own functions), whose generated C
+        # route, if the library holds one, fixed_point takes by default.
+        self.model = None if self.own_flow else model
         self._variants: dict[str, NStateHybrid] = {}
         self._local = threading.local()     # each thread its own CasADi Functions (they keep memory)
 
@@ -257,7 +260,7 @@ class NStateHybrid:
             roles = self.variants[model]
             self._variants[model] = self if {**self.function_names, **roles} == self.function_names else NStateHybrid(
                 self.walker, self.state_names, self.parameter_names, self.params_class, self.search_horizon,
-                self.slope_parameter, {**self.function_names, **roles}, self.input_names, self.variants)
+                self.slope_parameter, {**self.function_names, **roles}, self.input_names, self.variants, model)
         return self._variants[model]
 
     # ---- inputs --------------------------------------------------------------------------------
@@ -396,9 +399,10 @@ class NStateHybrid:
         eigenvalue of the return map's Jacobian (`phases`: the stance's schedule, as `step_map`).
 
         `route`: "c", the C library's generated route (rimless._two_legged_route: one phase, the
-        walker's own flow), or "cvodes", CasADi here (CVODES, or the variant's closed-form flow);
-        None takes "c" where the walker has it, no `phases` are given and the flow is the
-        walker's own. `model`: one of the walker's variants (`variant`), e.g. "linear"."""
+        walker's own flow or a variant's closed form), or "cvodes", CasADi here (CVODES, or the
+        variant's closed-form flow); None takes "c" where the library holds one for this
+        simulator's flow and no `phases` are given. `model`: one of the walker's variants
+        (`variant`), e.g. "linear"."""
         if model is not None:
             return self.variant(model).fixed_point(guess, params, phases=phases, route=route)
         p, x0 = self._params(params), self._state(guess)
@@ -406,10 +410,11 @@ class NStateHybrid:
             raise ValueError(f"route must be 'c', 'cvodes' or None, got {route!r}")
         if route == "c" and phases is not None:
             raise ValueError("the generated route runs the walker's one-phase stance: phases need route='cvodes'")
-        if route == "c" and not self.own_flow:
-            raise ValueError("the generated route runs the walker's own flow: this variant's needs route='cvodes'")
-        if route != "cvodes" and phases is None and self.own_flow and (route == "c" or _two_legged_route.available(self.walker)):
-            state, period, jacobian = _two_legged_route.fixed_point(self.walker, x0, p)
+        has_route = (self.own_flow or self.model is not None) and _two_legged_route.available(self.walker, self.model)
+        if route == "c" and not self.own_flow and not has_route:
+            raise ValueError("the library holds no generated route for this variant's flow: it needs route='cvodes'")
+        if route != "cvodes" and phases is None and (route == "c" or has_route):
+            state, period, jacobian = _two_legged_route.fixed_point(self.walker, x0, p, self.model)
             eig = sorted(np.linalg.eigvals(jacobian), key=lambda e: -abs(e))
             return NStateGait(state, period, tuple(complex(e) for e in eig))
         durations, values = self._phases(phases)

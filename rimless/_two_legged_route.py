@@ -23,19 +23,27 @@ __all__ = ["available", "fixed_point"]
 _DOUBLE_P = ctypes.POINTER(ctypes.c_double)
 
 
-def available(walker: str) -> bool:
-    """Whether the library holds the walker's generated route (its manifest records one)."""
-    return bool(_library.manifest(walker).get("generated_route"))
+def _record(walker: str, model: str | None) -> dict:
+    """The manifest's record of the walker's route, or of its variant `model`'s ({} where none)."""
+    route = _library.manifest(walker).get("generated_route") or {}
+    return route if model is None else route.get("variants", {}).get(model, {})
+
+
+def available(walker: str, model: str | None = None) -> bool:
+    """Whether the library holds the walker's generated route (its manifest records one), or
+    that of its variant `model` (a closed-form flow's, codegen/two_legged_route.py)."""
+    return bool(_record(walker, model))
 
 
 @functools.cache
-def _entry(walker: str) -> tuple[Any, dict[int, tuple[str, str]], int, int]:
-    """The walker's C entry point with its argument types, its statuses by code, its state and
-    parameter counts."""
+def _entry(walker: str, model: str | None = None) -> tuple[Any, dict[int, tuple[str, str]], int, int]:
+    """The walker's (or its variant's) C entry point with its argument types, its statuses by
+    code, its state and parameter counts."""
     manifest = _library.manifest(walker)
-    route = manifest.get("generated_route")
+    route = _record(walker, model)
     if not route:
-        raise ValueError(f"the walker {walker!r} has no generated route (capability generated_route): use route='cvodes'")
+        raise ValueError(f"the walker {walker!r}{'' if model is None else f' (variant {model!r})'} has no generated "
+                         "route (capability generated_route): use route='cvodes'")
     function = getattr(_library.load(), route["fixed_point"])
     function.argtypes = [_DOUBLE_P] * 5
     function.restype = ctypes.c_int
@@ -43,14 +51,15 @@ def _entry(walker: str) -> tuple[Any, dict[int, tuple[str, str]], int, int]:
     return function, statuses, len(manifest["walker"]["state"]), len(manifest["parameters"])
 
 
-def fixed_point(walker: str, guess: Sequence[float], params: Sequence[float]
+def fixed_point(walker: str, guess: Sequence[float], params: Sequence[float], model: str | None = None
                 ) -> tuple[tuple[float, ...], float, np.ndarray]:
     """The gait near `guess` (a post-heelstrike state) of the walker `params` (its parameters in
-    the manifest's order), by the C route: (state, period, return-map Jacobian n x n).
+    the manifest's order), by the C route (of its variant `model`, None the walker's own):
+    (state, period, return-map Jacobian n x n).
 
     Raises GaitError with the C status's reason (NO_HEELSTRIKE, NO_FIXED_POINT, STEP_TOO_LONG,
     NONFINITE_INPUT, NONFINITE_RESULT)."""
-    function, statuses, n, m = _entry(walker)
+    function, statuses, n, m = _entry(walker, model)
     x0 = np.ascontiguousarray(guess, dtype=float)
     p = np.ascontiguousarray(params, dtype=float)
     if x0.shape != (n,) or p.shape != (m,):

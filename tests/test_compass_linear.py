@@ -115,8 +115,22 @@ def test_linear_variant_is_listed():
     assert w.hybrid.variant("passive") is w.hybrid
     with pytest.raises(ValueError, match="no variant"):
         w.hybrid.variant("full")
-    with pytest.raises(ValueError, match="own flow"):
-        w.hybrid.fixed_point(SEED, route="c", model="linear")
+    assert w.hybrid.variant("linear").model == "linear" and w.hybrid.model is None
+
+
+def test_generated_c_route_against_the_closed_form_in_casadi(over_slope):
+    """The linear variant's generated C route (rimless_compass_linear_fixed_point: the closed form
+    in place of DOP853) against the same Newton and saltation Jacobian by CasADi over the closed
+    form, at the eight slopes: state and period to 1e-11, eigenvalues to 1e-10 (measured 9.7e-13,
+    8.8e-13 and 1.1e-11: both Newtons stop at a residual of 1e-13)."""
+    h = rimless.walker(WALKER).hybrid.variant("linear")
+    _, linear = over_slope
+    for slope, gait in zip(SLOPES, linear):
+        p = rimless.walker(WALKER).Params(phi=float(slope))
+        other = h.fixed_point(gait.state, p, route="cvodes")
+        assert np.max(np.abs(np.subtract(other.state, gait.state))) < 1e-11
+        assert abs(other.period - gait.period) < 1e-11
+        assert _matched_gap(other.eigenvalues, gait.eigenvalues) < 1e-10
 
 
 # ---- the gait and its multipliers ----------------------------------------------------------------
