@@ -138,8 +138,8 @@ def test_multipliers_against_finite_differences_of_the_step_map():
     """At the linear model's gait (3 degrees), the return map's Jacobian by AD through the closed
     form (the saltation term included) against central differences of its own step map (each a
     first-heelstrike search and the impact-time Newton): to 1e-7 (step 1e-6: truncation ~1e-12
-    times the third derivative, rounding ~1e-16/1e-6 times the Newton's 1e-13 residual), and its
-    eigenvalues so too."""
+    times the third derivative, rounding ~1e-16/1e-6 times the Newton's 1e-13 residual; measured
+    1.3e-9 in the matrix, 5.0e-9 in the eigenvalues), and its eigenvalues so too."""
     h = rimless.walker(WALKER).hybrid.variant("linear")
     gait = h.fixed_point(SEED)
     step, _ = h.step_map(gait.state)
@@ -176,9 +176,10 @@ def over_slope():
 
 def test_linear_against_nonlinear_over_the_slope(over_slope):
     """Over 0.01 to 0.07 rad the two models' gaits differ, and measurably: the linear model's state
-    within 0.13 of the nonlinear one's (the stance velocity's gap grows with the slope), its
-    eigenvalues within 0.4 (measured: 0.17 at 0.01 rad, at most 0.34), both stable over the range
-    (measured) and the reset's null direction 0 in both."""
+    within 0.13 of the nonlinear one's (measured 0.021 at 0.01 rad to 0.103 at 0.07, the stance
+    velocity's gap growing with the slope), its eigenvalues within 0.4 and more than 1e-3 apart
+    (measured 0.145 to 0.374, 0.246 at 0.01 rad), both stable over the range and the reset's null
+    direction 0 in both."""
     nonlinear, linear = over_slope
     for n, lin in zip(nonlinear, linear):
         assert np.max(np.abs(np.subtract(n.state, lin.state))) < 0.13
@@ -190,8 +191,8 @@ def test_linear_against_nonlinear_over_the_slope(over_slope):
 
 def test_linear_and_nonlinear_converge_as_the_slope_vanishes():
     """Towards phi -> 0 (SMALL_SLOPES, a factor 10 apart) the eigenvalue gap shrinks each decade
-    and as phi^(2/3) (the fitted exponent within 0.55 to 0.8; measured 0.60 to 0.68 per decade),
-    from 0.17 at 1e-2 to under 1e-3 at 1e-5 (measured 3.7e-4)."""
+    and as phi^(2/3) (the exponent per decade within 0.6 to 0.8; measured 0.76, 0.68, 0.67), from
+    1.0e-2 at 1e-3 to under 1e-4 at 1e-6 (measured 1.8e-3 at 1e-4, 3.7e-4 at 1e-5, 8.0e-5 at 1e-6)."""
     w = rimless.walker(WALKER)
     gaps, start_n, start_l = [], SEED, SEED
     # From the 3-degree seed down to 0.01 by continuation, then the small slopes.
@@ -209,4 +210,4 @@ def test_linear_and_nonlinear_converge_as_the_slope_vanishes():
     assert all(later < earlier for earlier, later in itertools.pairwise(gaps)), gaps
     exponents = np.diff(np.log10(gaps)) / np.diff(np.log10(SMALL_SLOPES))
     assert np.all((exponents > 0.6) & (exponents < 0.8)), exponents
-    assert gaps[-1] < 1e-3, gaps
+    assert gaps[-1] < 1e-4, gaps

@@ -23,7 +23,16 @@ projectors (K - mu I)/(mu' - mu)):
     e^{At} = [[C, S], [K S, C]],   x(t) = e^{At} x0  (+ the integral of e^{A(t-s)} b, b = f(x_e) = 0)
 
 (C = cosh(sqrt(K) t) and S = sinh(sqrt(K) t)/sqrt(K) as power series in K; tests check it
-against mpmath's expm at 30 digits and CVODES on A x.)
+against SymPy's own Matrix.exp, mpmath's expm at 40 digits and CVODES on A x.)
+
+The step of the linear walker (walker.toml [variant.linear]): this flow, the nonlinear guard (it
+is linear already) and the nonlinear heelstrike reset (model.impact), applied at the linear
+flow's pre-impact state. The reset is not linearised: with the guard exact already, keeping
+the impact (where the walker loses its energy) exact makes the linear walker differ from the
+nonlinear one in its stance flow only, so the comparison of their eigenvalues measures the
+flow's linearisation alone; and the impact is far from the linearisation point (the legs
+alpha = 0.31 to 0.60 rad apart over the slopes 0.01 to 0.07 rad, where cos(alpha) is 5 to 17 %
+below its upright value 1).
 """
 from __future__ import annotations
 
