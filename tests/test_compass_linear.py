@@ -211,3 +211,20 @@ def test_linear_and_nonlinear_converge_as_the_slope_vanishes():
     exponents = np.diff(np.log10(gaps)) / np.diff(np.log10(SMALL_SLOPES))
     assert np.all((exponents > 0.6) & (exponents < 0.8)), exponents
     assert gaps[-1] < 1e-4, gaps
+
+
+def test_the_linear_routes_refuse_what_they_cannot_walk():
+    """Both routes of the linear variant name the same reason: a stance leg falling backwards
+    reaches no heelstrike (NO_HEELSTRIKE), and a NaN parameter is NONFINITE_INPUT in C."""
+    from rimless import _two_legged_route
+
+    w = rimless.walker(WALKER)
+    h = w.hybrid.variant("linear")
+    for route in ("c", "cvodes"):
+        with pytest.raises(rimless.GaitError) as caught:
+            h.fixed_point((0.0, 0.0, -1.0, 0.0), route=route)
+        assert caught.value.reason == "NO_HEELSTRIKE", route
+    params = [5.0, 10.0, 0.5, 0.5, float("nan"), 0.05]
+    with pytest.raises(rimless.GaitError) as caught:
+        _two_legged_route.fixed_point(WALKER, SEED, params, "linear")
+    assert caught.value.reason == "NONFINITE_INPUT"
