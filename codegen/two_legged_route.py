@@ -210,7 +210,11 @@ def route_functions(dynamics: dict[str, ca.Function], n_state: int, n_param: int
 
 
 _C_HEADER = r"""/* {{ header }} */
+{% if closed_form %}
+/* The generated route of the {{ title }} ({{ walker }}), its variant {{ model }}: its period-one gait and the return map's
+{% else %}
 /* The generated route of the {{ title }} ({{ walker }}): its period-one gait and the return map's
+{% endif %}
 {% if closed_form %}
    Jacobian in C (codegen/two_legged_route.py). The stance flow is its closed form
    ({{ closed_form }}: no integration, the search's steps and the residual's check exact), Newton solves
@@ -455,7 +459,7 @@ def write(c_dir: Path, dynamics: dict[str, ca.Function], walker: dict, parameter
     <c_prefix>_route_casadi.{c,h}), and one for each variant with a closed-form flow and a
     c_prefix of its own; return its record for the walker's manifest (what
     rimless._two_legged_route binds), the variants' under `variants`."""
-    record = _write_one(c_dir, dynamics, walker, parameters, header, walker["c_prefix"], None)
+    record = _write_one(c_dir, dynamics, walker, parameters, header, walker["c_prefix"], None, None)
     variants = {}
     for model, table in walker.get("variant", {}).items():
         roles = table.get("functions", {})
@@ -463,14 +467,14 @@ def write(c_dir: Path, dynamics: dict[str, ca.Function], walker: dict, parameter
             mapped = {**{role: dynamics[role] for role in ("guard", "heelstrike_condition", "reset")},
                       **{role: dynamics[name] for role, name in roles.items()}}
             variants[model] = _write_one(c_dir, mapped, walker, parameters, header, table["c_prefix"],
-                                         roles["flow_closed_form"])
+                                         roles["flow_closed_form"], model)
     if variants:
         record["variants"] = variants
     return record
 
 
 def _write_one(c_dir: Path, dynamics: dict[str, ca.Function], walker: dict, parameters: tuple[str, ...],
-               header: str, prefix: str, closed_form: str | None) -> dict:
+               header: str, prefix: str, closed_form: str | None, model: str | None) -> dict:
     """One route (`write`): by DOP853 over the walker's flow, or by the closed form `closed_form`."""
     from codegen.generate import _casadi_c
 
@@ -485,7 +489,7 @@ def _write_one(c_dir: Path, dynamics: dict[str, ca.Function], walker: dict, para
     context = {
         "header": header, "title": walker["title"], "walker": walker["name"], "prefix": prefix,
         "macro": prefix.upper(), "guard_macro": f"{prefix.upper()}_ROUTE_H", "stem": stem, "steps": steps,
-        "closed_form": closed_form,
+        "closed_form": closed_form, "model": model,
         "state": state, "parameters": parameters, "n_state": len(state), "n_param": len(parameters),
         "statuses": statuses, "search_samples": SEARCH_SAMPLES, "search_horizon": f"{horizon:g}",
         "search_step": repr(horizon / SEARCH_SAMPLES), "newton_tolerance": repr(NEWTON_TOLERANCE),
