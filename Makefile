@@ -192,7 +192,7 @@ report/build/figures/posture_qbar.pdf report/build/figures/posture_profile.pdf: 
 # 3 min on two processes. They do not read the rimless wheel's parameter file, so a new PARAMS
 # does not recompute them.
 TWO_LEGGED_DATA := report/build/two_legged.json
-$(TWO_LEGGED_DATA): report/two_legged_data.py rimless/_slope_atlas.py rimless/_nstate.py verify/two_legged_scipy.py \
+$(TWO_LEGGED_DATA): report/two_legged_data.py rimless/_slope_atlas.py rimless/_nstate.py rimless/_two_legged_route.py verify/two_legged_scipy.py \
 		$(wildcard generated/simplest_walker/casadi/* generated/compass_gait/casadi/*) report/cli.py report/paths.py \
 		$(LIB) | $(STAMP)
 	$(PY) -m report.two_legged_data $@

@@ -35,6 +35,10 @@ OUT = paths.BUILD / "two_legged.json"
 # compass gait from 1.5 degrees to past its doubling (about 4.39 degrees).
 SIMPLEST_SLOPES = np.concatenate([np.linspace(0.0015, 0.015, 10), np.linspace(0.0155, 0.0175, 4)])
 COMPASS_SLOPES = np.radians([1.5, 2.25, 3.0, 3.5, 4.0, 4.3, 4.45, 4.6, 4.75])
+# The linearised compass gait (Asano's [5]) beside the nonlinear one: slopes [rad], each gait
+# continued from the last, and the small slopes where the two converge.
+LINEAR_SLOPES = np.linspace(0.01, 0.07, 7)
+LINEAR_SMALL_SLOPES = (1e-3, 1e-4, 1e-5)
 # The scaling law's slopes: where the next term, of order gamma^(5/3), is below 1e-10.
 FIT_SLOPES = np.geomspace(1e-6, 1e-5, 6)
 
@@ -144,11 +148,37 @@ def compass() -> dict:
     t = time.perf_counter()
     doubling = _doubling(w, m)
     seconds["doubling"] = time.perf_counter() - t
+    t = time.perf_counter()
+    linear = _linear_against_nonlinear(w, g)
+    seconds["linear"] = time.perf_counter() - t
     p = w.Params()
-    return {"params": {row["name"]: getattr(p, row["name"]) for row in w.parameters},
+    return {"linear": linear, "params": {row["name"]: getattr(p, row["name"]) for row in w.parameters},
             "state_names": list(w.state), "state": list(g.state), "period": g.period,
             "eigenvalues": _complex(g.eigenvalues), "stable": g.stable, "map": _map(m),
             "doubling_slope": doubling, "seconds": seconds}
+
+
+def _gap(a, b) -> float:
+    """The largest distance between the eigenvalues of two gaits, each matched to its nearest."""
+    return float(max(min(abs(complex(x) - complex(y)) for y in b.eigenvalues) for x in a.eigenvalues))
+
+
+def _linear_against_nonlinear(w, seed) -> dict:
+    """The linearised and the nonlinear compass gait over LINEAR_SLOPES and LINEAR_SMALL_SLOPES:
+    each model's gait continued from its own last (the nonlinear one from the seeded gait), its
+    eigenvalues, and the largest gap between the two models' eigenvalues."""
+    rows = []
+    for slopes in (LINEAR_SLOPES, LINEAR_SMALL_SLOPES):
+        start_n = start_l = seed.state
+        for slope in slopes:
+            p = w.Params(phi=float(slope))
+            nonlinear = w.hybrid.fixed_point(start_n, p)
+            linear = w.hybrid.fixed_point(start_l, p, model="linear")
+            start_n, start_l = nonlinear.state, linear.state
+            rows.append({"slope": float(slope), "nonlinear": _complex(nonlinear.eigenvalues),
+                         "linear": _complex(linear.eigenvalues), "gap": _gap(nonlinear, linear),
+                         "period_nonlinear": nonlinear.period, "period_linear": linear.period})
+    return {"rows": rows, "small_slopes": list(LINEAR_SMALL_SLOPES)}
 
 
 def main(out: Path, experiment: rimless.Experiment) -> None:
