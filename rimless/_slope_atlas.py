@@ -47,11 +47,15 @@ CONTINUATION_RATIO = 1.5
 MAX_CONTINUATION_STEPS = 60
 # Halvings of a continuation step whose Newton fails before the branch counts as lost.
 CONTINUATION_HALVINGS = 2
-# The first step from a seed, as a fraction of a full one (it has no secant predictor), and how far
+# The first steps from a seed, as fractions of a full one (the first has no secant predictor,
+# each later one at most doubles the last), and how far
 # a gait may lie from the secant's prediction, relative to the prediction's move from the last
 # gait, before it counts as another branch (the secant's error at CONTINUATION_RATIO on the
 # simplest walker's gamma^(1/3) branch is 0.24 of its move).
-FIRST_STEP_FRACTION = 0.1
+FIRST_STEP_FRACTIONS = (0.1, 0.3, 0.7)
+# Two gaits closer in slope than this (relative) are no base for a secant (a seed at pi/60 and a
+# requested 3 degrees differ by an ulp).
+SECANT_MIN_STEP = 1e-9
 BRANCH_TOLERANCE = 0.5
 # Newton on the period-two gait: iterations at most, and the step |dx| at which it has converged
 # (the period-one Newton's NEWTON_TOLERANCE, rimless._nstate, is 1e-13 on the residual).
@@ -156,19 +160,26 @@ class _Branch:
         self.points: list[tuple[float, Any]] = []
         self.slope, self.guess = slope, tuple(state)
 
-    def _predict(self, slope: float) -> tuple[float, ...]:
+    def _secant(self) -> bool:
+        """Whether the last two gaits are a base for a secant (at distinct slopes)."""
         if len(self.points) < 2:
+            return False
+        (s0, _), (s1, _) = self.points[-2:]
+        return abs(s1 - s0) > SECANT_MIN_STEP * max(abs(s1), 1e-3)
+
+    def _predict(self, slope: float) -> tuple[float, ...]:
+        if not self._secant():
             return self.points[-1][1].state if self.points else self.guess
         (s0, g0), (s1, g1) = self.points[-2:]
-        if s1 == s0:
-            return g1.state
         w = (slope - s1) / (s1 - s0)
         return tuple(b + w * (b - a) for a, b in zip(g0.state, g1.state))
 
     def _solve(self, slope: float) -> Any:
+        if self.points and slope == self.points[-1][0]:
+            return self.points[-1][1]
         predicted = self._predict(slope)
         gait = self.hybrid.fixed_point(predicted, self.hybrid._with_slope(self.params, slope))
-        if len(self.points) >= 2:
+        if self._secant():
             # The secant's error is of second order in the step, the step's change of first: a
             # gait much further from the prediction than the prediction is from the last gait is
             # another branch (the simplest walker's short gait lies 0.04 from the long one).
@@ -187,10 +198,11 @@ class _Branch:
         if not self.points:
             self._solve(self.slope)
         targets = _continuation_slopes(self.slope, slope)
-        if len(self.points) < 2 and targets:
+        if not self._secant() and targets:
             # No secant yet: a short first step, the seed's gait its predictor (a full step from
-            # the seed took the simplest walker's long gait to its short one, 0.04 away).
-            targets = [self.slope + FIRST_STEP_FRACTION * (targets[0] - self.slope), *targets]
+            # the seed took the simplest walker's long gait to its short one, 0.04 away), then
+            # steps that at most double, so that no secant extrapolates far beyond its base.
+            targets = [self.slope + f * (targets[0] - self.slope) for f in FIRST_STEP_FRACTIONS] + targets
         for target in targets:
             self._step(target, 0)
         return self.points[-1][1]

@@ -113,3 +113,19 @@ def test_garcias_scaling_law():
 def test_bad_input_is_refused(call, error):
     with pytest.raises(error):
         call()
+
+
+def test_the_continuation_stays_on_its_branch():
+    """Two ways the continuation left its gait, both after the C route became the default: a full
+    first step from the simplest walker's long-gait seed (0.009 -> 0.0135) converged to the short
+    gait (period 3.08 against the long gait's 3.91, an eigenvalue 4.6 against a complex pair); and
+    a requested 3 degrees an ulp from the compass gait's seed at pi/60 made a secant of two slopes
+    1e-17 apart, which refused every step beyond. Now each stays on its gait."""
+    m = atlas.slope_map("simplest_walker", [0.0135])
+    assert m.reason.tolist() == ["OK"] and abs(m.period[0] - 3.905) < 1e-3
+    assert abs(m.eigenvalues[0][0].imag) > 0.1          # the long gait's complex pair, not the short one's 4.6
+    c = atlas.slope_map("compass_gait", np.radians([3.0, 3.5, 4.0]))
+    assert c.reason.tolist() == ["OK"] * 3
+    direct = rimless.walker("compass_gait").hybrid.fixed_point(c.state[2], rimless.walker("compass_gait").Params(
+        phi=float(np.radians(4.0))))
+    assert np.max(np.abs(np.array(direct.state) - c.state[2])) < 1e-10
