@@ -167,18 +167,35 @@ def _linear_against_nonlinear(w, seed) -> dict:
     """The linearised and the nonlinear compass gait over LINEAR_SLOPES and LINEAR_SMALL_SLOPES:
     each model's gait continued from its own last (the nonlinear one from the seeded gait), its
     eigenvalues, and the largest gap between the two models' eigenvalues."""
-    rows = []
-    for slopes in (LINEAR_SLOPES, LINEAR_SMALL_SLOPES):
-        start_n = start_l = seed.state
-        for slope in slopes:
+    # Each gait is continued from the last (a jump from the seed's 3 degrees to 1e-3 rad lands on
+    # another gait): from the seed down to LINEAR_SLOPES[0], up over LINEAR_SLOPES, and from
+    # LINEAR_SLOPES[0] down a geometric path through LINEAR_SMALL_SLOPES.
+    rows: dict[float, dict] = {}
+
+    def follow(path, start_n, start_l, record):
+        for slope in path:
             p = w.Params(phi=float(slope))
             nonlinear = w.hybrid.fixed_point(start_n, p)
             linear = w.hybrid.fixed_point(start_l, p, model="linear")
             start_n, start_l = nonlinear.state, linear.state
-            rows.append({"slope": float(slope), "nonlinear": _complex(nonlinear.eigenvalues),
-                         "linear": _complex(linear.eigenvalues), "gap": _gap(nonlinear, linear),
-                         "period_nonlinear": nonlinear.period, "period_linear": linear.period})
-    return {"rows": rows, "small_slopes": list(LINEAR_SMALL_SLOPES)}
+            if record(float(slope)):
+                rows[float(slope)] = {"slope": float(slope), "nonlinear": _complex(nonlinear.eigenvalues),
+                                      "linear": _complex(linear.eigenvalues), "gap": _gap(nonlinear, linear),
+                                      "period_nonlinear": nonlinear.period, "period_linear": linear.period}
+        return start_n, start_l
+
+    low = float(LINEAR_SLOPES[0])
+    at_low = follow(np.linspace(float(w.Params().phi), low, 5), seed.state, seed.state, lambda x: x == low)
+    follow(LINEAR_SLOPES[1:], *at_low, lambda x: True)
+    decades = round(math.log10(low / min(LINEAR_SMALL_SLOPES)))
+    small = {float(x) for x in LINEAR_SMALL_SLOPES}
+    path = np.geomspace(low, min(LINEAR_SMALL_SLOPES), 4 * decades + 1)[1:]
+    path = [min(small, key=lambda x: abs(x - v)) if min(abs(x - v) for x in small) < 1e-9 * v else float(v)
+            for v in path]
+    follow(path, *at_low, lambda x: x in small)
+    missing = {float(x) for x in (*LINEAR_SLOPES, *LINEAR_SMALL_SLOPES)} - set(rows)
+    assert not missing, f"the continuation did not reach {sorted(missing)}"
+    return {"rows": [rows[k] for k in sorted(rows, reverse=True)], "small_slopes": list(LINEAR_SMALL_SLOPES)}
 
 
 def main(out: Path, experiment: rimless.Experiment) -> None:
