@@ -230,7 +230,7 @@ class PostureHybrid:
             folder = _library.casadi_dir(self.walker)
             built = {name: ca.Function.load(str(folder / f"{name}.casadi")) for name in
                      ("closed_loop_flow", "closed_loop_hip_torque", "ground_reaction", "swing_foot_height",
-                      "full_hip_impulse", "rimless_wheel_map")}
+                      "full_hip_impulse")}
             self._local.functions = built
         return built
 

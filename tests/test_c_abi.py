@@ -77,11 +77,10 @@ def test_every_symbol_python_loads_is_exported():
     exported = exported_functions(_library.library_path())
     source = "\n".join(p.read_text() for p in (ROOT / "rimless").rglob("*.py") if "_data" not in p.parts)
     by_attribute = set(re.findall(r"\blib\.(rimless_\w+)", source))
-    # Names built from the walker's C prefix (rimless._binding.C_PREFIX): f"{C_PREFIX}_hybrid_{name}".
+    # Names built from the walker's C prefix (rimless._binding.C_PREFIX) and the fast route's entry points.
+    from rimless.hybrid._fixed_point import HYBRID_ENTRY_POINTS
     prefix = _library.manifest()["walker"]["c_prefix"]
-    by_attribute |= {f"{prefix}_hybrid_{n}" for n in re.findall(r'f"\{C_PREFIX\}_hybrid_\{name\}".*?\(([^)]*)\)', source)
-                     for n in re.findall(r'"(\w+)"', n)}
-    by_attribute |= {f"{prefix}_hybrid_{n}" for n in re.findall(r'f"\{C_PREFIX\}_hybrid_(\w+)"', source)}
+    by_attribute |= {f"{prefix}_hybrid_{name}" for name in HYBRID_ENTRY_POINTS}
     assert {"rimless_hybrid_gait", "rimless_hybrid_gait_batch", "rimless_hybrid_accept_gait",
             "rimless_set_num_threads"} <= by_attribute
     manifest = _library.manifest()

@@ -526,8 +526,8 @@ def check_hand_typed_model(params: rimless.Params | None = None) -> list[dict]:
 
 
 def check_two_legged_walkers() -> list[dict]:
-    """The two-legged walkers of the library (rimless.walker(name).hybrid, CVODES over their
-    derived dynamics) against verify/two_legged_scipy.py: the simplest walker's gaits against
+    """The two-legged walkers of the library (rimless.walker(name).hybrid, by its default route:
+    the generated C over their derived dynamics) against verify/two_legged_scipy.py: the simplest walker's gaits against
     Bhounsule et al.'s published table (the fewest significant digits that agree, over the state
     and the eigenvalues), and the compass gait against the hand-typed SciPy model."""
     from verify import two_legged_scipy as ref

@@ -96,12 +96,7 @@ def _scan_guess(u0, t_set, params, model, samples: int = 33, max_steps: int = 30
     the Newton guess) or a step fails (that failure, raised as GaitError, is the verdict).
     """
     candidates = list(params.omega * np.geomspace(*SCAN_RANGE, samples))
-    outcomes: list[float | str] = []
-    for v in candidates:
-        try:
-            outcomes.append(step(v, u0, t_set, params, model).thd_plus - v)
-        except GaitError as exc:
-            outcomes.append(exc.reason)
+    outcomes = [_step_outcome(v, u0, t_set, params, model) for v in candidates]
     window = _narrow_window(candidates, outcomes, u0, t_set, params, model)
     if window is not None:
         candidates, outcomes = window
@@ -149,6 +144,14 @@ EDGE_BISECTIONS = 30
 WINDOW_SAMPLES = 17
 
 
+def _step_outcome(v: float, u0, t_set, params, model) -> float | str:
+    """P(v) - v for a step from θ̇⁺ = v, or the reason the step fails."""
+    try:
+        return step(v, u0, t_set, params, model).thd_plus - v
+    except GaitError as exc:
+        return exc.reason
+
+
 def _narrow_window(candidates: list[float], outcomes: list, u0, t_set, params, model
                    ) -> tuple[list[float], list] | None:
     """Where the scan found no complete step but a slow failure next to a fast one: the window of
@@ -163,10 +166,7 @@ def _narrow_window(candidates: list[float], outcomes: list, u0, t_set, params, m
     slow, fast = candidates[pairs[0]], candidates[pairs[0] + 1]
 
     def outcome(v: float) -> float | str:
-        try:
-            return step(v, u0, t_set, params, model).thd_plus - v
-        except GaitError as exc:
-            return exc.reason
+        return _step_outcome(v, u0, t_set, params, model)
 
     inside = None
     for _ in range(WINDOW_BISECTIONS):
@@ -207,6 +207,8 @@ SCAN_RANGE = (1e-3, 10.0)
 SCAN_SETTLED = 1e-9
 
 INTEGRATORS = ("generated", "cvodes")
+# The fast route's C entry points rimless binds, <c_prefix>_hybrid_<name> (fast_route.h.j2).
+HYBRID_ENTRY_POINTS = ("gait", "gait_guess", "gait_batch", "accept_gait")
 
 _HYBRID = _library.manifest()["hybrid"]
 # The gait vector's fields, in the order of rimless_hybrid.h's enum (codegen/hybrid.py GAIT_FIELDS).
@@ -365,7 +367,7 @@ def _is_array(value: Any) -> bool:
 def _generated_api() -> tuple[Any, Any, Any]:
     """<prefix>_hybrid_gait, _gait_guess and _gait_batch (ctypes; the prefix rimless for the wheel)."""
     lib = _library.load()
-    scalar, from_guess, batch = (getattr(lib, f"{C_PREFIX}_hybrid_{name}") for name in ("gait", "gait_guess", "gait_batch"))
+    scalar, from_guess, batch = (getattr(lib, f"{C_PREFIX}_hybrid_{name}") for name in HYBRID_ENTRY_POINTS[:3])
     scalar.argtypes = [ctypes.c_void_p, ctypes.c_int, ctypes.c_double, ctypes.c_double, _DOUBLE_P]
     from_guess.argtypes = [ctypes.c_void_p, ctypes.c_int, ctypes.c_double, ctypes.c_double, ctypes.c_double, _DOUBLE_P]
     batch.argtypes = [ctypes.c_void_p, ctypes.c_int, _DOUBLE_P, _DOUBLE_P, ctypes.c_size_t, _DOUBLE_P, _INT_P]
@@ -582,7 +584,7 @@ def _refused(status: int, route: str, gait: Any, u0: float, t_set: float, params
 @functools.cache
 def _accept_api() -> Any:
     """<prefix>_hybrid_accept_gait (ctypes): the one acceptance check of a gait, both routes'."""
-    fn = getattr(_library.load(), f"{C_PREFIX}_hybrid_accept_gait")
+    fn = getattr(_library.load(), f"{C_PREFIX}_hybrid_{HYBRID_ENTRY_POINTS[3]}")
     fn.argtypes = [ctypes.c_int, _DOUBLE_P]
     fn.restype = ctypes.c_int
     return fn
