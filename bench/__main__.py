@@ -233,30 +233,20 @@ def long_torque_phases(exe: Path, p: rimless.Params) -> list[dict]:
     return out
 
 
-ATLAS_REPEATS = 3
-
-
 def atlas_vs_paper_point() -> dict:
-    """The report's 400 × 400 nonlinear atlas (report/atlas_data.py's grid, rimless.atlas.multiplier_map)
-    beside as many gaits at the paper's point in one array call, alternated run by run (medians),
-    and the atlas's time by status (one batch call of the generated route per status class)."""
-    from report.atlas_data import TARGET_POINTS, axes, dimensionless
+    """The report's 400 × 400 nonlinear atlas beside as many gaits at the paper's point: the
+    report's own measurement (report.atlas_data.speed_beside_paper_point, which its atlas table
+    reads), and the atlas's time by status (one batch call of the generated route per status
+    class, one run)."""
+    from report.atlas_data import axes, dimensionless, speed_beside_paper_point
     from rimless import atlas
     from rimless.hybrid._fixed_point import _gait_batch
-    p = rimless.Params()
+    experiment = rimless.load_experiment()
+    p = experiment.params
+    speed = speed_beside_paper_point(experiment)
     grid = dimensionless(axes(p), p)
     x, y = grid["u0"], grid["t_set"]
-    n = x.size * y.size
-    experiment = rimless.load_experiment()
-    u_paper, t_paper = np.full(n, experiment.u0), np.full(n, experiment.t_set)
-    maps = {}
-    names = {"atlas": f"atlas.multiplier_map, {x.size} x {y.size} (nonlinear)",
-             "paper": f"hybrid.qbar, {n:,} gaits at the paper's point"}
-    medians = interleaved({
-        names["atlas"]: lambda: maps.__setitem__("a", atlas.multiplier_map(x, y, p, dimensionless=True)),
-        names["paper"]: lambda: hybrid.qbar(u_paper, t_paper),
-    }, repeats=ATLAS_REPEATS)
-    a = maps["a"]
+    a = atlas.multiplier_map(x, y, p, dimensionless=True)
     reasons = {0: "OK", **a.reasons()}
     u_grid, t_grid = np.meshgrid(x * atlas.torque_unit(p), y / p.omega, indexing="ij")
     by_status = {}
@@ -267,11 +257,9 @@ def atlas_vs_paper_point() -> dict:
         seconds = time.perf_counter() - t0
         by_status[reasons[int(code)]] = {"points": int(mask.sum()), "seconds": seconds,
                                          "microseconds_per_point": 1e6 * seconds / mask.sum()}
-    per_point = medians[names["atlas"]] / n
-    return {"points": n, "median_seconds": medians, "runs": ATLAS_REPEATS,
-            "ratio_to_paper_point": medians[names["atlas"]] / medians[names["paper"]],
-            "microseconds_per_point": 1e6 * per_point, "threads": analytic.num_threads(),
-            "target_points": TARGET_POINTS, "target_hours": TARGET_POINTS * per_point / 3600,
+    names = {"map": f"atlas.multiplier_map, {x.size} x {y.size} (nonlinear)",
+             "paper_point": f"hybrid.qbar, {speed['points']:,} gaits at the paper's point"}
+    return {**speed, "median_seconds": {names[k]: v for k, v in speed["median_seconds"].items()},
             "by_status": by_status, "targets": {"ratio_to_paper_point": "<= 3"}}
 
 

@@ -34,11 +34,16 @@ from codegen.hybrid import (
     MAX_PIECE_ANGLE,
     MAX_TORQUE_ANGLE,
     PIECE_COUNTS,
+    PROBE_BUDGET,
+    PROBE_FIELDS,
+    PROBE_TOLERANCE,
+    PROBE_WINDOW_NODES,
     RESIDUAL_TOLERANCE,
     TAYLOR_ORDER,
     gait_function,
     impact_function,
     omega_function,
+    probe_function,
 )
 from codegen.function_spec import FunctionSpec
 from codegen import two_legged_route
@@ -504,7 +509,9 @@ def _write(output_dir: Path, data: dict, inputs: dict[str, str], walker: dict, w
     p_sx = ca.SX.sym("p", len(parameter_names))
     omega_c = ca.Function(f"{prefix}_hybrid_omega", [p_sx], [omega(p_sx)], ["p"], ["omega"])
     post_impact_c = impact_function(prefix, by_name)
-    _casadi_c(f"{prefix}_hybrid_casadi", [*hybrid_functions, omega_c, post_impact_c], c_dir, header,
+    # The step probe of the certificate of failure, for the models that search from fixed starts.
+    probes = {model: probe_function(prefix, model, by_name) for model in models if variant[model]["fallback_starts"]}
+    _casadi_c(f"{prefix}_hybrid_casadi", [*hybrid_functions, omega_c, post_impact_c, *probes.values()], c_dir, header,
               public_header=f"{prefix}_hybrid.h")
     _casadi_c(f"{prefix}_casadi", analytic_code, c_dir, header)
     # The fast route as one CasADi Function of (u0, t_set, p), started from the derivation's own
@@ -546,6 +553,10 @@ def _write(output_dir: Path, data: dict, inputs: dict[str, str], walker: dict, w
               "residual_tolerance": RESIDUAL_TOLERANCE,
               "max_torque_angle": MAX_TORQUE_ANGLE, "taylor_order": TAYLOR_ORDER,
               "fallback_starts": list(FALLBACK_STARTS),
+              "probe_functions": {model: f.name() for model, f in probes.items()},
+              "probe_fields": [name for name, _, _ in PROBE_FIELDS],
+              "probe_budget": PROBE_BUDGET, "probe_tolerance": PROBE_TOLERANCE,
+              "probe_window_nodes": PROBE_WINDOW_NODES,
               # The variants' properties, as the template's tests of `model` (walker.toml [variant.*]).
               "exact_gait": wiring.EXACT_GAIT,
               "exact_models": [m for m in models if variant[m]["exact_closed_forms"]],
@@ -569,7 +580,7 @@ def _write(output_dir: Path, data: dict, inputs: dict[str, str], walker: dict, w
                 "functions": manifest_functions, "statuses": statuses, "hybrid": hybrid}
     (c_dir / "manifest.json").write_text(json.dumps(manifest, indent=1) + "\n")
 
-    for f in [f for _, f in functions] + dynamics + [omega] + exported_routes + [f for _, f, _ in margins]:
+    for f in [f for _, f in functions] + dynamics + [omega] + exported_routes + list(probes.values()) + [f for _, f, _ in margins]:
         f.save(str(casadi_dir / f"{f.name()}.casadi"))
     (casadi_dir / "MANIFEST.json").write_text(json.dumps({
         "header": header,
@@ -578,6 +589,9 @@ def _write(output_dir: Path, data: dict, inputs: dict[str, str], walker: dict, w
         "analytic": {f.name(): _layout(f) for _, f in functions},
         "dynamics": {f.name(): _layout(f) for f in dynamics + [omega]},
         "hybrid": {f.name(): _layout(f) for f in exported_routes},
+        # The certificate's step probe (codegen/hybrid.py PROBE_FIELDS), per model that has one.
+        "probes": {f.name(): {**_layout(f), "model": model, "fields": [name for name, _, _ in PROBE_FIELDS]}
+                   for model, f in probes.items()},
         # Output i of a margin Function is the margin of condition i: its name, status code and
         # the exponents of M, l, g it was divided by.
         "margins": {f.name(): {**_layout(f), "scope": spec.scope, "doc": spec.doc, "conditions": records}

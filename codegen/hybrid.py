@@ -13,6 +13,15 @@ The fast route (issue #13): the fixed point is sought in θ̇⁺ = v alone.
   * the fixed point: the scalar residual cos α θ̇⁻(v) - v, by CasADi's `fast_newton` (the
     rootfinder that code-generates) from the nonlinear closed form's gait (rimless_steady_velocity_nonlinear
     through the impact), then the linear closed form's, then FALLBACK_STARTS (the C template);
+  * a failure without Newton (issue #23): where Newton finds no gait from the closed-form starts,
+    the C route first probes a few steps from chosen v (probe_function: the same torque-phase flow,
+    the energy, no Newton). The residual has the sign of A(v) = W(v) - (1 - r²) v², W monotone in v
+    with the torque's sign where the flow is monotone in v; a sweep or a bracket of the fixed
+    points then shows that every one of them reverses or fails the settling time, and that status
+    is returned (certified_failure in the C template, which gives the argument). Else Newton
+    runs from the fixed starts as before. Over the report's 400 × 400 atlas it decides 45 452 of
+    45 616 NO_REVERSAL_TORQUE_PHASE points and 39 698 of 43 746 SETTLING_TIME points, every one
+    with the status Newton from the fixed starts gives;
   * the multiplier: dθ̇⁻/dv = dθ̇⁻_{i+1}/dθ̇⁺_i at the fixed point (rimless.hybrid's and (47)'s Q̄),
     by CasADi AD through the flow and the energy;
   * the period: T_set + τ, τ = ∫ dθ/θ̇(θ) over [θ_T, θ⁻] with θ̇(θ) from the energy, by a
@@ -364,6 +373,107 @@ def _gait_variant(model: str, dynamics: dict[str, ca.Function], fixed: int | Non
         at_v = at_v.expand()
     return ca.Function(f"gait_{model}_{fixed or 'chained'}", [v_guess, u0, t_set, p], [at_v(v_star, control)],
                        ["v_guess", "u0", "t_set", "p"], ["gait"])
+
+
+# The probe of a step (probe_function): the fields of one step from θ̇⁺ = v, without Newton, for
+# the C route's certificate of a failure (fast_route.c.j2, certified_failure).
+PROBE_FIELDS = (
+    ("sign_residual", "rad^2/s^2", "A(v) = r^2 2 (E_T - V(theta_minus)) - v^2: the sign of the residual r thd_minus(v) - v (r = the impact's velocity ratio)"),
+    ("work_term", "rad^2/s^2", "W(v) = A(v) + (1 - r^2) v^2 = r^2 (2 (V(theta_plus) - V(theta_minus)) + 2 b (theta_T - theta_plus)): monotone in v with the sign of b"),
+    ("min_thd", "rad/s", "smallest angular velocity at the torque phase's sample points (the route's reversal check)"),
+    ("settling_margin", "rad", "impact posture minus the largest sampled angle of the torque phase (the route's settling check)"),
+    ("min_stiffness", "1/s^2", "smallest d(theta_dd)/d(theta) at the torque phase's sample points (>= 0: the flow is monotone in v there)"),
+    ("stance_stiffness", "1/s^2", "smallest d(theta_dd)/d(theta) at the ends and middle of [theta_plus, theta_minus]"),
+    ("torque_acceleration", "1/s^2", "b = theta_dd + V'(theta): the torque's acceleration, constant over the stance"),
+    ("speed_loss", "1", "1 - r^2"),
+)
+# Certificates of a failure try at most this many probes a point before Newton takes over, and
+# decide only on margins of this much (relative to omega^2, omega and 1 rad): the probe's flow is
+# the route's (the same pieces, the same sample points) to ~1e-14.
+PROBE_BUDGET = 10
+PROBE_TOLERANCE = 1e-9
+# The sweep (b >= 0) gives up after this many successive steps that complete (neither reverse nor
+# reach the impact posture): it is closing in on a fixed point in the window of complete steps,
+# which is Newton's to find. Over the report's 400 x 400 atlas, 2 lost 10 % of the SETTLING_TIME
+# certificates that 3 keep, and 4 keeps 2 % more at a probe more a gait.
+PROBE_WINDOW_NODES = 3
+
+
+def _check_torque_form(acceleration: ca.Function, energy: ca.Function) -> None:
+    """The certificate needs dE/dt = b θ̇ with b constant over the stance (the torque a generalised
+    force of the stance angle): check that θ̈ + V'(θ) depends on neither θ nor θ̇."""
+    theta, thd, u = ca.SX.sym("theta"), ca.SX.sym("thd"), ca.SX.sym("u")
+    p = [ca.SX.sym(n) for n in acceleration.name_in() if n not in ("theta", "thd", "u")]
+    v_pot = energy(theta, 0, *p)
+    force = acceleration(theta, thd, u, *p) + ca.gradient(v_pot, theta)
+    probe = ca.Function("probe", [theta, thd, u, *p], [ca.gradient(force, ca.vertcat(theta, thd))])
+    for state, low, high in (((0.3, 1.7, 0.8), 0.05, 9.81), ((-0.2, 0.4, -1.1), 0.2, 3.0)):
+        if float(ca.norm_inf(probe(*state, *np.linspace(low, high, len(p))))) > 1e-12:
+            raise RuntimeError("the stance acceleration is not -V'(theta) + b(u): the certificate needs the torque as a constant generalised force")
+
+
+def probe_function(prefix: str, model: str, dynamics: dict[str, ca.Function]) -> ca.Function:
+    """<prefix>_hybrid_probe_<model>(v, u0, t_set, p) → PROBE_FIELDS of the step from θ̇⁺ = v.
+
+    The torque phase is the route's flow (the same pieces and sample points, taylor_piece with the
+    stance stiffness ∂θ̈/∂θ in place of the normal reaction), the rest the energy: no Newton, no
+    passive-phase quadrature. The C route's certified_failure reads it (fast_route.c.j2).
+    """
+    variants = [_probe_variant(model, dynamics, n) for n in EXPANDED_COUNTS] + [_probe_variant(model, dynamics, None)]
+    route = ca.Function.conditional(f"probe_{model}_variants", variants, variants[-1])
+    p, u0, t_set, v = (ca.MX.sym("p", _n_parameters(dynamics["impact_posture"])), ca.MX.sym("u0"),
+                       ca.MX.sym("t_set"), ca.MX.sym("v"))
+    torque_angle = omega_function(dynamics)(p) * t_set
+    index = sum(torque_angle > n * MAX_PIECE_ANGLE for n in EXPANDED_COUNTS)
+    return ca.Function(f"{prefix}_hybrid_probe_{model}", [v, u0, t_set, p], [route(index, v, u0, t_set, p)],
+                       ["v", "u0", "t_set", "p"], ["probe"])
+
+
+def _probe_variant(model: str, dynamics: dict[str, ca.Function], fixed: int | None) -> ca.Function:
+    """The probe with the torque phase in `fixed` pieces (expanded to SX), or (None) in the fewest
+    of PIECE_COUNTS pieces that keep ω h ≤ MAX_PIECE_ANGLE (a Switch over the chains), as the route."""
+    acceleration, energy = dynamics[f"stance_acceleration_{model}"], dynamics[f"stance_energy_{model}"]
+    _check_energy_form(energy)
+    _check_torque_form(acceleration, energy)
+    posture, ratio = dynamics["impact_posture"], dynamics["impact_velocity_ratio"]
+    th, thd, u = ca.SX.sym("theta"), ca.SX.sym("thd"), ca.SX.sym("u")
+    ps = ca.SX.sym("p", _n_parameters(posture))
+    stiffness = ca.Function("stance_stiffness", [th, thd, u, *ca.vertsplit(ps)],
+                            [ca.jacobian(acceleration(th, thd, u, *ca.vertsplit(ps)), th)])
+    chains = torque_chains(taylor_piece(acceleration, stiffness))
+    omega = omega_function(dynamics)
+
+    p = ca.MX.sym("p", _n_parameters(posture))
+    params = ca.vertsplit(p)
+    u0, t_set, v = ca.MX.sym("u0"), ca.MX.sym("t_set"), ca.MX.sym("v")
+    th_plus, th_minus = ca.vertsplit(posture(*params))
+    r2 = ratio(*params) ** 2
+    q = ca.vertcat(u0, p)
+    torque_angle = omega(p) * t_set
+    index, pieces = len(PIECE_COUNTS) - 1, PIECE_COUNTS[-1]
+    for k in range(len(PIECE_COUNTS) - 2, -1, -1):
+        fits = torque_angle <= PIECE_COUNTS[k] * MAX_PIECE_ANGLE
+        index, pieces = ca.if_else(fits, k, index), ca.if_else(fits, PIECE_COUNTS[k], pieces)
+    start = ca.vertcat(th_plus, v, v, th_plus, stiffness(th_plus, v, u0, *params))
+    if fixed is None:
+        state = ca.Function.conditional(f"{chains[0].name()}_probe_flow", chains, chains[-1])(index, start, q, t_set / pieces)
+    else:
+        state = chains[PIECE_COUNTS.index(fixed)].expand()(start, q, t_set / fixed)
+    e_end = energy(state[0], state[1], *params)
+    v_minus = energy(th_minus, 0, *params)
+    sign_residual = r2 * 2 * (e_end - v_minus) - v ** 2
+    stance = [stiffness(angle, 0, u0, *params) for angle in (th_plus, (th_plus + th_minus) / 2, th_minus)]
+    v_plus = energy(th, 0, *ca.vertsplit(ps))
+    force = ca.Function("torque_acceleration", [th, u, ps],
+                        [acceleration(th, 0, u, *ca.vertsplit(ps)) + ca.gradient(v_plus, th)])
+    probe = ca.vertcat(sign_residual, sign_residual + (1 - r2) * v ** 2, state[TORQUE_STATE.index("min_thd")],
+                       th_minus - state[TORQUE_STATE.index("max_theta")], state[TORQUE_STATE.index("min_normal_reaction")],
+                       ca.fmin(ca.fmin(stance[0], stance[1]), stance[2]), force(th_plus, u0, p), 1 - r2)
+    if probe.numel() != len(PROBE_FIELDS):
+        raise RuntimeError("PROBE_FIELDS does not describe the probe vector")
+    f = ca.Function(f"probe_{model}_{fixed or 'chained'}", [v, u0, t_set, p], [probe], ["v", "u0", "t_set", "p"], ["probe"],
+                    {"cse": True})
+    return f.expand() if fixed is not None else f
 
 
 def impact_function(prefix: str, dynamics: dict[str, ca.Function]) -> ca.Function:

@@ -17,6 +17,7 @@ import dataclasses
 import json
 import math
 import os
+import statistics
 import time
 from pathlib import Path
 
@@ -131,17 +132,52 @@ def rescaling_check(p: rimless.Params, grid: dict[str, np.ndarray]) -> dict:
     return out
 
 
-def timings(maps: dict[str, atlas.Atlas], seconds: dict[str, float]) -> dict:
-    """Points per second of each sweep, measured on the full grid of the report's atlas (one run:
-    the maps above, with their whole mix of statuses), and the hours TARGET_POINTS would take at
-    that rate on this machine. `make bench` measures the same nonlinear map beside the paper's
-    point; the README quotes that measurement."""
+# Runs of the nonlinear map beside the paper's point (after one warm-up run of each): medians.
+SPEED_REPEATS = 3
+
+
+def speed_beside_paper_point(experiment: rimless.Experiment, repeats: int = SPEED_REPEATS) -> dict:
+    """The nonlinear multiplier map on the report's grid beside as many gaits at the paper's point
+    (hybrid.qbar, one array call), alternated run by run so that the machine's noise hits both
+    alike: the median seconds of each, their ratio (issue #23's target: at most 3), and the hours
+    TARGET_POINTS map points would take at the map's rate. The one measurement of the atlas's speed:
+    the report's table and text read it, and `make bench` prints it."""
+    from rimless import hybrid
+    p = experiment.params
+    grid = dimensionless(axes(p), p)
+    x, y = grid["u0"], grid["t_set"]
+    n = x.size * y.size
+    u_paper, t_paper = np.full(n, experiment.u0), np.full(n, experiment.t_set)
+    runs: dict[str, list[float]] = {"map": [], "paper_point": []}
+    contenders = {"map": lambda: atlas.multiplier_map(x, y, p, dimensionless=True),
+                  "paper_point": lambda: hybrid.qbar(u_paper, t_paper, p)}
+    for fn in contenders.values():
+        fn()
+    for _ in range(repeats):
+        for name, fn in contenders.items():
+            start = time.perf_counter()
+            fn()
+            runs[name].append(time.perf_counter() - start)
+    seconds = {name: statistics.median(v) for name, v in runs.items()}
+    return {"points": n, "runs": repeats, "median_seconds": seconds, "threads": rimless.analytic.num_threads(),
+            "ratio_to_paper_point": seconds["map"] / seconds["paper_point"],
+            "microseconds_per_point": 1e6 * seconds["map"] / n,
+            "paper_point_microseconds_per_gait": 1e6 * seconds["paper_point"] / n,
+            "target_points": TARGET_POINTS, "target_hours": TARGET_POINTS * seconds["map"] / n / 3600}
+
+
+def timings(maps: dict[str, atlas.Atlas], seconds: dict[str, float], speed: dict) -> dict:
+    """Points per second of each sweep and the hours TARGET_POINTS would take at that rate on
+    this machine: the nonlinear multiplier map's from speed_beside_paper_point (the median of
+    its runs, beside the paper's point), the other maps' from their one run on their full grid
+    above."""
     out: dict = {"target_points": TARGET_POINTS, "target_exponent": round(math.log10(TARGET_POINTS)),
-                 "threads": rimless.analytic.num_threads()}
+                 "threads": rimless.analytic.num_threads(), "speed": speed}
     for key in ("multiplier_nonlinear", "multiplier_linear", "deadbeat_nonlinear", "deadbeat_linear"):
         points = maps[key].value.size
-        rate = points / seconds[key]
-        out[key] = {"points": points, "seconds": seconds[key], "points_per_second": rate,
+        elapsed = speed["median_seconds"]["map"] if key == "multiplier_nonlinear" else seconds[key]
+        rate = points / elapsed
+        out[key] = {"points": points, "seconds": elapsed, "points_per_second": rate,
                     "microseconds_per_point": 1e6 / rate, "target_hours": TARGET_POINTS / rate / 3600}
     return out
 
@@ -170,7 +206,8 @@ def main(out: Path, experiment: rimless.Experiment) -> None:
             "reasons": {str(c): reasons[c] for c in sorted(reasons)},
             "maps": {k: {"quantity": a.quantity, "model": a.model, "x_name": a.x_name, "y_name": a.y_name}
                      for k, a in maps.items()},
-            "summary": summary(maps, p), "rescaling": rescaling_check(p, grid), "timing": timings(maps, seconds)}
+            "summary": summary(maps, p), "rescaling": rescaling_check(p, grid),
+            "timing": timings(maps, seconds, speed_beside_paper_point(experiment))}
     out.write_text(json.dumps(data, indent=1) + "\n")
 
 

@@ -272,13 +272,10 @@ CHUNK_POINTS = 1 << 14
 
 
 def _multiplier_columns(x: np.ndarray, times: np.ndarray, params: Params, model: str) -> tuple[np.ndarray, np.ndarray]:
-    """Q̄ and the status at u0 = x for each settling time of `times`, one column each: the unit of
-    work of `multiplier_map`, here or on a worker."""
-    value = np.empty((x.size, times.size))
-    status = np.empty((x.size, times.size), dtype=int)
-    for j, t in enumerate(times):
-        value[:, j], status[:, j] = multiplier_and_status(x, np.full(x.size, t), params, model)
-    return value, status
+    """Q̄ and the status at u0 = x for each settling time of `times`: the unit of work of
+    `multiplier_map`, here or on a worker, as one batch call over its columns (a single column of
+    a few hundred points is below the batch's threading threshold; the bits do not depend on it)."""
+    return multiplier_and_status(x[:, None], times[None, :], params, model)
 
 
 def _units(params: Params, dimensionless: bool) -> tuple[float, float]:

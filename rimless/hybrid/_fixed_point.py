@@ -574,6 +574,12 @@ def _refused(status: int, route: str, gait: Any, u0: float, t_set: float, params
     """The GaitError of a gait vector the acceptance check refused (route: an INTEGRATORS name),
     with the margins it read."""
     fields = dict(zip(GAIT_FIELDS, gait))
+    if math.isnan(fields["thd_plus"]):
+        # The C route's certificate decided without a fixed point (certified_failure in
+        # codegen/templates/fast_route.c.j2): there are no gait values to show.
+        return fail(_STATUS_NAMES.get(status, "UNKNOWN"),
+                    f"{_STATUS_MESSAGES.get(status, 'unknown status')} ({route} route: every fixed point of the "
+                    f"step map fails this check, shown by probing steps without Newton)", u0, t_set, params, model)
     return fail(_STATUS_NAMES.get(status, "UNKNOWN"),
                 f"{_STATUS_MESSAGES.get(status, 'unknown status')} ({route} route, at the gait "
                 f"thd_plus={fields['thd_plus']:.6g} rad/s: residual {fields['residual']:.3g} rad/s, least contact "

@@ -146,6 +146,133 @@ static int gait_from(const rimless_params *p, int model, double u0, double t_set
   return rimless_hybrid_check_gait(model, gait);
 }
 
+/* The fields of a step probe (rimless_hybrid_probe_<model>, codegen/hybrid.py PROBE_FIELDS). */
+enum {
+  PROBE_SIGN_RESIDUAL = 0,
+  PROBE_WORK_TERM = 1,
+  PROBE_MIN_THD = 2,
+  PROBE_SETTLING_MARGIN = 3,
+  PROBE_MIN_STIFFNESS = 4,
+  PROBE_STANCE_STIFFNESS = 5,
+  PROBE_TORQUE_ACCELERATION = 6,
+  PROBE_SPEED_LOSS = 7,
+  PROBE_N = 8
+};
+
+#define RIMLESS_HYBRID_PROBE_BUDGET 10
+#define RIMLESS_HYBRID_PROBE_TOLERANCE 1e-09
+#define RIMLESS_HYBRID_PROBE_WINDOW_NODES 3
+
+/* One step from thd_plus = v, without Newton: the route's torque-phase flow and the energy. */
+static void probe_step(int model, const double *parameters, double u0, double t_set, double v, double *probe) {
+  int k;
+  switch (model) {
+    case RIMLESS_MODEL_NONLINEAR: {
+      const casadi_real *arg[rimless_hybrid_probe_nonlinear_SZ_ARG + 1];
+      casadi_real *res[rimless_hybrid_probe_nonlinear_SZ_RES + 1];
+      casadi_int iw[rimless_hybrid_probe_nonlinear_SZ_IW + 1];
+      casadi_real w[rimless_hybrid_probe_nonlinear_SZ_W + 1];
+      arg[0] = &v;
+      arg[1] = &u0;
+      arg[2] = &t_set;
+      arg[3] = parameters;
+      res[0] = probe;
+      rimless_hybrid_probe_nonlinear(arg, res, iw, w, 0);
+      return;
+    }
+    default:
+      for (k = 0; k < PROBE_N; ++k) probe[k] = NAN;
+  }
+}
+
+/* A failure decided without a fixed point: every fixed point of the route's residual fails the
+   same check, so the status of whichever one Newton converged to is known before it runs. Returns
+   that status, or RIMLESS_ERR_NO_FIXED_POINT where the probes do not decide (then Newton runs).
+
+   Why it holds. The residual r thd_minus(v) - v has the sign of A(v) = W(v) - (1 - r^2) v^2
+   (PROBE_FIELDS), and W(v) = r^2 (2 (V(theta+) - V(theta-)) + 2 b (theta_T(v) - theta+)): the energy
+   gains b dtheta in the torque phase (b constant: codegen checks the form). Where d(theta_dd)/d(theta)
+   >= 0 along the flows (min_stiffness, stance_stiffness), theta(t; v) and theta_dot(t; v) increase
+   with v, so W is monotone with the sign of b, and the route's reversal (min_thd <= 0) fails on
+   [0, v_r] and its settling check (settling_margin <= 0) on [v_s, oo). A fixed point exists where
+   A(0) > 0, as A < 0 for large v (theta_T grows at most linearly in v).
+     b >= 0: sweeping up from v = 0, A >= W(v_k) - (1 - r^2) v^2 > 0 on [v_k, v_k+1] with
+       v_k+1 = sqrt(W(v_k) / (1 - r^2)); a node whose step fails settling but not reversal bounds
+       every fixed point from below: each fails settling and passes reversal, SETTLING_TIME.
+     b < 0: A decreases, so the one fixed point is bracketed. Below a node whose step reverses it
+       reverses too: NO_REVERSAL_TORQUE_PHASE. Above a node whose step fails settling but not
+       reversal, SETTLING_TIME.
+   Every decision is on margins of RIMLESS_HYBRID_PROBE_TOLERANCE (times omega^2, omega or 1 rad). */
+static int certified_failure(int model, const double *parameters, double u0, double t_set) {
+  const double omega = omega_of(parameters);
+  const double tol_a = RIMLESS_HYBRID_PROBE_TOLERANCE * omega * omega;
+  const double tol_v = RIMLESS_HYBRID_PROBE_TOLERANCE * omega;
+  const double tol_angle = RIMLESS_HYBRID_PROBE_TOLERANCE;
+  double at_zero[PROBE_N], node[PROBE_N], v, lo = 0.0, hi = -1.0;
+  int k, window_nodes = 0, lo_completes = 0, hi_completes = 0;
+  probe_step(model, parameters, u0, t_set, 0.0, at_zero);
+  if (!(at_zero[PROBE_SIGN_RESIDUAL] > tol_a) || !(at_zero[PROBE_STANCE_STIFFNESS] > 0)) return RIMLESS_ERR_NO_FIXED_POINT;
+  if (at_zero[PROBE_TORQUE_ACCELERATION] >= 0) {
+    if (!(at_zero[PROBE_MIN_STIFFNESS] > 0)) return RIMLESS_ERR_NO_FIXED_POINT;
+    for (k = 0; k < PROBE_N; ++k) node[k] = at_zero[k];
+    v = 0.0;
+    for (k = 1; k < RIMLESS_HYBRID_PROBE_BUDGET; ++k) {
+      lo = v;
+      v = sqrt(node[PROBE_WORK_TERM] / node[PROBE_SPEED_LOSS]) * (1.0 - RIMLESS_HYBRID_PROBE_TOLERANCE);
+      probe_step(model, parameters, u0, t_set, v, node);
+      if (!(node[PROBE_SIGN_RESIDUAL] > tol_a)) return RIMLESS_ERR_NO_FIXED_POINT;
+      if (node[PROBE_SETTLING_MARGIN] < -tol_angle && node[PROBE_MIN_THD] > tol_v) {
+        if (node[PROBE_MIN_STIFFNESS] > 0) return RIMLESS_ERR_SETTLING_TIME;
+        /* The step overshoots the impact posture into the unmonotone region (past pi/2 on the
+           wheel): A > 0 holds on all of [lo, v], so bisect for a step that fails settling within
+           the monotone region. */
+        for (hi = v, ++k; k < RIMLESS_HYBRID_PROBE_BUDGET; ++k) {
+          v = 0.5 * (lo + hi);
+          probe_step(model, parameters, u0, t_set, v, node);
+          if (!(node[PROBE_SETTLING_MARGIN] < -tol_angle)) {
+            lo = v;
+          } else if (node[PROBE_MIN_STIFFNESS] > 0 && node[PROBE_MIN_THD] > tol_v) {
+            return RIMLESS_ERR_SETTLING_TIME;
+          } else {
+            hi = v;
+          }
+        }
+        return RIMLESS_ERR_NO_FIXED_POINT;
+      }
+      if (!(node[PROBE_MIN_STIFFNESS] > 0)) return RIMLESS_ERR_NO_FIXED_POINT;
+      /* The sweep closes in on a fixed point whose step completes: a gait, or a later check's
+         failure, for Newton to find. */
+      window_nodes = node[PROBE_MIN_THD] > tol_v && node[PROBE_SETTLING_MARGIN] > tol_angle ? window_nodes + 1 : 0;
+      if (window_nodes >= RIMLESS_HYBRID_PROBE_WINDOW_NODES) return RIMLESS_ERR_NO_FIXED_POINT;
+    }
+    return RIMLESS_ERR_NO_FIXED_POINT;
+  }
+  v = 0.4 * omega;
+  for (k = 1; k < RIMLESS_HYBRID_PROBE_BUDGET; ++k) {
+    probe_step(model, parameters, u0, t_set, v, node);
+    if (node[PROBE_SIGN_RESIDUAL] < -tol_a) {
+      /* The comparison holds up to the reversal while the step stays short of the impact posture. */
+      if (node[PROBE_MIN_THD] < -tol_v && node[PROBE_SETTLING_MARGIN] > tol_angle) return RIMLESS_ERR_NO_REVERSAL_TORQUE_PHASE;
+      hi = v;
+      hi_completes = node[PROBE_MIN_THD] > tol_v && node[PROBE_SETTLING_MARGIN] > tol_angle;
+    } else if (node[PROBE_SIGN_RESIDUAL] > tol_a) {
+      if (node[PROBE_SETTLING_MARGIN] < -tol_angle && node[PROBE_MIN_THD] > tol_v && node[PROBE_MIN_STIFFNESS] > 0
+          && at_zero[PROBE_MIN_STIFFNESS] > 0) {
+        return RIMLESS_ERR_SETTLING_TIME;
+      }
+      lo = v;
+      lo_completes = node[PROBE_MIN_THD] > tol_v && node[PROBE_SETTLING_MARGIN] > tol_angle;
+    } else {
+      return RIMLESS_ERR_NO_FIXED_POINT;
+    }
+    /* Both ends of the bracket complete their steps, so every step between does (monotone): the
+       fixed point's step completes, and Newton decides. */
+    if (lo_completes && hi_completes) return RIMLESS_ERR_NO_FIXED_POINT;
+    v = hi < 0 ? 2.0 * v : 0.5 * (lo + hi);
+  }
+  return RIMLESS_ERR_NO_FIXED_POINT;
+}
+
 /* Arguments checked; then Newton from the closed-form gaits. A model with a closed form of its
    own starts from it (for the nonlinear model rimless_steady_velocity_nonlinear, the
    pre-impact velocity of the closed-form step map, through the impact), then from the exact
@@ -169,11 +296,20 @@ static int gait_point(const rimless_params *p, int model, double u0, double t_se
   if (linear_status != RIMLESS_OK && (model == RIMLESS_MODEL_LINEAR)) return linear_status;
   if (linear_status == RIMLESS_OK) status = gait_from(p, model, u0, t_set, v_guess, gait);
   if (status == RIMLESS_ERR_NO_FIXED_POINT && (model == RIMLESS_MODEL_NONLINEAR)) {
-    /* No gait from the closed forms (or none to start from): Newton again from a few fixed
-       speeds, in units of omega, that span the gaits' range. */
+    /* No gait from the closed forms (or none to start from): where every fixed point fails one
+       check, that check's status without Newton; else Newton again from a few fixed speeds, in
+       units of omega, that span the gaits' range. */
     static const double starts[] = { 0.4, 0.2, 0.8 };
     double omega = omega_of(parameters);
     size_t k;
+    if (omega * t_set <= RIMLESS_HYBRID_MAX_TORQUE_ANGLE) {
+      status = certified_failure(model, parameters, u0, t_set);
+      if (status != RIMLESS_ERR_NO_FIXED_POINT) {
+        fill_nan(gait);
+        gait[RIMLESS_GAIT_TORQUE_ANGLE] = omega * t_set;
+        return status;
+      }
+    }
     for (k = 0; k < sizeof starts / sizeof starts[0] && status == RIMLESS_ERR_NO_FIXED_POINT; ++k) {
       status = gait_from(p, model, u0, t_set, starts[k] * omega, gait);
     }

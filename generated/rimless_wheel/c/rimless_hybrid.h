@@ -74,7 +74,10 @@ typedef enum {
    the impact), then from the closed-form linear gait (rimless_steady_post_impact_velocity); the
    linear model's from the latter only, and where that gait does not exist its status is the
    linearised model's (whose exact gait it is). The nonlinear model, where Newton finds no gait
-   from either, tries again from post-impact speeds
+   from either, first probes a few steps without Newton: where they show that every fixed point
+   fails one check (the reversal or the settling time; the argument is in the .c file's
+   certified_failure), that check's status is returned with gait NaN but for
+   RIMLESS_GAIT_TORQUE_ANGLE. Else it tries again from post-impact speeds
    0.4, 0.2, 0.8 omega, and returns RIMLESS_ERR_NO_FIXED_POINT if none converges. Returns 0 or the status of rimless_hybrid_check_gait;
    gait[RIMLESS_GAIT_N] is filled either way (NaN where nothing was computed), so that a caller
    can see which check failed. */

@@ -90,6 +90,24 @@ int rimless_hybrid_post_impact_work_bytes(casadi_int *sz_arg, casadi_int* sz_res
 #define rimless_hybrid_post_impact_SZ_RES 1
 #define rimless_hybrid_post_impact_SZ_IW 0
 #define rimless_hybrid_post_impact_SZ_W 0
+int rimless_hybrid_probe_nonlinear(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);
+int rimless_hybrid_probe_nonlinear_checkout(void);
+void rimless_hybrid_probe_nonlinear_release(int mem);
+void rimless_hybrid_probe_nonlinear_incref(void);
+void rimless_hybrid_probe_nonlinear_decref(void);
+casadi_int rimless_hybrid_probe_nonlinear_n_in(void);
+casadi_int rimless_hybrid_probe_nonlinear_n_out(void);
+casadi_real rimless_hybrid_probe_nonlinear_default_in(casadi_int i);
+const char* rimless_hybrid_probe_nonlinear_name_in(casadi_int i);
+const char* rimless_hybrid_probe_nonlinear_name_out(casadi_int i);
+const casadi_int* rimless_hybrid_probe_nonlinear_sparsity_in(casadi_int i);
+const casadi_int* rimless_hybrid_probe_nonlinear_sparsity_out(casadi_int i);
+int rimless_hybrid_probe_nonlinear_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+int rimless_hybrid_probe_nonlinear_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w);
+#define rimless_hybrid_probe_nonlinear_SZ_ARG 35
+#define rimless_hybrid_probe_nonlinear_SZ_RES 10
+#define rimless_hybrid_probe_nonlinear_SZ_IW 0
+#define rimless_hybrid_probe_nonlinear_SZ_W 224
 void rimless_hybrid_casadi__casadi_version(int* major, int* minor, int* patch);
 int rimless_hybrid_casadi__casadi_int_size(void);
 int rimless_hybrid_casadi__casadi_real_size(void);
