@@ -252,11 +252,11 @@ def atlas_vs_paper_point() -> dict:
     by_status = {}
     for code in np.unique(a.status):
         mask = a.status == code
-        t0 = time.perf_counter()
+        t0 = time.process_time()
         _gait_batch(u_grid[mask], t_grid[mask], p, "nonlinear")
-        seconds = time.perf_counter() - t0
-        by_status[reasons[int(code)]] = {"points": int(mask.sum()), "seconds": seconds,
-                                         "microseconds_per_point": 1e6 * seconds / mask.sum()}
+        seconds = time.process_time() - t0
+        by_status[reasons[int(code)]] = {"points": int(mask.sum()), "cpu_seconds": seconds,
+                                         "cpu_microseconds_per_point": 1e6 * seconds / mask.sum()}
     names = {"map": f"atlas.multiplier_map, {x.size} x {y.size} (nonlinear)",
              "paper_point": f"hybrid.qbar, {speed['points']:,} gaits at the paper's point"}
     return {**speed, "median_seconds": {names[k]: v for k, v in speed["median_seconds"].items()},
@@ -360,10 +360,11 @@ def main(argv=None) -> int:
     print(f"the stability atlas, {a['points']:,} points (median s of {a['runs']} runs):")
     for k, v in a["median_seconds"].items():
         print(f"  {k:<52} {v:8.2f}")
-    print(f"  ratio {a['ratio_to_paper_point']:.2f} (target <= 3); {a['microseconds_per_point']:.1f} us a point on "
+    print(f"  ratio {a['ratio_to_paper_point']:.2f} in CPU time (target <= 3), {a['wall_ratio_to_paper_point']:.2f} in wall "
+          f"time; {a['microseconds_per_point']:.1f} us a point on "
           f"{a['threads']} threads: {a['target_points']:.0e} points in {a['target_hours']:.2f} h")
     for k, v in a["by_status"].items():
-        print(f"  {k:<28} {v['points']:7d} points {v['seconds']:7.2f} s {v['microseconds_per_point']:8.1f} us/point")
+        print(f"  {k:<28} {v['points']:7d} points {v['cpu_seconds']:7.2f} s {v['cpu_microseconds_per_point']:8.1f} us/point (CPU)")
     print("a two-legged walker's fixed point with its eigenvalues (median s, one thread):")
     for name, r in results["two_legged_fixed_points"].items():
         if name == "targets":

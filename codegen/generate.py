@@ -36,6 +36,7 @@ from codegen.hybrid import (
     PIECE_COUNTS,
     PROBE_BUDGET,
     PROBE_FIELDS,
+    PROBE_PASSES_FOR,
     PROBE_TOLERANCE,
     PROBE_WINDOW_NODES,
     RESIDUAL_TOLERANCE,
@@ -556,7 +557,7 @@ def _write(output_dir: Path, data: dict, inputs: dict[str, str], walker: dict, w
               "probe_functions": {model: f.name() for model, f in probes.items()},
               "probe_fields": [name for name, _, _ in PROBE_FIELDS],
               "probe_budget": PROBE_BUDGET, "probe_tolerance": PROBE_TOLERANCE,
-              "probe_window_nodes": PROBE_WINDOW_NODES,
+              "probe_window_nodes": PROBE_WINDOW_NODES, "probe_passes_for": list(PROBE_PASSES_FOR),
               # The variants' properties, as the template's tests of `model` (walker.toml [variant.*]).
               "exact_gait": wiring.EXACT_GAIT,
               "exact_models": [m for m in models if variant[m]["exact_closed_forms"]],

@@ -133,36 +133,47 @@ def rescaling_check(p: rimless.Params, grid: dict[str, np.ndarray]) -> dict:
 
 
 # Runs of the nonlinear map beside the paper's point (after one warm-up run of each): medians.
-SPEED_REPEATS = 3
+SPEED_REPEATS = 5
 
 
 def speed_beside_paper_point(experiment: rimless.Experiment, repeats: int = SPEED_REPEATS) -> dict:
     """The nonlinear multiplier map on the report's grid beside as many gaits at the paper's point
     (hybrid.qbar, one array call), alternated run by run so that the machine's noise hits both
-    alike: the median seconds of each, their ratio (issue #23's target: at most 3), and the hours
-    TARGET_POINTS map points would take at the map's rate. The one measurement of the atlas's speed:
-    the report's table and text read it, and `make bench` prints it."""
+    alike: the median seconds of each, in wall time and in the process's CPU time (every thread's),
+    their ratio (issue #23's target: at most 3), and the hours TARGET_POINTS map points would take
+    at the map's rate. The cost ratio is the CPU time's, the work done: the wall time of a
+    threaded batch also counts a thread's wait for the other and, on a shared machine, the time
+    other tenants held a core. Either is noisy on the 2-core VM: eight measurements of one build
+    gave CPU-time ratios from 2.3 to 3.1 and wall-time ratios from 2.1 to 3.2, hence the median
+    of SPEED_REPEATS alternated runs. The one measurement of the atlas's speed: the report's table
+    and text read it, and `make bench` prints it."""
     from rimless import hybrid
     p = experiment.params
     grid = dimensionless(axes(p), p)
     x, y = grid["u0"], grid["t_set"]
     n = x.size * y.size
     u_paper, t_paper = np.full(n, experiment.u0), np.full(n, experiment.t_set)
-    runs: dict[str, list[float]] = {"map": [], "paper_point": []}
+    wall: dict[str, list[float]] = {"map": [], "paper_point": []}
+    cpu: dict[str, list[float]] = {"map": [], "paper_point": []}
     contenders = {"map": lambda: atlas.multiplier_map(x, y, p, dimensionless=True),
                   "paper_point": lambda: hybrid.qbar(u_paper, t_paper, p)}
     for fn in contenders.values():
         fn()
     for _ in range(repeats):
         for name, fn in contenders.items():
-            start = time.perf_counter()
+            start, start_cpu = time.perf_counter(), time.process_time()
             fn()
-            runs[name].append(time.perf_counter() - start)
-    seconds = {name: statistics.median(v) for name, v in runs.items()}
-    return {"points": n, "runs": repeats, "median_seconds": seconds, "threads": rimless.analytic.num_threads(),
-            "ratio_to_paper_point": seconds["map"] / seconds["paper_point"],
+            wall[name].append(time.perf_counter() - start)
+            cpu[name].append(time.process_time() - start_cpu)
+    seconds = {name: statistics.median(v) for name, v in wall.items()}
+    cpu_seconds = {name: statistics.median(v) for name, v in cpu.items()}
+    return {"points": n, "runs": repeats, "threads": rimless.analytic.num_threads(),
+            "median_seconds": seconds, "median_cpu_seconds": cpu_seconds,
+            "ratio_to_paper_point": cpu_seconds["map"] / cpu_seconds["paper_point"],
+            "wall_ratio_to_paper_point": seconds["map"] / seconds["paper_point"],
             "microseconds_per_point": 1e6 * seconds["map"] / n,
-            "paper_point_microseconds_per_gait": 1e6 * seconds["paper_point"] / n,
+            "cpu_microseconds_per_point": 1e6 * cpu_seconds["map"] / n,
+            "paper_point_cpu_microseconds_per_gait": 1e6 * cpu_seconds["paper_point"] / n,
             "target_points": TARGET_POINTS, "target_hours": TARGET_POINTS * seconds["map"] / n / 3600}
 
 

@@ -15,7 +15,7 @@ from walkers.rimless_wheel import spec as wheel_spec
 C_DIR = ("generated", "rimless_wheel", "c")
 # The library's own C API, written once (codegen.generate.LIBRARY_PREFIX), whatever the walker.
 LIBRARY_NAMES = {"RIMLESS_API", "RIMLESS_MAX_THREADS", "RIMLESS_NO_THREADS", "RIMLESS_NUM_THREADS",
-                 "RIMLESS_MIN_POINTS_PER_THREAD", "rimless_set_num_threads", "rimless_get_num_threads",
+                 "RIMLESS_MIN_POINTS_PER_THREAD", "RIMLESS_BATCH_BLOCKS_PER_MIN_POINTS", "rimless_set_num_threads", "rimless_get_num_threads",
                  "rimless_version", "RIMLESS_VERSION_STRING", "RIMLESS_VERSION_MAJOR", "RIMLESS_VERSION_MINOR",
                  "RIMLESS_VERSION_PATCH"}
 

@@ -109,10 +109,13 @@ static void fill_nan(double *out, int n) {
   for (i = 0; i < n; ++i) out[i] = NAN;
 }
 
-/* ---- Batch threads. Points are independent, so a batch splits into contiguous chunks, one per
-   thread, and gives the same bits whatever the thread count. Below RIMLESS_MIN_POINTS_PER_THREAD
-   points per thread, starting a thread costs more than it saves. */
+/* ---- Batch threads. Points are independent, so a batch splits into blocks dealt out to the
+   threads in turn, and gives the same bits whatever the thread count. Below
+   RIMLESS_MIN_POINTS_PER_THREAD points per thread, starting a thread costs more than it saves;
+   a block is RIMLESS_MIN_POINTS_PER_THREAD / RIMLESS_BATCH_BLOCKS_PER_MIN_POINTS points (for the
+   batch's own minimum), so that every thread has at least that many blocks. */
 #define RIMLESS_MIN_POINTS_PER_THREAD 16384
+#define RIMLESS_BATCH_BLOCKS_PER_MIN_POINTS 8
 #define RIMLESS_MAX_THREADS 64
 
 /* The count rimless_set_num_threads chose; 0 for the default. Written only by
@@ -158,17 +161,27 @@ int rimless_get_num_threads(void) {
 #endif
 }
 
+/* A thread's share of a batch: the blocks of `block` points that start at begin, begin + stride,
+   ... below n. Interleaved blocks rather than one contiguous range: where the points' costs vary
+   along the batch (an atlas, whose gaits and refusals lie in regions of the grid) each thread
+   still gets its share of every region (measured on the report's 400 x 400 atlas on 2 threads:
+   the map's wall time went from 56 to 59 % of its CPU time to 53 to 56 %, where 50 % is no wait). */
 typedef struct {
   int (*run)(const void *job, size_t begin, size_t end);  /* returns the failed points */
   const void *job;
-  size_t begin, end;
+  size_t begin, stride, block, n;
   int failed;
 } batch_chunk;
 
 #ifndef RIMLESS_NO_THREADS
 static void *run_chunk(void *arg) {
   batch_chunk *c = (batch_chunk *)arg;
-  c->failed = c->run(c->job, c->begin, c->end);
+  size_t b;
+  c->failed = 0;
+  for (b = c->begin; b < c->n; b += c->stride) {
+    c->failed += c->run(c->job, b, c->n - b < c->block ? c->n : b + c->block);
+    if (c->n - b <= c->stride) break;  /* the next block would start past n (and b + stride may wrap) */
+  }
   return NULL;
 }
 #endif
@@ -225,11 +238,16 @@ static int run_batch_for(int (*run)(const void *, size_t, size_t), const void *j
   size_t t, count = batch_thread_count_for(n, min_points);
   int failed = 0;
   if (count <= 1) return run(job, 0, n);
+  /* At least RIMLESS_BATCH_BLOCKS_PER_MIN_POINTS blocks a thread (each has min_points points). */
+  size_t block = min_points / RIMLESS_BATCH_BLOCKS_PER_MIN_POINTS;
+  if (block < 1) block = 1;
   for (t = 0; t < count; ++t) {
     chunks[t].run = run;
     chunks[t].job = job;
-    chunks[t].begin = n / count * t;
-    chunks[t].end = t + 1 == count ? n : n / count * (t + 1);
+    chunks[t].begin = t * block;
+    chunks[t].stride = count * block;
+    chunks[t].block = block;
+    chunks[t].n = n;
     chunks[t].failed = 0;
     started[t] = t > 0 && pthread_create(&threads[t], NULL, run_chunk, &chunks[t]) == 0;
   }
