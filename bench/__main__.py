@@ -260,6 +260,7 @@ def atlas_vs_paper_point() -> dict:
     names = {"map": f"atlas.multiplier_map, {x.size} x {y.size} (nonlinear)",
              "paper_point": f"hybrid.qbar, {speed['points']:,} gaits at the paper's point"}
     return {**speed, "median_seconds": {names[k]: v for k, v in speed["median_seconds"].items()},
+            "median_cpu_seconds": {names[k]: v for k, v in speed["median_cpu_seconds"].items()},
             "by_status": by_status, "targets": {"ratio_to_paper_point": "<= 3"}}
 
 
@@ -359,7 +360,7 @@ def main(argv=None) -> int:
     a = results["atlas"]
     print(f"the stability atlas, {a['points']:,} points (median s of {a['runs']} runs):")
     for k, v in a["median_seconds"].items():
-        print(f"  {k:<52} {v:8.2f}")
+        print(f"  {k:<52} {v:8.2f} wall, {a['median_cpu_seconds'][k]:8.2f} CPU")
     print(f"  ratio {a['ratio_to_paper_point']:.2f} in CPU time (target <= 3), {a['wall_ratio_to_paper_point']:.2f} in wall "
           f"time; {a['microseconds_per_point']:.1f} us a point on "
           f"{a['threads']} threads: {a['target_points']:.0e} points in {a['target_hours']:.2f} h")

@@ -143,9 +143,9 @@ def speed_beside_paper_point(experiment: rimless.Experiment, repeats: int = SPEE
     their ratio (issue #23's target: at most 3), and the hours TARGET_POINTS map points would take
     at the map's rate. The cost ratio is the CPU time's, the work done: the wall time of a
     threaded batch also counts a thread's wait for the other and, on a shared machine, the time
-    other tenants held a core. Either is noisy on the 2-core VM: eight measurements of one build
-    gave CPU-time ratios from 2.3 to 3.1 and wall-time ratios from 2.1 to 3.2, hence the median
-    of SPEED_REPEATS alternated runs. The one measurement of the atlas's speed: the report's table
+    other tenants held a core. Either is noisy on the 2-core VM: eight measurements of the route
+    (each the median of 3 alternated runs) gave CPU-time ratios from 2.3 to 3.1 and wall-time
+    ratios from 2.1 to 3.2, hence the median of SPEED_REPEATS runs. The one measurement of the atlas's speed: the report's table
     and text read it, and `make bench` prints it."""
     from rimless import hybrid
     p = experiment.params
