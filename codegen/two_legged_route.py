@@ -39,6 +39,8 @@ from pathlib import Path
 import casadi as ca
 import jinja2
 
+from codegen.c_files import WRAPPER_CODE_BASE, WRAPPER_STATUSES, casadi_c
+
 # Hairer & Wanner's DOP853 (Hairer's dop853.f; the same numbers as SciPy's
 # scipy/integrate/_ivp/dop853_coefficients.py, to the double): the 12 stages of its 8th-order
 # formula, as (node c_i, {j: a_ij}) and the weights b_i. The embedded error estimators are unused:
@@ -82,7 +84,7 @@ NEWTON_MAX_ITERATIONS = 40
 ROUTE_TOLERANCE = 1e-11
 
 # The route's statuses: its own two conditions, with the library's codes (rimless.errors' reasons),
-# then the C wrapper's codes of the same names as every walker's (codegen.generate.WRAPPER_STATUSES).
+# then the C wrapper's codes of the same names as every walker's (codegen.c_files.WRAPPER_STATUSES).
 ROUTE_CONDITIONS = (
     ("NO_HEELSTRIKE", 1, "the step reaches no heelstrike within the search horizon (the walker falls or stalls)"),
     ("NO_FIXED_POINT", 2, "Newton on (state, period) did not converge, or converged to a step past the first heelstrike"),
@@ -119,7 +121,6 @@ def rk4_step(f: ca.Function, x: ca.SX, h: float, p: ca.SX) -> ca.SX:
 
 
 def _statuses() -> list[dict]:
-    from codegen.generate import WRAPPER_CODE_BASE, WRAPPER_STATUSES
 
     statuses = [{"name": name, "code": code, "message": message} for name, code, message in ROUTE_CONDITIONS]
     for name in ROUTE_WRAPPER_STATUSES:
@@ -476,7 +477,6 @@ def write(c_dir: Path, dynamics: dict[str, ca.Function], walker: dict, parameter
 def _write_one(c_dir: Path, dynamics: dict[str, ca.Function], walker: dict, parameters: tuple[str, ...],
                header: str, prefix: str, closed_form: str | None, model: str | None) -> dict:
     """One route (`write`): by DOP853 over the walker's flow, or by the closed form `closed_form`."""
-    from codegen.generate import _casadi_c
 
     table = walker["generated_route"]
     steps, horizon = int(table["steps"]), float(walker["search_horizon"])
@@ -484,7 +484,7 @@ def _write_one(c_dir: Path, dynamics: dict[str, ca.Function], walker: dict, para
     stem = f"{prefix}_route_cg"
     functions = (closed_form_route_functions(dynamics, len(state), len(parameters), horizon, stem) if closed_form
                  else route_functions(dynamics, len(state), len(parameters), steps, horizon, stem))
-    _casadi_c(f"{prefix}_route_casadi", functions, c_dir, header)
+    casadi_c(f"{prefix}_route_casadi", functions, c_dir, header)
     statuses = _statuses()
     context = {
         "header": header, "title": walker["title"], "walker": walker["name"], "prefix": prefix,
