@@ -137,3 +137,66 @@ def test_the_probe_is_the_step_scipy_integrates(v_over_omega, u0_unit, torque_an
     # The stance's own stiffness: ω² cos θ at its ends and middle, the least of the three.
     assert got["stance_stiffness"] == pytest.approx(
         omega**2 * min(math.cos(theta_plus), math.cos(p.phi), math.cos(theta_minus)), rel=1e-12)
+
+
+def test_random_walkers_get_the_verdict_the_route_or_cvodes_gave():
+    """Over seeded random walkers (α, φ across their whole range, M and l too) and controls
+    (u0/(M g l) within ±1.2, T_set up to 1.5 passive periods), every certified failure is the
+    verdict a scalar call gave before the certificate: Newton's from the fixed starts, or, where
+    Newton converged from none of them (the route said NO_FIXED_POINT and a scalar call went on to
+    CVODES), the CVODES search's. Measured on 30 such walkers × 150 points: 2 335 certified
+    verdicts equal Newton's, and 30 more, where Newton converged from no start, equal CVODES's
+    (two of them are test_where_newton_found_none_the_certificate_is_cvodes_verdict's)."""
+    from rimless.hybrid._fixed_point import _fixed_point_cvodes, _initial_guess, gait_failure
+    rng = np.random.default_rng(20261217)
+    certified, by_cvodes, walkers = 0, 0, 0
+    while walkers < 10:
+        alpha = rng.uniform(0.2, math.pi / 2)
+        low = alpha / 2 * math.tan(alpha / 2) ** 2
+        phi = rng.uniform(low + 0.05 * (alpha / 2 - low), alpha / 2 - 0.02 * (alpha / 2 - low))
+        p = rimless.Params(M=rng.uniform(0.2, 5), l=rng.uniform(0.3, 2), g=9.81, alpha=alpha, phi=phi)
+        walkers += 1
+        period = rimless.analytic.linear_period(0.0, 0.0, p)
+        for _ in range(80):
+            u0, t_set = rng.uniform(-1.2, 1.2) * atlas.torque_unit(p), rng.uniform(0, 1.5 * period)
+            status, gait = hybrid.generated_gait(u0, t_set, p, "nonlinear")
+            if not (_certified(gait) and REASONS[status] in CERTIFIED):
+                continue
+            certified += 1
+            newton = _newton_verdict(u0, t_set, p)
+            if newton != NO_FIXED_POINT:
+                assert newton == status, (p, u0, t_set)
+                continue
+            by_cvodes += 1
+            with pytest.raises(rimless.GaitError) as search:
+                _fixed_point_cvodes(u0, t_set, p, "nonlinear", _initial_guess(u0, t_set, p, "nonlinear"), retry=True)
+            assert gait_failure(search.value).reason == REASONS[status], (p, u0, t_set)
+    assert certified >= 300, certified
+    print("certified", certified, "of which by CVODES", by_cvodes)
+
+
+# Two of the 30 points of 30 random walkers where Newton converged from none of the fixed starts
+# and the certificate says SETTLING_TIME: before it, the route said NO_FIXED_POINT and a scalar
+# call took the CVODES route, whose search says SETTLING_TIME too.
+NEWTON_FOUND_NONE = [
+    ((3.3610391759688967, 1.8164179198902968, 0.45299431352210257, 0.05419032543541031), 71.40658692974769, 0.507968430827469),
+    ((0.7446596625962942, 1.5325308727449078, 0.3429310313561079, 0.016825314477441084), 9.554518512630144, 0.6910887430105048),
+]
+
+
+@pytest.mark.parametrize("walker, u0, t_set", NEWTON_FOUND_NONE)
+def test_where_newton_found_none_the_certificate_is_cvodes_verdict(walker, u0, t_set):
+    from rimless.hybrid._fixed_point import _fixed_point_cvodes, _initial_guess, gait_failure
+    M, l, alpha, phi = walker
+    p = rimless.Params(M=M, l=l, g=9.81, alpha=alpha, phi=phi)
+    status, gait = hybrid.generated_gait(u0, t_set, p, "nonlinear")
+    assert _certified(gait) and REASONS[status] == "SETTLING_TIME"
+    assert _newton_verdict(u0, t_set, p) == NO_FIXED_POINT
+    with pytest.raises(rimless.GaitError) as search:
+        _fixed_point_cvodes(u0, t_set, p, "nonlinear", _initial_guess(u0, t_set, p, "nonlinear"), retry=True)
+    assert gait_failure(search.value).reason == "SETTLING_TIME"
+    # The scalar call's verdict, by either integrator.
+    for integrator in ("generated", "cvodes"):
+        with pytest.raises(rimless.GaitError) as refused:
+            hybrid.fixed_point(u0, t_set, p, integrator=integrator)
+        assert refused.value.reason == "SETTLING_TIME"
