@@ -203,6 +203,16 @@ static void probe_step(int model, const double *parameters, double u0, double t_
        reverses too: NO_REVERSAL_TORQUE_PHASE. Above a node whose step fails settling but not
        reversal, SETTLING_TIME.
    Every decision is on margins of RIMLESS_HYBRID_PROBE_TOLERANCE (times omega^2, omega or 1 rad). */
+/* On the certificate's margins: the step neither reverses nor reaches the impact posture in its
+   torque phase (it completes), or it reaches the posture without reversing (it overshoots). */
+static int step_completes(const double *probe, double tol_v, double tol_angle) {
+  return probe[PROBE_MIN_THD] > tol_v && probe[PROBE_SETTLING_MARGIN] > tol_angle;
+}
+
+static int step_overshoots(const double *probe, double tol_v, double tol_angle) {
+  return probe[PROBE_SETTLING_MARGIN] < -tol_angle && probe[PROBE_MIN_THD] > tol_v;
+}
+
 static int certified_failure(int model, const double *parameters, double u0, double t_set) {
   const double omega = omega_of(parameters);
   const double tol_a = RIMLESS_HYBRID_PROBE_TOLERANCE * omega * omega;
@@ -222,7 +232,7 @@ static int certified_failure(int model, const double *parameters, double u0, dou
       v = sqrt(node[PROBE_WORK_TERM] / node[PROBE_SPEED_LOSS]) * (1.0 - RIMLESS_HYBRID_PROBE_TOLERANCE);
       probe_step(model, parameters, u0, t_set, v, node);
       if (!(node[PROBE_SIGN_RESIDUAL] > tol_a)) return RIMLESS_ERR_NO_FIXED_POINT;
-      if (node[PROBE_SETTLING_MARGIN] < -tol_angle && node[PROBE_MIN_THD] > tol_v) {
+      if (step_overshoots(node, tol_v, tol_angle)) {
         if (node[PROBE_MIN_STIFFNESS] > 0) return RIMLESS_ERR_SETTLING_TIME;
         /* The step overshoots the impact posture into the unmonotone region (past pi/2 on the
            wheel): A > 0 holds on all of [lo, v], so bisect for a step that fails settling within
@@ -243,7 +253,7 @@ static int certified_failure(int model, const double *parameters, double u0, dou
       if (!(node[PROBE_MIN_STIFFNESS] > 0)) return RIMLESS_ERR_NO_FIXED_POINT;
       /* The sweep closes in on a fixed point whose step completes: a gait, or a later check's
          failure, for Newton to find. */
-      window_nodes = node[PROBE_MIN_THD] > tol_v && node[PROBE_SETTLING_MARGIN] > tol_angle ? window_nodes + 1 : 0;
+      window_nodes = step_completes(node, tol_v, tol_angle) ? window_nodes + 1 : 0;
       if (window_nodes >= RIMLESS_HYBRID_PROBE_WINDOW_NODES) return RIMLESS_ERR_NO_FIXED_POINT;
     }
     return RIMLESS_ERR_NO_FIXED_POINT;
@@ -268,15 +278,14 @@ static int certified_failure(int model, const double *parameters, double u0, dou
       if (node[PROBE_MIN_THD] < -tol_v && node[PROBE_SETTLING_MARGIN] > tol_angle) return RIMLESS_ERR_NO_REVERSAL_TORQUE_PHASE;
       hi = v;
       w_hi = node[PROBE_WORK_TERM];
-      hi_completes = node[PROBE_MIN_THD] > tol_v && node[PROBE_SETTLING_MARGIN] > tol_angle;
+      hi_completes = step_completes(node, tol_v, tol_angle);
     } else if (node[PROBE_SIGN_RESIDUAL] > tol_a) {
-      if (node[PROBE_SETTLING_MARGIN] < -tol_angle && node[PROBE_MIN_THD] > tol_v && node[PROBE_MIN_STIFFNESS] > 0
-          && at_zero[PROBE_MIN_STIFFNESS] > 0) {
+      if (step_overshoots(node, tol_v, tol_angle) && node[PROBE_MIN_STIFFNESS] > 0 && at_zero[PROBE_MIN_STIFFNESS] > 0) {
         return RIMLESS_ERR_SETTLING_TIME;
       }
       lo = v;
       w_lo = node[PROBE_WORK_TERM];
-      lo_completes = node[PROBE_MIN_THD] > tol_v && node[PROBE_SETTLING_MARGIN] > tol_angle;
+      lo_completes = step_completes(node, tol_v, tol_angle);
     } else {
       return RIMLESS_ERR_NO_FIXED_POINT;
     }
