@@ -88,7 +88,12 @@ ROUTE_TOLERANCE = 1e-11
 ROUTE_CONDITIONS = (
     ("NO_HEELSTRIKE", 1, "the step reaches no heelstrike within the search horizon (the walker falls or stalls)"),
     ("NO_FIXED_POINT", 2, "Newton on (state, period) did not converge, or converged to a step past the first heelstrike"),
+    # Appended, so that the codes before it keep their values; the name is rimless.errors' reason.
+    ("PARAMETER_SIGN", 3, "a parameter is not of the sign the walker's table gives (positive, non-negative)"),
 )
+# The C test of each sign of the walker's parameter table ([[parameters]] sign), with rimless's
+# Params's meaning (rimless._walkers._SIGNS); "real" asks nothing.
+PARAMETER_SIGNS = {"positive": "> 0", "nonnegative": ">= 0", "real": None}
 # (STEP_TOO_LONG is the wheel's route's reason of the same meaning; its message here is this route's.)
 ROUTE_WRAPPER_STATUSES = ("NONFINITE_INPUT", "NONFINITE_RESULT", "NULL_POINTER", "STEP_TOO_LONG")
 ROUTE_MESSAGES = {"STEP_TOO_LONG": "the step is longer than the route's fixed steps resolve (its residual moves "
@@ -263,7 +268,8 @@ typedef enum {
 
    Newton on (state, period) from guess and the time of its first heelstrike (a search of
    {{ search_samples }} fixed RK4 steps over {{ search_horizon }} time units), to a residual below {{ newton_tolerance }}. Returns 0, or
-   NULL_POINTER; NONFINITE_INPUT (a NaN or infinite guess or parameter); NO_HEELSTRIKE (none
+   NULL_POINTER; NONFINITE_INPUT (a NaN or infinite guess or parameter); PARAMETER_SIGN (a
+   parameter not of its sign: {{ sign_words }}); NO_HEELSTRIKE (none
    within the search from guess); NO_FIXED_POINT (no convergence in {{ max_iterations }} steps, a singular
    Newton matrix, or a gait whose step is not the first heelstrike from its state);
    STEP_TOO_LONG (the residual recomputed at twice the steps moves by more than {{ route_tolerance }}: the
@@ -320,6 +326,16 @@ static int all_finite(const double *v, int n) {
 }
 
 static int sign(double v) { return (v > 0) - (v < 0); }
+
+/* The one check of the parameters every entry point of this route makes: finite, then the sign
+   each has in the walker's table, in its order. */
+static int check_params(const double *p) {
+  if (!all_finite(p, N_PARAMETERS)) return {{ macro }}_ERR_NONFINITE_INPUT;
+{% for i, name, test in sign_checks %}
+  if (!(p[{{ i }}] {{ test }})) return {{ macro }}_ERR_PARAMETER_SIGN;  /* {{ name }} */
+{% endfor %}
+  return 0;
+}
 
 /* The first heelstrike from x0: the sampled times just before and after it. */
 static int first_heelstrike(work *wk, const double *x0, const double *p, double *t_low, double *t_high,
@@ -395,7 +411,9 @@ int {{ prefix }}_fixed_point(const double *guess, const double *p, double *state
   double t_low, t_high, t_guess, j_out[N_STATE * N_STATE];
   int status, it, i, k, converged = 0;
   if (!guess || !p || !state || !period || !jacobian) return {{ macro }}_ERR_NULL_POINTER;
-  if (!all_finite(guess, N_STATE) || !all_finite(p, N_PARAMETERS)) return {{ macro }}_ERR_NONFINITE_INPUT;
+  if (!all_finite(guess, N_STATE)) return {{ macro }}_ERR_NONFINITE_INPUT;
+  status = check_params(p);
+  if (status) return status;
   status = first_heelstrike(&wk, guess, p, &t_low, &t_high, &t_guess);
   if (status) return status;
   memcpy(z, guess, N_STATE * sizeof(double));
@@ -506,7 +524,15 @@ def _write_one(c_dir: Path, dynamics: dict[str, ca.Function], walker: dict, para
                  else route_functions(dynamics, len(state), len(parameters), steps, horizon, stem))
     casadi_c(f"{prefix}_route_casadi", functions, c_dir, header)
     statuses = _statuses()
+    signs = {row["name"]: row.get("sign", "real") for row in walker["parameters"]}
+    if sorted(signs) != sorted(parameters) or not set(signs.values()) <= set(PARAMETER_SIGNS):
+        raise SystemExit(f"walker {walker['name']!r}: [[parameters]] {signs} must give each of {list(parameters)} "
+                         f"one of the signs {list(PARAMETER_SIGNS)}")
+    sign_checks = [(i, name, PARAMETER_SIGNS[signs[name]]) for i, name in enumerate(parameters)
+                   if PARAMETER_SIGNS[signs[name]] is not None]
     context = {
+        "sign_checks": sign_checks,
+        "sign_words": ", ".join(f"{name} {test}" for _, name, test in sign_checks) or "none here, every parameter is real",
         "header": header, "title": walker["title"], "walker": walker["name"], "prefix": prefix,
         "macro": prefix.upper(), "guard_macro": f"{prefix.upper()}_ROUTE_H", "stem": stem, "steps": steps,
         "closed_form": closed_form, "model": model,

@@ -41,6 +41,18 @@ static int all_finite(const double *v, int n) {
 
 static int sign(double v) { return (v > 0) - (v < 0); }
 
+/* The one check of the parameters every entry point of this route makes: finite, then the sign
+   each has in the walker's table, in its order. */
+static int check_params(const double *p) {
+  if (!all_finite(p, N_PARAMETERS)) return RIMLESS_COMPASS_ERR_NONFINITE_INPUT;
+  if (!(p[0] > 0)) return RIMLESS_COMPASS_ERR_PARAMETER_SIGN;  /* m */
+  if (!(p[1] > 0)) return RIMLESS_COMPASS_ERR_PARAMETER_SIGN;  /* m_h */
+  if (!(p[2] > 0)) return RIMLESS_COMPASS_ERR_PARAMETER_SIGN;  /* a */
+  if (!(p[3] > 0)) return RIMLESS_COMPASS_ERR_PARAMETER_SIGN;  /* b */
+  if (!(p[4] > 0)) return RIMLESS_COMPASS_ERR_PARAMETER_SIGN;  /* g */
+  return 0;
+}
+
 /* The first heelstrike from x0: the sampled times just before and after it. */
 static int first_heelstrike(work *wk, const double *x0, const double *p, double *t_low, double *t_high,
                             double *t_guess) {
@@ -115,7 +127,9 @@ int rimless_compass_fixed_point(const double *guess, const double *p, double *st
   double t_low, t_high, t_guess, j_out[N_STATE * N_STATE];
   int status, it, i, k, converged = 0;
   if (!guess || !p || !state || !period || !jacobian) return RIMLESS_COMPASS_ERR_NULL_POINTER;
-  if (!all_finite(guess, N_STATE) || !all_finite(p, N_PARAMETERS)) return RIMLESS_COMPASS_ERR_NONFINITE_INPUT;
+  if (!all_finite(guess, N_STATE)) return RIMLESS_COMPASS_ERR_NONFINITE_INPUT;
+  status = check_params(p);
+  if (status) return status;
   status = first_heelstrike(&wk, guess, p, &t_low, &t_high, &t_guess);
   if (status) return status;
   memcpy(z, guess, N_STATE * sizeof(double));

@@ -33,6 +33,7 @@ typedef enum {
   RIMLESS_COMPASS_OK = 0,
   RIMLESS_COMPASS_ERR_NO_HEELSTRIKE = 1, /* the step reaches no heelstrike within the search horizon (the walker falls or stalls) */
   RIMLESS_COMPASS_ERR_NO_FIXED_POINT = 2, /* Newton on (state, period) did not converge, or converged to a step past the first heelstrike */
+  RIMLESS_COMPASS_ERR_PARAMETER_SIGN = 3, /* a parameter is not of the sign the walker's table gives (positive, non-negative) */
   RIMLESS_COMPASS_ERR_NONFINITE_INPUT = 100, /* an input or parameter is NaN or infinite */
   RIMLESS_COMPASS_ERR_NONFINITE_RESULT = 101, /* the result overflowed to a non-finite value */
   RIMLESS_COMPASS_ERR_NULL_POINTER = 102, /* a pointer argument is NULL */
@@ -45,7 +46,8 @@ typedef enum {
 
    Newton on (state, period) from guess and the time of its first heelstrike (a search of
    400 fixed RK4 steps over 10 time units), to a residual below 1e-13. Returns 0, or
-   NULL_POINTER; NONFINITE_INPUT (a NaN or infinite guess or parameter); NO_HEELSTRIKE (none
+   NULL_POINTER; NONFINITE_INPUT (a NaN or infinite guess or parameter); PARAMETER_SIGN (a
+   parameter not of its sign: m > 0, m_h > 0, a > 0, b > 0, g > 0); NO_HEELSTRIKE (none
    within the search from guess); NO_FIXED_POINT (no convergence in 40 steps, a singular
    Newton matrix, or a gait whose step is not the first heelstrike from its state);
    STEP_TOO_LONG (the residual recomputed at twice the steps moves by more than 1e-11: the

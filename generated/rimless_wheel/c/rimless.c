@@ -100,13 +100,39 @@ const char *rimless_status_name(int status) {
   }
 }
 
-static int params_finite(const rimless_params *p) {
-  return isfinite(p->M) && isfinite(p->l) && isfinite(p->g) && isfinite(p->alpha) && isfinite(p->phi) && isfinite(p->d);
-}
-
 static void fill_nan(double *out, int n) {
   int i;
   for (i = 0; i < n; ++i) out[i] = NAN;
+}
+
+/* The one check of the parameters that every entry point of the walker makes, the closed forms
+   below and the fast route's in rimless_hybrid.c alike, so that none skips one and all give
+   the same status: NULL, then finite, then the conditions on the parameters alone in the
+   derivation's order. Those conditions are the status of rimless_cg_barrier_bounds, the
+   function of the parameters alone (a function's status is its parameter conditions' first, and
+   this one has no others). Hidden, as everything here not declared RIMLESS_API. An entry point
+   with inputs first refuses a non-finite input (NONFINITE_INPUT), then asks this. */
+int rimless_internal_check_params(const rimless_params *p);
+int rimless_internal_check_params(const rimless_params *p) {
+  const casadi_real *arg[rimless_cg_barrier_bounds_SZ_ARG + 1];
+  casadi_real *res[rimless_cg_barrier_bounds_SZ_RES + 1];
+  casadi_int iw[rimless_cg_barrier_bounds_SZ_IW + 1];
+  casadi_real w[rimless_cg_barrier_bounds_SZ_W + 1];
+  casadi_real value[2], status = 0;
+  if (p == NULL) return RIMLESS_ERR_NULL_POINTER;
+  if (!isfinite(p->M) || !isfinite(p->l) || !isfinite(p->g) || !isfinite(p->alpha) || !isfinite(p->phi) || !isfinite(p->d)) {
+    return RIMLESS_ERR_NONFINITE_INPUT;
+  }
+  arg[0] = &p->M;
+  arg[1] = &p->l;
+  arg[2] = &p->g;
+  arg[3] = &p->alpha;
+  arg[4] = &p->phi;
+  arg[5] = &p->d;
+  res[0] = value;
+  res[1] = &status;
+  rimless_cg_barrier_bounds(arg, res, iw, w, 0);
+  return (int)status;
 }
 
 /* ---- Batch threads. Points are independent, so a batch splits into blocks dealt out to the
@@ -292,6 +318,7 @@ static int run_batch(int (*run)(const void *, size_t, size_t), const void *job, 
 /* Batch: the parameter-only part (pre, k[4]) once, then the per-point part (pt) over
    chunks of points. */
 typedef struct {
+  int params_status;  /* rimless_internal_check_params's verdict; k is computed only where it is OK */
   const casadi_real *k;
   const double *u0;
   const double *t_set;
@@ -299,7 +326,8 @@ typedef struct {
   int *status;
 } eta_job;
 
-/* One point j of a job: its status, with NaN values where it is not OK. */
+/* One point j of a job: its status, with NaN values where it is not OK. A non-finite input
+   first, then the parameters' verdict, then the point's own conditions. */
 static int eta_point(const eta_job *b, size_t j) {
   const casadi_real *arg[rimless_cg_eta_pt_SZ_ARG + 1];
   casadi_real *res[rimless_cg_eta_pt_SZ_RES + 1];
@@ -310,6 +338,8 @@ static int eta_point(const eta_job *b, size_t j) {
   int c, status = RIMLESS_OK;
   if (!isfinite(b->u0[j]) || !isfinite(b->t_set[j])) {
     status = RIMLESS_ERR_NONFINITE_INPUT;
+  } else if (b->params_status != RIMLESS_OK) {
+    status = b->params_status;
   } else {
     arg[0] = b->k;
     arg[1] = &b->u0[j];
@@ -360,11 +390,8 @@ int rimless_eta(const rimless_params *p, double u0, double t_set, double *out) {
   casadi_real k[4 + 1];
   eta_job job;
   if (p == NULL || out == NULL) return RIMLESS_ERR_NULL_POINTER;
-  if (!params_finite(p)) {
-    fill_nan(out, 2);
-    return RIMLESS_ERR_NONFINITE_INPUT;
-  }
-  eta_pre(p, k);
+  job.params_status = rimless_internal_check_params(p);
+  if (job.params_status == RIMLESS_OK) eta_pre(p, k);
   job.k = k;
   job.u0 = &u0;
   job.t_set = &t_set;
@@ -377,7 +404,6 @@ int rimless_eta_batch(const rimless_params *p, const double *u0, const double *t
     double *out, int *status) {
   casadi_real k[4 + 1];
   eta_job job;
-  size_t j;
   if (p == NULL || out == NULL || u0 == NULL || t_set == NULL) {
     return -RIMLESS_ERR_NULL_POINTER;
   }
@@ -391,14 +417,8 @@ int rimless_eta_batch(const rimless_params *p, const double *u0, const double *t
       || (status != NULL && overlaps(status, n * sizeof(int), out, n * 2 * sizeof(double)))) {
     return -RIMLESS_ERR_OVERLAPPING_BUFFERS;
   }
-  if (!params_finite(p)) {
-    for (j = 0; j < n; ++j) {
-      fill_nan(out + 2 * j, 2);
-      if (status != NULL) status[j] = RIMLESS_ERR_NONFINITE_INPUT;
-    }
-    return (int)n;
-  }
-  eta_pre(p, k);
+  job.params_status = rimless_internal_check_params(p);
+  if (job.params_status == RIMLESS_OK) eta_pre(p, k);
   job.k = k;
   job.u0 = u0;
   job.t_set = t_set;
@@ -415,6 +435,7 @@ int rimless_eta_batch(const rimless_params *p, const double *u0, const double *t
 /* Batch: the parameter-only part (pre, k[27]) once, then the per-point part (pt) over
    chunks of points. */
 typedef struct {
+  int params_status;  /* rimless_internal_check_params's verdict; k is computed only where it is OK */
   const casadi_real *k;
   const double *u0;
   const double *t_set;
@@ -422,7 +443,8 @@ typedef struct {
   int *status;
 } theta_star_tset_job;
 
-/* One point j of a job: its status, with NaN values where it is not OK. */
+/* One point j of a job: its status, with NaN values where it is not OK. A non-finite input
+   first, then the parameters' verdict, then the point's own conditions. */
 static int theta_star_tset_point(const theta_star_tset_job *b, size_t j) {
   const casadi_real *arg[rimless_cg_theta_star_tset_pt_SZ_ARG + 1];
   casadi_real *res[rimless_cg_theta_star_tset_pt_SZ_RES + 1];
@@ -433,6 +455,8 @@ static int theta_star_tset_point(const theta_star_tset_job *b, size_t j) {
   int c, status = RIMLESS_OK;
   if (!isfinite(b->u0[j]) || !isfinite(b->t_set[j])) {
     status = RIMLESS_ERR_NONFINITE_INPUT;
+  } else if (b->params_status != RIMLESS_OK) {
+    status = b->params_status;
   } else {
     arg[0] = b->k;
     arg[1] = &b->u0[j];
@@ -483,11 +507,8 @@ int rimless_theta_star_tset(const rimless_params *p, double u0, double t_set, do
   casadi_real k[27 + 1];
   theta_star_tset_job job;
   if (p == NULL || out == NULL) return RIMLESS_ERR_NULL_POINTER;
-  if (!params_finite(p)) {
-    fill_nan(out, 1);
-    return RIMLESS_ERR_NONFINITE_INPUT;
-  }
-  theta_star_tset_pre(p, k);
+  job.params_status = rimless_internal_check_params(p);
+  if (job.params_status == RIMLESS_OK) theta_star_tset_pre(p, k);
   job.k = k;
   job.u0 = &u0;
   job.t_set = &t_set;
@@ -500,7 +521,6 @@ int rimless_theta_star_tset_batch(const rimless_params *p, const double *u0, con
     double *out, int *status) {
   casadi_real k[27 + 1];
   theta_star_tset_job job;
-  size_t j;
   if (p == NULL || out == NULL || u0 == NULL || t_set == NULL) {
     return -RIMLESS_ERR_NULL_POINTER;
   }
@@ -514,14 +534,8 @@ int rimless_theta_star_tset_batch(const rimless_params *p, const double *u0, con
       || (status != NULL && overlaps(status, n * sizeof(int), out, n * 1 * sizeof(double)))) {
     return -RIMLESS_ERR_OVERLAPPING_BUFFERS;
   }
-  if (!params_finite(p)) {
-    for (j = 0; j < n; ++j) {
-      fill_nan(out + 1 * j, 1);
-      if (status != NULL) status[j] = RIMLESS_ERR_NONFINITE_INPUT;
-    }
-    return (int)n;
-  }
-  theta_star_tset_pre(p, k);
+  job.params_status = rimless_internal_check_params(p);
+  if (job.params_status == RIMLESS_OK) theta_star_tset_pre(p, k);
   job.k = k;
   job.u0 = u0;
   job.t_set = t_set;
@@ -538,6 +552,7 @@ int rimless_theta_star_tset_batch(const rimless_params *p, const double *u0, con
 /* Batch: the parameter-only part (pre, k[23]) once, then the per-point part (pt) over
    chunks of points. */
 typedef struct {
+  int params_status;  /* rimless_internal_check_params's verdict; k is computed only where it is OK */
   const casadi_real *k;
   const double *u0;
   const double *t_set;
@@ -545,7 +560,8 @@ typedef struct {
   int *status;
 } steady_velocity_job;
 
-/* One point j of a job: its status, with NaN values where it is not OK. */
+/* One point j of a job: its status, with NaN values where it is not OK. A non-finite input
+   first, then the parameters' verdict, then the point's own conditions. */
 static int steady_velocity_point(const steady_velocity_job *b, size_t j) {
   const casadi_real *arg[rimless_cg_steady_velocity_pt_SZ_ARG + 1];
   casadi_real *res[rimless_cg_steady_velocity_pt_SZ_RES + 1];
@@ -556,6 +572,8 @@ static int steady_velocity_point(const steady_velocity_job *b, size_t j) {
   int c, status = RIMLESS_OK;
   if (!isfinite(b->u0[j]) || !isfinite(b->t_set[j])) {
     status = RIMLESS_ERR_NONFINITE_INPUT;
+  } else if (b->params_status != RIMLESS_OK) {
+    status = b->params_status;
   } else {
     arg[0] = b->k;
     arg[1] = &b->u0[j];
@@ -606,11 +624,8 @@ int rimless_steady_velocity(const rimless_params *p, double u0, double t_set, do
   casadi_real k[23 + 1];
   steady_velocity_job job;
   if (p == NULL || out == NULL) return RIMLESS_ERR_NULL_POINTER;
-  if (!params_finite(p)) {
-    fill_nan(out, 1);
-    return RIMLESS_ERR_NONFINITE_INPUT;
-  }
-  steady_velocity_pre(p, k);
+  job.params_status = rimless_internal_check_params(p);
+  if (job.params_status == RIMLESS_OK) steady_velocity_pre(p, k);
   job.k = k;
   job.u0 = &u0;
   job.t_set = &t_set;
@@ -623,7 +638,6 @@ int rimless_steady_velocity_batch(const rimless_params *p, const double *u0, con
     double *out, int *status) {
   casadi_real k[23 + 1];
   steady_velocity_job job;
-  size_t j;
   if (p == NULL || out == NULL || u0 == NULL || t_set == NULL) {
     return -RIMLESS_ERR_NULL_POINTER;
   }
@@ -637,14 +651,8 @@ int rimless_steady_velocity_batch(const rimless_params *p, const double *u0, con
       || (status != NULL && overlaps(status, n * sizeof(int), out, n * 1 * sizeof(double)))) {
     return -RIMLESS_ERR_OVERLAPPING_BUFFERS;
   }
-  if (!params_finite(p)) {
-    for (j = 0; j < n; ++j) {
-      fill_nan(out + 1 * j, 1);
-      if (status != NULL) status[j] = RIMLESS_ERR_NONFINITE_INPUT;
-    }
-    return (int)n;
-  }
-  steady_velocity_pre(p, k);
+  job.params_status = rimless_internal_check_params(p);
+  if (job.params_status == RIMLESS_OK) steady_velocity_pre(p, k);
   job.k = k;
   job.u0 = u0;
   job.t_set = t_set;
@@ -661,13 +669,15 @@ int rimless_steady_velocity_batch(const rimless_params *p, const double *u0, con
 /* Batch: the parameter-only part (pre, k[6]) once, then the per-point part (pt) over
    chunks of points. */
 typedef struct {
+  int params_status;  /* rimless_internal_check_params's verdict; k is computed only where it is OK */
   const casadi_real *k;
   const double *t_set;
   double *out;
   int *status;
 } F_coefficients_job;
 
-/* One point j of a job: its status, with NaN values where it is not OK. */
+/* One point j of a job: its status, with NaN values where it is not OK. A non-finite input
+   first, then the parameters' verdict, then the point's own conditions. */
 static int F_coefficients_point(const F_coefficients_job *b, size_t j) {
   const casadi_real *arg[rimless_cg_F_coefficients_pt_SZ_ARG + 1];
   casadi_real *res[rimless_cg_F_coefficients_pt_SZ_RES + 1];
@@ -678,6 +688,8 @@ static int F_coefficients_point(const F_coefficients_job *b, size_t j) {
   int c, status = RIMLESS_OK;
   if (!isfinite(b->t_set[j])) {
     status = RIMLESS_ERR_NONFINITE_INPUT;
+  } else if (b->params_status != RIMLESS_OK) {
+    status = b->params_status;
   } else {
     arg[0] = b->k;
     arg[1] = &b->t_set[j];
@@ -727,11 +739,8 @@ int rimless_F_coefficients(const rimless_params *p, double t_set, double *out) {
   casadi_real k[6 + 1];
   F_coefficients_job job;
   if (p == NULL || out == NULL) return RIMLESS_ERR_NULL_POINTER;
-  if (!params_finite(p)) {
-    fill_nan(out, 3);
-    return RIMLESS_ERR_NONFINITE_INPUT;
-  }
-  F_coefficients_pre(p, k);
+  job.params_status = rimless_internal_check_params(p);
+  if (job.params_status == RIMLESS_OK) F_coefficients_pre(p, k);
   job.k = k;
   job.t_set = &t_set;
   job.out = out;
@@ -743,7 +752,6 @@ int rimless_F_coefficients_batch(const rimless_params *p, const double *t_set, s
     double *out, int *status) {
   casadi_real k[6 + 1];
   F_coefficients_job job;
-  size_t j;
   if (p == NULL || out == NULL || t_set == NULL) {
     return -RIMLESS_ERR_NULL_POINTER;
   }
@@ -755,14 +763,8 @@ int rimless_F_coefficients_batch(const rimless_params *p, const double *t_set, s
       || (status != NULL && overlaps(status, n * sizeof(int), out, n * 3 * sizeof(double)))) {
     return -RIMLESS_ERR_OVERLAPPING_BUFFERS;
   }
-  if (!params_finite(p)) {
-    for (j = 0; j < n; ++j) {
-      fill_nan(out + 3 * j, 3);
-      if (status != NULL) status[j] = RIMLESS_ERR_NONFINITE_INPUT;
-    }
-    return (int)n;
-  }
-  F_coefficients_pre(p, k);
+  job.params_status = rimless_internal_check_params(p);
+  if (job.params_status == RIMLESS_OK) F_coefficients_pre(p, k);
   job.k = k;
   job.t_set = t_set;
   job.out = out;
@@ -778,6 +780,7 @@ int rimless_F_coefficients_batch(const rimless_params *p, const double *t_set, s
 /* Batch: the parameter-only part (pre, k[6]) once, then the per-point part (pt) over
    chunks of points. */
 typedef struct {
+  int params_status;  /* rimless_internal_check_params's verdict; k is computed only where it is OK */
   const casadi_real *k;
   const double *u0;
   const double *t_set;
@@ -785,7 +788,8 @@ typedef struct {
   int *status;
 } F_job;
 
-/* One point j of a job: its status, with NaN values where it is not OK. */
+/* One point j of a job: its status, with NaN values where it is not OK. A non-finite input
+   first, then the parameters' verdict, then the point's own conditions. */
 static int F_point(const F_job *b, size_t j) {
   const casadi_real *arg[rimless_cg_F_pt_SZ_ARG + 1];
   casadi_real *res[rimless_cg_F_pt_SZ_RES + 1];
@@ -796,6 +800,8 @@ static int F_point(const F_job *b, size_t j) {
   int c, status = RIMLESS_OK;
   if (!isfinite(b->u0[j]) || !isfinite(b->t_set[j])) {
     status = RIMLESS_ERR_NONFINITE_INPUT;
+  } else if (b->params_status != RIMLESS_OK) {
+    status = b->params_status;
   } else {
     arg[0] = b->k;
     arg[1] = &b->u0[j];
@@ -846,11 +852,8 @@ int rimless_F(const rimless_params *p, double u0, double t_set, double *out) {
   casadi_real k[6 + 1];
   F_job job;
   if (p == NULL || out == NULL) return RIMLESS_ERR_NULL_POINTER;
-  if (!params_finite(p)) {
-    fill_nan(out, 1);
-    return RIMLESS_ERR_NONFINITE_INPUT;
-  }
-  F_pre(p, k);
+  job.params_status = rimless_internal_check_params(p);
+  if (job.params_status == RIMLESS_OK) F_pre(p, k);
   job.k = k;
   job.u0 = &u0;
   job.t_set = &t_set;
@@ -863,7 +866,6 @@ int rimless_F_batch(const rimless_params *p, const double *u0, const double *t_s
     double *out, int *status) {
   casadi_real k[6 + 1];
   F_job job;
-  size_t j;
   if (p == NULL || out == NULL || u0 == NULL || t_set == NULL) {
     return -RIMLESS_ERR_NULL_POINTER;
   }
@@ -877,14 +879,8 @@ int rimless_F_batch(const rimless_params *p, const double *u0, const double *t_s
       || (status != NULL && overlaps(status, n * sizeof(int), out, n * 1 * sizeof(double)))) {
     return -RIMLESS_ERR_OVERLAPPING_BUFFERS;
   }
-  if (!params_finite(p)) {
-    for (j = 0; j < n; ++j) {
-      fill_nan(out + 1 * j, 1);
-      if (status != NULL) status[j] = RIMLESS_ERR_NONFINITE_INPUT;
-    }
-    return (int)n;
-  }
-  F_pre(p, k);
+  job.params_status = rimless_internal_check_params(p);
+  if (job.params_status == RIMLESS_OK) F_pre(p, k);
   job.k = k;
   job.u0 = u0;
   job.t_set = t_set;
@@ -901,13 +897,15 @@ int rimless_F_batch(const rimless_params *p, const double *u0, const double *t_s
 /* Batch: the parameter-only part (pre, k[5]) once, then the per-point part (pt) over
    chunks of points. */
 typedef struct {
+  int params_status;  /* rimless_internal_check_params's verdict; k is computed only where it is OK */
   const casadi_real *k;
   const double *t_set;
   double *out;
   int *status;
 } F_min_job;
 
-/* One point j of a job: its status, with NaN values where it is not OK. */
+/* One point j of a job: its status, with NaN values where it is not OK. A non-finite input
+   first, then the parameters' verdict, then the point's own conditions. */
 static int F_min_point(const F_min_job *b, size_t j) {
   const casadi_real *arg[rimless_cg_F_min_pt_SZ_ARG + 1];
   casadi_real *res[rimless_cg_F_min_pt_SZ_RES + 1];
@@ -918,6 +916,8 @@ static int F_min_point(const F_min_job *b, size_t j) {
   int c, status = RIMLESS_OK;
   if (!isfinite(b->t_set[j])) {
     status = RIMLESS_ERR_NONFINITE_INPUT;
+  } else if (b->params_status != RIMLESS_OK) {
+    status = b->params_status;
   } else {
     arg[0] = b->k;
     arg[1] = &b->t_set[j];
@@ -967,11 +967,8 @@ int rimless_F_min(const rimless_params *p, double t_set, double *out) {
   casadi_real k[5 + 1];
   F_min_job job;
   if (p == NULL || out == NULL) return RIMLESS_ERR_NULL_POINTER;
-  if (!params_finite(p)) {
-    fill_nan(out, 1);
-    return RIMLESS_ERR_NONFINITE_INPUT;
-  }
-  F_min_pre(p, k);
+  job.params_status = rimless_internal_check_params(p);
+  if (job.params_status == RIMLESS_OK) F_min_pre(p, k);
   job.k = k;
   job.t_set = &t_set;
   job.out = out;
@@ -983,7 +980,6 @@ int rimless_F_min_batch(const rimless_params *p, const double *t_set, size_t n,
     double *out, int *status) {
   casadi_real k[5 + 1];
   F_min_job job;
-  size_t j;
   if (p == NULL || out == NULL || t_set == NULL) {
     return -RIMLESS_ERR_NULL_POINTER;
   }
@@ -995,14 +991,8 @@ int rimless_F_min_batch(const rimless_params *p, const double *t_set, size_t n,
       || (status != NULL && overlaps(status, n * sizeof(int), out, n * 1 * sizeof(double)))) {
     return -RIMLESS_ERR_OVERLAPPING_BUFFERS;
   }
-  if (!params_finite(p)) {
-    for (j = 0; j < n; ++j) {
-      fill_nan(out + 1 * j, 1);
-      if (status != NULL) status[j] = RIMLESS_ERR_NONFINITE_INPUT;
-    }
-    return (int)n;
-  }
-  F_min_pre(p, k);
+  job.params_status = rimless_internal_check_params(p);
+  if (job.params_status == RIMLESS_OK) F_min_pre(p, k);
   job.k = k;
   job.t_set = t_set;
   job.out = out;
@@ -1018,13 +1008,15 @@ int rimless_F_min_batch(const rimless_params *p, const double *t_set, size_t n,
 /* Batch: the parameter-only part (pre, k[4]) once, then the per-point part (pt) over
    chunks of points. */
 typedef struct {
+  int params_status;  /* rimless_internal_check_params's verdict; k is computed only where it is OK */
   const casadi_real *k;
   const double *t_set;
   double *out;
   int *status;
 } G_job;
 
-/* One point j of a job: its status, with NaN values where it is not OK. */
+/* One point j of a job: its status, with NaN values where it is not OK. A non-finite input
+   first, then the parameters' verdict, then the point's own conditions. */
 static int G_point(const G_job *b, size_t j) {
   const casadi_real *arg[rimless_cg_G_pt_SZ_ARG + 1];
   casadi_real *res[rimless_cg_G_pt_SZ_RES + 1];
@@ -1035,6 +1027,8 @@ static int G_point(const G_job *b, size_t j) {
   int c, status = RIMLESS_OK;
   if (!isfinite(b->t_set[j])) {
     status = RIMLESS_ERR_NONFINITE_INPUT;
+  } else if (b->params_status != RIMLESS_OK) {
+    status = b->params_status;
   } else {
     arg[0] = b->k;
     arg[1] = &b->t_set[j];
@@ -1084,11 +1078,8 @@ int rimless_G(const rimless_params *p, double t_set, double *out) {
   casadi_real k[4 + 1];
   G_job job;
   if (p == NULL || out == NULL) return RIMLESS_ERR_NULL_POINTER;
-  if (!params_finite(p)) {
-    fill_nan(out, 1);
-    return RIMLESS_ERR_NONFINITE_INPUT;
-  }
-  G_pre(p, k);
+  job.params_status = rimless_internal_check_params(p);
+  if (job.params_status == RIMLESS_OK) G_pre(p, k);
   job.k = k;
   job.t_set = &t_set;
   job.out = out;
@@ -1100,7 +1091,6 @@ int rimless_G_batch(const rimless_params *p, const double *t_set, size_t n,
     double *out, int *status) {
   casadi_real k[4 + 1];
   G_job job;
-  size_t j;
   if (p == NULL || out == NULL || t_set == NULL) {
     return -RIMLESS_ERR_NULL_POINTER;
   }
@@ -1112,14 +1102,8 @@ int rimless_G_batch(const rimless_params *p, const double *t_set, size_t n,
       || (status != NULL && overlaps(status, n * sizeof(int), out, n * 1 * sizeof(double)))) {
     return -RIMLESS_ERR_OVERLAPPING_BUFFERS;
   }
-  if (!params_finite(p)) {
-    for (j = 0; j < n; ++j) {
-      fill_nan(out + 1 * j, 1);
-      if (status != NULL) status[j] = RIMLESS_ERR_NONFINITE_INPUT;
-    }
-    return (int)n;
-  }
-  G_pre(p, k);
+  job.params_status = rimless_internal_check_params(p);
+  if (job.params_status == RIMLESS_OK) G_pre(p, k);
   job.k = k;
   job.t_set = t_set;
   job.out = out;
@@ -1135,13 +1119,15 @@ int rimless_G_batch(const rimless_params *p, const double *t_set, size_t n,
 /* Batch: the parameter-only part (pre, k[3]) once, then the per-point part (pt) over
    chunks of points. */
 typedef struct {
+  int params_status;  /* rimless_internal_check_params's verdict; k is computed only where it is OK */
   const casadi_real *k;
   const double *t_set;
   double *out;
   int *status;
 } dG_dtset_job;
 
-/* One point j of a job: its status, with NaN values where it is not OK. */
+/* One point j of a job: its status, with NaN values where it is not OK. A non-finite input
+   first, then the parameters' verdict, then the point's own conditions. */
 static int dG_dtset_point(const dG_dtset_job *b, size_t j) {
   const casadi_real *arg[rimless_cg_dG_dtset_pt_SZ_ARG + 1];
   casadi_real *res[rimless_cg_dG_dtset_pt_SZ_RES + 1];
@@ -1152,6 +1138,8 @@ static int dG_dtset_point(const dG_dtset_job *b, size_t j) {
   int c, status = RIMLESS_OK;
   if (!isfinite(b->t_set[j])) {
     status = RIMLESS_ERR_NONFINITE_INPUT;
+  } else if (b->params_status != RIMLESS_OK) {
+    status = b->params_status;
   } else {
     arg[0] = b->k;
     arg[1] = &b->t_set[j];
@@ -1201,11 +1189,8 @@ int rimless_dG_dtset(const rimless_params *p, double t_set, double *out) {
   casadi_real k[3 + 1];
   dG_dtset_job job;
   if (p == NULL || out == NULL) return RIMLESS_ERR_NULL_POINTER;
-  if (!params_finite(p)) {
-    fill_nan(out, 1);
-    return RIMLESS_ERR_NONFINITE_INPUT;
-  }
-  dG_dtset_pre(p, k);
+  job.params_status = rimless_internal_check_params(p);
+  if (job.params_status == RIMLESS_OK) dG_dtset_pre(p, k);
   job.k = k;
   job.t_set = &t_set;
   job.out = out;
@@ -1217,7 +1202,6 @@ int rimless_dG_dtset_batch(const rimless_params *p, const double *t_set, size_t 
     double *out, int *status) {
   casadi_real k[3 + 1];
   dG_dtset_job job;
-  size_t j;
   if (p == NULL || out == NULL || t_set == NULL) {
     return -RIMLESS_ERR_NULL_POINTER;
   }
@@ -1229,14 +1213,8 @@ int rimless_dG_dtset_batch(const rimless_params *p, const double *t_set, size_t 
       || (status != NULL && overlaps(status, n * sizeof(int), out, n * 1 * sizeof(double)))) {
     return -RIMLESS_ERR_OVERLAPPING_BUFFERS;
   }
-  if (!params_finite(p)) {
-    for (j = 0; j < n; ++j) {
-      fill_nan(out + 1 * j, 1);
-      if (status != NULL) status[j] = RIMLESS_ERR_NONFINITE_INPUT;
-    }
-    return (int)n;
-  }
-  dG_dtset_pre(p, k);
+  job.params_status = rimless_internal_check_params(p);
+  if (job.params_status == RIMLESS_OK) dG_dtset_pre(p, k);
   job.k = k;
   job.t_set = t_set;
   job.out = out;
@@ -1252,6 +1230,7 @@ int rimless_dG_dtset_batch(const rimless_params *p, const double *t_set, size_t 
 /* Batch: the parameter-only part (pre, k[24]) once, then the per-point part (pt) over
    chunks of points. */
 typedef struct {
+  int params_status;  /* rimless_internal_check_params's verdict; k is computed only where it is OK */
   const casadi_real *k;
   const double *u0;
   const double *t_set;
@@ -1259,7 +1238,8 @@ typedef struct {
   int *status;
 } qbar_job;
 
-/* One point j of a job: its status, with NaN values where it is not OK. */
+/* One point j of a job: its status, with NaN values where it is not OK. A non-finite input
+   first, then the parameters' verdict, then the point's own conditions. */
 static int qbar_point(const qbar_job *b, size_t j) {
   const casadi_real *arg[rimless_cg_qbar_pt_SZ_ARG + 1];
   casadi_real *res[rimless_cg_qbar_pt_SZ_RES + 1];
@@ -1270,6 +1250,8 @@ static int qbar_point(const qbar_job *b, size_t j) {
   int c, status = RIMLESS_OK;
   if (!isfinite(b->u0[j]) || !isfinite(b->t_set[j])) {
     status = RIMLESS_ERR_NONFINITE_INPUT;
+  } else if (b->params_status != RIMLESS_OK) {
+    status = b->params_status;
   } else {
     arg[0] = b->k;
     arg[1] = &b->u0[j];
@@ -1320,11 +1302,8 @@ int rimless_qbar(const rimless_params *p, double u0, double t_set, double *out) 
   casadi_real k[24 + 1];
   qbar_job job;
   if (p == NULL || out == NULL) return RIMLESS_ERR_NULL_POINTER;
-  if (!params_finite(p)) {
-    fill_nan(out, 1);
-    return RIMLESS_ERR_NONFINITE_INPUT;
-  }
-  qbar_pre(p, k);
+  job.params_status = rimless_internal_check_params(p);
+  if (job.params_status == RIMLESS_OK) qbar_pre(p, k);
   job.k = k;
   job.u0 = &u0;
   job.t_set = &t_set;
@@ -1337,7 +1316,6 @@ int rimless_qbar_batch(const rimless_params *p, const double *u0, const double *
     double *out, int *status) {
   casadi_real k[24 + 1];
   qbar_job job;
-  size_t j;
   if (p == NULL || out == NULL || u0 == NULL || t_set == NULL) {
     return -RIMLESS_ERR_NULL_POINTER;
   }
@@ -1351,14 +1329,8 @@ int rimless_qbar_batch(const rimless_params *p, const double *u0, const double *
       || (status != NULL && overlaps(status, n * sizeof(int), out, n * 1 * sizeof(double)))) {
     return -RIMLESS_ERR_OVERLAPPING_BUFFERS;
   }
-  if (!params_finite(p)) {
-    for (j = 0; j < n; ++j) {
-      fill_nan(out + 1 * j, 1);
-      if (status != NULL) status[j] = RIMLESS_ERR_NONFINITE_INPUT;
-    }
-    return (int)n;
-  }
-  qbar_pre(p, k);
+  job.params_status = rimless_internal_check_params(p);
+  if (job.params_status == RIMLESS_OK) qbar_pre(p, k);
   job.k = k;
   job.u0 = u0;
   job.t_set = t_set;
@@ -1375,6 +1347,7 @@ int rimless_qbar_batch(const rimless_params *p, const double *u0, const double *
 /* Batch: the parameter-only part (pre, k[25]) once, then the per-point part (pt) over
    chunks of points. */
 typedef struct {
+  int params_status;  /* rimless_internal_check_params's verdict; k is computed only where it is OK */
   const casadi_real *k;
   const double *u0;
   const double *t_set;
@@ -1382,7 +1355,8 @@ typedef struct {
   int *status;
 } multiplier_job;
 
-/* One point j of a job: its status, with NaN values where it is not OK. */
+/* One point j of a job: its status, with NaN values where it is not OK. A non-finite input
+   first, then the parameters' verdict, then the point's own conditions. */
 static int multiplier_point(const multiplier_job *b, size_t j) {
   const casadi_real *arg[rimless_cg_multiplier_pt_SZ_ARG + 1];
   casadi_real *res[rimless_cg_multiplier_pt_SZ_RES + 1];
@@ -1393,6 +1367,8 @@ static int multiplier_point(const multiplier_job *b, size_t j) {
   int c, status = RIMLESS_OK;
   if (!isfinite(b->u0[j]) || !isfinite(b->t_set[j])) {
     status = RIMLESS_ERR_NONFINITE_INPUT;
+  } else if (b->params_status != RIMLESS_OK) {
+    status = b->params_status;
   } else {
     arg[0] = b->k;
     arg[1] = &b->u0[j];
@@ -1443,11 +1419,8 @@ int rimless_multiplier(const rimless_params *p, double u0, double t_set, double 
   casadi_real k[25 + 1];
   multiplier_job job;
   if (p == NULL || out == NULL) return RIMLESS_ERR_NULL_POINTER;
-  if (!params_finite(p)) {
-    fill_nan(out, 1);
-    return RIMLESS_ERR_NONFINITE_INPUT;
-  }
-  multiplier_pre(p, k);
+  job.params_status = rimless_internal_check_params(p);
+  if (job.params_status == RIMLESS_OK) multiplier_pre(p, k);
   job.k = k;
   job.u0 = &u0;
   job.t_set = &t_set;
@@ -1460,7 +1433,6 @@ int rimless_multiplier_batch(const rimless_params *p, const double *u0, const do
     double *out, int *status) {
   casadi_real k[25 + 1];
   multiplier_job job;
-  size_t j;
   if (p == NULL || out == NULL || u0 == NULL || t_set == NULL) {
     return -RIMLESS_ERR_NULL_POINTER;
   }
@@ -1474,14 +1446,8 @@ int rimless_multiplier_batch(const rimless_params *p, const double *u0, const do
       || (status != NULL && overlaps(status, n * sizeof(int), out, n * 1 * sizeof(double)))) {
     return -RIMLESS_ERR_OVERLAPPING_BUFFERS;
   }
-  if (!params_finite(p)) {
-    for (j = 0; j < n; ++j) {
-      fill_nan(out + 1 * j, 1);
-      if (status != NULL) status[j] = RIMLESS_ERR_NONFINITE_INPUT;
-    }
-    return (int)n;
-  }
-  multiplier_pre(p, k);
+  job.params_status = rimless_internal_check_params(p);
+  if (job.params_status == RIMLESS_OK) multiplier_pre(p, k);
   job.k = k;
   job.u0 = u0;
   job.t_set = t_set;
@@ -1498,6 +1464,7 @@ int rimless_multiplier_batch(const rimless_params *p, const double *u0, const do
 /* Batch: the parameter-only part (pre, k[24]) once, then the per-point part (pt) over
    chunks of points. */
 typedef struct {
+  int params_status;  /* rimless_internal_check_params's verdict; k is computed only where it is OK */
   const casadi_real *k;
   const double *u0;
   const double *t_set;
@@ -1505,7 +1472,8 @@ typedef struct {
   int *status;
 } qbar_gradient_job;
 
-/* One point j of a job: its status, with NaN values where it is not OK. */
+/* One point j of a job: its status, with NaN values where it is not OK. A non-finite input
+   first, then the parameters' verdict, then the point's own conditions. */
 static int qbar_gradient_point(const qbar_gradient_job *b, size_t j) {
   const casadi_real *arg[rimless_cg_qbar_gradient_pt_SZ_ARG + 1];
   casadi_real *res[rimless_cg_qbar_gradient_pt_SZ_RES + 1];
@@ -1516,6 +1484,8 @@ static int qbar_gradient_point(const qbar_gradient_job *b, size_t j) {
   int c, status = RIMLESS_OK;
   if (!isfinite(b->u0[j]) || !isfinite(b->t_set[j])) {
     status = RIMLESS_ERR_NONFINITE_INPUT;
+  } else if (b->params_status != RIMLESS_OK) {
+    status = b->params_status;
   } else {
     arg[0] = b->k;
     arg[1] = &b->u0[j];
@@ -1566,11 +1536,8 @@ int rimless_qbar_gradient(const rimless_params *p, double u0, double t_set, doub
   casadi_real k[24 + 1];
   qbar_gradient_job job;
   if (p == NULL || out == NULL) return RIMLESS_ERR_NULL_POINTER;
-  if (!params_finite(p)) {
-    fill_nan(out, 2);
-    return RIMLESS_ERR_NONFINITE_INPUT;
-  }
-  qbar_gradient_pre(p, k);
+  job.params_status = rimless_internal_check_params(p);
+  if (job.params_status == RIMLESS_OK) qbar_gradient_pre(p, k);
   job.k = k;
   job.u0 = &u0;
   job.t_set = &t_set;
@@ -1583,7 +1550,6 @@ int rimless_qbar_gradient_batch(const rimless_params *p, const double *u0, const
     double *out, int *status) {
   casadi_real k[24 + 1];
   qbar_gradient_job job;
-  size_t j;
   if (p == NULL || out == NULL || u0 == NULL || t_set == NULL) {
     return -RIMLESS_ERR_NULL_POINTER;
   }
@@ -1597,14 +1563,8 @@ int rimless_qbar_gradient_batch(const rimless_params *p, const double *u0, const
       || (status != NULL && overlaps(status, n * sizeof(int), out, n * 2 * sizeof(double)))) {
     return -RIMLESS_ERR_OVERLAPPING_BUFFERS;
   }
-  if (!params_finite(p)) {
-    for (j = 0; j < n; ++j) {
-      fill_nan(out + 2 * j, 2);
-      if (status != NULL) status[j] = RIMLESS_ERR_NONFINITE_INPUT;
-    }
-    return (int)n;
-  }
-  qbar_gradient_pre(p, k);
+  job.params_status = rimless_internal_check_params(p);
+  if (job.params_status == RIMLESS_OK) qbar_gradient_pre(p, k);
   job.k = k;
   job.u0 = u0;
   job.t_set = t_set;
@@ -1621,6 +1581,7 @@ int rimless_qbar_gradient_batch(const rimless_params *p, const double *u0, const
 /* Batch: the parameter-only part (pre, k[25]) once, then the per-point part (pt) over
    chunks of points. */
 typedef struct {
+  int params_status;  /* rimless_internal_check_params's verdict; k is computed only where it is OK */
   const casadi_real *k;
   const double *u0;
   const double *t_set;
@@ -1628,7 +1589,8 @@ typedef struct {
   int *status;
 } linear_period_job;
 
-/* One point j of a job: its status, with NaN values where it is not OK. */
+/* One point j of a job: its status, with NaN values where it is not OK. A non-finite input
+   first, then the parameters' verdict, then the point's own conditions. */
 static int linear_period_point(const linear_period_job *b, size_t j) {
   const casadi_real *arg[rimless_cg_linear_period_pt_SZ_ARG + 1];
   casadi_real *res[rimless_cg_linear_period_pt_SZ_RES + 1];
@@ -1639,6 +1601,8 @@ static int linear_period_point(const linear_period_job *b, size_t j) {
   int c, status = RIMLESS_OK;
   if (!isfinite(b->u0[j]) || !isfinite(b->t_set[j])) {
     status = RIMLESS_ERR_NONFINITE_INPUT;
+  } else if (b->params_status != RIMLESS_OK) {
+    status = b->params_status;
   } else {
     arg[0] = b->k;
     arg[1] = &b->u0[j];
@@ -1689,11 +1653,8 @@ int rimless_linear_period(const rimless_params *p, double u0, double t_set, doub
   casadi_real k[25 + 1];
   linear_period_job job;
   if (p == NULL || out == NULL) return RIMLESS_ERR_NULL_POINTER;
-  if (!params_finite(p)) {
-    fill_nan(out, 1);
-    return RIMLESS_ERR_NONFINITE_INPUT;
-  }
-  linear_period_pre(p, k);
+  job.params_status = rimless_internal_check_params(p);
+  if (job.params_status == RIMLESS_OK) linear_period_pre(p, k);
   job.k = k;
   job.u0 = &u0;
   job.t_set = &t_set;
@@ -1706,7 +1667,6 @@ int rimless_linear_period_batch(const rimless_params *p, const double *u0, const
     double *out, int *status) {
   casadi_real k[25 + 1];
   linear_period_job job;
-  size_t j;
   if (p == NULL || out == NULL || u0 == NULL || t_set == NULL) {
     return -RIMLESS_ERR_NULL_POINTER;
   }
@@ -1720,14 +1680,8 @@ int rimless_linear_period_batch(const rimless_params *p, const double *u0, const
       || (status != NULL && overlaps(status, n * sizeof(int), out, n * 1 * sizeof(double)))) {
     return -RIMLESS_ERR_OVERLAPPING_BUFFERS;
   }
-  if (!params_finite(p)) {
-    for (j = 0; j < n; ++j) {
-      fill_nan(out + 1 * j, 1);
-      if (status != NULL) status[j] = RIMLESS_ERR_NONFINITE_INPUT;
-    }
-    return (int)n;
-  }
-  linear_period_pre(p, k);
+  job.params_status = rimless_internal_check_params(p);
+  if (job.params_status == RIMLESS_OK) linear_period_pre(p, k);
   job.k = k;
   job.u0 = u0;
   job.t_set = t_set;
@@ -1744,10 +1698,10 @@ int rimless_linear_period_batch(const rimless_params *p, const double *u0, const
 static int eval_barrier_bounds(const rimless_params *p, double *out,
     const casadi_real **arg, casadi_real **res, casadi_int *iw, casadi_real *w) {
   casadi_real status = 0;
-  int k;
-  if (!params_finite(p)) {
+  int k, params_status = rimless_internal_check_params(p);
+  if (params_status != RIMLESS_OK) {
     fill_nan(out, 2);
-    return RIMLESS_ERR_NONFINITE_INPUT;
+    return params_status;
   }
   arg[0] = &p->M;
   arg[1] = &p->l;
@@ -1784,6 +1738,7 @@ int rimless_barrier_bounds(const rimless_params *p, double *out) {
 /* Batch: the parameter-only part (pre, k[23]) once, then the per-point part (pt) over
    chunks of points. */
 typedef struct {
+  int params_status;  /* rimless_internal_check_params's verdict; k is computed only where it is OK */
   const casadi_real *k;
   const double *u0;
   const double *t_set;
@@ -1791,7 +1746,8 @@ typedef struct {
   int *status;
 } validity_job;
 
-/* One point j of a job: its status, with NaN values where it is not OK. */
+/* One point j of a job: its status, with NaN values where it is not OK. A non-finite input
+   first, then the parameters' verdict, then the point's own conditions. */
 static int validity_point(const validity_job *b, size_t j) {
   const casadi_real *arg[rimless_cg_validity_pt_SZ_ARG + 1];
   casadi_real *res[rimless_cg_validity_pt_SZ_RES + 1];
@@ -1802,6 +1758,8 @@ static int validity_point(const validity_job *b, size_t j) {
   int c, status = RIMLESS_OK;
   if (!isfinite(b->u0[j]) || !isfinite(b->t_set[j])) {
     status = RIMLESS_ERR_NONFINITE_INPUT;
+  } else if (b->params_status != RIMLESS_OK) {
+    status = b->params_status;
   } else {
     arg[0] = b->k;
     arg[1] = &b->u0[j];
@@ -1852,11 +1810,8 @@ int rimless_validity(const rimless_params *p, double u0, double t_set, double *o
   casadi_real k[23 + 1];
   validity_job job;
   if (p == NULL || out == NULL) return RIMLESS_ERR_NULL_POINTER;
-  if (!params_finite(p)) {
-    fill_nan(out, 1);
-    return RIMLESS_ERR_NONFINITE_INPUT;
-  }
-  validity_pre(p, k);
+  job.params_status = rimless_internal_check_params(p);
+  if (job.params_status == RIMLESS_OK) validity_pre(p, k);
   job.k = k;
   job.u0 = &u0;
   job.t_set = &t_set;
@@ -1869,7 +1824,6 @@ int rimless_validity_batch(const rimless_params *p, const double *u0, const doub
     double *out, int *status) {
   casadi_real k[23 + 1];
   validity_job job;
-  size_t j;
   if (p == NULL || out == NULL || u0 == NULL || t_set == NULL) {
     return -RIMLESS_ERR_NULL_POINTER;
   }
@@ -1883,14 +1837,8 @@ int rimless_validity_batch(const rimless_params *p, const double *u0, const doub
       || (status != NULL && overlaps(status, n * sizeof(int), out, n * 1 * sizeof(double)))) {
     return -RIMLESS_ERR_OVERLAPPING_BUFFERS;
   }
-  if (!params_finite(p)) {
-    for (j = 0; j < n; ++j) {
-      fill_nan(out + 1 * j, 1);
-      if (status != NULL) status[j] = RIMLESS_ERR_NONFINITE_INPUT;
-    }
-    return (int)n;
-  }
-  validity_pre(p, k);
+  job.params_status = rimless_internal_check_params(p);
+  if (job.params_status == RIMLESS_OK) validity_pre(p, k);
   job.k = k;
   job.u0 = u0;
   job.t_set = t_set;
@@ -1907,13 +1855,15 @@ int rimless_validity_batch(const rimless_params *p, const double *u0, const doub
 /* Batch: the parameter-only part (pre, k[29]) once, then the per-point part (pt) over
    chunks of points. */
 typedef struct {
+  int params_status;  /* rimless_internal_check_params's verdict; k is computed only where it is OK */
   const casadi_real *k;
   const double *t_set;
   double *out;
   int *status;
 } deadbeat_u0_job;
 
-/* One point j of a job: its status, with NaN values where it is not OK. */
+/* One point j of a job: its status, with NaN values where it is not OK. A non-finite input
+   first, then the parameters' verdict, then the point's own conditions. */
 static int deadbeat_u0_point(const deadbeat_u0_job *b, size_t j) {
   const casadi_real *arg[rimless_cg_deadbeat_u0_pt_SZ_ARG + 1];
   casadi_real *res[rimless_cg_deadbeat_u0_pt_SZ_RES + 1];
@@ -1924,6 +1874,8 @@ static int deadbeat_u0_point(const deadbeat_u0_job *b, size_t j) {
   int c, status = RIMLESS_OK;
   if (!isfinite(b->t_set[j])) {
     status = RIMLESS_ERR_NONFINITE_INPUT;
+  } else if (b->params_status != RIMLESS_OK) {
+    status = b->params_status;
   } else {
     arg[0] = b->k;
     arg[1] = &b->t_set[j];
@@ -1973,11 +1925,8 @@ int rimless_deadbeat_u0(const rimless_params *p, double t_set, double *out) {
   casadi_real k[29 + 1];
   deadbeat_u0_job job;
   if (p == NULL || out == NULL) return RIMLESS_ERR_NULL_POINTER;
-  if (!params_finite(p)) {
-    fill_nan(out, 1);
-    return RIMLESS_ERR_NONFINITE_INPUT;
-  }
-  deadbeat_u0_pre(p, k);
+  job.params_status = rimless_internal_check_params(p);
+  if (job.params_status == RIMLESS_OK) deadbeat_u0_pre(p, k);
   job.k = k;
   job.t_set = &t_set;
   job.out = out;
@@ -1989,7 +1938,6 @@ int rimless_deadbeat_u0_batch(const rimless_params *p, const double *t_set, size
     double *out, int *status) {
   casadi_real k[29 + 1];
   deadbeat_u0_job job;
-  size_t j;
   if (p == NULL || out == NULL || t_set == NULL) {
     return -RIMLESS_ERR_NULL_POINTER;
   }
@@ -2001,14 +1949,8 @@ int rimless_deadbeat_u0_batch(const rimless_params *p, const double *t_set, size
       || (status != NULL && overlaps(status, n * sizeof(int), out, n * 1 * sizeof(double)))) {
     return -RIMLESS_ERR_OVERLAPPING_BUFFERS;
   }
-  if (!params_finite(p)) {
-    for (j = 0; j < n; ++j) {
-      fill_nan(out + 1 * j, 1);
-      if (status != NULL) status[j] = RIMLESS_ERR_NONFINITE_INPUT;
-    }
-    return (int)n;
-  }
-  deadbeat_u0_pre(p, k);
+  job.params_status = rimless_internal_check_params(p);
+  if (job.params_status == RIMLESS_OK) deadbeat_u0_pre(p, k);
   job.k = k;
   job.t_set = t_set;
   job.out = out;
@@ -2024,6 +1966,7 @@ int rimless_deadbeat_u0_batch(const rimless_params *p, const double *t_set, size
 /* Batch: the parameter-only part (pre, k[23]) once, then the per-point part (pt) over
    chunks of points. */
 typedef struct {
+  int params_status;  /* rimless_internal_check_params's verdict; k is computed only where it is OK */
   const casadi_real *k;
   const double *u0;
   const double *t_set;
@@ -2031,7 +1974,8 @@ typedef struct {
   int *status;
 } steady_post_impact_velocity_job;
 
-/* One point j of a job: its status, with NaN values where it is not OK. */
+/* One point j of a job: its status, with NaN values where it is not OK. A non-finite input
+   first, then the parameters' verdict, then the point's own conditions. */
 static int steady_post_impact_velocity_point(const steady_post_impact_velocity_job *b, size_t j) {
   const casadi_real *arg[rimless_cg_steady_post_impact_velocity_pt_SZ_ARG + 1];
   casadi_real *res[rimless_cg_steady_post_impact_velocity_pt_SZ_RES + 1];
@@ -2042,6 +1986,8 @@ static int steady_post_impact_velocity_point(const steady_post_impact_velocity_j
   int c, status = RIMLESS_OK;
   if (!isfinite(b->u0[j]) || !isfinite(b->t_set[j])) {
     status = RIMLESS_ERR_NONFINITE_INPUT;
+  } else if (b->params_status != RIMLESS_OK) {
+    status = b->params_status;
   } else {
     arg[0] = b->k;
     arg[1] = &b->u0[j];
@@ -2092,11 +2038,8 @@ int rimless_steady_post_impact_velocity(const rimless_params *p, double u0, doub
   casadi_real k[23 + 1];
   steady_post_impact_velocity_job job;
   if (p == NULL || out == NULL) return RIMLESS_ERR_NULL_POINTER;
-  if (!params_finite(p)) {
-    fill_nan(out, 1);
-    return RIMLESS_ERR_NONFINITE_INPUT;
-  }
-  steady_post_impact_velocity_pre(p, k);
+  job.params_status = rimless_internal_check_params(p);
+  if (job.params_status == RIMLESS_OK) steady_post_impact_velocity_pre(p, k);
   job.k = k;
   job.u0 = &u0;
   job.t_set = &t_set;
@@ -2109,7 +2052,6 @@ int rimless_steady_post_impact_velocity_batch(const rimless_params *p, const dou
     double *out, int *status) {
   casadi_real k[23 + 1];
   steady_post_impact_velocity_job job;
-  size_t j;
   if (p == NULL || out == NULL || u0 == NULL || t_set == NULL) {
     return -RIMLESS_ERR_NULL_POINTER;
   }
@@ -2123,14 +2065,8 @@ int rimless_steady_post_impact_velocity_batch(const rimless_params *p, const dou
       || (status != NULL && overlaps(status, n * sizeof(int), out, n * 1 * sizeof(double)))) {
     return -RIMLESS_ERR_OVERLAPPING_BUFFERS;
   }
-  if (!params_finite(p)) {
-    for (j = 0; j < n; ++j) {
-      fill_nan(out + 1 * j, 1);
-      if (status != NULL) status[j] = RIMLESS_ERR_NONFINITE_INPUT;
-    }
-    return (int)n;
-  }
-  steady_post_impact_velocity_pre(p, k);
+  job.params_status = rimless_internal_check_params(p);
+  if (job.params_status == RIMLESS_OK) steady_post_impact_velocity_pre(p, k);
   job.k = k;
   job.u0 = u0;
   job.t_set = t_set;
@@ -2147,6 +2083,7 @@ int rimless_steady_post_impact_velocity_batch(const rimless_params *p, const dou
 /* Batch: the parameter-only part (pre, k[34]) once, then the per-point part (pt) over
    chunks of points. */
 typedef struct {
+  int params_status;  /* rimless_internal_check_params's verdict; k is computed only where it is OK */
   const casadi_real *k;
   const double *thd_plus;
   const double *u0;
@@ -2155,7 +2092,8 @@ typedef struct {
   int *status;
 } step_map_job;
 
-/* One point j of a job: its status, with NaN values where it is not OK. */
+/* One point j of a job: its status, with NaN values where it is not OK. A non-finite input
+   first, then the parameters' verdict, then the point's own conditions. */
 static int step_map_point(const step_map_job *b, size_t j) {
   const casadi_real *arg[rimless_cg_step_map_pt_SZ_ARG + 1];
   casadi_real *res[rimless_cg_step_map_pt_SZ_RES + 1];
@@ -2166,6 +2104,8 @@ static int step_map_point(const step_map_job *b, size_t j) {
   int c, status = RIMLESS_OK;
   if (!isfinite(b->thd_plus[j]) || !isfinite(b->u0[j]) || !isfinite(b->t_set[j])) {
     status = RIMLESS_ERR_NONFINITE_INPUT;
+  } else if (b->params_status != RIMLESS_OK) {
+    status = b->params_status;
   } else {
     arg[0] = b->k;
     arg[1] = &b->thd_plus[j];
@@ -2217,11 +2157,8 @@ int rimless_step_map(const rimless_params *p, double thd_plus, double u0, double
   casadi_real k[34 + 1];
   step_map_job job;
   if (p == NULL || out == NULL) return RIMLESS_ERR_NULL_POINTER;
-  if (!params_finite(p)) {
-    fill_nan(out, 1);
-    return RIMLESS_ERR_NONFINITE_INPUT;
-  }
-  step_map_pre(p, k);
+  job.params_status = rimless_internal_check_params(p);
+  if (job.params_status == RIMLESS_OK) step_map_pre(p, k);
   job.k = k;
   job.thd_plus = &thd_plus;
   job.u0 = &u0;
@@ -2235,7 +2172,6 @@ int rimless_step_map_batch(const rimless_params *p, const double *thd_plus, cons
     double *out, int *status) {
   casadi_real k[34 + 1];
   step_map_job job;
-  size_t j;
   if (p == NULL || out == NULL || thd_plus == NULL || u0 == NULL || t_set == NULL) {
     return -RIMLESS_ERR_NULL_POINTER;
   }
@@ -2251,14 +2187,8 @@ int rimless_step_map_batch(const rimless_params *p, const double *thd_plus, cons
       || (status != NULL && overlaps(status, n * sizeof(int), out, n * 1 * sizeof(double)))) {
     return -RIMLESS_ERR_OVERLAPPING_BUFFERS;
   }
-  if (!params_finite(p)) {
-    for (j = 0; j < n; ++j) {
-      fill_nan(out + 1 * j, 1);
-      if (status != NULL) status[j] = RIMLESS_ERR_NONFINITE_INPUT;
-    }
-    return (int)n;
-  }
-  step_map_pre(p, k);
+  job.params_status = rimless_internal_check_params(p);
+  if (job.params_status == RIMLESS_OK) step_map_pre(p, k);
   job.k = k;
   job.thd_plus = thd_plus;
   job.u0 = u0;
@@ -2276,6 +2206,7 @@ int rimless_step_map_batch(const rimless_params *p, const double *thd_plus, cons
 /* Batch: the parameter-only part (pre, k[33]) once, then the per-point part (pt) over
    chunks of points. */
 typedef struct {
+  int params_status;  /* rimless_internal_check_params's verdict; k is computed only where it is OK */
   const casadi_real *k;
   const double *thd_plus;
   const double *u0;
@@ -2284,7 +2215,8 @@ typedef struct {
   int *status;
 } pre_impact_velocity_job;
 
-/* One point j of a job: its status, with NaN values where it is not OK. */
+/* One point j of a job: its status, with NaN values where it is not OK. A non-finite input
+   first, then the parameters' verdict, then the point's own conditions. */
 static int pre_impact_velocity_point(const pre_impact_velocity_job *b, size_t j) {
   const casadi_real *arg[rimless_cg_pre_impact_velocity_pt_SZ_ARG + 1];
   casadi_real *res[rimless_cg_pre_impact_velocity_pt_SZ_RES + 1];
@@ -2295,6 +2227,8 @@ static int pre_impact_velocity_point(const pre_impact_velocity_job *b, size_t j)
   int c, status = RIMLESS_OK;
   if (!isfinite(b->thd_plus[j]) || !isfinite(b->u0[j]) || !isfinite(b->t_set[j])) {
     status = RIMLESS_ERR_NONFINITE_INPUT;
+  } else if (b->params_status != RIMLESS_OK) {
+    status = b->params_status;
   } else {
     arg[0] = b->k;
     arg[1] = &b->thd_plus[j];
@@ -2346,11 +2280,8 @@ int rimless_pre_impact_velocity(const rimless_params *p, double thd_plus, double
   casadi_real k[33 + 1];
   pre_impact_velocity_job job;
   if (p == NULL || out == NULL) return RIMLESS_ERR_NULL_POINTER;
-  if (!params_finite(p)) {
-    fill_nan(out, 1);
-    return RIMLESS_ERR_NONFINITE_INPUT;
-  }
-  pre_impact_velocity_pre(p, k);
+  job.params_status = rimless_internal_check_params(p);
+  if (job.params_status == RIMLESS_OK) pre_impact_velocity_pre(p, k);
   job.k = k;
   job.thd_plus = &thd_plus;
   job.u0 = &u0;
@@ -2364,7 +2295,6 @@ int rimless_pre_impact_velocity_batch(const rimless_params *p, const double *thd
     double *out, int *status) {
   casadi_real k[33 + 1];
   pre_impact_velocity_job job;
-  size_t j;
   if (p == NULL || out == NULL || thd_plus == NULL || u0 == NULL || t_set == NULL) {
     return -RIMLESS_ERR_NULL_POINTER;
   }
@@ -2380,14 +2310,8 @@ int rimless_pre_impact_velocity_batch(const rimless_params *p, const double *thd
       || (status != NULL && overlaps(status, n * sizeof(int), out, n * 1 * sizeof(double)))) {
     return -RIMLESS_ERR_OVERLAPPING_BUFFERS;
   }
-  if (!params_finite(p)) {
-    for (j = 0; j < n; ++j) {
-      fill_nan(out + 1 * j, 1);
-      if (status != NULL) status[j] = RIMLESS_ERR_NONFINITE_INPUT;
-    }
-    return (int)n;
-  }
-  pre_impact_velocity_pre(p, k);
+  job.params_status = rimless_internal_check_params(p);
+  if (job.params_status == RIMLESS_OK) pre_impact_velocity_pre(p, k);
   job.k = k;
   job.thd_plus = thd_plus;
   job.u0 = u0;
@@ -2405,6 +2329,7 @@ int rimless_pre_impact_velocity_batch(const rimless_params *p, const double *thd
 /* Batch: the parameter-only part (pre, k[33]) once, then the per-point part (pt) over
    chunks of points. */
 typedef struct {
+  int params_status;  /* rimless_internal_check_params's verdict; k is computed only where it is OK */
   const casadi_real *k;
   const double *thd_plus;
   const double *u0;
@@ -2413,7 +2338,8 @@ typedef struct {
   int *status;
 } step_multiplier_job;
 
-/* One point j of a job: its status, with NaN values where it is not OK. */
+/* One point j of a job: its status, with NaN values where it is not OK. A non-finite input
+   first, then the parameters' verdict, then the point's own conditions. */
 static int step_multiplier_point(const step_multiplier_job *b, size_t j) {
   const casadi_real *arg[rimless_cg_step_multiplier_pt_SZ_ARG + 1];
   casadi_real *res[rimless_cg_step_multiplier_pt_SZ_RES + 1];
@@ -2424,6 +2350,8 @@ static int step_multiplier_point(const step_multiplier_job *b, size_t j) {
   int c, status = RIMLESS_OK;
   if (!isfinite(b->thd_plus[j]) || !isfinite(b->u0[j]) || !isfinite(b->t_set[j])) {
     status = RIMLESS_ERR_NONFINITE_INPUT;
+  } else if (b->params_status != RIMLESS_OK) {
+    status = b->params_status;
   } else {
     arg[0] = b->k;
     arg[1] = &b->thd_plus[j];
@@ -2475,11 +2403,8 @@ int rimless_step_multiplier(const rimless_params *p, double thd_plus, double u0,
   casadi_real k[33 + 1];
   step_multiplier_job job;
   if (p == NULL || out == NULL) return RIMLESS_ERR_NULL_POINTER;
-  if (!params_finite(p)) {
-    fill_nan(out, 1);
-    return RIMLESS_ERR_NONFINITE_INPUT;
-  }
-  step_multiplier_pre(p, k);
+  job.params_status = rimless_internal_check_params(p);
+  if (job.params_status == RIMLESS_OK) step_multiplier_pre(p, k);
   job.k = k;
   job.thd_plus = &thd_plus;
   job.u0 = &u0;
@@ -2493,7 +2418,6 @@ int rimless_step_multiplier_batch(const rimless_params *p, const double *thd_plu
     double *out, int *status) {
   casadi_real k[33 + 1];
   step_multiplier_job job;
-  size_t j;
   if (p == NULL || out == NULL || thd_plus == NULL || u0 == NULL || t_set == NULL) {
     return -RIMLESS_ERR_NULL_POINTER;
   }
@@ -2509,14 +2433,8 @@ int rimless_step_multiplier_batch(const rimless_params *p, const double *thd_plu
       || (status != NULL && overlaps(status, n * sizeof(int), out, n * 1 * sizeof(double)))) {
     return -RIMLESS_ERR_OVERLAPPING_BUFFERS;
   }
-  if (!params_finite(p)) {
-    for (j = 0; j < n; ++j) {
-      fill_nan(out + 1 * j, 1);
-      if (status != NULL) status[j] = RIMLESS_ERR_NONFINITE_INPUT;
-    }
-    return (int)n;
-  }
-  step_multiplier_pre(p, k);
+  job.params_status = rimless_internal_check_params(p);
+  if (job.params_status == RIMLESS_OK) step_multiplier_pre(p, k);
   job.k = k;
   job.thd_plus = thd_plus;
   job.u0 = u0;
@@ -2534,6 +2452,7 @@ int rimless_step_multiplier_batch(const rimless_params *p, const double *thd_plu
 /* Batch: the parameter-only part (pre, k[26]) once, then the per-point part (pt) over
    chunks of points. */
 typedef struct {
+  int params_status;  /* rimless_internal_check_params's verdict; k is computed only where it is OK */
   const casadi_real *k;
   const double *u0;
   const double *t_set;
@@ -2541,7 +2460,8 @@ typedef struct {
   int *status;
 } qbar_second_order_job;
 
-/* One point j of a job: its status, with NaN values where it is not OK. */
+/* One point j of a job: its status, with NaN values where it is not OK. A non-finite input
+   first, then the parameters' verdict, then the point's own conditions. */
 static int qbar_second_order_point(const qbar_second_order_job *b, size_t j) {
   const casadi_real *arg[rimless_cg_qbar_second_order_pt_SZ_ARG + 1];
   casadi_real *res[rimless_cg_qbar_second_order_pt_SZ_RES + 1];
@@ -2552,6 +2472,8 @@ static int qbar_second_order_point(const qbar_second_order_job *b, size_t j) {
   int c, status = RIMLESS_OK;
   if (!isfinite(b->u0[j]) || !isfinite(b->t_set[j])) {
     status = RIMLESS_ERR_NONFINITE_INPUT;
+  } else if (b->params_status != RIMLESS_OK) {
+    status = b->params_status;
   } else {
     arg[0] = b->k;
     arg[1] = &b->u0[j];
@@ -2602,11 +2524,8 @@ int rimless_qbar_second_order(const rimless_params *p, double u0, double t_set, 
   casadi_real k[26 + 1];
   qbar_second_order_job job;
   if (p == NULL || out == NULL) return RIMLESS_ERR_NULL_POINTER;
-  if (!params_finite(p)) {
-    fill_nan(out, 1);
-    return RIMLESS_ERR_NONFINITE_INPUT;
-  }
-  qbar_second_order_pre(p, k);
+  job.params_status = rimless_internal_check_params(p);
+  if (job.params_status == RIMLESS_OK) qbar_second_order_pre(p, k);
   job.k = k;
   job.u0 = &u0;
   job.t_set = &t_set;
@@ -2619,7 +2538,6 @@ int rimless_qbar_second_order_batch(const rimless_params *p, const double *u0, c
     double *out, int *status) {
   casadi_real k[26 + 1];
   qbar_second_order_job job;
-  size_t j;
   if (p == NULL || out == NULL || u0 == NULL || t_set == NULL) {
     return -RIMLESS_ERR_NULL_POINTER;
   }
@@ -2633,14 +2551,8 @@ int rimless_qbar_second_order_batch(const rimless_params *p, const double *u0, c
       || (status != NULL && overlaps(status, n * sizeof(int), out, n * 1 * sizeof(double)))) {
     return -RIMLESS_ERR_OVERLAPPING_BUFFERS;
   }
-  if (!params_finite(p)) {
-    for (j = 0; j < n; ++j) {
-      fill_nan(out + 1 * j, 1);
-      if (status != NULL) status[j] = RIMLESS_ERR_NONFINITE_INPUT;
-    }
-    return (int)n;
-  }
-  qbar_second_order_pre(p, k);
+  job.params_status = rimless_internal_check_params(p);
+  if (job.params_status == RIMLESS_OK) qbar_second_order_pre(p, k);
   job.k = k;
   job.u0 = u0;
   job.t_set = t_set;
@@ -2657,6 +2569,7 @@ int rimless_qbar_second_order_batch(const rimless_params *p, const double *u0, c
 /* Batch: the parameter-only part (pre, k[33]) once, then the per-point part (pt) over
    chunks of points. */
 typedef struct {
+  int params_status;  /* rimless_internal_check_params's verdict; k is computed only where it is OK */
   const casadi_real *k;
   const double *u0;
   const double *t_set;
@@ -2666,7 +2579,8 @@ typedef struct {
   int *status;
 } paper_qbar_second_order_job;
 
-/* One point j of a job: its status, with NaN values where it is not OK. */
+/* One point j of a job: its status, with NaN values where it is not OK. A non-finite input
+   first, then the parameters' verdict, then the point's own conditions. */
 static int paper_qbar_second_order_point(const paper_qbar_second_order_job *b, size_t j) {
   const casadi_real *arg[rimless_cg_paper_qbar_second_order_pt_SZ_ARG + 1];
   casadi_real *res[rimless_cg_paper_qbar_second_order_pt_SZ_RES + 1];
@@ -2677,6 +2591,8 @@ static int paper_qbar_second_order_point(const paper_qbar_second_order_job *b, s
   int c, status = RIMLESS_OK;
   if (!isfinite(b->u0[j]) || !isfinite(b->t_set[j]) || !isfinite(b->d0[j]) || !isfinite(b->n_steps[j])) {
     status = RIMLESS_ERR_NONFINITE_INPUT;
+  } else if (b->params_status != RIMLESS_OK) {
+    status = b->params_status;
   } else {
     arg[0] = b->k;
     arg[1] = &b->u0[j];
@@ -2729,11 +2645,8 @@ int rimless_paper_qbar_second_order(const rimless_params *p, double u0, double t
   casadi_real k[33 + 1];
   paper_qbar_second_order_job job;
   if (p == NULL || out == NULL) return RIMLESS_ERR_NULL_POINTER;
-  if (!params_finite(p)) {
-    fill_nan(out, 1);
-    return RIMLESS_ERR_NONFINITE_INPUT;
-  }
-  paper_qbar_second_order_pre(p, k);
+  job.params_status = rimless_internal_check_params(p);
+  if (job.params_status == RIMLESS_OK) paper_qbar_second_order_pre(p, k);
   job.k = k;
   job.u0 = &u0;
   job.t_set = &t_set;
@@ -2748,7 +2661,6 @@ int rimless_paper_qbar_second_order_batch(const rimless_params *p, const double 
     double *out, int *status) {
   casadi_real k[33 + 1];
   paper_qbar_second_order_job job;
-  size_t j;
   if (p == NULL || out == NULL || u0 == NULL || t_set == NULL || d0 == NULL || n_steps == NULL) {
     return -RIMLESS_ERR_NULL_POINTER;
   }
@@ -2766,14 +2678,8 @@ int rimless_paper_qbar_second_order_batch(const rimless_params *p, const double 
       || (status != NULL && overlaps(status, n * sizeof(int), out, n * 1 * sizeof(double)))) {
     return -RIMLESS_ERR_OVERLAPPING_BUFFERS;
   }
-  if (!params_finite(p)) {
-    for (j = 0; j < n; ++j) {
-      fill_nan(out + 1 * j, 1);
-      if (status != NULL) status[j] = RIMLESS_ERR_NONFINITE_INPUT;
-    }
-    return (int)n;
-  }
-  paper_qbar_second_order_pre(p, k);
+  job.params_status = rimless_internal_check_params(p);
+  if (job.params_status == RIMLESS_OK) paper_qbar_second_order_pre(p, k);
   job.k = k;
   job.u0 = u0;
   job.t_set = t_set;
@@ -2792,6 +2698,7 @@ int rimless_paper_qbar_second_order_batch(const rimless_params *p, const double 
 /* Batch: the parameter-only part (pre, k[35]) once, then the per-point part (pt) over
    chunks of points. */
 typedef struct {
+  int params_status;  /* rimless_internal_check_params's verdict; k is computed only where it is OK */
   const casadi_real *k;
   const double *u0;
   const double *t_set;
@@ -2799,7 +2706,8 @@ typedef struct {
   int *status;
 } basin_job;
 
-/* One point j of a job: its status, with NaN values where it is not OK. */
+/* One point j of a job: its status, with NaN values where it is not OK. A non-finite input
+   first, then the parameters' verdict, then the point's own conditions. */
 static int basin_point(const basin_job *b, size_t j) {
   const casadi_real *arg[rimless_cg_basin_pt_SZ_ARG + 1];
   casadi_real *res[rimless_cg_basin_pt_SZ_RES + 1];
@@ -2810,6 +2718,8 @@ static int basin_point(const basin_job *b, size_t j) {
   int c, status = RIMLESS_OK;
   if (!isfinite(b->u0[j]) || !isfinite(b->t_set[j])) {
     status = RIMLESS_ERR_NONFINITE_INPUT;
+  } else if (b->params_status != RIMLESS_OK) {
+    status = b->params_status;
   } else {
     arg[0] = b->k;
     arg[1] = &b->u0[j];
@@ -2860,11 +2770,8 @@ int rimless_basin(const rimless_params *p, double u0, double t_set, double *out)
   casadi_real k[35 + 1];
   basin_job job;
   if (p == NULL || out == NULL) return RIMLESS_ERR_NULL_POINTER;
-  if (!params_finite(p)) {
-    fill_nan(out, 4);
-    return RIMLESS_ERR_NONFINITE_INPUT;
-  }
-  basin_pre(p, k);
+  job.params_status = rimless_internal_check_params(p);
+  if (job.params_status == RIMLESS_OK) basin_pre(p, k);
   job.k = k;
   job.u0 = &u0;
   job.t_set = &t_set;
@@ -2877,7 +2784,6 @@ int rimless_basin_batch(const rimless_params *p, const double *u0, const double 
     double *out, int *status) {
   casadi_real k[35 + 1];
   basin_job job;
-  size_t j;
   if (p == NULL || out == NULL || u0 == NULL || t_set == NULL) {
     return -RIMLESS_ERR_NULL_POINTER;
   }
@@ -2891,14 +2797,8 @@ int rimless_basin_batch(const rimless_params *p, const double *u0, const double 
       || (status != NULL && overlaps(status, n * sizeof(int), out, n * 4 * sizeof(double)))) {
     return -RIMLESS_ERR_OVERLAPPING_BUFFERS;
   }
-  if (!params_finite(p)) {
-    for (j = 0; j < n; ++j) {
-      fill_nan(out + 4 * j, 4);
-      if (status != NULL) status[j] = RIMLESS_ERR_NONFINITE_INPUT;
-    }
-    return (int)n;
-  }
-  basin_pre(p, k);
+  job.params_status = rimless_internal_check_params(p);
+  if (job.params_status == RIMLESS_OK) basin_pre(p, k);
   job.k = k;
   job.u0 = u0;
   job.t_set = t_set;
@@ -2915,13 +2815,15 @@ int rimless_basin_batch(const rimless_params *p, const double *u0, const double 
 /* Batch: the parameter-only part (pre, k[7]) once, then the per-point part (pt) over
    chunks of points. */
 typedef struct {
+  int params_status;  /* rimless_internal_check_params's verdict; k is computed only where it is OK */
   const casadi_real *k;
   const double *t_set;
   double *out;
   int *status;
 } deadbeat_u0_candidate_job;
 
-/* One point j of a job: its status, with NaN values where it is not OK. */
+/* One point j of a job: its status, with NaN values where it is not OK. A non-finite input
+   first, then the parameters' verdict, then the point's own conditions. */
 static int deadbeat_u0_candidate_point(const deadbeat_u0_candidate_job *b, size_t j) {
   const casadi_real *arg[rimless_cg_deadbeat_u0_candidate_pt_SZ_ARG + 1];
   casadi_real *res[rimless_cg_deadbeat_u0_candidate_pt_SZ_RES + 1];
@@ -2932,6 +2834,8 @@ static int deadbeat_u0_candidate_point(const deadbeat_u0_candidate_job *b, size_
   int c, status = RIMLESS_OK;
   if (!isfinite(b->t_set[j])) {
     status = RIMLESS_ERR_NONFINITE_INPUT;
+  } else if (b->params_status != RIMLESS_OK) {
+    status = b->params_status;
   } else {
     arg[0] = b->k;
     arg[1] = &b->t_set[j];
@@ -2981,11 +2885,8 @@ int rimless_deadbeat_u0_candidate(const rimless_params *p, double t_set, double 
   casadi_real k[7 + 1];
   deadbeat_u0_candidate_job job;
   if (p == NULL || out == NULL) return RIMLESS_ERR_NULL_POINTER;
-  if (!params_finite(p)) {
-    fill_nan(out, 1);
-    return RIMLESS_ERR_NONFINITE_INPUT;
-  }
-  deadbeat_u0_candidate_pre(p, k);
+  job.params_status = rimless_internal_check_params(p);
+  if (job.params_status == RIMLESS_OK) deadbeat_u0_candidate_pre(p, k);
   job.k = k;
   job.t_set = &t_set;
   job.out = out;
@@ -2997,7 +2898,6 @@ int rimless_deadbeat_u0_candidate_batch(const rimless_params *p, const double *t
     double *out, int *status) {
   casadi_real k[7 + 1];
   deadbeat_u0_candidate_job job;
-  size_t j;
   if (p == NULL || out == NULL || t_set == NULL) {
     return -RIMLESS_ERR_NULL_POINTER;
   }
@@ -3009,14 +2909,8 @@ int rimless_deadbeat_u0_candidate_batch(const rimless_params *p, const double *t
       || (status != NULL && overlaps(status, n * sizeof(int), out, n * 1 * sizeof(double)))) {
     return -RIMLESS_ERR_OVERLAPPING_BUFFERS;
   }
-  if (!params_finite(p)) {
-    for (j = 0; j < n; ++j) {
-      fill_nan(out + 1 * j, 1);
-      if (status != NULL) status[j] = RIMLESS_ERR_NONFINITE_INPUT;
-    }
-    return (int)n;
-  }
-  deadbeat_u0_candidate_pre(p, k);
+  job.params_status = rimless_internal_check_params(p);
+  if (job.params_status == RIMLESS_OK) deadbeat_u0_candidate_pre(p, k);
   job.k = k;
   job.t_set = t_set;
   job.out = out;
@@ -3032,6 +2926,7 @@ int rimless_deadbeat_u0_candidate_batch(const rimless_params *p, const double *t
 /* Batch: the parameter-only part (pre, k[445]) once, then the per-point part (pt) over
    chunks of points. */
 typedef struct {
+  int params_status;  /* rimless_internal_check_params's verdict; k is computed only where it is OK */
   const casadi_real *k;
   const double *u0;
   const double *t_set;
@@ -3039,7 +2934,8 @@ typedef struct {
   int *status;
 } steady_velocity_nonlinear_job;
 
-/* One point j of a job: its status, with NaN values where it is not OK. */
+/* One point j of a job: its status, with NaN values where it is not OK. A non-finite input
+   first, then the parameters' verdict, then the point's own conditions. */
 static int steady_velocity_nonlinear_point(const steady_velocity_nonlinear_job *b, size_t j) {
   const casadi_real *arg[rimless_cg_steady_velocity_nonlinear_pt_SZ_ARG + 1];
   casadi_real *res[rimless_cg_steady_velocity_nonlinear_pt_SZ_RES + 1];
@@ -3050,6 +2946,8 @@ static int steady_velocity_nonlinear_point(const steady_velocity_nonlinear_job *
   int c, status = RIMLESS_OK;
   if (!isfinite(b->u0[j]) || !isfinite(b->t_set[j])) {
     status = RIMLESS_ERR_NONFINITE_INPUT;
+  } else if (b->params_status != RIMLESS_OK) {
+    status = b->params_status;
   } else {
     arg[0] = b->k;
     arg[1] = &b->u0[j];
@@ -3100,11 +2998,8 @@ int rimless_steady_velocity_nonlinear(const rimless_params *p, double u0, double
   casadi_real k[445 + 1];
   steady_velocity_nonlinear_job job;
   if (p == NULL || out == NULL) return RIMLESS_ERR_NULL_POINTER;
-  if (!params_finite(p)) {
-    fill_nan(out, 1);
-    return RIMLESS_ERR_NONFINITE_INPUT;
-  }
-  steady_velocity_nonlinear_pre(p, k);
+  job.params_status = rimless_internal_check_params(p);
+  if (job.params_status == RIMLESS_OK) steady_velocity_nonlinear_pre(p, k);
   job.k = k;
   job.u0 = &u0;
   job.t_set = &t_set;
@@ -3117,7 +3012,6 @@ int rimless_steady_velocity_nonlinear_batch(const rimless_params *p, const doubl
     double *out, int *status) {
   casadi_real k[445 + 1];
   steady_velocity_nonlinear_job job;
-  size_t j;
   if (p == NULL || out == NULL || u0 == NULL || t_set == NULL) {
     return -RIMLESS_ERR_NULL_POINTER;
   }
@@ -3131,14 +3025,8 @@ int rimless_steady_velocity_nonlinear_batch(const rimless_params *p, const doubl
       || (status != NULL && overlaps(status, n * sizeof(int), out, n * 1 * sizeof(double)))) {
     return -RIMLESS_ERR_OVERLAPPING_BUFFERS;
   }
-  if (!params_finite(p)) {
-    for (j = 0; j < n; ++j) {
-      fill_nan(out + 1 * j, 1);
-      if (status != NULL) status[j] = RIMLESS_ERR_NONFINITE_INPUT;
-    }
-    return (int)n;
-  }
-  steady_velocity_nonlinear_pre(p, k);
+  job.params_status = rimless_internal_check_params(p);
+  if (job.params_status == RIMLESS_OK) steady_velocity_nonlinear_pre(p, k);
   job.k = k;
   job.u0 = u0;
   job.t_set = t_set;
@@ -3155,6 +3043,7 @@ int rimless_steady_velocity_nonlinear_batch(const rimless_params *p, const doubl
 /* Batch: the parameter-only part (pre, k[504]) once, then the per-point part (pt) over
    chunks of points. */
 typedef struct {
+  int params_status;  /* rimless_internal_check_params's verdict; k is computed only where it is OK */
   const casadi_real *k;
   const double *u0;
   const double *t_set;
@@ -3162,7 +3051,8 @@ typedef struct {
   int *status;
 } qbar_nonlinear_job;
 
-/* One point j of a job: its status, with NaN values where it is not OK. */
+/* One point j of a job: its status, with NaN values where it is not OK. A non-finite input
+   first, then the parameters' verdict, then the point's own conditions. */
 static int qbar_nonlinear_point(const qbar_nonlinear_job *b, size_t j) {
   const casadi_real *arg[rimless_cg_qbar_nonlinear_pt_SZ_ARG + 1];
   casadi_real *res[rimless_cg_qbar_nonlinear_pt_SZ_RES + 1];
@@ -3173,6 +3063,8 @@ static int qbar_nonlinear_point(const qbar_nonlinear_job *b, size_t j) {
   int c, status = RIMLESS_OK;
   if (!isfinite(b->u0[j]) || !isfinite(b->t_set[j])) {
     status = RIMLESS_ERR_NONFINITE_INPUT;
+  } else if (b->params_status != RIMLESS_OK) {
+    status = b->params_status;
   } else {
     arg[0] = b->k;
     arg[1] = &b->u0[j];
@@ -3223,11 +3115,8 @@ int rimless_qbar_nonlinear(const rimless_params *p, double u0, double t_set, dou
   casadi_real k[504 + 1];
   qbar_nonlinear_job job;
   if (p == NULL || out == NULL) return RIMLESS_ERR_NULL_POINTER;
-  if (!params_finite(p)) {
-    fill_nan(out, 1);
-    return RIMLESS_ERR_NONFINITE_INPUT;
-  }
-  qbar_nonlinear_pre(p, k);
+  job.params_status = rimless_internal_check_params(p);
+  if (job.params_status == RIMLESS_OK) qbar_nonlinear_pre(p, k);
   job.k = k;
   job.u0 = &u0;
   job.t_set = &t_set;
@@ -3240,7 +3129,6 @@ int rimless_qbar_nonlinear_batch(const rimless_params *p, const double *u0, cons
     double *out, int *status) {
   casadi_real k[504 + 1];
   qbar_nonlinear_job job;
-  size_t j;
   if (p == NULL || out == NULL || u0 == NULL || t_set == NULL) {
     return -RIMLESS_ERR_NULL_POINTER;
   }
@@ -3254,14 +3142,8 @@ int rimless_qbar_nonlinear_batch(const rimless_params *p, const double *u0, cons
       || (status != NULL && overlaps(status, n * sizeof(int), out, n * 1 * sizeof(double)))) {
     return -RIMLESS_ERR_OVERLAPPING_BUFFERS;
   }
-  if (!params_finite(p)) {
-    for (j = 0; j < n; ++j) {
-      fill_nan(out + 1 * j, 1);
-      if (status != NULL) status[j] = RIMLESS_ERR_NONFINITE_INPUT;
-    }
-    return (int)n;
-  }
-  qbar_nonlinear_pre(p, k);
+  job.params_status = rimless_internal_check_params(p);
+  if (job.params_status == RIMLESS_OK) qbar_nonlinear_pre(p, k);
   job.k = k;
   job.u0 = u0;
   job.t_set = t_set;
@@ -3296,16 +3178,6 @@ int rimless_internal_overlaps(const void *a, size_t a_bytes, const void *b, size
 
 int rimless_internal_batch_too_large(size_t n, size_t value_bytes) {
   return batch_too_large(n, value_bytes);
-}
-
-/* The one check of the parameters that every entry point of rimless_hybrid.c makes first:
-   NULL, then finite, then the parameter-scope conditions, as the status of the function of the
-   parameters alone (rimless_barrier_bounds), so that no entry point skips one. */
-int rimless_internal_check_params(const rimless_params *p);
-int rimless_internal_check_params(const rimless_params *p) {
-  double out[2];
-  if (p == NULL) return RIMLESS_ERR_NULL_POINTER;
-  return rimless_barrier_bounds(p, out);
 }
 
 /* First touch of a batch's output, where the batch of n points runs on more than one thread. */

@@ -60,10 +60,6 @@ int rimless_hybrid_check_gait(int model, const double *gait) {
   return status;
 }
 
-static int params_finite(const rimless_params *p) {
-  return isfinite(p->M) && isfinite(p->l) && isfinite(p->g) && isfinite(p->alpha) && isfinite(p->phi) && isfinite(p->d);
-}
-
 static void fill_nan(double *gait) {
   int k;
   for (k = 0; k < RIMLESS_GAIT_N; ++k) gait[k] = NAN;
@@ -326,8 +322,8 @@ static int gait_point(const rimless_params *p, int model, double u0, double t_se
   int status, linear_status, closed_form_status;
   fill_nan(gait);
   if (model < 0 || model > 1) return RIMLESS_ERR_UNKNOWN_MODEL;
-  if (!isfinite(u0) || !isfinite(t_set) || !params_finite(p)) return RIMLESS_ERR_NONFINITE_INPUT;
-  status = rimless_internal_check_params(p);   /* the parameter-scope conditions, as every entry point */
+  if (!isfinite(u0) || !isfinite(t_set)) return RIMLESS_ERR_NONFINITE_INPUT;
+  status = rimless_internal_check_params(p);   /* finite, then the parameter conditions, as every entry point */
   if (status != RIMLESS_OK) return status;
   parameter_vector(p, parameters);
   status = RIMLESS_ERR_NO_FIXED_POINT;
@@ -380,7 +376,7 @@ int rimless_hybrid_gait_guess(const rimless_params *p, rimless_model model, doub
   if (p == NULL || gait == NULL) return RIMLESS_ERR_NULL_POINTER;
   fill_nan(gait);
   if ((int)model < 0 || (int)model > 1) return RIMLESS_ERR_UNKNOWN_MODEL;
-  if (!isfinite(u0) || !isfinite(t_set) || !params_finite(p)) return RIMLESS_ERR_NONFINITE_INPUT;
+  if (!isfinite(u0) || !isfinite(t_set)) return RIMLESS_ERR_NONFINITE_INPUT;
   status = rimless_internal_check_params(p);
   if (status != RIMLESS_OK) return status;
   return gait_from(p, (int)model, u0, t_set, thd_plus_guess, gait);

@@ -41,6 +41,13 @@ static int all_finite(const double *v, int n) {
 
 static int sign(double v) { return (v > 0) - (v < 0); }
 
+/* The one check of the parameters every entry point of this route makes: finite, then the sign
+   each has in the walker's table, in its order. */
+static int check_params(const double *p) {
+  if (!all_finite(p, N_PARAMETERS)) return RIMLESS_SIMPLEST_ERR_NONFINITE_INPUT;
+  return 0;
+}
+
 /* The first heelstrike from x0: the sampled times just before and after it. */
 static int first_heelstrike(work *wk, const double *x0, const double *p, double *t_low, double *t_high,
                             double *t_guess) {
@@ -115,7 +122,9 @@ int rimless_simplest_fixed_point(const double *guess, const double *p, double *s
   double t_low, t_high, t_guess, j_out[N_STATE * N_STATE];
   int status, it, i, k, converged = 0;
   if (!guess || !p || !state || !period || !jacobian) return RIMLESS_SIMPLEST_ERR_NULL_POINTER;
-  if (!all_finite(guess, N_STATE) || !all_finite(p, N_PARAMETERS)) return RIMLESS_SIMPLEST_ERR_NONFINITE_INPUT;
+  if (!all_finite(guess, N_STATE)) return RIMLESS_SIMPLEST_ERR_NONFINITE_INPUT;
+  status = check_params(p);
+  if (status) return status;
   status = first_heelstrike(&wk, guess, p, &t_low, &t_high, &t_guess);
   if (status) return status;
   memcpy(z, guess, N_STATE * sizeof(double));
