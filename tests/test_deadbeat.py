@@ -5,7 +5,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 import rimless
@@ -94,21 +94,46 @@ def test_deadbeat_torque_unresolvable_in_double_is_refused():
 
 @settings(max_examples=300, deadline=None, derandomize=True)
 @given(legs=st.integers(5, 19), slope=st.floats(0.01, 0.99), log_scale=st.tuples(*[st.floats(-3, 3)] * 3),
-       log_wt=st.floats(-200, 0.5))
+       # Over the whole range of omega T_set, deadbeat gaits are rare (2 of 600 seeded draws): half
+       # the draws come from omega T_set in [10^-0.5, 10^0.5], where about 40 % of them are gaits.
+       log_wt=st.one_of(st.floats(-200, 0.5), st.floats(-0.5, 0.5)))
+@example(legs=8, slope=0.1, log_scale=(0.0, 0.0, 0.0), log_wt=0.45)        # a deadbeat gait
+@example(legs=16, slope=0.5, log_scale=(0.0, 0.0, 0.0), log_wt=-161.0)     # ROOT_UNRESOLVED
+@example(legs=8, slope=0.1, log_scale=(0.0, 0.0, 0.0), log_wt=0.3)         # NO_REVERSAL_TORQUE_PHASE
 def test_property_every_returned_deadbeat_torque_zeroes_qbar(walker, legs, slope, log_scale, log_wt):
+    """A returned torque zeroes Q-bar to rounding (scalar and array forms); a refused one is NaN in
+    the array form, and its reason is the closed-form candidate's own: ROOT_UNRESOLVED where the
+    candidate's Q-bar does not vanish to rounding, else the reason Q-bar at the candidate gives
+    (or no finite candidate, where F < 0 leaves no real root)."""
     p = walker(2 * math.pi / legs, slope, *(10.0 ** s for s in log_scale))
     t = 10.0 ** log_wt / p.omega
-    try:
-        u = analytic.deadbeat_u0(t, p)
-    except rimless.GaitError:
-        assert math.isnan(analytic.deadbeat_u0(np.array([t]), p)[0])
-        return
-    # The scalar and the array forms evaluate the same formula in another operation order (full
-    # function against the pre/pt split): both give a torque, and each zeroes Qbar to rounding.
-    for torque in (u, float(analytic.deadbeat_u0(np.array([t]), p)[0])):
+
+    def resolved(torque: float) -> bool:
         q = analytic.qbar(torque, t, p)
         du, dt = analytic.qbar_gradient(torque, t, p)
-        assert abs(q) <= 64 * np.finfo(float).eps * (1 + abs(torque * du) + abs(t * dt)), (torque, q)
+        return abs(q) <= 64 * np.finfo(float).eps * (1 + abs(torque * du) + abs(t * dt))
+
+    try:
+        u = analytic.deadbeat_u0(t, p)
+    except rimless.GaitError as err:
+        assert math.isnan(analytic.deadbeat_u0(np.array([t]), p)[0])
+        try:
+            candidate = analytic.deadbeat_u0_candidate(t, p)
+        except rimless.GaitError as no_candidate:
+            assert no_candidate.reason == "NONFINITE_RESULT" and err.reason == "F_NONNEGATIVE", (err.reason,
+                                                                                                no_candidate.reason)
+        else:
+            if err.reason == "ROOT_UNRESOLVED":
+                assert not resolved(candidate), candidate
+            else:
+                with pytest.raises(rimless.GaitError) as at_candidate:
+                    analytic.qbar(candidate, t, p)
+                assert at_candidate.value.reason == err.reason
+    else:
+        # The scalar and the array forms evaluate the same formula in another operation order (full
+        # function against the pre/pt split): both give a torque, and each zeroes Qbar to rounding.
+        for torque in (u, float(analytic.deadbeat_u0(np.array([t]), p)[0])):
+            assert resolved(torque), (torque, analytic.qbar(torque, t, p))
 
 
 @pytest.mark.parametrize("row", [100, 180])

@@ -60,9 +60,10 @@ def test_a_400_digit_integer_in_a_params_file_is_refused(tmp_path, line, key):
     assert key in str(error) and "finite" in str(error) and len(str(error)) < 300
     proc = subprocess.run([sys.executable, "-m", "rimless", "qbar", "1", "0.1", "--params", str(path)],
                           capture_output=True, text=True, timeout=120, check=False)
-    if key.startswith("model."):
-        assert proc.returncode == 2 and proc.stderr.count("\n") == 1, proc.stderr
-        assert proc.stderr.startswith("rimless: PARAMS_FILE: "), proc.stderr
+    # Every section is read (the model's and the experiment's and control's alike): exit 2, one line.
+    assert proc.returncode == 2 and proc.stderr.count("\n") == 1, proc.stderr
+    assert proc.stderr.startswith("rimless: PARAMS_FILE: ") and key in proc.stderr, proc.stderr
+    assert proc.stdout == ""
 
 
 @pytest.mark.parametrize("value", [np.array(["x"]), np.array([np.datetime64("2020-01-01")]),
@@ -194,15 +195,35 @@ def test_every_bad_scalar_is_refused_by_margins_and_on_constraint(value, where):
     _refused(lambda: POSTURE.hybrid.on_constraint(*args))
 
 
+PHI_BOUNDS = analytic.barrier_bounds(rimless.Params())   # Eq. (12) at the file's alpha
+# Within this of a bound, the library's own evaluation of Eq. (12) (another operation order than
+# barrier_bounds's) may round either way: the bound's reason or the value read, both named below.
+BOUND_ROUNDING = 1e-15
+
+
 @PROPERTY
-@given(value=st.one_of(HUGE, NONFINITE, st.floats()))
+@given(value=st.one_of(HUGE, NONFINITE, st.floats(), st.floats(*PHI_BOUNDS, exclude_min=True, exclude_max=True)))
 def test_any_number_in_a_params_file_is_read_or_refused_in_one_line(tmp_path_factory, value):
+    """phi read from the file: a value beyond a double or not finite is PARAMS_FILE; a finite one
+    outside Eq. (12) is refused by that bound's condition; one inside is read as itself."""
     text = params.DEFAULT_PARAMS_FILE.read_text(encoding="utf-8")
     path = tmp_path_factory.mktemp("toml") / "p.toml"
     number = repr(value) if isinstance(value, int) else {"nan": "nan", "inf": "inf", "-inf": "-inf"}.get(
         repr(float(value)), repr(float(value)))
     path.write_text(text.replace("phi = 0.1", f"phi = {number}"), encoding="utf-8")
+    low, high = PHI_BOUNDS
+    if isinstance(value, int) or not math.isfinite(value):
+        expected = {"PARAMS_FILE"}
+    elif value < low + BOUND_ROUNDING:
+        expected = {"SLOPE_ABOVE_BARRIER_BOUND"} | ({None} if value > low - BOUND_ROUNDING else set())
+    elif value > high - BOUND_ROUNDING:
+        expected = {"SLOPE_BELOW_HALF_ALPHA"} | ({None} if value < high + BOUND_ROUNDING else set())
+    else:
+        expected = {None}
     try:
-        params.load_experiment(path)
-    except rimless.GaitError as exc:
-        assert "\n" not in str(exc) and len(str(exc)) < 400
+        read = params.load_experiment(path).params.phi
+    except rimless.GaitError as error:
+        assert error.reason in expected - {None}, (value, error.reason)
+        assert "\n" not in str(error) and len(str(error)) < 400
+    else:
+        assert None in expected and read == float(value), (value, read)

@@ -5,6 +5,7 @@ install`), install outside it, and compare what the installed copy answers with 
 """
 from __future__ import annotations
 
+import ast
 import json
 import os
 import shutil
@@ -37,7 +38,7 @@ target_link_libraries(qbar PRIVATE rimless::rimless)
 
 
 def _run(cmd, **kw) -> subprocess.CompletedProcess:
-    proc = subprocess.run([str(c) for c in cmd], capture_output=True, text=True, **kw)
+    proc = subprocess.run([str(c) for c in cmd], capture_output=True, text=True, check=False, **kw)
     assert proc.returncode == 0, f"{' '.join(map(str, cmd))}\n{proc.stdout[-2000:]}\n{proc.stderr[-3000:]}"
     return proc
 
@@ -146,6 +147,22 @@ def _readme_python_block() -> str:
     return readme.split("```python\n", 1)[1].split("```", 1)[0]
 
 
+# Runs the Python source on stdin statement by statement and prints the value of each expression
+# statement, one line each, to every digit (arrays as lists): the values a user pasting it sees.
+SHOW_VALUES = """
+import ast, sys
+import numpy as np
+source = sys.stdin.read()
+namespace = {}
+for node in ast.parse(source).body:
+    if isinstance(node, ast.Expr):
+        value = eval(compile(ast.Expression(node.value), "<readme>", "eval"), namespace)
+        print(repr(value if isinstance(value, str) else np.asarray(value).tolist()))
+    else:
+        exec(compile(ast.Module([node], []), "<readme>", "exec"), namespace)
+"""
+
+
 def test_repaired_wheel_installs_into_a_fresh_venv_and_runs_the_readme_from_elsewhere(root, tmp_path):
     """`make wheel` (scikit-build-core in the checkout's build tree, then auditwheel repair): a
     py3-none manylinux wheel. Installed with only its dependencies (casadi, numpy; SciPy for the
@@ -191,10 +208,16 @@ def test_repaired_wheel_installs_into_a_fresh_venv_and_runs_the_readme_from_else
     cli = _run([venv / "bin" / "rimless", "qbar", "1", "0.1", "--json"], cwd=elsewhere, env=env)
     assert json.loads(cli.stdout)["qbar"] == analytic.qbar(1.0, 0.1)
     refused = subprocess.run([venv / "bin" / "rimless", "check", "-2", "0.15"], cwd=elsewhere, env=env,
-                             capture_output=True, text=True)
+                             capture_output=True, text=True, check=False)
     assert refused.returncode == 2 and refused.stderr.startswith("rimless: BARRIER_AFTER_TORQUE:")
-    quick_start = _run([venv / "bin" / "python", "-c", _readme_python_block()], cwd=elsewhere, env=env)
+    # The quick start's values from the wheel, each the checkout's to the last digit.
+    block = _readme_python_block()
+    quick_start = _run([venv / "bin" / "python", "-c", SHOW_VALUES], input=block, cwd=elsewhere, env=env)
     assert quick_start.stderr == "", quick_start.stderr
+    checkout = _run([sys.executable, "-c", SHOW_VALUES], input=block, cwd=root)
+    expressions = sum(isinstance(node, ast.Expr) for node in ast.parse(block).body)
+    assert expressions >= 5 and len(quick_start.stdout.splitlines()) == expressions, quick_start.stdout
+    assert quick_start.stdout.splitlines() == checkout.stdout.splitlines()
 
 
 def test_cibuildwheel_plans_cpython_311_to_313_on_linux_and_macos(root):

@@ -117,18 +117,30 @@ def test_route_statuses_are_gait_errors_with_the_library_reasons():
     assert null_status == codes["NULL_POINTER"]
 
 
+# Starts off the long gait in the swing leg's rate (measured: Newton from -0.4 finds no gait of
+# the first heelstrike, from +0.2 the short gait, from the others the long one).
+SWING_RATE_OFFSETS = (-0.4, -0.1, 0.05, 0.2)
+
+
 def test_the_route_never_returns_a_later_heelstrike():
-    """A guess near the simplest walker's gait but with the swing leg's rate far off: either a
-    gait of the first heelstrike (the same as CVODES finds) or NO_FIXED_POINT, never a step past it."""
+    """Guesses near the simplest walker's gait but with the swing leg's rate off: each is either a
+    gait of the first heelstrike (CVODES's step from it returns to it, in the same period) or
+    NO_FIXED_POINT, never a step past it; both outcomes occur among the starts, so neither branch
+    passes untested."""
     hybrid = rimless.walker("simplest_walker").hybrid
-    start = np.array(ref.BHOUNSULE_STABLE_STATE) + [0.0, 0.0, 0.0, 0.05]
-    try:
-        found = hybrid.fixed_point(tuple(start))
-    except rimless.GaitError as err:
-        assert err.reason == "NO_FIXED_POINT"
-        return
-    after, period = hybrid.step_map(found.state)           # CVODES's step from the route's gait
-    assert np.max(np.abs(np.array(after) - found.state)) < 1e-10 and abs(period - found.period) < 1e-10
+    outcomes = []
+    for offset in SWING_RATE_OFFSETS:
+        start = np.array(ref.BHOUNSULE_STABLE_STATE) + [0.0, 0.0, 0.0, offset]
+        try:
+            found = hybrid.fixed_point(tuple(start))
+        except rimless.GaitError as err:
+            assert err.reason == "NO_FIXED_POINT", (offset, err.reason)
+            outcomes.append("NO_FIXED_POINT")
+            continue
+        after, period = hybrid.step_map(found.state)           # CVODES's step from the route's gait
+        assert np.max(np.abs(np.array(after) - found.state)) < 1e-10 and abs(period - found.period) < 1e-10, offset
+        outcomes.append("gait")
+    assert set(outcomes) == {"gait", "NO_FIXED_POINT"}, outcomes
 
 
 DRIVER = r"""

@@ -23,7 +23,6 @@ from __future__ import annotations
 import dataclasses
 import math
 
-import numpy as np
 from scipy.integrate import solve_ivp
 
 RTOL = 1e-13
