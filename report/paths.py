@@ -6,6 +6,8 @@ BUILD = ROOT / "report" / "build"
 FIGURES = BUILD / "figures"
 TEMPLATES = ROOT / "report" / "templates"
 GENERATED = ROOT / "generated" / "rimless_wheel"   # the report is the rimless wheel's
+# The simplest walker's errata (Garcia et al.'s Table 1), as its derivation records them.
+SIMPLEST_ERRATA = ROOT / "generated" / "simplest_walker" / "errata.json"
 VERIFICATION = BUILD / "verification.json"
 SWEEPS = BUILD / "sweeps.json"
 BENCH = BUILD / "bench.json"

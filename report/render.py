@@ -1,6 +1,6 @@
 """Render report/build/report.tex and macros.tex from computed data (Jinja2, LaTeX-safe syntax).
 
-Reads: generated/rimless_wheel/{equations.tex,errata.json}, report/build/{headline,verification,bench,deadbeat,step_map,design,atlas,posture,two_legged}.json
+Reads: generated/rimless_wheel/{equations.tex,errata.json}, generated/simplest_walker/errata.json, report/build/{headline,verification,bench,deadbeat,step_map,design,atlas,posture,two_legged}.json
 and the parameters file. Every number in the text arrives through these files.
 """
 from __future__ import annotations
@@ -209,6 +209,7 @@ def context(experiment: rimless.Experiment, params_file: Path) -> dict:
         "legs": round(2 * math.pi / experiment.params.alpha),
         "headline": load(paths.HEADLINE),
         "errata": load(paths.GENERATED / "errata.json")["errata"],
+        "table_errata": load(paths.SIMPLEST_ERRATA)["errata"],
         "verification": load(paths.VERIFICATION),
         "bench": bench,
         "deadbeat": load(paths.DEADBEAT),

@@ -64,7 +64,9 @@ def test_simplest_walker_matches_garcia_symbolically():
     assert (reset - paper.PRINTED["reset"]).applyfunc(sp.simplify) == sp.zeros(4, 1)
     assert {c.result.name: c.status for c in outputs("simplest_walker").comparisons()} == {
         "flow": "proved", "reset": "proved"}
-    assert outputs("simplest_walker").errata() == []
+    # No formula erratum; the one erratum is Garcia's Table 1's (walkers/simplest_walker/derivation/errata.py).
+    assert [(e["kind"], e["result"]) for e in outputs("simplest_walker").errata()] == [
+        ("table value", "long gait Theta1")]
 
 
 @pytest.mark.parametrize("walker", WALKERS)

@@ -118,9 +118,11 @@ def comparisons() -> tuple[comparison.Comparison, ...]:
 
 
 def errata() -> list[dict]:
-    """Every disagreement of the derivation with the printed form, with its counterexample."""
+    """Every disagreement of the derivation with the printed form, with its counterexample; then
+    those of Garcia's Table 1 (errata.py)."""
+    from walkers.simplest_walker.derivation import errata as table_errata
     return [{"equation": r.result.paper_key, "result": r.result.name, "kind": r.kind,
              "printed": [sp.sstr(e) for e in printed_form(r.result)],
              "derived": [sp.sstr(e) for e in derived_form(r.result)],
              "counterexample": r.counterexample}
-            for r in comparisons() if r.status == "erratum"]
+            for r in comparisons() if r.status == "erratum"] + table_errata.errata()
