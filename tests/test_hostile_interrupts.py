@@ -31,7 +31,15 @@ LINE = "rimless: INTERRUPTED: stopped by Ctrl-C (SIGINT)\n"
 # Not 0.05 s: a SIGINT that early usually lands before the package's first line runs (CPython's
 # start-up, the launcher's imports, the import system finding rimless), where the interrupt is
 # Python's own traceback; rimless cannot act before its code runs. The earliest moment it owns is
-# rimless/__init__.py's first statement.
+# rimless/__init__.py's first statement. Measured on the 2-core VM under the other agents' load
+# (median of 15 processes, fork and exit included): `python -c pass` 33 ms; with pip's console
+# script's own first line, `import re, sys`, 49 ms; with rimless/__init__.py's `from typing import
+# TYPE_CHECKING`, which runs before the hook, 62 ms. Of 10 SIGINTs at 0.05 s, 10 landed before any
+# rimless line (in `re`/`enum`, the launcher's import, and in importlib finding rimless); at
+# 0.06 s, 4 of 10 were the CLI's line, and 3 of the 6 tracebacks were in rimless/__init__.py or
+# rimless/_interrupt.py before the hook. A launcher whose first statement sets the hook (no
+# `import re`, which pip's generated script cannot drop) gave the CLI's line for 40 of 40 SIGINTs
+# at 0.02 to 0.06 s.
 
 
 def _interrupt_at(args: list[str], delay: float) -> tuple[int, str, str]:
