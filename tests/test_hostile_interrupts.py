@@ -39,7 +39,8 @@ LINE = "rimless: INTERRUPTED: stopped by Ctrl-C (SIGINT)\n"
 # 0.06 s, 4 of 10 were the CLI's line, and 3 of the 6 tracebacks were in rimless/__init__.py or
 # rimless/_interrupt.py before the hook. A launcher whose first statement sets the hook (no
 # `import re`, which pip's generated script cannot drop) gave the CLI's line for 40 of 40 SIGINTs
-# at 0.02 to 0.06 s.
+# at 0.04 to 0.08 s (at 0.02 s, 0 of 10: they land in site.py, Python's own start); the same
+# launcher with pip's `import re` first, for 0 of 10 at 0.05 s (all in re and enum).
 
 
 def _interrupt_at(args: list[str], delay: float) -> tuple[int, str, str]:
