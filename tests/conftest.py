@@ -159,7 +159,7 @@ def verification(tmp_path_factory, worker_id) -> Verification:
         fcntl.flock(lock, fcntl.LOCK_EX)
         if not log.exists():
             proc = subprocess.run([sys.executable, "-m", "verify", str(directory), "--params",
-                                   str(ROOT / "params" / "paper.toml")], cwd=ROOT, capture_output=True, text=True)
+                                   str(ROOT / "params" / "paper.toml")], cwd=ROOT, capture_output=True, text=True, check=False)
             log.write_text(json.dumps({"returncode": proc.returncode, "stdout": proc.stdout + proc.stderr[-4000:]}))
     run = json.loads(log.read_text())
     return Verification(directory, run["returncode"], run["stdout"])

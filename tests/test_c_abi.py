@@ -22,7 +22,7 @@ PUBLIC_HEADERS = tuple(sorted(h for h in ROOT.glob("generated/*/c/*.h") if not h
 
 
 def _strip_comments(text: str) -> str:
-    return re.sub(r"/\*.*?\*/", " ", text, flags=re.S)
+    return re.sub(r"/\*.*?\*/", " ", text, flags=re.DOTALL)
 
 
 def declared_functions() -> set[str]:
@@ -31,7 +31,7 @@ def declared_functions() -> set[str]:
     names: set[str] = set()
     for header in PUBLIC_HEADERS:
         text = _strip_comments(header.read_text())
-        prototypes = re.findall(r"^(RIMLESS_API )?(?!typedef|#)[A-Za-z_][\w \*]*?\b(rimless_\w+)\(", text, re.M)
+        prototypes = re.findall(r"^(RIMLESS_API )?(?!typedef|#)[A-Za-z_][\w \*]*?\b(rimless_\w+)\(", text, re.MULTILINE)
         unmarked = [name for api, name in prototypes if not api]
         assert unmarked == [], f"{header} declares functions without RIMLESS_API: {unmarked}"
         names |= {name for _, name in prototypes}
@@ -117,7 +117,7 @@ def test_version_macros_and_function_are_the_package_version(root, tmp_path, c_b
     """RIMLESS_VERSION_MAJOR/MINOR/PATCH and _STRING in the headers and rimless_version() of the
     library, from C, against rimless.__version__ (rimless/_version.py, the one place)."""
     exe = c_build("strict").link(root / "tests" / "c" / "version_driver.c", tmp_path / "version_driver")
-    proc = subprocess.run([str(exe)], capture_output=True, text=True)
+    proc = subprocess.run([str(exe)], capture_output=True, text=True, check=False)
     assert proc.returncode == 0, proc.stdout + proc.stderr
     assert proc.stdout.split() == ["macros", rimless.__version__, "string", rimless.__version__,
                                    "library", rimless.__version__]
@@ -133,7 +133,7 @@ def test_concurrent_first_batches_do_not_race(root, tmp_path, c_build):
     under pthread_once), and every thread sees the same count. Three fresh processes."""
     exe = c_build("tsan").link(root / "tests" / "c" / "first_call_driver.c", tmp_path / "first_call_driver")
     for _ in range(3):
-        proc = subprocess.run([str(exe)], capture_output=True, text=True)
+        proc = subprocess.run([str(exe)], capture_output=True, text=True, check=False)
         assert proc.returncode == 0, proc.stderr
         assert "ThreadSanitizer" not in proc.stderr, proc.stderr
         assert "first calls failed points 0 threads agree 1" in proc.stdout, proc.stdout
@@ -215,7 +215,7 @@ def test_batch_too_large_is_refused_in_every_batch_entry(tmp_path, c_build):
     driver = tmp_path / "too_large_driver.c"
     driver.write_text(source)
     exe = c_build("asan-ubsan").link(driver, tmp_path / "too_large_driver")
-    proc = subprocess.run([str(exe)], capture_output=True, text=True)
+    proc = subprocess.run([str(exe)], capture_output=True, text=True, check=False)
     assert proc.returncode == 0, proc.stderr[-3000:]
     assert "runtime error" not in proc.stderr and "Sanitizer" not in proc.stderr, proc.stderr[-3000:]
     lines = proc.stdout.splitlines()

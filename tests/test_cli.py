@@ -102,7 +102,7 @@ def test_deadbeat_both_models(capsys):
 
 
 def test_help_states_units_and_module_entry_point():
-    proc = subprocess.run([sys.executable, "-m", "rimless", "floquet", "--help"], capture_output=True, text=True)
+    proc = subprocess.run([sys.executable, "-m", "rimless", "floquet", "--help"], capture_output=True, text=True, check=False)
     assert proc.returncode == 0
     for unit in ("u0 [N·m]", "t_set [s]", "[kg]", "[m/s^2]", "[rad]", "d [m]"):
         assert unit in proc.stdout, unit
@@ -129,7 +129,7 @@ def test_json_answers_and_refusals(capsys):
 def test_bad_points_files_are_one_line(capsys, tmp_path, content, fragment):
     f = tmp_path / "points.csv"
     f.write_bytes(content if isinstance(content, bytes) else content.encode())
-    code, out, err = _run(capsys, "qbar", "--points", str(f))
+    code, _out, err = _run(capsys, "qbar", "--points", str(f))
     assert code == 2 and err.count("\n") == 1 and fragment in err and "Traceback" not in err
 
 
@@ -137,7 +137,7 @@ def test_points_with_a_byte_order_mark_and_values_together_refused(capsys, tmp_p
     f = tmp_path / "points.csv"
     f.write_text("\ufeffu0,t_set\n1,0.1\n", encoding="utf-8")
     code, out, _ = _run(capsys, "qbar", "--points", str(f))
-    assert code == 0 and float(list(csv.DictReader(io.StringIO(out)))[0]["qbar"]) == analytic.qbar(1.0, 0.1)
+    assert code == 0 and float(next(iter(csv.DictReader(io.StringIO(out))))["qbar"]) == analytic.qbar(1.0, 0.1)
     assert _run(capsys, "qbar", "1", "0.1", "--points", str(f))[0] == 2
 
 
@@ -157,5 +157,5 @@ def test_a_model_only_params_file_is_enough(capsys, tmp_path):
 
 def test_a_closed_pipe_ends_quietly():
     proc = subprocess.run(f"{sys.executable} -m rimless qbar 0:2:200000 0.1 | head -1", shell=True,
-                          capture_output=True, text=True)
+                          capture_output=True, text=True, check=False)
     assert proc.stdout == "u0,t_set,qbar,reason\n" and proc.stderr == ""

@@ -65,13 +65,13 @@ def test_c_example_prints_paper_qbar(root, paper_params):
     assert float(values["qbar"]) == analytic.qbar(c["u0"], c["t_set"])
     assert float(values["linear_period"]) == analytic.linear_period(c["u0"], c["t_set"])
     bad = subprocess.run([str(root / "build" / "qbar"), "1", "1", "9.81", "0.785", "0.1", "-2", "0.15"],
-                         capture_output=True, text=True)
+                         capture_output=True, text=True, check=False)
     assert bad.returncode == 1 and "potential barrier" in bad.stderr
 
 
 def _run_driver(root, tmp_path, c_build, flavour: str) -> subprocess.CompletedProcess:
     exe = c_build(flavour).link(root / "tests" / "c" / "sanitize_driver.c", tmp_path / "driver")
-    return subprocess.run([str(exe)], capture_output=True, text=True)
+    return subprocess.run([str(exe)], capture_output=True, text=True, check=False)
 
 
 def test_sanitizers_find_nothing(root, tmp_path, c_build):
@@ -141,10 +141,10 @@ def test_F_negative_is_reported():
 
 
 @pytest.mark.parametrize("kwargs, reason", [
-    (dict(M=0.0), "MASS_POSITIVE"), (dict(l=-1.0), "LENGTH_POSITIVE"), (dict(g=0.0), "GRAVITY_POSITIVE"),
-    (dict(alpha=2.0), "ALPHA_AT_MOST_RIGHT_ANGLE"), (dict(alpha=-0.1), "ALPHA_POSITIVE"),
-    (dict(phi=0.5), "SLOPE_BELOW_HALF_ALPHA"), (dict(phi=0.01), "SLOPE_ABOVE_BARRIER_BOUND"),
-    (dict(M=math.nan), "NONFINITE_INPUT"), (dict(phi=math.inf), "NONFINITE_INPUT"),
+    ({"M": 0.0}, "MASS_POSITIVE"), ({"l": -1.0}, "LENGTH_POSITIVE"), ({"g": 0.0}, "GRAVITY_POSITIVE"),
+    ({"alpha": 2.0}, "ALPHA_AT_MOST_RIGHT_ANGLE"), ({"alpha": -0.1}, "ALPHA_POSITIVE"),
+    ({"phi": 0.5}, "SLOPE_BELOW_HALF_ALPHA"), ({"phi": 0.01}, "SLOPE_ABOVE_BARRIER_BOUND"),
+    ({"M": math.nan}, "NONFINITE_INPUT"), ({"phi": math.inf}, "NONFINITE_INPUT"),
 ])
 def test_invalid_parameters_are_rejected_on_construction(kwargs, reason):
     with pytest.raises(rimless.GaitError) as err:
@@ -236,7 +236,7 @@ def test_batch_aliasing_rule():
     refused with -OVERLAPPING_BUFFERS and nothing is written."""
     fn, dp, ip = _qbar_batch()
     params = analytic._cparams(rimless.Params())
-    overlapping = -[c for c, n in analytic._STATUS_NAMES.items() if n == "OVERLAPPING_BUFFERS"][0]
+    overlapping = -next(c for c, n in analytic._STATUS_NAMES.items() if n == "OVERLAPPING_BUFFERS")
     x = np.linspace(0.01, 0.2, 64)
     same = np.empty(64)
     assert fn(params, x.ctypes.data_as(dp), x.ctypes.data_as(dp), 64, same.ctypes.data_as(dp), None) == 0

@@ -87,7 +87,7 @@ def test_the_wheels_simulator_at_the_map_is_the_nonlinear_zero_dynamics(walker, 
     params = walker.Params()
     thd_plus, qbar = _zero_dynamics_gait("zero_dynamics", u0, t_set, params)
     wheel_map = ca.Function.load(str(_library.casadi_dir(WALKER) / "rimless_wheel_map.casadi"))
-    M, l, g, alpha, phi, omega, theta0 = (float(v) for v in ca.vertsplit(
+    M, l, g, alpha, phi, omega, _theta0 = (float(v) for v in ca.vertsplit(
         wheel_map(*(getattr(params, n) for n in ("m", "m_h", "a", "b", "g", "alpha", "phi")))))
     gait = rimless.hybrid.fixed_point(u0, t_set, rimless.Params(M=M, l=l, g=g, alpha=alpha, phi=phi))
     assert gait.qbar == pytest.approx(qbar, rel=1e-9) and gait.thd_plus == pytest.approx(thd_plus, rel=1e-9)

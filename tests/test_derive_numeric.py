@@ -10,10 +10,9 @@ from scipy.integrate import quad, solve_ivp
 from scipy.linalg import expm
 from scipy.optimize import brentq
 
-from walkers.rimless_wheel.derivation.results import by_name
 from rimless.params import slope_range
-from walkers.rimless_wheel.derivation.symbols import (M, T_star, alpha, eliminate_omega, g, l, phi, t_set, thd_minus,
-                                 u0)
+from walkers.rimless_wheel.derivation.results import by_name
+from walkers.rimless_wheel.derivation.symbols import M, T_star, alpha, eliminate_omega, g, l, phi, t_set, thd_minus, u0
 
 # The second tier (make check-generated): these rerun the derivation's SymPy results.
 pytestmark = pytest.mark.pipeline
@@ -37,9 +36,9 @@ def _points(rng, n=12):
     while len(out) < n:
         a = rng.uniform(0.4, math.pi / 2)
         lo, hi = slope_range(a)
-        p = dict(M=rng.uniform(0.5, 2), l=rng.uniform(0.5, 1.5), g=rng.uniform(5, 15), alpha=a,
-                 phi=rng.uniform(lo + 0.2 * (hi - lo), hi - 0.1 * (hi - lo)),
-                 u0=rng.uniform(-0.3, 1.0), t_set=rng.uniform(0.01, 0.12))
+        p = {"M": rng.uniform(0.5, 2), "l": rng.uniform(0.5, 1.5), "g": rng.uniform(5, 15), "alpha": a,
+             "phi": rng.uniform(lo + 0.2 * (hi - lo), hi - 0.1 * (hi - lo)),
+             "u0": rng.uniform(-0.3, 1.0), "t_set": rng.uniform(0.01, 0.12)}
         out.append(p)
     return out
 
@@ -127,10 +126,10 @@ def test_period_against_solve_ivp_event(rng):
         v = velocity(*_args(p))[0]
         w2 = p["g"] / p["l"]
         c = p["u0"] / (p["M"] * p["l"] ** 2)
-        rhs = lambda t, x: [x[1], w2 * x[0] + (c if t < p["t_set"] else 0.0)]
+        rhs = lambda t, x, w2=w2, c=c, p=p: [x[1], w2 * x[0] + (c if t < p["t_set"] else 0.0)]
         first = solve_ivp(rhs, (0, p["t_set"]), [p["phi"] - p["alpha"] / 2, math.cos(p["alpha"]) * v],
                           rtol=1e-12, atol=1e-14, method="DOP853")
-        hit = lambda t, x: x[0] - (p["phi"] + p["alpha"] / 2)
+        hit = lambda t, x, p=p: x[0] - (p["phi"] + p["alpha"] / 2)
         hit.terminal = True
         second = solve_ivp(rhs, (p["t_set"], 10), first.y[:, -1], rtol=1e-12, atol=1e-14, method="DOP853", events=hit)
         assert period(*_args(p), v)[0] == pytest.approx(second.t_events[0][0], rel=1e-9)
@@ -204,9 +203,9 @@ def test_display_forms_equal_exact_forms():
         "qbar": {sp.Symbol("F", nonnegative=True): analytic.F()},
     }
     from walkers.rimless_wheel.derivation import step_map
+    from walkers.rimless_wheel.derivation.model import impact_velocity_ratio
     from walkers.rimless_wheel.derivation.stance import qbar_eta_form
     from walkers.rimless_wheel.derivation.symbols import d0, n_steps, thd_plus
-    from walkers.rimless_wheel.derivation.model import impact_velocity_ratio
     for name in ("pre_impact_velocity", "step_map", "step_multiplier"):
         subs_for[name] = step_map.display_substitutions()
     qb, R, lam = sp.symbols(r"\bar{Q} R \lambda", real=True)

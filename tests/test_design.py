@@ -297,6 +297,7 @@ def test_the_cvodes_route_finds_the_narrow_window_of_a_long_torque_phase():
     failure, and finds the gait the generated route finds, which the independent reference's step
     confirms."""
     import gait_reference
+
     from rimless.params import slope_range
     lo, hi = slope_range(PAPER.alpha)
     p = rimless.Params(phi=lo + 0.02 * (hi - lo))
@@ -317,6 +318,7 @@ def test_nonlinear_deadbeat_design_over_a_spread_of_slopes(slope, capfd):
     independent reference: tests/gait_reference.py's Q̄ (DOP853 with the variational equation)
     at the design's (u0, T_set), its gait found by brentq near the design's θ̇⁺."""
     import gait_reference
+
     from rimless.params import slope_range
     lo, hi = slope_range(PAPER.alpha)
     phi = float(slope[4:]) if slope.startswith("phi=") else lo + float(slope) * (hi - lo)

@@ -125,7 +125,7 @@ def test_interrupted_codegen_leaves_the_committed_tree_intact(root, tmp_path, ho
     assert _tree(out / "casadi") == {k[7:]: v for k, v in before.items() if k.startswith("casadi/")}
     if how == signal.SIGINT:
         assert scratch == []
-    ignored = subprocess.run(["git", "check-ignore", "-q", "generated/rimless_wheel/.scratch-abc/c/rimless.c"], cwd=root)
+    ignored = subprocess.run(["git", "check-ignore", "-q", "generated/rimless_wheel/.scratch-abc/c/rimless.c"], cwd=root, check=False)
     assert ignored.returncode == 0
 
 

@@ -37,6 +37,7 @@ def test_hybrid_driver(root, tmp_path, c_build, flavour):
     # paper's). Measured: the C route within 3e-15 (θ̇⁺) and 8e-15 (Q̄, the gait's "multiplier"
     # field) of it, where CVODES's Q̄ on this long step (omega (t_set + tau) = 6.9) is off by 3.6e-10.
     import gait_reference
+
     import rimless
     thd_plus, qbar = gait_reference.gait(-2.5042968, 0.07366003408779061, rimless.Params())
     window = out.split("narrow window status")[1].split()

@@ -13,7 +13,8 @@ import math
 import numpy as np
 import pytest
 import sympy as sp
-from hypothesis import given, settings, strategies as st
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from scipy.integrate import solve_ivp
 
 import rimless
@@ -64,7 +65,7 @@ def test_steady_velocity_agrees_as_the_readme_states(root):
     p = rimless.Params()
     long = [e for t in np.arange(0.30, 0.4201, 0.01) if (e := _steady_velocity_error(1.0, float(t), p)) is not None]
     assert len(long) == 13
-    assert 0.9 * 9.4e-7 < max(long) <= 9.45e-7 < 1e-6
+    assert 0.9 * 9.4e-7 < max(long) <= 9.45e-7       # the docs' 9.4e-7, within 1e-6
     short = []
     for q in (p, rimless.Params(alpha=math.pi / 3, phi=0.2), rimless.Params(alpha=math.pi / 6, phi=0.1)):
         for u0 in (-1.0, -0.5, 0.5, 1.0, 1.5):
@@ -316,7 +317,20 @@ def _linearised_step_map():
     from walkers.rimless_wheel.derivation import nonlinear as nl
     from walkers.rimless_wheel.derivation.model import impact_posture, impact_velocity_ratio
     from walkers.rimless_wheel.derivation.passive import potential_linear
-    from walkers.rimless_wheel.derivation.symbols import M, alpha, eliminate_omega, g, l, lin_cosh, lin_offset, phi, theta, thd_minus, u0, t_set
+    from walkers.rimless_wheel.derivation.symbols import (
+        M,
+        alpha,
+        eliminate_omega,
+        g,
+        l,
+        lin_cosh,
+        lin_offset,
+        phi,
+        t_set,
+        thd_minus,
+        theta,
+        u0,
+    )
     even, offset, _ = nl.linear_amplitude_results()
     angle, velocity = (e.xreplace({lin_cosh: even, lin_offset: offset}) for e in nl.torque_phase_end_series(0))
     V = potential_linear() / (M * l**2)

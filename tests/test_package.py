@@ -15,10 +15,10 @@ from rimless import analytic, atlas, design, errors, hybrid, params
 
 def test_version_is_written_once_and_agrees_everywhere(root):
     assert importlib.metadata.version("rimless") == rimless.__version__
-    assert re.search(r"^version: (\S+)$", (root / "CITATION.cff").read_text(), re.M).group(1) == rimless.__version__
+    assert re.search(r"^version: (\S+)$", (root / "CITATION.cff").read_text(), re.MULTILINE).group(1) == rimless.__version__
     assert f"## {rimless.__version__} " in (root / "CHANGELOG.md").read_text()
     versions = [f for f in root.rglob("*.py") if ".venv" not in f.parts
-                and re.search(r"^__version__ =", f.read_text(), re.M)]
+                and re.search(r"^__version__ =", f.read_text(), re.MULTILINE)]
     assert [f.relative_to(root).as_posix() for f in versions] == ["rimless/_version.py"]
 
 
@@ -113,6 +113,7 @@ def test_the_library_file_name_is_cmakes_not_hard_coded():
     """The package finds its library by the name CMake gave it (librimless.dylib on macOS), written
     into rimless/_data/__init__.py at build time; no module of the package spells it."""
     import rimless._data
+
     from rimless import _library
     assert rimless.library_path().name == rimless._data.LIBRARY_FILE == _library.library_file()
     assert rimless.library_path().is_file()

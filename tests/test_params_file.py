@@ -12,7 +12,7 @@ import rimless
 
 def _check(root, path) -> subprocess.CompletedProcess:
     return subprocess.run([sys.executable, "-m", "report.check_params", str(path)], cwd=root,
-                          capture_output=True, text=True)
+                          capture_output=True, text=True, check=False)
 
 
 def _edited(root, tmp_path, old: str, new: str, name: str = "bad.toml"):

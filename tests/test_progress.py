@@ -97,8 +97,7 @@ def test_a_bar_updated_by_hand_writes_the_same_few_lines(monkeypatch):
     # 3.5 simulated minutes: a start line, about one a minute, the end line.
     assert lines[-1].startswith("rimless: progress: verify: done: 7 of 7 it (100 %)") and len(lines) <= 2 + 4
     stream = io.StringIO()
-    with pytest.raises(KeyboardInterrupt):
-        with _progress.progress_bar(7, desc="verify", stream=stream) as bar:
-            bar.update()
-            raise KeyboardInterrupt
+    with pytest.raises(KeyboardInterrupt), _progress.progress_bar(7, desc="verify", stream=stream) as bar:
+        bar.update()
+        raise KeyboardInterrupt
     assert "done" not in stream.getvalue()

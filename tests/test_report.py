@@ -41,7 +41,7 @@ def clean_build(root, tmp_path_factory, copy_checkout, verification):
     # LIB= : the package as the checkout's .venv has it installed (from these same files); nothing
     # is installed into that venv from the copy.
     make = ["make", "report", "BENCH=skip", f"VENV={root / '.venv'}", "LIB="]
-    proc = subprocess.run(make, cwd=dest, capture_output=True, text=True)
+    proc = subprocess.run(make, cwd=dest, capture_output=True, text=True, check=False)
     assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
     return {"dest": dest, "make": make, "stdout": proc.stdout, "stderr": proc.stderr}
 
@@ -108,7 +108,7 @@ def test_latex_log_has_no_overfull_box(clean_build):
     (\\hbox or \\vbox) is at most OVERFULL_MAX_PT."""
     import re
     log = (clean_build["dest"] / "report" / "build" / "report.log").read_text(encoding="latin-1")
-    overfull = [float(x) for x in re.findall(r"^Overfull \\[hv]box \(([\d.]+)pt too (?:wide|high)\)", log, re.M)]
+    overfull = [float(x) for x in re.findall(r"^Overfull \\[hv]box \(([\d.]+)pt too (?:wide|high)\)", log, re.MULTILINE)]
     assert "Overfull" not in log or overfull, "an overfull box the pattern does not read"
     assert [x for x in overfull if x > OVERFULL_MAX_PT] == [], overfull
 
@@ -120,7 +120,7 @@ def test_report_speaks_of_the_walker_not_the_project(clean_build):
     import re
     text = _pdf_text(clean_build)
     for pattern in (r"\bissues?\b", r"#\d", r"tenant", r"this machine", r"Floquet", r"\bsession\b"):
-        assert re.search(pattern, text, re.IGNORECASE) is None, (pattern, re.search(f".{{0,80}}{pattern}.{{0,80}}", text, re.I | re.S))
+        assert re.search(pattern, text, re.IGNORECASE) is None, (pattern, re.search(f".{{0,80}}{pattern}.{{0,80}}", text, re.IGNORECASE | re.DOTALL))
 
 
 @pytest.mark.pipeline
@@ -150,7 +150,7 @@ def test_bad_params_file_is_one_clear_error(root, tmp_path, edit, message):
     bad = tmp_path / "bad.toml"
     bad.write_text(text)
     proc = subprocess.run([str(root / ".venv" / "bin" / "python"), "-m", "report.check_params", str(bad)],
-                          cwd=root, capture_output=True, text=True)
+                          cwd=root, capture_output=True, text=True, check=False)
     assert proc.returncode == 2
     assert message in proc.stderr and proc.stderr.count("\n") == 1
 

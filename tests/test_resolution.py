@@ -14,8 +14,8 @@ import re
 from pathlib import Path
 
 import mpmath
-import sympy
 import numpy as np
+import sympy
 from hypothesis import given, settings
 from hypothesis import strategies as st
 

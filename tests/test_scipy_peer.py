@@ -9,9 +9,9 @@ from __future__ import annotations
 
 import math
 
+import gait_reference
 import pytest
 
-import gait_reference
 import rimless
 from bench import scipy_peer
 from bench.__main__ import EXACT_QBAR_POINTS

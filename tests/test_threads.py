@@ -14,7 +14,7 @@ def _same(a, b) -> bool:
         return len(a) == len(b) and all(_same(x, y) for x, y in zip(a, b))
     if isinstance(a, np.ndarray):
         return np.array_equal(a, b, equal_nan=True)
-    return a == b or (a != a and b != b)
+    return a == b or (a != a and b != b)  # noqa: PLR0124 - NaN, the one value unequal to itself
 
 
 def _analytic_calls():

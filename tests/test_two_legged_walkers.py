@@ -34,7 +34,7 @@ def test_the_library_holds_its_walkers():
     assert [p["name"] for p in w.parameters] == ["gamma"] and w.Params().gamma == 0.009
     assert w.functions == {}
     with pytest.raises(ValueError, match="no analytic"):
-        w.analytic
+        _ = w.analytic
 
 
 @pytest.mark.parametrize("gait, start, published_eigs", [

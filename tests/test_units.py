@@ -2,7 +2,6 @@
 own time and velocity scales (1/ω, ω), so rescaling M, l and g leaves every dimensionless result."""
 from __future__ import annotations
 
-
 import math
 
 import numpy as np

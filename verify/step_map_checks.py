@@ -77,7 +77,7 @@ def check_second_order_coefficient() -> list[dict]:
     pts = [(u, t) for u, t in linear_grid()]
     for u, t in pts:
         v = hybrid.fixed_point(u, t, model="linear").thd_plus
-        fd = second_difference(lambda x: hybrid.step(x, u, t, model="linear").thd_minus, v, R_STEP)
+        fd = second_difference(lambda x, u=u, t=t: hybrid.step(x, u, t, model="linear").thd_minus, v, R_STEP)
         worst = max(worst, abs(fd - analytic.qbar_second_order(u, t)))
     return [record("R vs Richardson second difference of the simulated linear map", worst, R_TOLERANCE,
                    f"{len(pts)} points (u0, T_set), h = {R_STEP}")]
