@@ -101,6 +101,11 @@ def test_route_statuses_are_gait_errors_with_the_library_reasons():
     with pytest.raises(rimless.GaitError) as err:
         _two_legged_route.fixed_point("compass_gait", ref.COMPASS_DEFAULT_GUESS, [*params[:-1], math.inf])
     assert err.value.reason == "NONFINITE_INPUT"
+    for i in range(5):   # m, m_h, a, b, g: positive by the walker's table, checked in C as well
+        with pytest.raises(rimless.GaitError) as err:  # past rimless's own Params check, straight to C
+            _two_legged_route.fixed_point("compass_gait", ref.COMPASS_DEFAULT_GUESS,
+                                          [-1.0 if j == i else v for j, v in enumerate(params)])
+        assert err.value.reason == "PARAMETER_SIGN", i
     with pytest.raises(rimless.GaitError) as err:      # thrown backwards: it falls, no heelstrike ahead
         rimless.walker("compass_gait").hybrid.fixed_point((0.0, 0.0, -3.0, 0.0))
     assert err.value.reason == "NO_HEELSTRIKE"
