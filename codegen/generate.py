@@ -596,8 +596,9 @@ def _walker_record(walker: dict) -> dict:
     about = {key: walker[key] for key in ("name", "title", "source", "c_prefix", "variants", "state", "capabilities")}
     about["aliases"] = walker.get("aliases", [])
     about["variant"] = walker.get("variant", {})
-    for key in ("search_horizon", "slope_parameter", "gaits"):   # the n-state simulator's search [time
-        # unit], its slope, and the gaits named by their seeds (rimless.atlas.slope_map)
+    for key in ("search_horizon", "slope_parameter", "gaits", "schedule"):   # the n-state simulator's
+        # search [time unit], its slope, the gaits named by their seeds (rimless.atlas.slope_map) and
+        # the stance's schedule of input phases (rimless._routes.NStateRoute)
         if key in walker:
             about[key] = walker[key]
     return about

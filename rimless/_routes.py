@@ -139,22 +139,44 @@ class NStateRoute(Route):
     Parameters
     ----------
     hybrid : NStateHybrid
-        The variant's simulator; its flow's inputs (``input_names``) are the route's inputs, held
-        constant over the stance (one phase).
+        The variant's simulator; without a schedule its flow's inputs (``input_names``) are the
+        route's inputs, held constant over the stance (one phase).
     seeds : sequence of (name, slope, state)
         The walker's named gaits (walker.toml ``[[gaits]]``): a post-heelstrike state near each at
         one slope, continued to the params' slope (`rimless._nstate.Branch`).
+    schedule : mapping, optional
+        The walker's stance schedule (walker.toml ``[schedule]``): the route's inputs are its
+        ``inputs``, and each of its phases gives the simulator a phase whose duration is one of
+        them (the last: to the heelstrike) and whose flow inputs are inputs or numbers (the
+        semi-passive compass gait: u = u0 for T_set, then u = 0).
     """
 
-    def __init__(self, hybrid: Any, seeds: Sequence[tuple[str, float, tuple[float, ...]]]):
-        self.hybrid, self.inputs, self._seeds = hybrid, tuple(hybrid.input_names), tuple(seeds)
+    def __init__(self, hybrid: Any, seeds: Sequence[tuple[str, float, tuple[float, ...]]],
+                 schedule: Mapping[str, Any] | None = None):
+        self.hybrid, self._seeds = hybrid, tuple(seeds)
         self.state = tuple(hybrid.state_names)
+        self._schedule = None if schedule is None else _read_schedule(schedule, tuple(hybrid.input_names))
+        self.inputs = tuple(hybrid.input_names) if self._schedule is None else self._schedule[0]
 
     def seeds(self, params: Any) -> tuple[tuple[str, Any], ...]:
         return tuple((name, (slope, state)) for name, slope, state in self._seeds)
 
     def _phases(self, inputs: InputValues) -> Any:
-        return [(None, list(inputs.values()))] if self.inputs else None
+        if self._schedule is None:
+            return [(None, list(inputs.values()))] if self.inputs else None
+        _, phases = self._schedule
+        durations = {}
+        for duration, _ in phases[:-1]:
+            value = float(inputs[duration])
+            if value < 0:       # an input that is a duration: a time, so not negative
+                raise ValueError(f"{duration} must be >= 0 (the duration of a phase of the stance), got {value!r}")
+            durations[duration] = value
+
+        def flow_input(v: str | float) -> float:
+            return float(inputs[v]) if isinstance(v, str) else float(v)
+
+        return [(None if j == len(phases) - 1 else durations[d], [flow_input(v) for v in values])
+                for j, (d, values) in enumerate(phases)]
 
     @staticmethod
     def _solution(g: Any) -> Solution:
@@ -174,6 +196,32 @@ class NStateRoute(Route):
 
     def step(self, state: Sequence[float], params: Any, inputs: InputValues) -> tuple[tuple[float, ...], float]:
         return self.hybrid.step_map(state, params, phases=self._phases(inputs))
+
+
+def _read_schedule(schedule: Mapping[str, Any], flow_inputs: tuple[str, ...]
+                   ) -> tuple[tuple[str, ...], tuple[tuple[str | None, tuple[str | float, ...]], ...]]:
+    """A walker's stance schedule (walker.toml ``[schedule]``), checked: (the protocol's inputs, the
+    phases as (duration: an input's name, None for the last; the flow's inputs in the flow's order,
+    each an input's name or a number))."""
+    inputs = tuple(str(n) for n in schedule.get("inputs", ()))
+    rows = list(schedule.get("phase", ()))
+    if not inputs or not rows:
+        raise ValueError(f"a [schedule] names its inputs and at least one [[schedule.phase]], got {dict(schedule)}")
+    phases = []
+    for j, row in enumerate(rows):
+        last = j == len(rows) - 1
+        duration = row.get("duration")
+        if last != (duration is None) or (duration is not None and duration not in inputs):
+            raise ValueError(f"schedule phase {j}: every phase but the last lasts an input's time (one of {inputs}), "
+                             f"the last none; got duration {duration!r}")
+        given = dict(row.get("flow_inputs", {}))
+        if set(given) != set(flow_inputs):
+            raise ValueError(f"schedule phase {j} must give the flow's inputs {flow_inputs}, got {sorted(given)}")
+        values = tuple(given[n] for n in flow_inputs)
+        if any(isinstance(v, str) and v not in inputs for v in values):
+            raise ValueError(f"schedule phase {j}: a flow input names no input of {inputs}: {given}")
+        phases.append((duration, values))
+    return inputs, tuple(phases)
 
 
 class PostureRoute(Route):

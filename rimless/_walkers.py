@@ -584,7 +584,8 @@ def _walker(name: str) -> Walker:
             if not seeds:
                 raise ValueError(f"the walker {name!r} runs on the n-state simulator but its table declares "
                                  f"no [[gaits]] seed")
-            routes.update({model: NStateRoute(hybrid.variant(model), seeds) for model in variants})
+            routes.update({model: NStateRoute(hybrid.variant(model), seeds, about.get("schedule"))
+                           for model in variants})
     kinds = {route.inputs for route in routes.values()}
     if len(kinds) > 1:
         raise ValueError(f"the routes of the walker {name!r} take different inputs: {sorted(kinds)}")
