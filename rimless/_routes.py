@@ -165,18 +165,19 @@ class NStateRoute(Route):
         if self._schedule is None:
             return [(None, list(inputs.values()))] if self.inputs else None
         _, phases = self._schedule
-        durations = {}
-        for duration, _ in phases[:-1]:
-            value = float(inputs[duration])
+
+        def duration(name: str | None) -> float | None:
+            if name is None:    # the last phase: to the heelstrike
+                return None
+            value = float(inputs[name])
             if value < 0:       # an input that is a duration: a time, so not negative
-                raise ValueError(f"{duration} must be >= 0 (the duration of a phase of the stance), got {value!r}")
-            durations[duration] = value
+                raise ValueError(f"{name} must be >= 0 (the duration of a phase of the stance), got {value!r}")
+            return value
 
         def flow_input(v: str | float) -> float:
             return float(inputs[v]) if isinstance(v, str) else float(v)
 
-        return [(None if j == len(phases) - 1 else durations[d], [flow_input(v) for v in values])
-                for j, (d, values) in enumerate(phases)]
+        return [(duration(d), [flow_input(v) for v in values]) for d, values in phases]
 
     @staticmethod
     def _solution(g: Any) -> Solution:
