@@ -22,7 +22,7 @@ import numpy as np
 import sympy as sp
 
 import rimless
-from bench import scipy_peer
+from bench import scipy_peer, semi_passive_compass
 from pipeline import atomic
 from rimless import analytic, hybrid
 
@@ -326,7 +326,8 @@ def main(argv=None) -> int:
                    "scalar_calls": scalar_calls(Path(scratch)),
                    "exact_qbar_nonlinear": exact_qbar_vs_scipy(Path(scratch)),
                    "atlas": atlas_vs_paper_point(),
-                   "two_legged_fixed_points": two_legged_fixed_points()}
+                   "two_legged_fixed_points": two_legged_fixed_points(),
+                   "semi_passive_compass_transition": semi_passive_compass.transition_vs_exact_multipliers()}
     import platform
     results["machine"] = {"python": platform.python_version(), "processor": platform.processor() or platform.machine(),
                           "cores": __import__("os").cpu_count()}
@@ -375,6 +376,13 @@ def main(argv=None) -> int:
         print(f"  {name:<16} {times}: SciPy/C route {r['ratio_scipy_to_rimless']:.1f} "
               f"(target >= 100 for the compass gait); state {r['max_abs_state_difference']:.1e}, eigenvalues "
               f"{r['max_abs_eigenvalue_difference']:.1e} apart")
+    t = results["semi_passive_compass_transition"]
+    print("the semi-passive compass gait's multipliers (median s):")
+    for k, v in t["median_seconds"].items():
+        print(f"  {k:<56} {v:10.6f}")
+    print(f"  exact / closed form {t['ratio_exact_to_closed_form']:.0f}x, with its scalar root "
+          f"{t['ratio_exact_to_closed_form_with_root']:.0f}x, at the known impact time "
+          f"{t['ratio_exact_known_time_to_closed_form']:.0f}x (target >= 100)")
     print(f"wrote {out / 'bench.json'}")
     return 0
 

@@ -71,19 +71,31 @@ def transition_vs_exact_multipliers() -> dict:
     def exact_multipliers() -> np.ndarray:
         return np.linalg.eigvals(exact.jacobians(nonlinear.state, params, phases=phases)[1])
 
-    for fn in (closed_form, closed_form_with_root, exact_multipliers):
+    # The same at the gait's known impact time (no search for the heelstrike, as the closed form
+    # above is given tau): the simulator's AD Jacobian Function alone (rimless._nstate's chain).
+    durations, values = exact._phases(phases)
+    chain, q = exact._chain(len(values)), exact._q(durations, values, p)
+    T_free = nonlinear.period - t_set
+
+    def exact_multipliers_known_time() -> np.ndarray:
+        return np.linalg.eigvals(np.asarray(chain["jacobian"](nonlinear.state, T_free, q)[0]))
+
+    for fn in (closed_form, closed_form_with_root, exact_multipliers, exact_multipliers_known_time):
         fn()   # warm-up: loading, CasADi's caches
     t0 = time.perf_counter()
     closed_form()
     calls = max(1, round(BATCH_SECONDS / max(time.perf_counter() - t0, 1e-7)))
     medians = {"closed-form transition (linear)": _median_seconds(closed_form, calls),
                "closed-form transition with its scalar root (linear)": _median_seconds(closed_form_with_root, calls),
-               "exact multipliers, CVODES sensitivities (nonlinear)": _median_seconds(exact_multipliers, 1)}
+               "exact multipliers, CVODES sensitivities (nonlinear)": _median_seconds(exact_multipliers, 1),
+               "exact multipliers at the known impact time (nonlinear)": _median_seconds(exact_multipliers_known_time, 1)}
     exact_s = medians["exact multipliers, CVODES sensitivities (nonlinear)"]
+    known_s = medians["exact multipliers at the known impact time (nonlinear)"]
     return {"median_seconds": medians, "inputs": INPUTS, "closed_form_calls_per_measurement": calls,
             "repeats": REPEATS,
             "ratio_exact_to_closed_form": exact_s / medians["closed-form transition (linear)"],
             "ratio_exact_to_closed_form_with_root": exact_s / medians["closed-form transition with its scalar root (linear)"],
+            "ratio_exact_known_time_to_closed_form": known_s / medians["closed-form transition (linear)"],
             "spectral_radius": {"linear": max(abs(e) for e in linear.eigenvalues),
                                 "nonlinear": max(abs(e) for e in nonlinear.eigenvalues)},
             "target": "ratio >= 100"}
