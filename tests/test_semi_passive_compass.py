@@ -180,12 +180,18 @@ def _free_flow_time(x, u0: float, t_set: float, p: list[float], start: float) ->
     raise AssertionError(f"Newton on the heelstrike time did not converge from {start}")
 
 
-@pytest.mark.parametrize("phi,u0,t_set", [(np.pi / 60, 1.0, 0.1), (np.pi / 60, 0.0, 0.0), (0.04, 2.0, 0.15)])
-def test_the_closed_form_transition_is_the_linear_step_maps_derivative(walker, phi, u0, t_set):
+# The linear walker's level-ground gait at u0 = 2 N m, T_set = 0.1 s, rounded (found by lowering the
+# slope in steps from compass_gait's gait at 3 degrees): Newton's start.
+LINEAR_LEVEL_SEED = (-0.0927, 0.0927, 0.4695, 0.4438)
+
+
+@pytest.mark.parametrize("phi,u0,t_set,guess", [(np.pi / 60, 1.0, 0.1, None), (np.pi / 60, 0.0, 0.0, None),
+                                                (0.04, 2.0, 0.15, None), (0.0, 2.0, 0.1, LINEAR_LEVEL_SEED)])
+def test_the_closed_form_transition_is_the_linear_step_maps_derivative(walker, phi, u0, t_set, guess):
     params = walker.Params(phi=phi)
     p = [getattr(params, n["name"]) for n in walker.parameters]
     h = walker.hybrid.variant("linear")
-    gait = walker.gait(params, model="linear", u0=u0, t_set=t_set)
+    gait = walker.gait(params, model="linear", guess=guess, u0=u0, t_set=t_set)
     x = np.asarray(gait.state)
     tau = _free_flow_time(x, u0, t_set, p, gait.period - t_set)
     assert abs(tau - (gait.period - t_set)) <= 1e-12
