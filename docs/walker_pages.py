@@ -83,10 +83,18 @@ def evaluate(expression: str, names: dict[str, float]) -> float:
     return value(ast.parse(expression, mode="eval"))
 
 
+def _seeded(walker: Any, name: str) -> Any:
+    """The walker's gait `name` at its defaults, by the protocol: its seed continued to the default
+    slope, at the paper's control where the walker takes inputs (`Walker.nominal_inputs`)."""
+    from rimless import atlas
+    if not walker.inputs:
+        return atlas.seeded_gait(walker, walker.Params(), name)
+    return walker.gait(walker.Params(), name=name, **walker.nominal_inputs)
+
+
 def drawing_state(walker: Any, config: dict[str, Any]) -> tuple[str, tuple[float, ...]]:
     """(which gait, its state) that the walker's figure shows: the first seeded gait at the
     defaults (walker.toml's [[gaits]]), else the gait at the paper's control; () if it has none."""
-    from rimless import atlas
     try:
         fixed_point = walker.hybrid.fixed_point
     except (ValueError, AttributeError):
@@ -95,7 +103,7 @@ def drawing_state(walker: Any, config: dict[str, Any]) -> tuple[str, tuple[float
         seed = config.get("gaits", [{}])[0]
         if not seed:
             return "no gait", ()
-        return f"its {seed['name']} gait", tuple(atlas.seeded_gait(walker, walker.Params(), seed["name"]).state)
+        return f"its {seed['name']} gait", tuple(_seeded(walker, seed["name"]).state)
     control = tomllib.loads((ROOT / "params" / "paper.toml").read_text(encoding="utf-8"))["control"]
     gait = fixed_point(float(control["u0"]), float(control["t_set"]))
     return "its gait at the paper's control", tuple(getattr(gait, "state", None) or ())
@@ -222,7 +230,6 @@ def _number(x: complex | float) -> str:
 
 def _gaits(walker: Any, config: dict[str, Any]) -> list[tuple[str, str, list[tuple[str, str]]]]:
     """(gait, how it was found, [(quantity, value)]) at the walker's defaults."""
-    from rimless import atlas
     found = []
     try:
         fixed_point = walker.hybrid.fixed_point
@@ -231,13 +238,14 @@ def _gaits(walker: Any, config: dict[str, Any]) -> list[tuple[str, str, list[tup
     takes_controls = "u0" in inspect.signature(fixed_point).parameters
     if not takes_controls:
         for seed in config.get("gaits", []):
-            gait = atlas.seeded_gait(walker, walker.Params(), seed["name"])
+            gait = _seeded(walker, seed["name"])
             rows = [(f"state ``{n}``", _number(v)) for n, v in zip(walker.state, gait.state)]
             rows.append(("period", _number(gait.period)))
             rows += [(f"eigenvalue λ{k + 1}", _number(complex(e))) for k, e in enumerate(gait.eigenvalues)]
             rows.append(("stable (every \\|λ\\| < 1)", str(bool(gait.stable))))
+            pushed = "".join(f", {k} = {v:g}" for k, v in walker.nominal_inputs.items())
             found.append((seed["name"], f"seeded by walker.toml's ``[[gaits]]`` at slope {seed['slope']:g}, "
-                                        "continued to the default slope", rows))
+                                        f"continued to the default slope{pushed}", rows))
         return found
     # A controlled walker: its gait at the paper's control (params/paper.toml's [control]), for
     # every variant its simulator takes.

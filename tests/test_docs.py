@@ -301,7 +301,7 @@ def test_walker_figures_stand_on_their_slope_at_the_gait():
                 assert abs(height) < 1e-12, (name, end)
                 assert end[0] < 0, name        # the old stance foot is uphill, behind
         assert "stance leg" in ends, name
-    assert swing_feet == 3       # the three two-legged walkers
+    assert swing_feet == 4       # the four two-legged walkers (semi_passive_compass the fourth)
     wheel = walker_pages.figure_data("rimless_wheel")
     p = rimless.walker("rimless_wheel").Params()
     legs = [line for line in wheel.lines if line[0] in ("stance leg", "other legs")]
