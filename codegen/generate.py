@@ -377,7 +377,77 @@ def route_headers() -> list[str]:
     """The public headers of every walker's generated route (codegen/two_legged_route.py), walker
     by walker in freshness.walkers()'s order, from the walkers' tables (walkers/*/walker.toml):
     what <prefix>.h includes after its own declarations, so that one include gives the whole C API."""
-    return [h for name in freshness.walkers() for h in two_legged_route.headers(load_walker_table(name))]
+    return [h for name in freshness.walkers() for table in (load_walker_table(name),)
+            for h in (*two_legged_route.headers(table), *closed_form_headers(table))]
+
+
+def closed_form_headers(walker: dict) -> list[str]:
+    """The public header of a two-legged walker's closed forms in C (walker.toml ``c_closed_forms``,
+    `_write_closed_forms`), or none."""
+    return [f"{walker['c_prefix']}_closed_forms.h"] if walker.get("c_closed_forms") else []
+
+
+_CLOSED_FORMS_HEADER = """/* {header} */
+/* The closed forms of the walker {walker} ({title}) in CasADi's calling convention: each
+   Function's entry point name(arg, res, iw, w, mem) with arg its inputs in order, each a scalar
+   (the state, its other inputs, then the parameters {parameters}), and res its one output; the
+   _work companion gives the sizes of arg, res, iw and w, _n_in/_n_out/_sparsity_* their shapes.
+   casadi.external(name, rimless.library_path()) loads each one.
+{documented} */
+#ifndef {guard}
+#define {guard}
+
+#ifndef RIMLESS_API
+#if defined(__GNUC__) && __GNUC__ >= 4
+#define RIMLESS_API __attribute__((visibility("default")))
+#else
+#define RIMLESS_API
+#endif
+#endif
+
+#ifdef __cplusplus
+extern "C" {{
+#endif
+
+{declarations}
+
+#ifdef __cplusplus
+}}
+#endif
+
+#endif
+"""
+
+
+def _write_closed_forms(c_dir: Path, dynamics: dict[str, ca.Function], walker: dict, parameters: Sequence[str],
+                        header: str) -> list[str]:
+    """A two-legged walker's closed forms in C (walker.toml ``c_closed_forms``: names of its DYNAMICS),
+    each under the walker's C prefix (<c_prefix>_<name>), exported by <c_prefix>_closed_forms.h;
+    returns the exported names."""
+    names = list(walker.get("c_closed_forms", ()))
+    if not names:
+        return []
+    missing = [n for n in names if n not in dynamics]
+    if missing:
+        raise SystemExit(f"walker {walker['name']!r}: c_closed_forms names {missing}, which its spec's DYNAMICS lack")
+    prefix = walker["c_prefix"]
+    renamed = []
+    for name in names:
+        f = dynamics[name]
+        args = f.sx_in()
+        renamed.append(ca.Function(f"{prefix}_{name}", args, f.call(args), f.name_in(), f.name_out(), {"cse": True}))
+    public = closed_form_headers(walker)[0]
+    stem = f"{prefix}_closed_forms_casadi"
+    casadi_c(stem, renamed, c_dir, header, public_header=public)
+    exported = [f.name() for f in renamed]
+    documented = "\n".join(f"   {f.name()}({', '.join(f.name_in())}) -> {f.name_out()[0]} [{f.size1_out(0)}]"
+                           for f in renamed)
+    (c_dir / public).write_text(_CLOSED_FORMS_HEADER.format(
+        header=header, walker=walker["name"], title=walker["title"], parameters=", ".join(parameters),
+        documented=documented, guard=public.upper().replace(".", "_"),
+        declarations="\n".join(f"RIMLESS_API {d}" for d in casadi_entry_points((c_dir / f"{stem}.h").read_text(),
+                                                                               exported))))
+    return exported
 
 
 def c_sources(prefix: str, header: str, functions: list[dict], statuses: list[dict], parameter_table: Sequence[dict],
@@ -615,9 +685,11 @@ def _write_dynamics_only(c_dir: Path, casadi_dir: Path, derived: Derived, walker
     # A two-legged walker's generated C route (capability generated_route): codegen/two_legged_route.py.
     route = (two_legged_route.write(c_dir, {f.name(): f for f in dynamics}, walker, derived.parameter_names, header)
              if walker["capabilities"].get("generated_route") else {})
+    closed_forms = _write_closed_forms(c_dir, {f.name(): f for f in dynamics}, walker, derived.parameter_names, header)
     manifest = {"header": header, freshness.KEY: inputs, "walker": _walker_record(walker),
                 "parameters": list(derived.parameter_names), "parameter_table": list(derived.parameter_table),
-                "functions": [], "statuses": statuses, "hybrid": {}, "generated_route": route}
+                "functions": [], "statuses": statuses, "hybrid": {}, "generated_route": route,
+                **({"c_closed_forms": closed_forms} if closed_forms else {})}
     (c_dir / "manifest.json").write_text(json.dumps(manifest, indent=1) + "\n")
     (casadi_dir / "MANIFEST.json").write_text(json.dumps({
         "header": header, "parameter_order": list(derived.parameter_names),

@@ -276,6 +276,7 @@ RIMLESS_API int rimless_qbar_nonlinear_batch(const rimless_params *p, const doub
 #include "rimless_hybrid.h"
 #include "rimless_compass_route.h"
 #include "rimless_compass_linear_route.h"
+#include "rimless_spc_closed_forms.h"
 #include "rimless_simplest_route.h"
 
 #endif /* RIMLESS_H */
