@@ -206,3 +206,31 @@ def test_the_closed_form_transition_is_the_linear_step_maps_derivative(walker, p
     assert np.max(np.abs(transition - ad)) <= 5e-10
     eig = np.linalg.eigvals(transition)
     assert max(min(abs(e - f) for e in eig) for f in gait.eigenvalues) <= 1e-10
+
+
+@pytest.mark.parametrize("schedule,message", [
+    ({"inputs": [], "phase": [{"flow_inputs": {"u": 0.0}}]}, "names its inputs"),
+    ({"inputs": ["u0", "t_set"], "phase": [{"duration": "t_set", "flow_inputs": {"u": "u0"}},
+                                           {"duration": "t_set", "flow_inputs": {"u": 0.0}}]}, "the last none"),
+    ({"inputs": ["u0", "t_set"], "phase": [{"flow_inputs": {"u": "u0"}}, {"flow_inputs": {"u": 0.0}}]},
+     "every phase but the last lasts"),
+    ({"inputs": ["u0", "t_set"], "phase": [{"duration": "t_hold", "flow_inputs": {"u": "u0"}},
+                                           {"flow_inputs": {"u": 0.0}}]}, "lasts an input's time"),
+    ({"inputs": ["u0", "t_set"], "phase": [{"duration": "t_set", "flow_inputs": {"u": "u1"}},
+                                           {"flow_inputs": {"u": 0.0}}]}, "names no input"),
+    ({"inputs": ["u0", "t_set"], "phase": [{"duration": "t_set", "flow_inputs": {"tau_hip": "u0"}},
+                                           {"flow_inputs": {"u": 0.0}}]}, "must give the flow's inputs"),
+])
+def test_a_bad_schedule_is_refused_by_its_condition(walker, schedule, message):
+    from rimless._routes import NStateRoute
+    with pytest.raises(ValueError, match=message):
+        NStateRoute(walker.hybrid, [], schedule)
+
+
+def test_the_schedule_of_the_table_is_read(walker):
+    from rimless._routes import NStateRoute
+    table = {"inputs": ["u0", "t_set"], "phase": [{"duration": "t_set", "flow_inputs": {"u": "u0"}},
+                                                  {"flow_inputs": {"u": 0.0}}]}
+    route = NStateRoute(walker.hybrid, [], table)
+    assert route.inputs == ("u0", "t_set")
+    assert route._phases({"u0": 1.5, "t_set": 0.2}) == [(0.2, [1.5]), (None, [0.0])]
