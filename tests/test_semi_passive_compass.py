@@ -234,3 +234,22 @@ def test_the_schedule_of_the_table_is_read(walker):
     route = NStateRoute(walker.hybrid, [], table)
     assert route.inputs == ("u0", "t_set")
     assert route._phases({"u0": 1.5, "t_set": 0.2}) == [(0.2, [1.5]), (None, [0.0])]
+
+
+@pytest.mark.parametrize("model", ["nonlinear", "linear"])
+def test_gaits_names_the_period_one_gait_of_each_variant(walker, model):
+    (gait,) = walker.gaits(model=model, **NOMINAL)
+    assert gait.name == "period_one" and gait.model == model and dict(gait.inputs) == NOMINAL
+    assert gait.stable
+
+
+def test_a_perturbed_walk_returns_to_the_gait_at_its_multipliers_rate(walker, nominal):
+    # |lambda|max = 0.586 at the paper's control: after 12 steps an error shrinks by about 0.586^12 =
+    # 1.6e-3 (times the eigenvectors' conditioning); 1e-2 leaves room for that, not for divergence.
+    start = np.add(nominal.state, [0.0, 0.0, 0.02, -0.02])     # the velocities: theta_st + theta_sw stays 2 phi
+    states = walker.simulate(start, 12, **NOMINAL)
+    error0 = np.max(np.abs(np.subtract(start, nominal.state)))
+    error = np.max(np.abs(np.subtract(states[-1], nominal.state)))
+    assert error <= 1e-2 * error0
+    rho = max(abs(e) for e in nominal.eigenvalues)
+    assert error >= 1e-3 * rho ** 12 * error0        # and no faster than the multipliers allow
