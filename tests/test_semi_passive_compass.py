@@ -243,13 +243,14 @@ def test_gaits_names_the_period_one_gait_of_each_variant(walker, model):
     assert gait.stable
 
 
-def test_a_perturbed_walk_returns_to_the_gait_at_its_multipliers_rate(walker, nominal):
-    # |lambda|max = 0.586 at the paper's control: after 12 steps an error shrinks by about 0.586^12 =
-    # 1.6e-3 (times the eigenvectors' conditioning); 1e-2 leaves room for that, not for divergence.
-    start = np.add(nominal.state, [0.0, 0.0, 0.02, -0.02])     # the velocities: theta_st + theta_sw stays 2 phi
-    states = walker.simulate(start, 12, **NOMINAL)
-    error0 = np.max(np.abs(np.subtract(start, nominal.state)))
-    error = np.max(np.abs(np.subtract(states[-1], nominal.state)))
-    assert error <= 1e-2 * error0
-    rho = max(abs(e) for e in nominal.eigenvalues)
-    assert error >= 1e-3 * rho ** 12 * error0        # and no faster than the multipliers allow
+def test_a_perturbed_walk_returns_to_the_gait_at_its_multipliers_rate(walker, linear_gait):
+    # The protocol's simulate over the two-phase stance, on the linear walker (its closed-form flow: a
+    # fraction of a second for the walk). |lambda|max = 0.433 at the paper's control: after 12 steps an
+    # error shrinks by about 0.433^12 = 4.4e-5 (times the eigenvectors' conditioning); 1e-3 leaves
+    # room for that, not for divergence.
+    start = np.add(linear_gait.state, [0.0, 0.0, 0.02, -0.02])   # the velocities: theta_st + theta_sw stays 2 phi
+    states = walker.simulate(start, 12, model="linear", **NOMINAL)
+    error0 = np.max(np.abs(np.subtract(start, linear_gait.state)))
+    error = np.max(np.abs(np.subtract(states[-1], linear_gait.state)))
+    rho = max(abs(e) for e in linear_gait.eigenvalues)
+    assert 1e-3 * rho ** 12 * error0 <= error <= 1e-3 * error0     # and no faster than the multipliers allow
