@@ -17,9 +17,9 @@ from rimless import _interrupt
 _interrupt.cli_startup()        # first: Ctrl-C while the `rimless` command loads is its one line, 130
 
 from rimless import analytic
+from rimless._facade import Walker, walker, walkers
 from rimless._library import casadi_function, casadi_manifest, include_dir, library_path
 from rimless._version import __version__
-from rimless._walkers import Walker, walker, walkers
 from rimless.errors import GaitError
 from rimless.gait import Gait
 from rimless.params import Experiment, Params, load_experiment, load_params
@@ -34,8 +34,14 @@ if TYPE_CHECKING:   # for type checkers the submodules are attributes; at run ti
 
 def __getattr__(name: str) -> object:
     # rimless.hybrid, rimless.atlas and rimless.design load CasADi (about 0.3 s): imported on first
-    # use, not by `import rimless`.
-    if name in ("hybrid", "atlas", "design"):
-        import importlib
-        return importlib.import_module(f"rimless.{name}")
+    # use, not by `import rimless` (each import written out, so that the import graph sees it).
+    if name == "hybrid":
+        import rimless.hybrid  # not `from rimless import hybrid`: that would ask this function again
+        return rimless.hybrid
+    if name == "atlas":
+        import rimless.atlas  # not `from rimless import atlas`: that would ask this function again
+        return rimless.atlas
+    if name == "design":
+        import rimless.design  # not `from rimless import design`: that would ask this function again
+        return rimless.design
     raise AttributeError(f"module 'rimless' has no attribute {name!r}")

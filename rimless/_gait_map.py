@@ -5,7 +5,8 @@ and every eigenvalue at each point, or the reason there is no gait.
 It calls `Walker.gait` and nothing of a walker's internals, so a walker that answers the protocol
 gets the map without writing one: the rimless wheel and compass_posture over (u0, t_set), the
 two-legged walkers over their parameters. (rimless.atlas's maps are the wheel's fast batch routes;
-this one is the general case, a Newton solve per point.)
+this one is the general case, a Newton solve per point.) `ProtocolAtlas` is the atlas of a walker
+with inputs that declares none of its own (``rimless.walker(name).atlas``, rimless._facade).
 
 An analysis layer: it imports the registry (rimless._walkers) and the task runner (rimless._tasks).
 """
@@ -22,7 +23,7 @@ from rimless._inputs import flag, real_array
 from rimless._tasks import executor_of, run
 from rimless.errors import GaitError
 
-__all__ = ["MAX_POINTS", "GaitMap", "gait_map"]
+__all__ = ["MAX_POINTS", "GaitMap", "ProtocolAtlas", "gait_map"]
 
 # Points at most in one map: each is a Newton solve (a few milliseconds on the generated routes,
 # up to a second for an n-state walker continued from its seed), so a larger grid belongs to a
@@ -176,3 +177,63 @@ def gait_map(walker: Any, axes: Mapping[str, Any], params: Any = None, *, gait: 
     multiplier = eigenvalues[..., 0] if n else np.full(shape, nan_c)
     return GaitMap(w.name, gait if gait is not None else w.gait_names[0], model if model is not None else w.variants[0],
                    names, values, multiplier, period, eigenvalues, reason.astype(str))
+
+
+@dataclasses.dataclass(frozen=True)
+class ProtocolAtlas:
+    """The atlas of a walker with inputs that declares no atlas of its own: `gait_map` over its
+    protocol, a Newton solve per point (``rimless.walker(name).atlas`` for such a walker).
+
+    Attributes
+    ----------
+    walker : rimless.walker object
+        The walker it maps.
+    """
+
+    walker: Any
+
+    def multiplier_map(self, x: Any, y: Any, params: Any = None, model: str | None = None, *,
+                       axes: Sequence[str] | None = None, gait: str | None = None, executor: Any = None,
+                       progress: bool = False, **inputs: float) -> GaitMap:
+        """The multiplier λ (and the period, every eigenvalue, the reason) over two axes: by
+        default the walker's first two inputs, in its order (u0, t_set), as rimless.atlas's
+        multiplier_map takes them.
+
+        Parameters
+        ----------
+        x, y : array_like
+            The two axes' 1-D values.
+        params, model
+            As `Walker.gait`.
+        axes : (str, str), optional
+            The axes' names, each an input or a parameter (default: the first two inputs).
+        gait, executor, progress, **inputs
+            As `gait_map` (the inputs off the axes by keyword).
+
+        Returns
+        -------
+        GaitMap
+
+        Raises
+        ------
+        ValueError
+            Where the axes are not two, or the walker has fewer than two inputs and no axes are named.
+
+        Examples
+        --------
+        >>> from rimless._gait_map import ProtocolAtlas
+        >>> import rimless
+        >>> m = ProtocolAtlas(rimless.walker("compass_posture")).multiplier_map([2.0], [0.1])
+        >>> m.names, round(float(m.multiplier[0, 0].real), 8)
+        (('u0', 't_set'), 0.77794154)
+        """
+        names = tuple(self.walker.inputs[:2]) if axes is None else tuple(axes)
+        if len(names) != 2:
+            raise ValueError(f"a multiplier map has two axes; the walker {self.walker.name!r} has the inputs "
+                             f"{self.walker.inputs}, name two axes (axes=...), got {names}")
+        return gait_map(self.walker, {names[0]: x, names[1]: y}, params, gait=gait, model=model,
+                        executor=executor, progress=progress, **inputs)
+
+    def gait_map(self, axes: Mapping[str, Any], params: Any = None, **options: Any) -> GaitMap:
+        """`gait_map` of this walker: any one or two of its inputs or parameters."""
+        return gait_map(self.walker, axes, params, **options)

@@ -18,9 +18,16 @@ The routes:
   walker's ``[[gaits]]`` seeds continued over its slope;
 - `PostureRoute`: the four-state walker that holds its posture (rimless._posture), capability
   ``posture_full``.
+
+Beside the routes of its variants, a walker may declare a `ParameterMap`: its derivation proves it
+is another walker (the target) under a map of its parameters (capability ``reduces_to_<target>``:
+compass_posture is the rimless wheel). Its one-degree-of-freedom variants run the target's route
+through that map, and the analyses the target declares (its atlas, its design) are the walker's
+through the same map (rimless._through_map); no route is chosen by a walker's name.
 """
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Callable, Mapping, Sequence
 from typing import Any
@@ -28,7 +35,7 @@ from typing import Any
 from rimless.errors import GaitError
 from rimless.gait import MAIN_GAIT, InputValues
 
-__all__ = ["NStateRoute", "OneDofRoute", "PostureRoute", "Route", "declared_seeds"]
+__all__ = ["NStateRoute", "OneDofRoute", "ParameterMap", "PostureRoute", "Route", "declared_seeds"]
 
 # How far a given post-impact stance angle of a one-degree-of-freedom walker may lie from its impact
 # posture θ⁺ [rad]: its post-impact state is (θ⁺, θ̇⁺), θ⁺ fixed by its parameters, so a state off
@@ -45,6 +52,29 @@ def declared_seeds(about: Mapping[str, Any]) -> tuple[tuple[str, float, tuple[fl
     order, the main one first; empty where it declares none."""
     return tuple((str(g["name"]), float(g["slope"]), tuple(float(v) for v in g["state"]))
                  for g in about.get("gaits", ()))
+
+
+@dataclasses.dataclass(frozen=True)
+class ParameterMap:
+    """A walker's declared reduction to another walker of the library.
+
+    Attributes
+    ----------
+    target : str
+        The walker it is under the map (``rimless_wheel`` for compass_posture), from its capability
+        ``reduces_to_<target>``.
+    to_target : callable
+        Its params (or None: its defaults) → (the target's Params, the stance-angle shift θ0
+        [rad]: the walker's stance angle is the target's + θ0), by the serialised Function its
+        derivation proves.
+    """
+
+    target: str
+    to_target: Callable[[Any], tuple[Any, float]] = dataclasses.field(repr=False)
+
+    def params(self, params: Any) -> Any:
+        """The target's Params at the walker's `params` (None: the walker's defaults)."""
+        return self.to_target(params)[0]
 
 
 class Route:
@@ -66,6 +96,15 @@ class Route:
     def step(self, state: Sequence[float], params: Any, inputs: InputValues) -> tuple[tuple[float, ...], float]:
         raise NotImplementedError
 
+    def through(self, to_target: Callable[[Any], tuple[Any, float]]) -> Route:
+        """This route for a walker proved to be this route's walker under a parameter map
+        (`ParameterMap.to_target`: its params → (this walker's params, the stance-angle shift))."""
+        raise ValueError(f"the route {type(self).__name__} cannot run through a parameter map")
+
+
+def _identity(params: Any) -> tuple[Any, float]:
+    return params, 0.0
+
 
 class OneDofRoute(Route):
     """A one-degree-of-freedom walker of rimless.hybrid (the rimless wheel), optionally through a
@@ -78,9 +117,10 @@ class OneDofRoute(Route):
     inputs : tuple of str
         The names of rimless.hybrid's control inputs, in its order (the manifest's, read by the
         caller): u0, t_set.
-    to_wheel : callable
+    to_wheel : callable, optional
         The walker's params → (the wheel's rimless.Params, the stance-angle shift θ0 [rad]): the
-        identity and 0 for the wheel itself; the proved map for a walker reduced to it.
+        identity and 0 for the wheel itself (the default); the proved map for a walker reduced to
+        it (`through`).
 
     The state is (θ, θ̇) just after impact: θ is the impact posture θ⁺ (+ θ0), fixed by the
     parameters, θ̇ the post-impact velocity; the return map on it has the eigenvalues λ = R̄ Q̄ and
@@ -88,8 +128,15 @@ class OneDofRoute(Route):
     (0, λ)).
     """
 
-    def __init__(self, model: str, inputs: Sequence[str], to_wheel: Callable[[Any], tuple[Any, float]]):
+    def __init__(self, model: str, inputs: Sequence[str], to_wheel: Callable[[Any], tuple[Any, float]] = _identity):
         self.model, self.inputs, self._to_wheel = model, tuple(inputs), to_wheel
+
+    def through(self, to_target: Callable[[Any], tuple[Any, float]]) -> OneDofRoute:
+        def to_wheel(params: Any) -> tuple[Any, float]:
+            mine, shift = to_target(params)
+            wheel, own_shift = self._to_wheel(mine)
+            return wheel, shift + own_shift
+        return OneDofRoute(self.model, self.inputs, to_wheel)
 
     def seeds(self, params: Any) -> tuple[tuple[str, Any], ...]:
         return ((MAIN_GAIT, None),)

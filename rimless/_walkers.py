@@ -1,24 +1,25 @@
-"""The walkers the library holds, as data: `rimless.walkers()` names them and `rimless.walker(name)`
-gives one, with its table, its parameter class, its analytic functions bound from its manifest,
-the walker protocol (`Walker.gait`, `Walker.gaits`, `Walker.step_map`, `Walker.simulate`, each
-answering with one `rimless.Gait`) and the analyses its capabilities allow.
+"""The walkers the library holds, as data: the registry, the core of the walker runtime.
+
+`walker(name)` here gives one walker with its table, its parameter class, its analytic functions
+bound from its manifest, its simulator and the walker protocol (`Walker.gait`, `Walker.gaits`,
+`Walker.step_map`, `Walker.simulate`, each answering with one `rimless.Gait`), over the routes
+(rimless._routes) its capabilities declare, never chosen by its name.
 
 Each walker is a folder of walkers/ in the source tree (walker.toml, its derivation, its spec);
 codegen writes its manifest (generated/<walker>/c/manifest.json), installed with the library as
-rimless/_data/<walker>/manifest.json, and everything here is read from that manifest: which routes
-run a walker's variants (rimless._routes) follows from its capabilities, never from its name.
+rimless/_data/<walker>/manifest.json, and everything here is read from that manifest.
 ``rimless.Params``, ``rimless.analytic``, ``rimless.hybrid``, ``rimless.atlas`` and
 ``rimless.design`` are the rimless wheel's, the default walker.
 
-Layers: this module is the registry. It imports the routes and the simulators below it, and never
-an analysis (rimless.atlas, rimless.design, rimless._slope_atlas), which import it; `Walker.analysis`
-looks an analysis module up by its name when it is asked for (tests/test_import_graph.py).
+Layers: this module is the registry. It imports the types, the closed forms and the routes below
+it, and no analysis: the analyses (rimless.atlas, rimless.design, rimless._gait_map, ...) import
+it, and the walker the user gets, `rimless.walker(name)`, is the facade's (rimless._facade), which
+binds them to the walker (tests/test_import_graph.py keeps every arrow pointing down).
 """
 from __future__ import annotations
 
 import dataclasses
 import functools
-import importlib
 import inspect
 import json
 import math
@@ -29,7 +30,7 @@ from typing import Any
 
 from rimless import _library
 from rimless._inputs import count, real
-from rimless._routes import NStateRoute, OneDofRoute, PostureRoute, Route, declared_seeds
+from rimless._routes import NStateRoute, OneDofRoute, ParameterMap, PostureRoute, Route, declared_seeds
 from rimless.errors import GaitError
 from rimless.gait import GUESSED_GAIT, Gait, InputValues
 
@@ -38,11 +39,9 @@ __all__ = ["Walker", "walker", "walkers"]
 #: The walker rimless.Params, rimless.analytic and the rest are: the paper's rimless wheel.
 DEFAULT_WALKER = _library.DEFAULT_WALKER
 
-# The analyses a walker may offer, each with the capability of its table that it needs.
-_ANALYSES = {"analytic": "closed_forms", "hybrid": "fast_route", "atlas": "atlas", "design": "design"}
-# The analyses a walker proved to be the rimless wheel under a parameter map (capability
-# ``reduces_to_rimless_wheel``) has at its equivalent wheel (rimless._through_wheel builds them).
-_THROUGH_WHEEL = ("atlas", "design")
+# The capability by which a walker declares that its derivation proves it is another walker (the
+# target, named after the prefix) under a map of its parameters: rimless._routes.ParameterMap.
+REDUCES_TO = "reduces_to_"
 # Two gaits from different seeds whose states differ by less than this (max norm, in the state's
 # units) are one gait: Newton converges to 1e-13, the continuation over the slope keeps that.
 SAME_GAIT = 1e-9
@@ -114,9 +113,13 @@ class Walker:
         and t_set = 0.1 s: the rimless wheel's, which the walkers reduced to it share, the map
         keeping u0 and T_set); empty for a passive walker. Not a default: the protocol's methods
         take the inputs explicitly, e.g. ``w.gait(**w.nominal_inputs)``.
+    reduction : rimless._routes.ParameterMap or None
+        The walker it is proved to be under a map of its parameters (capability
+        ``reduces_to_<target>``), and that map; None for the others.
 
     The protocol: `gait`, `gaits`, `step_map` and `simulate`, the same calls on every walker, each
-    gait a `rimless.Gait`. A Walker pickles by its name.
+    gait a `rimless.Gait`. A Walker pickles by its name. The analyses (``atlas``, ``design``, ...)
+    are bound by the facade (rimless._facade), the walker `rimless.walker` gives.
     """
 
     name: str
@@ -133,11 +136,10 @@ class Walker:
     inputs: tuple[str, ...] = ()
     gait_names: tuple[str, ...] = ()
     nominal_inputs: Mapping[str, float] = dataclasses.field(default_factory=dict)
+    reduction: ParameterMap | None = dataclasses.field(default=None, repr=False, compare=False)
     _hybrid: Any = dataclasses.field(default=None, repr=False, compare=False)
-    # A walker proved to be the rimless wheel under a map: its analytic module through that map, and
-    # the map (params → the wheel's Params) that its atlas and design run through.
-    _through_wheel: Mapping[str, ModuleType] = dataclasses.field(default_factory=dict, repr=False, compare=False)
-    _to_wheel: Any = dataclasses.field(default=None, repr=False, compare=False)
+    # A walker proved to be another under a map: the target's closed forms through that map, as a module.
+    _analytic: ModuleType | None = dataclasses.field(default=None, repr=False, compare=False)
     # Each variant's route (rimless._routes), by model.
     _routes: Mapping[str, Route] = dataclasses.field(default_factory=dict, repr=False, compare=False)
 
@@ -145,49 +147,31 @@ class Walker:
         # By name: its Params class, functions and routes are rebuilt from the manifest.
         return (walker, (self.name,))
 
-    def analysis(self, kind: str) -> ModuleType:
-        """The module of one of its analyses: "analytic", "hybrid", "atlas" or "design".
-
-        A walker with capability ``reduces_to_rimless_wheel`` has the wheel's ``analytic``,
-        ``design`` (optimize, margins) and ``atlas`` (multiplier_map) at its equivalent wheel:
-        modules of the same functions taking its own params.
-        Raises ValueError for another name, or where its capabilities do not allow it.
-        """
-        if kind not in _ANALYSES:
-            raise ValueError(f"analysis must be one of {tuple(_ANALYSES)}, got {kind!r}")
-        if kind in self._through_wheel:
-            return self._through_wheel[kind]
-        if kind in _THROUGH_WHEEL and self._to_wheel is not None:
-            # An analysis imports the registry, not the other way round: looked up by name here.
-            return importlib.import_module("rimless._through_wheel").analysis(self.name, kind, self._to_wheel)
-        if not self.capabilities.get(_ANALYSES[kind], False):
-            raise ValueError(f"the walker {self.name!r} has no {kind} analysis (capability {_ANALYSES[kind]!r})")
-        return importlib.import_module(f"rimless.{kind}")
-
     @property
     def analytic(self) -> ModuleType:
-        """Its closed forms (rimless.analytic for the rimless wheel)."""
-        return self.analysis("analytic")
+        """Its closed forms: rimless.analytic for a walker with capability ``closed_forms`` (the
+        rimless wheel); a walker with a `reduction` has its target's at the target's parameters
+        (compass_posture: the wheel's at its equivalent wheel). Raises ValueError for the others."""
+        if self._analytic is not None:
+            return self._analytic
+        if not self.capabilities.get("closed_forms", False):
+            raise ValueError(f"the walker {self.name!r} has no analytic closed forms (capability 'closed_forms')")
+        from rimless import analytic
+        return analytic
 
     @property
     def hybrid(self) -> Any:
-        """Its hybrid simulator: rimless.hybrid for the rimless wheel; for a walker of n stance
-        coordinates (capability ``hybrid_n``) its `rimless._nstate.NStateHybrid`; for a walker
-        whose `full` variant holds its posture by computed hip torque (capability
-        ``posture_full``, the compass biped) its `rimless._posture.PostureHybrid`."""
+        """Its hybrid simulator: rimless.hybrid for the rimless wheel (capability ``fast_route``);
+        for a walker of n stance coordinates (capability ``hybrid_n``) its
+        `rimless._nstate.NStateHybrid`; for a walker whose `full` variant holds its posture by
+        computed hip torque (capability ``posture_full``, the compass biped) its
+        `rimless._posture.PostureHybrid`. Raises ValueError for a walker with none."""
         if self._hybrid is not None:
             return self._hybrid
-        return self.analysis("hybrid")
-
-    @property
-    def atlas(self) -> ModuleType:
-        """Its atlas (rimless.atlas for the rimless wheel)."""
-        return self.analysis("atlas")
-
-    @property
-    def design(self) -> ModuleType:
-        """Its design tool (rimless.design for the rimless wheel)."""
-        return self.analysis("design")
+        if not self.capabilities.get("fast_route", False):
+            raise ValueError(f"the walker {self.name!r} has no hybrid simulator (capability 'fast_route')")
+        from rimless import hybrid
+        return hybrid
 
     # ---- the protocol ------------------------------------------------------------------------
     def _route(self, model: Any) -> tuple[str, Route]:
@@ -529,9 +513,9 @@ def _walker(name: str) -> Walker:
     variants = tuple(about["variants"])
     hybrid: Any = None
     params_class: type
-    through: dict[str, ModuleType] = {}
     routes: dict[str, Route] = {}
-    to_wheel: Any = None
+    reduction: ParameterMap | None = None
+    analytic_module: ModuleType | None = None
     if capabilities.get("closed_forms"):
         # A walker with closed forms of its own in the C library: rimless.analytic binds them, and
         # rimless.Params is its parameter class, both written for one table, which must be this one.
@@ -543,8 +527,7 @@ def _walker(name: str) -> Walker:
         params_class = Params
         functions = {spec["name"]: _bound_function(spec, analytic._call) for spec in manifest["functions"]}
         if capabilities.get("fast_route"):
-            routes.update({model: OneDofRoute(model, _control_inputs(manifest, model), lambda p: (p, 0.0))
-                           for model in variants})
+            routes.update({model: OneDofRoute(model, _control_inputs(manifest, model)) for model in variants})
     else:
         # A walker without generated closed forms (the two-legged walkers): no analytic functions
         # of its own, and the n-state simulator over its serialised dynamics.
@@ -552,16 +535,15 @@ def _walker(name: str) -> Walker:
             raise ValueError(f"the walker {name!r} has generated C functions but no capability 'closed_forms'")
         params_class = params_class_of(name, manifest["parameter_table"])
         functions = {}
-        wheel = None
-        if capabilities.get("reduces_to_rimless_wheel"):
-            wheel, to_wheel = _equivalent_wheel(name, manifest["parameters"], params_class)
-            functions = _through_the_wheel(wheel)
-            through = {"analytic": _analytic_through_the_wheel(name, functions)}
-            # The wheel's variants that the walker declares too run as the wheel's at its
-            # equivalent wheel (the zero dynamics, derivation/reduction.py).
-            wheel_manifest = _library.manifest()
-            routes.update({model: OneDofRoute(model, _control_inputs(wheel_manifest, model), to_wheel)
-                           for model in variants if model in wheel_manifest["walker"]["variants"]})
+        reduction = _reduction(name, capabilities, manifest["parameters"], params_class)
+        if reduction is not None:
+            target = _walker(reduction.target)
+            functions = _through_the_map(reduction)
+            analytic_module = _analytic_through_the_map(name, reduction.target, functions)
+            # The target's variants that the walker declares too run as the target's routes through
+            # the map (compass_posture's zero dynamics are the wheel's, derivation/reduction.py).
+            routes.update({model: target._routes[model].through(reduction.to_target)
+                           for model in variants if model in target._routes})
         if capabilities.get("posture_full"):
             # The `full` variant of a walker that holds its posture by computed hip torque: the
             # n-state simulator over its closed loop, as a two-phase stance (rimless._posture).
@@ -570,7 +552,7 @@ def _walker(name: str) -> Walker:
             if len(own) != 1:
                 raise ValueError(f"the walker {name!r} holds its posture in one variant of its own, not {own}")
             hybrid = PostureHybrid(name, manifest["parameters"], params_class, float(about.get("search_horizon", 10.0)),
-                                   equivalent_wheel=wheel, model=own[0])
+                                   equivalent_wheel=None if reduction is None else reduction.params, model=own[0])
             routes[own[0]] = PostureRoute(hybrid, next(iter(routes.values())).inputs if routes else ())
         if capabilities.get("hybrid_n"):
             from rimless._nstate import NStateHybrid
@@ -599,61 +581,70 @@ def _walker(name: str) -> Walker:
                   inputs=default.inputs if default else (),
                   nominal_inputs=_nominal_inputs(default.inputs if default else ()),
                   gait_names=tuple(n for n, _ in default.seeds(None)) if default else (),
-                  _hybrid=hybrid, _through_wheel=MappingProxyType(through), _to_wheel=to_wheel,
-                  _routes=MappingProxyType(routes))
+                  reduction=reduction, _hybrid=hybrid, _analytic=analytic_module, _routes=MappingProxyType(routes))
 
 
-# The rimless wheel's functions whose value is an absolute stance angle or slope, which the map's
-# shift θ0 would change: not offered through the map (every other value is a velocity, a ratio, a
-# time, a torque or an angle difference, which the shift leaves as they are).
-_ABSOLUTE_ANGLES = ("theta_star_tset", "barrier_bounds")
+# The value of a walker's declared map to its target (the Function ``<target>_map`` of its
+# derivation, walkers/compass_posture/derivation/outputs.py): the target's parameters by name, its
+# ω (not a parameter: derived from them), and the stance-angle shift θ0 [rad].
+_MAP_VALUE = ("M", "l", "g", "alpha", "phi", "omega", "theta0")
 
 
-def _equivalent_wheel(name: str, parameters: Sequence[str], params_class: type
-                      ) -> tuple[Callable[[Any], Any], Callable[[Any], tuple[Any, float]]]:
-    """(params → the rimless.Params of the walker's equivalent wheel, params → (that wheel, the
-    stance-angle shift θ0 [rad]: the walker's angle is the wheel's + θ0)), by its serialised
-    Function `rimless_wheel_map` (parameters → the wheel's (M, l, g, alpha, phi), ω and θ0), which
-    its derivation proves; the walker's defaults for None."""
+def _reduction(name: str, capabilities: Mapping[str, bool], parameters: Sequence[str],
+               params_class: type) -> ParameterMap | None:
+    """The walker's declared reduction (capability ``reduces_to_<target>``, the target one of the
+    library's walkers), by its serialised Function ``<target>_map`` (its parameters → `_MAP_VALUE`),
+    which its derivation proves; None where it declares none."""
+    targets = [c[len(REDUCES_TO):] for c, on in capabilities.items() if on and c.startswith(REDUCES_TO)]
+    if not targets:
+        return None
+    if len(targets) > 1 or targets[0] not in walkers() or targets[0] == name:
+        raise ValueError(f"the walker {name!r} declares reductions to {targets}: one other walker of "
+                         f"{walkers()} at most")
     import casadi as ca
 
-    from rimless.params import Params
+    target = targets[0]
+    target_map = ca.Function.load(str(_library.casadi_dir(name) / f"{target}_map.casadi"))
+    if target_map.size1_out(0) != len(_MAP_VALUE):
+        raise ValueError(f"the walker {name!r}'s {target}_map gives {target_map.size1_out(0)} values, "
+                         f"not {len(_MAP_VALUE)} ({', '.join(_MAP_VALUE)})")
 
-    wheel_map = ca.Function.load(str(_library.casadi_dir(name) / "rimless_wheel_map.casadi"))
-
-    def mapped(params: Any) -> tuple[Params, float]:
+    def to_target(params: Any) -> tuple[Any, float]:
         if params is None:
             params = params_class()
         if not isinstance(params, params_class):
             raise TypeError(f"params must be a {params_class.__name__} or None, got {type(params).__name__}")
-        M, l, g, alpha, phi, _omega, theta0 = (float(v) for v in ca.vertsplit(
-            wheel_map(*(getattr(params, p) for p in parameters))))
-        return Params(M=M, l=l, g=g, alpha=alpha, phi=phi), theta0
+        value = dict(zip(_MAP_VALUE, (float(v) for v in ca.vertsplit(
+            target_map(*(getattr(params, p) for p in parameters))))))
+        target_params = _walker(target).Params
+        names = {f.name for f in dataclasses.fields(target_params)}
+        return target_params(**{k: v for k, v in value.items() if k in names}), value["theta0"]
 
-    def wheel(params: Any) -> Params:
-        return mapped(params)[0]
-
-    return wheel, mapped
+    return ParameterMap(target, to_target)
 
 
-def _through_the_wheel(wheel: Callable[[Any], Any]) -> dict[str, Callable[..., Any]]:
-    """The rimless wheel's analytic functions for a walker whose derivation proves it is the wheel
-    under a parameter map (`wheel`: its params → the equivalent wheel's). Each takes the walker's
-    own params."""
-    from rimless import analytic
+# The target's functions whose value is an absolute stance angle or slope, which the map's shift θ0
+# would change: not offered through the map (every other value is a velocity, a ratio, a time, a
+# torque or an angle difference, which the shift leaves as they are).
+_ABSOLUTE_ANGLES = ("theta_star_tset", "barrier_bounds")
+
+
+def _through_the_map(reduction: ParameterMap) -> dict[str, Callable[..., Any]]:
+    """The target's analytic functions for a walker proved to be it under a parameter map. Each
+    takes the walker's own params."""
+    target = _walker(reduction.target)
 
     def call(function: str, args: tuple, params: Any) -> Any:
-        return analytic._call(function, args, wheel(params))
+        return target.functions[function](*args, reduction.params(params))
 
-    return {spec["name"]: _bound_function(spec, call) for spec in _library.manifest()["functions"]
+    return {spec["name"]: _bound_function(spec, call) for spec in _library.manifest(reduction.target)["functions"]
             if spec["name"] not in _ABSOLUTE_ANGLES}
 
 
-def _analytic_through_the_wheel(name: str, functions: Mapping[str, Callable[..., Any]]) -> ModuleType:
-    """The wheel's `analytic` for a walker proved to be the wheel: its bound functions as a module
-    (its atlas and design: rimless._through_wheel)."""
+def _analytic_through_the_map(name: str, target: str, functions: Mapping[str, Callable[..., Any]]) -> ModuleType:
+    """The target's `analytic` for a walker proved to be it: its bound functions as a module."""
     analytic = ModuleType(f"rimless.walker({name!r}).analytic",
-                          f"The rimless wheel's closed forms at the equivalent wheel of {name!r}.")
+                          f"The closed forms of {target!r} at the walker {name!r}'s equivalent parameters.")
     for function_name, function in functions.items():
         setattr(analytic, function_name, function)
     return analytic
