@@ -79,7 +79,7 @@ class Walker(_walkers.Walker):
             return self.hybrid
         if kind not in ANALYSES:
             raise ValueError(f"analysis must be one of {('analytic', 'hybrid', *ANALYSES)}, got {kind!r}")
-        return _analysis(self.name, kind)
+        return _analysis(self, kind)
 
     @property
     def atlas(self) -> Any:
@@ -92,11 +92,10 @@ class Walker(_walkers.Walker):
         return self.analysis("design")
 
 
-@functools.cache
-def _analysis(name: str, kind: str) -> Any:
-    """The analysis `kind` of the walker `name`, found once: its own, its map's target's, or the
-    one over the protocol."""
-    w = walker(name)
+def _analysis(w: Walker, kind: str) -> Any:
+    """The analysis `kind` of the walker `w`: its own, its map's target's, or the one over the
+    protocol (each cheap to make: a module, or a wrapper of the walker)."""
+    name = w.name
     fast_path, over_the_protocol = ANALYSES[kind]
     if w.capabilities.get(kind, False):
         return fast_path()

@@ -281,3 +281,64 @@ def test_the_reduced_walkers_closed_forms_take_params_by_position():
         w.analytic.qbar(2.0, 0.1, p, params=p)
     with pytest.raises(TypeError, match="unexpected keyword argument 'u0'"):
         w.analytic.qbar(2.0, 0.1, u0=p)
+
+
+# ---- the analyses the facade binds (rimless._facade) ------------------------------------------
+
+def test_each_analysis_is_what_the_walker_declares():
+    """The wheel's atlas and design are its own fast paths (capabilities atlas, design);
+    compass_posture's are the wheel's through its declared map; a passive walker has none, and says
+    which three ways there were."""
+    wheel, posture = rimless.walker("rimless_wheel"), rimless.walker("compass_posture")
+    assert wheel.atlas is rimless.atlas and wheel.design is rimless.design
+    assert posture.reduction is not None and posture.reduction.target == "rimless_wheel"
+    assert sorted(n for n in vars(posture.atlas) if not n.startswith("_")) == ["multiplier_map"]
+    equivalent = posture.reduction.params(posture.Params(alpha=0.45))
+    assert isinstance(equivalent, rimless.Params) and equivalent.alpha == pytest.approx(0.45, abs=1e-15)
+    got = posture.atlas.multiplier_map([2.0], [0.1], posture.Params(alpha=0.45))
+    assert got.value[0, 0] == rimless.atlas.multiplier_map([2.0], [0.1], equivalent).value[0, 0]
+    for name in ("simplest_walker", "compass_gait"):
+        with pytest.raises(ValueError, match="no atlas analysis: no capability 'atlas', no parameter map"):
+            rimless.walker(name).analysis("atlas")
+    with pytest.raises(ValueError, match="analysis must be one of"):
+        wheel.analysis("basin")
+    assert isinstance(wheel, rimless._walkers.Walker) and pickle.loads(pickle.dumps(posture)) is posture
+
+
+def test_a_walker_with_inputs_and_no_analysis_of_its_own_gets_the_protocols():
+    """compass_posture without its map is a walker with inputs and no atlas or design: it gets the
+    ones written over the protocol, and they agree with the wheel's through the map (λ = cos α Q̄
+    at each point; the deadbeat torque of the wheel's design, an NLP, from a compass search)."""
+    posture = rimless.walker("compass_posture")
+    bare = dataclasses.replace(posture, reduction=None)
+    from rimless._gait_map import ProtocolAtlas
+    from rimless._input_design import ProtocolDesign
+    assert isinstance(bare.atlas, ProtocolAtlas) and isinstance(bare.design, ProtocolDesign)
+    u0, t_set = [-1.0, 2.0], [0.1, 0.2]
+    generic = bare.atlas.multiplier_map(u0, t_set)
+    wheel_map = posture.atlas.multiplier_map(u0, t_set, model="nonlinear")
+    cos_alpha = math.cos(posture.reduction.params(None).alpha)
+    assert generic.names == ("u0", "t_set") and (generic.reason == "OK").all()
+    assert abs(generic.multiplier - cos_alpha * wheel_map.value).max() < 1e-12
+    deadbeat = posture.design.optimize(goal="deadbeat", model="nonlinear", u0_bounds=(-10.0, 10.0))
+    found = bare.design.optimize(bounds={"u0": (-10.0, 10.0)}, t_set=deadbeat.t_set)
+    assert isinstance(found, Gait) and abs(found.multiplier) < 1e-8
+    assert found.inputs["u0"] == pytest.approx(deadbeat.u0, abs=1e-6) and found.inputs["t_set"] == deadbeat.t_set
+
+
+def test_the_protocols_design_refuses_bad_bounds_by_name():
+    design = rimless.walker("rimless_wheel").analysis("design")
+    from rimless._input_design import least_multiplier
+    w = rimless.walker("rimless_wheel")
+    assert design is rimless.design
+    with pytest.raises(ValueError, match="not an input of the walker"):
+        least_multiplier(w, {"phi": (0.0, 0.1)}, t_set=0.1)
+    with pytest.raises(ValueError, match="low < high"):
+        least_multiplier(w, {"u0": (1.0, 0.0)}, t_set=0.1)
+    with pytest.raises(ValueError, match="one or two"):
+        least_multiplier(w, {}, t_set=0.1)
+    with pytest.raises(TypeError, match="needs the inputs"):
+        least_multiplier(w, {"u0": (0.0, 1.0)})
+    with pytest.raises(rimless.GaitError) as info:      # every gait of the box falls back
+        least_multiplier(w, {"u0": (-40.0, -30.0)}, t_set=0.1, grid=3)
+    assert info.value.reason == "GOAL_UNREACHED"
