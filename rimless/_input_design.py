@@ -91,9 +91,9 @@ def least_multiplier(walker: Any, bounds: Mapping[str, tuple[float, float]], par
     --------
     >>> import rimless
     >>> from rimless._input_design import least_multiplier
-    >>> g = least_multiplier(rimless.walker("compass_posture"), {"u0": (0.0, 3.0)}, t_set=0.1)
-    >>> abs(g.multiplier) < 1e-8, 0.0 <= g.inputs["u0"] <= 3.0
-    (True, True)
+    >>> g = least_multiplier(rimless.walker("rimless_wheel"), {"u0": (-1.0, 1.0)}, t_set=1.07)
+    >>> abs(g.multiplier) < 1e-8, round(g.inputs["u0"], 6)      # the deadbeat torque at T_set = 1.07 s
+    (True, -0.239728)
     """
     box = _bounds(walker, bounds)
     grid = count("grid", grid, 2, 101)

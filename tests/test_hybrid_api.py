@@ -346,3 +346,34 @@ def test_a_failed_integration_is_an_error_and_prints_nothing(capfd):
         hybrid.step(1.5, 1.0, 1000.0)
     captured = capfd.readouterr()
     assert "Input 0" not in captured.err + captured.out
+
+
+def test_fixed_point_is_a_gait_the_protocols_in_every_field():
+    """The wheel's fixed_point gives a rimless.Gait (issue #26): the protocol's gait of the wheel
+    in every field of rimless.Gait, with theta_dot^- and the route taken besides."""
+    import dataclasses
+    import pickle
+    import warnings
+    p = rimless.Params(phi=0.12)
+    for integrator in hybrid.INTEGRATORS:
+        g = hybrid.fixed_point(1.0, 0.1, p, "linear", integrator=integrator)
+        protocol = rimless.walker().gait(p, model="linear", u0=1.0, t_set=0.1)
+        assert isinstance(g, rimless.Gait) and g.integrator == integrator
+        if integrator == "generated":
+            assert all(getattr(g, f.name) == getattr(protocol, f.name) for f in dataclasses.fields(rimless.Gait))
+        assert g.state == (_flow.impact(p)[0], g.thd_plus) and g.eigenvalues == (complex(g.multiplier), 0j)
+        assert g.multiplier == math.cos(p.alpha) * g.qbar and g.stable and g.inputs == {"u0": 1.0, "t_set": 0.1}
+        assert g.thd_plus == pytest.approx(math.cos(p.alpha) * g.thd_minus, rel=1e-12)
+        copy = pickle.loads(pickle.dumps(g))
+        assert copy == g and type(copy) is hybrid.WheelGait and copy.thd_minus == g.thd_minus
+        assert repr(g).startswith("WheelGait(walker='rimless_wheel', name='period_one', model='linear', u0=1.0")
+    batch = hybrid.fixed_point([1.0, 2.0], 0.1, p)
+    assert isinstance(batch, hybrid.GaitArrays) and batch.thd_plus.shape == (2,)
+    assert batch.thd_plus[0] == hybrid.fixed_point(1.0, 0.1, p).thd_plus
+    with pytest.warns(DeprecationWarning, match="rimless.hybrid.FixedPoint is deprecated"):
+        assert hybrid.FixedPoint is hybrid.WheelGait
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert hybrid.fixed_point(1.0, 0.1).thd_minus > 0    # the old fields read without a warning
+    with pytest.raises(AttributeError, match="no attribute 'FixedPoints'"):
+        getattr(hybrid, "FixedPoints")  # noqa: B009

@@ -20,7 +20,8 @@ from a second CVODES integration with θ as the independent variable (valid whil
 the energy check guarantees before it runs); it gives τ to integrator accuracy, and its samples
 of θ̇(θ) serve the flight check.
 
-`fixed_point`, `qbar` and `multiplier` take a faster route by default, one call of generated C
+`fixed_point` gives a `rimless.Gait` (`WheelGait`, with θ̇⁻ and the route taken; `GaitArrays`
+for array inputs). `fixed_point`, `qbar` and `multiplier` take a faster route by default, one call of generated C
 (codegen/hybrid.py): Newton on θ̇⁺ alone, a Taylor-series flow of the torque phase, the passive
 phase by the energy integral, Q̄ by AD, the period by quadrature; agreeing with this
 module's CVODES route to about 1e-11, a few microseconds a gait. They take arrays too (one
@@ -47,7 +48,8 @@ from rimless.hybrid._fixed_point import (
                                       SCAN_RANGE,
                                       SCAN_SETTLED,
                                       UNDECIDED,
-                                      FixedPoint,
+                                      GaitArrays,
+                                      WheelGait,
                                       check,
                                       fixed_point,
                                       floquet_qbar,
@@ -60,38 +62,49 @@ from rimless.hybrid._flow import DENSE_SAMPLES, INTEGRATOR_OPTIONS, PASSIVE_SAMP
 from rimless.hybrid._step import GAIT_REASON, Simulation, Step, simulate, step, step_map
 
 __all__ = [
-                                      "BASIN_EDGE",
-                                      "BASIN_GAIT_GAP",
-                                      "BASIN_SEARCH_FACTOR",
-                                      "BASIN_SEARCH_STEPS",
-                                      "BASIN_UNSTABLE_GRID",
-                                      "BASIN_XTOL",
-                                      "DENSE_SAMPLES",
-                                      "GAIT_FIELDS",
-                                      "GAIT_REASON",
-                                      "INTEGRATORS",
-                                      "INTEGRATOR_OPTIONS",
-                                      "MODELS",
-                                      "PASSIVE_SAMPLES",
-                                      "ROOTFINDER_OPTIONS",
-                                      "SCAN_RANGE",
-                                      "SCAN_SETTLED",
-                                      "TORQUE_SAMPLES",
-                                      "UNDECIDED",
-                                      "FixedPoint",
-                                      "Simulation",
-                                      "Step",
-                                      "basin",
-                                      "check",
-                                      "deadbeat_u0",
-                                      "fixed_point",
-                                      "floquet_qbar",
-                                      "generated_gait",
-                                      "multiplier",
-                                      "paper_qbar",
-                                      "qbar",
-                                      "simulate",
-                                      "status",
-                                      "step",
-                                      "step_map",
+    "BASIN_EDGE",
+    "BASIN_GAIT_GAP",
+    "BASIN_SEARCH_FACTOR",
+    "BASIN_SEARCH_STEPS",
+    "BASIN_UNSTABLE_GRID",
+    "BASIN_XTOL",
+    "DENSE_SAMPLES",
+    "GAIT_FIELDS",
+    "GAIT_REASON",
+    "INTEGRATORS",
+    "INTEGRATOR_OPTIONS",
+    "MODELS",
+    "PASSIVE_SAMPLES",
+    "ROOTFINDER_OPTIONS",
+    "SCAN_RANGE",
+    "SCAN_SETTLED",
+    "TORQUE_SAMPLES",
+    "UNDECIDED",
+    "GaitArrays",
+    "Simulation",
+    "Step",
+    "WheelGait",
+    "basin",
+    "check",
+    "deadbeat_u0",
+    "fixed_point",
+    "floquet_qbar",
+    "generated_gait",
+    "multiplier",
+    "paper_qbar",
+    "qbar",
+    "simulate",
+    "status",
+    "step",
+    "step_map",
 ]
+
+
+def __getattr__(name: str) -> object:
+    # FixedPoint, the gait's class until 0.4: now a rimless.Gait, WheelGait (one release).
+    if name == "FixedPoint":
+        import warnings
+        warnings.warn("rimless.hybrid.FixedPoint is deprecated: fixed_point gives a rimless.Gait, "
+                      "rimless.hybrid.WheelGait (GaitArrays for array inputs)", DeprecationWarning, stacklevel=2)
+        return WheelGait
+    raise AttributeError(f"module 'rimless.hybrid' has no attribute {name!r}")

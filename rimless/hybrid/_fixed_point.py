@@ -39,6 +39,7 @@ from rimless._hybrid_c import (  # noqa: F401  (re-exported: rimless.hybrid, atl
 from rimless._inputs import real
 from rimless._limits import MAX_TORQUE_ANGLE
 from rimless.errors import GaitError
+from rimless.gait import MAIN_GAIT, Gait
 from rimless.hybrid._flow import casadi_errors, impact, machinery, return_map_multiplier
 from rimless.hybrid._step import (
     _check_torque_end,
@@ -54,27 +55,95 @@ from rimless.hybrid._step import (
 from rimless.params import Params, resolve_params
 
 
-@dataclasses.dataclass(frozen=True)
-class FixedPoint:
-    """The steady gait: thd_minus and thd_plus [rad/s], period [s], the stance transition
-    Q̄ = dθ̇⁻_{i+1}/dθ̇⁺_i [1] (the paper's quantity, exact), the return map's multiplier
-    λ = dθ̇⁺_{i+1}/dθ̇⁺_i = R̄ Q̄ [1] (R̄ = cos α, the impact's; ``|λ| < 1`` is a stable gait), and the route
-    that found it ("generated" or "cvodes"). From array inputs each number is an array (NaN where
-    there is no gait).
+@dataclasses.dataclass(frozen=True, repr=False)
+class WheelGait(Gait):
+    """The rimless wheel's steady gait, as `fixed_point` gives it for scalar inputs: a
+    `rimless.Gait` with what the wheel's route adds.
 
-    Until 0.3, ``multiplier`` held Q̄; it is now λ, the eigenvalue of the return map."""
+    Its `rimless.Gait` fields: ``walker`` the rimless wheel, ``name`` ``period_one``, ``inputs``
+    u0 [N·m] and t_set [s], ``model``, ``state`` (θ⁺, θ̇⁺) just after impact [rad, rad/s],
+    ``period`` [s], ``eigenvalues`` (λ, 0) with λ = R̄ Q̄ the return map's multiplier (R̄ = cos α,
+    the impact's; the impact resets θ whatever the state, hence the 0), ``qbar`` Q̄ =
+    dθ̇⁻_{i+1}/dθ̇⁺_i (the paper's quantity, exact), and the derived ``multiplier`` (λ) and
+    ``stable`` (``|λ| < 1``). It is the protocol's gait too: ``rimless.walker().gait(u0=..., t_set=...)``
+    equals it in every field of `rimless.Gait`.
+
+    Attributes
+    ----------
+    thd_minus : float
+        θ̇⁻, the velocity just before impact [rad/s].
+    integrator : str
+        The route that found it: "generated" (C) or "cvodes".
+    thd_plus : float
+        θ̇⁺ = ``state[1]``, the velocity just after impact [rad/s] (derived).
+
+    Until 0.3, ``multiplier`` held Q̄; it is now λ, the eigenvalue of the return map. Until 0.4
+    this was ``FixedPoint`` (a name kept, deprecated, in rimless.hybrid).
+    """
+
+    # The wheel's Q̄ and λ are real numbers always (its one-dimensional return map): narrowed here.
+    qbar: float = math.nan
+    multiplier: float = dataclasses.field(init=False)
+    thd_minus: float = math.nan
+    integrator: str = "cvodes"
+
+    @property
+    def thd_plus(self) -> float:
+        """θ̇⁺, the velocity just after impact [rad/s]: ``state[1]``."""
+        return self.state[1]
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        return (_wheel_gait, (self.walker, self.name, self.params, self.inputs, self.model, self.state,
+                              self.period, self.eigenvalues, self.qbar, self.thd_minus, self.integrator))
+
+
+def _wheel_gait(*fields: Any) -> WheelGait:
+    """A WheelGait from its fields in order (unpickling; the derived ones are recomputed)."""
+    names = [f.name for f in dataclasses.fields(WheelGait) if f.init]
+    return WheelGait(**dict(zip(names, fields, strict=True)))
+
+
+@dataclasses.dataclass(frozen=True)
+class GaitArrays:
+    """The steady gaits over arrays of inputs, as `fixed_point` gives them for array inputs (the
+    generated route's batch): each field an array of the broadcast inputs' shape, NaN where there
+    is no gait (`status` and `check` say why).
+
+    Attributes
+    ----------
+    thd_minus, thd_plus : ndarray
+        θ̇⁻ and θ̇⁺ [rad/s].
+    period : ndarray
+        [s].
+    qbar : ndarray
+        Q̄ = dθ̇⁻_{i+1}/dθ̇⁺_i [1].
+    multiplier : ndarray
+        λ = R̄ Q̄, the return map's multiplier [1].
+    integrator : str
+        "generated".
+    """
 
     thd_minus: Any
     thd_plus: Any
     period: Any
-    qbar: Any             # dθ̇⁻_{i+1}/dθ̇⁺_i at the fixed point: the exact Q̄ (not the return map's multiplier)
-    multiplier: Any       # dθ̇⁺_{i+1}/dθ̇⁺_i = R̄ Q̄: the return map's multiplier, which decides stability
-    integrator: str = "cvodes"  # the route that found it: "generated" (C) or "cvodes"
+    qbar: Any
+    multiplier: Any
+    integrator: str = "generated"
 
 
-def _gait(thd_minus, thd_plus, period, qbar, params: Params | None, integrator: str) -> FixedPoint:
-    """A FixedPoint with λ = R̄ Q̄, R̄ the derived impact ratio dθ̇⁺/dθ̇⁻ (impact_velocity_ratio)."""
-    return FixedPoint(thd_minus, thd_plus, period, qbar, return_map_multiplier(qbar, resolve_params(params)), integrator)
+def _gait(u0: Any, t_set: Any, model: str, thd_minus: Any, thd_plus: Any, period: Any, qbar: Any,
+          params: Params | None, integrator: str) -> WheelGait | GaitArrays:
+    """The gait found, with λ = R̄ Q̄, R̄ the derived impact ratio dθ̇⁺/dθ̇⁻
+    (impact_velocity_ratio): a WheelGait at scalar inputs, GaitArrays at arrays."""
+    params = resolve_params(params)
+    multiplier = return_map_multiplier(qbar, params)
+    if np.ndim(qbar):
+        return GaitArrays(thd_minus, thd_plus, period, qbar, multiplier, integrator)
+    theta_plus = impact(params)[0]
+    return WheelGait(walker=_library.DEFAULT_WALKER, name=MAIN_GAIT, params=params,
+                     inputs={"u0": u0, "t_set": t_set}, model=model, state=(theta_plus, float(thd_plus)),
+                     period=float(period), eigenvalues=(complex(multiplier), 0j), qbar=float(qbar),
+                     thd_minus=float(thd_minus), integrator=integrator)
 
 
 def _initial_guess(u0, t_set, params, model) -> float:
@@ -228,7 +297,7 @@ _THD_MINUS, _THD_PLUS, _PERIOD, _QBAR = (GAIT_FIELDS.index(n) for n in ("thd_min
 
 
 def fixed_point(u0: ArrayLike, t_set: ArrayLike, params: Params | None = None, model: str = "nonlinear",
-                guess: float | None = None, integrator: str = "generated") -> FixedPoint:
+                guess: float | None = None, integrator: str = "generated") -> WheelGait | GaitArrays:
     """The steady gait: a fixed point of the step map, found by Newton with exact derivatives.
 
     integrator="generated" (default) solves it in one call of generated C (codegen/hybrid.py):
@@ -238,10 +307,10 @@ def fixed_point(u0: ArrayLike, t_set: ArrayLike, params: Params | None = None, m
     With integrator="cvodes", or where the generated route does not decide (its status is one of
     UNDECIDED: no gait from the linear start, or a step beyond its resolution), CasADi's Newton
     rootfinder on (θ̇⁺, τ) over CVODES decides (tolerance 1e-14), and the result is
-    re-simulated with `step`. FixedPoint.integrator says which route ran.
+    re-simulated with `step`. The gait's ``integrator`` says which route ran.
 
     Array inputs (broadcast like NumPy) take the generated route only, in one batch C call:
-    the FixedPoint's fields are then arrays, NaN where that route finds no checked gait, and
+    the result is then a `GaitArrays`, its fields arrays, NaN where that route finds no checked gait, and
     `status`/`check` give the reason at each point. Where that reason is one of UNDECIDED the
     scalar call may still find a gait by CVODES; everywhere else the two agree (a gait to the
     bit, or the same reason).
@@ -264,9 +333,10 @@ def fixed_point(u0: ArrayLike, t_set: ArrayLike, params: Params | None = None, m
 
     Returns
     -------
-    FixedPoint
-        θ̇⁻ and θ̇⁺ [rad/s], the period [s], Q̄ [1], the return map's multiplier λ = R̄ Q̄ [1] and
-        the route taken (each field an array for array inputs).
+    WheelGait or GaitArrays
+        For scalar inputs a `rimless.Gait` (`WheelGait`): θ̇⁻ and θ̇⁺ [rad/s], the period [s],
+        Q̄ [1], the return map's multiplier λ = R̄ Q̄ [1], every eigenvalue (λ, 0) and the route
+        taken; for array inputs the same numbers as arrays (`GaitArrays`).
 
     Raises
     ------
@@ -293,15 +363,16 @@ def fixed_point(u0: ArrayLike, t_set: ArrayLike, params: Params | None = None, m
     (True, 'cvodes')
     """
     found = _solve(u0, t_set, params, model, guess, integrator)
-    if isinstance(found, FixedPoint):
+    if isinstance(found, (WheelGait, GaitArrays)):
         return found
-    return _gait(found[_THD_MINUS], found[_THD_PLUS], found[_PERIOD], found[_QBAR], params, "generated")
+    return _gait(u0, t_set, model, found[_THD_MINUS], found[_THD_PLUS], found[_PERIOD], found[_QBAR], params,
+                 "generated")
 
 
 def _solve(u0: Any, t_set: Any, params: Params | None, model: str, guess: float | None,
            integrator: str) -> Any:
-    """fixed_point's work: a FixedPoint, or the generated route's gait buffer where it decided
-    (so that qbar reads one number without building a FixedPoint)."""
+    """fixed_point's work: a WheelGait or GaitArrays, or the generated route's gait buffer where it
+    decided (so that qbar reads one number without building a gait)."""
     check_model(model)
     if integrator not in INTEGRATORS:
         raise ValueError(f"integrator must be one of {INTEGRATORS}, got {integrator!r}")
@@ -311,7 +382,8 @@ def _solve(u0: Any, t_set: Any, params: Params | None, model: str, guess: float 
     if (integrator == "generated" and guess is None and not (type(u0) is float and type(t_set) is float)
             and (_is_array(u0) or _is_array(t_set))):
         gait, _ = _gait_batch(u0, t_set, params, model)
-        return _gait(gait["thd_minus"], gait["thd_plus"], gait["period"], gait["multiplier"], params, "generated")
+        return _gait(u0, t_set, model, gait["thd_minus"], gait["thd_plus"], gait["period"], gait["multiplier"], params,
+                     "generated")
     u0, t_set = validate_inputs(u0, t_set)
     if params.omega * t_set > MAX_TORQUE_ANGLE:
         raise GaitError("SETTLING_TIME", f"no resolvable gait holds the torque for omega T_set = {params.omega * t_set:.4g} "
@@ -337,7 +409,7 @@ def _solve(u0: Any, t_set: Any, params: Params | None, model: str, guess: float 
     return _cvodes_verdict(u0, t_set, params, model, failure)
 
 
-def _cvodes_verdict(u0: float, t_set: float, params: Params, model: str, failure: GaitError) -> FixedPoint:
+def _cvodes_verdict(u0: float, t_set: float, params: Params, model: str, failure: GaitError) -> WheelGait:
     """Where the CVODES route's own search found no gait: one verdict per point, whichever route.
 
     The generated route is asked. Where it has a gait, CVODES's Newton starts again from its θ̇⁺
@@ -501,7 +573,7 @@ def check(u0: ArrayLike, t_set: ArrayLike, params: Params | None = None, model: 
 
 @casadi_errors
 def _fixed_point_cvodes(u0: float, t_set: float, params: Params, model: str, v0: float,
-                        retry: bool) -> FixedPoint:
+                        retry: bool) -> WheelGait:
     m = machinery(model)
 
     def newton(v_start: float) -> float:
@@ -535,7 +607,8 @@ def _fixed_point_cvodes(u0: float, t_set: float, params: Params, model: str, v0:
     status = _accept_api()(_MODEL_INDEX[model], (ctypes.c_double * len(gait))(*gait))
     if status:
         raise _refused(status, "cvodes", gait, u0, t_set, params, model)
-    return _gait(gait[_THD_MINUS], gait[_THD_PLUS], gait[_PERIOD], gait[_QBAR], params, "cvodes")
+    return cast(WheelGait, _gait(u0, t_set, model, gait[_THD_MINUS], gait[_THD_PLUS], gait[_PERIOD], gait[_QBAR],
+                                 params, "cvodes"))
 
 
 # Newton on θ̇⁺ alone along step_along: at most this many steps (from the (θ̇⁺, τ) root it takes
@@ -690,7 +763,7 @@ def qbar(u0: ArrayLike, t_set: ArrayLike, params: Params | None = None, model: s
     array([0.787202,      nan])
     """
     found = _solve(u0, t_set, params, model, None, integrator)
-    return found.qbar if isinstance(found, FixedPoint) else found[_QBAR]
+    return found.qbar if isinstance(found, (WheelGait, GaitArrays)) else found[_QBAR]
 
 
 @_typing.gaits
