@@ -440,38 +440,19 @@ def _bound_function(spec: dict, call: Callable[..., Any]) -> Callable[..., Any]:
 
 
 def walker(name: str = DEFAULT_WALKER) -> Walker:
-    """One walker of the library, by name.
+    """The registry's walker of a name (one of `walkers`; default the rimless wheel): its table, its
+    parameter class, its functions and its protocol, built once. The analyses use it;
+    `rimless.walker` (rimless._facade) gives it to the user with its analyses bound.
 
-    Parameters
-    ----------
-    name : str
-        One of `walkers` (default: the rimless wheel).
-
-    Returns
-    -------
-    Walker
-        Its table, parameter class, functions, protocol and analyses.
-
-    Raises
-    ------
-    TypeError
-        If name is not a string.
-    ValueError
-        If the library holds no walker of that name (the message lists them).
-
-    See Also
-    --------
-    walkers : The names.
-    rimless.Params : The rimless wheel's parameter class.
+    Raises TypeError if name is not a string, ValueError if the library holds no walker of that
+    name (the message lists them).
 
     Examples
     --------
-    >>> import rimless
-    >>> w = rimless.walker("rimless_wheel")
-    >>> w.variants, [p["name"] for p in w.parameters], w.inputs
-    (('nonlinear', 'linear'), ['M', 'l', 'g', 'alpha', 'phi', 'd'], ('u0', 't_set'))
-    >>> w.functions["qbar"](1.0, 0.1) == rimless.analytic.qbar(1.0, 0.1)
-    True
+    >>> from rimless import _walkers
+    >>> w = _walkers.walker("compass_posture")
+    >>> w.inputs, w.reduction.target
+    (('u0', 't_set'), 'rimless_wheel')
     """
     if not isinstance(name, str):
         raise TypeError(f"walker name must be a string, got {type(name).__name__}")
