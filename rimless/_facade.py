@@ -94,7 +94,19 @@ class Walker(_walkers.Walker):
 
 def _analysis(w: Walker, kind: str) -> Any:
     """The analysis `kind` of the walker `w`: its own, its map's target's, or the one over the
-    protocol (each cheap to make: a module, or a wrapper of the walker)."""
+    protocol; made once for the library's walkers (a walker made otherwise, e.g. by
+    dataclasses.replace, gets its own each time)."""
+    if w.name in walkers() and w is walker(w.name):
+        return _library_analysis(w.name, kind)
+    return _find(w, kind)
+
+
+@functools.cache
+def _library_analysis(name: str, kind: str) -> Any:
+    return _find(walker(name), kind)
+
+
+def _find(w: Walker, kind: str) -> Any:
     name = w.name
     fast_path, over_the_protocol = ANALYSES[kind]
     if w.capabilities.get(kind, False):
