@@ -342,3 +342,14 @@ def test_the_protocols_design_refuses_bad_bounds_by_name():
     with pytest.raises(rimless.GaitError) as info:      # every gait of the box falls back
         least_multiplier(w, {"u0": (-40.0, -30.0)}, t_set=0.1, grid=3)
     assert info.value.reason == "GOAL_UNREACHED"
+
+
+def test_the_analyses_over_the_protocol_are_the_walkers_methods():
+    """`w.gait_map(axes, **inputs)` is rimless._gait_map.gait_map of the walker itself."""
+    w = rimless.walker("compass_posture")
+    m = w.gait_map({"u0": [2.0, 1.0]}, t_set=0.1)
+    assert (m.walker, m.names, m.reason.tolist()) == ("compass_posture", ("u0",), ["OK", "OK"])
+    assert m.multiplier[0] == w.gait(u0=2.0, t_set=0.1).multiplier == pytest.approx(0.77794154, abs=1e-8)
+    passive = rimless.walker("simplest_walker").gait_map({"gamma": [0.009]})
+    assert passive.multiplier[0] == rimless.walker("simplest_walker").gait(rimless.walker("simplest_walker").Params(
+        gamma=0.009)).multiplier
