@@ -8,7 +8,9 @@ A route answers
     seeds(params)                the gaits it can name, in order, the main one first: (name, seed);
     gait(seed, params, inputs)   (state, period, eigenvalues, qbar) of the gait a seed names;
     near(guess, params, inputs)  the same from a post-impact state given by hand (Newton);
-    step(state, params, inputs)  (the next post-impact state, the step's duration).
+    step(state, params, inputs)  (the next post-impact state, the step's duration);
+    through(to_target)           the same route for a walker proved to be this one under a
+                                 parameter map (ValueError where the route cannot be mapped).
 
 The routes:
 - `OneDofRoute`: the one-degree-of-freedom walker of rimless.hybrid (the rimless wheel's
