@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 import rimless
-from rimless._gait_map import gait_map
+from rimless._gait_map import ProtocolAtlas, gait_map
 
 U0 = np.linspace(-1.0, 3.0, 5)
 T_SET = np.array([0.05, 0.1, 0.3])
@@ -25,11 +25,10 @@ def _reasons(atlas) -> np.ndarray:
 
 
 def _has_atlas(name: str) -> bool:
-    try:
-        rimless.walker(name).atlas
-    except ValueError:          # no atlas of its own (the semi-passive compass gait: not yet, issue #28)
-        return False
-    return True
+    """Whether the walker's atlas is a route of its own (the wheel's closed-form route, or the
+    wheel's through compass_posture's proved map), not the generic ProtocolAtlas, which *is*
+    gait_map: comparing the two would compare a route with itself."""
+    return not isinstance(rimless.walker(name).atlas, ProtocolAtlas)
 
 
 @pytest.mark.parametrize("name", [n for n in rimless.walkers() if rimless.walker(n).inputs and _has_atlas(n)])

@@ -7,12 +7,16 @@ from __future__ import annotations
 import dataclasses
 import math
 import pickle
+import tomllib
+from pathlib import Path
 
 import pytest
 
 import rimless
 from rimless.gait import Gait, InputValues
 from verify import two_legged_scipy as ref
+
+ROOT = Path(__file__).resolve().parents[1]
 
 WALKERS = rimless.walkers()
 # A step from the gait returns to it: the issue's bound. Measured 1.5e-13 to 8e-13 (the generated
@@ -109,8 +113,10 @@ def test_inputs_are_read_from_the_manifests():
     assert rimless.walker("compass_posture").inputs == ("u0", "t_set")
     for name in WALKERS:
         w = rimless.walker(name)
-        if w.capabilities.get("hybrid_n"):
-            assert w.inputs == () and w.nominal_inputs == {}
+        if w.capabilities.get("hybrid_n"):   # its [schedule]'s inputs, none for a passive walker
+            schedule = tomllib.loads((ROOT / "walkers" / name / "walker.toml").read_text()).get("schedule", {})
+            assert w.inputs == tuple(schedule.get("inputs", ()))
+            assert w.inputs or w.nominal_inputs == {}
         else:   # the inputs of its Q̄ function, its own or the wheel's through the proved map
             assert w.inputs == tuple(rimless.walker("rimless_wheel").functions["qbar"].__signature__.parameters)[:2]
 
