@@ -13,9 +13,11 @@ Walkers
     x = (theta, thetadot, phi, phidot) in Garcia's conventions: theta is the stance leg's angle
     from the slope normal, phi the angle between the legs (swing relative to stance),
     so that at heelstrike phi = 2 theta.
-`CompassGait(m, m_h, a, b, g, phi)`
+`CompassGait(m, m_h, a, b, g, phi, k=0)`
     Goswami, Thuilot & Espiau (1998): point masses m at a from the foot and b from the hip on each
-    leg, m_h at the hip, l = a + b, slope phi. State x = (theta_st, theta_sw, theta_st_dot,
+    leg, m_h at the hip, l = a + b, slope phi; optionally a torsional spring of stiffness k >= 0
+    [N m/rad] between the legs at the hip, rest angle 0 (the compass gait with a hip spring of
+    tests/test_new_walker.py; k = 0, the default, is Goswami's walker, unchanged). State x = (theta_st, theta_sw, theta_st_dot,
     theta_sw_dot): each leg's foot-to-hip direction measured from the vertical, positive
     towards the downhill walking direction. This is exactly Drake's `CompassGaitContinuousState`
     (stance, swing, stancedot, swingdot) and Goswami's q = (theta_ns, theta_s) in the other order.
@@ -193,6 +195,10 @@ class CompassGait:
     Swing-foot height above the slope: l [cos(theta_st - phi) - cos(theta_sw - phi)], zero at the
     symmetric configuration theta_st + theta_sw = 2 phi (heelstrike, the guard used here) and at
     theta_st = theta_sw (scuffing, ignored).
+
+    The hip spring (k >= 0, rest angle 0) adds V_k = k/2 (theta_st - theta_sw)^2 to V, so
+    G += k (theta_st - theta_sw) (1, -1); the impact is unchanged (a spring's force is finite,
+    so its impulse over the instant of impact vanishes).
     """
 
     m: float = 5.0
@@ -202,6 +208,11 @@ class CompassGait:
     g: float = 9.81
     phi: float = math.radians(3.0)
     t_max: float = 5.0
+    k: float = 0.0
+
+    def __post_init__(self) -> None:
+        if not self.k >= 0.0:
+            raise ValueError(f"the hip spring's stiffness must be k >= 0 N m/rad: k = {self.k}")
 
     @property
     def l(self) -> float:
@@ -219,8 +230,9 @@ class CompassGait:
         """C(q, q') q' + G(q)."""
         m, l, a, b, g = self.m, self.l, self.a, self.b, self.g
         s = math.sin(q[0] - q[1])
-        return np.array([-m * l * b * s * qd[1] ** 2 - (self.m_h * l + m * a + m * l) * g * math.sin(q[0]),
-                         m * l * b * s * qd[0] ** 2 + m * b * g * math.sin(q[1])])
+        spring = self.k * (q[0] - q[1])   # dV_k/dtheta_st = -dV_k/dtheta_sw
+        return np.array([-m * l * b * s * qd[1] ** 2 - (self.m_h * l + m * a + m * l) * g * math.sin(q[0]) + spring,
+                         m * l * b * s * qd[0] ** 2 + m * b * g * math.sin(q[1]) - spring])
 
     def _solve_mass(self, q: np.ndarray, rhs: np.ndarray) -> np.ndarray:
         """M(q)^-1 rhs by the 2 x 2 inverse (np.linalg.solve costs more than the whole flow here)."""
@@ -244,10 +256,11 @@ class CompassGait:
         mlb = m * l * b
         # dM/dtheta_st = -dM/dtheta_sw = [[0, mlb s], [mlb s, 0]]
         dM_dst = np.array([[0.0, mlb * s], [mlb * s, 0.0]])
-        dbias_dst = np.array([-mlb * c * qd[1] ** 2 - (self.m_h * l + m * a + m * l) * g * math.cos(q[0]),
-                              mlb * c * qd[0] ** 2])
-        dbias_dsw = np.array([mlb * c * qd[1] ** 2,
-                              -mlb * c * qd[0] ** 2 + m * b * g * math.cos(q[1])])
+        k = self.k   # the hip spring's G terms, k (theta_st - theta_sw) (1, -1)
+        dbias_dst = np.array([-mlb * c * qd[1] ** 2 - (self.m_h * l + m * a + m * l) * g * math.cos(q[0]) + k,
+                              mlb * c * qd[0] ** 2 - k])
+        dbias_dsw = np.array([mlb * c * qd[1] ** 2 - k,
+                              -mlb * c * qd[0] ** 2 + m * b * g * math.cos(q[1]) + k])
         dbias_dqd = np.array([[0.0, -2.0 * mlb * s * qd[1]],
                               [2.0 * mlb * s * qd[0], 0.0]])
         rhs = np.column_stack((-dM_dst @ qdd - dbias_dst, dM_dst @ qdd - dbias_dsw, -dbias_dqd))
@@ -261,7 +274,7 @@ class CompassGait:
         q, qd = x[:2], x[2:]
         T = 0.5 * qd @ self.mass_matrix(q) @ qd
         V = self.g * ((self.m_h * self.l + self.m * self.a + self.m * self.l) * math.cos(q[0])
-                      - self.m * self.b * math.cos(q[1]))
+                      - self.m * self.b * math.cos(q[1])) + 0.5 * self.k * (q[0] - q[1]) ** 2
         return T + V
 
     # -- heelstrike ------------------------------------------------------------------------

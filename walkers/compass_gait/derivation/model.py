@@ -12,11 +12,18 @@ import functools
 
 import sympy as sp
 
+from derivations import lagrangian as lagrangian_base
 from walkers.compass_gait.derivation.symbols import a, b, g, l, m, m_h, phi, thd_st, thd_sw, theta_st, theta_sw
 
 # The generalised coordinates and velocities, as state symbols.
 Q = (theta_st, theta_sw)
 QD = (thd_st, thd_sw)
+# Gravity's acceleration: vertical, so the slope does not enter the Lagrangian (only the guard knows it).
+GRAVITY = sp.Matrix([0, -g])
+
+# The derivation base's tools, by the names the walkers built on this one use (compass_posture).
+velocity = lagrangian_base.velocity
+solve_linear = lagrangian_base.solve_linear
 
 
 def _up(angle: sp.Expr) -> sp.Matrix:
@@ -24,14 +31,9 @@ def _up(angle: sp.Expr) -> sp.Matrix:
     return sp.Matrix([sp.sin(angle), sp.cos(angle)])
 
 
-def _cross(r: sp.Matrix, v: sp.Matrix) -> sp.Expr:
-    """The planar cross product r x v (its z component): the moment of v about the origin of r."""
-    return r[0] * v[1] - r[1] * v[0]
-
-
 def points(q: tuple[sp.Expr, sp.Expr]) -> tuple[tuple[sp.Expr, sp.Matrix], ...]:
     """The point masses (mass, position) for leg angles q = (stance, swing), the stance foot at the
-    origin, in the order stance leg's mass, hip, swing leg's mass: Goswami's model, mass m at a
+    origin, in the base's order stance leg's mass, hip, swing leg's mass: Goswami's model, mass m at a
     from each foot (b from the hip) and m_h at the hip."""
     hip = l * _up(q[0])
     return ((m, a * _up(q[0])), (m_h, hip), (m, hip - b * _up(q[1])))
@@ -42,21 +44,14 @@ def swing_foot(q: tuple[sp.Expr, sp.Expr]) -> sp.Matrix:
     return l * _up(q[0]) - l * _up(q[1])
 
 
-def _tidy(expr: sp.Expr) -> sp.Expr:
-    """A rational function of the state, cancelled and with trigonometric products gathered into
-    functions of the angle differences (cheaper than simplify, and as short here)."""
-    return sp.factor(sp.trigsimp(sp.cancel(expr)))
+def kinetic() -> sp.Expr:
+    """T of the three point masses, the stance foot fixed (a pivot, no slip)."""
+    return lagrangian_base.kinetic_energy(points(Q), Q, QD)
 
 
-def solve_linear(equations: list[sp.Expr], unknowns: tuple[sp.Symbol, ...]) -> sp.Matrix:
-    """The unknowns of equations linear in them (each expression = 0), by an exact LU solve."""
-    matrix, rhs = sp.linear_eq_to_matrix([sp.trigsimp(sp.expand(e)) for e in equations], unknowns)
-    return matrix.applyfunc(sp.factor).LUsolve(rhs.applyfunc(sp.factor)).applyfunc(_tidy)
-
-
-def velocity(position: sp.Matrix, q: tuple[sp.Expr, ...], qd: tuple[sp.Expr, ...]) -> sp.Matrix:
-    """d/dt of a position that depends on the coordinates q only: its Jacobian times qd."""
-    return position.jacobian(sp.Matrix(q)) * sp.Matrix(qd)
+def potential() -> sp.Expr:
+    """V of the three point masses in vertical gravity."""
+    return lagrangian_base.gravity_potential(points(Q), GRAVITY)
 
 
 @functools.cache
@@ -65,24 +60,13 @@ def lagrangian() -> sp.Expr:
 
     Gravity is vertical, so the slope does not enter the Lagrangian: only the guard knows it.
     """
-    kinetic = sum((mass * velocity(r, Q, QD).dot(velocity(r, Q, QD)) / 2 for mass, r in points(Q)), sp.Integer(0))
-    potential = sum((mass * g * r[1] for mass, r in points(Q)), sp.Integer(0))
-    return sp.trigsimp(sp.expand(kinetic - potential))
+    return lagrangian_base.lagrangian(kinetic(), potential())
 
 
 @functools.cache
 def equations_of_motion() -> tuple[sp.Matrix, sp.Matrix]:
-    """(mass matrix, right-hand side) of Euler-Lagrange, d/dt dL/dqd - dL/dq = 0, written as
-    M(q) qdd = rhs(q, qd): the total time derivative is taken by the chain rule over (q, qd)."""
-    L = lagrangian()
-    qdd = sp.symbols("qdd_st qdd_sw", real=True)
-    rows = []
-    for qi, qdi in zip(Q, QD):
-        p = sp.diff(L, qdi)
-        dp_dt = sum((sp.diff(p, qj) * qdj + sp.diff(p, qdj) * qddj for qj, qdj, qddj in zip(Q, QD, qdd)),
-                    sp.Integer(0))
-        rows.append(sp.expand(dp_dt - sp.diff(L, qi)))
-    mass_matrix, rhs = sp.linear_eq_to_matrix([sp.trigsimp(row) for row in rows], qdd)
+    """(mass matrix, right-hand side) of Euler-Lagrange (the base's), M(q) qdd = rhs(q, qd), each entry factored."""
+    mass_matrix, rhs = lagrangian_base.euler_lagrange(lagrangian(), Q, QD)
     return mass_matrix.applyfunc(sp.factor), rhs.applyfunc(sp.factor)
 
 
@@ -90,8 +74,7 @@ def equations_of_motion() -> tuple[sp.Matrix, sp.Matrix]:
 def accelerations() -> sp.Matrix:
     """(thdd_st, thdd_sw): the equations of motion solved for the accelerations (the 2x2 mass
     matrix is positive definite for positive masses and lengths, so the solve is exact)."""
-    mass_matrix, rhs = equations_of_motion()
-    return mass_matrix.LUsolve(rhs).applyfunc(_tidy)
+    return lagrangian_base.accelerations(*equations_of_motion())
 
 
 @functools.cache
@@ -103,9 +86,7 @@ def flow() -> sp.Matrix:
 @functools.cache
 def energy() -> sp.Expr:
     """T + V, the Lagrangian's kinetic plus potential energy (conserved by the flow: no input, no friction)."""
-    kinetic = sum((mass * velocity(r, Q, QD).dot(velocity(r, Q, QD)) / 2 for mass, r in points(Q)), sp.Integer(0))
-    potential = sum((mass * g * r[1] for mass, r in points(Q)), sp.Integer(0))
-    return sp.trigsimp(sp.expand(kinetic + potential))
+    return lagrangian_base.energy(kinetic(), potential())
 
 
 @functools.cache
@@ -144,8 +125,8 @@ def heelstrike_condition() -> sp.Expr:
     mid-stance scuff the foot is behind (ahead < 0) or leaves the ground (d height/dt > 0); with
     the legs together ahead = 0. Scuffing itself is ignored, as Goswami (and Garcia) do.
     """
-    height_rate = velocity(sp.Matrix([swing_foot_height()]), Q, QD)[0]
-    return sp.Min(swing_foot_ahead() / l, -height_rate / sp.sqrt(g * l))
+    return lagrangian_base.heelstrike_condition(
+        swing_foot_ahead() / l, lagrangian_base.approach(swing_foot_height(), Q, QD) / sp.sqrt(g * l))
 
 
 @functools.cache
@@ -160,18 +141,5 @@ def impact() -> sp.Matrix:
     After the impact the new stance angle is the old swing angle and vice versa (the same legs,
     each angle that of its foot-to-hip direction).
     """
-    w = sp.symbols("w_st w_sw", real=True)   # post-impact (thd_st+, thd_sw+)
-    q_pre, q_post = Q, (theta_sw, theta_st)
-    contact = swing_foot(q_pre)
-    pre, post = points(q_pre), points(q_post)
-    hip_pre, hip_post = pre[1][1], post[1][1]
-
-    def momentum(masses, q, qd, about: sp.Matrix) -> sp.Expr:
-        return sum((mass * _cross(r - about, velocity(r, q, qd)) for mass, r in masses), sp.Integer(0))
-
-    # Whole walker about the contact point: in the post frame the new stance foot is the origin.
-    whole = momentum(post, q_post, w, sp.zeros(2, 1)) - momentum(pre, q_pre, QD, contact)
-    # Trailing leg about the hip: the old stance leg's mass pre[0] is the new swing leg's post[2].
-    # The hip moves, but the impulse of v_hip x p over an instant vanishes.
-    trailing = momentum(post[2:], q_post, w, hip_post) - momentum(pre[:1], q_pre, QD, hip_pre)
-    return sp.Matrix([*q_post, *solve_linear([whole, trailing], w)])
+    q_post = (theta_sw, theta_st)
+    return sp.Matrix([*q_post, *lagrangian_base.heelstrike(points, Q, QD, q_post, swing_foot(Q))])

@@ -13,21 +13,12 @@ import functools
 
 import sympy as sp
 
+from derivations import lagrangian as base
 from walkers.simplest_walker.derivation.symbols import beta, gamma, phi, phid, thd, theta
 
 Q = (theta, phi)
 QD = (thd, phid)
 GRAVITY = sp.Matrix([sp.sin(gamma), -sp.cos(gamma)])   # g = 1, in the slope's frame
-
-
-def _cross(r: sp.Matrix, v: sp.Matrix) -> sp.Expr:
-    """The planar cross product r x v (its z component): the moment of v about the origin of r."""
-    return r[0] * v[1] - r[1] * v[0]
-
-
-def _tidy(expr: sp.Expr) -> sp.Expr:
-    """A rational function of the state, cancelled, with trigonometric products gathered."""
-    return sp.factor(sp.trigsimp(sp.cancel(expr)))
 
 
 def hip(q: tuple[sp.Expr, sp.Expr]) -> sp.Matrix:
@@ -47,23 +38,18 @@ def points(q: tuple[sp.Expr, sp.Expr]) -> tuple[tuple[sp.Expr, sp.Matrix], ...]:
     return ((beta, sp.zeros(2, 1)), (sp.Integer(1), hip(q)), (beta, swing_foot(q)))
 
 
-def velocity(position: sp.Matrix, q: tuple[sp.Expr, ...], qd: tuple[sp.Expr, ...]) -> sp.Matrix:
-    """d/dt of a position that depends on the coordinates q only: its Jacobian times qd."""
-    return position.jacobian(sp.Matrix(q)) * sp.Matrix(qd)
-
-
 def _kinetic() -> sp.Expr:
-    return sum((mass * velocity(r, Q, QD).dot(velocity(r, Q, QD)) / 2 for mass, r in points(Q)), sp.Integer(0))
+    return base.kinetic_energy(points(Q), Q, QD)
 
 
 def _potential() -> sp.Expr:
-    return sum((-mass * GRAVITY.dot(r) for mass, r in points(Q)), sp.Integer(0))
+    return base.gravity_potential(points(Q), GRAVITY)
 
 
 @functools.cache
 def lagrangian() -> sp.Expr:
     """L/M = (T - V)/M of the finite-foot-mass walker, the stance foot a pivot (no slip)."""
-    return sp.trigsimp(sp.expand(_kinetic() - _potential()))
+    return base.lagrangian(_kinetic(), _potential())
 
 
 @functools.cache
@@ -73,16 +59,7 @@ def accelerations_finite() -> sp.Matrix:
     The total time derivative is taken by the chain rule over (q, qd); the mass matrix is
     [[1 + O(beta), O(beta)], [O(beta), beta]], so the solve keeps beta until the limit.
     """
-    L = lagrangian()
-    qdd = sp.symbols("thdd phidd", real=True)
-    rows = []
-    for qi, qdi in zip(Q, QD):
-        p = sp.diff(L, qdi)
-        dp_dt = sum((sp.diff(p, qj) * qdj + sp.diff(p, qdj) * qddj for qj, qdj, qddj in zip(Q, QD, qdd)),
-                    sp.Integer(0))
-        rows.append(sp.trigsimp(sp.expand(dp_dt - sp.diff(L, qi))))
-    matrix, rhs = sp.linear_eq_to_matrix(rows, qdd)
-    return matrix.LUsolve(rhs).applyfunc(_tidy)
+    return base.accelerations(*base.euler_lagrange(lagrangian(), Q, QD))
 
 
 def limit(expr: sp.Expr) -> sp.Expr:
@@ -136,8 +113,8 @@ def heelstrike_condition() -> sp.Expr:
     swing foot's scuffing near mid-stance is ignored, as Garcia et al. do.
     """
     ahead = swing_foot(Q)[0]
-    height_rate = velocity(sp.Matrix([swing_foot_height()]), Q, QD)[0]
-    return sp.Min(sp.trigsimp(ahead), -sp.trigsimp(sp.expand(height_rate)))
+    approaching = sp.trigsimp(sp.expand(base.approach(swing_foot_height(), Q, QD)))
+    return base.heelstrike_condition(sp.trigsimp(ahead), approaching)
 
 
 @functools.cache
@@ -152,28 +129,8 @@ def impact_finite() -> sp.Matrix:
     The new stance leg is the old swing leg, at theta - phi from the normal, and the new swing leg
     the old stance leg, so theta+ = theta - phi and phi+ = theta+ - theta = -phi.
     """
-    w = sp.symbols("w_thd w_phid", real=True)   # post-impact (thd+, phid+)
     q_post = (theta - phi, -phi)
-    contact = swing_foot(Q)
-    pre, post = points(Q), points(q_post)
-
-    def momentum(masses, q, qd, about: sp.Matrix) -> sp.Expr:
-        return sum((mass * _cross(r - about, velocity(r, q, qd)) for mass, r in masses), sp.Integer(0))
-
-    # The state's velocities are the post-impact unknowns' images: the positions of q_post are
-    # written in the new coordinates, whose rates are w.
-    qs = sp.symbols("theta_post phi_post", real=True)
-    post_q = points(qs)
-    at_post = {qs[0]: q_post[0], qs[1]: q_post[1]}
-
-    def momentum_post(masses, about: sp.Matrix) -> sp.Expr:
-        return sum((mass * _cross(r - about, velocity(r, qs, w)) for mass, r in masses), sp.Integer(0)).subs(at_post)
-
-    whole = momentum_post(post_q, sp.zeros(2, 1)) - momentum(pre, Q, QD, contact)
-    # The old stance foot pre[0] (at rest) is the new swing foot post_q[2].
-    trailing = momentum_post(post_q[2:], post[1][1]) - momentum(pre[:1], Q, QD, pre[1][1])
-    matrix, rhs = sp.linear_eq_to_matrix([sp.trigsimp(sp.expand(e)) for e in (whole, trailing)], w)
-    thd_post, phid_post = matrix.LUsolve(rhs).applyfunc(_tidy)
+    thd_post, phid_post = base.heelstrike(points, Q, QD, q_post, swing_foot(Q))
     # In the state's order (theta, thd, phi, phid).
     return sp.Matrix([q_post[0], thd_post, q_post[1], phid_post])
 
