@@ -1,0 +1,1 @@
+"""The compass gait with a torsional hip spring: walker.toml, derivation/ and spec.py."""
