@@ -17,14 +17,15 @@ stale, and only that) and `make lib` there, then in that copy's own venv checks:
   hand from the equations, to 1e-9 in state, period and eigenvalues;
 - tests/test_walker_references.py, unedited, finds the new walker and passes for it;
 - no file outside walkers/compass_hip_spring/ and generated/ changed (git status in the copy).
-Measured on the shared 2-core machine: about 9 minutes (the venv from requirements.lock, the
-derivation, codegen of the new walker and of the wheel, the C library).
+Measured on the shared 2-core machine: 326 s (regen 148 s with the venv from requirements.lock,
+codegen of the wheel 89 s, the C library 76 s, the checks 7 s).
 """
 from __future__ import annotations
 
 import ast
 import json
 import os
+import re
 import shutil
 import subprocess
 import time
@@ -101,12 +102,17 @@ def test_the_reference_spring_is_zero_by_default_and_refuses_a_negative_stiffnes
         scipy_model.CompassGait(k=-1.0)
 
 
-def _run(args: list[str], cwd: Path, env: dict[str, str], log: list[str]) -> subprocess.CompletedProcess:
+def _run(args: list[str], cwd: Path, env: dict[str, str], log: list[str], label: str = "") -> subprocess.CompletedProcess:
     start = time.monotonic()
     proc = subprocess.run(args, cwd=cwd, env=env, capture_output=True, text=True, check=False)
-    log.append(f"{' '.join(args)}: {time.monotonic() - start:.0f} s")
+    log.append(f"{label or ' '.join(args)}: {time.monotonic() - start:.0f} s")
     assert proc.returncode == 0, f"{' '.join(args)} failed in the copy:\n{proc.stdout[-4000:]}\n{proc.stderr[-4000:]}"
     return proc
+
+
+def _python_blocks(text: str) -> list[str]:
+    """The fenced ```python blocks of a Markdown page."""
+    return re.findall(r"^```python\n(.*?)^```", text, re.MULTILINE | re.DOTALL)
 
 
 def _git(dest: Path, *args: str) -> str:
@@ -153,7 +159,8 @@ def test_a_hip_spring_walker_from_a_folder_alone(root, tmp_path, copy_checkout):
     header = (dest / "generated" / "rimless_wheel" / "c" / "rimless.h").read_text(encoding="utf-8")
     assert f"{NAME.replace('compass', 'rimless_compass')}_route.h" in header
 
-    probe = _run([str(dest / ".venv" / "bin" / "python"), "-c", _PROBE, json.dumps(STIFFNESSES)], tmp_path, env, log)
+    probe = _run([str(dest / ".venv" / "bin" / "python"), "-c", _PROBE, json.dumps(STIFFNESSES)], tmp_path, env, log,
+                 "the gaits")
     out = json.loads(probe.stdout)
     assert NAME in out["walkers"]
     spring_row = out["parameters"][-1]
@@ -164,30 +171,49 @@ def test_a_hip_spring_walker_from_a_folder_alone(root, tmp_path, copy_checkout):
 
     # (a) k = 0: the compass gait.
     plain, at_zero = out["compass_gait"], out["k"]["0.0"]
-    assert float(np.max(np.abs(np.subtract(at_zero["state"], plain["state"])))) <= SAME_WALKER, (at_zero, plain)
-    assert abs(at_zero["period"] - plain["period"]) <= SAME_WALKER, (at_zero, plain)
+    measured = {"k = 0 state": float(np.max(np.abs(np.subtract(at_zero["state"], plain["state"])))),
+                "k = 0 period": abs(at_zero["period"] - plain["period"])}
+    assert measured["k = 0 state"] <= SAME_WALKER and measured["k = 0 period"] <= SAME_WALKER, (at_zero, plain)
     assert abs(plain["period"] - 0.7343463912) < 1e-9
 
     # (b) k > 0: the independent SciPy model, from the walker's state.
     for k in STIFFNESSES:
         found = out["k"][repr(k)]
         reference = scipy_model.fixed_point(scipy_model.CompassGait(k=k), found["state"])
-        where = f"k = {k} N m/rad"
-        assert float(np.max(np.abs(np.subtract(found["state"], reference.state)))) <= REFERENCE, (where, found, reference)
-        assert abs(found["period"] - reference.period) <= REFERENCE, (where, found, reference)
+        where = f"k = {k:g}"
         eigenvalues = [complex(re, im) for re, im in found["eigenvalues"]]
-        assert _closest_distance(eigenvalues, reference.eigenvalues) <= REFERENCE, (where, eigenvalues, reference)
+        measured |= {f"{where} state": float(np.max(np.abs(np.subtract(found["state"], reference.state)))),
+                     f"{where} period": abs(found["period"] - reference.period),
+                     f"{where} eigenvalues": _closest_distance(eigenvalues, reference.eigenvalues)}
+        assert measured[f"{where} state"] <= REFERENCE, (where, found, reference)
+        assert measured[f"{where} period"] <= REFERENCE, (where, found, reference)
+        assert measured[f"{where} eigenvalues"] <= REFERENCE, (where, eigenvalues, reference)
         assert found["stable"] == bool(max(abs(e) for e in reference.eigenvalues) < 1), where
         # The spring changes the gait: far more than the tolerance from the compass gait's.
         assert abs(found["period"] - plain["period"]) > 1e3 * REFERENCE, (where, found["period"])
 
+    # The docs' worked example (docs/walkers.md, "Adding a walker") runs in the copy and shows
+    # the gait found here.
+    (example,) = [block for block in _python_blocks((root / "docs" / "walkers.md").read_text(encoding="utf-8"))
+                  if f'rimless.walker("{NAME}")' in block]
+    _run([str(dest / ".venv" / "bin" / "python"), "-c", example], tmp_path, env, log, "the docs' example")
+    shown = re.search(r"period (\d\.\d+)…, \|λ\| (\d\.\d+) \((\d\.\d+) s at k = 0\)", example)
+    assert shown is not None, example
+    stiff = out["k"][repr(10.0)]
+    assert abs(stiff["period"] - float(shown[1])) < 10.0 ** -(len(shown[1]) - 2), (stiff["period"], shown[1])
+    multiplier = max(abs(complex(re, im)) for re, im in stiff["eigenvalues"])
+    assert abs(multiplier - float(shown[2])) <= 0.5 * 10.0 ** -(len(shown[2]) - 2), (multiplier, shown[2])
+    assert abs(plain["period"] - float(shown[3])) < 10.0 ** -(len(shown[3]) - 2), (plain["period"], shown[3])
+
     # The walker-reference suite, unedited, picks the new folder up by its reference.py.
     _run([str(dest / ".venv" / "bin" / "python"), "-m", "pytest", "-p", "no:cacheprovider", "-q", "-n", "0",
-          "-m", "not broad", "tests/test_walker_references.py", "-k", NAME], dest, env, log)
+          "-m", "not broad", "tests/test_walker_references.py", "-k", NAME], dest, env, log,
+         "tests/test_walker_references.py -k compass_hip_spring")
 
     # Nothing outside the folder and generated/ changed (build outputs and the venv are ignored).
     changed = [line[3:] for line in _git(dest, "status", "--porcelain", "--untracked-files=all").splitlines()]
     outside = [path for path in changed if not path.startswith((f"walkers/{NAME}/", "generated/"))]
     assert outside == [], outside
     assert any(path.startswith(f"generated/{NAME}/c/") for path in changed), changed
-    print(f"\nthe hip-spring walker from a folder: {time.monotonic() - start:.0f} s ({'; '.join(log)})")
+    print(f"\nthe hip-spring walker from a folder: {time.monotonic() - start:.0f} s ({'; '.join(log)}); "
+          + ", ".join(f"{name} {value:.1e}" for name, value in measured.items()))
