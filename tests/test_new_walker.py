@@ -217,3 +217,50 @@ def test_a_hip_spring_walker_from_a_folder_alone(root, tmp_path, copy_checkout):
     assert any(path.startswith(f"generated/{NAME}/c/") for path in changed), changed
     print(f"\nthe hip-spring walker from a folder: {time.monotonic() - start:.0f} s ({'; '.join(log)}); "
           + ", ".join(f"{name} {value:.1e}" for name, value in measured.items()))
+
+
+# ---- the derivation base the folder stands on (derivations/lagrangian.py) ----------------------------
+def test_the_base_derives_a_pendulum_from_its_energies():
+    """Euler-Lagrange of one point mass m on a massless rod l, q from the downward vertical:
+    m l^2 qdd = -m g l sin q, so qdd = -(g/l) sin q, and E = T + V is m l^2 qd^2/2 - m g l cos q."""
+    import sympy as sp
+
+    from derivations import lagrangian as base
+    m, l, g = sp.symbols("m l g", positive=True)
+    q, qd = sp.symbols("q qd", real=True)
+    masses = ((m, l * sp.Matrix([sp.sin(q), -sp.cos(q)])),)
+    T, V = base.kinetic_energy(masses, (q,), (qd,)), base.gravity_potential(masses, sp.Matrix([0, -g]))
+    mass_matrix, rhs = base.euler_lagrange(base.lagrangian(T, V), (q,), (qd,))
+    assert sp.simplify(mass_matrix[0, 0] - m * l**2) == 0
+    assert sp.simplify(rhs[0] + m * g * l * sp.sin(q)) == 0
+    assert sp.simplify(base.accelerations(mass_matrix, rhs)[0] + g / l * sp.sin(q)) == 0
+    assert sp.simplify(base.energy(T, V) - (m * l**2 * qd**2 / 2 - m * g * l * sp.cos(q))) == 0
+
+
+def test_the_base_heelstrike_is_the_hand_typed_compass_impact():
+    """The base's impact, on Goswami's point masses (numbers for the parameters, so SymPy is quick),
+    against verify/'s impact matrices typed by hand: the same post-impact velocities to 1e-13."""
+    import sympy as sp
+
+    from derivations import lagrangian as base
+    reference = scipy_model.CompassGait(m=5.0, m_h=10.0, a=0.3, b=0.7)
+    m, m_h, a, b = sp.Integer(5), sp.Integer(10), sp.Rational(3, 10), sp.Rational(7, 10)
+    st, sw, std, swd = sp.symbols("st sw std swd", real=True)
+    up = lambda angle: sp.Matrix([sp.sin(angle), sp.cos(angle)])
+
+    def points(q):
+        return ((m, a * up(q[0])), (m_h, (a + b) * up(q[0])), (m, (a + b) * up(q[0]) - b * up(q[1])))
+
+    post = base.heelstrike(points, (st, sw), (std, swd), (sw, st), (a + b) * (up(st) - up(sw)))
+    x = np.array([0.25, -0.15, -1.1, -0.4])   # on the guard at phi = 0.05: 0.25 - 0.15 = 2 phi
+    at = dict(zip((st, sw, std, swd), x))
+    assert np.allclose([float(v.subs(at)) for v in post], reference.reset(x)[2:], rtol=0, atol=1e-13)
+
+
+def test_the_base_heelstrike_refuses_a_walker_that_is_not_two_legged():
+    import sympy as sp
+
+    from derivations import lagrangian as base
+    q = sp.symbols("q0:3", real=True)
+    with pytest.raises(ValueError, match="two coordinates and two velocities"):
+        base.heelstrike(lambda _: (), q, q, q, sp.zeros(2, 1))
