@@ -134,6 +134,7 @@ def test_a_hip_spring_walker_from_a_folder_alone(root, tmp_path, copy_checkout):
     _git(dest, "init", "-q")
     _git(dest, "add", "-A")
     _git(dest, "commit", "-q", "-m", "the checkout as copied")
+    log.append(f"the copy and its git baseline: {time.monotonic() - start:.0f} s")
     assert not (dest / "walkers" / NAME).exists()
     # The user's step: the folder, written into walkers/ (here from the template the docs show).
     shutil.copytree(TEMPLATE, dest / "walkers" / NAME, ignore=shutil.ignore_patterns("__pycache__"))
@@ -156,8 +157,12 @@ def test_a_hip_spring_walker_from_a_folder_alone(root, tmp_path, copy_checkout):
     lib_warning = subprocess.run([str(dest / ".venv" / "bin" / "python"), "-m", "pipeline.freshness", "warn"],
                                  cwd=dest, env=env, capture_output=True, text=True, check=True).stderr
     assert lib_warning == "", lib_warning
+    # C users: the route under the walker's prefix, included by the library's umbrella header.
+    prefix = "rimless_compass_hip_spring"
     header = (dest / "generated" / "rimless_wheel" / "c" / "rimless.h").read_text(encoding="utf-8")
-    assert f"{NAME.replace('compass', 'rimless_compass')}_route.h" in header
+    assert f"#include \"{prefix}_route.h\"" in header
+    route = (dest / "generated" / NAME / "c" / f"{prefix}_route.h").read_text(encoding="utf-8")
+    assert f"{prefix}_fixed_point(" in route
 
     probe = _run([str(dest / ".venv" / "bin" / "python"), "-c", _PROBE, json.dumps(STIFFNESSES)], tmp_path, env, log,
                  "the gaits")
@@ -204,6 +209,12 @@ def test_a_hip_spring_walker_from_a_folder_alone(root, tmp_path, copy_checkout):
     multiplier = max(abs(complex(re, im)) for re, im in stiff["eigenvalues"])
     assert abs(multiplier - float(shown[2])) <= 0.5 * 10.0 ** -(len(shown[2]) - 2), (multiplier, shown[2])
     assert abs(plain["period"] - float(shown[3])) < 10.0 ** -(len(shown[3]) - 2), (plain["period"], shown[3])
+
+    # The command line takes the new parameter as an option named as in the table.
+    cli = _run([str(dest / ".venv" / "bin" / "rimless"), "fixed-point", "--walker", NAME, "--k", "10", "--json"],
+               tmp_path, env, log, "rimless fixed-point --k 10")
+    assert json.loads(cli.stdout)["params"]["k"] == 10.0
+    assert abs(json.loads(cli.stdout)["period"] - stiff["period"]) <= SAME_WALKER
 
     # The walker-reference suite, unedited, picks the new folder up by its reference.py.
     _run([str(dest / ".venv" / "bin" / "python"), "-m", "pytest", "-p", "no:cacheprovider", "-q", "-n", "0",
