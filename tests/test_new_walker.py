@@ -16,7 +16,8 @@ stale, and only that) and `make lib` there, then in that copy's own venv checks:
 - at k = 2 and 10 N m/rad it agrees with verify/two_legged_scipy.py's CompassGait(k=...), typed by
   hand from the equations, to 1e-9 in state, period and eigenvalues;
 - tests/test_walker_references.py, unedited, finds the new walker and passes for it;
-- no file outside walkers/compass_hip_spring/ and generated/ changed (git status in the copy).
+- no file outside walkers/compass_hip_spring/ and generated/compass_hip_spring/ changed but the
+  wheel's rimless.h and its manifest (git status in the copy).
 Measured on the shared 2-core machine: 326 s (regen 148 s with the venv from requirements.lock,
 codegen of the wheel 89 s, the C library 76 s, the checks 7 s).
 """
@@ -223,8 +224,10 @@ def test_a_hip_spring_walker_from_a_folder_alone(root, tmp_path, copy_checkout):
 
     # Nothing outside the folder and generated/ changed (build outputs and the venv are ignored).
     changed = [line[3:] for line in _git(dest, "status", "--porcelain", "--untracked-files=all").splitlines()]
-    outside = [path for path in changed if not path.startswith((f"walkers/{NAME}/", "generated/"))]
-    assert outside == [], outside
+    outside = [path for path in changed if not path.startswith((f"walkers/{NAME}/", f"generated/{NAME}/"))]
+    # Of the generated files of other walkers, only the wheel's umbrella header (one #include more)
+    # and its manifest (which records the digests of what its codegen read).
+    assert sorted(outside) == ["generated/rimless_wheel/c/manifest.json", "generated/rimless_wheel/c/rimless.h"], outside
     assert any(path.startswith(f"generated/{NAME}/c/") for path in changed), changed
     print(f"\nthe hip-spring walker from a folder: {time.monotonic() - start:.0f} s ({'; '.join(log)}); "
           + ", ".join(f"{name} {value:.1e}" for name, value in measured.items()))
