@@ -15,7 +15,8 @@ stale, and only that) and `make lib` there, then in that copy's own venv checks:
 - at k = 0 the new walker's gait equals compass_gait's to 1e-12 in state and period;
 - at k = 2 and 10 N m/rad it agrees with verify/two_legged_scipy.py's CompassGait(k=...), typed by
   hand from the equations, to 1e-9 in state, period and eigenvalues;
-- tests/test_walker_references.py, unedited, finds the new walker and passes for it;
+- tests/test_walker_references.py, unedited, finds the new walker and passes for it, and the docs
+  build's docs/walker_pages.py writes its page and figure from the folder;
 - no file outside walkers/compass_hip_spring/ and generated/compass_hip_spring/ changed but the
   wheel's rimless.h and its manifest (git status in the copy).
 Measured on the shared 2-core machine: 326 s (regen 148 s with the venv from requirements.lock,
@@ -216,6 +217,15 @@ def test_a_hip_spring_walker_from_a_folder_alone(root, tmp_path, copy_checkout):
                tmp_path, env, log, "rimless fixed-point --k 10")
     assert json.loads(cli.stdout)["params"]["k"] == 10.0
     assert abs(json.loads(cli.stdout)["period"] - stiff["period"]) <= SAME_WALKER
+
+    # Its docs page, written from the folder by the docs build's own module (figure and all).
+    figure = tmp_path / f"{NAME}.png"
+    write_page = ("import sys; from pathlib import Path; sys.path.insert(0, 'docs'); import walker_pages; "
+                  f"print(walker_pages.page({NAME!r}, Path({str(figure)!r})))")
+    page = _run([str(dest / ".venv" / "bin" / "python"), "-c", write_page], dest, env, log, "its docs page").stdout
+    assert "``k``" in page and "N*m/rad" in page and "≥ 0" in page, page
+    assert f"{plain['period']:.10f}" in page and "torsional hip spring" in page, page
+    assert figure.is_file() and figure.stat().st_size > 1000
 
     # The walker-reference suite, unedited, picks the new folder up by its reference.py.
     _run([str(dest / ".venv" / "bin" / "python"), "-m", "pytest", "-p", "no:cacheprovider", "-q", "-n", "0",
