@@ -46,7 +46,7 @@ from codegen.hybrid import (
     probe_function,
 )
 from codegen.function_spec import FunctionSpec
-from codegen import two_legged_route
+from codegen import step_map_route, two_legged_route
 from codegen.c_files import WRAPPER_CODE_BASE, WRAPPER_STATUSES, casadi_c
 from codegen.translate import Hoister, translate
 from pipeline import atomic, freshness
@@ -614,9 +614,14 @@ def _write_dynamics_only(c_dir: Path, casadi_dir: Path, derived: Derived, walker
     # A two-legged walker's generated C route (capability generated_route): codegen/two_legged_route.py.
     route = (two_legged_route.write(c_dir, {f.name(): f for f in dynamics}, walker, derived.parameter_names, header)
              if walker["capabilities"].get("generated_route") else {})
+    # Its generated C step map and batch (issue #29): codegen/step_map_route.py.
+    steps = (step_map_route.write(c_dir, {f.name(): f for f in dynamics}, walker, wiring, derived.parameter_names,
+                                  header) if walker["capabilities"].get("generated_route") else {})
     manifest = {"header": header, freshness.KEY: inputs, "walker": _walker_record(walker),
                 "parameters": list(derived.parameter_names), "parameter_table": list(derived.parameter_table),
                 "functions": [], "statuses": statuses, "hybrid": {}, "generated_route": route}
+    if steps:
+        manifest["step_map_route"] = steps
     (c_dir / "manifest.json").write_text(json.dumps(manifest, indent=1) + "\n")
     (casadi_dir / "MANIFEST.json").write_text(json.dumps({
         "header": header, "parameter_order": list(derived.parameter_names),

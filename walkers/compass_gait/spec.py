@@ -25,3 +25,7 @@ DYNAMICS = (
 
 INPUT_UNITS: dict[str, str] = {}
 VALUE_UNITS: dict[str, tuple[str, ...]] = {}
+
+# The generated step map (codegen/step_map_route.py): the stance leg's angle and its sign when the
+# walker falls forward (theta_st, from the vertical, grows as it walks downhill).
+STEP_MAP = {"stance": "theta_st", "forward_sign": 1, "stride": 2}

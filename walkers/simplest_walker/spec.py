@@ -21,3 +21,7 @@ DYNAMICS = (
 
 INPUT_UNITS: dict[str, str] = {}
 VALUE_UNITS: dict[str, tuple[str, ...]] = {}
+
+# The generated step map (codegen/step_map_route.py): the stance leg's angle and its sign when the
+# walker falls forward (theta, from the slope normal, decreases as it walks).
+STEP_MAP = {"stance": "theta", "forward_sign": -1, "stride": 4}
