@@ -1,0 +1,144 @@
+"""rimless.chaos: the basin of attraction (against the hand-typed SciPy models of verify/ and a
+loop over w.simulate), the period-doubling cascade and the bifurcation diagram (issue #29)."""
+from __future__ import annotations
+
+import concurrent.futures
+
+import numpy as np
+import pytest
+
+import rimless
+from rimless import chaos
+from verify import basin_scipy
+from verify import two_legged_scipy as models
+
+# Schwab & Wisse's slope, and a box of their slice (theta, thd just after heelstrike) around the
+# basin (the box of the report's figure).
+SW_GAMMA = 0.004
+SW_BOX = ((0.05, 0.35), (-0.45, -0.05))
+
+
+def simplest_grid(n: int, box=SW_BOX) -> np.ndarray:
+    """Schwab & Wisse's slice: phi = 2 theta, phid = (1 - cos 2 theta) thd; cells (i, j) = (theta_i, thd_j)."""
+    theta, thd = np.meshgrid(np.linspace(*box[0], n), np.linspace(*box[1], n), indexing="ij")
+    return np.stack([theta, thd, 2 * theta, (1 - np.cos(2 * theta)) * thd], axis=-1)
+
+
+def compass_grid(n: int, gait) -> np.ndarray:
+    """A slice of the compass gait through its gait: (theta_st, thd_st) varied, theta_sw on the
+    guard (theta_st + theta_sw = 2 phi), thd_sw the gait's."""
+    x = gait.state
+    phi = gait.params.phi
+    a, b = np.meshgrid(np.linspace(x[0] - 0.15, x[0] + 0.15, n), np.linspace(x[2] - 0.8, x[2] + 0.8, n), indexing="ij")
+    return np.stack([a, 2 * phi - a, b, np.full_like(a, x[3])], axis=-1)
+
+
+def cases():
+    sw = rimless.walker("simplest_walker")
+    cg = rimless.walker("compass_gait")
+    p_sw, p_cg = sw.Params(gamma=SW_GAMMA), cg.Params()
+    return {"simplest_walker": (sw, p_sw, lambda n: simplest_grid(n), models.SimplestWalker(gamma=SW_GAMMA)),
+            "compass_gait": (cg, p_cg, lambda n: compass_grid(n, cg.gait(p_cg)),
+                             models.CompassGait(m=p_cg.m, m_h=p_cg.m_h, a=p_cg.a, b=p_cg.b, g=p_cg.g, phi=p_cg.phi))}
+
+
+def compare_with_scipy(name: str, n: int, others: int, seed: int) -> tuple[int, list]:
+    """Every converging cell and `others` random other cells of an n x n basin, by the SciPy model:
+    (cells compared, the disagreeing cells with their verdicts). A disagreement must lie on the
+    edge between two verdicts (a cell with a neighbour of another verdict)."""
+    walker, params, grid_of, model = cases()[name]
+    grid = grid_of(n)
+    b = chaos.basin(walker, params, grid, steps=200)
+    names = chaos.verdict_names(walker)
+    converging = np.argwhere(b.verdict == chaos.CONVERGES)
+    rest = np.argwhere(b.verdict != chaos.CONVERGES)
+    rng = np.random.default_rng(seed)
+    sample = list(converging) + list(rest[rng.choice(len(rest), min(others, len(rest)), replace=False)])
+    differ = []
+    for i, j in sample:
+        verdict, steps = basin_scipy.verdict(model, grid[i, j], b.gait.state, 200, chaos.CONVERGENCE)
+        if (verdict, steps) != (names[int(b.verdict[i, j])], int(b.steps[i, j])):
+            near = b.verdict[max(i - 1, 0):i + 2, max(j - 1, 0):j + 2]
+            assert np.any(near != b.verdict[i, j]), (f"cell ({i}, {j}) at {grid[i, j, :2]} inside a region of "
+                                                     f"{names[int(b.verdict[i, j])]}: SciPy says {verdict} at step {steps}")
+            differ.append(((int(i), int(j)), names[int(b.verdict[i, j])], int(b.steps[i, j]), verdict, steps))
+    assert len(converging) >= 5
+    return len(sample), differ
+
+
+@pytest.mark.parametrize("name, n", [("simplest_walker", 32), ("compass_gait", 12)])
+def test_basin_agrees_with_the_scipy_model(name, n):
+    compared, differ = compare_with_scipy(name, n, 40, 1)
+    # Measured: none differ on these grids (the boundary cells are named by the assertion).
+    assert differ == [], differ
+    assert compared >= 44
+
+
+@pytest.mark.broad
+@pytest.mark.parametrize("name", ["simplest_walker", "compass_gait"])
+def test_basin_agrees_with_the_scipy_model_broad(name):
+    compared, differ = compare_with_scipy(name, 100, 300, 2)
+    # Boundary cells (named in `differ`) may differ within rounding: at most 1 % of the sample.
+    assert len(differ) <= compared // 100, differ
+    assert compared >= 320
+
+
+def test_basin_agrees_with_a_loop_over_simulate():
+    """Every cell of a small grid around the simplest walker's gait: a cell that converges in the
+    basin ends within CONVERGENCE of the gait after w.simulate's steps; one that falls at step k
+    makes w.simulate raise at step k. Where w.simulate's CVODES route fails on its own (its
+    impact-time Newton, INTEGRATOR_FAILED: rimless._nstate stops it at |h| <= 1e-15, which CVODES
+    at 3e-15 does not always reach), the cell is named and checked by the SciPy model instead."""
+    walker, params, _, model = cases()["simplest_walker"]
+    g = walker.gait(params)
+    box = ((g.state[0] - 0.01, g.state[0] + 0.01), (g.state[1] - 0.03, g.state[1] + 0.03))
+    grid = simplest_grid(4, box)
+    b = chaos.basin(walker, params, grid, steps=60)
+    names = chaos.verdict_names(walker)
+    kinds, cvodes_failed = set(), []
+    for (i, j), verdict in np.ndenumerate(b.verdict):
+        steps = int(b.steps[i, j])
+        try:
+            walk = walker.simulate(tuple(grid[i, j]), steps, params)
+        except rimless.GaitError as exc:
+            if exc.reason == "INTEGRATOR_FAILED":
+                cvodes_failed.append((i, j))
+                assert basin_scipy.verdict(model, grid[i, j], g.state, 60, chaos.CONVERGENCE) == (names[int(verdict)], steps)
+                continue
+            assert verdict > 0, f"cell ({i}, {j}) converges in the basin, w.simulate says {exc}"
+            assert f"step {steps} of" in str(exc)
+            kinds.add("falls")
+            continue
+        assert verdict == chaos.CONVERGES, f"cell ({i}, {j}): {names[int(verdict)]}, but w.simulate walks {steps} steps"
+        assert np.max(np.abs(np.subtract(walk[-1], g.state))) < chaos.CONVERGENCE
+        if steps > 1:
+            assert np.max(np.abs(np.subtract(walk[-2], g.state))) >= chaos.CONVERGENCE
+        kinds.add("converges")
+    assert kinds == {"converges", "falls"}
+    assert len(cvodes_failed) <= 4, cvodes_failed
+
+
+def test_basin_result_and_executor_bits():
+    walker, params, grid_of, _ = cases()["simplest_walker"]
+    grid = grid_of(20)
+    here = chaos.basin(walker, params, grid, steps=100)
+    assert here.verdict.shape == here.steps.shape == (20, 20)
+    inside = here.verdict == chaos.CONVERGES
+    assert here.fraction == inside.mean() and 0 < here.fraction < 0.2
+    assert 0 < here.fraction_error <= here.fraction and here.boundary.sum() <= inside.sum()
+    names = {chaos.verdict_names(walker)[int(v)] for v in np.unique(here.verdict)}
+    assert {"CONVERGES", "FALLS_FORWARD", "FALLS_BACKWARD"} <= names
+    with concurrent.futures.ThreadPoolExecutor(2) as pool:
+        old = chaos.CHUNK_CELLS
+        chaos.CHUNK_CELLS = 64      # several tasks
+        try:
+            there = chaos.basin(walker, params, grid, steps=100, executor=pool)
+        finally:
+            chaos.CHUNK_CELLS = old
+    assert np.array_equal(here.verdict, there.verdict) and np.array_equal(here.steps, there.steps)
+    with pytest.raises(ValueError, match=r"grid must have shape \(\.\.\., 4\)"):
+        chaos.basin(walker, params, grid[..., :3])
+    with pytest.raises(ValueError, match="steps must be between 1"):
+        chaos.basin(walker, params, grid, steps=0)
+    with pytest.raises(TypeError, match="executor must have a submit"):
+        chaos.basin(walker, params, grid, executor=object())
