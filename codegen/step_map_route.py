@@ -34,7 +34,8 @@ import casadi as ca
 import jinja2
 
 from codegen.c_files import WRAPPER_CODE_BASE, WRAPPER_STATUSES, casadi_c
-from codegen.two_legged_route import DOP853_A, DOP853_B, ROUTE_CONDITIONS, SEARCH_SAMPLES, dop853_step
+from codegen.two_legged_route import (DOP853_A, DOP853_B, ROUTE_CONDITIONS, SEARCH_SAMPLES, dop853_step,
+                                      route_functions)
 
 TEMPLATES = Path(__file__).resolve().parent / "templates"
 
@@ -170,9 +171,16 @@ def write(c_dir: Path, dynamics: dict[str, ca.Function], walker: dict, wiring: M
         "sz_arg": max(f.sz_arg() for f in functions), "sz_res": max(f.sz_res() for f in functions),
         "sz_iw": max(1, *(f.sz_iw() for f in functions)), "sz_w": max(1, *(f.sz_w() for f in functions)),
     }
+    # The generated route's residual G(x, T) = [R(Phi(x, T)) - x; h(Phi(x, T))] with its Jacobian
+    # G_z (codegen/two_legged_route.py, the same Function), serialised for rimless.chaos: Newton on
+    # a period-2^k orbit and its multiplier, as the route's fixed point and Jacobian are.
+    residual = route_functions(dynamics, len(state), len(parameters), int(walker["generated_route"]["steps"]),
+                               horizon, f"{prefix}_orbit")[1]
+    residual.save(str(c_dir.parent / "casadi" / f"{residual.name()}.casadi"))
     (c_dir / header_name(prefix)).write_text(_render("step_map.h.j2", context))
     (c_dir / f"{prefix}_step_map.c").write_text(_render("step_map.c.j2", context))
     return {"step_map": f"{prefix}_step_map", "step_map_batch": f"{prefix}_step_map_batch",
             "header": header_name(prefix), "search_samples": SEARCH_SAMPLES, "search_horizon": horizon,
             "stride": stride, "guard_tolerance": GUARD_TOLERANCE,
-            "fall_angle": FALL_ANGLE, "stance": spec["stance"], "forward_sign": spec["forward_sign"], "statuses": statuses}
+            "fall_angle": FALL_ANGLE, "stance": spec["stance"], "forward_sign": spec["forward_sign"], "statuses": statuses,
+            "orbit_residual": residual.name(), "orbit_steps": int(walker["generated_route"]["steps"])}

@@ -11,10 +11,12 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from rimless import _batch, _tasks
+from rimless import _batch, _library, _tasks
 from rimless._inputs import count, tolerance
+from rimless.errors import GaitError
 
-__all__ = ["CONVERGES", "UNDECIDED", "Basin", "basin", "verdict_names"]
+__all__ = ["CONVERGES", "FEIGENBAUM_DELTA", "UNDECIDED", "Basin", "Cascade", "basin", "period_doublings",
+           "verdict_names"]
 
 # A cell converges where its state comes within this distance (the largest coordinate's) of the
 # gait's: far below any cell's size, far above the step map's rounding (1e-12 a step).
@@ -134,3 +136,279 @@ def _edge(inside: np.ndarray) -> np.ndarray:
         edge[tuple(a)] |= differs & inside[tuple(a)]
         edge[tuple(b)] |= differs & inside[tuple(b)]
     return edge
+
+
+# ---- the period-doubling cascade ------------------------------------------------------------------
+# Feigenbaum's constant, the limit of the ratios δ_k of successive period-doubling intervals.
+FEIGENBAUM_DELTA = 4.669201609102990
+# The slope march towards the next doubling: the first step a tenth of the way already come (the
+# last level's interval over Feigenbaum's ratio), at most this many steps, each halved at most
+# MARCH_HALVINGS times where Newton fails on the predicted orbit.
+MARCH_FRACTION = 0.1
+MARCH_STEPS = 400
+MARCH_HALVINGS = 6
+# Newton on an orbit: at most this many iterations (from a secant prediction it takes 2 to 4).
+ORBIT_ITERATIONS = 40
+# The refinement of each crossing stops where the slope's bracket is this narrow (relative), or
+# det(I + M) is 0.
+SLOPE_RTOL = 1e-15
+# The orbit's step times must be the first heelstrikes from its states: the C step map's (a search
+# of its own, at C speed) agrees with Newton's to rounding; this bound tells another zero of the guard.
+FIRST_HEELSTRIKE = 1e-8
+# The period-doubled orbit is sought at amplitudes (of the flip eigenvector, unit max-norm) from
+# these, times the square root of the slope's distance past the doubling (the flip's normal form).
+BRANCH_AMPLITUDES = (1.0, 3.0, 0.3, 10.0, 0.1)
+
+
+class Cascade(NamedTuple):
+    """The period-doubling cascade of a gait over the slope (`period_doublings`).
+
+    `slopes[k - 1]` is γ_k, where the period-2^(k-1) orbit's multiplier crosses -1; `orbits[k - 1]`
+    that orbit at γ_k (2^(k-1) states just after heelstrike, one a row) with its step times
+    `periods[k - 1]` and the multipliers `multipliers[k - 1]` (every eigenvalue of its return map,
+    one of them -1); `born[k - 1]` the multipliers of the period-2^k orbit born there, on the other
+    branch, at the first slope past γ_k where Newton found it (`born_slopes`). `ratios` are
+    δ_k = (γ_k - γ_(k-1)) / (γ_(k+1) - γ_k), k = 2 .. levels - 1, to compare with `feigenbaum`."""
+
+    slope_parameter: str
+    slopes: tuple[float, ...]
+    orbits: tuple[np.ndarray, ...]
+    periods: tuple[np.ndarray, ...]
+    multipliers: tuple[np.ndarray, ...]
+    born: tuple[np.ndarray, ...]
+    born_slopes: tuple[float, ...]
+    ratios: tuple[float, ...]
+    feigenbaum: float = FEIGENBAUM_DELTA
+
+
+class _Orbits:
+    """Newton on a period-N orbit of one walker by the generated route's residual
+    G(x, T) = [R(Phi(x, T)) - x; h(Phi(x, T))] and its Jacobian (the serialised CasADi Function the
+    step map's record names), the return map's Jacobian as the route's: (A + I) - a c / d."""
+
+    def __init__(self, walker: Any):
+        import casadi as ca   # at first use, as rimless._nstate does: nothing loads at import
+
+        self.walker = walker
+        self.name = walker.name
+        manifest = _library.manifest(self.name)
+        record = manifest["step_map_route"]
+        self.residual = ca.Function.load(str(_library.casadi_dir(self.name) / f"{record['orbit_residual']}.casadi"))
+        self.n = len(manifest["walker"]["state"])
+        self.slope = manifest["walker"].get("slope_parameter")
+        if self.slope is None:
+            raise ValueError(f"the walker {self.name!r} names no slope parameter: no cascade over the slope")
+        self.slope_index = manifest["parameters"].index(self.slope)
+        self.tolerance = float(manifest["generated_route"]["newton_tolerance"])
+
+    def _blocks(self, xs: np.ndarray, ts: np.ndarray, p: np.ndarray) -> tuple[list, list]:
+        gs, gzs = [], []
+        for x, t in zip(xs, ts):
+            g, gz = self.residual(np.append(x, t), p)
+            gs.append(np.asarray(g).ravel())
+            gzs.append(np.asarray(gz))
+        return gs, gzs
+
+    def solve(self, xs: np.ndarray, ts: np.ndarray, p: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The orbit near (xs, ts) of the walker p by Newton on the cyclic system
+        x_(i+1) = R(Phi(x_i, T_i)), h(Phi(x_i, T_i)) = 0: (states, step times, its return map's Jacobian)."""
+        n, count_ = self.n, len(xs)
+        xs, ts = np.array(xs, dtype=float), np.array(ts, dtype=float)
+        size = n + 1
+        for _ in range(ORBIT_ITERATIONS + 1):
+            gs, gzs = self._blocks(xs, ts, p)
+            e = np.concatenate([np.append(g[:n] + x - xs[(i + 1) % count_], g[n]) for i, (g, x) in enumerate(zip(gs, xs))])
+            if not np.all(np.isfinite(e)):
+                break
+            if np.max(np.abs(e)) < self.tolerance:
+                self._check_first_heelstrikes(xs, ts, p)
+                return xs, ts, self._monodromy(gzs)
+            jac = np.zeros((count_ * size, count_ * size))
+            for i, gz in enumerate(gzs):
+                block = gz.copy()
+                block[:n, :n] += np.eye(n)
+                jac[i * size:(i + 1) * size, i * size:(i + 1) * size] += block
+                j = (i + 1) % count_
+                jac[i * size:i * size + n, j * size:j * size + n] -= np.eye(n)
+            try:
+                dz = np.linalg.solve(jac, -e).reshape(count_, size)
+            except np.linalg.LinAlgError:
+                break
+            xs, ts = xs + dz[:, :n], ts + dz[:, n]
+            if not (np.all(np.isfinite(xs)) and np.all(ts > 0)):
+                break
+        raise GaitError("NO_FIXED_POINT", f"{self.name}: Newton found no period-{count_} orbit near {xs[0].tolist()} "
+                                          f"at {self.slope} = {p[self.slope_index]!r}")
+
+    def _monodromy(self, gzs: list) -> np.ndarray:
+        n = self.n
+        m = np.eye(n)
+        for gz in gzs:
+            a_, a, c, d = gz[:n, :n], gz[:n, n], gz[n, :n], gz[n, n]
+            m = ((a_ + np.eye(n)) - np.outer(a, c) / d) @ m
+        return m
+
+    def jacobians(self, xs: np.ndarray, ts: np.ndarray, p: np.ndarray) -> list[np.ndarray]:
+        """Each step's return-map Jacobian along the orbit."""
+        n = self.n
+        return [((gz[:n, :n] + np.eye(n)) - np.outer(gz[:n, n], gz[n, :n]) / gz[n, n])
+                for gz in self._blocks(xs, ts, p)[1]]
+
+    def _check_first_heelstrikes(self, xs: np.ndarray, ts: np.ndarray, p: np.ndarray) -> None:
+        out = _batch.run(self.name, np.ascontiguousarray(xs), p, 1)
+        if np.any(out.status != 0) or np.max(np.abs(out.times - ts)) > FIRST_HEELSTRIKE * max(1.0, float(ts.max())):
+            raise GaitError("NO_FIXED_POINT", f"{self.name}: the orbit's steps are not the first heelstrikes from its states")
+
+    def with_slope(self, p: np.ndarray, slope: float) -> np.ndarray:
+        q = p.copy()
+        q[self.slope_index] = slope
+        return q
+
+
+def _crossing(m: np.ndarray) -> float:
+    """det(I + M): zero where a multiplier is -1 (a complex pair never makes it change sign)."""
+    return float(np.linalg.det(np.eye(len(m)) + m))
+
+
+def period_doublings(walker: Any, params: Any = None, *, gait: str | None = None, levels: int = 4) -> Cascade:
+    """The period-doubling cascade of a gait as the slope grows: each γ_k, where the period-2^(k-1)
+    orbit's multiplier crosses -1, as a root of det(I + M) over the slope (Illinois' regula falsi),
+    every orbit by Newton with its exact Jacobian (the generated route's residual and its AD
+    Jacobian); then the period-2^k orbit is sought along the flip eigenvector past γ_k, and
+    followed to the next crossing.
+
+    Parameters
+    ----------
+    walker : rimless walker
+        A two-legged walker with a generated step map and a slope parameter.
+    params : walker.Params or None
+        The walker at the slope the march starts from (its gait must not have doubled yet).
+    gait : str or None
+        The gait's name (None: the walker's main gait).
+    levels : int
+        How many doublings, 1 to 8.
+
+    Returns
+    -------
+    Cascade
+    """
+    levels = count("levels", levels, 1, 8)
+    orbits = _Orbits(walker)
+    p = _batch.param_vector(walker, params)
+    g = walker.gait(params, name=gait)
+    xs, ts = np.array([g.state], dtype=float), np.array([g.period], dtype=float)
+    start = float(p[orbits.slope_index])
+    xs, ts, m = orbits.solve(xs, ts, p)
+    found: list[float] = []
+    kept_orbits, kept_periods, kept_multipliers, born, born_slopes = [], [], [], [], []
+    step = None
+    for level in range(1, levels + 1):
+        last = start if not found else found[-1]
+        if step is None:
+            step = MARCH_FRACTION * max(abs(start), 1e-3)
+        gamma, (xs, ts, m), (low, high) = _march(orbits, p, start, xs, ts, m, step)
+        found.append(gamma)
+        kept_orbits.append(xs)
+        kept_periods.append(ts)
+        kept_multipliers.append(np.linalg.eigvals(m))
+        if level == levels:
+            break
+        interval = gamma - last if found[:-1] else (gamma - start)
+        past = interval / FEIGENBAUM_DELTA * MARCH_FRACTION
+        start, (xs, ts, m) = _branch(orbits, p, gamma, xs, ts, m, past)
+        born.append(np.linalg.eigvals(m))
+        born_slopes.append(start)
+        step = past
+    ratios = tuple((found[k] - found[k - 1]) / (found[k + 1] - found[k]) for k in range(1, len(found) - 1))
+    return Cascade(orbits.slope, tuple(found), tuple(kept_orbits), tuple(kept_periods), tuple(kept_multipliers),
+                   tuple(born), tuple(born_slopes), ratios)
+
+
+def _march(orbits: _Orbits, p: np.ndarray, start: float, xs: np.ndarray, ts: np.ndarray, m: np.ndarray,
+           step: float) -> tuple[float, tuple, tuple[float, float]]:
+    """From the orbit at `start`, up the slope by `step` (each Newton from the secant of the last
+    two orbits) to the first sign change of det(I + M), then Illinois' regula falsi to SLOPE_RTOL."""
+    history = [(start, xs, ts)]
+    f_low, low, at_low = _crossing(m), start, (xs, ts, m)
+    for _ in range(MARCH_STEPS):
+        for halving in range(MARCH_HALVINGS + 1):
+            slope = low + step
+            try:
+                at = orbits.solve(*_predict(history, slope), orbits.with_slope(p, slope))
+                break
+            except GaitError:
+                if halving == MARCH_HALVINGS:
+                    raise
+                step /= 2
+        f = _crossing(at[2])
+        if np.sign(f) != np.sign(f_low):
+            return _refine(orbits, p, (low, f_low, at_low), (slope, f, at))
+        history = [*history[-1:], (slope, at[0], at[1])]
+        f_low, low, at_low = f, slope, at
+        step *= 1.5
+    raise GaitError("NO_FIXED_POINT", f"{orbits.name}: no multiplier of the period-{len(xs)} orbit crosses -1 "
+                                      f"within {MARCH_STEPS} steps of the slope from {start!r}")
+
+
+def _predict(history: list, slope: float) -> tuple[np.ndarray, np.ndarray]:
+    if len(history) < 2:
+        return history[-1][1], history[-1][2]
+    (s0, x0, t0), (s1, x1, t1) = history[-2:]
+    w = (slope - s1) / (s1 - s0)
+    return x1 + w * (x1 - x0), t1 + w * (t1 - t0)
+
+
+def _refine(orbits: _Orbits, p: np.ndarray, lo: tuple, hi: tuple) -> tuple[float, tuple, tuple[float, float]]:
+    (low, f_low, at_low), (high, f_high, at_high) = lo, hi
+    side, mid, at = 0, low, at_low
+    for _ in range(200):
+        mid = (low * f_high - high * f_low) / (f_high - f_low)
+        if not low < mid < high:
+            mid = 0.5 * (low + high)
+        near = at_low if mid - low < high - mid else at_high
+        at = orbits.solve(near[0], near[1], orbits.with_slope(p, mid))
+        f_mid = _crossing(at[2])
+        if f_mid == 0:
+            return mid, at, (mid, mid)
+        if np.sign(f_mid) == np.sign(f_low):
+            low, f_low, at_low = mid, f_mid, at
+            if side == -1:
+                f_high /= 2
+            side = -1
+        else:
+            high, f_high, at_high = mid, f_mid, at
+            if side == 1:
+                f_low /= 2
+            side = 1
+        if high - low <= SLOPE_RTOL * abs(mid):
+            break
+    return mid, at, (low, high)
+
+
+def _branch(orbits: _Orbits, p: np.ndarray, gamma: float, xs: np.ndarray, ts: np.ndarray, m: np.ndarray,
+            past: float) -> tuple[float, tuple]:
+    """The period-2N orbit born at the doubling γ: at γ + past, Newton from the period-N orbit
+    twice round, displaced along the flip eigenvector (+v on the first round, -v on the second)."""
+    values, vectors = np.linalg.eig(m)
+    k = int(np.argmin(np.abs(values + 1)))
+    v = np.real(vectors[:, k])
+    v = v / np.max(np.abs(v))
+    js = orbits.jacobians(xs, ts, orbits.with_slope(p, gamma))
+    vs = [v]
+    for j in js[:-1]:
+        vs.append(j @ vs[-1])
+    flip = np.array(vs)
+    slope = gamma + past
+    q = orbits.with_slope(p, slope)
+    for amplitude in BRANCH_AMPLITUDES:
+        eps = amplitude * np.sqrt(abs(past))
+        guess = np.vstack([xs + eps * flip, xs - eps * flip])
+        try:
+            at = orbits.solve(guess, np.concatenate([ts, ts]), q)
+        except GaitError:
+            continue
+        n = len(xs)
+        if np.max(np.abs(at[0][:n] - at[0][n:])) > 1e3 * orbits.tolerance:   # not the period-N orbit again
+            return slope, at
+    raise GaitError("NO_FIXED_POINT", f"{orbits.name}: no period-{2 * len(xs)} orbit found past the doubling at "
+                                      f"{orbits.slope} = {gamma!r}")
