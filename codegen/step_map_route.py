@@ -34,8 +34,7 @@ import casadi as ca
 import jinja2
 
 from codegen.c_files import WRAPPER_CODE_BASE, WRAPPER_STATUSES, casadi_c
-from codegen.two_legged_route import (DOP853_A, DOP853_B, ROUTE_CONDITIONS, SEARCH_SAMPLES, dop853_step,
-                                      route_functions)
+from codegen.two_legged_route import DOP853_A, DOP853_B, ROUTE_CONDITIONS, SEARCH_SAMPLES, dop853_step, route_functions
 
 TEMPLATES = Path(__file__).resolve().parent / "templates"
 

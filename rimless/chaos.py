@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from typing import Any, NamedTuple
 
+import casadi as ca
 import numpy as np
 
 from rimless import _batch, _library, _tasks
@@ -187,12 +188,13 @@ class _Orbits:
     step map's record names), the return map's Jacobian as the route's: (A + I) - a c / d."""
 
     def __init__(self, walker: Any):
-        import casadi as ca   # at first use, as rimless._nstate does: nothing loads at import
-
         self.walker = walker
         self.name = walker.name
         manifest = _library.manifest(self.name)
-        record = manifest["step_map_route"]
+        record = manifest.get("step_map_route")
+        if not record:
+            raise ValueError(f"the walker {self.name!r} has no generated step map (capability generated_route): "
+                             "no orbit Newton for its cascade")
         self.residual = ca.Function.load(str(_library.casadi_dir(self.name) / f"{record['orbit_residual']}.casadi"))
         self.n = len(manifest["walker"]["state"])
         self.slope = manifest["walker"].get("slope_parameter")
@@ -306,7 +308,7 @@ def period_doublings(walker: Any, params: Any = None, *, gait: str | None = None
         last = start if not found else found[-1]
         if step is None:
             step = MARCH_FRACTION * max(abs(start), 1e-3)
-        gamma, (xs, ts, m), (low, high) = _march(orbits, p, start, xs, ts, m, step)
+        gamma, (xs, ts, m), _ = _march(orbits, p, start, xs, ts, m, step)
         found.append(gamma)
         kept_orbits.append(xs)
         kept_periods.append(ts)

@@ -3,13 +3,15 @@ loop over w.simulate), the period-doubling cascade and the bifurcation diagram (
 from __future__ import annotations
 
 import concurrent.futures
+import dataclasses
+import math
 
 import numpy as np
 import pytest
 
 import rimless
 from rimless import chaos
-from verify import basin_scipy
+from verify import basin_scipy, cascade_scipy
 from verify import two_legged_scipy as models
 
 # Schwab & Wisse's slope, and a box of their slice (theta, thd just after heelstrike) around the
@@ -142,3 +144,55 @@ def test_basin_result_and_executor_bits():
         chaos.basin(walker, params, grid, steps=0)
     with pytest.raises(TypeError, match="executor must have a submit"):
         chaos.basin(walker, params, grid, executor=object())
+
+
+# ---- the period-doubling cascade --------------------------------------------------------------------
+def scipy_model(name: str, params, slope: float):
+    if name == "simplest_walker":
+        return models.SimplestWalker(gamma=slope)
+    return models.CompassGait(m=params.m, m_h=params.m_h, a=params.a, b=params.b, g=params.g, phi=slope)
+
+
+def check_cascade(name: str, bracket: tuple[float, float]):
+    walker = rimless.walker(name)
+    params = walker.Params()
+    c = chaos.period_doublings(walker, params, levels=4)
+    assert len(c.slopes) == 4 and all(a < b for a, b in zip(c.slopes, c.slopes[1:]))
+    # γ1 is the library's own period-doubling slope (det(I + J) over the slope, by the C route).
+    start = walker.gait(dataclasses.replace(params, **{c.slope_parameter: bracket[0]}))
+    library = walker.hybrid.period_doubling_slope(bracket, start.state, params, xtol=1e-14)
+    assert abs(c.slopes[0] - library) <= 1e-12
+    for k, (orbit, multipliers) in enumerate(zip(c.orbits, c.multipliers)):
+        assert orbit.shape == (2 ** k, len(walker.state)) and c.periods[k].shape == (2 ** k,)
+        assert np.min(np.abs(multipliers + 1)) < 1e-9
+        assert np.max(np.abs(multipliers)) <= 1 + 1e-9          # the orbit is stable up to its doubling
+    for born in c.born:
+        assert np.max(np.abs(born)) < 1                           # the orbit born there is stable
+    assert len(c.ratios) == 2 and all(abs(d - chaos.FEIGENBAUM_DELTA) < 0.7 for d in c.ratios)
+    # γ2..γ4 by an independent route: the SciPy model's period-2^(k-1) orbit has its multiplier
+    # cross -1 (by finite differences of P^(2^(k-1))) within 1e-6 (relative) of γ_k.
+    for k in range(1, 4):
+        gamma, n = c.slopes[k], 2 ** k
+        low = cascade_scipy.flip_margin(scipy_model(name, params, gamma * (1 - 1e-6)), c.orbits[k][0], n)
+        high = cascade_scipy.flip_margin(scipy_model(name, params, gamma * (1 + 1e-6)), c.orbits[k][0], n)
+        assert low > 0 > high, (k + 1, gamma, low, high)
+    return c
+
+
+def test_cascade_of_the_simplest_walker():
+    c = check_cascade("simplest_walker", (0.0150, 0.0152))
+    # Measured: δ2 = 4.687, δ3 = 4.661 (Feigenbaum: 4.669).
+    assert abs(c.ratios[1] - chaos.FEIGENBAUM_DELTA) < 0.05
+
+
+@pytest.mark.broad
+def test_cascade_of_the_compass_gait():
+    check_cascade("compass_gait", (math.radians(4.3), math.radians(4.5)))
+
+
+def test_cascade_refuses():
+    walker = rimless.walker("simplest_walker")
+    with pytest.raises(ValueError, match="levels must be between 1 and 8"):
+        chaos.period_doublings(walker, levels=0)
+    with pytest.raises(ValueError, match="no generated step map|names no slope"):
+        chaos.period_doublings(rimless.walker("rimless_wheel"))
