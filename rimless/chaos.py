@@ -7,17 +7,19 @@ batch step map; none asks which walker it has.
 """
 from __future__ import annotations
 
+import dataclasses
+import math
 from typing import Any, NamedTuple
 
 import casadi as ca
 import numpy as np
 
-from rimless import _batch, _library, _tasks
+from rimless import _batch, _library, _tasks, _two_legged_route
 from rimless._inputs import count, tolerance
 from rimless.errors import GaitError
 
-__all__ = ["CONVERGES", "FEIGENBAUM_DELTA", "UNDECIDED", "Basin", "Cascade", "basin", "period_doublings",
-           "verdict_names"]
+__all__ = ["CONVERGES", "FEIGENBAUM_DELTA", "UNDECIDED", "Basin", "Bifurcation", "Cascade", "WalkingLimit", "basin",
+           "bifurcation", "period_doublings", "verdict_names", "walking_limit"]
 
 # A cell converges where its state comes within this distance (the largest coordinate's) of the
 # gait's: far below any cell's size, far above the step map's rounding (1e-12 a step).
@@ -414,3 +416,185 @@ def _branch(orbits: _Orbits, p: np.ndarray, gamma: float, xs: np.ndarray, ts: np
             return slope, at
     raise GaitError("NO_FIXED_POINT", f"{orbits.name}: no period-{2 * len(xs)} orbit found past the doubling at "
                                       f"{orbits.slope} = {gamma!r}")
+
+
+# ---- the bifurcation diagram and where walking ends ------------------------------------------------
+# Each slope's walk starts at its period-one gait (the generated route's Newton, continued from
+# the slope before) displaced by this much (max-norm) along its return map's dominant eigenvector:
+# past the first doubling the gait is unstable along it and the walk leaves for the attractor.
+NUDGE = 1e-6
+# Slopes a task of a distributed diagram holds (rimless._tasks).
+CHUNK_SLOPES = 256
+
+
+class Bifurcation(NamedTuple):
+    """A bifurcation diagram (`bifurcation`): per slope, the `kept` states just after heelstrike
+    (slopes x keep x n_state, NaN after a fall), the `status` of the step that failed (0: none),
+    the steps `completed` before it, and the `starts`."""
+
+    slope_parameter: str
+    slopes: np.ndarray
+    kept: np.ndarray
+    status: np.ndarray
+    completed: np.ndarray
+    starts: np.ndarray
+
+
+def _gait_starts(walker: Any, p: np.ndarray, slopes: np.ndarray, index: int,
+                 guess: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The period-one gait at each slope (in the given order, each Newton from the last found),
+    and its return map's dominant eigenvector (max-norm 1); NaN where Newton fails."""
+    n = guess.size
+    states, vectors = np.full((len(slopes), n), np.nan), np.full((len(slopes), n), np.nan)
+    last = guess
+    for i, slope in enumerate(slopes):
+        q = p.copy()
+        q[index] = slope
+        try:
+            state, _, jacobian = _two_legged_route.fixed_point(walker.name, last, q)
+        except GaitError:
+            continue
+        values, vecs = np.linalg.eig(jacobian)
+        v = np.real(vecs[:, int(np.argmax(np.abs(values)))])
+        states[i], vectors[i], last = state, v / np.max(np.abs(v)), np.asarray(state)
+    return states, vectors
+
+
+def _walk_chunk(name: str, starts: np.ndarray, ps: np.ndarray, transient: int,
+                keep: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """`transient` steps from each start (its own parameter row), then `keep` steps kept."""
+    n_state = starts.shape[1]
+    kept = np.full((len(starts), keep, n_state), np.nan)
+    out = _batch.run(name, np.ascontiguousarray(starts), ps, transient) if transient else \
+        _batch.Batch(starts.copy(), np.zeros(len(starts)), np.zeros(len(starts), np.intc), np.zeros(len(starts), np.intc))
+    status, completed = out.status.copy(), out.completed.copy()
+    x = out.states
+    for k in range(keep):
+        alive = status == 0
+        if not alive.any():
+            break
+        step = _batch.run(name, np.ascontiguousarray(x[alive]), ps[alive], 1)
+        idx = np.flatnonzero(alive)
+        ok = step.status == 0
+        kept[idx[ok], k] = step.states[ok]
+        status[idx[~ok]] = step.status[~ok]
+        completed[idx[ok]] += 1
+        x = x.copy()
+        x[idx[ok]] = step.states[ok]
+    return kept, status, completed
+
+
+def _slope_rows(walker: Any, params: Any, slopes: Any) -> tuple[_Orbits, np.ndarray, np.ndarray, np.ndarray]:
+    orbits = _Orbits(walker)
+    p = _batch.param_vector(walker, params)
+    values = np.asarray(slopes, dtype=float)
+    if values.ndim != 1 or values.size == 0 or not np.all(np.isfinite(values)):
+        raise ValueError(f"slopes must be a non-empty 1-D array of finite slopes, got shape {values.shape}")
+    ps = np.repeat(p[None, :], values.size, axis=0)
+    ps[:, orbits.slope_index] = values
+    return orbits, p, values, ps
+
+
+def _starts(walker: Any, params: Any, orbits: _Orbits, p: np.ndarray, values: np.ndarray,
+            gait: str | None) -> np.ndarray:
+    """Each slope's start: its period-one gait nudged (NUDGE) along the dominant eigenvector. The
+    gait at the lowest slope (and at the highest below params' slope) is the walker's own (its
+    continuation from the gait's seed), the others continued from it over the sorted slopes."""
+    order = np.argsort(values)
+    origin = float(p[orbits.slope_index])
+    n = orbits.n
+    states, vectors = np.full((values.size, n), np.nan), np.full((values.size, n), np.nan)
+    for part in (order[values[order] >= origin], order[values[order] < origin][::-1]):
+        if not part.size:
+            continue
+        first = dataclasses.replace(walker.Params() if params is None else params,
+                                    **{orbits.slope: float(values[part[0]])})
+        g = walker.gait(first, name=gait)
+        s, v = _gait_starts(walker, p, values[part], orbits.slope_index, np.asarray(g.state, dtype=float))
+        states[part], vectors[part] = s, v
+    # Where Newton lost the gait, the nearest slope's start.
+    have = np.flatnonzero(np.isfinite(states[:, 0]))
+    if have.size == 0:
+        raise GaitError("NO_FIXED_POINT", f"{walker.name}: no period-one gait at any of the slopes")
+    for i in np.flatnonzero(~np.isfinite(states[:, 0])):
+        j = have[np.argmin(np.abs(values[have] - values[i]))]
+        states[i], vectors[i] = states[j], vectors[j]
+    return states + NUDGE * vectors
+
+
+def bifurcation(walker: Any, params: Any, slopes: Any, *, transient: int = 1000, keep: int = 200,
+                gait: str | None = None, starts: Any = None, executor: Any = None) -> Bifurcation:
+    """The bifurcation diagram over the slope: at each slope, `transient` steps from its start,
+    then the next `keep` states just after heelstrike, all slopes in threaded C batches (one
+    parameter row per slope).
+
+    Parameters
+    ----------
+    walker : rimless walker
+        A two-legged walker with a generated step map and a slope parameter.
+    params : walker.Params or None
+        The walker's other parameters, and the slope its named gait is continued from.
+    slopes : array_like, 1-D
+        The slopes.
+    transient, keep : int
+        Steps dropped, then steps kept (0 to rimless._batch.MAX_STEPS; keep at least 1).
+    gait : str or None
+        The gait the starts are continued from (None: the main one).
+    starts : array_like (len(slopes), n_state), or None
+        Each slope's start; None: its period-one gait nudged along its dominant eigenvector (NUDGE).
+    executor : None, or an executor with submit
+        None: here; else chunks of CHUNK_SLOPES slopes there, the same bits.
+
+    Returns
+    -------
+    Bifurcation
+    """
+    transient = count("transient", transient, 0, _batch.MAX_STEPS)
+    keep = count("keep", keep, 1, _batch.MAX_STEPS)
+    executor = _tasks.executor_of(executor)
+    orbits, p, values, ps = _slope_rows(walker, params, slopes)
+    if starts is None:
+        x0 = _starts(walker, params, orbits, p, values, gait)
+    else:
+        x0 = np.asarray(starts, dtype=float)
+        if x0.shape != (values.size, orbits.n):
+            raise ValueError(f"starts must have shape ({values.size}, {orbits.n}), got {x0.shape}")
+    tasks = [(walker.name, x0[i:i + CHUNK_SLOPES], ps[i:i + CHUNK_SLOPES], transient, keep)
+             for i in range(0, values.size, CHUNK_SLOPES)]
+    parts = _tasks.run(executor, _walk_chunk, tasks, "bifurcation", False)
+    return Bifurcation(orbits.slope, values, np.concatenate([k for k, _, _ in parts]),
+                       np.concatenate([s for _, s, _ in parts]), np.concatenate([c for _, _, c in parts]), x0)
+
+
+class WalkingLimit(NamedTuple):
+    """Where walking ends (`walking_limit`): for each horizon, the largest slope of the grid at which
+    some start walks that many steps (`limits`, NaN where none does), and per slope and start the
+    steps walked (`walked`, capped at the largest horizon)."""
+
+    slope_parameter: str
+    horizons: tuple[int, ...]
+    limits: tuple[float, ...]
+    slopes: np.ndarray
+    walked: np.ndarray
+
+
+def walking_limit(walker: Any, params: Any, slopes: Any, *, horizons: tuple[int, ...] = (1000, 5000),
+                  starts: int = 4, spread: float = 1e-4, seed: int = 0, gait: str | None = None) -> WalkingLimit:
+    """The slope above which no walk survives a horizon (a crisis: the estimate grows with the
+    horizon's shortness), from `starts` starts a slope: its period-one gait nudged (NUDGE) and
+    displaced at random by `spread` (max-norm, numpy's default_rng(seed)) for the others."""
+    if isinstance(horizons, (int, np.integer)) or not horizons:
+        raise TypeError(f"horizons must be a non-empty sequence of step counts, got {horizons!r}")
+    hs = tuple(sorted(count("horizon", h, 1, _batch.MAX_STEPS) for h in horizons))
+    k = count("starts", starts, 1, 1000)
+    spread = tolerance("spread", spread)
+    orbits, p, values, ps = _slope_rows(walker, params, slopes)
+    base = _starts(walker, params, orbits, p, values, gait)
+    rng = np.random.default_rng(seed)
+    offsets = np.vstack([np.zeros((1, orbits.n)), rng.uniform(-spread, spread, (k - 1, orbits.n))])
+    x0 = (base[:, None, :] + offsets[None, :, :]).reshape(-1, orbits.n)
+    out = _batch.run(walker.name, np.ascontiguousarray(x0), np.repeat(ps, k, axis=0), hs[-1])
+    walked = out.completed.reshape(values.size, k)
+    best = walked.max(axis=1)
+    limits = tuple(float(values[best >= h].max()) if np.any(best >= h) else math.nan for h in hs)
+    return WalkingLimit(orbits.slope, hs, limits, values, walked)

@@ -196,3 +196,59 @@ def test_cascade_refuses():
         chaos.period_doublings(walker, levels=0)
     with pytest.raises(ValueError, match="no generated step map|names no slope"):
         chaos.period_doublings(rimless.walker("rimless_wheel"))
+
+
+# ---- the bifurcation diagram and where walking ends -------------------------------------------------
+def test_bifurcation_lands_on_the_newton_orbits():
+    """Between γ1 and γ2 the diagram's kept states are the period-two orbit Newton finds, below γ1
+    the gait; the batch over slopes is each slope's own walk, bit for bit, here or on an executor."""
+    walker = rimless.walker("simplest_walker")
+    params = walker.Params()
+    slopes = np.array([0.012, 0.0165])
+    b = chaos.bifurcation(walker, params, slopes, transient=400, keep=8)
+    assert b.kept.shape == (2, 8, 4) and np.all(b.status == 0) and np.all(b.completed == 408)
+    gait = walker.gait(walker.Params(gamma=0.012))
+    assert np.max(np.abs(b.kept[0] - gait.state)) < 1e-9
+    orbits = chaos._Orbits(walker)
+    p = chaos._batch.param_vector(walker, walker.Params(gamma=0.0165))
+    times = np.array([chaos._batch.step_map(walker, x, walker.Params(gamma=0.0165))[1] for x in b.kept[1, :2]])
+    xs, _, m = orbits.solve(b.kept[1, :2], times, p)
+    assert np.max(np.abs(xs[0] - xs[1])) > 1e-3                      # a period-two orbit, not the gait
+    assert np.max(np.abs(np.linalg.eigvals(m))) < 1
+    assert np.max(np.abs(b.kept[1, 0::2] - xs[0])) < 1e-9 and np.max(np.abs(b.kept[1, 1::2] - xs[1])) < 1e-9
+    # One slope's walk by the single C step map, from the same start.
+    x = b.starts[1]
+    for _ in range(408):
+        x, _ = chaos._batch.step_map(walker, x, walker.Params(gamma=0.0165))
+    assert np.array_equal(x, b.kept[1, -1])
+    with concurrent.futures.ThreadPoolExecutor(2) as pool:
+        old = chaos.CHUNK_SLOPES
+        chaos.CHUNK_SLOPES = 1
+        try:
+            there = chaos.bifurcation(walker, params, slopes, transient=400, keep=8, executor=pool)
+        finally:
+            chaos.CHUNK_SLOPES = old
+    assert np.array_equal(there.kept, b.kept) and np.array_equal(there.status, b.status)
+
+
+def test_bifurcation_refuses():
+    walker = rimless.walker("simplest_walker")
+    with pytest.raises(ValueError, match="slopes must be a non-empty 1-D"):
+        chaos.bifurcation(walker, None, [[0.01]])
+    with pytest.raises(ValueError, match="keep must be between 1"):
+        chaos.bifurcation(walker, None, [0.01], keep=0)
+    with pytest.raises(ValueError, match=r"starts must have shape \(1, 4\)"):
+        chaos.bifurcation(walker, None, [0.01], starts=np.zeros((2, 4)))
+
+
+def test_walking_ends_near_garcias_slope():
+    """Garcia et al.: no walking above about γ = 0.019. From four starts a slope: measured, every
+    start walks 5000 steps at 0.0190 and none at 0.01905 (1345 steps at most); a shorter horizon
+    gives a higher slope (the crisis' transients)."""
+    walker = rimless.walker("simplest_walker")
+    slopes = np.array([0.0189, 0.0190, 0.01905, 0.0193, 0.0196])
+    r = chaos.walking_limit(walker, None, slopes, horizons=(100, 5000), starts=4)
+    assert r.walked.shape == (5, 4) and r.horizons == (100, 5000)
+    assert r.limits[1] == 0.0190 and np.all(r.walked[:2] == 5000)
+    assert r.limits[0] >= r.limits[1]
+    assert np.all(r.walked[-1] < 100)

@@ -28,4 +28,6 @@ VALUE_UNITS: dict[str, tuple[str, ...]] = {}
 
 # The generated step map (codegen/step_map_route.py): the stance leg's angle and its sign when the
 # walker falls forward (theta_st, from the vertical, grows as it walks downhill).
+# The search's DOP853 steps are `stride` samples long (0.05 s: at 0.1 s the step map missed CVODES by
+# 2.5e-9, at 0.05 s by 5e-12).
 STEP_MAP = {"stance": "theta_st", "forward_sign": 1, "stride": 2}

@@ -24,4 +24,6 @@ VALUE_UNITS: dict[str, tuple[str, ...]] = {}
 
 # The generated step map (codegen/step_map_route.py): the stance leg's angle and its sign when the
 # walker falls forward (theta, from the slope normal, decreases as it walks).
-STEP_MAP = {"stance": "theta", "forward_sign": -1, "stride": 4}
+# The search's DOP853 steps are `stride` samples long (0.2 time units: the route's table gives an end-state
+# error of 2.5e-12 at 0.24 and 9e-14 at 0.16; measured, the step map agrees with CVODES to 6e-12).
+STEP_MAP = {"stance": "theta", "forward_sign": -1, "stride": 8}

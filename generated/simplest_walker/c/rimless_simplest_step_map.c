@@ -19,7 +19,7 @@
 #define N_PARAMETERS 1
 #define SEARCH_SAMPLES 400
 #define SEARCH_STEP 0.025
-#define STRIDE 4
+#define STRIDE 8
 #define GUARD_TOLERANCE 1e-15
 #define GUARD_MAX_ITERATIONS 12
 /* The stance leg's angle (theta) and its sign when the walker falls forward. */

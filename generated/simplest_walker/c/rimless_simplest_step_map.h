@@ -4,7 +4,7 @@
 
    A step searches for the first heelstrike at 400 samples over 10 time units of the walker (a sign change of the
    guard where the heelstrike condition holds, as the generated route's search): DOP853's 8th-order
-   formula in steps of 4 samples, the samples between read off each step's cubic Hermite
+   formula in steps of 8 samples, the samples between read off each step's cubic Hermite
    interpolant. Newton on the last piece's length (one DOP853 step) gives the impact, and the reset
    the next state. Where the stance leg (theta) passes the horizontal at a sample first, the
    walker falls: FALLS_FORWARD or FALLS_BACKWARD.
