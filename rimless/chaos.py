@@ -451,7 +451,7 @@ def _gait_starts(walker: Any, p: np.ndarray, slopes: np.ndarray, index: int,
         q = p.copy()
         q[index] = slope
         try:
-            state, _, jacobian = _two_legged_route.fixed_point(walker.name, last, q)
+            state, _, jacobian = _two_legged_route.fixed_point(walker.name, last.tolist(), q.tolist())
         except GaitError:
             continue
         values, vecs = np.linalg.eig(jacobian)
