@@ -22,6 +22,7 @@ import numpy as np
 import sympy as sp
 
 import rimless
+from bench import chaos as chaos_bench
 from bench import scipy_peer
 from pipeline import atomic
 from rimless import analytic, hybrid
@@ -326,7 +327,9 @@ def main(argv=None) -> int:
                    "scalar_calls": scalar_calls(Path(scratch)),
                    "exact_qbar_nonlinear": exact_qbar_vs_scipy(Path(scratch)),
                    "atlas": atlas_vs_paper_point(),
-                   "two_legged_fixed_points": two_legged_fixed_points()}
+                   "two_legged_fixed_points": two_legged_fixed_points(),
+                   # Issue #29: the C batch step map beside w.simulate and SciPy (bench/chaos.py).
+                   "chaos_step_maps": chaos_bench.step_maps()}
     import platform
     results["machine"] = {"python": platform.python_version(), "processor": platform.processor() or platform.machine(),
                           "cores": __import__("os").cpu_count()}
@@ -375,6 +378,9 @@ def main(argv=None) -> int:
         print(f"  {name:<16} {times}: SciPy/C route {r['ratio_scipy_to_rimless']:.1f} "
               f"(target >= 100 for the compass gait); state {r['max_abs_state_difference']:.1e}, eigenvalues "
               f"{r['max_abs_eigenvalue_difference']:.1e} apart")
+    for name, r in results["chaos_step_maps"].items():
+        print(f"the batch step map, {name}: w.simulate/batch {r['ratio_simulate_to_batch']:.0f}x, "
+              f"SciPy/batch {r['ratio_scipy_to_batch']:.0f}x (python -m bench.chaos: the basin and the diagram)")
     print(f"wrote {out / 'bench.json'}")
     return 0
 
