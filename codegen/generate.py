@@ -374,10 +374,12 @@ def _templates() -> jinja2.Environment:
 
 
 def route_headers() -> list[str]:
-    """The public headers of every walker's generated route (codegen/two_legged_route.py), walker
-    by walker in freshness.walkers()'s order, from the walkers' tables (walkers/*/walker.toml):
-    what <prefix>.h includes after its own declarations, so that one include gives the whole C API."""
-    return [h for name in freshness.walkers() for h in two_legged_route.headers(load_walker_table(name))]
+    """The public headers of every walker's generated route (codegen/two_legged_route.py) and step
+    map (codegen/step_map_route.py), walker by walker in freshness.walkers()'s order, from the
+    walkers' tables (walkers/*/walker.toml): what <prefix>.h includes after its own declarations,
+    so that one include gives the whole C API."""
+    return [h for name in freshness.walkers() for table in [load_walker_table(name)]
+            for h in (*two_legged_route.headers(table), *step_map_route.headers(table))]
 
 
 def c_sources(prefix: str, header: str, functions: list[dict], statuses: list[dict], parameter_table: Sequence[dict],
