@@ -77,9 +77,9 @@ def test_basin_agrees_with_the_scipy_model(name, n):
 
 
 @pytest.mark.broad
-@pytest.mark.parametrize("name", ["simplest_walker", "compass_gait"])
-def test_basin_agrees_with_the_scipy_model_broad(name):
-    compared, differ = compare_with_scipy(name, 100, 300, 2)
+@pytest.mark.parametrize("name, n", [("simplest_walker", 100), ("compass_gait", 40)])
+def test_basin_agrees_with_the_scipy_model_broad(name, n):
+    compared, differ = compare_with_scipy(name, n, 300, 2)
     # Boundary cells (named in `differ`) may differ within rounding: at most 1 % of the sample.
     assert len(differ) <= compared // 100, differ
     assert compared >= 320

@@ -163,3 +163,18 @@ def test_params_are_per_batch():
     assert np.max(np.abs(here.states[0] - g.state)) < 1e-10
     assert np.max(np.abs(default.states[0] - g.state)) > 1e-4
     assert here.times[0] == pytest.approx(g.period, abs=1e-10)
+
+
+def test_concurrent_batches_give_the_serial_bits():
+    """Public functions are thread-safe: two Python threads' batches (ctypes releases the GIL) at
+    once give what each gives alone."""
+    import concurrent.futures
+
+    w = rimless.walker("compass_gait")
+    states = [near_gait("compass_gait", 64, SMALL["compass_gait"], seed) for seed in (5, 6)]
+    alone = [_batch.step_map_batch(w, x, steps=2) for x in states]
+    with concurrent.futures.ThreadPoolExecutor(2) as pool:
+        together = list(pool.map(lambda x: _batch.step_map_batch(w, x, steps=2), states))
+    for a, b in zip(alone, together):
+        assert np.array_equal(a.states, b.states) and np.array_equal(a.times, b.times)
+        assert np.array_equal(a.status, b.status) and np.array_equal(a.completed, b.completed)
