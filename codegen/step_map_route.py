@@ -60,7 +60,8 @@ STEP_CONDITIONS = (
     ("FALLS_BACKWARD", 4, "the walker falls backward: the stance leg passes the horizontal behind before any heelstrike"),
     ("BAD_STEP_COUNT", 5, "a batch's step count is below 1"),
 )
-STEP_WRAPPER_STATUSES = ("NONFINITE_INPUT", "NONFINITE_RESULT", "NULL_POINTER", "INTEGRATOR_FAILED")
+STEP_WRAPPER_STATUSES = ("NONFINITE_INPUT", "NONFINITE_RESULT", "NULL_POINTER", "OVERLAPPING_BUFFERS",
+                         "INTEGRATOR_FAILED")
 STEP_MESSAGES = {"INTEGRATOR_FAILED": "Newton on the impact time failed (no convergence, or a non-finite step)"}
 
 

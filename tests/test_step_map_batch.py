@@ -178,3 +178,30 @@ def test_concurrent_batches_give_the_serial_bits():
     for a, b in zip(alone, together):
         assert np.array_equal(a.states, b.states) and np.array_equal(a.times, b.times)
         assert np.array_equal(a.status, b.status) and np.array_equal(a.completed, b.completed)
+
+
+def test_the_c_batch_refuses_overlapping_buffers_and_bad_counts():
+    """The C API's own checks (rimless._batch always passes fresh buffers): an output that overlaps
+    an input or another output, a NULL pointer and a step count below 1 are statuses."""
+    import ctypes
+
+    name = "simplest_walker"
+    _, batch, n_state, m = _batch._entry(name)
+    codes = {v: k for k, v in _batch.status_names(name).items()}
+    states = np.ascontiguousarray(near_gait(name, 4, SMALL[name], 9))
+    p = np.ascontiguousarray(_batch.param_vector(rimless.walker(name), None))
+    out, times = np.empty((4, n_state)), np.empty(4)
+    status, completed = np.empty(4, np.intc), np.empty(4, np.intc)
+    dp, ip = ctypes.POINTER(ctypes.c_double), ctypes.POINTER(ctypes.c_int)
+
+    def call(states_=states, out_=out, times_=times, steps=1):
+        return batch(states_.ctypes.data_as(dp), 4, p.ctypes.data_as(dp), 0, steps, out_.ctypes.data_as(dp),
+                     times_.ctypes.data_as(dp), status.ctypes.data_as(ip), completed.ctypes.data_as(ip))
+
+    assert call() == 0 and np.all(status == 0)
+    assert call(out_=states) == codes["OVERLAPPING_BUFFERS"]
+    assert call(times_=out[1]) == codes["OVERLAPPING_BUFFERS"]
+    assert call(steps=0) == codes["BAD_STEP_COUNT"]
+    null = batch(None, 4, p.ctypes.data_as(dp), 0, 1, out.ctypes.data_as(dp), times.ctypes.data_as(dp),
+                 status.ctypes.data_as(ip), completed.ctypes.data_as(ip))
+    assert null == codes["NULL_POINTER"]

@@ -40,6 +40,7 @@ typedef enum {
   RIMLESS_COMPASS_STEP_ERR_NONFINITE_INPUT = 100, /* an input or parameter is NaN or infinite */
   RIMLESS_COMPASS_STEP_ERR_NONFINITE_RESULT = 101, /* the result overflowed to a non-finite value */
   RIMLESS_COMPASS_STEP_ERR_NULL_POINTER = 102, /* a pointer argument is NULL */
+  RIMLESS_COMPASS_STEP_ERR_OVERLAPPING_BUFFERS = 103, /* an output buffer of a batch call overlaps an input or the other output */
   RIMLESS_COMPASS_STEP_ERR_INTEGRATOR_FAILED = 106 /* Newton on the impact time failed (no convergence, or a non-finite step) */
 } rimless_compass_step_status;
 
@@ -54,8 +55,9 @@ RIMLESS_API int rimless_compass_step_map(const double *state, const double *p, d
    the library's threads (rimless_set_num_threads). For each state: next, the state after the
    completed[i] steps that succeeded (the start where none did); time[i], their total time;
    status[i], the status of the step that failed (rimless_compass_step_map's), 0 where all `steps` did.
-   Each state's result is the same bits as rimless_compass_step_map's, on any thread count. The
-   outputs must not overlap the inputs. Returns 0, or NULL_POINTER, BAD_STEP_COUNT (steps < 1). */
+   Each state's result is the same bits as rimless_compass_step_map's, on any thread count. Returns 0
+   (n = 0 included), or NULL_POINTER, BAD_STEP_COUNT (steps < 1), OVERLAPPING_BUFFERS (an output
+   overlaps an input or another output; or n states exceed the largest object). */
 RIMLESS_API int rimless_compass_step_map_batch(const double *states, size_t n, const double *p, size_t p_stride,
                                              int steps, double *next, double *time, int *status, int *completed);
 

@@ -2,6 +2,7 @@
 #include "rimless_simplest_step_map.h"
 
 #include <math.h>
+#include <stdint.h>
 #include <string.h>
 #ifndef RIMLESS_NO_THREADS
 #include <pthread.h>
@@ -163,6 +164,14 @@ static void run_states(batch_job *job) {
   }
 }
 
+/* Whether [a, a + a_bytes) and [b, b + b_bytes) share a byte (as the closed forms' batches test
+   it: compared as integers, by differences, which cannot wrap). */
+static int overlaps(const void *a, size_t a_bytes, const void *b, size_t b_bytes) {
+  uintptr_t a0 = (uintptr_t)a, b0 = (uintptr_t)b;
+  if (a_bytes == 0 || b_bytes == 0) return 0;
+  return a0 <= b0 ? b0 - a0 < a_bytes : a0 - b0 < b_bytes;
+}
+
 #ifndef RIMLESS_NO_THREADS
 static void *run_thread(void *job) {
   run_states((batch_job *)job);
@@ -181,6 +190,28 @@ int rimless_simplest_step_map_batch(const double *states, size_t n, const double
   if (n == 0) return 0;
   if (!states || !p || !next || !time || !status || !completed) return RIMLESS_SIMPLEST_STEP_ERR_NULL_POINTER;
   if (steps < 1) return RIMLESS_SIMPLEST_STEP_ERR_BAD_STEP_COUNT;
+  if (n > (size_t)PTRDIFF_MAX / (N_STATE * sizeof(double))) return RIMLESS_SIMPLEST_STEP_ERR_OVERLAPPING_BUFFERS;
+  {
+    /* The outputs overlap no input and not each other. */
+    const void *outs[4];
+    size_t out_bytes[4], in_bytes = n * N_STATE * sizeof(double), p_bytes = (p_stride ? n : 1) * N_PARAMETERS * sizeof(double);
+    int a, b;
+    outs[0] = next;
+    out_bytes[0] = in_bytes;
+    outs[1] = time;
+    out_bytes[1] = n * sizeof(double);
+    outs[2] = status;
+    out_bytes[2] = n * sizeof(int);
+    outs[3] = completed;
+    out_bytes[3] = n * sizeof(int);
+    for (a = 0; a < 4; ++a) {
+      if (overlaps(outs[a], out_bytes[a], states, in_bytes) || overlaps(outs[a], out_bytes[a], p, p_bytes))
+        return RIMLESS_SIMPLEST_STEP_ERR_OVERLAPPING_BUFFERS;
+      for (b = a + 1; b < 4; ++b) {
+        if (overlaps(outs[a], out_bytes[a], outs[b], out_bytes[b])) return RIMLESS_SIMPLEST_STEP_ERR_OVERLAPPING_BUFFERS;
+      }
+    }
+  }
   count = (size_t)rimless_get_num_threads();
   if (count > n / MIN_STATES_PER_THREAD) count = n / MIN_STATES_PER_THREAD;
   if (count < 1) count = 1;
