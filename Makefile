@@ -175,8 +175,9 @@ docs: $(LIB) | $(STAMP)  ## the API reference and example gallery (Sphinx) → d
 # ---- 4. report (matplotlib figures, Jinja2 LaTeX, latexmk) --------------------------------------
 ATLAS_FIGURES := atlas_multiplier atlas_deadbeat atlas_dimensionless
 TWO_LEGGED_FIGURES := two_legged_eigenvalues two_legged_bifurcation
+CHAOS_FIGURES := chaos_bifurcation chaos_basins
 FIG_NAMES := schematic fig3 fig4 fig5 fig6 convergence effective_range return_map basin_map $(ATLAS_FIGURES) \
-	posture_qbar posture_profile $(TWO_LEGGED_FIGURES)
+	posture_qbar posture_profile $(TWO_LEGGED_FIGURES) $(CHAOS_FIGURES)
 FIGURES := $(FIG_NAMES:%=report/build/figures/%.pdf)
 REPORT_COMMON := report/cli.py report/paths.py $(LIB) $(PARAMS_COPY)
 report/build/figures/%.pdf: report/figures/%.py $(REPORT_COMMON) | $(STAMP)
@@ -223,6 +224,15 @@ $(TWO_LEGGED_DATA): report/two_legged_data.py rimless/_slope_atlas.py rimless/_n
 	$(PY) -m report.two_legged_data $@
 $(TWO_LEGGED_FIGURES:%=report/build/figures/%.pdf): report/figures/two_legged_plot.py $(TWO_LEGGED_DATA)
 
+# Chaos and basins (issue #29): the cascades, the diagram, where walking ends and two basins, about
+# 1.5 min on the library's threads.
+CHAOS_DATA := report/build/chaos.json
+$(CHAOS_DATA): report/chaos_data.py rimless/chaos.py rimless/_batch.py \
+		$(wildcard generated/simplest_walker/casadi/* generated/compass_gait/casadi/*) report/cli.py report/paths.py \
+		$(LIB) | $(STAMP)
+	$(PY) -m report.chaos_data $@
+$(CHAOS_FIGURES:%=report/build/figures/%.pdf): report/chaos_data.py $(CHAOS_DATA)
+
 DEADBEAT_DATA := report/build/deadbeat.json
 $(DEADBEAT_DATA): report/deadbeat.py $(HYBRID_SRC) $(REPORT_COMMON) | $(STAMP)
 	$(PY) -m report.deadbeat $@ --params "$$PARAMS"
@@ -242,7 +252,7 @@ $(HEADLINE): report/headline.py $(HYBRID_SRC) $(REPORT_COMMON) | $(STAMP)
 BENCH ?= measure
 REPORT_BENCH := $(if $(filter skip,$(BENCH)),,$(BENCH_OUT))
 report/build/report.tex: report/render.py $(wildcard report/templates/*.j2) $(HEADLINE) $(VERIFY_OUT) $(DEADBEAT_DATA) $(STEP_MAP_DATA) $(DESIGN_DATA) $(ATLAS_DATA) $(POSTURE_DATA) \
-		$(TWO_LEGGED_DATA) $(REPORT_BENCH) $(wildcard generated/*/errata.json generated/*/equations.tex) $(PARAMS_COPY) | $(STAMP)
+		$(TWO_LEGGED_DATA) $(CHAOS_DATA) $(REPORT_BENCH) $(wildcard generated/*/errata.json generated/*/equations.tex) $(PARAMS_COPY) | $(STAMP)
 	RIMLESS_REPORT_BENCH=$(if $(REPORT_BENCH),measure,skip) $(PY) -m report.render $@ --params "$$PARAMS"
 
 report/build/report.pdf: report/build/report.tex $(FIGURES) | tex

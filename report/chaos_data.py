@@ -8,8 +8,6 @@ arrays of the figures report/figures/chaos_bifurcation.py and chaos_basins.py.
   * the basins: the simplest walker on Schwab & Wisse's slice at their γ = 0.004, the compass gait on
     a slice through its gait (rimless.chaos.basin), with the area fractions;
   * the wall time of each part.
-
-Not yet wired into the Makefile or the report's templates (the figures draw from this file).
 """
 from __future__ import annotations
 
@@ -31,6 +29,7 @@ DIAGRAM_TRANSIENT, DIAGRAM_KEEP = 1000, 100
 # Where walking ends: slopes about Garcia's 0.019, the horizons of the issue.
 LIMIT_SLOPES = np.linspace(0.0188, 0.0196, 33)
 LIMIT_HORIZONS = (1000, 5000)
+LIMIT_STARTS = 4
 # Schwab & Wisse's slope and a box of their slice about the basin; the compass gait's slice spans
 # these offsets from its gait's stance angle [rad] and rate [rad/s].
 SW_GAMMA = 0.004
@@ -59,8 +58,9 @@ def main(out: Path, experiment: rimless.Experiment) -> None:
                            "theta": np.round(diagram.kept[:, :, 0], 7).tolist(),
                            "fell": int(np.count_nonzero(diagram.status))}
     limit, data["seconds"]["walking_limit"] = _timed(lambda: chaos.walking_limit(
-        sw, None, LIMIT_SLOPES, horizons=LIMIT_HORIZONS, starts=4))
-    data["walking_limit"] = {"horizons": list(limit.horizons), "limits": list(limit.limits),
+        sw, None, LIMIT_SLOPES, horizons=LIMIT_HORIZONS, starts=LIMIT_STARTS))
+    data["convergence"] = chaos.CONVERGENCE
+    data["walking_limit"] = {"horizons": list(limit.horizons), "limits": list(limit.limits), "starts": LIMIT_STARTS,
                              "spacing": float(LIMIT_SLOPES[1] - LIMIT_SLOPES[0])}
     theta, thd = np.meshgrid(np.linspace(*SW_BOX[0], BASIN_CELLS), np.linspace(*SW_BOX[1], BASIN_CELLS), indexing="ij")
     grid = np.stack([theta, thd, 2 * theta, (1 - np.cos(2 * theta)) * thd], axis=-1)

@@ -1,6 +1,6 @@
 """Render report/build/report.tex and macros.tex from computed data (Jinja2, LaTeX-safe syntax).
 
-Reads: generated/rimless_wheel/{equations.tex,errata.json}, report/build/{headline,verification,bench,deadbeat,step_map,design,atlas,posture,two_legged}.json
+Reads: generated/rimless_wheel/{equations.tex,errata.json}, report/build/{headline,verification,bench,deadbeat,step_map,design,atlas,posture,two_legged,chaos}.json
 and the parameters file. Every number in the text arrives through these files.
 """
 from __future__ import annotations
@@ -217,6 +217,7 @@ def context(experiment: rimless.Experiment, params_file: Path) -> dict:
         "atlas": load(paths.ATLAS),
         "posture": load(paths.POSTURE),
         "two_legged": load(paths.BUILD / "two_legged.json"),
+        "chaos": load(paths.BUILD / "chaos.json"),
         "versions": {"Python": platform.python_version(), "SymPy": derived["sympy_version"],
                      "CasADi": casadi.__version__, "NumPy": numpy.__version__,
                      "matplotlib": matplotlib.__version__, "Jinja2": jinja2.__version__},
