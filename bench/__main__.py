@@ -22,6 +22,7 @@ import numpy as np
 import sympy as sp
 
 import rimless
+from bench import chaos as chaos_bench
 from bench import scipy_peer, semi_passive_compass
 from pipeline import atomic
 from rimless import analytic, hybrid
@@ -327,7 +328,9 @@ def main(argv=None) -> int:
                    "exact_qbar_nonlinear": exact_qbar_vs_scipy(Path(scratch)),
                    "atlas": atlas_vs_paper_point(),
                    "two_legged_fixed_points": two_legged_fixed_points(),
-                   "semi_passive_compass_transition": semi_passive_compass.transition_vs_exact_multipliers()}
+                   "semi_passive_compass_transition": semi_passive_compass.transition_vs_exact_multipliers(),
+                   # Issue #29: the C batch step map beside w.simulate and SciPy (bench/chaos.py).
+                   "chaos_step_maps": chaos_bench.step_maps()}
     import platform
     results["machine"] = {"python": platform.python_version(), "processor": platform.processor() or platform.machine(),
                           "cores": __import__("os").cpu_count()}
@@ -383,6 +386,9 @@ def main(argv=None) -> int:
     print(f"  exact / closed form {t['ratio_exact_to_closed_form']:.0f}x, with its scalar root "
           f"{t['ratio_exact_to_closed_form_with_root']:.0f}x, at the known impact time "
           f"{t['ratio_exact_known_time_to_closed_form']:.0f}x (target >= 100)")
+    for name, r in results["chaos_step_maps"].items():
+        print(f"the batch step map, {name}: w.simulate/batch {r['ratio_simulate_to_batch']:.0f}x, "
+              f"SciPy/batch {r['ratio_scipy_to_batch']:.0f}x (python -m bench.chaos: the basin and the diagram)")
     print(f"wrote {out / 'bench.json'}")
     return 0
 

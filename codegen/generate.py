@@ -46,7 +46,7 @@ from codegen.hybrid import (
     probe_function,
 )
 from codegen.function_spec import FunctionSpec
-from codegen import two_legged_route
+from codegen import step_map_route, two_legged_route
 from codegen.c_files import WRAPPER_CODE_BASE, WRAPPER_STATUSES, casadi_c
 from codegen.translate import Hoister, translate
 from pipeline import atomic, freshness
@@ -374,11 +374,13 @@ def _templates() -> jinja2.Environment:
 
 
 def route_headers() -> list[str]:
-    """The public headers of every walker's generated route (codegen/two_legged_route.py), walker
-    by walker in freshness.walkers()'s order, from the walkers' tables (walkers/*/walker.toml):
-    what <prefix>.h includes after its own declarations, so that one include gives the whole C API."""
-    return [h for name in freshness.walkers() for table in (load_walker_table(name),)
-            for h in (*two_legged_route.headers(table), *closed_form_headers(table))]
+    """The public headers of every walker's generated route (codegen/two_legged_route.py), step
+    map (codegen/step_map_route.py) and closed forms in C (`closed_form_headers`), walker by walker
+    in freshness.walkers()'s order, from the walkers' tables (walkers/*/walker.toml): what
+    <prefix>.h includes after its own declarations, so that one include gives the whole C API."""
+    return [h for name in freshness.walkers() for table in [load_walker_table(name)]
+            for h in (*two_legged_route.headers(table), *step_map_route.headers(table),
+                      *closed_form_headers(table))]
 
 
 def closed_form_headers(walker: dict) -> list[str]:
@@ -686,10 +688,15 @@ def _write_dynamics_only(c_dir: Path, casadi_dir: Path, derived: Derived, walker
     route = (two_legged_route.write(c_dir, {f.name(): f for f in dynamics}, walker, derived.parameter_names, header)
              if walker["capabilities"].get("generated_route") else {})
     closed_forms = _write_closed_forms(c_dir, {f.name(): f for f in dynamics}, walker, derived.parameter_names, header)
+    # Its generated C step map and batch (issue #29): codegen/step_map_route.py.
+    steps = (step_map_route.write(c_dir, {f.name(): f for f in dynamics}, walker, wiring, derived.parameter_names,
+                                  header) if walker["capabilities"].get("generated_route") else {})
     manifest = {"header": header, freshness.KEY: inputs, "walker": _walker_record(walker),
                 "parameters": list(derived.parameter_names), "parameter_table": list(derived.parameter_table),
                 "functions": [], "statuses": statuses, "hybrid": {}, "generated_route": route,
                 **({"c_closed_forms": closed_forms} if closed_forms else {})}
+    if steps:
+        manifest["step_map_route"] = steps
     (c_dir / "manifest.json").write_text(json.dumps(manifest, indent=1) + "\n")
     (casadi_dir / "MANIFEST.json").write_text(json.dumps({
         "header": header, "parameter_order": list(derived.parameter_names),
