@@ -22,7 +22,7 @@ from collections.abc import Callable
 from types import ModuleType
 from typing import Any
 
-from rimless import _gait_map, _input_design, _through_map, _walkers
+from rimless import _batch, _gait_map, _input_design, _through_map, _walkers
 from rimless._walkers import DEFAULT_WALKER, walkers
 
 __all__ = ["ANALYSES", "Walker", "walker", "walkers"]
@@ -53,6 +53,28 @@ class Walker(_walkers.Walker):
 
     # ---- the analyses written once over the protocol, each bound by one line -------------------
     gait_map = _gait_map.gait_map
+    step_map_batch = _batch.step_map_batch
+
+    # rimless.chaos loads CasADi: imported on first use, not by `import rimless`.
+    def period_doublings(self, params: Any = None, *, gait: str | None = None, levels: int = 4) -> Any:
+        """The period-doubling cascade over its slope: `rimless.chaos.period_doublings` (its docstring)."""
+        from rimless import chaos
+        return chaos.period_doublings(self, params, gait=gait, levels=levels)
+
+    def bifurcation(self, params: Any, slopes: Any, **options: Any) -> Any:
+        """The bifurcation diagram over slopes: `rimless.chaos.bifurcation` (its docstring)."""
+        from rimless import chaos
+        return chaos.bifurcation(self, params, slopes, **options)
+
+    def basin(self, params: Any, grid: Any, **options: Any) -> Any:
+        """The basin of attraction on a grid of post-impact states: `rimless.chaos.basin` (its docstring)."""
+        from rimless import chaos
+        return chaos.basin(self, params, grid, **options)
+
+    def walking_limit(self, params: Any, slopes: Any, **options: Any) -> Any:
+        """The slope above which no walking attractor survives: `rimless.chaos.walking_limit`."""
+        from rimless import chaos
+        return chaos.walking_limit(self, params, slopes, **options)
 
     def __reduce__(self) -> tuple[Any, ...]:
         return (walker, (self.name,))

@@ -252,3 +252,21 @@ def test_walking_ends_near_garcias_slope():
     assert r.limits[1] == 0.0190 and np.all(r.walked[:2] == 5000)
     assert r.limits[0] >= r.limits[1]
     assert np.all(r.walked[-1] < 100)
+
+
+def test_the_analyses_are_the_walkers_methods():
+    """rimless.walker(name) carries them (rimless._facade): w.basin(...) is chaos.basin(w, ...),
+    w.step_map_batch(...) is rimless._batch.step_map_batch(w, ...), bit for bit."""
+    walker, params, grid_of, _ = cases()["simplest_walker"]
+    grid = grid_of(6)
+    by_method, by_function = walker.basin(params, grid, steps=60), chaos.basin(walker, params, grid, steps=60)
+    assert np.array_equal(by_method.verdict, by_function.verdict) and np.array_equal(by_method.steps, by_function.steps)
+    g = walker.gait(params)
+    batch = walker.step_map_batch(np.array([g.state, g.state]), params, steps=3)
+    assert batch.states.shape == (2, 4) and np.array_equal(batch.completed, [3, 3])
+    assert np.max(np.abs(batch.states - np.array(g.state))) < 1e-9       # the gait returns to itself
+    assert np.max(np.abs(batch.times - 3 * g.period)) < 1e-9
+    c = walker.period_doublings(levels=1)
+    assert len(c.slopes) == 1 and abs(c.slopes[0] - chaos.period_doublings(walker, levels=1).slopes[0]) == 0
+    with pytest.raises(ValueError, match="levels must be between 1 and 8"):
+        walker.period_doublings(levels=0)

@@ -29,12 +29,12 @@ LAYERS = {
     # routes: the closed forms (C), the simulators (C, CasADi) and the route objects over them
     "rimless._hybrid_c": 1, "rimless.analytic": 1, "rimless.hybrid": 1, "rimless.hybrid._flow": 1,
     "rimless.hybrid._step": 1, "rimless.hybrid._fixed_point": 1, "rimless.hybrid._analyses": 1,
-    "rimless._two_legged_route": 1, "rimless._nstate": 1, "rimless._posture": 1, "rimless._routes": 1,
+    "rimless._two_legged_route": 1, "rimless._batch": 1, "rimless._nstate": 1, "rimless._posture": 1, "rimless._routes": 1,
     # the registry: each walker's table and the protocol over its routes
     "rimless._walkers": 2,
     # the analyses, over the registry's walkers
     "rimless.atlas": 3, "rimless.design": 3, "rimless._slope_atlas": 3, "rimless._gait_map": 3,
-    "rimless._input_design": 3, "rimless._through_map": 3,
+    "rimless._input_design": 3, "rimless._through_map": 3, "rimless.chaos": 3,
     # the facade: the walker `rimless.walker` gives, with its analyses bound
     "rimless._facade": 4,
     # the command line and the package

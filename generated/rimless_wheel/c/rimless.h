@@ -276,7 +276,9 @@ RIMLESS_API int rimless_qbar_nonlinear_batch(const rimless_params *p, const doub
 #include "rimless_hybrid.h"
 #include "rimless_compass_route.h"
 #include "rimless_compass_linear_route.h"
+#include "rimless_compass_step_map.h"
 #include "rimless_spc_closed_forms.h"
 #include "rimless_simplest_route.h"
+#include "rimless_simplest_step_map.h"
 
 #endif /* RIMLESS_H */

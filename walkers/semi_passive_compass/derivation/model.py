@@ -13,6 +13,7 @@ import functools
 
 import sympy as sp
 
+from derivations import lagrangian as lagrangian_base
 from walkers.compass_gait.derivation import model as compass
 from walkers.semi_passive_compass.derivation.symbols import thd_st, theta_st, u
 
@@ -30,7 +31,7 @@ def generalised_force() -> sp.Matrix:
 def accelerations() -> sp.Matrix:
     """(thdd_st, thdd_sw) of M(q) qdd = rhs(q, qd) + Q(u), by an exact LU solve."""
     mass_matrix, rhs = compass.equations_of_motion()
-    return mass_matrix.LUsolve(rhs + generalised_force()).applyfunc(compass._tidy)
+    return lagrangian_base.accelerations(mass_matrix, rhs + generalised_force())
 
 
 @functools.cache
