@@ -95,6 +95,10 @@ if(SKBUILD)
   install(TARGETS rimless LIBRARY DESTINATION "${RIMLESS_DATA}")
   install(FILES "${CMAKE_CURRENT_SOURCE_DIR}/params/paper.toml" DESTINATION "${RIMLESS_DATA}")
   install(FILES ${RIMLESS_HEADERS} DESTINATION "${RIMLESS_DATA}/include")
+  # The `rimless` command: the package's own launcher, not a pip console script (whose `import re`
+  # comes before any Ctrl-C handling); scikit-build-core points its shebang at the installing Python.
+  install(PROGRAMS "${CMAKE_CURRENT_SOURCE_DIR}/rimless/_launcher.py" DESTINATION "${SKBUILD_SCRIPTS_DIR}"
+          RENAME rimless)
   # Each walker's manifest and serialised Functions: rimless/_data/<walker>/.
   foreach(walker IN LISTS RIMLESS_WALKERS)
     install(FILES "${CMAKE_CURRENT_SOURCE_DIR}/generated/${walker}/c/manifest.json"

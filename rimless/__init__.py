@@ -10,11 +10,11 @@ with one `rimless.Gait`. The names above are the rimless wheel's, the default wa
 `rimless.library_path()` locate the C headers and the shared library
 that the package ships, for compiling C against the same build.
 """
-from typing import TYPE_CHECKING
-
 from rimless import _interrupt
 
 _interrupt.cli_startup()        # first: Ctrl-C while the `rimless` command loads is its one line, 130
+
+from typing import TYPE_CHECKING
 
 from rimless import analytic
 from rimless._library import casadi_function, casadi_manifest, include_dir, library_path

@@ -129,6 +129,7 @@ def release() -> None:
 
 
 _cli_process = False    # whether this process is the `rimless` command (cli_startup)
+_cli_sigint = False     # whether a SIGINT reached the `rimless` command (cli_startup's handler)
 
 
 def cli_answered() -> None:
@@ -140,8 +141,9 @@ def cli_answered() -> None:
 
 
 def _cli_is_starting() -> bool:
-    """Whether this process is the `rimless` command starting: its console script (argv[0]
-    named rimless) or ``python -m rimless`` (argv[0] is "-m" while the module is found)."""
+    """Whether this process is the `rimless` command starting: its launcher (argv[0] named
+    rimless, rimless/_launcher.py as installed) or ``python -m rimless`` (argv[0] is "-m" while
+    the module is found)."""
     argv0 = sys.argv[0] if sys.argv else ""
     if os.path.basename(argv0) == "rimless":
         return True
@@ -152,7 +154,12 @@ def _cli_is_starting() -> bool:
 def cli_startup() -> None:
     """In the `rimless` command's process only (never a library user's): a Ctrl-C that arrives
     while the package loads, before rimless.cli.main catches it, ends the process with the CLI's
-    one line and exit 130 instead of a traceback. Called first thing by rimless/__init__.py."""
+    one line and exit 130 instead of a traceback. Called first thing by rimless/__init__.py.
+
+    The SIGINT is recorded as it arrives (Python's handler wrapped, as guard() does), so that
+    whatever uncaught exception follows it ends the same way: the KeyboardInterrupt, or what an
+    import made of it (numpy reports a KeyboardInterrupt in its extension's loading as an
+    ImportError)."""
     global _cli_process
     if not _cli_is_starting():
         return
@@ -160,7 +167,7 @@ def cli_startup() -> None:
     previous = sys.excepthook
 
     def hook(kind: type[BaseException], value: BaseException, tb: Any) -> None:
-        if not issubclass(kind, KeyboardInterrupt):
+        if not (_cli_sigint or issubclass(kind, KeyboardInterrupt)):
             previous(kind, value, tb)
             return
         release()
@@ -171,3 +178,12 @@ def cli_startup() -> None:
         os._exit(CLI_STATUS)    # nothing was written to stdout yet; no further Ctrl-C can intervene
 
     sys.excepthook = hook
+    handler = signal.getsignal(signal.SIGINT)
+    # Only a Python handler is wrapped (Python's own, or the launcher's): SIG_IGN keeps its meaning.
+    if callable(handler):
+        def record(signum: int, frame: Any) -> None:
+            global _cli_sigint
+            _cli_sigint = True
+            handler(signum, frame)
+
+        signal.signal(signal.SIGINT, record)

@@ -3,17 +3,21 @@
 Before, a SIGINT in the first 0.6 s (while numpy, the C library and rimless load, before
 rimless.cli.main could catch it) printed a traceback; and one that came after the answer, while
 the interpreter shut down, killed the process by the signal (status -2) with the answer printed.
-Now rimless/__init__.py's first statement (rimless._interrupt.cli_startup) makes a Ctrl-C during
-the command's loading its one line and 130, and the command ignores Ctrl-C once its whole answer
-is written (exit 0).
+Now the `rimless` command is the package's own launcher (rimless/_launcher.py, installed as a
+script by CMakeLists.txt in place of pip's console script): its first statements make a Ctrl-C
+its one line and 130, before anything is imported, and record the SIGINT, so that one an import
+turns into another exception (numpy's ImportError) or swallows ends the same way.
+rimless._interrupt.cli_startup, rimless/__init__.py's first statement, does the same for
+``python -m rimless``. The command ignores Ctrl-C once its whole answer is written (exit 0).
 
-What no package can reach: the interpreter's own start and the import system finding `rimless`
-(pip's launcher, the editable install's finder) run before the package's first line. A SIGINT
-there (about the first 0.05 s on this machine under load) is Python's own: its traceback, or
-death by the signal. The 0.05 s case is kept, as expected to fail there, to show it.
+What no script can reach: the interpreter's own start (site.py, the editable install's finder),
+before the launcher's first line. On this machine under the other agents' load that is about the
+first 0.03 s (median of 15: `python -c pass` 33 ms), where a SIGINT is Python's own; the issue's
+earliest moment, 0.05 s, is the launcher's.
 """
 from __future__ import annotations
 
+import os
 import signal
 import subprocess
 import sys
@@ -23,24 +27,15 @@ from pathlib import Path
 import pytest
 
 RIMLESS = Path(sys.executable).parent / "rimless"
+LAUNCHER = Path(__file__).resolve().parent.parent / "rimless" / "_launcher.py"
 COMMANDS = {
     "qbar": ["qbar", "1", "0.1"],
     "floquet sweep": ["floquet", "-4:4:3000", "0:0.68:3000"],      # minutes of work: never done in time
 }
 LINE = "rimless: INTERRUPTED: stopped by Ctrl-C (SIGINT)\n"
-# Not 0.05 s: a SIGINT that early usually lands before the package's first line runs (CPython's
-# start-up, the launcher's imports, the import system finding rimless), where the interrupt is
-# Python's own traceback; rimless cannot act before its code runs. The earliest moment it owns is
-# rimless/__init__.py's first statement. Measured on the 2-core VM under the other agents' load
-# (median of 15 processes, fork and exit included): `python -c pass` 33 ms; with pip's console
-# script's own first line, `import re, sys`, 49 ms; with rimless/__init__.py's `from typing import
-# TYPE_CHECKING`, which runs before the hook, 62 ms. Of 10 SIGINTs at 0.05 s, 10 landed before any
-# rimless line (in `re`/`enum`, the launcher's import, and in importlib finding rimless); at
-# 0.06 s, 4 of 10 were the CLI's line, and 3 of the 6 tracebacks were in rimless/__init__.py or
-# rimless/_interrupt.py before the hook. A launcher whose first statement sets the hook (no
-# `import re`, which pip's generated script cannot drop) gave the CLI's line for 40 of 40 SIGINTs
-# at 0.04 to 0.08 s (at 0.02 s, 0 of 10: they land in site.py, Python's own start); the same
-# launcher with pip's `import re` first, for 0 of 10 at 0.05 s (all in re and enum).
+# 0.05 s and 0.07 s land in the launcher's first imports (rimless found by the import system,
+# numpy loading); 0.2 to 0.8 s in numpy, CasADi, the C library and the command's work.
+DELAYS = [0.05, 0.07, 0.2, 0.4, 0.8]
 
 
 def _interrupt_at(args: list[str], delay: float) -> tuple[int, str, str]:
@@ -51,7 +46,7 @@ def _interrupt_at(args: list[str], delay: float) -> tuple[int, str, str]:
     return proc.returncode, out, err
 
 
-@pytest.mark.parametrize("delay", [0.2, 0.4, 0.8])
+@pytest.mark.parametrize("delay", DELAYS)
 @pytest.mark.parametrize("command", list(COMMANDS))
 def test_ctrl_c_at_any_moment_exits_130_with_one_line(command, delay):
     code, out, err = _interrupt_at(COMMANDS[command], delay)
@@ -76,3 +71,64 @@ def test_a_library_user_keeps_pythons_own_ctrl_c():
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=60)
     assert proc.returncode == -signal.SIGINT and "KeyboardInterrupt" in err and "Traceback" in err, err
+
+
+def test_the_installed_command_is_the_launcher():
+    """`rimless` on PATH is rimless/_launcher.py as CMakeLists.txt installs it (its shebang the
+    installing Python), not pip's console script, which imports re (and with it enum) first."""
+    installed = RIMLESS.read_text(encoding="utf-8").splitlines(keepends=True)
+    source = LAUNCHER.read_text(encoding="utf-8").splitlines(keepends=True)
+    assert installed[0].startswith("#!") and "python" in installed[0], installed[0]
+    assert Path(installed[0][2:].split()[0]).resolve() == Path(sys.executable).resolve(), installed[0]
+    assert installed[1:] == source[1:]
+    assert os.access(RIMLESS, os.X_OK)
+
+
+# What the SIGINT handlers must survive: an import that turns the KeyboardInterrupt into another
+# exception (numpy's extension loading reports one as "ImportError: ... failed to import"), or
+# one that swallows it. Both are played by a module that sends itself the SIGINT.
+SIGINT_IN_IMPORT = """import os, signal, time
+try:
+    os.kill(os.getpid(), signal.SIGINT)
+    time.sleep(5)
+except KeyboardInterrupt:
+    {then}
+def main():
+    print("answer")
+    return 0
+"""
+CONVERTED = 'raise ImportError("numpy._core.multiarray failed to import") from None'
+SWALLOWED = "pass"
+
+
+@pytest.mark.parametrize("then", [CONVERTED, SWALLOWED], ids=["converted", "swallowed"])
+def test_the_launcher_ends_a_sigint_an_import_turned_into_another_exception_as_its_line(tmp_path, then):
+    # A stand-in rimless.cli, found without site-packages (python -S), so that the checkout's
+    # rimless stays out of it: only the launcher's own handling is at work.
+    (tmp_path / "rimless").mkdir()
+    (tmp_path / "rimless" / "__init__.py").write_text("")
+    (tmp_path / "rimless" / "cli.py").write_text(SIGINT_IN_IMPORT.format(then=then))
+    proc = subprocess.run([sys.executable, "-S", str(LAUNCHER)], capture_output=True, text=True, timeout=60,
+                          env={**os.environ, "PYTHONPATH": str(tmp_path)}, check=False)
+    assert (proc.returncode, proc.stdout, proc.stderr) == (130, "", LINE)
+
+
+def test_cli_startup_ends_a_sigint_an_import_turned_into_another_exception_as_its_line():
+    """`python -m rimless` has no launcher: rimless._interrupt.cli_startup (run by `import
+    rimless` in the command's process, here one whose argv[0] is rimless) records the SIGINT."""
+    script = "import sys\nsys.argv[0] = 'rimless'\nimport rimless\n" + SIGINT_IN_IMPORT.format(then=CONVERTED)
+    proc = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=60, check=False)
+    assert (proc.returncode, proc.stdout, proc.stderr) == (130, "", LINE)
+
+
+def test_a_sigint_ignored_by_the_parent_stays_ignored():
+    """A command started with SIGINT ignored (a background job of a shell script) keeps it so:
+    neither the launcher nor cli_startup installs a handler over SIG_IGN."""
+    # The shell's `trap '' INT` sets SIG_IGN, which exec keeps.
+    proc = subprocess.Popen(["sh", "-c", 'trap "" INT; exec "$0" "$@"', str(RIMLESS), *COMMANDS["qbar"]],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    time.sleep(0.2)
+    proc.send_signal(signal.SIGINT)
+    out, err = proc.communicate(timeout=120)
+    assert (proc.returncode, err) == (0, ""), err[-600:]
+    assert out.startswith("qbar 0.76076095402961"), out
