@@ -177,7 +177,24 @@ def cli_startup() -> None:
             pass
         os._exit(CLI_STATUS)    # nothing was written to stdout yet; no further Ctrl-C can intervene
 
+    previous_unraisable = sys.unraisablehook
+
+    def unraisable(arg: Any) -> None:
+        # A KeyboardInterrupt raised where Python cannot raise it (a __del__ or a weakref callback
+        # run by the garbage collector) would be printed ("Exception ignored in ...") and lost, and
+        # a handler cannot raise it again (the hook's own frame would take it): the command ends
+        # here, after the whole lines it has written (none, while it loads).
+        if not issubclass(arg.exc_type, KeyboardInterrupt):
+            previous_unraisable(arg)
+            return
+        try:
+            sys.stdout.flush()
+        except (AttributeError, OSError, ValueError, KeyboardInterrupt):
+            pass
+        hook(KeyboardInterrupt, KeyboardInterrupt(), None)
+
     sys.excepthook = hook
+    sys.unraisablehook = unraisable
     handler = signal.getsignal(signal.SIGINT)
     # Only a Python handler is wrapped (Python's own, or the launcher's): SIG_IGN keeps its meaning.
     if callable(handler):

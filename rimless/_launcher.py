@@ -20,6 +20,7 @@ if TYPE_CHECKING:
 LINE = "rimless: INTERRUPTED: stopped by Ctrl-C (SIGINT)\n"   # rimless._interrupt's CLI line
 _interrupted = False
 _previous = sys.excepthook
+_previous_unraisable = sys.unraisablehook
 
 
 def _hook(kind: "type[BaseException]", value: BaseException, tb: "TracebackType | None") -> None:
@@ -40,8 +41,24 @@ def _on_sigint(signum: int, frame: object) -> None:
     raise KeyboardInterrupt
 
 
+def _unraisable(arg: "sys.UnraisableHookArgs") -> None:
+    # A KeyboardInterrupt raised where Python cannot raise it (a __del__ or a weakref callback run
+    # by the garbage collector) would be printed ("Exception ignored in ...") and lost, and a
+    # handler cannot raise it again (the hook's own frame would take it): the command ends here,
+    # after the whole lines it has written (none, while it loads).
+    if not issubclass(arg.exc_type, KeyboardInterrupt):
+        _previous_unraisable(arg)
+        return
+    try:
+        sys.stdout.flush()
+    except (AttributeError, OSError, ValueError, KeyboardInterrupt):
+        pass
+    _hook(KeyboardInterrupt, KeyboardInterrupt(), None)
+
+
 if __name__ == "__main__":
     sys.excepthook = _hook
+    sys.unraisablehook = _unraisable
     # Only Python's own handler is replaced: a SIGINT ignored by the parent (SIG_IGN) stays so.
     if _signal.getsignal(_signal.SIGINT) is _signal.default_int_handler:
         _signal.signal(_signal.SIGINT, _on_sigint)

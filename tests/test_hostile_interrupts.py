@@ -85,38 +85,52 @@ def test_the_installed_command_is_the_launcher():
 
 
 # What the SIGINT handlers must survive: an import that turns the KeyboardInterrupt into another
-# exception (numpy's extension loading reports one as "ImportError: ... failed to import"), or
-# one that swallows it. Both are played by a module that sends itself the SIGINT.
-SIGINT_IN_IMPORT = """import os, signal, time
-try:
-    os.kill(os.getpid(), signal.SIGINT)
-    time.sleep(5)
-except KeyboardInterrupt:
-    {then}
+# exception (numpy's extension loading reports one as "ImportError: ... failed to import"), one
+# that swallows it, and one raised where Python cannot raise it (a __del__ run by the garbage
+# collector: "Exception ignored in ...", and the import goes on). Each is played by a stand-in
+# rimless.cli that sends itself the SIGINT.
+MAIN = """
 def main():
     print("answer")
     return 0
 """
-CONVERTED = 'raise ImportError("numpy._core.multiarray failed to import") from None'
-SWALLOWED = "pass"
+CAUGHT = """import os, signal, time
+try:
+    os.kill(os.getpid(), signal.SIGINT)
+    time.sleep(5)
+except KeyboardInterrupt:
+    {}
+"""
+IN_IMPORT = {
+    "converted": CAUGHT.format('raise ImportError("numpy._core.multiarray failed to import") from None') + MAIN,
+    "swallowed": CAUGHT.format("pass") + MAIN,
+    "unraisable": """import os, signal, time
+class Finalised:
+    def __del__(self):
+        os.kill(os.getpid(), signal.SIGINT)
+        time.sleep(5)
+Finalised()
+""" + MAIN,
+}
 
 
-@pytest.mark.parametrize("then", [CONVERTED, SWALLOWED], ids=["converted", "swallowed"])
-def test_the_launcher_ends_a_sigint_an_import_turned_into_another_exception_as_its_line(tmp_path, then):
+@pytest.mark.parametrize("case", list(IN_IMPORT))
+def test_the_launcher_ends_a_sigint_an_import_turned_into_something_else_as_its_line(tmp_path, case):
     # A stand-in rimless.cli, found without site-packages (python -S), so that the checkout's
     # rimless stays out of it: only the launcher's own handling is at work.
     (tmp_path / "rimless").mkdir()
     (tmp_path / "rimless" / "__init__.py").write_text("")
-    (tmp_path / "rimless" / "cli.py").write_text(SIGINT_IN_IMPORT.format(then=then))
+    (tmp_path / "rimless" / "cli.py").write_text(IN_IMPORT[case])
     proc = subprocess.run([sys.executable, "-S", str(LAUNCHER)], capture_output=True, text=True, timeout=60,
                           env={**os.environ, "PYTHONPATH": str(tmp_path)}, check=False)
     assert (proc.returncode, proc.stdout, proc.stderr) == (130, "", LINE)
 
 
-def test_cli_startup_ends_a_sigint_an_import_turned_into_another_exception_as_its_line():
+@pytest.mark.parametrize("case", ["converted", "unraisable"])
+def test_cli_startup_ends_a_sigint_an_import_turned_into_something_else_as_its_line(case):
     """`python -m rimless` has no launcher: rimless._interrupt.cli_startup (run by `import
     rimless` in the command's process, here one whose argv[0] is rimless) records the SIGINT."""
-    script = "import sys\nsys.argv[0] = 'rimless'\nimport rimless\n" + SIGINT_IN_IMPORT.format(then=CONVERTED)
+    script = "import sys\nsys.argv[0] = 'rimless'\nimport rimless\n" + IN_IMPORT[case]
     proc = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=60, check=False)
     assert (proc.returncode, proc.stdout, proc.stderr) == (130, "", LINE)
 
