@@ -4,16 +4,24 @@ Before, a SIGINT in the first 0.6 s (while numpy, the C library and rimless load
 rimless.cli.main could catch it) printed a traceback; and one that came after the answer, while
 the interpreter shut down, killed the process by the signal (status -2) with the answer printed.
 Now the `rimless` command is the package's own launcher (rimless/_launcher.py, installed as a
-script by CMakeLists.txt in place of pip's console script): its first statements make a Ctrl-C
-its one line and 130, before anything is imported, and record the SIGINT, so that one an import
-turns into another exception (numpy's ImportError) or swallows ends the same way.
+script by CMakeLists.txt in place of pip's console script, whose first line imports re and enum):
+its first statements make a Ctrl-C its one line and 130 before anything is imported, and record
+the SIGINT, so that one an import turns into another exception (numpy's ImportError), swallows,
+or raises where Python cannot raise it (a __del__: "Exception ignored in ...") ends the same way.
 rimless._interrupt.cli_startup, rimless/__init__.py's first statement, does the same for
 ``python -m rimless``. The command ignores Ctrl-C once its whole answer is written (exit 0).
 
-What no script can reach: the interpreter's own start (site.py, the editable install's finder),
-before the launcher's first line. On this machine under the other agents' load that is about the
-first 0.03 s (median of 15: `python -c pass` 33 ms), where a SIGINT is Python's own; the issue's
-earliest moment, 0.05 s, is the launcher's.
+What no script can reach: the interpreter's own start (site.py and its .pth files, the editable
+install's finder), before the launcher's first statement. Measured on the 2-core VM under the
+other agents' load (load average 5 to 6): from Popen's return to the launcher's first statement,
+median 23 ms, 90th percentile 25 to 31 ms, the slowest of 60 46 ms. A SIGINT at 0.03 s landed
+there for 5 of 20 and 25 of 30 processes (two sweeps): "Fatal Python error: init_import_site"
+(exit 1), a KeyboardInterrupt at the launcher's line 0 (the signal pending before its first
+bytecode; exit by the signal, -2), or death by the signal before Python set its handler (-2, no
+output). So 0.03 s is not claimed. With this launcher, the two commands alike: 80 of 80 gave the line
+at 0.04 s, at 0.05 s and at 0.07 s (at 0.04 s before, 18 of 20: the other two in site.py).
+Before the launcher's unraisable hook, 1 of 60 at 0.07 s printed a traceback through its SIGINT
+handler before the line: a KeyboardInterrupt a finaliser could not raise.
 """
 from __future__ import annotations
 
@@ -33,8 +41,8 @@ COMMANDS = {
     "floquet sweep": ["floquet", "-4:4:3000", "0:0.68:3000"],      # minutes of work: never done in time
 }
 LINE = "rimless: INTERRUPTED: stopped by Ctrl-C (SIGINT)\n"
-# 0.05 s and 0.07 s land in the launcher's first imports (rimless found by the import system,
-# numpy loading); 0.2 to 0.8 s in numpy, CasADi, the C library and the command's work.
+# 0.05 s and 0.07 s land in the launcher's imports (the import system finding rimless, numpy
+# loading); 0.2 to 0.8 s in numpy, CasADi, the C library and the command's work.
 DELAYS = [0.05, 0.07, 0.2, 0.4, 0.8]
 
 
