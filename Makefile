@@ -75,7 +75,7 @@ $(PACKAGE_LISTING): FORCE
 FORCE:
 .PHONY: FORCE
 INSTALL_INPUTS := $(wildcard generated/*/c/* generated/*/casadi/*) params/paper.toml \
-	CMakeLists.txt $(wildcard cmake/*) pyproject.toml rimless/_version.py $(PACKAGE_LISTING)
+	CMakeLists.txt $(wildcard cmake/*) pyproject.toml rimless/_version.py rimless/_launcher.py $(PACKAGE_LISTING)
 $(INSTALLED): $(INSTALL_INPUTS) | $(STAMP)
 	$(VENV)/bin/pip install --quiet --disable-pip-version-check --no-build-isolation --no-deps -e .
 	@mkdir -p $(@D); touch $@

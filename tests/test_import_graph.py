@@ -38,7 +38,7 @@ LAYERS = {
     # the facade: the walker `rimless.walker` gives, with its analyses bound
     "rimless._facade": 4,
     # the command line and the package
-    "rimless.cli": 5, "rimless.__main__": 5, "rimless": 5,
+    "rimless.cli": 5, "rimless.__main__": 5, "rimless._launcher": 5, "rimless": 5,
 }
 _RUN_TIME_IMPORTS = ("import_module", "__import__")
 
