@@ -34,7 +34,8 @@ import casadi as ca
 import jinja2
 
 from codegen.c_files import WRAPPER_CODE_BASE, WRAPPER_STATUSES, casadi_c
-from codegen.two_legged_route import DOP853_A, DOP853_B, ROUTE_CONDITIONS, SEARCH_SAMPLES, dop853_step, route_functions
+from codegen.two_legged_route import (DOP853_A, DOP853_B, ROUTE_CONDITIONS, SEARCH_SAMPLES, dop853_step, route_functions,
+                                     sign_checks, sign_words)
 
 TEMPLATES = Path(__file__).resolve().parent / "templates"
 
@@ -59,6 +60,8 @@ STEP_CONDITIONS = (
     ("FALLS_FORWARD", 3, "the walker falls forward: the stance leg passes the horizontal ahead before any heelstrike"),
     ("FALLS_BACKWARD", 4, "the walker falls backward: the stance leg passes the horizontal behind before any heelstrike"),
     ("BAD_STEP_COUNT", 5, "a batch's step count is below 1"),
+    # The route's PARAMETER_SIGN (its meaning, the one table), appended so that the codes before keep their values.
+    ("PARAMETER_SIGN", 6, next(c for c in ROUTE_CONDITIONS if c[0] == "PARAMETER_SIGN")[2]),
 )
 STEP_WRAPPER_STATUSES = ("NONFINITE_INPUT", "NONFINITE_RESULT", "NULL_POINTER", "OVERLAPPING_BUFFERS",
                          "INTEGRATOR_FAILED")
@@ -158,7 +161,9 @@ def write(c_dir: Path, dynamics: dict[str, ca.Function], walker: dict, wiring: M
     functions = step_functions(dynamics, len(state), len(parameters), horizon, stride, stance, stem)
     casadi_c(f"{prefix}_step_map_casadi", functions, c_dir, header)
     statuses = _statuses()
+    checks = sign_checks(walker, parameters)
     context = {
+        "sign_checks": checks, "sign_words": sign_words(checks),
         "header": header, "title": walker["title"], "walker": walker["name"], "prefix": prefix,
         "macro": f"{prefix.upper()}_STEP", "guard_macro": f"{prefix.upper()}_STEP_MAP_H", "stem": stem,
         "state": state, "parameters": parameters, "n_state": len(state), "n_param": len(parameters),

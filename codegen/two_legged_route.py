@@ -34,6 +34,7 @@ residual itself (no step error). Its record is the walker's route record's `vari
 """
 from __future__ import annotations
 
+from collections.abc import Sequence
 from pathlib import Path
 
 import casadi as ca
@@ -512,6 +513,24 @@ def write(c_dir: Path, dynamics: dict[str, ca.Function], walker: dict, parameter
     return record
 
 
+def sign_checks(walker: dict, parameters: Sequence[str]) -> list[tuple[int, str, str]]:
+    """The C test of each parameter's sign (its index, name and test, e.g. ``> 0``), from the
+    walker's table ([[parameters]] sign, PARAMETER_SIGNS), in the order of `parameters`: every
+    generated C entry point of a two-legged walker checks its parameter vector by these (the route
+    here, the step map in codegen/step_map_route.py)."""
+    signs = {row["name"]: row.get("sign", "real") for row in walker["parameters"]}
+    if sorted(signs) != sorted(parameters) or not set(signs.values()) <= set(PARAMETER_SIGNS):
+        raise SystemExit(f"walker {walker['name']!r}: [[parameters]] {signs} must give each of {list(parameters)} "
+                         f"one of the signs {list(PARAMETER_SIGNS)}")
+    return [(i, name, PARAMETER_SIGNS[signs[name]]) for i, name in enumerate(parameters)
+            if PARAMETER_SIGNS[signs[name]] is not None]
+
+
+def sign_words(checks: list[tuple[int, str, str]]) -> str:
+    """The sign checks in words, for a header's comment."""
+    return ", ".join(f"{name} {test}" for _, name, test in checks) or "none here, every parameter is real"
+
+
 def _write_one(c_dir: Path, dynamics: dict[str, ca.Function], walker: dict, parameters: tuple[str, ...],
                header: str, prefix: str, closed_form: str | None, model: str | None) -> dict:
     """One route (`write`): by DOP853 over the walker's flow, or by the closed form `closed_form`."""
@@ -524,15 +543,10 @@ def _write_one(c_dir: Path, dynamics: dict[str, ca.Function], walker: dict, para
                  else route_functions(dynamics, len(state), len(parameters), steps, horizon, stem))
     casadi_c(f"{prefix}_route_casadi", functions, c_dir, header)
     statuses = _statuses()
-    signs = {row["name"]: row.get("sign", "real") for row in walker["parameters"]}
-    if sorted(signs) != sorted(parameters) or not set(signs.values()) <= set(PARAMETER_SIGNS):
-        raise SystemExit(f"walker {walker['name']!r}: [[parameters]] {signs} must give each of {list(parameters)} "
-                         f"one of the signs {list(PARAMETER_SIGNS)}")
-    sign_checks = [(i, name, PARAMETER_SIGNS[signs[name]]) for i, name in enumerate(parameters)
-                   if PARAMETER_SIGNS[signs[name]] is not None]
+    checks = sign_checks(walker, parameters)
     context = {
-        "sign_checks": sign_checks,
-        "sign_words": ", ".join(f"{name} {test}" for _, name, test in sign_checks) or "none here, every parameter is real",
+        "sign_checks": checks,
+        "sign_words": sign_words(checks),
         "header": header, "title": walker["title"], "walker": walker["name"], "prefix": prefix,
         "macro": prefix.upper(), "guard_macro": f"{prefix.upper()}_ROUTE_H", "stem": stem, "steps": steps,
         "closed_form": closed_form, "model": model,

@@ -136,6 +136,13 @@ def _routes() -> list[tuple[str, dict, dict]]:
     return routes
 
 
+def _step_maps() -> list[tuple[str, dict, dict]]:
+    """Every two-legged walker's generated step map (codegen/step_map_route.py): (its single
+    step's entry point, its record, the walker's manifest), from the walkers' manifests."""
+    return [(r["step_map"], r, m) for m in map(_library.manifest, rimless.walkers())
+            for r in [m.get("step_map_route") or {}] if r]
+
+
 def _declared_with_params() -> set[str]:
     """Every function the public headers declare that takes a walker's parameters (the wheel's
     rimless_params, or a route's parameter vector p), CasADi's calling convention aside (its
@@ -157,6 +164,7 @@ def test_the_entry_points_checked_are_every_declared_one_that_takes_parameters()
     declare with parameters: none is left unchecked."""
     called = {name.split("[")[0] for name, _ in _wheel_calls(_library.manifest())}
     called |= {name for name, _, _ in _routes()}
+    called |= {name + suffix for name, _, _ in _step_maps() for suffix in ("", "_batch")}
     assert called == _declared_with_params()
     assert len(called) > 40 and "rimless_compass_linear_fixed_point" in called
 
@@ -315,3 +323,32 @@ def test_set_num_threads_while_batches_run_is_race_free(root, tmp_path, c_build)
     assert proc.returncode == 0, proc.stderr[-3000:]
     assert "ThreadSanitizer" not in proc.stderr, proc.stderr[-3000:]
     assert proc.stdout.split() == ["batches", "3", "3", "mismatches", "0", "0"], proc.stdout
+
+
+@pytest.mark.parametrize("step_map", [name for name, _, _ in _step_maps()])
+def test_every_step_map_refuses_bad_parameters_with_its_status(step_map):
+    """Each generated step map, single and batch, checks its parameter vector through its one
+    function, as the routes do: finite, then the sign of the walker's table (before: only finite,
+    and a negative mass took a step)."""
+    lib = _lib()
+    (_, record, manifest), = [r for r in _step_maps() if r[0] == step_map]
+    codes = {s["name"]: s["code"] for s in record["statuses"]}
+    single, batch = getattr(lib, step_map), getattr(lib, step_map + "_batch")
+    n = len(manifest["walker"]["state"])
+    cases = _route_cases(manifest)
+    assert len(cases) >= 2 * len(manifest["parameter_table"])
+    wrong = {}
+    for case, (values, reason) in cases.items():
+        p = (ctypes.c_double * len(values))(*values)
+        start = (ctypes.c_double * n)(*([0.2, -0.2, -1.0, -0.3] * n)[:n])
+        after, time = (ctypes.c_double * n)(), ctypes.c_double()
+        got = single(start, p, after, ctypes.byref(time))
+        out, times = (ctypes.c_double * (2 * n))(), (ctypes.c_double * 2)()
+        status, completed = (ctypes.c_int * 2)(-7, -7), (ctypes.c_int * 2)(-7, -7)
+        starts = (ctypes.c_double * (2 * n))(*(list(start) * 2))
+        rc = batch(starts, ctypes.c_size_t(2), p, ctypes.c_size_t(0), 1, out, times, status, completed)
+        if (got, rc, list(status), list(completed)) != (codes[reason], 0, [codes[reason]] * 2, [0, 0]):
+            wrong[case] = (got, rc, list(status), list(completed), codes[reason])
+        nan_start = (ctypes.c_double * n)(*([NAN] * n))
+        assert single(nan_start, p, after, ctypes.byref(time)) == codes["NONFINITE_INPUT"], case
+    assert wrong == {}, wrong

@@ -53,11 +53,27 @@ static int all_finite(const double *v, int n) {
 
 static int sign(double v) { return (v > 0) - (v < 0); }
 
+/* The walker's parameters, the one check of every entry point: finite, then the sign its table
+   gives (m > 0, m_h > 0, a > 0, b > 0, g > 0). */
+static int check_params(const double *p) {
+  if (!all_finite(p, N_PARAMETERS)) return RIMLESS_COMPASS_STEP_ERR_NONFINITE_INPUT;
+  if (!(p[0] > 0)) return RIMLESS_COMPASS_STEP_ERR_PARAMETER_SIGN;  /* m */
+  if (!(p[1] > 0)) return RIMLESS_COMPASS_STEP_ERR_PARAMETER_SIGN;  /* m_h */
+  if (!(p[2] > 0)) return RIMLESS_COMPASS_STEP_ERR_PARAMETER_SIGN;  /* a */
+  if (!(p[3] > 0)) return RIMLESS_COMPASS_STEP_ERR_PARAMETER_SIGN;  /* b */
+  if (!(p[4] > 0)) return RIMLESS_COMPASS_STEP_ERR_PARAMETER_SIGN;  /* g */
+  return 0;
+}
+
 static int step_map(work *wk, const double *x0, const double *p, double *next, double *time) {
   double x[N_STATE], f[N_STATE], x_next[N_STATE], f_next[N_STATE], after[N_STATE];
   double h[STRIDE], hc[STRIDE], stance[STRIDE], h_prev = 0, h_tau = 0, g = 0, tau = 0, dtau;
   int c, j, k = 0, it, found = 0, converged = 0;
-  if (!all_finite(x0, N_STATE) || !all_finite(p, N_PARAMETERS)) return RIMLESS_COMPASS_STEP_ERR_NONFINITE_INPUT;
+  if (!all_finite(x0, N_STATE)) return RIMLESS_COMPASS_STEP_ERR_NONFINITE_INPUT;
+  {
+    int checked = check_params(p);
+    if (checked != 0) return checked;
+  }
   memcpy(x, x0, sizeof x);
   wk->arg[0] = x;
   wk->arg[1] = p;

@@ -37,6 +37,7 @@ typedef enum {
   RIMLESS_SIMPLEST_STEP_ERR_FALLS_FORWARD = 3, /* the walker falls forward: the stance leg passes the horizontal ahead before any heelstrike */
   RIMLESS_SIMPLEST_STEP_ERR_FALLS_BACKWARD = 4, /* the walker falls backward: the stance leg passes the horizontal behind before any heelstrike */
   RIMLESS_SIMPLEST_STEP_ERR_BAD_STEP_COUNT = 5, /* a batch's step count is below 1 */
+  RIMLESS_SIMPLEST_STEP_ERR_PARAMETER_SIGN = 6, /* a parameter is not of the sign the walker's table gives (positive, non-negative) */
   RIMLESS_SIMPLEST_STEP_ERR_NONFINITE_INPUT = 100, /* an input or parameter is NaN or infinite */
   RIMLESS_SIMPLEST_STEP_ERR_NONFINITE_RESULT = 101, /* the result overflowed to a non-finite value */
   RIMLESS_SIMPLEST_STEP_ERR_NULL_POINTER = 102, /* a pointer argument is NULL */
@@ -45,8 +46,8 @@ typedef enum {
 } rimless_simplest_step_status;
 
 /* One step from the post-heelstrike state[RIMLESS_SIMPLEST_STEP_N_STATE] of the walker p[RIMLESS_SIMPLEST_STEP_N_PARAMETERS]: the next
-   post-heelstrike state and the step's time. Returns 0, or NULL_POINTER; NONFINITE_INPUT;
-   NO_HEELSTRIKE (none within the search); FALLS_FORWARD, FALLS_BACKWARD; INTEGRATOR_FAILED (Newton
+   post-heelstrike state and the step's time. Returns 0, or NULL_POINTER; NONFINITE_INPUT (a NaN or
+   infinite state or parameter); PARAMETER_SIGN (a parameter not none here, every parameter is real); NO_HEELSTRIKE (none within the search); FALLS_FORWARD, FALLS_BACKWARD; INTEGRATOR_FAILED (Newton
    on the impact time); NONFINITE_RESULT. The outputs are written only on 0. Thread-safe. */
 RIMLESS_API int rimless_simplest_step_map(const double *state, const double *p, double *next, double *time);
 
