@@ -22,7 +22,6 @@ import numpy as np
 import sympy as sp
 
 import rimless
-from bench import chaos as chaos_bench
 from bench import scipy_peer, semi_passive_compass
 from pipeline import atomic
 from rimless import analytic, hybrid
@@ -319,6 +318,12 @@ def two_legged_fixed_points() -> dict:
     return out
 
 
+def _chaos_step_maps() -> dict:
+    # bench/chaos.py imports this module's `interleaved`: imported here, once this module is whole.
+    from bench import chaos
+    return chaos.step_maps()
+
+
 def main(argv=None) -> int:
     out = Path((argv or sys.argv[1:] or ["report/build"])[0])
     out.mkdir(parents=True, exist_ok=True)
@@ -330,7 +335,7 @@ def main(argv=None) -> int:
                    "two_legged_fixed_points": two_legged_fixed_points(),
                    "semi_passive_compass_transition": semi_passive_compass.transition_vs_exact_multipliers(),
                    # Issue #29: the C batch step map beside w.simulate and SciPy (bench/chaos.py).
-                   "chaos_step_maps": chaos_bench.step_maps()}
+                   "chaos_step_maps": _chaos_step_maps()}
     import platform
     results["machine"] = {"python": platform.python_version(), "processor": platform.processor() or platform.machine(),
                           "cores": __import__("os").cpu_count()}

@@ -18,8 +18,13 @@ PYTHON_REASONS = {
     "UNSTABLE_GAIT": "design: the designs meeting the goal are not stable gaits (abs(lambda) >= 1; design bound 0.99)",
     "GOAL_UNREACHED": "design: no design meets the goal to its tolerance, or none the simulator confirms",
     # The n-state simulator of the two-legged walkers (rimless.walker(name).hybrid).
-    "PARAMETER_SIGN": "a parameter of a walker is not of the sign its table gives (positive, non-negative)",
+    "PARAMETER_SIGN": "a parameter is not of the sign the walker's table gives (positive, non-negative)",
     "NO_HEELSTRIKE": "the step reaches no heelstrike within the search horizon (the walker falls or stalls)",
+    # The generated step maps of the two-legged walkers (rimless._batch, rimless.chaos: their
+    # manifests' step_map_route statuses, whose codes are each header's own).
+    "FALLS_FORWARD": "the walker falls forward: the stance leg passes the horizontal ahead before any heelstrike",
+    "FALLS_BACKWARD": "the walker falls backward: the stance leg passes the horizontal behind before any heelstrike",
+    "BAD_STEP_COUNT": "a batch's step count is below 1",
 }
 
 

@@ -118,6 +118,25 @@ def test_every_reason_is_in_the_one_vocabulary():
     assert set(rimless.errors.reasons()) - c_enum == set(PYTHON_REASONS) >= {"PARAMS_FILE", "GOAL_UNREACHED"}
 
 
+def test_every_walkers_c_status_is_a_reason():
+    """The statuses of every walker's generated C (its route's and step map's, from its manifest)
+    are reasons of the one table, each with the meaning the table gives it where the table's is
+    a Python reason: a route's status reaches the user as GaitError(reason)."""
+    from rimless import _library
+    table = rimless.errors.reasons()
+    seen = 0
+    for name in rimless.walkers():
+        manifest = _library.manifest(name)
+        route = manifest.get("generated_route") or {}
+        records = [route, *route.get("variants", {}).values(), manifest.get("step_map_route") or {}]
+        for status in (s for r in records for s in r.get("statuses", ())):
+            seen += 1
+            assert status["name"] in table, (name, status)
+            if status["name"] in PYTHON_REASONS:
+                assert status["message"] == table[status["name"]][1], (name, status)
+    assert seen >= 20
+
+
 def test_the_readme_table_of_reasons_is_the_one_table():
     """docs/usage.md (the guide) lists every reason with its code and meaning exactly as rimless.errors.reasons()."""
     import re
