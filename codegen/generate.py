@@ -596,8 +596,10 @@ def _walker_record(walker: dict) -> dict:
     about = {key: walker[key] for key in ("name", "title", "source", "c_prefix", "variants", "state", "capabilities")}
     about["aliases"] = walker.get("aliases", [])
     about["variant"] = walker.get("variant", {})
-    for key in ("search_horizon", "slope_parameter", "gaits"):   # the n-state simulator's search [time
-        # unit], its slope, and the gaits named by their seeds (rimless.atlas.slope_map)
+    for key in ("search_horizon", "slope_parameter", "gaits", "units", "search", "gait_order", "documented_range"):
+        # the n-state simulator's search [time unit], its slope, the gaits named by their seeds
+        # (rimless.atlas.slope_map), its own units, its global search's section, naming rule and
+        # documented range (rimless._search)
         if key in walker:
             about[key] = walker[key]
     return about

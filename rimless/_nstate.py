@@ -60,7 +60,23 @@ __all__ = ["ROLES", "Branch", "NStateHybrid", "continuation_slopes"]
 TOLERANCE = 3e-15
 # Samples of a step's first search for its heelstrike, over SEARCH_HORIZON time units of the walker.
 SEARCH_SAMPLES = 400
-NEWTON_TOLERANCE = 1e-13
+# The one acceptance rule of a fixed point (issue #27), in the walker's scaled state (its rates times
+# its time unit, `time_unit`): Newton on (x⁺, T) runs until its residual stops falling (or reaches
+# rounding, NEWTON_ROUNDING), and its best iterate is a gait where max |[P(x) - x; h]| <=
+# FIXED_POINT_TOLERANCE * max |x| (the gait's own scale), both scaled; then the step must have happened
+# (`accept`). Measured: the benchmark gaits reach 1e-16 to 3e-15, compass_posture's full walk at
+# phi = 0.1, alpha = pi/4, u0 = -2, T_set = 0.15 reaches 2e-14 where the old absolute 1e-13 on rad/s
+# refused it; on level ground the small steps Newton approaches stay above it (a residual of
+# 1e-10 on a step of 3e-5 rad); 1e-10 leaves the gaits within 1e-10 of the root times 1/|1 - lambda|.
+FIXED_POINT_TOLERANCE = 1e-10
+NEWTON_ROUNDING = 1e-15
+NEWTON_MAX_ITERATIONS = 40
+# Halvings of a Newton step whose residual grows (a start far from the gait, the global search's).
+NEWTON_BACKTRACKS = 6
+# A converged zero step is no gait (GaitError DEGENERATE_GAIT): a step time below this many time
+# units of the walker, or an impact that leaves the configuration as it was (the legs together)
+# to this many rad.
+DEGENERATE_STEP = 1e-6
 # The serialised Functions the simulator runs, by role (`NStateHybrid(functions=...)` maps them).
 ROLES = ("flow", "guard", "heelstrike_condition", "reset")
 # Roles a variant may add: the flow's closed form (x0, t, inputs, parameters) -> x(t), run in place of CVODES.
@@ -103,7 +119,15 @@ class NStateHybrid:
         self.state_names = tuple(state)
         self.parameter_names = tuple(parameters)
         self.params_class = params_class
+        # [the walker's time unit]: every search runs over this many of its own time units (`time_unit`).
         self.search_horizon = search_horizon
+        # The walker's own units (walker.toml [units]): its time unit sqrt(l/g), l the sum of the
+        # `length` parameters and g the `gravity` one (none: nondimensional, 1); its `rates`, the
+        # state's entries in rad per time unit (the rest are angles [rad]).
+        units = _library.manifest(walker)["walker"].get("units", {})
+        self._length = tuple(self.parameter_names.index(n) for n in units.get("length", ()))
+        self._gravity = self.parameter_names.index(units["gravity"]) if "gravity" in units else None
+        self.rates = tuple(i for i, n in enumerate(self.state_names) if n in units.get("rates", ()))
         # The serialised Function of each role (default: the role's name) and the flow's inputs
         # between its state and its parameters (default: none).
         unknown = set(functions or {}) - set(ROLES) - set(OPTIONAL_ROLES)
@@ -206,10 +230,9 @@ class NStateHybrid:
         # The gait: Newton on z = (x0, T of the last phase).
         z = ca.MX.sym("z", n + 1)
         _, end_z = run(z[:n], z[n])
-        gait_residual = ca.Function("gait_residual", [z, q],
-                                    [ca.vertcat(reset_mx(end_z, pm) - z[:n], guard_mx(end_z, pm))])
-        gait = ca.rootfinder("gait", "newton", gait_residual,
-                             {"abstol": NEWTON_TOLERANCE, "max_iter": 40, "error_on_fail": True})
+        residual = ca.vertcat(reset_mx(end_z, pm) - z[:n], guard_mx(end_z, pm))
+        gait_residual = ca.Function("gait_residual", [z, q], [residual])
+        gait = ca.Function("gait_newton", [z, q], [residual, ca.jacobian(residual, z)])
         # The return map's Jacobian with the impact time implicit (saltation), by AD.
         x0, Tm = ca.MX.sym("x0", n), ca.MX.sym("T")
         _, end = run(x0, Tm)
@@ -222,7 +245,7 @@ class NStateHybrid:
         jac = ca.Function("return_map_jacobian", [x0, Tm, q],
                           [ca.substitute(R_x @ salted, x_end, end), ca.substitute(salted, x_end, end)])
         step_fn = ca.Function("step", [x0, Tm, q], [reset_mx(end, pm), end])
-        built = {"gait": gait, "jacobian": jac, "step": step_fn}
+        built = {"gait": gait, "residual": gait_residual, "jacobian": jac, "step": step_fn}
         fns["chains"][phases] = built
         return built
 
@@ -337,7 +360,7 @@ class NStateHybrid:
         fns = self._functions()
         durations = [] if durations is None else durations
         values = [[]] if values is None else values
-        horizon = self.search_horizon
+        horizon = self.search_horizon * self.time_unit(p)
         start, previous = list(x0), None
         for j, row in enumerate(values):
             last = j == len(values) - 1
@@ -366,7 +389,7 @@ class NStateHybrid:
             if not last:
                 previous = (h[-1], hc[-1])
                 start = [float(v) for v in states[:, -1]]
-        raise GaitError("NO_HEELSTRIKE", f"{self.walker}: no heelstrike within {horizon:g} time units "
+        raise GaitError("NO_HEELSTRIKE", f"{self.walker}: no heelstrike within {self.search_horizon:g} time units "
                                          f"of the walker from {x0} (it falls or stalls)")
 
     @casadi_errors   # CasADi's failures as GaitError; Ctrl-C as KeyboardInterrupt (rimless._interrupt)
@@ -418,27 +441,147 @@ class NStateHybrid:
             raise ValueError(f"route must be 'c', 'cvodes' or None, got {route!r}")
         if route == "c" and phases is not None:
             raise ValueError("the generated route runs the walker's one-phase stance: phases need route='cvodes'")
-        has_route = (self.own_flow or self.model is not None) and _two_legged_route.available(self.walker, self.model)
+        has_route = self.has_c_route()
         if route == "c" and not self.own_flow and not has_route:
             raise ValueError("the library holds no generated route for this variant's flow: it needs route='cvodes'")
         if route != "cvodes" and phases is None and (route == "c" or has_route):
-            state, period, jacobian = _two_legged_route.fixed_point(self.walker, x0, p, self.model)
-            eig = sorted(np.linalg.eigvals(jacobian), key=lambda e: -abs(e))
-            return self._gait(params, self._phases(None)[1], state, period, eig)
+            try:
+                state, period, jacobian = self.c_fixed_point(x0, p)
+                self.accept(state, period, p, first_heelstrike=False)    # the route searched for it
+            except GaitError as exc:
+                # The generated route's own Newton stops at an absolute residual: where it finds
+                # none, or one the acceptance refuses by its residual, CVODES's Newton decides (a
+                # zero step or a step past the first heelstrike stays refused).
+                if route == "c" or exc.reason not in ("NO_FIXED_POINT", "NO_HEELSTRIKE", "STEP_TOO_LONG"):
+                    raise
+            else:
+                eig = sorted(np.linalg.eigvals(jacobian), key=lambda e: -abs(e))
+                return self._gait(params, self._phases(None)[1], state, period, eig)
         durations, values = self._phases(phases)
         T0, _ = self._first_heelstrike(x0, p, durations, values)
         chain, q = self._chain(len(values)), self._q(durations, values, p)
-        try:
-            z = np.asarray(chain["gait"](ca.vertcat(*x0, T0), q)).ravel()
-        except RuntimeError:
-            raise GaitError("NO_FIXED_POINT", f"{self.walker}: Newton found no gait near {x0}") from None
-        x, T = [float(v) for v in z[:-1]], float(z[-1])
-        # The gait must be a step to the *first* heelstrike, not a later zero of the guard.
-        if abs(self._first_heelstrike(x, p, durations, values)[0] - T) > 1e-8 * max(1.0, T):
-            raise GaitError("NO_FIXED_POINT", f"{self.walker}: Newton converged to a step past the first heelstrike")
+        x, T = self._newton(chain, x0, T0, q, p)
+        self.accept(x, T, p, durations, values)
         jac = np.asarray(chain["jacobian"](x, T, q)[0])
         eig = sorted(np.linalg.eigvals(jac), key=lambda e: -abs(e))
         return self._gait(params, values, tuple(x), T + sum(durations), eig)
+
+    # ---- the walker's own units and the one acceptance rule (issue #27) --------------------------
+    def has_c_route(self) -> bool:
+        """Whether the library holds a generated route for this simulator's flow (the walker's own,
+        or its variant's closed form)."""
+        return (self.own_flow or self.model is not None) and _two_legged_route.available(self.walker, self.model)
+
+    def time_unit(self, p: Sequence[float]) -> float:
+        """The walker's time unit [s] at the parameter values `p` (the manifest's order): sqrt(l/g)
+        of its declared length and gravity (walker.toml [units]), 1 for a nondimensional walker."""
+        if self._gravity is None:
+            return 1.0
+        return math.sqrt(sum(p[i] for i in self._length) / p[self._gravity])
+
+    def state_scale(self, p: Sequence[float]) -> np.ndarray:
+        """Per state entry, the factor to the walker's scaled state: its time unit for a rate, 1 for an angle."""
+        w = np.ones(len(self.state_names))
+        w[list(self.rates)] = self.time_unit(p)
+        return w
+
+    def _newton(self, chain: dict[str, Any], x0: Sequence[float], T0: float, q: list[float],
+                p: Sequence[float]) -> tuple[list[float], float]:
+        """Newton on z = (x⁺, T) with the residual's exact Jacobian (AD through the flow), each step
+        halved while the residual grows (NEWTON_BACKTRACKS); the best iterate where the residual
+        stops falling, accepted by the rule of FIXED_POINT_TOLERANCE in the scaled state."""
+        weight = np.r_[self.state_scale(p), 1.0]      # [P(x) - x; h]: the state's, then an angle
+
+        def measure(z: np.ndarray) -> tuple[float, float]:
+            f = np.asarray(chain["residual"](z, q)).ravel()
+            size = float(np.max(np.abs(z[:-1] * weight[:-1])))
+            r = float(np.max(np.abs(f * weight))) if np.all(np.isfinite(f)) else math.inf
+            return r, size
+
+        z = np.array([*x0, T0], dtype=float)
+        r, size = measure(z)
+        best = (r, size, z)
+        for _ in range(NEWTON_MAX_ITERATIONS):
+            if r <= NEWTON_ROUNDING * size:
+                break
+            f, jac = (np.asarray(v) for v in chain["gait"](z, q))
+            try:
+                dz = np.linalg.solve(jac, -f.ravel())
+            except np.linalg.LinAlgError:
+                break
+            if not np.all(np.isfinite(dz)):
+                break
+            for _ in range(NEWTON_BACKTRACKS + 1):
+                trial = z + dz
+                r_trial, size_trial = measure(trial) if trial[-1] > 0 else (math.inf, size)
+                if r_trial < r:
+                    break
+                dz = dz / 2
+            else:
+                break
+            improved = r_trial < 0.5 * r
+            z, r, size = trial, r_trial, size_trial
+            if r < best[0]:
+                best = (r, size, z)
+            if not improved and r <= FIXED_POINT_TOLERANCE * size:
+                break          # at the residual's noise floor
+        r, size, z = best
+        if not r <= FIXED_POINT_TOLERANCE * size:
+            raise GaitError("NO_FIXED_POINT", f"{self.walker}: Newton found no gait near {list(x0)} (its best "
+                            f"residual {r:.3g} > {FIXED_POINT_TOLERANCE:g} x the gait's scale {size:.3g}, "
+                            "in the walker's scaled state)")
+        return [float(v) for v in z[:-1]], float(z[-1])
+
+    def accept(self, state: Sequence[float], period: float, p: Sequence[float],
+               durations: list[float] | None = None, values: list[list[float]] | None = None, *,
+               first_heelstrike: bool = True) -> None:
+        """The one acceptance rule of a fixed point (issue #27), by this simulator's own step: the
+        step really happened (its duration and the impact's change of configuration above
+        DEGENERATE_STEP, else DEGENERATE_GAIT; the heelstrike is the first one, by the walker's
+        heelstrike condition), and P(x) - x is within FIXED_POINT_TOLERANCE of the gait's scale
+        in the walker's scaled state (else NO_FIXED_POINT). `period` is the last phase's duration;
+        `first_heelstrike` False leaves out the first-heelstrike search for a gait whose route
+        made it (the generated route's)."""
+        durations = [] if durations is None else durations
+        values = [[0.0] * len(self.input_names)] if values is None else values
+        x, T, tau = [float(v) for v in state], float(period), self.time_unit(p)
+        chain, q = self._chain(len(values)), self._q(durations, values, p)
+        after, before = (np.asarray(v).ravel() for v in chain["step"](x, T, q))
+        angles = [i for i in range(len(x)) if i not in self.rates]
+        moved = float(np.max(np.abs(after[angles] - before[angles]))) if angles else math.inf
+        if T + sum(durations) <= DEGENERATE_STEP * tau or moved <= DEGENERATE_STEP:
+            raise GaitError("DEGENERATE_GAIT", f"{self.walker}: the fixed point at {x} is a zero step (step time "
+                            f"{(T + sum(durations)) / tau:.3g} time units, the impact moves the configuration by "
+                            f"{moved:.3g} rad; both must exceed {DEGENERATE_STEP:g})")
+        w = self.state_scale(p)
+        size = float(np.max(np.abs(np.asarray(x) * w)))
+        r = float(np.max(np.abs((after - x) * w)))
+        if not r <= FIXED_POINT_TOLERANCE * size:
+            raise GaitError("NO_FIXED_POINT", f"{self.walker}: P(x) - x is {r:.3g} at {x}, above "
+                            f"{FIXED_POINT_TOLERANCE:g} x the gait's scale {size:.3g} (the walker's scaled state)")
+        # The step must end at the *first* heelstrike (by the heelstrike condition), not a later zero of the guard.
+        if not first_heelstrike:
+            return
+        first, _ = self._first_heelstrike(x, p, durations, values)
+        if abs(first - T) > 1e-8 * max(tau, T):
+            raise GaitError("NO_FIXED_POINT", f"{self.walker}: the fixed point at {x} is a step past the first "
+                            f"heelstrike (at {first:.6g}, not {T:.6g})")
+
+    def c_fixed_point(self, guess: Sequence[float], p: Sequence[float]) -> tuple[tuple[float, ...], float, np.ndarray]:
+        """The generated C route's gait near `guess` (rimless._two_legged_route), run in the walker's
+        own units: at its parameters with g = l (time unit 1, so that its search horizon and fixed
+        steps are the walker's time units whatever g), its state, period and Jacobian mapped back
+        (the passive flow depends on g only through the time unit; the impact is linear in the
+        rates). (state, period [s], return-map Jacobian)."""
+        w = self.state_scale(p)
+        scaled = list(p)
+        if self._gravity is not None:
+            scaled[self._gravity] = sum(p[i] for i in self._length)
+        state, period, jacobian = _two_legged_route.fixed_point(self.walker, np.asarray(guess, float) * w, scaled,
+                                                                self.model)
+        tau = self.time_unit(p)
+        return (tuple(float(v) for v in np.asarray(state) / w), period * tau,
+                np.asarray(jacobian) * w[None, :] / w[:, None])
 
     def _gait(self, params: Any, values: list[list[float]], state: Sequence[float], period: float,
               eigenvalues: Any) -> Gait:

@@ -14,8 +14,9 @@ The routes:
 - `OneDofRoute`: the one-degree-of-freedom walker of rimless.hybrid (the rimless wheel's
   generated C route and CVODES), for a walker with capability ``fast_route``, or, through the
   parameter map its derivation proves, for a walker with capability ``reduces_to_rimless_wheel``;
-- `NStateRoute`: the n-state simulator (rimless._nstate), capability ``hybrid_n``, its gaits the
-  walker's ``[[gaits]]`` seeds continued over its slope;
+- `NStateRoute`: the n-state simulator (rimless._nstate), capability ``hybrid_n``, its gaits those
+  of the global search (rimless._search) where the walker declares one, else the walker's
+  ``[[gaits]]`` seeds continued over its slope;
 - `PostureRoute`: the four-state walker that holds its posture (rimless._posture), capability
   ``posture_full``.
 """
@@ -151,7 +152,13 @@ class NStateRoute(Route):
         self.state = tuple(hybrid.state_names)
 
     def seeds(self, params: Any) -> tuple[tuple[str, Any], ...]:
-        return tuple((name, (slope, state)) for name, slope, state in self._seeds)
+        # The declared names, then any further gait the global search finds (rimless._search).
+        from rimless import _search
+        declared = tuple((name, (name, slope, state)) for name, slope, state in self._seeds)
+        if params is None or not _search.searchable(self.hybrid):
+            return declared
+        extra = [f.name for f in _search.search(self.hybrid, params) if f.name not in dict(declared)]
+        return declared + tuple((name, (name, None, None)) for name in extra)
 
     def _phases(self, inputs: InputValues) -> Any:
         return [(None, list(inputs.values()))] if self.inputs else None
@@ -161,9 +168,15 @@ class NStateRoute(Route):
         return tuple(g.state), float(g.period), tuple(g.eigenvalues), None
 
     def gait(self, seed: Any, params: Any, inputs: InputValues) -> Solution:
+        from rimless import _search
         from rimless._nstate import Branch
-        slope, state = seed
+        name, slope, state = seed
         h = self.hybrid
+        if _search.searchable(h):       # the global search's gait of this name (rimless._search)
+            for f in _search.search(h, params):
+                if f.name == name:
+                    return self._solution(f)
+            raise GaitError("NO_FIXED_POINT", f"{h.walker}: the global search finds no {name!r} gait at {params}")
         if h.slope_parameter is None:
             return self._solution(h.fixed_point(state, params, phases=self._phases(inputs)))
         target = float(getattr(params, h.slope_parameter))

@@ -371,7 +371,13 @@ def parser() -> argparse.ArgumentParser:
         out.add_argument("--points", metavar="FILE.csv", help=f"evaluate the points of a CSV file (header: {columns})")
         if name == "fixed-point":
             _two_legged_arguments(cmd)
-        if name in ("multiplier", *DEPRECATED_ALIASES, "fixed-point", "deadbeat"):
+        if name == "fixed-point":
+            # Every walker's variants: the wheel's (default: its first), a two-legged walker's (default: its first).
+            models = tuple(dict.fromkeys((*MODELS, *(m for w in _two_legged_walkers()
+                                                     for m in _library.manifest(w)["walker"]["variants"]))))
+            cmd.add_argument("--model", choices=models, default=None,
+                             help=f"walker model (default: the walker's first, {MODELS[0]} for the rimless wheel)")
+        elif name in ("multiplier", *DEPRECATED_ALIASES, "deadbeat"):
             default = CLOSED_FORM_MODEL if name == "deadbeat" else MODELS[0]   # the walker's default variant first
             cmd.add_argument("--model", choices=MODELS, default=default, help="walker model (default: %(default)s)")
         else:
@@ -471,8 +477,9 @@ def _two_legged_arguments(cmd: argparse.ArgumentParser) -> None:
     group.add_argument("--walker", choices=(_library.DEFAULT_WALKER, *names), default=_library.DEFAULT_WALKER,
                        help="the walker (default: %(default)s): a two-legged walker prints its post-heelstrike "
                             "state, step period and every eigenvalue of its return map")
-    group.add_argument("--gait", help="the gait of a two-legged walker: simplest_walker long (default) or short; "
-                                      "compass_gait period_one")
+    group.add_argument("--gait", help="the gait of a two-legged walker by name: simplest_walker long or short; "
+                                      "compass_gait period_one or period_one_short (default: its first stable gait)")
+    group.add_argument("--all", action="store_true", help="every gait of a two-legged walker, each with its stability")
     seen = {row["name"] for row in PARAMETER_TABLE}
     for w in names:
         for row in _library.manifest(w)["parameter_table"]:
@@ -483,8 +490,9 @@ def _two_legged_arguments(cmd: argparse.ArgumentParser) -> None:
 
 
 def _walker_fixed_point(args: argparse.Namespace, out: TextIO) -> None:
-    """`fixed-point --walker NAME`: the gait of a two-legged walker at the parameters given."""
-    from rimless._slope_atlas import gait_names, seeded_gait
+    """`fixed-point --walker NAME`: the gaits of a two-legged walker at the parameters given, found
+    without a guess (`gaits`): its first stable one by default (an unstable one only where it has
+    no stable one, and then said so), `--gait NAME` by name, `--all` every one."""
     from rimless._walkers import walker
     w = walker(args.walker)
     own = [row["name"] for row in w.parameters]
@@ -500,26 +508,47 @@ def _walker_fixed_point(args: argparse.Namespace, out: TextIO) -> None:
     if others:
         _refuse("USAGE", f"--{others[0]} is not a parameter of {w.name} (its parameters: "
                          f"{', '.join('--' + n for n in own)})")
+    model = w.variants[0] if args.model is None else args.model
+    if model not in w.variants:
+        _refuse("USAGE", f"--model {model} is not a variant of {w.name} (its variants: {', '.join(w.variants)})")
+    if args.all and args.gait is not None:
+        _refuse("USAGE", "--all prints every gait: give it or --gait NAME, not both")
+    if args.gait is not None and args.gait not in w.gait_names:
+        _refuse("USAGE", f"--gait {args.gait} is not a gait of {w.name} (its gaits: {', '.join(w.gait_names)})")
     params = w.Params(**{n: getattr(args, n) for n in own if getattr(args, n) is not None})
-    gait_name = gait_names(w)[0] if args.gait is None else args.gait
-    g = seeded_gait(w, params, gait_name)
-    found = {"walker": w.name, "gait": gait_name,
-             "params": {n: float(getattr(params, n)) for n in own},
-             "state": dict(zip(w.state, g.state)), "period": g.period,
-             "eigenvalues": [{"real": e.real, "imag": e.imag} for e in g.eigenvalues], "stable": g.stable}
+    if args.gait is not None:
+        gaits = [w.gait(params, name=args.gait, model=model)]
+    else:
+        gaits = w.gaits(params, model=model)
+        if not gaits:
+            w.gait(params, model=model)     # raises the reason there is none
+        gaits = gaits if args.all else gaits[:1]
+    found = [{"walker": w.name, "model": model, "gait": g.name,
+              "params": {n: float(getattr(params, n)) for n in own},
+              "state": dict(zip(w.state, g.state)), "period": g.period,
+              "eigenvalues": [{"real": e.real, "imag": e.imag} for e in g.eigenvalues], "stable": g.stable}
+             for g in gaits]
+    if args.gait is None and not args.all and not gaits[0].stable:
+        found[0]["note"] = "no stable gait at these parameters: this gait is unstable"
     if args.json:
-        print(_json(found, indent=2), file=out)
+        print(_json(found if args.all else found[0], indent=2), file=out)
         return
-    print(f"walker {found['walker']}", file=out)
-    print(f"gait {found['gait']}", file=out)
-    for name, value in found["params"].items():
-        print(f"{name} {value!r}", file=out)
-    for name, value in found["state"].items():
-        print(f"{name} {value!r}", file=out)
-    print(f"period {g.period!r}", file=out)
-    for e in g.eigenvalues:
-        print(f"eigenvalue {e.real!r} {e.imag!r}", file=out)
-    print(f"stable {g.stable}", file=out)
+    for k, one in enumerate(found):
+        if k:
+            print(file=out)
+        print(f"walker {one['walker']}", file=out)
+        print(f"model {one['model']}", file=out)
+        print(f"gait {one['gait']}", file=out)
+        for name, value in one["params"].items():
+            print(f"{name} {value!r}", file=out)
+        for name, value in one["state"].items():
+            print(f"{name} {value!r}", file=out)
+        print(f"period {one['period']!r}", file=out)
+        for e in one["eigenvalues"]:
+            print(f"eigenvalue {e['real']!r} {e['imag']!r}", file=out)
+        print(f"stable {one['stable']}", file=out)
+        if "note" in one:
+            print(f"note {one['note']}", file=out)
 
 
 def _design(args: argparse.Namespace, p: Params, out: TextIO) -> None:
@@ -547,8 +576,12 @@ def _run(argv: Sequence[str] | None, out: TextIO) -> int:
         if args.command == "fixed-point" and args.walker in _two_legged_walkers():
             _walker_fixed_point(args, out)
             return 0
-        elif args.command == "fixed-point" and args.gait is not None:
-            _refuse("USAGE", "--gait is for a two-legged walker (--walker)")
+        elif args.command == "fixed-point" and (args.gait is not None or args.all):
+            _refuse("USAGE", "--gait and --all are for a two-legged walker (--walker)")
+        elif args.command == "fixed-point" and args.model is None:
+            args.model = MODELS[0]          # the rimless wheel's default variant
+        elif args.command == "fixed-point" and args.model not in MODELS:
+            _refuse("USAGE", f"--model {args.model} is not a model of the rimless wheel (its models: {', '.join(MODELS)})")
         if args.command == "walkers":
             _walkers(args, out)
             return 0

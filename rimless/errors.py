@@ -20,6 +20,7 @@ PYTHON_REASONS = {
     # The n-state simulator of the two-legged walkers (rimless.walker(name).hybrid).
     "PARAMETER_SIGN": "a parameter of a walker is not of the sign its table gives (positive, non-negative)",
     "NO_HEELSTRIKE": "the step reaches no heelstrike within the search horizon (the walker falls or stalls)",
+    "DEGENERATE_GAIT": "the fixed point is a zero step (no step time, or the legs together at the impact): no gait",
 }
 
 
