@@ -295,3 +295,40 @@ def test_the_walkers_atlas_is_the_wheels_at_its_equivalent_wheel():
     for i, u0 in enumerate([-1.0, 2.0]):
         for j, t_set in enumerate([0.1, 0.2]):
             assert a.value[i, j] == pytest.approx(w.hybrid.qbar(u0, t_set, model="nonlinear"), abs=1e-9)
+
+
+# Issue #27: the full walk's Newton accepts by the one rule (a residual small against the gait's
+# own scale), where the absolute 1e-13 on rad/s refused real gaits. |lambda| = |cos(alpha) Q̄| of
+# the closed form to 1e-8 (the closed form's own error there is 1.3e-8 in Q̄, times cos(alpha)), and
+# to 1e-9 of the zero dynamics' exact Q̄ (rimless.hybrid at the equivalent wheel).
+LAMBDA_TOLERANCE = 1e-8
+
+
+def _full_against_the_closed_form(walker, params, u0, t_set) -> None:
+    g = walker.gait(params, model="full", u0=u0, t_set=t_set)
+    closed = walker.functions["qbar_nonlinear"](u0, t_set, params)
+    exact = walker.hybrid.qbar(u0, t_set, params, model="nonlinear")
+    lam = abs(g.eigenvalues[0])
+    assert abs(lam - abs(np.cos(params.alpha) * closed)) <= LAMBDA_TOLERANCE, (params, u0, t_set, lam, closed)
+    assert abs(lam - abs(np.cos(params.alpha) * exact)) <= 1e-9, (params, u0, t_set, lam, exact)
+
+
+def test_the_full_walk_finds_the_gait_the_absolute_tolerance_refused(walker):
+    """phi = 0.1, alpha = pi/4, u0 = -2, T_set = 0.15: the gait, with the closed form's multiplier."""
+    _full_against_the_closed_form(walker, walker.Params(phi=0.1, alpha=np.pi / 4), -2.0, 0.15)
+
+
+def test_the_full_walk_over_the_closed_forms_region(walker):
+    """Random points where the closed form has a gait (it raises GaitError elsewhere): the full walk
+    has it too, |lambda| = |cos(alpha) Q̄|."""
+    rng = np.random.default_rng(27)
+    checked = 0
+    while checked < 3:
+        params = walker.Params(alpha=float(rng.uniform(0.3, 0.9)), phi=float(rng.uniform(0.02, 0.12)))
+        u0, t_set = float(rng.uniform(-2.0, 2.0)), float(rng.uniform(0.02, 0.2))
+        try:
+            walker.functions["qbar_nonlinear"](u0, t_set, params)
+        except GaitError:
+            continue
+        _full_against_the_closed_form(walker, params, u0, t_set)
+        checked += 1

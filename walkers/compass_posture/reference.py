@@ -18,13 +18,6 @@ from verify import compass_posture_scipy as scipy_model
 #: The variant the reference models.
 MODEL = "full"
 
-#: Points of `sample` where the walker refuses a gait the reference finds: the full walk's Newton
-#: accepts by an absolute residual (rimless._nstate.NEWTON_TOLERANCE, 1e-13) that CVODES does not
-#: reach there (issue #27, "one acceptance rule"). The test asserts they are still refused, so the
-#: entry goes when the acceptance rule is fixed.
-KNOWN_REFUSALS = ({"m": 5.104315746773638, "m_h": 9.982966664681852, "phi": 0.0558987811999227,
-                   "u0": 1.128047727731069, "t_set": 0.13904591082996798},)
-
 _PARAMETERS = ("m", "m_h", "a", "b", "g", "alpha", "phi")
 
 
