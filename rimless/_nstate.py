@@ -544,7 +544,7 @@ class NStateHybrid:
         made it (the generated route's)."""
         durations = [] if durations is None else durations
         values = [[0.0] * len(self.input_names)] if values is None else values
-        x, T, tau = [float(v) for v in state], float(period), self.time_unit(p)
+        x, T, tau, p = [float(v) for v in state], float(period), self.time_unit(p), list(p)
         chain, q = self._chain(len(values)), self._q(durations, values, p)
         after, before = (np.asarray(v).ravel() for v in chain["step"](x, T, q))
         angles = [i for i in range(len(x)) if i not in self.rates]

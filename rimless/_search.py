@@ -345,7 +345,7 @@ def _deflation_starts(found: list, w: np.ndarray) -> list[tuple[np.ndarray, floa
 
 
 def _deflate(hybrid: Any, x0: np.ndarray, period: float, p: list[float], roots: Sequence[np.ndarray]
-             ) -> tuple[np.ndarray, float] | None:
+             ) -> tuple[np.ndarray, float, np.ndarray | None] | None:
     """Deflated Newton on the coarse step from (x0, period), repelled from the gaits found
     (`_coarse_newton`), then the exact Newton from where it ends (None where there is none)."""
     near = _coarse_newton(hybrid, np.array([*x0, period]), p, roots)

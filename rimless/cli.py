@@ -523,7 +523,7 @@ def _walker_fixed_point(args: argparse.Namespace, out: TextIO) -> None:
         if not gaits:
             w.gait(params, model=model)     # raises the reason there is none
         gaits = gaits if args.all else gaits[:1]
-    found = [{"walker": w.name, "model": model, "gait": g.name,
+    found: list[dict[str, Any]] = [{"walker": w.name, "model": model, "gait": g.name,
               "params": {n: float(getattr(params, n)) for n in own},
               "state": dict(zip(w.state, g.state)), "period": g.period,
               "eigenvalues": [{"real": e.real, "imag": e.imag} for e in g.eigenvalues], "stable": g.stable}
