@@ -318,6 +318,35 @@ def two_legged_fixed_points() -> dict:
     return out
 
 
+def two_legged_gait_search() -> dict:
+    """Every gait of a two-legged walker without a guess (issue #27): `w.gaits()` at its defaults
+    (the global search, rimless._search, its cache cleared before each run) against the SciPy peer
+    (verify/two_legged_scipy.py) finding the same gaits by Newton from the walker's declared seeds
+    (walker.toml [[gaits]]: a guess given), in one run, alternating, on one thread."""
+    from rimless import _search
+    from rimless._slope_atlas import GAIT_SEEDS
+    from verify import two_legged_scipy as peer
+    models = {"simplest_walker": peer.SimplestWalker(), "compass_gait": peer.CompassGait()}
+    ours_name, peer_name = "rimless w.gaits() (no guess)", "SciPy Newton from the seeds"
+    out = {}
+    for name, reference in models.items():
+        w = rimless.walker(name)
+        seeds = [seed for _, seed in GAIT_SEEDS[name].values()]
+
+        def search(w=w) -> list:
+            _search._search.cache_clear()
+            return w.gaits()
+
+        medians = interleaved({ours_name: search,
+                               peer_name: lambda r=reference, s=seeds: [peer.fixed_point(r, x) for x in s]},
+                              repeats=TWO_LEGGED_REPEATS)
+        gaits = search()
+        out[name] = {"median_seconds": medians, "ratio_rimless_search_to_scipy_seeded": medians[ours_name] / medians[peer_name],
+                     "gaits": [(g.name, g.stable) for g in gaits], "repeats": TWO_LEGGED_REPEATS}
+    out["targets"] = {"median_seconds": "the report's two-legged data in <= 30 s (issue #27)"}
+    return out
+
+
 def main(argv=None) -> int:
     out = Path((argv or sys.argv[1:] or ["report/build"])[0])
     out.mkdir(parents=True, exist_ok=True)
@@ -326,7 +355,8 @@ def main(argv=None) -> int:
                    "scalar_calls": scalar_calls(Path(scratch)),
                    "exact_qbar_nonlinear": exact_qbar_vs_scipy(Path(scratch)),
                    "atlas": atlas_vs_paper_point(),
-                   "two_legged_fixed_points": two_legged_fixed_points()}
+                   "two_legged_fixed_points": two_legged_fixed_points(),
+                   "two_legged_gait_search": two_legged_gait_search()}
     import platform
     results["machine"] = {"python": platform.python_version(), "processor": platform.processor() or platform.machine(),
                           "cores": __import__("os").cpu_count()}
@@ -375,6 +405,12 @@ def main(argv=None) -> int:
         print(f"  {name:<16} {times}: SciPy/C route {r['ratio_scipy_to_rimless']:.1f} "
               f"(target >= 100 for the compass gait); state {r['max_abs_state_difference']:.1e}, eigenvalues "
               f"{r['max_abs_eigenvalue_difference']:.1e} apart")
+    print("every gait of a two-legged walker without a guess (median s, one thread):")
+    for name, r in results["two_legged_gait_search"].items():
+        if name == "targets":
+            continue
+        times = ", ".join(f"{k} {t:.4g}" for k, t in r["median_seconds"].items())
+        print(f"  {name:<16} {times}: search/SciPy-seeded {r['ratio_rimless_search_to_scipy_seeded']:.2f}; gaits {r['gaits']}")
     print(f"wrote {out / 'bench.json'}")
     return 0
 

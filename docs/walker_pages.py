@@ -326,6 +326,13 @@ def page(name: str, figure: Path | None = None) -> str:
     out.append(_table(("name", "unit", "meaning", "range", "default"), (
         (_literal(row["name"]), row["unit"], row["meaning"], SIGN_RANGE.get(row["sign"], row["sign"]),
          _number(float(getattr(defaults, row["name"])))) for row in manifest["parameter_table"])))
+    documented = manifest["walker"].get("documented_range", {})
+    if documented:   # walker.toml [documented_range]: where the global search finds every gait (issue #27)
+        units = {row["name"]: row["unit"] for row in manifest["parameter_table"]}
+        out.append("The global search (``w.gaits()``, no guess) is documented to find every period-one gait "
+                   "over: " + ", ".join(f"{_literal(k)} from {_number(lo)} to {_number(hi)} {units.get(k, '')}".rstrip()
+                                        for k, (lo, hi) in documented.items())
+                   + " (walker.toml ``[documented_range]``; its comment says where an end is excluded).\n\n")
     derived = ROOT / "generated" / name / "derived.json"
     conditions = [c for c in json.loads(derived.read_text(encoding="utf-8")).get("conditions", [])
                   if c.get("scope") == "parameters"] if derived.is_file() else []

@@ -227,3 +227,18 @@ def test_every_gait_of_a_dense_scan_is_found_at_random_walkers(name):
             near = [g for g in gaits if np.max(np.abs(np.subtract(g.state, fp.state))) <= REFERENCE * max(1, np.max(np.abs(fp.state)))]
             assert near, (point, fp.state, [g.state for g in gaits])
             assert _closest_distance(near[0].eigenvalues, fp.eigenvalues) <= REFERENCE, (point, near[0], fp.eigenvalues)
+
+
+def test_the_documented_range_is_on_the_walker_page(root):
+    """walker.toml [documented_range] (the one source) reaches the walker's docs page."""
+    import sys
+    sys.path.insert(0, str(root / "docs"))
+    try:
+        import walker_pages
+    finally:
+        sys.path.pop(0)
+    from rimless import _library
+    documented = _library.manifest("compass_gait")["walker"]["documented_range"]
+    assert {k: tuple(v) for k, v in documented.items()} == {k: v for k, v in COMPASS_RANGE.items()}
+    text = walker_pages.page("compass_gait")
+    assert "``m`` from 0.5 to 10 kg" in text and "``phi`` from 0.01 to 0.08 rad" in text
