@@ -14,9 +14,14 @@ walker's two dimensions of four, the compass gait's three) is all that is sample
   covered by a scrambled Sobol sequence (`sobol`: Joe and Kuo's direction numbers with a seeded
   digital shift; deterministic, SciPy's unscrambled points, tests/test_search.py).
 
-Each sample's x⁺ starts Newton on (x⁺, T) with the exact Jacobian (the generated C route's, AD
-through its fixed-step DOP853, in the walker's own units; CVODES's where the variant has none).
-The converged points are deduplicated in the scaled state, each accepted by the one rule
+Each sample, x⁺ with a step time T (log-uniform over the table's `step_time`, in time units of
+the walker), starts Newton on a coarse step (fixed Runge-Kutta steps, `_coarse`), deflated from
+the zero step (every state with the legs together is a fixed point of a step of no time), which
+carries it into the reach of Newton on (x⁺, T) with the exact Jacobian (the generated C route's,
+AD through its fixed-step DOP853, in the walker's own units; CVODES's where the variant has
+none): the polish. The search takes a bounded number of steps whatever the parameters: `points`
+samples, each at most COARSE_ITERATIONS coarse and the route's 40 exact Newton steps, the
+deflation's starts as many. The converged points are deduplicated in the scaled state, each accepted by the one rule
 (`NStateHybrid.accept`: a residual small against the gait's own scale, a real step, the first
 heelstrike), and where fewer gaits are found than the walker names, deflated Newton from the found
 ones looks for the others (`_deflate`). The gaits are named by the table's `gait_order`
@@ -54,16 +59,17 @@ SAME_GAIT = 1e-7
 # Newton iterations on the guard for the fixed coordinate (the walkers' guards are linear in it:
 # one is exact, the rest confirm).
 GUARD_ITERATIONS = 3
-# The coarse step (`_coarse`): its fixed steps over a step (classical Runge-Kutta: 1e-6 of a step of 4 time units, far inside
-# the exact Newton's reach), its damped Newton's iterations and the residual it stops at
-# (relative to the gait's scale).
+# The coarse step (`_coarse`): its fixed steps over a step (classical Runge-Kutta; from its roots
+# the exact Newton converges), its Newton's iterations and the residual it stops at (relative to
+# the gait's scale; the coarse step's own error is about 1e-4 of the simplest walker's state).
 COARSE_STEPS = 32
 COARSE_ITERATIONS = 15
 COARSE_TOLERANCE = 1e-5
-# Deflated Newton: the starts per found gait (along each eigenvector, both signs, at this
-# fraction of the gait's scale), its iterations, and the deflation's shift (1 + 1/|x - x_i|^2).
-DEFLATION_OFFSET = 0.05
-DEFLATION_ITERATIONS = 30
+# Deflated Newton's starts per found gait (`_deflation_starts`): offsets along each eigenvector of
+# its return map, as fractions of the gait's scale, and factors of its step time (the simplest
+# walker's long and short gaits lie 3 % apart, their periods 25 %).
+DEFLATION_OFFSETS = (0.02, 0.05, 0.1)
+DEFLATION_PERIODS = (0.8, 1.0, 1.25)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -190,12 +196,14 @@ def _search(hybrid: Any, p: tuple[float, ...]) -> tuple[Found, ...]:
         starts.append((_reset(fns, x, pl), period))
     found: list[tuple[np.ndarray, float, np.ndarray]] = []
     for x0, period in starts:
-        near = _coarse_start(hybrid, x0, period, pl, w)
+        near = _coarse_start(hybrid, x0, period, pl, math.exp(t_low))
         if near is not None:
             _add(hybrid, p, w, found, _polish(hybrid, near, pl))
     if len(found) < len(decl["names"]):
         for x0, period in _deflation_starts(found, w):
-            _add(hybrid, p, w, found, _deflate(hybrid, x0, period, pl, [f[0] for f in found]))
+            _add(hybrid, p, w, found, _deflate(hybrid, x0, period, pl, math.exp(t_low), [f[0] for f in found]))
+            if len(found) == len(decl["names"]):
+                break
     return _named(hybrid, p, found, decl["names"])
 
 
@@ -246,12 +254,14 @@ def _coarse(hybrid: Any) -> dict[str, Any]:
     return cache[key]
 
 
-def _coarse_newton(hybrid: Any, z: np.ndarray, p: list[float], roots: Sequence[np.ndarray] = ()
+def _coarse_newton(hybrid: Any, z: np.ndarray, p: list[float], t_low: float, roots: Sequence[np.ndarray] = ()
                    ) -> np.ndarray | None:
-    """Newton on the coarse step (`_coarse`) from z = (x⁺, T), deflated by the gaits `roots`
-    (Farrell, Birkisson and Funke 2015: the residual times prod_i (1 + 1/|x - x_i|^2), so that
-    Newton is repelled from them): the state where its residual falls below COARSE_TOLERANCE of
-    the gait's scale, None where it diverges or stalls within COARSE_ITERATIONS."""
+    """Newton on the coarse step (`_coarse`) from z = (x⁺, T), deflated (Farrell, Birkisson and
+    Funke 2015: the residual times factors that grow near what is to be avoided, so that Newton is
+    repelled from it) from the zero step, by 1 + (t_low/T)^2 (every state with its legs together
+    is a fixed point of a step of no time), and from the gaits `roots` found, by
+    prod_i (1 + 1/|x - x_i|^2): the state where its residual falls below COARSE_TOLERANCE of the
+    gait's scale, None where it diverges or stalls within COARSE_ITERATIONS."""
     newton, w = _coarse(hybrid)["newton"], hybrid.state_scale(p)
     weight, n = np.r_[w, 1.0], len(w)
     for _ in range(COARSE_ITERATIONS):
@@ -263,6 +273,7 @@ def _coarse_newton(hybrid: Any, z: np.ndarray, p: list[float], roots: Sequence[n
         if float(np.max(np.abs(f * weight))) <= COARSE_TOLERANCE * scale:
             return z[:n]
         grad = np.zeros(n + 1)
+        grad[n] = (-2 * t_low**2 / z[n]**3) / (1 + (t_low / z[n])**2)
         for r in roots:
             d = (z[:n] - r) * w
             d2 = float(d @ d)
@@ -279,9 +290,9 @@ def _coarse_newton(hybrid: Any, z: np.ndarray, p: list[float], roots: Sequence[n
     return None
 
 
-def _coarse_start(hybrid: Any, x0: np.ndarray, period: float, p: list[float], w: np.ndarray) -> np.ndarray | None:
+def _coarse_start(hybrid: Any, x0: np.ndarray, period: float, p: list[float], t_low: float) -> np.ndarray | None:
     """A sample (x⁺, a step time) carried by Newton on the coarse step into the exact Newton's reach."""
-    return _coarse_newton(hybrid, np.array([*x0, period]), p)
+    return _coarse_newton(hybrid, np.array([*x0, period]), p, t_low)
 
 
 def _polish(hybrid: Any, x0: np.ndarray, p: list[float]) -> tuple[np.ndarray, float, np.ndarray | None] | None:
@@ -330,7 +341,8 @@ def _add(hybrid: Any, p: tuple[float, ...], w: np.ndarray, found: list,
 
 
 def _deflation_starts(found: list, w: np.ndarray) -> list[tuple[np.ndarray, float]]:
-    """Starts near each found gait, along each eigenvector of its return map, both ways."""
+    """Starts near each found gait: along each eigenvector of its return map, both ways, at each
+    of DEFLATION_OFFSETS of its scale, each with its step time times each of DEFLATION_PERIODS."""
     starts = []
     for x, period, jac in found:
         scale = float(np.max(np.abs(x * w)))
@@ -338,17 +350,18 @@ def _deflation_starts(found: list, w: np.ndarray) -> list[tuple[np.ndarray, floa
         for v in vectors.T:
             v = np.real(v) / w
             norm = float(np.max(np.abs(v * w)))
-            if norm > 0:
-                starts += [(x + DEFLATION_OFFSET * scale * v / norm, period),
-                           (x - DEFLATION_OFFSET * scale * v / norm, period)]
+            if norm == 0:
+                continue
+            starts += [(x + sign * offset * scale * v / norm, period * factor) for offset in DEFLATION_OFFSETS
+                       for sign in (1, -1) for factor in DEFLATION_PERIODS]
     return starts
 
 
-def _deflate(hybrid: Any, x0: np.ndarray, period: float, p: list[float], roots: Sequence[np.ndarray]
-             ) -> tuple[np.ndarray, float, np.ndarray | None] | None:
+def _deflate(hybrid: Any, x0: np.ndarray, period: float, p: list[float], t_low: float,
+             roots: Sequence[np.ndarray]) -> tuple[np.ndarray, float, np.ndarray | None] | None:
     """Deflated Newton on the coarse step from (x0, period), repelled from the gaits found
     (`_coarse_newton`), then the exact Newton from where it ends (None where there is none)."""
-    near = _coarse_newton(hybrid, np.array([*x0, period]), p, roots)
+    near = _coarse_newton(hybrid, np.array([*x0, period]), p, t_low, roots)
     return None if near is None else _polish(hybrid, near, p)
 
 
