@@ -199,7 +199,8 @@ def _scipy_scan(name: str, params) -> list:
     least residual, deduplicated."""
     model = _scipy_walker(name, params)
     if name == "simplest_walker":
-        grid = [(th, -th * r, 2 * th, -th * r * 0.08) for th in np.geomspace(0.01, 0.5, 40) for r in (0.98, 1.0, 1.02)]
+        # phid+ = cos 2theta (1 - cos 2theta) thd- ~ -2 theta^3 r: the reset's image (Garcia's rule).
+        grid = [(th, -th * r, 2 * th, -2 * th**3 * r) for th in np.geomspace(0.01, 0.5, 60) for r in (0.98, 1.0, 1.02, 1.04)]
     else:
         tau = math.sqrt((params.a + params.b) / params.g)
         grid = [(-th, 2 * params.phi + th, r1 / tau, r2 / tau) for th in np.linspace(0.06, 0.45, 9)
