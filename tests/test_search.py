@@ -24,11 +24,13 @@ REFERENCE = 1e-9
 SCAN_NEWTONS = 6
 WALKERS_PER_KIND = 50
 # Gaits of the dense scan the search is known to miss (issue #27, open): (walker, index) -> the
-# SciPy gait's period [s]. compass_gait walker 7 (m 8.92, m_h 8.87, a 0.617, b 0.348, phi 0.0445)
-# has a third period-one gait, T = 1.578 s (5 time units, three times the others), lambda = -35,
-# that Newton from 1024 Sobol points does not reach (rimless accepts it from a guess). The test
-# asserts it is still missed, so the entry goes when the search finds it.
-KNOWN_MISSES = {("compass_gait", 7): 1.578189803012112}
+# SciPy gait's period [s]. Both are a third period-one gait of a compass walker, a long step of
+# 5-6 time units (three times the others') and strongly unstable, that Newton from 1024 Sobol
+# points does not reach (rimless accepts each from a guess): walker 7 (m 8.92, m_h 8.87,
+# a 0.617, b 0.348, phi 0.0445), T = 1.578 s, lambda = -35; walker 46 (m 1.14, m_h 7.90, a 0.670,
+# b 0.379, phi 0.0249), T = 1.851 s, |lambda| = 25. The test asserts each is still missed, so an
+# entry goes when the search finds it.
+KNOWN_MISSES = {("compass_gait", 7): 1.578189803012112, ("compass_gait", 46): 1.85084035264985}
 COMPASS_RANGE = {"m": (0.5, 10.0), "m_h": (1.0, 25.0), "a": (0.3, 0.7), "b": (0.3, 0.7), "phi": (0.01, 0.08)}
 
 
