@@ -20,6 +20,7 @@ PYTHON_REASONS = {
     # The n-state simulator of the two-legged walkers (rimless.walker(name).hybrid).
     "PARAMETER_SIGN": "a parameter is not of the sign the walker's table gives (positive, non-negative)",
     "NO_HEELSTRIKE": "the step reaches no heelstrike within the search horizon (the walker falls or stalls)",
+    "DEGENERATE_GAIT": "the fixed point is a zero step (no step time, or the legs together at the impact): no gait",
     # The generated step maps of the two-legged walkers (rimless._batch, rimless.chaos: their
     # manifests' step_map_route statuses, whose codes are each header's own).
     "FALLS_FORWARD": "the walker falls forward: the stance leg passes the horizontal ahead before any heelstrike",
