@@ -365,7 +365,7 @@ def main(argv=None) -> int:
                    "semi_passive_compass_transition": semi_passive_compass.transition_vs_exact_multipliers(),
                    # Issue #29: the C batch step map beside w.simulate and SciPy (bench/chaos.py).
                    "chaos_step_maps": _chaos_step_maps(),
-
+                   # Issue #27: every gait without a guess against SciPy from the seeds.
                    "two_legged_gait_search": two_legged_gait_search()}
     import platform
     results["machine"] = {"python": platform.python_version(), "processor": platform.processor() or platform.machine(),
