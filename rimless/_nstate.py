@@ -36,6 +36,7 @@ route by default.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 import threading
 from collections.abc import Mapping, Sequence
@@ -375,8 +376,11 @@ class NStateHybrid:
             times = span * np.linspace(0, 1, SEARCH_SAMPLES + 1)[1:]
             if previous is not None:      # the sample before this phase: the end of the one before
                 h, hc, times = np.r_[previous[0], h], np.r_[previous[1], hc], np.r_[0.0, times]
-            for i in range(1, len(times)):
-                if np.sign(h[i]) != np.sign(h[i - 1]) and hc[i] > 0:
+            stance = self._stance_angles(states, previous)
+            for i in range(len(times)):
+                if stance is not None and i >= len(times) - states.shape[1]:   # a fall first, as the C step map
+                    self._check_fall(stance[i], x0)
+                if i > 0 and np.sign(h[i]) != np.sign(h[i - 1]) and hc[i] > 0:
                     if not last:
                         raise GaitError("STEP_SETTLING_TIME", f"{self.walker}: the heelstrike comes within phase "
                                         f"{j} of fixed duration {span:g} (before the schedule's last phase) from {x0}")
@@ -391,6 +395,34 @@ class NStateHybrid:
                 start = [float(v) for v in states[:, -1]]
         raise GaitError("NO_HEELSTRIKE", f"{self.walker}: no heelstrike within {self.search_horizon:g} time units "
                                          f"of the walker from {x0} (it falls or stalls)")
+
+    @functools.cached_property
+    def _fall(self) -> tuple[int, int, float] | None:
+        """(the stance angle's index, its sign when the walker falls forward, the fall angle) as the
+        walker's generated step map declares them (its manifest's step_map_route), or None."""
+        record = _library.manifest(self.walker).get("step_map_route") or {}
+        if not record or record.get("stance") not in self.state_names:
+            return None
+        return self.state_names.index(record["stance"]), int(record["forward_sign"]), float(record["fall_angle"])
+
+    def _stance_angles(self, states: Any, previous: Any) -> Any:
+        """The stance angle at the search's samples (aligned with h: the previous phase's last sample
+        first where there is one), or None where the walker declares no fall."""
+        if self._fall is None:
+            return None
+        angles = np.asarray(states[self._fall[0], :], dtype=float).ravel()
+        return angles if previous is None else np.r_[np.nan, angles]
+
+    def _check_fall(self, angle: float, x0: Any) -> None:
+        """FALLS_FORWARD or FALLS_BACKWARD where the stance leg has passed the fall angle (the
+        generated step map's test, the same reasons)."""
+        _, forward, limit = self._fall  # type: ignore[misc]
+        if forward * angle >= limit:
+            raise GaitError("FALLS_FORWARD", f"{self.walker}: the walker falls forward from {x0}: the stance leg "
+                                             f"passes {limit:g} rad ahead before any heelstrike")
+        if forward * angle <= -limit:
+            raise GaitError("FALLS_BACKWARD", f"{self.walker}: the walker falls backward from {x0}: the stance leg "
+                                              f"passes {limit:g} rad behind before any heelstrike")
 
     @casadi_errors   # CasADi's failures as GaitError; Ctrl-C as KeyboardInterrupt (rimless._interrupt)
     def step_map(self, state: Sequence[float], params: Any = None, *,

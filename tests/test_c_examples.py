@@ -17,7 +17,7 @@ import numpy as np
 import pytest
 
 import rimless
-from rimless import _library
+from rimless import _library, _two_legged_route
 
 ROOT = Path(__file__).resolve().parent.parent
 EXAMPLES = ROOT / "examples" / "c"
@@ -134,14 +134,22 @@ def test_compass_gait_example_prints_both_routes(tmp_path):
     exe = _build(tmp_path, "compass_gait")
     n = len(w.state)
     for seed in seeds:
-        out = _run(exe, [*_params("compass_gait", p), *seed["state"]])
+        values = _params("compass_gait", p)
+        out = _run(exe, [*values, *seed["state"]])
         for model in w.variants:
+            # Bit for bit: the library's binding of the same C entry point at the same parameters.
+            route = None if model == w.variants[0] else model
+            state, period, jacobian = _two_legged_route.fixed_point("compass_gait", seed["state"], values, route)
+            assert tuple(out[f"{model}_{s}"] for s in w.state) == state, model
+            assert out[f"{model}_period"] == period, model
+            printed = np.array([[out[f"{model}_jacobian_{i}_{j}"] for j in range(n)] for i in range(n)])
+            assert np.array_equal(printed, jacobian), model
+            # The protocol's gait runs the route in the walker's time unit (g = l, then mapped back:
+            # #27), so it agrees to rounding, not in every bit.
             gait = w.hybrid.fixed_point(seed["state"], p, model=model)
-            assert tuple(out[f"{model}_{s}"] for s in w.state) == gait.state, model
-            assert out[f"{model}_period"] == gait.period, model
-            jacobian = np.array([[out[f"{model}_jacobian_{i}_{j}"] for j in range(n)] for i in range(n)])
-            assert np.sort_complex(np.linalg.eigvals(jacobian)) == pytest.approx(
-                np.sort_complex(gait.eigenvalues), abs=1e-15), model
+            assert max(abs(a - b) for a, b in zip(state, gait.state)) <= 1e-12 and abs(period - gait.period) <= 1e-12
+            assert np.sort_complex(np.linalg.eigvals(printed)) == pytest.approx(
+                np.sort_complex(gait.eigenvalues), abs=1e-11), model
 
 
 def test_examples_refuse_bad_input(tmp_path):

@@ -29,7 +29,7 @@ LAYERS = {
     # routes: the closed forms (C), the simulators (C, CasADi) and the route objects over them
     "rimless._hybrid_c": 1, "rimless.analytic": 1, "rimless.hybrid": 1, "rimless.hybrid._flow": 1,
     "rimless.hybrid._step": 1, "rimless.hybrid._fixed_point": 1, "rimless.hybrid._analyses": 1,
-    "rimless._two_legged_route": 1, "rimless._batch": 1, "rimless._nstate": 1, "rimless._posture": 1, "rimless._routes": 1,
+    "rimless._two_legged_route": 1, "rimless._search": 1, "rimless._batch": 1, "rimless._nstate": 1, "rimless._posture": 1, "rimless._routes": 1,
     # the registry: each walker's table and the protocol over its routes
     "rimless._walkers": 2,
     # the analyses, over the registry's walkers

@@ -106,9 +106,9 @@ def test_route_statuses_are_gait_errors_with_the_library_reasons():
             _two_legged_route.fixed_point("compass_gait", ref.COMPASS_DEFAULT_GUESS,
                                           [-1.0 if j == i else v for j, v in enumerate(params)])
         assert err.value.reason == "PARAMETER_SIGN", i
-    with pytest.raises(rimless.GaitError) as err:      # thrown backwards: it falls, no heelstrike ahead
+    with pytest.raises(rimless.GaitError) as err:      # thrown backwards: it falls before any heelstrike
         rimless.walker("compass_gait").hybrid.fixed_point((0.0, 0.0, -3.0, 0.0))
-    assert err.value.reason == "NO_HEELSTRIKE"
+    assert err.value.reason == "FALLS_BACKWARD"      # the generated step map's fall test, on CVODES too
     with pytest.raises(ValueError, match="takes 4 state values and 6 parameters"):
         _two_legged_route.fixed_point("compass_gait", ref.COMPASS_DEFAULT_GUESS, p)
     with pytest.raises(ValueError, match="no generated route"):
@@ -124,14 +124,16 @@ def test_route_statuses_are_gait_errors_with_the_library_reasons():
 
 # Starts off the long gait in the swing leg's rate (measured: Newton from -0.4 finds no gait of
 # the first heelstrike, from +0.2 the short gait, from the others the long one).
-SWING_RATE_OFFSETS = (-0.4, -0.1, 0.05, 0.2)
+SWING_RATE_OFFSETS = (-0.4, -0.1, 0.05, 0.2, 2.0)
 
 
 def test_the_route_never_returns_a_later_heelstrike():
     """Guesses near the simplest walker's gait but with the swing leg's rate off: each is either a
-    gait of the first heelstrike (CVODES's step from it returns to it, in the same period) or
-    NO_FIXED_POINT, never a step past it; both outcomes occur among the starts, so neither branch
-    passes untested."""
+    gait of the first heelstrike (CVODES's step from it returns to it, in the same period) or a
+    refusal that names why (NO_FIXED_POINT; FALLS_FORWARD where the start falls before any
+    heelstrike: the 2.0 rad/s one), never a step past it; both outcomes occur among the starts, so
+    neither branch passes untested. (Where the C route's Newton fails, CVODES's decides, #27: the
+    four near starts all find a first-heelstrike gait.)"""
     hybrid = rimless.walker("simplest_walker").hybrid
     outcomes = []
     for offset in SWING_RATE_OFFSETS:
@@ -139,13 +141,13 @@ def test_the_route_never_returns_a_later_heelstrike():
         try:
             found = hybrid.fixed_point(tuple(start))
         except rimless.GaitError as err:
-            assert err.reason == "NO_FIXED_POINT", (offset, err.reason)
-            outcomes.append("NO_FIXED_POINT")
+            assert err.reason in ("NO_FIXED_POINT", "FALLS_FORWARD"), (offset, err.reason)
+            outcomes.append("refused")
             continue
         after, period = hybrid.step_map(found.state)           # CVODES's step from the route's gait
         assert np.max(np.abs(np.array(after) - found.state)) < 1e-10 and abs(period - found.period) < 1e-10, offset
         outcomes.append("gait")
-    assert set(outcomes) == {"gait", "NO_FIXED_POINT"}, outcomes
+    assert set(outcomes) == {"gait", "refused"}, outcomes
 
 
 DRIVER = r"""

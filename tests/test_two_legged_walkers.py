@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 import rimless
+from rimless import _batch
 from verify import two_legged_scipy as ref
 
 # The simulator's CVODES runs at 3e-15 (rimless._nstate.TOLERANCE): measured, the simplest walker's
@@ -98,8 +99,11 @@ def test_the_walkers_refuse_bad_input():
     with pytest.raises(ValueError, match="4 numbers"):
         w.hybrid.step_map((0.1, 0.2))
     with pytest.raises(rimless.GaitError) as err:
-        w.hybrid.step_map((0.0, 0.0, -3.0, 0.0))       # thrown backwards: it falls, no heelstrike ahead
-    assert err.value.reason in ("NO_HEELSTRIKE", "INTEGRATOR_FAILED")
+        w.hybrid.step_map((0.0, 0.0, -3.0, 0.0))       # thrown backwards: it falls before any heelstrike
+    assert err.value.reason == "FALLS_BACKWARD"
+    # The C step map gives the same reason for the same state (one fall test, two routes).
+    batch = w.step_map_batch([0.0, 0.0, -3.0, 0.0])
+    assert batch.completed[0] == 0 and _batch.status_names(w.name)[int(batch.status[0])] == "FALLS_BACKWARD"
     with pytest.raises(ValueError):
         w.hybrid.simulate(ref.COMPASS_DEFAULT_GUESS, 0)
 
