@@ -22,26 +22,13 @@ import numpy as np
 import sympy as sp
 
 import rimless
-from bench import scipy_peer, semi_passive_compass
+from bench import chaos, scipy_peer, semi_passive_compass
+from bench.timing import REPEATS, interleaved
 from pipeline import atomic
 from rimless import analytic, hybrid
 
 ROOT = Path(__file__).resolve().parent.parent
 N_POINTS = 1_000_000
-REPEATS = 7
-
-
-def interleaved(contenders: dict, repeats: int = REPEATS) -> dict[str, float]:
-    """Median wall time per contender, running them in turn within each repeat."""
-    times = {k: [] for k in contenders}
-    for fn in contenders.values():
-        fn()  # warm-up (library loading, JIT-free caches)
-    for _ in range(repeats):
-        for name, fn in contenders.items():
-            t0 = time.perf_counter()
-            fn()
-            times[name].append(time.perf_counter() - t0)
-    return {k: statistics.median(v) for k, v in times.items()}
 
 
 def _compile(src: str, out: Path, extra: list[str], libs: tuple[str, ...] = ()) -> Path:
@@ -318,12 +305,6 @@ def two_legged_fixed_points() -> dict:
     return out
 
 
-def _chaos_step_maps() -> dict:
-    # bench/chaos.py imports this module's `interleaved`: imported here, once this module is whole.
-    from bench import chaos
-    return chaos.step_maps()
-
-
 def two_legged_gait_search() -> dict:
     """Every gait of a two-legged walker without a guess (issue #27): `w.gaits()` at its defaults
     (the global search, rimless._search, its cache cleared before each run) against the SciPy peer
@@ -364,7 +345,7 @@ def main(argv=None) -> int:
                    "two_legged_fixed_points": two_legged_fixed_points(),
                    "semi_passive_compass_transition": semi_passive_compass.transition_vs_exact_multipliers(),
                    # Issue #29: the C batch step map beside w.simulate and SciPy (bench/chaos.py).
-                   "chaos_step_maps": _chaos_step_maps(),
+                   "chaos_step_maps": chaos.step_maps(),
                    # Issue #27: every gait without a guess against SciPy from the seeds.
                    "two_legged_gait_search": two_legged_gait_search()}
     import platform

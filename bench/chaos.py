@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 
 import rimless
-from bench.__main__ import interleaved
+from bench.timing import interleaved
 from pipeline import atomic
 from rimless import _batch, _library, chaos
 

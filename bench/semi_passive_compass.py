@@ -22,6 +22,7 @@ import casadi as ca
 import numpy as np
 
 import rimless
+from bench.timing import interleaved
 from rimless import _library
 
 NAME = "semi_passive_compass"
@@ -30,16 +31,6 @@ INPUTS = {"u0": 1.0, "t_set": 0.1}
 # microseconds), so that it averages over the scheduler's time slices as a CVODES call does.
 BATCH_SECONDS = 0.1
 REPEATS = 5
-
-
-def _median_seconds(fn, calls: int) -> float:
-    times = []
-    for _ in range(REPEATS):
-        t0 = time.perf_counter()
-        for _ in range(calls):
-            fn()
-        times.append((time.perf_counter() - t0) / calls)
-    return float(np.median(times))
 
 
 def transition_vs_exact_multipliers() -> dict:
@@ -80,15 +71,21 @@ def transition_vs_exact_multipliers() -> dict:
     def exact_multipliers_known_time() -> np.ndarray:
         return np.linalg.eigvals(np.asarray(chain["jacobian"](nonlinear.state, T_free, q)[0]))
 
-    for fn in (closed_form, closed_form_with_root, exact_multipliers, exact_multipliers_known_time):
-        fn()   # warm-up: loading, CasADi's caches
+    closed_form()   # warm-up: loading, CasADi's caches
     t0 = time.perf_counter()
     closed_form()
     calls = max(1, round(BATCH_SECONDS / max(time.perf_counter() - t0, 1e-7)))
-    medians = {"closed-form transition (linear)": _median_seconds(closed_form, calls),
-               "closed-form transition with its scalar root (linear)": _median_seconds(closed_form_with_root, calls),
-               "exact multipliers, CVODES sensitivities (nonlinear)": _median_seconds(exact_multipliers, 1),
-               "exact multipliers at the known impact time (nonlinear)": _median_seconds(exact_multipliers_known_time, 1)}
+
+    def batch(fn):
+        return lambda: [fn() for _ in range(calls)]
+
+    # Side by side in one run (bench.timing.interleaved: each repeat runs all four in turn).
+    names = {"closed-form transition (linear)": (batch(closed_form), calls),
+             "closed-form transition with its scalar root (linear)": (batch(closed_form_with_root), calls),
+             "exact multipliers, CVODES sensitivities (nonlinear)": (exact_multipliers, 1),
+             "exact multipliers at the known impact time (nonlinear)": (exact_multipliers_known_time, 1)}
+    per_run = interleaved({name: fn for name, (fn, _) in names.items()}, repeats=REPEATS)
+    medians = {name: per_run[name] / n for name, (_, n) in names.items()}
     exact_s = medians["exact multipliers, CVODES sensitivities (nonlinear)"]
     known_s = medians["exact multipliers at the known impact time (nonlinear)"]
     return {"median_seconds": medians, "inputs": INPUTS, "closed_form_calls_per_measurement": calls,

@@ -77,7 +77,7 @@ def test_hybrid_from_4_threads_gives_the_serial_results():
     with concurrent.futures.ThreadPoolExecutor(4) as pool:
         threaded = list(pool.map(lambda job: job(), jobs))
     for a, b in zip(serial, threaded):
-        if isinstance(a, hybrid.FixedPoint):
+        if isinstance(a, hybrid.WheelGait):
             assert a == b
         else:
             assert _same(a, b), (a, b)
