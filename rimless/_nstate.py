@@ -61,6 +61,9 @@ __all__ = ["ROLES", "Branch", "NStateHybrid", "continuation_slopes"]
 TOLERANCE = 3e-15
 # Samples of a step's first search for its heelstrike, over SEARCH_HORIZON time units of the walker.
 SEARCH_SAMPLES = 400
+# The impact time accepted where Newton's own |h| <= 1e-15 is out of CVODES's reach (`_impact_time`):
+# |h| (the guard [rad]) at most this, an impact-time error of ~1e-13 of the time unit at the guard's rates.
+IMPACT_TOLERANCE = 1e-13
 # The one acceptance rule of a fixed point (issue #27), in the walker's scaled state (its rates times
 # its time unit, `time_unit`): Newton on (x⁺, T) runs until its residual stops falling (or reaches
 # rounding, NEWTON_ROUNDING), and its best iterate is a gait where max |[P(x) - x; h]| <=
@@ -190,7 +193,14 @@ class NStateHybrid:
         time_residual = ca.Function("time_residual", [Tm, x0, ca.vertcat(wm, pm)], [guard_mx(end, pm)])
         impact_time = ca.rootfinder("impact_time", "newton", time_residual,
                                     {"abstol": 1e-15, "max_iter": 30, "error_on_fail": True})
+        # Where that Newton fails (CVODES's own noise on h, ~3e-15 at TOLERANCE, can keep 1e-15 out
+        # of reach), the same Newton run to the end (no early stop on a short step) and accepted by
+        # IMPACT_TOLERANCE on |h| (`_impact_time`): only the steps that failed before change.
+        impact_time_to_rounding = ca.rootfinder("impact_time_to_rounding", "newton", time_residual,
+                                                {"abstol": 1e-15, "abstolStep": 0.0, "max_iter": 30,
+                                                 "error_on_fail": False})
         return {"grid": grid, "guard": guard, "impact_time": impact_time, "flow": flow, "options": options,
+                "impact_time_to_rounding": impact_time_to_rounding, "time_residual": time_residual,
                 "ode": ode, "f": ca.Function("f", [x, w, p], [f]), "h": guard_mx,
                 "R": ca.Function("R", [x, p], [R]), "chains": {}, "grids": {},
                 "closed_form": load.get("flow_closed_form")}
@@ -386,15 +396,29 @@ class NStateHybrid:
                                         f"{j} of fixed duration {span:g} (before the schedule's last phase) from {x0}")
                     # Linear interpolation inside the bracket, then Newton.
                     t0 = times[i - 1] + (times[i] - times[i - 1]) * h[i - 1] / (h[i - 1] - h[i])
-                    try:
-                        return float(fns["impact_time"](t0, start, [*row, *p])), start
-                    except RuntimeError:
-                        raise GaitError("INTEGRATOR_FAILED", f"{self.walker}: Newton on the impact time failed") from None
+                    return self._impact_time(fns, t0, start, [*row, *p]), start
             if not last:
                 previous = (h[-1], hc[-1])
                 start = [float(v) for v in states[:, -1]]
         raise GaitError("NO_HEELSTRIKE", f"{self.walker}: no heelstrike within {self.search_horizon:g} time units "
                                          f"of the walker from {x0} (it falls or stalls)")
+
+    def _impact_time(self, fns: dict[str, Any], t0: float, start: list[float], q: list[float]) -> float:
+        """Newton's impact time from t0 (to |h| <= 1e-15), or, where CVODES's noise keeps that out of
+        reach, the end of Newton run to rounding if |h| <= IMPACT_TOLERANCE there."""
+        try:
+            return float(fns["impact_time"](t0, start, q))
+        except RuntimeError:
+            pass
+        try:
+            t = float(fns["impact_time_to_rounding"](t0, start, q))
+            residual = abs(float(fns["time_residual"](t, start, q)))
+        except RuntimeError:
+            residual = math.nan
+        if not residual <= IMPACT_TOLERANCE:
+            raise GaitError("INTEGRATOR_FAILED", f"{self.walker}: Newton on the impact time failed "
+                            f"(|h| = {residual:.3g} > {IMPACT_TOLERANCE:g} at its end)")
+        return t
 
     @functools.cached_property
     def _fall(self) -> tuple[int, int, float] | None:

@@ -88,26 +88,23 @@ def test_basin_agrees_with_the_scipy_model_broad(name, n):
 def test_basin_agrees_with_a_loop_over_simulate():
     """Every cell of a small grid around the simplest walker's gait: a cell that converges in the
     basin ends within CONVERGENCE of the gait after w.simulate's steps; one that falls at step k
-    makes w.simulate raise at step k. Where w.simulate's CVODES route fails on its own (its
-    impact-time Newton, INTEGRATOR_FAILED: rimless._nstate stops it at |h| <= 1e-15, which CVODES
-    at 3e-15 does not always reach), the cell is named and checked by the SciPy model instead."""
-    walker, params, _, model = cases()["simplest_walker"]
+    makes w.simulate raise at step k with the basin's reason (FALLS_FORWARD, FALLS_BACKWARD: one
+    fall test on both routes). No cell is left to another model: where CVODES's noise kept the
+    impact-time Newton from 1e-15, rimless._nstate accepts its end at |h| <= IMPACT_TOLERANCE."""
+    walker, params, _, _ = cases()["simplest_walker"]
     g = walker.gait(params)
     box = ((g.state[0] - 0.01, g.state[0] + 0.01), (g.state[1] - 0.03, g.state[1] + 0.03))
     grid = simplest_grid(4, box)
     b = chaos.basin(walker, params, grid, steps=60)
     names = chaos.verdict_names(walker)
-    kinds, cvodes_failed = set(), []
+    kinds = set()
     for (i, j), verdict in np.ndenumerate(b.verdict):
         steps = int(b.steps[i, j])
         try:
             walk = walker.simulate(tuple(grid[i, j]), steps, params)
         except rimless.GaitError as exc:
-            if exc.reason == "INTEGRATOR_FAILED":
-                cvodes_failed.append((i, j))
-                assert basin_scipy.verdict(model, grid[i, j], g.state, 60, chaos.CONVERGENCE) == (names[int(verdict)], steps)
-                continue
             assert verdict > 0, f"cell ({i}, {j}) converges in the basin, w.simulate says {exc}"
+            assert exc.reason == names[int(verdict)], (i, j, exc.reason, names[int(verdict)])
             assert f"step {steps} of" in str(exc)
             kinds.add("falls")
             continue
@@ -117,7 +114,6 @@ def test_basin_agrees_with_a_loop_over_simulate():
             assert np.max(np.abs(np.subtract(walk[-2], g.state))) >= chaos.CONVERGENCE
         kinds.add("converges")
     assert kinds == {"converges", "falls"}
-    assert len(cvodes_failed) <= 4, cvodes_failed
 
 
 def test_basin_result_and_executor_bits():
