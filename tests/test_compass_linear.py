@@ -217,16 +217,21 @@ def test_linear_and_nonlinear_converge_as_the_slope_vanishes():
 
 
 def test_the_linear_routes_refuse_what_they_cannot_walk():
-    """Both routes of the linear variant name the same reason: a stance leg falling backwards
-    reaches no heelstrike (NO_HEELSTRIKE), and a NaN parameter is NONFINITE_INPUT in C."""
+    """Both routes of the linear variant refuse a stance leg falling backwards: the CVODES route
+    names the fall (FALLS_BACKWARD, the step map's fall test), the C fixed-point route, which has no
+    fall test, reaches no heelstrike (NO_HEELSTRIKE); the default (route "c", then CVODES where C
+    refuses) names the fall. A NaN parameter is NONFINITE_INPUT in C."""
     from rimless import _two_legged_route
 
     w = rimless.walker(WALKER)
     h = w.hybrid.variant("linear")
-    for route in ("c", "cvodes"):
+    for route, reason in (("c", "NO_HEELSTRIKE"), ("cvodes", "FALLS_BACKWARD")):
         with pytest.raises(rimless.GaitError) as caught:
             h.fixed_point((0.0, 0.0, -1.0, 0.0), route=route)
-        assert caught.value.reason == "NO_HEELSTRIKE", route
+        assert caught.value.reason == reason, route
+    with pytest.raises(rimless.GaitError) as caught:
+        h.fixed_point((0.0, 0.0, -1.0, 0.0))
+    assert caught.value.reason == "FALLS_BACKWARD"
     params = [5.0, 10.0, 0.5, 0.5, float("nan"), 0.05]
     with pytest.raises(rimless.GaitError) as caught:
         _two_legged_route.fixed_point(WALKER, SEED, params, "linear")

@@ -175,9 +175,9 @@ def test_simulate_raises_the_falls_reason():
     with pytest.raises(rimless.GaitError, match="step 1 of 3") as fall:
         wheel.simulate((theta, 0.05), 3, u0=1.0, t_set=0.1)
     assert fall.value.reason == "STEP_NO_REVERSAL_TORQUE_PHASE"
-    with pytest.raises(rimless.GaitError) as stall:
+    with pytest.raises(rimless.GaitError, match="step 1 of 3") as fall:
         rimless.walker("simplest_walker").simulate((0.2, -0.8, 0.4, 0.5), 3)
-    assert stall.value.reason == "NO_HEELSTRIKE"
+    assert fall.value.reason == "FALLS_FORWARD"
 
 
 def test_wrong_inputs_are_refused_by_name():

@@ -111,17 +111,17 @@ def test_agrees_with_the_cvodes_step_map(name):
 
 def test_falls_are_failures_of_the_cvodes_step_map_too():
     """States that fall forward (too fast) and backward (too slow) on the simplest walker's slice:
-    the C step map says which, the CVODES step map finds no heelstrike."""
+    the C step map says which, and the CVODES step map says the same (one fall test, two routes)."""
     name = "simplest_walker"
     w = rimless.walker(name)
     states = simplest_slice(np.array([0.2, 0.2, 0.2, 0.2]), np.array([-0.9, -1.2, -0.05, 0.1]))
     out = _batch.step_map_batch(w, states)
     names = [_batch.status_names(name)[int(s)] for s in out.status]
     assert names == ["FALLS_FORWARD", "FALLS_FORWARD", "FALLS_BACKWARD", "FALLS_BACKWARD"]
-    for x in states:
+    for x, reason in zip(states, names):
         with pytest.raises(rimless.GaitError) as info:
             w.step_map(tuple(x))
-        assert info.value.reason == "NO_HEELSTRIKE"
+        assert info.value.reason == reason
     with pytest.raises(rimless.GaitError) as info:
         _batch.step_map(w, states[0])
     assert info.value.reason == "FALLS_FORWARD" and "falls forward" in str(info.value)
