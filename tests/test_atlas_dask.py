@@ -1,5 +1,6 @@
-"""The atlas on an executor: a dask.distributed LocalCluster of 2 worker processes and a
-concurrent.futures process pool give the local map bit for bit (issue #23, part 2)."""
+"""The atlas and rimless.chaos on an executor: a dask.distributed LocalCluster of 2 worker
+processes and a concurrent.futures process pool give the local map bit for bit (issue #23,
+part 2; the basin and the bifurcation diagram, issue #29)."""
 from __future__ import annotations
 
 from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor
@@ -56,3 +57,28 @@ def test_a_thread_pool_gives_the_local_deadbeat_map(local_maps):
 def test_an_executor_without_submit_is_a_type_error(bad):
     with pytest.raises(TypeError, match="submit"):
         atlas.multiplier_map(U0, T_SET, executor=bad)
+
+
+def test_a_local_dask_cluster_gives_the_local_basin_and_diagram_bit_for_bit(monkeypatch):
+    """rimless.chaos on two worker processes (issue #29: grids larger than one machine): the basin's
+    verdicts and steps and the bifurcation diagram's kept states are the local run's, bit for bit."""
+    import rimless
+    from rimless import chaos
+
+    w = rimless.walker("simplest_walker")
+    params = w.Params(gamma=0.004)
+    theta, thd = np.meshgrid(np.linspace(0.05, 0.35, 24), np.linspace(-0.45, -0.05, 24), indexing="ij")
+    grid = np.stack([theta, thd, 2 * theta, (1 - np.cos(2 * theta)) * thd], axis=-1)
+    slopes = np.linspace(0.009, 0.0191, 12)
+    here = chaos.basin(w, params, grid, steps=80)
+    diagram = chaos.bifurcation(w, None, slopes, transient=50, keep=10)
+    monkeypatch.setattr(chaos, "CHUNK_CELLS", 96)     # several tasks, so both workers take part
+    monkeypatch.setattr(chaos, "CHUNK_SLOPES", 4)
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster, \
+            Client(cluster) as client:
+        there = chaos.basin(w, params, grid, steps=80, executor=client)
+        far = chaos.bifurcation(w, None, slopes, transient=50, keep=10, executor=client)
+        assert len(client.scheduler_info()["workers"]) == 2
+    assert np.array_equal(here.verdict, there.verdict) and np.array_equal(here.steps, there.steps)
+    assert here.fraction == there.fraction and 0 < here.fraction < 1
+    assert np.array_equal(diagram.kept, far.kept, equal_nan=True) and np.array_equal(diagram.status, far.status)
