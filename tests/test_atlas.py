@@ -70,7 +70,9 @@ def test_failures_carry_the_manifests_codes_and_names(nonlinear_map):
     assert list(point.reasons().values()) == ["NO_REVERSAL_TORQUE_PHASE"] == [analytic.check(-3.0, 0.5, P)]
 
 
-@pytest.mark.parametrize("scale", [(1e-2, 1e3, 1e-2), (1e3, 1e-2, 1e3), (7.0, 0.3, 1.6)])
+# One scale in the fast tier, the other two in the broad one (the nonlinear atlas costs ~20 s a scale).
+@pytest.mark.parametrize("scale", [(7.0, 0.3, 1.6), pytest.param((1e-2, 1e3, 1e-2), marks=pytest.mark.broad),
+                                   pytest.param((1e3, 1e-2, 1e3), marks=pytest.mark.broad)])
 @pytest.mark.parametrize("model", atlas.MODELS)
 def test_rescaling_mass_length_and_gravity_leaves_the_dimensionless_atlas_unchanged(scale, model):
     M, l, g = scale
