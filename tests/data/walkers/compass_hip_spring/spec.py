@@ -21,3 +21,8 @@ DYNAMICS = (
 
 INPUT_UNITS: dict[str, str] = {}
 VALUE_UNITS: dict[str, tuple[str, ...]] = {}
+
+# Its generated step map (codegen/step_map_route.py, for the chaos analyses), as compass_gait's:
+# the stance angle whose passing +-pi/2 before a heelstrike is a fall, its sign when the walker
+# falls forward, and the search's DOP853 step in samples.
+STEP_MAP = {"stance": "theta_st", "forward_sign": 1, "stride": 2}
