@@ -121,7 +121,8 @@ def sobol(n: int, dimensions: int, seed: int | None = SOBOL_SEED) -> np.ndarray:
 def searchable(hybrid: Any) -> bool:
     """Whether the walker's table declares a global search (walker.toml [search]) this simulator
     can run: a passive stance (no inputs) of the walker's own energy."""
-    return bool(_declaration(hybrid.walker)) and not hybrid.input_names
+    # The table's own [search] section (`_declaration` always holds the gait names and order).
+    return bool(_library.manifest(hybrid.walker)["walker"].get("search")) and not hybrid.input_names
 
 
 @functools.cache
