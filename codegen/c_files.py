@@ -30,6 +30,18 @@ WRAPPER_STATUSES = (
 WRAPPER_CODE_BASE = 100  # the wrapper's codes follow the derived conditions' (1, 2, ...)
 
 
+def status_table(conditions, wrapper_names, messages) -> list[dict]:
+    """A generated C file's statuses: its own conditions (name, code, message), then the wrapper's
+    codes of `wrapper_names` (WRAPPER_STATUSES' codes, each message from `messages` where the file
+    words it its own way), as the manifest records them."""
+    statuses = [{"name": name, "code": code, "message": message} for name, code, message in conditions]
+    for name in wrapper_names:
+        index = next(i for i, (n, _) in enumerate(WRAPPER_STATUSES) if n == name)
+        statuses.append({"name": name, "code": WRAPPER_CODE_BASE + index,
+                         "message": messages.get(name, WRAPPER_STATUSES[index][1])})
+    return statuses
+
+
 def _null_guarded(text: str, functions: list[ca.Function], null_status: str) -> str:
     """CasADi's entry point of each function, with a check of its pointer arguments first."""
     for f in functions:

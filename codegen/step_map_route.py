@@ -33,9 +33,17 @@ from types import ModuleType
 import casadi as ca
 import jinja2
 
-from codegen.c_files import WRAPPER_CODE_BASE, WRAPPER_STATUSES, casadi_c
-from codegen.two_legged_route import (DOP853_A, DOP853_B, ROUTE_CONDITIONS, SEARCH_SAMPLES, dop853_step, route_functions,
-                                     sign_checks, sign_words)
+from codegen.c_files import casadi_c, status_table
+from codegen.two_legged_route import (
+    DOP853_A,
+    DOP853_B,
+    ROUTE_CONDITIONS,
+    SEARCH_SAMPLES,
+    dop853_step,
+    route_functions,
+    sign_checks,
+    sign_words,
+)
 
 TEMPLATES = Path(__file__).resolve().parent / "templates"
 
@@ -69,12 +77,7 @@ STEP_MESSAGES = {"INTEGRATOR_FAILED": "Newton on the impact time failed (no conv
 
 
 def _statuses() -> list[dict]:
-    statuses = [{"name": name, "code": code, "message": message} for name, code, message in STEP_CONDITIONS]
-    for name in STEP_WRAPPER_STATUSES:
-        index = next(i for i, (n, _) in enumerate(WRAPPER_STATUSES) if n == name)
-        statuses.append({"name": name, "code": WRAPPER_CODE_BASE + index,
-                         "message": STEP_MESSAGES.get(name, WRAPPER_STATUSES[index][1])})
-    return statuses
+    return status_table(STEP_CONDITIONS, STEP_WRAPPER_STATUSES, STEP_MESSAGES)
 
 
 def hermite(x0: ca.SX, f0: ca.SX, x1: ca.SX, f1: ca.SX, h: float, s: float) -> ca.SX:

@@ -40,7 +40,7 @@ from pathlib import Path
 import casadi as ca
 import jinja2
 
-from codegen.c_files import WRAPPER_CODE_BASE, WRAPPER_STATUSES, casadi_c
+from codegen.c_files import casadi_c, status_table
 
 # Hairer & Wanner's DOP853 (Hairer's dop853.f; the same numbers as SciPy's
 # scipy/integrate/_ivp/dop853_coefficients.py, to the double): the 12 stages of its 8th-order
@@ -127,13 +127,7 @@ def rk4_step(f: ca.Function, x: ca.SX, h: float, p: ca.SX) -> ca.SX:
 
 
 def _statuses() -> list[dict]:
-
-    statuses = [{"name": name, "code": code, "message": message} for name, code, message in ROUTE_CONDITIONS]
-    for name in ROUTE_WRAPPER_STATUSES:
-        index = next(i for i, (n, _) in enumerate(WRAPPER_STATUSES) if n == name)
-        statuses.append({"name": name, "code": WRAPPER_CODE_BASE + index,
-                         "message": ROUTE_MESSAGES.get(name, WRAPPER_STATUSES[index][1])})
-    return statuses
+    return status_table(ROUTE_CONDITIONS, ROUTE_WRAPPER_STATUSES, ROUTE_MESSAGES)
 
 
 def closed_form_route_functions(dynamics: dict[str, ca.Function], n_state: int, n_param: int,
